@@ -1,0 +1,31 @@
+"""Shared fixtures: the project on sys.path, FreeCAD when installed, the shared data."""
+import os
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+for extra in (ROOT, os.path.join(ROOT, ".deps")):
+    if extra not in sys.path:
+        sys.path.insert(0, extra)
+
+SHARED_DATA = os.environ.get("WIREWB_SHARED_DATA",
+                             os.path.join(os.path.dirname(ROOT), "shared", "data"))
+
+
+def shared_path(*parts):
+    """Path to a file of ../shared/data, or skip the test when the folder is absent."""
+    path = os.path.join(SHARED_DATA, *parts)
+    if not os.path.exists(path):
+        pytest.skip("shared data not available: %s (CI has ../shared/data)" % path)
+    return path
+
+
+@pytest.fixture(scope="session")
+def freecad():
+    from WireWorkbench.cad.freecad_env import import_freecad
+    from WireWorkbench.errors import WireWBError
+    try:
+        return import_freecad()
+    except WireWBError as exc:
+        pytest.skip(str(exc))
