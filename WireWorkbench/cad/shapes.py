@@ -1,0 +1,80 @@
+"""FreeCAD shapes in, plain numpy data out: meshes, B-rep solids, files."""
+import os
+
+import numpy as np
+
+from ..errors import WireWBError
+from .freecad_env import import_freecad
+
+MESH_EXTENSIONS = (".obj", ".stl", ".off", ".ply", ".ast", ".bms", ".amf")
+BREP_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".brep", ".brp")
+SHAPE_EXTENSIONS = MESH_EXTENSIONS + BREP_EXTENSIONS + (".fcstd",)
+
+
+def mesh_arrays(mesh):
+    """(points (N, 3), triangles (T, 3)) of a Mesh.Mesh, by index topology."""
+    points, facets = mesh.Topology
+    if not facets:
+        raise WireWBError("the mesh has no triangles")
+    return (np.array([(p.x, p.y, p.z) for p in points], dtype=float),
+            np.array(facets, dtype=np.int64))
+
+
+def load_shape_file(path):
+    """Read a shape file: returns ("mesh", (points, triangles)) or ("brep", Part.Shape)."""
+    if not os.path.isfile(path):
+        raise WireWBError("no such file: %s" % path)
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in SHAPE_EXTENSIONS:
+        raise WireWBError("%s: unsupported file type '%s'; use one of %s"
+                          % (path, ext, ", ".join(e[1:].upper() for e in SHAPE_EXTENSIONS)))
+    import_freecad()
+    if ext in MESH_EXTENSIONS:
+        import Mesh
+        try:
+            mesh = Mesh.Mesh(path)
+        except Exception as exc:  # FreeCAD raises bare Exceptions for unreadable files
+            raise WireWBError("%s is not a readable mesh: %s" % (path, exc)) from None
+        if mesh.CountFacets == 0:
+            raise WireWBError("%s is not a mesh: no triangles could be read" % path)
+        return "mesh", mesh_arrays(mesh)
+    if ext == ".fcstd":
+        return shape_from_document(path)
+    import Part
+    try:
+        shape = Part.read(path)
+    except Exception as exc:
+        raise WireWBError("%s is not a readable CAD file: %s" % (path, exc)) from None
+    return "brep", _check_brep(shape, path)
+
+
+def _check_brep(shape, where):
+    if shape.isNull() or not shape.Faces:
+        raise WireWBError("%s holds no faces to slice" % where)
+    return shape
+
+
+def shape_from_document(path):
+    """The first mesh or solid/shell of a FreeCAD document, without changing it."""
+    FreeCAD = import_freecad()
+    try:
+        doc = FreeCAD.openDocument(path, True) if _open_hidden_supported() else FreeCAD.openDocument(path)
+    except Exception as exc:
+        raise WireWBError("%s is not a readable FreeCAD document: %s" % (path, exc)) from None
+    try:
+        for obj in doc.Objects:
+            if obj.isDerivedFrom("Mesh::Feature") and obj.Mesh.CountFacets:
+                return "mesh", mesh_arrays(obj.Mesh)
+        for obj in doc.Objects:
+            shape = getattr(obj, "Shape", None)
+            if shape is not None and not shape.isNull() and (shape.Solids or shape.Shells):
+                return "brep", shape.copy()
+        raise WireWBError("%s has no mesh, solid or shell to slice" % path)
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+
+
+def _open_hidden_supported():
+    """FreeCAD 0.20+ can open a document without showing it (second argument 'hidden')."""
+    FreeCAD = import_freecad()
+    return (int(FreeCAD.Version()[0]), int(FreeCAD.Version()[1])) >= (0, 20)

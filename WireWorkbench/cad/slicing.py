@@ -1,0 +1,157 @@
+"""Contours of meshes and solids by OpenCASCADE sections.
+
+Meshes: the pure geometry.slicing finds the mesh edges that cross the plane
+(only triangles that straddle it), OCC intersects exactly those edges with
+the plane (GeomAPI line/surface intersection), and the triangles join the
+points into loops.  B-rep solids: OCC's section (Part.Shape.slice) gives the
+wires, discretized to a chordal tolerance.  Either way the result is plain
+data: a geometry.structure.Structure with crossings inserted as vertices.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import WireWBError
+from ..geometry import polyline
+from ..geometry.crossings import build_structure
+from ..geometry.planes import parse_plane  # noqa: F401  (part of this module's interface)
+from ..geometry.slicing import Loop, format_vector, mesh_edges_report, section_mesh
+from ..geometry.structure import Contour, Structure
+from .freecad_env import import_freecad
+from .shapes import load_shape_file
+
+DEFAULT_DEFLECTION = 0.05   # mm, chordal tolerance for curved B-rep sections
+MIN_LOOP_POINTS = 3
+
+
+@dataclass
+class SliceResult:
+    structure: Structure
+    warnings: list = field(default_factory=list)
+    plane_of_contour: dict = field(default_factory=dict)   # contour id -> index of its plane
+
+
+def occ_edge_intersector(plane):
+    """intersect(points, edges, distances) computing edge/plane points with OCC."""
+    FreeCAD = import_freecad()
+    import Part
+    surface = Part.Plane(FreeCAD.Vector(*plane.origin), FreeCAD.Vector(*plane.normal))
+
+    def intersect(points, edges, distances):
+        out = np.empty((len(edges), 3))
+        for k, (a, b) in enumerate(edges):
+            segment = Part.LineSegment(FreeCAD.Vector(*points[a]), FreeCAD.Vector(*points[b]))
+            hits, _ = segment.intersect(surface)
+            if not hits:  # OCC found none where the signs say there is one: rounding at an end
+                t = distances[a] / (distances[a] - distances[b])
+                out[k] = points[a] + t * (points[b] - points[a])
+            else:
+                out[k] = (hits[0].X, hits[0].Y, hits[0].Z)
+        return out
+    return intersect
+
+
+def section_mesh_occ(points, triangles, plane):
+    return section_mesh(points, triangles, plane, intersect=occ_edge_intersector(plane))
+
+
+def section_brep(shape, plane, deflection=DEFAULT_DEFLECTION):
+    """Loops where a plane cuts a B-rep shape, as polylines within `deflection` mm."""
+    FreeCAD = import_freecad()
+    offset = float(np.dot(plane.origin, plane.normal))
+    wires = shape.slice(FreeCAD.Vector(*plane.normal), offset)
+    if not wires:
+        bb = shape.BoundBox
+        raise WireWBError("the plane through %s with normal %s misses the shape (bounding box %s)"
+                          % (format_vector(plane.origin), format_vector(plane.normal),
+                             "%.4g..%.4g, %.4g..%.4g, %.4g..%.4g"
+                             % (bb.XMin, bb.XMax, bb.YMin, bb.YMax, bb.ZMin, bb.ZMax)))
+    loops = []
+    for wire in wires:
+        pts = np.array([(p.x, p.y, p.z) for p in wire.discretize(Deflection=deflection)])
+        loops.append(Loop(pts, bool(wire.isClosed())))
+    return loops
+
+
+def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEFAULT_DEFLECTION,
+                min_loop_length=None):
+    """Slice a loaded shape ("mesh", (points, triangles)) or ("brep", Part.Shape) with planes.
+
+    Returns a SliceResult whose contours are numbered from 1 in plane order.
+    Open loops (from open meshes) are kept and reported; loops shorter than
+    min_loop_length (default 1 % of the shape's size) or with fewer than
+    three points are dropped and reported.
+    """
+    if not planes:
+        raise WireWBError("no slice planes given; add at least one plane")
+    size = _shape_size(kind, data)
+    tolerance = tolerance if tolerance is not None else (
+        1e-6 * size if kind == "mesh" else 2.0 * deflection + 1e-6 * size)
+    min_loop_length = min_loop_length if min_loop_length is not None else 0.01 * size
+    warnings = []
+    if kind == "mesh":
+        boundary, non_manifold = mesh_edges_report(data[1])
+        if boundary:
+            warnings.append("the mesh is open (%d boundary edges): its contours may be open wires, "
+                            "which are still valid" % boundary)
+        if non_manifold:
+            warnings.append("the mesh has %d non-manifold edges: contours end where they meet one"
+                            % non_manifold)
+    contours, plane_of = [], {}
+    for index, plane in enumerate(planes):
+        loops = section_mesh_occ(*data, plane) if kind == "mesh" else section_brep(data, plane, deflection)
+        for loop in loops:
+            points = polyline.clean(loop.points, loop.closed, 1e-9 * size)
+            closed = loop.closed and len(points) >= MIN_LOOP_POINTS
+            if len(points) < MIN_LOOP_POINTS or polyline.length(points, closed) < min_loop_length:
+                warnings.append("plane %d: dropped a degenerate loop of %d points and %.3g mm "
+                                "(shorter than %.3g mm)" % (index + 1, len(points),
+                                                            polyline.length(points, closed), min_loop_length))
+                continue
+            if not closed:
+                warnings.append("plane %d: contour %d is open (the mesh has a hole there)"
+                                % (index + 1, len(contours) + 1))
+            contours.append(Contour(len(contours) + 1, plane, points, closed))
+            plane_of[len(contours)] = index
+    if not contours:
+        raise WireWBError("the planes give no usable contour: every loop was degenerate; "
+                          "move the planes into the thick of the shape")
+    structure = build_structure(contours, tolerance)
+    for touch in structure.touches:
+        warnings.append("contours %d and %d touch without crossing near %s (gap %.3g mm)"
+                        % (touch["contours"][0], touch["contours"][1], format_vector(touch["point"]), touch["gap"]))
+    if spacing:
+        structure = resample_structure(structure, spacing)
+    return SliceResult(structure, warnings, plane_of)
+
+
+def resample_structure(structure, spacing):
+    """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
+    if spacing <= 0:
+        raise WireWBError("point spacing must be positive, got %g mm" % spacing)
+    keep = {c.id: [] for c in structure.contours}
+    for k, crossing in enumerate(structure.crossings):
+        for side in (0, 1):
+            keep[crossing.contours[side]].append(crossing.vertices[side])
+    new_index = {}
+    contours = []
+    for contour in structure.contours:
+        pts, indices = polyline.resample(contour.points, contour.closed, spacing, keep[contour.id])
+        new_index[contour.id] = dict(zip(keep[contour.id], indices))
+        contours.append(Contour(contour.id, contour.plane, pts, contour.closed, contour.name))
+    crossings = [type(c)(c.contours, c.point, (new_index[c.contours[0]][c.vertices[0]],
+                                                 new_index[c.contours[1]][c.vertices[1]]))
+                 for c in structure.crossings]
+    return Structure(contours, crossings, structure.touches)
+
+
+def slice_shape_file(path, planes, spacing=None, **options):
+    kind, data = load_shape_file(path)
+    return slice_shape(kind, data, planes, spacing, **options)
+
+
+def _shape_size(kind, data):
+    if kind == "mesh":
+        pts = data[0]
+        return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+    return float(data.BoundBox.DiagonalLength)

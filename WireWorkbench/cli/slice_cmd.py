@@ -1,0 +1,56 @@
+"""wirewb slice: contours and crossings of a shape file cut by planes."""
+import json
+import os
+import time
+
+from ..errors import WireWBError
+
+
+def add_parser(subparsers):
+    parser = subparsers.add_parser(
+        "slice", help="cut a mesh or solid with planes into contours and crossings",
+        description="SHAPE_FILE is OBJ, STL, OFF, PLY, STEP or FCStd.")
+    parser.add_argument("shape_file")
+    parser.add_argument("--plane", action="append", default=[], metavar="PLANE",
+                        help='"z=10" (or x=, y=) or "origin=X,Y,Z normal=X,Y,Z"; repeat for more planes')
+    parser.add_argument("--spacing", type=float, default=None, metavar="MM",
+                        help="resample contours to this point spacing (crossings stay vertices)")
+    parser.add_argument("--deflection", type=float, default=None, metavar="MM",
+                        help="chordal tolerance for curved B-rep sections (default 0.05)")
+    parser.add_argument("--out", required=True, help="contours JSON to write")
+    parser.set_defaults(run=run)
+
+
+def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):
+    """Run the slicing and return (JSON-ready dict, SliceResult)."""
+    from ..cad.slicing import parse_plane, slice_shape_file
+    planes = [parse_plane(text) for text in plane_texts]
+    options = {"deflection": deflection} if deflection else {}
+    start = time.perf_counter()
+    result = slice_shape_file(shape_file, planes, spacing, **options)
+    data = result.structure.to_json()
+    data["warnings"] = result.warnings
+    data["timings"] = {"slicing": time.perf_counter() - start}
+    return data, result
+
+
+def write_json(data, path):
+    """Write JSON atomically, so a failure never leaves a half-written file."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise WireWBError("output folder does not exist: %s" % folder)
+    temporary = path + ".part"
+    with open(temporary, "w", encoding="utf-8") as handle:
+        json.dump(data, handle, indent=1)
+        handle.write("\n")
+    os.replace(temporary, path)
+
+
+def run(args):
+    if not args.plane:
+        raise WireWBError("give at least one --plane, e.g. --plane z=10")
+    data, _ = slice_to_json(args.shape_file, args.plane, args.spacing, args.deflection)
+    write_json(data, args.out)
+    for warning in data["warnings"]:
+        print("warning: %s" % warning)
+    print("%d contours, %d crossings -> %s" % (len(data["contours"]), len(data["crossings"]), args.out))

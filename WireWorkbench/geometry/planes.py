@@ -1,0 +1,39 @@
+"""Slice planes as users write them: "z=10", "x=-5", "origin=0,0,5 normal=0,0.2,1"."""
+import re
+
+import numpy as np
+
+from ..errors import WireWBError
+from .structure import Plane
+
+AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+SYNTAX = 'write "z=10" (or x=, y=) or "origin=X,Y,Z normal=X,Y,Z"'
+
+
+def _vector(text, what, plane_text):
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not np.all(np.isfinite(values)):
+        raise WireWBError("plane '%s': %s must be three numbers X,Y,Z; %s" % (plane_text, what, SYNTAX))
+    return np.array(values)
+
+
+def parse_plane(text):
+    stripped = text.strip().lower()
+    axis = re.fullmatch(r"([xyz])\s*=\s*([-+0-9.eE]+)", stripped)
+    if axis:
+        try:
+            offset = float(axis.group(2))
+        except ValueError:
+            raise WireWBError("plane '%s': bad offset; %s" % (text, SYNTAX)) from None
+        normal = np.array(AXES[axis.group(1)])
+        return Plane(normal * offset, normal)
+    fields = dict(re.findall(r"(origin|normal)\s*=\s*(\S+)", stripped))
+    if set(fields) != {"origin", "normal"}:
+        raise WireWBError("cannot read plane '%s'; %s" % (text, SYNTAX))
+    normal = _vector(fields["normal"], "normal", text)
+    if np.linalg.norm(normal) < 1e-12:
+        raise WireWBError("plane '%s': the normal must not be zero" % text)
+    return Plane(_vector(fields["origin"], "origin", text), normal)

@@ -1,0 +1,92 @@
+"""Polyline helpers: lengths, distances, resampling that keeps chosen vertices."""
+import math
+
+import numpy as np
+
+
+def edges_of(points, closed):
+    """Edge vectors, including the closing edge of a loop."""
+    points = np.asarray(points, dtype=float)
+    following = np.roll(points, -1, axis=0) if closed else points[1:]
+    return following - (points if closed else points[:-1])
+
+
+def length(points, closed):
+    return float(np.linalg.norm(edges_of(points, closed), axis=1).sum())
+
+
+def point_segment_distance(queries, starts, ends):
+    """Distance from each query (q, 3) to the nearest of the segments (s, 3)-(s, 3)."""
+    queries = np.atleast_2d(queries)
+    direction = ends - starts
+    denom = np.einsum("ij,ij->i", direction, direction)
+    denom = np.where(denom > 0, denom, 1.0)
+    rel = queries[:, None, :] - starts[None, :, :]
+    t = np.clip(np.einsum("qsj,sj->qs", rel, direction) / denom, 0.0, 1.0)
+    nearest = starts[None] + t[..., None] * direction[None]
+    return np.linalg.norm(queries[:, None, :] - nearest, axis=2).min(axis=1)
+
+
+def distance_to_polyline(queries, points, closed):
+    points = np.asarray(points, dtype=float)
+    ends = np.roll(points, -1, axis=0) if closed else points[1:]
+    starts = points if closed else points[:-1]
+    return point_segment_distance(np.asarray(queries, dtype=float), starts, ends)
+
+
+def resample(points, closed, spacing, keep=()):
+    """Resample to about `spacing` mm between points, keeping the vertices in `keep` exactly.
+
+    Each stretch between two kept vertices is split into equal arc-length
+    parts, so crossing points stay vertices.  Returns (new points, new index
+    of each kept vertex, in the order given).
+    """
+    points = np.asarray(points, dtype=float)
+    n = len(points)
+    anchors = sorted(set(int(k) for k in keep))
+    if not anchors or (not closed and anchors[0] != 0):
+        anchors = [0] + anchors
+    if not closed and anchors[-1] != n - 1:
+        anchors.append(n - 1)
+    cyclic = np.vstack([points, points[:1]]) if closed else points
+    seg = np.linalg.norm(np.diff(cyclic, axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    total = arc[-1]
+    stops = anchors + ([anchors[0] + n] if closed else [])
+    out, new_index = [], {}
+    for start, stop in zip(stops[:-1], stops[1:]):
+        a0 = arc[start] if start <= n else arc[start - n] + total
+        a1 = arc[stop] if stop <= n else arc[stop - n] + total
+        pieces = max(1, int(math.ceil((a1 - a0) / spacing - 1e-9)))
+        new_index[start % n] = len(out)
+        for k in range(pieces):
+            out.append(_at_arclength(cyclic, arc, total, closed, a0 + (a1 - a0) * k / pieces))
+    if not closed:
+        new_index[n - 1] = len(out)
+        out.append(points[-1])
+    # kept vertices are copied, not interpolated, so they stay bit-exact
+    out = np.array(out)
+    for old, new in new_index.items():
+        out[new] = points[old]
+    return out, [new_index[int(k)] for k in keep]
+
+
+def _at_arclength(cyclic, arc, total, closed, s):
+    if closed:
+        s = s % total if total > 0 else 0.0
+    i = int(np.clip(np.searchsorted(arc, s, side="right") - 1, 0, len(arc) - 2))
+    span = arc[i + 1] - arc[i]
+    t = (s - arc[i]) / span if span > 0 else 0.0
+    return cyclic[i] + t * (cyclic[i + 1] - cyclic[i])
+
+
+def clean(points, closed, tolerance):
+    """Drop consecutive points closer than `tolerance` (and a repeated first point of a loop)."""
+    points = np.asarray(points, dtype=float)
+    kept = [points[0]]
+    for p in points[1:]:
+        if np.linalg.norm(p - kept[-1]) > tolerance:
+            kept.append(p)
+    if closed and len(kept) > 1 and np.linalg.norm(kept[-1] - kept[0]) <= tolerance:
+        kept.pop()
+    return np.array(kept)

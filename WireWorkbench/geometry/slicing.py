@@ -1,0 +1,154 @@
+"""Plane sections of triangle meshes (Miguel et al. 2016, section 3: the user
+places planes and the contours are their intersection with the surface).
+
+Only triangles that straddle a plane reach its contour, so the work here
+follows the contour, not the mesh: one vectorized pass finds the mesh edges
+that cross the plane, an intersection routine (OCC's in the cad layer, linear
+interpolation here) gives one point per crossed edge, and the triangles join
+those points into loops.  Mesh vertices lying on the plane are nodes of their
+own, so a contour through a vertex is not doubled.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import WireWBError
+
+
+@dataclass
+class Loop:
+    points: np.ndarray   # (n, 3), first point not repeated
+    closed: bool
+
+
+def interpolate_edges(points, edges, distances):
+    """Points where mesh edges (k, 2) cross the plane, by linear interpolation."""
+    da, db = distances[edges[:, 0]], distances[edges[:, 1]]
+    t = (da / (da - db))[:, None]
+    return points[edges[:, 0]] + t * (points[edges[:, 1]] - points[edges[:, 0]])
+
+
+def straddling(distances, triangles):
+    """Mask of the triangles that touch or cross the plane."""
+    d = distances[triangles]
+    return (d.min(axis=1) <= 0.0) & (d.max(axis=1) >= 0.0)
+
+
+def section_segments(distances, triangles):
+    """Segments of the section, as pairs of node ids.
+
+    A node is ("e", a, b) for a mesh edge a<b crossing the plane strictly, or
+    ("v", a) for a mesh vertex on it.  Returns (nodes, segments) where nodes is
+    a list of such keys and segments an (m, 2) array of indices into it.
+    """
+    tris = triangles[straddling(distances, triangles)]
+    sign = np.sign(distances)
+    node_index = {}
+    nodes = []
+    segments = set()
+
+    def node(key):
+        if key not in node_index:
+            node_index[key] = len(nodes)
+            nodes.append(key)
+        return node_index[key]
+
+    for tri in tris:
+        s = sign[tri]
+        ends = [node(("v", int(tri[k]))) for k in range(3) if s[k] == 0]
+        for k in range(3):
+            a, b = int(tri[k]), int(tri[(k + 1) % 3])
+            if sign[a] * sign[b] < 0:
+                ends.append(node(("e", min(a, b), max(a, b))))
+        # two ends: the plane cuts the triangle; one: it only touches a corner;
+        # three: the triangle lies in the plane and its neighbours give the contour
+        if len(ends) == 2 and ends[0] != ends[1]:
+            segments.add((min(ends), max(ends)))
+    return nodes, np.array(sorted(segments), dtype=np.int64).reshape(-1, 2)
+
+
+def chain_segments(segment_count_nodes, segments):
+    """Join segments into polylines; returns a list of (node ids, closed).
+
+    Nodes of degree 2 continue a chain; degree 1 ends an open chain (a hole in
+    the mesh); a node shared by more than two segments (a non-manifold edge)
+    ends every chain through it.
+    """
+    neighbours = [[] for _ in range(segment_count_nodes)]
+    for a, b in segments:
+        neighbours[a].append(b)
+        neighbours[b].append(a)
+    used = set()
+    chains = []
+
+    def walk(start, nxt):
+        chain = [start]
+        previous, current = start, nxt
+        while True:
+            used.add((min(previous, current), max(previous, current)))
+            if current == start:
+                return chain, True
+            chain.append(current)
+            if len(neighbours[current]) != 2:
+                return chain, False
+            a, b = neighbours[current]
+            following = b if a == previous else a
+            if (min(current, following), max(current, following)) in used:
+                return chain, False
+            previous, current = current, following
+
+    # open chains first, from their ends, so a loop walk never starts mid-chain
+    ends = [n for n in range(segment_count_nodes) if len(neighbours[n]) not in (0, 2)]
+    for start in ends + list(range(segment_count_nodes)):
+        for nxt in neighbours[start]:
+            if (min(start, nxt), max(start, nxt)) not in used:
+                chains.append(walk(start, nxt))
+    return chains
+
+
+def mesh_edges_report(triangles):
+    """(boundary edge count, non-manifold edge count) by index topology."""
+    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
+                                    triangles[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    return int(np.sum(counts == 1)), int(np.sum(counts > 2))
+
+
+def section_mesh(points, triangles, plane, intersect=None, scale=None):
+    """Loops where a plane cuts a triangle mesh.
+
+    points (N, 3) and triangles (T, 3) describe the mesh; plane is a
+    geometry.structure.Plane.  intersect(points, edges, distances) -> (k, 3)
+    computes the crossing points of the given mesh edges (default: linear
+    interpolation).  Raises WireWBError when the plane misses the mesh.
+    """
+    points = np.asarray(points, dtype=float)
+    triangles = np.asarray(triangles, dtype=np.int64)
+    distances = plane.signed_distance(points)
+    if scale is None:
+        scale = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+    # snap vertices within rounding of the plane onto it, so they become vertex nodes
+    distances = np.where(np.abs(distances) <= 1e-12 * max(scale, 1.0), 0.0, distances)
+    if distances.min() > 0 or distances.max() < 0:
+        raise WireWBError("the plane through %s with normal %s misses the shape "
+                          "(signed distances from %.4g to %.4g mm)"
+                          % (format_vector(plane.origin), format_vector(plane.normal), distances.min(), distances.max()))
+    nodes, segments = section_segments(distances, triangles)
+    edge_keys = [k for k in nodes if k[0] == "e"]
+    node_points = np.empty((len(nodes), 3))
+    if edge_keys:
+        edges = np.array([k[1:] for k in edge_keys], dtype=np.int64)
+        crossing = (intersect or interpolate_edges)(points, edges, distances)
+        edge_slots = [i for i, k in enumerate(nodes) if k[0] == "e"]
+        node_points[edge_slots] = crossing
+    for i, key in enumerate(nodes):
+        if key[0] == "v":
+            node_points[i] = points[key[1]]
+    loops = []
+    for chain, closed in chain_segments(len(nodes), segments):
+        loops.append(Loop(node_points[chain], closed))
+    return loops
+
+
+def format_vector(vector):
+    return "(%s)" % ", ".join("%.4g" % v for v in vector)
