@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..geometry import polyline
 from ..geometry.crossings import build_structure
-from ..geometry.planes import parse_plane  # noqa: F401  (part of this module's interface)
+from ..geometry.planes import check_distinct, parse_plane  # noqa: F401  (parse_plane: this module's interface)
 from ..geometry.slicing import Loop, format_vector, mesh_edges_report, section_mesh
 from ..geometry.structure import Contour, Structure
 from .freecad_env import import_freecad
@@ -73,6 +73,36 @@ def section_brep(shape, plane, deflection=DEFAULT_DEFLECTION):
     return loops
 
 
+def section_loops(kind, data, plane, size, deflection=DEFAULT_DEFLECTION, min_loop_length=0.0,
+                  warnings=None):
+    """Clean loops of one plane, longest first (a stable order for contour objects).
+
+    Loops with fewer than three points or shorter than min_loop_length are
+    dropped, with a note appended to `warnings`.
+    """
+    loops = section_mesh_occ(*data, plane) if kind == "mesh" else section_brep(data, plane, deflection)
+    kept = []
+    for loop in loops:
+        points = polyline.clean(loop.points, loop.closed, 1e-9 * size)
+        closed = loop.closed and len(points) >= MIN_LOOP_POINTS
+        loop_length = polyline.length(points, closed) if len(points) > 1 else 0.0
+        if len(points) < MIN_LOOP_POINTS or loop_length < min_loop_length:
+            if warnings is not None:
+                warnings.append("dropped a degenerate loop of %d points and %.3g mm (shorter than %.3g mm)"
+                                % (len(points), loop_length, min_loop_length))
+            continue
+        kept.append((loop_length, Loop(points, closed)))
+    kept.sort(key=lambda item: -item[0])
+    return [loop for _, loop in kept]
+
+
+def shape_size(kind, data):
+    if kind == "mesh":
+        pts = data[0]
+        return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
+    return float(data.BoundBox.DiagonalLength)
+
+
 def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEFAULT_DEFLECTION,
                 min_loop_length=None):
     """Slice a loaded shape ("mesh", (points, triangles)) or ("brep", Part.Shape) with planes.
@@ -84,10 +114,11 @@ def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEF
     """
     if not planes:
         raise WireWBError("no slice planes given; add at least one plane")
-    size = _shape_size(kind, data)
+    size = shape_size(kind, data)
     tolerance = tolerance if tolerance is not None else (
         1e-6 * size if kind == "mesh" else 2.0 * deflection + 1e-6 * size)
     min_loop_length = min_loop_length if min_loop_length is not None else 0.01 * size
+    check_distinct(planes, tolerance)
     warnings = []
     if kind == "mesh":
         boundary, non_manifold = mesh_edges_report(data[1])
@@ -99,20 +130,16 @@ def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEF
                             % non_manifold)
     contours, plane_of = [], {}
     for index, plane in enumerate(planes):
-        loops = section_mesh_occ(*data, plane) if kind == "mesh" else section_brep(data, plane, deflection)
+        try:
+            loops = section_loops(kind, data, plane, size, deflection, min_loop_length, warnings)
+        except WireWBError as exc:
+            raise WireWBError("plane %d: %s" % (index + 1, exc)) from None
         for loop in loops:
-            points = polyline.clean(loop.points, loop.closed, 1e-9 * size)
-            closed = loop.closed and len(points) >= MIN_LOOP_POINTS
-            if len(points) < MIN_LOOP_POINTS or polyline.length(points, closed) < min_loop_length:
-                warnings.append("plane %d: dropped a degenerate loop of %d points and %.3g mm "
-                                "(shorter than %.3g mm)" % (index + 1, len(points),
-                                                            polyline.length(points, closed), min_loop_length))
-                continue
-            if not closed:
-                warnings.append("plane %d: contour %d is open (the mesh has a hole there)"
-                                % (index + 1, len(contours) + 1))
-            contours.append(Contour(len(contours) + 1, plane, points, closed))
+            contours.append(Contour(len(contours) + 1, plane, loop.points, loop.closed))
             plane_of[len(contours)] = index
+            if not loop.closed:
+                warnings.append("plane %d: contour %d is open (the mesh has a hole there)"
+                                % (index + 1, len(contours)))
     if not contours:
         raise WireWBError("the planes give no usable contour: every loop was degenerate; "
                           "move the planes into the thick of the shape")
@@ -148,10 +175,3 @@ def resample_structure(structure, spacing):
 def slice_shape_file(path, planes, spacing=None, **options):
     kind, data = load_shape_file(path)
     return slice_shape(kind, data, planes, spacing, **options)
-
-
-def _shape_size(kind, data):
-    if kind == "mesh":
-        pts = data[0]
-        return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
-    return float(data.BoundBox.DiagonalLength)

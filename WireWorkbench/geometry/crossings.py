@@ -34,25 +34,22 @@ def plane_crossings(contour, plane):
     return idx, t, p
 
 
-def _plane_line(pa, pb):
-    direction = np.cross(pa.normal, pb.normal)
-    norm = np.linalg.norm(direction)
-    return direction / norm, norm
+def _planes_sine(pa, pb):
+    """Sine of the angle between two planes: 0 when they are parallel."""
+    return float(np.linalg.norm(np.cross(pa.normal, pb.normal)))
 
 
 def find_crossings(contours, tolerance, touch_tolerance=None):
     """All crossings between contours on different planes.
 
     Returns (crossings as (a, b, point, (edge_a, t_a), (edge_b, t_b)), touches
-    as dicts).  Raises WireWBError when two contours lie on coinciding planes
-    of different loops that would overlap.
+    as dicts).
     """
     touch_tolerance = touch_tolerance if touch_tolerance is not None else 10.0 * tolerance
     found, touches = [], []
     for i, ca in enumerate(contours):
         for cb in contours[i + 1:]:
-            direction, sine = _plane_line(ca.plane, cb.plane)
-            if sine < 1e-9:
+            if _planes_sine(ca.plane, cb.plane) < 1e-9:
                 continue  # parallel planes: loops of one plane never cross each other
             ia, ta, qa = plane_crossings(ca, cb.plane)
             ib, tb, qb = plane_crossings(cb, ca.plane)
@@ -108,12 +105,29 @@ def _insert_vertices(contour, inserts, snap):
     return np.array(out), index_of
 
 
+def insert_plane_crossings(contour, planes, snap):
+    """The contour with a vertex wherever it passes through one of `planes`.
+
+    Every crossing with another contour lies where this contour meets that
+    contour's plane, so these vertices include all crossing points; a
+    document contour computes them from the planes alone (no dependency on
+    the other contours).  Returns (points, indices of the inserted vertices).
+    """
+    inserts = []
+    for plane in planes:
+        if _planes_sine(contour.plane, plane) < 1e-9:
+            continue
+        edges, fractions, points = plane_crossings(contour, plane)
+        inserts.extend((int(e), float(t), p, len(inserts)) for e, t, p in zip(edges, fractions, points))
+    new_points, index_of = _insert_vertices(contour, inserts, snap)
+    return new_points, sorted(set(index_of.values()))
+
+
 def build_structure(contours, tolerance, touch_tolerance=None):
     """Contours with every crossing inserted as a vertex of both, and the Crossing list."""
     ids = [c.id for c in contours]
     if len(set(ids)) != len(ids):
         raise WireWBError("contour ids must be unique, got %s" % ids)
-    _check_coincident_planes(contours, tolerance)
     found, touches = find_crossings(contours, tolerance, touch_tolerance)
     inserts = {c.id: [] for c in contours}
     for key, (a, b, point, (ea, ta), (eb, tb)) in enumerate(found):
@@ -134,19 +148,3 @@ def build_structure(contours, tolerance, touch_tolerance=None):
 def _size(contours):
     allp = np.vstack([c.points for c in contours])
     return max(float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0))), 1.0)
-
-
-def _check_coincident_planes(contours, tolerance):
-    planes = []
-    for c in contours:
-        for other_id, other in planes:
-            same_direction = abs(abs(float(np.dot(c.plane.normal, other.normal))) - 1.0) < 1e-9
-            if same_direction and abs(float(other.signed_distance(c.plane.origin))) <= tolerance \
-                    and not _same_plane_object(c.plane, other):
-                raise WireWBError("the planes of contours %d and %d coincide; remove one of the two planes"
-                                  % (other_id, c.id))
-        planes.append((c.id, c.plane))
-
-
-def _same_plane_object(a, b):
-    return np.array_equal(a.origin, b.origin) and np.array_equal(a.normal, b.normal)

@@ -37,3 +37,13 @@ def parse_plane(text):
     if np.linalg.norm(normal) < 1e-12:
         raise WireWBError("plane '%s': the normal must not be zero" % text)
     return Plane(_vector(fields["origin"], "origin", text), normal)
+
+
+def check_distinct(planes, tolerance):
+    """Raise when two planes coincide: they would give the same contours twice."""
+    for i, a in enumerate(planes):
+        for j in range(i + 1, len(planes)):
+            b = planes[j]
+            parallel = abs(abs(float(np.dot(a.normal, b.normal))) - 1.0) < 1e-9
+            if parallel and abs(float(a.signed_distance(b.origin))) <= tolerance:
+                raise WireWBError("planes %d and %d coincide; remove one of them" % (i + 1, j + 1))

@@ -1,0 +1,2 @@
+# WireWorkbench console-mode entry point: FreeCAD runs it in freecadcmd too, so it
+# stays small and imports nothing heavy.  The package itself is on sys.path.

@@ -1,0 +1,51 @@
+"""What every WireWorkbench proxy shares: a type tag, no pickled state, properties added only if missing."""
+import FreeCAD as App
+
+
+class BaseProxy:
+    TYPE = ""
+
+    def __init__(self, obj):
+        obj.Proxy = self
+        self.ensure_properties(obj)
+
+    def ensure_properties(self, obj):
+        """Add missing properties; called on creation and on restore, so old documents still open."""
+
+    def onDocumentRestored(self, obj):
+        self.ensure_properties(obj)
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    # Python 3.11+ falls back on these when dumps/loads are absent (FreeCAD < 0.21 calls __getstate__)
+    __getstate__ = dumps
+
+    def __setstate__(self, state):
+        return None
+
+
+def add_property(obj, kind, name, group, doc, default=None, read_only=False, hidden=False):
+    if name in obj.PropertiesList:
+        return
+    obj.addProperty(kind, name, group, doc)
+    if default is not None:
+        setattr(obj, name, default)
+    mode = (1 if read_only else 0) | (2 if hidden else 0)
+    if mode:
+        obj.setEditorMode(name, mode)
+
+
+def is_type(obj, type_name):
+    proxy = getattr(obj, "Proxy", None)
+    return getattr(proxy, "TYPE", None) == type_name
+
+
+def attach_view_provider(obj, provider_name):
+    """Give obj its view provider when the GUI is up (headless documents need none)."""
+    if App.GuiUp:
+        from ..gui import view_providers
+        getattr(view_providers, provider_name)(obj.ViewObject)

@@ -1,0 +1,73 @@
+"""What the slicing commands do to a document, without any GUI (scripts, CLI, tests).
+
+Callers wrap these in a transaction; on a WireWBError they abort it, so a
+failed command leaves the document as it was.
+"""
+from ..cad import convert
+from ..cad.slicing import section_loops, shape_size
+from ..errors import WireWBError
+from ..geometry.planes import check_distinct
+from .base import is_type
+from .contour import make_contour
+from .slice_plane import SlicePlane, make_slice_plane, plane_of
+from .structure import make_structure
+
+
+def is_sliceable(obj):
+    if obj.isDerivedFrom("Mesh::Feature"):
+        return obj.Mesh.CountFacets > 0
+    shape = getattr(obj, "Shape", None)
+    return (shape is not None and not shape.isNull() and bool(shape.Faces)
+            and not is_type(obj, SlicePlane.TYPE))
+
+
+def add_slice_plane(source, plane=None):
+    """A SlicePlane through the source's centre (or at the given Plane)."""
+    if source is None or not is_sliceable(source):
+        raise WireWBError("select a mesh or a solid to slice (got %s)"
+                          % (source.Label if source is not None else "nothing"))
+    placement = convert.plane_placement(plane) if plane is not None else None
+    return make_slice_plane(source, placement)
+
+
+def planes_of_source(doc, source):
+    return [o for o in doc.Objects if is_type(o, SlicePlane.TYPE) and o.Source == source]
+
+
+def extract_contours(plane_objs, spacing=0.0):
+    """One Contour per loop of each plane's section, and a Structure with their crossings.
+
+    Returns (contours, structure or None when there are fewer than two contours, warnings).
+    """
+    if not plane_objs:
+        raise WireWBError("select slice planes (or the shape they cut); add one with 'Add slice plane'")
+    sources = {p.Source.Name: p.Source for p in plane_objs if p.Source is not None}
+    if len(sources) != 1:
+        raise WireWBError("the selected planes must all cut one shape (they cut %d)" % len(sources))
+    source = next(iter(sources.values()))
+    kind, data = convert.source_data(source)
+    size = shape_size(kind, data)
+    planes = [plane_of(p) for p in plane_objs]
+    check_distinct(planes, 1e-6 * size)
+    doc = source.Document
+    warnings, contours = [], []
+    for plane_obj, plane in zip(plane_objs, planes):
+        try:
+            loops = section_loops(kind, data, plane, size, min_loop_length=0.01 * size, warnings=warnings)
+        except WireWBError as exc:
+            raise WireWBError("%s: %s" % (plane_obj.Label, exc)) from None
+        for index, loop in enumerate(loops):
+            contour = make_contour(source, plane_obj, index, plane_objs, spacing)
+            contour.Label = "Contour %s.%d" % (plane_obj.Label, index + 1)
+            if not loop.closed:
+                warnings.append("%s is open (the mesh has a hole there); it is still a valid wire"
+                                % contour.Label)
+            contours.append(contour)
+    if not contours:
+        raise WireWBError("the planes give no usable contour: every loop was degenerate")
+    doc.recompute()
+    structure = make_structure(doc, contours) if len(contours) >= 2 else None
+    if structure is not None:
+        doc.recompute()
+        warnings.extend("touch: %s" % t for t in structure.Touches)
+    return contours, structure, warnings

@@ -1,0 +1,105 @@
+"""Structure (a group of Crossing objects) and Crossing: where two contours meet.
+
+A Crossing finds itself: the index-th crossing of its two contours, ordered
+along the line where their planes meet.  Objects are created by commands,
+never during a recompute; when a moved plane removes a crossing, that
+Crossing says so instead of silently pointing elsewhere.
+"""
+import FreeCAD as App
+import numpy as np
+import Part
+
+from ..errors import WireWBError
+from ..geometry.crossings import build_structure, find_crossings
+from .base import BaseProxy, add_property, attach_view_provider
+from .contour import contour_of
+
+
+def default_tolerance(contour_objs):
+    boxes = [c.Shape.BoundBox for c in contour_objs if not c.Shape.isNull()]
+    size = max((b.DiagonalLength for b in boxes), default=1.0)
+    return max(1e-6 * size, 1e-7)
+
+
+class Structure(BaseProxy):
+    TYPE = "WireWB::Structure"
+
+    def ensure_properties(self, obj):
+        add_property(obj, "App::PropertyLinkList", "Contours", "Structure", "Contours of the sculpture")
+        add_property(obj, "App::PropertyLength", "Tolerance", "Structure",
+                     "Two contours within this distance on their planes' common line cross", 1e-4)
+        add_property(obj, "App::PropertyInteger", "CrossingCount", "Structure",
+                     "Crossings found at the last recompute", 0, read_only=True)
+        add_property(obj, "App::PropertyStringList", "Touches", "Structure",
+                     "Contours that touch without crossing (reported, not counted)", [], read_only=True)
+
+    def execute(self, obj):
+        data = structure_data(obj)
+        obj.CrossingCount = len(data.crossings)
+        obj.Touches = ["contours %s near (%.3f, %.3f, %.3f), gap %.3g mm"
+                       % (t["contours"], *t["point"], t["gap"]) for t in data.touches]
+
+
+def structure_data(obj):
+    """The Structure's contours and crossings as plain data (contour ids are 1, 2, ... in order)."""
+    contours = [contour_of(c, k + 1) for k, c in enumerate(obj.Contours)]
+    return build_structure(contours, float(obj.Tolerance))
+
+
+class Crossing(BaseProxy):
+    TYPE = "WireWB::Crossing"
+
+    def ensure_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "ContourA", "Crossing", "First contour")
+        add_property(obj, "App::PropertyLink", "ContourB", "Crossing", "Second contour")
+        add_property(obj, "App::PropertyInteger", "Index", "Crossing",
+                     "Which crossing of these two contours, along their planes' common line", 0)
+        add_property(obj, "App::PropertyLength", "Tolerance", "Crossing", "Matching tolerance", 1e-4)
+        add_property(obj, "App::PropertyVector", "Point", "Crossing", "Crossing point x_c", read_only=True)
+
+    def execute(self, obj):
+        crossings = pair_crossings(obj.ContourA, obj.ContourB, float(obj.Tolerance))
+        if obj.Index >= len(crossings):
+            raise WireWBError("%s: contours %s and %s now cross %d time(s); extract the contours again"
+                              % (obj.Label, obj.ContourA.Label, obj.ContourB.Label, len(crossings)))
+        obj.Point = App.Vector(*crossings[obj.Index])
+        obj.Shape = Part.Vertex(obj.Point)
+
+
+def pair_crossings(contour_a, contour_b, tolerance):
+    """Crossing points of two contour objects, ordered along their planes' common line."""
+    a, b = contour_of(contour_a, 1), contour_of(contour_b, 2)
+    found, _ = find_crossings([a, b], tolerance)
+    direction = np.cross(a.plane.normal, b.plane.normal)
+    return sorted((f[2] for f in found), key=lambda p: float(p @ direction))
+
+
+def make_structure(doc, contour_objs, name="Structure"):
+    """A Structure group over the contours with one Crossing object per crossing found now."""
+    if len(contour_objs) < 2:
+        raise WireWBError("a structure needs at least two contours; select more contours or add a plane")
+    group = doc.addObject("App::DocumentObjectGroupPython", name)
+    Structure(group)
+    group.Contours = contour_objs
+    group.Tolerance = default_tolerance(contour_objs)
+    attach_view_provider(group, "ViewProviderStructure")
+    data = structure_data(group)
+    for (id_a, id_b), index in _indices_per_pair(data):
+        crossing = doc.addObject("Part::FeaturePython", "Crossing")
+        Crossing(crossing)
+        crossing.ContourA, crossing.ContourB = contour_objs[id_a - 1], contour_objs[id_b - 1]
+        crossing.Index = index
+        crossing.Tolerance = group.Tolerance
+        crossing.Label = "Crossing %s-%s #%d" % (crossing.ContourA.Label, crossing.ContourB.Label, index)
+        attach_view_provider(crossing, "ViewProviderCrossing")
+        group.addObject(crossing)
+    return group
+
+
+def _indices_per_pair(data):
+    """((contour a, contour b), k) numbering each pair's crossings 0, 1, ..."""
+    per_pair = {}
+    for crossing in data.crossings:
+        per_pair.setdefault(tuple(crossing.contours), 0)
+        yield tuple(crossing.contours), per_pair[tuple(crossing.contours)]
+        per_pair[tuple(crossing.contours)] += 1

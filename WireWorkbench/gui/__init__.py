@@ -1,0 +1,1 @@
+"""Commands, view providers and task panels.  Nothing here computes geometry."""

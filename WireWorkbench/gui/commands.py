@@ -1,0 +1,103 @@
+"""The workbench's commands.  Each runs its work in one transaction and aborts
+it on a WireWBError, so a failed command leaves the document as it was."""
+import FreeCAD as App
+import FreeCADGui as Gui
+
+from ..errors import WireWBError
+from .view_providers import icon
+
+
+def report_error(title, message):
+    """Show a user error in a dialog and the report view."""
+    App.Console.PrintError("WireWorkbench: %s: %s\n" % (title, message))
+    from PySide import QtGui
+    QtGui.QMessageBox.warning(Gui.getMainWindow(), "WireWorkbench: " + title, message)
+
+
+def run_in_transaction(title, work):
+    """Run work(doc) inside an undoable transaction; abort it on a user error."""
+    doc = App.ActiveDocument
+    if doc is None:
+        report_error(title, "open or create a document first")
+        return None
+    doc.openTransaction(title)
+    try:
+        result = work(doc)
+    except WireWBError as exc:
+        doc.abortTransaction()
+        doc.recompute()
+        report_error(title, str(exc))
+        return None
+    except Exception:
+        doc.abortTransaction()
+        raise
+    doc.commitTransaction()
+    return result
+
+
+class BaseCommand:
+    NAME = ""
+    MENU = ""
+    TIP = ""
+
+    def GetResources(self):
+        return {"Pixmap": icon(self.NAME), "MenuText": self.MENU, "ToolTip": self.TIP}
+
+    def IsActive(self):
+        return App.ActiveDocument is not None
+
+
+class AddSlicePlane(BaseCommand):
+    NAME = "WireWB_AddSlicePlane"
+    MENU = "Add slice plane"
+    TIP = "Add a plane through the selected mesh or solid; move it with its Placement"
+
+    def Activated(self):
+        from ..features.operations import add_slice_plane
+        selection = Gui.Selection.getSelection()
+
+        def work(doc):
+            if not selection:
+                raise WireWBError("select a mesh or a solid first")
+            plane = add_slice_plane(selection[0])
+            doc.recompute()
+            return plane
+        plane = run_in_transaction(self.MENU, work)
+        if plane is not None:
+            Gui.Selection.clearSelection()
+            Gui.Selection.addSelection(plane)
+
+
+class ExtractContours(BaseCommand):
+    NAME = "WireWB_ExtractContours"
+    MENU = "Extract contours"
+    TIP = "One contour per loop of each selected plane's section, and their crossings"
+
+    def Activated(self):
+        from ..features.base import is_type
+        from ..features.operations import extract_contours, planes_of_source
+        from ..features.slice_plane import SlicePlane
+        selection = Gui.Selection.getSelection()
+
+        def work(doc):
+            planes = [o for o in selection if is_type(o, SlicePlane.TYPE)]
+            if not planes and selection:   # the shape itself: all its planes
+                planes = planes_of_source(doc, selection[0])
+            contours, structure, warnings = extract_contours(planes)
+            for warning in warnings:
+                App.Console.PrintWarning("WireWorkbench: %s\n" % warning)
+            App.Console.PrintMessage("WireWorkbench: %d contours, %d crossings\n"
+                                     % (len(contours), structure.CrossingCount if structure else 0))
+            for plane in planes:
+                plane.Visibility = False
+            return contours
+        run_in_transaction(self.MENU, work)
+
+
+COMMANDS = [AddSlicePlane, ExtractContours]
+
+
+def register():
+    for command in COMMANDS:
+        Gui.addCommand(command.NAME, command())
+    return [command.NAME for command in COMMANDS]

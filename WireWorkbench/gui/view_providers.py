@@ -1,0 +1,74 @@
+"""View providers: how each WireWorkbench object looks in the 3D view and the tree."""
+import os
+
+from .. import ICONS
+
+PALETTE = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56),
+           (0.93, 0.69, 0.13), (0.30, 0.75, 0.93), (0.64, 0.08, 0.18), (0.25, 0.25, 0.25)]
+
+
+def icon(name):
+    return os.path.join(ICONS, name + ".svg")
+
+
+class BaseViewProvider:
+    ICON = "WireWorkbench"
+
+    def __init__(self, vobj):
+        vobj.Proxy = self
+        self.setup(vobj)
+
+    def setup(self, vobj):
+        """Set display defaults once, when the object is created."""
+
+    def attach(self, vobj):
+        self.Object = vobj.Object
+
+    def getIcon(self):
+        return icon(self.ICON)
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    __getstate__ = dumps
+
+    def __setstate__(self, state):
+        return None
+
+
+class ViewProviderSlicePlane(BaseViewProvider):
+    ICON = "WireWB_AddSlicePlane"
+
+    def setup(self, vobj):
+        vobj.ShapeColor = (0.55, 0.70, 0.95)
+        vobj.Transparency = 75
+        vobj.LineColor = (0.20, 0.35, 0.75)
+
+
+class ViewProviderContour(BaseViewProvider):
+    ICON = "WireWB_ExtractContours"
+
+    def setup(self, vobj):
+        plane = vobj.Object.SlicePlane
+        index = plane.Document.Objects.index(plane) if plane is not None else 0
+        vobj.LineColor = PALETTE[index % len(PALETTE)]
+        vobj.LineWidth = 4.0
+        vobj.PointSize = 3.0
+
+
+class ViewProviderStructure(BaseViewProvider):
+    ICON = "WireWB_Structure"
+
+    def claimChildren(self):
+        return list(self.Object.Group)
+
+
+class ViewProviderCrossing(BaseViewProvider):
+    ICON = "WireWB_Crossing"
+
+    def setup(self, vobj):
+        vobj.PointColor = (0.90, 0.10, 0.10)
+        vobj.PointSize = 10.0
