@@ -1,0 +1,210 @@
+"""The wire bending setting of Tune-It section 3.1: segments, constraints, bend program.
+
+A machine makes two kinds of bending segments: line segments (feed, then a
+flexion bend at the pin) and circular segments (interpolated bending: bend,
+hold the pin and keep feeding; below the radius R_min the machine cannot
+hold an arc and makes it by *strike bending*, small flexion bends every L_in
+of feed).  The three manufacturing constraints of 3.1:
+
+- minimal length: every line segment is at least L_min long;
+- bending angle range: every bend between consecutive segments is within
+  [-alpha_max, alpha_max];
+- G1 line segment: every circular segment is preceded by a line segment
+  tangent to it (the arc starts where the pin already holds the wire).
+
+Strike bending also needs each strike, of angle L_in / r, within alpha_max,
+which bounds the tightest arc at L_in / alpha_max.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import WireWBError
+from ..fabrication.bend_program import BendProgram, Step
+
+TANGENT_TOLERANCE_DEG = 1e-6   # a joint turning less than this is G1 (no bend)
+
+
+@dataclass(frozen=True)
+class BendingMachine:
+    """The machine parameters the fitting needs (Tune-It 6.1 names)."""
+    name: str
+    dimensions: int
+    min_line_mm: float        # L_min
+    min_radius_mm: float      # R_min: tighter arcs are strike-bent
+    strike_increment_mm: float  # L_in
+    max_bend_deg: float       # alpha_max
+
+    @classmethod
+    def from_profile(cls, machine):
+        if not 0 < machine.max_bend_deg <= 180:
+            raise WireWBError("machine profile '%s': max_bend_deg must be in (0, 180], got %g"
+                              % (machine.name, machine.max_bend_deg))
+        if machine.strike_increment_mm <= 0:
+            raise WireWBError("machine profile '%s': strike_increment_mm must be positive"
+                              % machine.name)
+        return cls(machine.name, machine.dimensions, machine.min_feed_mm, machine.min_radius_mm,
+                   machine.strike_increment_mm, machine.max_bend_deg)
+
+    @property
+    def min_strike_radius_mm(self):
+        return self.strike_increment_mm / math.radians(self.max_bend_deg)
+
+    def arc_method(self, radius_mm):
+        return "strike" if radius_mm < self.min_radius_mm else "interpolated"
+
+
+@dataclass
+class Segment:
+    """One bending segment of a fitted chain, between input vertices."""
+    kind: str                  # "line" or "arc"
+    first: int                 # index of the input vertex it starts at
+    last: int                  # index of the input vertex it ends at
+    start: np.ndarray
+    end: np.ndarray
+    tangent_in: np.ndarray     # unit heading at the start
+    tangent_out: np.ndarray    # unit heading at the end
+    length: float
+    error: float               # fitting error E over the traversed input (mm)
+    radius: float = 0.0        # arcs only
+    centre: np.ndarray = None
+    axis: np.ndarray = None    # the arc turns counter-clockwise about it
+    sweep_deg: float = 0.0
+    method: str = ""           # arcs: interpolated or strike
+    strikes: int = 0           # strike-bent arcs: number of L_in strikes
+
+    def to_json(self):
+        data = {"type": self.kind, "start": _list(self.start), "end": _list(self.end),
+                "length": self.length, "radius": None, "center": None,
+                "first_point": self.first, "last_point": self.last, "error": self.error}
+        if self.kind == "arc":
+            data.update(radius=self.radius, center=_list(self.centre), angle=self.sweep_deg,
+                        method=self.method)
+            if self.method == "strike":
+                data["strikes"] = self.strikes
+        return data
+
+
+def _list(vector):
+    return [float(v) for v in vector]
+
+
+def _angle_deg(u, v):
+    return math.degrees(math.atan2(np.linalg.norm(np.cross(u, v)), float(np.dot(u, v))))
+
+
+def bend_angles(chain):
+    """Unsigned bend angle (deg) at each joint between consecutive segments."""
+    return [_angle_deg(a.tangent_out, b.tangent_in) for a, b in zip(chain, chain[1:])]
+
+
+def violations(chain, machine, eps=None):
+    """What in a chain a machine cannot make (3.1), one message per problem."""
+    found = []
+    for index, seg in enumerate(chain):
+        if seg.kind == "line" and seg.length < machine.min_line_mm - 1e-9:
+            found.append("segment %d: line of %.3f mm is shorter than L_min %.3g mm"
+                         % (index, seg.length, machine.min_line_mm))
+        if seg.kind == "arc":
+            before = chain[index - 1] if index else None
+            if before is None or before.kind != "line" or \
+                    _angle_deg(before.tangent_out, seg.tangent_in) > TANGENT_TOLERANCE_DEG:
+                found.append("segment %d: arc has no G1 line before it" % index)
+            if seg.radius < machine.min_strike_radius_mm:
+                found.append("segment %d: arc radius %.3f mm is below the strike-bending limit "
+                             "%.3f mm" % (index, seg.radius, machine.min_strike_radius_mm))
+        if eps is not None and seg.error > eps + 1e-9:
+            found.append("segment %d: fitting error %.3f mm exceeds epsilon %.3g mm"
+                         % (index, seg.error, eps))
+    for index, angle in enumerate(bend_angles(chain)):
+        if angle > machine.max_bend_deg + 1e-9:
+            found.append("bend %d: %.2f deg exceeds alpha_max %.3g deg"
+                         % (index + 1, angle, machine.max_bend_deg))
+    return found
+
+
+def _signed_turn(normal, target, heading):
+    """Angle (deg) that rotates unit normal onto target about heading (right-hand rule)."""
+    return math.degrees(math.atan2(float(np.dot(np.cross(normal, target), heading)),
+                                   float(np.dot(normal, target))))
+
+
+def _first_plane_normal(chain):
+    """The bend-plane normal of the first bend or arc, so the program needs no
+    rotation before it; any normal to the heading when the chain is straight."""
+    heading = chain[0].tangent_in
+    for before, seg in zip([None] + chain, chain):
+        if seg.kind == "arc":
+            return seg.axis
+        if before is not None:
+            axis = np.cross(before.tangent_out, seg.tangent_in)
+            if np.linalg.norm(axis) > 1e-9:
+                return axis / np.linalg.norm(axis)
+    helper = np.eye(3)[int(np.argmin(np.abs(heading)))]
+    axis = np.cross(heading, helper)
+    return axis / np.linalg.norm(axis)
+
+
+@dataclass
+class Placement:
+    """Where the program's frame sits in the input's frame: world = origin + rotation @ p."""
+    origin: np.ndarray
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+
+    def to_world(self, points):
+        return self.origin + np.asarray(points) @ self.rotation.T
+
+
+def bend_program(chain, machine, material="steel-3mm", diameter=3.0, name=""):
+    """The bend program that makes a chain, and its placement in the input frame.
+
+    The program frame starts at the chain's start, heading along its first
+    segment, bend plane normal to the first bend's axis.  Per joint: rotate the
+    wire about its axis so the bend plane contains both headings (of the two
+    opposite normals, the one needing the smaller rotation), then bend; a G1
+    joint (line into arc) has no bend.  An arc is an ``arc`` step after the
+    rotation into its plane; method "strike" below R_min.  A 2D machine cannot
+    rotate the wire: a chain that would need it raises WireWBError.
+    """
+    if not chain:
+        raise WireWBError("nothing to bend: the fitted chain is empty")
+    heading = chain[0].tangent_in
+    normal = _first_plane_normal(chain)
+    placement = Placement(chain[0].start.copy(),
+                          np.column_stack([heading, np.cross(normal, heading), normal]))
+    steps = []
+
+    def turn_plane(axis):
+        """Rotate the frame so its normal is +axis or -axis; return the sign used."""
+        nonlocal normal
+        options = [(_signed_turn(normal, sign * axis, heading), sign) for sign in (1.0, -1.0)]
+        rotation, sign = min(options, key=lambda item: abs(item[0]))
+        if abs(rotation) > 1e-9:
+            if machine.dimensions == 2:
+                raise WireWBError("the wire is not planar (it needs a %.1f deg rotation of the "
+                                  "bend plane) but machine '%s' is a 2D bender: pick a 3D "
+                                  "machine" % (rotation, machine.name))
+            steps.append(Step("rotate", angle=rotation))
+        normal = sign * axis
+        return sign
+
+    for index, seg in enumerate(chain):
+        if index:
+            axis = np.cross(heading, seg.tangent_in)
+            turn = _angle_deg(heading, seg.tangent_in)
+            if turn > TANGENT_TOLERANCE_DEG:
+                sign = turn_plane(axis / np.linalg.norm(axis))
+                steps.append(Step("bend", angle=sign * turn))
+            heading = seg.tangent_in
+        if seg.kind == "line":
+            steps.append(Step("feed", length=seg.length))
+        else:
+            sign = turn_plane(seg.axis)
+            steps.append(Step("arc", length=seg.length, angle=sign * seg.sweep_deg,
+                              method=seg.method))
+        heading = seg.tangent_out
+    steps.append(Step("cut"))
+    program = BendProgram(steps=steps, material=material, diameter=diameter,
+                          machine=machine.name, name=name)
+    return program, placement

@@ -1,0 +1,166 @@
+"""Fit any wire with fabricable lines and arcs: the entry point of Tune-It section 4.
+
+``fit_wire(points, closed, machine, eps, method)`` checks the input, opens a
+closed wire at its sharpest corner (the wire is bent as one open piece whose
+ends meet there, so that joint is never a machine bend), selects the chain
+(segmentation.dp_chain, or the paper's two-step baseline), measures the
+fitting errors against every input point and writes the bend program
+(bending_setting.bend_program).  The features, the GUI and the CLI call this.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import WireWBError
+from . import segmentation
+from .bending_setting import BendingMachine, Placement, bend_angles, bend_program, violations
+from .primitives import point_segment_distance
+
+METHODS = ("dp", "baseline")
+CUSP_DEG = 179.0   # a turn sharper than this doubles the wire back on itself
+
+
+@dataclass
+class FitResult:
+    segments: list                  # bending_setting.Segment, in wire order
+    program: object                 # fabrication.bend_program.BendProgram
+    placement: Placement            # program frame -> input frame
+    max_error: float                # mm, over every input point
+    mean_error: float               # mm (Table 1's E_fit)
+    energy: float                   # eq. (1)-style energy of the chain
+    method: str
+    eps: float
+    machine: str
+    problems: list = field(default_factory=list)   # constraints broken (baseline only)
+    timings: dict = field(default_factory=dict)
+    point_errors: np.ndarray = None
+
+    @property
+    def counts(self):
+        lines = sum(1 for s in self.segments if s.kind == "line")
+        return {"segments": len(self.segments), "lines": lines, "arcs": len(self.segments) - lines}
+
+    @property
+    def feasible(self):
+        return not self.problems
+
+    def bend_angles(self):
+        return bend_angles(self.segments)
+
+    def to_json(self):
+        """The JSON of the CLI contract (plus fit diagnostics)."""
+        return {"segments": [s.to_json() for s in self.segments],
+                "program": self.program.to_json(),
+                "max_error": self.max_error, "mean_error": self.mean_error,
+                "counts": self.counts,
+                "method": self.method, "eps": self.eps, "machine": self.machine,
+                "energy": self.energy, "fabricable": self.feasible, "problems": self.problems,
+                "placement": {"origin": [float(v) for v in self.placement.origin],
+                              "rotation": self.placement.rotation.tolist()},
+                "timings_s": self.timings}
+
+
+def as_points(points):
+    """(n, 3) float array from 2D or 3D points; WireWBError if malformed."""
+    try:
+        array = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise WireWBError("wire points must be numbers (x, y) or (x, y, z)") from None
+    if array.ndim != 2 or array.shape[1] not in (2, 3):
+        raise WireWBError("wire points must be a list of (x, y) or (x, y, z), got shape %s"
+                          % (array.shape,))
+    if not np.all(np.isfinite(array)):
+        raise WireWBError("wire points contain NaN or infinite coordinates")
+    if array.shape[1] == 2:
+        array = np.column_stack([array, np.zeros(len(array))])
+    return array
+
+
+def check_wire(points, closed):
+    """Reject what no fitting should paper over: too few points, repeated
+    points (zero-length edges), a wire that doubles back (a cusp), a closed
+    wire with all points on one line."""
+    count = len(points)
+    if count < (3 if closed else 2):
+        raise WireWBError("a%s wire needs at least %d points, got %d"
+                          % (" closed" if closed else "n open", 3 if closed else 2, count))
+    ring = np.vstack([points, points[:1]]) if closed else points
+    edges = np.diff(ring, axis=0)
+    lengths = np.linalg.norm(edges, axis=1)
+    scale = max(float(np.ptp(points, axis=0).max()), 1e-300)
+    zero = np.nonzero(lengths <= 1e-9 * scale)[0]
+    if zero.size:
+        i = int(zero[0])
+        raise WireWBError("points %d and %d repeat the same position (%.4g, %.4g, %.4g): a "
+                          "zero-length edge; remove the repeated point"
+                          % (i, (i + 1) % count, *points[i]))
+    heading = edges / lengths[:, None]
+    pairs = zip(heading, np.roll(heading, -1, axis=0)) if closed else zip(heading[:-1], heading[1:])
+    for index, (before, after) in enumerate(pairs):
+        turn = math.degrees(math.acos(float(np.clip(np.dot(before, after), -1.0, 1.0))))
+        if turn > CUSP_DEG:
+            vertex = (index + 1) % count
+            raise WireWBError("the wire doubles back on itself at point %d (%.4g, %.4g, %.4g), "
+                              "a cusp turning %.1f deg: no bend can make it; split the wire "
+                              "there or round the tip" % (vertex, *points[vertex], turn))
+    centred = points - points.mean(axis=0)
+    if closed and np.linalg.svd(centred, compute_uv=False)[1] <= 1e-9 * scale * math.sqrt(count):
+        raise WireWBError("the closed wire has all its points on one straight line: it has no "
+                          "area to enclose; give it as an open wire")
+
+
+def open_at_sharpest_corner(points):
+    """A closed wire as an open vertex sequence p_0 .. p_n = p_0 starting at
+    its sharpest turn; returns (vertices, index of p_0 in the input)."""
+    before = points - np.roll(points, 1, axis=0)
+    after = np.roll(points, -1, axis=0) - points
+    cosines = np.einsum("ij,ij->i", before, after) / (
+        np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1))
+    start = int(np.argmin(cosines))
+    order = np.r_[np.arange(start, len(points)), np.arange(start + 1)]
+    return points[order], start
+
+
+def chain_distances(points, chain):
+    """Distance of each point to the nearest point of the fitted chain."""
+    best = np.full(len(points), np.inf)
+    lines = [s for s in chain if s.kind == "line"]
+    if lines:
+        starts = np.array([s.start for s in lines])
+        ends = np.array([s.end for s in lines])
+        best = np.minimum(best, point_segment_distance(points, starts, ends).min(axis=0))
+    for seg in (s for s in chain if s.kind == "arc"):
+        arcs, _ = segmentation.g1_arcs(seg.start, seg.tangent_in, seg.end[None])
+        best = np.minimum(best, arcs.distance(points)[0])
+    return best
+
+
+def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp",
+             material="steel-3mm", diameter=3.0, name=""):
+    """Fit a wire (points in mm) with a fabricable chain; see the module docstring.
+
+    ``machine`` is a profile name, a profiles.Machine or a BendingMachine.
+    Raises WireWBError for bad input or when no fabricable chain meets eps.
+    """
+    if isinstance(machine, str):
+        from ..profiles import load_machine
+        machine = load_machine(machine)
+    if not isinstance(machine, BendingMachine):
+        machine = BendingMachine.from_profile(machine)
+    if method not in METHODS:
+        raise WireWBError("unknown fitting method '%s': use %s" % (method, " or ".join(METHODS)))
+    if not (isinstance(eps, (int, float)) and math.isfinite(eps) and eps > 0):
+        raise WireWBError("epsilon must be a positive number of mm, got %r" % (eps,))
+    points = as_points(points)
+    check_wire(points, closed)
+    vertices = open_at_sharpest_corner(points)[0] if closed else points
+    select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
+    selection = select(vertices, machine, float(eps))
+    chain = selection.chain
+    errors = chain_distances(points, chain)
+    program, placement = bend_program(chain, machine, material, diameter, name)
+    problems = selection.problems if method == "baseline" else violations(chain, machine, eps)
+    return FitResult(chain, program, placement, float(errors.max()), float(errors.mean()),
+                     selection.energy, method, float(eps), machine.name, problems,
+                     dict(selection.timings), errors)

@@ -1,0 +1,170 @@
+"""Line and arc bending segments and their fitting errors (Tune-It, section 4 and Appendix C).
+
+Every primitive here has its end points on input vertices, so consecutive
+segments of a chain share end points exactly (G0 by construction):
+
+- a *line* is the chord p_a -> p_b;
+- a *G1 arc* starts at p_a tangent to a given direction (the preceding line's)
+  and ends at p_b: start point, start tangent and end point fix the circle
+  (also in 3D: its plane is spanned by the tangent and the chord);
+- a *free arc* is the circle through p_a, a middle vertex and p_b, used only by
+  the paper's unconstrained labeling (the baseline), which ignores G1.
+
+The fitting error E of a segment over the input vertices it traverses is the
+paper's "largest distance from the fitted segment to the traversed input":
+for a line, the largest distance of the interior vertices to the chord (the
+distance to a segment is convex, so no point of the input polyline between
+them is farther); for an arc, the largest of the vertex distances and, per
+input edge, the sagitta of the arc piece over that edge (how far the arc
+bulges away from the straight input edge).  An arc whose vertices do not
+advance monotonically along it (it would loop) gets an infinite error.
+
+All functions are vectorised over many end vertices at once: ``ends`` is an
+index array, and the result has one row per end vertex.
+"""
+import numpy as np
+
+TINY = 1e-12
+
+
+def _unit(vectors):
+    norms = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return vectors / np.maximum(norms, TINY)
+
+
+def point_segment_distance(points, starts, ends):
+    """Distances (J, M) of points (M, 3) to the segments starts (J, 3) -> ends (J, 3)."""
+    direction = ends - starts
+    length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), TINY)
+    rel = points[None, :, :] - starts[:, None, :]
+    along = np.clip(np.einsum("jmk,jk->jm", rel, direction) / length2[:, None], 0.0, 1.0)
+    foot = starts[:, None, :] + along[..., None] * direction[:, None, :]
+    return np.linalg.norm(points[None, :, :] - foot, axis=-1)
+
+
+def line_errors(points, start, ends):
+    """Fitting errors and interior distances of the chords p_start -> p_e for e in ends.
+
+    Returns (errors (J,), distances (J, W)) where W = max(ends) - start - 1 and
+    distances[j, m] is the distance of vertex start+1+m to chord j, zero for
+    vertices beyond that chord's end.
+    """
+    width = int(ends.max()) - start - 1
+    if width <= 0:
+        return np.zeros(len(ends)), np.zeros((len(ends), 0))
+    interior = points[start + 1:start + 1 + width]
+    dist = point_segment_distance(interior, np.repeat(points[start][None], len(ends), 0),
+                                  points[ends])
+    inside = np.arange(width)[None, :] < (ends - start - 1)[:, None]
+    dist = np.where(inside, dist, 0.0)
+    return dist.max(axis=1), dist
+
+
+class Arcs:
+    """A batch of circular arcs: centre, radius, axis w (the arc turns its
+    heading counter-clockwise about w), start point, start tangent t, inward
+    normal n (t, n, w right-handed), sweep angle in radians."""
+
+    def __init__(self, centre, radius, axis, start, tangent, inward, sweep):
+        self.centre, self.radius, self.axis = centre, radius, axis
+        self.start, self.tangent, self.inward, self.sweep = start, tangent, inward, sweep
+
+    def angle_of(self, points):
+        """Angular position (J, M) of points about each arc's centre, measured
+        from the start in the direction of travel, in [0, 2 pi)."""
+        rel = points[None, :, :] - self.centre[:, None, :]
+        along_start = -np.einsum("jmk,jk->jm", rel, self.inward)
+        along_tangent = np.einsum("jmk,jk->jm", rel, self.tangent)
+        return np.mod(np.arctan2(along_tangent, along_start), 2 * np.pi)
+
+    def distance(self, points, angles=None):
+        """Distances (J, M) of points (M, 3) to each arc (not the full circle)."""
+        rel = points[None, :, :] - self.centre[:, None, :]
+        height = np.einsum("jmk,jk->jm", rel, self.axis)
+        planar = rel - height[..., None] * self.axis[:, None, :]
+        radial = np.linalg.norm(planar, axis=-1)
+        on_circle = np.hypot(height, radial - self.radius[:, None])
+        if angles is None:
+            angles = self.angle_of(points)
+        to_start = np.linalg.norm(points[None, :, :] - self.start[:, None, :], axis=-1)
+        to_end = np.linalg.norm(points[None, :, :] - self.point_at(self.sweep)[:, None, :], axis=-1)
+        return np.where(angles <= self.sweep[:, None], on_circle, np.minimum(to_start, to_end))
+
+    def point_at(self, angle):
+        """Points (J, 3) at the given angle (J,) along each arc."""
+        radial = -np.cos(angle)[:, None] * self.inward + np.sin(angle)[:, None] * self.tangent
+        return self.centre + self.radius[:, None] * radial
+
+    def tangent_at(self, angle):
+        return np.cos(angle)[:, None] * self.tangent + np.sin(angle)[:, None] * self.inward
+
+    def take(self, index):
+        return Arcs(*(getattr(self, k)[index] for k in
+                      ("centre", "radius", "axis", "start", "tangent", "inward", "sweep")))
+
+
+def g1_arcs(start_point, tangent, end_points):
+    """Arcs starting at start_point along the unit tangent and ending at each
+    end point.  Returns (arcs, valid): end points on the tangent line have no
+    such circle (valid False; their fields are placeholders)."""
+    chord = end_points - start_point
+    normal = chord - np.outer(chord @ tangent, tangent)
+    offset = np.linalg.norm(normal, axis=1)
+    valid = offset > 1e-9 * np.maximum(np.linalg.norm(chord, axis=1), TINY)
+    offset = np.where(valid, offset, 1.0)
+    inward = normal / offset[:, None]
+    radius = np.einsum("ij,ij->i", chord, chord) / (2.0 * offset)
+    centre = start_point + radius[:, None] * inward
+    count = len(end_points)
+    tangents = np.repeat(tangent[None], count, 0)
+    axis = np.cross(tangents, inward)
+    arcs = Arcs(centre, radius, axis, np.repeat(start_point[None], count, 0), tangents,
+                inward, np.zeros(count))
+    arcs.sweep = arcs.angle_of(end_points)[np.arange(count), np.arange(count)]
+    return arcs, valid & (arcs.sweep > 1e-9)
+
+
+def three_point_arcs(starts, middles, ends):
+    """Arcs through start, middle and end (each (J, 3)), travelling start -> middle -> end.
+    Returns (arcs, valid); collinear triples are not valid."""
+    a, b = middles - starts, ends - starts
+    axis_raw = np.cross(a, b)
+    area2 = np.einsum("ij,ij->i", axis_raw, axis_raw)
+    valid = area2 > 1e-18 * np.maximum(np.einsum("ij,ij->i", b, b), TINY) ** 2
+    area2 = np.where(valid, area2, 1.0)
+    # circumcentre relative to start: (|a|^2 b x (a x b) + |b|^2 (a x b) x a) / (2 |a x b|^2)
+    centre_rel = (np.einsum("ij,ij->i", a, a)[:, None] * np.cross(b, axis_raw)
+                  + np.einsum("ij,ij->i", b, b)[:, None] * np.cross(axis_raw, a)) / (2 * area2[:, None])
+    centre = starts + centre_rel
+    radius = np.linalg.norm(centre_rel, axis=1)
+    axis = _unit(axis_raw)
+    inward = _unit(centre_rel)
+    tangent = np.cross(axis, -inward)
+    arcs = Arcs(centre, radius, axis, starts.copy(), tangent, inward, np.zeros(len(starts)))
+    count = len(starts)
+    arcs.sweep = arcs.angle_of(ends)[np.arange(count), np.arange(count)]
+    return arcs, valid
+
+
+def arc_errors(points, start, ends, arcs):
+    """Fitting errors (J,) and interior vertex distances (J, W) of arcs from
+    vertex ``start`` to each vertex of ``ends`` (see the module docstring)."""
+    width = int(ends.max()) - start
+    span = points[start:start + width + 1]           # vertices start .. max(end)
+    angles = arcs.angle_of(span)
+    dist = arcs.distance(span, angles)
+    offsets = np.arange(width + 1)[None, :]
+    last = (ends - start)[:, None]
+    # the end vertex sits at the sweep exactly (it defines it)
+    angles = np.where(offsets == last, arcs.sweep[:, None], angles)
+    angles[:, 0] = 0.0
+    step = np.diff(angles, axis=1)                   # angle swept over each input edge
+    edge_inside = offsets[:, 1:] <= last
+    monotone = np.all((step > 0) | ~edge_inside, axis=1)
+    sagitta = arcs.radius[:, None] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0))
+    sagitta = np.where(edge_inside, sagitta, 0.0)
+    interior = (offsets > 0) & (offsets < last)
+    dist = np.where(interior, dist, 0.0)
+    errors = np.maximum(dist.max(axis=1), sagitta.max(axis=1))
+    errors = np.where(monotone, errors, np.inf)
+    return errors, dist[:, 1:]
