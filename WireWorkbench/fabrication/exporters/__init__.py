@@ -1,0 +1,59 @@
+"""Machine programs from bend programs: one module per firmware dialect.
+
+Each format module has NAME, DESCRIPTION, EXTENSION, PROTOCOL (how the serial
+sender talks to it: "grbl", "line", "timed", or "" for files that are not
+streamed), ``settings(machine)``, ``lines(program, machine, start_step)`` (the
+job as tagged Lines, for the sender), ``render(program, machine, header,
+timestamp)`` (the file: str, or bytes for a binary protocol) and
+``parse(data, machine)`` (the file back into operations, for round trips and
+dry runs).  All are stateless: they validate, compute and return.
+
+The GUI and CLI use only ``FORMATS``, ``export_program`` and ``parse_program``.
+"""
+from ...errors import WireWBError
+from ...profiles import Machine, load_machine
+from . import common, diwire_ascii, diwire_binary, fabmo, grbl, htm, lra
+
+MODULES = {module.NAME: module for module in (grbl, fabmo, diwire_ascii, htm, diwire_binary, lra)}
+
+# name -> (description, file extension), for file dialogs and --format choices
+FORMATS = {name: (module.DESCRIPTION, module.EXTENSION) for name, module in MODULES.items()}
+
+
+def module_for(format_name):
+    try:
+        return MODULES[format_name]
+    except KeyError:
+        raise WireWBError("unknown machine format '%s'; known: %s"
+                          % (format_name, ", ".join(MODULES))) from None
+
+
+def machine_profile(machine):
+    return machine if isinstance(machine, Machine) else load_machine(machine)
+
+
+def export_program(program, format_name, machine, header=True, timestamp=None):
+    """The program as the text (str) or bytes of one format, for one machine profile.
+
+    ``machine`` is a Machine or a profile name.  ``timestamp`` (a string) goes
+    into the header only when given, so that output is reproducible by default.
+    Raises WireWBError naming the step for any limit the program breaks.
+    """
+    return module_for(format_name).render(program, machine_profile(machine), header=header,
+                                          timestamp=timestamp)
+
+
+def job_lines(program, format_name, machine, start_step=0):
+    """The Lines a sender streams, from ``start_step`` on."""
+    if not 0 <= start_step < len(program.steps):
+        raise WireWBError("cannot start at step %d: the program has steps 0 to %d"
+                          % (start_step, len(program.steps) - 1))
+    return module_for(format_name).lines(program, machine_profile(machine), start_step)
+
+
+def parse_program(data, format_name, machine, template=None):
+    """A file of one format back into a BendProgram (springback removed)."""
+    module = module_for(format_name)
+    profile = machine_profile(machine)
+    return common.program_from_ops(module.parse(data, profile), profile, template,
+                                   compensated=module is not lra)

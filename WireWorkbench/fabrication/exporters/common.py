@@ -1,0 +1,314 @@
+"""What every exporter shares: the job line, machine-level operations, limits, settings.
+
+A bend program (DESIGN.md) says what the wire must end up as.  An exporter
+turns it, for one machine profile, into the commands of one firmware.  The
+steps in between are the same for every format and live here:
+
+- ``machine_ops`` checks the program against the machine's limits (a feed
+  shorter than ``min_feed_mm``, a bend beyond ``max_bend_deg``, an arc tighter
+  than ``min_radius_mm``, a rotation on a 2D machine) and raises a WireWBError
+  naming the step; nothing is ever clamped.  It expands arcs into the feed and
+  bend pieces a rotary bender makes (Tune-It 3.1: strike bending in steps of
+  ``strike_increment_mm``, interpolated arcs in pieces of ``arc_segment_deg``)
+  and applies the springback compensation of the profile.
+- ``Line`` is one command on the wire, tagged with the program step it makes,
+  so the serial sender can report and resume by step.
+- ``format_settings`` reads and validates a format's block of the profile,
+  ``"exporters": {"<format>": {...}}``, against the format's defaults.
+"""
+import math
+import re
+from dataclasses import dataclass
+
+from ...errors import WireWBError
+
+SETUP = -1   # step index of lines that prepare the machine rather than make a step
+
+
+@dataclass(frozen=True)
+class Line:
+    """One command for the controller.
+
+    ``data`` is what goes on the wire (bytes); ``text`` is its readable form.
+    ``step`` is the index of the bend-program step the line helps make
+    (SETUP for preamble and postamble).  ``pause`` marks an operator action
+    (cut the wire and reload): GRBL and FabMo get an M0 there, firmwares
+    without a pause command get nothing and the sender waits for the operator.
+    ``ack`` is the regular expression of the reply that acknowledges the line,
+    ``ack_done`` whether that reply means the motion finished (otherwise it only
+    confirms receipt), ``seconds`` the expected duration of the motion.
+    """
+    text: str
+    step: int
+    data: bytes = b""
+    pause: bool = False
+    ack: str = ""
+    ack_done: bool = False
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class MachineOp:
+    """A feed, bend, rotate or cut as the machine makes it (springback applied)."""
+    op: str
+    value: float     # mm for feed; commanded degrees for bend and rotate; 0 for cut
+    step: int        # index of the bend-program step it belongs to
+
+
+def format_settings(machine, format_name, defaults, validators=None):
+    """The profile's block for one format merged over ``defaults``, type-checked.
+
+    Unknown keys are refused so that a misspelt key does not silently fall back
+    to a default.  ``validators`` maps a key to a function(value) -> message or None.
+    """
+    block = machine.extra.get("exporters", {})
+    if not isinstance(block, dict):
+        raise WireWBError("machine profile '%s': 'exporters' must be an object" % machine.name)
+    own = block.get(format_name, {})
+    if not isinstance(own, dict):
+        raise WireWBError("machine profile '%s': exporters.%s must be an object"
+                          % (machine.name, format_name))
+    unknown = sorted(set(own) - set(defaults))
+    if unknown:
+        raise WireWBError("machine profile '%s': unknown key(s) %s in exporters.%s; known: %s"
+                          % (machine.name, ", ".join(unknown), format_name, ", ".join(sorted(defaults))))
+    settings = dict(defaults)
+    for key, value in own.items():
+        expected = defaults[key]
+        if isinstance(expected, bool) or isinstance(expected, (str, list)):
+            ok = type(value) is type(expected)
+        else:  # numbers: int or float, never bool
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+        if not ok:
+            raise WireWBError("machine profile '%s': exporters.%s.%s must be %s, got %r"
+                              % (machine.name, format_name, key, type(expected).__name__, value))
+        settings[key] = value
+    for key, check in (validators or {}).items():
+        message = check(settings[key])
+        if message:
+            raise WireWBError("machine profile '%s': exporters.%s.%s %s"
+                              % (machine.name, format_name, key, message))
+    return settings
+
+
+def positive(value):
+    return None if value > 0 else "must be positive"
+
+
+def sign(value):
+    return None if value in (1, -1) else "must be 1 or -1"
+
+
+def axis_letter(value):
+    return None if value in ("", "A", "B", "C", "X", "Y", "Z") else "must be one of X Y Z A B C"
+
+
+def springback(machine):
+    """(scale, offset_deg) of the profile, validated: commanded = scale*|a| + offset."""
+    data = machine.springback or {}
+    scale, offset = data.get("scale", 1.0), data.get("offset_deg", 0.0)
+    for key, value in (("scale", scale), ("offset_deg", offset)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise WireWBError("machine profile '%s': springback.%s must be a number" % (machine.name, key))
+    if scale <= 0 or offset < 0:
+        raise WireWBError("machine profile '%s': springback scale must be positive and offset_deg "
+                          "non-negative (they over-bend to compensate)" % machine.name)
+    return float(scale), float(offset)
+
+
+def compensate(angle, machine):
+    """The angle to command so that the wire springs back to ``angle``."""
+    if angle == 0:
+        return 0.0
+    scale, offset = springback(machine)
+    return math.copysign(abs(angle) * scale + offset, angle)
+
+
+def uncompensate(commanded, machine):
+    """Inverse of ``compensate``: the wire angle a commanded bend leaves."""
+    if commanded == 0:
+        return 0.0
+    scale, offset = springback(machine)
+    return math.copysign((abs(commanded) - offset) / scale, commanded)
+
+
+def arc_pieces(length, angle, pieces):
+    """Feeds and bends whose polyline starts and ends on the arc, tangent to it.
+
+    ``pieces`` equal bends of angle/pieces, with straight feeds of
+    2 R tan(theta/2) between them and half of that at both ends: the end point
+    and end heading equal the arc's exactly (the polygon circumscribes it).
+    """
+    if angle == 0:
+        return [("feed", length)]
+    theta = angle / pieces
+    radius = length / abs(math.radians(angle))
+    chord = 2.0 * radius * math.tan(abs(math.radians(theta)) / 2.0)
+    ops = [("feed", chord / 2.0)]
+    for index in range(pieces):
+        ops.append(("bend", theta))
+        ops.append(("feed", chord if index < pieces - 1 else chord / 2.0))
+    return ops
+
+
+def arc_piece_count(step, machine, arc_segment_deg):
+    if step.method == "strike":
+        return max(1, int(math.ceil(step.length / machine.strike_increment_mm - 1e-9)))
+    return max(1, int(math.ceil(abs(step.angle) / arc_segment_deg - 1e-9)))
+
+
+def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True):
+    """Validate the program against the machine and expand it into MachineOps."""
+    ops = []
+    for index, step in enumerate(program.steps):
+        where = "step %d (%s)" % (index, step.op)
+        if step.op == "feed":
+            if step.length < machine.min_feed_mm - 1e-9:
+                raise WireWBError("%s: feed %g mm is shorter than the minimum feed %g mm of machine "
+                                  "'%s'; lengthen the segment or merge the bends around it"
+                                  % (where, step.length, machine.min_feed_mm, machine.name))
+            ops.append(MachineOp("feed", step.length, index))
+        elif step.op == "bend":
+            _check_bend(step.angle, machine, where)
+            if step.angle != 0:
+                ops.append(MachineOp("bend", compensate(step.angle, machine), index))
+        elif step.op == "rotate":
+            if machine.dimensions < 3 or not rotation:
+                raise WireWBError("%s: machine '%s' cannot rotate the wire (2D bender or no rotation "
+                                  "axis in this format); use a 3D machine profile"
+                                  % (where, machine.name))
+            if step.angle != 0:
+                ops.append(MachineOp("rotate", step.angle, index))
+        elif step.op == "arc":
+            radius = step.length / abs(math.radians(step.angle)) if step.angle else math.inf
+            if step.method == "interpolated" and radius < machine.min_radius_mm - 1e-9:
+                raise WireWBError("%s: arc radius %.3g mm is tighter than the minimum interpolated "
+                                  "radius %g mm of machine '%s'; use method \"strike\""
+                                  % (where, radius, machine.min_radius_mm, machine.name))
+            pieces = arc_piece_count(step, machine, arc_segment_deg)
+            for op, value in arc_pieces(step.length, step.angle, pieces):
+                if op == "bend":
+                    _check_bend(value, machine, where)
+                    value = compensate(value, machine)
+                ops.append(MachineOp(op, value, index))
+        else:
+            ops.append(MachineOp("cut", 0.0, index))
+    return ops
+
+
+def _check_bend(angle, machine, where):
+    commanded = abs(compensate(angle, machine))
+    if commanded > machine.max_bend_deg + 1e-9:
+        raise WireWBError("%s: bend %g deg needs %g deg on machine '%s' (springback included), beyond "
+                          "its largest bend %g deg; split the bend or use another machine"
+                          % (where, angle, commanded, machine.name, machine.max_bend_deg))
+
+
+def header_lines(program, machine, format_name, timestamp=None):
+    """Plain text lines describing the file; a timestamp only when asked (reproducible output)."""
+    lines = ["WireWorkbench %s program" % format_name]
+    if program.name:
+        lines.append("wire: %s" % program.name)
+    lines.append("machine: %s, material: %s, diameter %g mm"
+                 % (machine.name, program.material or "unspecified", program.diameter))
+    lines.append("%d steps, %.1f mm of wire" % (len(program.steps), program.total_length()))
+    for tuned in program.tuned:
+        lines.append("step %d: machine bends %g deg, then bend by hand to %g deg"
+                     % (tuned.step, tuned.machine_angle, tuned.target_angle))
+    if timestamp:
+        lines.append("generated %s" % timestamp)
+    return [_printable(line) for line in lines]
+
+
+def _printable(text):
+    """Keep header text free of characters that end or nest comments."""
+    return re.sub(r"[()\r\n;]", " ", text)
+
+
+def number(value, decimals):
+    """Fixed decimals without a negative zero, so golden files do not flicker."""
+    text = "%.*f" % (decimals, value)
+    return text[1:] if re.fullmatch(r"-0\.?0*", text) else text
+
+
+class WholeUnits:
+    """Rounding to the whole mm and degrees of integer firmwares, error carried forward.
+
+    Each value is rounded so that the running total of its kind stays within
+    half a unit of the exact total: 36 arc pieces of 1.746 mm feed 62.8 mm in
+    all, not 36 x 2 mm.  A piece can round to 0; the caller then sends nothing.
+    """
+
+    def __init__(self):
+        self.exact, self.sent = {}, {}
+
+    def take(self, kind, value):
+        self.exact[kind] = self.exact.get(kind, 0.0) + value
+        target = math.floor(self.exact[kind] + 0.5)
+        whole = target - self.sent.get(kind, 0)
+        self.sent[kind] = target
+        return whole
+
+
+def program_from_ops(ops, machine, template=None, compensated=True):
+    """A BendProgram from parsed (op, value) pairs; springback taken back out if ``compensated``.
+
+    An "arc" op carries (length, angle).
+    """
+    from ..bend_program import BendProgram, Step
+    steps = []
+    for op, value in ops:
+        if op == "feed":
+            steps.append(Step("feed", length=value))
+        elif op == "bend":
+            steps.append(Step("bend", angle=uncompensate(value, machine) if compensated else value))
+        elif op == "rotate":
+            steps.append(Step("rotate", angle=value))
+        elif op == "arc":
+            steps.append(Step("arc", length=value[0], angle=value[1]))
+        else:
+            steps.append(Step("cut"))
+    if not steps:
+        raise WireWBError("the file holds no feed, bend or rotation")
+    program = BendProgram(steps=steps, machine=machine.name)
+    if template is not None:
+        program.material, program.diameter, program.name = template.material, template.diameter, template.name
+    return program
+
+
+def render_text(job, header, comment_prefix):
+    """A line-command file: header as comments the firmware ignores, then the commands."""
+    text = ["%s %s" % (comment_prefix, line) for line in header]
+    text += [line.text for line in job if line.data]
+    return "\n".join(text) + "\n"
+
+
+def text_line(text, step, ack="", ack_done=False, seconds=0.0):
+    return Line(text, step, (text + "\n").encode("ascii"), ack=ack, ack_done=ack_done, seconds=seconds)
+
+
+def int_commands(text, letters, where_prefix="line"):
+    """(letter, int) pairs of a line-command file such as 'F25', 'b-30'; comments skipped."""
+    commands = []
+    for number_, raw in enumerate(text.splitlines(), 1):
+        line = raw.strip()
+        if not line or line.startswith(";"):
+            continue
+        match = re.fullmatch(r"([A-Za-z]+)(-?\d+)?", line)
+        if not match or match.group(1).lower() not in letters:
+            raise WireWBError("%s %d: %r is not one of the commands %s"
+                              % (where_prefix, number_, line, ", ".join(sorted(letters))))
+        value = match.group(2)
+        commands.append((match.group(1).lower(), int(value) if value is not None else None))
+    return commands
+
+
+def merge_runs(ops):
+    """Join consecutive (op, value) pairs of the same kind: feed 20 + feed 5 = feed 25."""
+    merged = []
+    for op, value in ops:
+        if merged and merged[-1][0] == op and op != "cut":
+            merged[-1] = (op, merged[-1][1] + value)
+        else:
+            merged.append((op, value))
+    return merged
