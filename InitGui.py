@@ -1,19 +1,23 @@
 # WireWorkbench GUI entry point (FreeCAD runs this file for every Mod folder).
-import os
-
+# FreeCAD executes it with separate globals and locals, so class bodies and
+# methods cannot see its top-level names: every import happens where it is used.
 import FreeCADGui as Gui
-
-import WireWorkbench as wirewb_package
 
 
 class WireWorkbench(Gui.Workbench):
     MenuText = "WireWorkbench"
     ToolTip = "Wire sculptures from shapes and drawings, for bending machines"
-    Icon = os.path.join(wirewb_package.ICONS, "WireWorkbench.svg")
+
+    def __init__(self):
+        import os
+        import WireWorkbench as package
+        self.__class__.Icon = os.path.join(package.ICONS, "WireWorkbench.svg")
 
     def Initialize(self):
+        import FreeCADGui
+        import WireWorkbench as package
         from WireWorkbench.gui import commands
-        Gui.addIconPath(wirewb_package.ICONS)
+        FreeCADGui.addIconPath(package.ICONS)
         names = commands.register()
         self.appendToolbar("WireWorkbench", names)
         self.appendMenu("WireWorkbench", names)

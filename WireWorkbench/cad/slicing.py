@@ -88,8 +88,10 @@ def section_loops(kind, data, plane, size, deflection=DEFAULT_DEFLECTION, min_lo
         loop_length = polyline.length(points, closed) if len(points) > 1 else 0.0
         if len(points) < MIN_LOOP_POINTS or loop_length < min_loop_length:
             if warnings is not None:
-                warnings.append("dropped a degenerate loop of %d points and %.3g mm (shorter than %.3g mm)"
-                                % (len(points), loop_length, min_loop_length))
+                why = ("fewer than %d distinct points" % MIN_LOOP_POINTS if len(points) < MIN_LOOP_POINTS
+                       else "shorter than %.3g mm" % min_loop_length)
+                warnings.append("dropped a degenerate loop of %d points and %.3g mm (%s)"
+                                % (len(points), loop_length, why))
             continue
         kept.append((loop_length, Loop(points, closed)))
     kept.sort(key=lambda item: -item[0])

@@ -58,7 +58,7 @@ def extract_contours(plane_objs, spacing=0.0):
             raise WireWBError("%s: %s" % (plane_obj.Label, exc)) from None
         for index, loop in enumerate(loops):
             contour = make_contour(source, plane_obj, index, plane_objs, spacing)
-            contour.Label = "Contour %s.%d" % (plane_obj.Label, index + 1)
+            contour.Label = "Contour %d" % (len(contours) + 1)
             if not loop.closed:
                 warnings.append("%s is open (the mesh has a hole there); it is still a valid wire"
                                 % contour.Label)

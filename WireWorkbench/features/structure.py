@@ -90,7 +90,7 @@ def make_structure(doc, contour_objs, name="Structure"):
         crossing.ContourA, crossing.ContourB = contour_objs[id_a - 1], contour_objs[id_b - 1]
         crossing.Index = index
         crossing.Tolerance = group.Tolerance
-        crossing.Label = "Crossing %s-%s #%d" % (crossing.ContourA.Label, crossing.ContourB.Label, index)
+        crossing.Label = "Crossing %d-%d.%d" % (id_a, id_b, index + 1)
         attach_view_provider(crossing, "ViewProviderCrossing")
         group.addObject(crossing)
     return group

@@ -56,7 +56,8 @@ class ViewProviderContour(BaseViewProvider):
         index = plane.Document.Objects.index(plane) if plane is not None else 0
         vobj.LineColor = PALETTE[index % len(PALETTE)]
         vobj.LineWidth = 4.0
-        vobj.PointSize = 3.0
+        vobj.PointColor = vobj.LineColor
+        vobj.PointSize = 2.0
 
 
 class ViewProviderStructure(BaseViewProvider):
