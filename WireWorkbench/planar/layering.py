@@ -1,0 +1,393 @@
+"""Layering and assembly order (Miguel et al. 2016, section 4.2).
+
+Each crossing gets one of three contact configurations (contact.CONFIGURATIONS):
+null (inactive) or one of the two opposite pyramids, which also says which
+wire lies on top.  A configuration costs e_c of eq. (2), the deviation of
+the bisectors it needs from the input ones; a structure costs the largest
+e_c of its crossings ("smallest maximum deviation").
+
+Assembly tree: the root's children are all pairs of wires (tested for forces
+only, since two wires always turn freely about their planes' common line),
+every other node adds one remaining wire; every node must be stable.  The
+search is the paper's depth-first branch and bound, children ordered by the
+metric, pruned against the best complete structure, with two exact
+reductions:
+
+- Bound levels.  The best structure's cost is one of the finitely many e_c
+  values, and a structure within bound T exists iff one exists whose every
+  crossing with an admissible configuration (e_c <= T) is active: activating a
+  crossing adds columns to M, which never breaks a stable node (the columns
+  are internal forces, inside the equilibrium subspace, and stay in every
+  later node).  So for a bound T only the orientations of crossings whose two
+  pyramids are both admissible are searched, and the bound is bisected over
+  the sorted e_c values: every search succeeds below the best found so far or
+  proves that no better structure exists.
+- Failed states.  Whether a node can be completed depends only on its set of
+  wires and its crossings' configurations, not on the order that built it;
+  failed states are remembered.
+
+Before the LP of a child, the rank of its M (independent of orientations) is
+checked once per wire set: a wire held at fewer than three crossings, or only
+at crossings on one line, is never stable with torques.
+
+Children are ordered by (max e_c, sum e_c) and then by how well the new
+wire's pyramid axes balance (small resultant force and torque first), a
+heuristic that finds squeezing orientations early.
+
+Cancellation: ``progress(fraction, message)`` is called at every node; when it
+returns False the search raises Cancelled, whose ``partial`` is the result
+built from the best structure found so far (or the largest stable partial
+sequence).
+"""
+import itertools
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import WireWBError
+from ..geometry.structure import Contour, Structure
+from ..units import mm_to_m
+from . import contact
+from .stability import equilibrium_dimension, matrix_rank, stable_by_single_lp
+
+MODIFICATION_TOLERANCE_DEG = 0.5   # bisector turns below this are left alone ("none")
+DEFAULT_MAX_LPS = 20000            # per bound level; beyond it the level counts as not found
+
+
+class Cancelled(Exception):
+    """The caller's progress callback asked to stop; `partial` is a LayeringResult."""
+
+    def __init__(self, partial):
+        super().__init__("layering search cancelled")
+        self.partial = partial
+
+
+class _BudgetExceeded(Exception):
+    pass
+
+
+@dataclass
+class CrossingDecision:
+    contours: tuple
+    point: list                 # mm
+    configuration: str          # contact.CONFIGURATIONS
+    top: object                 # contour id on top, None when null
+    deviation: float            # e_c of eq. (2)
+    modification: str           # "none", "realign contour 3 by 0.8 mm", "invert bisector of contour 2"
+
+    @property
+    def active(self):
+        return self.configuration != "null"
+
+    def to_json(self):
+        return {"contours": list(self.contours), "point": list(self.point), "top": self.top,
+                "configuration": self.configuration, "active": self.active,
+                "deviation": self.deviation, "modification": self.modification}
+
+
+@dataclass
+class LayeringResult:
+    stable: bool
+    assembly_order: list        # contour ids, insertion order (the first two: the root pair)
+    crossings: list             # CrossingDecision per structure crossing
+    structure: Structure        # the contours with the chosen pyramids realized
+    modified_contours: list     # ids of contours whose points moved
+    metric: dict                # {"max": max e_c, "sum": sum e_c} of the chosen configuration
+    search: dict                # nodes, lps, bounds tried, optimal (proven), ...
+    timings: dict
+    partial_order: list = field(default_factory=list)      # largest stable partial sequence
+    blocking_wires: list = field(default_factory=list)
+    blocking_crossings: list = field(default_factory=list)  # crossing indices
+    advice: list = field(default_factory=list)
+
+
+@dataclass
+class _Option:
+    sign: int                   # +1 "b-over-a", -1 "a-over-b"
+    deviation: float
+
+
+@dataclass
+class _Solution:
+    order: list                 # wire positions
+    signs: np.ndarray
+
+
+class _Search:
+    """One structure's branch and bound; counts nodes and LPs over all bound levels."""
+
+    def __init__(self, model, options, progress):
+        self.model = model
+        self.options = options          # per crossing: list of admissible _Option
+        self.progress = progress
+        self.nodes = 0
+        self.lps = 0
+        self.deepest = _Solution([], np.zeros(len(model.crossings), dtype=int))
+        pairs = np.array([[c.sides[0].wire, c.sides[1].wire] for c in model.crossings])
+        self.pairs = pairs
+        self.fraction = 0.0
+        # the resultant of each crossing's pyramid per wire, torques per unit length
+        lever = max(float(np.sqrt(np.mean(np.sum(
+            (np.array([mm_to_m(c.point) for c in model.crossings]) - model.reference) ** 2,
+            axis=1)))), 1e-12)
+        sums = model.columns.reshape(6 * model.wire_count, len(model.crossings), 4).sum(axis=2)
+        sums[3::6] /= lever
+        sums[4::6] /= lever
+        sums[5::6] /= lever
+        self.pyramid_resultants = sums  # (6P, C)
+
+    def crossings_between(self, wire, placed):
+        mask = np.zeros(self.model.wire_count, dtype=bool)
+        mask[list(placed)] = True
+        return [k for k, (a, b) in enumerate(self.pairs)
+                if (a == wire and mask[b]) or (b == wire and mask[a])]
+
+    def run(self, bound, budget, fraction):
+        self.fraction = fraction
+        self.admissible = [[o for o in opts if o.deviation <= bound] for opts in self.options]
+        self.failed = set()
+        self.rank_ok = {}
+        self.budget = self.lps + budget
+        signs = np.zeros(len(self.model.crossings), dtype=int)
+        wires = range(self.model.wire_count)
+        children = []
+        for first, second in itertools.combinations(wires, 2):
+            new = self.crossings_between(second, [first])
+            children.extend(self.children_of((), (first, second), new, signs))
+        return self.explore(sorted(children, key=lambda child: child[0]))
+
+    def children_of(self, placed, added, new, signs):
+        """(key, order, signs) of each orientation choice for the crossings `new`."""
+        forced = {k: self.admissible[k][0].sign for k in new if len(self.admissible[k]) == 1}
+        free = [k for k in new if len(self.admissible[k]) == 2]
+        base = signs.copy()
+        for k, sign in forced.items():
+            base[k] = sign
+        choices = np.array(list(itertools.product((1, -1), repeat=len(free))), dtype=int).reshape(
+            2 ** len(free), len(free))
+        deviations = {k: {o.sign: o.deviation for o in self.admissible[k]} for k in new}
+        rows = np.concatenate([np.arange(6 * w, 6 * w + 6) for w in added])
+        fixed = self.pyramid_resultants[rows][:, list(forced)] @ np.array(list(forced.values()), dtype=float)
+        moving = self.pyramid_resultants[rows][:, free] @ choices.T.astype(float) if free else 0.0
+        imbalance = np.sum((fixed[:, None] + moving) ** 2, axis=0) if free else np.array([fixed @ fixed])
+        order = tuple(placed) + tuple(added)
+        children = []
+        for choice, balance in zip(choices, np.atleast_1d(imbalance)):
+            child = base.copy()
+            child[free] = choice
+            values = [deviations[k][child[k]] for k in new if child[k]] + \
+                     [self.deviation_of(k, signs[k]) for k in range(len(signs)) if signs[k]]
+            key = (max(values, default=0.0), float(sum(values)), float(balance))
+            children.append((key, order, child))
+        return children
+
+    def deviation_of(self, crossing, sign):
+        return next(o.deviation for o in self.options[crossing] if o.sign == sign)
+
+    def explore(self, children):
+        for _, order, signs in children:
+            solution = self.visit(order, signs)
+            if solution is not None:
+                return solution
+        return None
+
+    def visit(self, order, signs):
+        wires = frozenset(order)
+        state = (wires, signs.tobytes())
+        if state in self.failed:
+            return None
+        self.nodes += 1
+        if self.progress is not None and not self.progress(
+                self.fraction, "%d of %d wires placed, %d LPs" % (len(order), self.model.wire_count, self.lps)):
+            raise Cancelled(None)
+        if not self.stable(wires, signs):
+            self.failed.add(state)
+            return None
+        if len(order) > len(self.deepest.order):
+            self.deepest = _Solution(list(order), signs.copy())
+        if len(order) == self.model.wire_count:
+            return _Solution(list(order), signs.copy())
+        children = []
+        for wire in range(self.model.wire_count):
+            if wire not in wires:
+                new = self.crossings_between(wire, wires)
+                children.extend(self.children_of(order, (wire,), new, signs))
+        solution = self.explore(sorted(children, key=lambda child: child[0]))
+        if solution is None:
+            self.failed.add(state)
+        return solution
+
+    def stable(self, wires, signs):
+        forces_only = len(wires) == 2
+        active = np.abs(signs)
+        rank_key = (wires, active.tobytes())
+        if rank_key not in self.rank_ok:
+            matrix = self.model.matrix(active, wires, forces_only)
+            self.rank_ok[rank_key] = matrix_rank(_row_equilibrated(matrix)) >= \
+                equilibrium_dimension(len(wires), forces_only)
+        if not self.rank_ok[rank_key]:
+            return False
+        if self.lps >= self.budget:
+            raise _BudgetExceeded()
+        answer = stable_by_single_lp(self.model.matrix(signs, wires, forces_only), len(wires), forces_only)
+        self.lps += answer.lps
+        return answer.stable
+
+
+def _row_equilibrated(matrix):
+    scale = np.abs(matrix).max(axis=1) if matrix.shape[1] else np.ones(matrix.shape[0])
+    scale[scale == 0] = 1.0
+    return matrix / scale[:, None]
+
+
+def _side_transform(side, desired):
+    """(rotation-reflection R, inverted, turn in rad) taking the wire's V onto bisector `desired`."""
+    bisector = contact.input_bisector(side, desired)
+    inverted = side.bisector is not None and float(np.dot(bisector, desired)) < 0
+    reflection = np.eye(3) - 2.0 * np.outer(bisector, bisector) if inverted else np.eye(3)
+    start = -bisector if inverted else bisector
+    turn = float(np.arctan2(np.dot(np.cross(start, desired), side.normal), np.dot(start, desired)))
+    n = side.normal
+    cross = np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
+    rotation = np.eye(3) + np.sin(turn) * cross + (1 - np.cos(turn)) * cross @ cross
+    return rotation @ reflection, inverted, turn
+
+
+def _needs_change(inverted, turn):
+    return inverted or abs(np.degrees(turn)) > MODIFICATION_TOLERANCE_DEG
+
+
+def _admissible_options(crossing):
+    """The non-null configurations whose modification the wires' free points can make."""
+    options = []
+    for configuration in ("a-over-b", "b-over-a"):
+        feasible = True
+        for side, desired in zip(crossing.sides, crossing.desired_bisectors(configuration)):
+            _, inverted, turn = _side_transform(side, desired)
+            arms_free = all(arm for arm in side.movable if arm is not None)  # None: open end
+            if _needs_change(inverted, turn) and not arms_free:
+                feasible = False
+        if feasible:
+            options.append(_Option(contact.SIGN_OF_CONFIGURATION[configuration],
+                                   crossing.deviation(configuration)))
+    return options
+
+
+def _realize(structure, model, signs):
+    """Apply the chosen pyramids' modifications: (new Structure, per-crossing text, moved ids)."""
+    points = [np.array(c.points, dtype=float) for c in structure.contours]
+    texts = []
+    moved = set()
+    configuration_of = {v: k for k, v in contact.SIGN_OF_CONFIGURATION.items()}
+    for crossing, sign in zip(model.crossings, signs):
+        if not sign:
+            texts.append("none")
+            continue
+        parts = []
+        desired_pair = crossing.desired_bisectors(configuration_of[int(sign)])
+        for side, desired in zip(crossing.sides, desired_pair):
+            transform, inverted, turn = _side_transform(side, desired)
+            if not _needs_change(inverted, turn):
+                continue
+            indices = [i for arm in side.movable if arm for i in arm]
+            centre = points[side.wire][side.vertex]
+            before = points[side.wire][indices].copy()
+            points[side.wire][indices] = centre + (before - centre) @ transform.T
+            shift = float(np.max(np.linalg.norm(points[side.wire][indices] - before, axis=1)))
+            contour_id = model.contour_ids[side.wire]
+            moved.add(contour_id)
+            parts.append("invert bisector of contour %d" % contour_id if inverted
+                         else "realign contour %d by %.1f mm" % (contour_id, shift))
+        texts.append("; ".join(parts) or "none")
+    contours = [Contour(c.id, c.plane, p, c.closed, c.name) for c, p in zip(structure.contours, points)]
+    return Structure(contours, list(structure.crossings), list(structure.touches)), texts, sorted(moved)
+
+
+def _advice(structure, model, partial, options):
+    ids = model.contour_ids
+    count = {cid: 0 for cid in ids}
+    for crossing, opts in zip(structure.crossings, options):
+        if opts:
+            for cid in crossing.contours:
+                count[cid] += 1
+    lines = []
+    for cid in ids:
+        if count[cid] < 3:
+            lines.append("contour %d has %d usable crossings; a wire is held (with torques) only "
+                         "at 3 or more crossings not all on one line: add a plane whose contour "
+                         "crosses it, or leave it out" % (cid, count[cid]))
+    if len(partial) < 2:
+        lines.append("no two contours form a stable pair: a pair needs two crossings")
+    lines.append("try another plane, or a contour that crosses more wires; a structure that needs "
+                 "several wires inserted at once (the paper's torus example) is beyond this search")
+    return lines
+
+
+def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAULT_MAX_LPS):
+    """Stable layering and assembly order of a Structure (section 4.2); see the module doc."""
+    start = time.perf_counter()
+    if len(structure.contours) < 2:
+        raise WireWBError("layering needs at least two contours, got %d" % len(structure.contours))
+    model = contact.contact_model(structure, friction, window_mm)
+    options = [_admissible_options(c) for c in model.crossings]
+    search = _Search(model, options, progress)
+    levels = sorted({round(o.deviation, 12) for opts in options for o in opts})
+    best, optimal, tried = None, True, []
+
+    def attempt(index, fraction):
+        nonlocal optimal
+        tried.append(levels[index])
+        try:
+            return search.run(levels[index] + 1e-12, max_lps, fraction)
+        except _BudgetExceeded:
+            optimal = False
+            return None
+
+    try:
+        if levels:
+            best = attempt(len(levels) - 1, 0.0)
+            low, high = -1, len(levels) - 1       # levels[low] fails (or none), levels[high] succeeds
+            while best is not None and high - low > 1:
+                middle = (low + high) // 2
+                found = attempt(middle, 1.0 - (high - low) / len(levels))
+                if found is None:
+                    low = middle
+                else:
+                    best, high = found, middle
+    except Cancelled:
+        partial = _result(structure, model, best, search, options, optimal=False, tried=tried,
+                          start=start)
+        raise Cancelled(partial) from None
+    return _result(structure, model, best, search, options, optimal, tried, start)
+
+
+def _result(structure, model, best, search, options, optimal, tried, start):
+    chosen = best if best is not None else search.deepest
+    signs = chosen.signs
+    realized, texts, moved = _realize(structure, model, signs)
+    configuration_of = {v: k for k, v in contact.SIGN_OF_CONFIGURATION.items()}
+    decisions = []
+    for crossing, sign, text in zip(model.crossings, signs, texts):
+        configuration = configuration_of[int(sign)]
+        top = None if not sign else crossing.contours[0 if sign < 0 else 1]
+        decisions.append(CrossingDecision(crossing.contours, crossing.point.tolist(), configuration,
+                                          top, crossing.deviation(configuration), text))
+    deviations = [d.deviation for d in decisions if d.active]
+    ids = model.contour_ids
+    result = LayeringResult(
+        stable=best is not None,
+        assembly_order=[ids[w] for w in best.order] if best is not None else [],
+        crossings=decisions, structure=realized, modified_contours=moved,
+        metric={"max": max(deviations, default=0.0), "sum": float(sum(deviations))},
+        search={"nodes": search.nodes, "lps": search.lps, "bounds_tried": tried,
+                "optimal": bool(optimal and best is not None)},
+        timings={"layering": time.perf_counter() - start})
+    if best is None:
+        placed = set(search.deepest.order)
+        result.partial_order = [ids[w] for w in search.deepest.order]
+        result.blocking_wires = [ids[w] for w in range(model.wire_count) if w not in placed]
+        result.blocking_crossings = [k for k, (a, b) in enumerate(search.pairs)
+                                     if not (a in placed and b in placed)]
+        result.advice = _advice(structure, model, search.deepest.order, options)
+    return result
