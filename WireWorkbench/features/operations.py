@@ -13,6 +13,19 @@ from .slice_plane import SlicePlane, make_slice_plane, plane_of
 from .structure import make_structure
 
 
+def in_transaction(doc, title, work):
+    """Run work(doc) as one undoable step; on any failure undo it and re-raise."""
+    doc.openTransaction(title)
+    try:
+        result = work(doc)
+    except BaseException:
+        doc.abortTransaction()
+        doc.recompute()
+        raise
+    doc.commitTransaction()
+    return result
+
+
 def is_sliceable(obj):
     if obj.isDerivedFrom("Mesh::Feature"):
         return obj.Mesh.CountFacets > 0

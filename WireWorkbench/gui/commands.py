@@ -15,24 +15,17 @@ def report_error(title, message):
 
 
 def run_in_transaction(title, work):
-    """Run work(doc) inside an undoable transaction; abort it on a user error."""
+    """Run work(doc) as one undoable step; a user error is shown and leaves the document as it was."""
+    from ..features.operations import in_transaction
     doc = App.ActiveDocument
     if doc is None:
         report_error(title, "open or create a document first")
         return None
-    doc.openTransaction(title)
     try:
-        result = work(doc)
+        return in_transaction(doc, title, work)
     except WireWBError as exc:
-        doc.abortTransaction()
-        doc.recompute()
         report_error(title, str(exc))
         return None
-    except Exception:
-        doc.abortTransaction()
-        raise
-    doc.commitTransaction()
-    return result
 
 
 class BaseCommand:

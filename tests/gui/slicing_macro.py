@@ -12,6 +12,16 @@ OUT = os.environ["WIREWB_GUI_OUT"]
 MESH = os.environ["WIREWB_GUI_MESH"]
 
 
+DIALOGS = []
+
+
+def close_dialog():
+    dialog = QtGui.QApplication.activeModalWidget()
+    if dialog is not None:
+        DIALOGS.append(dialog.text() if hasattr(dialog, "text") else dialog.windowTitle())
+        dialog.close()
+
+
 def run():
     result = {"ok": False}
     try:
@@ -48,6 +58,14 @@ def run():
         view.saveImage(os.path.join(OUT, "slicing.png"), 1000, 750, "White")
         doc.undo()
         result["after_undo"] = len(doc.Objects)
+        # a command that fails shows a dialog (closed here as a user would) and changes nothing
+        objects_before = len(doc.Objects)
+        Gui.Selection.clearSelection()
+        QtCore.QTimer.singleShot(500, close_dialog)
+        Gui.runCommand("WireWB_ExtractContours")
+        QtGui.QApplication.processEvents()
+        result["dialog"] = DIALOGS
+        result["after_failed_command"] = len(doc.Objects) - objects_before
         result["ok"] = True
     except Exception:
         traceback.print_exc()
