@@ -9,7 +9,7 @@ import sys
 
 from ..errors import WireWBError
 
-SUBCOMMANDS = ("slice", "demo")
+SUBCOMMANDS = ("slice", "demo", "fit", "planar")
 
 
 def build_parser():

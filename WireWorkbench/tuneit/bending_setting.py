@@ -76,8 +76,7 @@ class Segment:
 
     def to_json(self):
         data = {"type": self.kind, "start": _list(self.start), "end": _list(self.end),
-                "length": self.length, "radius": None, "center": None,
-                "first_point": self.first, "last_point": self.last, "error": self.error}
+                "length": self.length, "radius": None, "center": None, "error": self.error}
         if self.kind == "arc":
             data.update(radius=self.radius, center=_list(self.centre), angle=self.sweep_deg,
                         method=self.method)

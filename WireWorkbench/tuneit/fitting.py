@@ -1,8 +1,8 @@
 """Fit any wire with fabricable lines and arcs: the entry point of Tune-It section 4.
 
 ``fit_wire(points, closed, machine, eps, method)`` checks the input, opens a
-closed wire at its sharpest corner (the wire is bent as one open piece whose
-ends meet there, so that joint is never a machine bend), selects the chain
+closed wire in the middle of its longest straight stretch (the wire is bent as
+one open piece whose ends meet there, so that joint is never a machine bend), selects the chain
 (segmentation.dp_chain, or the paper's two-step baseline), measures the
 fitting errors against every input point and writes the bend program
 (bending_setting.bend_program).  The features, the GUI and the CLI call this.
@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import WireWBError
 from . import segmentation
 from .bending_setting import BendingMachine, Placement, bend_angles, bend_program, violations
-from .primitives import point_segment_distance
+from .primitives import line_errors, point_segment_distance
 
 METHODS = ("dp", "baseline")
 CUSP_DEG = 179.0   # a turn sharper than this doubles the wire back on itself
@@ -110,16 +110,40 @@ def check_wire(points, closed):
                           "area to enclose; give it as an open wire")
 
 
-def open_at_sharpest_corner(points):
-    """A closed wire as an open vertex sequence p_0 .. p_n = p_0 starting at
-    its sharpest turn; returns (vertices, index of p_0 in the input)."""
-    before = points - np.roll(points, 1, axis=0)
-    after = np.roll(points, -1, axis=0) - points
-    cosines = np.einsum("ij,ij->i", before, after) / (
-        np.linalg.norm(before, axis=1) * np.linalg.norm(after, axis=1))
-    start = int(np.argmin(cosines))
-    order = np.r_[np.arange(start, len(points)), np.arange(start + 1)]
+def open_in_longest_line(points, eps):
+    """A closed wire as an open vertex sequence p_0 .. p_n = p_0.
+
+    The wire is bent as one open piece whose two ends meet at p_0, so p_0 is
+    the one joint no bend makes.  It is put in the middle of the longest
+    stretch that a single line fits within eps: the chain can then start and
+    end with a line, and the ends meet straight.  (An exact closed optimum
+    would rerun the selection from every start.)  Returns (vertices, start).
+    """
+    count = len(points)
+    ring = np.vstack([points, points, points[:1]])
+    best_length, start = -1.0, 0
+    for first in range(count):
+        batches = segmentation.grow(count, lambda ahead, a=first: (
+            line_errors(ring, a, a + ahead)[0], None), eps)
+        reach = first + max([int(b[0][-1]) for b in batches if len(b[0])] or [1])
+        length = float(np.linalg.norm(ring[reach] - ring[first]))
+        if length > best_length:
+            best_length, start = length, (first + reach) // 2 % count
+    order = np.r_[np.arange(start, count), np.arange(start + 1)]
     return points[order], start
+
+
+def subdivided(points, closed, max_edge):
+    """The polyline with every edge longer than max_edge split evenly: the new
+    points lie on the input, and give the selection break points inside long
+    input edges."""
+    ring = np.vstack([points, points[:1]]) if closed else points
+    edges = np.diff(ring, axis=0)
+    pieces = np.maximum(1, np.ceil(np.linalg.norm(edges, axis=1) / max_edge).astype(int))
+    parts = [ring[i] + edges[i] * (np.arange(k) / k)[:, None] for i, k in enumerate(pieces)]
+    if not closed:
+        parts.append(ring[-1:])
+    return np.vstack(parts)
 
 
 def chain_distances(points, chain):
@@ -137,10 +161,13 @@ def chain_distances(points, chain):
 
 
 def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp",
-             material="steel-3mm", diameter=3.0, name=""):
+             material="steel-3mm", diameter=3.0, name="", max_edge=None):
     """Fit a wire (points in mm) with a fabricable chain; see the module docstring.
 
     ``machine`` is a profile name, a profiles.Machine or a BendingMachine.
+    Input edges longer than ``max_edge`` mm (default L_min / 2) are split so
+    that break points can fall inside them; the errors are measured on all
+    these points, which lie on the input wire and include its vertices.
     Raises WireWBError for bad input or when no fabricable chain meets eps.
     """
     if isinstance(machine, str):
@@ -154,7 +181,8 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
         raise WireWBError("epsilon must be a positive number of mm, got %r" % (eps,))
     points = as_points(points)
     check_wire(points, closed)
-    vertices = open_at_sharpest_corner(points)[0] if closed else points
+    points = subdivided(points, closed, max_edge or machine.min_line_mm / 2.0)
+    vertices = open_in_longest_line(points, eps)[0] if closed else points
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
     selection = select(vertices, machine, float(eps))
     chain = selection.chain

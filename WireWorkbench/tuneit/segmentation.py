@@ -84,7 +84,7 @@ def _interior_distances(seg, points):
 
 # ---------------------------------------------------------------- candidates
 
-def _grow(count_limit, evaluate, eps):
+def grow(count_limit, evaluate, eps):
     """Evaluate ends 1, 2, ... ahead in growing windows until the first whose
     error exceeds eps (the growth of section 4).  ``evaluate(ends)`` returns
     (errors, payload); returns the (ends, errors, payload, count) batches, the
@@ -122,7 +122,7 @@ def line_candidates(points, eps, min_length):
         def evaluate(ahead, a=a):
             errors, dist = line_errors(points, a, a + ahead)
             return errors, dist.sum(axis=1)
-        for ahead, errors, sums, count in _grow(n - a, evaluate, eps):
+        for ahead, errors, sums, count in grow(n - a, evaluate, eps):
             ends = a + ahead
             length = np.linalg.norm(points[ends] - points[a], axis=1)
             usable = length >= min_length
@@ -161,7 +161,7 @@ def arc_candidates(points, lines, eps, min_radius):
             errors = np.where(valid, errors, -1.0)
             return errors, (arcs, valid, dist.sum(axis=1))
 
-        for ahead, errors, (arcs, valid, sums), count in _grow(n - start, evaluate, eps):
+        for ahead, errors, (arcs, valid, sums), count in grow(n - start, evaluate, eps):
             usable = valid[:count] & (arcs.radius[:count] >= min_radius)
             if not usable.any():
                 continue
@@ -248,7 +248,7 @@ def dp_chain(points, machine, eps):
                 incoming[end].append((values[pick], arcs.exit_tangent[grown_arcs][pick],
                                       line_count + grown_arcs[pick]))
     if not incoming[n]:
-        _raise_unreachable(points, incoming, eps)
+        _raise_unreachable(points, incoming, machine, eps)
     energy = np.concatenate([e for e, _, _ in incoming[n]])
     state = np.concatenate([s for _, _, s in incoming[n]])
     chain = _backtrack(points, lines, arcs, line_back, int(state[np.argmin(energy)]), machine)
@@ -277,16 +277,27 @@ def _backtrack(points, lines, arcs, line_back, state, machine):
     return chain
 
 
-def _raise_unreachable(points, incoming, eps):
+def _raise_unreachable(points, incoming, machine, eps):
+    """Say where along the wire every fabricable chain gets stuck, and why."""
     reached = max([v for v in range(len(incoming)) if incoming[v]] or [0])
-    along = float(np.sum(np.linalg.norm(np.diff(points[:reached + 1], axis=0), axis=1)))
-    total = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+    edges = np.diff(points, axis=0)
+    lengths = np.linalg.norm(edges, axis=1)
+    along = float(lengths[:reached].sum())
+    ahead = reached + 1 + int(np.searchsorted(np.cumsum(lengths[reached:]), 2 * machine.min_line_mm))
+    heading = edges / lengths[:, None]
+    turns = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", heading[:-1], heading[1:]), -1, 1)))
+    nearby = turns[max(reached - 1, 0):min(ahead, len(turns))]
+    if nearby.size and nearby.max() > machine.max_bend_deg:
+        why = ("the wire turns %.1f deg there, more than alpha_max %.3g deg of machine '%s'"
+               % (nearby.max(), machine.max_bend_deg, machine.name))
+    else:
+        why = ("its detail there is too small or too curved for lines of at least L_min %.3g mm "
+               "and G1 arcs" % machine.min_line_mm)
     where = points[reached]
     raise WireWBError(
-        "no fabricable chain of lines and arcs fits the wire within epsilon %.3g mm past point "
-        "%d (%.1f of %.1f mm along the wire, at %.2f, %.2f, %.2f): the detail after it is too "
-        "small or too sharp for the machine's L_min and alpha_max; raise epsilon, scale the "
-        "wire up or smooth it there" % (eps, reached, along, total, where[0], where[1], where[2]))
+        "no fabricable chain of lines and arcs stays within epsilon %.3g mm of the wire past "
+        "%.1f of %.1f mm along it (at %.2f, %.2f, %.2f): %s; raise epsilon, scale the wire up "
+        "or smooth it there" % (eps, along, float(lengths.sum()), where[0], where[1], where[2], why))
 
 
 # ------------------------------------------------------ the paper's baseline

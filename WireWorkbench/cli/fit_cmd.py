@@ -1,0 +1,98 @@
+"""wirewb fit: fit a wire with fabricable lines and arcs (Tune-It section 4)."""
+import os
+
+from ..errors import WireWBError
+from .slice_cmd import write_json
+
+
+def add_parser(subparsers):
+    parser = subparsers.add_parser(
+        "fit", help="fit a wire with lines and arcs a bending machine can make",
+        description="WIRE_FILE is SVG, CSV, JSON, OBJ, Quick, Draw! ndjson or a FreeCAD "
+                    "document (.FCStd) with one wire; coordinates in mm.")
+    parser.add_argument("wire_file")
+    parser.add_argument("--machine", default="tuneit-desktop", help="machine profile name or file")
+    parser.add_argument("--eps", type=float, default=0.6, metavar="MM",
+                        help="fitting tolerance epsilon (default 0.6 mm, Tune-It 6.1)")
+    parser.add_argument("--method", choices=("dp", "baseline"), default="dp",
+                        help="dp: exact, constraints inside (default); baseline: the paper's "
+                             "labeling then refitting")
+    parser.add_argument("--wire", type=int, default=None, metavar="N",
+                        help="which wire of a file holding several (default: the longest)")
+    parser.add_argument("--scale", type=float, default=1.0,
+                        help="scale the input by this factor first (e.g. SVG icons)")
+    parser.add_argument("--material", default="steel-3mm", help="material profile for the program")
+    parser.add_argument("--program", default=None, metavar="PATH",
+                        help="also write the bend program alone to PATH")
+    parser.add_argument("--out", required=True, help="fitted JSON to write")
+    parser.set_defaults(run=run)
+
+
+def load_wire(path, index=None):
+    """(points, closed, name) of one wire of a file; FCStd goes through FreeCAD."""
+    if path.lower().endswith(".fcstd"):
+        if not os.path.isfile(path):
+            raise WireWBError("no such file: %s" % path)
+        from ..cad.wires import document_polyline
+        points, closed, label = document_polyline(path)
+        return points, closed, label
+    from ..geometry.wire_io import read_wires
+    wires = read_wires(path)
+    if index is None:
+        chosen = max(wires, key=lambda w: w.length())
+        if len(wires) > 1:
+            print("%s holds %d wires; fitting the longest, %s (choose with --wire N)"
+                  % (path, len(wires), chosen.name))
+    elif 0 <= index < len(wires):
+        chosen = wires[index]
+    else:
+        raise WireWBError("%s holds %d wires; --wire %d does not exist (0 to %d)"
+                          % (path, len(wires), index, len(wires) - 1))
+    return chosen.points, chosen.closed, chosen.name
+
+
+def fit_file(path, machine="tuneit-desktop", eps=0.6, method="dp", wire=None, scale=1.0,
+             material="steel-3mm"):
+    """Read, fit and return the FitResult of one wire of a file."""
+    from ..profiles import load_machine, load_material
+    from ..tuneit.fitting import fit_wire
+    if not scale > 0:
+        raise WireWBError("--scale must be positive, got %g" % scale)
+    points, closed, name = load_wire(path, wire)
+    wire_material = load_material(material)
+    return fit_wire(points * scale, closed, load_machine(machine), eps, method,
+                    material=wire_material.name, diameter=wire_material.diameter_mm,
+                    name=name or os.path.basename(path))
+
+
+EXAMPLE_CURVE = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))), "examples", "curves", "heart.svg")
+
+
+def demo_stage(out_dir, results):
+    """Demo: fit the built-in heart outline, write fit/fitted.json and fit/program.json."""
+    from ..fabrication.bend_program import save
+    folder = os.path.join(out_dir, "fit")
+    os.makedirs(folder, exist_ok=True)
+    result = fit_file(EXAMPLE_CURVE)
+    fitted, program = os.path.join(folder, "fitted.json"), os.path.join(folder, "program.json")
+    write_json(result.to_json(), fitted)
+    save(result.program, program)
+    results["fit"] = {"input": EXAMPLE_CURVE, "fitted": fitted, "program": program,
+                      "counts": result.counts, "max_error_mm": result.max_error,
+                      "mean_error_mm": result.mean_error}
+
+
+def run(args):
+    from ..fabrication.bend_program import save
+    result = fit_file(args.wire_file, args.machine, args.eps, args.method, args.wire, args.scale,
+                      args.material)
+    write_json(result.to_json(), args.out)
+    if args.program:
+        save(result.program, args.program)
+    counts = result.counts
+    print("%s: %d segments (%d lines, %d arcs), max error %.3f mm, mean %.3f mm, energy %.1f -> %s"
+          % (args.method, counts["segments"], counts["lines"], counts["arcs"], result.max_error,
+             result.mean_error, result.energy, args.out))
+    for problem in result.problems:
+        print("not fabricable: %s" % problem)

@@ -1,0 +1,308 @@
+"""Read single wires (polylines in mm) from drawing and curve files; no FreeCAD.
+
+Formats: SVG (every path and basic shape, with its transforms, via
+svgelements; curves sampled at a given spacing; y flipped so the drawing
+reads as on screen), CSV (x, y[, z] rows, optional header), JSON (a list of
+points or {"points": [...], "closed": bool}), OBJ (``l`` polylines, or the
+vertex order when there are none; ``*controls*.obj`` files are closed
+uniform cubic B-spline control points, as in Fabricable 3D Wire Art, and are
+sampled), Quick, Draw! ndjson (each stroke a wire) and Hershey .jhf fonts
+(each pen stroke of a glyph a wire).  A file whose last point repeats its
+first gives a closed wire.  Every reader returns a list of Wire.
+"""
+import csv
+import json
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import WireWBError
+
+SVG_SPACING_MM = 1.0        # sampling step along SVG curves
+BSPLINE_SAMPLES_PER_SPAN = 4
+
+
+@dataclass
+class Wire:
+    points: np.ndarray      # (n, 3) in mm
+    closed: bool
+    name: str = ""
+
+    def length(self):
+        ring = np.vstack([self.points, self.points[:1]]) if self.closed else self.points
+        return float(np.linalg.norm(np.diff(ring, axis=0), axis=1).sum())
+
+
+def _wire(points, name, closed=None):
+    points = np.asarray(points, dtype=float)
+    if points.ndim == 2 and points.shape[1] == 2:
+        points = np.column_stack([points, np.zeros(len(points))])
+    if closed is None:
+        closed = len(points) > 2 and np.allclose(points[0], points[-1], rtol=0, atol=1e-9)
+    if closed and len(points) > 1 and np.allclose(points[0], points[-1], rtol=0, atol=1e-9):
+        points = points[:-1]
+    return Wire(points, bool(closed), name)
+
+
+def _open(path):
+    try:
+        return open(path, encoding="utf-8")
+    except OSError as exc:
+        raise WireWBError("cannot read %s: %s" % (path, exc.strerror)) from None
+
+
+# ------------------------------------------------------------------ SVG
+
+def read_svg(path, spacing=SVG_SPACING_MM):
+    import svgelements
+    try:
+        document = svgelements.SVG.parse(path, ppi=25.4)   # 1 user unit of a mm-sized page = 1 mm
+    except (OSError, ValueError, SyntaxError) as exc:
+        raise WireWBError("cannot read SVG %s: %s" % (path, exc)) from None
+    except Exception as exc:   # the XML parser's own ParseError
+        raise WireWBError("%s is not a readable SVG file: %s" % (path, exc)) from None
+    wires = []
+    for number, element in enumerate(document.elements()):
+        if not isinstance(element, svgelements.Shape):
+            continue
+        path_element = element if isinstance(element, svgelements.Path) else svgelements.Path(element)
+        for sub_number, subpath in enumerate(path_element.as_subpaths()):
+            wire = _sample_subpath(list(subpath), spacing,
+                                   "%s#%d.%d" % (element.id or "path", number, sub_number))
+            if wire is not None:
+                wires.append(wire)
+    if not wires:
+        raise WireWBError("%s has no path or shape to bend (an SVG needs at least one <path>, "
+                          "<polyline>, <line>, <rect>, <circle> or <ellipse> with length)" % path)
+    return wires
+
+
+def _sample_subpath(segments, spacing, name):
+    import svgelements
+    points, closed = [], False
+    for segment in segments:
+        if isinstance(segment, svgelements.Move):
+            points.append(complex(segment.end))
+            continue
+        if segment.start is None or segment.end is None:
+            continue
+        if isinstance(segment, svgelements.Close):
+            closed = True
+        if isinstance(segment, (svgelements.Line, svgelements.Close)):
+            points.append(complex(segment.end))
+            continue
+        pieces = max(2, int(np.ceil(segment.length() / spacing)))
+        points.extend(complex(segment.point(t)) for t in np.linspace(0, 1, pieces + 1)[1:])
+    xy = np.array([(p.real, -p.imag) for p in points])   # SVG y points down
+    if len(xy) < 2:
+        return None
+    keep = np.r_[True, np.linalg.norm(np.diff(xy, axis=0), axis=1) > 1e-9]
+    xy = xy[keep]          # sampling artefacts (a Move onto the previous end, a zero Close)
+    if len(xy) < 2:
+        return None
+    closed = closed or (len(xy) > 2 and np.allclose(xy[0], xy[-1], atol=1e-9))
+    return _wire(xy, name, closed)
+
+
+# ------------------------------------------------------- CSV, JSON, OBJ
+
+def read_csv(path):
+    rows = []
+    with _open(path) as handle:
+        for number, row in enumerate(csv.reader(handle), 1):
+            cells = [c.strip() for c in row if c.strip()]
+            if not cells or cells[0].startswith("#"):
+                continue
+            try:
+                values = [float(c) for c in cells]
+            except ValueError:
+                if not rows:
+                    continue          # a header line
+                raise WireWBError("%s line %d: expected numbers x, y[, z], got %r"
+                                  % (path, number, row)) from None
+            if len(values) not in (2, 3):
+                raise WireWBError("%s line %d: expected 2 or 3 coordinates, got %d"
+                                  % (path, number, len(values)))
+            rows.append(values + [0.0] * (3 - len(values)))
+    if not rows:
+        raise WireWBError("%s holds no points (expected rows x, y[, z])" % path)
+    return [_wire(rows, os.path.basename(path))]
+
+
+def read_json(path):
+    with _open(path) as handle:
+        try:
+            data = json.load(handle)
+        except ValueError as exc:
+            raise WireWBError("%s is not valid JSON: %s" % (path, exc)) from None
+    closed = None
+    if isinstance(data, dict):
+        closed = data.get("closed")
+        data = data.get("points")
+    if not isinstance(data, list) or not data:
+        raise WireWBError("%s: expected a list of points or {\"points\": [...], \"closed\": ...}"
+                          % path)
+    try:
+        points = np.array(data, dtype=float)
+    except (TypeError, ValueError):
+        raise WireWBError("%s: every point must be [x, y] or [x, y, z] numbers" % path) from None
+    if points.ndim != 2 or points.shape[1] not in (2, 3):
+        raise WireWBError("%s: every point must be [x, y] or [x, y, z]" % path)
+    return [_wire(points, os.path.basename(path), closed)]
+
+
+def closed_bspline_samples(controls, per_span=BSPLINE_SAMPLES_PER_SPAN):
+    """Points of the closed uniform cubic B-spline with these control points."""
+    t = np.arange(per_span) / per_span
+    basis = np.stack([(1 - t) ** 3, 3 * t ** 3 - 6 * t ** 2 + 4, -3 * t ** 3 + 3 * t ** 2 + 3 * t + 1,
+                      t ** 3], axis=1) / 6.0
+    count = len(controls)
+    index = (np.arange(count)[:, None] + np.arange(4)[None, :]) % count
+    return np.einsum("sk,ckd->csd", basis, controls[index]).reshape(-1, 3)
+
+
+def read_obj(path, bspline_controls=None):
+    """OBJ wire; ``bspline_controls`` None decides by the file name (*controls*)."""
+    vertices, polylines = [], []
+    with _open(path) as handle:
+        for number, line in enumerate(handle, 1):
+            parts = line.split()
+            if not parts:
+                continue
+            try:
+                if parts[0] == "v":
+                    vertices.append([float(v) for v in parts[1:4]])
+                elif parts[0] == "l":
+                    polylines.append([int(v.split("/")[0]) for v in parts[1:]])
+            except ValueError:
+                raise WireWBError("%s line %d: malformed %r" % (path, number, line.strip())) from None
+    if not vertices:
+        raise WireWBError("%s has no vertices" % path)
+    vertices = np.array(vertices)
+    name = os.path.basename(path)
+    if bspline_controls is None:
+        bspline_controls = "controls" in name
+    if bspline_controls:
+        return [_wire(closed_bspline_samples(vertices), name, closed=True)]
+    if not polylines:
+        return [_wire(vertices, name)]
+    return [_wire(vertices[chain], name) for chain in _join_polylines(polylines, len(vertices), path)]
+
+
+def _join_polylines(polylines, count, path):
+    """Vertex chains (0-based) of the curves an OBJ's ``l`` elements draw;
+    a closed chain repeats its first vertex at the end."""
+    neighbours = {}
+    for poly in polylines:
+        for a, b in zip(poly, poly[1:]):
+            a, b = (a - 1 if a > 0 else count + a), (b - 1 if b > 0 else count + b)
+            if a != b:
+                neighbours.setdefault(a, set()).add(b)
+                neighbours.setdefault(b, set()).add(a)
+    branch = [v for v, ns in neighbours.items() if len(ns) > 2]
+    if branch:
+        raise WireWBError("%s is branched at vertex %d (%d edges meet there): a bent wire is one "
+                          "curve; split the file into single curves" % (path, branch[0] + 1,
+                                                                       len(neighbours[branch[0]])))
+    seen, chains = set(), []
+    ends = sorted(v for v, ns in neighbours.items() if len(ns) == 1)
+    for start in ends + sorted(neighbours):
+        if start in seen:
+            continue
+        chain, previous = [start], None
+        seen.add(start)
+        while True:
+            step = [v for v in neighbours[chain[-1]] if v != previous and (v not in seen or
+                                                                       (v == start and len(chain) > 2))]
+            if not step:
+                break
+            previous = chain[-1]
+            chain.append(step[0])
+            if step[0] == start:
+                break
+            seen.add(step[0])
+        chains.append(chain)
+    return chains
+
+
+# -------------------------------------------------- Quick, Draw! and Hershey
+
+def read_quickdraw(path, drawing=0):
+    """The strokes of one drawing of a Quick, Draw! ndjson file, one wire each."""
+    with _open(path) as handle:
+        lines = [line for line in handle if line.strip()]
+    if not 0 <= drawing < len(lines):
+        raise WireWBError("%s has %d drawings; drawing %d does not exist" % (path, len(lines), drawing))
+    try:
+        strokes = json.loads(lines[drawing])["drawing"]
+        return [_wire(np.column_stack([stroke[0], -np.asarray(stroke[1], dtype=float)]),
+                      "%s#%d.%d" % (os.path.basename(path), drawing, k))
+                for k, stroke in enumerate(strokes)]
+    except (ValueError, KeyError, TypeError, IndexError) as exc:
+        raise WireWBError("%s drawing %d is not a Quick, Draw! record: %s" % (path, drawing, exc)) from None
+
+
+def read_hershey(path, glyph):
+    """The pen strokes of one glyph (by its position in the .jhf file, or a
+    character of an ASCII-ordered font starting at space) as wires."""
+    glyphs = []
+    with _open(path) as handle:
+        text = handle.read().splitlines()
+    row = 0
+    while row < len(text):
+        line = text[row]
+        if not line.strip():
+            row += 1
+            continue
+        count = int(line[5:8])
+        body = line[8:]
+        while len(body) < 2 * count and row + 1 < len(text):   # long glyphs wrap
+            row += 1
+            body += text[row]
+        glyphs.append(body[:2 * count])
+        row += 1
+    index = ord(glyph) - 32 if isinstance(glyph, str) else glyph
+    if not 0 <= index < len(glyphs):
+        raise WireWBError("%s has %d glyphs; glyph %r does not exist" % (path, len(glyphs), glyph))
+    body, strokes, current = glyphs[index], [], []
+    for k in range(2, len(body), 2):          # the first pair is the glyph's margins
+        pair = body[k:k + 2]
+        if pair == " R":
+            strokes.append(current)
+            current = []
+        else:
+            current.append((ord(pair[0]) - ord("R"), -(ord(pair[1]) - ord("R"))))
+    strokes.append(current)
+    return [_wire(s, "%s#%r.%d" % (os.path.basename(path), glyph, k))
+            for k, s in enumerate(strokes) if len(s) >= 2]
+
+
+READERS = {".svg": read_svg, ".csv": read_csv, ".json": read_json, ".obj": read_obj,
+           ".ndjson": read_quickdraw}
+
+
+def read_wires(path):
+    """All wires of a file, by its extension (not .FCStd: see cad.wires)."""
+    extension = os.path.splitext(path)[1].lower()
+    if not os.path.isfile(path):
+        raise WireWBError("no such file: %s" % path)
+    if extension not in READERS:
+        raise WireWBError("cannot read wires from %s: use SVG, CSV, JSON, OBJ, ndjson or FCStd"
+                          % path)
+    return READERS[extension](path)
+
+
+def scaled(wire, factor):
+    return Wire(wire.points * factor, wire.closed, wire.name)
+
+
+def resampled(wire, count):
+    """The wire with ``count`` points evenly spaced along it (Table 1 sizes)."""
+    ring = np.vstack([wire.points, wire.points[:1]]) if wire.closed else wire.points
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(ring, axis=0), axis=1))]
+    targets = np.linspace(0.0, along[-1], count + (1 if wire.closed else 0))
+    if wire.closed:
+        targets = targets[:-1]
+    points = np.column_stack([np.interp(targets, along, ring[:, k]) for k in range(3)])
+    return Wire(points, wire.closed, wire.name)
