@@ -16,6 +16,8 @@ the firmware cannot pause in the middle.  The reference sender negates its
 screen-space angles; set ``bend_sign`` to -1 if a machine bends the wrong way.
 Profile block ``exporters.diwire-binary``.
 """
+from dataclasses import replace
+
 from ...errors import WireWBError
 from . import common
 from .common import SETUP, Line
@@ -74,7 +76,10 @@ def lines(program, machine, start_step=0):
             body.append(Line("%s %d" % (op.op, piece), op.step, bytes([MARKERS[op.op], piece & 0xFF]),
                              seconds=abs(piece) * per_unit[op.op] + 0.1))
     job = [line for line in body if line.step >= start_step]
-    job.append(Line("end", SETUP, bytes([END]), seconds=cfg["eject_mm"] * cfg["feed_seconds_per_mm"]))
+    # Nothing moves until the end marker: the whole run, and the eject feed, follow it.
+    run = sum(line.seconds for line in job) + cfg["eject_mm"] * cfg["feed_seconds_per_mm"]
+    job = [replace(line, seconds=0.0) for line in job]
+    job.append(Line("end", SETUP, bytes([END]), seconds=run))
     size = sum(len(line.data) for line in job)
     if size > cfg["memory_bytes"]:
         raise WireWBError("the program needs %d bytes; the original DIWire firmware stores at most %d "

@@ -97,12 +97,13 @@ def lines(program, machine, start_step=0):
             step_lines.append("G1 %s%s F%s" % (cfg["bend_axis"], fmt(out), "%g" % cfg["bend_rate"]))
             step_lines.append("G1 %s%s" % (cfg["bend_axis"], "0" if absolute else fmt(-out)))
         else:
-            body.append(Line(cfg["pause"], op.step, _data(cfg["pause"]), pause=True))
+            # M0 answers ok only after cycle start, so its ok means the operator went on
+            body.append(Line(cfg["pause"], op.step, _data(cfg["pause"]), pause=True, ack_done=True))
             continue
         body.extend(Line(text, op.step, _data(text)) for text in step_lines)
         last_of_step = index + 1 == len(ops) or ops[index + 1].step != op.step
         if cfg["sync_each_step"] and last_of_step:
-            body.append(Line("G4 P0", op.step, _data("G4 P0")))
+            body.append(Line("G4 P0", op.step, _data("G4 P0"), ack_done=True))
     start = position_at_step.get(start_step, position)
     preamble = ["G21", "G90" if absolute else "G91"]
     if absolute:

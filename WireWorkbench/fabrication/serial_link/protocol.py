@@ -1,0 +1,452 @@
+"""The sending logic as pure state machines: replies and clock ticks in, bytes out.
+
+Nothing here opens a port, sleeps or reads a clock; the driver in ``sender``
+feeds each received line to ``receive(text, now)``, calls ``tick(now)``
+regularly, writes whatever ``take_output()`` returns and stops when
+``outcome`` is set.  That keeps every protocol rule testable without a port.
+
+GrblStreamer follows the Grbl v1.1 interface documentation (grbl/grbl,
+doc/markdown/interface.md): soft reset (Ctrl-X) only when the status report
+shows no motion, then the welcome banner "Grbl 1.1h ['$' for help]"; ``$I``
+for the build info (``[VER:1.1h.20190825:<build info>]``, the string set with
+``$I=``) to check that the controller is the machine the program is for;
+streaming by send-response (one line in flight) or by character counting
+(lines in flight fit the 128-byte receive buffer); ``ok`` and ``error:N``
+answer lines in order; ``ALARM:N`` and a banner in mid-job (the controller
+reset) stop the job; ``?`` status reports at most 5 Hz (the documented
+ceiling) also prove the link alive; ``!`` feed hold, ``~`` cycle start.
+
+LineStreamer drives the DIY firmwares, which have no flow control: one line
+at a time, waiting for the firmware's acknowledgement where it prints one, and
+for the motion's expected duration where it does not; completion that rests
+on timing alone is reported as not confirmed.
+"""
+import re
+from collections import deque
+from dataclasses import dataclass
+
+RESET, HOLD, CYCLE_START, STATUS = b"\x18", b"!", b"~", b"?"
+GRBL_RX_BUFFER = 128
+MOVING = ("Run", "Jog", "Home", "Hold:1")   # Hold:1 = still decelerating
+
+# Grbl v1.1 error and alarm codes (doc/csv/error_codes_en_US.csv, alarm_codes_en_US.csv)
+GRBL_ERRORS = {
+    1: "G-code words consist of a letter and a value. Letter was not found.",
+    2: "Numeric value format is not valid or missing an expected value.",
+    3: "Grbl '$' system command was not recognized or supported.",
+    9: "G-code locked out during alarm or jog state.",
+    11: "Max characters per line exceeded. Line was not processed and executed.",
+    15: "Jog target exceeds machine travel.",
+    20: "Unsupported or invalid g-code command found in block.",
+    22: "Feed rate has not yet been set or is undefined.",
+    33: "Motion command target is invalid.",
+}
+GRBL_ALARMS = {
+    1: "Hard limit triggered. Machine position is likely lost due to sudden and immediate halt.",
+    2: "G-code motion target exceeds machine travel.",
+    3: "Reset while in motion. Grbl cannot guarantee position.",
+    4: "Probe fail.",
+    5: "Probe fail.",
+    6: "Homing fail. Reset during active homing cycle.",
+    7: "Homing fail. Safety door was opened during active homing cycle.",
+    8: "Homing fail. Cycle failed to clear limit switch when pulling off.",
+    9: "Homing fail. Could not find limit switch within search distance.",
+}
+
+
+@dataclass(frozen=True)
+class Progress:
+    last_step: int      # last step known to be made (-1: none yet)
+    total_steps: int
+    lines_done: int
+    total_lines: int
+    state: str          # the controller's state, or the sender's phase
+
+
+@dataclass(frozen=True)
+class Outcome:
+    status: str          # "done", "fault", "aborted", or "refused" (nothing was sent)
+    message: str
+    last_step: int       # last step known to be made (-1: none)
+    resume_from: object  # step to pass to --resume-from, None when nothing is left
+    confirmed: bool      # the controller confirmed completion (False: timing only)
+
+
+class _Streamer:
+    """Bookkeeping shared by the protocols: output, progress, confirmed steps."""
+
+    def __init__(self, lines, total_steps, start_step, on_progress=None):
+        self.lines = list(lines)
+        self.total_steps = total_steps
+        self.last_step = start_step - 1
+        self.lines_done = 0
+        self.timed_only = False          # some step is "made" by timing, not by a reply
+        self.needs_operator = ""         # message while the operator must act
+        self.outcome = None
+        self.state = "connecting"
+        self.on_progress = on_progress or (lambda progress: None)
+        self._output = bytearray()
+
+    def take_output(self):
+        data, self._output = bytes(self._output), bytearray()
+        return data
+
+    def _write(self, data):
+        self._output += data
+
+    def _line_done(self, index, confirmed):
+        self.lines_done = max(self.lines_done, index + 1)
+        line = self.lines[index]
+        last_of_step = index + 1 == len(self.lines) or self.lines[index + 1].step != line.step
+        if line.step >= 0 and last_of_step and (confirmed or not self._confirm_required()):
+            self.last_step = line.step
+            self.timed_only = self.timed_only or not confirmed
+        self._report()
+
+    def _confirm_required(self):
+        return True
+
+    def _report(self):
+        self.on_progress(Progress(self.last_step, self.total_steps, self.lines_done,
+                                  len(self.lines), self.state))
+
+    def _finish(self, status, message, confirmed=True):
+        if self.outcome is not None:
+            return
+        resume = self.last_step + 1 if self.last_step + 1 < self.total_steps else None
+        if status not in ("done", "refused") and resume is not None:
+            message += "; resume with --resume-from %d" % resume
+        self.outcome = Outcome(status, message, self.last_step, resume if status != "done" else None,
+                               confirmed and not self.timed_only)
+        self.state = status
+        self._report()
+
+
+class GrblStreamer(_Streamer):
+    """Grbl v1.1: reset, banner, identity, stream with ok/error accounting, poll, hold, resume."""
+
+    def __init__(self, lines, total_steps, start_step=0, character_counting=False,
+                 rx_buffer=GRBL_RX_BUFFER, build_info="", poll_interval=0.2, probe_timeout=0.5,
+                 banner_timeout=3.0, reply_timeout=2.0, silence_timeout=2.0, on_progress=None):
+        super().__init__(lines, total_steps, start_step, on_progress)
+        self.character_counting = character_counting
+        self.capacity = rx_buffer - 1     # a ring buffer of 128 bytes holds 127
+        self.build_info = build_info
+        self.poll_interval = max(poll_interval, 0.2)   # never faster than 5 Hz
+        self.probe_timeout, self.banner_timeout = probe_timeout, banner_timeout
+        self.reply_timeout, self.silence_timeout = reply_timeout, silence_timeout
+        self.phase = "probe"
+        self.controller_info = ""
+        self.user_paused = False
+        self._inflight = deque()          # (line index, bytes) sent, not yet answered
+        self._next = 0
+        self._deadline = 0.0
+        self._last_poll = -1e9
+        self._last_heard = 0.0
+        self._stop_outcome = None         # (status, message) once a stop is under way
+        self._released = False            # operator resumed; waiting for the M0's ok
+
+    # -- inputs ------------------------------------------------------------------------
+    def start(self, now):
+        self._last_heard = now
+        self._phase("probe", now, self.probe_timeout)
+        self._write(STATUS)
+
+    def receive(self, text, now):
+        self._last_heard = now
+        text = text.strip()
+        if not text:
+            return
+        if text.startswith("<") and text.endswith(">"):
+            self._status(text[1:-1].split("|")[0], now)
+        elif text.startswith("Grbl "):
+            self._banner(text, now)
+        elif text.startswith("ALARM:"):
+            self._alarm(text)
+        elif text == "ok":
+            self._ok(now)
+        elif text.startswith("error:"):
+            self._error(text, now)
+        elif text.startswith("[VER:"):
+            self.controller_info = text[1:-1].split(":", 2)[-1] if text.count(":") >= 2 else ""
+
+    def tick(self, now):
+        if self.outcome is not None:
+            return
+        if self.phase in ("stream", "finish", "stopping") and now - self._last_poll >= self.poll_interval:
+            self._last_poll = now
+            self._write(STATUS)
+        if self.phase == "probe" and now > self._deadline:
+            self._soft_reset(now)         # no status: the board may still be booting
+        elif self.phase in ("banner", "identify", "ready", "stopping", "resetting") and now > self._deadline:
+            self._timeout()
+        elif self.phase in ("stream", "finish") and now - self._last_heard > self.silence_timeout:
+            self._finish("fault", "the controller has been silent for %.1f s (link lost or controller "
+                         "hung) after step %d" % (self.silence_timeout, self.last_step))
+
+    def pause(self):
+        if self.phase in ("stream", "finish") and not self.user_paused:
+            self.user_paused = True
+            self._write(HOLD)
+
+    def resume(self):
+        if self.user_paused:
+            self.user_paused = False
+            self._write(CYCLE_START)
+
+    def operator_done(self):
+        if self.needs_operator:
+            self.needs_operator = ""
+            self._released = True         # status reports already on their way still say Hold
+            self._write(CYCLE_START)
+
+    def abort(self, now):
+        if self.outcome is not None:
+            return
+        if self.phase in ("stream", "finish"):
+            self._stop(now, "aborted", "aborted by the user after step %d" % self.last_step)
+        elif self.phase not in ("stopping", "resetting"):
+            self._finish("refused", "aborted by the user before the job started")
+
+    def link_lost(self, reason):
+        status = "refused" if self.phase in ("probe", "banner", "identify", "ready") else "fault"
+        self._finish(status, "serial link lost (%s) after step %d" % (reason, self.last_step))
+
+    # -- protocol ----------------------------------------------------------------------
+    def _phase(self, phase, now, timeout=0.0):
+        self.phase, self.state = phase, phase
+        self._deadline = now + timeout
+
+    def _soft_reset(self, now):
+        self._write(RESET)
+        self._phase("banner", now, self.banner_timeout)
+
+    def _status(self, state, now):
+        self.state = state
+        if self.phase == "probe":
+            if state in MOVING or state.split(":")[0] in MOVING:
+                self._finish("refused", "the controller reports '%s': it is moving, so it is not reset; "
+                             "wait until it is idle" % state)
+            else:
+                self._soft_reset(now)
+        elif self.phase == "ready":
+            if state == "Idle":
+                self._phase("stream", now)
+                self._fill(now)
+            elif state == "Alarm":
+                self._finish("refused", "the controller is in alarm state (homing required, or a limit "
+                             "was hit): home it ($H) or unlock it ($X) and check the machine first")
+            else:
+                self._finish("refused", "the controller reports '%s' instead of Idle" % state)
+        elif self.phase in ("stream", "finish"):
+            if state == "Hold:0" and not (self.user_paused or self.needs_operator or self._released):
+                # a hold nobody asked for is the program's M0: the operator cuts and reloads
+                self.needs_operator = "cut the wire and reload, then continue (after step %d)" % self.last_step
+            if self.phase == "finish" and state == "Idle":
+                # every line answered and motion over: every step is made, synced or not
+                self.last_step = max([self.last_step] + [line.step for line in self.lines])
+                self._finish("done", "all %d lines acknowledged and the machine is idle; made steps up "
+                             "to %d" % (len(self.lines), self.last_step))
+            self._report()
+        elif self.phase == "stopping" and state in ("Hold:0", "Idle", "Alarm"):
+            if state == "Alarm":
+                self._finish(*self._stop_outcome)
+            else:
+                self._write(RESET)
+                self._phase("resetting", now, self.banner_timeout)
+
+    def _banner(self, text, now):
+        if self.phase in ("probe", "banner"):
+            self._write(b"$I\n")
+            self._phase("identify", now, self.reply_timeout)
+        elif self.phase == "resetting":
+            self._finish(*self._stop_outcome)
+        elif self.phase in ("stream", "finish", "stopping"):
+            self._finish("fault", "the controller reset itself in mid-job ('%s'); its buffers are lost; "
+                         "the last step it confirmed is %d" % (text, self.last_step))
+
+    def _ok(self, now):
+        if self.phase == "identify":
+            if self.build_info and self.controller_info != self.build_info:
+                self._finish("refused", "the connected controller identifies as '%s' (Grbl $I build info), "
+                             "but the machine profile expects '%s': this is another machine; connect "
+                             "the right one, or set its build info with $I=%s"
+                             % (self.controller_info, self.build_info, self.build_info))
+                return
+            self._write(STATUS)
+            self._phase("ready", now, self.reply_timeout)
+        elif self.phase in ("stream", "finish", "stopping") and self._inflight:
+            self._released = False
+            index, _ = self._inflight.popleft()
+            self._line_done(index, self.lines[index].ack_done)
+            if self.phase == "stream":
+                self._fill(now)
+
+    def _error(self, text, now):
+        if self.phase == "identify":
+            self._ok(now)    # an old Grbl without $I: nothing to check it against
+            return
+        if self.phase not in ("stream", "finish") or not self._inflight:
+            return
+        index, _ = self._inflight.popleft()
+        code = int(text.split(":")[1]) if text.split(":")[1].isdigit() else 0
+        line = self.lines[index]
+        self._stop(now, "fault", "the controller rejected line %d '%s' (step %d) with %s%s"
+                   % (index + 1, line.text, line.step, text,
+                      " (%s)" % GRBL_ERRORS[code] if code in GRBL_ERRORS else ""))
+
+    def _alarm(self, text):
+        code = int(text.split(":")[1]) if text.split(":")[1].isdigit() else 0
+        self._finish("fault", "the controller raised %s%s; check the machine, then unlock ($X) or home "
+                     "($H); the last step it confirmed is %d"
+                     % (text, " (%s)" % GRBL_ALARMS[code] if code in GRBL_ALARMS else "", self.last_step))
+
+    def _stop(self, now, status, message):
+        """Feed hold, then a soft reset once motion has stopped: a known state to resume from."""
+        self._stop_outcome = (status, message)
+        self._write(HOLD)
+        self._phase("stopping", now, self.banner_timeout)
+
+    def _timeout(self):
+        what = {"banner": "no Grbl welcome banner within %.1f s after the soft reset: is this a Grbl "
+                          "controller, at the right baud rate?" % self.banner_timeout,
+                "identify": "no answer to $I within %.1f s" % self.reply_timeout,
+                "ready": "no status report within %.1f s" % self.reply_timeout}
+        if self.phase in what:
+            self._finish("refused", what[self.phase])
+        elif self.phase == "resetting":
+            status, message = self._stop_outcome
+            self._finish(status, message + " (no banner after the soft reset)")
+        else:
+            self._finish("fault", "the controller did not stop within %.1f s after a feed hold"
+                         % self.banner_timeout)
+
+    def _fill(self, now):
+        """Send what the flow control allows."""
+        while self._next < len(self.lines):
+            size = len(self.lines[self._next].data)
+            if self.character_counting:
+                if sum(n for _, n in self._inflight) + size > self.capacity:
+                    break
+            elif self._inflight:
+                break
+            self._write(self.lines[self._next].data)
+            self._inflight.append((self._next, size))
+            self._next += 1
+        if self._next == len(self.lines) and self.phase == "stream":
+            self._phase("finish", now)
+
+
+class LineStreamer(_Streamer):
+    """One line at a time for firmwares without flow control.
+
+    A line with ``ack`` waits for a reply matching it (at most the motion's
+    expected ``seconds`` plus ``ack_timeout``); a reply that only confirms
+    receipt (``ack_done`` False) is followed by the motion's duration.  A line
+    without ``ack`` waits its duration.  ``byte_interval`` paces single bytes
+    for firmwares that read byte by byte in a slow loop.  A line with no data
+    is an operator action (cut, reload).  These firmwares have no feed hold:
+    pause stops after the current command.
+    """
+
+    def __init__(self, lines, total_steps, start_step=0, ack_timeout=2.0, byte_interval=0.0,
+                 on_progress=None):
+        super().__init__(lines, total_steps, start_step, on_progress)
+        self.ack_timeout, self.byte_interval = ack_timeout, byte_interval
+        self.paused = False
+        self._index = 0
+        self._pending = b""        # bytes of the current line not yet written
+        self._next_byte = 0.0
+        self._waiting = ""         # "ack", "time", "operator" or ""
+        self._deadline = 0.0
+        self.unconfirmed_lines = 0
+
+    def _confirm_required(self):
+        return False
+
+    def start(self, now):
+        self.state = "sending"
+        self._advance(now)
+
+    def receive(self, text, now):
+        if self._waiting != "ack" or self.outcome is not None:
+            return
+        line = self.lines[self._index]
+        if re.search(line.ack, text.strip()):
+            if line.ack_done:
+                self._complete(now, confirmed=True)
+            else:
+                self._waiting, self._deadline = "time", now + line.seconds
+
+    def tick(self, now):
+        if self.outcome is not None:
+            return
+        if self._pending and now >= self._next_byte:
+            self._send_bytes(now)
+        elif self._waiting == "ack" and not self._pending and now > self._deadline:
+            line = self.lines[self._index]
+            self._finish("fault", "no reply from the firmware to line %d '%s' (step %d) within %.1f s "
+                         "(expected %r)" % (self._index + 1, line.text, line.step,
+                                            line.seconds + self.ack_timeout, line.ack))
+        elif self._waiting == "time" and now >= self._deadline:
+            self.unconfirmed_lines += 1
+            self._complete(now, confirmed=False)
+
+    def pause(self):
+        self.paused = True
+
+    def resume(self, now=0.0):
+        if self.paused:
+            self.paused = False
+            if not self._waiting and not self._pending:
+                self._advance(now)
+
+    def operator_done(self, now=0.0):
+        if self._waiting == "operator":
+            self.needs_operator = ""
+            self._complete(now, confirmed=True)
+
+    def abort(self, now):
+        running = " (the command in progress may still be running)" if self._waiting else ""
+        self._finish("aborted", "aborted by the user after step %d%s" % (self.last_step, running))
+
+    def link_lost(self, reason):
+        self._finish("fault", "serial link lost (%s) after step %d" % (reason, self.last_step))
+
+    def _complete(self, now, confirmed):
+        self._waiting = ""
+        self._line_done(self._index, confirmed)
+        self._index += 1
+        if not self.paused:
+            self._advance(now)
+
+    def _advance(self, now):
+        if self._index == len(self.lines):
+            note = ("" if not self.unconfirmed_lines else
+                    "; %d line(s) have no completion acknowledgement from this firmware, so their "
+                    "completion is timed, not confirmed" % self.unconfirmed_lines)
+            self._finish("done", "sent all %d lines; made steps up to %d%s"
+                         % (len(self.lines), self.last_step, note), confirmed=not self.unconfirmed_lines)
+            return
+        line = self.lines[self._index]
+        if not line.data:
+            self._waiting = "operator"
+            self.needs_operator = "cut the wire and reload, then continue (step %d)" % line.step
+            self._report()
+            return
+        self._pending = line.data
+        self._next_byte = now
+        self._send_bytes(now)
+
+    def _send_bytes(self, now):
+        line = self.lines[self._index]
+        if self.byte_interval > 0:
+            self._write(self._pending[:1])
+            self._pending = self._pending[1:]
+            self._next_byte = now + self.byte_interval
+        else:
+            self._write(self._pending)
+            self._pending = b""
+        if not self._pending:
+            self._waiting = "ack" if line.ack else "time"
+            self._deadline = now + (line.seconds + self.ack_timeout if line.ack else line.seconds)

@@ -1,0 +1,200 @@
+"""Send a bend program to a machine, or replay it in the simulator instead (dry run).
+
+``send`` checks that the program, the machine profile and the protocol agree,
+exports the job lines of the machine's format (from ``start_step`` to resume
+after a fault), opens the port and runs the protocol's state machine until it
+reports an Outcome.  Everything the controller says goes to ``log``; progress
+to ``on_progress``; an operator action (cut, reload) to ``operator``, which
+returns True to go on or False to abort.  ``control`` (a Control) lets another
+thread (a GUI button, a signal handler) pause, resume or abort.
+"""
+import math
+import threading
+import time
+
+import numpy as np
+
+from ...errors import WireWBError
+from .. import exporters
+from ..bend_program import replay
+from . import protocol
+from .transport import LinkLost, SerialTransport
+
+STREAMED = {name: module.PROTOCOL for name, module in exporters.MODULES.items() if module.PROTOCOL}
+
+
+class Control:
+    """Thread-safe requests to a running send."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._requests = []
+
+    def request(self, what):
+        assert what in ("pause", "resume", "abort")
+        with self._lock:
+            self._requests.append(what)
+
+    def take(self):
+        with self._lock:
+            requests, self._requests = self._requests, []
+        return requests
+
+
+def serial_settings(machine):
+    """The profile's ``serial`` block: baudrate and (Grbl) build_info, validated."""
+    block = machine.extra.get("serial", {})
+    if not isinstance(block, dict) or set(block) - {"baudrate", "build_info"}:
+        raise WireWBError("machine profile '%s': 'serial' must be an object with baudrate and "
+                          "optionally build_info" % machine.name)
+    baudrate = block.get("baudrate", 115200)
+    if isinstance(baudrate, bool) or not isinstance(baudrate, int) or baudrate <= 0:
+        raise WireWBError("machine profile '%s': serial.baudrate must be a positive whole number"
+                          % machine.name)
+    build_info = block.get("build_info", "")
+    if not isinstance(build_info, str):
+        raise WireWBError("machine profile '%s': serial.build_info must be text" % machine.name)
+    return {"baudrate": baudrate, "build_info": build_info}
+
+
+def machine_format(machine, protocol_name=None):
+    """The format to stream to this machine: the profile's "format", or the one asked for."""
+    own = machine.extra.get("format")
+    if own is not None and own not in exporters.FORMATS:
+        raise WireWBError("machine profile '%s': format '%s' is not one of %s"
+                          % (machine.name, own, ", ".join(exporters.FORMATS)))
+    chosen = protocol_name or own
+    if chosen is None:
+        raise WireWBError("machine profile '%s' names no format; pass --protocol (one of %s)"
+                          % (machine.name, ", ".join(STREAMED)))
+    if own is not None and protocol_name and protocol_name != own:
+        raise WireWBError("machine '%s' speaks %s, not %s; pick the machine that is connected "
+                          "(--machine) or its protocol" % (machine.name, own, protocol_name))
+    if chosen not in STREAMED:
+        raise WireWBError("format '%s' is not streamed over a serial port (%s); export it with "
+                          "'wirewb export' and load the file on the machine"
+                          % (chosen, "FabMo takes jobs through its dashboard" if chosen == "fabmo"
+                             else "it is a file for another CAM"))
+    return chosen
+
+
+def check_program_machine(program, machine):
+    if program.machine and program.machine != machine.name:
+        raise WireWBError("the program was made for machine '%s', but the machine chosen is '%s'; "
+                          "its limits and springback differ: regenerate the program for '%s', or pass "
+                          "--machine %s" % (program.machine, machine.name, machine.name, program.machine))
+
+
+def send(program, machine, port, protocol_name=None, start_step=0, character_counting=False,
+         on_progress=None, operator=None, log=None, control=None, timeouts=None):
+    """Stream the program to the controller on ``port``; returns a protocol.Outcome.
+
+    Raises WireWBError when nothing could be sent (bad port, no banner, wrong
+    machine); a fault in mid-job comes back as an Outcome with resume_from.
+    """
+    machine = exporters.machine_profile(machine)
+    check_program_machine(program, machine)
+    format_name = machine_format(machine, protocol_name)
+    link_settings = serial_settings(machine)
+    lines = exporters.job_lines(program, format_name, machine, start_step)
+    streamer = _streamer(format_name, machine, lines, len(program.steps), start_step,
+                         character_counting, link_settings, on_progress, timeouts or {})
+    transport = SerialTransport(port, link_settings["baudrate"])
+    try:
+        outcome = _run(streamer, transport, operator, log or (lambda direction, text: None),
+                       control or Control())
+    finally:
+        transport.close()
+    if outcome.status == "refused":
+        raise WireWBError("%s: %s" % (port, outcome.message))
+    return outcome
+
+
+def _streamer(format_name, machine, lines, total_steps, start_step, character_counting,
+              link_settings, on_progress, timeouts):
+    if STREAMED[format_name] == "grbl":
+        return protocol.GrblStreamer(lines, total_steps, start_step, character_counting,
+                                     build_info=link_settings["build_info"], on_progress=on_progress,
+                                     **timeouts)
+    byte_interval = exporters.module_for(format_name).settings(machine).get("byte_interval_s", 0.0)
+    return protocol.LineStreamer(lines, total_steps, start_step, byte_interval=byte_interval,
+                                 on_progress=on_progress, **timeouts)
+
+
+def _run(streamer, transport, operator, log, control):
+    clock = time.monotonic
+    streamer.start(clock())
+    while streamer.outcome is None:
+        try:
+            _flush(streamer, transport, log)
+            for text in transport.read_lines():
+                log("<", text)
+                streamer.receive(text, clock())
+            streamer.tick(clock())
+        except LinkLost as exc:
+            streamer.link_lost(str(exc))
+            break
+        for request in control.take():
+            if request == "abort":
+                streamer.abort(clock())
+            elif request == "pause":
+                streamer.pause()
+            else:
+                streamer.resume()
+        if streamer.needs_operator and streamer.outcome is None:
+            go_on = operator(streamer.needs_operator) if operator else False
+            if go_on:
+                streamer.operator_done()
+            else:
+                streamer.abort(clock())
+    try:
+        _flush(streamer, transport, log)
+    except LinkLost:
+        pass
+    return streamer.outcome
+
+
+def _flush(streamer, transport, log):
+    data = streamer.take_output()
+    if data:
+        log(">", data.decode("ascii", errors="replace").rstrip("\n") if data[:1] not in b"\x18?!~"
+            else repr(data))
+        transport.write(data)
+
+
+def dry_run(program, machine, protocol_name=None, start_step=0, on_progress=None):
+    """Replay, in the simulator, exactly the lines ``send`` would stream.
+
+    The lines are parsed back by the format's own reader into a bend program
+    and replayed (bend_program.replay); the result is compared with the
+    replay of the program itself.  Returns (Outcome, report dict).
+    """
+    machine = exporters.machine_profile(machine)
+    check_program_machine(program, machine)
+    format_name = machine_format(machine, protocol_name)
+    lines = exporters.job_lines(program, format_name, machine, start_step)
+    sent = [line for line in lines if line.data]
+    module = exporters.module_for(format_name)
+    data = b"".join(line.data for line in sent)
+    parsed = exporters.common.program_from_ops(module.parse(data if format_name == "diwire-binary"
+                                                            else data.decode("ascii"), machine), machine)
+    made, designed = replay(parsed), replay(program.steps[start_step:])
+    last_step = -1
+    for index, line in enumerate(lines):
+        if line.step >= 0:
+            last_step = line.step
+        if on_progress:
+            on_progress(protocol.Progress(last_step, len(program.steps), index + 1, len(lines), "dry run"))
+    end_error = float(np.linalg.norm(made.points[-1] - designed.points[-1]))
+    heading_error = math.degrees(math.acos(np.clip(np.dot(made.frames[-1][0], designed.frames[-1][0]), -1, 1)))
+    report = {"format": format_name, "machine": machine.name, "lines": len(sent),
+              "bytes": len(data), "operator_pauses": sum(1 for line in lines if line.pause),
+              "wire_length_mm": round(parsed.total_length(), 3),
+              "designed_length_mm": round(sum(s.length for s in program.steps[start_step:]
+                                              if s.op in ("feed", "arc")), 3),
+              "end_point_mm": [round(float(v), 3) for v in made.points[-1]],
+              "end_point_error_mm": round(end_error, 4), "end_heading_error_deg": round(heading_error, 4),
+              "timed_seconds": round(sum(line.seconds for line in lines), 2)}
+    outcome = protocol.Outcome("done", "dry run: %d lines would be sent; the replayed wire ends %.3f mm "
+                               "from the designed end" % (len(sent), end_error), last_step, None, False)
+    return outcome, report
