@@ -9,7 +9,7 @@ import sys
 
 from ..errors import WireWBError
 
-SUBCOMMANDS = ("slice", "demo", "fit", "planar")
+SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send")
 
 
 def build_parser():

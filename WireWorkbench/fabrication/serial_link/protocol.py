@@ -86,6 +86,7 @@ class _Streamer:
         self.state = "connecting"
         self.on_progress = on_progress or (lambda progress: None)
         self._output = bytearray()
+        self._partial = 0                # lines carried out of the step after last_step
 
     def take_output(self):
         data, self._output = bytes(self._output), bytearray()
@@ -101,6 +102,9 @@ class _Streamer:
         if line.step >= 0 and last_of_step and (confirmed or not self._confirm_required()):
             self.last_step = line.step
             self.timed_only = self.timed_only or not confirmed
+            self._partial = 0
+        elif line.step > self.last_step:
+            self._partial += 1
         self._report()
 
     def _confirm_required(self):
@@ -114,6 +118,9 @@ class _Streamer:
         if self.outcome is not None:
             return
         resume = self.last_step + 1 if self.last_step + 1 < self.total_steps else None
+        if status not in ("done", "refused") and self._partial:
+            message += ("; step %d may be partly made (%d of its lines were carried out or accepted): "
+                        "check the wire before resuming" % (self.last_step + 1, self._partial))
         if status not in ("done", "refused") and resume is not None:
             message += "; resume with --resume-from %d" % resume
         self.outcome = Outcome(status, message, self.last_step, resume if status != "done" else None,
@@ -275,12 +282,14 @@ class GrblStreamer(_Streamer):
                 return
             self._write(STATUS)
             self._phase("ready", now, self.reply_timeout)
-        elif self.phase in ("stream", "finish", "stopping") and self._inflight:
+        elif self.phase in ("stream", "finish") and self._inflight:
             self._released = False
             index, _ = self._inflight.popleft()
             self._line_done(index, self.lines[index].ack_done)
             if self.phase == "stream":
                 self._fill(now)
+        elif self.phase == "stopping" and self._inflight:
+            self._inflight.popleft()      # after a rejected line nothing more counts as made
 
     def _error(self, text, now):
         if self.phase == "identify":
@@ -291,9 +300,11 @@ class GrblStreamer(_Streamer):
         index, _ = self._inflight.popleft()
         code = int(text.split(":")[1]) if text.split(":")[1].isdigit() else 0
         line = self.lines[index]
-        self._stop(now, "fault", "the controller rejected line %d '%s' (step %d) with %s%s"
+        queued = (" (lines queued after it may have run before the feed hold)"
+                  if self.character_counting and self._inflight else "")
+        self._stop(now, "fault", "the controller rejected line %d '%s' (step %d) with %s%s%s"
                    % (index + 1, line.text, line.step, text,
-                      " (%s)" % GRBL_ERRORS[code] if code in GRBL_ERRORS else ""))
+                      " (%s)" % GRBL_ERRORS[code] if code in GRBL_ERRORS else "", queued))
 
     def _alarm(self, text):
         code = int(text.split(":")[1]) if text.split(":")[1].isdigit() else 0

@@ -21,7 +21,7 @@ def list_ports():
 
 def _ports_hint():
     found = [device for device, _, _ in list_ports()]
-    return "ports found: %s" % (", ".join(found) if found else "none") + " (wirewb ports lists them)"
+    return "ports found: %s" % (", ".join(found) if found else "none") + " (wirewb send --list-ports)"
 
 
 class SerialTransport:
