@@ -51,8 +51,8 @@ def occ_edge_intersector(plane):
     return intersect
 
 
-def section_mesh_occ(points, triangles, plane):
-    return section_mesh(points, triangles, plane, intersect=occ_edge_intersector(plane))
+def section_mesh_occ(points, triangles, plane, scale=None):
+    return section_mesh(points, triangles, plane, intersect=occ_edge_intersector(plane), scale=scale)
 
 
 def section_brep(shape, plane, deflection=DEFAULT_DEFLECTION):
@@ -80,7 +80,8 @@ def section_loops(kind, data, plane, size, deflection=DEFAULT_DEFLECTION, min_lo
     Loops with fewer than three points or shorter than min_loop_length are
     dropped, with a note appended to `warnings`.
     """
-    loops = section_mesh_occ(*data, plane) if kind == "mesh" else section_brep(data, plane, deflection)
+    loops = (section_mesh_occ(*data, plane, scale=size) if kind == "mesh"
+             else section_brep(data, plane, deflection))
     kept = []
     for loop in loops:
         points = polyline.clean(loop.points, loop.closed, 1e-9 * size)

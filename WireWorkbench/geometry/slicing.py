@@ -28,43 +28,30 @@ def interpolate_edges(points, edges, distances):
     return points[edges[:, 0]] + t * (points[edges[:, 1]] - points[edges[:, 0]])
 
 
-def straddling(distances, triangles):
-    """Mask of the triangles that touch or cross the plane."""
-    d = distances[triangles]
-    return (d.min(axis=1) <= 0.0) & (d.max(axis=1) >= 0.0)
-
-
 def section_segments(distances, triangles):
-    """Segments of the section, as pairs of node ids.
+    """Segments of the section, as pairs of node ids, vectorized over the triangles.
 
-    A node is ("e", a, b) for a mesh edge a<b crossing the plane strictly, or
-    ("v", a) for a mesh vertex on it.  Returns (nodes, segments) where nodes is
-    a list of such keys and segments an (m, 2) array of indices into it.
+    A node is a mesh vertex on the plane (key v) or a mesh edge a < b that
+    crosses it strictly (key N + a N + b, N the vertex count).  Returns (node
+    keys, segments (m, 2) indexing those keys).  A triangle gives a segment
+    when exactly two of its corners and edges reach the plane; one means it
+    only touches a corner, three that it lies in the plane, where its
+    neighbours give the contour.
     """
-    tris = triangles[straddling(distances, triangles)]
-    sign = np.sign(distances)
-    node_index = {}
-    nodes = []
-    segments = set()
-
-    def node(key):
-        if key not in node_index:
-            node_index[key] = len(nodes)
-            nodes.append(key)
-        return node_index[key]
-
-    for tri in tris:
-        s = sign[tri]
-        ends = [node(("v", int(tri[k]))) for k in range(3) if s[k] == 0]
-        for k in range(3):
-            a, b = int(tri[k]), int(tri[(k + 1) % 3])
-            if sign[a] * sign[b] < 0:
-                ends.append(node(("e", min(a, b), max(a, b))))
-        # two ends: the plane cuts the triangle; one: it only touches a corner;
-        # three: the triangle lies in the plane and its neighbours give the contour
-        if len(ends) == 2 and ends[0] != ends[1]:
-            segments.add((min(ends), max(ends)))
-    return nodes, np.array(sorted(segments), dtype=np.int64).reshape(-1, 2)
+    count = len(distances)
+    sign = np.sign(distances).astype(np.int8)
+    corner_signs = sign[triangles]
+    same_side = (corner_signs == corner_signs[:, :1]).all(axis=1) & (corner_signs[:, 0] != 0)
+    tris, corner_signs = triangles[~same_side], corner_signs[~same_side]
+    following = np.roll(tris, -1, axis=1)
+    crossing = corner_signs * np.roll(corner_signs, -1, axis=1) < 0
+    edge_keys = count + np.minimum(tris, following) * count + np.maximum(tris, following)
+    ends = np.concatenate([np.where(corner_signs == 0, tris, -1), np.where(crossing, edge_keys, -1)], axis=1)
+    ends = -np.sort(-ends, axis=1)          # the ends of each triangle first, -1 padding after
+    two = (ends[:, 1] >= 0) & (ends[:, 2] < 0) & (ends[:, 0] != ends[:, 1])
+    pairs = np.unique(np.sort(ends[two, :2], axis=1), axis=0)
+    keys, segments = np.unique(pairs, return_inverse=True)
+    return keys, segments.reshape(-1, 2)
 
 
 def chain_segments(segment_count_nodes, segments):
@@ -133,19 +120,17 @@ def section_mesh(points, triangles, plane, intersect=None, scale=None):
         raise WireWBError("the plane through %s with normal %s misses the shape "
                           "(signed distances from %.4g to %.4g mm)"
                           % (format_vector(plane.origin), format_vector(plane.normal), distances.min(), distances.max()))
-    nodes, segments = section_segments(distances, triangles)
-    edge_keys = [k for k in nodes if k[0] == "e"]
-    node_points = np.empty((len(nodes), 3))
-    if edge_keys:
-        edges = np.array([k[1:] for k in edge_keys], dtype=np.int64)
-        crossing = (intersect or interpolate_edges)(points, edges, distances)
-        edge_slots = [i for i, k in enumerate(nodes) if k[0] == "e"]
-        node_points[edge_slots] = crossing
-    for i, key in enumerate(nodes):
-        if key[0] == "v":
-            node_points[i] = points[key[1]]
+    keys, segments = section_segments(distances, triangles)
+    count = len(points)
+    node_points = np.empty((len(keys), 3))
+    on_edge = keys >= count
+    if on_edge.any():
+        edge_keys = keys[on_edge] - count
+        edges = np.stack([edge_keys // count, edge_keys % count], axis=1)
+        node_points[on_edge] = (intersect or interpolate_edges)(points, edges, distances)
+    node_points[~on_edge] = points[keys[~on_edge]]
     loops = []
-    for chain, closed in chain_segments(len(nodes), segments):
+    for chain, closed in chain_segments(len(keys), segments):
         loops.append(Loop(node_points[chain], closed))
     return loops
 
