@@ -48,6 +48,18 @@ class FitResult:
     def bend_angles(self):
         return bend_angles(self.segments)
 
+    def replay_deviation(self):
+        """Largest distance (mm) between the segment end points of the chain and
+        the step ends of its bend program replayed (bend_program.replay)."""
+        from ..fabrication.bend_program import replay
+        traced = replay(self.program)
+        ends = [traced.points[v] for v, step in zip(traced.vertices, self.program.steps)
+                if step.op in ("feed", "arc")]
+        chain_ends = np.array([s.end for s in self.segments])
+        if len(ends) != len(chain_ends):
+            return math.inf
+        return float(np.abs(self.placement.to_world(np.array(ends)) - chain_ends).max())
+
     def to_json(self):
         """The JSON of the CLI contract (plus fit diagnostics)."""
         return {"segments": [s.to_json() for s in self.segments],

@@ -104,24 +104,31 @@ class Arcs:
 
 
 def g1_arcs(start_point, tangent, end_points):
-    """Arcs starting at start_point along the unit tangent and ending at each
-    end point.  Returns (arcs, valid): end points on the tangent line have no
-    such circle (valid False; their fields are placeholders)."""
+    """Arcs starting at start_point along the unit tangent ((3,) or one per end,
+    (J, 3)) and ending at each end point.  Returns (arcs, valid): end points on
+    the tangent line have no such circle (valid False; placeholder fields)."""
+    count = len(end_points)
+    tangents = np.broadcast_to(tangent, (count, 3)).copy()
     chord = end_points - start_point
-    normal = chord - np.outer(chord @ tangent, tangent)
+    normal = chord - np.einsum("ij,ij->i", chord, tangents)[:, None] * tangents
     offset = np.linalg.norm(normal, axis=1)
     valid = offset > 1e-9 * np.maximum(np.linalg.norm(chord, axis=1), TINY)
     offset = np.where(valid, offset, 1.0)
     inward = normal / offset[:, None]
     radius = np.einsum("ij,ij->i", chord, chord) / (2.0 * offset)
     centre = start_point + radius[:, None] * inward
-    count = len(end_points)
-    tangents = np.repeat(tangent[None], count, 0)
     axis = np.cross(tangents, inward)
-    arcs = Arcs(centre, radius, axis, np.repeat(start_point[None], count, 0), tangents,
+    arcs = Arcs(centre, radius, axis, np.repeat(np.asarray(start_point)[None], count, 0), tangents,
                 inward, np.zeros(count))
-    arcs.sweep = arcs.angle_of(end_points)[np.arange(count), np.arange(count)]
+    arcs.sweep = _own_angles(arcs, end_points)
     return arcs, valid & (arcs.sweep > 1e-9)
+
+
+def _own_angles(arcs, end_points):
+    """Angle of each arc's own end point (row j: end_points[j])."""
+    rel = end_points - arcs.centre
+    return np.mod(np.arctan2(np.einsum("ij,ij->i", rel, arcs.tangent),
+                             -np.einsum("ij,ij->i", rel, arcs.inward)), 2 * np.pi)
 
 
 def three_point_arcs(starts, middles, ends):
@@ -141,8 +148,7 @@ def three_point_arcs(starts, middles, ends):
     inward = _unit(centre_rel)
     tangent = np.cross(axis, -inward)
     arcs = Arcs(centre, radius, axis, starts.copy(), tangent, inward, np.zeros(len(starts)))
-    count = len(starts)
-    arcs.sweep = arcs.angle_of(ends)[np.arange(count), np.arange(count)]
+    arcs.sweep = _own_angles(arcs, ends)
     return arcs, valid
 
 

@@ -50,7 +50,7 @@ from .primitives import arc_errors, g1_arcs, line_errors, point_segment_distance
 
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
-FIRST_WINDOW = 24      # ends evaluated per numpy call; doubled while every end still fits
+FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
 
 
 @dataclass
@@ -144,35 +144,67 @@ class ArcCandidates:
 
 
 def arc_candidates(points, lines, eps, min_radius):
-    """G1 arcs grown forward from the end of every line candidate while E <= eps."""
+    """G1 arcs grown forward from the end of every line candidate while E <= eps.
+
+    The arcs depend only on the line's end vertex and direction: the lines
+    ending at one vertex grow theirs together, one numpy evaluation per window
+    of ends for all their distinct directions (all the chords ending at a
+    vertex of a straight stretch share one).
+    """
     n = len(points) - 1
     rows = []
-    for index in range(len(lines.first)):
-        start = int(lines.last[index])
-        if start >= n:
+    by_end, bounds = _grouped(lines.last, n)
+    for start in range(1, n):
+        into = by_end[bounds[start]:bounds[start + 1]]
+        if not len(into):
             continue
-        tangent = lines.direction[index]
-
-        def evaluate(ahead, start=start, tangent=tangent):
-            ends = start + ahead
-            arcs, valid = g1_arcs(points[start], tangent, points[ends])
-            errors, dist = arc_errors(points, start, ends, arcs)
-            # an end on the tangent line has no arc; it does not stop the growth
-            errors = np.where(valid, errors, -1.0)
-            return errors, (arcs, valid, dist.sum(axis=1))
-
-        for ahead, errors, (arcs, valid, sums), count in grow(n - start, evaluate, eps):
-            usable = valid[:count] & (arcs.radius[:count] >= min_radius)
-            if not usable.any():
-                continue
-            pick = np.nonzero(usable)[0]
-            rows.append((np.full(len(pick), index), start + ahead[pick],
-                         arcs.tangent_at(arcs.sweep)[pick], errors[pick], sums[pick]))
+        _, which = np.unique(np.round(lines.direction[into], 12), axis=0,
+                                      return_inverse=True)
+        which = which.reshape(-1)
+        tangents = lines.direction[into][np.unique(which, return_index=True)[1]]
+        for group, (last, exit_tangent, error, sums) in _grow_arcs(points, start, tangents,
+                                                                    eps, min_radius):
+            for line in into[which == group]:
+                rows.append((np.full(len(last), line), last, exit_tangent, error, sums))
     if not rows:
         empty = np.zeros(0)
         return ArcCandidates(empty.astype(int), empty.astype(int), np.zeros((0, 3)), empty, empty)
     line, last, exit_tangent, error, sums = (np.concatenate(c) for c in zip(*rows))
     return ArcCandidates(line, last, exit_tangent, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
+
+
+def _grow_arcs(points, start, tangents, eps, min_radius):
+    """Grow the G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3)
+    together, each until its first end with E > eps.  Yields (tangent index,
+    (ends, exit tangents, errors, interior distance sums)) of the usable arcs."""
+    limit = len(points) - 1 - start
+    active = np.arange(len(tangents))
+    found = {t: [] for t in active}
+    done, window = 0, FIRST_WINDOW
+    while len(active) and done < limit:
+        ahead = np.arange(done + 1, min(done + window, limit) + 1)
+        ends = np.tile(start + ahead, len(active))
+        arcs, valid = g1_arcs(points[start], np.repeat(tangents[active], len(ahead), 0),
+                              points[ends])
+        errors, dist = arc_errors(points, start, ends, arcs)
+        # an end on the tangent line has no arc; it does not stop the growth
+        errors = np.where(valid, errors, -1.0).reshape(len(active), len(ahead))
+        failed = errors > eps
+        keep = np.where(failed.any(axis=1), failed.argmax(axis=1), len(ahead))
+        usable = (valid & (arcs.radius >= min_radius)).reshape(len(active), len(ahead))
+        usable &= np.arange(len(ahead))[None, :] < keep[:, None]
+        exit_tangent = arcs.tangent_at(arcs.sweep).reshape(len(active), len(ahead), 3)
+        sums = dist.sum(axis=1).reshape(len(active), len(ahead))
+        for row, tangent_index in enumerate(active):
+            pick = np.nonzero(usable[row])[0]
+            if len(pick):
+                found[tangent_index].append((start + ahead[pick], exit_tangent[row, pick],
+                                             errors[row, pick], sums[row, pick]))
+        active = active[keep == len(ahead)]
+        done, window = ahead[-1], window * 2
+    for tangent_index, parts in found.items():
+        if parts:
+            yield tangent_index, tuple(np.concatenate(c) for c in zip(*parts))
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -208,54 +240,53 @@ def dp_chain(points, machine, eps):
     grown = time.perf_counter()
     cos_max = math.cos(math.radians(machine.max_bend_deg)) - 1e-12
     line_count = len(lines.first)
-    # incoming[v]: (energies, exit tangents, state ids) of chains ending at v;
-    # a state id is a line index, or line_count + an arc index
-    incoming = [[] for _ in range(n + 1)]
     line_value = np.full(line_count, np.inf)
     line_back = np.full(line_count, -1)
-    arc_order = np.argsort(arcs.line, kind="stable")
-    arc_bounds = np.searchsorted(arcs.line[arc_order], np.arange(line_count + 1))
     line_bounds = np.searchsorted(lines.first, np.arange(n + 1))
+    lines_by_end, line_end_bounds = _grouped(lines.last, n)
+    arcs_by_end, arc_end_bounds = _grouped(arcs.last, n)
+
+    def ending_at(vertex):
+        """(energies, exit tangents, state ids) of the chains ending at a vertex;
+        a state id is a line index, or line_count + an arc index.  Every state
+        ending there starts earlier, so its energy is final."""
+        into = lines_by_end[line_end_bounds[vertex]:line_end_bounds[vertex + 1]]
+        arcs_in = arcs_by_end[arc_end_bounds[vertex]:arc_end_bounds[vertex + 1]]
+        energy = np.concatenate([line_value[into], line_value[arcs.line[arcs_in]] + arcs.cost[arcs_in]])
+        tangent = np.concatenate([lines.direction[into], arcs.exit_tangent[arcs_in]])
+        state = np.concatenate([into, line_count + arcs_in])
+        reached = np.isfinite(energy)
+        return energy[reached], tangent[reached], state[reached]
+
     for vertex in range(n):
         out = np.arange(line_bounds[vertex], line_bounds[vertex + 1])
         if not len(out):
             continue
         if vertex == 0:
-            base, back = np.zeros(len(out)), np.full(len(out), -1)
-        elif incoming[vertex]:
-            energy = np.concatenate([e for e, _, _ in incoming[vertex]])
-            tangent = np.concatenate([t for _, t, _ in incoming[vertex]])
-            state = np.concatenate([s for _, _, s in incoming[vertex]])
-            allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
-            total = np.where(allowed, energy[:, None], np.inf)
-            best = np.argmin(total, axis=0)
-            base, back = total[best, np.arange(len(out))], state[best]
-        else:
+            line_value[out] = lines.cost[out]
             continue
-        line_value[out] = base + lines.cost[out]
-        line_back[out] = back
-        reached = out[np.isfinite(line_value[out])]
-        for end in np.unique(lines.last[reached]):
-            these = reached[lines.last[reached] == end]
-            incoming[end].append((line_value[these], lines.direction[these], these))
-        for index in reached:
-            grown_arcs = arc_order[arc_bounds[index]:arc_bounds[index + 1]]
-            if not len(grown_arcs):
-                continue
-            values = line_value[index] + arcs.cost[grown_arcs]
-            for end in np.unique(arcs.last[grown_arcs]):
-                pick = arcs.last[grown_arcs] == end
-                incoming[end].append((values[pick], arcs.exit_tangent[grown_arcs][pick],
-                                      line_count + grown_arcs[pick]))
-    if not incoming[n]:
-        _raise_unreachable(points, incoming, machine, eps)
-    energy = np.concatenate([e for e, _, _ in incoming[n]])
-    state = np.concatenate([s for _, _, s in incoming[n]])
+        energy, tangent, state = ending_at(vertex)
+        if not len(energy):
+            continue
+        allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
+        total = np.where(allowed, energy[:, None], np.inf)
+        best = np.argmin(total, axis=0)
+        line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
+        line_back[out] = state[best]
+    energy, _, state = ending_at(n)
+    if not len(energy):
+        _raise_unreachable(points, lambda v: len(ending_at(v)[0]) > 0, machine, eps)
     chain = _backtrack(points, lines, arcs, line_back, int(state[np.argmin(energy)]), machine)
     finished = time.perf_counter()
     return Selection(chain, float(energy.min()) - 1.0,
                      {"candidates": grown - started, "selection": finished - grown},
                      candidates=line_count + len(arcs.line))
+
+
+def _grouped(ends, n):
+    """Indices sorted by end vertex, and the bounds of each vertex's run."""
+    order = np.argsort(ends, kind="stable")
+    return order, np.searchsorted(ends[order], np.arange(n + 2))
 
 
 def _backtrack(points, lines, arcs, line_back, state, machine):
@@ -277,9 +308,9 @@ def _backtrack(points, lines, arcs, line_back, state, machine):
     return chain
 
 
-def _raise_unreachable(points, incoming, machine, eps):
+def _raise_unreachable(points, is_reached, machine, eps):
     """Say where along the wire every fabricable chain gets stuck, and why."""
-    reached = max([v for v in range(len(incoming)) if incoming[v]] or [0])
+    reached = max([v for v in range(1, len(points)) if is_reached(v)] or [0])
     edges = np.diff(points, axis=0)
     lengths = np.linalg.norm(edges, axis=1)
     along = float(lengths[:reached].sum())

@@ -1,0 +1,119 @@
+"""Fitting (Tune-It 4) on random smooth and jagged wires, 2D and 3D: every
+input point within epsilon of the chain, every constraint of 3.1 met, the
+bend program's replay on the chain, the DP never worse than the baseline."""
+import math
+
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from WireWorkbench.profiles import load_machine
+from WireWorkbench.tuneit.bending_setting import BendingMachine, bend_angles
+from WireWorkbench.tuneit.fitting import chain_distances, fit_wire
+from WireWorkbench.tuneit.segmentation import chain_energy
+
+MACHINE = BendingMachine.from_profile(load_machine("tuneit-desktop"))
+EPS = 0.6
+
+
+def rotation(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
+
+
+def smooth_wire(pieces, spacing, planar):
+    """A G1 curve of constant-curvature pieces (radius >= 25 mm, so lines of
+    L_min always fit within epsilon), sampled every ``spacing`` mm; in 3D the
+    bend plane turns about the heading between pieces."""
+    position, heading, normal = np.zeros(3), np.array([1.0, 0, 0]), np.array([0, 0, 1.0])
+    points = [position.copy()]
+    for length, radius, sign, twist in pieces:
+        if not planar:
+            normal = rotation(heading, twist) @ normal
+        steps = max(1, int(round(length / spacing)))
+        turn = sign * (length / steps) / radius
+        for _ in range(steps):
+            heading = rotation(normal, turn / 2) @ heading     # midpoint rule: chords of the arc
+            position = position + (length / steps) * heading
+            heading = rotation(normal, turn / 2) @ heading
+            points.append(position.copy())
+    return np.array(points)
+
+
+def jagged_wire(edges, planar):
+    """A polyline with edges >= L_min and turns <= 100 deg: fabricable as is."""
+    position, heading, normal = np.zeros(3), np.array([1.0, 0, 0]), np.array([0, 0, 1.0])
+    points = [position.copy()]
+    for length, turn, twist in edges:
+        if not planar:
+            normal = rotation(heading, twist) @ normal
+        heading = rotation(normal, turn) @ heading
+        position = position + length * heading
+        points.append(position.copy())
+    return np.array(points)
+
+
+def assert_fabricable_fit(points, result, closed=False):
+    chain = result.segments
+    # every input point within epsilon of the chain (checked here from scratch)
+    assert chain_distances(points, chain).max() <= EPS + 1e-9
+    assert result.max_error <= EPS + 1e-9
+    for before, after in zip(chain, chain[1:]):
+        assert np.allclose(before.end, after.start, atol=1e-9)          # shared end points
+    assert np.allclose(chain[0].start, points[0]) or closed
+    for index, seg in enumerate(chain):
+        if seg.kind == "line":
+            assert seg.length >= MACHINE.min_line_mm - 1e-9
+        else:
+            before = chain[index - 1]
+            assert index > 0 and before.kind == "line"
+            assert np.allclose(before.tangent_out, seg.tangent_in, atol=1e-12)   # G1
+            assert seg.method == ("strike" if seg.radius < MACHINE.min_radius_mm else "interpolated")
+    assert max(bend_angles(chain) or [0.0]) <= MACHINE.max_bend_deg + 1e-9
+    assert result.replay_deviation() <= 1e-6
+    assert not result.problems
+    assert abs(chain_energy(chain, _opened_points(result, points, closed)) - result.energy) < 1e-6
+
+
+def _opened_points(result, points, closed):
+    from WireWorkbench.tuneit.fitting import open_in_longest_line, subdivided
+    dense = subdivided(points, closed, MACHINE.min_line_mm / 2)
+    return open_in_longest_line(dense, EPS)[0] if closed else dense
+
+
+piece = st.tuples(st.floats(20, 90), st.floats(25, 150), st.sampled_from([-1, 1]),
+                  st.floats(-2.0, 2.0))
+edge = st.tuples(st.floats(7.5, 40), st.floats(-1.7, 1.7), st.floats(-2.0, 2.0))
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.lists(piece, min_size=2, max_size=5), st.floats(2.0, 6.0), st.booleans())
+def test_smooth_wires_fit_fabricably(pieces, spacing, planar):
+    points = smooth_wire(pieces, spacing, planar)
+    result = fit_wire(points, False, load_machine("tuneit-desktop"), EPS)
+    assert_fabricable_fit(points, result)
+    baseline = fit_wire(points, False, load_machine("tuneit-desktop"), EPS, "baseline")
+    assert result.energy <= baseline.energy + 1e-6
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.lists(edge, min_size=2, max_size=12), st.booleans())
+def test_jagged_wires_fit_fabricably(edges, planar):
+    points = jagged_wire(edges, planar)
+    result = fit_wire(points, False, load_machine("tuneit-desktop"), EPS)
+    assert_fabricable_fit(points, result)
+    baseline = fit_wire(points, False, load_machine("tuneit-desktop"), EPS, "baseline")
+    assert result.energy <= baseline.energy + 1e-6
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.floats(30, 120), st.floats(0.6, 1.6), st.integers(5, 9))
+def test_closed_polygons_fit_with_one_line_per_side(radius, stretch, sides):
+    """A regular polygon stretched along x: closed, every corner a bend."""
+    angles = 2 * np.pi * np.arange(sides) / sides
+    points = np.column_stack([stretch * radius * np.cos(angles), radius * np.sin(angles),
+                              np.zeros(sides)])
+    result = fit_wire(points, True, load_machine("tuneit-desktop"), EPS)
+    assert_fabricable_fit(points, result, closed=True)
+    # opened in the middle of a side: that side's two halves plus one line per other side
+    assert result.counts == {"segments": sides + 1, "lines": sides + 1, "arcs": 0}
