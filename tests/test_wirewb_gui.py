@@ -28,6 +28,17 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert result["after_undo"] == 5          # the mesh and its four planes
     assert result["after_failed_command"] == 0 and result["dialog"]
     assert "select slice planes" in log       # the error also reaches the report view
-    image = read_png(str(tmp_path / "slicing.png"))
+    assert_not_blank(tmp_path / "slicing.png")
+    # Fit for bending through its task panel (OK pressed): a contour and a drawn wire
+    assert result["fit_panel_ok"]
+    (contour_label, *contour_counts), (stadium_label, *stadium_counts) = result["fitted"]
+    assert contour_label == "Fitted Contour 1" and contour_counts[0] >= 4 and contour_counts[3] <= 0.6
+    assert stadium_counts[:3] == [3, 2, 1] and stadium_counts[3] < 1e-6   # line, arc, line: exact
+    assert result["fit_colors"] == [2, 2]    # lines and arcs drawn in their own colours
+    assert_not_blank(tmp_path / "fitting.png", least=0.01)
+
+
+def assert_not_blank(path, least=0.05):
+    image = read_png(str(path))
     drawn = (image[..., :3].min(axis=2) < 0.9).mean()
-    assert 0.05 < drawn < 0.9, "the 3D view screenshot looks empty"
+    assert least < drawn < 0.9, "the 3D view screenshot %s looks empty" % path.name

@@ -87,7 +87,22 @@ class ExtractContours(BaseCommand):
         run_in_transaction(self.MENU, work)
 
 
-COMMANDS = [AddSlicePlane, ExtractContours]
+class FitForBending(BaseCommand):
+    NAME = "WireWB_FitForBending"
+    MENU = "Fit for bending"
+    TIP = "Refit the selected wires, sketches, edges or contours with lines and arcs a bender can make"
+
+    def Activated(self):
+        selection = [(s.Object, [n for n in s.SubElementNames if n.startswith("Edge")])
+                     for s in Gui.Selection.getSelectionEx()]
+        if not selection:
+            report_error(self.MENU, "select a wire, a sketch, some edges or a contour to fit")
+            return
+        from .fit_panel import FitTaskPanel
+        Gui.Control.showDialog(FitTaskPanel(selection))
+
+
+COMMANDS = [AddSlicePlane, ExtractContours, FitForBending]
 
 
 def register():

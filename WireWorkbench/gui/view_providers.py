@@ -73,3 +73,29 @@ class ViewProviderCrossing(BaseViewProvider):
     def setup(self, vobj):
         vobj.PointColor = (0.90, 0.10, 0.10)
         vobj.PointSize = 10.0
+
+
+SEGMENT_COLORS = {"line": (0.00, 0.45, 0.74), "arc": (0.93, 0.55, 0.10), "strike": (0.75, 0.10, 0.50)}
+
+
+class ViewProviderFittedWire(BaseViewProvider):
+    """Lines blue, interpolated arcs orange, strike-bent arcs magenta (as Tune-It's Fig. 9)."""
+    ICON = "WireWB_FitForBending"
+
+    def setup(self, vobj):
+        vobj.LineWidth = 5.0
+        vobj.PointSize = 7.0
+        vobj.PointColor = (0.1, 0.1, 0.1)
+
+    def updateData(self, obj, prop):
+        if prop in ("Shape", "SegmentKinds"):
+            # Part's own view provider redraws the new shape after this call and resets
+            # per-edge colors: colour the edges once it has
+            from PySide import QtCore
+            QtCore.QTimer.singleShot(0, lambda: self.color_segments(obj))
+
+    @staticmethod
+    def color_segments(obj):
+        kinds = list(obj.SegmentKinds)
+        if not obj.Shape.isNull() and len(kinds) == len(obj.Shape.Edges):
+            obj.ViewObject.LineColorArray = [SEGMENT_COLORS.get(k, SEGMENT_COLORS["line"]) for k in kinds]

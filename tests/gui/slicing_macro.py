@@ -22,6 +22,48 @@ def close_dialog():
         dialog.close()
 
 
+def click_task_button(name):
+    """Press OK or Cancel of the open task panel, as a user would."""
+    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
+        for button in box.buttons():
+            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, name) and button.isVisible():
+                button.click()
+                return True
+    return False
+
+
+def fit_scenario(doc, result):
+    """Fit for bending on a contour and a drawn wire, through the task panel."""
+    import Part
+    doc.redo()   # the contours again
+    V = App.Vector
+    stadium = doc.addObject("Part::Feature", "Stadium")
+    stadium.Shape = Part.Wire([Part.LineSegment(V(-60, -80, 0), V(40, -80, 0)).toShape(),
+                               Part.Arc(V(40, -80, 0), V(70, -50, 0), V(40, -20, 0)).toShape(),
+                               Part.LineSegment(V(40, -20, 0), V(-60, -20, 0)).toShape()])
+    doc.recompute()
+    contour = doc.getObject("Contour")
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(contour)
+    Gui.Selection.addSelection(stadium)
+    Gui.runCommand("WireWB_FitForBending")
+    QtGui.QApplication.processEvents()
+    result["fit_panel_ok"] = click_task_button("AcceptRole")
+    QtGui.QApplication.processEvents()
+    fitted = [o for o in doc.Objects if o.Name.startswith("FittedWire")]
+    result["fitted"] = [(o.Label, o.Segments, o.Lines, o.Arcs, float(o.MaxError)) for o in fitted]
+    for obj in doc.Objects:
+        obj.ViewObject.Visibility = obj in fitted or obj.Name == "Stadium"
+    stadium.ViewObject.LineColor = (0.7, 0.7, 0.7)
+    Gui.Selection.clearSelection()
+    QtGui.QApplication.processEvents()
+    result["fit_colors"] = [len(set(o.ViewObject.LineColorArray)) for o in fitted]
+    view = Gui.activeDocument().activeView()
+    view.viewTop()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "fitting.png"), 1000, 750, "White")
+
+
 def run():
     result = {"ok": False}
     try:
@@ -66,6 +108,7 @@ def run():
         QtGui.QApplication.processEvents()
         result["dialog"] = DIALOGS
         result["after_failed_command"] = len(doc.Objects) - objects_before
+        fit_scenario(doc, result)
         result["ok"] = True
     except Exception:
         traceback.print_exc()
