@@ -83,18 +83,18 @@ def _sample_subpath(segments, spacing, name):
     points, closed = [], False
     for segment in segments:
         if isinstance(segment, svgelements.Move):
-            points.append(complex(segment.end))
+            points.append((segment.end.x, segment.end.y))
             continue
         if segment.start is None or segment.end is None:
             continue
         if isinstance(segment, svgelements.Close):
             closed = True
         if isinstance(segment, (svgelements.Line, svgelements.Close)):
-            points.append(complex(segment.end))
+            points.append((segment.end.x, segment.end.y))
             continue
         pieces = max(2, int(np.ceil(segment.length() / spacing)))
-        points.extend(complex(segment.point(t)) for t in np.linspace(0, 1, pieces + 1)[1:])
-    xy = np.array([(p.real, -p.imag) for p in points])   # SVG y points down
+        points.extend((p.x, p.y) for p in (segment.point(t) for t in np.linspace(0, 1, pieces + 1)[1:]))
+    xy = np.array([(x, -y) for x, y in points], dtype=float)   # SVG y points down
     if len(xy) < 2:
         return None
     keep = np.r_[True, np.linalg.norm(np.diff(xy, axis=0), axis=1) > 1e-9]
@@ -228,15 +228,22 @@ def _join_polylines(polylines, count, path):
 
 # -------------------------------------------------- Quick, Draw! and Hershey
 
+def _without_repeats(points):
+    """Drop consecutive repeated samples (a resting pen in a sketch stroke)."""
+    points = np.asarray(points, dtype=float)
+    return points[np.r_[True, np.any(np.diff(points, axis=0) != 0, axis=1)]]
+
+
 def read_quickdraw(path, drawing=0):
-    """The strokes of one drawing of a Quick, Draw! ndjson file, one wire each."""
+    """The strokes of one drawing of a Quick, Draw! ndjson file, one wire each
+    (repeated pen samples dropped)."""
     with _open(path) as handle:
         lines = [line for line in handle if line.strip()]
     if not 0 <= drawing < len(lines):
         raise WireWBError("%s has %d drawings; drawing %d does not exist" % (path, len(lines), drawing))
     try:
         strokes = json.loads(lines[drawing])["drawing"]
-        return [_wire(np.column_stack([stroke[0], -np.asarray(stroke[1], dtype=float)]),
+        return [_wire(_without_repeats(np.column_stack([stroke[0], -np.asarray(stroke[1], dtype=float)])),
                       "%s#%d.%d" % (os.path.basename(path), drawing, k))
                 for k, stroke in enumerate(strokes)]
     except (ValueError, KeyError, TypeError, IndexError) as exc:

@@ -107,6 +107,10 @@ def check_wire(points, closed):
         raise WireWBError("points %d and %d repeat the same position (%.4g, %.4g, %.4g): a "
                           "zero-length edge; remove the repeated point"
                           % (i, (i + 1) % count, *points[i]))
+    centred = points - points.mean(axis=0)
+    if closed and np.linalg.svd(centred, compute_uv=False)[1] <= 1e-9 * scale * math.sqrt(count):
+        raise WireWBError("the closed wire has all its points on one straight line: it has no "
+                          "area to enclose; give it as an open wire")
     heading = edges / lengths[:, None]
     pairs = zip(heading, np.roll(heading, -1, axis=0)) if closed else zip(heading[:-1], heading[1:])
     for index, (before, after) in enumerate(pairs):
@@ -116,10 +120,6 @@ def check_wire(points, closed):
             raise WireWBError("the wire doubles back on itself at point %d (%.4g, %.4g, %.4g), "
                               "a cusp turning %.1f deg: no bend can make it; split the wire "
                               "there or round the tip" % (vertex, *points[vertex], turn))
-    centred = points - points.mean(axis=0)
-    if closed and np.linalg.svd(centred, compute_uv=False)[1] <= 1e-9 * scale * math.sqrt(count):
-        raise WireWBError("the closed wire has all its points on one straight line: it has no "
-                          "area to enclose; give it as an open wire")
 
 
 def open_in_longest_line(points, eps):
