@@ -31,8 +31,9 @@ def add_parser(subparsers):
 class ProgressLine:
     """One updating line on a terminal, one line per step otherwise."""
 
-    def __init__(self, stream=sys.stderr):
-        self.stream, self.tty = stream, stream.isatty()
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
         self.last = None
 
     def __call__(self, progress):
