@@ -36,6 +36,8 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert stadium_counts[:3] == [3, 2, 1] and stadium_counts[3] < 1e-6   # line, arc, line: exact
     assert result["fit_colors"] == [2, 2]    # lines and arcs drawn in their own colours
     assert_not_blank(tmp_path / "fitting.png", least=0.01)
+    assert result["export_panel_ok"] and result["exported"] == ["Fitted_Stadium.gcode"]
+    assert "G21" in (tmp_path / "Fitted_Stadium.gcode").read_text()
 
 
 def assert_not_blank(path, least=0.05):

@@ -102,7 +102,21 @@ class FitForBending(BaseCommand):
         Gui.Control.showDialog(FitTaskPanel(selection))
 
 
-COMMANDS = [AddSlicePlane, ExtractContours, FitForBending]
+class ExportMachineProgram(BaseCommand):
+    NAME = "WireWB_ExportMachineProgram"
+    MENU = "Export machine program"
+    TIP = "Write the selected fitted wires as G-code or the commands of a DIY wire bender"
+
+    def Activated(self):
+        objects = [o for o in Gui.Selection.getSelection() if getattr(o, "BendProgram", "")]
+        if not objects:
+            report_error(self.MENU, "select fitted wires (made with 'Fit for bending') to export")
+            return
+        from .export_panel import ExportTaskPanel
+        Gui.Control.showDialog(ExportTaskPanel(objects))
+
+
+COMMANDS = [AddSlicePlane, ExtractContours, FitForBending, ExportMachineProgram]
 
 
 def register():

@@ -62,6 +62,20 @@ def fit_scenario(doc, result):
     view.viewTop()
     view.fitAll()
     view.saveImage(os.path.join(OUT, "fitting.png"), 1000, 750, "White")
+    export_scenario(fitted, result)
+
+
+def export_scenario(fitted, result):
+    """Export machine program: the panel proposes a file in the last folder; OK writes it."""
+    params = App.ParamGet("User parameter:BaseApp/Preferences/Mod/WireWorkbench/Export")
+    params.SetString("Folder", OUT)
+    params.SetString("Format", "grbl")
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(fitted[1])
+    Gui.runCommand("WireWB_ExportMachineProgram")
+    QtGui.QApplication.processEvents()
+    result["export_panel_ok"] = click_task_button("AcceptRole")
+    result["exported"] = sorted(f for f in os.listdir(OUT) if f.endswith(".gcode"))
 
 
 def run():

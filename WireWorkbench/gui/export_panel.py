@@ -1,0 +1,86 @@
+"""Task panel of "Export machine program": format, machine profile and file."""
+import os
+
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtGui
+
+from ..errors import WireWBError
+from ..fabrication.exporters import FORMATS
+from ..profiles import list_profiles
+from .commands import report_error
+
+PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Export"
+
+
+class ExportTaskPanel:
+    def __init__(self, objects):
+        from ..features.machine_export import default_machine
+        self.objects = objects
+        self.default_machine = default_machine
+        self.params = App.ParamGet(PARAMETERS)
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle("Export machine program")
+        layout = QtGui.QFormLayout(self.form)
+        self.format = QtGui.QComboBox()
+        self.formats = sorted(FORMATS)
+        for name in self.formats:
+            self.format.addItem("%s: %s" % (name, FORMATS[name][0]))
+        self.machine = QtGui.QComboBox()
+        self.machine.addItems(list_profiles("machines"))
+        self.path = QtGui.QLineEdit()
+        browse = QtGui.QPushButton("Browse...")
+        browse.clicked.connect(self.browse)
+        row = QtGui.QHBoxLayout()
+        row.addWidget(self.path)
+        row.addWidget(browse)
+        layout.addRow("Format", self.format)
+        layout.addRow("Machine", self.machine)
+        layout.addRow("File", row)
+        layout.addRow(QtGui.QLabel("%d wire(s); several go to one file each" % len(objects)))
+        self.format.currentIndexChanged.connect(self.format_changed)
+        last = self.params.GetString("Format", "grbl")
+        self.format.setCurrentIndex(self.formats.index(last) if last in self.formats else 0)
+        self.format_changed()
+        folder = self.params.GetString("Folder", os.path.expanduser("~"))
+        self.path.setText(os.path.join(folder, objects[0].Label.replace(" ", "_") + self.extension()))
+
+    def format_name(self):
+        return self.formats[self.format.currentIndex()]
+
+    def extension(self):
+        return FORMATS[self.format_name()][1]
+
+    def format_changed(self, *_):
+        try:
+            name = self.default_machine(self.format_name())
+            self.machine.setCurrentIndex(self.machine.findText(name))
+        except WireWBError:
+            pass   # no profile defaults to this format: keep the user's machine
+        stem = os.path.splitext(self.path.text())[0]
+        if stem:
+            self.path.setText(stem + self.extension())
+
+    def browse(self):
+        path, _ = QtGui.QFileDialog.getSaveFileName(self.form, "Export machine program", self.path.text(),
+                                                    "*%s" % self.extension())
+        if path:
+            self.path.setText(path)
+
+    def accept(self):
+        from ..features.machine_export import export_objects
+        try:
+            paths = export_objects(self.objects, self.path.text(), self.format_name(), self.machine.currentText())
+        except WireWBError as exc:
+            report_error("Export machine program", str(exc))
+            return False
+        self.params.SetString("Format", self.format_name())
+        self.params.SetString("Folder", os.path.dirname(os.path.abspath(self.path.text())))
+        for path in paths:
+            App.Console.PrintMessage("WireWorkbench: wrote %s\n" % path)
+        Gui.Control.closeDialog()
+        return True
+
+    def reject(self):
+        Gui.Control.closeDialog()
+        return True
