@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import WireWBError
 
-SVG_SPACING_MM = 1.0        # sampling step along SVG curves
+SVG_SPACING_MM = 2.0        # sampling step along SVG curves
 BSPLINE_SAMPLES_PER_SPAN = 4
 
 
