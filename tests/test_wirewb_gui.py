@@ -29,6 +29,12 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert result["after_failed_command"] == 0 and result["dialog"]
     assert "select slice planes" in log       # the error also reaches the report view
     assert_not_blank(tmp_path / "slicing.png")
+    # Solve layering and assembly through its task panel
+    assert result["layering_panel_ok"] and result["assembly"]["stable"]
+    assert len(result["assembly"]["steps"]) == 4 and result["assembly"]["steps"][0].startswith("Step 1: ")
+    assert len(result["tops"]) == 10 and sum(t is not None for t in result["tops"]) >= 6
+    assert result["undo_after_layering"] == "Solve layering and assembly"
+    assert_not_blank(tmp_path / "layering.png")
     # Fit for bending through its task panel (OK pressed): a contour and a drawn wire
     assert result["fit_panel_ok"]
     (contour_label, *contour_counts), (stadium_label, *stadium_counts) = result["fitted"]

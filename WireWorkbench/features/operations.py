@@ -84,3 +84,36 @@ def extract_contours(plane_objs, spacing=0.0):
         doc.recompute()
         warnings.extend("touch: %s" % t for t in structure.Touches)
     return contours, structure, warnings
+
+
+def solve_layering_in_document(structure_group, material_name, friction=None, progress=None, max_lps=None):
+    """Layering and assembly order of a Structure group (Miguel 4.2), written into the document.
+
+    Raises WireWBError when the search is cancelled or finds no stable order
+    (the message then names the largest stable partial sequence, the blocking
+    wires and what usually helps); the caller's transaction undoes any change.
+    """
+    from ..planar.contact import default_window_mm
+    from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_layering
+    from ..profiles import load_material
+    from .assembly import apply_layering, layering_summary
+    from .structure import structure_data
+    material = load_material(material_name)
+    friction = material.friction if friction is None else float(friction)
+    if friction < 0:
+        raise WireWBError("the friction coefficient must not be negative, got %g" % friction)
+    data = structure_data(structure_group)
+    try:
+        result = solve_layering(data, friction, default_window_mm(material), progress,
+                                max_lps or DEFAULT_MAX_LPS)
+    except Cancelled:
+        raise WireWBError("the layering search was cancelled; the document is unchanged") from None
+    if not result.stable:
+        raise WireWBError("\n".join(layering_summary(result, list(structure_group.Contours))))
+    doc = structure_group.Document
+    assembly = apply_layering(doc, structure_group, result, material.name, friction)
+    for contour in structure_group.Contours:
+        if contour.ViewObject is not None:
+            contour.ViewObject.Visibility = False
+    doc.recompute()
+    return assembly

@@ -116,7 +116,25 @@ class ExportMachineProgram(BaseCommand):
         Gui.Control.showDialog(ExportTaskPanel(objects))
 
 
-COMMANDS = [AddSlicePlane, ExtractContours, FitForBending, ExportMachineProgram]
+class SolveLayering(BaseCommand):
+    NAME = "WireWB_SolveLayering"
+    MENU = "Solve layering and assembly"
+    TIP = "Choose which wire lies on top at each crossing and a stable order to insert the wires"
+
+    def Activated(self):
+        from ..features.base import is_type
+        structures = [o for o in Gui.Selection.getSelection() if is_type(o, "WireWB::Structure")]
+        if not structures and App.ActiveDocument is not None:
+            structures = [o for o in App.ActiveDocument.Objects if is_type(o, "WireWB::Structure")]
+        if len(structures) != 1:
+            report_error(self.MENU, "select one Structure (made by 'Extract contours'); found %d"
+                         % len(structures))
+            return
+        from .layering_panel import LayeringTaskPanel
+        Gui.Control.showDialog(LayeringTaskPanel(structures[0]))
+
+
+COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, FitForBending, ExportMachineProgram]
 
 
 def register():

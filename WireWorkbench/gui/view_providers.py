@@ -99,3 +99,43 @@ class ViewProviderFittedWire(BaseViewProvider):
         kinds = list(obj.SegmentKinds)
         if not obj.Shape.isNull() and len(kinds) == len(obj.Shape.Edges):
             obj.ViewObject.LineColorArray = [SEGMENT_COLORS.get(k, SEGMENT_COLORS["line"]) for k in kinds]
+
+
+def step_color(step, count):
+    """Assembly steps from blue (first) through green to red (last)."""
+    stops = [(0.13, 0.40, 0.80), (0.20, 0.70, 0.35), (0.95, 0.70, 0.10), (0.85, 0.15, 0.15)]
+    t = 0.0 if count <= 1 else (step - 1) / (count - 1) * (len(stops) - 1)
+    low = min(int(t), len(stops) - 2)
+    f = t - low
+    return tuple(a + f * (b - a) for a, b in zip(stops[low], stops[low + 1]))
+
+
+class ViewProviderAssembly(BaseViewProvider):
+    ICON = "WireWB_SolveLayering"
+
+    def claimChildren(self):
+        return list(self.Object.Group)
+
+
+class ViewProviderAssemblyStep(BaseViewProvider):
+    ICON = "WireWB_SolveLayering"
+
+    def setup(self, vobj):
+        obj = vobj.Object
+        vobj.LineColor = step_color(obj.Step, obj.StepCount)
+        vobj.PointColor = vobj.LineColor
+        vobj.LineWidth = 5.0
+        vobj.PointSize = 2.0
+
+
+def color_crossings_by_top(crossings):
+    """A crossing point takes the colour of the step whose wire lies on top; inactive ones grey."""
+    step_of = {}
+    for crossing in crossings:
+        top = getattr(crossing, "Top", None)
+        for parent in (top.InList if top is not None else []):
+            if getattr(getattr(parent, "Proxy", None), "TYPE", "") == "WireWB::AssemblyStep":
+                step_of[top.Name] = (parent.Step, parent.StepCount)
+        color = step_color(*step_of[top.Name]) if top is not None and top.Name in step_of else (0.6, 0.6, 0.6)
+        crossing.ViewObject.PointColor = color
+        crossing.ViewObject.PointSize = 12.0 if top is not None else 7.0

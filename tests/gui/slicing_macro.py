@@ -32,10 +32,28 @@ def click_task_button(name):
     return False
 
 
+def layering_scenario(doc, result):
+    """Solve layering and assembly through its task panel; wires coloured by step."""
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.getObject("Structure"))
+    Gui.runCommand("WireWB_SolveLayering")
+    QtGui.QApplication.processEvents()
+    result["layering_panel_ok"] = click_task_button("AcceptRole")
+    QtGui.QApplication.processEvents()
+    assembly = doc.getObject("Assembly")
+    result["assembly"] = {"stable": assembly.Stable, "order": list(assembly.Order),
+                          "steps": [s.Label for s in assembly.Group]} if assembly else None
+    result["tops"] = [c.Top.Label if c.Top else None for c in doc.getObject("Structure").Group]
+    result["undo_after_layering"] = doc.UndoNames[0]
+    view = Gui.activeDocument().activeView()
+    view.viewIsometric()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "layering.png"), 1000, 750, "White")
+
+
 def fit_scenario(doc, result):
     """Fit for bending on a contour and a drawn wire, through the task panel."""
     import Part
-    doc.redo()   # the contours again
     V = App.Vector
     stadium = doc.addObject("Part::Feature", "Stadium")
     stadium.Shape = Part.Wire([Part.LineSegment(V(-60, -80, 0), V(40, -80, 0)).toShape(),
@@ -122,6 +140,8 @@ def run():
         QtGui.QApplication.processEvents()
         result["dialog"] = DIALOGS
         result["after_failed_command"] = len(doc.Objects) - objects_before
+        doc.redo()   # the contours again
+        layering_scenario(doc, result)
         fit_scenario(doc, result)
         result["ok"] = True
     except Exception:

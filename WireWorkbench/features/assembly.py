@@ -1,0 +1,138 @@
+"""Assembly: the result of "Solve layering and assembly" (Miguel et al. 2016, section 4.2).
+
+The solve is a one-shot computation, like a FEM solver run: its results are
+written into the document as properties of the Crossing objects (which wire
+is on top, configuration, active, modification) and as an Assembly group with
+one AssemblyStep per wire, in insertion order, holding the wire with the
+chosen contact pyramids realized.  Solving again replaces them.
+"""
+import numpy as np
+
+import FreeCAD as App
+
+from ..cad import convert
+from .base import BaseProxy, add_property, attach_view_provider, is_type
+from .structure import Crossing
+
+
+class Assembly(BaseProxy):
+    TYPE = "WireWB::Assembly"
+
+    def ensure_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "Structure", "Assembly", "The structure this assembles")
+        add_property(obj, "App::PropertyBool", "Stable", "Assembly",
+                     "Every step of the order is stable", False, read_only=True)
+        add_property(obj, "App::PropertyStringList", "Order", "Assembly",
+                     "Contours in insertion order", [], read_only=True)
+        add_property(obj, "App::PropertyString", "Material", "Assembly", "Wire material", "", read_only=True)
+        add_property(obj, "App::PropertyFloat", "Friction", "Assembly", "Friction coefficient used", 0.0,
+                     read_only=True)
+        add_property(obj, "App::PropertyStringList", "Report", "Assembly", "Summary of the solve", [],
+                     read_only=True)
+
+
+class AssemblyStep(BaseProxy):
+    TYPE = "WireWB::AssemblyStep"
+
+    def ensure_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "Contour", "Step", "The contour inserted at this step")
+        add_property(obj, "App::PropertyInteger", "Step", "Step", "Insertion step, from 1", 1, read_only=True)
+        add_property(obj, "App::PropertyInteger", "StepCount", "Step", "Number of steps", 1, hidden=True)
+        add_property(obj, "App::PropertyVectorList", "Points", "Step",
+                     "The wire with its contact pyramids realized", read_only=True)
+        add_property(obj, "App::PropertyBool", "Closed", "Step", "", True, read_only=True)
+
+    def execute(self, obj):
+        obj.Shape = convert.polyline_wire(convert.vectors_to_array(obj.Points), obj.Closed)
+
+
+def ensure_crossing_result_properties(crossing):
+    add_property(crossing, "App::PropertyLink", "Top", "Layering", "The contour lying on top (none: inactive)")
+    add_property(crossing, "App::PropertyString", "Configuration", "Layering",
+                 "null, or which pyramid the crossing uses", "", read_only=True)
+    add_property(crossing, "App::PropertyBool", "Active", "Layering", "The contact carries force", False,
+                 read_only=True)
+    add_property(crossing, "App::PropertyString", "Modification", "Layering",
+                 "Local change that realizes the pyramid (Fig. 6)", "", read_only=True)
+    add_property(crossing, "App::PropertyFloat", "Deviation", "Layering", "e_c of eq. (2)", 0.0,
+                 read_only=True)
+
+
+def _matching_decision(crossing_obj, contour_ids, decisions):
+    pair = tuple(sorted((contour_ids[crossing_obj.ContourA.Name], contour_ids[crossing_obj.ContourB.Name])))
+    point = np.array(tuple(crossing_obj.Point))
+    candidates = [d for d in decisions if tuple(sorted(d.contours)) == pair]
+    return min(candidates, key=lambda d: np.linalg.norm(np.array(d.point) - point)) if candidates else None
+
+
+def remove_assembly(doc, structure_group):
+    for obj in list(doc.Objects):
+        if is_type(obj, Assembly.TYPE) and obj.Structure == structure_group:
+            for step in list(obj.Group):
+                doc.removeObject(step.Name)
+            doc.removeObject(obj.Name)
+
+
+def apply_layering(doc, structure_group, result, material, friction):
+    """Write a planar.layering.LayeringResult into the document; returns the Assembly group.
+
+    Contour ids of the result are positions (from 1) in structure_group.Contours.
+    """
+    contours = list(structure_group.Contours)
+    contour_ids = {c.Name: k + 1 for k, c in enumerate(contours)}
+    for crossing in structure_group.Group:
+        if not is_type(crossing, Crossing.TYPE):
+            continue
+        ensure_crossing_result_properties(crossing)
+        decision = _matching_decision(crossing, contour_ids, result.crossings)
+        if decision is None:
+            continue
+        crossing.Top = contours[decision.top - 1] if decision.top else None
+        crossing.Configuration = decision.configuration
+        crossing.Active = decision.active
+        crossing.Modification = decision.modification
+        crossing.Deviation = float(decision.deviation)
+    remove_assembly(doc, structure_group)
+    assembly = doc.addObject("App::DocumentObjectGroupPython", "Assembly")
+    Assembly(assembly)
+    assembly.Structure = structure_group
+    assembly.Stable = bool(result.stable)
+    order = result.assembly_order if result.stable else result.partial_order
+    assembly.Order = [contours[i - 1].Label for i in order]
+    assembly.Material = material
+    assembly.Friction = float(friction)
+    assembly.Report = layering_summary(result, contours)
+    attach_view_provider(assembly, "ViewProviderAssembly")
+    for step, contour_id in enumerate(order, start=1):
+        realized = result.structure.contour(contour_id)
+        item = doc.addObject("Part::FeaturePython", "AssemblyStep")
+        AssemblyStep(item)
+        item.Contour = contours[contour_id - 1]
+        item.Step, item.StepCount = step, len(order)
+        item.Points = [App.Vector(*p) for p in realized.points]
+        item.Closed = bool(realized.closed)
+        item.Label = "Step %d: %s" % (step, contours[contour_id - 1].Label)
+        attach_view_provider(item, "ViewProviderAssemblyStep")
+        assembly.addObject(item)
+    return assembly
+
+
+def layering_summary(result, contours):
+    label = {k + 1: c.Label for k, c in enumerate(contours)}
+    lines = []
+    if result.stable:
+        lines.append("stable; insert in this order: " + ", ".join(label[i] for i in result.assembly_order))
+    else:
+        lines.append("no stable order found; the largest stable partial sequence: "
+                     + (", ".join(label[i] for i in result.partial_order) or "none"))
+        lines.append("blocking: " + ", ".join(label[i] for i in result.blocking_wires))
+        lines.extend(result.advice)
+    active = [d for d in result.crossings if d.active]
+    lines.append("%d of %d crossings active; largest deviation e_c %.3f"
+                 % (len(active), len(result.crossings), result.metric["max"]))
+    lines.extend("crossing %s-%s: %s on top, %s" % (label[d.contours[0]], label[d.contours[1]],
+                                                    label[d.top], d.modification)
+                 for d in active)
+    lines.append("search: %d nodes, %d LPs, %.3f s" % (result.search["nodes"], result.search["lps"],
+                                                       result.timings["layering"]))
+    return lines

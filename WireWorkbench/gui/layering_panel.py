@@ -1,0 +1,95 @@
+"""Task panel of "Solve layering and assembly": material, friction, search budget.
+
+The search runs with a progress bar; Cancel (or Stop) interrupts it between
+two nodes and keeps the document as it was.  OK commits the result as one
+undoable step.
+"""
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtGui
+
+from ..errors import WireWBError
+from ..profiles import list_profiles, load_material
+from .commands import report_error
+
+PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Layering"
+
+
+class LayeringTaskPanel:
+    def __init__(self, structure_group):
+        self.structure = structure_group
+        self.params = App.ParamGet(PARAMETERS)
+        self.cancel_requested = False
+        self.running = False
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle("Solve layering and assembly")
+        layout = QtGui.QFormLayout(self.form)
+        self.material = QtGui.QComboBox()
+        materials = list_profiles("materials")
+        self.material.addItems(materials)
+        last = self.params.GetString("Material", "steel-3mm")
+        self.material.setCurrentIndex(materials.index(last) if last in materials else 0)
+        self.friction = QtGui.QDoubleSpinBox()
+        self.friction.setRange(0.0, 2.0)
+        self.friction.setDecimals(3)
+        self.friction.setSingleStep(0.01)
+        self.max_lps = QtGui.QSpinBox()
+        self.max_lps.setRange(100, 10000000)
+        self.max_lps.setValue(self.params.GetInt("MaxLPs", 20000))
+        self.progress = QtGui.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.status = QtGui.QLabel("%d contours, %d crossings" % (len(structure_group.Contours),
+                                                                 structure_group.CrossingCount))
+        stop = QtGui.QPushButton("Stop")
+        stop.clicked.connect(self.request_cancel)
+        layout.addRow("Material", self.material)
+        layout.addRow("Friction coefficient", self.friction)
+        layout.addRow("LPs per bound level", self.max_lps)
+        layout.addRow(self.progress)
+        layout.addRow(self.status, stop)
+        self.material.currentIndexChanged.connect(self.material_changed)
+        self.material_changed()
+
+    def material_changed(self, *_):
+        self.friction.setValue(load_material(self.material.currentText()).friction)
+
+    def request_cancel(self):
+        self.cancel_requested = True
+
+    def report_progress(self, fraction, message):
+        self.progress.setValue(int(1000 * max(0.0, min(1.0, fraction))))
+        self.status.setText(message)
+        QtGui.QApplication.processEvents()   # lets the Stop and Cancel buttons be pressed
+        return not self.cancel_requested
+
+    def accept(self):
+        if self.running:
+            return False
+        from ..features.operations import in_transaction, solve_layering_in_document
+        material = self.material.currentText()
+        self.params.SetString("Material", material)
+        self.params.SetInt("MaxLPs", self.max_lps.value())
+        self.cancel_requested, self.running = False, True
+        try:
+            assembly = in_transaction(App.ActiveDocument, "Solve layering and assembly",
+                                      lambda doc: solve_layering_in_document(
+                                          self.structure, material, self.friction.value(),
+                                          self.report_progress, self.max_lps.value()))
+        except WireWBError as exc:
+            report_error("Solve layering and assembly", str(exc))
+            return False
+        finally:
+            self.running = False
+        from .view_providers import color_crossings_by_top
+        color_crossings_by_top(self.structure.Group)
+        for line in assembly.Report:
+            App.Console.PrintMessage("WireWorkbench: %s\n" % line)
+        Gui.Control.closeDialog()
+        return True
+
+    def reject(self):
+        if self.running:
+            self.cancel_requested = True
+            return False
+        Gui.Control.closeDialog()
+        return True

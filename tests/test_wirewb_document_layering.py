@@ -1,0 +1,60 @@
+"""Solve layering and assembly in a document: results on the crossings, an ordered Assembly,
+undo, and failures that leave the document as it was."""
+import pytest
+
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.geometry.planes import parse_plane
+from test_wirewb_document import document  # noqa: F401  (fixture)
+
+
+def _structure(doc, mesh, planes):
+    from WireWorkbench.features import operations
+    plane_objs = [operations.add_slice_plane(mesh, parse_plane(t)) for t in planes]
+    return operations.extract_contours(plane_objs, 4.0)[1]
+
+
+def test_stable_layering_fills_crossings_and_assembly(document):
+    from WireWorkbench.features.operations import in_transaction, solve_layering_in_document
+    doc, mesh = document
+    structure = _structure(doc, mesh, ["z=40", "x=0", "y=0", "origin=25,0,40 normal=1,0,0.4"])
+    assembly = in_transaction(doc, "Solve layering and assembly",
+                              lambda d: solve_layering_in_document(structure, "steel-3mm"))
+    assert assembly.Stable and len(assembly.Group) == 4
+    assert sorted(assembly.Order) == sorted(c.Label for c in structure.Contours)
+    assert [s.Step for s in assembly.Group] == [1, 2, 3, 4]
+    for crossing in structure.Group:
+        assert crossing.Configuration in ("null", "a-over-b", "b-over-a")
+        assert crossing.Active == (crossing.Top is not None)
+        if crossing.Active:
+            assert crossing.Top in (crossing.ContourA, crossing.ContourB)
+    assert "stable; insert in this order" in assembly.Report[0]
+    assert doc.UndoNames[0] == "Solve layering and assembly"
+    count = len(doc.Objects)
+    doc.undo()
+    assert len(doc.Objects) == count - 5     # the Assembly and its four steps
+
+
+def test_no_stable_order_says_why_and_changes_nothing(document):
+    from WireWorkbench.features.operations import in_transaction, solve_layering_in_document
+    doc, mesh = document
+    # the second horizontal contour meets only the vertical one, at two points: it can turn freely
+    structure = _structure(doc, mesh, ["z=40", "x=0", "z=65"])
+    names = [o.Name for o in doc.Objects]
+    with pytest.raises(WireWBError, match="no stable order found") as error:
+        in_transaction(doc, "Solve layering and assembly",
+                       lambda d: solve_layering_in_document(structure, "steel-3mm"))
+    assert "blocking" in str(error.value) and "another plane" in str(error.value)
+    assert [o.Name for o in doc.Objects] == names
+
+
+def test_cancelling_changes_nothing(document):
+    from WireWorkbench.features.operations import in_transaction, solve_layering_in_document
+    doc, mesh = document
+    structure = _structure(doc, mesh, ["z=40", "x=0", "y=0"])
+    names = [o.Name for o in doc.Objects]
+    with pytest.raises(WireWBError, match="cancelled"):
+        in_transaction(doc, "Solve", lambda d: solve_layering_in_document(
+            structure, "steel-3mm", progress=lambda fraction, message: False))
+    assert [o.Name for o in doc.Objects] == names
+    with pytest.raises(WireWBError, match="friction coefficient must not be negative"):
+        solve_layering_in_document(structure, "steel-3mm", friction=-1)
