@@ -9,7 +9,8 @@ spaces and comments removed, is refused with error:11); real-time bytes
 is in the planner (15 blocks); ``G4``, ``M0`` and ``M2`` wait for the planner to
 drain, and M0 holds (Hold:0) until ``~`` before its ``ok``; a soft reset while
 moving raises ALARM:3; in alarm, G-code gets error:9 until ``$X``; ``$I``
-answers the build info.  Motions take ``move_seconds`` each.
+answers the build info.  Motions take ``move_seconds`` each; ``reply_latency``
+delays every reply as a USB serial adapter's latency timer does (0: none).
 
 Faults for the tests, by 1-based number of the received line: ``error_at``
 {n: code} answers error:code; ``alarm_at`` {n: code} raises ALARM:code;
@@ -37,9 +38,11 @@ _WORD = re.compile(r"([A-Z])([-+]?(?:\d+\.?\d*|\.\d+))")
 
 class GrblEmulator:
     def __init__(self, build_info="wirewb-grbl-bender", move_seconds=0.002, error_at=None,
-                 alarm_at=None, silent_after=None, drop_after=None, reset_after=None, boot_banner=True):
+                 alarm_at=None, silent_after=None, drop_after=None, reset_after=None, boot_banner=True,
+                 reply_latency=0.0):
         self.build_info = build_info
-        self.move_seconds = move_seconds
+        self.move_seconds, self.reply_latency = move_seconds, reply_latency
+        self._outbox = []             # (due time, bytes) replies on their way
         self.error_at, self.alarm_at = dict(error_at or {}), dict(alarm_at or {})
         self.silent_after, self.drop_after, self.reset_after = silent_after, drop_after, reset_after
         self.master, self._slave = os.openpty()
@@ -81,7 +84,13 @@ class GrblEmulator:
 
     # -- the controller ----------------------------------------------------------------
     def _send(self, data):
-        if not self.silent and self.master is not None:
+        if not self.silent:
+            self._outbox.append((time.monotonic() + self.reply_latency, data))
+            self._deliver(time.monotonic())
+
+    def _deliver(self, now):
+        while self._outbox and self._outbox[0][0] <= now and self.master is not None:
+            _, data = self._outbox.pop(0)
             try:
                 os.write(self.master, data)
             except OSError:
@@ -90,7 +99,7 @@ class GrblEmulator:
     def _loop(self):
         while self._running:
             try:
-                ready, _, _ = select.select([self.master], [], [], 0.002)
+                ready, _, _ = select.select([self.master], [], [], 0.0005)
                 data = os.read(self.master, 1024) if ready else b""
             except OSError:
                 data = b""            # no one on the other end yet
@@ -100,6 +109,7 @@ class GrblEmulator:
                     return
             self._run_planner(time.monotonic())
             self._take_lines()
+            self._deliver(time.monotonic())
 
     def _byte(self, byte):
         if self.silent:
@@ -137,18 +147,17 @@ class GrblEmulator:
             self.state = "Idle"
 
     def _run_planner(self, now):
-        if self.state != "Run":
-            if self.state == "Idle" and self._planner:
-                self.state = "Run"
-            else:
+        """Finish every block whose time is up; each starts when the previous one ends."""
+        while self._planner and self.state in ("Idle", "Run"):
+            self.state = "Run"
+            if self._block_end is None:
+                self._block_end = now + self.move_seconds
+            if now < self._block_end:
                 return
-        if self._block_end is None:
-            self._block_end = now + self.move_seconds
-        if now >= self._block_end:
             self.executed.append(self._planner.pop(0))
-            self._block_end = None
-            if not self._planner:
-                self.state = "Idle"
+            self._block_end = self._block_end + self.move_seconds if self._planner else None
+        if not self._planner and self.state == "Run":
+            self.state = "Idle"
 
     def _take_lines(self):
         if self.silent:

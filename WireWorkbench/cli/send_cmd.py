@@ -53,6 +53,11 @@ class ProgressLine:
             self.stream.write("\n")
 
 
+def continue_at_cut(message):
+    print("\n%s: continuing (--continue-at-cuts)" % message, file=sys.stderr)
+    return True
+
+
 def ask_operator(message):
     print("\n%s: press Enter to continue, or type a and Enter to abort" % message, file=sys.stderr)
     try:
@@ -89,7 +94,7 @@ def run(args):
     try:
         outcome = serial_link.send(program, machine, args.port, args.protocol, args.resume_from,
                                    args.character_counting, on_progress=progress,
-                                   operator=(lambda message: True) if args.continue_at_cuts else ask_operator,
+                                   operator=continue_at_cut if args.continue_at_cuts else ask_operator,
                                    log=log, control=control)
     finally:
         signal.signal(signal.SIGINT, previous)

@@ -9,6 +9,7 @@ returns True to go on or False to abort.  ``control`` (a Control) lets another
 thread (a GUI button, a signal handler) pause, resume or abort.
 """
 import math
+import re
 import threading
 import time
 
@@ -154,12 +155,22 @@ def _run(streamer, transport, operator, log, control):
     return streamer.outcome
 
 
+REALTIME_NAMES = {b"?": "?", b"!": "! (feed hold)", b"~": "~ (cycle start)", b"\x18": "Ctrl-X (soft reset)"}
+
+
 def _flush(streamer, transport, log):
     data = streamer.take_output()
-    if data:
-        log(">", data.decode("ascii", errors="replace").rstrip("\n") if data[:1] not in b"\x18?!~"
-            else repr(data))
-        transport.write(data)
+    if not data:
+        return
+    if isinstance(streamer, protocol.GrblStreamer):
+        # Grbl's real-time bytes never occur inside a G-code line, so they can be told apart
+        for token in re.findall(rb"[?!~\x18]|[^?!~\x18\n]*\n", data):
+            log(">", REALTIME_NAMES.get(token) or token.decode("ascii", errors="replace").rstrip("\n"))
+    elif data.rstrip(b"\n").isascii() and data.rstrip(b"\n").decode("ascii").isprintable():
+        log(">", data.decode("ascii").rstrip("\n"))
+    else:
+        log(">", data.hex(" "))
+    transport.write(data)
 
 
 def dry_run(program, machine, protocol_name=None, start_step=0, on_progress=None):
@@ -193,8 +204,10 @@ def dry_run(program, machine, protocol_name=None, start_step=0, on_progress=None
               "designed_length_mm": round(sum(s.length for s in program.steps[start_step:]
                                               if s.op in ("feed", "arc")), 3),
               "end_point_mm": [round(float(v), 3) for v in made.points[-1]],
-              "end_point_error_mm": round(end_error, 4), "end_heading_error_deg": round(heading_error, 4),
-              "timed_seconds": round(sum(line.seconds for line in lines), 2)}
+              "end_point_error_mm": round(end_error, 4), "end_heading_error_deg": round(heading_error, 4)}
+    paced = sum(line.seconds for line in lines)
+    if paced:   # firmwares without completion replies: how long the sender will wait in all
+        report["paced_seconds"] = round(paced, 2)
     outcome = protocol.Outcome("done", "dry run: %d lines would be sent; the replayed wire ends %.3f mm "
                                "from the designed end" % (len(sent), end_error), last_step, None, False)
     return outcome, report
