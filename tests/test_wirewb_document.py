@@ -128,3 +128,22 @@ def test_undo_removes_the_contours(document):
     assert len(doc.Objects) > count
     doc.undo()
     assert len(doc.Objects) == count
+
+
+def test_left_out_and_deleted_contours_drop_their_crossings(document):
+    from WireWorkbench.features.operations import remove_crossings_of
+    from WireWorkbench.features.structure import structure_data
+    doc, mesh = document
+    planes, (contours, structure, _) = _slice(doc, mesh)
+    contours[2].Included = False          # the user leaves the oblique contour out
+    doc.recompute()
+    assert structure.CrossingCount == 2 and len(structure_data(structure).contours) == 2
+    assert not [o.Label for o in doc.Objects if "Invalid" in o.State]
+    contours[2].Included = True
+    doc.recompute()
+    assert structure.CrossingCount == 6
+    remove_crossings_of(contours[1])      # what deleting a contour in the tree does first
+    doc.removeObject(contours[1].Name)
+    doc.recompute()
+    assert len(structure.Group) == 2 and structure.CrossingCount == 2
+    assert not [o.Label for o in doc.Objects if "Invalid" in o.State]

@@ -12,7 +12,7 @@ import FreeCAD as App
 
 from ..cad import convert
 from .base import BaseProxy, add_property, attach_view_provider, is_type
-from .structure import Crossing
+from .structure import Crossing, included_contours
 
 
 class Assembly(BaseProxy):
@@ -76,14 +76,17 @@ def remove_assembly(doc, structure_group):
 def apply_layering(doc, structure_group, result, material, friction):
     """Write a planar.layering.LayeringResult into the document; returns the Assembly group.
 
-    Contour ids of the result are positions (from 1) in structure_group.Contours.
+    Contour ids of the result are positions (from 1) among the included contours.
     """
-    contours = list(structure_group.Contours)
+    contours = included_contours(structure_group)
     contour_ids = {c.Name: k + 1 for k, c in enumerate(contours)}
     for crossing in structure_group.Group:
         if not is_type(crossing, Crossing.TYPE):
             continue
         ensure_crossing_result_properties(crossing)
+        if crossing.ContourA.Name not in contour_ids or crossing.ContourB.Name not in contour_ids:
+            crossing.Top, crossing.Configuration, crossing.Active = None, "excluded", False
+            continue
         decision = _matching_decision(crossing, contour_ids, result.crossings)
         if decision is None:
             continue

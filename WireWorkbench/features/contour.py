@@ -30,6 +30,8 @@ class Contour(BaseProxy):
                      "Resample to this point spacing (0 = keep the section's points)", 0.0)
         add_property(obj, "App::PropertyLength", "Deflection", "Contour",
                      "Chordal tolerance for curved (B-rep) sections", DEFAULT_DEFLECTION)
+        add_property(obj, "App::PropertyBool", "Included", "Contour",
+                     "Use this contour as a wire of the structure (false: leave it out)", True)
         add_property(obj, "App::PropertyBool", "Closed", "Contour", "The loop is closed", True, read_only=True)
         add_property(obj, "App::PropertyVectorList", "Points", "Contour", "Polyline points", read_only=True)
         add_property(obj, "App::PropertyIntegerList", "PlaneVertices", "Contour",

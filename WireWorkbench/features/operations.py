@@ -10,7 +10,7 @@ from ..geometry.planes import check_distinct
 from .base import is_type
 from .contour import make_contour
 from .slice_plane import SlicePlane, make_slice_plane, plane_of
-from .structure import make_structure
+from .structure import included_contours, make_structure
 
 
 def in_transaction(doc, title, work):
@@ -24,6 +24,13 @@ def in_transaction(doc, title, work):
         raise
     doc.commitTransaction()
     return result
+
+
+def remove_crossings_of(contour):
+    """Delete the crossings a contour takes part in (before the contour itself is deleted)."""
+    for crossing in list(contour.InList):
+        if contour in (getattr(crossing, "ContourA", None), getattr(crossing, "ContourB", None)):
+            contour.Document.removeObject(crossing.Name)
 
 
 def is_sliceable(obj):
@@ -109,7 +116,7 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
     except Cancelled:
         raise WireWBError("the layering search was cancelled; the document is unchanged") from None
     if not result.stable:
-        raise WireWBError("\n".join(layering_summary(result, list(structure_group.Contours))))
+        raise WireWBError("\n".join(layering_summary(result, included_contours(structure_group))))
     doc = structure_group.Document
     assembly = apply_layering(doc, structure_group, result, material.name, friction)
     for contour in structure_group.Contours:

@@ -40,9 +40,14 @@ class Structure(BaseProxy):
                        % (t["contours"], *t["point"], t["gap"]) for t in data.touches]
 
 
+def included_contours(obj):
+    """The Structure's contours that the user kept (Included), in order; their ids are 1, 2, ..."""
+    return [c for c in obj.Contours if c is not None and c.Included]
+
+
 def structure_data(obj):
-    """The Structure's contours and crossings as plain data (contour ids are 1, 2, ... in order)."""
-    contours = [contour_of(c, k + 1) for k, c in enumerate(obj.Contours)]
+    """The Structure's included contours and their crossings as plain data."""
+    contours = [contour_of(c, k + 1) for k, c in enumerate(included_contours(obj))]
     return build_structure(contours, float(obj.Tolerance))
 
 
@@ -58,6 +63,11 @@ class Crossing(BaseProxy):
         add_property(obj, "App::PropertyVector", "Point", "Crossing", "Crossing point x_c", read_only=True)
 
     def execute(self, obj):
+        if obj.ContourA is None or obj.ContourB is None:
+            raise WireWBError("%s lost one of its contours; delete it or extract the contours again" % obj.Label)
+        if not (obj.ContourA.Included and obj.ContourB.Included):
+            obj.Shape = Part.Shape()   # a left-out contour: no contact here
+            return
         crossings = pair_crossings(obj.ContourA, obj.ContourB, float(obj.Tolerance))
         if obj.Index >= len(crossings):
             raise WireWBError("%s: contours %s and %s now cross %d time(s); extract the contours again"

@@ -38,7 +38,8 @@ class LayeringTaskPanel:
         self.max_lps.setValue(self.params.GetInt("MaxLPs", 20000))
         self.progress = QtGui.QProgressBar()
         self.progress.setRange(0, 1000)
-        self.status = QtGui.QLabel("%d contours, %d crossings" % (len(structure_group.Contours),
+        from ..features.structure import included_contours
+        self.status = QtGui.QLabel("%d contours, %d crossings" % (len(included_contours(structure_group)),
                                                                  structure_group.CrossingCount))
         stop = QtGui.QPushButton("Stop")
         stop.clicked.connect(self.request_cancel)

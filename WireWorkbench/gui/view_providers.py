@@ -51,6 +51,11 @@ class ViewProviderSlicePlane(BaseViewProvider):
 class ViewProviderContour(BaseViewProvider):
     ICON = "WireWB_ExtractContours"
 
+    def onDelete(self, vobj, subelements):
+        from ..features.operations import remove_crossings_of
+        remove_crossings_of(vobj.Object)
+        return True
+
     def setup(self, vobj):
         plane = vobj.Object.SlicePlane
         index = plane.Document.Objects.index(plane) if plane is not None else 0
