@@ -2,7 +2,23 @@
 import FreeCAD as App
 
 
-class BaseProxy:
+class Stateless:
+    """Proxies keep their data in properties: nothing of theirs goes into the file."""
+
+    def dumps(self):
+        return None
+
+    def loads(self, state):
+        return None
+
+    # FreeCAD before 0.21 calls these instead of dumps/loads
+    __getstate__ = dumps
+
+    def __setstate__(self, state):
+        return None
+
+
+class BaseProxy(Stateless):
     TYPE = ""
 
     def __init__(self, obj):
@@ -14,18 +30,6 @@ class BaseProxy:
 
     def onDocumentRestored(self, obj):
         self.ensure_properties(obj)
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    # Python 3.11+ falls back on these when dumps/loads are absent (FreeCAD < 0.21 calls __getstate__)
-    __getstate__ = dumps
-
-    def __setstate__(self, state):
-        return None
 
 
 def add_property(obj, kind, name, group, doc, default=None, read_only=False, hidden=False):

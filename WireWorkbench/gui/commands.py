@@ -87,51 +87,70 @@ class ExtractContours(BaseCommand):
         run_in_transaction(self.MENU, work)
 
 
-class FitForBending(BaseCommand):
+class TaskPanelCommand(BaseCommand):
+    """A command that opens a task panel on what is selected, or explains what to select."""
+    EMPTY = ""
+
+    def chosen(self):
+        """What the panel works on, from the selection; empty when nothing fits."""
+        raise NotImplementedError
+
+    def panel(self, chosen):
+        raise NotImplementedError
+
+    def Activated(self):
+        chosen = self.chosen()
+        if not chosen:
+            report_error(self.MENU, self.EMPTY)
+            return
+        Gui.Control.showDialog(self.panel(chosen))
+
+
+class FitForBending(TaskPanelCommand):
     NAME = "WireWB_FitForBending"
     MENU = "Fit for bending"
     TIP = "Refit the selected wires, sketches, edges or contours with lines and arcs a bender can make"
+    EMPTY = "select a wire, a sketch, some edges or a contour to fit"
 
-    def Activated(self):
-        selection = [(s.Object, [n for n in s.SubElementNames if n.startswith("Edge")])
-                     for s in Gui.Selection.getSelectionEx()]
-        if not selection:
-            report_error(self.MENU, "select a wire, a sketch, some edges or a contour to fit")
-            return
+    def chosen(self):
+        return [(s.Object, [n for n in s.SubElementNames if n.startswith("Edge")])
+                for s in Gui.Selection.getSelectionEx()]
+
+    def panel(self, chosen):
         from .fit_panel import FitTaskPanel
-        Gui.Control.showDialog(FitTaskPanel(selection))
+        return FitTaskPanel(chosen)
 
 
-class ExportMachineProgram(BaseCommand):
+class ExportMachineProgram(TaskPanelCommand):
     NAME = "WireWB_ExportMachineProgram"
     MENU = "Export machine program"
     TIP = "Write the selected fitted wires as G-code or the commands of a DIY wire bender"
+    EMPTY = "select fitted wires (made with 'Fit for bending') to export"
 
-    def Activated(self):
-        objects = [o for o in Gui.Selection.getSelection() if getattr(o, "BendProgram", "")]
-        if not objects:
-            report_error(self.MENU, "select fitted wires (made with 'Fit for bending') to export")
-            return
+    def chosen(self):
+        return [o for o in Gui.Selection.getSelection() if getattr(o, "BendProgram", "")]
+
+    def panel(self, chosen):
         from .export_panel import ExportTaskPanel
-        Gui.Control.showDialog(ExportTaskPanel(objects))
+        return ExportTaskPanel(chosen)
 
 
-class SolveLayering(BaseCommand):
+class SolveLayering(TaskPanelCommand):
     NAME = "WireWB_SolveLayering"
     MENU = "Solve layering and assembly"
     TIP = "Choose which wire lies on top at each crossing and a stable order to insert the wires"
+    EMPTY = "select one Structure (made by 'Extract contours')"
 
-    def Activated(self):
+    def chosen(self):
         from ..features.base import is_type
         structures = [o for o in Gui.Selection.getSelection() if is_type(o, "WireWB::Structure")]
         if not structures and App.ActiveDocument is not None:
             structures = [o for o in App.ActiveDocument.Objects if is_type(o, "WireWB::Structure")]
-        if len(structures) != 1:
-            report_error(self.MENU, "select one Structure (made by 'Extract contours'); found %d"
-                         % len(structures))
-            return
+        return structures[0] if len(structures) == 1 else None
+
+    def panel(self, chosen):
         from .layering_panel import LayeringTaskPanel
-        Gui.Control.showDialog(LayeringTaskPanel(structures[0]))
+        return LayeringTaskPanel(chosen)
 
 
 COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, FitForBending, ExportMachineProgram]

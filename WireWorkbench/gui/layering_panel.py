@@ -9,6 +9,7 @@ import FreeCADGui as Gui
 from PySide import QtGui
 
 from ..errors import WireWBError
+from ..features.structure import included_contours
 from ..profiles import list_profiles, load_material
 from .commands import report_error
 
@@ -38,7 +39,6 @@ class LayeringTaskPanel:
         self.max_lps.setValue(self.params.GetInt("MaxLPs", 20000))
         self.progress = QtGui.QProgressBar()
         self.progress.setRange(0, 1000)
-        from ..features.structure import included_contours
         self.status = QtGui.QLabel("%d contours, %d crossings" % (len(included_contours(structure_group)),
                                                                  structure_group.CrossingCount))
         stop = QtGui.QPushButton("Stop")

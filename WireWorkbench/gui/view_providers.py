@@ -2,6 +2,7 @@
 import os
 
 from .. import ICONS
+from ..features.base import Stateless
 
 PALETTE = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56),
            (0.93, 0.69, 0.13), (0.30, 0.75, 0.93), (0.64, 0.08, 0.18), (0.25, 0.25, 0.25)]
@@ -11,7 +12,7 @@ def icon(name):
     return os.path.join(ICONS, name + ".svg")
 
 
-class BaseViewProvider:
+class BaseViewProvider(Stateless):
     ICON = "WireWorkbench"
 
     def __init__(self, vobj):
@@ -26,17 +27,6 @@ class BaseViewProvider:
 
     def getIcon(self):
         return icon(self.ICON)
-
-    def dumps(self):
-        return None
-
-    def loads(self, state):
-        return None
-
-    __getstate__ = dumps
-
-    def __setstate__(self, state):
-        return None
 
 
 class ViewProviderSlicePlane(BaseViewProvider):
