@@ -44,6 +44,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import linprog
 
 from ..errors import WireWBError
 from ..geometry.structure import Contour, Structure
@@ -52,7 +53,7 @@ from . import contact
 from .stability import equilibrium_dimension, matrix_rank, stable_by_single_lp
 
 MODIFICATION_TOLERANCE_DEG = 0.5   # bisector turns below this are left alone ("none")
-DEFAULT_MAX_LPS = 20000            # per bound level; beyond it the level counts as not found
+DEFAULT_MAX_LPS = 5000             # per bound level; beyond it the level counts as not found
 
 
 class Cancelled(Exception):
@@ -117,8 +118,10 @@ class _Solution:
 class _Search:
     """One structure's branch and bound; counts nodes and LPs over all bound levels."""
 
-    def __init__(self, model, options, progress):
+    def __init__(self, model, options, progress, wires):
         self.model = model
+        self.wires = list(wires)        # the wire positions this search may place
+        self.core_set = set(self.wires)
         self.options = options          # per crossing: list of admissible _Option
         self.progress = progress
         self.nodes = 0
@@ -150,9 +153,10 @@ class _Search:
         self.rank_ok = {}
         self.budget = self.lps + budget
         signs = np.zeros(len(self.model.crossings), dtype=int)
-        wires = range(self.model.wire_count)
+        if stranded_wires(self.model, self.admissible, self.wires) or not self.completable(signs):
+            return None
         children = []
-        for first, second in itertools.combinations(wires, 2):
+        for first, second in itertools.combinations(self.wires, 2):
             new = self.crossings_between(second, [first])
             children.extend(self.children_of((), (first, second), new, signs))
         return self.explore(sorted(children, key=lambda child: child[0]))
@@ -206,10 +210,13 @@ class _Search:
             return None
         if len(order) > len(self.deepest.order):
             self.deepest = _Solution(list(order), signs.copy())
-        if len(order) == self.model.wire_count:
+        if len(order) == len(self.wires):
             return _Solution(list(order), signs.copy())
+        if not self.completable(signs):
+            self.failed.add(state)
+            return None
         children = []
-        for wire in range(self.model.wire_count):
+        for wire in self.wires:
             if wire not in wires:
                 new = self.crossings_between(wire, wires)
                 children.extend(self.children_of(order, (wire,), new, signs))
@@ -217,6 +224,30 @@ class _Search:
         if solution is None:
             self.failed.add(state)
         return solution
+
+    def completable(self, signs):
+        """Necessary for any completion: the whole structure balanced with the orientations
+        chosen so far, the forced ones, and the undecided free crossings pushing either way
+        (their pyramids' span, a relaxation of both orientations) -- one LP."""
+        if self.lps >= self.budget:
+            raise _BudgetExceeded()
+        fixed = signs.copy()
+        for k, admissible in enumerate(self.admissible):
+            if not fixed[k] and len(admissible) == 1:
+                fixed[k] = admissible[0].sign
+        undecided = np.array([not fixed[k] and len(self.admissible[k]) == 2
+                              for k in range(len(signs))])
+        if not undecided.any():
+            return True
+        matrix = np.hstack([self.model.matrix(fixed, self.wires),
+                            self.model.matrix(undecided.astype(int), self.wires)])
+        fixed_count = 4 * int(np.count_nonzero(
+            fixed[[k for k, c in enumerate(self.model.crossings) if self.inside_core(c)]]))
+        self.lps += 1
+        return balanced_with_free_columns(matrix, fixed_count)
+
+    def inside_core(self, crossing):
+        return crossing.sides[0].wire in self.core_set and crossing.sides[1].wire in self.core_set
 
     def stable(self, wires, signs):
         forces_only = len(wires) == 2
@@ -233,6 +264,47 @@ class _Search:
         answer = stable_by_single_lp(self.model.matrix(signs, wires, forces_only), len(wires), forces_only)
         self.lps += answer.lps
         return answer.stable
+
+
+def stranded_wires(model, admissible, wires):
+    """Wires no orientation can hold, with every admissible crossing active.
+
+    A wire is held (with torques) only if the wrenches its crossings can
+    apply span all six dimensions: three or more crossings, not all on one
+    line.  Leaving such a wire out can strand others, so repeat until none
+    is left.  Orientation does not change a rank, so this is exact.  Two wires
+    are the paper's forces-only root and are never stranded here.
+    """
+    remaining = set(wires)
+    stranded = []
+    active = np.array([1 if options else 0 for options in admissible])
+    changed = len(remaining) > 2
+    while changed:
+        changed = False
+        inside = np.zeros(model.wire_count, dtype=bool)
+        inside[list(remaining)] = True
+        for wire in sorted(remaining):
+            held = [k for k, c in enumerate(model.crossings) if active[k]
+                    and wire in (c.sides[0].wire, c.sides[1].wire)
+                    and inside[c.sides[0].wire] and inside[c.sides[1].wire]]
+            block = model.columns[6 * wire:6 * wire + 6][:, np.repeat(np.isin(
+                np.arange(len(model.crossings)), held), 4)]
+            if matrix_rank(_row_equilibrated(block)) < 6:
+                remaining.discard(wire)
+                stranded.append(wire)
+                changed = len(remaining) > 2
+                break
+    return stranded
+
+
+def balanced_with_free_columns(matrix, fixed_count):
+    """Exists a with M a = 0, a >= 1 on the first fixed_count columns, the rest of any sign."""
+    scaled = _row_equilibrated(matrix)
+    bounds = [(1.0, None)] * fixed_count + [(None, None)] * (matrix.shape[1] - fixed_count)
+    cost = np.r_[np.ones(fixed_count), np.zeros(matrix.shape[1] - fixed_count)]
+    result = linprog(cost, A_eq=scaled, b_eq=np.zeros(matrix.shape[0]), bounds=bounds,
+                     method="highs")
+    return result.status == 0
 
 
 def _row_equilibrated(matrix):
@@ -304,19 +376,16 @@ def _realize(structure, model, signs):
     return Structure(contours, list(structure.crossings), list(structure.touches)), texts, sorted(moved)
 
 
-def _advice(structure, model, partial, options):
+def _advice(model, partial, stranded, options):
     ids = model.contour_ids
-    count = {cid: 0 for cid in ids}
-    for crossing, opts in zip(structure.crossings, options):
+    usable = {w: 0 for w in range(model.wire_count)}
+    for crossing, opts in zip(model.crossings, options):
         if opts:
-            for cid in crossing.contours:
-                count[cid] += 1
-    lines = []
-    for cid in ids:
-        if count[cid] < 3:
-            lines.append("contour %d has %d usable crossings; a wire is held (with torques) only "
-                         "at 3 or more crossings not all on one line: add a plane whose contour "
-                         "crosses it, or leave it out" % (cid, count[cid]))
+            for side in crossing.sides:
+                usable[side.wire] += 1
+    lines = ["contour %d cannot be held: its %d usable crossings are fewer than 3 or all on "
+             "one line, so it turns freely; add a plane whose contour crosses it, or leave it out"
+             % (ids[w], usable[w]) for w in stranded]
     if len(partial) < 2:
         lines.append("no two contours form a stable pair: a pair needs two crossings")
     lines.append("try another plane, or a contour that crosses more wires; a structure that needs "
@@ -325,13 +394,19 @@ def _advice(structure, model, partial, options):
 
 
 def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAULT_MAX_LPS):
-    """Stable layering and assembly order of a Structure (section 4.2); see the module doc."""
+    """Stable layering and assembly order of a Structure (section 4.2); see the module doc.
+
+    When some wires can never be held (stranded_wires), the search runs on the
+    others to report the largest stable partial sequence.
+    """
     start = time.perf_counter()
     if len(structure.contours) < 2:
         raise WireWBError("layering needs at least two contours, got %d" % len(structure.contours))
     model = contact.contact_model(structure, friction, window_mm)
     options = [_admissible_options(c) for c in model.crossings]
-    search = _Search(model, options, progress)
+    stranded = stranded_wires(model, options, range(model.wire_count))
+    core = [w for w in range(model.wire_count) if w not in stranded]
+    search = _Search(model, options, progress, core)
     levels = sorted({round(o.deviation, 12) for opts in options for o in opts})
     best, optimal, tried = None, True, []
 
@@ -345,10 +420,10 @@ def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAUL
             return None
 
     try:
-        if levels:
+        if levels and len(core) >= 2:
             best = attempt(len(levels) - 1, 0.0)
             low, high = -1, len(levels) - 1       # levels[low] fails (or none), levels[high] succeeds
-            while best is not None and high - low > 1:
+            while best is not None and not stranded and high - low > 1:
                 middle = (low + high) // 2
                 found = attempt(middle, 1.0 - (high - low) / len(levels))
                 if found is None:
@@ -356,13 +431,13 @@ def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAUL
                 else:
                     best, high = found, middle
     except Cancelled:
-        partial = _result(structure, model, best, search, options, optimal=False, tried=tried,
-                          start=start)
+        partial = _result(structure, model, best, search, options, False, tried, start, stranded)
         raise Cancelled(partial) from None
-    return _result(structure, model, best, search, options, optimal, tried, start)
+    return _result(structure, model, best, search, options, optimal, tried, start, stranded)
 
 
-def _result(structure, model, best, search, options, optimal, tried, start):
+def _result(structure, model, best, search, options, optimal, tried, start, stranded):
+    complete = best is not None and not stranded
     chosen = best if best is not None else search.deepest
     signs = chosen.signs
     realized, texts, moved = _realize(structure, model, signs)
@@ -376,18 +451,18 @@ def _result(structure, model, best, search, options, optimal, tried, start):
     deviations = [d.deviation for d in decisions if d.active]
     ids = model.contour_ids
     result = LayeringResult(
-        stable=best is not None,
-        assembly_order=[ids[w] for w in best.order] if best is not None else [],
+        stable=complete,
+        assembly_order=[ids[w] for w in best.order] if complete else [],
         crossings=decisions, structure=realized, modified_contours=moved,
         metric={"max": max(deviations, default=0.0), "sum": float(sum(deviations))},
         search={"nodes": search.nodes, "lps": search.lps, "bounds_tried": tried,
-                "optimal": bool(optimal and best is not None)},
+                "optimal": bool(optimal and complete)},
         timings={"layering": time.perf_counter() - start})
-    if best is None:
-        placed = set(search.deepest.order)
-        result.partial_order = [ids[w] for w in search.deepest.order]
+    if not complete:
+        placed = set(chosen.order)
+        result.partial_order = [ids[w] for w in chosen.order]
         result.blocking_wires = [ids[w] for w in range(model.wire_count) if w not in placed]
         result.blocking_crossings = [k for k, (a, b) in enumerate(search.pairs)
                                      if not (a in placed and b in placed)]
-        result.advice = _advice(structure, model, search.deepest.order, options)
+        result.advice = _advice(model, chosen.order, stranded, options)
     return result

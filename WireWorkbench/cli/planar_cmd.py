@@ -1,0 +1,214 @@
+"""wirewb planar: stable layering and assembly order of sliced contours (Miguel 4.1, 4.2).
+
+Writes DIR/report.json (the keys below stay stable; later stages add keys),
+DIR/structure.json (the contours with the chosen pyramids realized, in the
+format of `wirewb slice`) and DIR/design.FCStd.
+"""
+import os
+import sys
+import time
+
+import numpy as np
+
+from ..errors import WireWBError
+from ..geometry.structure import Structure
+from ..planar import contact, layering
+from ..planar.stability import gravity_load, stable_by_basis, stable_under_load
+from ..profiles import load_material
+from .slice_cmd import write_json
+
+DEFAULT_MATERIAL = "steel-3mm"
+
+
+def add_parser(subparsers):
+    parser = subparsers.add_parser(
+        "planar", help="layering and assembly order of a planar-rod structure",
+        description="Slice SHAPE_FILE with the planes, then find which wire lies on top at "
+                    "each crossing and an order to insert the wires so that every step stands.")
+    parser.add_argument("shape_file")
+    parser.add_argument("--plane", action="append", default=[], metavar="PLANE",
+                        help='"z=10" (or x=, y=) or "origin=X,Y,Z normal=X,Y,Z"; repeat for more planes')
+    parser.add_argument("--contours", default=None, metavar="ID,ID,...",
+                        help="use only these contours (ids as `wirewb slice` numbers them)")
+    parser.add_argument("--material", default=DEFAULT_MATERIAL,
+                        help="wire material profile (friction, diameter, density)")
+    parser.add_argument("--friction", type=float, default=None, metavar="MU",
+                        help="override the material's friction coefficient")
+    parser.add_argument("--window", type=float, default=None, metavar="MM",
+                        help="arc length around a crossing that forms its V (default 5 diameters)")
+    parser.add_argument("--spacing", type=float, default=None, metavar="MM",
+                        help="resample contours to this point spacing before layering")
+    parser.add_argument("--out", required=True, help="folder for report.json and design.FCStd")
+    parser.set_defaults(run=run)
+
+
+def parse_contour_ids(text):
+    if text is None:
+        return None
+    try:
+        ids = [int(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise WireWBError("--contours takes contour ids separated by commas, e.g. 1,3,4; got '%s'"
+                          % text) from None
+    if not ids:
+        raise WireWBError("--contours names no contour")
+    return ids
+
+
+def select_contours(structure, contour_ids):
+    """The sub-structure of the named contours and the crossings among them."""
+    if contour_ids is None:
+        return structure
+    known = {c.id for c in structure.contours}
+    unknown = [cid for cid in contour_ids if cid not in known]
+    if unknown:
+        raise WireWBError("no contour %s; the structure has contours %s"
+                          % (", ".join(map(str, unknown)), ", ".join(map(str, sorted(known)))))
+    chosen = set(contour_ids)
+    return Structure([c for c in structure.contours if c.id in chosen],
+                     [x for x in structure.crossings if set(x.contours) <= chosen],
+                     [t for t in structure.touches if set(t["contours"]) <= chosen])
+
+
+def layer_structure(structure, material, contour_ids=None, friction=None, window_mm=None,
+                    progress=None):
+    """(selected structure, LayeringResult, friction, window) for a Structure and a Material."""
+    selected = select_contours(structure, contour_ids)
+    friction = material.friction if friction is None else friction
+    window_mm = contact.default_window_mm(material) if window_mm is None else window_mm
+    result = layering.solve_layering(selected, friction, window_mm, progress=progress)
+    return selected, result, friction, window_mm
+
+
+def verify_steps(result, friction, window_mm):
+    """Re-run the paper's basis test on every step of the order, on the realized geometry."""
+    start = time.perf_counter()
+    model = contact.contact_model(result.structure, friction, window_mm)
+    signs = [contact.SIGN_OF_CONFIGURATION[d.configuration] for d in result.crossings]
+    position = {cid: k for k, cid in enumerate(model.contour_ids)}
+    steps = []
+    for count in range(2, len(result.assembly_order) + 1):
+        wires = [position[cid] for cid in result.assembly_order[:count]]
+        forces_only = count == 2
+        answer = stable_by_basis(model.matrix(signs, wires, forces_only, realized=False),
+                                 count, forces_only)
+        steps.append({"contours": result.assembly_order[:count], "forces_only": forces_only,
+                      "stable": answer.stable, "lps": answer.lps})
+    return {"steps": steps, "all_stable": all(s["stable"] for s in steps),
+            "seconds": time.perf_counter() - start}, model, signs
+
+
+def gravity_check(result, material, model, signs):
+    """LP (1) for the wires' weight, the first wire of the order standing on the table."""
+    if not result.assembly_order:
+        return None
+    grounded = model.contour_ids.index(result.assembly_order[0])
+    load = gravity_load(result.structure, material, model.reference)
+    answer = stable_under_load(model.matrix(signs, realized=False), load, grounded=[grounded])
+    return {"grounded": result.assembly_order[0], "stable": answer.stable,
+            "weight_N": float(np.linalg.norm(load.reshape(-1, 6)[:, :3], axis=1).sum()),
+            "contact_force_sum_N": answer.total if answer.stable else None}
+
+
+def report_of(result, material, friction, window_mm):
+    verification, model, signs = verify_steps(result, friction, window_mm)
+    report = {
+        "stable": result.stable,
+        "assembly_order": result.assembly_order,
+        "crossings": [d.to_json() for d in result.crossings],
+        "search": result.search,
+        "timings": dict(result.timings, verification=verification["seconds"]),
+        "metric": result.metric,
+        "modified_contours": result.modified_contours,
+        "material": {"name": material.name, "friction": friction},
+        "window_mm": window_mm,
+        "verification": {"steps": verification["steps"], "all_stable": verification["all_stable"]},
+        "gravity": gravity_check(result, material, model, signs),
+    }
+    if not result.stable:
+        report["partial_order"] = result.partial_order
+        report["blocking_wires"] = result.blocking_wires
+        report["blocking_crossings"] = [
+            {"contours": list(result.crossings[k].contours), "point": result.crossings[k].point}
+            for k in result.blocking_crossings]
+        report["advice"] = result.advice
+    return report
+
+
+def planar_report(structure, material, contour_ids=None, progress=None):
+    """The report.json dictionary for a Structure (the CLI's logic without files)."""
+    _, result, friction, window_mm = layer_structure(structure, material, contour_ids,
+                                                     progress=progress)
+    return report_of(result, material, friction, window_mm)
+
+
+def _print_progress():
+    last = [0.0]
+
+    def progress(fraction, message):
+        now = time.perf_counter()
+        if now - last[0] > 0.5:
+            print("planar: %3.0f%% %s" % (100 * fraction, message), file=sys.stderr, flush=True)
+            last[0] = now
+        return True
+    return progress
+
+
+def run(args):
+    from ..cad.slicing import parse_plane, slice_shape_file
+    if not args.plane:
+        raise WireWBError("give at least one --plane, e.g. --plane z=10")
+    if not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
+        raise WireWBError("the parent folder of --out does not exist: %s" % args.out)
+    material = load_material(args.material)
+    contour_ids = parse_contour_ids(args.contours)
+    planes = [parse_plane(text) for text in args.plane]
+    start = time.perf_counter()
+    sliced = slice_shape_file(args.shape_file, planes, args.spacing)
+    slicing_seconds = time.perf_counter() - start
+    _, result, friction, window_mm = layer_structure(
+        sliced.structure, material, contour_ids, args.friction, args.window, _print_progress())
+    report = report_of(result, material, friction, window_mm)
+    report["timings"]["slicing"] = slicing_seconds
+    report["warnings"] = sliced.warnings
+    os.makedirs(args.out, exist_ok=True)
+    structure_path = os.path.join(args.out, "structure.json")
+    write_json(result.structure.to_json(), structure_path)
+    report["structure_json"] = "structure.json"
+    report["design"] = _write_design(result, os.path.join(args.out, "design.FCStd"))
+    write_json(report, os.path.join(args.out, "report.json"))
+    print("planar: %s; order %s; %d nodes, %d LPs, %.3f s -> %s"
+          % ("stable" if result.stable else "NOT stable", result.assembly_order,
+             result.search["nodes"], result.search["lps"], result.timings["layering"], args.out))
+    if not result.stable:
+        for line in result.advice:
+            print("advice: %s" % line)
+
+
+def _write_design(result, path):
+    """design.FCStd through the cad layer; None (with a warning) where it is not installed."""
+    try:
+        from ..cad.document import write_design
+    except ImportError as exc:
+        print("warning: design.FCStd not written (%s)" % exc, file=sys.stderr)
+        return None
+    write_design(result.structure, path, layering_result=result)
+    return os.path.basename(path)
+
+
+def demo_stage(out_dir, results):
+    """Demo: layering of the slice stage's contours -> out_dir/planar/report.json."""
+    import json
+    from ..geometry.structure import structure_from_json
+    if "slice" not in results or "contours_json" not in results["slice"]:
+        raise WireWBError("the planar demo stage needs the slice stage's contours (results['slice'])")
+    with open(results["slice"]["contours_json"], encoding="utf-8") as handle:
+        structure = structure_from_json(json.load(handle))
+    folder = os.path.join(out_dir, "planar")
+    os.makedirs(folder, exist_ok=True)
+    report = planar_report(structure, load_material(DEFAULT_MATERIAL))
+    path = os.path.join(folder, "report.json")
+    write_json(report, path)
+    results["planar"] = {"report": path, "stable": report["stable"],
+                         "assembly_order": report["assembly_order"],
+                         "layering_seconds": report["timings"]["layering"]}
