@@ -179,7 +179,7 @@ def test_program_pause_asks_the_operator_then_cycle_starts():
     streamer.take_output()
     streamer.receive("<Hold:0|MPos:0,0,0|FS:0,0>", 0.5)
     assert streamer.needs_operator.startswith("cut the wire and reload")
-    streamer.operator_done()
+    streamer.operator_done(0.52)
     assert streamer.take_output() == b"~"
     streamer.receive("<Hold:0|MPos:0,0,0|FS:0,0>", 0.55)   # a report sent before the ~ arrived
     assert not streamer.needs_operator
@@ -194,7 +194,7 @@ def test_user_pause_resume_and_abort():
     assert streamer.take_output() == b"!"
     streamer.receive("<Hold:0|MPos:0,0,0|FS:0,0>", 0.2)
     assert not streamer.needs_operator                # the user's own hold is no program pause
-    streamer.resume()
+    streamer.resume(0.25)
     assert streamer.take_output() == b"~"
     streamer.abort(0.3)
     assert streamer.take_output() == b"!"

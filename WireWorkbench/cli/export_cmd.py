@@ -1,4 +1,5 @@
 """wirewb export: a bend program as a machine program (G-code, firmware commands, LRA table)."""
+import datetime
 import os
 import tempfile
 
@@ -51,7 +52,6 @@ def write_atomically(path, content):
 
 
 def run(args):
-    import datetime
     program = bend_program.load(args.program)
     machine = program_machine(program, args.machine)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC") if args.timestamp else None

@@ -1,6 +1,6 @@
 """Machine programs from bend programs: one module per firmware dialect.
 
-Each format module has NAME, DESCRIPTION, EXTENSION, PROTOCOL (how the serial
+Each format module has NAME, DESCRIPTION, EXTENSION, BINARY, PROTOCOL (how the serial
 sender talks to it: "grbl", "line", "timed", or "" for files that are not
 streamed), ``settings(machine)``, ``lines(program, machine, start_step)`` (the
 job as tagged Lines, for the sender), ``render(program, machine, header,
@@ -57,3 +57,10 @@ def parse_program(data, format_name, machine, template=None):
     profile = machine_profile(machine)
     return common.program_from_ops(module.parse(data, profile), profile, template,
                                    compensated=module is not lra)
+
+
+def program_from_lines(lines, format_name, machine):
+    """What a stream of job lines makes, read back by the format's own parser (for dry runs)."""
+    module = module_for(format_name)
+    data = b"".join(line.data for line in lines)
+    return parse_program(data if module.BINARY else data.decode("ascii"), format_name, machine)

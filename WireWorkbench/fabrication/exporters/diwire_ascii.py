@@ -23,6 +23,7 @@ from .common import SETUP
 NAME = "diwire-ascii"
 DESCRIPTION = "ASCII DIWire firmware line commands (F, B, Z, R, H)"
 EXTENSION = ".txt"
+BINARY = False
 PROTOCOL = "line"
 
 DEFAULTS = {

@@ -20,6 +20,7 @@ from .grbl import comment_lines, words
 NAME = "fabmo"
 DESCRIPTION = "FabMo DIWire G-code (absolute bend pin, clearance moves, duck on side change)"
 EXTENSION = ".g"
+BINARY = False
 PROTOCOL = ""   # FabMo takes jobs through its dashboard, not a serial stream
 
 DEFAULTS = {

@@ -36,6 +36,7 @@ from .common import SETUP, Line
 NAME = "grbl"
 DESCRIPTION = "G-code for GRBL-based benders"
 EXTENSION = ".gcode"
+BINARY = False
 PROTOCOL = "grbl"
 MAX_LINE = 79   # characters before the newline (Grbl's 80-byte line buffer)
 

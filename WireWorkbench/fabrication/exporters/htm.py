@@ -21,6 +21,7 @@ from .common import SETUP
 NAME = "htm"
 DESCRIPTION = "How To Mechatronics 3D bender manual mode (f, b, z, end)"
 EXTENSION = ".txt"
+BINARY = False
 PROTOCOL = "line"
 
 DEFAULTS = {

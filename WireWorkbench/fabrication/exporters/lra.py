@@ -19,6 +19,7 @@ from . import common
 NAME = "lra"
 DESCRIPTION = "length, rotation, angle (LRA) table as CSV"
 EXTENSION = ".csv"
+BINARY = False
 PROTOCOL = ""
 COLUMNS = ("L_mm", "R_deg", "A_deg", "CLR_mm")
 DEFAULTS = {"decimals": 3}

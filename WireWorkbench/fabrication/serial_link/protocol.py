@@ -75,6 +75,8 @@ class Outcome:
 class _Streamer:
     """Bookkeeping shared by the protocols: output, progress, confirmed steps."""
 
+    CONFIRMED_STEPS_ONLY = True   # a step counts as made only on a reply that says it is done
+
     def __init__(self, lines, total_steps, start_step, on_progress=None):
         self.lines = list(lines)
         self.total_steps = total_steps
@@ -99,16 +101,13 @@ class _Streamer:
         self.lines_done = max(self.lines_done, index + 1)
         line = self.lines[index]
         last_of_step = index + 1 == len(self.lines) or self.lines[index + 1].step != line.step
-        if line.step >= 0 and last_of_step and (confirmed or not self._confirm_required()):
+        if line.step >= 0 and last_of_step and (confirmed or not self.CONFIRMED_STEPS_ONLY):
             self.last_step = line.step
             self.timed_only = self.timed_only or not confirmed
             self._partial = 0
         elif line.step > self.last_step:
             self._partial += 1
         self._report()
-
-    def _confirm_required(self):
-        return True
 
     def _report(self):
         self.on_progress(Progress(self.last_step, self.total_steps, self.lines_done,
@@ -196,12 +195,12 @@ class GrblStreamer(_Streamer):
             self.user_paused = True
             self._write(HOLD)
 
-    def resume(self):
+    def resume(self, now):
         if self.user_paused:
             self.user_paused = False
             self._write(CYCLE_START)
 
-    def operator_done(self):
+    def operator_done(self, now):
         if self.needs_operator:
             self.needs_operator = ""
             self._released = True         # status reports already on their way still say Hold
@@ -360,6 +359,8 @@ class LineStreamer(_Streamer):
     pause stops after the current command.
     """
 
+    CONFIRMED_STEPS_ONLY = False  # without replies, a step is made when its time is up
+
     def __init__(self, lines, total_steps, start_step=0, ack_timeout=2.0, byte_interval=0.0,
                  on_progress=None):
         super().__init__(lines, total_steps, start_step, on_progress)
@@ -371,9 +372,6 @@ class LineStreamer(_Streamer):
         self._waiting = ""         # "ack", "time", "operator" or ""
         self._deadline = 0.0
         self.unconfirmed_lines = 0
-
-    def _confirm_required(self):
-        return False
 
     def start(self, now):
         self.state = "sending"
@@ -406,13 +404,13 @@ class LineStreamer(_Streamer):
     def pause(self):
         self.paused = True
 
-    def resume(self, now=0.0):
+    def resume(self, now):
         if self.paused:
             self.paused = False
             if not self._waiting and not self._pending:
                 self._advance(now)
 
-    def operator_done(self, now=0.0):
+    def operator_done(self, now):
         if self._waiting == "operator":
             self.needs_operator = ""
             self._complete(now, confirmed=True)

@@ -141,11 +141,11 @@ def _run(streamer, transport, operator, log, control):
             elif request == "pause":
                 streamer.pause()
             else:
-                streamer.resume()
+                streamer.resume(clock())
         if streamer.needs_operator and streamer.outcome is None:
             go_on = operator(streamer.needs_operator) if operator else False
             if go_on:
-                streamer.operator_done()
+                streamer.operator_done(clock())
             else:
                 streamer.abort(clock())
     try:
@@ -185,10 +185,8 @@ def dry_run(program, machine, protocol_name=None, start_step=0, on_progress=None
     format_name = machine_format(machine, protocol_name)
     lines = exporters.job_lines(program, format_name, machine, start_step)
     sent = [line for line in lines if line.data]
-    module = exporters.module_for(format_name)
     data = b"".join(line.data for line in sent)
-    parsed = exporters.common.program_from_ops(module.parse(data if format_name == "diwire-binary"
-                                                            else data.decode("ascii"), machine), machine)
+    parsed = exporters.program_from_lines(sent, format_name, machine)
     made, designed = replay(parsed), replay(program.steps[start_step:])
     last_step = -1
     for index, line in enumerate(lines):
