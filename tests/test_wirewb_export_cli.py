@@ -91,6 +91,13 @@ def test_send_to_the_emulator_and_resume_on_the_cli(capsys):
     assert "made steps up to 8" in capsys.readouterr().out
 
 
+def test_send_of_a_file_that_is_not_a_bend_program(tmp_path, capsys):
+    other = tmp_path / "notes.json"
+    other.write_text("[1, 2, 3]")
+    assert main(["send", str(other), "--dry-run"]) == 2
+    assert "is not a bend program" in capsys.readouterr().err
+
+
 def test_send_bad_port_and_missing_arguments(capsys):
     assert main(["send", BRACKET, "--port", "/dev/wirewb-nowhere"]) == 2
     assert "serial port /dev/wirewb-nowhere does not exist" in capsys.readouterr().err

@@ -255,3 +255,19 @@ def test_line_streamer_paces_single_bytes():
     assert written[:4] == [bytes([126]), bytes([20]), bytes([127]), b""]
     streamer.tick(3.3)
     assert streamer.outcome.status == "done" and not streamer.outcome.confirmed
+
+
+def test_line_streamer_pause_stops_after_the_current_command_and_resumes_later():
+    streamer = LineStreamer(ascii_lines()[1:3], 3, ack_timeout=0.5)
+    streamer.start(0.0)
+    assert streamer.take_output() == b"F20\n"
+    streamer.pause()
+    streamer.receive("feeding", 0.1)
+    streamer.tick(1.2)                                # the feed is over: nothing new while paused
+    assert streamer.take_output() == b"" and streamer.last_step == 0
+    streamer.resume(10.0)
+    assert streamer.take_output() == b"B90\n"
+    streamer.tick(11.0)                               # deadlines count from the resume
+    assert streamer.outcome is None
+    streamer.receive("Current Angle: 90", 11.5)
+    assert streamer.outcome.status == "done"

@@ -55,12 +55,12 @@ def test_whole_job_every_line_received_once_in_order(character_counting):
     assert progress[-1].last_step == len(HOOK.steps) - 1
 
 
-FAULTS = {
-    "error": lambda n: {"error_at": {n: 20}},
-    "alarm": lambda n: {"alarm_at": {n: 1}},
-    "reset": lambda n: {"reset_after": n},
-    "silent": lambda n: {"silent_after": n - 1},
-    "drop": lambda n: {"drop_after": n},
+FAULTS = {   # emulator options for a fault on line n, and what the report must say
+    "error": (lambda n: {"error_at": {n: 20}}, "rejected line 12 'G1 X-50.100 F3000' (step 4) with error:20"),
+    "alarm": (lambda n: {"alarm_at": {n: 1}}, "raised ALARM:1 (Hard limit triggered"),
+    "reset": (lambda n: {"reset_after": n}, "reset itself in mid-job"),
+    "silent": (lambda n: {"silent_after": n - 1}, "silent for 0.6 s"),
+    "drop": (lambda n: {"drop_after": n}, "serial link lost ("),
 }
 
 
@@ -69,10 +69,12 @@ def test_fault_then_resume_makes_every_bend_once(fault):
     """A fault on the first line of step 4; the resumed job starts at step 4 and nothing repeats."""
     lines = exporters.job_lines(BRACKET, "grbl", "grbl-bender")
     first_of_step_4 = next(i for i, line in enumerate(lines) if line.step == 4)
-    with GrblEmulator(**FAULTS[fault](first_of_step_4 + 2)) as emulator:   # +1 for $I, 1-based
+    options, report = FAULTS[fault]
+    with GrblEmulator(**options(first_of_step_4 + 2)) as emulator:   # +1 for $I, 1-based
         outcome = send(BRACKET, emulator)
         first_run = list(emulator.executed)
     assert outcome.status == "fault" and outcome.last_step == 3 and outcome.resume_from == 4
+    assert report in outcome.message
     assert "--resume-from 4" in outcome.message and "partly made" not in outcome.message
     with GrblEmulator() as emulator:
         resumed = send(BRACKET, emulator, start_step=outcome.resume_from)
@@ -164,6 +166,19 @@ def test_abort_from_another_thread_holds_then_resets():
         outcome = send(HOOK, emulator, control=control)
         assert emulator.resets_while_moving == 0
     assert outcome.status == "aborted" and outcome.resume_from is not None
+
+
+def test_pause_and_resume_from_another_thread():
+    control = serial_link.Control()
+    lines = exporters.job_lines(HOOK, "grbl", "grbl-bender")
+    with GrblEmulator(move_seconds=0.01) as emulator:
+        threading.Timer(0.3, control.request, ("pause",)).start()
+        threading.Timer(0.8, control.request, ("resume",)).start()
+        start = time.monotonic()
+        outcome = send(HOOK, emulator, control=control)
+        assert outcome.status == "done" and time.monotonic() - start > 0.8
+        assert emulator.received == ["$I"] + [line.text for line in lines]
+        assert emulator.executed == motion(line.text for line in lines)
 
 
 def test_pygrbl_streamer_an_independent_host_drives_the_emulator():
