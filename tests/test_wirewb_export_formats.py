@@ -350,3 +350,18 @@ def test_whole_unit_programs_round_trip_exactly_through_the_binary_protocol(part
     # the reader joins runs of one kind (it cannot tell a split value from two commands)
     want = common.merge_runs([(s.op, s.length if s.op == "feed" else s.angle) for s in steps])
     assert [(s.op, s.length if s.op == "feed" else s.angle) for s in back.steps] == want
+
+
+def test_side_change_lines_go_between_bends_of_opposite_sign():
+    machine = with_settings("grbl-bender", "grbl", {"side_change": ["M5", "G4 P0.3", "M3 S1000"]})
+    program = BendProgram(steps=[Step("feed", length=20.0), Step("bend", angle=30.0), Step("feed", length=20.0),
+                                 Step("bend", angle=20.0), Step("feed", length=20.0), Step("bend", angle=-40.0)])
+    text = exporters.export_program(program, "grbl", machine, header=False)
+    assert text.count("M5\nG4 P0.3\nM3 S1000\nG1 X-44.700 F3000") == 1 and text.count("M5") == 1
+    back = exporters.parse_program(text, "grbl", machine)
+    assert [s.angle for s in back.steps if s.op == "bend"] == pytest.approx([30.0, 20.0, -40.0], abs=1e-3)
+
+
+def test_whole_numbers_written_as_floats_in_a_profile_are_accepted():
+    machine = with_settings("grbl-bender", "grbl", {"decimals": 2.0})
+    assert "G1 Y60.00 F600" in exporters.export_program(HOOK, "grbl", machine, header=False)

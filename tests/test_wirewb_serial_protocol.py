@@ -271,3 +271,13 @@ def test_line_streamer_pause_stops_after_the_current_command_and_resumes_later()
     assert streamer.outcome is None
     streamer.receive("Current Angle: 90", 11.5)
     assert streamer.outcome.status == "done"
+
+
+def test_a_slow_operator_is_not_a_silent_controller():
+    streamer = connected(silence_timeout=2.0)
+    for _ in range(len(LINES) - 2):
+        streamer.receive("ok", 0.1)
+    streamer.receive("<Hold:0|MPos:0,0,0|FS:0,0>", 0.5)
+    streamer.operator_done(60.0)                       # a minute to cut and reload
+    streamer.tick(60.1)
+    assert streamer.outcome is None

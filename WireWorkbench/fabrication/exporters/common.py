@@ -82,6 +82,8 @@ def format_settings(machine, format_name, defaults, validators=None):
         if not ok:
             raise WireWBError("machine profile '%s': exporters.%s.%s must be %s, got %r"
                               % (machine.name, format_name, key, type(expected).__name__, value))
+        if type(expected) is int and value == int(value):
+            value = int(value)            # JSON writers may spell a count 3.0
         settings[key] = value
     for key, check in (validators or {}).items():
         message = check(settings[key])

@@ -204,6 +204,7 @@ class GrblStreamer(_Streamer):
         if self.needs_operator:
             self.needs_operator = ""
             self._released = True         # status reports already on their way still say Hold
+            self._last_heard = now        # the wait was the operator's, not a silent controller
             self._write(CYCLE_START)
 
     def abort(self, now):
