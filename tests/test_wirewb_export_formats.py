@@ -365,3 +365,24 @@ def test_side_change_lines_go_between_bends_of_opposite_sign():
 def test_whole_numbers_written_as_floats_in_a_profile_are_accepted():
     machine = with_settings("grbl-bender", "grbl", {"decimals": 2.0})
     assert "G1 Y60.00 F600" in exporters.export_program(HOOK, "grbl", machine, header=False)
+
+
+def test_every_machine_profile_validates_for_its_formats():
+    from WireWorkbench.fabrication.serial_link.sender import machine_format, serial_settings
+    from WireWorkbench.profiles import list_profiles
+    for name in list_profiles("machines"):
+        machine = load_machine(name)
+        for format_name in machine.extra.get("exporters", {}):
+            exporters.module_for(format_name).settings(machine)
+        if "serial" in machine.extra:
+            assert serial_settings(machine)["baudrate"] in (9600, 115200)
+            assert machine_format(machine) in ("grbl", "diwire-ascii", "htm", "diwire-binary")
+
+
+def test_fabmo_resume_starts_at_the_step_with_the_pin_where_the_last_step_left_it():
+    full = exporters.job_lines(HOOK, "fabmo", "fabmo-diwire")
+    resumed = exporters.job_lines(HOOK, "fabmo", "fabmo-diwire", start_step=4)
+    assert [line.text for line in resumed[:2]] == ["G90", "G21"]
+    assert [line.text for line in resumed[2:]] == [line.text for line in full if line.step >= 4]
+    # the -60 deg bend of step 3 left the pin on the negative side: its clearance comes first
+    assert resumed[2].text == "G0 X-122.000"
