@@ -1,7 +1,6 @@
 """The sending state machines on scripted controller replies (no port, no clock)."""
 import os
 
-import pytest
 
 from WireWorkbench.fabrication import bend_program, exporters
 from WireWorkbench.fabrication.exporters.common import Line

@@ -29,7 +29,8 @@ RESET, HOLD, CYCLE_START, STATUS = b"\x18", b"!", b"~", b"?"
 GRBL_RX_BUFFER = 128
 MOVING = ("Run", "Jog", "Home", "Hold:1")   # Hold:1 = still decelerating
 
-# Grbl v1.1 error and alarm codes (doc/csv/error_codes_en_US.csv, alarm_codes_en_US.csv)
+# The Grbl v1.1 error codes a bend program can meet, and its alarm codes
+# (doc/csv/error_codes_en_US.csv, alarm_codes_en_US.csv); others are reported by number
 GRBL_ERRORS = {
     1: "G-code words consist of a letter and a value. Letter was not found.",
     2: "Numeric value format is not valid or missing an expected value.",
