@@ -14,7 +14,11 @@ Acknowledgements, from the firmware's prints: ``B`` ends with "Current Angle: N"
 and ``Z`` with "Current Z: N" once the motion is done; ``F`` prints "feeding"
 before it moves and nothing after, so its completion is timed from the step
 rate (2000 steps per rev of a 0.75 in roller, 2 ms per step: 0.0668 s/mm);
-``HS`` prints nothing.  Profile block ``exporters.diwire-ascii``.
+``HS`` prints nothing.  The exporter starts with ``HS`` so that the firmware's
+"Current" reports count from the start of the wire; it never needs ``R``, and
+it does not emit ``HG``, which that firmware skips once ``HS`` was given (its
+home flag is never cleared).  After power-up the firmware feeds 10 mm by
+itself, before any command: trim that end.  Profile block ``exporters.diwire-ascii``.
 """
 from ...errors import WireWBError
 from . import common
