@@ -303,8 +303,8 @@ class GrblStreamer(_Streamer):
         line = self.lines[index]
         queued = (" (lines queued after it may have run before the feed hold)"
                   if self.character_counting and self._inflight else "")
-        self._stop(now, "fault", "the controller rejected line %d '%s' (step %d) with %s%s%s"
-                   % (index + 1, line.text, line.step, text,
+        self._stop(now, "fault", "the controller rejected line %d '%s' (%s) with %s%s%s"
+                   % (index + 1, line.text, "step %d" % line.step if line.step >= 0 else "setup", text,
                       " (%s)" % GRBL_ERRORS[code] if code in GRBL_ERRORS else "", queued))
 
     def _alarm(self, text):
@@ -396,8 +396,9 @@ class LineStreamer(_Streamer):
             self._send_bytes(now)
         elif self._waiting == "ack" and not self._pending and now > self._deadline:
             line = self.lines[self._index]
-            self._finish("fault", "no reply from the firmware to line %d '%s' (step %d) within %.1f s "
-                         "(expected %r)" % (self._index + 1, line.text, line.step,
+            self._finish("fault", "no reply from the firmware to line %d '%s' (%s) within %.1f s "
+                         "(expected %r)" % (self._index + 1, line.text,
+                                            "step %d" % line.step if line.step >= 0 else "setup",
                                             line.seconds + self.ack_timeout, line.ack))
         elif self._waiting == "time" and now >= self._deadline:
             self.unconfirmed_lines += 1
