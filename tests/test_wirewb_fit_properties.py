@@ -8,7 +8,7 @@ from hypothesis import given, settings, strategies as st
 
 from WireWorkbench.profiles import load_machine
 from WireWorkbench.tuneit.bending_setting import BendingMachine, bend_angles
-from WireWorkbench.tuneit.fitting import chain_distances, fit_wire
+from WireWorkbench.tuneit.fitting import chain_distances, fit_wire, open_in_longest_line, subdivided
 from WireWorkbench.tuneit.segmentation import chain_energy
 
 MACHINE = BendingMachine.from_profile(load_machine("tuneit-desktop"))
@@ -72,13 +72,12 @@ def assert_fabricable_fit(points, result, closed=False):
     assert max(bend_angles(chain) or [0.0]) <= MACHINE.max_bend_deg + 1e-9
     assert result.replay_deviation() <= 1e-6
     assert not result.problems
-    assert abs(chain_energy(chain, _opened_points(result, points, closed)) - result.energy) < 1e-6
-
-
-def _opened_points(result, points, closed):
-    from WireWorkbench.tuneit.fitting import open_in_longest_line, subdivided
-    dense = subdivided(points, closed, MACHINE.min_line_mm / 2)
-    return open_in_longest_line(dense, EPS)[0] if closed else dense
+    # the reported energy is the energy of the chain on the points it was selected on
+    dense = subdivided(points, closed, result.max_edge)
+    opened = open_in_longest_line(dense, EPS)[0] if closed else dense
+    ring = np.vstack([points, points[:1]]) if closed else points
+    spacing = np.linalg.norm(np.diff(ring, axis=0), axis=1).mean()
+    assert abs(chain_energy(chain, opened, spacing) - result.energy) < 1e-6
 
 
 piece = st.tuples(st.floats(20, 90), st.floats(25, 150), st.sampled_from([-1, 1]),

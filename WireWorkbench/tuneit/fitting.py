@@ -26,12 +26,13 @@ class FitResult:
     segments: list                  # bending_setting.Segment, in wire order
     program: object                 # fabrication.bend_program.BendProgram
     placement: Placement            # program frame -> input frame
-    max_error: float                # mm, over every input point
-    mean_error: float               # mm (Table 1's E_fit)
+    max_error: float                # mm, over every input point and edge-splitting point
+    mean_error: float               # mm, over the same points (Table 1's E_fit)
     energy: float                   # eq. (1)-style energy of the chain
     method: str
     eps: float
     machine: str
+    max_edge: float                 # mm: input edges were split to at most this
     problems: list = field(default_factory=list)   # constraints broken (baseline only)
     timings: dict = field(default_factory=dict)
     point_errors: np.ndarray = None
@@ -68,6 +69,7 @@ class FitResult:
                 "counts": self.counts,
                 "method": self.method, "eps": self.eps, "machine": self.machine,
                 "energy": self.energy, "fabricable": self.feasible, "problems": self.problems,
+                "max_edge": self.max_edge,
                 "placement": {"origin": [float(v) for v in self.placement.origin],
                               "rotation": self.placement.rotation.tolist()},
                 "timings_s": self.timings}
@@ -177,9 +179,12 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     """Fit a wire (points in mm) with a fabricable chain; see the module docstring.
 
     ``machine`` is a profile name, a profiles.Machine or a BendingMachine.
-    Input edges longer than ``max_edge`` mm (default L_min / 2) are split so
-    that break points can fall inside them; the errors are measured on all
-    these points, which lie on the input wire and include its vertices.
+    Break points are input points and points splitting the input edges longer
+    than ``max_edge`` mm.  By default edges are split to L_min / 2, and when
+    no fabricable chain has its break points there (a tight detail whose
+    lines would need lengths between them) the DP runs again on edges split to
+    L_min / 4.  The errors are measured on all these points, which lie on the
+    input wire and include its vertices.
     Raises WireWBError for bad input or when no fabricable chain meets eps.
     """
     if isinstance(machine, str):
@@ -193,14 +198,23 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
         raise WireWBError("epsilon must be a positive number of mm, got %r" % (eps,))
     points = as_points(points)
     check_wire(points, closed)
-    points = subdivided(points, closed, max_edge or machine.min_line_mm / 2.0)
-    vertices = open_in_longest_line(points, eps)[0] if closed else points
+    ring = np.vstack([points, points[:1]]) if closed else points
+    spacing = float(np.linalg.norm(np.diff(ring, axis=0), axis=1).mean())
+    levels = [max_edge] if max_edge else [machine.min_line_mm / 2.0, machine.min_line_mm / 4.0]
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
-    selection = select(vertices, machine, float(eps))
+    for level, edge_limit in enumerate(levels):
+        dense = subdivided(points, closed, edge_limit)
+        vertices = open_in_longest_line(dense, eps)[0] if closed else dense
+        try:
+            selection = select(vertices, machine, float(eps), spacing)
+            break
+        except WireWBError:
+            if level == len(levels) - 1:
+                raise
     chain = selection.chain
-    errors = chain_distances(points, chain)
+    errors = chain_distances(dense, chain)
     program, placement = bend_program(chain, machine, material, diameter, name)
     problems = selection.problems if method == "baseline" else violations(chain, machine, eps)
     return FitResult(chain, program, placement, float(errors.max()), float(errors.mean()),
-                     selection.energy, method, float(eps), machine.name, problems,
+                     selection.energy, method, float(eps), machine.name, edge_limit, problems,
                      dict(selection.timings), errors)

@@ -25,9 +25,12 @@ constraints are filters and transition tests in the recursion:
   below R_min) are allowed down to L_in / alpha_max.
 - energy of the kind of eq. (1), summed per segment: lambda_1 * (data term:
   the sum over the traversed input edges of their distance to the segment,
-  an edge's distance being the mean of its end vertices', which sums to the
-  interior vertices' distances) + 1 per change of segment + lambda_2 per
-  segment (label term); lambda_1 = 30, lambda_2 = 50 as in 6.1.
+  an edge's distance being the mean of its end vertices') + 1 per change of
+  segment + lambda_2 per segment (label term); lambda_1 = 30, lambda_2 = 50
+  as in 6.1.  Each edge counts in proportion to its length over the input's
+  mean edge length (``spacing``), so splitting edges to refine the break
+  points leaves the energy's scale as it was; on the input's own uniformly
+  spaced edges every weight is 1, as in eq. (2).
 
 The paper's two-step method is kept as a baseline (``baseline_chain``):
 candidates grown forward and backward from each input edge (a chord and a
@@ -62,24 +65,35 @@ class Selection:
     candidates: int = 0
 
 
-def segment_cost(interior_distances):
-    """One segment's share of the eq. (1) energy (see the module docstring)."""
-    return LAMBDA_DATA * float(np.sum(interior_distances)) + LAMBDA_LABEL + 1.0
+def edge_weights(points, spacing=None):
+    """Weight of each input edge in the data term: its length over ``spacing``
+    (default: the mean edge length)."""
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    return lengths / (spacing or lengths.mean())
 
 
-def chain_energy(chain, points):
+def vertex_weights(points, spacing=None):
+    """Weight of each vertex's distance: half of each edge it ends (the data
+    term of an edge is the mean of its two end vertices' distances)."""
+    edges = edge_weights(points, spacing)
+    return (np.r_[0.0, edges] + np.r_[edges, 0.0]) / 2.0
+
+
+def chain_energy(chain, points, spacing=None):
     """Energy of any chain of vertex-to-vertex segments (changes = segments - 1)."""
-    return sum(segment_cost(_interior_distances(seg, points)) for seg in chain) - 1.0
+    weights = vertex_weights(points, spacing)
+    data = sum(float(_interior_distances(seg, points) @ weights[seg.first + 1:seg.last])
+               for seg in chain)
+    return LAMBDA_DATA * data + (LAMBDA_LABEL + 1.0) * len(chain) - 1.0
 
 
 def _interior_distances(seg, points):
-    interior = points[seg.first + 1:seg.last]
-    if not len(interior):
+    if seg.last - seg.first < 2:
         return np.zeros(0)
     if seg.kind == "line":
         return line_errors(points, seg.first, np.array([seg.last]))[1][0]
     arcs, _ = g1_arcs(seg.start, seg.tangent_in, seg.end[None])
-    return arc_errors(points, seg.first, np.array([seg.last]), arcs)[1][0]
+    return arc_errors(points, seg.first, np.array([seg.last]), arcs)[1][0][:seg.last - seg.first - 1]
 
 
 # ---------------------------------------------------------------- candidates
@@ -113,7 +127,7 @@ class LineCandidates:
     cost: np.ndarray
 
 
-def line_candidates(points, eps, min_length):
+def line_candidates(points, weights, eps, min_length):
     """All chords a -> b grown forward from every vertex a while E <= eps,
     kept when at least L_min long."""
     n = len(points) - 1
@@ -121,7 +135,7 @@ def line_candidates(points, eps, min_length):
     for a in range(n):
         def evaluate(ahead, a=a):
             errors, dist = line_errors(points, a, a + ahead)
-            return errors, dist.sum(axis=1)
+            return errors, dist @ weights[a + 1:a + 1 + dist.shape[1]]
         for ahead, errors, sums, count in grow(n - a, evaluate, eps):
             ends = a + ahead
             length = np.linalg.norm(points[ends] - points[a], axis=1)
@@ -143,7 +157,7 @@ class ArcCandidates:
     cost: np.ndarray
 
 
-def arc_candidates(points, lines, eps, min_radius):
+def arc_candidates(points, weights, lines, eps, min_radius):
     """G1 arcs grown forward from the end of every line candidate while E <= eps.
 
     The arcs depend only on the line's end vertex and direction: the lines
@@ -162,8 +176,8 @@ def arc_candidates(points, lines, eps, min_radius):
                                       return_inverse=True)
         which = which.reshape(-1)
         tangents = lines.direction[into][np.unique(which, return_index=True)[1]]
-        for group, (last, exit_tangent, error, sums) in _grow_arcs(points, start, tangents,
-                                                                    eps, min_radius):
+        for group, (last, exit_tangent, error, sums) in _grow_arcs(points, weights, start,
+                                                                    tangents, eps, min_radius):
             for line in into[which == group]:
                 rows.append((np.full(len(last), line), last, exit_tangent, error, sums))
     if not rows:
@@ -173,10 +187,10 @@ def arc_candidates(points, lines, eps, min_radius):
     return ArcCandidates(line, last, exit_tangent, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
 
 
-def _grow_arcs(points, start, tangents, eps, min_radius):
+def _grow_arcs(points, weights, start, tangents, eps, min_radius):
     """Grow the G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3)
     together, each until its first end with E > eps.  Yields (tangent index,
-    (ends, exit tangents, errors, interior distance sums)) of the usable arcs."""
+    (ends, exit tangents, errors, weighted interior distance sums)) of the usable arcs."""
     limit = len(points) - 1 - start
     active = np.arange(len(tangents))
     found = {t: [] for t in active}
@@ -194,7 +208,7 @@ def _grow_arcs(points, start, tangents, eps, min_radius):
         usable = (valid & (arcs.radius >= min_radius)).reshape(len(active), len(ahead))
         usable &= np.arange(len(ahead))[None, :] < keep[:, None]
         exit_tangent = arcs.tangent_at(arcs.sweep).reshape(len(active), len(ahead), 3)
-        sums = dist.sum(axis=1).reshape(len(active), len(ahead))
+        sums = (dist @ weights[start + 1:start + 1 + dist.shape[1]]).reshape(len(active), len(ahead))
         for row, tangent_index in enumerate(active):
             pick = np.nonzero(usable[row])[0]
             if len(pick):
@@ -230,13 +244,14 @@ def _arc_segment(points, before, last, machine):
                    sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
 
 
-def dp_chain(points, machine, eps):
+def dp_chain(points, machine, eps, spacing=None):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past."""
     started = time.perf_counter()
     n = len(points) - 1
-    lines = line_candidates(points, eps, machine.min_line_mm)
-    arcs = arc_candidates(points, lines, eps, machine.min_strike_radius_mm)
+    weights = vertex_weights(points, spacing)
+    lines = line_candidates(points, weights, eps, machine.min_line_mm)
+    arcs = arc_candidates(points, weights, lines, eps, machine.min_strike_radius_mm)
     grown = time.perf_counter()
     cos_max = math.cos(math.radians(machine.max_bend_deg)) - 1e-12
     line_count = len(lines.first)
@@ -384,18 +399,19 @@ def _distances_to(points, kind, first, last):
     return arcs.distance(span)[0]
 
 
-def _label_eq1(points, candidates):
+def _label_eq1(points, candidates, spacing):
     """Exact minimum of eq. (1) over labelings by the candidates (no
     fabrication constraints): each input edge takes one covering candidate,
     runs of equal labels are one segment."""
     n = len(points) - 1
     count = len(candidates)
     prefix = np.full((count, n + 1), np.nan)
+    weights = edge_weights(points, spacing)
     lo = np.array([c[1] for c in candidates])
     hi = np.array([c[2] for c in candidates])
     for index, (kind, first, last) in enumerate(candidates):
         dist = _distances_to(points, kind, first, last)
-        per_edge = (dist[:-1] + dist[1:]) / 2.0
+        per_edge = (dist[:-1] + dist[1:]) / 2.0 * weights[first:last]
         prefix[index, first:last + 1] = np.concatenate([[0.0], np.cumsum(per_edge)])
     best = np.full(n + 1, np.inf)
     best[0] = 0.0
@@ -466,7 +482,7 @@ def _refit_arc(points, first, last, machine):
     return [line]
 
 
-def baseline_chain(points, machine, eps):
+def baseline_chain(points, machine, eps, spacing=None):
     """The paper's two-step segmentation (module docstring)."""
     started = time.perf_counter()
     n = len(points) - 1
@@ -481,7 +497,7 @@ def baseline_chain(points, machine, eps):
             candidates.add(("line",) + line)
     candidates = sorted(candidates, key=lambda c: (c[1], c[2], c[0]))
     grown = time.perf_counter()
-    runs = _merge_short_lines(points, _label_eq1(points, candidates), machine.min_line_mm)
+    runs = _merge_short_lines(points, _label_eq1(points, candidates, spacing), machine.min_line_mm)
     chain = []
     for kind, first, last in runs:
         if kind == "line":
@@ -489,6 +505,6 @@ def baseline_chain(points, machine, eps):
         else:
             chain.extend(_refit_arc(points, first, last, machine))
     finished = time.perf_counter()
-    return Selection(chain, chain_energy(chain, points),
+    return Selection(chain, chain_energy(chain, points, spacing),
                      {"candidates": grown - started, "selection": finished - grown},
                      problems=violations(chain, machine, eps), candidates=len(candidates))
