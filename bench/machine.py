@@ -58,7 +58,7 @@ def best_of(function, repeats=REPEATS):
 
 def export_rows(program):
     baseline = best_of(lambda: bend_program.replay(program))
-    rows = [("replay (baseline)", "-", baseline * 1e3, 1.0)]
+    rows = [("replay (baseline)", "-", "%.2f" % (baseline * 1e3), "1.00")]
     machines = {"grbl": "grbl-bender", "fabmo": "grbl-bender", "diwire-ascii": "diwire-ascii",
                 "htm": "htm-3d-bender", "diwire-binary": "diwire-original", "lra": "grbl-bender"}
     for format_name, machine_name in machines.items():
@@ -68,11 +68,11 @@ def export_rows(program):
         try:
             output = exporters.export_program(program, format_name, machine)
         except WireWBError as exc:   # report, not abort, a format the wire does not fit
-            rows.append((format_name, "refused: %s" % exc, 0.0, 0.0))
+            rows.append((format_name, "refused: %s" % exc, "-", "-"))
             continue
         seconds = best_of(lambda: exporters.export_program(program, format_name, machine))
         size = "%d bytes" % len(output) if isinstance(output, bytes) else "%d lines" % output.count("\n")
-        rows.append((format_name, size, seconds * 1e3, seconds / baseline))
+        rows.append((format_name, size, "%.2f" % (seconds * 1e3), "%.2f" % (seconds / baseline)))
     return rows
 
 
@@ -133,7 +133,7 @@ def main():
            "%.0f mm of wire. Baseline: replaying the same program (bend_program.replay)."
            % (len(program.steps), program.total_length()), "",
            "| format | output | time (ms) | ratio to replay |", "|---|---|---|---|"]
-    out += ["| %s | %s | %.2f | %.2f |" % row for row in export]
+    out += ["| %s | %s | %s | %s |" % row for row in export]
     out += ["", "The FabMo DIWire is a 2D bender without rotation axis: this 3D wire is refused there "
             "(tested in tests/test_wirewb_export_formats.py).", "",
             "## Streaming to the Grbl emulator over a pseudo-terminal (best of 3)", "",
