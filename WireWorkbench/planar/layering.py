@@ -235,14 +235,13 @@ class _Search:
         for k, admissible in enumerate(self.admissible):
             if not fixed[k] and len(admissible) == 1:
                 fixed[k] = admissible[0].sign
-        undecided = np.array([not fixed[k] and len(self.admissible[k]) == 2
-                              for k in range(len(signs))])
+        inside = np.array([self.inside_core(c) for c in self.model.crossings])
+        undecided = inside & (fixed == 0) & np.array([len(a) == 2 for a in self.admissible])
         if not undecided.any():
             return True
         matrix = np.hstack([self.model.matrix(fixed, self.wires),
                             self.model.matrix(undecided.astype(int), self.wires)])
-        fixed_count = 4 * int(np.count_nonzero(
-            fixed[[k for k, c in enumerate(self.model.crossings) if self.inside_core(c)]]))
+        fixed_count = 4 * int(np.count_nonzero(fixed[inside]))
         self.lps += 1
         return balanced_with_free_columns(matrix, fixed_count)
 
@@ -378,14 +377,16 @@ def _realize(structure, model, signs):
 
 def _advice(model, partial, stranded, options):
     ids = model.contour_ids
-    usable = {w: 0 for w in range(model.wire_count)}
-    for crossing, opts in zip(model.crossings, options):
-        if opts:
-            for side in crossing.sides:
-                usable[side.wire] += 1
-    lines = ["contour %d cannot be held: its %d usable crossings are fewer than 3 or all on "
-             "one line, so it turns freely; add a plane whose contour crosses it, or leave it out"
-             % (ids[w], usable[w]) for w in stranded]
+    remaining = set(range(model.wire_count))
+    lines = []
+    for wire in stranded:          # in the order stranded_wires gave up on them
+        usable = sum(1 for crossing, opts in zip(model.crossings, options) if opts
+                     and wire in (crossing.sides[0].wire, crossing.sides[1].wire)
+                     and {crossing.sides[0].wire, crossing.sides[1].wire} <= remaining)
+        lines.append("contour %d cannot be held: it has %d usable crossings with the contours "
+                     "still standing, fewer than 3 or all on one line, so it turns freely; add a "
+                     "plane whose contour crosses it, or leave it out" % (ids[wire], usable))
+        remaining.discard(wire)
     if len(partial) < 2:
         lines.append("no two contours form a stable pair: a pair needs two crossings")
     lines.append("try another plane, or a contour that crosses more wires; a structure that needs "

@@ -1,0 +1,166 @@
+"""wirewb planar: the report contract, its errors, the demo stage and the real meshes."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+from conftest import shared_path
+from WireWorkbench.cli import main
+from WireWorkbench.cli.planar_cmd import demo_stage, parse_contour_ids, planar_report, select_contours
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.geometry.structure import Plane
+from WireWorkbench.planar.generate import TABLE2_SIZES, ellipsoid_structure, table2_structure
+from WireWorkbench.profiles import load_material
+
+STEEL = load_material("steel-3mm")
+CONTRACT = {"stable", "assembly_order", "crossings", "search", "timings"}
+CROSSING_KEYS = {"contours", "point", "top", "configuration", "modification"}
+
+
+def three_rings():
+    return ellipsoid_structure((100.0, 100.0, 100.0),
+                               [Plane((0, 0, 0), n) for n in ((0, 0, 1), (1, 0, 0), (0, 1, 0))], 64)
+
+
+def check_contract(report):
+    assert CONTRACT <= set(report)
+    assert {"nodes", "lps"} <= set(report["search"]) and "layering" in report["timings"]
+    for crossing in report["crossings"]:
+        assert CROSSING_KEYS <= set(crossing)
+        assert crossing["configuration"] in ("null", "a-over-b", "b-over-a")
+        assert crossing["top"] is None or crossing["top"] in crossing["contours"]
+        assert len(crossing["point"]) == 3
+    json.dumps(report)                      # plain JSON all the way down
+
+
+def test_report_of_a_generated_structure_keeps_the_contract():
+    report = planar_report(table2_structure(*TABLE2_SIZES["Duck"]), STEEL)
+    check_contract(report)
+    assert report["stable"] and sorted(report["assembly_order"]) == [1, 2, 3, 4, 5]
+    assert report["verification"]["all_stable"]
+    assert [len(s["contours"]) for s in report["verification"]["steps"]] == [2, 3, 4, 5]
+    assert report["verification"]["steps"][0]["forces_only"]
+    assert report["material"] == {"name": "steel-3mm", "friction": 0.32}
+    assert report["gravity"]["stable"] and report["gravity"]["weight_N"] > 0
+
+
+def test_contour_selection_and_its_errors():
+    structure = three_rings()
+    report = planar_report(structure, STEEL, contour_ids=[1, 2])
+    assert sorted(report["assembly_order"]) == [1, 2] and len(report["crossings"]) == 2
+    assert parse_contour_ids("3, 1,2") == [3, 1, 2]
+    with pytest.raises(WireWBError, match="no contour 7; the structure has contours 1, 2, 3"):
+        select_contours(structure, [1, 7])
+    with pytest.raises(WireWBError, match="separated by commas"):
+        parse_contour_ids("1;2")
+    with pytest.raises(WireWBError, match="names no contour"):
+        parse_contour_ids(",")
+
+
+def test_an_unstable_structure_reports_what_blocks_it():
+    cap = np.array([1.0, 1.0, 0.0]) / np.sqrt(2)
+    planes = [Plane((0, 0, 0), n) for n in ((0, 0, 1), (1, 0, 0), (0, 1, 0))] + [Plane(cap * 94.0, cap)]
+    report = planar_report(ellipsoid_structure((100.0, 100.0, 100.0), planes, 64), STEEL)
+    check_contract(report)
+    assert not report["stable"] and report["assembly_order"] == []
+    assert sorted(report["partial_order"]) == [1, 2, 3] and report["blocking_wires"] == [4]
+    assert all(4 in c["contours"] for c in report["blocking_crossings"])
+    assert any("contour 4 cannot be held" in line for line in report["advice"])
+
+
+def test_demo_stage_layers_the_slice_stage_contours(tmp_path):
+    contours_json = tmp_path / "contours.json"
+    contours_json.write_text(json.dumps(three_rings().to_json()))
+    results = {"slice": {"contours_json": str(contours_json)}}
+    demo_stage(str(tmp_path), results)
+    report = json.loads((tmp_path / "planar" / "report.json").read_text())
+    check_contract(report)
+    assert report["stable"] and results["planar"]["stable"]
+    with pytest.raises(WireWBError, match="slice stage"):
+        demo_stage(str(tmp_path), {})
+
+
+def test_cli_errors_exit_2_and_write_nothing(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["planar", "shape.obj", "--out", str(out)]) == 2
+    assert "give at least one --plane" in capsys.readouterr().err
+    assert main(["planar", "shape.obj", "--plane", "z=0", "--material", "gold", "--out", str(out)]) == 2
+    assert "unknown material profile 'gold'" in capsys.readouterr().err
+    assert main(["planar", "shape.obj", "--plane", "z=0", "--contours", "x", "--out", str(out)]) == 2
+    assert "--contours takes contour ids" in capsys.readouterr().err
+    assert main(["planar", "shape.obj", "--plane", "z=0", "--out", str(tmp_path / "no" / "out")]) == 2
+    assert "parent folder of --out does not exist" in capsys.readouterr().err
+    assert not out.exists()
+
+
+# -- real meshes (the lead's slicing, FreeCAD's OCC) -------------------------------------
+
+MESHES = ["teddy.obj", "duck.obj", "spot.obj", "bunny_8k.obj", "blub_fish.obj", "bob.obj", "sphere.ply"]
+NORMALS = [(0, 0, 1), (1, 0, 0), (0, 1, 0), (1, 0.7, 0.4), (0.3, 1, 0.2), (1, -0.5, 0.3),
+           (0.2, 0.3, 1), (-0.6, 1, 0.5)]
+SHIFTS = [0, 0, 0, 0.05, -0.05, 0.1, 0.15, -0.1]
+
+
+def planes_through(points, count):
+    """`count` planes near the middle of the shape, in general position."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre = low + (high - low) * np.array([0.5123, 0.4871, 0.5037])
+    return [Plane(centre + shift * (high - low), normal)
+            for normal, shift in zip(NORMALS[:count], SHIFTS[:count])]
+
+
+def plane_text(plane):
+    return "origin=%s normal=%s" % (",".join("%.6f" % v for v in plane.origin),
+                                    ",".join("%.6f" % v for v in plane.normal))
+
+
+def planar_arguments(name, count):
+    from WireWorkbench.cad.shapes import load_shape_file
+    path = shared_path("meshes", name)
+    _, (points, _) = load_shape_file(path)
+    size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+    arguments = ["planar", path, "--spacing", "%g" % (size / 100), "--window", "%g" % (size / 30)]
+    for plane in planes_through(points, count):
+        arguments += ["--plane", plane_text(plane)]
+    return arguments
+
+
+# four planes leave bunny and bob without three wires that stand (see the test below): five there
+CASES = [(name, count) for name in MESHES for count in (4, 8)
+         if (name, count) not in (("bunny_8k.obj", 4), ("bob.obj", 4))] + [("bunny_8k.obj", 5), ("bob.obj", 5)]
+
+
+@pytest.mark.parametrize("name, count", CASES)
+def test_real_meshes_give_a_stable_order_checked_step_by_step(freecad, tmp_path, name, count):
+    pytest.importorskip("WireWorkbench.cad.slicing")
+    arguments = planar_arguments(name, count)
+    out = tmp_path / "first"
+    assert main(arguments + ["--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    check_contract(report)
+    if not report["stable"]:
+        # what the advice says: keep the contours that can stand (islands such as ears drop out)
+        assert report["blocking_wires"] and len(report["partial_order"]) >= 3
+        chosen = ",".join(map(str, sorted(report["partial_order"])))
+        out = tmp_path / "kept"
+        assert main(arguments + ["--contours", chosen, "--out", str(out)]) == 0
+        report = json.loads((out / "report.json").read_text())
+    assert report["stable"] and len(report["assembly_order"]) >= 4
+    assert report["verification"]["all_stable"]           # the paper's test on every step
+    assert report["timings"]["layering"] < 5.0
+    assert os.path.exists(out / report["structure_json"])
+    if report["design"] is not None:
+        assert os.path.exists(out / report["design"])
+
+
+def test_a_real_mesh_that_cannot_stand_says_why(freecad, tmp_path, capsys):
+    # four planes through the bunny: seven contours, none held at three crossings off one line
+    pytest.importorskip("WireWorkbench.cad.slicing")
+    out = tmp_path / "bunny"
+    assert main(planar_arguments("bunny_8k.obj", 4) + ["--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert not report["stable"] and report["assembly_order"] == [] and report["partial_order"] == []
+    assert len(report["blocking_wires"]) == 7
+    assert sum("cannot be held" in line for line in report["advice"]) == 5
+    assert "NOT stable" in capsys.readouterr().out
