@@ -219,6 +219,8 @@ class FirmwarePeer:
             data = os.read(self.master, 256)
             self.raw += data
             buffer += data
+            if self.binary and data.endswith(b"\x7f"):
+                os.write(self.master, b"END\r\n")   # the original firmware, on its end marker
             while not self.binary and b"\n" in buffer:
                 line, _, buffer = buffer.partition(b"\n")
                 self.received.append(line.decode())

@@ -9,9 +9,10 @@ the bytes (at most 300) and runs them only after the end marker, then feeds
 of 124 to 127 would be read as a marker: values are kept within
 +-``max_value`` (123) and a longer feed or larger bend is split into several
 commands of the same kind, which the firmware makes one after the other.
-Values are whole mm and degrees.  The firmware answers nothing that confirms a
-command, so the sender paces the bytes as the reference sender does (100 ms
-apart) and cannot confirm completion.  A program can only be cut at its end:
+Values are whole mm and degrees.  The firmware confirms no single command, so
+the sender paces the bytes as the reference sender does (100 ms apart); it
+prints "END" when it has the whole program, which confirms receipt, but nothing
+when it is done, so completion is timed and cannot be confirmed.  A program can only be cut at its end:
 the firmware cannot pause in the middle.  The reference sender negates its
 screen-space angles; set ``bend_sign`` to -1 if a machine bends the wrong way.
 Profile block ``exporters.diwire-binary``.
@@ -77,10 +78,11 @@ def lines(program, machine, start_step=0):
             body.append(Line("%s %d" % (op.op, piece), op.step, bytes([MARKERS[op.op], piece & 0xFF]),
                              seconds=abs(piece) * per_unit[op.op] + 0.1))
     job = [line for line in body if line.step >= start_step]
-    # Nothing moves until the end marker: the whole run, and the eject feed, follow it.
-    run = sum(line.seconds for line in job) + cfg["eject_mm"] * cfg["feed_seconds_per_mm"]
+    # Nothing moves until the end marker, which the firmware answers with "END"; then it
+    # waits 1 s, makes the whole program and feeds the eject length.
+    run = 1.0 + sum(line.seconds for line in job) + cfg["eject_mm"] * cfg["feed_seconds_per_mm"]
     job = [replace(line, seconds=0.0) for line in job]
-    job.append(Line("end", SETUP, bytes([END]), seconds=run))
+    job.append(Line("end", SETUP, bytes([END]), ack=r"^END", seconds=run))
     size = sum(len(line.data) for line in job)
     if size > cfg["memory_bytes"]:
         raise WireWBError("the program needs %d bytes; the original DIWire firmware stores at most %d "
