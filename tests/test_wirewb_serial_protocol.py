@@ -1,6 +1,7 @@
 """The sending state machines on scripted controller replies (no port, no clock)."""
 import os
 
+from hypothesis import given, settings, strategies as st
 
 from WireWorkbench.fabrication import bend_program, exporters
 from WireWorkbench.fabrication.exporters.common import Line
@@ -280,3 +281,33 @@ def test_a_slow_operator_is_not_a_silent_controller():
     streamer.operator_done(60.0)                       # a minute to cut and reload
     streamer.tick(60.1)
     assert streamer.outcome is None
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.booleans(), st.lists(st.sampled_from(["ok", "status", "tick"]), min_size=1, max_size=400))
+def test_status_reports_interleaved_with_oks_never_disturb_the_accounting(character_counting, script):
+    """Whatever the order of oks, status reports and ticks, each line goes out once, in order."""
+    streamer = connected(character_counting=character_counting, silence_timeout=1e9)
+    written, unanswered, now = bytearray(), 0, 0.05
+    script = script + ["ok"] * (2 * len(LINES))
+    for event in script:
+        now += 0.01
+        written += streamer.take_output()
+        sent_lines = written.replace(b"?", b"").count(b"\n")
+        in_flight = sent_lines - unanswered
+        if character_counting:
+            pending = LINES[unanswered:sent_lines]
+            assert sum(len(line.data) for line in pending) <= 127
+        else:
+            assert in_flight <= 1
+        if event == "ok" and in_flight > 0:
+            unanswered += 1
+            streamer.receive("ok", now)
+        elif event == "status":
+            streamer.receive("<Run|MPos:0,0,0|FS:600,0>", now)
+        else:
+            streamer.tick(now)
+    written += streamer.take_output()
+    assert bytes(written.replace(b"?", b"")) == b"".join(line.data for line in LINES)
+    streamer.receive("<Idle|MPos:0,0,0|FS:0,0>", now)
+    assert streamer.outcome.status == "done"
