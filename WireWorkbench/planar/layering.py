@@ -118,8 +118,9 @@ class _Solution:
 class _Search:
     """One structure's branch and bound; counts nodes and LPs over all bound levels."""
 
-    def __init__(self, model, options, progress, wires):
+    def __init__(self, model, options, progress, wires, stability_test):
         self.model = model
+        self.stability_test = stability_test
         self.wires = list(wires)        # the wire positions this search may place
         self.core_set = set(self.wires)
         self.options = options          # per crossing: list of admissible _Option
@@ -260,7 +261,7 @@ class _Search:
             return False
         if self.lps >= self.budget:
             raise _BudgetExceeded()
-        answer = stable_by_single_lp(self.model.matrix(signs, wires, forces_only), len(wires), forces_only)
+        answer = self.stability_test(self.model.matrix(signs, wires, forces_only), len(wires), forces_only)
         self.lps += answer.lps
         return answer.stable
 
@@ -394,8 +395,12 @@ def _advice(model, partial, stranded, options):
     return lines
 
 
-def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAULT_MAX_LPS):
+def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAULT_MAX_LPS,
+                   stability_test=stable_by_single_lp):
     """Stable layering and assembly order of a Structure (section 4.2); see the module doc.
+
+    stability_test: stability.stable_by_single_lp, or stability.stable_by_basis for the
+    paper's 6(P-1) + 1 LPs per node (the benchmark's baseline); both give the same answers.
 
     When some wires can never be held (stranded_wires), the search runs on the
     others to report the largest stable partial sequence.
@@ -407,7 +412,7 @@ def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAUL
     options = [_admissible_options(c) for c in model.crossings]
     stranded = stranded_wires(model, options, range(model.wire_count))
     core = [w for w in range(model.wire_count) if w not in stranded]
-    search = _Search(model, options, progress, core)
+    search = _Search(model, options, progress, core, stability_test)
     levels = sorted({round(o.deviation, 12) for opts in options for o in opts})
     best, optimal, tried = None, True, []
 
