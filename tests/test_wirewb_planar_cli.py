@@ -10,6 +10,7 @@ from WireWorkbench.cli import main
 from WireWorkbench.cli.planar_cmd import demo_stage, parse_contour_ids, planar_report, select_contours
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
+from WireWorkbench.planar.contact import CONFIGURATIONS
 from WireWorkbench.planar.generate import TABLE2_SIZES, ellipsoid_structure, table2_structure
 from WireWorkbench.profiles import load_material
 
@@ -28,7 +29,7 @@ def check_contract(report):
     assert {"nodes", "lps"} <= set(report["search"]) and "layering" in report["timings"]
     for crossing in report["crossings"]:
         assert CROSSING_KEYS <= set(crossing)
-        assert crossing["configuration"] in ("null", "a-over-b", "b-over-a")
+        assert crossing["configuration"] in CONFIGURATIONS
         assert crossing["top"] is None or crossing["top"] in crossing["contours"]
         assert len(crossing["point"]) == 3
     json.dumps(report)                      # plain JSON all the way down

@@ -10,6 +10,7 @@ from WireWorkbench.geometry.structure import Contour, Crossing, Plane, Structure
 from WireWorkbench.planar import contact, stability
 from WireWorkbench.planar.generate import ellipsoid_structure
 from WireWorkbench.profiles import load_material
+from WireWorkbench.units import mm_to_m
 
 SPHERE = (100.0, 100.0, 100.0)
 STEEL_MU = 0.32
@@ -60,7 +61,7 @@ def test_columns_of_M_are_internal_forces():
     # torque rows: (x_c - x_0) x f with x_0 the centroid, in metres
     crossing = model.crossings[0]
     wire_a = crossing.sides[0].wire
-    lever = contact.mm_to_m(crossing.point) - model.reference
+    lever = mm_to_m(crossing.point) - model.reference
     assert np.allclose(matrix[6 * wire_a + 3:6 * wire_a + 6, 0], np.cross(lever, matrix[6 * wire_a:6 * wire_a + 3, 0]))
 
 

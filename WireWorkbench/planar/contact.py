@@ -44,6 +44,7 @@ from ..units import mm_to_m
 
 CONFIGURATIONS = ("null", "a-over-b", "b-over-a")
 SIGN_OF_CONFIGURATION = {"null": 0, "a-over-b": -1, "b-over-a": 1}
+CONFIGURATION_OF_SIGN = {sign: name for name, sign in SIGN_OF_CONFIGURATION.items()}
 WINDOW_DIAMETERS = 5.0      # default V window, in wire diameters
 STRAIGHT_TOLERANCE = 1e-9   # |e^_r - e^_{r-1}| below this: no bisector, the wire is straight
 

@@ -333,7 +333,7 @@ def _needs_change(inverted, turn):
 def _admissible_options(crossing):
     """The non-null configurations whose modification the wires' free points can make."""
     options = []
-    for configuration in ("a-over-b", "b-over-a"):
+    for configuration in contact.CONFIGURATIONS[1:]:
         feasible = True
         for side, desired in zip(crossing.sides, crossing.desired_bisectors(configuration)):
             _, inverted, turn = _side_transform(side, desired)
@@ -351,13 +351,12 @@ def _realize(structure, model, signs):
     points = [np.array(c.points, dtype=float) for c in structure.contours]
     texts = []
     moved = set()
-    configuration_of = {v: k for k, v in contact.SIGN_OF_CONFIGURATION.items()}
     for crossing, sign in zip(model.crossings, signs):
         if not sign:
             texts.append("none")
             continue
         parts = []
-        desired_pair = crossing.desired_bisectors(configuration_of[int(sign)])
+        desired_pair = crossing.desired_bisectors(contact.CONFIGURATION_OF_SIGN[int(sign)])
         for side, desired in zip(crossing.sides, desired_pair):
             transform, inverted, turn = _side_transform(side, desired)
             if not _needs_change(inverted, turn):
@@ -447,10 +446,9 @@ def _result(structure, model, best, search, options, optimal, tried, start, stra
     chosen = best if best is not None else search.deepest
     signs = chosen.signs
     realized, texts, moved = _realize(structure, model, signs)
-    configuration_of = {v: k for k, v in contact.SIGN_OF_CONFIGURATION.items()}
     decisions = []
     for crossing, sign, text in zip(model.crossings, signs, texts):
-        configuration = configuration_of[int(sign)]
+        configuration = contact.CONFIGURATION_OF_SIGN[int(sign)]
         top = None if not sign else crossing.contours[0 if sign < 0 else 1]
         decisions.append(CrossingDecision(crossing.contours, crossing.point.tolist(), configuration,
                                           top, crossing.deviation(configuration), text))
