@@ -50,7 +50,7 @@ from ..errors import WireWBError
 from ..geometry.structure import Contour, Structure
 from ..units import mm_to_m
 from . import contact
-from .stability import equilibrium_dimension, matrix_rank, stable_by_single_lp
+from .stability import equilibrated, equilibrium_dimension, matrix_rank, stable_by_single_lp
 
 MODIFICATION_TOLERANCE_DEG = 0.5   # bisector turns below this are left alone ("none")
 DEFAULT_MAX_LPS = 5000             # per bound level; beyond it the level counts as not found
@@ -135,11 +135,9 @@ class _Search:
         lever = max(float(np.sqrt(np.mean(np.sum(
             (np.array([mm_to_m(c.point) for c in model.crossings]) - model.reference) ** 2,
             axis=1)))), 1e-12)
-        sums = model.columns.reshape(6 * model.wire_count, len(model.crossings), 4).sum(axis=2)
-        sums[3::6] /= lever
-        sums[4::6] /= lever
-        sums[5::6] /= lever
-        self.pyramid_resultants = sums  # (6P, C)
+        sums = model.columns.reshape(model.wire_count, 6, len(model.crossings), 4).sum(axis=3)
+        sums[:, 3:] /= lever
+        self.pyramid_resultants = sums.reshape(6 * model.wire_count, -1)  # (6P, C)
 
     def crossings_between(self, wire, placed):
         mask = np.zeros(self.model.wire_count, dtype=bool)
@@ -154,7 +152,8 @@ class _Search:
         self.rank_ok = {}
         self.budget = self.lps + budget
         signs = np.zeros(len(self.model.crossings), dtype=int)
-        if stranded_wires(self.model, self.admissible, self.wires) or not self.completable(signs):
+        if stranded_wires(self.model, self.admissible, self.wires) or not self.spans_all_loads() \
+                or not self.completable(signs):
             return None
         children = []
         for first, second in itertools.combinations(self.wires, 2):
@@ -246,6 +245,14 @@ class _Search:
         self.lps += 1
         return balanced_with_free_columns(matrix, fixed_count)
 
+    def spans_all_loads(self):
+        """rank(M) = dim S for the whole structure with every admissible crossing active
+        (necessary at every bound; a rank does not depend on orientations)."""
+        active = np.array([1 if a else 0 for a in self.admissible])
+        forces_only = len(self.wires) == 2
+        rank = matrix_rank(equilibrated(self.model.matrix(active, self.wires, forces_only)))
+        return rank >= equilibrium_dimension(len(self.wires), forces_only)
+
     def inside_core(self, crossing):
         return crossing.sides[0].wire in self.core_set and crossing.sides[1].wire in self.core_set
 
@@ -255,7 +262,7 @@ class _Search:
         rank_key = (wires, active.tobytes())
         if rank_key not in self.rank_ok:
             matrix = self.model.matrix(active, wires, forces_only)
-            self.rank_ok[rank_key] = matrix_rank(_row_equilibrated(matrix)) >= \
+            self.rank_ok[rank_key] = matrix_rank(equilibrated(matrix)) >= \
                 equilibrium_dimension(len(wires), forces_only)
         if not self.rank_ok[rank_key]:
             return False
@@ -275,42 +282,34 @@ def stranded_wires(model, admissible, wires):
     is left.  Orientation does not change a rank, so this is exact.  Two wires
     are the paper's forces-only root and are never stranded here.
     """
+    active = [bool(options) for options in admissible]
     remaining = set(wires)
     stranded = []
-    active = np.array([1 if options else 0 for options in admissible])
-    changed = len(remaining) > 2
-    while changed:
-        changed = False
-        inside = np.zeros(model.wire_count, dtype=bool)
-        inside[list(remaining)] = True
-        for wire in sorted(remaining):
-            held = [k for k, c in enumerate(model.crossings) if active[k]
-                    and wire in (c.sides[0].wire, c.sides[1].wire)
-                    and inside[c.sides[0].wire] and inside[c.sides[1].wire]]
-            block = model.columns[6 * wire:6 * wire + 6][:, np.repeat(np.isin(
-                np.arange(len(model.crossings)), held), 4)]
-            if matrix_rank(_row_equilibrated(block)) < 6:
-                remaining.discard(wire)
-                stranded.append(wire)
-                changed = len(remaining) > 2
-                break
+    while len(remaining) > 2:
+        loose = [w for w in sorted(remaining) if _wrench_rank(model, active, w, remaining) < 6]
+        if not loose:
+            break
+        remaining.discard(loose[0])
+        stranded.append(loose[0])
     return stranded
+
+
+def _wrench_rank(model, active, wire, others):
+    """Rank of the wrenches on `wire` from its active crossings with wires in `others`."""
+    held = np.array([active[k] and wire in (c.sides[0].wire, c.sides[1].wire)
+                     and c.sides[0].wire in others and c.sides[1].wire in others
+                     for k, c in enumerate(model.crossings)])
+    return matrix_rank(equilibrated(model.columns[6 * wire:6 * wire + 6][:, np.repeat(held, 4)]))
 
 
 def balanced_with_free_columns(matrix, fixed_count):
     """Exists a with M a = 0, a >= 1 on the first fixed_count columns, the rest of any sign."""
-    scaled = _row_equilibrated(matrix)
+    scaled = equilibrated(matrix)
     bounds = [(1.0, None)] * fixed_count + [(None, None)] * (matrix.shape[1] - fixed_count)
     cost = np.r_[np.ones(fixed_count), np.zeros(matrix.shape[1] - fixed_count)]
     result = linprog(cost, A_eq=scaled, b_eq=np.zeros(matrix.shape[0]), bounds=bounds,
                      method="highs")
     return result.status == 0
-
-
-def _row_equilibrated(matrix):
-    scale = np.abs(matrix).max(axis=1) if matrix.shape[1] else np.ones(matrix.shape[0])
-    scale[scale == 0] = 1.0
-    return matrix / scale[:, None]
 
 
 def _side_transform(side, desired):

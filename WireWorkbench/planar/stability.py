@@ -67,6 +67,11 @@ def _row_scale(matrix):
     return scale
 
 
+def equilibrated(matrix):
+    """M with each row divided by its largest entry (same rank, same feasible a)."""
+    return matrix / _row_scale(matrix)[:, None]
+
+
 def matrix_rank(matrix):
     if matrix.size == 0:
         return 0
@@ -91,7 +96,7 @@ def stable_by_single_lp(matrix, wire_count, forces_only=False):
     """rank(M) = dim S and exists a >= 1 with M a = 0 (DESIGN.md, single-LP test)."""
     _check_shape(matrix, wire_count, forces_only)
     dimension = equilibrium_dimension(wire_count, forces_only)
-    scaled = matrix / _row_scale(matrix)[:, None]
+    scaled = equilibrated(matrix)
     rank = matrix_rank(scaled)
     if rank < dimension or matrix.shape[1] == 0:
         return StabilityAnswer(False, rank, dimension, 0)
