@@ -5,9 +5,11 @@ import sys
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-for extra in (ROOT, os.path.join(ROOT, ".deps")):
-    if extra not in sys.path:
-        sys.path.insert(0, extra)
+if ROOT not in sys.path:
+    sys.path.insert(0, ROOT)
+# test-only packages from PyPI, after Debian's own so that those always win
+if os.path.join(ROOT, ".deps") not in sys.path:
+    sys.path.append(os.path.join(ROOT, ".deps"))
 
 SHARED_DATA = os.environ.get("WIREWB_SHARED_DATA",
                              os.path.join(os.path.dirname(ROOT), "shared", "data"))

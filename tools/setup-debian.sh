@@ -19,7 +19,8 @@ if [ -n "$missing" ]; then
 fi
 if [ -s "$here/requirements-pypi.txt" ] && ! cmp -s "$here/requirements-pypi.txt" "$here/.deps/.installed" 2>/dev/null; then
     echo "setup: installing Python packages not in Debian into .deps/"
-    /usr/bin/python3 -m pip install -q --disable-pip-version-check --no-warn-script-location \
-        --target "$here/.deps" --upgrade -r "$here/requirements-pypi.txt"
+    rm -rf "$here/.deps"
+    /usr/bin/python3 -m pip install -q --disable-pip-version-check --no-warn-script-location --root-user-action=ignore \
+        --no-deps --target "$here/.deps" --upgrade -r "$here/requirements-pypi.txt"
     cp "$here/requirements-pypi.txt" "$here/.deps/.installed"
 fi
