@@ -151,8 +151,25 @@ def test_real_meshes_give_a_stable_order_checked_step_by_step(freecad, tmp_path,
     assert report["verification"]["all_stable"]           # the paper's test on every step
     assert report["timings"]["layering"] < 5.0
     assert os.path.exists(out / report["structure_json"])
-    if report["design"] is not None:
-        assert os.path.exists(out / report["design"])
+    assert report["design"] == "design.FCStd" and os.path.exists(out / "design.FCStd")
+
+
+def test_design_document_holds_the_layering(freecad, tmp_path):
+    pytest.importorskip("WireWorkbench.cad.slicing")
+    out = tmp_path / "sphere"
+    assert main(planar_arguments("sphere.ply", 4) + ["--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    doc = freecad.openDocument(str(out / "design.FCStd"))
+    try:
+        assembly = [o for o in doc.Objects if o.Name.startswith("Assembly") and hasattr(o, "Order")][0]
+        assert assembly.Stable == report["stable"] is True
+        assert assembly.Order == ["Contour %d" % i for i in report["assembly_order"]]
+        crossings = [o for o in doc.Objects if hasattr(o, "Configuration")]
+        assert sorted(o.Configuration for o in crossings) == \
+            sorted(c["configuration"] for c in report["crossings"])
+        assert sum(o.Active for o in crossings) == sum(c["active"] for c in report["crossings"])
+    finally:
+        freecad.closeDocument(doc.Name)
 
 
 def test_a_real_mesh_that_cannot_stand_says_why(freecad, tmp_path, capsys):

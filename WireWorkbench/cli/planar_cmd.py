@@ -2,7 +2,8 @@
 
 Writes DIR/report.json (the keys below stay stable; later stages add keys),
 DIR/structure.json (the contours with the chosen pyramids realized, in the
-format of `wirewb slice`) and DIR/design.FCStd.
+format of `wirewb slice`) and DIR/design.FCStd (the parametric design with
+the crossings' layering and an Assembly group of the steps).
 """
 import os
 import sys
@@ -143,7 +144,7 @@ def planar_report(structure, material, contour_ids=None, progress=None):
 
 
 def _print_progress():
-    last = [0.0]
+    last = [time.perf_counter()]
 
     def progress(fraction, message):
         now = time.perf_counter()
@@ -175,7 +176,8 @@ def run(args):
     structure_path = os.path.join(args.out, "structure.json")
     write_json(result.structure.to_json(), structure_path)
     report["structure_json"] = "structure.json"
-    report["design"] = _write_design(result, os.path.join(args.out, "design.FCStd"))
+    report["design"] = _write_design(args.shape_file, planes, args.spacing, result, material, friction,
+                                     os.path.join(args.out, "design.FCStd"))
     write_json(report, os.path.join(args.out, "report.json"))
     print("planar: %s; order %s; %d nodes, %d LPs, %.3f s -> %s"
           % ("stable" if result.stable else "NOT stable", result.assembly_order,
@@ -185,14 +187,15 @@ def run(args):
             print("advice: %s" % line)
 
 
-def _write_design(result, path):
-    """design.FCStd through the cad layer; None (with a warning) where it is not installed."""
-    try:
-        from ..cad.document import write_design
-    except ImportError as exc:
-        print("warning: design.FCStd not written (%s)" % exc, file=sys.stderr)
-        return None
-    write_design(result.structure, path, layering_result=result)
+def _write_design(shape_file, planes, spacing, result, material, friction, path):
+    """design.FCStd: the sliced design with the layering written into it (features layer)."""
+    from ..features.assembly import apply_layering
+    from ..features.design import write_design
+
+    def add_layering(doc, contours, structure_group):
+        apply_layering(doc, structure_group, result, material.name, friction)
+
+    write_design(shape_file, planes, path, spacing or 0.0, decorate=add_layering)
     return os.path.basename(path)
 
 
