@@ -12,10 +12,12 @@ that line's end, tangent to it, and ends at a vertex (primitives.g1_arcs).
 So "every arc preceded by a G1 line" holds by construction, and the other
 constraints are filters and transition tests in the recursion:
 
-- candidates (section 4, "Candidate fabricable segments"): from every vertex
-  a, chords a -> b are grown forward until E exceeds epsilon; from every
-  usable line (at least L_min), G1 arcs are grown forward from its end the
-  same way (growth is vectorised: one numpy evaluation per window of ends);
+- candidates (section 4, "Candidate fabricable segments"): chords grown
+  forward from every vertex and backward from every vertex until E exceeds
+  epsilon; from the end of every usable line (at least L_min), G1 arcs grown
+  forward the same way (an arc's start tangent is its line's, so arcs grow
+  from lines, not backward).  Growth is vectorised: one numpy evaluation per
+  window of ends, for all line directions at a vertex at once;
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum is found
   exactly by a recursion over the last segment.  States are "chain ends with
@@ -128,8 +130,25 @@ class LineCandidates:
 
 
 def line_candidates(points, weights, eps, min_length):
-    """All chords a -> b grown forward from every vertex a while E <= eps,
-    kept when at least L_min long."""
+    """The chords grown forward from every vertex and backward from every
+    vertex while E <= eps (section 4's traversal both ways), kept when at
+    least L_min long.  A chord's error and data term do not depend on its
+    direction, so the backward growth is the forward one on the reversed wire."""
+    n = len(points) - 1
+    forward = _forward_chords(points, weights, eps, min_length)
+    backward = _forward_chords(points[::-1], weights[::-1], eps, min_length)
+    first = np.concatenate([forward[0], n - backward[1]])
+    last = np.concatenate([forward[1], n - backward[0]])
+    _, keep = np.unique(first * (n + 1) + last, return_index=True)   # sorted by first, then last
+    first, last = first[keep], last[keep]
+    length, error, sums = (np.concatenate([f, b])[keep] for f, b in zip(forward[2:], backward[2:]))
+    direction = (points[last] - points[first]) / length[:, None]
+    return LineCandidates(first, last, direction, length, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
+
+
+def _forward_chords(points, weights, eps, min_length):
+    """(firsts, lasts, lengths, errors, weighted interior sums) of the chords
+    grown forward from every vertex."""
     n = len(points) - 1
     rows = []
     for a in range(n):
@@ -142,10 +161,7 @@ def line_candidates(points, weights, eps, min_length):
             usable = length >= min_length
             rows.append((np.full(usable.sum(), a), ends[usable], length[usable],
                          errors[usable], sums[:count][usable]))
-    first, last, length, error, sums = (np.concatenate(c) for c in zip(*rows))
-    direction = (points[last] - points[first]) / length[:, None]
-    cost = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
-    return LineCandidates(first, last, direction, length, error, cost)
+    return tuple(np.concatenate(c) for c in zip(*rows))
 
 
 @dataclass
