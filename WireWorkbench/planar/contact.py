@@ -19,7 +19,8 @@ Choices this module makes, which the paper leaves open:
   two immediate edges are collinear and carry no bisector.  The V at the
   crossing is read instead between x_c and the points one `window` of arc
   length before and after it (default 5 wire diameters, capped at half way to
-  the next crossing of that contour, since crossing points never move).
+  the next crossing of that contour, since crossing points never move, and
+  at a quarter of a closed contour's length).
   The same window is what layering.py rotates to realize a pyramid.
 - Which wire is on top.  The wires touch along the planes' intersection line;
   its direction t is oriented away from the structure's centroid, and the
@@ -40,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import WireWBError
+from ..geometry import polyline
 from ..units import mm_to_m
 
 CONFIGURATIONS = ("null", "a-over-b", "b-over-a")
@@ -213,6 +215,8 @@ class ContactModel:
 def _wire_side(structure, wire, vertex, crossing_vertices, window_mm):
     contour = structure.contours[wire]
     points = np.asarray(contour.points, dtype=float)
+    # the two arms of a small closed contour must not meet
+    window_mm = min(window_mm, 0.25 * polyline.length(points, contour.closed)) if contour.closed else window_mm
     ends, movable = [], []
     for step in (-1, 1):
         indices, lengths = arc_lengths_from(points, contour.closed, vertex, step)

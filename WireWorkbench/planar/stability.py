@@ -28,6 +28,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from ..errors import WireWBError
+from ..geometry import polyline
 from ..units import mm_to_m
 
 GRAVITY = 9.81              # m/s^2
@@ -165,10 +166,9 @@ def gravity_load(structure, material, reference_m, down=(0.0, 0.0, -1.0)):
     load = np.zeros(6 * len(structure.contours))
     for k, contour in enumerate(structure.contours):
         points = mm_to_m(np.asarray(contour.points, dtype=float))
-        following = np.roll(points, -1, axis=0) if contour.closed else points[1:]
-        starts = points if contour.closed else points[:-1]
-        lengths = np.linalg.norm(following - starts, axis=1)
-        midpoints = 0.5 * (following + starts)
+        edges = polyline.edges_of(points, contour.closed)
+        lengths = np.linalg.norm(edges, axis=1)
+        midpoints = points[:len(edges)] + 0.5 * edges
         mass = material.density_kg_m3 * area * lengths.sum()
         centre = (midpoints * lengths[:, None]).sum(axis=0) / max(lengths.sum(), 1e-30)
         force = mass * GRAVITY * down
