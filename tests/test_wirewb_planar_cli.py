@@ -11,7 +11,7 @@ from WireWorkbench.cli.planar_cmd import demo_stage, parse_contour_ids, planar_r
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
 from WireWorkbench.planar.contact import CONFIGURATIONS
-from WireWorkbench.planar.generate import TABLE2_SIZES, ellipsoid_structure, table2_structure
+from WireWorkbench.planar.generate import TABLE2_SIZES, ellipsoid_structure, general_planes, table2_structure
 from WireWorkbench.profiles import load_material
 
 STEEL = load_material("steel-3mm")
@@ -98,19 +98,6 @@ def test_cli_errors_exit_2_and_write_nothing(tmp_path, capsys):
 # -- real meshes (the lead's slicing, FreeCAD's OCC) -------------------------------------
 
 MESHES = ["teddy.obj", "duck.obj", "spot.obj", "bunny_8k.obj", "blub_fish.obj", "bob.obj", "sphere.ply"]
-NORMALS = [(0, 0, 1), (1, 0, 0), (0, 1, 0), (1, 0.7, 0.4), (0.3, 1, 0.2), (1, -0.5, 0.3),
-           (0.2, 0.3, 1), (-0.6, 1, 0.5)]
-SHIFTS = [0, 0, 0, 0.05, -0.05, 0.1, 0.15, -0.1]
-
-
-def planes_through(points, count):
-    """`count` planes near the middle of the shape, in general position."""
-    low, high = points.min(axis=0), points.max(axis=0)
-    centre = low + (high - low) * np.array([0.5123, 0.4871, 0.5037])
-    return [Plane(centre + shift * (high - low), normal)
-            for normal, shift in zip(NORMALS[:count], SHIFTS[:count])]
-
-
 def plane_text(plane):
     return "origin=%s normal=%s" % (",".join("%.6f" % v for v in plane.origin),
                                     ",".join("%.6f" % v for v in plane.normal))
@@ -122,7 +109,7 @@ def planar_arguments(name, count):
     _, (points, _) = load_shape_file(path)
     size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
     arguments = ["planar", path, "--spacing", "%g" % (size / 100), "--window", "%g" % (size / 30)]
-    for plane in planes_through(points, count):
+    for plane in general_planes(points.min(axis=0), points.max(axis=0), count):
         arguments += ["--plane", plane_text(plane)]
     return arguments
 
