@@ -69,26 +69,40 @@ class Arcs:
         self.centre, self.radius, self.axis = centre, radius, axis
         self.start, self.tangent, self.inward, self.sweep = start, tangent, inward, sweep
 
+    def _coordinates(self, points):
+        """Coordinates (J, M) of points in each arc's frame about its centre:
+        along the start radius, along the start tangent, along the axis (one
+        matrix product each, no (J, M, 3) temporaries)."""
+        def along(direction):
+            return direction @ points.T - np.einsum("jk,jk->j", direction, self.centre)[:, None]
+        return along(-self.inward), along(self.tangent), along(self.axis)
+
+    @staticmethod
+    def _angles(first, second):
+        return np.mod(np.arctan2(second, first), 2 * np.pi)
+
     def angle_of(self, points):
         """Angular position (J, M) of points about each arc's centre, measured
         from the start in the direction of travel, in [0, 2 pi)."""
-        rel = points[None, :, :] - self.centre[:, None, :]
-        along_start = -np.einsum("jmk,jk->jm", rel, self.inward)
-        along_tangent = np.einsum("jmk,jk->jm", rel, self.tangent)
-        return np.mod(np.arctan2(along_tangent, along_start), 2 * np.pi)
+        first, second, _ = self._coordinates(points)
+        return self._angles(first, second)
 
-    def distance(self, points, angles=None):
-        """Distances (J, M) of points (M, 3) to each arc (not the full circle)."""
-        rel = points[None, :, :] - self.centre[:, None, :]
-        height = np.einsum("jmk,jk->jm", rel, self.axis)
-        planar = rel - height[..., None] * self.axis[:, None, :]
-        radial = np.linalg.norm(planar, axis=-1)
-        on_circle = np.hypot(height, radial - self.radius[:, None])
-        if angles is None:
-            angles = self.angle_of(points)
-        to_start = np.linalg.norm(points[None, :, :] - self.start[:, None, :], axis=-1)
-        to_end = np.linalg.norm(points[None, :, :] - self.point_at(self.sweep)[:, None, :], axis=-1)
-        return np.where(angles <= self.sweep[:, None], on_circle, np.minimum(to_start, to_end))
+    def distance_and_angle(self, points):
+        """Distances (J, M) of points (M, 3) to each arc (not the full circle),
+        and their angular positions (as angle_of)."""
+        first, second, height = self._coordinates(points)
+        angles = self._angles(first, second)
+        radius = self.radius[:, None]
+        on_circle = np.hypot(height, np.hypot(first, second) - radius)
+        height2 = height * height
+        to_start2 = (first - radius) ** 2 + second ** 2 + height2
+        to_end2 = ((first - radius * np.cos(self.sweep)[:, None]) ** 2
+                   + (second - radius * np.sin(self.sweep)[:, None]) ** 2 + height2)
+        beyond = np.sqrt(np.minimum(to_start2, to_end2))
+        return np.where(angles <= self.sweep[:, None], on_circle, beyond), angles
+
+    def distance(self, points):
+        return self.distance_and_angle(points)[0]
 
     def point_at(self, angle):
         """Points (J, 3) at the given angle (J,) along each arc."""
@@ -97,10 +111,6 @@ class Arcs:
 
     def tangent_at(self, angle):
         return np.cos(angle)[:, None] * self.tangent + np.sin(angle)[:, None] * self.inward
-
-    def take(self, index):
-        return Arcs(*(getattr(self, k)[index] for k in
-                      ("centre", "radius", "axis", "start", "tangent", "inward", "sweep")))
 
 
 def g1_arcs(start_point, tangent, end_points):
@@ -157,8 +167,7 @@ def arc_errors(points, start, ends, arcs):
     vertex ``start`` to each vertex of ``ends`` (see the module docstring)."""
     width = int(ends.max()) - start
     span = points[start:start + width + 1]           # vertices start .. max(end)
-    angles = arcs.angle_of(span)
-    dist = arcs.distance(span, angles)
+    dist, angles = arcs.distance_and_angle(span)
     offsets = np.arange(width + 1)[None, :]
     last = (ends - start)[:, None]
     # the end vertex sits at the sweep exactly (it defines it)
