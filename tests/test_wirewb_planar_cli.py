@@ -68,6 +68,16 @@ def test_an_unstable_structure_reports_what_blocks_it():
     assert sorted(report["partial_order"]) == [1, 2, 3] and report["blocking_wires"] == [4]
     assert all(4 in c["contours"] for c in report["blocking_crossings"])
     assert any("contour 4 cannot be held" in line for line in report["advice"])
+    # the partial order is what gets re-checked, and it stands
+    assert report["verification"]["order"] == "partial_order" and report["verification"]["all_stable"]
+    assert report["warnings"] == []
+
+
+def test_a_shape_small_beside_the_wire_is_flagged():
+    tiny = ellipsoid_structure((10.0, 10.0, 10.0),
+                               [Plane((0, 0, 0), n) for n in ((0, 0, 1), (1, 0, 0), (0, 1, 0))], 64)
+    report = planar_report(tiny, STEEL)
+    assert any("scale the shape up (at least 90 mm)" in w for w in report["warnings"])
 
 
 def test_demo_stage_layers_the_slice_stage_contours(tmp_path):

@@ -19,6 +19,7 @@ from ..profiles import load_material
 from .slice_cmd import write_json
 
 DEFAULT_MATERIAL = "steel-3mm"
+SMALL_SHAPE_DIAMETERS = 30     # below this size, in wire diameters, a shape is too small to build
 
 
 def add_parser(subparsers):
@@ -82,20 +83,23 @@ def layer_structure(structure, material, contour_ids=None, friction=None, window
 
 
 def verify_steps(result, friction, window_mm):
-    """Re-run the paper's basis test on every step of the order, on the realized geometry."""
+    """Re-run the paper's basis test on every step of the order (the partial order when
+    nothing is stable), on the realized geometry's own pyramids."""
     start = time.perf_counter()
     model = contact.contact_model(result.structure, friction, window_mm)
     signs = [contact.SIGN_OF_CONFIGURATION[d.configuration] for d in result.crossings]
     position = {cid: k for k, cid in enumerate(model.contour_ids)}
+    order = result.assembly_order if result.stable else result.partial_order
     steps = []
-    for count in range(2, len(result.assembly_order) + 1):
-        wires = [position[cid] for cid in result.assembly_order[:count]]
+    for count in range(2, len(order) + 1):
+        wires = [position[cid] for cid in order[:count]]
         forces_only = count == 2
         answer = stable_by_basis(model.matrix(signs, wires, forces_only, realized=False),
                                  count, forces_only)
-        steps.append({"contours": result.assembly_order[:count], "forces_only": forces_only,
+        steps.append({"contours": order[:count], "forces_only": forces_only,
                       "stable": answer.stable, "lps": answer.lps})
-    return {"steps": steps, "all_stable": all(s["stable"] for s in steps),
+    return {"order": "assembly_order" if result.stable else "partial_order", "steps": steps,
+            "all_stable": bool(steps) and all(s["stable"] for s in steps),
             "seconds": time.perf_counter() - start}, model, signs
 
 
@@ -123,9 +127,10 @@ def report_of(result, material, friction, window_mm):
         "modified_contours": result.modified_contours,
         "material": {"name": material.name, "friction": friction},
         "window_mm": window_mm,
-        "verification": {"steps": verification["steps"], "all_stable": verification["all_stable"]},
+        "verification": {k: verification[k] for k in ("order", "steps", "all_stable")},
         "gravity": gravity_check(result, material, model, signs),
     }
+    report["warnings"] = scale_warnings(result.structure, material)
     if not result.stable:
         report["partial_order"] = result.partial_order
         report["blocking_wires"] = result.blocking_wires
@@ -134,6 +139,18 @@ def report_of(result, material, friction, window_mm):
             for k in result.blocking_crossings]
         report["advice"] = result.advice
     return report
+
+
+def scale_warnings(structure, material):
+    """The paper's advice for small models: scale up when the wire is large beside the shape."""
+    points = np.vstack([c.points for c in structure.contours])
+    size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+    if size < SMALL_SHAPE_DIAMETERS * material.diameter_mm:
+        return ["the shape is %.3g mm across, only %.1f diameters of %s wire: bends and contacts "
+                "cannot be made at this scale; scale the shape up (at least %.0f mm)"
+                % (size, size / material.diameter_mm, material.name,
+                   SMALL_SHAPE_DIAMETERS * material.diameter_mm)]
+    return []
 
 
 def planar_report(structure, material, contour_ids=None, progress=None):
@@ -171,7 +188,7 @@ def run(args):
         sliced.structure, material, contour_ids, args.friction, args.window, _print_progress())
     report = report_of(result, material, friction, window_mm)
     report["timings"]["slicing"] = slicing_seconds
-    report["warnings"] = sliced.warnings
+    report["warnings"] = sliced.warnings + report["warnings"]
     os.makedirs(args.out, exist_ok=True)
     structure_path = os.path.join(args.out, "structure.json")
     write_json(result.structure.to_json(), structure_path)
@@ -182,6 +199,8 @@ def run(args):
     print("planar: %s; order %s; %d nodes, %d LPs, %.3f s -> %s"
           % ("stable" if result.stable else "NOT stable", result.assembly_order,
              result.search["nodes"], result.search["lps"], result.timings["layering"], args.out))
+    for warning in report["warnings"]:
+        print("warning: %s" % warning)
     if not result.stable:
         for line in result.advice:
             print("advice: %s" % line)
