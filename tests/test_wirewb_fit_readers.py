@@ -50,6 +50,16 @@ def test_csv_and_json_polylines(tmp_path):
     assert wire_io.read_wires(str(json_file))[0].points.tolist() == [[0, 0, 0], [10, 0, 0]]
 
 
+def test_slice_contours_json(tmp_path):
+    contours = tmp_path / "contours.json"
+    contours.write_text(json.dumps({"units": "mm", "contours": [
+        {"id": 1, "closed": True, "points": [[0, 0, 5], [40, 0, 5], [40, 30, 5], [0, 30, 5]]},
+        {"id": 2, "closed": False, "points": [[0, 0, 0], [0, 0, 50]]}], "crossings": []}))
+    first, second = wire_io.read_wires(str(contours))
+    assert first.closed and first.length() == pytest.approx(140.0) and first.name.endswith("contour 1")
+    assert not second.closed and second.length() == pytest.approx(50.0)
+
+
 def test_obj_polylines_in_pieces_and_loops(tmp_path):
     pieces = tmp_path / "pieces.obj"
     pieces.write_text("v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nl 1 2\nl 2 3\nl 3 4\nl 4 1\n")

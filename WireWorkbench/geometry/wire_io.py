@@ -3,10 +3,10 @@
 Formats: SVG (every path and basic shape, with its transforms, via
 svgelements; curves sampled at a given spacing; y flipped so the drawing
 reads as on screen), CSV (x, y[, z] rows, optional header), JSON (a list of
-points or {"points": [...], "closed": bool}), OBJ (``l`` polylines, or the
-vertex order when there are none; ``*controls*.obj`` files are closed
-uniform cubic B-spline control points, as in Fabricable 3D Wire Art, and are
-sampled), Quick, Draw! ndjson (each stroke a wire) and Hershey .jhf fonts
+points, {"points": [...], "closed": bool} or the contours written by
+`wirewb slice`), OBJ (``l`` polylines, or the vertex order when there are
+none; ``*controls*.obj`` files are closed uniform cubic B-spline control
+points, as in Fabricable 3D Wire Art, and are sampled), Quick, Draw! ndjson (each stroke a wire) and Hershey .jhf fonts
 (each pen stroke of a glyph a wire).  A file whose last point repeats its
 first gives a closed wire.  Every reader returns a list of Wire.
 """
@@ -131,25 +131,37 @@ def read_csv(path):
 
 
 def read_json(path):
+    """A polyline (a list of points, or {"points": [...], "closed": bool}), or
+    the contours of `wirewb slice` ({"contours": [{"id", "closed", "points"}]})."""
     with _open(path) as handle:
         try:
             data = json.load(handle)
         except ValueError as exc:
             raise WireWBError("%s is not valid JSON: %s" % (path, exc)) from None
+    name = os.path.basename(path)
+    if isinstance(data, dict) and isinstance(data.get("contours"), list):
+        if not data["contours"]:
+            raise WireWBError("%s holds no contours" % path)
+        return [_json_wire(c, "%s contour %s" % (name, c.get("id", k) if isinstance(c, dict) else k))
+                for k, c in enumerate(data["contours"])]
+    return [_json_wire(data, name)]
+
+
+def _json_wire(data, name):
     closed = None
     if isinstance(data, dict):
         closed = data.get("closed")
         data = data.get("points")
     if not isinstance(data, list) or not data:
         raise WireWBError("%s: expected a list of points or {\"points\": [...], \"closed\": ...}"
-                          % path)
+                          % name)
     try:
         points = np.array(data, dtype=float)
     except (TypeError, ValueError):
-        raise WireWBError("%s: every point must be [x, y] or [x, y, z] numbers" % path) from None
+        raise WireWBError("%s: every point must be [x, y] or [x, y, z] numbers" % name) from None
     if points.ndim != 2 or points.shape[1] not in (2, 3):
-        raise WireWBError("%s: every point must be [x, y] or [x, y, z]" % path)
-    return [_wire(points, os.path.basename(path), closed)]
+        raise WireWBError("%s: every point must be [x, y] or [x, y, z]" % name)
+    return _wire(points, name, closed)
 
 
 def closed_bspline_samples(controls, per_span=BSPLINE_SAMPLES_PER_SPAN):
