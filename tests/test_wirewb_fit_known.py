@@ -99,3 +99,20 @@ def test_dp_beats_the_baseline_on_the_stadium():
     baseline = fit_wire(points, False, "tuneit-desktop", 0.6, "baseline")
     assert dp.energy < baseline.energy
     assert dp.feasible
+
+
+def test_bend_points_summary_and_cancel():
+    result = fit_wire(square(), False, "tuneit-desktop", 0.6)
+    assert [(list(p), a) for p, a in result.bend_points()] == [
+        ([100, 0, 0], pytest.approx(90.0)), ([100, 100, 0], pytest.approx(90.0)),
+        ([0, 100, 0], pytest.approx(90.0))]
+    assert result.summary().startswith("dp fit on tuneit-desktop, epsilon 0.6 mm: 4 segments "
+                                       "(4 lines, 0 arcs, 0 strike-bent)")
+    # a G1 joint into an arc is not a bend point
+    assert len(fit_wire(stadium(30.0), False, "tuneit-desktop", 0.6).bend_points()) == 0
+    seen = []
+    fit_wire(stadium(30.0), False, "tuneit-desktop", 0.6, progress=seen.append)
+    assert seen and seen == sorted(seen) and 0 <= seen[0] and seen[-1] < 1
+    from WireWorkbench.errors import WireWBError
+    with pytest.raises(WireWBError, match="fitting cancelled"):
+        fit_wire(stadium(30.0), False, "tuneit-desktop", 0.6, progress=lambda f: f < 0.5)

@@ -90,9 +90,6 @@ def run(args):
     write_json(result.to_json(), args.out)
     if args.program:
         save(result.program, args.program)
-    counts = result.counts
-    print("%s: %d segments (%d lines, %d arcs), max error %.3f mm, mean %.3f mm, energy %.1f -> %s"
-          % (args.method, counts["segments"], counts["lines"], counts["arcs"], result.max_error,
-             result.mean_error, result.energy, args.out))
+    print("%s -> %s" % (result.summary(), args.out))
     for problem in result.problems:
         print("not fabricable: %s" % problem)

@@ -14,7 +14,8 @@ import numpy as np
 
 from ..errors import WireWBError
 from . import segmentation
-from .bending_setting import BendingMachine, Placement, bend_angles, bend_program, violations
+from .bending_setting import (TANGENT_TOLERANCE_DEG, BendingMachine, Placement, bend_angles,
+                              bend_program, violations)
 from .primitives import line_errors, point_segment_distance
 
 METHODS = ("dp", "baseline")
@@ -48,6 +49,22 @@ class FitResult:
 
     def bend_angles(self):
         return bend_angles(self.segments)
+
+    def bend_points(self):
+        """(position, unsigned bend angle in deg) of every joint the machine
+        bends (the G1 joints from a line into its arc are not bends)."""
+        return [(after.start, angle) for after, angle in zip(self.segments[1:], self.bend_angles())
+                if angle > TANGENT_TOLERANCE_DEG]
+
+    def summary(self):
+        """One line with the statistics of Tune-It's Table 1, for reports."""
+        counts = self.counts
+        return ("%s fit on %s, epsilon %.3g mm: %d segments (%d lines, %d arcs, %d strike-bent), "
+                "mean error %.3f mm, max %.3f mm, energy %.1f%s"
+                % (self.method, self.machine, self.eps, counts["segments"], counts["lines"],
+                   counts["arcs"], sum(1 for s in self.segments if s.method == "strike"),
+                   self.mean_error, self.max_error, self.energy,
+                   "" if self.feasible else "; NOT fabricable: %d problems" % len(self.problems)))
 
     def replay_deviation(self):
         """Largest distance (mm) between the segment end points of the chain and
@@ -175,7 +192,7 @@ def chain_distances(points, chain):
 
 
 def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp",
-             material="steel-3mm", diameter=3.0, name="", max_edge=None):
+             material="steel-3mm", diameter=3.0, name="", max_edge=None, progress=None):
     """Fit a wire (points in mm) with a fabricable chain; see the module docstring.
 
     ``machine`` is a profile name, a profiles.Machine or a BendingMachine.
@@ -185,6 +202,8 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     lines would need lengths between them) the DP runs again on edges split to
     L_min / 4.  The errors are measured on all these points, which lie on the
     input wire and include its vertices.
+    ``progress(fraction)`` is called as the candidates grow; returning False
+    cancels the fit (WireWBError "fitting cancelled").
     Raises WireWBError for bad input or when no fabricable chain meets eps.
     """
     if isinstance(machine, str):
@@ -206,10 +225,10 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
         dense = subdivided(points, closed, edge_limit)
         vertices = open_in_longest_line(dense, eps)[0] if closed else dense
         try:
-            selection = select(vertices, machine, float(eps), spacing)
+            selection = select(vertices, machine, float(eps), spacing, progress)
             break
-        except WireWBError:
-            if level == len(levels) - 1:
+        except WireWBError as exc:
+            if level == len(levels) - 1 or "cancelled" in str(exc):
                 raise
     chain = selection.chain
     errors = chain_distances(dense, chain)

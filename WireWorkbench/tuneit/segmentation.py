@@ -173,7 +173,13 @@ class ArcCandidates:
     cost: np.ndarray
 
 
-def arc_candidates(points, weights, lines, eps, min_radius):
+def report(progress, fraction):
+    """Tell a progress callback how far a long step is; it returns False to cancel."""
+    if progress is not None and progress(fraction) is False:
+        raise WireWBError("fitting cancelled")
+
+
+def arc_candidates(points, weights, lines, eps, min_radius, progress=None):
     """G1 arcs grown forward from the end of every line candidate while E <= eps.
 
     The arcs depend only on the line's end vertex and direction: the lines
@@ -185,6 +191,7 @@ def arc_candidates(points, weights, lines, eps, min_radius):
     rows = []
     by_end, bounds = _grouped(lines.last, n)
     for start in range(1, n):
+        report(progress, start / n)
         into = by_end[bounds[start]:bounds[start + 1]]
         if not len(into):
             continue
@@ -260,14 +267,14 @@ def _arc_segment(points, before, last, machine):
                    sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
 
 
-def dp_chain(points, machine, eps, spacing=None):
+def dp_chain(points, machine, eps, spacing=None, progress=None):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past."""
     started = time.perf_counter()
     n = len(points) - 1
     weights = vertex_weights(points, spacing)
     lines = line_candidates(points, weights, eps, machine.min_line_mm)
-    arcs = arc_candidates(points, weights, lines, eps, machine.min_strike_radius_mm)
+    arcs = arc_candidates(points, weights, lines, eps, machine.min_strike_radius_mm, progress)
     grown = time.perf_counter()
     cos_max = math.cos(math.radians(machine.max_bend_deg)) - 1e-12
     line_count = len(lines.first)
@@ -498,12 +505,13 @@ def _refit_arc(points, first, last, machine):
     return [line]
 
 
-def baseline_chain(points, machine, eps, spacing=None):
+def baseline_chain(points, machine, eps, spacing=None, progress=None):
     """The paper's two-step segmentation (module docstring)."""
     started = time.perf_counter()
     n = len(points) - 1
     candidates = set()
     for edge in range(n):
+        report(progress, edge / n)
         line = _grow_both_ways(n, edge, lambda a, b: _chord_error(points, a, b)[0] <= eps)
         arc = _grow_both_ways(n, edge, lambda a, b: _free_arc_error(points, a, b) <= eps)
         # the longer of the two fitted segments is the candidate of this edge
