@@ -141,3 +141,29 @@ def test_fcstd_with_two_wires_or_none_is_refused(tmp_path, freecad):
     code, _, stderr = wirewb("fit", solid, "--out", tmp_path / "f.json")
     assert code == 2 and "has no wire, sketch or edges to fit" in stderr
     assert not (tmp_path / "f.json").exists()
+
+
+def test_fcstd_sketch_line_arc_line_is_fitted_exactly(tmp_path, freecad):
+    import Part
+    import Sketcher
+    V = freecad.Vector
+    path = tmp_path / "sketch.FCStd"
+
+    def build(doc):   # 80 mm line, half circle of radius 40 tangent to it, 80 mm line back
+        sketch = doc.addObject("Sketcher::SketchObject", "Sketch")
+        sketch.addGeometry(Part.LineSegment(V(0, 0, 0), V(80, 0, 0)))
+        sketch.addGeometry(Part.ArcOfCircle(Part.Circle(V(80, 40, 0), V(0, 0, 1), 40),
+                                            -math.pi / 2, math.pi / 2))
+        sketch.addGeometry(Part.LineSegment(V(80, 80, 0), V(0, 80, 0)))
+        sketch.addConstraint(Sketcher.Constraint("Coincident", 0, 2, 1, 1))
+        sketch.addConstraint(Sketcher.Constraint("Coincident", 1, 2, 2, 1))
+    make_document(freecad, path, build)
+    out = tmp_path / "fitted.json"
+    code, _, stderr = wirewb("fit", path, "--out", out)
+    assert code == 0, stderr
+    data = json.loads(out.read_text())
+    assert [(s["type"], round(s["length"], 6), s["radius"] and round(s["radius"], 6))
+            for s in data["segments"]] == [("line", 80.0, None), ("arc", round(40 * math.pi, 6), 40.0),
+                                           ("line", 80.0, None)]
+    assert data["max_error"] < 1e-6
+    assert [s["op"] for s in data["program"]["steps"]] == ["feed", "arc", "feed", "cut"]
