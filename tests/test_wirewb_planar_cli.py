@@ -179,3 +179,37 @@ def test_a_real_mesh_that_cannot_stand_says_why(freecad, tmp_path, capsys):
     assert len(report["blocking_wires"]) == 7
     assert sum("cannot be held" in line for line in report["advice"]) == 5
     assert "NOT stable" in capsys.readouterr().out
+
+
+def test_the_papers_torus_stands_whole_but_cannot_be_assembled_one_wire_at_a_time(freecad):
+    # Miguel 2016, section 6: a torus cut by planes across its axis (one through the middle,
+    # two near the top and bottom) and by radial planes has a stable final configuration,
+    # but every stable intermediate needs more than three wires.
+    pytest.importorskip("WireWorkbench.cad.slicing")
+    from WireWorkbench.cad.shapes import load_shape_file
+    from WireWorkbench.cad.slicing import slice_shape_file
+    from WireWorkbench.planar import contact, layering
+    from WireWorkbench.planar.stability import stable_by_single_lp
+    path = shared_path("meshes", "torus.stl")
+    _, (points, _) = load_shape_file(path)
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre, size = (low + high) / 2, float(np.linalg.norm(high - low))
+    half_tube = (high - low)[2] / 2
+    planes = [Plane(centre + (0, 0, dz), (0, 0, 1)) for dz in (0.0, 0.95 * half_tube, -0.95 * half_tube)]
+    planes += [Plane(centre + (0, 4e-4, 0), (np.cos(a), np.sin(a), 0)) for a in np.radians([0, 60, 120])]
+    structure = slice_shape_file(path, planes, spacing=size / 150).structure
+    assert (len(structure.contours), len(structure.crossings)) == (12, 36)
+    pairs = [tuple(c.contours) for c in structure.crossings]
+    assert len(set(pairs)) == len(pairs)           # no two wires cross twice: no pair can stand
+    result = layering.solve_layering(structure, STEEL.friction, size / 40)
+    assert not result.stable and result.partial_order == []
+    assert "no two contours form a stable pair: a pair needs two crossings" in result.advice
+    assert any("several wires inserted at once" in line for line in result.advice)
+    # ... yet the whole torus stands in some layering.  Barely: M is 1e-5 from a free motion,
+    # where the paper's basis LPs overflow HiGHS (see stability.py), so the single LP answers.
+    model = contact.contact_model(structure, STEEL.friction, size / 40)
+    rng = np.random.default_rng(6)
+    answers = [stable_by_single_lp(model.matrix(rng.choice([-1, 1], size=36)), 12) for _ in range(40)]
+    standing = [a for a in answers if a.stable]
+    assert len(standing) >= 4 and all(a.rank == 66 for a in standing)
+    assert all(0 < a.conditioning < 1e-4 for a in standing)

@@ -93,6 +93,7 @@ def test_two_rings_turn_about_their_common_line_but_hold_for_forces():
         for test in (stability.stable_by_single_lp, stability.stable_by_basis):
             answer = test(full, 2)
             assert not answer.stable and answer.rank == 5 and answer.dimension == 6
+            assert answer.conditioning < 1e-12          # the free turn is a zero singular value
         forces = model.matrix(signs, forces_only=True)
         assert stability.stable_by_basis(forces, 2, True).stable == \
             stability.stable_by_single_lp(forces, 2, True).stable
@@ -102,6 +103,8 @@ def test_two_rings_turn_about_their_common_line_but_hold_for_forces():
     tops = [tuple(c.contours[0 if s < 0 else 1] for c, s in zip(model.crossings, signs))
             for signs in stable_force_orientations]
     assert len(tops) == 2 and all(a == b for a, b in tops)
+    assert stability.stable_by_single_lp(model.matrix(stable_force_orientations[0], forces_only=True),
+                                         2, True).conditioning > 0.1
     # the free motion: opposite torques about the common line (the x = z = 0 axis, y)
     twist = np.zeros(12)
     twist[4], twist[10] = 1.0, -1.0

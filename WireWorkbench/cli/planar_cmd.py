@@ -97,7 +97,7 @@ def verify_steps(result, friction, window_mm):
         answer = stable_by_basis(model.matrix(signs, wires, forces_only, realized=False),
                                  count, forces_only)
         steps.append({"contours": order[:count], "forces_only": forces_only,
-                      "stable": answer.stable, "lps": answer.lps})
+                      "stable": answer.stable, "lps": answer.lps, "conditioning": answer.conditioning})
     return {"order": "assembly_order" if result.stable else "partial_order", "steps": steps,
             "all_stable": bool(steps) and all(s["stable"] for s in steps),
             "seconds": time.perf_counter() - start}, model, signs

@@ -21,6 +21,17 @@ Rows are equilibrated (each divided by its largest entry) before solving: a
 non-singular row scaling changes neither feasibility nor rank, and keeps
 newtons and newton-metres of very different sizes from fooling the solver's
 tolerances.
+
+The two tests are the same mathematics, and agree on generic structures
+(tests: 1,000 random ones).  Near a free motion (``conditioning``, the ratio
+of M's dim-S-th singular value to its largest, around 1e-5) they part:
+balancing a load along the near-free motion takes huge coefficients in LP (1)
+and HiGHS gives up ("unknown" or "infeasible") on some basis load, while the
+single LP (a >= 1, minimal sum) keeps its coefficients small and answers
+stable.  Measured on the shared torus cut as in the paper's section 6
+(conditioning 1.3e-5): a basis load needing sum(a) = 1.2e8, the next one
+status "unknown"; the single LP's largest coefficient 33.  Reports carry the
+conditioning with the answer.
 """
 from dataclasses import dataclass
 
@@ -42,6 +53,9 @@ class StabilityAnswer:
     dimension: int             # of the equilibrium subspace S
     lps: int                   # linear programs solved
     failed_load: object = None  # basis test: index of the first load LP (1) cannot balance
+    # sigma_dim / sigma_1 of the equilibrated M: 0 at a free motion, small near one (the
+    # loads along it need huge coefficients, where LP solvers lose their footing)
+    conditioning: float = 0.0
 
 
 def equilibrium_dimension(wire_count, forces_only=False):
@@ -74,10 +88,21 @@ def equilibrated(matrix):
 
 
 def matrix_rank(matrix):
-    if matrix.size == 0:
-        return 0
-    singular = np.linalg.svd(matrix, compute_uv=False)
-    return int(np.sum(singular > RANK_TOLERANCE * singular[0])) if singular[0] > 0 else 0
+    return _rank(_singular_values(matrix))
+
+
+def _singular_values(matrix):
+    return np.linalg.svd(matrix, compute_uv=False) if matrix.size else np.zeros(0)
+
+
+def _rank(singular):
+    return int(np.sum(singular > RANK_TOLERANCE * singular[0])) if len(singular) and singular[0] > 0 else 0
+
+
+def _conditioning(singular, dimension):
+    if dimension == 0 or len(singular) < dimension or singular[0] == 0:
+        return 0.0
+    return float(singular[dimension - 1] / singular[0])
 
 
 def _check_shape(matrix, wire_count, forces_only):
@@ -98,11 +123,12 @@ def stable_by_single_lp(matrix, wire_count, forces_only=False):
     _check_shape(matrix, wire_count, forces_only)
     dimension = equilibrium_dimension(wire_count, forces_only)
     scaled = equilibrated(matrix)
-    rank = matrix_rank(scaled)
+    singular = _singular_values(scaled)
+    rank, conditioning = _rank(singular), _conditioning(singular, dimension)
     if rank < dimension or matrix.shape[1] == 0:
-        return StabilityAnswer(False, rank, dimension, 0)
+        return StabilityAnswer(False, rank, dimension, 0, conditioning=conditioning)
     feasible, _ = _solve_lp(scaled, np.zeros(matrix.shape[0]), 1.0)
-    return StabilityAnswer(feasible, rank, dimension, 1)
+    return StabilityAnswer(feasible, rank, dimension, 1, conditioning=conditioning)
 
 
 def stable_by_basis(matrix, wire_count, forces_only=False):
@@ -112,14 +138,15 @@ def stable_by_basis(matrix, wire_count, forces_only=False):
     loads = load_basis(wire_count, forces_only)
     scale = _row_scale(matrix)
     scaled = matrix / scale[:, None]
-    rank = matrix_rank(scaled)
+    singular = _singular_values(scaled)
+    rank, conditioning = _rank(singular), _conditioning(singular, dimension)
     if matrix.shape[1] == 0:
         return StabilityAnswer(False, 0, dimension, 0, 0)
     for index in range(loads.shape[1]):
         feasible, _ = _solve_lp(scaled, -loads[:, index] / scale, 0.0)
         if not feasible:
-            return StabilityAnswer(False, rank, dimension, index + 1, index)
-    return StabilityAnswer(True, rank, dimension, loads.shape[1])
+            return StabilityAnswer(False, rank, dimension, index + 1, index, conditioning)
+    return StabilityAnswer(True, rank, dimension, loads.shape[1], conditioning=conditioning)
 
 
 @dataclass
