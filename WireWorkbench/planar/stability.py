@@ -29,7 +29,7 @@ balancing a load along the near-free motion takes huge coefficients in LP (1)
 and HiGHS gives up ("unknown" or "infeasible") on some basis load, while the
 single LP (a >= 1, minimal sum) keeps its coefficients small and answers
 stable.  Measured on the shared torus cut as in the paper's section 6
-(conditioning 1.3e-5): a basis load needing sum(a) = 1.2e8, the next one
+(conditioning about 1e-5): a basis load needing sum(a) = 1.2e8, the next one
 status "unknown"; the single LP's largest coefficient 33.  Reports carry the
 conditioning with the answer.
 """
