@@ -10,29 +10,36 @@ Assembly tree: the root's children are all pairs of wires (tested for forces
 only, since two wires always turn freely about their planes' common line),
 every other node adds one remaining wire; every node must be stable.  The
 search is the paper's depth-first branch and bound, children ordered by the
-metric, pruned against the best complete structure, with two exact
-reductions:
+metric, pruned against the best complete structure, with exact reductions:
 
 - Bound levels.  The best structure's cost is one of the finitely many e_c
   values, and a structure within bound T exists iff one exists whose every
-  crossing with an admissible configuration (e_c <= T) is active: activating a
-  crossing adds columns to M, which never breaks a stable node (the columns
-  are internal forces, inside the equilibrium subspace, and stay in every
-  later node).  So for a bound T only the orientations of crossings whose two
-  pyramids are both admissible are searched, and the bound is bisected over
-  the sorted e_c values: every search succeeds below the best found so far or
-  proves that no better structure exists.
+  crossing with an admissible configuration (e_c <= T, modification
+  possible) is active: activating a crossing adds columns to M, which never
+  breaks a stable node (the columns are internal forces, inside the
+  equilibrium subspace, and stay in every later node).  So for a bound T only
+  the orientations of crossings whose two pyramids are both admissible are
+  searched, null is left to crossings with none, and the bound is bisected
+  over the sorted e_c values: each search either finds a structure within the
+  bound, which becomes the best, or proves that none is better.
 - Failed states.  Whether a node can be completed depends only on its set of
   wires and its crossings' configurations, not on the order that built it;
   failed states are remembered.
-
-Before the LP of a child, the rank of its M (independent of orientations) is
-checked once per wire set: a wire held at fewer than three crossings, or only
-at crossings on one line, is never stable with torques.
+- Ranks, which orientations do not change: a wire whose crossings span fewer
+  than six wrench dimensions (fewer than three crossings, or all on one line)
+  is never held (``stranded_wires``: the search then runs on the others and
+  reports the largest stable partial sequence); a bound level whose whole M
+  falls short of dim S is skipped; a child's M is rank-checked once per wire
+  set before its LP.
+- Completion: an inner node goes on only if the whole structure can balance
+  with the orientations chosen so far and the undecided crossings free to
+  push either way (one LP, a relaxation of every completion).
 
 Children are ordered by (max e_c, sum e_c) and then by how well the new
 wire's pyramid axes balance (small resultant force and torque first), a
-heuristic that finds squeezing orientations early.
+heuristic that finds squeezing orientations early.  A budget of LPs per bound
+level (``max_lps``) stops hopeless searches; the result then says
+``optimal: False``.
 
 Cancellation: ``progress(fraction, message)`` is called at every node; when it
 returns False the search raises Cancelled, whose ``partial`` is the result
