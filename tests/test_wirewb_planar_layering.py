@@ -173,3 +173,38 @@ def test_a_search_budget_stops_without_claiming_an_optimum():
     structure = table2_structure(*TABLE2_SIZES["Chair"])
     result = layering.solve_layering(structure, MU, WINDOW, max_lps=3)
     assert not result.search["optimal"] and result.search["lps"] <= 3 * len(result.search["bounds_tried"]) + 1
+
+
+def brute_force_optimum(structure):
+    """min over all 3^C configurations of max e_c, among those stable whole and with some
+    stable (forces-only) root pair: the optimum of 4.2 for three wires, by enumeration."""
+    model = contact.contact_model(structure, MU, WINDOW)
+    options = [[(0, 0.0)] + [(o.sign, o.deviation) for o in layering._admissible_options(c)]
+               for c in model.crossings]
+    best = None
+    for choice in itertools.product(*options):
+        signs = np.array([sign for sign, _ in choice])
+        cost = max(e for _, e in choice)
+        if best is not None and cost >= best:
+            continue
+        if not stable_by_basis(model.matrix(signs), 3).stable:
+            continue
+        if any(stable_by_basis(model.matrix(signs, pair, forces_only=True), 2, True).stable
+               for pair in itertools.combinations(range(3), 2)):
+            best = cost
+    return best
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_branch_and_bound_finds_the_enumerated_optimum(seed):
+    rng = np.random.default_rng(seed)
+    planes = [Plane(rng.normal(scale=15.0, size=3), rng.normal(size=3)) for _ in range(3)]
+    structure = ellipsoid_structure((120.0, 90.0, 150.0), planes, 64)
+    assert len(structure.crossings) >= 4         # 3^C configurations enumerated
+    expected = brute_force_optimum(structure)
+    result = layering.solve_layering(structure, MU, WINDOW)
+    assert result.stable == (expected is not None)
+    if expected is not None:
+        assert result.metric["max"] == pytest.approx(expected, abs=1e-9)
+        assert result.search["optimal"]
+        recheck_every_step(result)
