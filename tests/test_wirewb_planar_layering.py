@@ -208,3 +208,11 @@ def test_branch_and_bound_finds_the_enumerated_optimum(seed):
         assert result.metric["max"] == pytest.approx(expected, abs=1e-9)
         assert result.search["optimal"]
         recheck_every_step(result)
+
+
+def test_too_many_free_crossings_are_oriented_greedily_and_said_so(monkeypatch):
+    monkeypatch.setattr(layering, "MAX_FREE_CROSSINGS", 2)
+    result = layering.solve_layering(table2_structure(*TABLE2_SIZES["Duck"]), MU, WINDOW)
+    assert not result.search["optimal"]
+    if result.stable:
+        recheck_every_step(result)

@@ -38,8 +38,9 @@ metric, pruned against the best complete structure, with exact reductions:
 Children are ordered by (max e_c, sum e_c) and then by how well the new
 wire's pyramid axes balance (small resultant force and torque first), a
 heuristic that finds squeezing orientations early.  A budget of LPs per bound
-level (``max_lps``) stops hopeless searches; the result then says
-``optimal: False``.
+level (``max_lps``) stops hopeless searches, and a wire bringing more than
+MAX_FREE_CROSSINGS undecided crossings has the surplus oriented greedily; the
+result then says ``optimal: False``.
 
 Cancellation: ``progress(fraction, message)`` is called at every node; when it
 returns False the search raises Cancelled, whose ``partial`` is the result
@@ -61,6 +62,7 @@ from .stability import equilibrated, equilibrium_dimension, matrix_rank, stable_
 
 MODIFICATION_TOLERANCE_DEG = 0.5   # bisector turns below this are left alone ("none")
 DEFAULT_MAX_LPS = 5000             # per bound level; beyond it the level counts as not found
+MAX_FREE_CROSSINGS = 12            # orientations enumerated per child list: 2^12 at most
 
 
 class Cancelled(Exception):
@@ -134,6 +136,7 @@ class _Search:
         self.progress = progress
         self.nodes = 0
         self.lps = 0
+        self.truncated = False          # some child list was cut (MAX_FREE_CROSSINGS)
         self.deepest = _Solution([], np.zeros(len(model.crossings), dtype=int))
         pairs = np.array([[c.sides[0].wire, c.sides[1].wire] for c in model.crossings])
         self.pairs = pairs
@@ -172,13 +175,22 @@ class _Search:
         """(key, order, signs) of each orientation choice for the crossings `new`."""
         forced = {k: self.admissible[k][0].sign for k in new if len(self.admissible[k]) == 1}
         free = [k for k in new if len(self.admissible[k]) == 2]
+        rows = np.concatenate([np.arange(6 * w, 6 * w + 6) for w in added])
+        if len(free) > MAX_FREE_CROSSINGS:
+            # too many to enumerate: orient the surplus greedily toward balance (no longer exact)
+            self.truncated = True
+            resultant = self.pyramid_resultants[rows][:, list(forced)] @ np.array(list(forced.values()), dtype=float)
+            for k in free[MAX_FREE_CROSSINGS:]:
+                push = self.pyramid_resultants[rows, k]
+                forced[k] = 1 if np.linalg.norm(resultant + push) <= np.linalg.norm(resultant - push) else -1
+                resultant = resultant + forced[k] * push
+            free = free[:MAX_FREE_CROSSINGS]
         base = signs.copy()
         for k, sign in forced.items():
             base[k] = sign
         choices = np.array(list(itertools.product((1, -1), repeat=len(free))), dtype=int).reshape(
             2 ** len(free), len(free))
         deviations = {k: {o.sign: o.deviation for o in self.admissible[k]} for k in new}
-        rows = np.concatenate([np.arange(6 * w, 6 * w + 6) for w in added])
         fixed = self.pyramid_resultants[rows][:, list(forced)] @ np.array(list(forced.values()), dtype=float)
         moving = self.pyramid_resultants[rows][:, free] @ choices.T.astype(float) if free else 0.0
         imbalance = np.sum((fixed[:, None] + moving) ** 2, axis=0) if free else np.array([fixed @ fixed])
@@ -466,7 +478,7 @@ def _result(structure, model, best, search, options, optimal, tried, start, stra
         crossings=decisions, structure=realized, modified_contours=moved,
         metric={"max": max(deviations, default=0.0), "sum": float(sum(deviations))},
         search={"nodes": search.nodes, "lps": search.lps, "bounds_tried": tried,
-                "optimal": bool(optimal and complete)},
+                "optimal": bool(optimal and complete and not search.truncated)},
         timings={"layering": time.perf_counter() - start})
     if not complete:
         placed = set(chosen.order)
