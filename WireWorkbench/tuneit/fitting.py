@@ -1,8 +1,9 @@
 """Fit any wire with fabricable lines and arcs: the entry point of Tune-It section 4.
 
-``fit_wire(points, closed, machine, eps, method)`` checks the input, opens a
-closed wire in the middle of its longest straight stretch (the wire is bent as
-one open piece whose ends meet there, so that joint is never a machine bend), selects the chain
+``fit_wire(points, closed, machine, eps, method)`` checks the input, splits
+long edges (more break points), opens a closed wire in the middle of its
+longest straight stretch (the wire is bent as one open piece whose ends meet
+there, so that joint is never a machine bend), selects the chain
 (segmentation.dp_chain, or the paper's two-step baseline), measures the
 fitting errors against every input point and writes the bend program
 (bending_setting.bend_program).  The features, the GUI and the CLI call this.
