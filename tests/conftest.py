@@ -31,3 +31,14 @@ def freecad():
         return import_freecad()
     except WireWBError as exc:
         pytest.skip(str(exc))
+
+
+def _hypothesis_profiles():
+    """CI runs the property tests on a fixed sequence of examples, so a red run can be replayed."""
+    from hypothesis import settings
+    settings.register_profile("ci", derandomize=True, database=None)
+    if os.environ.get("CI"):
+        settings.load_profile("ci")
+
+
+_hypothesis_profiles()
