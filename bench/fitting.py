@@ -58,10 +58,12 @@ def describe(result):
     if isinstance(result, WireWBError):
         return {"ok": False, "message": str(result)}
     return {"ok": True, "counts": result.counts, "mean": result.mean_error, "max": result.max_error,
-            "energy": result.energy, "problems": len(result.problems)}
+            "energy": result.energy, "problems": len(result.problems),
+            "stages": "%.2f / %.2f" % (result.timings["candidates"], result.timings["selection"])}
 
 
 def main():
+    load = os.getloadavg()[0]
     rows = []
     for model, count, length, paper_seconds, curve in ROWS:
         path = os.path.join(SHARED, "curves", "3d", curve)
@@ -88,10 +90,10 @@ def main():
             print("    %-8s %s" % (key, info if not info["ok"] else
                                    "%(counts)s mean %(mean).3f max %(max).3f energy %(energy).0f "
                                    "broken constraints %(problems)d" % info))
-    write_results(rows)
+    write_results(rows, load)
 
 
-def write_results(rows):
+def write_results(rows, load):
     lines = [
         "# Fitting wires with fabricable lines and arcs (Tune-It section 4)",
         "",
@@ -108,14 +110,17 @@ def write_results(rows):
         "How measured: time.perf_counter around the whole `fit_wire` call (checks, candidates,",
         "selection, errors, bend program), best of %d, one process, %s, Python %s, %d cores."
         % (REPEATS, platform.machine(), platform.python_version(), os.cpu_count() or 1),
-        "The paper's figure is Fit + GR of the same row of its Table 2 (C++, i7-13700).",
+        "Other sessions shared the machine (load average %.1f at the start): expect +-30%%."
+        % load,
+        "The paper's figure is Fit + GR of the same row of its Table 2 (C++, i7-13700); *DP stages*",
+        "is our split of the last run into candidates (the paper's Fit) / selection (its GR).",
         "*speed-up* = paper time / DP time; *DP vs baseline* = baseline time / DP time.",
         "Energy: the eq. (1)-style energy both methods are scored with (lower is better).",
         "",
-        "| row | curve | points | split | length mm | DP s | paper s | speed-up | baseline s | "
+        "| row | curve | points | split | length mm | DP s | DP stages s | paper s | speed-up | baseline s | "
         "DP vs baseline | DP segments (lines/arcs) | DP mean / max err mm | DP energy | "
         "baseline segments | baseline mean / max err mm | baseline energy | baseline broken |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|---|---|---:|---:|",
+        "|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---|---:|---|---|---:|---:|",
     ]
     for row in rows:
         dp, base = row["dp"], row["base"]
@@ -131,9 +136,9 @@ def write_results(rows):
                           "%d" % base["problems"]]
         else:
             base_cells = ["error", "-", "-", "-"]
-        lines.append("| %s | %s | %d | %d | %.0f | %.2f | %.2f | %.1fx | %.2f | %.1fx | %s | %s |"
+        lines.append("| %s | %s | %d | %d | %.0f | %.2f | %s | %.2f | %.1fx | %.2f | %.1fx | %s | %s |"
                      % (row["model"], row["curve"], row["points"], row["dense"], row["length"],
-                        row["dp_time"], row["paper"], row["paper"] / row["dp_time"], row["base_time"],
+                        row["dp_time"], dp.get("stages", "-"), row["paper"], row["paper"] / row["dp_time"], row["base_time"],
                         row["base_time"] / row["dp_time"], " | ".join(dp_cells), " | ".join(base_cells)))
     fitted = [r for r in rows if r["dp"]["ok"]]
     if fitted:

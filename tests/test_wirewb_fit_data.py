@@ -21,6 +21,8 @@ def assert_dp_fabricable_and_not_worse(dp, baseline):
     assert dp.feasible, dp.problems
     assert dp.max_error <= EPS + 1e-9
     assert dp.replay_deviation() <= 1e-6
+    assert dp.constrained_energy <= baseline.constrained_energy
+    # here the DP is also below the baseline's plain energy, constraints ignored
     assert dp.energy <= baseline.energy + 1e-6
 
 

@@ -98,7 +98,8 @@ def test_dp_beats_the_baseline_on_the_stadium():
     dp = fit_wire(points, False, "tuneit-desktop", 0.6, "dp")
     baseline = fit_wire(points, False, "tuneit-desktop", 0.6, "baseline")
     assert dp.energy < baseline.energy
-    assert dp.feasible
+    assert dp.feasible and not baseline.feasible
+    assert dp.constrained_energy < baseline.constrained_energy
 
 
 def test_bend_points_summary_and_cancel():

@@ -80,6 +80,15 @@ def assert_fabricable_fit(points, result, closed=False):
     assert abs(chain_energy(chain, opened, spacing) - result.energy) < 1e-6
 
 
+def assert_dp_not_worse(dp, baseline):
+    """The DP's minimum is over fabricable chains within epsilon: it is never
+    above a fabricable baseline, and an unfabricable baseline counts as
+    infinite (its plain energy may be lower because it breaks constraints)."""
+    assert dp.constrained_energy <= baseline.constrained_energy + 1e-6
+    if baseline.feasible:
+        assert dp.energy <= baseline.energy + 1e-6
+
+
 piece = st.tuples(st.floats(20, 90), st.floats(25, 150), st.sampled_from([-1, 1]),
                   st.floats(-2.0, 2.0))
 edge = st.tuples(st.floats(7.5, 40), st.floats(-1.7, 1.7), st.floats(-2.0, 2.0))
@@ -92,7 +101,7 @@ def test_smooth_wires_fit_fabricably(pieces, spacing, planar):
     result = fit_wire(points, False, load_machine("tuneit-desktop"), EPS)
     assert_fabricable_fit(points, result)
     baseline = fit_wire(points, False, load_machine("tuneit-desktop"), EPS, "baseline")
-    assert result.energy <= baseline.energy + 1e-6
+    assert_dp_not_worse(result, baseline)
 
 
 @settings(max_examples=12, deadline=None)
@@ -102,7 +111,7 @@ def test_jagged_wires_fit_fabricably(edges, planar):
     result = fit_wire(points, False, load_machine("tuneit-desktop"), EPS)
     assert_fabricable_fit(points, result)
     baseline = fit_wire(points, False, load_machine("tuneit-desktop"), EPS, "baseline")
-    assert result.energy <= baseline.energy + 1e-6
+    assert_dp_not_worse(result, baseline)
 
 
 @settings(max_examples=6, deadline=None)
@@ -116,3 +125,16 @@ def test_closed_polygons_fit_with_one_line_per_side(radius, stretch, sides):
     assert_fabricable_fit(points, result, closed=True)
     # opened in the middle of a side: that side's two halves plus one line per other side
     assert result.counts == {"segments": sides + 1, "lines": sides + 1, "arcs": 0}
+
+
+def test_an_unfabricable_baseline_may_have_less_energy_but_loses():
+    """Found by hypothesis: a 92 deg arc of radius 25 mm sampled every 5 mm.
+    The baseline keeps one arc 1.17 mm off the wire (energy 251.6); the DP's
+    chain of two line+arc pairs stays within epsilon (energy 255.4)."""
+    points = smooth_wire([(20.0, 25.0, -1, 0.0), (20.0, 25.0, -1, 0.0)], 5.0, False)
+    dp = fit_wire(points, False, "tuneit-desktop", EPS)
+    baseline = fit_wire(points, False, "tuneit-desktop", EPS, "baseline")
+    assert baseline.energy < dp.energy
+    assert any("exceeds epsilon" in p for p in baseline.problems)
+    assert_fabricable_fit(points, dp)
+    assert_dp_not_worse(dp, baseline)

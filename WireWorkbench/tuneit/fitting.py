@@ -48,6 +48,12 @@ class FitResult:
     def feasible(self):
         return not self.problems
 
+    @property
+    def constrained_energy(self):
+        """The energy with the fabrication constraints and epsilon as infinite
+        costs, as inside the DP's recursion: what the DP minimizes exactly."""
+        return self.energy if self.feasible else math.inf
+
     def bend_angles(self):
         return bend_angles(self.segments)
 
