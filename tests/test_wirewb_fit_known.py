@@ -117,3 +117,13 @@ def test_bend_points_summary_and_cancel():
     from WireWorkbench.errors import WireWBError
     with pytest.raises(WireWBError, match="fitting cancelled"):
         fit_wire(stadium(30.0), False, "tuneit-desktop", 0.6, progress=lambda f: f < 0.5)
+
+
+def test_a_2d_bender_fits_a_planar_wire_without_rotations():
+    """DIWire-like profile: L_min 15 mm, no R_min (every arc interpolated)."""
+    result = fit_wire(stadium(8.0, spacing=1.0), False, "diwire", 0.6)
+    assert [s.kind for s in result.segments] == ["line", "arc", "line", "arc"]
+    assert all(s.method == "interpolated" for s in result.segments if s.kind == "arc")
+    assert not any(step.op == "rotate" for step in result.program.steps)
+    assert result.program.machine == "diwire"
+    assert result.replay_deviation() < 1e-9
