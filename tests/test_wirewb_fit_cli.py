@@ -114,9 +114,11 @@ def test_fcstd_wire_is_fitted_and_rebuilt_as_a_part_wire(tmp_path, freecad):
     assert [s["type"] for s in data["segments"]] == ["line", "arc", "line"]
     assert data["segments"][1]["radius"] == pytest.approx(30.0, abs=0.05)
 
-    from WireWorkbench.tuneit.fitting import fit_wire
-    result = fit_wire(points, closed)
-    wire = fitted_wire(result.segments)
+    from WireWorkbench.cad.wires import fit_shape
+    source = Part.Wire([Part.LineSegment(V(0, 0, 0), V(100, 0, 0)).toShape(),
+                        Part.Arc(V(100, 0, 0), V(130, 30, 0), V(100, 60, 0)).toShape(),
+                        Part.LineSegment(V(100, 60, 0), V(0, 60, 0)).toShape()])
+    result, wire = fit_shape(source)
     assert isinstance(wire, Part.Wire) and len(wire.Edges) == 3
     assert wire.Length == pytest.approx(sum(s.length for s in result.segments), rel=1e-9)
     assert [type(e.Curve).__name__ for e in wire.Edges] == ["Line", "Circle", "Line"]

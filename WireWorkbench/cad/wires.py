@@ -5,7 +5,8 @@
 - ``document_polyline(path)``: the same for the one wire of an .FCStd file,
   leaving the file as it was;
 - ``fitted_wire(segments)``: a Part wire of line and arc edges from the
-  segments of tuneit.fitting.fit_wire, for the fitted-wire document object.
+  segments of tuneit.fitting.fit_wire, for the fitted-wire document object;
+- ``fit_shape(shape, ...)``: both ends at once, for a feature's ``execute``.
 """
 import math
 
@@ -108,3 +109,11 @@ def fitted_wire(segments):
     if not edges:
         raise WireWBError("the fitted chain is empty")
     return Part.Wire(edges)
+
+
+def fit_shape(shape, machine="tuneit-desktop", eps=0.6, method="dp", progress=None):
+    """Fit the one wire of a shape: (FitResult, Part.Wire of the fitted chain)."""
+    from ..tuneit.fitting import fit_wire
+    points, closed = shape_polyline(shape)
+    result = fit_wire(points, closed, machine, eps, method, progress=progress)
+    return result, fitted_wire(result.segments)

@@ -10,7 +10,7 @@ def add_parser(subparsers):
         "fit", help="fit a wire with lines and arcs a bending machine can make",
         description="WIRE_FILE is SVG, CSV, JSON, OBJ, Quick, Draw! ndjson or a FreeCAD "
                     "document (.FCStd) with one wire; coordinates in mm.")
-    parser.add_argument("wire_file")
+    parser.add_argument("wire_file", metavar="WIRE_FILE")
     parser.add_argument("--machine", default="tuneit-desktop", help="machine profile name or file")
     parser.add_argument("--eps", type=float, default=0.6, metavar="MM",
                         help="fitting tolerance epsilon (default 0.6 mm, Tune-It 6.1)")
