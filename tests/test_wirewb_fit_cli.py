@@ -91,7 +91,7 @@ def make_document(freecad, path, build):
 
 def test_fcstd_wire_is_fitted_and_rebuilt_as_a_part_wire(tmp_path, freecad):
     import Part
-    from WireWorkbench.cad.wires import document_polyline, fitted_wire
+    from WireWorkbench.cad.wires import document_polyline
     V = freecad.Vector
     path = tmp_path / "wire.FCStd"
 
