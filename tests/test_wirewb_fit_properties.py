@@ -4,6 +4,7 @@ bend program's replay on the chain, the DP never worse than the baseline."""
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from WireWorkbench.profiles import load_machine
@@ -75,9 +76,7 @@ def assert_fabricable_fit(points, result, closed=False):
     # the reported energy is the energy of the chain on the points it was selected on
     dense = subdivided(points, closed, result.max_edge)
     opened = open_in_longest_line(dense, EPS)[0] if closed else dense
-    ring = np.vstack([points, points[:1]]) if closed else points
-    spacing = np.linalg.norm(np.diff(ring, axis=0), axis=1).mean()
-    assert abs(chain_energy(chain, opened, spacing) - result.energy) < 1e-6
+    assert abs(chain_energy(chain, opened, MACHINE.min_line_mm) - result.energy) < 1e-6
 
 
 def assert_dp_not_worse(dp, baseline):
@@ -129,8 +128,8 @@ def test_closed_polygons_fit_with_one_line_per_side(radius, stretch, sides):
 
 def test_an_unfabricable_baseline_may_have_less_energy_but_loses():
     """Found by hypothesis: a 92 deg arc of radius 25 mm sampled every 5 mm.
-    The baseline keeps one arc 1.17 mm off the wire (energy 251.6); the DP's
-    chain of two line+arc pairs stays within epsilon (energy 255.4)."""
+    The baseline keeps one arc 1.17 mm off the wire (energy 208.6); the DP's
+    chain of two line+arc pairs stays within epsilon (energy 240.5)."""
     points = smooth_wire([(20.0, 25.0, -1, 0.0), (20.0, 25.0, -1, 0.0)], 5.0, False)
     dp = fit_wire(points, False, "tuneit-desktop", EPS)
     baseline = fit_wire(points, False, "tuneit-desktop", EPS, "baseline")
@@ -138,3 +137,15 @@ def test_an_unfabricable_baseline_may_have_less_energy_but_loses():
     assert any("exceeds epsilon" in p for p in baseline.problems)
     assert_fabricable_fit(points, dp)
     assert_dp_not_worse(dp, baseline)
+
+
+def test_energy_does_not_depend_on_the_input_sampling():
+    """The data term is an integral along the wire (per L_min), so the same
+    curve sampled every 1 mm and every 1.5 mm gets the same chain size and
+    nearly the same energy; per-edge sums (eq. (2) as written) would weigh the
+    denser input's fit 1.5 times more."""
+    pieces = [(90, 30, 1, 0.5), (60, 80, -1, 1.0), (90, 40, 1, -0.7), (70, 120, -1, 0.3), (50, 25, 1, 0)]
+    dense, sparse = (fit_wire(smooth_wire(pieces, spacing, False), False, "tuneit-desktop", EPS)
+                     for spacing in (1.0, 1.5))
+    assert dense.counts == sparse.counts
+    assert dense.energy == pytest.approx(sparse.energy, rel=0.05)

@@ -224,8 +224,7 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
         raise WireWBError("epsilon must be a positive number of mm, got %r" % (eps,))
     points = as_points(points)
     check_wire(points, closed)
-    ring = np.vstack([points, points[:1]]) if closed else points
-    spacing = float(np.linalg.norm(np.diff(ring, axis=0), axis=1).mean())
+    spacing = machine.min_line_mm   # data term per L_min of wire (segmentation docstring)
     levels = [max_edge] if max_edge else [machine.min_line_mm / 2.0, machine.min_line_mm / 4.0]
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
     for level, edge_limit in enumerate(levels):

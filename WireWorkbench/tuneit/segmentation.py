@@ -29,10 +29,12 @@ constraints are filters and transition tests in the recursion:
   the sum over the traversed input edges of their distance to the segment,
   an edge's distance being the mean of its end vertices') + 1 per change of
   segment + lambda_2 per segment (label term); lambda_1 = 30, lambda_2 = 50
-  as in 6.1.  Each edge counts in proportion to its length over the input's
-  mean edge length (``spacing``), so splitting edges to refine the break
-  points leaves the energy's scale as it was; on the input's own uniformly
-  spaced edges every weight is 1, as in eq. (2).
+  as in 6.1.  Each edge counts in proportion to its length over a reference
+  length ``spacing`` (fitting.fit_wire uses the machine's L_min, 7 mm for
+  Tune-It's machine, about the sampling of the paper's wires), so the energy
+  does not depend on how densely the input is sampled or how its edges are
+  split: it is lambda_1 times the integral of the distance along the wire
+  per L_min, where eq. (2) sums per input edge.
 
 The paper's two-step method is kept as a baseline (``baseline_chain``):
 candidates grown forward and backward from each input edge (a chord and a
