@@ -16,7 +16,7 @@ from ..geometry.structure import Structure
 from ..planar import contact, layering
 from ..planar.stability import gravity_load, stable_by_basis, stable_under_load
 from ..profiles import load_material
-from .slice_cmd import write_json
+from .slice_cmd import add_shape_arguments, write_json
 
 DEFAULT_MATERIAL = "steel-3mm"
 SMALL_SHAPE_DIAMETERS = 30     # below this size, in wire diameters, a shape is too small to build
@@ -27,9 +27,7 @@ def add_parser(subparsers):
         "planar", help="layering and assembly order of a planar-rod structure",
         description="Slice SHAPE_FILE with the planes, then find which wire lies on top at "
                     "each crossing and an order to insert the wires so that every step stands.")
-    parser.add_argument("shape_file")
-    parser.add_argument("--plane", action="append", default=[], metavar="PLANE",
-                        help='"z=10" (or x=, y=) or "origin=X,Y,Z normal=X,Y,Z"; repeat for more planes')
+    add_shape_arguments(parser)
     parser.add_argument("--contours", default=None, metavar="ID,ID,...",
                         help="use only these contours (ids as `wirewb slice` numbers them)")
     parser.add_argument("--material", default=DEFAULT_MATERIAL,

@@ -10,15 +10,20 @@ def add_parser(subparsers):
     parser = subparsers.add_parser(
         "slice", help="cut a mesh or solid with planes into contours and crossings",
         description="SHAPE_FILE is OBJ, STL, OFF, PLY, STEP or FCStd.")
-    parser.add_argument("shape_file")
-    parser.add_argument("--plane", action="append", default=[], metavar="PLANE",
-                        help='"z=10" (or x=, y=) or "origin=X,Y,Z normal=X,Y,Z"; repeat for more planes')
+    add_shape_arguments(parser)
     parser.add_argument("--spacing", type=float, default=None, metavar="MM",
                         help="resample contours to this point spacing (crossings stay vertices)")
     parser.add_argument("--deflection", type=float, default=None, metavar="MM",
                         help="chordal tolerance for curved B-rep sections (default 0.05)")
     parser.add_argument("--out", required=True, help="contours JSON to write")
     parser.set_defaults(run=run)
+
+
+def add_shape_arguments(parser):
+    """SHAPE_FILE and --plane, as every command that slices takes them."""
+    parser.add_argument("shape_file")
+    parser.add_argument("--plane", action="append", default=[], metavar="PLANE",
+                        help='"z=10" (or x=, y=) or "origin=X,Y,Z normal=X,Y,Z"; repeat for more planes')
 
 
 def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):

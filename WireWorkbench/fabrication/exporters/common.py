@@ -305,6 +305,13 @@ def int_commands(text, letters, where_prefix="line"):
     return commands
 
 
+def feed_bend_rotate_ops(commands, cfg):
+    """Operations of (letter, value) commands whose f, b and z mean feed, bend and rotate."""
+    kinds = {"f": ("feed", 1.0), "b": ("bend", cfg["bend_sign"]), "z": ("rotate", cfg["rotate_sign"])}
+    return [(kinds[letter][0], float(value) * kinds[letter][1]) for letter, value in commands
+            if letter in kinds]
+
+
 def merge_runs(ops):
     """Join consecutive (op, value) pairs of the same kind: feed 20 + feed 5 = feed 25."""
     merged = []

@@ -77,16 +77,9 @@ def render(program, machine, header=True, timestamp=None):
 
 
 def parse(text, machine):
-    cfg = settings(machine)
-    ops = []
-    for letter, value in common.int_commands(text, {"f", "b", "z", "hs", "hg", "r"}):
-        if letter == "f":
-            ops.append(("feed", float(value)))
-        elif letter == "b":
-            ops.append(("bend", float(value) * cfg["bend_sign"]))
-        elif letter == "z":
-            ops.append(("rotate", float(value) * cfg["rotate_sign"]))
-        elif letter == "r":
+    commands = common.int_commands(text, {"f", "b", "z", "hs", "hg", "r"})
+    for letter, value in commands:
+        if letter == "r":
             raise WireWBError("a retract (R%d) pulls wire back, which a bend program cannot express"
                               % value)
-    return ops
+    return common.feed_bend_rotate_ops(commands, settings(machine))

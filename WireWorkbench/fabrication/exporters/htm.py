@@ -70,13 +70,5 @@ def render(program, machine, header=True, timestamp=None):
 
 
 def parse(text, machine):
-    cfg = settings(machine)
-    ops = []
-    for letter, value in common.int_commands(text, {"manual", "f", "b", "z", "end"}):
-        if letter == "f":
-            ops.append(("feed", float(value)))
-        elif letter == "b":
-            ops.append(("bend", float(value) * cfg["bend_sign"]))
-        elif letter == "z":
-            ops.append(("rotate", float(value) * cfg["rotate_sign"]))
-    return ops
+    commands = common.int_commands(text, {"manual", "f", "b", "z", "end"})
+    return common.feed_bend_rotate_ops(commands, settings(machine))
