@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from WireWorkbench.profiles import load_machine
 from WireWorkbench.tuneit.bending_setting import BendingMachine, bend_angles
@@ -88,13 +88,18 @@ def assert_dp_not_worse(dp, baseline):
         assert dp.energy <= baseline.energy + 1e-6
 
 
-piece = st.tuples(st.floats(20, 90), st.floats(25, 150), st.sampled_from([-1, 1]),
-                  st.floats(-2.0, 2.0))
-edge = st.tuples(st.floats(7.5, 40), st.floats(-1.7, 1.7), st.floats(-2.0, 2.0))
+# integers scaled to mm and radians: small examples, so hypothesis never runs out of buffer
+piece = st.tuples(st.integers(20, 90), st.integers(25, 150), st.sampled_from([-1, 1]),
+                  st.integers(-20, 20).map(lambda k: k / 10.0))
+edge = st.tuples(st.integers(75, 400).map(lambda k: k / 10.0),
+                 st.integers(-170, 170).map(lambda k: k / 100.0),
+                 st.integers(-20, 20).map(lambda k: k / 10.0))
+SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.data_too_large, HealthCheck.too_slow])
 
 
-@settings(max_examples=12, deadline=None)
-@given(st.lists(piece, min_size=2, max_size=5), st.floats(2.0, 6.0), st.booleans())
+@settings(max_examples=12, **SETTINGS)
+@given(st.lists(piece, min_size=2, max_size=5), st.integers(20, 60).map(lambda k: k / 10.0),
+       st.booleans())
 def test_smooth_wires_fit_fabricably(pieces, spacing, planar):
     points = smooth_wire(pieces, spacing, planar)
     result = fit_wire(points, False, load_machine("tuneit-desktop"), EPS)
@@ -103,7 +108,7 @@ def test_smooth_wires_fit_fabricably(pieces, spacing, planar):
     assert_dp_not_worse(result, baseline)
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=12, **SETTINGS)
 @given(st.lists(edge, min_size=2, max_size=12), st.booleans())
 def test_jagged_wires_fit_fabricably(edges, planar):
     points = jagged_wire(edges, planar)
@@ -113,8 +118,8 @@ def test_jagged_wires_fit_fabricably(edges, planar):
     assert_dp_not_worse(result, baseline)
 
 
-@settings(max_examples=6, deadline=None)
-@given(st.floats(30, 120), st.floats(0.6, 1.6), st.integers(5, 9))
+@settings(max_examples=6, **SETTINGS)
+@given(st.integers(30, 120), st.integers(6, 16).map(lambda k: k / 10.0), st.integers(5, 9))
 def test_closed_polygons_fit_with_one_line_per_side(radius, stretch, sides):
     """A regular polygon stretched along x: closed, every corner a bend."""
     angles = 2 * np.pi * np.arange(sides) / sides
