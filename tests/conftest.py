@@ -33,6 +33,21 @@ def freecad():
         pytest.skip(str(exc))
 
 
+@pytest.fixture
+def document(freecad):
+    """A new document holding the built-in example mesh, with undo on; closed afterwards."""
+    import Mesh
+    doc = freecad.newDocument("WireWBTest")
+    doc.UndoMode = 1
+    mesh = doc.addObject("Mesh::Feature", "Blob")
+    mesh.Mesh = Mesh.Mesh(os.path.join(ROOT, "examples", "blob.obj"))
+    doc.recompute()
+    name = doc.Name
+    yield doc, mesh
+    if name in freecad.listDocuments():
+        freecad.closeDocument(name)
+
+
 def _hypothesis_profiles():
     """CI runs the property tests on a fixed sequence of examples, so a red run can be replayed."""
     from hypothesis import settings

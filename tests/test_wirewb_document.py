@@ -8,25 +8,6 @@ from WireWorkbench.geometry.planes import parse_plane
 PLANES = ["z=40", "x=0", "origin=0,0,40 normal=0,1,0.3"]
 
 
-@pytest.fixture
-def document(freecad, tmp_path):
-    import Mesh
-    doc = freecad.newDocument("WireWBTest")
-    doc.UndoMode = 1
-    mesh = doc.addObject("Mesh::Feature", "Blob")
-    mesh.Mesh = Mesh.Mesh(_example())
-    doc.recompute()
-    name = doc.Name
-    yield doc, mesh
-    if name in freecad.listDocuments():
-        freecad.closeDocument(name)
-
-
-def _example():
-    import os
-    return os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "examples", "blob.obj")
-
-
 def _slice(doc, mesh, spacing=0.0):
     from WireWorkbench.features import operations
     planes = [operations.add_slice_plane(mesh, parse_plane(t)) for t in PLANES]

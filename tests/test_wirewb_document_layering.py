@@ -4,7 +4,6 @@ import pytest
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.planes import parse_plane
-from test_wirewb_document import document  # noqa: F401  (fixture)
 
 
 def _structure(doc, mesh, planes):

@@ -80,4 +80,4 @@ def test_missing_file_and_missing_output_folder(tmp_path, freecad):
     code, _, stderr = wirewb("slice", str(tmp_path / "nope.obj"), "--plane", "z=0", "--out", "x.json")
     assert code == 2 and "no such file" in stderr
     code, _, stderr = wirewb("slice", EXAMPLE, "--plane", "z=40", "--out", str(tmp_path / "no" / "x.json"))
-    assert code == 2 and "output folder does not exist" in stderr
+    assert code == 2 and "does not exist" in stderr

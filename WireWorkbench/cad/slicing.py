@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..geometry import polyline
 from ..geometry.crossings import build_structure
-from ..geometry.planes import check_distinct, parse_plane  # noqa: F401  (parse_plane: this module's interface)
+from ..geometry.planes import check_distinct
 from ..geometry.slicing import Loop, format_vector, mesh_edges_report, section_mesh
 from ..geometry.structure import Contour, Structure
 from .freecad_env import import_freecad

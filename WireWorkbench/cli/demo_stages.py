@@ -12,7 +12,8 @@ def slice_stage(out_dir, results):
     """Slice the example into contours and crossings: JSON and a parametric FreeCAD design."""
     from ..features.design import write_design
     from ..geometry.planes import parse_plane
-    from .slice_cmd import slice_to_json, write_json
+    from ..fileio import write_json
+    from .slice_cmd import slice_to_json
     folder = os.path.join(out_dir, "slice")
     os.makedirs(folder, exist_ok=True)
     data, _ = slice_to_json(EXAMPLE_MESH, EXAMPLE_PLANES, spacing=4.0)

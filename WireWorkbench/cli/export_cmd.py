@@ -1,12 +1,12 @@
 """wirewb export: a bend program as a machine program (G-code, firmware commands, LRA table)."""
 import datetime
 import os
-import tempfile
 
 from .. import ROOT
 from ..errors import WireWBError
 from ..fabrication import bend_program
 from ..fabrication.exporters import FORMATS, export_program
+from ..fileio import write_atomically
 from ..profiles import list_profiles, load_machine
 
 EXAMPLE_PROGRAM = os.path.join(ROOT, "examples", "programs", "hook.json")
@@ -31,24 +31,6 @@ def program_machine(program, name):
         raise WireWBError("the program names no machine; pass --machine (one of %s)"
                           % ", ".join(list_profiles("machines")))
     return load_machine(chosen)
-
-
-def write_atomically(path, content):
-    """Write the whole file or nothing: a failed export leaves an existing file as it was."""
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise WireWBError("cannot write %s: folder %s does not exist" % (path, folder))
-    handle, temporary = tempfile.mkstemp(dir=folder, prefix=".wirewb-export-")
-    try:
-        with os.fdopen(handle, "wb") as out:
-            out.write(content.encode("utf-8") if isinstance(content, str) else content)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)   # mkstemp makes it private; a plain file is not
-        os.replace(temporary, path)
-    except OSError as exc:
-        os.unlink(temporary)
-        raise WireWBError("cannot write %s: %s" % (path, exc.strerror)) from None
 
 
 def run(args):

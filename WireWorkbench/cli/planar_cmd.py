@@ -16,7 +16,8 @@ from ..geometry.structure import Structure
 from ..planar import contact, layering
 from ..planar.stability import gravity_load, stable_by_basis, stable_under_load
 from ..profiles import load_material
-from .slice_cmd import add_shape_arguments, write_json
+from ..fileio import write_json
+from .slice_cmd import add_shape_arguments
 
 DEFAULT_MATERIAL = "steel-3mm"
 SMALL_SHAPE_DIAMETERS = 30     # below this size, in wire diameters, a shape is too small to build
@@ -171,7 +172,8 @@ def _print_progress():
 
 
 def run(args):
-    from ..cad.slicing import parse_plane, slice_shape_file
+    from ..cad.slicing import slice_shape_file
+    from ..geometry.planes import parse_plane
     if not args.plane:
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
     if not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):

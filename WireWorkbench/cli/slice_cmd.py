@@ -1,9 +1,8 @@
 """wirewb slice: contours and crossings of a shape file cut by planes."""
-import json
-import os
 import time
 
 from ..errors import WireWBError
+from ..fileio import write_json
 
 
 def add_parser(subparsers):
@@ -28,7 +27,8 @@ def add_shape_arguments(parser):
 
 def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):
     """Run the slicing and return (JSON-ready dict, SliceResult)."""
-    from ..cad.slicing import parse_plane, slice_shape_file
+    from ..cad.slicing import slice_shape_file
+    from ..geometry.planes import parse_plane
     planes = [parse_plane(text) for text in plane_texts]
     options = {"deflection": deflection} if deflection else {}
     start = time.perf_counter()
@@ -37,18 +37,6 @@ def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):
     data["warnings"] = result.warnings
     data["timings"] = {"slicing": time.perf_counter() - start}
     return data, result
-
-
-def write_json(data, path):
-    """Write JSON atomically, so a failure never leaves a half-written file."""
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise WireWBError("output folder does not exist: %s" % folder)
-    temporary = path + ".part"
-    with open(temporary, "w", encoding="utf-8") as handle:
-        json.dump(data, handle, indent=1)
-        handle.write("\n")
-    os.replace(temporary, path)
 
 
 def run(args):

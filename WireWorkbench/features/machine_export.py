@@ -9,6 +9,7 @@ import os
 from ..errors import WireWBError
 from ..fabrication.bend_program import from_json
 from ..fabrication.exporters import FORMATS, MODULES, export_program
+from ..fileio import write_atomically
 from ..profiles import list_profiles, load_machine
 
 # File > Export picks the format from the extension; .txt is shared by two dialects,
@@ -55,7 +56,6 @@ def export_objects(objects, path, format_name, machine=None):
             contents.append(export_program(program, format_name, machine or default_machine(format_name, program)))
         except WireWBError as exc:
             raise WireWBError("%s: %s" % (obj.Label, exc)) from None
-    from ..cli.export_cmd import write_atomically
     paths = output_paths(path, objects)
     for target, content in zip(paths, contents):
         write_atomically(target, content)

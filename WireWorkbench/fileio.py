@@ -1,0 +1,28 @@
+"""Files written whole or not at all: a failed step never leaves half a file behind."""
+import json
+import os
+import tempfile
+
+from .errors import WireWBError
+
+
+def write_atomically(path, content):
+    """Write str or bytes to path through a temporary file in the same folder."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise WireWBError("cannot write %s: folder %s does not exist" % (path, folder))
+    handle, temporary = tempfile.mkstemp(dir=folder, prefix=".wirewb-")
+    try:
+        with os.fdopen(handle, "wb") as out:
+            out.write(content.encode("utf-8") if isinstance(content, str) else content)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)   # mkstemp makes it private; a plain file is not
+        os.replace(temporary, path)
+    except OSError as exc:
+        os.unlink(temporary)
+        raise WireWBError("cannot write %s: %s" % (path, exc.strerror)) from None
+
+
+def write_json(data, path):
+    write_atomically(path, json.dumps(data, indent=1) + "\n")
