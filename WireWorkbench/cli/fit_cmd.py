@@ -2,7 +2,7 @@
 import os
 
 from ..errors import WireWBError
-from .slice_cmd import write_json
+from ..fileio import write_json
 
 
 def add_parser(subparsers):
@@ -71,25 +71,23 @@ EXAMPLE_CURVE = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
 
 def demo_stage(out_dir, results):
     """Demo: fit the built-in heart outline, write fit/fitted.json and fit/program.json."""
-    from ..fabrication.bend_program import save
     folder = os.path.join(out_dir, "fit")
     os.makedirs(folder, exist_ok=True)
     result = fit_file(EXAMPLE_CURVE)
     fitted, program = os.path.join(folder, "fitted.json"), os.path.join(folder, "program.json")
     write_json(result.to_json(), fitted)
-    save(result.program, program)
+    write_json(result.program.to_json(), program)
     results["fit"] = {"input": EXAMPLE_CURVE, "fitted": fitted, "program": program,
                       "counts": result.counts, "max_error_mm": result.max_error,
                       "mean_error_mm": result.mean_error}
 
 
 def run(args):
-    from ..fabrication.bend_program import save
     result = fit_file(args.wire_file, args.machine, args.eps, args.method, args.wire, args.scale,
                       args.material)
     write_json(result.to_json(), args.out)
     if args.program:
-        save(result.program, args.program)
+        write_json(result.program.to_json(), args.program)
     print("%s -> %s" % (result.summary(), args.out))
     for problem in result.problems:
         print("not fabricable: %s" % problem)
