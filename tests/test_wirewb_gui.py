@@ -44,6 +44,12 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert_not_blank(tmp_path / "fitting.png", least=0.01)
     assert result["export_panel_ok"] and result["exported"] == ["Fitted_Stadium.gcode"]
     assert "G21" in (tmp_path / "Fitted_Stadium.gcode").read_text()
+    # Send to machine: a Grbl emulator on a pseudo-terminal; the operator is asked at the cut
+    assert result["send_started"]
+    assert result["send_status"] and "acknowledged" in result["send_status"][0], result["send_status"]
+    assert result["send_progress"] == [4]          # every step of line, arc, line, cut
+    assert any("cut the wire and reload" in d for d in result["dialog"])
+    assert result["emulator_received"] >= 100
 
 
 def assert_not_blank(path, least=0.05):

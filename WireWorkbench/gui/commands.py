@@ -153,7 +153,23 @@ class SolveLayering(TaskPanelCommand):
         return LayeringTaskPanel(chosen)
 
 
-COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, FitForBending, ExportMachineProgram]
+class SendToMachine(TaskPanelCommand):
+    NAME = "WireWB_SendToMachine"
+    MENU = "Send to machine"
+    TIP = "Stream the selected fitted wire's program to a bender on a serial port, or dry-run it"
+    EMPTY = "select one fitted wire (made with 'Fit for bending') to send"
+
+    def chosen(self):
+        wires = [o for o in Gui.Selection.getSelection() if getattr(o, "BendProgram", "")]
+        return wires[0] if len(wires) == 1 else None
+
+    def panel(self, chosen):
+        from .send_panel import SendTaskPanel
+        return SendTaskPanel(chosen)
+
+
+COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, FitForBending, ExportMachineProgram,
+            SendToMachine]
 
 
 def register():

@@ -9,6 +9,7 @@ from ..errors import WireWBError
 from ..fabrication.exporters import FORMATS
 from ..profiles import list_profiles
 from .commands import report_error
+from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Export"
 
@@ -22,12 +23,9 @@ class ExportTaskPanel:
         self.form = QtGui.QWidget()
         self.form.setWindowTitle("Export machine program")
         layout = QtGui.QFormLayout(self.form)
-        self.format = QtGui.QComboBox()
         self.formats = sorted(FORMATS)
-        for name in self.formats:
-            self.format.addItem("%s: %s" % (name, FORMATS[name][0]))
-        self.machine = QtGui.QComboBox()
-        self.machine.addItems(list_profiles("machines"))
+        self.format = combo(["%s: %s" % (name, FORMATS[name][0]) for name in self.formats])
+        self.machine = combo(list_profiles("machines"))
         self.path = QtGui.QLineEdit()
         browse = QtGui.QPushButton("Browse...")
         browse.clicked.connect(self.browse)

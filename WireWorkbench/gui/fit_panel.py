@@ -11,6 +11,7 @@ from ..errors import WireWBError
 from ..profiles import list_profiles
 from ..tuneit.fitting import METHODS
 from .commands import report_error
+from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Fit"
 
@@ -22,9 +23,9 @@ class FitTaskPanel:
         self.form = QtGui.QWidget()
         self.form.setWindowTitle("Fit for bending")
         layout = QtGui.QFormLayout(self.form)
-        self.machine = self._combo(list_profiles("machines"), self.params.GetString("Machine", "tuneit-desktop"))
-        self.material = self._combo(list_profiles("materials"), self.params.GetString("Material", "steel-3mm"))
-        self.method = self._combo(list(METHODS), self.params.GetString("Method", "dp"))
+        self.machine = combo(list_profiles("machines"), self.params.GetString("Machine", "tuneit-desktop"))
+        self.material = combo(list_profiles("materials"), self.params.GetString("Material", "steel-3mm"))
+        self.method = combo(list(METHODS), self.params.GetString("Method", "dp"))
         self.epsilon = QtGui.QDoubleSpinBox()
         self.epsilon.setRange(0.01, 50.0)
         self.epsilon.setDecimals(2)
@@ -35,14 +36,6 @@ class FitTaskPanel:
         layout.addRow("Fitting tolerance", self.epsilon)
         layout.addRow("Method", self.method)
         layout.addRow(QtGui.QLabel("%d wire(s) to fit" % len(selection)))
-
-    @staticmethod
-    def _combo(values, current):
-        combo = QtGui.QComboBox()
-        combo.addItems(values)
-        if current in values:
-            combo.setCurrentIndex(values.index(current))
-        return combo
 
     def values(self):
         return {"machine": self.machine.currentText(), "material": self.material.currentText(),

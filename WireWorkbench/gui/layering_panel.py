@@ -12,6 +12,7 @@ from ..errors import WireWBError
 from ..features.structure import included_contours
 from ..profiles import list_profiles, load_material
 from .commands import report_error
+from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Layering"
 
@@ -25,11 +26,7 @@ class LayeringTaskPanel:
         self.form = QtGui.QWidget()
         self.form.setWindowTitle("Solve layering and assembly")
         layout = QtGui.QFormLayout(self.form)
-        self.material = QtGui.QComboBox()
-        materials = list_profiles("materials")
-        self.material.addItems(materials)
-        last = self.params.GetString("Material", "steel-3mm")
-        self.material.setCurrentIndex(materials.index(last) if last in materials else 0)
+        self.material = combo(list_profiles("materials"), self.params.GetString("Material", "steel-3mm"))
         self.friction = QtGui.QDoubleSpinBox()
         self.friction.setRange(0.0, 2.0)
         self.friction.setDecimals(3)

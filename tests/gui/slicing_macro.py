@@ -94,6 +94,54 @@ def export_scenario(fitted, result):
     QtGui.QApplication.processEvents()
     result["export_panel_ok"] = click_task_button("AcceptRole")
     result["exported"] = sorted(f for f in os.listdir(OUT) if f.endswith(".gcode"))
+    send_scenario(fitted[1], result)
+
+
+def answer_yes():
+    """Answer the operator's question (cut and reload the wire?) as a user at the bench would."""
+    box = QtGui.QApplication.activeModalWidget()
+    if isinstance(box, QtGui.QMessageBox):
+        DIALOGS.append(box.text())
+        box.button(QtGui.QMessageBox.Yes).click()
+
+
+def send_scenario(fitted, result):
+    """Send to machine: a Grbl emulator on a real pseudo-terminal, progress in the panel."""
+    import sys
+    import time
+    sys.path.append(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    from grbl_emulator import GrblEmulator
+    fitted.Machine = "grbl-bender"
+    fitted.Document.recompute()
+    with GrblEmulator() as emulator:
+        params = App.ParamGet("User parameter:BaseApp/Preferences/Mod/WireWorkbench/Send")
+        params.SetString("Port", emulator.port)
+        params.SetBool("DryRun", False)
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(fitted)
+        Gui.runCommand("WireWB_SendToMachine")
+        QtGui.QApplication.processEvents()
+        yes = QtCore.QTimer()
+        yes.timeout.connect(answer_yes)
+        yes.start(200)
+        result["send_started"] = click_task_button("AcceptRole")
+        deadline = time.monotonic() + 60
+        bars = []
+        while time.monotonic() < deadline:
+            QtGui.QApplication.processEvents()
+            bars = [b.value() for b in Gui.getMainWindow().findChildren(QtGui.QProgressBar)
+                    if b.isVisible() and b.maximum() > 1]
+            labels = [l.text() for l in Gui.getMainWindow().findChildren(QtGui.QLabel) if l.isVisible()]
+            done = [t for t in labels if "acknowledged" in t or "stopped" in t or "error" in t.lower()]
+            if done:
+                break
+            time.sleep(0.02)
+        yes.stop()
+        result["send_status"] = done
+        result["send_progress"] = bars
+        result["emulator_received"] = len(emulator.received)
+        Gui.getMainWindow().grab().save(os.path.join(OUT, "send_panel.png"))
+        click_task_button("RejectRole")
 
 
 def run():
