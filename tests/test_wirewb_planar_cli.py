@@ -80,16 +80,16 @@ def test_a_shape_small_beside_the_wire_is_flagged():
     assert any("scale the shape up (at least 90 mm)" in w for w in report["warnings"])
 
 
-def test_demo_stage_layers_the_slice_stage_contours(tmp_path):
-    contours_json = tmp_path / "contours.json"
-    contours_json.write_text(json.dumps(three_rings().to_json()))
-    results = {"slice": {"contours_json": str(contours_json)}}
+def test_demo_stage_layers_the_built_in_example(tmp_path, freecad):
+    results = {}
     demo_stage(str(tmp_path), results)
     report = json.loads((tmp_path / "planar" / "report.json").read_text())
     check_contract(report)
     assert report["stable"] and results["planar"]["stable"]
-    with pytest.raises(WireWBError, match="slice stage"):
-        demo_stage(str(tmp_path), {})
+    assert report["verification"]["all_stable"]
+    assert sorted(report["assembly_order"]) == [1, 2, 3, 4] and len(report["crossings"]) == 10
+    for name in ("structure.json", "design.FCStd"):
+        assert (tmp_path / "planar" / name).exists()
 
 
 def test_cli_errors_exit_2_and_write_nothing(tmp_path, capsys):

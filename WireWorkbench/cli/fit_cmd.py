@@ -77,6 +77,7 @@ def demo_stage(out_dir, results):
     fitted, program = os.path.join(folder, "fitted.json"), os.path.join(folder, "program.json")
     write_json(result.to_json(), fitted)
     write_json(result.program.to_json(), program)
+    print("  %s: %s -> %s" % (os.path.basename(EXAMPLE_CURVE), result.summary(), fitted))
     results["fit"] = {"input": EXAMPLE_CURVE, "fitted": fitted, "program": program,
                       "counts": result.counts, "max_error_mm": result.max_error,
                       "mean_error_mm": result.mean_error}

@@ -171,31 +171,40 @@ def _print_progress():
     return progress
 
 
-def run(args):
+def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=None, friction=None,
+                     window_mm=None, spacing=None, progress=None):
+    """Slice, layer and write report.json, structure.json and design.FCStd into out_dir.
+
+    Returns (report, LayeringResult).  Nothing is written when a step fails.
+    """
     from ..cad.slicing import slice_shape_file
     from ..geometry.planes import parse_plane
-    if not args.plane:
+    if not plane_texts:
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
-    if not os.path.isdir(os.path.dirname(os.path.abspath(args.out))):
-        raise WireWBError("the parent folder of --out does not exist: %s" % args.out)
-    material = load_material(args.material)
-    contour_ids = parse_contour_ids(args.contours)
-    planes = [parse_plane(text) for text in args.plane]
+    if not os.path.isdir(os.path.dirname(os.path.abspath(out_dir))):
+        raise WireWBError("the parent folder of --out does not exist: %s" % out_dir)
+    planes = [parse_plane(text) for text in plane_texts]
     start = time.perf_counter()
-    sliced = slice_shape_file(args.shape_file, planes, args.spacing)
+    sliced = slice_shape_file(shape_file, planes, spacing)
     slicing_seconds = time.perf_counter() - start
     _, result, friction, window_mm = layer_structure(
-        sliced.structure, material, contour_ids, args.friction, args.window, _print_progress())
+        sliced.structure, material, contour_ids, friction, window_mm, progress)
     report = report_of(result, material, friction, window_mm)
     report["timings"]["slicing"] = slicing_seconds
     report["warnings"] = sliced.warnings + report["warnings"]
-    os.makedirs(args.out, exist_ok=True)
-    structure_path = os.path.join(args.out, "structure.json")
-    write_json(result.structure.to_json(), structure_path)
+    os.makedirs(out_dir, exist_ok=True)
+    write_json(result.structure.to_json(), os.path.join(out_dir, "structure.json"))
     report["structure_json"] = "structure.json"
-    report["design"] = _write_design(args.shape_file, planes, args.spacing, result, material, friction,
-                                     os.path.join(args.out, "design.FCStd"))
-    write_json(report, os.path.join(args.out, "report.json"))
+    report["design"] = _write_design(shape_file, planes, spacing, result, material, friction,
+                                     os.path.join(out_dir, "design.FCStd"))
+    write_json(report, os.path.join(out_dir, "report.json"))
+    return report, result
+
+
+def run(args):
+    report, result = planar_to_folder(args.shape_file, args.plane, args.out, load_material(args.material),
+                                      parse_contour_ids(args.contours), args.friction, args.window,
+                                      args.spacing, _print_progress())
     print("planar: %s; order %s; %d nodes, %d LPs, %.3f s -> %s"
           % ("stable" if result.stable else "NOT stable", result.assembly_order,
              result.search["nodes"], result.search["lps"], result.timings["layering"], args.out))
@@ -219,18 +228,16 @@ def _write_design(shape_file, planes, spacing, result, material, friction, path)
 
 
 def demo_stage(out_dir, results):
-    """Demo: layering of the slice stage's contours -> out_dir/planar/report.json."""
-    import json
-    from ..geometry.structure import structure_from_json
-    if "slice" not in results or "contours_json" not in results["slice"]:
-        raise WireWBError("the planar demo stage needs the slice stage's contours (results['slice'])")
-    with open(results["slice"]["contours_json"], encoding="utf-8") as handle:
-        structure = structure_from_json(json.load(handle))
+    """Demo: the example sliced and layered -> out_dir/planar/{report,structure}.json, design.FCStd."""
+    from .demo_stages import EXAMPLE_MESH, EXAMPLE_PLANES, EXAMPLE_SPACING
     folder = os.path.join(out_dir, "planar")
-    os.makedirs(folder, exist_ok=True)
-    report = planar_report(structure, load_material(DEFAULT_MATERIAL))
-    path = os.path.join(folder, "report.json")
-    write_json(report, path)
-    results["planar"] = {"report": path, "stable": report["stable"],
+    report, result = planar_to_folder(EXAMPLE_MESH, EXAMPLE_PLANES, folder, load_material(DEFAULT_MATERIAL),
+                                      spacing=EXAMPLE_SPACING)
+    print("  %s; insert the wires in the order %s (%d nodes, %d LPs, %.3f s) -> %s"
+          % ("stable" if result.stable else "NOT stable", result.assembly_order, result.search["nodes"],
+             result.search["lps"], result.timings["layering"], folder))
+    results["planar"] = {"report": os.path.join(folder, "report.json"),
+                         "structure_json": os.path.join(folder, "structure.json"),
+                         "design": os.path.join(folder, "design.FCStd"), "stable": report["stable"],
                          "assembly_order": report["assembly_order"],
                          "layering_seconds": report["timings"]["layering"]}
