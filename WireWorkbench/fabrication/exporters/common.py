@@ -305,6 +305,17 @@ def int_commands(text, letters, where_prefix="line"):
     return commands
 
 
+def whole_unit_ops(program, machine, cfg):
+    """(op, whole-unit value) of a firmware that takes integers, the machine's senses applied;
+    rounding is carried forward (WholeUnits) and moves that round to nothing are left out."""
+    units = WholeUnits()
+    for op in machine_ops(program, machine, cfg["arc_segment_deg"]):
+        sense = {"feed": 1, "bend": cfg["bend_sign"], "rotate": cfg["rotate_sign"]}.get(op.op, 0)
+        value = units.take(op.op, op.value * sense)
+        if op.op == "cut" or value != 0:
+            yield op, value
+
+
 def feed_bend_rotate_ops(commands, cfg):
     """Operations of (letter, value) commands whose f, b and z mean feed, bend and rotate."""
     kinds = {"f": ("feed", 1.0), "b": ("bend", cfg["bend_sign"]), "z": ("rotate", cfg["rotate_sign"])}

@@ -42,12 +42,8 @@ def settings(machine):
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
     wait = cfg["read_timeout_s"]
-    body, units = [], common.WholeUnits()
-    for op in common.machine_ops(program, machine, cfg["arc_segment_deg"]):
-        sense = {"feed": 1, "bend": cfg["bend_sign"], "rotate": cfg["rotate_sign"]}.get(op.op, 0)
-        value = units.take(op.op, op.value * sense)
-        if op.op != "cut" and value == 0:
-            continue
+    body = []
+    for op, value in common.whole_unit_ops(program, machine, cfg):
         if op.op == "feed":
             body.append(common.text_line("f%d" % value, op.step, r"^Feed -?\d+ ?mm wire",
                                          False, value * cfg["feed_seconds_per_mm"]))
