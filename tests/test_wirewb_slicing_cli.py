@@ -81,3 +81,24 @@ def test_missing_file_and_missing_output_folder(tmp_path, freecad):
     assert code == 2 and "no such file" in stderr
     code, _, stderr = wirewb("slice", EXAMPLE, "--plane", "z=40", "--out", str(tmp_path / "no" / "x.json"))
     assert code == 2 and "does not exist" in stderr
+
+
+def test_fcstd_with_a_solid_is_sliced_and_left_unchanged(tmp_path, freecad):
+    import Part
+    doc = freecad.newDocument("WireWBSolid")
+    cylinder = doc.addObject("Part::Feature", "Cylinder")
+    cylinder.Shape = Part.makeCylinder(20, 50)
+    path = tmp_path / "solid.FCStd"
+    doc.saveAs(str(path))
+    freecad.closeDocument(doc.Name)
+    before = path.read_bytes()
+    out = tmp_path / "c.json"
+    code, _, stderr = wirewb("slice", str(path), "--plane", "z=25", "--plane", "x=0",
+                             "--deflection", "0.01", "--out", str(out))
+    assert code == 0, stderr
+    data = json.loads(out.read_text())
+    circle = [c for c in data["contours"] if c["plane"]["normal"] == [0.0, 0.0, 1.0]][0]
+    radii = [(x * x + y * y) ** 0.5 for x, y, _ in circle["points"]]
+    assert max(radii) <= 20 + 1e-9 and min(radii) >= 20 - 0.01 - 1e-9   # within the chordal tolerance
+    assert len(data["crossings"]) == 2
+    assert path.read_bytes() == before
