@@ -90,7 +90,8 @@ def _load(kind, name):
         raise WireWBError("%s profile %s must hold a JSON object" % (kind[:-1], path))
     for key, kind_type in _REQUIRED[kind].items():
         value = data.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not (value >= 0) \
+                or value == float("inf"):
             raise WireWBError("%s profile %s: '%s' must be a non-negative number"
                               % (kind[:-1], path, key))
         data[key] = kind_type(value)
@@ -110,6 +111,9 @@ def load_machine(name):
     data = _load("machines", name)
     if data["dimensions"] not in (2, 3):
         raise WireWBError("machine profile '%s': dimensions must be 2 or 3" % name)
+    if not isinstance(data.get("springback", {}), dict):   # its numbers: exporters.common.springback
+        raise WireWBError("machine profile '%s': springback must be an object such as "
+                          "{\"scale\": 1.05, \"offset_deg\": 1.0}" % name)
     known = set(Machine.__dataclass_fields__) - {"extra"}
     fields = {k: data[k] for k in known if k in data}
     return Machine(extra={k: v for k, v in data.items() if k not in known}, **fields)

@@ -128,3 +128,20 @@ def test_left_out_and_deleted_contours_drop_their_crossings(document):
     doc.recompute()
     assert len(structure.Group) == 2 and structure.CrossingCount == 2
     assert not [o.Label for o in doc.Objects if "Invalid" in o.State]
+
+
+def test_solids_get_the_same_crossings_in_the_document_as_on_the_command_line(freecad):
+    import Part
+    from WireWorkbench.cad.slicing import slice_shape
+    from WireWorkbench.features import operations
+    planes = ["origin=0,0,5 normal=0,0.3,1", "origin=3,0,0 normal=1,0.2,0", "origin=0,2,0 normal=0.1,1,0"]
+    doc = freecad.newDocument("WireWBSolid")
+    try:
+        ball = doc.addObject("Part::Feature", "Ball")
+        ball.Shape = Part.makeSphere(20).fuse(Part.makeCylinder(8, 40))
+        plane_objs = [operations.add_slice_plane(ball, parse_plane(t)) for t in planes]
+        _, structure, _ = operations.extract_contours(plane_objs)
+        command_line = slice_shape("brep", ball.Shape, [parse_plane(t) for t in planes])
+        assert structure.CrossingCount == len(structure.Group) == len(command_line.structure.crossings) == 6
+    finally:
+        freecad.closeDocument(doc.Name)

@@ -57,3 +57,21 @@ def test_cancelling_changes_nothing(document):
     assert [o.Name for o in doc.Objects] == names
     with pytest.raises(WireWBError, match="friction coefficient must not be negative"):
         solve_layering_in_document(structure, "steel-3mm", friction=-1)
+
+
+def test_left_out_contour_keeps_ids_and_labels_in_the_results(document):
+    from WireWorkbench.features.operations import in_transaction, solve_layering_in_document
+    doc, mesh = document
+    structure = _structure(doc, mesh, ["z=40", "x=0", "y=0", "origin=25,0,40 normal=1,0,0.4"])
+    first = in_transaction(doc, "Solve", lambda d: solve_layering_in_document(structure, "steel-3mm"))
+    assert first.Stable
+    structure.Contours[1].Included = False          # leave Contour 2 out and solve again
+    doc.recompute()
+    again = in_transaction(doc, "Solve", lambda d: solve_layering_in_document(structure, "steel-3mm"))
+    assert "Contour 2" not in again.Order and len(again.Group) == 3
+    for crossing in structure.Group:
+        ids = {crossing.ContourA.ContourId, crossing.ContourB.ContourId}
+        if 2 in ids:
+            assert (crossing.Configuration, crossing.Modification, crossing.Deviation) == ("excluded", "", 0.0)
+        for number in (int(word) for word in crossing.Modification.replace(";", " ").split() if word.isdigit()):
+            assert number in ids        # "invert bisector of contour N" names one of its own contours

@@ -54,7 +54,7 @@ def test_step_solid_is_sliced_with_occ(tmp_path, freecad):
     (["--plane", "z=10", "--plane", "z=10"], "planes 1 and 2 coincide"),
     (["--plane", "q=1"], "cannot read plane 'q=1'"),
     ([], "give at least one --plane"),
-    (["--plane", "z=40", "--spacing", "-1"], "point spacing must be positive"),
+    (["--plane", "z=40", "--spacing", "-1"], "point spacing must be a number of at least"),
 ])
 def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, freecad, args, message):
     out = tmp_path / "never.json"
@@ -102,3 +102,17 @@ def test_fcstd_with_a_solid_is_sliced_and_left_unchanged(tmp_path, freecad):
     assert max(radii) <= 20 + 1e-9 and min(radii) >= 20 - 0.01 - 1e-9   # within the chordal tolerance
     assert len(data["crossings"]) == 2
     assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--spacing", "nan"], "point spacing must be a number of at least"),
+    (["--spacing", "1e-9"], "point spacing must be a number of at least"),
+    (["--deflection", "-1"], "chordal tolerance (deflection) must be a positive number"),
+])
+def test_numbers_out_of_range_are_refused(tmp_path, freecad, args, message):
+    import Part
+    step = str(tmp_path / "ball.step")
+    Part.makeSphere(20).exportStep(step)
+    code, _, stderr = wirewb("slice", step, "--plane", "z=5", "--plane", "x=3", *args,
+                             "--out", str(tmp_path / "x.json"))
+    assert code == 2 and message in stderr and "Traceback" not in stderr

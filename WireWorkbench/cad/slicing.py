@@ -7,6 +7,7 @@ points into loops.  B-rep solids: OCC's section (Part.Shape.slice) gives the
 wires, discretized to a chordal tolerance.  Either way the result is plain
 data: a geometry.structure.Structure with crossings inserted as vertices.
 """
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,6 +23,7 @@ from .shapes import load_shape_file
 
 DEFAULT_DEFLECTION = 0.05   # mm, chordal tolerance for curved B-rep sections
 MIN_LOOP_POINTS = 3
+MIN_SPACING = 1e-3          # mm; finer would make millions of points
 
 
 @dataclass
@@ -99,6 +101,15 @@ def section_loops(kind, data, plane, size, deflection=DEFAULT_DEFLECTION, min_lo
     return [loop for _, loop in kept]
 
 
+def crossing_tolerance(kind, size, deflection=DEFAULT_DEFLECTION):
+    """How far apart two contours' points on their planes' line may be and still cross.
+
+    Mesh contours meet at the same triangle point (float rounding only); discretized
+    B-rep contours each interpolate their own chord, up to the deflection off.
+    """
+    return 1e-6 * size if kind == "mesh" else 2.0 * deflection + 1e-6 * size
+
+
 def shape_size(kind, data):
     if kind == "mesh":
         pts = data[0]
@@ -117,9 +128,11 @@ def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEF
     """
     if not planes:
         raise WireWBError("no slice planes given; add at least one plane")
+    if not (math.isfinite(deflection) and deflection > 0):
+        raise WireWBError("the chordal tolerance (deflection) must be a positive number of mm, got %g"
+                          % deflection)
     size = shape_size(kind, data)
-    tolerance = tolerance if tolerance is not None else (
-        1e-6 * size if kind == "mesh" else 2.0 * deflection + 1e-6 * size)
+    tolerance = tolerance if tolerance is not None else crossing_tolerance(kind, size, deflection)
     min_loop_length = min_loop_length if min_loop_length is not None else 0.01 * size
     check_distinct(planes, tolerance)
     warnings = []
@@ -157,8 +170,8 @@ def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEF
 
 def resample_structure(structure, spacing):
     """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
-    if spacing <= 0:
-        raise WireWBError("point spacing must be positive, got %g mm" % spacing)
+    if not math.isfinite(spacing) or spacing < MIN_SPACING:
+        raise WireWBError("point spacing must be a number of at least %g mm, got %g mm" % (MIN_SPACING, spacing))
     keep = {c.id: [] for c in structure.contours}
     for k, crossing in enumerate(structure.crossings):
         for side in (0, 1):

@@ -4,11 +4,11 @@ Each stage is a function (out_dir, results) -> None that writes its files
 into out_dir and records what it made in results; later stages read earlier
 results.  A capability joins the demo by adding its stage to STAGES.
 """
-import json
 import os
 import time
 
 from ..errors import WireWBError
+from ..fileio import write_json
 from . import demo_stages
 
 STAGES = demo_stages.STAGES
@@ -22,6 +22,8 @@ def add_parser(subparsers):
 
 def run(args):
     out_dir = os.path.abspath(args.out)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise WireWBError("--out must be a folder, and %s is a file" % out_dir)
     os.makedirs(out_dir, exist_ok=True)
     results = {}
     for name, stage in STAGES:
@@ -30,8 +32,7 @@ def run(args):
         stage(out_dir, results)
         print("demo: %s done in %.2f s" % (name, time.perf_counter() - start), flush=True)
     summary = os.path.join(out_dir, "demo-summary.json")
-    with open(summary, "w", encoding="utf-8") as handle:
-        json.dump(results, handle, indent=1)
+    write_json(results, summary)
     print("demo: results in %s (summary: %s)" % (out_dir, summary))
     if not results:
         raise WireWBError("demo ran no stage")

@@ -84,6 +84,9 @@ def demo_stage(out_dir, results):
 
 
 def run(args):
+    for target in filter(None, (args.out, args.program)):   # both or neither get written
+        if not os.path.isdir(os.path.dirname(os.path.abspath(target))):
+            raise WireWBError("cannot write %s: its folder does not exist" % target)
     result = fit_file(args.wire_file, args.machine, args.eps, args.method, args.wire, args.scale,
                       args.material)
     write_json(result.to_json(), args.out)

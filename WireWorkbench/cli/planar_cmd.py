@@ -183,6 +183,8 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
     if not os.path.isdir(os.path.dirname(os.path.abspath(out_dir))):
         raise WireWBError("the parent folder of --out does not exist: %s" % out_dir)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise WireWBError("--out must be a folder, and %s is a file" % out_dir)
     planes = [parse_plane(text) for text in plane_texts]
     start = time.perf_counter()
     sliced = slice_shape_file(shape_file, planes, spacing)
@@ -193,10 +195,11 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     report["timings"]["slicing"] = slicing_seconds
     report["warnings"] = sliced.warnings + report["warnings"]
     os.makedirs(out_dir, exist_ok=True)
-    write_json(result.structure.to_json(), os.path.join(out_dir, "structure.json"))
-    report["structure_json"] = "structure.json"
+    # the design first: it is the step that can fail, and then nothing is written
     report["design"] = _write_design(shape_file, planes, spacing, result, material, friction,
                                      os.path.join(out_dir, "design.FCStd"))
+    write_json(result.structure.to_json(), os.path.join(out_dir, "structure.json"))
+    report["structure_json"] = "structure.json"
     write_json(report, os.path.join(out_dir, "report.json"))
     return report, result
 
@@ -220,7 +223,12 @@ def _write_design(shape_file, planes, spacing, result, material, friction, path)
     from ..features.assembly import apply_layering
     from ..features.design import write_design
 
+    chosen = {c.id for c in result.structure.contours}
+
     def add_layering(doc, contours, structure_group):
+        for contour in contours:     # --contours: the others are left out, as in the GUI
+            contour.Included = contour.ContourId in chosen
+        doc.recompute()
         apply_layering(doc, structure_group, result, material.name, friction)
 
     write_design(shape_file, planes, path, spacing or 0.0, decorate=add_layering)

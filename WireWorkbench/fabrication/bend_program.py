@@ -106,6 +106,15 @@ def from_json(data, source="bend program"):
                 raise WireWBError("%s: arc method must be interpolated or strike" % where)
         steps.append(step)
     wire = data.get("wire", {})
+    if not isinstance(wire, dict):
+        raise WireWBError("%s: \"wire\" must be an object with material and diameter" % source)
+    diameter = _number(wire.get("diameter", 0.0), "%s wire diameter" % source)
+    for key, value in (("wire material", wire.get("material", "")), ("machine", data.get("machine", "")),
+                       ("name", data.get("name", ""))):
+        if not isinstance(value, str):
+            raise WireWBError("%s: %s must be text, got %r" % (source, key, value))
+    if not isinstance(data.get("tuned", []), list):
+        raise WireWBError("%s: \"tuned\" must be a list" % source)
     tuned = []
     for raw in data.get("tuned", []):
         try:
@@ -117,8 +126,7 @@ def from_json(data, source="bend program"):
             raise WireWBError("%s: tuned entry points at step %d, which is not a bend"
                               % (source, item.step))
         tuned.append(item)
-    return BendProgram(steps=steps, material=wire.get("material", ""),
-                       diameter=float(wire.get("diameter", 0.0) or 0.0),
+    return BendProgram(steps=steps, material=wire.get("material", ""), diameter=diameter,
                        machine=data.get("machine", ""), tuned=tuned, name=data.get("name", ""))
 
 

@@ -12,7 +12,7 @@ import FreeCAD as App
 
 from ..cad import convert
 from .base import BaseProxy, add_property, attach_view_provider, is_type
-from .structure import Crossing, included_contours
+from .structure import Crossing, contours_by_id
 
 
 class Assembly(BaseProxy):
@@ -58,8 +58,8 @@ def ensure_crossing_result_properties(crossing):
                  read_only=True)
 
 
-def _matching_decision(crossing_obj, contour_ids, decisions):
-    pair = tuple(sorted((contour_ids[crossing_obj.ContourA.Name], contour_ids[crossing_obj.ContourB.Name])))
+def _matching_decision(crossing_obj, decisions):
+    pair = tuple(sorted((crossing_obj.ContourA.ContourId, crossing_obj.ContourB.ContourId)))
     point = np.array(tuple(crossing_obj.Point))
     candidates = [d for d in decisions if tuple(sorted(d.contours)) == pair]
     return min(candidates, key=lambda d: np.linalg.norm(np.array(d.point) - point)) if candidates else None
@@ -76,21 +76,21 @@ def remove_assembly(doc, structure_group):
 def apply_layering(doc, structure_group, result, material, friction):
     """Write a planar.layering.LayeringResult into the document; returns the Assembly group.
 
-    Contour ids of the result are positions (from 1) among the included contours.
+    Contour ids of the result are the contours' ContourId (structure.contours_by_id).
     """
-    contours = included_contours(structure_group)
-    contour_ids = {c.Name: k + 1 for k, c in enumerate(contours)}
+    by_id = contours_by_id(structure_group)
     for crossing in structure_group.Group:
         if not is_type(crossing, Crossing.TYPE):
             continue
         ensure_crossing_result_properties(crossing)
-        if crossing.ContourA.Name not in contour_ids or crossing.ContourB.Name not in contour_ids:
+        pair = (crossing.ContourA, crossing.ContourB)
+        decision = (_matching_decision(crossing, result.crossings)
+                    if all(c is not None and c.Included for c in pair) else None)
+        if decision is None:   # a left-out contour, or a crossing the solver did not see
             crossing.Top, crossing.Configuration, crossing.Active = None, "excluded", False
+            crossing.Modification, crossing.Deviation = "", 0.0
             continue
-        decision = _matching_decision(crossing, contour_ids, result.crossings)
-        if decision is None:
-            continue
-        crossing.Top = contours[decision.top - 1] if decision.top else None
+        crossing.Top = by_id[decision.top] if decision.top else None
         crossing.Configuration = decision.configuration
         crossing.Active = decision.active
         crossing.Modification = decision.modification
@@ -101,27 +101,28 @@ def apply_layering(doc, structure_group, result, material, friction):
     assembly.Structure = structure_group
     assembly.Stable = bool(result.stable)
     order = result.assembly_order if result.stable else result.partial_order
-    assembly.Order = [contours[i - 1].Label for i in order]
+    assembly.Order = [by_id[i].Label for i in order]
     assembly.Material = material
     assembly.Friction = float(friction)
-    assembly.Report = layering_summary(result, contours)
+    assembly.Report = layering_summary(result, by_id)
     attach_view_provider(assembly, "ViewProviderAssembly")
     for step, contour_id in enumerate(order, start=1):
         realized = result.structure.contour(contour_id)
         item = doc.addObject("Part::FeaturePython", "AssemblyStep")
         AssemblyStep(item)
-        item.Contour = contours[contour_id - 1]
+        item.Contour = by_id[contour_id]
         item.Step, item.StepCount = step, len(order)
         item.Points = [App.Vector(*p) for p in realized.points]
         item.Closed = bool(realized.closed)
-        item.Label = "Step %d: %s" % (step, contours[contour_id - 1].Label)
+        item.Label = "Step %d: %s" % (step, by_id[contour_id].Label)
         attach_view_provider(item, "ViewProviderAssemblyStep")
         assembly.addObject(item)
     return assembly
 
 
-def layering_summary(result, contours):
-    label = {k + 1: c.Label for k, c in enumerate(contours)}
+def layering_summary(result, by_id):
+    """Report lines of a LayeringResult, contours named by their labels ({id: contour})."""
+    label = {contour_id: c.Label for contour_id, c in by_id.items()}
     lines = []
     if result.stable:
         lines.append("stable; insert in this order: " + ", ".join(label[i] for i in result.assembly_order))

@@ -30,6 +30,9 @@ class Contour(BaseProxy):
                      "Resample to this point spacing (0 = keep the section's points)", 0.0)
         add_property(obj, "App::PropertyLength", "Deflection", "Contour",
                      "Chordal tolerance for curved (B-rep) sections", DEFAULT_DEFLECTION)
+        add_property(obj, "App::PropertyInteger", "ContourId", "Contour",
+                     "The contour's number: its id in reports, solver messages and the CLI", 0,
+                     read_only=True)
         add_property(obj, "App::PropertyBool", "Included", "Contour",
                      "Use this contour as a wire of the structure (false: leave it out)", True)
         add_property(obj, "App::PropertyBool", "Closed", "Contour", "The loop is closed", True, read_only=True)
@@ -76,9 +79,11 @@ def contour_of(obj, contour_id):
     return ContourData(contour_id, plane_of(obj.SlicePlane), points, bool(obj.Closed), obj.Label)
 
 
-def make_contour(source, plane_obj, loop, cross_planes, spacing=0.0, name="Contour"):
+def make_contour(source, plane_obj, loop, cross_planes, contour_id, spacing=0.0, name="Contour"):
     obj = source.Document.addObject("Part::FeaturePython", name)
     Contour(obj)
+    obj.ContourId = contour_id
+    obj.Label = "Contour %d" % contour_id
     obj.Source = source
     obj.SlicePlane = plane_obj
     obj.Loop = loop

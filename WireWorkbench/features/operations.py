@@ -10,7 +10,7 @@ from ..geometry.planes import check_distinct
 from .base import is_type
 from .contour import make_contour
 from .slice_plane import SlicePlane, make_slice_plane, plane_of
-from .structure import included_contours, make_structure
+from .structure import contours_by_id, make_structure
 
 
 def in_transaction(doc, title, work):
@@ -77,8 +77,7 @@ def extract_contours(plane_objs, spacing=0.0):
         except WireWBError as exc:
             raise WireWBError("%s: %s" % (plane_obj.Label, exc)) from None
         for index, loop in enumerate(loops):
-            contour = make_contour(source, plane_obj, index, plane_objs, spacing)
-            contour.Label = "Contour %d" % (len(contours) + 1)
+            contour = make_contour(source, plane_obj, index, plane_objs, len(contours) + 1, spacing)
             if not loop.closed:
                 warnings.append("%s is open (the mesh has a hole there); it is still a valid wire"
                                 % contour.Label)
@@ -116,7 +115,7 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
     except Cancelled:
         raise WireWBError("the layering search was cancelled; the document is unchanged") from None
     if not result.stable:
-        raise WireWBError("\n".join(layering_summary(result, included_contours(structure_group))))
+        raise WireWBError("\n".join(layering_summary(result, contours_by_id(structure_group))))
     doc = structure_group.Document
     assembly = apply_layering(doc, structure_group, result, material.name, friction)
     for contour in structure_group.Contours:

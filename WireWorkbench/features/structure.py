@@ -9,6 +9,8 @@ import FreeCAD as App
 import numpy as np
 import Part
 
+from ..cad import convert
+from ..cad.slicing import crossing_tolerance, shape_size
 from ..errors import WireWBError
 from ..geometry.crossings import build_structure, find_crossings
 from .base import BaseProxy, add_property, attach_view_provider
@@ -16,9 +18,10 @@ from .contour import contour_of
 
 
 def default_tolerance(contour_objs):
-    boxes = [c.Shape.BoundBox for c in contour_objs if not c.Shape.isNull()]
-    size = max((b.DiagonalLength for b in boxes), default=1.0)
-    return max(1e-6 * size, 1e-7)
+    """The slicing's crossing tolerance for these contours' source (see cad.slicing)."""
+    kind, data = convert.source_data(contour_objs[0].Source)
+    deflection = max(float(c.Deflection) for c in contour_objs)
+    return crossing_tolerance(kind, shape_size(kind, data), deflection)
 
 
 class Structure(BaseProxy):
@@ -41,13 +44,18 @@ class Structure(BaseProxy):
 
 
 def included_contours(obj):
-    """The Structure's contours that the user kept (Included), in order; their ids are 1, 2, ..."""
+    """The Structure's contours that the user kept (Included), in order."""
     return [c for c in obj.Contours if c is not None and c.Included]
 
 
+def contours_by_id(obj):
+    """{ContourId: contour object} of the included contours: the ids the solver reports."""
+    return {c.ContourId: c for c in included_contours(obj)}
+
+
 def structure_data(obj):
-    """The Structure's included contours and their crossings as plain data."""
-    contours = [contour_of(c, k + 1) for k, c in enumerate(included_contours(obj))]
+    """The Structure's included contours, with their ContourId as id, and their crossings."""
+    contours = [contour_of(c, contour_id) for contour_id, c in contours_by_id(obj).items()]
     return build_structure(contours, float(obj.Tolerance))
 
 
@@ -94,10 +102,11 @@ def make_structure(doc, contour_objs, name="Structure"):
     group.Tolerance = default_tolerance(contour_objs)
     attach_view_provider(group, "ViewProviderStructure")
     data = structure_data(group)
+    by_id = contours_by_id(group)
     for (id_a, id_b), index in _indices_per_pair(data):
         crossing = doc.addObject("Part::FeaturePython", "Crossing")
         Crossing(crossing)
-        crossing.ContourA, crossing.ContourB = contour_objs[id_a - 1], contour_objs[id_b - 1]
+        crossing.ContourA, crossing.ContourB = by_id[id_a], by_id[id_b]
         crossing.Index = index
         crossing.Tolerance = group.Tolerance
         crossing.Label = "Crossing %d-%d.%d" % (id_a, id_b, index + 1)

@@ -87,10 +87,16 @@ class ViewProviderFittedWire(BaseViewProvider):
             # Part's own view provider redraws the new shape after this call and resets
             # per-edge colors: colour the edges once it has
             from PySide import QtCore
-            QtCore.QTimer.singleShot(0, lambda: self.color_segments(obj))
+            doc_name, name = obj.Document.Name, obj.Name
+            QtCore.QTimer.singleShot(0, lambda: self.color_segments(doc_name, name))
 
     @staticmethod
-    def color_segments(obj):
+    def color_segments(doc_name, name):
+        import FreeCAD
+        doc = FreeCAD.listDocuments().get(doc_name)
+        obj = doc.getObject(name) if doc is not None else None
+        if obj is None:   # deleted meanwhile (an aborted Fit for bending)
+            return
         kinds = list(obj.SegmentKinds)
         if not obj.Shape.isNull() and len(kinds) == len(obj.Shape.Edges):
             obj.ViewObject.LineColorArray = [SEGMENT_COLORS.get(k, SEGMENT_COLORS["line"]) for k in kinds]

@@ -38,6 +38,8 @@ Choices this module makes, which the paper leaves open:
 """
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 from ..errors import WireWBError
@@ -53,8 +55,8 @@ STRAIGHT_TOLERANCE = 1e-9   # |e^_r - e^_{r-1}| below this: no bisector, the wir
 
 def friction_widening(mu):
     """alpha(mu): how far Coulomb friction f_t <= mu f_n turns a pyramid vector (rad)."""
-    if mu < 0:
-        raise WireWBError("friction coefficient must be non-negative, got %g" % mu)
+    if not (math.isfinite(mu) and mu >= 0):
+        raise WireWBError("the friction coefficient must be a non-negative number, got %g" % mu)
     return float(np.arctan(mu))
 
 
