@@ -15,6 +15,8 @@ from .structure import contours_by_id, make_structure
 
 def in_transaction(doc, title, work):
     """Run work(doc) as one undoable step; on any failure undo it and re-raise."""
+    if not doc.UndoMode:   # documents made by scripts start without undo, so nothing could be undone
+        doc.UndoMode = 1
     doc.openTransaction(title)
     try:
         result = work(doc)

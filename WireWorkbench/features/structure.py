@@ -39,6 +39,12 @@ class Structure(BaseProxy):
     def execute(self, obj):
         data = structure_data(obj)
         obj.CrossingCount = len(data.crossings)
+        shown = sum(1 for c in obj.Group if c.ContourA is not None and c.ContourA.Included
+                    and c.ContourB is not None and c.ContourB.Included)
+        if shown != obj.CrossingCount:   # a moved plane made or removed crossings
+            App.Console.PrintWarning("%s: the contours now cross %d times but %d Crossing objects "
+                                     "follow them; extract the contours again\n"
+                                     % (obj.Label, obj.CrossingCount, shown))
         obj.Touches = ["contours %s near (%.3f, %.3f, %.3f), gap %.3g mm"
                        % (t["contours"], *t["point"], t["gap"]) for t in data.touches]
 

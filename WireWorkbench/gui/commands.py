@@ -103,7 +103,12 @@ class TaskPanelCommand(BaseCommand):
         if not chosen:
             report_error(self.MENU, self.EMPTY)
             return
-        Gui.Control.showDialog(self.panel(chosen))
+        try:
+            panel = self.panel(chosen)
+        except WireWBError as exc:   # e.g. a broken bend program or user profile
+            report_error(self.MENU, str(exc))
+            return
+        Gui.Control.showDialog(panel)
 
 
 class FitForBending(TaskPanelCommand):

@@ -69,7 +69,7 @@ class LayeringTaskPanel:
         self.params.SetInt("MaxLPs", self.max_lps.value())
         self.cancel_requested, self.running = False, True
         try:
-            assembly = in_transaction(App.ActiveDocument, "Solve layering and assembly",
+            assembly = in_transaction(self.structure.Document, "Solve layering and assembly",
                                       lambda doc: solve_layering_in_document(
                                           self.structure, material, self.friction.value(),
                                           self.report_progress, self.max_lps.value()))
