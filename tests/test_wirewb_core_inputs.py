@@ -1,0 +1,60 @@
+"""Malformed bend programs, profiles and numbers get a message, never a traceback."""
+import json
+import os
+
+import pytest
+
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.fabrication.bend_program import Step, from_json, replay
+from WireWorkbench.planar.contact import friction_widening
+from WireWorkbench.profiles import BUILTIN, load_machine
+
+GOOD = {"format": "wirewb-bend-program", "version": 1, "units": {"length": "mm", "angle": "deg"},
+        "wire": {"material": "steel-3mm", "diameter": 3.0}, "machine": "grbl-bender",
+        "steps": [{"op": "feed", "length": 20.0}, {"op": "bend", "angle": 90.0},
+                  {"op": "feed", "length": 10.0}, {"op": "cut"}]}
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"wire": "steel"}, '"wire" must be an object'),
+    ({"wire": {"diameter": "abc"}}, "wire diameter must be a finite number"),
+    ({"machine": 5}, "machine must be text"),
+    ({"tuned": "none"}, '"tuned" must be a list'),
+    ({"format": "gcode"}, "is not a bend program"),
+    ({"version": 2}, "reads version 1"),
+    ({"steps": [{"op": "feed", "length": -3}]}, "length must be positive"),
+    ({"steps": [{"op": "twist"}]}, "op must be one of"),
+])
+def test_malformed_programs_name_the_problem(change, message):
+    with pytest.raises(WireWBError, match=message.replace("(", r"\(")):
+        from_json(dict(GOOD, **change))
+
+
+def test_replay_of_a_known_program():
+    traced = replay(from_json(GOOD))
+    assert traced.points[-1].round(9).tolist() == [20.0, 10.0, 0.0]   # 20 along x, turn left, 10 along y
+    arc = replay([Step("arc", length=31.41592653589793, angle=180.0)])
+    assert abs(arc.points[-1][1] - 20.0) < 1e-9 and abs(arc.points[-1][0]) < 1e-9   # half circle, r = 10
+
+
+def test_bad_profiles_are_refused(tmp_path, monkeypatch):
+    machines = tmp_path / "machines"
+    machines.mkdir()
+    base = json.loads(open(os.path.join(BUILTIN, "machines", "grbl-bender.json")).read())
+    (machines / "nan-bender.json").write_text(json.dumps(dict(base, max_bend_deg=float("nan"))))
+    (machines / "limp.json").write_text(json.dumps(dict(base, springback="none")))
+    (machines / "broken.json").write_text("{ not json")
+    monkeypatch.setenv("WIREWB_PROFILES", str(tmp_path))
+    with pytest.raises(WireWBError, match="'max_bend_deg' must be a non-negative number"):
+        load_machine("nan-bender")
+    with pytest.raises(WireWBError, match="springback must be an object"):
+        load_machine("limp")
+    with pytest.raises(WireWBError, match="cannot read machine profile"):
+        load_machine("broken")
+    with pytest.raises(WireWBError, match="unknown machine profile 'nowhere'"):
+        load_machine("nowhere")
+
+
+def test_friction_must_be_a_number():
+    with pytest.raises(WireWBError, match="friction coefficient must be a non-negative number"):
+        friction_widening(float("nan"))
