@@ -19,6 +19,9 @@ def plane_crossings(contour, plane):
     """Points where a contour passes through a plane: (edge index, fraction, point) arrays."""
     points = contour.points
     d = plane.signed_distance(points)
+    # a vertex within rounding of the plane is on it (placements carry float noise), as in slicing
+    size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+    d = np.where(np.abs(d) <= 1e-12 * max(size, 1.0), 0.0, d)
     n = len(points)
     starts = np.arange(n if contour.closed else n - 1)
     ends = (starts + 1) % n
