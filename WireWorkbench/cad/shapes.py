@@ -1,4 +1,5 @@
 """FreeCAD shapes in, plain numpy data out: meshes, B-rep solids, files."""
+import contextlib
 import itertools
 import os
 
@@ -58,14 +59,23 @@ def _check_brep(shape, where):
     return shape
 
 
-def shape_from_document(path):
-    """The first mesh or solid/shell of a FreeCAD document, without changing it."""
+@contextlib.contextmanager
+def opened_document(path):
+    """A FreeCAD document opened hidden to read from, closed again unchanged."""
     FreeCAD = import_freecad()
     try:
-        doc = FreeCAD.openDocument(path, True) if _open_hidden_supported() else FreeCAD.openDocument(path)
-    except Exception as exc:
+        doc = FreeCAD.openDocument(path, True)   # 'hidden': FreeCAD 0.20 and later
+    except Exception as exc:  # FreeCAD raises bare Exceptions for unreadable files
         raise WireWBError("%s is not a readable FreeCAD document: %s" % (path, exc)) from None
     try:
+        yield doc
+    finally:
+        FreeCAD.closeDocument(doc.Name)
+
+
+def shape_from_document(path):
+    """The first mesh or solid/shell of a FreeCAD document, without changing it."""
+    with opened_document(path) as doc:
         for obj in doc.Objects:
             if obj.isDerivedFrom("Mesh::Feature") and obj.Mesh.CountFacets:
                 return "mesh", mesh_arrays(obj.Mesh)
@@ -74,11 +84,3 @@ def shape_from_document(path):
             if shape is not None and not shape.isNull() and (shape.Solids or shape.Shells):
                 return "brep", shape.copy()
         raise WireWBError("%s has no mesh, solid or shell to slice" % path)
-    finally:
-        FreeCAD.closeDocument(doc.Name)
-
-
-def _open_hidden_supported():
-    """FreeCAD 0.20+ can open a document without showing it (second argument 'hidden')."""
-    FreeCAD = import_freecad()
-    return (int(FreeCAD.Version()[0]), int(FreeCAD.Version()[1])) >= (0, 20)

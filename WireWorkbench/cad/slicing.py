@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..geometry import polyline
-from ..geometry.crossings import build_structure
+from ..geometry.crossings import build_structure, resample_structure
 from ..geometry.planes import check_distinct
 from ..geometry.slicing import Loop, format_vector, mesh_edges_report, section_mesh
 from ..geometry.structure import Contour, Structure
@@ -23,7 +23,6 @@ from .shapes import load_shape_file
 
 DEFAULT_DEFLECTION = 0.05   # mm, chordal tolerance for curved B-rep sections
 MIN_LOOP_POINTS = 3
-MIN_SPACING = 1e-3          # mm; finer would make millions of points
 
 
 @dataclass
@@ -166,26 +165,6 @@ def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEF
     if spacing:
         structure = resample_structure(structure, spacing)
     return SliceResult(structure, warnings, plane_of)
-
-
-def resample_structure(structure, spacing):
-    """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
-    if not math.isfinite(spacing) or spacing < MIN_SPACING:
-        raise WireWBError("point spacing must be a number of at least %g mm, got %g mm" % (MIN_SPACING, spacing))
-    keep = {c.id: [] for c in structure.contours}
-    for k, crossing in enumerate(structure.crossings):
-        for side in (0, 1):
-            keep[crossing.contours[side]].append(crossing.vertices[side])
-    new_index = {}
-    contours = []
-    for contour in structure.contours:
-        pts, indices = polyline.resample(contour.points, contour.closed, spacing, keep[contour.id])
-        new_index[contour.id] = dict(zip(keep[contour.id], indices))
-        contours.append(Contour(contour.id, contour.plane, pts, contour.closed, contour.name))
-    crossings = [type(c)(c.contours, c.point, (new_index[c.contours[0]][c.vertices[0]],
-                                                 new_index[c.contours[1]][c.vertices[1]]))
-                 for c in structure.crossings]
-    return Structure(contours, crossings, structure.touches)
 
 
 def slice_shape_file(path, planes, spacing=None, **options):

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from .freecad_env import import_freecad
+from .shapes import opened_document
 
 DEFLECTION_MM = 0.02   # chordal tolerance when discretizing curved edges (well below epsilon)
 
@@ -55,14 +56,7 @@ def document_polyline(path, deflection=DEFLECTION_MM):
     wires and B-splines, Sketcher sketches).  The document is closed again
     unchanged.
     """
-    FreeCAD = import_freecad()
-    try:
-        doc = FreeCAD.openDocument(path, True)
-    except TypeError:          # FreeCAD before 0.20 has no 'hidden' argument
-        doc = FreeCAD.openDocument(path)
-    except Exception as exc:
-        raise WireWBError("%s is not a readable FreeCAD document: %s" % (path, exc)) from None
-    try:
+    with opened_document(path) as doc:
         found = []
         for obj in doc.Objects:
             shape = getattr(obj, "Shape", None)
@@ -79,8 +73,6 @@ def document_polyline(path, deflection=DEFLECTION_MM):
         points, closed = shape_polyline(found[0].Shape, deflection,
                                         "object '%s' of %s" % (found[0].Label, path))
         return points, closed, found[0].Label
-    finally:
-        FreeCAD.closeDocument(doc.Name)
 
 
 def _vector(values):

@@ -75,9 +75,8 @@ def layer_structure(structure, material, contour_ids=None, friction=None, window
                     progress=None):
     """(selected structure, LayeringResult, friction, window) for a Structure and a Material."""
     selected = select_contours(structure, contour_ids)
-    friction = material.friction if friction is None else friction
-    window_mm = contact.default_window_mm(material) if window_mm is None else window_mm
-    result = layering.solve_layering(selected, friction, window_mm, progress=progress)
+    result, friction, window_mm = layering.solve_for_material(selected, material, friction, window_mm,
+                                                              progress)
     return selected, result, friction, window_mm
 
 

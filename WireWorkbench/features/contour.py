@@ -10,6 +10,7 @@ from ..cad import convert
 from ..cad.slicing import DEFAULT_DEFLECTION, section_loops, shape_size
 from ..errors import WireWBError
 from ..geometry import polyline
+from ..geometry.polyline import MIN_SPACING
 from ..geometry.crossings import insert_plane_crossings
 from ..geometry.structure import Contour as ContourData
 from .base import BaseProxy, add_property, attach_view_provider
@@ -47,8 +48,8 @@ class Contour(BaseProxy):
         obj.Shape = convert.polyline_wire(data.points, data.closed)
 
     def onChanged(self, obj, prop):
-        if prop == "Spacing" and "Spacing" in obj.PropertiesList and 0 < float(obj.Spacing) < 1e-3:
-            obj.Spacing = 1e-3   # a zero-ish spacing would make millions of points
+        if prop == "Spacing" and "Spacing" in obj.PropertiesList and 0 < float(obj.Spacing) < MIN_SPACING:
+            obj.Spacing = MIN_SPACING   # a zero-ish spacing would make millions of points
 
 
 def contour_data(obj):

@@ -101,19 +101,17 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
     (the message then names the largest stable partial sequence, the blocking
     wires and what usually helps); the caller's transaction undoes any change.
     """
-    from ..planar.contact import default_window_mm
-    from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_layering
+    from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_for_material
     from ..profiles import load_material
     from .assembly import apply_layering, layering_summary
     from .structure import structure_data
     material = load_material(material_name)
-    friction = material.friction if friction is None else float(friction)
-    if friction < 0:
+    if friction is not None and friction < 0:
         raise WireWBError("the friction coefficient must not be negative, got %g" % friction)
     data = structure_data(structure_group)
     try:
-        result = solve_layering(data, friction, default_window_mm(material), progress,
-                                max_lps or DEFAULT_MAX_LPS)
+        result, friction, _ = solve_for_material(data, material, friction, progress=progress,
+                                                 max_lps=max_lps or DEFAULT_MAX_LPS)
     except Cancelled:
         raise WireWBError("the layering search was cancelled; the document is unchanged") from None
     if not result.stable:

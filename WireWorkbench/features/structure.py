@@ -5,6 +5,8 @@ along the line where their planes meet.  Objects are created by commands,
 never during a recompute; when a moved plane removes a crossing, that
 Crossing says so instead of silently pointing elsewhere.
 """
+import collections
+
 import FreeCAD as App
 import numpy as np
 import Part
@@ -123,8 +125,8 @@ def make_structure(doc, contour_objs, name="Structure"):
 
 def _indices_per_pair(data):
     """((contour a, contour b), k) numbering each pair's crossings 0, 1, ..."""
-    per_pair = {}
+    seen = collections.Counter()
     for crossing in data.crossings:
-        per_pair.setdefault(tuple(crossing.contours), 0)
-        yield tuple(crossing.contours), per_pair[tuple(crossing.contours)]
-        per_pair[tuple(crossing.contours)] += 1
+        pair = tuple(crossing.contours)
+        yield pair, seen[pair]
+        seen[pair] += 1

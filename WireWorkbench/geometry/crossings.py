@@ -8,10 +8,12 @@ model of section 4.1 sees it as point r of one and point s of the other.
 A point where one contour reaches the line and the other passes near without
 meeting it is a touch: reported, not counted.
 """
+import math
+
 import numpy as np
 
 from ..errors import WireWBError
-from .polyline import distance_to_polyline
+from .polyline import MIN_SPACING, distance_to_polyline, resample
 from .structure import Contour, Crossing, Structure
 
 
@@ -151,3 +153,23 @@ def build_structure(contours, tolerance, touch_tolerance=None):
 def _size(contours):
     allp = np.vstack([c.points for c in contours])
     return max(float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0))), 1.0)
+
+
+def resample_structure(structure, spacing):
+    """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
+    if not math.isfinite(spacing) or spacing < MIN_SPACING:
+        raise WireWBError("point spacing must be a number of at least %g mm, got %g mm" % (MIN_SPACING, spacing))
+    keep = {c.id: [] for c in structure.contours}
+    for crossing in structure.crossings:
+        for side in (0, 1):
+            keep[crossing.contours[side]].append(crossing.vertices[side])
+    new_index = {}
+    contours = []
+    for contour in structure.contours:
+        pts, indices = resample(contour.points, contour.closed, spacing, keep[contour.id])
+        new_index[contour.id] = dict(zip(keep[contour.id], indices))
+        contours.append(Contour(contour.id, contour.plane, pts, contour.closed, contour.name))
+    crossings = [Crossing(c.contours, c.point, (new_index[c.contours[0]][c.vertices[0]],
+                                                new_index[c.contours[1]][c.vertices[1]]))
+                 for c in structure.crossings]
+    return Structure(contours, crossings, structure.touches)

@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 
+MIN_SPACING = 1e-3   # mm: the finest resampling; finer would make millions of points
+
 
 def edges_of(points, closed):
     """Edge vectors, including the closing edge of a loop."""

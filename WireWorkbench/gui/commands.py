@@ -148,9 +148,10 @@ class SolveLayering(TaskPanelCommand):
 
     def chosen(self):
         from ..features.base import is_type
-        structures = [o for o in Gui.Selection.getSelection() if is_type(o, "WireWB::Structure")]
+        from ..features.structure import Structure
+        structures = [o for o in Gui.Selection.getSelection() if is_type(o, Structure.TYPE)]
         if not structures and App.ActiveDocument is not None:
-            structures = [o for o in App.ActiveDocument.Objects if is_type(o, "WireWB::Structure")]
+            structures = [o for o in App.ActiveDocument.Objects if is_type(o, Structure.TYPE)]
         return structures[0] if len(structures) == 1 else None
 
     def panel(self, chosen):

@@ -79,7 +79,7 @@ class LayeringTaskPanel:
         finally:
             self.running = False
         from .view_providers import color_crossings_by_top
-        color_crossings_by_top(self.structure.Group)
+        color_crossings_by_top(assembly, self.structure.Group)
         for line in assembly.Report:
             App.Console.PrintMessage("WireWorkbench: %s\n" % line)
         Gui.Control.closeDialog()

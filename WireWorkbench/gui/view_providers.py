@@ -129,14 +129,11 @@ class ViewProviderAssemblyStep(BaseViewProvider):
         vobj.PointSize = 2.0
 
 
-def color_crossings_by_top(crossings):
+def color_crossings_by_top(assembly, crossings):
     """A crossing point takes the colour of the step whose wire lies on top; inactive ones grey."""
-    step_of = {}
+    step_of = {step.Contour.Name: (step.Step, step.StepCount) for step in assembly.Group}
     for crossing in crossings:
         top = getattr(crossing, "Top", None)
-        for parent in (top.InList if top is not None else []):
-            if getattr(getattr(parent, "Proxy", None), "TYPE", "") == "WireWB::AssemblyStep":
-                step_of[top.Name] = (parent.Step, parent.StepCount)
-        color = step_color(*step_of[top.Name]) if top is not None and top.Name in step_of else (0.6, 0.6, 0.6)
-        crossing.ViewObject.PointColor = color
+        on_top = top is not None and top.Name in step_of
+        crossing.ViewObject.PointColor = step_color(*step_of[top.Name]) if on_top else (0.6, 0.6, 0.6)
         crossing.ViewObject.PointSize = 12.0 if top is not None else 7.0

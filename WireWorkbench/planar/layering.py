@@ -459,6 +459,17 @@ def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAUL
     return _result(structure, model, best, search, options, optimal, tried, start, stranded)
 
 
+def solve_for_material(structure, material, friction=None, window_mm=None, progress=None,
+                       max_lps=DEFAULT_MAX_LPS):
+    """solve_layering with the wire material's friction and V window unless given.
+
+    Returns (LayeringResult, friction used, window used in mm).
+    """
+    friction = material.friction if friction is None else float(friction)
+    window_mm = contact.default_window_mm(material) if window_mm is None else window_mm
+    return solve_layering(structure, friction, window_mm, progress, max_lps), friction, window_mm
+
+
 def _result(structure, model, best, search, options, optimal, tried, start, stranded):
     complete = best is not None and not stranded
     chosen = best if best is not None else search.deepest
