@@ -24,6 +24,7 @@ import time
 import numpy as np
 
 from WireWorkbench.errors import WireWBError
+from WireWorkbench.geometry.vectors import diagonal
 from WireWorkbench.planar import contact, layering
 from WireWorkbench.planar.generate import TABLE2_SIZES, general_planes, table2_structure
 from WireWorkbench.planar.stability import stable_by_basis, stable_by_single_lp
@@ -100,7 +101,6 @@ def real_mesh_rows(rng):
     try:
         from WireWorkbench.cad.shapes import load_shape_file
         from WireWorkbench.cad.slicing import slice_shape_file
-        from WireWorkbench.cli.planar_cmd import select_contours
     except ImportError as exc:
         print("real meshes skipped: %s" % exc)
         return []
@@ -116,11 +116,11 @@ def real_mesh_rows(rng):
             print("real meshes skipped: %s" % exc)
             return rows
         low, high = points.min(axis=0), points.max(axis=0)
-        size = float(np.linalg.norm(high - low))
+        size = diagonal(points)
         structure = slice_shape_file(path, general_planes(low, high, count), spacing=size / 100).structure
         window = size / 30
         first = layering.solve_layering(structure, FRICTION, window)
-        kept = select_contours(structure, sorted(first.assembly_order or first.partial_order))
+        kept = structure.subset(sorted(first.assembly_order or first.partial_order))
         row = measure("%s, %d planes" % (file_name, count), kept, window, rng,
                       PAPER_SECONDS.get(paper_name))
         row["sliced"] = "%d contours, %d crossings" % (len(structure.contours), len(structure.crossings))

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import shared_path
 from WireWorkbench.cli import main
-from WireWorkbench.cli.planar_cmd import demo_stage, parse_contour_ids, planar_report, select_contours
+from WireWorkbench.cli.planar_cmd import demo_stage, parse_contour_ids, planar_report
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
 from WireWorkbench.planar.contact import CONFIGURATIONS
@@ -52,7 +52,7 @@ def test_contour_selection_and_its_errors():
     assert sorted(report["assembly_order"]) == [1, 2] and len(report["crossings"]) == 2
     assert parse_contour_ids("3, 1,2") == [3, 1, 2]
     with pytest.raises(WireWBError, match="no contour 7; the structure has contours 1, 2, 3"):
-        select_contours(structure, [1, 7])
+        structure.subset([1, 7])
     with pytest.raises(WireWBError, match="separated by commas"):
         parse_contour_ids("1;2")
     with pytest.raises(WireWBError, match="names no contour"):

@@ -16,7 +16,8 @@ from ..errors import WireWBError
 from ..geometry import polyline
 from ..geometry.crossings import build_structure, resample_structure
 from ..geometry.planes import check_distinct
-from ..geometry.slicing import Loop, format_vector, mesh_edges_report, section_mesh
+from ..geometry.slicing import Loop, mesh_edges_report, section_mesh
+from ..geometry.vectors import diagonal, format_vector
 from ..geometry.structure import Contour, Structure
 from .freecad_env import import_freecad
 from .shapes import load_shape_file
@@ -110,10 +111,7 @@ def crossing_tolerance(kind, size, deflection=DEFAULT_DEFLECTION):
 
 
 def shape_size(kind, data):
-    if kind == "mesh":
-        pts = data[0]
-        return float(np.linalg.norm(pts.max(axis=0) - pts.min(axis=0)))
-    return float(data.BoundBox.DiagonalLength)
+    return diagonal(data[0]) if kind == "mesh" else float(data.BoundBox.DiagonalLength)
 
 
 def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEFAULT_DEFLECTION,

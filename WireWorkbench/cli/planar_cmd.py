@@ -9,18 +9,14 @@ import os
 import sys
 import time
 
-import numpy as np
-
 from ..errors import WireWBError
-from ..geometry.structure import Structure
-from ..planar import contact, layering
-from ..planar.stability import gravity_load, stable_by_basis, stable_under_load
+from ..planar import layering
+from ..planar import verification as verification_of
 from ..profiles import load_material
 from ..fileio import write_json
 from .slice_cmd import add_shape_arguments
 
 DEFAULT_MATERIAL = "steel-3mm"
-SMALL_SHAPE_DIAMETERS = 30     # below this size, in wire diameters, a shape is too small to build
 
 
 def add_parser(subparsers):
@@ -56,65 +52,17 @@ def parse_contour_ids(text):
     return ids
 
 
-def select_contours(structure, contour_ids):
-    """The sub-structure of the named contours and the crossings among them."""
-    if contour_ids is None:
-        return structure
-    known = {c.id for c in structure.contours}
-    unknown = [cid for cid in contour_ids if cid not in known]
-    if unknown:
-        raise WireWBError("no contour %s; the structure has contours %s"
-                          % (", ".join(map(str, unknown)), ", ".join(map(str, sorted(known)))))
-    chosen = set(contour_ids)
-    return Structure([c for c in structure.contours if c.id in chosen],
-                     [x for x in structure.crossings if set(x.contours) <= chosen],
-                     [t for t in structure.touches if set(t["contours"]) <= chosen])
-
-
 def layer_structure(structure, material, contour_ids=None, friction=None, window_mm=None,
                     progress=None):
-    """(selected structure, LayeringResult, friction, window) for a Structure and a Material."""
-    selected = select_contours(structure, contour_ids)
+    """(LayeringResult, friction, window) for the named contours of a Structure and a Material."""
+    selected = structure.subset(contour_ids)
     result, friction, window_mm = layering.solve_for_material(selected, material, friction, window_mm,
                                                               progress)
-    return selected, result, friction, window_mm
-
-
-def verify_steps(result, friction, window_mm):
-    """Re-run the paper's basis test on every step of the order (the partial order when
-    nothing is stable), on the realized geometry's own pyramids."""
-    start = time.perf_counter()
-    model = contact.contact_model(result.structure, friction, window_mm)
-    signs = [contact.SIGN_OF_CONFIGURATION[d.configuration] for d in result.crossings]
-    position = {cid: k for k, cid in enumerate(model.contour_ids)}
-    order = result.assembly_order if result.stable else result.partial_order
-    steps = []
-    for count in range(2, len(order) + 1):
-        wires = [position[cid] for cid in order[:count]]
-        forces_only = count == 2
-        answer = stable_by_basis(model.matrix(signs, wires, forces_only, realized=False),
-                                 count, forces_only)
-        steps.append({"contours": order[:count], "forces_only": forces_only,
-                      "stable": answer.stable, "lps": answer.lps, "conditioning": answer.conditioning})
-    return {"order": "assembly_order" if result.stable else "partial_order", "steps": steps,
-            "all_stable": bool(steps) and all(s["stable"] for s in steps),
-            "seconds": time.perf_counter() - start}, model, signs
-
-
-def gravity_check(result, material, model, signs):
-    """LP (1) for the wires' weight, the first wire of the order standing on the table."""
-    if not result.assembly_order:
-        return None
-    grounded = model.contour_ids.index(result.assembly_order[0])
-    load = gravity_load(result.structure, material, model.reference)
-    answer = stable_under_load(model.matrix(signs, realized=False), load, grounded=[grounded])
-    return {"grounded": result.assembly_order[0], "stable": answer.stable,
-            "weight_N": float(np.linalg.norm(load.reshape(-1, 6)[:, :3], axis=1).sum()),
-            "contact_force_sum_N": answer.total if answer.stable else None}
+    return result, friction, window_mm
 
 
 def report_of(result, material, friction, window_mm):
-    verification, model, signs = verify_steps(result, friction, window_mm)
+    verification, model, signs = verification_of.verify_steps(result, friction, window_mm)
     report = {
         "stable": result.stable,
         "assembly_order": result.assembly_order,
@@ -126,9 +74,9 @@ def report_of(result, material, friction, window_mm):
         "material": {"name": material.name, "friction": friction},
         "window_mm": window_mm,
         "verification": {k: verification[k] for k in ("order", "steps", "all_stable")},
-        "gravity": gravity_check(result, material, model, signs),
+        "gravity": verification_of.gravity_check(result, material, model, signs),
     }
-    report["warnings"] = scale_warnings(result.structure, material)
+    report["warnings"] = verification_of.scale_warnings(result.structure, material)
     if not result.stable:
         report["partial_order"] = result.partial_order
         report["blocking_wires"] = result.blocking_wires
@@ -139,21 +87,9 @@ def report_of(result, material, friction, window_mm):
     return report
 
 
-def scale_warnings(structure, material):
-    """The paper's advice for small models: scale up when the wire is large beside the shape."""
-    points = np.vstack([c.points for c in structure.contours])
-    size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
-    if size < SMALL_SHAPE_DIAMETERS * material.diameter_mm:
-        return ["the shape is %.3g mm across, only %.1f diameters of %s wire: bends and contacts "
-                "cannot be made at this scale; scale the shape up (at least %.0f mm)"
-                % (size, size / material.diameter_mm, material.name,
-                   SMALL_SHAPE_DIAMETERS * material.diameter_mm)]
-    return []
-
-
 def planar_report(structure, material, contour_ids=None, progress=None):
     """The report.json dictionary for a Structure (the CLI's logic without files)."""
-    _, result, friction, window_mm = layer_structure(structure, material, contour_ids,
+    result, friction, window_mm = layer_structure(structure, material, contour_ids,
                                                      progress=progress)
     return report_of(result, material, friction, window_mm)
 
@@ -188,7 +124,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     start = time.perf_counter()
     sliced = slice_shape_file(shape_file, planes, spacing)
     slicing_seconds = time.perf_counter() - start
-    _, result, friction, window_mm = layer_structure(
+    result, friction, window_mm = layer_structure(
         sliced.structure, material, contour_ids, friction, window_mm, progress)
     report = report_of(result, material, friction, window_mm)
     report["timings"]["slicing"] = slicing_seconds

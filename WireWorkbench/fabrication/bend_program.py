@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, asdict
 import numpy as np
 
 from ..errors import WireWBError
+from ..geometry.vectors import rotation_matrix
 
 FORMAT = "wirewb-bend-program"
 VERSION = 1
@@ -147,14 +148,6 @@ def save(program, path):
         handle.write("\n")
 
 
-def _rotation(axis, angle_rad):
-    """Rotation matrix about a unit axis (Rodrigues)."""
-    x, y, z = axis
-    c, s = math.cos(angle_rad), math.sin(angle_rad)
-    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    return np.eye(3) + s * k + (1 - c) * (k @ k)
-
-
 @dataclass
 class Replay:
     points: np.ndarray     # (n, 3) polyline of the wire's centre line, arcs sampled
@@ -179,9 +172,9 @@ def replay(program_or_steps, arc_step_deg=2.0):
             position = position + step.length * heading
             points.append(position.copy())
         elif step.op == "bend":
-            heading = _rotation(normal, math.radians(step.angle)) @ heading
+            heading = rotation_matrix(normal, math.radians(step.angle)) @ heading
         elif step.op == "rotate":
-            normal = _rotation(heading, math.radians(step.angle)) @ normal
+            normal = rotation_matrix(heading, math.radians(step.angle)) @ normal
         elif step.op == "arc":
             turn = math.radians(step.angle)
             pieces = max(1, int(math.ceil(abs(step.angle) / arc_step_deg)))
@@ -194,10 +187,10 @@ def replay(program_or_steps, arc_step_deg=2.0):
                 centre = position + radius * side
                 start = position - centre
                 for k in range(1, pieces + 1):
-                    rot = _rotation(normal, turn * k / pieces)
+                    rot = rotation_matrix(normal, turn * k / pieces)
                     points.append(centre + rot @ start)
                 position = points[-1].copy()
-                heading = _rotation(normal, turn) @ heading
+                heading = rotation_matrix(normal, turn) @ heading
         vertices.append(len(points) - 1)
         frames.append((heading.copy(), normal.copy()))
     return Replay(np.array(points), vertices, frames)

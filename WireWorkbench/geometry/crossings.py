@@ -14,16 +14,14 @@ import numpy as np
 
 from ..errors import WireWBError
 from .polyline import MIN_SPACING, distance_to_polyline, resample
+from .vectors import diagonal
 from .structure import Contour, Crossing, Structure
 
 
 def plane_crossings(contour, plane):
     """Points where a contour passes through a plane: (edge index, fraction, point) arrays."""
     points = contour.points
-    d = plane.signed_distance(points)
-    # a vertex within rounding of the plane is on it (placements carry float noise), as in slicing
-    size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
-    d = np.where(np.abs(d) <= 1e-12 * max(size, 1.0), 0.0, d)
+    d = plane.signed_distance(points, snap_size=diagonal(points))   # placements carry float noise
     n = len(points)
     starts = np.arange(n if contour.closed else n - 1)
     ends = (starts + 1) % n
@@ -39,11 +37,6 @@ def plane_crossings(contour, plane):
     return idx, t, p
 
 
-def _planes_sine(pa, pb):
-    """Sine of the angle between two planes: 0 when they are parallel."""
-    return float(np.linalg.norm(np.cross(pa.normal, pb.normal)))
-
-
 def find_crossings(contours, tolerance, touch_tolerance=None):
     """All crossings between contours on different planes.
 
@@ -54,7 +47,7 @@ def find_crossings(contours, tolerance, touch_tolerance=None):
     found, touches = [], []
     for i, ca in enumerate(contours):
         for cb in contours[i + 1:]:
-            if _planes_sine(ca.plane, cb.plane) < 1e-9:
+            if ca.plane.is_parallel(cb.plane):
                 continue  # parallel planes: loops of one plane never cross each other
             ia, ta, qa = plane_crossings(ca, cb.plane)
             ib, tb, qb = plane_crossings(cb, ca.plane)
@@ -120,7 +113,7 @@ def insert_plane_crossings(contour, planes, snap):
     """
     inserts = []
     for plane in planes:
-        if _planes_sine(contour.plane, plane) < 1e-9:
+        if contour.plane.is_parallel(plane):
             continue
         edges, fractions, points = plane_crossings(contour, plane)
         inserts.extend((int(e), float(t), p, len(inserts)) for e, t, p in zip(edges, fractions, points))
@@ -151,8 +144,7 @@ def build_structure(contours, tolerance, touch_tolerance=None):
 
 
 def _size(contours):
-    allp = np.vstack([c.points for c in contours])
-    return max(float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0))), 1.0)
+    return max(diagonal(np.vstack([c.points for c in contours])), 1.0)
 
 
 def resample_structure(structure, spacing):

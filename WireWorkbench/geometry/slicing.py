@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import WireWBError
+from .vectors import diagonal, format_vector
 
 
 @dataclass
@@ -111,11 +112,8 @@ def section_mesh(points, triangles, plane, intersect=None, scale=None):
     """
     points = np.asarray(points, dtype=float)
     triangles = np.asarray(triangles, dtype=np.int64)
-    distances = plane.signed_distance(points)
-    if scale is None:
-        scale = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
-    # snap vertices within rounding of the plane onto it, so they become vertex nodes
-    distances = np.where(np.abs(distances) <= 1e-12 * max(scale, 1.0), 0.0, distances)
+    # vertices within rounding of the plane are on it, so they become vertex nodes
+    distances = plane.signed_distance(points, snap_size=diagonal(points) if scale is None else scale)
     if distances.min() > 0 or distances.max() < 0:
         raise WireWBError("the plane through %s with normal %s misses the shape "
                           "(signed distances from %.4g to %.4g mm)"
@@ -134,6 +132,3 @@ def section_mesh(points, triangles, plane, intersect=None, scale=None):
         loops.append(Loop(node_points[chain], closed))
     return loops
 
-
-def format_vector(vector):
-    return "(%s)" % ", ".join("%.4g" % v for v in vector)

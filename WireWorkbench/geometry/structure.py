@@ -8,6 +8,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import WireWBError
+
 
 @dataclass
 class Plane:
@@ -19,8 +21,16 @@ class Plane:
         normal = np.asarray(self.normal, dtype=float)
         self.normal = normal / np.linalg.norm(normal)
 
-    def signed_distance(self, points):
-        return (np.asarray(points, dtype=float) - self.origin) @ self.normal
+    def signed_distance(self, points, snap_size=None):
+        """Signed distances; with snap_size (the shape's size, mm), those within rounding
+        of the plane are exactly 0, so points that lie on it count as on it."""
+        distances = (np.asarray(points, dtype=float) - self.origin) @ self.normal
+        if snap_size is None:
+            return distances
+        return np.where(np.abs(distances) <= 1e-12 * max(snap_size, 1.0), 0.0, distances)
+
+    def is_parallel(self, other):
+        return float(np.linalg.norm(np.cross(self.normal, other.normal))) < 1e-9
 
     def to_json(self):
         return {"origin": self.origin.tolist(), "normal": self.normal.tolist()}
@@ -56,6 +66,20 @@ class Structure:
     crossings: list
     touches: list = field(default_factory=list)   # near misses reported, not counted
 
+    def subset(self, contour_ids):
+        """The sub-structure of the named contours (None: all) and the crossings among them."""
+        if contour_ids is None:
+            return self
+        known = {c.id for c in self.contours}
+        unknown = [cid for cid in contour_ids if cid not in known]
+        if unknown:
+            raise WireWBError("no contour %s; the structure has contours %s"
+                              % (", ".join(map(str, unknown)), ", ".join(map(str, sorted(known)))))
+        chosen = set(contour_ids)
+        return Structure([c for c in self.contours if c.id in chosen],
+                         [x for x in self.crossings if set(x.contours) <= chosen],
+                         [t for t in self.touches if set(t["contours"]) <= chosen])
+
     def contour(self, contour_id):
         for contour in self.contours:
             if contour.id == contour_id:
@@ -67,12 +91,3 @@ class Structure:
                 "contours": [c.to_json() for c in self.contours],
                 "crossings": [c.to_json() for c in self.crossings],
                 "touches": self.touches}
-
-
-def structure_from_json(data):
-    contours = [Contour(int(c["id"]), Plane(c["plane"]["origin"], c["plane"]["normal"]),
-                        np.asarray(c["points"], dtype=float), bool(c.get("closed", True)))
-                for c in data["contours"]]
-    crossings = [Crossing(tuple(x["contours"]), np.asarray(x["point"], dtype=float),
-                          tuple(x["vertices"])) for x in data["crossings"]]
-    return Structure(contours, crossings, data.get("touches", []))

@@ -38,6 +38,7 @@ Choices this module makes, which the paper leaves open:
 """
 from dataclasses import dataclass
 
+import functools
 import math
 
 import numpy as np
@@ -148,13 +149,11 @@ class WireSide:
 
 @dataclass
 class CrossingContact:
-    index: int
     contours: tuple            # (a, b) contour ids
     point: np.ndarray          # x_c, mm
     line: np.ndarray           # t: intersection line of the planes, away from the centroid
     sides: tuple               # (WireSide of a, WireSide of b)
     pyramid: np.ndarray        # (4, 3) force on a for "b-over-a" after realization
-    input_pyramid: np.ndarray  # (4, 3) the same from the input geometry
 
     def desired_bisectors(self, configuration):
         """(h*_a, h*_b): each V opens toward the other wire along t."""
@@ -188,15 +187,17 @@ class ContactModel:
     contour_ids: list          # wire k of M's rows is contour_ids[k]
     crossings: list            # CrossingContact per structure crossing, same order
     reference: np.ndarray      # torque reference x_0, m
-    friction: float            # mu
-    widening: float            # alpha(mu), rad
-    window_mm: float
     columns: np.ndarray        # (6P, 4C): M with every crossing "b-over-a"
     input_columns: np.ndarray  # (6P, 4C): the same with the input geometry's pyramids
 
     @property
     def wire_count(self):
         return len(self.contour_ids)
+
+    @functools.cached_property
+    def pairs(self):
+        """(C, 2) wire positions of each crossing's two wires."""
+        return np.array([[c.sides[0].wire, c.sides[1].wire] for c in self.crossings], dtype=int).reshape(-1, 2)
 
     def matrix(self, signs, wires=None, forces_only=False, realized=True):
         """M for per-crossing signs (+1 "b-over-a", -1 "a-over-b", 0 null) restricted to
@@ -205,7 +206,7 @@ class ContactModel:
         wires = range(self.wire_count) if wires is None else sorted(wires)
         inside = np.zeros(self.wire_count, dtype=bool)
         inside[list(wires)] = True
-        pairs = np.array([[c.sides[0].wire, c.sides[1].wire] for c in self.crossings], dtype=int)
+        pairs = self.pairs
         active = (signs != 0) & inside[pairs[:, 0]] & inside[pairs[:, 1]] if len(pairs) else signs != 0
         columns = np.repeat(active, 4)
         dof = 3 if forces_only else 6
@@ -252,7 +253,7 @@ def _wire_side(structure, wire, vertex, crossing_vertices, window_mm):
 
 def _crossing_line(normal_a, normal_b, point, centroid):
     line = np.cross(normal_a, normal_b)
-    if np.linalg.norm(line) < 1e-9:
+    if np.linalg.norm(line) < 1e-9:   # as Plane.is_parallel
         raise WireWBError("a crossing joins two contours on parallel planes; "
                           "check the structure's crossings")
     line = _unit(line)
@@ -303,14 +304,13 @@ def contact_model(structure, friction, window_mm):
                                   line, widening)
         input_pyramid = contact_pyramid(sides[0].edges, sides[0].normal, sides[1].edges,
                                         sides[1].normal, line, widening)
-        contact = CrossingContact(index, (a, b), point, line, sides, pyramid, input_pyramid)
+        contact = CrossingContact((a, b), point, line, sides, pyramid)
         crossings.append(contact)
         point_m = mm_to_m(point)
         blocks.append(_column_block(pyramid, point_m, reference, sides[0].wire, sides[1].wire, len(ids)))
         input_blocks.append(_column_block(input_pyramid, point_m, reference, sides[0].wire,
                                           sides[1].wire, len(ids)))
-    return ContactModel(ids, crossings, reference, float(friction), widening, float(window_mm),
-                        np.hstack(blocks), np.hstack(input_blocks))
+    return ContactModel(ids, crossings, reference, np.hstack(blocks), np.hstack(input_blocks))
 
 
 def default_window_mm(material):

@@ -56,9 +56,10 @@ from scipy.optimize import linprog
 
 from ..errors import WireWBError
 from ..geometry.structure import Contour, Structure
+from ..geometry.vectors import rotation_matrix
 from ..units import mm_to_m
 from . import contact
-from .stability import equilibrated, equilibrium_dimension, matrix_rank, stable_by_single_lp
+from .stability import equilibrated, matrix_rank, spans_equilibrium, stable_by_single_lp
 
 MODIFICATION_TOLERANCE_DEG = 0.5   # bisector turns below this are left alone ("none")
 DEFAULT_MAX_LPS = 5000             # per bound level; beyond it the level counts as not found
@@ -138,8 +139,7 @@ class _Search:
         self.lps = 0
         self.truncated = False          # some child list was cut (MAX_FREE_CROSSINGS)
         self.deepest = _Solution([], np.zeros(len(model.crossings), dtype=int))
-        pairs = np.array([[c.sides[0].wire, c.sides[1].wire] for c in model.crossings])
-        self.pairs = pairs
+        self.pairs = model.pairs
         self.fraction = 0.0
         # the resultant of each crossing's pyramid per wire, torques per unit length
         lever = max(float(np.sqrt(np.mean(np.sum(
@@ -269,8 +269,8 @@ class _Search:
         (necessary at every bound; a rank does not depend on orientations)."""
         active = np.array([1 if a else 0 for a in self.admissible])
         forces_only = len(self.wires) == 2
-        rank = matrix_rank(equilibrated(self.model.matrix(active, self.wires, forces_only)))
-        return rank >= equilibrium_dimension(len(self.wires), forces_only)
+        return spans_equilibrium(self.model.matrix(active, self.wires, forces_only), len(self.wires),
+                                 forces_only)
 
     def inside_core(self, crossing):
         return crossing.sides[0].wire in self.core_set and crossing.sides[1].wire in self.core_set
@@ -280,9 +280,8 @@ class _Search:
         active = np.abs(signs)
         rank_key = (wires, active.tobytes())
         if rank_key not in self.rank_ok:
-            matrix = self.model.matrix(active, wires, forces_only)
-            self.rank_ok[rank_key] = matrix_rank(equilibrated(matrix)) >= \
-                equilibrium_dimension(len(wires), forces_only)
+            self.rank_ok[rank_key] = spans_equilibrium(self.model.matrix(active, wires, forces_only),
+                                                       len(wires), forces_only)
         if not self.rank_ok[rank_key]:
             return False
         if self.lps >= self.budget:
@@ -338,10 +337,7 @@ def _side_transform(side, desired):
     reflection = np.eye(3) - 2.0 * np.outer(bisector, bisector) if inverted else np.eye(3)
     start = -bisector if inverted else bisector
     turn = float(np.arctan2(np.dot(np.cross(start, desired), side.normal), np.dot(start, desired)))
-    n = side.normal
-    cross = np.array([[0, -n[2], n[1]], [n[2], 0, -n[0]], [-n[1], n[0], 0]])
-    rotation = np.eye(3) + np.sin(turn) * cross + (1 - np.cos(turn)) * cross @ cross
-    return rotation @ reflection, inverted, turn
+    return rotation_matrix(side.normal, turn) @ reflection, inverted, turn
 
 
 def _needs_change(inverted, turn):

@@ -91,6 +91,11 @@ def matrix_rank(matrix):
     return _rank(_singular_values(matrix))
 
 
+def spans_equilibrium(matrix, wire_count, forces_only=False):
+    """rank(M) reaches dim S: necessary for stability, whatever the LP says."""
+    return matrix_rank(equilibrated(matrix)) >= equilibrium_dimension(wire_count, forces_only)
+
+
 def _singular_values(matrix):
     return np.linalg.svd(matrix, compute_uv=False) if matrix.size else np.zeros(0)
 

@@ -1,0 +1,21 @@
+"""Small vector helpers shared by every pure module."""
+import math
+
+import numpy as np
+
+
+def rotation_matrix(axis, angle_rad):
+    """Rotation about a unit axis by an angle (Rodrigues' formula)."""
+    x, y, z = axis
+    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
+    return np.eye(3) + math.sin(angle_rad) * k + (1 - math.cos(angle_rad)) * (k @ k)
+
+
+def diagonal(points):
+    """Length of the diagonal of the points' axis-aligned bounding box."""
+    points = np.asarray(points, dtype=float)
+    return float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
+
+
+def format_vector(vector):
+    return "(%s)" % ", ".join("%.4g" % v for v in vector)
