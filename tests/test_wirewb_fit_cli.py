@@ -114,11 +114,13 @@ def test_fcstd_wire_is_fitted_and_rebuilt_as_a_part_wire(tmp_path, freecad):
     assert [s["type"] for s in data["segments"]] == ["line", "arc", "line"]
     assert data["segments"][1]["radius"] == pytest.approx(30.0, abs=0.05)
 
-    from WireWorkbench.cad.wires import fit_shape
+    from WireWorkbench.cad.wires import fitted_wire, shape_polyline
+    from WireWorkbench.tuneit.fitting import fit_wire
     source = Part.Wire([Part.LineSegment(V(0, 0, 0), V(100, 0, 0)).toShape(),
                         Part.Arc(V(100, 0, 0), V(130, 30, 0), V(100, 60, 0)).toShape(),
                         Part.LineSegment(V(100, 60, 0), V(0, 60, 0)).toShape()])
-    result, wire = fit_shape(source)
+    result = fit_wire(*shape_polyline(source))
+    wire = fitted_wire(result.segments)
     assert isinstance(wire, Part.Wire) and len(wire.Edges) == 3
     assert wire.Length == pytest.approx(sum(s.length for s in result.segments), rel=1e-9)
     assert [type(e.Curve).__name__ for e in wire.Edges] == ["Line", "Circle", "Line"]

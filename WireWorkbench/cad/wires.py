@@ -5,10 +5,8 @@
 - ``document_polyline(path)``: the same for the one wire of an .FCStd file,
   leaving the file as it was;
 - ``fitted_wire(segments)``: a Part wire of line and arc edges from the
-  segments of tuneit.fitting.fit_wire, for the fitted-wire document object;
-- ``fit_shape(shape, ...)``: both ends at once, for a feature's ``execute``.
+  segments of tuneit.fitting.fit_wire, for the fitted-wire document object.
 """
-import math
 
 import numpy as np
 
@@ -80,14 +78,6 @@ def _vector(values):
     return FreeCAD.Vector(*[float(v) for v in values])
 
 
-def arc_midpoint(segment):
-    """The point halfway along a fitted arc segment."""
-    half = math.radians(segment.sweep_deg) / 2.0
-    inward = (segment.centre - segment.start) / segment.radius
-    return segment.centre + segment.radius * (-math.cos(half) * inward
-                                              + math.sin(half) * segment.tangent_in)
-
-
 def fitted_wire(segments):
     """A Part.Wire of the fitted chain: a line edge per line, a circle arc per arc."""
     Part = _part()
@@ -96,16 +86,9 @@ def fitted_wire(segments):
         if seg.kind == "line":
             edges.append(Part.LineSegment(_vector(seg.start), _vector(seg.end)).toShape())
         else:
-            edges.append(Part.Arc(_vector(seg.start), _vector(arc_midpoint(seg)),
+            edges.append(Part.Arc(_vector(seg.start), _vector(seg.midpoint()),
                                   _vector(seg.end)).toShape())
     if not edges:
         raise WireWBError("the fitted chain is empty")
     return Part.Wire(edges)
 
-
-def fit_shape(shape, machine="tuneit-desktop", eps=0.6, method="dp", progress=None):
-    """Fit the one wire of a shape: (FitResult, Part.Wire of the fitted chain)."""
-    from ..tuneit.fitting import fit_wire
-    points, closed = shape_polyline(shape)
-    result = fit_wire(points, closed, machine, eps, method, progress=progress)
-    return result, fitted_wire(result.segments)

@@ -1,6 +1,7 @@
 """wirewb fit: fit a wire with fabricable lines and arcs (Tune-It section 4)."""
 import os
 
+from .. import ROOT
 from ..errors import WireWBError
 from ..fileio import write_json
 
@@ -54,19 +55,18 @@ def load_wire(path, index=None):
 def fit_file(path, machine="tuneit-desktop", eps=0.6, method="dp", wire=None, scale=1.0,
              material="steel-3mm"):
     """Read, fit and return the FitResult of one wire of a file."""
-    from ..profiles import load_machine, load_material
+    from ..profiles import load_material
     from ..tuneit.fitting import fit_wire
     if not scale > 0:
         raise WireWBError("--scale must be positive, got %g" % scale)
     points, closed, name = load_wire(path, wire)
     wire_material = load_material(material)
-    return fit_wire(points * scale, closed, load_machine(machine), eps, method,
+    return fit_wire(points * scale, closed, machine, eps, method,
                     material=wire_material.name, diameter=wire_material.diameter_mm,
                     name=name or os.path.basename(path))
 
 
-EXAMPLE_CURVE = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
-    os.path.abspath(__file__)))), "examples", "curves", "heart.svg")
+EXAMPLE_CURVE = os.path.join(ROOT, "examples", "curves", "heart.svg")
 
 
 def demo_stage(out_dir, results):

@@ -28,6 +28,11 @@ class Step:
     angle: float = 0.0    # degrees, for bend, rotate and arc
     method: str = "interpolated"  # arcs only
 
+    @property
+    def radius(self):
+        """Radius (mm) of an arc step; infinite when it does not turn."""
+        return self.length / abs(math.radians(self.angle)) if self.angle else math.inf
+
     def to_json(self):
         if self.op == "feed":
             return {"op": "feed", "length": self.length}
@@ -36,6 +41,11 @@ class Step:
         if self.op == "arc":
             return {"op": "arc", "length": self.length, "angle": self.angle, "method": self.method}
         return {"op": "cut"}
+
+
+def strike_count(length, increment):
+    """Strikes of a strike-bent arc: one per L_in of its length (Tune-It 3.1)."""
+    return int(math.ceil(length / increment - 1e-9))
 
 
 @dataclass
@@ -142,12 +152,6 @@ def load(path):
     return from_json(data, source=path)
 
 
-def save(program, path):
-    with open(path, "w", encoding="utf-8") as handle:
-        json.dump(program.to_json(), handle, indent=1)
-        handle.write("\n")
-
-
 @dataclass
 class Replay:
     points: np.ndarray     # (n, 3) polyline of the wire's centre line, arcs sampled
@@ -182,7 +186,7 @@ def replay(program_or_steps, arc_step_deg=2.0):
                 position = position + step.length * heading
                 points.append(position.copy())
             else:
-                radius = step.length / abs(turn)
+                radius = step.radius
                 side = np.cross(normal, heading) * math.copysign(1.0, turn)
                 centre = position + radius * side
                 start = position - centre

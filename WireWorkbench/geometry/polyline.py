@@ -17,16 +17,19 @@ def length(points, closed):
     return float(np.linalg.norm(edges_of(points, closed), axis=1).sum())
 
 
+def segment_distances(points, starts, ends):
+    """Distances (S, Q) of points (Q, 3) to each segment starts (S, 3) -> ends (S, 3)."""
+    direction = ends - starts
+    length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)   # a point-like segment
+    rel = points[None, :, :] - starts[:, None, :]
+    along = np.clip(np.einsum("sqk,sk->sq", rel, direction) / length2[:, None], 0.0, 1.0)
+    foot = starts[:, None, :] + along[..., None] * direction[:, None, :]
+    return np.linalg.norm(points[None, :, :] - foot, axis=-1)
+
+
 def point_segment_distance(queries, starts, ends):
     """Distance from each query (q, 3) to the nearest of the segments (s, 3)-(s, 3)."""
-    queries = np.atleast_2d(queries)
-    direction = ends - starts
-    denom = np.einsum("ij,ij->i", direction, direction)
-    denom = np.where(denom > 0, denom, 1.0)
-    rel = queries[:, None, :] - starts[None, :, :]
-    t = np.clip(np.einsum("qsj,sj->qs", rel, direction) / denom, 0.0, 1.0)
-    nearest = starts[None] + t[..., None] * direction[None]
-    return np.linalg.norm(queries[:, None, :] - nearest, axis=2).min(axis=1)
+    return segment_distances(np.atleast_2d(queries), starts, ends).min(axis=0)
 
 
 def distance_to_polyline(queries, points, closed):

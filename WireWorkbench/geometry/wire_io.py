@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import WireWBError
+from . import polyline
 
 SVG_SPACING_MM = 2.0        # sampling step along SVG curves
 BSPLINE_SAMPLES_PER_SPAN = 4
@@ -30,8 +31,7 @@ class Wire:
     name: str = ""
 
     def length(self):
-        ring = np.vstack([self.points, self.points[:1]]) if self.closed else self.points
-        return float(np.linalg.norm(np.diff(ring, axis=0), axis=1).sum())
+        return polyline.length(self.points, self.closed)
 
 
 def _wire(points, name, closed=None):

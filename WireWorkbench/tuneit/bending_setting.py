@@ -74,6 +74,14 @@ class Segment:
     method: str = ""           # arcs: interpolated or strike
     strikes: int = 0           # strike-bent arcs: number of L_in strikes
 
+    def midpoint(self):
+        """The point halfway along the segment (on the arc for an arc)."""
+        if self.kind == "line":
+            return 0.5 * (self.start + self.end)
+        half = math.radians(self.sweep_deg) / 2.0
+        inward = (self.centre - self.start) / self.radius
+        return self.centre + self.radius * (-math.cos(half) * inward + math.sin(half) * self.tangent_in)
+
     def to_json(self):
         data = {"type": self.kind, "start": _list(self.start), "end": _list(self.end),
                 "length": self.length, "radius": None, "center": None, "error": self.error}

@@ -14,10 +14,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import WireWBError
+from ..fabrication.bend_program import replay
+from ..geometry.polyline import point_segment_distance
 from . import segmentation
 from .bending_setting import (TANGENT_TOLERANCE_DEG, BendingMachine, Placement, bend_angles,
                               bend_program, violations)
-from .primitives import line_errors, point_segment_distance
+from .primitives import line_errors
 
 METHODS = ("dp", "baseline")
 CUSP_DEG = 179.0   # a turn sharper than this doubles the wire back on itself
@@ -35,9 +37,8 @@ class FitResult:
     eps: float
     machine: str
     max_edge: float                 # mm: input edges were split to at most this
-    problems: list = field(default_factory=list)   # constraints broken (baseline only)
+    problems: list = field(default_factory=list)   # constraints broken (the baseline's)
     timings: dict = field(default_factory=dict)
-    point_errors: np.ndarray = None
 
     @property
     def counts(self):
@@ -76,7 +77,6 @@ class FitResult:
     def replay_deviation(self):
         """Largest distance (mm) between the segment end points of the chain and
         the step ends of its bend program replayed (bend_program.replay)."""
-        from ..fabrication.bend_program import replay
         traced = replay(self.program)
         ends = [traced.points[v] for v, step in zip(traced.vertices, self.program.steps)
                 if step.op in ("feed", "arc")]
@@ -194,7 +194,7 @@ def chain_distances(points, chain):
     if lines:
         starts = np.array([s.start for s in lines])
         ends = np.array([s.end for s in lines])
-        best = np.minimum(best, point_segment_distance(points, starts, ends).min(axis=0))
+        best = np.minimum(best, point_segment_distance(points, starts, ends))
     for seg in (s for s in chain if s.kind == "arc"):
         arcs, _ = segmentation.g1_arcs(seg.start, seg.tangent_in, seg.end[None])
         best = np.minimum(best, arcs.distance(points)[0])
@@ -236,13 +236,14 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
         try:
             selection = select(vertices, machine, float(eps), spacing, progress)
             break
-        except WireWBError as exc:
-            if level == len(levels) - 1 or "cancelled" in str(exc):
+        except segmentation.FitCancelled:
+            raise
+        except WireWBError:
+            if level == len(levels) - 1:
                 raise
     chain = selection.chain
     errors = chain_distances(dense, chain)
     program, placement = bend_program(chain, machine, material, diameter, name)
-    problems = selection.problems if method == "baseline" else violations(chain, machine, eps)
     return FitResult(chain, program, placement, float(errors.max()), float(errors.mean()),
-                     selection.energy, method, float(eps), machine.name, edge_limit, problems,
-                     dict(selection.timings), errors)
+                     selection.energy, method, float(eps), machine.name, edge_limit,
+                     violations(chain, machine, eps), dict(selection.timings))

@@ -24,22 +24,14 @@ index array, and the result has one row per end vertex.
 """
 import numpy as np
 
+from ..geometry.polyline import segment_distances
+
 TINY = 1e-12
 
 
 def _unit(vectors):
     norms = np.linalg.norm(vectors, axis=-1, keepdims=True)
     return vectors / np.maximum(norms, TINY)
-
-
-def point_segment_distance(points, starts, ends):
-    """Distances (J, M) of points (M, 3) to the segments starts (J, 3) -> ends (J, 3)."""
-    direction = ends - starts
-    length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), TINY)
-    rel = points[None, :, :] - starts[:, None, :]
-    along = np.clip(np.einsum("jmk,jk->jm", rel, direction) / length2[:, None], 0.0, 1.0)
-    foot = starts[:, None, :] + along[..., None] * direction[:, None, :]
-    return np.linalg.norm(points[None, :, :] - foot, axis=-1)
 
 
 def line_errors(points, start, ends):
@@ -53,7 +45,7 @@ def line_errors(points, start, ends):
     if width <= 0:
         return np.zeros(len(ends)), np.zeros((len(ends), 0))
     interior = points[start + 1:start + 1 + width]
-    dist = point_segment_distance(interior, np.repeat(points[start][None], len(ends), 0),
+    dist = segment_distances(interior, np.repeat(points[start][None], len(ends), 0),
                                   points[ends])
     inside = np.arange(width)[None, :] < (ends - start - 1)[:, None]
     dist = np.where(inside, dist, 0.0)
@@ -81,15 +73,9 @@ class Arcs:
     def _angles(first, second):
         return np.mod(np.arctan2(second, first), 2 * np.pi)
 
-    def angle_of(self, points):
-        """Angular position (J, M) of points about each arc's centre, measured
-        from the start in the direction of travel, in [0, 2 pi)."""
-        first, second, _ = self._coordinates(points)
-        return self._angles(first, second)
-
     def distance_and_angle(self, points):
         """Distances (J, M) of points (M, 3) to each arc (not the full circle),
-        and their angular positions (as angle_of)."""
+        and their angular positions about each centre from the start, in [0, 2 pi)."""
         first, second, height = self._coordinates(points)
         angles = self._angles(first, second)
         radius = self.radius[:, None]
@@ -103,11 +89,6 @@ class Arcs:
 
     def distance(self, points):
         return self.distance_and_angle(points)[0]
-
-    def point_at(self, angle):
-        """Points (J, 3) at the given angle (J,) along each arc."""
-        radial = -np.cos(angle)[:, None] * self.inward + np.sin(angle)[:, None] * self.tangent
-        return self.centre + self.radius[:, None] * radial
 
     def tangent_at(self, angle):
         return np.cos(angle)[:, None] * self.tangent + np.sin(angle)[:, None] * self.inward

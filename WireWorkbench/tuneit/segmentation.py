@@ -52,8 +52,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import WireWBError
-from .bending_setting import Segment, violations
-from .primitives import arc_errors, g1_arcs, line_errors, point_segment_distance, three_point_arcs
+from ..fabrication.bend_program import strike_count
+from ..geometry.polyline import segment_distances
+from .bending_setting import Segment
+from .primitives import arc_errors, g1_arcs, line_errors, three_point_arcs
 
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
@@ -65,8 +67,6 @@ class Selection:
     chain: list
     energy: float
     timings: dict = field(default_factory=dict)   # seconds per stage
-    problems: list = field(default_factory=list)  # constraints the chain breaks (baseline)
-    candidates: int = 0
 
 
 def edge_weights(points, spacing=None):
@@ -175,10 +175,14 @@ class ArcCandidates:
     cost: np.ndarray
 
 
+class FitCancelled(WireWBError):
+    """The progress callback asked to stop."""
+
+
 def report(progress, fraction):
     """Tell a progress callback how far a long step is; it returns False to cancel."""
     if progress is not None and progress(fraction) is False:
-        raise WireWBError("fitting cancelled")
+        raise FitCancelled("fitting cancelled")
 
 
 def arc_candidates(points, weights, lines, eps, min_radius, progress=None):
@@ -262,7 +266,7 @@ def _arc_segment(points, before, last, machine):
     radius, sweep = float(arcs.radius[0]), float(arcs.sweep[0])
     length = radius * sweep
     method = machine.arc_method(radius)
-    strikes = int(math.ceil(length / machine.strike_increment_mm - 1e-9)) if method == "strike" else 0
+    strikes = strike_count(length, machine.strike_increment_mm) if method == "strike" else 0
     return Segment("arc", before.last, int(last), before.end.copy(), points[last].copy(),
                    before.tangent_out.copy(), arcs.tangent_at(arcs.sweep)[0], length,
                    float(errors[0]), radius=radius, centre=arcs.centre[0], axis=arcs.axis[0],
@@ -319,8 +323,7 @@ def dp_chain(points, machine, eps, spacing=None, progress=None):
     chain = _backtrack(points, lines, arcs, line_back, int(state[np.argmin(energy)]), machine)
     finished = time.perf_counter()
     return Selection(chain, float(energy.min()) - 1.0,
-                     {"candidates": grown - started, "selection": finished - grown},
-                     candidates=line_count + len(arcs.line))
+                     {"candidates": grown - started, "selection": finished - grown})
 
 
 def _grouped(ends, n):
@@ -419,7 +422,7 @@ def _distances_to(points, kind, first, last):
     """Distances of vertices first..last to a candidate's own geometry."""
     span = points[first:last + 1]
     if kind == "line":
-        return point_segment_distance(span, points[first][None], points[last][None])[0]
+        return segment_distances(span, points[first][None], points[last][None])[0]
     arcs, _ = _free_arc(points, first, last)
     return arcs.distance(span)[0]
 
@@ -532,5 +535,4 @@ def baseline_chain(points, machine, eps, spacing=None, progress=None):
             chain.extend(_refit_arc(points, first, last, machine))
     finished = time.perf_counter()
     return Selection(chain, chain_energy(chain, points, spacing),
-                     {"candidates": grown - started, "selection": finished - grown},
-                     problems=violations(chain, machine, eps), candidates=len(candidates))
+                     {"candidates": grown - started, "selection": finished - grown})

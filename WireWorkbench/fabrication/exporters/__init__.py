@@ -1,6 +1,7 @@
 """Machine programs from bend programs: one module per firmware dialect.
 
-Each format module has NAME, DESCRIPTION, EXTENSION, BINARY, PROTOCOL (how the serial
+Each format module has NAME, DESCRIPTION, EXTENSION, BINARY, COMPENSATED (its bend
+angles carry the machine's springback compensation), PROTOCOL (how the serial
 sender talks to it: "grbl", "line", "timed", or "" for files that are not
 streamed), ``settings(machine)``, ``lines(program, machine, start_step)`` (the
 job as tagged Lines, for the sender), ``render(program, machine, header,
@@ -56,7 +57,7 @@ def parse_program(data, format_name, machine, template=None):
     module = module_for(format_name)
     profile = machine_profile(machine)
     return common.program_from_ops(module.parse(data, profile), profile, template,
-                                   compensated=module is not lra)
+                                   compensated=module.COMPENSATED)
 
 
 def program_from_lines(lines, format_name, machine):

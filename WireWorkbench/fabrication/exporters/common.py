@@ -21,6 +21,7 @@ import re
 from dataclasses import dataclass
 
 from ...errors import WireWBError
+from ..bend_program import BendProgram, Step, strike_count
 
 SETUP = -1   # step index of lines that prepare the machine rather than make a step
 
@@ -155,7 +156,7 @@ def arc_pieces(length, angle, pieces):
 
 def arc_piece_count(step, machine, arc_segment_deg):
     if step.method == "strike":
-        return max(1, int(math.ceil(step.length / machine.strike_increment_mm - 1e-9)))
+        return max(1, strike_count(step.length, machine.strike_increment_mm))
     return max(1, int(math.ceil(abs(step.angle) / arc_segment_deg - 1e-9)))
 
 
@@ -182,7 +183,7 @@ def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True):
             if step.angle != 0:
                 ops.append(MachineOp("rotate", step.angle, index))
         elif step.op == "arc":
-            radius = step.length / abs(math.radians(step.angle)) if step.angle else math.inf
+            radius = step.radius
             if step.method == "interpolated" and radius < machine.min_radius_mm - 1e-9:
                 raise WireWBError("%s: arc radius %.3g mm is tighter than the minimum interpolated "
                                   "radius %g mm of machine '%s'; use method \"strike\""
@@ -257,7 +258,6 @@ def program_from_ops(ops, machine, template=None, compensated=True):
 
     An "arc" op carries (length, angle).
     """
-    from ..bend_program import BendProgram, Step
     steps = []
     for op, value in ops:
         if op == "feed":
@@ -289,7 +289,7 @@ def text_line(text, step, ack="", ack_done=False, seconds=0.0):
     return Line(text, step, (text + "\n").encode("ascii"), ack=ack, ack_done=ack_done, seconds=seconds)
 
 
-def int_commands(text, letters, where_prefix="line"):
+def int_commands(text, letters):
     """(letter, int) pairs of a line-command file such as 'F25', 'b-30'; comments skipped."""
     commands = []
     for number_, raw in enumerate(text.splitlines(), 1):
@@ -298,8 +298,8 @@ def int_commands(text, letters, where_prefix="line"):
             continue
         match = re.fullmatch(r"([A-Za-z]+)(-?\d+)?", line)
         if not match or match.group(1).lower() not in letters:
-            raise WireWBError("%s %d: %r is not one of the commands %s"
-                              % (where_prefix, number_, line, ", ".join(sorted(letters))))
+            raise WireWBError("line %d: %r is not one of the commands %s"
+                              % (number_, line, ", ".join(sorted(letters))))
         value = match.group(2)
         commands.append((match.group(1).lower(), int(value) if value is not None else None))
     return commands

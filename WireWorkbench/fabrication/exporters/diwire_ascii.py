@@ -28,6 +28,7 @@ NAME = "diwire-ascii"
 DESCRIPTION = "ASCII DIWire firmware line commands (F, B, Z, R, H)"
 EXTENSION = ".txt"
 BINARY = False
+COMPENSATED = True
 PROTOCOL = "line"
 
 DEFAULTS = {

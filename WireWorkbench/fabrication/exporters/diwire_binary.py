@@ -27,6 +27,7 @@ NAME = "diwire-binary"
 DESCRIPTION = "original DIWire binary protocol (marker byte + signed byte, 127 ends)"
 EXTENSION = ".bin"
 BINARY = True
+COMPENSATED = True
 PROTOCOL = "timed"
 MARKERS = {"feed": 126, "bend": 125, "rotate": 124}
 END = 127

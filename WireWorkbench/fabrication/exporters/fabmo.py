@@ -21,6 +21,7 @@ NAME = "fabmo"
 DESCRIPTION = "FabMo DIWire G-code (absolute bend pin, clearance moves, duck on side change)"
 EXTENSION = ".g"
 BINARY = False
+COMPENSATED = True
 PROTOCOL = ""   # FabMo takes jobs through its dashboard, not a serial stream
 
 DEFAULTS = {

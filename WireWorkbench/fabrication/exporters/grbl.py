@@ -37,6 +37,7 @@ NAME = "grbl"
 DESCRIPTION = "G-code for GRBL-based benders"
 EXTENSION = ".gcode"
 BINARY = False
+COMPENSATED = True
 PROTOCOL = "grbl"
 MAX_LINE = 79   # characters before the newline (Grbl's 80-byte line buffer)
 

@@ -22,6 +22,7 @@ NAME = "htm"
 DESCRIPTION = "How To Mechatronics 3D bender manual mode (f, b, z, end)"
 EXTENSION = ".txt"
 BINARY = False
+COMPENSATED = True
 PROTOCOL = "line"
 
 DEFAULTS = {

@@ -20,6 +20,7 @@ NAME = "lra"
 DESCRIPTION = "length, rotation, angle (LRA) table as CSV"
 EXTENSION = ".csv"
 BINARY = False
+COMPENSATED = False  # geometry only: the table gives the angles the wire ends with
 PROTOCOL = ""
 COLUMNS = ("L_mm", "R_deg", "A_deg", "CLR_mm")
 DEFAULTS = {"decimals": 3}
@@ -39,7 +40,7 @@ def rows(program, machine):
         elif step.op == "rotate":
             rotation += step.angle
         elif step.op in ("bend", "arc"):
-            radius = step.length / abs(math.radians(step.angle)) if step.op == "arc" and step.angle else 0.0
+            radius = step.radius if step.op == "arc" and step.angle else 0.0
             if step.op == "arc" and not step.angle:
                 length += step.length
                 continue
