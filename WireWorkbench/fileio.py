@@ -20,8 +20,10 @@ def write_atomically(path, content):
         os.chmod(temporary, 0o666 & ~umask)   # mkstemp makes it private; a plain file is not
         os.replace(temporary, path)
     except OSError as exc:
-        os.unlink(temporary)
         raise WireWBError("cannot write %s: %s" % (path, exc.strerror)) from None
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
 
 
 def write_json(data, path):

@@ -111,6 +111,11 @@ def load_machine(name):
     data = _load("machines", name)
     if data["dimensions"] not in (2, 3):
         raise WireWBError("machine profile '%s': dimensions must be 2 or 3" % name)
+    if not 0 < data["max_bend_deg"] <= 180:
+        raise WireWBError("machine profile '%s': max_bend_deg must be in (0, 180], got %g"
+                          % (name, data["max_bend_deg"]))
+    if data["strike_increment_mm"] <= 0:
+        raise WireWBError("machine profile '%s': strike_increment_mm must be positive" % name)
     if not isinstance(data.get("springback", {}), dict):   # its numbers: exporters.common.springback
         raise WireWBError("machine profile '%s': springback must be an object such as "
                           "{\"scale\": 1.05, \"offset_deg\": 1.0}" % name)

@@ -58,3 +58,50 @@ def test_bad_profiles_are_refused(tmp_path, monkeypatch):
 def test_friction_must_be_a_number():
     with pytest.raises(WireWBError, match="friction coefficient must be a non-negative number"):
         friction_widening(float("nan"))
+
+
+def test_machine_limits_are_checked_when_the_profile_loads(tmp_path, monkeypatch):
+    machines = tmp_path / "machines"
+    machines.mkdir()
+    base = json.loads(open(os.path.join(BUILTIN, "machines", "grbl-bender.json")).read())
+    (machines / "no-strike.json").write_text(json.dumps(dict(base, strike_increment_mm=0)))
+    (machines / "over-bend.json").write_text(json.dumps(dict(base, max_bend_deg=200)))
+    monkeypatch.setenv("WIREWB_PROFILES", str(tmp_path))
+    with pytest.raises(WireWBError, match="strike_increment_mm must be positive"):
+        load_machine("no-strike")
+    with pytest.raises(WireWBError, match=r"max_bend_deg must be in \(0, 180\]"):
+        load_machine("over-bend")
+
+
+def test_every_export_path_picks_the_programs_own_machine_first():
+    from WireWorkbench.fabrication.exporters import default_machine
+    program = from_json(dict(GOOD, machine="tuneit-desktop"))   # a grbl machine of its own
+    assert default_machine("grbl", program).name == "tuneit-desktop"
+    assert default_machine("htm", program).name == "htm-3d-bender"
+    assert default_machine("lra", program).name == "tuneit-desktop"   # any machine suits LRA
+    with pytest.raises(WireWBError, match="choose a machine"):
+        default_machine("lra", from_json(dict(GOOD, machine="")))
+
+
+def test_an_open_svg_path_that_ends_near_its_start_stays_open(tmp_path):
+    from WireWorkbench.geometry.wire_io import read_wires
+    svg = tmp_path / "nearly.svg"
+    svg.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="2000mm" height="100mm" '
+                   'viewBox="0 0 2000 100"><path d="M 1000 10 L 1050 10 L 1050 60 L 1000.000005 10" '
+                   'fill="none" stroke="black"/></svg>')
+    (wire,) = read_wires(str(svg))
+    assert not wire.closed
+
+
+def test_a_failed_write_leaves_no_temporary_file(tmp_path):
+    from WireWorkbench.fileio import write_atomically
+    with pytest.raises(TypeError):
+        write_atomically(str(tmp_path / "x.json"), 5)   # neither text nor bytes: fails mid-write
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_matrix_without_columns_reports_its_rank():
+    import numpy as np
+    from WireWorkbench.planar.stability import stable_by_basis
+    answer = stable_by_basis(np.zeros((12, 0)), 2)
+    assert not answer.stable and answer.failed_load is None and answer.rank == 0

@@ -108,6 +108,7 @@ def test_fcstd_with_a_solid_is_sliced_and_left_unchanged(tmp_path, freecad):
     (["--spacing", "nan"], "point spacing must be a number of at least"),
     (["--spacing", "1e-9"], "point spacing must be a number of at least"),
     (["--deflection", "-1"], "chordal tolerance (deflection) must be a positive number"),
+    (["--deflection", "0"], "chordal tolerance (deflection) must be a positive number"),
 ])
 def test_numbers_out_of_range_are_refused(tmp_path, freecad, args, message):
     import Part

@@ -5,7 +5,7 @@ import os
 from .. import ROOT
 from ..errors import WireWBError
 from ..fabrication import bend_program
-from ..fabrication.exporters import FORMATS, export_program
+from ..fabrication.exporters import FORMATS, default_machine, export_program
 from ..fileio import write_atomically
 from ..profiles import list_profiles, load_machine
 
@@ -43,18 +43,6 @@ def run(args):
     print("%s for machine %s: %s -> %s" % (args.format, machine.name, size, args.out))
 
 
-def machine_for_format(format_name, program):
-    """The program's machine if it speaks the format, else the first profile made for it."""
-    own = load_machine(program.machine) if program.machine else None
-    if own is not None and own.extra.get("format") == format_name:
-        return own
-    for name in list_profiles("machines"):
-        profile = load_machine(name)
-        if profile.extra.get("format") == format_name:
-            return profile
-    return program_machine(program, None)
-
-
 def export_all(program_path, out_dir, subfolder="machine"):
     """Export one program to every format into out_dir/subfolder and dry-run its send.
 
@@ -69,7 +57,7 @@ def export_all(program_path, out_dir, subfolder="machine"):
     files, refused = {}, {}
     for format_name, (_, extension) in FORMATS.items():
         try:
-            machine = machine_for_format(format_name, program)
+            machine = default_machine(format_name, program)
             path = os.path.join(folder, "%s-%s%s" % (stem, format_name, extension))
             write_atomically(path, export_program(program, format_name, machine))
             files[format_name] = path

@@ -30,7 +30,7 @@ def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):
     from ..cad.slicing import slice_shape_file
     from ..geometry.planes import parse_plane
     planes = [parse_plane(text) for text in plane_texts]
-    options = {"deflection": deflection} if deflection else {}
+    options = {"deflection": deflection} if deflection is not None else {}
     start = time.perf_counter()
     result = slice_shape_file(shape_file, planes, spacing, **options)
     data = result.structure.to_json()

@@ -8,9 +8,8 @@ import os
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import from_json
-from ..fabrication.exporters import FORMATS, MODULES, export_program
+from ..fabrication.exporters import FORMATS, MODULES, default_machine, export_program
 from ..fileio import write_atomically
-from ..profiles import list_profiles, load_machine
 
 # File > Export picks the format from the extension; .txt is shared by two dialects,
 # so those go through the "Export machine program" command instead
@@ -23,16 +22,6 @@ def bend_program_of(obj):
     if not text:
         raise WireWBError("%s has no bend program: fit it for bending first" % obj.Label)
     return from_json(json.loads(text), source=obj.Label)
-
-
-def default_machine(format_name, program=None):
-    """The first machine profile whose default format is this one, else the program's machine."""
-    for name in list_profiles("machines"):
-        if load_machine(name).extra.get("format") == format_name:
-            return name
-    if program is not None and program.machine:
-        return program.machine
-    raise WireWBError("no machine profile uses the format '%s'; choose a machine" % format_name)
 
 
 def output_paths(path, objects):

@@ -101,8 +101,7 @@ def _sample_subpath(segments, spacing, name):
     xy = xy[keep]          # sampling artefacts (a Move onto the previous end, a zero Close)
     if len(xy) < 2:
         return None
-    closed = closed or (len(xy) > 2 and np.allclose(xy[0], xy[-1], atol=1e-9))
-    return _wire(xy, name, closed)
+    return _wire(xy, name, closed or None)   # None: closed when it returns to its start
 
 
 # ------------------------------------------------------- CSV, JSON, OBJ

@@ -6,7 +6,7 @@ import FreeCADGui as Gui
 from PySide import QtGui
 
 from ..errors import WireWBError
-from ..fabrication.exporters import FORMATS
+from ..fabrication.exporters import FORMATS, default_machine
 from ..profiles import list_profiles
 from .commands import report_error
 from .widgets import combo
@@ -16,9 +16,9 @@ PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Export"
 
 class ExportTaskPanel:
     def __init__(self, objects):
-        from ..features.machine_export import default_machine
+        from ..features.machine_export import bend_program_of
         self.objects = objects
-        self.default_machine = default_machine
+        self.program = bend_program_of(objects[0])   # its machine comes first for each format
         self.params = App.ParamGet(PARAMETERS)
         self.form = QtGui.QWidget()
         self.form.setWindowTitle("Export machine program")
@@ -51,7 +51,7 @@ class ExportTaskPanel:
 
     def format_changed(self, *_):
         try:
-            name = self.default_machine(self.format_name())
+            name = default_machine(self.format_name(), self.program).name
             self.machine.setCurrentIndex(self.machine.findText(name))
         except WireWBError:
             pass   # no profile defaults to this format: keep the user's machine

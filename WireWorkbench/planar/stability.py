@@ -146,7 +146,7 @@ def stable_by_basis(matrix, wire_count, forces_only=False):
     singular = _singular_values(scaled)
     rank, conditioning = _rank(singular), _conditioning(singular, dimension)
     if matrix.shape[1] == 0:
-        return StabilityAnswer(False, 0, dimension, 0, 0)
+        return StabilityAnswer(False, rank, dimension, 0, conditioning=conditioning)
     for index in range(loads.shape[1]):
         feasible, _ = _solve_lp(scaled, -loads[:, index] / scale, 0.0)
         if not feasible:

@@ -38,12 +38,7 @@ class BendingMachine:
 
     @classmethod
     def from_profile(cls, machine):
-        if not 0 < machine.max_bend_deg <= 180:
-            raise WireWBError("machine profile '%s': max_bend_deg must be in (0, 180], got %g"
-                              % (machine.name, machine.max_bend_deg))
-        if machine.strike_increment_mm <= 0:
-            raise WireWBError("machine profile '%s': strike_increment_mm must be positive"
-                              % machine.name)
+        """The limits of a profiles.Machine (validated when the profile loaded)."""
         return cls(machine.name, machine.dimensions, machine.min_feed_mm, machine.min_radius_mm,
                    machine.strike_increment_mm, machine.max_bend_deg)
 

@@ -12,7 +12,7 @@ dry runs).  All are stateless: they validate, compute and return.
 The GUI and CLI use only ``FORMATS``, ``export_program`` and ``parse_program``.
 """
 from ...errors import WireWBError
-from ...profiles import Machine, load_machine
+from ...profiles import Machine, list_profiles, load_machine
 from . import common, diwire_ascii, diwire_binary, fabmo, grbl, htm, lra
 
 MODULES = {module.NAME: module for module in (grbl, fabmo, diwire_ascii, htm, diwire_binary, lra)}
@@ -27,6 +27,22 @@ def module_for(format_name):
     except KeyError:
         raise WireWBError("unknown machine format '%s'; known: %s"
                           % (format_name, ", ".join(MODULES))) from None
+
+
+def default_machine(format_name, program):
+    """The program's own machine if it speaks the format, else the first profile made for it,
+    else the program's machine anyway (a format such as LRA suits any machine)."""
+    own = load_machine(program.machine) if program.machine else None
+    if own is not None and own.extra.get("format") == format_name:
+        return own
+    for name in list_profiles("machines"):
+        profile = load_machine(name)
+        if profile.extra.get("format") == format_name:
+            return profile
+    if own is None:
+        raise WireWBError("no machine profile uses the format '%s' and the program names no machine; "
+                          "choose a machine" % format_name)
+    return own
 
 
 def machine_profile(machine):
