@@ -102,6 +102,19 @@ def sign(value):
     return None if value in (1, -1) else "must be 1 or -1"
 
 
+def non_negative(value):
+    return None if value >= 0 else "must not be negative"
+
+
+def decimal_places(value):
+    return None if value in range(7) else "must be a whole number from 0 to 6"
+
+
+def encode(text):
+    """A command line as the bytes a firmware reads."""
+    return (text + "\n").encode("ascii")
+
+
 def axis_letter(value):
     return None if value in ("", "A", "B", "C", "X", "Y", "Z") else "must be one of X Y Z A B C"
 
@@ -286,7 +299,7 @@ def render_text(job, header, comment_prefix):
 
 
 def text_line(text, step, ack="", ack_done=False, seconds=0.0):
-    return Line(text, step, (text + "\n").encode("ascii"), ack=ack, ack_done=ack_done, seconds=seconds)
+    return Line(text, step, encode(text), ack=ack, ack_done=ack_done, seconds=seconds)
 
 
 def int_commands(text, letters):

@@ -45,7 +45,7 @@ DEFAULTS = {
 def settings(machine):
     return common.format_settings(machine, NAME, DEFAULTS, {
         "bend_sign": common.sign, "rotate_sign": common.sign, "arc_segment_deg": common.positive,
-        "byte_interval_s": lambda v: None if v >= 0 else "must not be negative",
+        "byte_interval_s": common.non_negative,
         "max_value": lambda v: None if v == int(v) and 1 <= v <= 123 else "must be a whole number 1 to 123",
         "memory_bytes": lambda v: None if v == int(v) and v >= 3 else "must be a whole number of at least 3",
     })

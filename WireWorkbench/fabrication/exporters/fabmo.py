@@ -15,7 +15,7 @@ Profile block ``exporters.fabmo``: see DEFAULTS.
 from ...errors import WireWBError
 from . import common
 from .common import SETUP, Line
-from .grbl import comment_lines, words
+from .grbl import render_gcode, words
 
 NAME = "fabmo"
 DESCRIPTION = "FabMo DIWire G-code (absolute bend pin, clearance moves, duck on side change)"
@@ -39,9 +39,9 @@ def settings(machine):
         "feed_axis": common.axis_letter, "pin_axis": common.axis_letter, "duck_axis": common.axis_letter,
         "feed_rate": common.positive, "bend_rate": common.positive, "arc_segment_deg": common.positive,
         "bend_sign": common.sign,
-        "decimals": lambda v: None if v in range(7) else "must be a whole number from 0 to 6",
-        "positive_pin_offset_deg": lambda v: None if v >= 0 else "must not be negative",
-        "negative_pin_offset_deg": lambda v: None if v >= 0 else "must not be negative",
+        "decimals": common.decimal_places,
+        "positive_pin_offset_deg": common.non_negative,
+        "negative_pin_offset_deg": common.non_negative,
     })
     axes = {values["feed_axis"], values["pin_axis"], values["duck_axis"]}
     if len(axes) != 3 or "" in axes:
@@ -80,17 +80,15 @@ def lines(program, machine, start_step=0):
             texts.append("G1 %s%s F%s" % (cfg["pin_axis"], fmt(target), "%g" % cfg["bend_rate"]))
             pin = target
         else:
-            body.append(Line(cfg["pause"], op.step, (cfg["pause"] + "\n").encode("ascii"), pause=True))
+            body.append(Line(cfg["pause"], op.step, common.encode(cfg["pause"]), pause=True))
             continue
-        body.extend(Line(text, op.step, (text + "\n").encode("ascii")) for text in texts)
-    preamble = [Line(text, SETUP, (text + "\n").encode("ascii")) for text in ("G90", "G21")]
+        body.extend(Line(text, op.step, common.encode(text)) for text in texts)
+    preamble = [Line(text, SETUP, common.encode(text)) for text in ("G90", "G21")]
     return preamble + [line for line in body if line.step >= start_step]
 
 
 def render(program, machine, header=True, timestamp=None):
-    text = comment_lines(common.header_lines(program, machine, NAME, timestamp)) if header else []
-    text += [line.text for line in lines(program, machine)]
-    return "\n".join(text) + "\n"
+    return render_gcode(NAME, lines(program, machine), program, machine, header, timestamp)
 
 
 def parse(text, machine):

@@ -61,7 +61,7 @@ def settings(machine):
         "arc_segment_deg": common.positive,
         "bend_sign": common.sign, "rotate_sign": common.sign,
         "distance_mode": lambda v: None if v in ("relative", "absolute") else "must be relative or absolute",
-        "decimals": lambda v: None if v in range(7) else "must be a whole number from 0 to 6",
+        "decimals": common.decimal_places,
         "side_change": lambda v: None if all(isinstance(x, str) and len(x) <= MAX_LINE for x in v)
         else "must be a list of G-code lines of at most %d characters" % MAX_LINE,
     })
@@ -100,21 +100,21 @@ def lines(program, machine, start_step=0):
             step_lines.append("G1 %s%s" % (cfg["bend_axis"], "0" if absolute else fmt(-out)))
         else:
             # M0 answers ok only after cycle start, so its ok means the operator went on
-            body.append(Line(cfg["pause"], op.step, _data(cfg["pause"]), pause=True, ack_done=True))
+            body.append(Line(cfg["pause"], op.step, common.encode(cfg["pause"]), pause=True, ack_done=True))
             continue
-        body.extend(Line(text, op.step, _data(text)) for text in step_lines)
+        body.extend(Line(text, op.step, common.encode(text)) for text in step_lines)
         last_of_step = index + 1 == len(ops) or ops[index + 1].step != op.step
         if cfg["sync_each_step"] and last_of_step:
-            body.append(Line("G4 P0", op.step, _data("G4 P0"), ack_done=True))
+            body.append(Line("G4 P0", op.step, common.encode("G4 P0"), ack_done=True))
     start = position_at_step.get(start_step, position)
     preamble = ["G21", "G90" if absolute else "G91"]
     if absolute:
         preamble.append("G92 %s0 %s%s%s" % (cfg["bend_axis"], cfg["feed_axis"], fmt(start["feed"]),
                                            " %s%s" % (cfg["rotate_axis"], fmt(start["rotate"]))
                                            if cfg["rotate_axis"] else ""))
-    job = [Line(text, SETUP, _data(text)) for text in preamble]
+    job = [Line(text, SETUP, common.encode(text)) for text in preamble]
     job += [line for line in body if line.step >= start_step]
-    job.append(Line("M2", SETUP, _data("M2")))
+    job.append(Line("M2", SETUP, common.encode("M2")))
     for line in job:
         if len(line.text) > MAX_LINE:
             raise WireWBError("step %d: G-code line '%s' is longer than Grbl's %d characters"
@@ -127,10 +127,6 @@ def _move(axis, delta, which, position, absolute, fmt, rate):
     return "G1 %s%s F%g" % (axis, fmt(position[which] if absolute else delta), rate)
 
 
-def _data(text):
-    return (text + "\n").encode("ascii")
-
-
 def comment_lines(header):
     wrapped = []
     for text in header:
@@ -139,8 +135,13 @@ def comment_lines(header):
 
 
 def render(program, machine, header=True, timestamp=None):
-    text = comment_lines(common.header_lines(program, machine, NAME, timestamp)) if header else []
-    text += [line.text for line in lines(program, machine)]
+    return render_gcode(NAME, lines(program, machine), program, machine, header, timestamp)
+
+
+def render_gcode(format_name, job, program, machine, header, timestamp):
+    """A G-code file: the header as comments, then the job's lines."""
+    text = comment_lines(common.header_lines(program, machine, format_name, timestamp)) if header else []
+    text += [line.text for line in job]
     return "\n".join(text) + "\n"
 
 

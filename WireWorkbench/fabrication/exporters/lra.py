@@ -28,7 +28,7 @@ DEFAULTS = {"decimals": 3}
 
 def settings(machine):
     return common.format_settings(machine, NAME, DEFAULTS, {
-        "decimals": lambda v: None if v in range(7) else "must be a whole number from 0 to 6"})
+        "decimals": common.decimal_places})
 
 
 def rows(program, machine):

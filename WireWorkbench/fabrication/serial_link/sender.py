@@ -17,7 +17,7 @@ import numpy as np
 
 from ...errors import WireWBError
 from .. import exporters
-from ..bend_program import replay
+from ..bend_program import BendProgram, replay
 from . import protocol
 from .transport import LinkLost, SerialTransport
 
@@ -199,8 +199,7 @@ def dry_run(program, machine, protocol_name=None, start_step=0, on_progress=None
     report = {"format": format_name, "machine": machine.name, "lines": len(sent),
               "bytes": len(data), "operator_pauses": sum(1 for line in lines if line.pause),
               "wire_length_mm": round(parsed.total_length(), 3),
-              "designed_length_mm": round(sum(s.length for s in program.steps[start_step:]
-                                              if s.op in ("feed", "arc")), 3),
+              "designed_length_mm": round(BendProgram(program.steps[start_step:]).total_length(), 3),
               "end_point_mm": [round(float(v), 3) for v in made.points[-1]],
               "end_point_error_mm": round(end_error, 4), "end_heading_error_deg": round(heading_error, 4)}
     paced = sum(line.seconds for line in lines)
