@@ -23,6 +23,14 @@ def shared_path(*parts):
     return path
 
 
+@pytest.fixture(autouse=True)
+def send_journal(tmp_path, monkeypatch):
+    """Each test keeps its own record of unfinished sends (never the user's ~/.wirewb/state)."""
+    folder = tmp_path / "send-journal"
+    monkeypatch.setenv("WIREWB_STATE", str(folder))
+    return folder
+
+
 @pytest.fixture(scope="session")
 def freecad():
     from WireWorkbench.cad.freecad_env import import_freecad

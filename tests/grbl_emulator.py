@@ -9,12 +9,17 @@ spaces and comments removed, is refused with error:11); real-time bytes
 is in the planner (15 blocks); ``G4``, ``M0`` and ``M2`` wait for the planner to
 drain, and M0 holds (Hold:0) until ``~`` before its ``ok``; a soft reset while
 moving raises ALARM:3; in alarm, G-code gets error:9 until ``$X``; ``$I``
-answers the build info.  Motions take ``move_seconds`` each; ``reply_latency``
-delays every reply as a USB serial adapter's latency timer does (0: none).
+answers the build info (empty by default, as on a stock board).  Motions take
+``move_seconds`` each; ``line_seconds`` is how long the controller takes to parse
+each line (a slow controller: lines wait in the receive buffer meanwhile, and the
+status says Idle while no motion is planned); ``reply_latency`` delays every reply
+as a USB serial adapter's latency timer does (0: none).
 
 Faults for the tests, by 1-based number of the received line: ``error_at``
 {n: code} answers error:code; ``alarm_at`` {n: code} raises ALARM:code;
-``silent_after`` n stops answering anything after line n; ``drop_after`` n
+``silent_after`` n stops answering anything after line n; ``mute_at`` n carries
+line n out but from then on sends nothing, not even its ``ok`` (a line in
+flight that the machine made); ``drop_after`` n
 closes the link on receiving line n (as a USB unplug does); ``reset_after`` n
 resets the controller on receiving line n (a brown-out: buffers lost, banner).
 
@@ -37,14 +42,16 @@ _WORD = re.compile(r"([A-Z])([-+]?(?:\d+\.?\d*|\.\d+))")
 
 
 class GrblEmulator:
-    def __init__(self, build_info="wirewb-grbl-bender", move_seconds=0.002, error_at=None,
-                 alarm_at=None, silent_after=None, drop_after=None, reset_after=None, boot_banner=True,
-                 reply_latency=0.0):
+    def __init__(self, build_info="", move_seconds=0.002, error_at=None,
+                 alarm_at=None, silent_after=None, mute_at=None, drop_after=None, reset_after=None, boot_banner=True,
+                 reply_latency=0.0, line_seconds=0.0):
         self.build_info = build_info
-        self.move_seconds, self.reply_latency = move_seconds, reply_latency
+        self.move_seconds, self.reply_latency, self.line_seconds = move_seconds, reply_latency, line_seconds
+        self._next_line_at = 0.0
         self._outbox = []             # (due time, bytes) replies on their way
         self.error_at, self.alarm_at = dict(error_at or {}), dict(alarm_at or {})
         self.silent_after, self.drop_after, self.reset_after = silent_after, drop_after, reset_after
+        self.mute_at = mute_at
         self.master, self._slave = os.openpty()
         tty.setraw(self._slave)
         self.port = os.ttyname(self._slave)
@@ -171,6 +178,10 @@ class GrblEmulator:
             self._waiting_sync = None
             self._send(b"ok\r\n")
         while b"\n" in self._rx and len(self._planner) < PLANNER_BLOCKS and not self._waiting_sync:
+            now = time.monotonic()
+            if now < self._next_line_at:
+                return
+            self._next_line_at = now + self.line_seconds
             raw, _, rest = bytes(self._rx).partition(b"\n")
             self._rx = bytearray(rest)
             self._line(raw.decode("ascii", errors="replace").strip("\r"))
@@ -193,6 +204,8 @@ class GrblEmulator:
         if self.silent_after is not None and number > self.silent_after:
             self.silent = True
             return
+        if number == self.mute_at:
+            self.silent = True        # the line below still runs; its ok is never sent
         if number in self.error_at:
             self._send(b"error:%d\r\n" % self.error_at[number])
             return
@@ -232,3 +245,56 @@ class GrblEmulator:
             if self.state == "Idle":
                 self.state = "Run"
         self._send(b"ok\r\n")
+
+
+def _code_at(text):
+    """'24:20' -> (24, 20): a fault on received line 24 with code 20."""
+    number, _, code = text.partition(":")
+    return int(number), int(code or 20)
+
+
+def _interrupt(*_):
+    raise KeyboardInterrupt
+
+
+def main(argv=None):
+    """Run the emulator on a pseudo-terminal until Ctrl-C; send to the port it prints."""
+    import argparse
+    import signal
+    parser = argparse.ArgumentParser(description="A Grbl 1.1 controller on a pseudo-terminal, with faults "
+                                                 "on demand (line numbers count every line received, $I first)")
+    parser.add_argument("--build-info", default="", help="what $I reports (default: empty, as a stock board)")
+    parser.add_argument("--move-seconds", type=float, default=0.2, help="duration of each motion (0.2)")
+    parser.add_argument("--line-seconds", type=float, default=0.0, help="time to parse each line (a slow controller)")
+    parser.add_argument("--reply-latency", type=float, default=0.0, help="delay of every reply (USB latency timer)")
+    parser.add_argument("--error-at", type=_code_at, action="append", default=[], metavar="N[:CODE]",
+                        help="answer line N with error:CODE (20)")
+    parser.add_argument("--alarm-at", type=_code_at, action="append", default=[], metavar="N[:CODE]",
+                        help="raise ALARM:CODE (1) on line N")
+    parser.add_argument("--silent-after", type=int, metavar="N", help="answer nothing after line N")
+    parser.add_argument("--mute-at", type=int, metavar="N", help="carry out line N, then answer nothing")
+    parser.add_argument("--drop-after", type=int, metavar="N", help="close the link on receiving line N")
+    parser.add_argument("--reset-after", type=int, metavar="N", help="reset (brown-out) on receiving line N")
+    args = parser.parse_args(argv)
+    emulator = GrblEmulator(build_info=args.build_info, move_seconds=args.move_seconds,
+                            line_seconds=args.line_seconds, reply_latency=args.reply_latency,
+                            error_at=dict(args.error_at), alarm_at=dict(args.alarm_at),
+                            silent_after=args.silent_after, mute_at=args.mute_at,
+                            drop_after=args.drop_after, reset_after=args.reset_after)
+    print("Grbl emulator on %s (Ctrl-C to stop)" % emulator.port, flush=True)
+    for number in (signal.SIGINT, signal.SIGTERM):     # SIGINT too: a background job ignores it
+        signal.signal(number, _interrupt)
+    try:
+        while emulator._running:
+            time.sleep(0.1)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        emulator.close()
+    print("received %d lines, executed %d motions" % (len(emulator.received), len(emulator.executed)))
+    for text in emulator.executed:
+        print("  ran  %s" % text)
+
+
+if __name__ == "__main__":
+    main()

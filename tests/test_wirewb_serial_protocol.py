@@ -1,6 +1,7 @@
 """The sending state machines on scripted controller replies (no port, no clock)."""
 import os
 
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from WireWorkbench.fabrication import bend_program, exporters
@@ -83,6 +84,7 @@ def test_send_response_keeps_one_line_in_flight_and_confirms_steps_at_g4():
         done = [line.step for line in LINES[:index + 1] if line.ack_done]
         assert streamer.last_step == (done[-1] if done else -1)
     assert streamer.phase == "finish" and streamer.outcome is None
+    streamer.tick(1.0)
     streamer.receive("<Idle|MPos:0,0,0|FS:0,0>", 1.0)
     assert streamer.outcome.status == "done" and streamer.outcome.last_step == len(BRACKET.steps) - 1
 
@@ -309,5 +311,39 @@ def test_status_reports_interleaved_with_oks_never_disturb_the_accounting(charac
             streamer.tick(now)
     written += streamer.take_output()
     assert bytes(written.replace(b"?", b"")) == b"".join(line.data for line in LINES)
-    streamer.receive("<Idle|MPos:0,0,0|FS:0,0>", now)
+    streamer.tick(now + 0.3)
+    streamer.receive("<Idle|MPos:0,0,0|FS:0,0>", now + 0.31)
     assert streamer.outcome.status == "done"
+
+
+@pytest.mark.parametrize("character_counting", [False, True])
+def test_idle_is_the_end_only_after_every_line_is_answered_and_polled_again(character_counting):
+    """A slow controller reports Idle while lines still wait in its receive buffer, and a report
+    can answer a poll sent before the last ok: neither ends the job."""
+    streamer = connected(character_counting=character_counting)
+    streamer.take_output()
+    for index in range(len(LINES) - 1):
+        streamer.receive("ok", 0.1)
+        streamer.receive("<Idle|MPos:0,0,0|FS:0,0>", 0.1)
+        assert streamer.outcome is None, "done with line %d unanswered" % (index + 2)
+    streamer.receive("ok", 0.1)
+    streamer.receive("<Idle|MPos:0,0,0|FS:0,0>", 0.11)
+    assert streamer.outcome is None
+    streamer.tick(1.0)
+    assert streamer.take_output().endswith(b"?")
+    streamer.receive("<Idle|MPos:0,0,0|FS:0,0>", 1.01)
+    assert streamer.outcome.status == "done" and streamer.outcome.last_step == max(l.step for l in LINES)
+
+
+def test_character_counting_never_streams_past_a_step_that_is_not_yet_confirmed():
+    """Behind a G4 P0 Grbl parses nothing until motion stops: waiting for its ok costs nothing and
+    keeps a fault to one uncertain step."""
+    streamer = connected(character_counting=True)
+    sent = streamer.take_output()
+    assert sent == b"".join(line.data for line in LINES[:4])      # G21, G91, the feed, its G4 P0
+    assert LINES[3].ack_done and LINES[3].step == 0
+    for _ in range(3):
+        streamer.receive("ok", 0.1)
+    assert streamer.take_output() == b""
+    streamer.receive("ok", 0.1)
+    assert streamer.take_output() == b"".join(line.data for line in LINES[4:7])   # step 1 and its G4 P0

@@ -17,6 +17,9 @@ def add_parser(subparsers):
     parser.add_argument("--machine", help="machine profile (default: the program's machine)")
     parser.add_argument("--resume-from", type=int, default=0, metavar="STEP",
                         help="start at this program step, after a fault (the step the fault report names)")
+    parser.add_argument("--checked", action="store_true",
+                        help="with --resume-from: you looked at the wire and STEP is the first step the "
+                             "machine did not make (needed after a fault left a step uncertain)")
     parser.add_argument("--dry-run", action="store_true",
                         help="replay the exact lines in the simulator instead of opening a port")
     parser.add_argument("--character-counting", action="store_true",
@@ -95,7 +98,7 @@ def run(args):
         outcome = serial_link.send(program, machine, args.port, args.protocol, args.resume_from,
                                    args.character_counting, on_progress=progress,
                                    operator=continue_at_cut if args.continue_at_cuts else ask_operator,
-                                   log=log, control=control)
+                                   log=log, control=control, checked=args.checked)
     finally:
         signal.signal(signal.SIGINT, previous)
         progress.close()

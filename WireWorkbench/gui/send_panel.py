@@ -13,6 +13,7 @@ from PySide import QtCore, QtGui
 
 from ..errors import WireWBError
 from ..fabrication import serial_link
+from ..fabrication.serial_link import journal
 from ..profiles import list_profiles
 from .commands import report_error
 from .widgets import combo
@@ -34,6 +35,7 @@ class SendTaskPanel:
         self.operator_question = None
         self.operator_answer = threading.Event()
         self.operator_go_on = False
+        self.checked_start = None        # start step the operator chose after looking at the wire
         self.form = QtGui.QWidget()
         self.form.setWindowTitle("Send to machine")
         layout = QtGui.QFormLayout(self.form)
@@ -98,7 +100,7 @@ class SendTaskPanel:
         try:
             self.outcome = serial_link.send(self.program, machine, port, start_step=start,
                                             on_progress=self.on_progress, operator=self.ask_operator,
-                                            control=self.control)
+                                            control=self.control, checked=start == self.checked_start)
         except WireWBError as exc:
             self.error = str(exc)
 
@@ -123,6 +125,12 @@ class SendTaskPanel:
             report_error("Send to machine", "choose the port the machine is on (Refresh lists them)")
             return False
         self.params.SetString("Port", port)
+        last = journal.load(self.program, machine)
+        if last and last["uncertain"] and start not in (0, self.checked_start):
+            start = self.ask_where_to_resume(last["last_step"], last["uncertain"])
+            if start is None:
+                return False
+            self.resume_from.setValue(start)
         self.outcome, self.error, self.progress_seen = None, None, None
         self.control = serial_link.Control()
         self.worker = threading.Thread(target=self.work, args=(machine, port, start), daemon=True)
@@ -154,11 +162,29 @@ class SendTaskPanel:
             report_error("Send to machine", self.error)
             return
         message = self.outcome.message
-        if self.outcome.resume_from is not None:
-            self.resume_from.setValue(self.outcome.resume_from)
-            message += " (start at step %d to resume)" % self.outcome.resume_from
-        self.status.setText(message)
         App.Console.PrintMessage("WireWorkbench: %s\n" % message)
+        if self.outcome.resume_from is not None:
+            start = self.outcome.resume_from
+            if self.outcome.uncertain_steps:
+                start = self.ask_where_to_resume(self.outcome.last_step, self.outcome.uncertain_steps)
+            if start is not None:
+                self.resume_from.setValue(start)
+                message += " (start at step %d to resume)" % start
+        self.status.setText(message)
+
+    def ask_where_to_resume(self, last_confirmed, uncertain):
+        """The operator looks at the wire and names the last step made; None if they do not answer."""
+        candidates = [last_confirmed] + list(uncertain)
+        labels = ["step %d (the last one confirmed)" % last_confirmed] + ["step %d" % step for step in uncertain]
+        question = ("The job stopped with step%s %s sent but not confirmed: the machine may have made %s.\n"
+                    "Look at the wire. Which is the last step it made?"
+                    % ("s" if len(uncertain) > 1 else "", ", ".join(map(str, uncertain)),
+                       "them" if len(uncertain) > 1 else "it"))
+        label, ok = QtGui.QInputDialog.getItem(self.form, "Send to machine", question, labels, 0, False)
+        if not ok:
+            return None
+        self.checked_start = candidates[labels.index(label)] + 1
+        return self.checked_start
 
     def reject(self):
         if self.running():

@@ -69,8 +69,21 @@ class Outcome:
     status: str          # "done", "fault", "aborted", or "refused" (nothing was sent)
     message: str
     last_step: int       # last step known to be made (-1: none)
-    resume_from: object  # step to pass to --resume-from, None when nothing is left
+    resume_from: object  # step to pass to --resume-from if no uncertain step was made; None: nothing left
     confirmed: bool      # the controller confirmed completion (False: timing only)
+    uncertain_steps: tuple = ()   # steps sent but not confirmed: the machine may have made them
+
+
+def resume_advice(last_step, uncertain_steps):
+    """How to resume after a fault: the operator decides wherever a step may have been made."""
+    if not uncertain_steps:
+        return "resume with --resume-from %d" % (last_step + 1)
+    first, last = uncertain_steps[0], uncertain_steps[-1]
+    if first == last:
+        return ("look at the wire: if step %d was not made, resume with --resume-from %d --checked; "
+                "if it was, with --resume-from %d --checked" % (first, first, first + 1))
+    return ("look at the wire to find the last step the machine made (between %d and %d) and resume "
+            "with --resume-from that step + 1 and --checked" % (first - 1, last))
 
 
 class _Streamer:
@@ -89,7 +102,7 @@ class _Streamer:
         self.state = "connecting"
         self.on_progress = on_progress or (lambda progress: None)
         self._output = bytearray()
-        self._partial = 0                # lines carried out of the step after last_step
+        self._accepted = []              # lines carried out or accepted beyond the last made step
 
     def take_output(self):
         data, self._output = bytes(self._output), bytearray()
@@ -105,10 +118,14 @@ class _Streamer:
         if line.step >= 0 and last_of_step and (confirmed or not self.CONFIRMED_STEPS_ONLY):
             self.last_step = line.step
             self.timed_only = self.timed_only or not confirmed
-            self._partial = 0
+            self._accepted = [i for i in self._accepted if self.lines[i].step > line.step]
         elif line.step > self.last_step:
-            self._partial += 1
+            self._accepted.append(index)
         self._report()
+
+    def _unanswered(self):
+        """Indices of lines written to the port that no reply has answered yet."""
+        return []
 
     def _report(self):
         self.on_progress(Progress(self.last_step, self.total_steps, self.lines_done,
@@ -118,15 +135,36 @@ class _Streamer:
         if self.outcome is not None:
             return
         resume = self.last_step + 1 if self.last_step + 1 < self.total_steps else None
-        if status not in ("done", "refused") and self._partial:
-            message += ("; step %d may be partly made (%d of its lines were carried out or accepted): "
-                        "check the wire before resuming" % (self.last_step + 1, self._partial))
-        if status not in ("done", "refused") and resume is not None:
-            message += "; resume with --resume-from %d" % resume
+        uncertain = ()
+        if status not in ("done", "refused"):
+            message += self._uncertainty(self._accepted, self._unanswered())
+            uncertain = tuple(sorted({self.lines[i].step for i in self._accepted + self._unanswered()
+                                      if self.lines[i].step > self.last_step}))
+            if resume is not None:
+                message += "; " + resume_advice(self.last_step, uncertain)
         self.outcome = Outcome(status, message, self.last_step, resume if status != "done" else None,
-                               confirmed and not self.timed_only)
+                               confirmed and not self.timed_only, uncertain)
         self.state = status
         self._report()
+
+    def _uncertainty(self, accepted, unanswered):
+        """What the machine may have done beyond the last confirmed step, said line by line."""
+        text = ""
+        by_step = {}
+        for index in accepted:
+            by_step.setdefault(self.lines[index].step, []).append(index)
+        for step, indices in sorted(by_step.items()):
+            text += ("; step %d may be partly made (%d of its lines were carried out or accepted)"
+                     % (step, len(indices)))
+        unanswered = [i for i in unanswered if self.lines[i].step >= 0]
+        if unanswered:
+            shown = ", ".join("line %d '%s' (step %d)" % (i + 1, self.lines[i].text, self.lines[i].step)
+                              for i in unanswered[:3])
+            more = " and %d more" % (len(unanswered) - 3) if len(unanswered) > 3 else ""
+            text += ("; %s%s %s sent but never answered: the machine may have carried %s out"
+                     % (shown, more, "was" if len(unanswered) == 1 else "were",
+                        "it" if len(unanswered) == 1 else "them"))
+        return text
 
 
 class GrblStreamer(_Streamer):
@@ -150,6 +188,8 @@ class GrblStreamer(_Streamer):
         self._deadline = 0.0
         self._last_poll = -1e9
         self._last_heard = 0.0
+        self._polls_sent = 0
+        self._drained_after_poll = None   # polls sent when the last line was answered
         self._stop_outcome = None         # (status, message) once a stop is under way
         self._released = False            # operator resumed; waiting for the M0's ok
 
@@ -157,6 +197,10 @@ class GrblStreamer(_Streamer):
     def start(self, now):
         self._last_heard = now
         self._phase("probe", now, self.probe_timeout)
+        self._poll()
+
+    def _poll(self):
+        self._polls_sent += 1
         self._write(STATUS)
 
     def receive(self, text, now):
@@ -182,7 +226,7 @@ class GrblStreamer(_Streamer):
             return
         if self.phase in ("stream", "finish", "stopping") and now - self._last_poll >= self.poll_interval:
             self._last_poll = now
-            self._write(STATUS)
+            self._poll()
         if self.phase == "probe" and now > self._deadline:
             self._soft_reset(now)         # no status: the board may still be booting
         elif self.phase in ("banner", "identify", "ready", "stopping", "resetting") and now > self._deadline:
@@ -250,8 +294,10 @@ class GrblStreamer(_Streamer):
             if state == "Hold:0" and not (self.user_paused or self.needs_operator or self._released):
                 # a hold nobody asked for is the program's M0: the operator cuts and reloads
                 self.needs_operator = "cut the wire and reload, then continue (after step %d)" % self.last_step
-            if self.phase == "finish" and state == "Idle":
-                # every line answered and motion over: every step is made, synced or not
+            if self.phase == "finish" and state == "Idle" and self._drained_after_poll is not None \
+                    and self._polls_sent > self._drained_after_poll:
+                # every line answered, and idle after a poll sent since the last answer: every step
+                # is made, synced or not (an Idle read earlier may predate lines still queued)
                 self.last_step = max([self.last_step] + [line.step for line in self.lines])
                 self._finish("done", "all %d lines acknowledged and the machine is idle; made steps up "
                              "to %d" % (len(self.lines), self.last_step))
@@ -281,7 +327,7 @@ class GrblStreamer(_Streamer):
                              "the right one, or set its build info with $I=%s"
                              % (self.controller_info, self.build_info, self.build_info))
                 return
-            self._write(STATUS)
+            self._poll()
             self._phase("ready", now, self.reply_timeout)
         elif self.phase in ("stream", "finish") and self._inflight:
             self._released = False
@@ -289,8 +335,13 @@ class GrblStreamer(_Streamer):
             self._line_done(index, self.lines[index].ack_done)
             if self.phase == "stream":
                 self._fill(now)
+            elif not self._inflight:
+                self._drained_after_poll = self._polls_sent
         elif self.phase == "stopping" and self._inflight:
-            self._inflight.popleft()      # after a rejected line nothing more counts as made
+            # accepted before the hold took effect: it may run, but nothing confirms it did
+            index, _ = self._inflight.popleft()
+            if self.lines[index].step > self.last_step:
+                self._accepted.append(index)
 
     def _error(self, text, now):
         if self.phase == "identify":
@@ -313,6 +364,9 @@ class GrblStreamer(_Streamer):
                      "($H); the last step it confirmed is %d"
                      % (text, " (%s)" % GRBL_ALARMS[code] if code in GRBL_ALARMS else "", self.last_step))
 
+    def _unanswered(self):
+        return [index for index, _ in self._inflight]
+
     def _stop(self, now, status, message):
         """Feed hold, then a soft reset once motion has stopped: a known state to resume from."""
         self._stop_outcome = (status, message)
@@ -334,11 +388,18 @@ class GrblStreamer(_Streamer):
                          % self.banner_timeout)
 
     def _fill(self, now):
-        """Send what the flow control allows."""
+        """Send what the flow control allows.
+
+        Character counting keeps the receive buffer full, but never past a line whose answer
+        means "done" (a step's G4 P0, an M0): Grbl parses nothing behind such a line until
+        motion stops, so nothing is lost, and a fault leaves at most one step uncertain.
+        """
         while self._next < len(self.lines):
             size = len(self.lines[self._next].data)
             if self.character_counting:
                 if sum(n for _, n in self._inflight) + size > self.capacity:
+                    break
+                if self._inflight and self.lines[self._inflight[-1][0]].ack_done:
                     break
             elif self._inflight:
                 break

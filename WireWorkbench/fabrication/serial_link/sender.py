@@ -6,7 +6,9 @@ after a fault), opens the port and runs the protocol's state machine until it
 reports an Outcome.  Everything the controller says goes to ``log``; progress
 to ``on_progress``; an operator action (cut, reload) to ``operator``, which
 returns True to go on or False to abort.  ``control`` (a Control) lets another
-thread (a GUI button, a signal handler) pause, resume or abort.
+thread (a GUI button, a signal handler) pause, resume or abort.  A send that does
+not complete is kept in the journal; the next ``start_step`` must then neither
+repeat nor skip a step unless ``checked`` (the operator looked at the wire).
 """
 import math
 import re
@@ -18,7 +20,7 @@ import numpy as np
 from ...errors import WireWBError
 from .. import exporters
 from ..bend_program import BendProgram, replay
-from . import protocol
+from . import journal, protocol
 from .transport import LinkLost, SerialTransport
 
 STREAMED = {name: module.PROTOCOL for name, module in exporters.MODULES.items() if module.PROTOCOL}
@@ -87,7 +89,7 @@ def check_program_machine(program, machine):
 
 
 def send(program, machine, port, protocol_name=None, start_step=0, character_counting=False,
-         on_progress=None, operator=None, log=None, control=None, timeouts=None):
+         on_progress=None, operator=None, log=None, control=None, timeouts=None, checked=False):
     """Stream the program to the controller on ``port``; returns a protocol.Outcome.
 
     Raises WireWBError when nothing could be sent (bad port, no banner, wrong
@@ -98,6 +100,7 @@ def send(program, machine, port, protocol_name=None, start_step=0, character_cou
     format_name = machine_format(machine, protocol_name)
     link_settings = serial_settings(machine)
     lines = exporters.job_lines(program, format_name, machine, start_step)
+    journal.check_resume(program, machine.name, start_step, checked)
     streamer = _streamer(format_name, machine, lines, len(program.steps), start_step,
                          character_counting, link_settings, on_progress, timeouts or {})
     transport = SerialTransport(port, link_settings["baudrate"])
@@ -108,6 +111,7 @@ def send(program, machine, port, protocol_name=None, start_step=0, character_cou
         transport.close()
     if outcome.status == "refused":
         raise WireWBError("%s: %s" % (port, outcome.message))
+    journal.record(program, machine.name, outcome)
     return outcome
 
 
