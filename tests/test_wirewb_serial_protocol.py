@@ -347,3 +347,14 @@ def test_character_counting_never_streams_past_a_step_that_is_not_yet_confirmed(
     assert streamer.take_output() == b""
     streamer.receive("ok", 0.1)
     assert streamer.take_output() == b"".join(line.data for line in LINES[4:7])   # step 1 and its G4 P0
+
+
+def test_line_streamer_names_the_command_in_flight_when_the_link_is_lost():
+    streamer = LineStreamer(ascii_lines()[1:3], 3, ack_timeout=0.5)
+    streamer.start(0.0)
+    assert streamer.take_output() == b"F20\n"
+    streamer.receive("feeding", 0.1)                  # received; the feed is under way
+    streamer.link_lost("device disconnected")
+    assert streamer.outcome.status == "fault" and streamer.outcome.uncertain_steps == (0,)
+    assert "line 1 'F20' (step 0) was sent but never answered" in streamer.outcome.message
+    assert "if step 0 was not made, resume with --resume-from 0 --checked" in streamer.outcome.message

@@ -486,6 +486,13 @@ class LineStreamer(_Streamer):
     def link_lost(self, reason):
         self._finish("fault", "serial link lost (%s) after step %d" % (reason, self.last_step))
 
+    def _unanswered(self):
+        """The current line, once any of its bytes went out, until its reply or its time is up."""
+        current = self.lines[self._index] if self._index < len(self.lines) else None
+        started = current is not None and current.data and (self._waiting in ("ack", "time")
+                                                             or self._pending != current.data)
+        return [self._index] if started else []
+
     def _complete(self, now, confirmed):
         self._waiting = ""
         self._line_done(self._index, confirmed)
