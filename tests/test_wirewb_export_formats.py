@@ -24,11 +24,12 @@ HOOK = bend_program.load(os.path.join(ROOT, "examples", "programs", "hook.json")
 BRACKET = bend_program.load(os.path.join(ROOT, "examples", "programs", "bracket.json"))
 
 # (program, format, machine): every format on the machine made for it; the 3D bracket where it fits
+# (not htm: the sketch cannot bend its 45 deg safely, see test_wirewb_firmware_replay)
 CASES = [("hook", "grbl", "grbl-bender"), ("hook", "fabmo", "fabmo-diwire"),
          ("hook", "diwire-ascii", "diwire-ascii"), ("hook", "htm", "htm-3d-bender"),
          ("hook", "diwire-binary", "diwire-original"), ("hook", "lra", "grbl-bender"),
          ("bracket", "grbl", "grbl-bender"), ("bracket", "diwire-ascii", "diwire-ascii"),
-         ("bracket", "htm", "htm-3d-bender"), ("bracket", "diwire-binary", "diwire-original"),
+         ("bracket", "diwire-binary", "diwire-original"),
          ("bracket", "lra", "grbl-bender")]
 PROGRAMS = {"hook": HOOK, "bracket": BRACKET}
 
@@ -92,7 +93,7 @@ def test_round_trip_reproduces_the_wire(program_name, format_name, machine_name)
 
 
 @pytest.mark.parametrize("program_name,format_name,machine_name",
-                         [case for case in CASES if case[1] != "lra"])
+                         [case for case in CASES if case[1] not in ("lra", "htm")])   # htm: head turned
 def test_round_trip_within_resolution_op_by_op(program_name, format_name, machine_name):
     machine = load_machine(machine_name)
     program = PROGRAMS[program_name]
@@ -149,13 +150,13 @@ def test_absolute_distance_mode_round_trip_and_resume_offsets():
     assert resumed[2].text == "G92 X0 Y50.000 Z90.000" and resumed[3].step == 5
 
 
-def test_binary_values_beyond_the_signed_byte_are_split():
-    program = BendProgram(steps=[Step("feed", length=300.0), Step("bend", angle=150.0),
+def test_binary_feeds_beyond_the_signed_byte_are_split_bends_never():
+    program = BendProgram(steps=[Step("feed", length=300.0), Step("bend", angle=120.0),
                                  Step("feed", length=20.0)], machine="diwire-original")
     data = exporters.export_program(program, "diwire-binary", "diwire-original")
-    assert data == bytes([126, 123, 126, 123, 126, 54, 125, 123, 125, 27, 126, 20, 127])
+    assert data == bytes([126, 123, 126, 123, 126, 54, 125, 120, 126, 20, 127])
     back = exporters.parse_program(data, "diwire-binary", "diwire-original")
-    assert [(s.op, s.length or s.angle) for s in back.steps] == [("feed", 300), ("bend", 150), ("feed", 20)]
+    assert [(s.op, s.length or s.angle) for s in back.steps] == [("feed", 300), ("bend", 120), ("feed", 20)]
 
 
 def test_negative_values_are_twos_complement_bytes():
@@ -223,8 +224,9 @@ def test_fabmo_gcode_read_by_pygcode_matches_the_bend_program():
     machine = load_machine("fabmo-diwire")
     text = exporters.export_program(HOOK, "fabmo", machine)
     ops = [o for o in _pygcode_ops(text, "XYZ") if o[1]]
-    feeds = [b - a for kind, axis, (a, b) in ops if axis == "Y"]
+    feeds = [(b - a) * 25.4 for kind, axis, (a, b) in ops if axis == "Y"]     # the profile's G20
     bends = [b for kind, axis, (a, b) in ops if axis == "X" and kind == "G1"]
+    assert "G20" in text.splitlines()
     assert feeds == pytest.approx(raw_values(HOOK, "fabmo", machine, "feed"), abs=5e-4)
     assert bends == pytest.approx(raw_values(HOOK, "fabmo", machine, "bend"), abs=5e-4)
 
@@ -382,7 +384,7 @@ def test_every_machine_profile_validates_for_its_formats():
 def test_fabmo_resume_starts_at_the_step_with_the_pin_where_the_last_step_left_it():
     full = exporters.job_lines(HOOK, "fabmo", "fabmo-diwire")
     resumed = exporters.job_lines(HOOK, "fabmo", "fabmo-diwire", start_step=4)
-    assert [line.text for line in resumed[:2]] == ["G90", "G21"]
+    assert [line.text for line in resumed[:2]] == ["G90", "G20"]
     assert [line.text for line in resumed[2:]] == [line.text for line in full if line.step >= 4]
     # the -60 deg bend of step 3 left the pin on the negative side: its clearance comes first
     assert resumed[2].text == "G0 X-122.000"

@@ -38,6 +38,8 @@ class Line:
     ``ack`` is the regular expression of the reply that acknowledges the line,
     ``ack_done`` whether that reply means the motion finished (otherwise it only
     confirms receipt), ``seconds`` the expected duration of the motion.
+    ``refute`` is the regular expression of a reply that proves the firmware
+    took something other than what was sent (the sender then resets the board).
     """
     text: str
     step: int
@@ -46,6 +48,7 @@ class Line:
     ack: str = ""
     ack_done: bool = False
     seconds: float = 0.0
+    refute: str = ""
 
 
 @dataclass(frozen=True)
@@ -216,7 +219,8 @@ def _check_bend(angle, machine, where):
     commanded = abs(compensate(angle, machine))
     if commanded > machine.max_bend_deg + 1e-9:
         raise WireWBError("%s: bend %g deg needs %g deg on machine '%s' (springback included), beyond "
-                          "its largest bend %g deg; split the bend or use another machine"
+                          "its largest bend %g deg; a bend cannot be split in place (the pin swings out from rest "
+                          "and back, so a second swing only retraces the first): use another machine"
                           % (where, angle, commanded, machine.name, machine.max_bend_deg))
 
 
@@ -302,6 +306,11 @@ def text_line(text, step, ack="", ack_done=False, seconds=0.0):
     return Line(text, step, encode(text), ack=ack, ack_done=ack_done, seconds=seconds)
 
 
+def echoed(*lines):
+    """A regular expression matching exactly these consecutive reply lines."""
+    return "^" + "\\n".join(re.escape(line) for line in lines) + "$"
+
+
 def int_commands(text, letters):
     """(letter, int) pairs of a line-command file such as 'F25', 'b-30'; comments skipped."""
     commands = []
@@ -318,15 +327,32 @@ def int_commands(text, letters):
     return commands
 
 
+def split_whole(value, limit):
+    """A whole value as pieces of at most ``limit``, all of its sign (for moves that add up)."""
+    pieces, rest = [], abs(value)
+    while rest > 0:
+        pieces.append(min(rest, limit))
+        rest -= pieces[-1]
+    return [piece if value > 0 else -piece for piece in pieces]
+
+
 def whole_unit_ops(program, machine, cfg):
-    """(op, whole-unit value) of a firmware that takes integers, the machine's senses applied;
-    rounding is carried forward (WholeUnits) and moves that round to nothing are left out."""
-    units = WholeUnits()
+    """(op, whole-unit value) of a firmware that takes integers, the machine's senses applied.
+
+    Rounding is carried forward (WholeUnits) and moves that round to nothing
+    are left out.  Bends left with no feed between them are joined into one:
+    every bending firmware here swings its pin out from rest and back, so a
+    second bend at the same place would only retrace the first, not add to it.
+    """
+    units, pairs = WholeUnits(), []
     for op in machine_ops(program, machine, cfg["arc_segment_deg"]):
         sense = {"feed": 1, "bend": cfg["bend_sign"], "rotate": cfg["rotate_sign"]}.get(op.op, 0)
         value = units.take(op.op, op.value * sense)
-        if op.op == "cut" or value != 0:
-            yield op, value
+        if op.op == "bend" and pairs and pairs[-1][0].op == "bend":
+            pairs[-1] = (pairs[-1][0], pairs[-1][1] + value)
+        elif op.op == "cut" or value != 0:
+            pairs.append((op, value))
+    return [(op, value) for op, value in pairs if op.op == "cut" or value != 0]
 
 
 def feed_bend_rotate_ops(commands, cfg):

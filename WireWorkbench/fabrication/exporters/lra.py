@@ -8,6 +8,11 @@ row with A = 0 carries the straight end.  The table is geometry, as the bend
 program is: no springback, which the other CAM applies for its own machine;
 the machine's limits are still checked.  Columns: L_mm, R_deg, A_deg, CLR_mm.
 A table holds one wire: a cut can only come last.
+
+``form``: "signed" (the default) keeps the bend program's signs, A negative
+for a bend the other way; "ybc" is the usual tube-bending form, A always
+positive and a bend the other way made by turning the plane 180 degrees more,
+with R from 0 to 360.  Both describe the same wire.
 """
 import csv
 import io
@@ -23,12 +28,25 @@ BINARY = False
 COMPENSATED = False  # geometry only: the table gives the angles the wire ends with
 PROTOCOL = ""
 COLUMNS = ("L_mm", "R_deg", "A_deg", "CLR_mm")
-DEFAULTS = {"decimals": 3}
+DEFAULTS = {"decimals": 3, "form": "signed"}
 
 
 def settings(machine):
     return common.format_settings(machine, NAME, DEFAULTS, {
-        "decimals": common.decimal_places})
+        "decimals": common.decimal_places,
+        "form": lambda v: None if v in ("signed", "ybc") else "must be \"signed\" or \"ybc\""})
+
+
+def ybc(table):
+    """Rows with unsigned A: a negative bend becomes a positive one in the plane turned 180 deg."""
+    rows_, flipped = [], False
+    for length, rotation, angle, radius in table:
+        turn = rotation
+        if angle and (angle < 0) != flipped:
+            flipped = not flipped
+            turn += 180.0
+        rows_.append((length, turn % 360.0 if angle else rotation, abs(angle), radius))
+    return rows_
 
 
 def rows(program, machine):
@@ -55,14 +73,16 @@ def rows(program, machine):
 
 
 def render(program, machine, header=True, timestamp=None):
-    decimals = settings(machine)["decimals"]
+    cfg = settings(machine)
+    decimals = cfg["decimals"]
     out = io.StringIO()
     if header:
         for line in common.header_lines(program, machine, NAME, timestamp):
             out.write("# %s\n" % line)
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(COLUMNS)
-    for row in rows(program, machine):
+    table = rows(program, machine)
+    for row in ybc(table) if cfg["form"] == "ybc" else table:
         writer.writerow([common.number(value, decimals) for value in row])
     return out.getvalue()
 

@@ -352,53 +352,116 @@ class GrblStreamer(_Streamer):
 class LineStreamer(_Streamer):
     """One line at a time for firmwares without flow control.
 
-    A line with ``ack`` waits for a reply matching it (at most the motion's
-    expected ``seconds`` plus ``ack_timeout``); a reply that only confirms
+    A line with ``ack`` waits for the replies since it was sent (joined by
+    newlines, so an acknowledgement can span the lines a firmware prints, such
+    as "feeding" then the echoed "60.00") to match it, at most the motion's
+    expected ``seconds`` plus ``ack_timeout``; a reply that only confirms
     receipt (``ack_done`` False) is followed by the motion's duration.  A line
-    without ``ack`` waits its duration.  ``byte_interval`` paces single bytes
-    for firmwares that read byte by byte in a slow loop.  A line with no data
-    is an operator action (cut, reload).  These firmwares have no feed hold:
-    pause stops after the current command.
+    without ``ack`` waits its duration.  Replies matching the line's ``refute``
+    mean the firmware took something else than what was sent: a fault, and the
+    board is reset (DTR) before it can run it.  ``byte_interval`` spaces every
+    byte of the job, across lines too, for firmwares that read byte by byte in
+    a slow loop.  A line with no data is an operator action (cut, reload).
+    These firmwares have no feed hold: pause stops after the current command.
+
+    Boot: Arduino boards reset when the port opens (DTR) and lose what arrives
+    while the bootloader runs.  With ``reset`` the streamer first asks the
+    driver to reset the board (``take_actions`` returns "reset"), then waits
+    for ``boot_ack`` (a boot message, within ``boot_timeout``) and
+    ``boot_seconds`` more (the firmware's own start-up motion), or only
+    ``boot_seconds`` when the firmware prints nothing at boot; then it asks for
+    the receive buffer to be flushed ("flush") and discards every reply so far,
+    so that nothing printed at boot acknowledges a command.
     """
 
     CONFIRMED_STEPS_ONLY = False  # without replies, a step is made when its time is up
 
     def __init__(self, lines, total_steps, start_step=0, ack_timeout=2.0, byte_interval=0.0,
-                 on_progress=None):
+                 on_progress=None, reset=False, boot_ack="", boot_seconds=0.0, boot_timeout=5.0):
         super().__init__(lines, total_steps, start_step, on_progress)
         self.ack_timeout, self.byte_interval = ack_timeout, byte_interval
+        self.reset, self.boot_ack = reset, boot_ack
+        self.boot_seconds, self.boot_timeout = boot_seconds, boot_timeout
         self.paused = False
         self._index = 0
         self._pending = b""        # bytes of the current line not yet written
         self._next_byte = 0.0
-        self._waiting = ""         # "ack", "time", "operator" or ""
+        self._last_byte = None     # when the last byte of the job went out
+        self._waiting = ""         # "boot", "settle", "ack", "time", "operator" or ""
         self._deadline = 0.0
+        self._heard = []           # replies since the current line (or the boot) began
+        self._actions = []
         self.unconfirmed_lines = 0
 
     def start(self, now):
-        self.state = "sending"
-        self._advance(now)
+        if not (self.reset or self.boot_ack or self.boot_seconds):
+            self._begin(now)
+            return
+        self.state = "booting"
+        if self.reset:
+            self._actions.append("reset")
+        if self.boot_ack:
+            self._waiting, self._deadline = "boot", now + self.boot_timeout
+        else:
+            self._waiting, self._deadline = "settle", now + self.boot_seconds
+
+    def take_actions(self):
+        """What the driver must do to the port: "reset" (pulse DTR), "flush" (drop input)."""
+        actions, self._actions = self._actions, []
+        return actions
 
     def receive(self, text, now):
-        if self._waiting != "ack" or self.outcome is not None:
+        if self.outcome is not None or self._waiting in ("settle", "operator", ""):
+            if self._pending:
+                self._heard.append(text.strip())
             return
+        self._heard.append(text.strip())
+        heard = "\n".join(self._heard)
+        if self._waiting == "boot":
+            if re.search(self.boot_ack, heard, re.M):
+                self._waiting, self._deadline = "settle", now + self.boot_seconds
+            return
+        if self._pending:
+            return
+        self._check(now)
+
+    def _check(self, now):
         line = self.lines[self._index]
-        if re.search(line.ack, text.strip()):
+        heard = "\n".join(self._heard)
+        if self._waiting != "ack":
+            return
+        if re.search(line.ack, heard, re.M):
             if line.ack_done:
                 self._complete(now, confirmed=True)
             else:
                 self._waiting, self._deadline = "time", now + line.seconds
+        elif line.refute and re.search(line.refute, heard, re.M):
+            self._actions.append("reset")
+            self._finish("fault", "the firmware answered line %d '%s' (%s) with %r, not what it should "
+                         "print for what was sent (%r): it holds something else (a board that was not "
+                         "reset, or bytes lost); the board was reset through DTR before it could run it"
+                         % (self._index + 1, line.text, self._where(line), heard[-200:], line.ack))
+
+    @staticmethod
+    def _where(line):
+        return "step %d" % line.step if line.step >= 0 else "setup"
 
     def tick(self, now):
         if self.outcome is not None:
             return
-        if self._pending and now >= self._next_byte:
+        if self._waiting == "boot" and now > self._deadline:
+            self._finish("refused", "no boot message from the firmware within %.1f s after the board was "
+                         "reset (expected %r): is it the right firmware, at the right baud rate?"
+                         % (self.boot_timeout, self.boot_ack))
+        elif self._waiting == "settle" and now >= self._deadline:
+            self._actions.append("flush")
+            self._begin(now)
+        elif self._pending and now >= self._next_byte:
             self._send_bytes(now)
         elif self._waiting == "ack" and not self._pending and now > self._deadline:
             line = self.lines[self._index]
             self._finish("fault", "no reply from the firmware to line %d '%s' (%s) within %.1f s "
-                         "(expected %r)" % (self._index + 1, line.text,
-                                            "step %d" % line.step if line.step >= 0 else "setup",
+                         "(expected %r)" % (self._index + 1, line.text, self._where(line),
                                             line.seconds + self.ack_timeout, line.ack))
         elif self._waiting == "time" and now >= self._deadline:
             self.unconfirmed_lines += 1
@@ -410,7 +473,7 @@ class LineStreamer(_Streamer):
     def resume(self, now):
         if self.paused:
             self.paused = False
-            if not self._waiting and not self._pending:
+            if not self._waiting and not self._pending and self.state != "booting":
                 self._advance(now)
 
     def operator_done(self, now):
@@ -419,11 +482,20 @@ class LineStreamer(_Streamer):
             self._complete(now, confirmed=True)
 
     def abort(self, now):
+        if self.state == "booting":
+            self._finish("refused", "aborted by the user before the job started")
+            return
         running = " (the command in progress may still be running)" if self._waiting else ""
         self._finish("aborted", "aborted by the user after step %d%s" % (self.last_step, running))
 
     def link_lost(self, reason):
-        self._finish("fault", "serial link lost (%s) after step %d" % (reason, self.last_step))
+        status = "refused" if self.state == "booting" else "fault"
+        self._finish(status, "serial link lost (%s) after step %d" % (reason, self.last_step))
+
+    def _begin(self, now):
+        self.state = "sending"
+        self._waiting, self._heard = "", []
+        self._advance(now)
 
     def _complete(self, now, confirmed):
         self._waiting = ""
@@ -433,6 +505,7 @@ class LineStreamer(_Streamer):
             self._advance(now)
 
     def _advance(self, now):
+        self._heard = []
         if self._index == len(self.lines):
             note = ("" if not self.unconfirmed_lines else
                     "; %d line(s) have no completion acknowledgement from this firmware, so their "
@@ -447,8 +520,10 @@ class LineStreamer(_Streamer):
             self._report()
             return
         self._pending = line.data
-        self._next_byte = now
-        self._send_bytes(now)
+        gap = self.byte_interval if self._last_byte is not None else 0.0
+        self._next_byte = max(now, (self._last_byte or now) + gap)
+        if now >= self._next_byte:
+            self._send_bytes(now)
 
     def _send_bytes(self, now):
         line = self.lines[self._index]
@@ -459,6 +534,9 @@ class LineStreamer(_Streamer):
         else:
             self._write(self._pending)
             self._pending = b""
+        self._last_byte = now
         if not self._pending:
             self._waiting = "ack" if line.ack else "time"
             self._deadline = now + (line.seconds + self.ack_timeout if line.ack else line.seconds)
+            if line.ack:
+                self._check(now)       # replies to its first bytes may already be in

@@ -117,9 +117,10 @@ def _streamer(format_name, machine, lines, total_steps, start_step, character_co
         return protocol.GrblStreamer(lines, total_steps, start_step, character_counting,
                                      build_info=link_settings["build_info"], on_progress=on_progress,
                                      **timeouts)
-    byte_interval = exporters.module_for(format_name).settings(machine).get("byte_interval_s", 0.0)
+    module = exporters.module_for(format_name)
+    byte_interval = module.settings(machine).get("byte_interval_s", 0.0)
     return protocol.LineStreamer(lines, total_steps, start_step, byte_interval=byte_interval,
-                                 on_progress=on_progress, **timeouts)
+                                 on_progress=on_progress, **{**module.boot(machine), **timeouts})
 
 
 def _run(streamer, transport, operator, log, control):
@@ -128,6 +129,12 @@ def _run(streamer, transport, operator, log, control):
     while streamer.outcome is None:
         try:
             _flush(streamer, transport, log)
+            for action in getattr(streamer, "take_actions", list)():
+                if action == "reset":
+                    log("-", "board reset through DTR" if transport.reset_board()
+                        else "the port has no DTR line: the board resets only when the port opens")
+                else:
+                    transport.flush_input()
             for text in transport.read_lines():
                 log("<", text)
                 streamer.receive(text, clock())

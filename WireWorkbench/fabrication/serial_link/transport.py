@@ -5,6 +5,7 @@ failures once open (SerialException, EIO on an unplugged USB adapter) are
 raised as LinkLost for the sender to turn into a resumable fault.
 """
 import errno
+import time
 
 from ...errors import WireWBError
 
@@ -58,6 +59,26 @@ class SerialTransport:
             self.link.flush()
         except (self._serial_module.SerialException, OSError) as exc:
             raise LinkLost(str(exc)) from None
+
+    def reset_board(self):
+        """Pulse DTR low: an Arduino's auto-reset capacitor restarts the board, as opening the port
+        does.  Returns False where the port has no DTR line (a pseudo-terminal, some adapters)."""
+        try:
+            self.link.dtr = False
+            time.sleep(0.05)
+            self.link.dtr = True
+        except (self._serial_module.SerialException, OSError):
+            return False
+        self._buffer.clear()
+        return True
+
+    def flush_input(self):
+        """Drop what the board printed so far (its boot output), received or still buffered."""
+        try:
+            self.link.reset_input_buffer()
+        except (self._serial_module.SerialException, OSError) as exc:
+            raise LinkLost(str(exc)) from None
+        self._buffer.clear()
 
     def read_lines(self):
         """The complete lines received so far (waits up to the read timeout for the first byte)."""
