@@ -1,4 +1,4 @@
-"""The sender over real pseudo-terminals: a Grbl emulator, DIY firmware peers, bad ports.
+"""The sender over real pseudo-terminals: a Grbl emulator, bad ports (DIY firmwares: test_wirewb_firmware_replay).
 
 Every test is bounded: short timeouts, small programs, emulators closed in finally.
 """
@@ -8,7 +8,6 @@ import re
 import select
 import threading
 import time
-import tty
 
 import pytest
 import serial
@@ -16,8 +15,7 @@ import serial
 from grbl_emulator import GrblEmulator
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters, serial_link
-from WireWorkbench.fabrication.bend_program import BendProgram, Step
-from WireWorkbench.profiles import load_machine
+from WireWorkbench.fabrication.bend_program import BendProgram
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOOK = bend_program.load(os.path.join(ROOT, "examples", "programs", "hook.json"))
@@ -198,114 +196,4 @@ def test_pygrbl_streamer_an_independent_host_drives_the_emulator():
         assert emulator.executed == motion(commands)
 
 
-class FirmwarePeer:
-    """A DIY firmware on the master side of a pty: answers each line as its source does."""
-
-    def __init__(self, answer=None, binary=False):
-        self.master, self.slave = os.openpty()
-        tty.setraw(self.slave)
-        self.port = os.ttyname(self.slave)
-        self.answer, self.binary = answer, binary
-        self.received, self.raw = [], b""
-        self._running = True
-        self._thread = threading.Thread(target=self._loop, daemon=True)
-        self._thread.start()
-
-    def _loop(self):
-        buffer = b""
-        while self._running:
-            if not select.select([self.master], [], [], 0.01)[0]:
-                continue
-            data = os.read(self.master, 256)
-            self.raw += data
-            buffer += data
-            if self.binary and data.endswith(b"\x7f"):
-                os.write(self.master, b"END\r\n")   # the original firmware, on its end marker
-            while not self.binary and b"\n" in buffer:
-                line, _, buffer = buffer.partition(b"\n")
-                self.received.append(line.decode())
-                os.write(self.master, self.answer(line.decode()))
-
-    def close(self):
-        self._running = False
-        self._thread.join(timeout=1)
-        os.close(self.master)
-        os.close(self.slave)
-
-
-def ascii_firmware(line):
-    """What FoxDotBuild's ArduinoAscii.ino prints for each command."""
-    letter, value = line[0], line[1:]
-    return {"F": b"feeding\r\n%s.00\r\n" % value.encode(),
-            "B": b"bending\r\n%s.00\r\nCurrent Angle: %s\r\n" % (value.encode(), value.encode()),
-            "Z": b"Z bending %s.00\r\nCurrent Z: %s\r\n" % (value.encode(), value.encode())}.get(letter, b"")
-
-
-def htm_firmware(line):
-    """What the How To Mechatronics sketch prints, before each move."""
-    if line == "manual":
-        return b"  // MANUAL MODE //\r\n"
-    text = {"f": "Feed %smm wire.", "b": "Bend %s degrees.", "z": "Move Z-Axis %s degrees."}.get(line[0])
-    return (text % line[1:] + "\r\n").encode() if text else b""
-
-
-def quick(machine_name, format_name, **block):
-    machine = load_machine(machine_name)
-    extra = dict(machine.extra, exporters={format_name: block})
-    return dataclasses.replace(machine, extra=extra)
-
-
-def test_ascii_diwire_line_acknowledged():
-    machine = quick("diwire-ascii", "diwire-ascii", feed_seconds_per_mm=0.001, bend_seconds_per_deg=0.0,
-                    bend_overhead_s=0.0, rotate_seconds_per_deg=0.0)
-    program = dataclasses.replace(BRACKET, machine="diwire-ascii")
-    peer = FirmwarePeer(ascii_firmware)
-    try:
-        outcome = serial_link.send(program, machine, peer.port, timeouts={"ack_timeout": 0.5},
-                                   operator=lambda message: True)
-    finally:
-        peer.close()
-    assert peer.received == [line.text for line in exporters.job_lines(program, "diwire-ascii", machine)
-                             if line.data]
-    assert outcome.status == "done" and not outcome.confirmed
-    assert "completion is timed, not confirmed" in outcome.message
-
-
-def test_htm_receipt_then_timed():
-    machine = quick("htm-3d-bender", "htm", read_timeout_s=0.0, feed_seconds_per_mm=0.001,
-                    bend_seconds_per_deg=0.0, negative_bend_extra_s=0.0, rotate_seconds_per_deg=0.0)
-    program = dataclasses.replace(BRACKET, machine="htm-3d-bender")
-    peer = FirmwarePeer(htm_firmware)
-    try:
-        outcome = serial_link.send(program, machine, peer.port, timeouts={"ack_timeout": 0.5},
-                                   operator=lambda message: True)
-    finally:
-        peer.close()
-    assert peer.received[0] == "manual" and peer.received[-1] == "end"
-    assert outcome.status == "done" and not outcome.confirmed
-
-
-def test_htm_firmware_that_does_not_answer():
-    machine = quick("htm-3d-bender", "htm", read_timeout_s=0.0)
-    program = dataclasses.replace(BRACKET, machine="htm-3d-bender")
-    peer = FirmwarePeer(lambda line: b"")
-    try:
-        outcome = serial_link.send(program, machine, peer.port, timeouts={"ack_timeout": 0.3})
-    finally:
-        peer.close()
-    assert outcome.status == "fault" and "no reply from the firmware to line 1 'manual'" in outcome.message
-
-
-def test_original_diwire_bytes_paced_and_unconfirmed():
-    machine = quick("diwire-original", "diwire-binary", byte_interval_s=0.002, feed_seconds_per_mm=0.0,
-                    bend_seconds_per_deg=0.0, rotate_seconds_per_deg=0.0, eject_mm=0.0)
-    program = BendProgram(steps=[Step("feed", length=20.0), Step("bend", angle=-60.0), Step("feed", length=150.0),
-                                 Step("cut")], machine="diwire-original")
-    peer = FirmwarePeer(binary=True)
-    try:
-        outcome = serial_link.send(program, machine, peer.port, operator=lambda message: True)
-        time.sleep(0.05)
-    finally:
-        peer.close()
-    assert peer.raw == exporters.export_program(program, "diwire-binary", machine)
-    assert outcome.status == "done" and not outcome.confirmed
+# The DIY firmwares' senders: tests/test_wirewb_firmware_replay.py, against models of their sources.

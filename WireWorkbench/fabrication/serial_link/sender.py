@@ -129,12 +129,6 @@ def _run(streamer, transport, operator, log, control):
     while streamer.outcome is None:
         try:
             _flush(streamer, transport, log)
-            for action in getattr(streamer, "take_actions", list)():
-                if action == "reset":
-                    log("-", "board reset through DTR" if transport.reset_board()
-                        else "the port has no DTR line: the board resets only when the port opens")
-                else:
-                    transport.flush_input()
             for text in transport.read_lines():
                 log("<", text)
                 streamer.receive(text, clock())
@@ -166,6 +160,12 @@ REALTIME_NAMES = {b"?": "?", b"!": "! (feed hold)", b"~": "~ (cycle start)", b"\
 
 
 def _flush(streamer, transport, log):
+    for action in getattr(streamer, "take_actions", list)():   # board resets and input flushes
+        if action == "reset":
+            log("-", "board reset through DTR" if transport.reset_board()
+                else "the port has no DTR line: the board resets only when the port opens")
+        else:
+            transport.flush_input()
     data = streamer.take_output()
     if not data:
         return

@@ -1,0 +1,285 @@
+"""Small independent models of the DIY firmwares, written for the tests from their sources.
+
+Each keeps the state its firmware keeps and parses bytes as it does; what it
+moves goes to ``moves`` as (op, value) in wire terms: feed mm (from the steps
+it makes), bend degrees, rotate degrees.  ``printed`` is what it prints.
+Line numbers are those cited in the exporter modules:
+ArduinoAscii.ino (FoxDotBuild/DIWirebender), Arduino.txt (diwire/DIWire-Bender),
+3dwirebendingmachine.ino (the How To Mechatronics sketch, ArduinoMinas copy).
+
+``PtyFirmware`` runs a model behind a pseudo-terminal, resetting it when the
+port is opened (an Arduino's DTR auto-reset) and dropping what arrives while
+its bootloader runs.
+"""
+import math
+import os
+import select
+import threading
+import time
+import tty
+
+
+def c_atol(text):
+    """C's atoi/atol, as String.toInt() and atoi() read a number: spaces, sign, digits."""
+    text = text.lstrip(" \t\n\v\f\r")
+    sign, digits = 1, ""
+    if text[:1] in "+-" and text[:1]:
+        sign, text = (-1 if text[0] == "-" else 1), text[1:]
+    for char in text:
+        if not char.isdigit():
+            break
+        digits += char
+    return sign * int(digits) if digits else 0
+
+
+def int16(value):
+    return (value + 32768) % 65536 - 32768
+
+
+class AsciiDiwire:
+    """ArduinoAscii.ino: serialEvent() byte by byte into lineBuf, processLine() on CR or LF."""
+
+    ROLLER_MM = 25.4 * .75 * math.pi
+
+    def __init__(self):
+        self.moves, self.printed = [], []
+        self.line, self.index = "", 0          # the C string in lineBuf, and lineIdx
+        self.ccw, self.current_bend, self.current_z = False, 0, 0
+        self.split_bend = False                # a bend with no feed since the last one
+
+    def boot(self):
+        self.feed(10)                          # loop()'s first pass (:405-411)
+
+    def feed(self, value, direction=1):
+        if value == 0:
+            return
+        self.printed += ["feeding" if direction > 0 else "retracting", "%.2f" % value]
+        steps = math.floor(2000.0 * value / self.ROLLER_MM) + 1 if value > 0 else 0
+        self.moves.append(("feed", direction * steps * self.ROLLER_MM / 2000.0))
+
+    def serial_byte(self, byte):
+        char = chr(byte & 0x7F)
+        if char in "\r\n":
+            self.process()
+            self.index = 0                     # the string itself stays in lineBuf
+        else:
+            self.line = self.line[:self.index] + char
+            self.index += 1
+
+    def process(self):
+        text = self.line
+        letter, value = text[:1].upper(), c_atol(text[1:])
+        if letter == "H" and text[1:2].upper() == "S":
+            self.current_bend = self.current_z = 0
+        elif letter == "F":
+            self.feed(value)
+        elif letter == "R":
+            self.feed(value, -1)
+        elif letter == "B":
+            value = max(-120, min(120, value))
+            if (value < 0 and not self.ccw) or (value > 0 and self.ccw):
+                self.printed += ["Ducking!", "Rotating Pin 45.00", "Direction %d" % self.ccw]
+                self.ccw = not self.ccw
+            if value:
+                self.printed += ["bending", "%.2f" % value]
+                if self.moves and self.moves[-1][0] == "bend":
+                    self.split_bend = True
+                self.moves.append(("bend", float(value)))
+            self.current_bend += value
+            self.printed.append("Current Angle: %d" % self.current_bend)
+        elif letter == "Z":
+            if value:
+                self.printed.append("Z bending %.2f" % value)
+                steps = math.floor(2000.0 * abs(value) / 360) + 1
+                self.moves.append(("rotate", math.copysign(steps * 360.0 / 2000, value)))
+            self.current_z += value
+            self.printed.append("Current Z: %d" % self.current_z)
+        else:
+            self.printed.append("Unknown Command: %s" % text[:1])
+
+
+class OriginalDiwire:
+    """Arduino.txt: loop() stores a byte and reads (and drops) the next; 127 runs motorrun()."""
+
+    STEP_S, Z_STEP_S = 0.000728, 0.002028
+
+    def __init__(self):
+        self.values, self.fieldindex = [0] * 301, 0
+        self.ccw = False
+        self.moves, self.printed = [], []
+        self.seconds = 0.0                     # motion time of the runs so far
+
+    def burst(self, data):
+        """Bytes that are all in the receive buffer when loop() comes round."""
+        data = list(data)
+        while data:
+            byte = data.pop(0)
+            if (byte + 128) % 256 != 255:
+                self.printed.append(str(data.pop(0)) if data else "-1")   # :208
+                self.values[self.fieldindex] = self.values[self.fieldindex] * 10 + (byte + 128) % 256
+                self.fieldindex += 1
+            else:
+                self.printed.append("END")
+                self.printed += [str(self.values[i] - 128) for i in range(self.fieldindex + 1)]
+                self.run()
+
+    def run(self):
+        self.seconds += 1.0
+        for i in range(self.fieldindex + 1):
+            self.seconds += 0.1
+            marker, value = self.values[i] - 128, self.values[i + 1] - 128
+            if marker == 126 and value > 0:
+                steps = math.floor(2000.0 * value / (25.4 * math.pi)) + 1
+                self.moves.append(("feed", steps * 25.4 * math.pi / 2000))
+                self.seconds += steps * self.STEP_S
+            elif marker == 125 and value:
+                if (value < 0 and not self.ccw) or (value > 0 and self.ccw):
+                    self.ccw = not self.ccw
+                    self.seconds += 0.2 + 751 * self.STEP_S
+                angle = abs(value)
+                if angle <= 90:
+                    steps = 6000 * (-.0012 * angle * angle + .5959 * angle + .2452) / 360 + 220
+                else:
+                    steps = 5960 * (.0044 * angle * angle - .5481 * angle + 57.981) / 360 + 220
+                self.seconds += 2 * (math.floor(steps) + 1) * self.STEP_S + 0.1
+                if angle > 120 or (self.moves and self.moves[-1][0] in ("bend", "bad bend")):
+                    self.moves.append(("bad bend", value))   # uncalibrated, or a split bend
+                else:
+                    self.moves.append(("bend", float(value)))
+            elif marker == 124 and value:
+                steps = math.floor(2000.0 * abs(value) / 360) + 1
+                self.moves.append(("rotate", math.copysign(steps * 360.0 / 2000, value)))
+                self.seconds += steps * self.Z_STEP_S
+        steps = math.floor(2000.0 * 50 / (25.4 * math.pi)) + 1                          # feed(50): eject
+        self.moves.append(("feed", steps * 25.4 * math.pi / 2000))
+        self.seconds += steps * self.STEP_S
+
+
+class HtmSketch:
+    """3dwirebendingmachine.ino: loop() and manual(), one Serial.readString() at a time."""
+
+    def __init__(self, sign_initialised=False):
+        self.data_in = ""                      # the global dataIn (:16)
+        self.in_manual = False
+        self.sign_initialised = sign_initialised
+        self.moves, self.printed, self.faults = [], [], []
+
+    def read(self, text):
+        """What Serial.readString() returned, in loop() or in manual()."""
+        if not self.in_manual:
+            if text.startswith("manual"):
+                self.printed.append("  // MANUAL MODE //")
+                self.in_manual = not self.data_in.startswith("end")    # :430
+            return
+        self.data_in = text
+        if text.startswith("f"):
+            dist = c_atol(text[1:])
+            self.printed.append("Feed %dmm wire." % dist)
+            if int16(dist * 48) != dist * 48:
+                self.faults.append("feeder runs away: %d * 48 overflows" % dist)
+            else:
+                self.moves.append(("feed", dist * 48 / 48.0))
+        if text.startswith("b"):
+            if text[1:2] == "-":
+                angle = c_atol(text[2:])
+                self.printed.append("Bend -%d degrees." % angle)
+                self.moves.append(("bend", -float(angle)))
+            else:
+                angle = c_atol(text[1:])
+                self.printed.append("Bend %d degrees." % angle)
+                self.moves.append(("bend", float(angle)))
+            if c_atol(text[2:]) and not self.sign_initialised:            # :510-524
+                self.faults.append("%r reaches sign * %d * 16 with sign uninitialised"
+                                   % (text, c_atol(text[2:])))
+        if text.startswith("z"):
+            if text[1:2] == "-":
+                angle = c_atol(text[2:])
+                self.printed.append("Move Z-Axis -%d degrees." % angle)
+                self.moves.append(("rotate", -float(angle)))
+            else:
+                angle = c_atol(text[1:])
+                self.printed.append("Move Z-Axis %d degrees." % angle)
+                self.moves.append(("rotate", float(angle)))
+        if self.data_in.startswith("end"):
+            self.in_manual = False
+
+
+class PtyFirmware:
+    """A model behind the master side of a pty; ``kind`` is "ascii", "binary" or "htm".
+
+    Opening the port resets the board (a new model, unless ``reset_on_open`` is
+    False); the first ``boot_s`` of input after that is lost (the bootloader).
+    For "htm" a command is what arrives before ``read_timeout`` of silence.
+    """
+
+    def __init__(self, kind, factory, reset_on_open=True, boot_s=0.15, read_timeout=0.05):
+        self.kind, self.factory, self.reset_on_open = kind, factory, reset_on_open
+        self.boot_s, self.read_timeout = boot_s, read_timeout
+        self.master, slave = os.openpty()
+        tty.setraw(slave)
+        self.port = os.ttyname(slave)
+        os.close(slave)                        # open only while the sender has it
+        self.model, self.models, self.byte_times = None, [], []
+        self.lost = b""
+        self._running = True
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._thread.start()
+
+    def _emit(self, start):
+        lines = self.model.printed[start:]
+        if lines:
+            os.write(self.master, "".join(line + "\r\n" for line in lines).encode())
+
+    def _loop(self):
+        poller = select.poll()
+        poller.register(self.master, select.POLLIN)
+        is_open, booted_at, pending, last = False, 0.0, b"", 0.0
+        while self._running:
+            events = dict(poller.poll(5))
+            hung_up = bool(events.get(self.master, 0) & select.POLLHUP)
+            if not hung_up and not is_open:
+                is_open = True
+                if self.reset_on_open or self.model is None:
+                    self.model = self.factory()
+                    self.models.append(self.model)
+                    booted_at = time.monotonic() + self.boot_s
+                    pending = b""
+            elif hung_up:
+                is_open = False
+                time.sleep(0.005)
+                continue
+            now = time.monotonic()
+            if booted_at and now >= booted_at:
+                booted_at = 0.0
+                start = len(self.model.printed)
+                if hasattr(self.model, "boot"):
+                    self.model.boot()
+                self._emit(start)
+            if events.get(self.master, 0) & select.POLLIN:
+                try:
+                    data = os.read(self.master, 256)
+                except OSError:
+                    continue
+                if booted_at:
+                    self.lost += data          # the bootloader has the port
+                    continue
+                self.byte_times += [now] * len(data)
+                start = len(self.model.printed)
+                if self.kind == "ascii":
+                    for byte in data:
+                        self.model.serial_byte(byte)
+                elif self.kind == "binary":
+                    self.model.burst(data)
+                else:
+                    pending, last = pending + data, now
+                self._emit(start)
+            if self.kind == "htm" and pending and now - last >= self.read_timeout:
+                start = len(self.model.printed)
+                self.model.read(pending.decode())
+                pending = b""
+                self._emit(start)
+
+    def close(self):
+        self._running = False
+        self._thread.join(timeout=1)
+        os.close(self.master)
