@@ -8,9 +8,14 @@ Run: PYTHONPATH=. /usr/bin/python3 bench/machine.py   (writes bench/RESULTS-mach
    send-response vs character counting, each with and without the G4 P0 step sync,
    ratio against the default (send-response with sync).  A pty has no baud-rate
    delay, so the figures show the protocols' round trips, not a USB link's.
-3. Transcripts of `wirewb send --dry-run` and of `wirewb send` to the emulator.
+3. Completion time of the original DIWire firmware: the exporter's estimate (from the
+   firmware's step counts and delays) against the independent firmware model of the tests
+   (tests/firmware_models.py) and against the estimate before issue 14, on arcs of growing
+   angle (more stored bytes), with the growth exponent of the time in the bytes.
+4. Transcripts of `wirewb send --dry-run` and of `wirewb send` to the emulator.
 """
 import dataclasses
+import math
 import os
 import subprocess
 import sys
@@ -20,6 +25,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 sys.path.insert(0, os.path.join(ROOT, "tests"))
 
+from firmware_models import OriginalDiwire  # noqa: E402
 from grbl_emulator import GrblEmulator  # noqa: E402
 from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.fabrication import bend_program, exporters, serial_link  # noqa: E402
@@ -105,6 +111,37 @@ def stream_rows(program):
     return rows
 
 
+def previous_estimate(lines):
+    """The estimate before issue 14: per-unit rates, 0.1 s a command, no per-byte or approach time."""
+    rate = {"feed": 0.018, "bend": 0.024, "rotate": 0.0112}
+    body = [line.text.split() for line in lines if line.data and line.text != "end"]
+    return 1.0 + sum(abs(int(value)) * rate[op] + 0.1 for op, value in body) + 50 * rate["feed"]
+
+
+def binary_timing_rows():
+    rows = []
+    machine = load_machine("diwire-original")
+    for angle in (45, 90, 180, 270):
+        length = 20.0 * math.radians(angle)
+        program = BendProgram(steps=[Step("feed", length=60.0),
+                                     Step("arc", length=length, angle=angle, method="interpolated"),
+                                     Step("feed", length=20.0), Step("bend", angle=-60.0), Step("feed", length=15.0)])
+        lines = exporters.job_lines(program, "diwire-binary", machine)
+        model = OriginalDiwire()
+        for byte in b"".join(line.data for line in lines):
+            model.burst([byte])
+        estimate = next(line.seconds for line in lines if line.text == "end")
+        stored = sum(len(line.data) for line in lines) - 1
+        rows.append((angle, stored, previous_estimate(lines), estimate, model.seconds))
+    return rows
+
+
+def exponent(xs, ys):
+    slope = sum((math.log(x) - sum(map(math.log, xs)) / len(xs)) * (math.log(y) - sum(map(math.log, ys)) / len(ys))
+                for x, y in zip(xs, ys))
+    return slope / sum((math.log(x) - sum(map(math.log, xs)) / len(xs)) ** 2 for x in xs)
+
+
 def cli(args):
     result = subprocess.run([os.path.join(ROOT, "wirewb")] + args, capture_output=True, text=True, timeout=60)
     return result
@@ -125,6 +162,7 @@ def main():
     program = tuneit_sized_wire()
     export = export_rows(program)
     stream = stream_rows(program)
+    timing = binary_timing_rows()
     dry, sent, traffic, received = transcripts()
     out = ["# Machine programs and the serial link: measurements and transcripts", "",
            "Written by `PYTHONPATH=. /usr/bin/python3 bench/machine.py` (one run, this machine, 2 cores).", "",
@@ -144,6 +182,19 @@ def main():
              % (LATENCY * 1e3)), "",
             "| streaming | step sync | lines | time (s) | lines/s | ratio to default |", "|---|---|---|---|---|---|"]
     out += ["| %s | %s | %d | %.3f | %.0f | %.2f |" % row for row in stream]
+    out += ["", "## Completion time on the original DIWire firmware", "",
+            "The hook's shape (feed 60, an arc of radius 20 mm in 5 deg pieces, feed 20, bend -60, feed 15) "
+            "with arcs of growing angle. The firmware reports nothing when it is done, so the sender tells "
+            "the operator to cut after the estimate. Model: tests/firmware_models.py, written from "
+            "Arduino.txt (100 ms per stored index, 220 approach steps each way, ducks, the eject). "
+            "Times from the end marker to the end of the eject.", "",
+            "| arc (deg) | stored bytes | estimate before (s) | estimate (s) | firmware model (s) | "
+            "estimate / model |", "|---|---|---|---|---|---|"]
+    out += ["| %d | %d | %.1f | %.1f | %.1f | %.3f |" % (row + (row[3] / row[4],)) for row in timing]
+    out += ["", "Growth exponent of the model's time in the stored bytes: %.2f (estimate: %.2f). Memory: "
+            "the firmware stores at most 300 bytes, so larger programs are refused."
+            % (exponent([r[1] for r in timing], [r[4] for r in timing]),
+               exponent([r[1] for r in timing], [r[3] for r in timing]))]
     out += ["", "## Transcript: dry run", "", "    $ ./wirewb send examples/programs/hook.json --dry-run"]
     out += ["    " + line for line in (dry.stdout + dry.stderr).splitlines()]
     out += ["", "(exit status %d)" % dry.returncode, "",

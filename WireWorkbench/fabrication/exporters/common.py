@@ -224,14 +224,21 @@ def _check_bend(angle, machine, where):
                           % (where, angle, commanded, machine.name, machine.max_bend_deg))
 
 
-def header_lines(program, machine, format_name, timestamp=None):
-    """Plain text lines describing the file; a timestamp only when asked (reproducible output)."""
+def header_lines(program, machine, format_name, timestamp=None, pieces=True):
+    """Plain text lines describing the file; a timestamp only when asked (reproducible output).
+
+    With ``pieces`` (arcs made as feed and bend pieces) it gives the length fed too: the
+    pieces circumscribe the arc, so more wire is fed than the arc's length."""
     lines = ["WireWorkbench %s program" % format_name]
     if program.name:
         lines.append("wire: %s" % program.name)
     lines.append("machine: %s, material: %s, diameter %g mm"
                  % (machine.name, program.material or "unspecified", program.diameter))
-    lines.append("%d steps, %.1f mm of wire" % (len(program.steps), program.total_length()))
+    designed = program.total_length()
+    block = machine.extra.get("exporters", {}).get(format_name, {})
+    fed = sum(op.value for op in machine_ops(program, machine, block.get("arc_segment_deg", 5.0))
+              if op.op == "feed") if pieces else designed
+    lines.append("%d steps, %.1f mm of wire designed, %.1f mm fed" % (len(program.steps), designed, fed))
     for tuned in program.tuned:
         lines.append("step %d: machine bends %g deg, then bend by hand to %g deg"
                      % (tuned.step, tuned.machine_angle, tuned.target_angle))
