@@ -23,7 +23,7 @@ from firmware_models import AsciiDiwire, HtmSketch, OriginalDiwire, PtyFirmware,
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters, serial_link
 from WireWorkbench.fabrication.bend_program import BendProgram, Step
-from WireWorkbench.fabrication.exporters import common, htm
+from WireWorkbench.fabrication.exporters import common, grbl, htm
 from WireWorkbench.fabrication.serial_link import protocol, transport
 from WireWorkbench.geometry import wire_io
 from WireWorkbench.profiles import load_machine
@@ -526,3 +526,34 @@ def test_htm_sketch_that_never_answers_manual():
     finally:
         peer.close()
     assert outcome.status == "fault" and "no reply from the firmware to line 1 'manual'" in outcome.message
+
+
+# -- Grbl settings and the header's lengths ----------------------------------------------
+
+GRBL_DEFAULTS = "\n".join("$%d=%s" % item for item in
+                          [(0, "10"), (20, "0"), (21, "0"), (22, "0"), (110, "500.000"), (111, "500.000"),
+                           (112, "500.000"), (130, "200.000")])
+
+
+def test_grbl_settings_the_profile_needs_against_grbls_defaults():
+    machine = load_machine("grbl-bender")
+    problems = grbl.check_controller_settings(GRBL_DEFAULTS, machine)
+    assert problems == [
+        "$110=500, but machine 'grbl-bender' needs $110>=3000: maximum rate of X, the bend axis, at least "
+        "the profile's F3000, which Grbl would slow silently",
+        "$111=500, but machine 'grbl-bender' needs $111>=600: maximum rate of Y, the feed axis, at least "
+        "the profile's F600, which Grbl would slow silently",
+        "$112=500, but machine 'grbl-bender' needs $112>=1800: maximum rate of Z, the rotation axis, at least "
+        "the profile's F1800, which Grbl would slow silently"]
+    tuned = GRBL_DEFAULTS.replace("$110=500", "$110=4000").replace("$111=500", "$111=800").replace(
+        "$112=500", "$112=2000").replace("$20=0", "$20=1")
+    assert grbl.check_controller_settings(tuned, machine) == [
+        "$20=1, but machine 'grbl-bender' needs $20=0: soft limits off: the feed axis moves on without end"]
+    text = exporters.export_program(HOOK, "grbl", machine)
+    assert "(Grbl settings needed: $20=0, $110>=3000, $111>=600, $112>=1800)" in text
+
+
+def test_header_gives_the_length_fed_as_well_as_designed():
+    text = exporters.export_program(HOOK, "grbl", "grbl-bender")
+    assert "(6 steps, 157.8 mm of wire designed, 157.9 mm fed)" in text    # arc pieces circumscribe it
+    assert "157.8 mm of wire designed, 157.8 mm fed" in exporters.export_program(HOOK, "lra", "grbl-bender")

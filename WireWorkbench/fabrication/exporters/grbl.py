@@ -25,6 +25,13 @@ all configurable in the profile's ``exporters.grbl`` block:
                                            and a fault can be resumed at the right step
 
 A bend moves the pin out to the commanded angle and back to its rest at 0.
+
+Controller settings (doc/markdown/settings.md): Grbl silently slows a move to
+the axis' maximum rate ($110-$112, 500 mm/min by default), and with soft
+limits on ($20=1) a feed axis that moves on without end soon leaves the
+travel and raises an alarm.  ``controller_settings`` says what a profile
+needs (the file's header lists it) and ``check_controller_settings`` reads a
+``$$`` report against it.
 """
 import re
 import textwrap
@@ -134,13 +141,48 @@ def comment_lines(header):
     return ["(%s)" % text for text in wrapped]
 
 
+RATE_SETTINGS = {"X": 110, "Y": 111, "Z": 112}   # Grbl's maximum rate per axis, units/min
+
+
+def controller_settings(machine):
+    """{setting number: (relation, value, why)} of the Grbl settings this profile's jobs need."""
+    cfg = settings(machine)
+    needed = {20: ("=", 0.0, "soft limits off: the feed axis moves on without end")}
+    for axis, rate, what in ((cfg["feed_axis"], cfg["feed_rate"], "feed"), (cfg["bend_axis"], cfg["bend_rate"], "bend"),
+                             (cfg["rotate_axis"], cfg["rotate_rate"], "rotation")):
+        if axis in RATE_SETTINGS:
+            needed[RATE_SETTINGS[axis]] = (">=", rate, "maximum rate of %s, the %s axis, at least the "
+                                                       "profile's F%g, which Grbl would slow silently"
+                                           % (axis, what, rate))
+    return needed
+
+
+def check_controller_settings(report, machine):
+    """The problems of a ``$$`` report (lines such as "$110=500.000") for this profile's jobs."""
+    values = {int(number): float(value) for number, value in re.findall(r"^\$(\d+)=(-?[\d.]+)", report, re.M)}
+    problems = []
+    for number, (relation, value, why) in sorted(controller_settings(machine).items()):
+        have = values.get(number)
+        if have is None:
+            problems.append("$%d is not in the report (%s)" % (number, why))
+        elif (have != value) if relation == "=" else (have < value - 1e-9):
+            problems.append("$%d=%g, but machine '%s' needs $%d%s%g: %s"
+                            % (number, have, machine.name, number, relation, value, why))
+    return problems
+
+
 def render(program, machine, header=True, timestamp=None):
     return render_gcode(NAME, lines(program, machine), program, machine, header, timestamp)
 
 
 def render_gcode(format_name, job, program, machine, header, timestamp):
     """A G-code file: the header as comments, then the job's lines."""
-    text = comment_lines(common.header_lines(program, machine, format_name, timestamp)) if header else []
+    head = common.header_lines(program, machine, format_name, timestamp)
+    if format_name == NAME:
+        head.append("Grbl settings needed: " + ", ".join(
+            "$%d%s%g" % (number, relation, value) for number, (relation, value, _)
+            in sorted(controller_settings(machine).items())))
+    text = comment_lines(head) if header else []
     text += [line.text for line in job]
     return "\n".join(text) + "\n"
 
