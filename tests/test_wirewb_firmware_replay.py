@@ -557,3 +557,24 @@ def test_header_gives_the_length_fed_as_well_as_designed():
     text = exporters.export_program(HOOK, "grbl", "grbl-bender")
     assert "(6 steps, 157.8 mm of wire designed, 157.9 mm fed)" in text    # arc pieces circumscribe it
     assert "157.8 mm of wire designed, 157.8 mm fed" in exporters.export_program(HOOK, "lra", "grbl-bender")
+
+
+def test_transport_reset_and_flush_on_a_pseudo_terminal():
+    master, slave = os.openpty()
+    try:
+        link = transport.SerialTransport(os.ttyname(slave), 9600)
+        try:
+            assert link.reset_board() is False          # a pty has no DTR line: said, not raised
+            os.write(master, b"feeding\r\n10.00\r\npartial")
+            time.sleep(0.05)
+            link.flush_input()
+            os.write(master, b"Current Z: 0\r\n")
+            deadline, lines = time.monotonic() + 1.0, []
+            while not lines and time.monotonic() < deadline:
+                lines = link.read_lines()
+            assert lines == ["Current Z: 0"]             # the boot output and the partial line are gone
+        finally:
+            link.close()
+    finally:
+        os.close(master)
+        os.close(slave)

@@ -495,7 +495,8 @@ class LineStreamer(_Streamer):
     def _begin(self, now):
         self.state = "sending"
         self._waiting, self._heard = "", []
-        self._advance(now)
+        if not self.paused:
+            self._advance(now)
 
     def _complete(self, now, confirmed):
         self._waiting = ""
