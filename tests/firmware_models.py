@@ -5,7 +5,8 @@ moves goes to ``moves`` as (op, value) in wire terms: feed mm (from the steps
 it makes), bend degrees, rotate degrees.  ``printed`` is what it prints.
 Line numbers are those cited in the exporter modules:
 ArduinoAscii.ino (FoxDotBuild/DIWirebender), Arduino.txt (diwire/DIWire-Bender),
-3dwirebendingmachine.ino (the How To Mechatronics sketch, ArduinoMinas copy).
+3dwirebendingmachine.ino (the How To Mechatronics sketch, ArduinoMinas copy);
+the FabMo DIWire follows js/bend.js of FabMo/fabmo-bendlist-app.
 
 ``PtyFirmware`` runs a model behind a pseudo-terminal, resetting it when the
 port is opened (an Arduino's DTR auto-reset) and dropping what arrives while
@@ -13,6 +14,7 @@ its bootloader runs.
 """
 import math
 import os
+import re
 import select
 import threading
 import time
@@ -202,6 +204,59 @@ class HtmSketch:
                 self.moves.append(("rotate", float(angle)))
         if self.data_in.startswith("end"):
             self.in_manual = False
+
+
+class FabmoDiwire:
+    """g2core on a DIWire calibrated in ``machine_units``, running bend-app style G-code.
+
+    X is the bend pin at absolute positions, Y the feed, Z the duck; every axis
+    is calibrated in the machine's units, so a G20/G21 that differs from them
+    scales *every* axis, pin and duck included.  A G1 X move to a position
+    that is not a clearance bends the wire to that angle (pin offsets 0); the
+    pin must start from the clearance of that side (-82 for positive bends,
+    -122 for negative, js/bend.js ``_bend``), feeds must start with the pin at
+    a clearance (``_feed``), and the pin may change sides only ducked.
+    """
+
+    def __init__(self, machine_units="in", clearances=(-82.0, -122.0), duck=180.0):
+        self.machine_units, self.clearances, self.duck = machine_units, clearances, duck
+        self.moves, self.faults = [], []
+
+    def run(self, text):
+        absolute, units, pin, ducked, feed_position = True, self.machine_units, 0.0, False, 0.0
+        for raw in text.splitlines():
+            code = re.sub(r"\([^)]*\)", "", raw).replace(" ", "").upper()
+            words = re.findall(r"([GXYZFM])(-?[\d.]+)", code)
+            motion = None
+            for letter, value in words:
+                if letter == "G" and float(value) in (90, 91):
+                    absolute = float(value) == 90
+                elif letter == "G" and float(value) in (20, 21):
+                    units = "in" if float(value) == 20 else "mm"
+                elif letter == "G":
+                    motion = int(float(value))
+            # a value in the file's units, in the units the axes are calibrated in
+            to_machine = 1.0 if units == self.machine_units else (1 / 25.4 if units == "mm" else 25.4)
+            for letter, value in words:
+                value = float(value) * to_machine
+                if letter == "Y":
+                    delta = value if not absolute else value - feed_position
+                    feed_position += delta
+                    if pin not in self.clearances:
+                        self.faults.append("fed with the pin at %g" % pin)
+                    mm = delta * (25.4 if self.machine_units == "in" else 1.0)
+                    self.moves.append(("feed", mm))
+                elif letter == "Z":
+                    ducked = abs(value - self.duck) < 1e-6
+                elif letter == "X":
+                    if motion == 1 and value not in self.clearances:
+                        side = self.clearances[0] if value > 0 else self.clearances[1]
+                        if pin != side:
+                            self.faults.append("bend to %g from %g, not from clearance %g" % (value, pin, side))
+                        self.moves.append(("bend", value))
+                    elif pin in self.clearances and value in self.clearances and value != pin and not ducked:
+                        self.faults.append("pin crossed the wire without ducking, %g to %g" % (pin, value))
+                    pin = value
 
 
 class PtyFirmware:

@@ -18,7 +18,7 @@ import time
 import numpy as np
 import pytest
 from conftest import shared_path
-from firmware_models import AsciiDiwire, HtmSketch, OriginalDiwire, PtyFirmware, c_atol
+from firmware_models import AsciiDiwire, FabmoDiwire, HtmSketch, OriginalDiwire, PtyFirmware, c_atol
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters, serial_link
@@ -50,6 +50,16 @@ def fitted():
     wire = wire_io.resampled(wire_io.scaled(wire, 2500.0 / wire.length()), 150)
     return {name: dataclasses.replace(fit_wire(wire.points, False, name, 2.0, "dp").program, machine=name)
             for name in ("diwire-ascii", "htm-3d-bender")}
+
+
+@pytest.fixture(scope="module")
+def fitted_2d():
+    """A 1.2 m planar wire (the longest stroke of a Quick, Draw! swan) fitted for the FabMo DIWire."""
+    strokes = wire_io.read_quickdraw(shared_path("curves", "2d", "quickdraw", "swan.ndjson"), 0)
+    stroke = max(strokes, key=lambda w: w.length())
+    stroke = wire_io.scaled(stroke, 1200.0 / stroke.length())
+    return dataclasses.replace(fit_wire(stroke.points, False, "fabmo-diwire", 2.0, "dp").program,
+                               machine="fabmo-diwire")
 
 
 # -- what the model made against what was designed ------------------------------------------
@@ -393,6 +403,35 @@ def test_fabmo_units_are_the_machines_and_only_feeds_are_converted(units):
     back = exporters.parse_program(text, "fabmo", machine)
     assert back.total_length() == pytest.approx(sum(want), abs=5e-4 * len(want))
     assert "pin offsets are 0, uncalibrated" in text
+
+
+@pytest.mark.parametrize("which", ["hook", "fitted"])
+def test_fabmo_replayed_on_a_diwire_calibrated_in_inches(which, fitted_2d):
+    machine = load_machine("fabmo-diwire")
+    program = dataclasses.replace(HOOK, machine="fabmo-diwire") if which == "hook" else fitted_2d
+    if which == "fitted":
+        assert program.total_length() > 1000 and sum(1 for s in program.steps if s.op == "arc") >= 5
+    model = FabmoDiwire("in")
+    model.run(exporters.export_program(program, "fabmo", machine))
+    assert model.faults == []
+    designed = [(op.op, op.value) for op in common.machine_ops(program, machine, 5.0, rotation=False)
+                if op.op != "cut"]
+    assert [op for op, _ in model.moves] == [op for op, _ in designed]
+    for (_, made), (_, want) in zip(model.moves, designed):
+        assert made == pytest.approx(want, abs=5e-4 + 1e-9)        # every feed and bend
+    assert sum(v for op, v in model.moves if op == "feed") == pytest.approx(
+        sum(v for op, v in designed if op == "feed"), abs=5e-4 * len(designed))
+    end = np.linalg.norm(wire_of(model.moves).points[-1] - bend_program.replay(program).points[-1])
+    assert end < 0.05
+
+
+def test_fabmo_millimetre_job_on_an_inch_machine_scales_the_pin():
+    """The defect: G21 on a DIWire calibrated in inches divides every pin and duck move by 25.4."""
+    model = FabmoDiwire("in")
+    model.run(exporters.export_program(HOOK, "fabmo", variant_fabmo(units="mm")))
+    assert model.faults                                       # the pin is never where the app puts it
+    bends = [v for op, v in model.moves if op == "bend"]
+    assert max(bends) == pytest.approx(5.0 / 25.4, abs=1e-4)
 
 
 def variant_fabmo(**block):
