@@ -42,6 +42,7 @@ def test_export_timestamp_only_when_asked(tmp_path):
     (["--format", "fabmo", "--machine", "fabmo-diwire"], "step 3 (rotate): machine 'fabmo-diwire' cannot rotate"),
     (["--format", "grbl", "--machine", "no-such-bender"], "unknown machine profile 'no-such-bender'; known:"),
     (["--format", "lra"], "step 8"),
+    (["--format", "htm", "--machine", "htm-3d-bender"], "step 4 (bend): 'b45' would make the sketch go on"),
 ])
 def test_export_errors_exit_2_and_leave_the_file_alone(tmp_path, capsys, argv_tail, message):
     out = tmp_path / "keep.gcode"

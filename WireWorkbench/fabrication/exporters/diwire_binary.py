@@ -134,7 +134,7 @@ def _signed(byte):
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
     limit = int(cfg["max_value"])
-    body, ops = [], list(common.whole_unit_ops(program, machine, cfg))
+    pieces, ops = [], list(common.whole_unit_ops(program, machine, cfg))   # (kind, value, step) stored
     for position, (op, value) in enumerate(ops):
         if op.op == "cut":
             if position + 1 < len(ops):
@@ -147,19 +147,18 @@ def lines(program, machine, start_step=0):
                               "(Arduino.txt:108-114), and a split bend does not add up (each bend swings the "
                               "pin out from rest and back, :119-132, so a second part never reaches the wire)"
                               % (op.step, value, BEND_LIMIT))
-        for piece in common.split_whole(value, limit):
-            body.append(Line("%s %d" % (op.op, piece), op.step, bytes([MARKERS[op.op], piece & 0xFF]),
-                             ack=common.echoed("-1", "-1"), refute=LOST_BYTE))
-    job = [line for line in body if line.step >= start_step]
+        pieces += [(op.op, piece, op.step) for piece in common.split_whole(value, limit)]
+    pieces = [piece for piece in pieces if piece[2] >= start_step]
+    job = [Line("%s %d" % (kind, value), step, bytes([MARKERS[kind], value & 0xFF]),
+                ack=common.echoed("-1", "-1"), refute=LOST_BYTE) for kind, value, step in pieces]
     stored = b"".join(line.data for line in job)
     if len(stored) + 1 > cfg["memory_bytes"]:
         raise WireWBError("the program needs %d bytes; the original DIWire firmware stores at most %d "
                           "(fewer arc pieces: raise arc_segment_deg, or split the wire)"
                           % (len(stored) + 1, cfg["memory_bytes"]))
-    commands = [(line.text.split()[0], int(line.text.split()[1])) for line in job]
     echo = ["END"] + [str(_signed(byte)) for byte in stored] + ["-128"]
     job.append(Line("end", SETUP, bytes([END]), ack=common.echoed(*echo), refute=r"^-128$",
-                    seconds=run_seconds(commands, cfg)))
+                    seconds=run_seconds([(kind, value) for kind, value, _ in pieces], cfg)))
     last = program.steps[-1]
     if last.op == "cut" and len(program.steps) - 1 >= start_step:
         job.append(Line("", len(program.steps) - 1, pause=True))
