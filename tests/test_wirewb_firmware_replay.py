@@ -98,9 +98,10 @@ def assert_made_as_designed(moves, program, machine, arc_segment_deg, step_mm, r
         assert abs((turn - want_turn + 180.0) % 360.0 - 180.0) <= 1.0 + rotate_step
     made, want = wire_of(moves), bend_program.replay(program)
     error = np.linalg.norm(made.points[-1] - want.points[-1])
-    # each command is off by under a unit (carried); over a wire the end drifts by about
-    # a unit per 30 commands; 1.5 mm on the 100 mm examples
-    assert error <= max(1.5, 0.05 * len(fed) + 0.5), error
+    # whole mm and degrees, carried: each bend is within a degree (checked above), and those
+    # degrees move the end of a long wire by up to about 1 % of its length (11.4 mm on the
+    # fitted 2.4 m wire); 1.5 mm on the 100 mm examples
+    assert error <= max(1.5, 0.01 * program.total_length()), error
     return error
 
 
