@@ -350,6 +350,8 @@ def test_htm_negative_bend_reaches_the_uninitialised_sign_and_is_never_sent():
         exporters.job_lines(program, "htm", flat)
     texts = [line.text for line in exporters.job_lines(program, "htm", "htm-3d-bender")]
     assert texts == ["manual", "f20", "z180", "b30", "z-180", "end"]
+    assert "made as positive ones with the head turned 180 deg" in exporters.export_program(program, "htm",
+                                                                                          "htm-3d-bender")
 
 
 def test_htm_700_mm_feed_is_split_below_the_16_bit_overflow():

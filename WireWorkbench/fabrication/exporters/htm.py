@@ -111,7 +111,8 @@ def _bend_line(value, step, cfg):
 
 
 def _body(program, machine, cfg):
-    body, flipped = [], False
+    """The job's lines, whether the head ends turned, and how often it was turned for a bend."""
+    body, flipped, flips = [], False, 0
     for op, value in common.whole_unit_ops(program, machine, cfg):
         if op.op == "feed":
             body += [common.text_line("f%d" % piece, op.step, common.echoed("Feed %dmm wire." % piece), False,
@@ -124,7 +125,7 @@ def _body(program, machine, cfg):
                                       "has no head rotation to make it as a positive one"
                                       % (op.step, machine.name))
                 if (value < 0) != flipped:
-                    flipped = not flipped
+                    flipped, flips = not flipped, flips + 1
                     body.append(_rotate_line(FLIP if flipped else -FLIP, op.step))
                 value = abs(value)
             body.append(_bend_line(value, op.step, cfg))
@@ -132,12 +133,12 @@ def _body(program, machine, cfg):
             body += [_rotate_line(piece, op.step) for piece in common.split_whole(value, MAX_TURN_DEG)]
         else:
             body.append(common.Line("", op.step, pause=True))
-    return body, flipped
+    return body, flipped, flips
 
 
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
-    body, flipped = _body(program, machine, cfg)
+    body, flipped, _ = _body(program, machine, cfg)
     enter = common.text_line("manual", SETUP, common.echoed("// MANUAL MODE //"), True,
                              cfg["homing_s"] + cfg["read_timeout_s"])
     job = [enter] + [line for line in body if line.step >= start_step]
@@ -147,8 +148,12 @@ def lines(program, machine, start_step=0):
 
 
 def render(program, machine, header=True, timestamp=None):
+    job = lines(program, machine)
     head = common.header_lines(program, machine, NAME, timestamp) if header else []
-    return common.render_text(lines(program, machine), head, ";")
+    if head and _body(program, machine, settings(machine))[2]:
+        head.append("negative bends are made as positive ones with the head turned 180 deg (z180 / z-180): "
+                    "the sketch's own negative bend runs its uninitialised sign")
+    return common.render_text(job, head, ";")
 
 
 def parse(text, machine):
