@@ -31,6 +31,9 @@ What the firmware does with the bytes, and the rules it imposes here:
   "Current Angle: N", the sum of the bends since ``HS`` (:127-128, :320-323);
   ``Z`` prints "Z bending V" and "Current Z: N" (:191-192, :346-349);
   ``HS`` prints nothing.  The job starts with ``HS`` so the sums start at 0.
+  Every job (a resumed one too) starts from the firmware's reset state: pin
+  side cw (:83), sums 0.  A job resumed after a bend that ducked the pin to
+  the other side needs the pin put back first: the firmware cannot know.
 - Limits: bends are clamped to +-120 degrees without a word (:310-313): this
   exporter refuses them instead (``max_bend_deg``).  A bend cannot be split:
   the pin swings out from rest and back (:152-163).
