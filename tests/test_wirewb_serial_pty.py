@@ -19,6 +19,7 @@ from grbl_emulator import GrblEmulator
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters, serial_link
 from WireWorkbench.fabrication.bend_program import BendProgram
+from WireWorkbench.profiles import load_machine
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOOK = bend_program.load(os.path.join(ROOT, "examples", "programs", "hook.json"))
