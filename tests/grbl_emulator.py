@@ -9,7 +9,8 @@ spaces and comments removed, is refused with error:11); real-time bytes
 is in the planner (15 blocks); ``G4``, ``M0`` and ``M2`` wait for the planner to
 drain, and M0 holds (Hold:0) until ``~`` before its ``ok``; a soft reset while
 moving raises ALARM:3; in alarm, G-code gets error:9 until ``$X``; ``$I``
-answers the build info (empty by default, as on a stock board).  Motions take
+answers the build info (empty by default, as on a stock board), ``$$`` the
+settings (Grbl's generic defaults unless ``settings`` {number: value} says otherwise).  Motions take
 ``move_seconds`` each; ``line_seconds`` is how long the controller takes to parse
 each line (a slow controller: lines wait in the receive buffer meanwhile, and the
 status says Idle while no motion is planned); ``reply_latency`` delays every reply
@@ -38,14 +39,20 @@ BANNER = b"\r\nGrbl 1.1h ['$' for help]\r\n"
 RX_CAPACITY = 127          # RX_BUFFER_SIZE 128, a ring buffer keeps one slot free
 LINE_LIMIT = 79            # LINE_BUFFER_SIZE 80 with the terminating zero
 PLANNER_BLOCKS = 15
+# what $$ reports on a board flashed with Grbl 1.1h's generic defaults (defaults.h)
+STOCK_SETTINGS = {0: 10, 1: 25, 2: 0, 3: 0, 4: 0, 5: 0, 6: 0, 10: 1, 11: 0.010, 12: 0.002, 13: 0, 20: 0,
+                  21: 0, 22: 0, 23: 0, 24: 25.0, 25: 500.0, 26: 250, 27: 1.0, 30: 1000, 31: 0, 32: 0,
+                  100: 250.0, 101: 250.0, 102: 250.0, 110: 500.0, 111: 500.0, 112: 500.0,
+                  120: 10.0, 121: 10.0, 122: 10.0, 130: 200.0, 131: 200.0, 132: 200.0}
 _WORD = re.compile(r"([A-Z])([-+]?(?:\d+\.?\d*|\.\d+))")
 
 
 class GrblEmulator:
     def __init__(self, build_info="", move_seconds=0.002, error_at=None,
                  alarm_at=None, silent_after=None, mute_at=None, drop_after=None, reset_after=None, boot_banner=True,
-                 reply_latency=0.0, line_seconds=0.0):
+                 reply_latency=0.0, line_seconds=0.0, settings=None):
         self.build_info = build_info
+        self.settings = {**STOCK_SETTINGS, **(settings or {})}
         self.move_seconds, self.reply_latency, self.line_seconds = move_seconds, reply_latency, line_seconds
         self._next_line_at = 0.0
         self._outbox = []             # (due time, bytes) replies on their way
@@ -219,6 +226,10 @@ class GrblEmulator:
             self._send(b"error:11\r\n")
         elif code == "$I":
             self._send(b"[VER:1.1h.20190825:%s]\r\n[OPT:V,15,128]\r\nok\r\n" % self.build_info.encode())
+        elif code == "$$":
+            self._send(b"".join(b"$%d=%s\r\n" % (number, ("%g" % value if float(value).is_integer() else
+                                                           "%.3f" % value).encode())
+                                for number, value in sorted(self.settings.items())) + b"ok\r\n")
         elif code == "$X":
             self.state = "Idle"
             self._send(b"[MSG:Caution: Unlocked]\r\nok\r\n")

@@ -81,13 +81,13 @@ def test_send_to_the_emulator_and_resume_on_the_cli(capsys):
     program = bend_program.load(BRACKET)
     lines = exporters.job_lines(program, "grbl", "grbl-bender")
     first_of_step_4 = next(i for i, line in enumerate(lines) if line.step == 4)
-    with GrblEmulator(error_at={first_of_step_4 + 2: 22}) as emulator:
+    with GrblEmulator(error_at={first_of_step_4 + 3: 22}) as emulator:   # after $I and $$, 1-based
         assert main(["send", BRACKET, "--port", emulator.port, "--continue-at-cuts"]) == 2
     err = capsys.readouterr().err
     assert "error:22 (Feed rate has not yet been set" in err and "resume with --resume-from 4" in err
     with GrblEmulator() as emulator:
         assert main(["send", BRACKET, "--port", emulator.port, "--resume-from", "4", "--continue-at-cuts"]) == 0
-        assert emulator.received[1:] == [line.text for line in exporters.job_lines(program, "grbl",
+        assert emulator.received[2:] == [line.text for line in exporters.job_lines(program, "grbl",
                                                                                   "grbl-bender", 4)]
     assert "made steps up to 8" in capsys.readouterr().out
 

@@ -15,7 +15,7 @@ BANNER = "Grbl 1.1h ['$' for help]"
 
 
 def connected(character_counting=False, **options):
-    """A GrblStreamer taken through reset, banner, $I and the Idle check."""
+    """A GrblStreamer taken through reset, banner, $I, $$ and the Idle check."""
     streamer = GrblStreamer(LINES, len(BRACKET.steps), character_counting=character_counting,
                             build_info="wirewb-grbl-bender", **options)
     streamer.start(0.0)
@@ -26,6 +26,9 @@ def connected(character_counting=False, **options):
     assert streamer.take_output() == b"$I\n"
     streamer.receive("[VER:1.1h.20190825:wirewb-grbl-bender]", 0.03)
     streamer.receive("ok", 0.03)
+    assert streamer.take_output() == b"$$\n"
+    streamer.receive("$20=0", 0.035)
+    streamer.receive("ok", 0.035)
     assert streamer.take_output() == b"?"
     streamer.receive("<Idle|MPos:0.000,0.000,0.000|FS:0,0>", 0.04)
     assert streamer.phase == "stream"
@@ -66,7 +69,8 @@ def test_another_machine_is_refused_by_its_build_info():
 def test_alarm_at_connect_is_refused():
     streamer = GrblStreamer(LINES, len(BRACKET.steps))
     streamer.start(0.0)
-    for text in ("<Idle|MPos:0,0,0|FS:0,0>", BANNER, "[VER:1.1h.20190825:x]", "ok", "<Alarm|MPos:0,0,0|FS:0,0>"):
+    for text in ("<Idle|MPos:0,0,0|FS:0,0>", BANNER, "[VER:1.1h.20190825:x]", "ok", "$20=0", "ok",
+                 "<Alarm|MPos:0,0,0|FS:0,0>"):
         streamer.receive(text, 0.01)
     assert streamer.outcome.status == "refused" and "alarm state" in streamer.outcome.message
 
@@ -358,3 +362,34 @@ def test_line_streamer_names_the_command_in_flight_when_the_link_is_lost():
     assert streamer.outcome.status == "fault" and streamer.outcome.uncertain_steps == (0,)
     assert "line 1 'F20' (step 0) was sent but never answered" in streamer.outcome.message
     assert "if step 0 was not made, resume with --resume-from 0 --checked" in streamer.outcome.message
+
+
+def test_settings_report_is_checked_before_the_first_line():
+    seen = []
+
+    def check(report):
+        seen.append(report)
+        return (["$20=1, but soft limits must be off"] if "$20=1" in report else []), ["rates capped"]
+
+    for soft_limits, refused in (("1", True), ("0", False)):
+        streamer = GrblStreamer(LINES, len(BRACKET.steps), check_settings=check)
+        streamer.start(0.0)
+        for text in ("<Idle|MPos:0,0,0|FS:0,0>", BANNER, "[VER:1.1h.20190825:]", "ok", "$20=%s" % soft_limits,
+                     "$110=500.000", "ok"):
+            streamer.receive(text, 0.01)
+        assert seen[-1] == "$20=%s\n$110=500.000" % soft_limits
+        if refused:
+            assert streamer.outcome.status == "refused" and "soft limits must be off" in streamer.outcome.message
+            assert not any(line.data in streamer.take_output() for line in LINES)
+        else:
+            assert streamer.outcome is None and streamer.settings_notes == ["rates capped"]
+
+
+def test_a_controller_without_settings_report_is_streamed_and_said():
+    streamer = GrblStreamer(LINES, len(BRACKET.steps), check_settings=lambda report: ([], []))
+    streamer.start(0.0)
+    for text in ("<Idle|MPos:0,0,0|FS:0,0>", BANNER, "[VER:1.1h.20190825:]", "ok", "error:3",
+                 "<Idle|MPos:0,0,0|FS:0,0>"):
+        streamer.receive(text, 0.01)
+    assert streamer.phase == "stream"
+    assert "gave no $$ settings report (error:3)" in streamer.settings_notes[0]

@@ -26,6 +26,8 @@ HOOK = bend_program.load(os.path.join(ROOT, "examples", "programs", "hook.json")
 BRACKET = bend_program.load(os.path.join(ROOT, "examples", "programs", "bracket.json"))
 FAST = {"probe_timeout": 0.3, "banner_timeout": 1.0, "reply_timeout": 1.0, "silence_timeout": 0.6}
 MOTION = re.compile(r"^G[01] [XYZ]")
+HANDSHAKE = ["$I", "$$"]               # identity and settings, before the job
+JOB_OFFSET = len(HANDSHAKE) + 1        # emulator fault numbers count from 1, handshake included
 
 
 def motion(texts):
@@ -48,7 +50,7 @@ def test_whole_job_every_line_received_once_in_order(character_counting):
                        operator=lambda message: asked.append(message) or True)
         elapsed = time.monotonic() - start
         assert outcome.status == "done" and outcome.confirmed and outcome.last_step == len(HOOK.steps) - 1
-        assert emulator.received == ["$I"] + [line.text for line in lines]
+        assert emulator.received == HANDSHAKE + [line.text for line in lines]
         assert emulator.executed == motion(line.text for line in lines)
         assert emulator.overflowed == 0 and emulator.resets_while_moving == 0
         assert len(emulator.status_polls) <= 5 * elapsed + 3
@@ -108,7 +110,7 @@ def test_fault_then_resume_makes_every_motion_once(fault, character_counting):
     faulted_step = 5 if fault == "mute" else 4
     first_line = next(i for i, line in enumerate(lines) if line.step == faulted_step)
     options, report = FAULTS[fault]
-    with GrblEmulator(**options(first_line + 2)) as emulator:   # +1 for $I, 1-based
+    with GrblEmulator(**options(first_line + JOB_OFFSET)) as emulator:
         outcome = send(BRACKET, emulator, character_counting=character_counting)
         first_run = list(emulator.executed)
     assert outcome.status == "fault" and outcome.last_step == faulted_step - 1
@@ -136,7 +138,7 @@ def test_error_on_the_last_lines_of_a_slow_controller_is_never_done(from_end, ch
     program = BendProgram(steps=BRACKET.steps[:-1], machine="grbl-bender")      # ends with a feed
     lines = exporters.job_lines(program, "grbl", "grbl-bender")
     rejected = len(lines) - from_end
-    with GrblEmulator(line_seconds=0.05, error_at={rejected + 2: 20}) as emulator:
+    with GrblEmulator(line_seconds=0.05, error_at={rejected + JOB_OFFSET: 20}) as emulator:
         outcome = send(program, emulator, character_counting=character_counting)
         first_run = list(emulator.executed)
     assert outcome.status == "fault"
@@ -155,14 +157,14 @@ def test_slow_controller_streams_the_whole_job(character_counting):
     lines = exporters.job_lines(program, "grbl", "grbl-bender")
     with GrblEmulator(line_seconds=0.05) as emulator:
         outcome = send(program, emulator, character_counting=character_counting)
-        assert outcome.status == "done" and emulator.received == ["$I"] + [line.text for line in lines]
+        assert outcome.status == "done" and emulator.received == HANDSHAKE + [line.text for line in lines]
         assert emulator.executed == motion(line.text for line in lines)
 
 
 def test_resume_after_a_fault_neither_repeats_nor_skips_without_the_operator():
     lines = exporters.job_lines(BRACKET, "grbl", "grbl-bender")
     first_of_step_4 = next(i for i, line in enumerate(lines) if line.step == 4)
-    with GrblEmulator(error_at={first_of_step_4 + 2: 20}) as emulator:
+    with GrblEmulator(error_at={first_of_step_4 + JOB_OFFSET: 20}) as emulator:
         outcome = send(BRACKET, emulator)
     assert outcome.resume_from == 4 and not outcome.uncertain_steps
     for start, refusal in ((2, "confirmed steps up to 3 as made: starting at step 2 would make steps 2 to 3 twice"),
@@ -188,7 +190,7 @@ def test_cli_after_a_line_in_flight_resumes_only_once_the_operator_checked():
         return subprocess.run([os.path.join(ROOT, "wirewb"), "send", program, "--port", port,
                                "--continue-at-cuts"] + list(options), capture_output=True, text=True, timeout=60)
 
-    with GrblEmulator(mute_at=feed + 2) as emulator:
+    with GrblEmulator(mute_at=feed + JOB_OFFSET) as emulator:
         faulted = wirewb_send(emulator.port)
         first_run = list(emulator.executed)
     report = faulted.stderr.splitlines()[-1]            # after the progress lines
@@ -213,7 +215,7 @@ def test_stock_grbl_board_streams_with_the_built_in_profile():
     lines = exporters.job_lines(HOOK, "grbl", "grbl-bender")
     with GrblEmulator(build_info="") as emulator:
         outcome = send(HOOK, emulator)
-        assert outcome.status == "done" and emulator.received == ["$I"] + [line.text for line in lines]
+        assert outcome.status == "done" and emulator.received == HANDSHAKE + [line.text for line in lines]
 
 
 def test_emulator_command_line_prints_its_port_and_streams(tmp_path):
@@ -230,21 +232,21 @@ def test_emulator_command_line_prints_its_port_and_streams(tmp_path):
     finally:
         emulator.send_signal(signal.SIGINT)
         summary = emulator.communicate(timeout=10)[0]
-    assert "received 41 lines" in summary
+    assert "received 42 lines" in summary
 
 
 def test_resume_skips_what_was_made_and_repeats_the_preamble_only():
     resumed = exporters.job_lines(BRACKET, "grbl", "grbl-bender", start_step=4)
     with GrblEmulator() as emulator:
         send(BRACKET, emulator, start_step=4)
-        assert emulator.received == ["$I"] + [line.text for line in resumed]
+        assert emulator.received == HANDSHAKE + [line.text for line in resumed]
     assert [line.text for line in resumed[:2]] == ["G21", "G91"] and resumed[2].step == 4
 
 
 def test_fault_in_mid_step_is_reported_as_partly_made():
     lines = exporters.job_lines(BRACKET, "grbl", "grbl-bender")
     return_move = next(i for i, line in enumerate(lines) if line.step == 4) + 1
-    with GrblEmulator(error_at={return_move + 2: 33}) as emulator:
+    with GrblEmulator(error_at={return_move + JOB_OFFSET: 33}) as emulator:
         outcome = send(BRACKET, emulator)
     assert outcome.resume_from == 4
     assert "step 4 may be partly made (1 of its lines were carried out or accepted)" in outcome.message
@@ -331,7 +333,7 @@ def test_pause_and_resume_from_another_thread():
         start = time.monotonic()
         outcome = send(HOOK, emulator, control=control)
         assert outcome.status == "done" and time.monotonic() - start > 0.8
-        assert emulator.received == ["$I"] + [line.text for line in lines]
+        assert emulator.received == HANDSHAKE + [line.text for line in lines]
         assert emulator.executed == motion(line.text for line in lines)
 
 
@@ -353,3 +355,19 @@ def test_pygrbl_streamer_an_independent_host_drives_the_emulator():
 
 
 # The DIY firmwares' senders: tests/test_wirewb_firmware_replay.py, against models of their sources.
+
+
+def test_settings_that_stop_the_job_are_refused_and_slow_rates_are_said():
+    """$$ before the first line: soft limits on would stop the job part way (refused); rates below
+    the profile's only slow it, as Grbl caps them (said in the outcome)."""
+    with GrblEmulator(settings={20: 1}) as emulator:
+        with pytest.raises(WireWBError, match=r"settings do not suit this job: \$20=1, but machine 'grbl-bender' "
+                                              r"needs \$20=0: soft limits off"):
+            send(BRACKET, emulator)
+        assert emulator.received == HANDSHAKE
+    with GrblEmulator() as emulator:                       # stock rates: 500 units/min on every axis
+        outcome = send(BRACKET, emulator)
+    assert outcome.status == "done"
+    assert "note: $110=500, but machine 'grbl-bender' needs $110>=3000" in outcome.message
+    with GrblEmulator(settings={110: 3000, 111: 600, 112: 1800}) as emulator:
+        assert "note" not in send(BRACKET, emulator).message

@@ -157,18 +157,29 @@ def controller_settings(machine):
     return needed
 
 
-def check_controller_settings(report, machine):
-    """The problems of a ``$$`` report (lines such as "$110=500.000") for this profile's jobs."""
+def _setting_problems(report, machine):
     values = {int(number): float(value) for number, value in re.findall(r"^\$(\d+)=(-?[\d.]+)", report, re.M)}
-    problems = []
     for number, (relation, value, why) in sorted(controller_settings(machine).items()):
         have = values.get(number)
         if have is None:
-            problems.append("$%d is not in the report (%s)" % (number, why))
+            yield number, "$%d is not in the report (%s)" % (number, why)
         elif (have != value) if relation == "=" else (have < value - 1e-9):
-            problems.append("$%d=%g, but machine '%s' needs $%d%s%g: %s"
-                            % (number, have, machine.name, number, relation, value, why))
-    return problems
+            yield number, ("$%d=%g, but machine '%s' needs $%d%s%g: %s"
+                           % (number, have, machine.name, number, relation, value, why))
+
+
+def check_controller_settings(report, machine):
+    """The problems of a ``$$`` report (lines such as "$110=500.000") for this profile's jobs."""
+    return [text for _, text in _setting_problems(report, machine)]
+
+
+def settings_verdict(report, machine):
+    """(refusals, notes) of a ``$$`` report: a rate below the profile's only slows the job (Grbl
+    caps it), anything else (soft limits on) stops it part way, so it is refused."""
+    refusals, notes = [], []
+    for number, text in _setting_problems(report, machine):
+        (notes if number in RATE_SETTINGS.values() else refusals).append(text)
+    return refusals, notes
 
 
 def render(program, machine, header=True, timestamp=None):

@@ -9,7 +9,9 @@ GrblStreamer follows the Grbl v1.1 interface documentation (grbl/grbl,
 doc/markdown/interface.md): soft reset (Ctrl-X) only when the status report
 shows no motion, then the welcome banner "Grbl 1.1h ['$' for help]"; ``$I``
 for the build info (``[VER:1.1h.20190825:<build info>]``, the string set with
-``$I=``) to check that the controller is the machine the program is for;
+``$I=``) to check that the controller is the machine the program is for, when
+the profile names one; ``$$`` for the settings (``$110=500.000`` lines), checked
+by ``check_settings`` (report -> refusals, notes) before the first line;
 streaming by send-response (one line in flight) or by character counting
 (lines in flight fit the 128-byte receive buffer); ``ok`` and ``error:N``
 answer lines in order; ``ALARM:N`` and a banner in mid-job (the controller
@@ -172,8 +174,12 @@ class GrblStreamer(_Streamer):
 
     def __init__(self, lines, total_steps, start_step=0, character_counting=False,
                  rx_buffer=GRBL_RX_BUFFER, build_info="", poll_interval=0.2, probe_timeout=0.5,
-                 banner_timeout=3.0, reply_timeout=2.0, silence_timeout=2.0, on_progress=None):
+                 banner_timeout=3.0, reply_timeout=2.0, silence_timeout=2.0, on_progress=None,
+                 check_settings=None):
         super().__init__(lines, total_steps, start_step, on_progress)
+        self.check_settings = check_settings
+        self.settings_notes = []          # settings that slow the job without spoiling it
+        self._settings_report = []
         self.character_counting = character_counting
         self.capacity = rx_buffer - 1     # a ring buffer of 128 bytes holds 127
         self.build_info = build_info
@@ -218,6 +224,8 @@ class GrblStreamer(_Streamer):
             self._ok(now)
         elif text.startswith("error:"):
             self._error(text, now)
+        elif self.phase == "settings" and re.match(r"\$\d+=", text):
+            self._settings_report.append(text)
         elif text.startswith("[VER:"):
             self.controller_info = text[1:-1].split(":", 2)[-1] if text.count(":") >= 2 else ""
 
@@ -229,7 +237,8 @@ class GrblStreamer(_Streamer):
             self._poll()
         if self.phase == "probe" and now > self._deadline:
             self._soft_reset(now)         # no status: the board may still be booting
-        elif self.phase in ("banner", "identify", "ready", "stopping", "resetting") and now > self._deadline:
+        elif self.phase in ("banner", "identify", "settings", "ready", "stopping", "resetting") \
+                and now > self._deadline:
             self._timeout()
         elif self.phase in ("stream", "finish") and now - self._last_heard > self.silence_timeout:
             self._finish("fault", "the controller has been silent for %.1f s (link lost or controller "
@@ -261,7 +270,7 @@ class GrblStreamer(_Streamer):
             self._finish("refused", "aborted by the user before the job started")
 
     def link_lost(self, reason):
-        status = "refused" if self.phase in ("probe", "banner", "identify", "ready") else "fault"
+        status = "refused" if self.phase in ("probe", "banner", "identify", "settings", "ready") else "fault"
         self._finish(status, "serial link lost (%s) after step %d" % (reason, self.last_step))
 
     # -- protocol ----------------------------------------------------------------------
@@ -327,6 +336,15 @@ class GrblStreamer(_Streamer):
                              "the right one, or set its build info with $I=%s"
                              % (self.controller_info, self.build_info, self.build_info))
                 return
+            self._write(b"$$\n")
+            self._phase("settings", now, self.reply_timeout)
+        elif self.phase == "settings":
+            refusals, self.settings_notes = (self.check_settings("\n".join(self._settings_report))
+                                             if self.check_settings else ([], []))
+            if refusals:
+                self._finish("refused", "the controller's settings do not suit this job: %s; change them "
+                             "with $N=value (or the profile)" % "; ".join(refusals))
+                return
             self._poll()
             self._phase("ready", now, self.reply_timeout)
         elif self.phase in ("stream", "finish") and self._inflight:
@@ -346,6 +364,13 @@ class GrblStreamer(_Streamer):
     def _error(self, text, now):
         if self.phase == "identify":
             self._ok(now)    # an old Grbl without $I: nothing to check it against
+            return
+        if self.phase == "settings":
+            self._settings_report = []
+            self.settings_notes = ["the controller gave no $$ settings report (%s), so its rates and "
+                                   "limits were not checked" % text]
+            self._poll()
+            self._phase("ready", now, self.reply_timeout)
             return
         if self.phase not in ("stream", "finish") or not self._inflight:
             return
@@ -367,6 +392,11 @@ class GrblStreamer(_Streamer):
     def _unanswered(self):
         return [index for index, _ in self._inflight]
 
+    def _finish(self, status, message, confirmed=True):
+        if self.settings_notes and status == "done":     # a fault report keeps to the fault
+            message += "; note: " + "; ".join(self.settings_notes)
+        super()._finish(status, message, confirmed)
+
     def _stop(self, now, status, message):
         """Feed hold, then a soft reset once motion has stopped: a known state to resume from."""
         self._stop_outcome = (status, message)
@@ -377,6 +407,7 @@ class GrblStreamer(_Streamer):
         what = {"banner": "no Grbl welcome banner within %.1f s after the soft reset: is this a Grbl "
                           "controller, at the right baud rate?" % self.banner_timeout,
                 "identify": "no answer to $I within %.1f s" % self.reply_timeout,
+                "settings": "no answer to $$ within %.1f s" % self.reply_timeout,
                 "ready": "no status report within %.1f s" % self.reply_timeout}
         if self.phase in what:
             self._finish("refused", what[self.phase])

@@ -19,6 +19,7 @@ import numpy as np
 
 from ...errors import WireWBError
 from .. import exporters
+from ..exporters import grbl
 from ..bend_program import BendProgram, replay
 from . import journal, protocol
 from .transport import LinkLost, SerialTransport
@@ -120,6 +121,7 @@ def _streamer(format_name, machine, lines, total_steps, start_step, character_co
     if STREAMED[format_name] == "grbl":
         return protocol.GrblStreamer(lines, total_steps, start_step, character_counting,
                                      build_info=link_settings["build_info"], on_progress=on_progress,
+                                     check_settings=lambda report: grbl.settings_verdict(report, machine),
                                      **timeouts)
     module = exporters.module_for(format_name)
     byte_interval = module.settings(machine).get("byte_interval_s", 0.0)
