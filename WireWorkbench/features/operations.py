@@ -3,6 +3,8 @@
 Callers wrap these in a transaction; on a WireWBError they abort it, so a
 failed command leaves the document as it was.
 """
+import FreeCAD as App
+
 from ..cad import convert
 from ..cad.slicing import section_loops, shape_size
 from ..errors import WireWBError
@@ -21,11 +23,25 @@ def in_transaction(doc, title, work):
     try:
         result = work(doc)
     except BaseException:
-        doc.abortTransaction()
-        doc.recompute()
+        close_transaction(doc, abort=True)
+        doc.recompute()   # after the abort: nothing it changes is recorded
         raise
-    doc.commitTransaction()
+    close_transaction(doc, abort=False)
     return result
+
+
+def close_transaction(doc, abort):
+    """End the document's transaction and the application's active one.
+
+    FreeCAD opens a document's transaction lazily, at its first change; a step
+    that changed nothing leaves the application's transaction active, and the
+    next edit (or an abort handler's recompute) would be recorded under its name.
+    """
+    if abort:
+        doc.abortTransaction()
+    else:
+        doc.commitTransaction()
+    App.closeActiveTransaction(abort)
 
 
 def remove_crossings_of(contour):
