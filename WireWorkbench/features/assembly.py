@@ -106,6 +106,8 @@ def apply_layering(doc, structure_group, result, material, friction):
     assembly.Friction = float(friction)
     assembly.Report = layering_summary(result, by_id)
     attach_view_provider(assembly, "ViewProviderAssembly")
+    for contour in structure_group.Contours:   # the steps show them (also in designs written headless)
+        contour.Visibility = False
     for step, contour_id in enumerate(order, start=1):
         realized = result.structure.contour(contour_id)
         item = doc.addObject("Part::FeaturePython", "AssemblyStep")

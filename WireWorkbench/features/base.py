@@ -30,6 +30,9 @@ class BaseProxy(Stateless):
 
     def onDocumentRestored(self, obj):
         self.ensure_properties(obj)
+        if App.GuiUp:   # a design written headless has no view providers of its own
+            from ..gui import view_providers
+            view_providers.restore_view_provider(obj)
 
 
 def add_property(obj, kind, name, group, doc, default=None, read_only=False, hidden=False):

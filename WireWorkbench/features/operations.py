@@ -102,6 +102,8 @@ def extract_contours(plane_objs, spacing=0.0):
             contours.append(contour)
     if not contours:
         raise WireWBError("the planes give no usable contour: every loop was degenerate")
+    for plane_obj in plane_objs:   # the contours show where they are (also in designs written headless)
+        plane_obj.Visibility = False
     doc.recompute()
     structure = make_structure(doc, contours) if len(contours) >= 2 else None
     if structure is not None:
@@ -134,8 +136,5 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
         raise WireWBError("\n".join(layering_summary(result, contours_by_id(structure_group))))
     doc = structure_group.Document
     assembly = apply_layering(doc, structure_group, result, material.name, friction)
-    for contour in structure_group.Contours:
-        if contour.ViewObject is not None:
-            contour.ViewObject.Visibility = False
     doc.recompute()
     return assembly

@@ -81,8 +81,6 @@ class ExtractContours(BaseCommand):
                 App.Console.PrintWarning("WireWorkbench: %s\n" % warning)
             App.Console.PrintMessage("WireWorkbench: %d contours, %d crossings\n"
                                      % (len(contours), structure.CrossingCount if structure else 0))
-            for plane in planes:
-                plane.Visibility = False
             return contours
         run_in_transaction(self.MENU, work)
 

@@ -78,8 +78,9 @@ class LayeringTaskPanel:
             return False
         finally:
             self.running = False
-        from .view_providers import color_crossings_by_top
-        color_crossings_by_top(assembly, self.structure.Group)
+        from .view_providers import color_crossing
+        for crossing in self.structure.Group:
+            color_crossing(crossing)
         for line in assembly.Report:
             App.Console.PrintMessage("WireWorkbench: %s\n" % line)
         Gui.Control.closeDialog()

@@ -1,8 +1,10 @@
 """View providers: how each WireWorkbench object looks in the 3D view and the tree."""
 import os
+import zipfile
+from xml.etree import ElementTree
 
 from .. import ICONS
-from ..features.base import Stateless
+from ..features.base import Stateless, is_type
 
 PALETTE = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56),
            (0.93, 0.69, 0.13), (0.30, 0.75, 0.93), (0.64, 0.08, 0.18), (0.25, 0.25, 0.25)]
@@ -14,6 +16,7 @@ def icon(name):
 
 class BaseViewProvider(Stateless):
     ICON = "WireWorkbench"
+    FOR_TYPE = ""   # the proxy TYPE of the objects this provider shows
 
     def __init__(self, vobj):
         vobj.Proxy = self
@@ -31,6 +34,7 @@ class BaseViewProvider(Stateless):
 
 class ViewProviderSlicePlane(BaseViewProvider):
     ICON = "WireWB_AddSlicePlane"
+    FOR_TYPE = "WireWB::SlicePlane"
 
     def setup(self, vobj):
         vobj.ShapeColor = (0.55, 0.70, 0.95)
@@ -40,6 +44,7 @@ class ViewProviderSlicePlane(BaseViewProvider):
 
 class ViewProviderContour(BaseViewProvider):
     ICON = "WireWB_ExtractContours"
+    FOR_TYPE = "WireWB::Contour"
 
     def onDelete(self, vobj, subelements):
         from ..features.operations import remove_crossings_of
@@ -57,6 +62,7 @@ class ViewProviderContour(BaseViewProvider):
 
 class ViewProviderStructure(BaseViewProvider):
     ICON = "WireWB_Structure"
+    FOR_TYPE = "WireWB::Structure"
 
     def claimChildren(self):
         return list(self.Object.Group)
@@ -64,10 +70,10 @@ class ViewProviderStructure(BaseViewProvider):
 
 class ViewProviderCrossing(BaseViewProvider):
     ICON = "WireWB_Crossing"
+    FOR_TYPE = "WireWB::Crossing"
 
     def setup(self, vobj):
-        vobj.PointColor = (0.90, 0.10, 0.10)
-        vobj.PointSize = 10.0
+        color_crossing(vobj.Object)
 
 
 SEGMENT_COLORS = {"line": (0.00, 0.45, 0.74), "arc": (0.93, 0.55, 0.10), "strike": (0.75, 0.10, 0.50)}
@@ -76,6 +82,7 @@ SEGMENT_COLORS = {"line": (0.00, 0.45, 0.74), "arc": (0.93, 0.55, 0.10), "strike
 class ViewProviderFittedWire(BaseViewProvider):
     """Lines blue, interpolated arcs orange, strike-bent arcs magenta (as Tune-It's Fig. 9)."""
     ICON = "WireWB_FitForBending"
+    FOR_TYPE = "WireWB::FittedWire"
 
     def setup(self, vobj):
         vobj.LineWidth = 5.0
@@ -113,6 +120,7 @@ def step_color(step, count):
 
 class ViewProviderAssembly(BaseViewProvider):
     ICON = "WireWB_SolveLayering"
+    FOR_TYPE = "WireWB::Assembly"
 
     def claimChildren(self):
         return list(self.Object.Group)
@@ -120,6 +128,7 @@ class ViewProviderAssembly(BaseViewProvider):
 
 class ViewProviderAssemblyStep(BaseViewProvider):
     ICON = "WireWB_SolveLayering"
+    FOR_TYPE = "WireWB::AssemblyStep"
 
     def setup(self, vobj):
         obj = vobj.Object
@@ -129,11 +138,64 @@ class ViewProviderAssemblyStep(BaseViewProvider):
         vobj.PointSize = 2.0
 
 
-def color_crossings_by_top(assembly, crossings):
-    """A crossing point takes the colour of the step whose wire lies on top; inactive ones grey."""
-    step_of = {step.Contour.Name: (step.Step, step.StepCount) for step in assembly.Group}
-    for crossing in crossings:
-        top = getattr(crossing, "Top", None)
-        on_top = top is not None and top.Name in step_of
-        crossing.ViewObject.PointColor = step_color(*step_of[top.Name]) if on_top else (0.6, 0.6, 0.6)
-        crossing.ViewObject.PointSize = 12.0 if top is not None else 7.0
+def color_crossing(crossing):
+    """Red until layered; then the colour of the step whose wire lies on top; inactive ones grey."""
+    vobj = crossing.ViewObject
+    if "Top" not in crossing.PropertiesList:
+        vobj.PointColor, vobj.PointSize = (0.90, 0.10, 0.10), 10.0
+        return
+    top = crossing.Top
+    steps = [o for o in (top.InList if top is not None else [])
+             if is_type(o, ViewProviderAssemblyStep.FOR_TYPE) and o.Contour == top]
+    vobj.PointColor = step_color(steps[0].Step, steps[0].StepCount) if steps else (0.6, 0.6, 0.6)
+    vobj.PointSize = 12.0 if top is not None else 7.0
+
+
+def providers_by_type(cls=BaseViewProvider):
+    """{proxy TYPE: view provider class} of every provider below cls."""
+    found = {}
+    for sub in cls.__subclasses__():
+        found.update(providers_by_type(sub))
+        if sub.FOR_TYPE:
+            found[sub.FOR_TYPE] = sub
+    return found
+
+
+def restore_view_provider(obj):
+    """Give a restored object its view provider when its file has none.
+
+    Documents written headless (the CLI, scripts) carry no view providers, and
+    FreeCAD may have blocked theirs on restore: without this such a design
+    opens with opaque grey planes, black contours and generic icons.
+    """
+    vobj = getattr(obj, "ViewObject", None)
+    if vobj is None or isinstance(getattr(vobj, "Proxy", None), BaseViewProvider):
+        return
+    provider = providers_by_type().get(getattr(obj.Proxy, "TYPE", None))
+    if provider is not None:
+        provider(vobj)
+    first = next(o for o in obj.Document.Objects if getattr(getattr(o, "Proxy", None), "TYPE", None))
+    if first == obj:   # once per document
+        show_as_saved(obj.Document)
+
+
+def show_as_saved(doc):
+    """Show the objects the file records as visible, when it was written without a GUI.
+
+    FreeCAD hides every object while it restores a document and shows them
+    again from GuiDocument.xml, which a headless save does not write: such a
+    design would open with nothing shown.  Its Document.xml still holds each
+    object's Visibility (set by the same operations as in the GUI).
+    """
+    try:
+        with zipfile.ZipFile(doc.FileName) as archive:
+            if "GuiDocument.xml" in archive.namelist():
+                return
+            root = ElementTree.fromstring(archive.read("Document.xml"))
+    except (OSError, KeyError, zipfile.BadZipFile, ElementTree.ParseError):
+        return
+    for element in root.iterfind("ObjectData/Object"):
+        obj = doc.getObject(element.get("name", ""))
+        flag = element.find("Properties/Property[@name='Visibility']/Bool")
+        if obj is not None and obj.ViewObject is not None and flag is not None:
+            obj.ViewObject.Visibility = flag.get("value") == "true"
