@@ -2,7 +2,8 @@
 # Both install whatever is missing first (Debian packages, with sudo when not root).
 PY := /usr/bin/python3
 OUT ?= demo-output
-MODDIRS := $(HOME)/.local/share/FreeCAD/Mod $(HOME)/.FreeCAD/Mod
+# where `make install-mod` linked this folder before it asked FreeCAD (removed by uninstall-mod)
+OLD_MODDIRS := $(HOME)/.local/share/FreeCAD/Mod $(HOME)/.FreeCAD/Mod
 
 .PHONY: setup demo test bench install-mod uninstall-mod
 
@@ -18,10 +19,10 @@ test: setup
 bench: setup
 	for b in bench/*.py; do PYTHONPATH=. $(PY) $$b || exit 1; done
 
-# Link this folder into the Mod directories of FreeCAD 0.20 (~/.FreeCAD/Mod) and 1.x
-# (~/.local/share/FreeCAD/Mod); restart FreeCAD and pick "WireWorkbench".
+# Link this folder into the Mod folder the installed FreeCAD reads (it says which:
+# tools/freecad-mod-dir.sh); restart FreeCAD and pick "WireWorkbench".
 install-mod:
-	@for d in $(MODDIRS); do mkdir -p $$d && ln -sfn "$(CURDIR)" $$d/WireWorkbench && echo "linked $$d/WireWorkbench"; done
+	@d="$$(sh tools/freecad-mod-dir.sh)" && mkdir -p "$$d" && ln -sfn "$(CURDIR)" "$$d/WireWorkbench" && echo "linked $$d/WireWorkbench"
 
 uninstall-mod:
-	@for d in $(MODDIRS); do [ -L $$d/WireWorkbench ] && rm $$d/WireWorkbench && echo "removed $$d/WireWorkbench"; done; true
+	@for d in "$$(sh tools/freecad-mod-dir.sh)" $(OLD_MODDIRS); do [ -L "$$d/WireWorkbench" ] && rm "$$d/WireWorkbench" && echo "removed $$d/WireWorkbench"; done; true

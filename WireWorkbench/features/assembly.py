@@ -142,3 +142,36 @@ def layering_summary(result, by_id):
     lines.append("search: %d nodes, %d LPs, %.3f s" % (result.search["nodes"], result.search["lps"],
                                                        result.timings["layering"]))
     return lines
+
+
+NAMES_SHOWN = 12   # a dialog names at most this many wires in one line
+
+
+def failure_summary(result, by_id, warnings=()):
+    """The few lines that say why no stable order exists (a dialog's text; the report has the rest).
+
+    The scale warning first when it applies (often the real cause), the largest
+    stable partial sequence, the blocking wires (those no crossing can hold in
+    one line, not one line each) and the solver's closing advice.
+    """
+    label = {contour_id: c.Label for contour_id, c in by_id.items()}
+
+    def names(ids):
+        shown = [label[i] for i in ids[:NAMES_SHOWN]]
+        more = len(ids) - len(shown)
+        return ", ".join(shown) + (" and %d more" % more if more > 0 else "")
+
+    lines = ["no stable order found"] + list(warnings)
+    partial = result.partial_order
+    lines.append("largest stable partial sequence (%d of %d wires): %s"
+                 % (len(partial), len(by_id), names(partial) if partial else "none"))
+    unheld = list(result.unheld_wires)
+    if unheld:
+        lines.append("blocking, cannot be held (fewer than 3 usable crossings with the wires still "
+                     "standing, or all on one line): %s; add a plane whose contour crosses them, or "
+                     "leave them out (Included = false)" % names(unheld))
+    others = [i for i in result.blocking_wires if i not in unheld]
+    if others:
+        lines.append("blocking, no stable place found: %s" % names(others))
+    lines.extend(result.advice[len(unheld):])   # the advice after its one line per unheld wire
+    return lines

@@ -116,12 +116,14 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
     """Layering and assembly order of a Structure group (Miguel 4.2), written into the document.
 
     Raises WireWBError when the search is cancelled or finds no stable order
-    (the message then names the largest stable partial sequence, the blocking
-    wires and what usually helps); the caller's transaction undoes any change.
+    (the message then gives the scale warning when it applies, the largest
+    stable partial sequence, the blocking wires and what usually helps; its
+    details the whole report); the caller's transaction undoes any change.
     """
     from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_for_material
+    from ..planar.verification import scale_warnings
     from ..profiles import load_material
-    from .assembly import apply_layering, layering_summary
+    from .assembly import apply_layering, failure_summary, layering_summary
     from .structure import structure_data
     material = load_material(material_name)
     if friction is not None and friction < 0:
@@ -132,8 +134,10 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
                                                  max_lps=max_lps or DEFAULT_MAX_LPS)
     except Cancelled:
         raise WireWBError("the layering search was cancelled; the document is unchanged") from None
-    if not result.stable:
-        raise WireWBError("\n".join(layering_summary(result, contours_by_id(structure_group))))
+    if not result.stable:   # the few things that matter; the whole report behind them
+        by_id, warnings = contours_by_id(structure_group), scale_warnings(result.structure, material)
+        raise WireWBError("\n".join(failure_summary(result, by_id, warnings)),
+                          details="\n".join(warnings + layering_summary(result, by_id)))
     doc = structure_group.Document
     assembly = apply_layering(doc, structure_group, result, material.name, friction)
     doc.recompute()

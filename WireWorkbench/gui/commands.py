@@ -7,11 +7,16 @@ from ..errors import WireWBError
 from .view_providers import icon
 
 
-def report_error(title, message):
-    """Show a user error in a dialog and the report view."""
+def report_error(title, message, details=""):
+    """Show a user error in a dialog and the report view; details (a full report) stay folded."""
     App.Console.PrintError("WireWorkbench: %s: %s\n" % (title, message))
+    if details:
+        App.Console.PrintMessage("WireWorkbench: %s\n" % details.replace("\n", "\nWireWorkbench: "))
     from PySide import QtGui
-    QtGui.QMessageBox.warning(Gui.getMainWindow(), "WireWorkbench: " + title, message)
+    box = QtGui.QMessageBox(QtGui.QMessageBox.Warning, "WireWorkbench: " + title, message,
+                            QtGui.QMessageBox.Ok, Gui.getMainWindow())
+    box.setDetailedText(details)
+    box.exec_()
 
 
 def run_in_transaction(title, work):
@@ -24,7 +29,7 @@ def run_in_transaction(title, work):
     try:
         return in_transaction(doc, title, work)
     except WireWBError as exc:
-        report_error(title, str(exc))
+        report_error(title, str(exc), exc.details)
         return None
 
 
@@ -97,6 +102,9 @@ class TaskPanelCommand(BaseCommand):
         raise NotImplementedError
 
     def Activated(self):
+        if Gui.Control.activeDialog():   # FreeCAD would refuse with a traceback
+            report_error(self.MENU, "a task panel is open: press OK or Cancel in it first")
+            return
         chosen = self.chosen()
         if not chosen:
             report_error(self.MENU, self.EMPTY)

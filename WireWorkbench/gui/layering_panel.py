@@ -73,9 +73,10 @@ class LayeringTaskPanel:
                                       lambda doc: solve_layering_in_document(
                                           self.structure, material, self.friction.value(),
                                           self.report_progress, self.max_lps.value()))
-        except WireWBError as exc:
-            report_error("Solve layering and assembly", str(exc))
-            return False
+        except WireWBError as exc:   # the document is as it was: close, as Cancel would
+            report_error("Solve layering and assembly", str(exc), exc.details)
+            Gui.Control.closeDialog()
+            return True
         finally:
             self.running = False
         from .view_providers import color_crossing

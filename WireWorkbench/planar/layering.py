@@ -47,6 +47,7 @@ returns False the search raises Cancelled, whose ``partial`` is the result
 built from the best structure found so far (or the largest stable partial
 sequence).
 """
+import collections
 import itertools
 import time
 from dataclasses import dataclass, field
@@ -111,6 +112,7 @@ class LayeringResult:
     blocking_wires: list = field(default_factory=list)
     blocking_crossings: list = field(default_factory=list)  # crossing indices
     advice: list = field(default_factory=list)
+    unheld_wires: list = field(default_factory=list)         # ids no orientation can hold
 
 
 @dataclass
@@ -402,10 +404,24 @@ def _advice(model, partial, stranded, options):
                      "plane whose contour crosses it, or leave it out" % (ids[wire], usable))
         remaining.discard(wire)
     if len(partial) < 2:
-        lines.append("no two contours form a stable pair: a pair needs two crossings")
+        lines.append(_no_pair_advice(model, options, remaining))
     lines.append("try another plane, or a contour that crosses more wires; a structure that needs "
                  "several wires inserted at once (the paper's torus example) is beyond this search")
     return lines
+
+
+def _no_pair_advice(model, options, wires):
+    """Why no pair stands: too few crossings per pair, or pairs that cross often enough but slip."""
+    crossings_per_pair = collections.Counter(
+        tuple(sorted((c.sides[0].wire, c.sides[1].wire))) for c, opts in zip(model.crossings, options)
+        if opts and {c.sides[0].wire, c.sides[1].wire} <= wires)
+    pair, count = max(crossings_per_pair.items(), key=lambda item: item[1], default=(None, 0))
+    if count < 2:
+        return "no two contours form a stable pair: a pair needs two crossings"
+    ids = model.contour_ids
+    return ("no two contours form a stable pair: pairs that cross twice or more (such as contours %d "
+            "and %d, %d crossings) do not hold each other at these crossings with this friction"
+            % (ids[pair[0]], ids[pair[1]], count))
 
 
 def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAULT_MAX_LPS,
@@ -494,4 +510,5 @@ def _result(structure, model, best, search, options, optimal, tried, start, stra
         result.blocking_crossings = [k for k, (a, b) in enumerate(search.pairs)
                                      if not (a in placed and b in placed)]
         result.advice = _advice(model, chosen.order, stranded, options)
+        result.unheld_wires = [ids[w] for w in stranded]
     return result

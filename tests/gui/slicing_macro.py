@@ -197,6 +197,8 @@ def run():
     finally:
         with open(os.path.join(OUT, "result.json"), "w") as handle:
             json.dump(result, handle)
+        for name in list(App.listDocuments()):   # FreeCAD 1.0.0 crashes at exit with one open
+            App.closeDocument(name)
         QtGui.QApplication.quit()
 
 
