@@ -167,11 +167,11 @@ def failure_summary(result, by_id, warnings=()):
                  % (len(partial), len(by_id), names(partial) if partial else "none"))
     unheld = list(result.unheld_wires)
     if unheld:
-        lines.append("blocking, cannot be held (fewer than 3 usable crossings with the wires still "
-                     "standing, or all on one line): %s; add a plane whose contour crosses them, or "
-                     "leave them out (Included = false)" % names(unheld))
+        lines.append("%d blocking wires cannot be held, each with fewer than 3 usable crossings with the wires "
+                     "still standing (or all on one line): %s; add a plane whose contour crosses them, "
+                     "or leave them out (Included = false)" % (len(unheld), names(unheld)))
     others = [i for i in result.blocking_wires if i not in unheld]
     if others:
-        lines.append("blocking, no stable place found: %s" % names(others))
+        lines.append("%d more blocking wires found no stable place: %s" % (len(others), names(others)))
     lines.extend(result.advice[len(unheld):])   # the advice after its one line per unheld wire
     return lines

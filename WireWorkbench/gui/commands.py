@@ -13,8 +13,10 @@ def report_error(title, message, details=""):
     if details:
         App.Console.PrintMessage("WireWorkbench: %s\n" % details.replace("\n", "\nWireWorkbench: "))
     from PySide import QtGui
-    box = QtGui.QMessageBox(QtGui.QMessageBox.Warning, "WireWorkbench: " + title, message,
+    first, *rest = message.split("\n")
+    box = QtGui.QMessageBox(QtGui.QMessageBox.Warning, "WireWorkbench: " + title, first,
                             QtGui.QMessageBox.Ok, Gui.getMainWindow())
+    box.setInformativeText("\n\n".join(rest))   # one paragraph a line
     box.setDetailedText(details)
     box.exec_()
 
