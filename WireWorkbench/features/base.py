@@ -30,9 +30,31 @@ class BaseProxy(Stateless):
 
     def onDocumentRestored(self, obj):
         self.ensure_properties(obj)
+        if first_feature(obj.Document) == obj:   # once per document
+            report_lost_proxies(obj.Document)
         if App.GuiUp:   # a design written headless has no view providers of its own
             from ..gui import view_providers
             view_providers.restore_view_provider(obj)
+
+
+def first_feature(doc):
+    """The document's first object with a WireWorkbench proxy (None when there is none)."""
+    return next((o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "TYPE", None)), None)
+
+
+def report_lost_proxies(doc):
+    """Name the objects FreeCAD restored without their code: they would silently stop recomputing.
+
+    FreeCAD refuses to import a proxy module during restore unless it is already
+    imported or lies in a Mod folder (see features/__init__.py).
+    """
+    lost = [o.Label for o in doc.Objects if "Proxy" in o.PropertiesList and o.Proxy is None]
+    if lost:
+        App.Console.PrintWarning(
+            "WireWorkbench: %s opened without the code of %s (FreeCAD blocked or failed its import): "
+            "they will not recompute; close it without saving, then install the workbench "
+            "(make install-mod) or import WireWorkbench.features before opening it\n"
+            % (doc.FileName or doc.Name, ", ".join(lost)))
 
 
 def add_property(obj, kind, name, group, doc, default=None, read_only=False, hidden=False):

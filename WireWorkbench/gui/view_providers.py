@@ -4,7 +4,7 @@ import zipfile
 from xml.etree import ElementTree
 
 from .. import ICONS
-from ..features.base import Stateless, is_type
+from ..features.base import Stateless, first_feature, is_type
 
 PALETTE = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56),
            (0.93, 0.69, 0.13), (0.30, 0.75, 0.93), (0.64, 0.08, 0.18), (0.25, 0.25, 0.25)]
@@ -174,8 +174,7 @@ def restore_view_provider(obj):
     provider = providers_by_type().get(getattr(obj.Proxy, "TYPE", None))
     if provider is not None:
         provider(vobj)
-    first = next(o for o in obj.Document.Objects if getattr(getattr(o, "Proxy", None), "TYPE", None))
-    if first == obj:   # once per document
+    if first_feature(obj.Document) == obj:   # once per document
         show_as_saved(obj.Document)
 
 
