@@ -1,7 +1,7 @@
 #!/bin/sh
 # Print the Mod folder FreeCAD itself reads for this user ($HOME): getUserAppDataDir()/Mod.
-# Debian's 0.20.2 and 1.0 read ~/.local/share/FreeCAD/Mod, other 0.20 builds ~/.FreeCAD/Mod,
-# 1.1 a versioned folder (~/.local/share/FreeCAD/v1-1/Mod): ask FreeCAD rather than guess.
+# Debian's 0.20.2 and 1.0.0 read ~/.local/share/FreeCAD/Mod, builds keeping the old layout
+# ~/.FreeCAD/Mod, 1.1 a versioned folder (~/.local/share/FreeCAD/v1-1/Mod): ask, do not guess.
 set -e
 out="$(freecadcmd -c "import os, FreeCAD; print('MODDIR=' + os.path.join(FreeCAD.getUserAppDataDir(), 'Mod'))" 2>&1)" ||
     { echo "freecad-mod-dir: freecadcmd failed: $out" >&2; exit 1; }
