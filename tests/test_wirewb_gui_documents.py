@@ -36,6 +36,10 @@ def test_designs_and_a_failed_solve_in_the_gui(tmp_path):
     assert result["ok"], log
     check_headless_design(result, tmp_path)
     check_failed_solve(result)
+    before, after = result["coincide_undo"]              # a refused Extract contours
+    assert after == before and result["coincide_transaction"] is None
+    assert result["coincide_undo_after_edit"] == ["Resize"] + before
+    assert "coincide" in result["dialogs"][2]["text"]
 
 
 def check_headless_design(result, tmp_path):
@@ -61,7 +65,7 @@ def check_headless_design(result, tmp_path):
 
 def check_failed_solve(result):
     assert result["fail_contours"] >= 15
-    failure, refused = result["dialogs"]
+    failure, refused = result["dialogs"][:2]
     assert failure["fits"] and failure["ok_on_screen"], failure
     lines = [failure["text"]] + failure["informative"].split("\n\n")
     assert lines[0] == "no stable order found" and len(lines) <= 6, lines

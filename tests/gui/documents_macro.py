@@ -184,12 +184,37 @@ def failure_scenario(result):
     result["undo_after_edit"] = list(doc.UndoNames[:2])
 
 
+def coinciding_planes_scenario(result):
+    """Extract contours refused (two planes coincide): no undo step, no transaction left open."""
+    import Mesh
+    doc = App.newDocument("Coinciding")
+    doc.UndoMode = 1
+    mesh = doc.addObject("Mesh::Feature", "Shape")
+    mesh.Mesh = Mesh.Mesh(os.environ["WIREWB_GUI_MESH"])
+    doc.recompute()
+    planes = add_planes(doc, mesh, ["z=40", "z=40"])
+    undo_before = list(doc.UndoNames)
+    Gui.Selection.clearSelection()
+    for plane in planes:
+        Gui.Selection.addSelection(plane)
+    QtCore.QTimer.singleShot(300, close_message_box)
+    Gui.runCommand("WireWB_ExtractContours")
+    QtGui.QApplication.processEvents()
+    result["coincide_undo"] = [undo_before, list(doc.UndoNames)]
+    result["coincide_transaction"] = App.getActiveTransaction()
+    doc.openTransaction("Resize")
+    planes[0].Size = 50.0
+    doc.commitTransaction()
+    result["coincide_undo_after_edit"] = list(doc.UndoNames)
+
+
 def run():
     result = {"ok": False}
     try:
         Gui.activateWorkbench("WireWorkbench")
         headless_scenario(result)
         failure_scenario(result)
+        coinciding_planes_scenario(result)
         result["dialogs"] = DIALOGS
         result["ok"] = True
     except Exception:
