@@ -39,7 +39,7 @@ class BaseProxy(Stateless):
 
 def first_feature(doc):
     """The document's first object with a WireWorkbench proxy (None when there is none)."""
-    return next((o for o in doc.Objects if getattr(getattr(o, "Proxy", None), "TYPE", None)), None)
+    return next((o for o in doc.Objects if isinstance(getattr(o, "Proxy", None), BaseProxy)), None)
 
 
 def report_lost_proxies(doc):
