@@ -411,17 +411,17 @@ def _advice(model, partial, stranded, options):
 
 
 def _no_pair_advice(model, options, wires):
-    """Why no pair stands: too few crossings per pair, or pairs that cross often enough but slip."""
-    crossings_per_pair = collections.Counter(
-        tuple(sorted((c.sides[0].wire, c.sides[1].wire))) for c, opts in zip(model.crossings, options)
-        if opts and {c.sides[0].wire, c.sides[1].wire} <= wires)
-    pair, count = max(crossings_per_pair.items(), key=lambda item: item[1], default=(None, 0))
-    if count < 2:
+    """Why no pair stands, without claiming too few crossings where some pair has two."""
+    def some_pair_shares_two(among):
+        per_pair = collections.Counter(
+            tuple(sorted((c.sides[0].wire, c.sides[1].wire))) for c, opts in zip(model.crossings, options)
+            if opts and {c.sides[0].wire, c.sides[1].wire} <= among)
+        return max(per_pair.values(), default=0) >= 2
+    if not some_pair_shares_two(set(range(model.wire_count))):
         return "no two contours form a stable pair: a pair needs two crossings"
-    ids = model.contour_ids
-    return ("no two contours form a stable pair: pairs that cross twice or more (such as contours %d "
-            "and %d, %d crossings) do not hold each other at these crossings with this friction"
-            % (ids[pair[0]], ids[pair[1]], count))
+    reason = "" if some_pair_shares_two(wires) else ": no two of them share two usable crossings"
+    return ("no two of the contours that can be held (%s) form a stable pair%s"
+            % (", ".join(str(model.contour_ids[w]) for w in sorted(wires)), reason))
 
 
 def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAULT_MAX_LPS,
