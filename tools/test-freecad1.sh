@@ -25,7 +25,10 @@ bind() {   # bind FROM at TO (inside the chroot) unless something is mounted the
     mkdir -p "$2"
     if ! mountpoint -q "$2"; then mount --bind "$1" "$2"; mounted="$2 $mounted"; fi
 }
-cleanup() { for m in $mounted; do umount "$m" || umount -l "$m"; done; rmdir "$run" 2>/dev/null || true; }
+cleanup() {   # rmdir only: it never removes anything a mount left behind
+    for m in $mounted; do umount "$m" || umount -l "$m"; done
+    rmdir "$run"/* "$run" 2>/dev/null || true
+}
 run="$root/work/run-$$"
 trap cleanup EXIT INT TERM
 for d in proc sys dev dev/pts; do bind "/$d" "$root/$d"; done
