@@ -3,6 +3,7 @@
 Mod folder, so importing WireWorkbench.features first is what keeps the features parametric."""
 import json
 import os
+import shutil
 import subprocess
 import textwrap
 
@@ -10,6 +11,8 @@ import pytest
 
 from conftest import ROOT
 from WireWorkbench.geometry.planes import parse_plane
+
+pytestmark = pytest.mark.skipif(shutil.which("freecadcmd") is None, reason="needs freecadcmd")
 
 PLANES = ["z=40", "x=0", "y=0"]
 
