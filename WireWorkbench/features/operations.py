@@ -3,6 +3,8 @@
 Callers wrap these in a transaction; on a WireWBError they abort it, so a
 failed command leaves the document as it was.
 """
+import FreeCAD as App
+
 from ..cad import convert
 from ..cad.slicing import section_loops, shape_size
 from ..errors import WireWBError
@@ -21,11 +23,25 @@ def in_transaction(doc, title, work):
     try:
         result = work(doc)
     except BaseException:
-        doc.abortTransaction()
-        doc.recompute()
+        close_transaction(doc, abort=True)
+        doc.recompute()   # after the abort: nothing it changes is recorded
         raise
-    doc.commitTransaction()
+    close_transaction(doc, abort=False)
     return result
+
+
+def close_transaction(doc, abort):
+    """End the document's transaction and the application's active one.
+
+    FreeCAD opens a document's transaction lazily, at its first change; a step
+    that changed nothing leaves the application's transaction active, and the
+    next edit (or an abort handler's recompute) would be recorded under its name.
+    """
+    if abort:
+        doc.abortTransaction()
+    else:
+        doc.commitTransaction()
+    App.closeActiveTransaction(abort)
 
 
 def remove_crossings_of(contour):
@@ -86,6 +102,8 @@ def extract_contours(plane_objs, spacing=0.0):
             contours.append(contour)
     if not contours:
         raise WireWBError("the planes give no usable contour: every loop was degenerate")
+    for plane_obj in plane_objs:   # the contours show where they are (also in designs written headless)
+        plane_obj.Visibility = False
     doc.recompute()
     structure = make_structure(doc, contours) if len(contours) >= 2 else None
     if structure is not None:
@@ -98,12 +116,14 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
     """Layering and assembly order of a Structure group (Miguel 4.2), written into the document.
 
     Raises WireWBError when the search is cancelled or finds no stable order
-    (the message then names the largest stable partial sequence, the blocking
-    wires and what usually helps); the caller's transaction undoes any change.
+    (the message then gives the scale warning when it applies, the largest
+    stable partial sequence, the blocking wires and what usually helps; its
+    details the whole report); the caller's transaction undoes any change.
     """
     from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_for_material
+    from ..planar.verification import scale_warnings
     from ..profiles import load_material
-    from .assembly import apply_layering, layering_summary
+    from .assembly import apply_layering, failure_summary, layering_summary
     from .structure import structure_data
     material = load_material(material_name)
     if friction is not None and friction < 0:
@@ -114,12 +134,11 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
                                                  max_lps=max_lps or DEFAULT_MAX_LPS)
     except Cancelled:
         raise WireWBError("the layering search was cancelled; the document is unchanged") from None
-    if not result.stable:
-        raise WireWBError("\n".join(layering_summary(result, contours_by_id(structure_group))))
+    if not result.stable:   # the few things that matter; the whole report behind them
+        by_id, warnings = contours_by_id(structure_group), scale_warnings(result.structure, material)
+        raise WireWBError("\n".join(failure_summary(result, by_id, warnings)),
+                          details="\n".join(warnings + layering_summary(result, by_id)))
     doc = structure_group.Document
     assembly = apply_layering(doc, structure_group, result, material.name, friction)
-    for contour in structure_group.Contours:
-        if contour.ViewObject is not None:
-            contour.ViewObject.Visibility = False
     doc.recompute()
     return assembly

@@ -7,11 +7,18 @@ from ..errors import WireWBError
 from .view_providers import icon
 
 
-def report_error(title, message):
-    """Show a user error in a dialog and the report view."""
+def report_error(title, message, details=""):
+    """Show a user error in a dialog and the report view; details (a full report) stay folded."""
     App.Console.PrintError("WireWorkbench: %s: %s\n" % (title, message))
+    if details:
+        App.Console.PrintMessage("WireWorkbench: %s\n" % details.replace("\n", "\nWireWorkbench: "))
     from PySide import QtGui
-    QtGui.QMessageBox.warning(Gui.getMainWindow(), "WireWorkbench: " + title, message)
+    first, *rest = message.split("\n")
+    box = QtGui.QMessageBox(QtGui.QMessageBox.Warning, "WireWorkbench: " + title, first,
+                            QtGui.QMessageBox.Ok, Gui.getMainWindow())
+    box.setInformativeText("\n\n".join(rest))   # one paragraph a line
+    box.setDetailedText(details)
+    box.exec_()
 
 
 def run_in_transaction(title, work):
@@ -24,7 +31,7 @@ def run_in_transaction(title, work):
     try:
         return in_transaction(doc, title, work)
     except WireWBError as exc:
-        report_error(title, str(exc))
+        report_error(title, str(exc), exc.details)
         return None
 
 
@@ -81,8 +88,6 @@ class ExtractContours(BaseCommand):
                 App.Console.PrintWarning("WireWorkbench: %s\n" % warning)
             App.Console.PrintMessage("WireWorkbench: %d contours, %d crossings\n"
                                      % (len(contours), structure.CrossingCount if structure else 0))
-            for plane in planes:
-                plane.Visibility = False
             return contours
         run_in_transaction(self.MENU, work)
 
@@ -99,6 +104,9 @@ class TaskPanelCommand(BaseCommand):
         raise NotImplementedError
 
     def Activated(self):
+        if Gui.Control.activeDialog():   # FreeCAD would refuse with a traceback
+            report_error(self.MENU, "a task panel is open: press OK or Cancel in it first")
+            return
         chosen = self.chosen()
         if not chosen:
             report_error(self.MENU, self.EMPTY)

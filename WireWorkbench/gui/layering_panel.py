@@ -73,13 +73,15 @@ class LayeringTaskPanel:
                                       lambda doc: solve_layering_in_document(
                                           self.structure, material, self.friction.value(),
                                           self.report_progress, self.max_lps.value()))
-        except WireWBError as exc:
-            report_error("Solve layering and assembly", str(exc))
-            return False
+        except WireWBError as exc:   # the document is as it was: close, as Cancel would
+            report_error("Solve layering and assembly", str(exc), exc.details)
+            Gui.Control.closeDialog()
+            return True
         finally:
             self.running = False
-        from .view_providers import color_crossings_by_top
-        color_crossings_by_top(assembly, self.structure.Group)
+        from .view_providers import color_crossing
+        for crossing in self.structure.Group:
+            color_crossing(crossing)
         for line in assembly.Report:
             App.Console.PrintMessage("WireWorkbench: %s\n" % line)
         Gui.Control.closeDialog()

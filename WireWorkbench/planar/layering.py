@@ -47,6 +47,7 @@ returns False the search raises Cancelled, whose ``partial`` is the result
 built from the best structure found so far (or the largest stable partial
 sequence).
 """
+import collections
 import itertools
 import time
 from dataclasses import dataclass, field
@@ -111,6 +112,7 @@ class LayeringResult:
     blocking_wires: list = field(default_factory=list)
     blocking_crossings: list = field(default_factory=list)  # crossing indices
     advice: list = field(default_factory=list)
+    unheld_wires: list = field(default_factory=list)         # ids no orientation can hold
 
 
 @dataclass
@@ -402,10 +404,24 @@ def _advice(model, partial, stranded, options):
                      "plane whose contour crosses it, or leave it out" % (ids[wire], usable))
         remaining.discard(wire)
     if len(partial) < 2:
-        lines.append("no two contours form a stable pair: a pair needs two crossings")
+        lines.append(_no_pair_advice(model, options, remaining))
     lines.append("try another plane, or a contour that crosses more wires; a structure that needs "
                  "several wires inserted at once (the paper's torus example) is beyond this search")
     return lines
+
+
+def _no_pair_advice(model, options, wires):
+    """Why no pair stands, without claiming too few crossings where some pair has two."""
+    def some_pair_shares_two(among):
+        per_pair = collections.Counter(
+            tuple(sorted((c.sides[0].wire, c.sides[1].wire))) for c, opts in zip(model.crossings, options)
+            if opts and {c.sides[0].wire, c.sides[1].wire} <= among)
+        return max(per_pair.values(), default=0) >= 2
+    if not some_pair_shares_two(set(range(model.wire_count))):
+        return "no two contours form a stable pair: a pair needs two crossings"
+    reason = "" if some_pair_shares_two(wires) else ": no two of them share two usable crossings"
+    return ("no two of the contours that can be held (%s) form a stable pair%s"
+            % (", ".join(str(model.contour_ids[w]) for w in sorted(wires)), reason))
 
 
 def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAULT_MAX_LPS,
@@ -494,4 +510,5 @@ def _result(structure, model, best, search, options, optimal, tried, start, stra
         result.blocking_crossings = [k for k, (a, b) in enumerate(search.pairs)
                                      if not (a in placed and b in placed)]
         result.advice = _advice(model, chosen.order, stranded, options)
+        result.unheld_wires = [ids[w] for w in stranded]
     return result
