@@ -50,6 +50,10 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert result["send_progress"] == [4]          # every step of line, arc, line, cut
     assert any("cut the wire and reload" in d for d in result["dialog"])
     assert result["emulator_received"] >= 100
+    # a fault with the last feed made but unanswered: the panel asks, and starts after it
+    assert result["fault_status"] and "was sent but never answered" in result["fault_status"][0]
+    assert any("Which is the last step it made?" in d for d in result["dialog"])
+    assert result["fault_spins"] == [3], result["fault_spins"]
 
 
 def assert_not_blank(path, least=0.05):

@@ -97,50 +97,72 @@ def export_scenario(fitted, result):
     send_scenario(fitted[1], result)
 
 
-def answer_yes():
-    """Answer the operator's question (cut and reload the wire?) as a user at the bench would."""
+def answer_operator():
+    """Answer the panel's questions as a user at the bench would: yes to cut and reload; after a
+    fault, the last step made, read off the emulator as one reads it off the wire."""
     box = QtGui.QApplication.activeModalWidget()
     if isinstance(box, QtGui.QMessageBox):
         DIALOGS.append(box.text())
         box.button(QtGui.QMessageBox.Yes).click()
+    elif isinstance(box, QtGui.QInputDialog):
+        DIALOGS.append(box.labelText())
+        box.grab().save(os.path.join(OUT, "send_fault_question.png"))
+        box.setTextValue("step %d" % LAST_MADE[0])
+        box.accept()
+
+
+LAST_MADE = [None]
+
+
+def send_with_panel(fitted, emulator):
+    """Open Send to machine on the emulator's port, press OK, answer, wait for the end."""
+    import time
+    params = App.ParamGet("User parameter:BaseApp/Preferences/Mod/WireWorkbench/Send")
+    params.SetString("Port", emulator.port)
+    params.SetBool("DryRun", False)
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(fitted)
+    Gui.runCommand("WireWB_SendToMachine")
+    QtGui.QApplication.processEvents()
+    answers = QtCore.QTimer()
+    answers.timeout.connect(answer_operator)
+    answers.start(200)
+    started = click_task_button("AcceptRole")
+    deadline = time.monotonic() + 60
+    bars, done = [], []
+    while time.monotonic() < deadline and not done:
+        QtGui.QApplication.processEvents()
+        bars = [b.value() for b in Gui.getMainWindow().findChildren(QtGui.QProgressBar)
+                if b.isVisible() and b.maximum() > 1]
+        labels = [l.text() for l in Gui.getMainWindow().findChildren(QtGui.QLabel) if l.isVisible()]
+        done = [t for t in labels if "acknowledged" in t or "to resume" in t or "error" in t.lower()]
+        time.sleep(0.02)
+    answers.stop()
+    spins = [b.value() for b in Gui.getMainWindow().findChildren(QtGui.QSpinBox) if b.isVisible()]
+    return started, done, bars, spins
 
 
 def send_scenario(fitted, result):
-    """Send to machine: a Grbl emulator on a real pseudo-terminal, progress in the panel."""
+    """Send to machine: a Grbl emulator on a real pseudo-terminal, progress in the panel; then a
+    controller that goes silent after making a feed, and the panel asking what was made."""
     import sys
-    import time
     sys.path.append(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
     from grbl_emulator import GrblEmulator
+    from WireWorkbench.fabrication import exporters
+    from WireWorkbench.features.machine_export import bend_program_of
     fitted.Machine = "grbl-bender"
     fitted.Document.recompute()
     with GrblEmulator() as emulator:
-        params = App.ParamGet("User parameter:BaseApp/Preferences/Mod/WireWorkbench/Send")
-        params.SetString("Port", emulator.port)
-        params.SetBool("DryRun", False)
-        Gui.Selection.clearSelection()
-        Gui.Selection.addSelection(fitted)
-        Gui.runCommand("WireWB_SendToMachine")
-        QtGui.QApplication.processEvents()
-        yes = QtCore.QTimer()
-        yes.timeout.connect(answer_yes)
-        yes.start(200)
-        result["send_started"] = click_task_button("AcceptRole")
-        deadline = time.monotonic() + 60
-        bars = []
-        while time.monotonic() < deadline:
-            QtGui.QApplication.processEvents()
-            bars = [b.value() for b in Gui.getMainWindow().findChildren(QtGui.QProgressBar)
-                    if b.isVisible() and b.maximum() > 1]
-            labels = [l.text() for l in Gui.getMainWindow().findChildren(QtGui.QLabel) if l.isVisible()]
-            done = [t for t in labels if "acknowledged" in t or "stopped" in t or "error" in t.lower()]
-            if done:
-                break
-            time.sleep(0.02)
-        yes.stop()
-        result["send_status"] = done
-        result["send_progress"] = bars
+        result["send_started"], result["send_status"], result["send_progress"], _ = \
+            send_with_panel(fitted, emulator)
         result["emulator_received"] = len(emulator.received)
         Gui.getMainWindow().grab().save(os.path.join(OUT, "send_panel.png"))
+        click_task_button("RejectRole")
+    lines = exporters.job_lines(bend_program_of(fitted), "grbl", "grbl-bender")
+    last_feed = next(i for i, line in enumerate(lines) if line.step == 2)
+    LAST_MADE[0] = 2                                    # the feed runs; its ok never comes
+    with GrblEmulator(mute_at=last_feed + 3) as emulator:   # $I and $$ first, 1-based
+        _, result["fault_status"], _, result["fault_spins"] = send_with_panel(fitted, emulator)
         click_task_button("RejectRole")
 
 
