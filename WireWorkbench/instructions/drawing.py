@@ -1,0 +1,157 @@
+"""Pieces shared by the booklet's pages: wire views, tables, headers, footers, scale bars."""
+import numpy as np
+
+from . import views
+from .page import MARGIN_MM, PT_MM, fit_transform, text_width
+
+STEP_COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
+               "#17becf", "#bcbd22", "#7f7f7f"]
+HIGHLIGHT = "#d62728"
+PLACED = "#8a8a8a"
+TITLE_PT, BODY_PT, SMALL_PT = 15.0, 9.0, 7.0
+LINE_GAP = 1.45     # line pitch in units of the font size
+
+
+def line_pitch(size_pt):
+    return LINE_GAP * size_pt * PT_MM
+
+
+def header(page, title, subtitle_lines=()):
+    """Title and subtitle lines at the top margin; returns the y below them (mm)."""
+    y = page.height - MARGIN_MM - TITLE_PT * PT_MM
+    page.text(MARGIN_MM, y, title, size=TITLE_PT, bold=True)
+    y -= line_pitch(TITLE_PT) * 0.9
+    for line in subtitle_lines:
+        for piece in wrap(line, page.width - 2 * MARGIN_MM, BODY_PT):
+            page.text(MARGIN_MM, y, piece, size=BODY_PT)
+            y -= line_pitch(BODY_PT)
+    return y - 2.0
+
+
+def wrap(text, width_mm, size_pt):
+    """Greedy word wrap to lines no wider than width_mm."""
+    lines, current = [], ""
+    for word in text.split():
+        trial = (current + " " + word).strip()
+        if current and text_width(trial, size_pt) > width_mm:
+            lines.append(current)
+            current = word
+        else:
+            current = trial
+    return lines + ([current] if current else [])
+
+
+def footers(pages, name):
+    """'name: page i of n' at the bottom margin of every page, once the count is known."""
+    for number, page in enumerate(pages, start=1):
+        page.text(page.width / 2, MARGIN_MM, "%s  -  page %d of %d" % (name, number, len(pages)),
+                  size=SMALL_PT, align="center", color="#555555")
+
+
+def table(page, top, columns, rows, size=BODY_PT, x=MARGIN_MM, bottom=None):
+    """Rows of texts under a bold header row, columns = [(title, width_mm, align)].
+
+    Draws from y=top down and stops above `bottom`; returns (y below, rows not drawn).
+    """
+    pitch = line_pitch(size)
+    bottom = MARGIN_MM + 8.0 if bottom is None else bottom
+    y = top - size * PT_MM
+
+    def draw(values, bold):
+        left = x
+        for (title, width, align), value in zip(columns, values):
+            anchor = {"left": left, "right": left + width - 1.5, "center": left + width / 2}[align]
+            page.text(anchor, y, str(value), size=size, align=align, bold=bold)
+            left += width
+    draw([c[0] for c in columns], True)
+    total = sum(c[1] for c in columns)
+    page.line([[x, y - 0.35 * pitch], [x + total, y - 0.35 * pitch]], width=0.25)
+    y -= pitch
+    for count, row in enumerate(rows):
+        if y < bottom:
+            return y, rows[count:]
+        draw(row, False)
+        y -= pitch
+    return y, []
+
+
+def scale_bar(page, x, y, length_mm=100.0):
+    """A bar of true length with a tick every 10 mm, and what it is for; returns its top y."""
+    page.line([[x, y], [x + length_mm, y]], width=0.5)
+    for k in range(int(length_mm // 10) + 1):
+        tick = 2.5 if k % 5 == 0 else 1.5
+        page.line([[x + 10 * k, y], [x + 10 * k, y + tick]], width=0.3)
+    page.text(x + length_mm + 3, y, "%g mm: check the print scale on this bar (1:1)" % length_mm,
+              size=SMALL_PT)
+    return y + 3
+
+
+def wire_view(page, box, wires, direction, styles, crossings=(), labels=None):
+    """Draw 3D wires seen from `direction` fitted into box; returns the 2D map (points3d -> mm).
+
+    wires: {id: (points (n, 3), closed)}; styles: {id: dict(width, color)}; crossings:
+    [(point (3,), top_id, bottom_id, mark_label or None)]: the top wire is drawn over
+    the other with a white gap in the one below (a knot diagram); labels: {id: text}.
+    """
+    everything = np.vstack([p for p, _ in wires.values()])
+    scale, offset = fit_transform(views.project(everything, direction), box, pad=8.0)
+
+    def to_page(points):
+        return views.project(points, direction) * scale + offset
+    size = np.ptp(everything, axis=0).max()
+    order = sorted(wires, key=lambda i: styles[i]["width"])   # the highlighted wire last
+    for wire_id in order:
+        points, closed = wires[wire_id]
+        page.line(to_page(points), closed=closed, **styles[wire_id])
+    for point, top, bottom, _ in crossings:
+        if top in wires and bottom in wires:
+            for piece in _near(wires[top], point, 0.045 * size):
+                drawn = to_page(piece)
+                page.line(drawn, width=styles[top]["width"] + 1.6, color="#ffffff", cap="butt")
+                page.line(drawn, **dict(styles[top], cap="butt"))
+    for point, _, _, mark in crossings:   # after every gap, so none cuts a mark
+        if mark:
+            centre = to_page(np.atleast_2d(point))[0]
+            page.circle(centre, 3.4, edge="#000000", width=0.35)
+            page.text(centre[0] + 4.0, centre[1] + 1.6, mark, size=SMALL_PT, bold=True)
+    for wire_id, text in (labels or {}).items():
+        drawn = to_page(wires[wire_id][0])
+        centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
+        far = drawn[np.argmax(np.linalg.norm(drawn - centre, axis=1))]
+        outward = (far - centre) / max(np.linalg.norm(far - centre), 1e-9)
+        spot = far + 4.0 * outward
+        page.text(spot[0], spot[1], text, size=BODY_PT, bold=True, color=styles[wire_id]["color"],
+                  align="left" if outward[0] >= 0 else "right", valign="center")
+    return to_page
+
+
+def _near(wire, point, radius):
+    """The runs of a wire's polyline within radius of a point (closed loops wrap around)."""
+    points, closed = wire
+    inside = np.linalg.norm(points - point, axis=1) < radius
+    if not inside.any():
+        return []
+    if closed and inside.all():
+        return [np.vstack([points, points[:1]])]
+    count = len(points)
+    shift = int(np.argmin(inside)) if closed else 0   # scan from a point outside: no run wraps
+    order = np.roll(np.arange(count), -shift)
+    runs, current = [], []
+    for position, index in enumerate(order):
+        if inside[index]:
+            current.append(position)
+        elif current:
+            runs.append(current)
+            current = []
+    if current:
+        runs.append(current)
+    pieces = []
+    for run in runs:   # one neighbour beyond each end, so the overdrawn piece spans the gap
+        positions = range(run[0] - 1, run[-1] + 2)
+        if closed:
+            chosen = [order[q % count] for q in positions]
+        else:
+            chosen = [order[q] for q in positions if 0 <= q < count]
+        if len(chosen) > 1:
+            pieces.append(points[chosen])
+    return pieces
