@@ -28,3 +28,18 @@ def write_atomically(path, content):
 
 def write_json(data, path):
     write_atomically(path, json.dumps(data, indent=1) + "\n")
+
+
+def save_document(doc, path):
+    """Save a FreeCAD document under a new name in path's folder, then rename it to path:
+    no half-written file, no FreeCAD backup copies."""
+    handle, temporary = tempfile.mkstemp(suffix=".FCStd", prefix=".wirewb-",
+                                         dir=os.path.dirname(os.path.abspath(path)))
+    os.close(handle)
+    os.unlink(temporary)
+    try:
+        doc.saveAs(temporary)
+        os.replace(temporary, os.path.abspath(path))
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)

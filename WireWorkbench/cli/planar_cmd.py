@@ -14,6 +14,7 @@ from ..planar import layering
 from ..planar import verification as verification_of
 from ..profiles import load_material
 from ..fileio import write_json
+from .instructions_cmd import add_paper_argument, assembly_pdf
 from .slice_cmd import add_shape_arguments
 
 DEFAULT_MATERIAL = "steel-3mm"
@@ -36,6 +37,9 @@ def add_parser(subparsers):
     parser.add_argument("--spacing", type=float, default=None, metavar="MM",
                         help="resample contours to this point spacing before layering")
     parser.add_argument("--out", required=True, help="folder for report.json and design.FCStd")
+    parser.add_argument("--instructions", action="store_true",
+                        help="also write the printable assembly booklet, DIR/assembly.pdf")
+    add_paper_argument(parser)
     parser.set_defaults(run=run)
 
 
@@ -148,9 +152,16 @@ def run(args):
              result.search["nodes"], result.search["lps"], result.timings["layering"], args.out))
     for warning in report["warnings"]:
         print("warning: %s" % warning)
+    if args.instructions:
+        pdf = os.path.join(args.out, "assembly.pdf")
+        print("planar: %d pages -> %s" % (assembly_pdf(args.out, pdf, args.paper, _name_of(args.shape_file)), pdf))
     if not result.stable:
         for line in result.advice:
             print("advice: %s" % line)
+
+
+def _name_of(shape_file):
+    return os.path.splitext(os.path.basename(shape_file))[0]
 
 
 def _write_design(shape_file, planes, spacing, result, material, friction, path):

@@ -1,8 +1,8 @@
 """A whole parametric design document built from a shape file, for the CLI and scripts."""
 import os
-import tempfile
 
 from ..errors import WireWBError
+from ..fileio import save_document
 from ..cad.freecad_env import import_freecad
 from ..cad.shapes import MESH_EXTENSIONS, load_shape_file
 from . import operations
@@ -48,13 +48,7 @@ def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None):
         broken = [o.Label for o in doc.Objects if "Invalid" in o.State or "Error" in o.State]
         if broken:
             raise WireWBError("the design did not recompute: %s" % ", ".join(broken))
-        # save under a new name, then rename: no half-written file, no FreeCAD backup copies
-        handle, temporary = tempfile.mkstemp(suffix=".FCStd", prefix=".wirewb-",
-                                             dir=os.path.dirname(os.path.abspath(out_path)))
-        os.close(handle)
-        os.unlink(temporary)
-        doc.saveAs(temporary)
-        os.replace(temporary, os.path.abspath(out_path))
+        save_document(doc, out_path)
         return {"contours": len(contours), "crossings": structure.CrossingCount if structure else 0}
     finally:
         FreeCAD.closeDocument(doc.Name)

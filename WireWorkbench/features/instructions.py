@@ -1,0 +1,65 @@
+"""Instructions from a design document: the assembly booklet's data read from the Assembly
+group and the Crossing objects (what "Solve layering and assembly" wrote), and the booklet
+added to the document as TechDraw pages."""
+from ..cad.techdraw_pages import add_pages
+from ..errors import WireWBError
+from ..instructions.booklet import assembly_pages, booklet_data
+from .assembly import Assembly, AssemblyStep
+from .base import is_type
+from .slice_plane import plane_of
+from .structure import Crossing
+
+GROUP_NAME = "AssemblyInstructions"
+
+
+def design_name(doc):
+    """The source shape's label, else the document's."""
+    for obj in doc.Objects:
+        if obj.isDerivedFrom("Mesh::Feature") or (obj.TypeId == "Part::Feature" and obj.Label):
+            return obj.Label
+    return doc.Label
+
+
+def assembly_of(doc):
+    assemblies = [o for o in doc.Objects if is_type(o, Assembly.TYPE)]
+    if not assemblies:
+        raise WireWBError("%s has no assembly: run Solve layering and assembly (or wirewb planar) "
+                          "first" % doc.Label)
+    return assemblies[-1]
+
+
+def booklet_source(doc):
+    """(report, structure_json) dicts in the formats of `wirewb planar`, read from the document."""
+    assembly = assembly_of(doc)
+    steps = sorted((o for o in assembly.Group if is_type(o, AssemblyStep.TYPE)), key=lambda o: o.Step)
+    if not steps:
+        raise WireWBError("%s has no assembly steps: solve the layering again" % assembly.Label)
+    contours = []
+    for step in steps:
+        plane = plane_of(step.Contour.SlicePlane)
+        contours.append({"id": step.Contour.ContourId, "closed": bool(step.Closed),
+                         "plane": plane.to_json(), "points": [tuple(p) for p in step.Points]})
+    placed = {c["id"] for c in contours}
+    crossings = []
+    for obj in doc.Objects:
+        if not is_type(obj, Crossing.TYPE) or obj.ContourA is None or obj.ContourB is None:
+            continue
+        pair = sorted((obj.ContourA.ContourId, obj.ContourB.ContourId))
+        if not set(pair) <= placed or getattr(obj, "Configuration", "") == "excluded":
+            continue
+        top = getattr(obj, "Top", None)
+        crossings.append({"contours": pair, "point": tuple(obj.Point),
+                          "top": top.ContourId if top is not None else None,
+                          "active": bool(getattr(obj, "Active", False))})
+    report = {"stable": bool(assembly.Stable), "assembly_order": [c["id"] for c in contours],
+              "crossings": crossings, "material": {"name": assembly.Material}}
+    return report, {"contours": contours}
+
+
+def make_instructions(doc, paper="a4", programs=None):
+    """The booklet's pages from the document, added as TechDraw pages; returns (pages, group)."""
+    report, structure = booklet_source(doc)
+    pages = assembly_pages(booklet_data(report, structure, programs, design_name(doc)), paper)
+    group = add_pages(doc, pages, GROUP_NAME, "Assembly instructions")
+    doc.recompute()
+    return pages, group
