@@ -56,10 +56,10 @@ def booklet_source(doc):
     return report, {"contours": contours}
 
 
-def make_instructions(doc, paper="a4", programs=None):
+def make_instructions(doc, paper="a4", programs=None, progress=None):
     """The booklet's pages from the document, added as TechDraw pages; returns (pages, group)."""
     report, structure = booklet_source(doc)
-    pages = assembly_pages(booklet_data(report, structure, programs, design_name(doc)), paper)
+    pages = assembly_pages(booklet_data(report, structure, programs, design_name(doc)), paper, progress)
     group = add_pages(doc, pages, GROUP_NAME, "Assembly instructions")
     doc.recompute()
     return pages, group

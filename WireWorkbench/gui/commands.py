@@ -179,6 +179,7 @@ COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, FitForBending, Export
 
 
 def register():
-    for command in COMMANDS:
+    from .instructions_command import MakeInstructions
+    for command in COMMANDS + [MakeInstructions]:
         Gui.addCommand(command.NAME, command())
-    return [command.NAME for command in COMMANDS]
+    return [command.NAME for command in COMMANDS + [MakeInstructions]]

@@ -6,7 +6,6 @@ Input is plain data: the planar report (assembly_order, crossings with their top
 material; later stages add "wires" with rest shapes), the layered contours of
 structure.json and the bend programs per wire when they exist.
 """
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -17,7 +16,7 @@ from ..geometry.structure import Plane
 from . import views
 from .drawing import (BODY_PT, HIGHLIGHT, PLACED, SMALL_PT, STEP_COLORS, footers, header,
                       line_pitch, table, wire_view)
-from .page import MARGIN_MM, Page, paper_size
+from .page import MARGIN_MM, Page, paper_size, report_progress
 from .templates import template_pages
 
 
@@ -99,13 +98,22 @@ def booklet_data(report, structure_json, programs=None, name="design"):
                        order, parts, crossings, bool(report.get("stable", True)))
 
 
-def assembly_pages(data, paper="a4"):
-    """Every page of the booklet, in order: cover, the steps, the templates."""
+def assembly_pages(data, paper="a4", progress=None):
+    """Every page of the booklet, in order: cover, the steps, the templates.
+
+    progress(fraction, message) is called before each part; when it returns False the
+    layout stops with InstructionsCancelled.
+    """
     width, height = paper_size(paper)
-    pages = [cover_page(data, width, height)]
-    pages += [step_page(data, step, width, height) for step in range(1, len(data.order) + 1)]
-    for wire_id in data.order:
-        pages += template_pages(data.parts[wire_id], width, height)
+    parts = ([("cover", lambda: [cover_page(data, width, height)])]
+             + [("step %d" % k, lambda k=k: [step_page(data, k, width, height)])
+                for k in range(1, len(data.order) + 1)]
+             + [("template of wire %d" % i, lambda i=i: template_pages(data.parts[i], width, height))
+                for i in data.order])
+    pages = []
+    for number, (message, make) in enumerate(parts):
+        report_progress(progress, number / len(parts), message)
+        pages += make()
     footers(pages, data.name)
     return pages
 
@@ -208,12 +216,3 @@ def step_page(data, step, width, height):
     page.text(MARGIN_MM, MARGIN_MM + 8, "seen from direction (%.2f, %.2f, %.2f), z up; over a "
               "white gap: that wire lies on top" % tuple(toward), size=SMALL_PT, color="#555555")
     return page
-
-
-def structure_contours_json(structure):
-    """structure.json's contours from a geometry.structure.Structure (for callers that hold one)."""
-    return {"contours": [c.to_json() for c in structure.contours]}
-
-
-def tuned_angle(value):
-    return "%+.1f" % value if math.isfinite(value) else "?"

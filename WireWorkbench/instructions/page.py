@@ -16,6 +16,15 @@ PT_MM = 25.4 / 72.0        # one typographic point in mm
 CHAR_WIDTH_EM = 0.62       # upper bound of DejaVu Sans' average advance, for fitting texts
 
 
+class InstructionsCancelled(WireWBError):
+    """The user stopped the layout or the rendering."""
+
+
+def report_progress(progress, fraction, message):
+    if progress is not None and progress(fraction, message) is False:
+        raise InstructionsCancelled("instructions cancelled: nothing was written")
+
+
 def paper_size(name):
     try:
         return PAPERS[name.lower()]
@@ -117,7 +126,7 @@ def clip_polyline(points, box):
         t0, t1 = 0.0, 1.0
         inside = True
         for p, q in ((-d[0], a[0] - xmin), (d[0], xmax - a[0]), (-d[1], a[1] - ymin), (d[1], ymax - a[1])):
-            if p == 0:
+            if abs(p) < 1e-12:
                 if q < 0:
                     inside = False
                     break

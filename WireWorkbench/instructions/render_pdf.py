@@ -6,12 +6,13 @@ import io
 import numpy as np
 
 from ..fileio import write_atomically
-from .page import Circle, Line, PT_MM, Text
+from .page import Circle, Line, PT_MM, Text, report_progress
 
 MM_PT = 1.0 / PT_MM
 
 
-def pdf_bytes(pages, title=""):
+def pdf_bytes(pages, title="", progress=None):
+    """The PDF of the pages; progress(fraction, message) as in booklet.assembly_pages."""
     import matplotlib
     matplotlib.use("Agg", force=False)
     from matplotlib import pyplot as plt
@@ -19,7 +20,8 @@ def pdf_bytes(pages, title=""):
     buffer = io.BytesIO()
     settings = {"pdf.fonttype": 42, "path.simplify": False, "font.family": "DejaVu Sans"}
     with matplotlib.rc_context(settings), PdfPages(buffer, metadata={"Title": title, "Creator": "WireWorkbench"}) as pdf:
-        for page in pages:
+        for number, page in enumerate(pages):
+            report_progress(progress, number / len(pages), "page %d of %d" % (number + 1, len(pages)))
             figure = plt.figure(figsize=(page.width / 25.4, page.height / 25.4))
             axes = figure.add_axes([0, 0, 1, 1])
             axes.set_xlim(0, page.width)
@@ -50,5 +52,5 @@ def _draw(axes, item):
                   fontweight="bold" if item.bold else "normal", color=item.color, clip_on=False)
 
 
-def write_pdf(pages, path, title=""):
-    write_atomically(path, pdf_bytes(pages, title))
+def write_pdf(pages, path, title="", progress=None):
+    write_atomically(path, pdf_bytes(pages, title, progress))

@@ -1,0 +1,112 @@
+""""Make instructions": the assembly booklet of the active design as TechDraw pages in the
+document (one undoable step) and as a PDF, with a progress bar and Stop."""
+import os
+
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtGui
+
+from ..errors import WireWBError
+from .commands import TaskPanelCommand, report_error
+from .widgets import combo
+
+PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Instructions"
+
+
+class MakeInstructions(TaskPanelCommand):
+    NAME = "WireWB_MakeInstructions"
+    MENU = "Make instructions"
+    TIP = "Printable assembly instructions of the solved design: TechDraw pages and a PDF"
+    EMPTY = "solve the layering and assembly first (the document has no Assembly)"
+
+    def chosen(self):
+        from ..features.assembly import Assembly
+        from ..features.base import is_type
+        doc = App.ActiveDocument
+        return doc if doc is not None and any(is_type(o, Assembly.TYPE) for o in doc.Objects) else None
+
+    def panel(self, chosen):
+        return InstructionsTaskPanel(chosen)
+
+
+def default_pdf_path(doc):
+    if doc.FileName:
+        return os.path.splitext(doc.FileName)[0] + "-assembly.pdf"
+    return os.path.join(os.path.expanduser("~"), "%s-assembly.pdf" % doc.Name)
+
+
+class InstructionsTaskPanel:
+    def __init__(self, doc):
+        from ..instructions.page import PAPERS
+        self.doc = doc
+        self.params = App.ParamGet(PARAMETERS)
+        self.cancel_requested = self.running = False
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle("Make instructions")
+        layout = QtGui.QFormLayout(self.form)
+        self.paper = combo(sorted(PAPERS), self.params.GetString("Paper", "a4"))
+        self.pdf_path = QtGui.QLineEdit(default_pdf_path(doc))
+        browse = QtGui.QPushButton("Browse...")
+        browse.clicked.connect(self.browse)
+        self.progress = QtGui.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.status = QtGui.QLabel("TechDraw pages go into the document; the PDF next to it")
+        self.status.setWordWrap(True)
+        stop = QtGui.QPushButton("Stop")
+        stop.clicked.connect(self.request_cancel)
+        layout.addRow("Paper", self.paper)
+        layout.addRow("PDF file", self.pdf_path)
+        layout.addRow("", browse)
+        layout.addRow(self.progress)
+        layout.addRow(self.status, stop)
+
+    def browse(self):
+        path, _ = QtGui.QFileDialog.getSaveFileName(self.form, "Instructions PDF", self.pdf_path.text(),
+                                                    "PDF (*.pdf)")
+        if path:
+            self.pdf_path.setText(path)
+
+    def request_cancel(self):
+        self.cancel_requested = True
+
+    def progress_of(self, start, span):
+        def report(fraction, message):
+            self.progress.setValue(int(1000 * (start + span * fraction)))
+            self.status.setText(message)
+            QtGui.QApplication.processEvents()   # lets Stop and Cancel be pressed
+            return not self.cancel_requested
+        return report
+
+    def accept(self):
+        if self.running:
+            return False
+        from ..features.instructions import make_instructions
+        from ..features.operations import in_transaction
+        from ..instructions.render_pdf import write_pdf
+        paper, path = self.paper.currentText(), self.pdf_path.text().strip()
+        self.params.SetString("Paper", paper)
+        self.cancel_requested, self.running = False, True
+        try:
+            if not path.lower().endswith(".pdf"):
+                raise WireWBError("the PDF file must end in .pdf, got '%s'" % path)
+            if not os.path.isdir(os.path.dirname(os.path.abspath(path))):
+                raise WireWBError("the folder of %s does not exist" % path)
+            pages, _ = in_transaction(self.doc, "Make instructions", lambda doc: make_instructions(
+                doc, paper, progress=self.progress_of(0.0, 0.5)))
+            write_pdf(pages, path, "%s: assembly instructions" % self.doc.Label, self.progress_of(0.5, 0.5))
+        except WireWBError as exc:
+            report_error("Make instructions", str(exc))
+            return False
+        finally:
+            self.running = False
+        App.Console.PrintMessage("WireWorkbench: %d instruction pages in the document and %s\n"
+                                 % (len(pages), path))
+        Gui.Control.closeDialog()
+        return True
+
+    def reject(self):
+        if self.running:
+            self.cancel_requested = True
+            return False
+        Gui.Control.closeDialog()
+        return True
