@@ -18,4 +18,6 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert all(os.path.exists(path) for w in summary["planar_wires"] for path in w["files"].values())
     assert summary["fit"]["max_error_mm"] <= 0.6
     assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}
+    booklet = summary["instructions"]
+    assert os.path.getsize(booklet["assembly_pdf"]) > 10000 and booklet["pages"] >= 1 + 4 + 4
     assert "results in" in log and "Traceback" not in log

@@ -139,12 +139,14 @@ def test_booklet_pages_name_each_step_wire_and_crossing(tmp_path):
     for step, wire in enumerate(order, start=1):
         text = " ".join(texts[step].split())
         assert "Step %d of %d: wire %d" % (step, len(order), wire) in text
-        for number, crossing in step_crossings(report, step):
+        for _, crossing in step_crossings(report, step):
             a, b = crossing["contours"]
-            assert "C%d: wire %d and wire %d" % (number, a, b) in text
+            where = "wire %d and wire %d at (%.0f, %.0f, %.0f): " % (a, b, *crossing["point"])
             if crossing["top"] is not None:
                 under = b if crossing["top"] == a else a
-                assert "wire %d on top of wire %d" % (crossing["top"], under) in text
+                assert where + "wire %d on top of wire %d" % (crossing["top"], under) in text
+            else:
+                assert where + "no contact force" in text
         if step > 1:
             assert step_crossings(report, step), "rings cross each other at every step"
     # cover + steps + templates: every later page is a template (or its bend table) of a wire,
@@ -249,9 +251,9 @@ def test_rest_shapes_and_programs_of_the_rest_stage_plug_in(tmp_path):
 
 def tuned_from_fit(program, count=3):
     """A tuned-points list in the tune report's format, made from a fitted program: the machine
-    bends these bends to a third of their angle, the person to the full angle."""
-    bends = [k for k, s in enumerate(program.steps) if s.op == "bend" and abs(s.angle) > 5]
-    chosen = bends[:: max(1, len(bends) // count)][:count]
+    bends its sharpest bends to a third of their angle, the person to the full angle."""
+    bends = [k for k, s in enumerate(program.steps) if s.op == "bend"]
+    chosen = sorted(sorted(bends, key=lambda k: -abs(program.steps[k].angle))[:count])   # the sharpest
     tuned = []
     for k in chosen:
         target = program.steps[k].angle
@@ -357,9 +359,7 @@ def test_planar_instructions_and_the_document_give_the_same_booklet(tmp_path, fr
     assert main(["instructions", str(design), "--out", str(tmp_path / "doc.pdf"), "--techdraw",
                  "--paper", "letter"]) == 0
     doc_texts = page_texts(tmp_path / "doc.pdf")
-    assert len(doc_texts) == len(texts)
-    for step in range(1, len(report["assembly_order"]) + 1):
-        assert doc_texts[step].split("\n")[0].strip() == texts[step].split("\n")[0].strip()
+    assert doc_texts == texts   # the same booklet, from the folder or from the document
     doc = freecad.openDocument(str(design), True)
     try:
         pages = [o for o in doc.Objects if o.TypeId == "TechDraw::DrawPage"]

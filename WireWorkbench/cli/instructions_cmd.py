@@ -106,7 +106,8 @@ def _check_output(path):
 
 
 def document_pdf(path, out, paper="a4", name=None, techdraw=False):
-    """Booklet of a design document; with techdraw, its TechDraw pages saved into the document."""
+    """Booklet of a design document (with the bend programs in programs/ beside it); with
+    techdraw, the same pages also saved into the document as TechDraw pages."""
     from ..cad.freecad_env import import_freecad
     from ..cad.shapes import opened_document
     from ..instructions.render_pdf import write_pdf
@@ -115,13 +116,15 @@ def document_pdf(path, out, paper="a4", name=None, techdraw=False):
     import_freecad()
     from ..features.instructions import booklet_source, design_name, make_instructions
     from ..instructions.booklet import assembly_pages, booklet_data
+    programs = folder_programs(os.path.dirname(os.path.abspath(path)))
     with opened_document(path) as doc:
+        name = name or design_name(doc)
         if techdraw:
-            pages, _ = make_instructions(doc, paper)
+            pages, _ = make_instructions(doc, paper, programs, name=name)
         else:
             report, structure = booklet_source(doc)
-            pages = assembly_pages(booklet_data(report, structure, name=name or design_name(doc)), paper)
-        write_pdf(pages, out, "assembly instructions")
+            pages = assembly_pages(booklet_data(report, structure, programs, name), paper)
+        write_pdf(pages, out, "%s: assembly instructions" % name)
         if techdraw:
             from ..fileio import save_document
             save_document(doc, path)
@@ -153,3 +156,22 @@ def run(args):
             raise WireWBError("%s is neither a planar report (assembly_order) nor a tune report "
                               "(tuned_points)" % report_path)
     print("instructions: %s, %d pages (%s) -> %s" % (kind, count, args.paper, args.out))
+
+
+def demo_stage(out_dir, results):
+    """Demo: the example's assembly booklet (with the fitted wires' programs) as PDF and as
+    TechDraw pages in its design; the human-bending sheet when a tune stage ran before."""
+    folder = os.path.dirname(results["planar"]["report"])
+    booklet = os.path.join(folder, "assembly.pdf")
+    count = assembly_pdf(folder, booklet, name="blob")
+    design = results["planar"]["design"]
+    document_pdf(design, os.path.join(folder, "assembly-from-design.pdf"), name="blob", techdraw=True)
+    print("  assembly booklet: %d pages -> %s; the same as TechDraw pages in %s" % (count, booklet, design))
+    made = {"assembly_pdf": booklet, "pages": count, "techdraw_design": design}
+    tune = results.get("tune")
+    if tune and tune.get("report") and tune.get("program"):
+        sheet = os.path.join(os.path.dirname(tune["report"]), "human-bending.pdf")
+        made["human_bending_pdf"] = sheet
+        made["human_bending_pages"] = human_bending_pdf(tune["report"], tune["program"], sheet)
+        print("  human-bending sheet: %d pages -> %s" % (made["human_bending_pages"], sheet))
+    results["instructions"] = made

@@ -56,10 +56,13 @@ def booklet_source(doc):
     return report, {"contours": contours}
 
 
-def make_instructions(doc, paper="a4", programs=None, progress=None):
-    """The booklet's pages from the document, added as TechDraw pages; returns (pages, group)."""
+def make_instructions(doc, paper="a4", programs=None, progress=None, name=None):
+    """The booklet's pages from the document, added as TechDraw pages; returns (pages, group).
+
+    programs: {wire id: BendProgram} for the templates (None: the layered wires)."""
     report, structure = booklet_source(doc)
-    pages = assembly_pages(booklet_data(report, structure, programs, design_name(doc)), paper, progress)
+    pages = assembly_pages(booklet_data(report, structure, programs, name or design_name(doc)), paper,
+                           progress)
     group = add_pages(doc, pages, GROUP_NAME, "Assembly instructions")
     doc.recompute()
     return pages, group

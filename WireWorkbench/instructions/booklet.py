@@ -43,8 +43,12 @@ class Part:
         return polyline.length(self.points, self.closed)
 
     def cut_position(self):
-        start = self.points[0]
-        text = "at (%.0f, %.0f, %.0f)" % tuple(start) if self.closed else "open wire"
+        if not self.closed:
+            text = "open wire: none"
+        elif self.program is not None:   # the program opens the loop where its fit chose
+            text = "where its program starts (template)"
+        else:
+            text = "at (%.0f, %.0f, %.0f)" % tuple(self.points[0])
         if "cut_gap" in self.info:
             text += ", gap %.1f mm" % float(self.info["cut_gap"])
         return text
@@ -76,6 +80,8 @@ def booklet_data(report, structure_json, programs=None, name="design"):
         crossings = [{"contours": [int(i) for i in c["contours"]], "point": np.array(c["point"], float),
                       "top": None if c.get("top") is None else int(c["top"]),
                       "active": bool(c.get("active", True))} for c in report.get("crossings", [])]
+        # numbered by wire pair, then position: the same numbers from a report or a document
+        crossings.sort(key=lambda c: (sorted(c["contours"]), tuple(np.round(c["point"], 3))))
     except (KeyError, TypeError, ValueError) as exc:
         raise WireWBError("the planar report or structure is malformed (%s); run wirewb planar again"
                           % exc) from None
@@ -159,7 +165,7 @@ def cover_page(data, width, height):
              part.cut_position()] for i, part in ((i, data.parts[i]) for i in data.order)]
     columns = [("wire", 24, "left"), ("step", 14, "right"), ("length mm", 24, "right"),
                ("bends", 16, "right"), ("cut position (mm)", 100, "left")]
-    table_height = (len(rows) + 2) * line_pitch(BODY_PT)
+    table_height = (len(rows) + 3) * line_pitch(BODY_PT)
     box = (MARGIN_MM, MARGIN_MM + 8 + table_height + 6, width - MARGIN_MM, y)
     wires = {i: (p.points, p.closed) for i, p in data.parts.items()}
     direction = views.best_direction(list(wires.values()), [])
@@ -169,7 +175,10 @@ def cover_page(data, width, height):
               labels={i: p.label for i, p in data.parts.items()})
     page.text(MARGIN_MM, box[1] - 3, "Parts list (the finished sculpture above; colours by step)",
               size=BODY_PT, bold=True)
-    table(page, box[1] - 5, columns, rows)
+    y, _ = table(page, box[1] - 5, columns, rows)
+    if any(str(row[3]).endswith("*") for row in rows):
+        page.text(MARGIN_MM, y - 1, "* no bend program yet: the bends of the layered polyline's vertices",
+                  size=SMALL_PT, color="#555555")
     return page
 
 
@@ -212,7 +221,7 @@ def step_page(data, step, width, height):
     wire_view(page, box, wires, direction, styles,
               _crossing_marks(data, among, labelled={n for n, _ in crossings}),
               labels={wire_id: part.label, **{i: data.parts[i].label for i in placed}})
-    right, up, toward = views.view_basis(direction)
-    page.text(MARGIN_MM, MARGIN_MM + 8, "seen from direction (%.2f, %.2f, %.2f), z up; over a "
-              "white gap: that wire lies on top" % tuple(toward), size=SMALL_PT, color="#555555")
+    toward = views.view_basis(direction)[2]
+    page.text(MARGIN_MM, MARGIN_MM + 8, "Seen from direction (%.2f, %.2f, %.2f), z up. A wire drawn "
+              "broken at a crossing lies below the other." % tuple(toward), size=SMALL_PT, color="#555555")
     return page

@@ -10,6 +10,8 @@ HIGHLIGHT = "#d62728"
 PLACED = "#8a8a8a"
 TITLE_PT, BODY_PT, SMALL_PT = 15.0, 9.0, 7.0
 LINE_GAP = 1.45     # line pitch in units of the font size
+GAP_MM = 1.3        # clear paper on each side of the wire on top, where a wire passes below
+GAP_STEP_MM = 0.25
 
 
 def line_pitch(size_pt):
@@ -90,26 +92,25 @@ def wire_view(page, box, wires, direction, styles, crossings=(), labels=None):
     """Draw 3D wires seen from `direction` fitted into box; returns the 2D map (points3d -> mm).
 
     wires: {id: (points (n, 3), closed)}; styles: {id: dict(width, color)}; crossings:
-    [(point (3,), top_id, bottom_id, mark_label or None)]: the top wire is drawn over
-    the other with a white gap in the one below (a knot diagram); labels: {id: text}.
+    [(point (3,), top_id, bottom_id, mark_label or None)]: the wire below is cut short on
+    each side of the crossing, as in a knot diagram (real gaps, so every renderer shows them);
+    labels: {id: text}.
     """
     everything = np.vstack([p for p, _ in wires.values()])
     scale, offset = fit_transform(views.project(everything, direction), box, pad=8.0)
 
     def to_page(points):
         return views.project(points, direction) * scale + offset
-    size = np.ptp(everything, axis=0).max()
-    order = sorted(wires, key=lambda i: styles[i]["width"])   # the highlighted wire last
-    for wire_id in order:
-        points, closed = wires[wire_id]
-        page.line(to_page(points), closed=closed, **styles[wire_id])
+    gaps = {wire_id: [] for wire_id in wires}
     for point, top, bottom, _ in crossings:
         if top in wires and bottom in wires:
-            for piece in _near(wires[top], point, 0.045 * size):
-                drawn = to_page(piece)
-                page.line(drawn, width=styles[top]["width"] + 1.6, color="#ffffff", cap="butt")
-                page.line(drawn, **dict(styles[top], cap="butt"))
-    for point, _, _, mark in crossings:   # after every gap, so none cuts a mark
+            gaps[bottom].append(to_page(np.atleast_2d(point))[0])
+    gap = max(style["width"] for style in styles.values()) / 2 + GAP_MM
+    for wire_id in sorted(wires, key=lambda i: styles[i]["width"]):   # the highlighted wire last
+        points, closed = wires[wire_id]
+        for piece, piece_closed in with_gaps(to_page(points), closed, gaps[wire_id], gap):
+            page.line(piece, closed=piece_closed, **styles[wire_id])
+    for point, _, _, mark in crossings:
         if mark:
             centre = to_page(np.atleast_2d(point))[0]
             page.circle(centre, 3.4, edge="#000000", width=0.35)
@@ -125,33 +126,27 @@ def wire_view(page, box, wires, direction, styles, crossings=(), labels=None):
     return to_page
 
 
-def _near(wire, point, radius):
-    """The runs of a wire's polyline within radius of a point (closed loops wrap around)."""
-    points, closed = wire
-    inside = np.linalg.norm(points - point, axis=1) < radius
-    if not inside.any():
-        return []
-    if closed and inside.all():
-        return [np.vstack([points, points[:1]])]
-    count = len(points)
-    shift = int(np.argmin(inside)) if closed else 0   # scan from a point outside: no run wraps
-    order = np.roll(np.arange(count), -shift)
-    runs, current = [], []
-    for position, index in enumerate(order):
-        if inside[index]:
-            current.append(position)
-        elif current:
-            runs.append(current)
-            current = []
-    if current:
-        runs.append(current)
-    pieces = []
-    for run in runs:   # one neighbour beyond each end, so the overdrawn piece spans the gap
-        positions = range(run[0] - 1, run[-1] + 2)
-        if closed:
-            chosen = [order[q % count] for q in positions]
-        else:
-            chosen = [order[q] for q in positions if 0 <= q < count]
-        if len(chosen) > 1:
-            pieces.append(points[chosen])
-    return pieces
+def with_gaps(points, closed, centres, radius):
+    """[(piece, closed)] of a 2D polyline with everything within radius of the centres removed."""
+    if not centres:
+        return [(points, closed)]
+    path = np.vstack([points, points[:1]]) if closed else points
+    dense = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):   # about GAP_STEP_MM apart, so a gap is that exact
+        count = max(1, int(np.ceil(np.linalg.norm(b - a) / GAP_STEP_MM)))
+        dense.append(a + np.outer(np.arange(1, count + 1) / count, b - a))
+    dense = np.vstack(dense)
+    distance = np.min([np.linalg.norm(dense - c, axis=1) for c in centres], axis=0)
+    keep = distance > radius
+    runs, start = [], None
+    for index, kept in enumerate(keep):
+        if kept and start is None:
+            start = index
+        elif not kept and start is not None:
+            runs.append(dense[start:index])
+            start = None
+    if start is not None:
+        runs.append(dense[start:])
+    if closed and len(runs) > 1 and keep[0] and keep[-1]:   # the loop's seam is no gap
+        runs = [np.vstack([runs[-1], runs[0][1:]])] + runs[1:-1]
+    return [(run, False) for run in runs if len(run) > 1]

@@ -18,9 +18,9 @@ from .page import MARGIN_MM, Page, clip_polyline
 OVERLAP_MM = 15.0          # sheets of a tiled template share this band
 LABEL_PAD_MM = 7.0         # room around the shape for the bend numbers
 BAR_MM = 100.0
-TABLE_COLUMNS = [("#", 9, "right"), ("feed mm", 17, "right"), ("bend deg", 18, "right"),
-                 ("at mm", 17, "right")]
-TABLE_GROUP_MM = 64.0
+TABLE_COLUMNS = [("#", 7, "right"), ("feed mm", 14, "right"), ("deg", 13, "right"),
+                 ("arc mm", 13, "right"), ("at mm", 13, "right")]
+TABLE_GROUP_MM = 61.0
 
 
 @dataclass
@@ -236,12 +236,11 @@ def _alignment_marks(page, window, shift, sheets, size, low):
 
 
 def bend_rows(shape):
-    rows = [[b.number, "%.1f" % b.feed,
-             ("arc %+.1f / %.1f" % (b.angle, b.arc_length)) if b.arc_length else "%+.1f" % b.angle,
+    """Rows #, feed, angle, arc length (empty for a sharp bend), distance from the start."""
+    rows = [[b.number, "%.1f" % b.feed, "%+.1f" % b.angle, "%.1f" % b.arc_length if b.arc_length else "",
              "%.1f" % b.at] for b in shape.bends]
-    rows.append(["end", "%.1f" % shape.tail, "cut", "%.1f" % ((shape.bends[-1].at if shape.bends else 0.0)
-                                                           + (shape.bends[-1].arc_length if shape.bends else 0.0)
-                                                           + shape.tail)])
+    end = (shape.bends[-1].at + shape.bends[-1].arc_length) if shape.bends else 0.0
+    rows.append(["end", "%.1f" % shape.tail, "cut", "", "%.1f" % (end + shape.tail)])
     return rows
 
 
@@ -249,8 +248,8 @@ def _table_pages(part, shape, first_page, used_y, width, height):
     """The bend table in columns of rows: under a single-sheet drawing if room, else on own pages."""
     rows = bend_rows(shape)
     intro = ("Bend table of %s: feed the length, then bend by the angle (+ turns left, "
-             "counter-clockwise as printed; arc: angle / length). at: distance from the start."
-             % part.label)
+             "counter-clockwise as printed; with an arc length, bend it gradually along that length). "
+             "at: where the bend starts, from the wire's start." % part.label)
     pages = []
     page, top = None, None
     if used_y is not None and used_y - (MARGIN_MM + 22.0) > 6 * line_pitch(BODY_PT):
