@@ -366,6 +366,7 @@ def test_planar_instructions_and_the_document_give_the_same_booklet(tmp_path, fr
         assert len(pages) == len(texts)
         symbol = pages[1].Views[0]
         assert symbol.TypeId == "TechDraw::DrawViewSymbol" and "Step 1 of" in symbol.Symbol
+        assert list(symbol.EditableTexts) == [texts[1].split("\n")[0].strip()]   # the title, editable
         assert float(symbol.Scale) == 1.0 and pages[1].Template.Width.Value == pytest.approx(215.9)
     finally:
         freecad.closeDocument(doc.Name)

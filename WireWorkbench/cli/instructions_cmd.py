@@ -9,6 +9,8 @@ import glob
 import json
 import os
 import re
+import sys
+import time
 
 from ..errors import WireWBError
 from ..fabrication import bend_program
@@ -54,19 +56,40 @@ def folder_programs(folder):
     return programs
 
 
-def assembly_pages_of_folder(folder, paper="a4", name=None):
+def assembly_pages_of_folder(folder, paper="a4", name=None, progress=None):
     from ..instructions.booklet import assembly_pages, booklet_data
     report = _read_json(os.path.join(folder, "report.json"))
     structure = _read_json(os.path.join(folder, report.get("structure_json", "structure.json")))
     name = name or report.get("name") or os.path.basename(os.path.abspath(folder))
-    return assembly_pages(booklet_data(report, structure, folder_programs(folder), name), paper)
+    return assembly_pages(booklet_data(report, structure, folder_programs(folder), name), paper, progress)
 
 
-def assembly_pdf(folder, path, paper="a4", name=None):
+def progress_printer(command):
+    """A progress callback printing '<command>: NN% message' to stderr, at most twice a second."""
+    last = [time.perf_counter()]
+
+    def progress(fraction, message):
+        now = time.perf_counter()
+        if now - last[0] > 0.5:
+            print("%s: %3.0f%% %s" % (command, 100 * fraction, message), file=sys.stderr, flush=True)
+            last[0] = now
+        return True
+    return progress
+
+
+def halves(progress):
+    """(layout, rendering) progress callbacks sharing one 0..1 scale (None: none)."""
+    if progress is None:
+        return None, None
+    return (lambda f, m: progress(0.5 * f, m)), (lambda f, m: progress(0.5 + 0.5 * f, m))
+
+
+def assembly_pdf(folder, path, paper="a4", name=None, progress=None):
     """The booklet of a `wirewb planar` output folder written to path; returns the page count."""
     from ..instructions.render_pdf import write_pdf
-    pages = assembly_pages_of_folder(folder, paper, name)
-    write_pdf(pages, path, "%s: assembly instructions" % (name or os.path.basename(folder)))
+    layout, rendering = halves(progress)
+    pages = assembly_pages_of_folder(folder, paper, name, layout)
+    write_pdf(pages, path, "%s: assembly instructions" % (name or os.path.basename(folder)), rendering)
     return len(pages)
 
 
@@ -150,7 +173,7 @@ def run(args):
             count = human_bending_pdf(report, _tune_program(folder, report), args.out, args.paper, args.name)
             kind = "human-bending sheet"
         elif "assembly_order" in report:
-            count = assembly_pdf(folder, args.out, args.paper, args.name)
+            count = assembly_pdf(folder, args.out, args.paper, args.name, progress_printer("instructions"))
             kind = "assembly booklet"
         else:
             raise WireWBError("%s is neither a planar report (assembly_order) nor a tune report "

@@ -14,7 +14,7 @@ from ..planar import layering
 from ..planar import verification as verification_of
 from ..profiles import load_material
 from ..fileio import write_json
-from .instructions_cmd import add_paper_argument, assembly_pdf
+from .instructions_cmd import add_paper_argument, assembly_pdf, progress_printer
 from .slice_cmd import add_shape_arguments
 
 DEFAULT_MATERIAL = "steel-3mm"
@@ -154,7 +154,9 @@ def run(args):
         print("warning: %s" % warning)
     if args.instructions:
         pdf = os.path.join(args.out, "assembly.pdf")
-        print("planar: %d pages -> %s" % (assembly_pdf(args.out, pdf, args.paper, _name_of(args.shape_file)), pdf))
+        pages = assembly_pdf(args.out, pdf, args.paper, _name_of(args.shape_file),
+                             progress_printer("planar"))
+        print("planar: %d pages -> %s" % (pages, pdf))
     if not result.stable:
         for line in result.advice:
             print("advice: %s" % line)
