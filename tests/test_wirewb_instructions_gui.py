@@ -37,3 +37,8 @@ def test_make_instructions_command(tmp_path):
     # (Qt writes the symbol's texts as glyph outlines, so the content shows as many paths)
     svg = (tmp_path / "techdraw-step.svg").read_text()
     assert 'freecad:editable="Title"' in svg and svg.count("<path") > 20 and len(svg) > 100000
+    # a selected wire with a tuned point: its human-bending sheet, summary and one point page
+    assert result["human_bending_accepted"]
+    assert [p.split(": ", 1)[1] for p in result["human_bending_pages"]] == ["human bending", "tuned point 1"]
+    assert (tmp_path / "gui-human-bending.pdf").stat().st_size > 5000
+    assert_not_blank(tmp_path / "techdraw-human-bending.png", least=0.02)

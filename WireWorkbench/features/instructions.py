@@ -1,15 +1,21 @@
 """Instructions from a design document: the assembly booklet's data read from the Assembly
 group and the Crossing objects (what "Solve layering and assembly" wrote), and the booklet
-added to the document as TechDraw pages."""
+added to the document as TechDraw pages; the human-bending sheet of a wire whose bend program
+has tuned points (a BendProgram JSON property), the same way."""
+import json
+
 from ..cad.techdraw_pages import add_pages
 from ..errors import WireWBError
+from ..fabrication import bend_program
 from ..instructions.booklet import assembly_pages, booklet_data
+from ..instructions.human_bending import human_bending_pages
 from .assembly import Assembly, AssemblyStep
 from .base import is_type
 from .slice_plane import plane_of
 from .structure import Crossing
 
 GROUP_NAME = "AssemblyInstructions"
+HUMAN_BENDING_GROUP = "HumanBending"
 
 
 def design_name(doc):
@@ -65,4 +71,27 @@ def make_instructions(doc, paper="a4", programs=None, progress=None, name=None):
                            progress)
     group = add_pages(doc, pages, GROUP_NAME, "Assembly instructions")
     doc.recompute()
+    return pages, group
+
+
+def tuned_program(obj):
+    """The BendProgram of an object with a BendProgram JSON property, when it has tuned points."""
+    text = getattr(obj, "BendProgram", "")
+    if not text:
+        return None
+    try:
+        program = bend_program.from_json(json.loads(text), source=obj.Label)
+    except (ValueError, WireWBError):   # not JSON, or not a bend program: no sheet to make
+        return None
+    return program if program.tuned else None
+
+
+def make_human_bending(obj, paper="a4", progress=None):
+    """The human-bending sheet of a wire with tuned points, added as TechDraw pages."""
+    program = tuned_program(obj)
+    if program is None:
+        raise WireWBError("%s has no tuned points: there is nothing to bend by hand" % obj.Label)
+    pages = human_bending_pages(None, program, paper, obj.Label, progress)
+    group = add_pages(obj.Document, pages, HUMAN_BENDING_GROUP + obj.Name, "Human bending %s" % obj.Label)
+    obj.Document.recompute()
     return pages, group

@@ -1,4 +1,5 @@
-""""Make instructions": the assembly booklet of the active design as TechDraw pages in the
+""""Make instructions": the assembly booklet of the active design, or the human-bending sheet
+of the selected wire when its bend program has tuned points, as TechDraw pages in the
 document (one undoable step) and as a PDF, with a progress bar and Stop."""
 import os
 
@@ -16,36 +17,47 @@ PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Instructions"
 class MakeInstructions(TaskPanelCommand):
     NAME = "WireWB_MakeInstructions"
     MENU = "Make instructions"
-    TIP = "Printable assembly instructions of the solved design: TechDraw pages and a PDF"
-    EMPTY = "solve the layering and assembly first (the document has no Assembly)"
+    TIP = ("Printable instructions as TechDraw pages and a PDF: the assembly booklet of the solved "
+           "design, or the human-bending sheet of the selected tuned wire")
+    EMPTY = ("solve the layering and assembly first (the document has no Assembly), or select a "
+             "wire whose bend program has tuned points")
 
     def chosen(self):
+        """("human bending", wire) for a selected tuned wire, else ("assembly", document)."""
         from ..features.assembly import Assembly
         from ..features.base import is_type
+        from ..features.instructions import tuned_program
+        tuned = [o for o in Gui.Selection.getSelection() if tuned_program(o) is not None]
+        if tuned:
+            return ("human bending", tuned[0])
         doc = App.ActiveDocument
-        return doc if doc is not None and any(is_type(o, Assembly.TYPE) for o in doc.Objects) else None
+        if doc is not None and any(is_type(o, Assembly.TYPE) for o in doc.Objects):
+            return ("assembly", doc)
+        return None
 
     def panel(self, chosen):
-        return InstructionsTaskPanel(chosen)
+        return InstructionsTaskPanel(*chosen)
 
 
-def default_pdf_path(doc):
+def default_pdf_path(doc, suffix):
     if doc.FileName:
-        return os.path.splitext(doc.FileName)[0] + "-assembly.pdf"
-    return os.path.join(os.path.expanduser("~"), "%s-assembly.pdf" % doc.Name)
+        return os.path.splitext(doc.FileName)[0] + "-%s.pdf" % suffix
+    return os.path.join(os.path.expanduser("~"), "%s-%s.pdf" % (doc.Name, suffix))
 
 
 class InstructionsTaskPanel:
-    def __init__(self, doc):
+    def __init__(self, kind, target):
         from ..instructions.page import PAPERS
-        self.doc = doc
+        self.kind, self.target = kind, target
+        self.doc = target if kind == "assembly" else target.Document
         self.params = App.ParamGet(PARAMETERS)
         self.cancel_requested = self.running = False
         self.form = QtGui.QWidget()
-        self.form.setWindowTitle("Make instructions")
+        self.form.setWindowTitle("Make instructions: %s" % kind)
         layout = QtGui.QFormLayout(self.form)
         self.paper = combo(sorted(PAPERS), self.params.GetString("Paper", "a4"))
-        self.pdf_path = QtGui.QLineEdit(default_pdf_path(doc))
+        self.pdf_path = QtGui.QLineEdit(default_pdf_path(
+            self.doc, "assembly" if kind == "assembly" else "human-bending-%s" % target.Name))
         browse = QtGui.QPushButton("Browse...")
         browse.clicked.connect(self.browse)
         self.progress = QtGui.QProgressBar()
@@ -80,7 +92,7 @@ class InstructionsTaskPanel:
     def accept(self):
         if self.running:
             return False
-        from ..features.instructions import make_instructions
+        from ..features.instructions import make_human_bending, make_instructions
         from ..features.operations import in_transaction
         from ..instructions.render_pdf import write_pdf
         paper, path = self.paper.currentText(), self.pdf_path.text().strip()
@@ -91,9 +103,13 @@ class InstructionsTaskPanel:
                 raise WireWBError("the PDF file must end in .pdf, got '%s'" % path)
             if not os.path.isdir(os.path.dirname(os.path.abspath(path))):
                 raise WireWBError("the folder of %s does not exist" % path)
-            pages, _ = in_transaction(self.doc, "Make instructions", lambda doc: make_instructions(
-                doc, paper, progress=self.progress_of(0.0, 0.5)))
-            write_pdf(pages, path, "%s: assembly instructions" % self.doc.Label, self.progress_of(0.5, 0.5))
+            layout = self.progress_of(0.0, 0.5)
+            if self.kind == "assembly":
+                work = lambda doc: make_instructions(doc, paper, progress=layout)   # noqa: E731
+            else:
+                work = lambda doc: make_human_bending(self.target, paper, progress=layout)   # noqa: E731
+            pages, _ = in_transaction(self.doc, "Make instructions", work)
+            write_pdf(pages, path, "%s: %s" % (self.doc.Label, self.kind), self.progress_of(0.5, 0.5))
         except WireWBError as exc:
             report_error("Make instructions", str(exc))
             return False

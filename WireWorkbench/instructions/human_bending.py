@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..fabrication.bend_program import replay
 from .drawing import BODY_PT, HIGHLIGHT, PLACED, SMALL_PT, footers, header, table
-from .page import MARGIN_MM, Page, fit_transform, paper_size
+from .page import MARGIN_MM, Page, fit_transform, paper_size, report_progress
 
 AROUND_MM = 80.0          # wire drawn on each side of the point in the before/after views
 TEMPLATE_ARM_MM = 60.0    # arms of the 1:1 angle template
@@ -113,12 +113,15 @@ def straight_beside(program, index):
     return run(range(index - 1, -1, -1)), run(range(index + 1, len(program.steps)))
 
 
-def human_bending_pages(report, program, paper="a4", name="wire"):
+def human_bending_pages(report, program, paper="a4", name="wire", progress=None):
+    """The summary page, then one page per tuned point in bending order; progress as in
+    booklet.assembly_pages."""
     width, height = paper_size(paper)
     points = tuned_points(report, program)
     pages = [summary_page(points, program, name, width, height)]
     done = {}
     for point in points:
+        report_progress(progress, point.order / (len(points) + 1), "tuned point %d" % point.order)
         before = _with_angles(program, dict(done))
         done[point.step] = point.target_angle
         after = _with_angles(program, dict(done))

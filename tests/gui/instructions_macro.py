@@ -28,6 +28,36 @@ def task_line_edit():
     return None
 
 
+def human_bending_scenario(doc, result):
+    """A wire whose bend program has a tuned point (the BendProgram property's contract): its
+    human-bending sheet through the same command."""
+    program = {"format": "wirewb-bend-program", "version": 1, "units": {"length": "mm", "angle": "deg"},
+               "wire": {"material": "steel-3mm", "diameter": 3.0}, "machine": "tuneit-desktop",
+               "steps": [{"op": "feed", "length": 80.0}, {"op": "bend", "angle": 40.0},
+                         {"op": "feed", "length": 50.0}, {"op": "cut"}],
+               "tuned": [{"step": 1, "machine_angle": 40.0, "target_angle": 90.0}]}
+    wire = doc.addObject("App::FeaturePython", "TunedHook")
+    wire.addProperty("App::PropertyString", "BendProgram", "Output", "")
+    wire.BendProgram = json.dumps(program)
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(wire)
+    Gui.runCommand("WireWB_MakeInstructions")
+    QtGui.QApplication.processEvents()
+    task_line_edit().setText(os.path.join(OUT, "gui-human-bending.pdf"))
+    result["human_bending_accepted"] = click_task_button("AcceptRole")
+    QtGui.QApplication.processEvents()
+    group = doc.getObject("HumanBendingTunedHook")
+    pages = list(group.Group) if group else []
+    result["human_bending_pages"] = [p.Label for p in pages]
+    pages[1].ViewObject.doubleClicked()
+    for _ in range(30):
+        QtGui.QApplication.processEvents()
+    Gui.SendMsgToActiveView("ViewFit")
+    for _ in range(30):
+        QtGui.QApplication.processEvents()
+    Gui.getMainWindow().grab().save(os.path.join(OUT, "techdraw-human-bending.png"))
+
+
 def run():
     result = {"ok": False}
     try:
@@ -62,6 +92,7 @@ def run():
             TechDrawGui.exportPageAsSvg(step, os.path.join(OUT, "techdraw-step.svg"))
         except Exception as exc:  # the export is extra evidence, not what the test is about
             result["svg_export"] = str(exc)
+        human_bending_scenario(doc, result)
         doc.saveAs(os.path.join(OUT, "with-pages.FCStd"))
         result["ok"] = True
     except Exception:
