@@ -114,10 +114,10 @@ def human_bending_pdf(report, program, path, paper="a4", name=None):
 
 
 def _tune_program(folder, report):
-    path = os.path.join(folder, report.get("program", "program.json") if isinstance(report.get("program"), str)
-                        else "program.json")
+    name = report["program"] if isinstance(report.get("program"), str) else "program.json"
+    path = os.path.join(folder, name)
     if not os.path.isfile(path):
-        raise WireWBError("%s has tuned points but no program.json beside it" % folder)
+        raise WireWBError("%s has tuned points but no %s beside it" % (folder, name))
     return path
 
 

@@ -17,7 +17,7 @@ from . import views
 from .drawing import (BODY_PT, HIGHLIGHT, PLACED, SMALL_PT, STEP_COLORS, footers, header,
                       line_pitch, table, wire_view)
 from .page import MARGIN_MM, Page, paper_size, report_progress
-from .templates import template_pages
+from .templates import template_pages, template_shape
 
 
 @dataclass
@@ -128,17 +128,15 @@ def step_color(data, wire_id):
     return STEP_COLORS[data.order.index(wire_id) % len(STEP_COLORS)]
 
 
-def _crossing_marks(data, crossings, labelled=()):
+def _crossing_marks(crossings, labelled=()):
+    """wire_view's (point, top, bottom, mark) of numbered crossings; no contact: no top, no gap."""
     marks = []
     for number, c in crossings:
         a, b = c["contours"]
         top = c["top"]
-        mark = "C%d" % number if number in labelled else None
-        if top is None:
-            marks.append((c["point"], a, b, mark) if mark else None)
-        else:
-            marks.append((c["point"], top, b if top == a else a, mark))
-    return [m for m in marks if m is not None]
+        bottom = None if top is None else (b if top == a else a)
+        marks.append((c["point"], top, bottom, "C%d" % number if number in labelled else None))
+    return marks
 
 
 def crossing_text(data, number, crossing):
@@ -171,7 +169,7 @@ def cover_page(data, width, height):
     direction = views.best_direction(list(wires.values()), [])
     styles = {i: {"width": 0.7, "color": step_color(data, i)} for i in wires}
     all_crossings = [(k, c) for k, c in enumerate(data.crossings, start=1)]
-    wire_view(page, box, wires, direction, styles, _crossing_marks(data, all_crossings),
+    wire_view(page, box, wires, direction, styles, _crossing_marks(all_crossings),
               labels={i: p.label for i, p in data.parts.items()})
     page.text(MARGIN_MM, box[1] - 3, "Parts list (the finished sculpture above; colours by step)",
               size=BODY_PT, bold=True)
@@ -187,12 +185,7 @@ def _bend_count(part):
         return int(part.info["bends"])
     if part.program is not None:
         return sum(1 for s in part.program.steps if s.op in ("bend", "arc"))
-    return "%d*" % len(template_bends_of(part))
-
-
-def template_bends_of(part):
-    from .templates import template_shape
-    return template_shape(part).bends
+    return "%d*" % len(template_shape(part).bends)
 
 
 def step_page(data, step, width, height):
@@ -219,7 +212,7 @@ def step_page(data, step, width, height):
              if set(c["contours"]) <= set(wires)]
     box = (MARGIN_MM, MARGIN_MM + 14, width - MARGIN_MM, y)
     wire_view(page, box, wires, direction, styles,
-              _crossing_marks(data, among, labelled={n for n, _ in crossings}),
+              _crossing_marks(among, labelled={n for n, _ in crossings}),
               labels={wire_id: part.label, **{i: data.parts[i].label for i in placed}})
     toward = views.view_basis(direction)[2]
     page.text(MARGIN_MM, MARGIN_MM + 8, "Seen from direction (%.2f, %.2f, %.2f), z up. A wire drawn "

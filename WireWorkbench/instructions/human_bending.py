@@ -158,11 +158,11 @@ def point_page(point, count, before, after, width, height):
         "and bend the right part until it lies on the solid red arm." % point.s])
     half = (width - 2 * MARGIN_MM - 6) / 2
     panel_top, panel_bottom = y - 4, y - 4 - 78
-    views_ = [("before (as the machine made it)", before), ("after (bent to %+.1f deg)" % point.target_angle, after)]
-    drawn = [local_view(program, point.step) for _, program in views_]
+    panels = [("before (as the machine made it)", before), ("after (bent to %+.1f deg)" % point.target_angle, after)]
+    drawn = [local_view(program, point.step) for _, program in panels]
     everything = np.vstack([p for p, _ in drawn])
     scale, _ = fit_transform(everything, (0, 0, half, panel_top - panel_bottom - 10), pad=4)
-    for k, ((title, _), (points2d, at)) in enumerate(zip(views_, drawn)):
+    for k, ((title, _), (points2d, at)) in enumerate(zip(panels, drawn)):
         left = MARGIN_MM + k * (half + 6)
         box = (left, panel_bottom, left + half, panel_top - 8)
         _, offset = fit_transform(everything * scale, box, pad=4)

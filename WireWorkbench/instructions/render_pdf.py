@@ -39,7 +39,8 @@ def _draw(axes, item):
     from matplotlib.patches import Circle as CirclePatch
     if isinstance(item, Line):
         points = np.vstack([item.points, item.points[:1]]) if item.closed else item.points
-        style = {"linestyle": (0, tuple(d * MM_PT / (item.width * MM_PT) for d in item.dash))} if item.dash else {}
+        # matplotlib scales dash lengths by the line width
+        style = {"linestyle": (0, tuple(d / item.width for d in item.dash))} if item.dash else {}
         axes.plot(points[:, 0], points[:, 1], color=item.color, linewidth=item.width * MM_PT,
                   solid_capstyle=item.cap, solid_joinstyle="round", clip_on=False, **style)
     elif isinstance(item, Circle):

@@ -137,7 +137,8 @@ def template_pages(part, width, height):
     shape = template_shape(part)
     top_lines = ["Lay the bent wire on the drawing: every bend point must fall on its circle. "
                  "Printed 1:1 (%s)." % shape.source]
-    box_top = height - MARGIN_MM - 6.0 - line_pitch(15.0) - 3 * line_pitch(BODY_PT)
+    # one drawing box for every sheet, under the tallest header a sheet can have
+    box_top = header(Page(width, height), "Template", top_lines + [_sheet_line(99, 99, 99, 99)]) - 2.0
     box = (MARGIN_MM, MARGIN_MM + 16.0, width - MARGIN_MM, box_top)
     room = (box[2] - box[0], box[3] - box[1])
     shape = orient(shape, room)
@@ -151,9 +152,7 @@ def template_pages(part, width, height):
             lines = list(top_lines)
             if rows * columns > 1:
                 title += ", sheet %d of %d" % (len(pages) + 1, rows * columns)
-                lines.append("Sheet row %d, column %d of %d x %d: overlap the sheets %g mm so the "
-                             "numbered crosses coincide, then tape." % (
-                                 row + 1, column + 1, rows, columns, OVERLAP_MM))
+                lines.append(_sheet_line(row + 1, column + 1, rows, columns))
             page = Page(width, height, title, "template")
             header(page, title, lines)
             window_low = low + np.array([column, rows - 1 - row]) * (np.array(room) - OVERLAP_MM)
@@ -163,6 +162,11 @@ def template_pages(part, width, height):
             pages.append(page)
     pages += _table_pages(part, shape, pages[0], used if rows * columns == 1 else None, width, height)
     return pages
+
+
+def _sheet_line(row, column, rows, columns):
+    return ("Sheet row %d, column %d of %d x %d: overlap the sheets %g mm so the numbered crosses "
+            "coincide, then tape." % (row, column, rows, columns, OVERLAP_MM))
 
 
 def _draw_sheet(page, shape, window, box, sheets, low, size):
@@ -189,7 +193,7 @@ def _draw_sheet(page, shape, window, box, sheets, low, size):
                   color=HIGHLIGHT)
     if not single:
         _alignment_marks(page, window, shift, sheets, size, low)
-    return min(box[3] - size[1], box[3])
+    return box[3] - size[1]
 
 
 def _inside(point, window, pad=3.5):
