@@ -159,6 +159,18 @@ def test_booklet_pages_name_each_step_wire_and_crossing(tmp_path):
         owners.append(int(head.split("wire ")[1].split(",")[0].split()[0]))
     assert list(dict.fromkeys(owners)) == order
     assert len(texts) == 1 + len(order) + len(rest)
+    assert_inside_margins(pdf, len(texts), (210.0, 297.0))
+
+
+def assert_inside_margins(pdf, count, size):
+    """No stroke and no word of any page reaches into the margin (1 mm for line caps)."""
+    for number in range(count):
+        for p in stroked_paths(pdf, number):
+            assert p.min() >= MARGIN_MM - 1.0, (number, p.min(axis=0))
+            assert (p <= np.array(size) - MARGIN_MM + 1.0).all(), (number, p.max(axis=0))
+    for number, x0, y0, x1, y1 in word_boxes(pdf):
+        assert x0 >= MARGIN_MM - 1.0 and y0 >= MARGIN_MM - 3.0, number
+        assert x1 <= size[0] - MARGIN_MM + 1.0 and y1 <= size[1] - MARGIN_MM + 1.0, number
 
 
 @needs_poppler
@@ -178,12 +190,7 @@ def test_template_is_true_scale_and_nothing_leaves_the_margins(tmp_path):
         # the rectangle drawn: its corners make right angles, its perimeter is 260 mm
         perimeters = [np.linalg.norm(np.diff(p, axis=0), axis=1).sum() for p in paths]
         assert abs(max(perimeters) - 260.0) < 0.1
-        for p in paths:
-            assert p.min() >= MARGIN_MM - 1.0 and (p[:, 0] <= size[0] - MARGIN_MM + 1.0).all()
-            assert (p[:, 1] <= size[1] - MARGIN_MM + 1.0).all()
-        for _, x0, y0, x1, y1 in word_boxes(pdf):
-            assert x0 >= MARGIN_MM - 1.0 and y0 >= MARGIN_MM - 3.0
-            assert x1 <= size[0] - MARGIN_MM + 1.0 and y1 <= size[1] - MARGIN_MM + 1.0
+        assert_inside_margins(pdf, 1, size)
         text = " ".join(page_texts(pdf)[0].split())
         assert "Template: wire 7, 1:1" in text and "100 mm" in text
         assert "80.0" in text and "+90.0" in text     # the bend table: feed 80, bend +90
@@ -213,9 +220,7 @@ def test_a_large_wire_is_tiled_with_alignment_marks_that_coincide(tmp_path):
     # sheets 1 and 2 are neighbours in a row: the same cross, one window minus the overlap apart
     assert y1 == pytest.approx(y2, abs=1e-9)
     assert x1 - x2 == pytest.approx(210.0 - 2 * MARGIN_MM - OVERLAP_MM, abs=1e-9)
-    for number in range(len(sheets)):   # no stroke leaves the page's margins on any sheet
-        for p in stroked_paths(pdf, number):
-            assert p.min() >= MARGIN_MM - 1.0 and (p[:, 0] <= 210.0 - MARGIN_MM + 1.0).all()
+    assert_inside_margins(pdf, len(pages), (210.0, 297.0))
 
 
 def test_booklet_refuses_malformed_input():
@@ -295,6 +300,7 @@ def test_human_bending_from_a_fitted_real_curve(tmp_path):
     assert main(["instructions", str(tmp_path), "--out", str(tmp_path / "hb.pdf"), "--paper", "letter"]) == 0
     reader = pypdf.PdfReader(str(tmp_path / "hb.pdf"))
     assert len(reader.pages) == 1 + len(report["tuned_points"])
+    assert_inside_margins(tmp_path / "hb.pdf", len(reader.pages), (215.9, 279.4))
     assert np.allclose(page_size_mm(tmp_path / "hb.pdf"), (215.9, 279.4), atol=0.01)
     text = reader.pages[1].extract_text()
     point = report["tuned_points"][0]
@@ -354,6 +360,7 @@ def test_planar_instructions_and_the_document_give_the_same_booklet(tmp_path, fr
     texts = page_texts(pdf)
     assert "blob: assembly instructions" in texts[0]
     assert len(texts) > 1 + len(report["assembly_order"])
+    assert_inside_margins(pdf, len(texts), (215.9, 279.4))
     # the saved design: the same steps, and TechDraw pages written into it
     design = out / "design.FCStd"
     assert main(["instructions", str(design), "--out", str(tmp_path / "doc.pdf"), "--techdraw",

@@ -135,7 +135,8 @@ def _crossing_marks(crossings, labelled=()):
         a, b = c["contours"]
         top = c["top"]
         bottom = None if top is None else (b if top == a else a)
-        marks.append((c["point"], top, bottom, "C%d" % number if number in labelled else None))
+        label = "C%d: %s" % (number, "free" if top is None else "%d on top" % top)
+        marks.append((c["point"], top, bottom, label if number in labelled else None))
     return marks
 
 

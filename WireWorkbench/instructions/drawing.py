@@ -97,7 +97,7 @@ def wire_view(page, box, wires, direction, styles, crossings=(), labels=None):
     labels: {id: text}.
     """
     everything = np.vstack([p for p, _ in wires.values()])
-    scale, offset = fit_transform(views.project(everything, direction), box, pad=8.0)
+    scale, offset = fit_transform(views.project(everything, direction), box, pad=12.0)   # room for labels
 
     def to_page(points):
         return views.project(points, direction) * scale + offset
@@ -110,20 +110,51 @@ def wire_view(page, box, wires, direction, styles, crossings=(), labels=None):
         points, closed = wires[wire_id]
         for piece, piece_closed in with_gaps(to_page(points), closed, gaps[wire_id], gap):
             page.line(piece, closed=piece_closed, **styles[wire_id])
+    taken = []
     for point, _, _, mark in crossings:
         if mark:
             centre = to_page(np.atleast_2d(point))[0]
             page.circle(centre, 3.4, edge="#000000", width=0.35)
-            page.text(centre[0] + 4.0, centre[1] + 1.6, mark, size=SMALL_PT, bold=True)
+            _place_mark(page, centre, mark, box, taken)
     for wire_id, text in (labels or {}).items():
         drawn = to_page(wires[wire_id][0])
         centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
         far = drawn[np.argmax(np.linalg.norm(drawn - centre, axis=1))]
         outward = (far - centre) / max(np.linalg.norm(far - centre), 1e-9)
         spot = far + 4.0 * outward
+        align = "left" if outward[0] >= 0 else "right"
+        width = text_width(text, BODY_PT)
+        low_x, high_x = (box[0], box[2] - width) if align == "left" else (box[0] + width, box[2])
+        spot = np.clip(spot, [low_x, box[1] + 2.0], [high_x, box[3] - 2.0])   # inside the box
         page.text(spot[0], spot[1], text, size=BODY_PT, bold=True, color=styles[wire_id]["color"],
-                  align="left" if outward[0] >= 0 else "right", valign="center")
+                  align=align, valign="center")
     return to_page
+
+
+def _place_mark(page, centre, mark, box, taken):
+    """A crossing's label beside its circle, on the first side that stays in the box and
+    clear of the labels placed before (else the first side in the box)."""
+    width, height = text_width(mark, SMALL_PT), SMALL_PT * PT_MM
+    x, y = centre
+    # (text anchor x, baseline y, align, the label's left edge)
+    sides = [(x + 4.0, y + 1.6, "left", x + 4.0), (x + 4.0, y - 1.6 - height, "left", x + 4.0),
+             (x - 4.0, y + 1.6, "right", x - 4.0 - width), (x - 4.0, y - 1.6 - height, "right", x - 4.0 - width),
+             (x, y + 4.0, "center", x - width / 2), (x, y - 4.0 - height, "center", x - width / 2)]
+    fitting = []
+    for anchor, baseline, align, left in sides:
+        label = (left, baseline, left + width, baseline + height)
+        if box[0] <= label[0] and label[2] <= box[2] and box[1] <= label[1] and label[3] <= box[3]:
+            fitting.append((label, anchor, baseline, align))
+    if not fitting:
+        fitting = [((x, y, x, y), x + 4.0, y + 1.6, "left")]
+    clear = [f for f in fitting if not any(_overlaps(f[0], t) for t in taken)]
+    label, anchor, baseline, align = (clear or fitting)[0]
+    taken.append(label)
+    page.text(anchor, baseline, mark, size=SMALL_PT, bold=True, align=align)
+
+
+def _overlaps(a, b):
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
 def with_gaps(points, closed, centres, radius):

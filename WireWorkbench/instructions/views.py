@@ -4,12 +4,12 @@ A step page must show the new wire well: among directions on the upper half of a
 Fibonacci sphere (the person looks at the sculpture on the bench, from above) we pick
 the one that maximizes
 
-    score(d) = A_new(d) / max A_new  *  (1 - overlap_new(d))  *  sqrt(mean_i A_i(d) / max A_i)
+    score(d) = A_new(d) / max A_new  *  (1 - overlap_new(d))  *  sqrt(min_i A_i(d) / max A_i)
 
 A(d) is the area of the convex hull of a wire's projection (a planar wire seen edge-on
 has none); overlap_new is the fraction of the new wire's points that fall within 2 % of
 the drawing's size of another wire's projection (hidden or confusable); the last factor
-keeps the wires already placed readable instead of edge-on.  The cover uses the same
+keeps every wire already placed readable: none of them edge-on.  The cover uses the same
 score with every wire as "new".
 """
 import math
@@ -80,7 +80,7 @@ def best_direction(new_wires, other_wires):
     other_areas = (np.array([[hull_area(project(p, d)) for p, _ in other_wires] for d in directions])
                    if other_wires else np.ones((len(directions), 1)))
     new_ratio = new_areas.sum(axis=1) / max(new_areas.sum(axis=1).max(), 1e-12)
-    other_ratio = (other_areas / np.maximum(other_areas.max(axis=0), 1e-12)).mean(axis=1)
+    other_ratio = (other_areas / np.maximum(other_areas.max(axis=0), 1e-12)).min(axis=1)
     everything = np.vstack([p for p, _ in new_wires + other_wires])
     scores = new_ratio * np.sqrt(other_ratio)
     best, best_score = directions[int(np.argmax(scores))], -1.0
