@@ -411,3 +411,17 @@ def test_clipped_pieces_stay_in_the_window_and_keep_what_is_inside(points):
         assert near.max() < 1e-6
     elif len(inside):
         pytest.fail("points inside the window but no piece kept")
+
+
+def test_a_design_without_assembly_is_refused_and_left_unchanged(tmp_path, freecad, capsys):
+    from conftest import ROOT
+    from WireWorkbench.features.design import write_design
+    from WireWorkbench.geometry.planes import parse_plane
+    design = tmp_path / "sliced.FCStd"
+    write_design(os.path.join(ROOT, "examples", "blob.obj"), [parse_plane("z=40"), parse_plane("x=0")],
+                 str(design))
+    before = design.read_bytes()
+    assert main(["instructions", str(design), "--out", str(tmp_path / "a.pdf"), "--techdraw"]) == 2
+    err = capsys.readouterr().err
+    assert "has no assembly: run Solve layering and assembly" in err and len(err.strip().splitlines()) == 1
+    assert design.read_bytes() == before and sorted(os.listdir(tmp_path)) == ["sliced.FCStd"]
