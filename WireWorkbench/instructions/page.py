@@ -62,9 +62,6 @@ class Text:
     bold: bool = False
     color: str = "#000000"
 
-    def width_mm(self):
-        return text_width(self.text, self.size)
-
 
 def text_width(text, size_pt):
     """An upper bound of the printed width of a single-line text, mm."""
@@ -91,30 +88,6 @@ class Page:
 
     def circle(self, centre, radius, **style):
         return self.add(Circle(tuple(centre), radius, **style))
-
-    def extent(self):
-        """(xmin, ymin, xmax, ymax) of everything drawn, texts by their estimated box."""
-        boxes = [item_box(item) for item in self.items]
-        if not boxes:
-            return None
-        boxes = np.array(boxes)
-        return boxes[:, 0].min(), boxes[:, 1].min(), boxes[:, 2].max(), boxes[:, 3].max()
-
-
-def item_box(item):
-    if isinstance(item, Line):
-        pad = item.width / 2
-        return (item.points[:, 0].min() - pad, item.points[:, 1].min() - pad,
-                item.points[:, 0].max() + pad, item.points[:, 1].max() + pad)
-    if isinstance(item, Circle):
-        x, y = item.centre
-        r = item.radius + item.width / 2
-        return x - r, y - r, x + r, y + r
-    width, height = item.width_mm(), item.size * PT_MM
-    left = {"left": item.x, "center": item.x - width / 2, "right": item.x - width}[item.align]
-    bottom = {"baseline": item.y - 0.25 * height, "center": item.y - 0.6 * height,
-              "top": item.y - 1.2 * height}[item.valign]
-    return left, bottom, left + width, bottom + 1.25 * height
 
 
 def clip_polyline(points, box):

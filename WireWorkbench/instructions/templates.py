@@ -35,8 +35,7 @@ class Bend:
 
 @dataclass
 class TemplateShape:
-    points: np.ndarray     # (n, 2) mm
-    closed: bool
+    points: np.ndarray     # (n, 2) mm, open: a closed wire is drawn from its cut around to it
     bends: list
     tail: float            # mm fed after the last bend
     source: str            # what is drawn, said on the page
@@ -83,7 +82,7 @@ def program_shape(program):
     three_d = any(s.op == "rotate" and abs(s.angle) > 1e-9 for s in program.steps)
     source = "the wire its bend program makes%s" % (
         " (3D: projected on its first bend plane)" if three_d else "")
-    return TemplateShape(trace.points[:, :2], False, bends, fed, source)
+    return TemplateShape(trace.points[:, :2], bends, fed, source)
 
 
 def polyline_shape(points, closed, source):
@@ -101,7 +100,7 @@ def polyline_shape(points, closed, source):
             fed = at - (bends[-1].at if bends else 0.0)
             bends.append(Bend(len(bends) + 1, path[k], fed, angle, at))
     tail = lengths.sum() - (bends[-1].at if bends else 0.0)
-    return TemplateShape(path, False, bends, float(tail), source)
+    return TemplateShape(path, bends, float(tail), source)
 
 
 def _rotated(shape, angle_rad):

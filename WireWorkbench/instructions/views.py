@@ -40,11 +40,6 @@ def project(points, direction):
     return np.column_stack([points @ right, points @ up])
 
 
-def depth(points, direction):
-    """Distance toward the viewer: larger is nearer."""
-    return np.asarray(points, dtype=float) @ view_basis(direction)[2]
-
-
 def candidate_directions(count=CANDIDATES):
     """Upper-hemisphere Fibonacci directions (z >= 0), quasi-uniform."""
     k = np.arange(count) + 0.5
