@@ -275,6 +275,7 @@ def test_human_bending_sheet_reads_back_with_true_angles(tmp_path):
     report = {"tuned_points": [{"step": 3, "machine_angle": 40.0, "target_angle": 90.0}]}
     pdf = tmp_path / "hb.pdf"
     assert human_bending_pdf(report, program, str(pdf)) == 2
+    assert_inside_margins(pdf, 2, (210.0, 297.0))
     texts = [" ".join(t.split()) for t in page_texts(pdf)]
     assert "Tuned point 1 of 1: 130.0 mm from the start" in texts[1]   # 80 + 50 along the wire
     assert "Bend to +90.0 deg" in texts[1] and "50.0 deg counter-clockwise" in texts[1]

@@ -141,11 +141,11 @@ def summary_page(points, program, name, width, height):
             program.material or "as designed", program.diameter, program.total_length()),
         "Lay the wire with its start to the left: + angles turn left (counter-clockwise as "
         "printed). One page per point follows, with a 1:1 angle template."])
-    columns = [("order", 14, "right"), ("from start mm", 27, "right"), ("machine deg", 24, "right"),
-               ("bend to deg", 24, "right"), ("change", 90, "left")]
+    columns = [("order", 12, "right"), ("from start mm", 24, "right"), ("machine deg", 22, "right"),
+               ("bend to deg", 22, "right"), ("   change", 100, "left")]
     rows = [[p.order, "%.1f" % p.s, "%+.1f" % p.machine_angle, "%+.1f" % p.target_angle,
-             change_text(p)] for p in points]
-    table(page, y - 2, columns, rows)
+             "   " + change_text(p)] for p in points]
+    table(page, y - 2, columns, rows, size=SMALL_PT + 0.5)   # the longest change text fits A4
     return page
 
 
