@@ -426,3 +426,19 @@ def test_a_design_without_assembly_is_refused_and_left_unchanged(tmp_path, freec
     err = capsys.readouterr().err
     assert "has no assembly: run Solve layering and assembly" in err and len(err.strip().splitlines()) == 1
     assert design.read_bytes() == before and sorted(os.listdir(tmp_path)) == ["sliced.FCStd"]
+
+
+def test_the_wire_below_a_crossing_is_cut_by_the_gap_on_each_side():
+    from WireWorkbench.instructions.drawing import GAP_STEP_MM, with_gaps
+    line = np.array([[0.0, 0.0], [100.0, 0.0]])
+    pieces = with_gaps(line, False, [np.array([40.0, 0.0])], 2.0)
+    assert len(pieces) == 2 and not any(closed for _, closed in pieces)
+    (left, _), (right, _) = pieces
+    assert left[0].tolist() == [0.0, 0.0] and right[-1].tolist() == [100.0, 0.0]
+    assert 38.0 - GAP_STEP_MM <= left[-1][0] <= 38.0 and 42.0 <= right[0][0] <= 42.0 + GAP_STEP_MM
+    # a closed square with one gap stays one piece that runs around the seam
+    square = np.array([[0.0, 0.0], [50.0, 0.0], [50.0, 50.0], [0.0, 50.0]])
+    (piece, closed), = with_gaps(square, True, [np.array([50.0, 25.0])], 3.0)
+    assert not closed and np.linalg.norm(piece[0] - [50.0, 28.0]) <= GAP_STEP_MM + 1e-9
+    assert np.linalg.norm(piece[-1] - [50.0, 22.0]) <= GAP_STEP_MM + 1e-9
+    assert with_gaps(square, True, [], 3.0) == [(square, True)]
