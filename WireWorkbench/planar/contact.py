@@ -22,6 +22,8 @@ Choices this module makes, which the paper leaves open:
   the next crossing of that contour, since crossing points never move, and
   at a quarter of a closed contour's length).
   The same window is what layering.py rotates to realize a pyramid.
+  With window None the V is the paper's own: the two edges incident to x_c
+  (``incident_model``), which is what a wire's real shape offers at the contact.
 - Which wire is on top.  The wires touch along the planes' intersection line;
   its direction t is oriented away from the structure's centroid, and the
   wire on top is the one on the +t side (the outer wire).  Configuration
@@ -219,12 +221,13 @@ def _wire_side(structure, wire, vertex, crossing_vertices, window_mm):
     contour = structure.contours[wire]
     points = np.asarray(contour.points, dtype=float)
     # the two arms of a small closed contour must not meet
-    window_mm = min(window_mm, 0.25 * polyline.length(points, contour.closed)) if contour.closed else window_mm
+    if contour.closed and window_mm is not None:
+        window_mm = min(window_mm, 0.25 * polyline.length(points, contour.closed))
     ends, movable = [], []
     for step in (-1, 1):
         indices, lengths = arc_lengths_from(points, contour.closed, vertex, step)
         # stop before the next crossing of this contour: half the way to it at most
-        limit = window_mm
+        limit = 0.0 if window_mm is None else window_mm   # None: the incident edges
         for index, length in zip(indices, lengths):
             if index in crossing_vertices and index != vertex:
                 limit = min(limit, 0.5 * length)
@@ -272,11 +275,12 @@ def _column_block(pyramid, point_m, reference, wire_a, wire_b, wire_count):
 
 
 def contact_model(structure, friction, window_mm):
-    """The ContactModel of a Structure for friction mu and a V window in mm."""
+    """The ContactModel of a Structure for friction mu and a V window in mm (None: the
+    edges incident to each crossing point, section 4.1 as written)."""
     if not structure.crossings:
         raise WireWBError("the structure has no crossings: its wires cannot hold each other; "
                           "add planes whose contours cross")
-    if window_mm <= 0:
+    if window_mm is not None and window_mm <= 0:
         raise WireWBError("the contact window must be positive, got %g mm" % window_mm)
     widening = friction_widening(friction)
     ids = [c.id for c in structure.contours]
@@ -315,3 +319,15 @@ def contact_model(structure, friction, window_mm):
 
 def default_window_mm(material):
     return WINDOW_DIAMETERS * material.diameter_mm
+
+
+def incident_model(structure, friction):
+    """The ContactModel whose input pyramids (``realized=False``) are the paper's: built
+    from the two edges incident to each crossing point, widened by atan(mu)."""
+    return contact_model(structure, friction, None)
+
+
+def straight_at_crossing(side, tolerance_deg=0.5):
+    """True when a wire's V at a crossing turns by less than tolerance_deg: its pyramid
+    is then the flat one of a straight wire."""
+    return abs(math.pi - side.contact_angle) < math.radians(tolerance_deg)

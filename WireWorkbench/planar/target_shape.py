@@ -1,0 +1,458 @@
+"""Target shape of one wire in its plane (Miguel et al. 2016, section 4.3, eqs (3) to (5)).
+
+    minimize  E(p) = E_d(p, p_bar) + w_r E_r(p)                       (3)
+    subject to c_f(p) >= 0 (fabrication), c_c(p) >= 0 (contact)
+
+- p_bar: the input contour projected into the plane's frame (u, v); p: the
+  optimized polyline.  Initialization as the paper says: the crossing points
+  kept, the stretches between them resampled uniformly at the point spacing.
+- E_d (4): implicit moving least squares distance to p_bar,
+  sum_i w_i sum_k (n_k.(p_i - p_bar_k))^2 phi_k(p_i) / sum_k phi_k(p_i), with
+  phi_k = max(0, 1 - |p_i - p_bar_k|^2 / h^2)^4, n_k the target normals and
+  w_i the two incident edge lengths; written as sum over edges |e| (D_a + D_b).
+  h is twice the average sampling distance of p (the optimized polyline's,
+  so that every point keeps target points inside its kernel when the
+  constraints pull it a few millimetres away).
+- E_r (5): sum_i |u_i - (u_{i-1} + u_{i+1}) / 2|^2 of the displacements u
+  from the initial guess (the paper's Laplacian, squared so it is a norm).
+- c_f: every edge at least l_min, every bend (turning angle) at most alpha_max
+  (written cos(theta) >= cos(alpha_max), the same set, smooth).
+- c_c: the points of active crossings are not variables (fixed exactly); each
+  edge incident to one lies within the desired half contact angle of the
+  desired bisector h*, friction included as the paper writes:
+  angle(p_{r+-1} - p_r, h*) + alpha(mu) <= alpha*/2 (as cosines, smooth).
+  Null crossings are not fixed: the wires must not touch there.
+
+Solved with nlopt's SLSQP and analytic gradients (the paper: Knitro).
+
+When two active crossings are closer along the wire than 2 l_min, no free
+point fits between them and the shape cannot change there (the paper's
+section 4.3 and 7).  ``blocked_crossings`` finds such pairs before solving;
+the caller then tries one of them inactive, as the paper does, and otherwise
+tells the user the scale that frees a point (``scale_to_free``).
+"""
+import math
+from dataclasses import dataclass, field
+
+import nlopt
+import numpy as np
+
+from ..errors import WireWBError
+from .contact import friction_widening
+
+DEFAULT_SPACING_FACTOR = 1.25   # initial point spacing, in l_min
+CONSTRAINT_TOLERANCE = 1e-9
+LENGTH_SLACK_MM = 1e-7          # edges are asked for l_min + this, so l_min holds after rounding
+ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
+
+
+@dataclass
+class Frame:
+    """The plane's 2D frame: x = origin + a u + b v."""
+    origin: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+
+    @classmethod
+    def of_plane(cls, plane):
+        normal = plane.normal
+        helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+        u = np.cross(normal, helper)
+        u /= np.linalg.norm(u)
+        return cls(np.asarray(plane.origin, dtype=float), u, np.cross(normal, u))
+
+    def to_2d(self, points):
+        relative = np.asarray(points, dtype=float) - self.origin
+        return np.stack([relative @ self.u, relative @ self.v], axis=-1)
+
+    def direction_2d(self, vector):
+        return np.array([np.dot(vector, self.u), np.dot(vector, self.v)])
+
+    def to_3d(self, points):
+        points = np.asarray(points, dtype=float)
+        return self.origin + points[..., :1] * self.u + points[..., 1:2] * self.v
+
+
+@dataclass
+class CrossingSpec:
+    """What one wire must do at one crossing."""
+    index: int                    # crossing index in the structure
+    vertex: int                   # its vertex in the input contour
+    point: np.ndarray             # x_c (3,), mm
+    bisector: object = None       # desired h* (3,), in the plane; None: null crossing (free)
+    contact_angle: float = math.pi  # desired alpha*, rad
+
+
+@dataclass
+class WireProblem:
+    contour_id: int
+    points: np.ndarray            # input contour (n, 3) mm
+    closed: bool
+    frame: Frame
+    crossings: list               # CrossingSpec
+    min_edge: float               # l_min, mm
+    max_bend: float               # alpha_max, rad
+    friction: float
+    spacing: float = 0.0          # initial point spacing, mm (0: DEFAULT_SPACING_FACTOR * l_min)
+    regularization: float = 0.0   # w_r (0: the spacing, so E_d (mm^3) and w_r E_r are alike)
+
+    def __post_init__(self):
+        if not self.spacing:
+            self.spacing = DEFAULT_SPACING_FACTOR * self.min_edge
+        if self.spacing < self.min_edge:
+            raise WireWBError("the point spacing %.3g mm is below the machine's minimum feed %.3g mm"
+                              % (self.spacing, self.min_edge))
+        if not self.regularization:
+            self.regularization = self.spacing
+
+    @property
+    def active(self):
+        return [c for c in self.crossings if c.bisector is not None]
+
+    def half_cone(self, crossing):
+        """alpha*/2 - alpha(mu), kept where a bend of at most alpha_max can reach it."""
+        lowest = 0.5 * (math.pi - self.max_bend) + math.radians(0.5)
+        return max(0.5 * crossing.contact_angle - friction_widening(self.friction), lowest)
+
+
+@dataclass
+class TargetShape:
+    contour_id: int
+    closed: bool
+    frame: Frame
+    points2d: np.ndarray          # (m, 2) mm
+    points: np.ndarray            # (m, 3) mm; active crossing points are x_c exactly
+    vertex_of_crossing: dict      # crossing index -> vertex of this polyline (active ones)
+    fixed: np.ndarray             # (m,) bool
+    initial2d: np.ndarray
+    min_edge: float
+    max_bend_deg: float
+    active_bends: list            # vertices whose bend is at alpha_max
+    active_contacts: list         # (crossing index, "before"|"after") at their bound
+    max_deviation: float          # mm, farthest point of p from the input contour
+    energy: dict = field(default_factory=dict)
+    iterations: int = 0
+    status: str = ""
+
+
+def _arc(points, closed):
+    cyclic = np.vstack([points, points[:1]]) if closed else points
+    return cyclic, np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(cyclic, axis=0), axis=1))])
+
+
+def _at(cyclic, arc, s):
+    return np.stack([np.interp(s, arc, cyclic[:, k]) for k in range(cyclic.shape[1])], axis=-1)
+
+
+def _stretches(problem):
+    """[(start vertex, stop vertex, arc length)] between consecutive anchors of the input."""
+    n = len(problem.points)
+    _, arc = _arc(problem.points, problem.closed)
+    anchors = sorted({c.vertex for c in problem.active})
+    if not problem.closed:
+        anchors = sorted(set(anchors) | {0, n - 1})
+    if not anchors:
+        anchors = [0]
+    stops = anchors + ([anchors[0] + n] if problem.closed else [])
+    total = arc[-1]
+    out = []
+    for start, stop in zip(stops[:-1], stops[1:]):
+        a0 = arc[start]
+        a1 = arc[stop] if stop < len(arc) else arc[stop - n] + total
+        out.append((start, stop % n, a1 - a0))
+    return out, arc
+
+
+def blocked_crossings(problem):
+    """Pairs (crossing a, crossing b, arc length mm) of active crossings with no room
+    for a free point between them (closer than 2 l_min along the wire)."""
+    by_vertex = {c.vertex: c.index for c in problem.active}
+    stretches, _ = _stretches(problem)
+    return [(by_vertex[a], by_vertex[b], length) for a, b, length in stretches
+            if a in by_vertex and b in by_vertex and a != b and length < 2.0 * problem.min_edge]
+
+
+def scale_to_free(blocked, min_edge):
+    """The factor by which to scale the model so every blocked stretch frees a point."""
+    return max((2.0 * min_edge * 1.05 / length for _, _, length in blocked), default=1.0)
+
+
+def initial_polyline(problem):
+    """The paper's initialization: crossing points kept, each stretch between them resampled
+    uniformly at about `spacing` (never more finely than leaves edges of l_min)."""
+    points2d = problem.frame.to_2d(problem.points)
+    cyclic, arc = _arc(points2d, problem.closed)
+    stretches, _ = _stretches(problem)
+    out, fixed, vertex_of = [], [], {}
+    crossing_at = {c.vertex: c.index for c in problem.active}
+    for start, stop, length in stretches:
+        pieces = max(1, int(math.floor(length / problem.spacing)))
+        if pieces < 2 and length >= 2.0 * problem.min_edge * 1.02:
+            pieces = 2
+        a0 = arc[start]
+        if start in crossing_at:
+            vertex_of[crossing_at[start]] = len(out)
+        samples = _at(cyclic, arc, (a0 + length * np.arange(pieces) / pieces) % arc[-1]
+                      if problem.closed else a0 + length * np.arange(pieces) / pieces)
+        samples[0] = points2d[start]
+        out.extend(samples)
+        fixed.extend([start in crossing_at] + [False] * (pieces - 1))
+    if not problem.closed:
+        out.append(points2d[-1])
+        fixed.append(len(points2d) - 1 in crossing_at)
+        if len(points2d) - 1 in crossing_at:
+            vertex_of[crossing_at[len(points2d) - 1]] = len(out) - 1
+    return np.array(out), np.array(fixed, dtype=bool), vertex_of
+
+
+def target_normals(points2d, closed):
+    """Unit normals of the target polyline at its points (central differences)."""
+    if closed:
+        tangent = np.roll(points2d, -1, axis=0) - np.roll(points2d, 1, axis=0)
+    else:
+        tangent = np.gradient(points2d, axis=0)
+    tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True), 1e-300)
+    return np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+
+
+class Energy:
+    """E = E_d + w_r E_r of eqs (3) to (5) and its gradient, over all points p (m, 2)."""
+
+    def __init__(self, target, normals, initial, closed, support, regularization):
+        self.target, self.normals = target, normals
+        self.initial, self.closed = initial, closed
+        self.h2 = support ** 2
+        self.regularization = regularization
+        m = len(initial)
+        self.edges = np.array([(i, (i + 1) % m) for i in range(m if closed else m - 1)])
+        laplacian = np.eye(m)
+        for i in range(m):
+            for j in (i - 1, i + 1):
+                if closed or 0 <= j < m:
+                    laplacian[i, j % m] -= 0.5
+        if not closed:             # the ends have one neighbour: no Laplacian there
+            laplacian[[0, m - 1]] = 0.0
+        self.laplacian_gram = laplacian.T @ laplacian
+        self.laplacian = laplacian
+
+    def distances(self, points):
+        """D_i and dD_i/dp_i: the MLS squared distance of each point (eq. (4) without w_i)."""
+        relative = points[:, None, :] - self.target[None, :, :]          # (m, K, 2)
+        q = 1.0 - np.einsum("mkd,mkd->mk", relative, relative) / self.h2
+        inside = q > 0
+        q = np.where(inside, q, 0.0)
+        phi = q ** 4
+        dphi = np.where(inside, 4.0 * q ** 3, 0.0)[..., None] * (-2.0 * relative / self.h2)
+        d = np.einsum("mkd,kd->mk", relative, self.normals)
+        total = phi.sum(axis=1) + 1e-300
+        value = (d ** 2 * phi).sum(axis=1) / total
+        grad_numerator = (2.0 * (d * phi)[..., None] * self.normals[None]).sum(axis=1) + \
+            ((d ** 2)[..., None] * dphi).sum(axis=1)
+        grad = (grad_numerator - value[:, None] * dphi.sum(axis=1)) / total[:, None]
+        return value, grad
+
+    def __call__(self, points):
+        """(E_d, E_r, dE/dp (m, 2))."""
+        value, grad_value = self.distances(points)
+        a, b = self.edges[:, 0], self.edges[:, 1]
+        vectors = points[b] - points[a]
+        lengths = np.linalg.norm(vectors, axis=1)
+        units = vectors / np.maximum(lengths, 1e-300)[:, None]
+        weights = np.zeros(len(points))
+        np.add.at(weights, a, lengths)
+        np.add.at(weights, b, lengths)
+        e_d = float(weights @ value)
+        grad = weights[:, None] * grad_value
+        coefficient = (value[a] + value[b])[:, None]
+        np.add.at(grad, b, coefficient * units)
+        np.add.at(grad, a, -coefficient * units)
+        u = points - self.initial
+        lap = self.laplacian @ u
+        e_r = float(np.sum(lap ** 2))
+        grad += self.regularization * 2.0 * (self.laplacian_gram @ u)
+        return e_d, e_r, grad
+
+
+def _angle_cosines(points, closed):
+    """(vertices, e1, e2, cos theta) of the bend at each vertex with two neighbours."""
+    m = len(points)
+    vertices = np.arange(m) if closed else np.arange(1, m - 1)
+    e1 = points[vertices] - points[vertices - 1]
+    e2 = points[(vertices + 1) % m] - points[vertices]
+    cosine = np.einsum("ij,ij->i", e1, e2) / (np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1))
+    return vertices, e1, e2, cosine
+
+
+def bend_angles(points, closed):
+    """Turning angle (rad, unsigned) at each vertex with two neighbours."""
+    vertices, _, _, cosine = _angle_cosines(points, closed)
+    return vertices, np.arccos(np.clip(cosine, -1.0, 1.0))
+
+
+class Constraints:
+    """c(p) <= 0 (nlopt's sign) for edges, bends and contact arms, with their Jacobian."""
+
+    def __init__(self, problem, vertex_of, closed, m):
+        self.m, self.closed = m, closed
+        self.min_edge = problem.min_edge + LENGTH_SLACK_MM
+        self.cos_max_bend = math.cos(problem.max_bend)
+        self.edges = np.array([(i, (i + 1) % m) for i in range(m if closed else m - 1)])
+        self.arms = []       # (crossing, side name, vertex r, neighbour k, h* 2D, cos of half cone)
+        for crossing in problem.active:
+            r = vertex_of[crossing.index]
+            h = problem.frame.direction_2d(crossing.bisector)
+            h /= np.linalg.norm(h)
+            for name, k in (("before", r - 1), ("after", r + 1)):
+                if closed or 0 <= k < m:
+                    self.arms.append((crossing.index, name, r, k % m, h,
+                                      math.cos(problem.half_cone(crossing))))
+
+    @property
+    def count(self):
+        vertices = self.m if self.closed else self.m - 2
+        return len(self.edges) + vertices + len(self.arms)
+
+    def __call__(self, points):
+        """(values (c,), jacobian (c, m, 2))."""
+        m = self.m
+        values, jacobian = [], []
+        a, b = self.edges[:, 0], self.edges[:, 1]
+        vectors = points[b] - points[a]
+        lengths = np.linalg.norm(vectors, axis=1)
+        units = vectors / lengths[:, None]
+        rows = np.zeros((len(a), m, 2))
+        rows[np.arange(len(a)), b] = -units
+        rows[np.arange(len(a)), a] += units
+        values.append(self.min_edge - lengths)
+        jacobian.append(rows)
+        vertices, e1, e2, cosine = _angle_cosines(points, self.closed)
+        l1 = np.linalg.norm(e1, axis=1)[:, None]
+        l2 = np.linalg.norm(e2, axis=1)[:, None]
+        d_e1 = e2 / (l1 * l2) - cosine[:, None] * e1 / l1 ** 2
+        d_e2 = e1 / (l1 * l2) - cosine[:, None] * e2 / l2 ** 2
+        rows = np.zeros((len(vertices), m, 2))
+        index = np.arange(len(vertices))
+        # c = cos(alpha_max) - cos(theta); e1 = p_v - p_{v-1}, e2 = p_{v+1} - p_v
+        rows[index, (vertices - 1) % m] += d_e1
+        rows[index, vertices] += -d_e1 + d_e2
+        rows[index, (vertices + 1) % m] += -d_e2
+        values.append(self.cos_max_bend - cosine)
+        jacobian.append(rows)
+        if self.arms:
+            rows = np.zeros((len(self.arms), m, 2))
+            arm_values = []
+            for row, (_, _, r, k, h, cos_cone) in enumerate(self.arms):
+                arm = points[k] - points[r]
+                length = np.linalg.norm(arm)
+                cosine_h = float(arm @ h) / length
+                arm_values.append(cos_cone - cosine_h)
+                gradient = h / length - cosine_h * arm / length ** 2
+                rows[row, k] -= gradient
+                rows[row, r] += gradient
+            values.append(np.array(arm_values))
+            jacobian.append(rows)
+        return np.concatenate(values), np.concatenate(jacobian)
+
+
+def arm_angles(shape, problem):
+    """{(crossing, "before"|"after"): angle(p_{r+-1} - p_r, h*) + alpha(mu), half cone} in rad."""
+    constraints = Constraints(problem, shape.vertex_of_crossing, shape.closed, len(shape.points2d))
+    widening = friction_widening(problem.friction)
+    out = {}
+    for crossing, name, r, k, h, cos_cone in constraints.arms:
+        arm = shape.points2d[k] - shape.points2d[r]
+        angle = math.acos(float(np.clip(arm @ h / np.linalg.norm(arm), -1, 1)))
+        out[(crossing, name)] = (angle + widening, math.acos(cos_cone) + widening)
+    return out
+
+
+def optimize(problem, max_evaluations=400):
+    """The TargetShape of one wire: eq. (3) solved with SLSQP from the paper's initial guess."""
+    if problem.closed and len(problem.points) < 3:
+        raise WireWBError("contour %d has fewer than 3 points" % problem.contour_id)
+    blocked = blocked_crossings(problem)
+    if blocked:
+        first = blocked[0]
+        raise WireWBError("contour %d: crossings %d and %d are %.1f mm apart along the wire, less than "
+                          "two minimum feeds (2 x %.1f mm): no bend point fits between them; make "
+                          "one inactive or scale the model by %.2f"
+                          % (problem.contour_id, first[0], first[1], first[2], problem.min_edge,
+                             scale_to_free(blocked, problem.min_edge)))
+    initial, fixed, vertex_of = initial_polyline(problem)
+    m = len(initial)
+    if m < (3 if problem.closed else 2):
+        raise WireWBError("contour %d is %.1f mm long: too short for the machine's %.1f mm feeds"
+                          % (problem.contour_id, float(np.sum(np.linalg.norm(np.diff(initial, axis=0), axis=1))),
+                             problem.min_edge))
+    target = problem.frame.to_2d(problem.points)
+    average = float(np.mean(np.linalg.norm(np.diff(np.vstack([initial, initial[:1]]) if problem.closed
+                                                   else initial, axis=0), axis=1)))
+    energy = Energy(target, target_normals(target, problem.closed), initial, problem.closed,
+                    2.0 * average, problem.regularization)
+    constraints = Constraints(problem, vertex_of, problem.closed, m)
+    free = np.flatnonzero(~fixed)
+    scale = 1.0 / max(energy(initial)[0] + 1.0, 1.0)   # keeps the objective near 1 for SLSQP
+
+    def points_of(x):
+        points = initial.copy()
+        points[free] = x.reshape(-1, 2)
+        return points
+
+    def objective(x, grad):
+        e_d, e_r, gradient = energy(points_of(x))
+        if grad.size:
+            grad[:] = scale * gradient[free].ravel()
+        return scale * (e_d + problem.regularization * e_r)
+
+    def constraint(result, x, grad):
+        values, jacobian = constraints(points_of(x))
+        result[:] = values
+        if grad.size:
+            grad[:] = jacobian[:, free, :].reshape(len(values), -1)
+
+    if free.size:
+        opt = nlopt.opt(nlopt.LD_SLSQP, 2 * free.size)
+        opt.set_min_objective(objective)
+        opt.add_inequality_mconstraint(constraint, [CONSTRAINT_TOLERANCE] * constraints.count)
+        opt.set_xtol_abs(1e-7)
+        opt.set_ftol_rel(1e-12)
+        opt.set_maxeval(max_evaluations)
+        try:
+            x = opt.optimize(initial[free].ravel())
+            status = {nlopt.SUCCESS: "success", nlopt.FTOL_REACHED: "converged",
+                      nlopt.XTOL_REACHED: "converged", nlopt.MAXEVAL_REACHED: "evaluation limit"}.get(
+                opt.last_optimize_result(), "stopped (%d)" % opt.last_optimize_result())
+        except nlopt.RoundoffLimited:
+            x, status = opt.last_optimum_x() if hasattr(opt, "last_optimum_x") else initial[free].ravel(), \
+                "roundoff limited"
+        evaluations = opt.get_numevals()
+    else:
+        x, status, evaluations = np.zeros(0), "no free point", 0
+    points2d = points_of(np.asarray(x))
+    return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
+
+
+def _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations):
+    values, _ = constraints(points2d)
+    worst = float(values.max(initial=-np.inf))
+    if worst > 1e-6:
+        raise WireWBError("contour %d: no target shape meets the machine's constraints (worst "
+                          "violation %.3g after %s); raise the point spacing, scale the model up or "
+                          "choose a machine with a larger bend angle" % (problem.contour_id, worst, status))
+    points = problem.frame.to_3d(points2d)
+    for crossing in problem.active:
+        points[vertex_of[crossing.index]] = crossing.point     # exactly x_c
+    vertices, angles = bend_angles(points2d, problem.closed)
+    tolerance = math.radians(ACTIVE_TOLERANCE_DEG)
+    shape = TargetShape(
+        problem.contour_id, problem.closed, problem.frame, points2d, points, dict(vertex_of), fixed,
+        initial, problem.min_edge, math.degrees(problem.max_bend),
+        active_bends=[int(v) for v, a in zip(vertices, angles) if a >= problem.max_bend - tolerance],
+        active_contacts=[], max_deviation=0.0, iterations=evaluations, status=status)
+    shape.active_contacts = [list(key) for key, (angle, bound) in arm_angles(shape, problem).items()
+                             if angle >= bound - tolerance]
+    from ..geometry.polyline import distance_to_polyline
+    shape.max_deviation = float(distance_to_polyline(points, problem.points, problem.closed).max())
+    e_d, e_r, _ = energy(points2d)
+    shape.energy = {"distance": e_d, "regularizer": e_r, "w_r": problem.regularization}
+    return shape

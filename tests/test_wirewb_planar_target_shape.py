@@ -1,0 +1,96 @@
+"""Target shape (Miguel 2016, 4.3): gradients against finite differences, constraints on the output."""
+import math
+
+import numpy as np
+import pytest
+
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.geometry.structure import Plane
+from WireWorkbench.planar import target_shape as ts
+
+
+def circle_problem(radius=100.0, crossings=((0, (1, 0, 0)), (100, (1, 0, 0)), (50, (0, -1, 0))),
+                   samples=200, min_edge=15.0, max_bend_deg=135.0):
+    angles = np.linspace(0, 2 * np.pi, samples, endpoint=False)
+    points = np.stack([radius * np.cos(angles), radius * np.sin(angles), 0 * angles], axis=1)
+    plane = Plane((0, 0, 0), (0, 0, 1))
+    specs = [ts.CrossingSpec(k, vertex, points[vertex], np.array(h, dtype=float), math.pi)
+             for k, (vertex, h) in enumerate(crossings)]
+    return ts.WireProblem(1, points, True, ts.Frame.of_plane(plane), specs, min_edge,
+                          math.radians(max_bend_deg), 0.32)
+
+
+def finite_difference(function, points, step=1e-6):
+    base = np.asarray(function(points))
+    grad = np.zeros(base.shape + points.shape)
+    for index in np.ndindex(points.shape):
+        shifted = points.copy()
+        shifted[index] += step
+        plus = np.asarray(function(shifted))
+        shifted[index] -= 2 * step
+        minus = np.asarray(function(shifted))
+        grad[(Ellipsis,) + index] = (plus - minus) / (2 * step)
+    return grad
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_energy_gradients_match_finite_differences(closed):
+    rng = np.random.default_rng(3)
+    problem = circle_problem()
+    target = problem.frame.to_2d(problem.points)
+    initial, _, _ = ts.initial_polyline(problem)
+    points = initial + rng.normal(0, 2.0, initial.shape)
+    energy = ts.Energy(target, ts.target_normals(target, closed), initial, closed, 40.0, 7.0)
+    _, _, grad = energy(points)
+    numeric = finite_difference(lambda p: energy(p)[0] + 7.0 * energy(p)[1], points)
+    assert np.allclose(grad, numeric, rtol=1e-5, atol=1e-6 * np.abs(numeric).max())
+
+
+def test_constraint_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(5)
+    problem = circle_problem()
+    initial, _, vertex_of = ts.initial_polyline(problem)
+    constraints = ts.Constraints(problem, vertex_of, True, len(initial))
+    points = initial + rng.normal(0, 1.0, initial.shape)
+    _, jacobian = constraints(points)
+    numeric = finite_difference(lambda p: constraints(p)[0], points)
+    assert np.allclose(jacobian, numeric, atol=1e-6)
+
+
+def test_output_meets_every_constraint():
+    problem = circle_problem()
+    shape = ts.optimize(problem)
+    p = shape.points2d
+    edges = np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1)
+    assert edges.min() >= problem.min_edge - 1e-6
+    _, bends = ts.bend_angles(p, True)
+    assert bends.max() <= problem.max_bend + 1e-6
+    for crossing in problem.active:                       # crossing points exactly where they were
+        assert np.array_equal(shape.points[shape.vertex_of_crossing[crossing.index]], crossing.point)
+    for (crossing, side), (angle, bound) in ts.arm_angles(shape, problem).items():
+        assert angle <= bound + 1e-6                       # within the half contact angle, friction in
+    assert shape.max_deviation < 10.0
+    # straight wire at the input crossings: the shape now bends there by at least 2 alpha(mu)
+    for crossing in problem.active:
+        assert math.degrees(bends[shape.vertex_of_crossing[crossing.index]]) >= 2 * math.degrees(math.atan(0.32)) - 1e-3
+
+
+def test_initialization_keeps_crossings_and_spacing():
+    problem = circle_problem()
+    initial, fixed, vertex_of = ts.initial_polyline(problem)
+    assert fixed.sum() == 3 and set(vertex_of) == {0, 1, 2}
+    target = problem.frame.to_2d(problem.points)
+    for crossing in problem.active:
+        assert np.allclose(initial[vertex_of[crossing.index]], target[crossing.vertex])
+    edges = np.linalg.norm(np.roll(initial, -1, axis=0) - initial, axis=1)
+    assert edges.max() <= 2.0 * problem.spacing
+
+
+def test_crossings_without_a_free_point_between_them_are_named():
+    # two crossings 3 degrees apart on a 100 mm circle: 5.2 mm, less than two 15 mm feeds
+    problem = circle_problem(crossings=((0, (1, 0, 0)), (2, (1, 0, 0)), (100, (1, 0, 0))))
+    blocked = ts.blocked_crossings(problem)
+    assert [(a, b) for a, b, _ in blocked] == [(0, 1)]
+    assert ts.scale_to_free(blocked, 15.0) == pytest.approx(2 * 15 * 1.05 / blocked[0][2])
+    with pytest.raises(WireWBError, match="no bend point fits between them"):
+        ts.optimize(problem)
