@@ -1,0 +1,257 @@
+"""From a layering to wires that hold: target shapes, preload, rest shapes, verdict.
+
+The stages after the layering (Miguel et al. 2016, sections 4.3 and 4.4), in order:
+
+1. Target shape of every wire (target_shape.py) from the input contours, with
+   the desired bisector of the chosen configuration at every active crossing
+   and the contact angle the layering assumed there.  Two active crossings
+   with no room for a bend point between them: one of them is made inactive,
+   as the paper does (``inactivated`` says which and why).
+2. The contact model of the target shapes from the edges incident to each
+   crossing point (contact.incident_model): the pyramids these wires really
+   have.  Every assembly step is re-tested with them (the single LP and the
+   paper's basis test).
+3. Preload (forces.py, eqs (6)-(8)) with t_max = torque fraction x the
+   material's plastic limit.
+4. Rest shapes (rest_shape.py, eqs (9)-(12)), each checked forward.  When a
+   rest angle exceeds the machine's alpha_max, the target shapes are solved
+   again with alpha_max lowered by the excess (section 4.3), at most
+   MAX_ANGLE_ROUNDS times.
+5. Capacity (load_capacity.py): the rigid margin and the gravity factor under
+   the preload; the verdict.
+"""
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import WireWBError
+from ..geometry.structure import Contour, Crossing, Structure
+from ..geometry.vectors import diagonal
+from ..units import mm_to_m
+from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape
+from .stability import stable_by_basis, stable_by_single_lp
+
+MAX_ANGLE_ROUNDS = 3
+ANGLE_MARGIN_DEG = 1.0
+
+
+@dataclass
+class WiresResult:
+    stable: bool
+    reasons: list                # why not, one line each
+    shapes: dict                 # contour id -> TargetShape
+    rests: dict                  # contour id -> RestShape
+    target_structure: Structure  # the target polylines, active crossings as vertices
+    crossing_index: list         # target-structure crossing -> input crossing index
+    signs: list                  # per input crossing, after inactivations
+    model: object                # incident ContactModel of the target structure
+    force: object                # forces.ForceResult (keys: target-structure crossing index)
+    capacity: object             # load_capacity.Capacity
+    steps: list                  # per assembly step: stable (single LP), stable (basis)
+    forward_errors: dict         # contour id -> mm
+    inactivated: list = field(default_factory=list)
+    max_bend_deg: float = 0.0    # alpha_max the target shapes were solved with
+    timings: dict = field(default_factory=dict)
+    t_max: float = 0.0
+
+
+def _signs(layering_result):
+    return [contact.SIGN_OF_CONFIGURATION[d.configuration] for d in layering_result.crossings]
+
+
+def wire_problems(structure, window_model, signs, machine, friction, max_bend_deg, spacing=None):
+    """Per contour id, the WireProblem of eq. (3)."""
+    specs = {c.id: [] for c in structure.contours}
+    for index, (crossing, sign) in enumerate(zip(window_model.crossings, signs)):
+        desired = crossing.desired_bisectors(contact.CONFIGURATION_OF_SIGN[int(sign)]) if sign else (None, None)
+        for side, contour_id, h in zip(crossing.sides, crossing.contours, desired):
+            specs[contour_id].append(target_shape.CrossingSpec(
+                index, side.vertex, np.asarray(structure.crossings[index].point, dtype=float),
+                h, side.contact_angle))
+    return {c.id: target_shape.WireProblem(
+        c.id, np.asarray(c.points, dtype=float), c.closed, target_shape.Frame.of_plane(c.plane),
+        specs[c.id], machine.min_feed_mm, math.radians(max_bend_deg), friction, spacing or 0.0)
+        for c in structure.contours}
+
+
+def _inactivate_blocked(problems, signs, window_model):
+    """Make one crossing of every blocked pair inactive; [(crossing, reason)]."""
+    changes = []
+    while True:
+        blocked = [(cid, pair) for cid, problem in problems.items()
+                   for pair in target_shape.blocked_crossings(problem)]
+        if not blocked:
+            return changes
+        contour_id, (a, b, length) = blocked[0]
+        # the one the layering liked less (larger e_c) goes
+        drop = max((a, b), key=lambda k: window_model.crossings[k].deviation(
+            contact.CONFIGURATION_OF_SIGN[int(signs[k])]))
+        signs[drop] = 0
+        problem = problems[contour_id]
+        changes.append({"crossing": int(drop), "reason": "crossings %d and %d are %.1f mm apart on "
+                        "contour %d, less than two %.1f mm feeds: no bend point fits between them; "
+                        "made inactive (scale the model by %.2f to keep both)"
+                        % (a, b, length, contour_id, problem.min_edge,
+                           target_shape.scale_to_free([(a, b, length)], problem.min_edge))})
+        for problem in problems.values():
+            for spec in problem.crossings:
+                if spec.index == drop:
+                    spec.bisector = None
+
+
+def target_structure(structure, shapes, signs):
+    """Structure of the target polylines; only active crossings, as vertices of both."""
+    contours = [Contour(c.id, c.plane, shapes[c.id].points, c.closed, c.name) for c in structure.contours]
+    crossings, index = [], []
+    for k, (crossing, sign) in enumerate(zip(structure.crossings, signs)):
+        if sign:
+            a, b = crossing.contours
+            crossings.append(Crossing(crossing.contours, np.asarray(crossing.point, dtype=float),
+                                      (shapes[a].vertex_of_crossing[k], shapes[b].vertex_of_crossing[k])))
+            index.append(k)
+    return Structure(contours, crossings, list(structure.touches)), index
+
+
+def _target_signs(model, window_model, index, signs):
+    """The input signs in the target model's orientation of each crossing line."""
+    return np.array([signs[k] * (1 if np.dot(model.crossings[t].line, window_model.crossings[k].line) > 0
+                                 else -1) for t, k in enumerate(index)], dtype=int)
+
+
+def step_answers(model, signs, order_positions):
+    """Per assembly step: (stable by the single LP, stable by the paper's basis test)."""
+    steps = []
+    for count in range(2, len(order_positions) + 1):
+        wires = order_positions[:count]
+        forces_only = count == 2
+        matrix = model.matrix(signs, wires, forces_only, realized=False)
+        steps.append({"wires": [model.contour_ids[w] for w in wires], "forces_only": forces_only,
+                      "single_lp": stable_by_single_lp(matrix, count, forces_only).stable,
+                      "basis": stable_by_basis(matrix, count, forces_only).stable})
+    return steps
+
+
+def walks_and_cuts(structure, cuts):
+    """Per contour: (cut vertex, walked 3D points, {target crossing index: walk index})."""
+    out = {}
+    for contour in structure.contours:
+        vertices = {}
+        for t, crossing in enumerate(structure.crossings):
+            for side in (0, 1):
+                if crossing.contours[side] == contour.id:
+                    vertices[t] = int(crossing.vertices[side])
+        points = np.asarray(contour.points, dtype=float)
+        cut = cuts.get(contour.id) if contour.closed else None
+        if contour.closed and cut is None:
+            frame = target_shape.Frame.of_plane(contour.plane)
+            cut = rest_shape.default_cut(frame.to_2d(points), True, set(vertices.values()))
+        if cut is not None and cut in vertices.values():
+            raise WireWBError("contour %d: the cut may not be at a crossing" % contour.id)
+        order = rest_shape.walk(points, contour.closed, cut)
+        position = {int(v): i for i, v in enumerate(order[:-1] if contour.closed else order)}
+        out[contour.id] = (cut, points[order], {t: position[v] for t, v in vertices.items()}, vertices)
+    return out
+
+
+def build_wires(structure, layering_result, material, machine, friction, window_mm,
+                torque_fraction=forces_of.DEFAULT_TORQUE_FRACTION, cut_arclengths=None,
+                spacing=None, progress=None):
+    """The WiresResult of a layered structure (see the module doc).
+
+    structure: the input contours (the layering's input, not its realized wires);
+    cut_arclengths: {contour id: arc length mm from the target polyline's vertex 0}.
+    """
+    if not layering_result.assembly_order:
+        raise WireWBError("the layering found no stable assembly order, so no wire can be made; "
+                          "follow its advice first")
+    if not 0 < torque_fraction <= 1:
+        raise WireWBError("--torque-fraction must be in (0, 1], got %g" % torque_fraction)
+    timings = {}
+    start = time.perf_counter()
+    window_model = contact.contact_model(structure, friction, window_mm)
+    signs = _signs(layering_result)
+    max_bend = machine.max_bend_deg
+    inactivated = []
+    for _ in range(MAX_ANGLE_ROUNDS):
+        problems = wire_problems(structure, window_model, signs, machine, friction, max_bend, spacing)
+        inactivated += _inactivate_blocked(problems, signs, window_model)
+        shapes = {}
+        for done, (cid, problem) in enumerate(problems.items()):
+            if progress and not progress(done / max(len(problems), 1), "target shape of contour %d" % cid):
+                raise WireWBError("cancelled")
+            shapes[cid] = target_shape.optimize(problem)
+        timings["shape"] = timings.get("shape", 0.0) + time.perf_counter() - start
+        start = time.perf_counter()
+        targets, index = target_structure(structure, shapes, signs)
+        model = contact.incident_model(targets, friction)
+        target_signs = _target_signs(model, window_model, index, signs)
+        position = {cid: k for k, cid in enumerate(model.contour_ids)}
+        order = [position[c] for c in layering_result.assembly_order]
+        steps = step_answers(model, target_signs, order)
+        cuts = {}
+        for cid, length in (cut_arclengths or {}).items():
+            if cid not in shapes:
+                raise WireWBError("--cut names contour %d, which is not among the wires %s"
+                                  % (cid, sorted(shapes)))
+            shape = shapes[cid]
+            cuts[cid] = rest_shape.cut_at_arclength(shape.points2d, shape.closed,
+                                                    set(shape.vertex_of_crossing.values()), length)
+        walks = walks_and_cuts(targets, cuts)
+        size = diagonal(np.vstack([c.points for c in targets.contours]))
+        t_max = torque_fraction * material.max_torque_Nm
+        problem = forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
+                                         order, t_max, size)
+        force = forces_of.optimize_forces(problem)
+        timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
+        start = time.perf_counter()
+        rests, forward = {}, {}
+        for cid in model.contour_ids:
+            shape, (cut, _, _, vertices) = shapes[cid], walks[cid]
+            sign_of_side = {t: (1.0 if targets.crossings[t].contours[0] == cid else -1.0) for t in vertices}
+            forces2d = {t: shape.frame.direction_2d(sign_of_side[t] * force.forces[t])
+                        for t in vertices if t in force.forces}
+            rests[cid] = rest_shape.rest_shape(cid, shape.points2d, shape.closed, cut, vertices,
+                                               forces2d, material.bending_stiffness_Nm2)
+            forward[cid] = rest_shape.forward_check(rests[cid], forces2d, material.bending_stiffness_Nm2)
+        timings["rest"] = timings.get("rest", 0.0) + time.perf_counter() - start
+        start = time.perf_counter()
+        worst = max(r.max_rest_angle_deg for r in rests.values())
+        if worst <= machine.max_bend_deg + 1e-9:
+            break
+        max_bend -= worst - machine.max_bend_deg + ANGLE_MARGIN_DEG
+        if max_bend <= 2 * math.degrees(math.atan(friction)):
+            raise WireWBError("rest angles reach %.1f deg, beyond the machine's %.1f deg, and lowering "
+                              "alpha_max leaves no room for the contacts; lower --torque-fraction or "
+                              "use a machine that bends further" % (worst, machine.max_bend_deg))
+    else:
+        raise WireWBError("rest angles still reach %.1f deg after %d rounds with a lower alpha_max "
+                          "(machine: %.1f deg); lower --torque-fraction" % (worst, MAX_ANGLE_ROUNDS,
+                                                                           machine.max_bend_deg))
+    matrix = model.matrix(target_signs, realized=False)
+    capacity = load_capacity.capacity(matrix, force.coefficients, problem.crossing_of_column,
+                                      problem.normals, problem.wire_of_crossing, targets, material,
+                                      model.reference, mm_to_m(size))
+    if capacity.worst_held_wire is not None:
+        capacity.worst_held_wire = model.contour_ids[capacity.worst_held_wire]
+    timings["capacity"] = time.perf_counter() - start
+    reasons = verdict_reasons(steps, capacity)
+    return WiresResult(not reasons, reasons, shapes, rests, targets, index, list(signs), model, force,
+                       capacity, steps, forward, inactivated, max_bend, timings, t_max)
+
+
+def verdict_reasons(steps, capacity):
+    reasons = []
+    for step in steps:
+        if not (step["single_lp"] and step["basis"]):
+            reasons.append("assembly step with contours %s is not held by the contact pyramids of the "
+                           "target shapes (edges incident to the crossings)" % step["wires"])
+    if not capacity.margin <= load_capacity.MARGIN_LIMIT:
+        reasons.append("rigid margin %.3g: the contact forces must be more than %g times the load "
+                       "(a free motion in practice)" % (capacity.margin, load_capacity.MARGIN_LIMIT))
+    if capacity.gravity_factor < load_capacity.GRAVITY_THRESHOLD:
+        reasons.append("gravity factor %.2f: with the preload the structure holds less than its own "
+                       "weight in its worst orientation (held by contour %s); raise --torque-fraction "
+                       "or choose other planes" % (capacity.gravity_factor, capacity.worst_held_wire))
+    return reasons
