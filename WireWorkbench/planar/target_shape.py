@@ -414,8 +414,8 @@ def optimize(problem, max_evaluations=400):
         opt = nlopt.opt(nlopt.LD_SLSQP, 2 * free.size)
         opt.set_min_objective(objective)
         opt.add_inequality_mconstraint(constraint, [CONSTRAINT_TOLERANCE] * constraints.count)
-        opt.set_xtol_abs(1e-7)
-        opt.set_ftol_rel(1e-12)
+        opt.set_xtol_abs(1e-5)      # mm
+        opt.set_ftol_rel(1e-9)
         opt.set_maxeval(max_evaluations)
         try:
             x = opt.optimize(initial[free].ravel())

@@ -55,6 +55,7 @@ class WiresResult:
     max_bend_deg: float = 0.0    # alpha_max the target shapes were solved with
     timings: dict = field(default_factory=dict)
     t_max: float = 0.0
+    target_signs: object = None  # per target-structure crossing, in the target model's orientation
 
 
 def _signs(layering_result):
@@ -238,7 +239,7 @@ def build_wires(structure, layering_result, material, machine, friction, window_
     timings["capacity"] = time.perf_counter() - start
     reasons = verdict_reasons(steps, capacity)
     return WiresResult(not reasons, reasons, shapes, rests, targets, index, list(signs), model, force,
-                       capacity, steps, forward, inactivated, max_bend, timings, t_max)
+                       capacity, steps, forward, inactivated, max_bend, timings, t_max, target_signs)
 
 
 def verdict_reasons(steps, capacity):

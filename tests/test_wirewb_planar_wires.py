@@ -1,0 +1,167 @@
+"""Wires that hold (Miguel 2016, 4.3-4.4): preload, rest shapes, capacity, verdict re-checked."""
+import math
+
+import numpy as np
+import pytest
+
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.geometry.structure import Plane
+from WireWorkbench.planar import forces as forces_of, layering, rest_shape, wires
+from WireWorkbench.planar.generate import ellipsoid_structure
+from WireWorkbench.profiles import load_machine, load_material
+from independent_contacts import contact_columns, holds_every_load
+
+STEEL = load_material("steel-3mm")
+DIWIRE = load_machine("diwire")
+
+
+def sphere_structure(radius=200.0, cap_offset=0.3):
+    cap = np.array([1.0, 1.0, 1.0]) / np.sqrt(3)
+    planes = [Plane((0, 0, 0), n) for n in ((0, 0, 1), (1, 0, 0), (0, 1, 0))]
+    return ellipsoid_structure((radius,) * 3, planes + [Plane(cap * cap_offset * radius, cap)], 128)
+
+
+@pytest.fixture(scope="module")
+def built():
+    structure = sphere_structure()
+    result, mu, window = layering.solve_for_material(structure, STEEL)
+    assert result.stable
+    return structure, result, wires.build_wires(structure, result, STEEL, DIWIRE, mu, window, 0.6)
+
+
+def independent_verdict(result, layered, mu):
+    """Every assembly step re-tested with pyramids built here from the incident edges."""
+    structure = result.target_structure
+    ids = [c.id for c in structure.contours]
+    points = np.vstack([c.points for c in structure.contours])
+    centre = points.mean(axis=0)
+    top = {tuple(d.contours): d.top for d in layered.crossings}
+    answers = []
+    for count in range(2, len(layered.assembly_order) + 1):
+        chosen = layered.assembly_order[:count]
+        position = {cid: k for k, cid in enumerate(chosen)}
+        contours = [(structure.contour(cid).points, structure.contour(cid).closed,
+                     structure.contour(cid).plane.normal) for cid in chosen]
+        crossings = []
+        for crossing in structure.crossings:
+            a, b = crossing.contours
+            if a in position and b in position:
+                outward = np.cross(structure.contour(a).plane.normal, structure.contour(b).plane.normal)
+                outward /= np.linalg.norm(outward)
+                outward = outward if (crossing.point - centre) @ outward >= 0 else -outward
+                away = -outward if top[(a, b)] == b else outward
+                crossings.append((position[a], crossing.vertices[0], position[b], crossing.vertices[1],
+                                  crossing.point, away))
+        answers.append(holds_every_load(contact_columns(contours, crossings, mu), count, count == 2))
+    return answers
+
+
+def test_what_is_called_stable_passes_an_independent_check(built):
+    structure, layered, result = built
+    assert result.stable, result.reasons
+    assert all(s["single_lp"] and s["basis"] for s in result.steps)
+    assert all(independent_verdict(result, layered, STEEL.friction))
+    assert result.capacity.margin < 100 and result.capacity.gravity_factor > 1.0
+
+
+def test_target_shapes_meet_the_machine_and_share_their_crossings(built):
+    structure, _, result = built
+    size = np.linalg.norm(np.ptp(np.vstack([c.points for c in structure.contours]), axis=0))
+    for contour in result.target_structure.contours:
+        p = np.asarray(contour.points)
+        assert np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).min() >= DIWIRE.min_feed_mm - 1e-6
+    for crossing in result.target_structure.crossings:
+        a, b = (result.target_structure.contour(c) for c in crossing.contours)
+        gap = np.linalg.norm(a.points[crossing.vertices[0]] - b.points[crossing.vertices[1]])
+        assert gap <= 1e-9 * size
+        for contour, vertex in zip((a, b), crossing.vertices):   # a real bend at the contact
+            p = np.asarray(contour.points)
+            e1, e2 = p[vertex] - p[vertex - 1], p[(vertex + 1) % len(p)] - p[vertex]
+            turn = math.degrees(math.acos(e1 @ e2 / np.linalg.norm(e1) / np.linalg.norm(e2)))
+            assert turn >= 2 * math.degrees(math.atan(STEEL.friction)) - 1e-3
+
+
+def test_preload_balances_and_respects_the_torque_limit(built):
+    _, _, result = built
+    matrix = result.model.matrix(result.target_signs, realized=False)
+    a = result.force.coefficients
+    assert np.all(a >= 0) and np.linalg.norm(matrix @ a) <= 1e-6 * np.abs(matrix).max() * np.abs(a).max()
+    assert max(result.force.max_torque) <= result.t_max * (1 + 1e-6)
+    assert max(result.force.max_torque) >= 0.99 * result.t_max   # the limit is what bounds the preload
+    for rest in result.rests.values():                             # the same moments along each wire
+        assert np.abs(rest.torques).max() <= result.t_max * (1 + 1e-6)
+
+
+def test_rest_shapes_come_back_to_the_target_under_the_forces(built):
+    _, _, result = built
+    for cid, error in result.forward_errors.items():
+        assert error <= rest_shape.FORWARD_TOLERANCE_MM
+        rest = result.rests[cid]
+        assert rest.max_rest_angle_deg <= DIWIRE.max_bend_deg
+        assert np.allclose(rest.lengths, np.linalg.norm(np.diff(rest.rest, axis=0), axis=1))
+        assert rest.cut_gap >= 0
+
+
+def test_bending_torque_is_the_energy_gradient():
+    # eq. (10) is -dE/dalpha of eq. (9)
+    rng = np.random.default_rng(1)
+    turns, rest, lengths = rng.normal(0, 0.4, 6), rng.normal(0, 0.4, 6), rng.uniform(0.015, 0.03, 7)
+    stiffness = 0.73
+
+    def energy(t):
+        return np.sum(4 * stiffness / (0.5 * (lengths[:-1] + lengths[1:])) * (np.tan(t / 2) - np.tan(rest / 2)) ** 2)
+    no_forces = rest_shape.equilibrium_residual(turns, rest, lengths, np.zeros(2), 0.0, {}, stiffness)
+    numeric = [(energy(turns + h) - energy(turns - h)) / 2e-7 for h in np.eye(6) * 1e-7]
+    assert np.allclose(no_forces, numeric, rtol=1e-6)
+
+
+def test_force_objective_and_torque_constraint_gradients(built):
+    _, _, result = built
+    walks = wires.walks_and_cuts(result.target_structure, {})
+    order = list(range(len(result.model.contour_ids)))
+    problem = forces_of.problem_from(result.model, result.target_signs,
+                                     [walks[c][1:3] for c in result.model.contour_ids], order, 1.0, 400.0)
+    operator = forces_of.torque_operator(problem, 0)
+    a = np.random.default_rng(2).uniform(0, 1, problem.matrix.shape[1])
+    # t_v is linear in a: the operator applied to a equals the moments summed by hand
+    rows = forces_of.force_rows(problem, 0)
+    points = problem.vertex_points_m[0]
+    by_hand = np.zeros((len(points), 3))
+    for walk_index, crossing in problem.crossings_in_order[0]:
+        force = rows[:, problem.crossing_of_column == crossing] @ a[problem.crossing_of_column == crossing]
+        by_hand[:walk_index] += np.cross(points[:walk_index] - problem.points_m[crossing], force)
+    assert np.allclose(operator @ a, by_hand)
+    operators = forces_of.assembly_operators(problem)
+    assert all(op.shape[1] == len(a) for op in operators)
+
+
+def test_a_cut_cannot_sit_on_a_crossing_and_must_be_on_the_wire(built):
+    _, _, result = built
+    shape = next(iter(result.shapes.values()))
+    with pytest.raises(WireWBError, match="off the wire"):
+        rest_shape.cut_at_arclength(shape.points2d, True, set(shape.vertex_of_crossing.values()), 1e6)
+    vertex = next(iter(shape.vertex_of_crossing.values()))
+    lengths = np.linalg.norm(np.roll(shape.points2d, -1, axis=0) - shape.points2d, axis=1)
+    at = float(np.concatenate([[0], np.cumsum(lengths)])[vertex])
+    assert rest_shape.cut_at_arclength(shape.points2d, True, set(shape.vertex_of_crossing.values()), at) != vertex
+
+
+def test_crossings_too_close_are_made_inactive_with_the_scale_that_keeps_them():
+    structure = sphere_structure(150.0, 0.5)       # the cap passes 19 mm from other crossings
+    layered, mu, window = layering.solve_for_material(structure, STEEL)
+    result = wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6)
+    assert result.inactivated and all("scale the model by" in c["reason"] for c in result.inactivated)
+    assert not result.stable and result.reasons
+    inactive = {c["crossing"] for c in result.inactivated}
+    assert all(result.signs[k] == 0 for k in inactive)
+
+
+def test_a_layering_without_order_is_refused():
+    structure = sphere_structure()
+    layered, mu, window = layering.solve_for_material(structure, STEEL)
+    layered.assembly_order = []
+    with pytest.raises(WireWBError, match="no stable assembly order"):
+        wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window)
+    layered.assembly_order = [1, 2]
+    with pytest.raises(WireWBError, match="torque-fraction"):
+        wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 1.5)
