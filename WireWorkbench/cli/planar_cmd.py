@@ -3,7 +3,9 @@
 Writes DIR/report.json (the keys below stay stable; later stages add keys),
 DIR/structure.json (the contours with the chosen pyramids realized, in the
 format of `wirewb slice`) and DIR/design.FCStd (the parametric design with
-the crossings' layering and an Assembly group of the steps).
+the crossings' layering and an Assembly group of the steps).  The wires stage
+(planar_wires.py) then makes the target and rest shapes: structure.json holds
+the target polylines, DIR/wires and DIR/programs one drawing and program per wire.
 """
 import os
 import sys
@@ -15,6 +17,7 @@ from ..planar import verification as verification_of
 from ..profiles import load_material
 from ..fileio import write_json
 from .slice_cmd import add_shape_arguments
+from . import planar_wires
 
 DEFAULT_MATERIAL = "steel-3mm"
 
@@ -35,6 +38,7 @@ def add_parser(subparsers):
                         help="arc length around a crossing that forms its V (default 5 diameters)")
     parser.add_argument("--spacing", type=float, default=None, metavar="MM",
                         help="resample contours to this point spacing before layering")
+    planar_wires.add_arguments(parser)
     parser.add_argument("--out", required=True, help="folder for report.json and design.FCStd")
     parser.set_defaults(run=run)
 
@@ -107,7 +111,8 @@ def _print_progress():
 
 
 def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=None, friction=None,
-                     window_mm=None, spacing=None, progress=None):
+                     window_mm=None, spacing=None, progress=None, machine="none", torque_fraction=None,
+                     cuts=()):
     """Slice, layer and write report.json, structure.json and design.FCStd into out_dir.
 
     Returns (report, LayeringResult).  Nothing is written when a step fails.
@@ -129,11 +134,23 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     report = report_of(result, material, friction, window_mm)
     report["timings"]["slicing"] = slicing_seconds
     report["warnings"] = sliced.warnings + report["warnings"]
+    wire_keys, wires, machine_profile = planar_wires.wires_stage(
+        sliced.structure, result, material, friction, window_mm, machine,
+        torque_fraction or planar_wires.DEFAULT_TORQUE_FRACTION, cuts, progress)
+    report.update(wire_keys)
+    if wires is not None:
+        report["timings"].update(shape=wires.timings["shape"], forces=wires.timings["forces"],
+                                 rest=wires.timings["rest"], capacity=wires.timings["capacity"])
+    if "holds" in report:        # the verdict on the wires as made, not on the layering's V's
+        report["layering_stable"], report["stable"] = report["stable"], report["holds"]["stable"]
     os.makedirs(out_dir, exist_ok=True)
     # the design first: it is the step that can fail, and then nothing is written
     report["design"] = _write_design(shape_file, planes, spacing, result, material, friction,
                                      os.path.join(out_dir, "design.FCStd"))
-    write_json(result.structure.to_json(), os.path.join(out_dir, "structure.json"))
+    if wires is not None:
+        planar_wires.write_wire_files(wires, report, material, machine_profile, out_dir)
+    write_json((wires.target_structure if wires is not None else result.structure).to_json(),
+               os.path.join(out_dir, "structure.json"))
     report["structure_json"] = "structure.json"
     write_json(report, os.path.join(out_dir, "report.json"))
     return report, result
@@ -142,10 +159,12 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
 def run(args):
     report, result = planar_to_folder(args.shape_file, args.plane, args.out, load_material(args.material),
                                       parse_contour_ids(args.contours), args.friction, args.window,
-                                      args.spacing, _print_progress())
+                                      args.spacing, _print_progress(), args.machine, args.torque_fraction,
+                                      args.cut)
     print("planar: %s; order %s; %d nodes, %d LPs, %.3f s -> %s"
           % ("stable" if result.stable else "NOT stable", result.assembly_order,
              result.search["nodes"], result.search["lps"], result.timings["layering"], args.out))
+    planar_wires.print_summary(report)
     for warning in report["warnings"]:
         print("warning: %s" % warning)
     if not result.stable:

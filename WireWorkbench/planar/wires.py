@@ -129,8 +129,8 @@ def step_answers(model, signs, order_positions):
         forces_only = count == 2
         matrix = model.matrix(signs, wires, forces_only, realized=False)
         steps.append({"wires": [model.contour_ids[w] for w in wires], "forces_only": forces_only,
-                      "single_lp": stable_by_single_lp(matrix, count, forces_only).stable,
-                      "basis": stable_by_basis(matrix, count, forces_only).stable})
+                      "single_lp": bool(stable_by_single_lp(matrix, count, forces_only).stable),
+                      "basis": bool(stable_by_basis(matrix, count, forces_only).stable)})
     return steps
 
 
@@ -256,3 +256,77 @@ def verdict_reasons(steps, capacity):
                        "weight in its worst orientation (held by contour %s); raise --torque-fraction "
                        "or choose other planes" % (capacity.gravity_factor, capacity.worst_held_wire))
     return reasons
+
+
+def _finite_or_none(value):
+    return float(value) if math.isfinite(value) else None
+
+
+def wire_entries(result, material):
+    """report.json "wires": one entry per wire, rest and target walked from the cut."""
+    entries = []
+    for cid in result.model.contour_ids:
+        shape, rest = result.shapes[cid], result.rests[cid]
+        position = result.model.contour_ids.index(cid)
+        target3d = shape.frame.to_3d(rest.target)
+        for t, walk_index in rest.crossing_walk.items():      # crossing points exactly x_c
+            target3d[walk_index] = result.target_structure.crossings[t].point
+        if shape.closed:
+            target3d[-1] = target3d[0]
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(shape.points2d, axis=0), axis=1))])
+        entries.append({
+            "id": cid, "closed": bool(shape.closed), "length": float(rest.lengths.sum()),
+            "bends": int(np.count_nonzero(np.abs(rest.rest_turns) > 1e-9)),
+            "max_deviation": shape.max_deviation, "max_rest_angle": rest.max_rest_angle_deg,
+            "max_torque_ratio": result.force.max_torque[position] / material.max_torque_Nm,
+            "cut_gap": rest.cut_gap,
+            "cut": None if rest.cut is None else {"vertex": int(rest.cut), "arclength": float(arc[rest.cut])},
+            "forward_error": result.forward_errors[cid],
+            "active_bends": [int(np.flatnonzero(rest.walk == v)[0]) for v in shape.active_bends],
+            "active_contacts": [{"crossing": k, "edge": side}
+                                for k, side in shape.active_contacts],
+            "target": target3d.tolist(), "rest": rest.rest.tolist()})
+    return entries
+
+
+def contact_entries(result, layering_result):
+    """report.json "contacts": per crossing, the pyramid and preload on its bottom wire."""
+    entries = []
+    target_of = {k: t for t, k in enumerate(result.crossing_index)}
+    for k, decision in enumerate(layering_result.crossings):
+        if k not in target_of:
+            entries.append({"crossing": k, "active": False, "point": list(decision.point),
+                            "contours": list(decision.contours),
+                            "note": "inactive: the two wires must not touch here (leave a gap)"})
+            continue
+        t = target_of[k]
+        crossing = result.target_structure.crossings[t]
+        a, b = crossing.contours
+        sign = int(result.target_signs[t])
+        top = b if sign > 0 else a
+        bottom = a if top == b else b
+        row = 6 * result.model.contour_ids.index(a)
+        on_a = result.model.input_columns[row:row + 3, 4 * t:4 * t + 4] * sign
+        pyramid = on_a if bottom == a else -on_a
+        force = result.force.forces[t] * (1.0 if bottom == a else -1.0)
+        normal = result.model.crossings[t].line * (1.0 if pyramid.sum(axis=1) @ result.model.crossings[t].line > 0
+                                                   else -1.0)
+        entries.append({"crossing": k, "active": True, "contours": [a, b], "top": top, "bottom": bottom,
+                        "point": np.asarray(crossing.point).tolist(), "normal_bottom": normal.tolist(),
+                        "pyramid": pyramid.T.tolist(), "force": force.tolist()})
+    return entries
+
+
+def report_entries(result, layering_result, material):
+    """The keys the wires stage adds to report.json."""
+    return {"wires": wire_entries(result, material),
+            "contacts": contact_entries(result, layering_result),
+            "gravity_factor": max(0.0, result.capacity.gravity_factor),
+            "gravity": {"worst_direction": result.capacity.worst_direction,
+                        "held_wire": result.capacity.worst_held_wire,
+                        "threshold": load_capacity.GRAVITY_THRESHOLD},
+            "margin": _finite_or_none(result.capacity.margin),
+            "margin_limit": load_capacity.MARGIN_LIMIT,
+            "holds": {"stable": result.stable, "reasons": result.reasons, "steps": result.steps,
+                      "inactivated": result.inactivated, "t_max_Nm": result.t_max,
+                      "max_bend_deg_used": result.max_bend_deg}}

@@ -1,0 +1,107 @@
+"""The wires stage of `wirewb planar` (Miguel 4.3, 4.4, 5.1): options, report keys, files.
+
+Adds --machine, --torque-fraction and --cut ID:S to `wirewb planar`; after a
+stable layering, builds the target shapes, preload and rest shapes
+(planar/wires.py) and writes DIR/wires/<id>.svg, DIR/wires/<id>.dxf and
+DIR/programs/<id>.json.  ``--machine none`` skips the stage (layering only).
+"""
+import os
+
+from ..errors import WireWBError
+from ..fileio import write_atomically, write_json
+from ..planar import wires as wires_of
+from ..planar.forces import DEFAULT_TORQUE_FRACTION
+from ..profiles import load_machine
+
+DEFAULT_MACHINE = "diwire"
+
+
+def add_arguments(parser):
+    parser.add_argument("--machine", default=DEFAULT_MACHINE,
+                        help="machine whose minimum feed, largest bend and springback the wires must "
+                             "meet (default diwire: l_min 15 mm); 'none' stops after the layering")
+    parser.add_argument("--torque-fraction", type=float, default=DEFAULT_TORQUE_FRACTION, metavar="F",
+                        help="t_max as a fraction of the material's plastic limit (default 0.6; the "
+                             "paper's 0.3, 0.6, 1.0)")
+    parser.add_argument("--cut", action="append", default=[], metavar="ID:S",
+                        help="cut closed wire ID at arc length S mm (from its first target point) "
+                             "instead of the middle of its longest stretch; repeat per wire")
+
+
+def parse_cuts(texts):
+    cuts = {}
+    for text in texts:
+        try:
+            wire, length = text.split(":")
+            cuts[int(wire)] = float(length)
+        except ValueError:
+            raise WireWBError("--cut takes ID:S, a contour id and an arc length in mm, e.g. 3:120; "
+                              "got '%s'" % text) from None
+    return cuts
+
+
+def wires_stage(structure, layering_result, material, friction, window_mm, machine_name,
+                torque_fraction, cut_texts, progress=None):
+    """(report keys, WiresResult or None, machine); the keys say why when no wire is made."""
+    cuts = parse_cuts(cut_texts)
+    if machine_name == "none":
+        return {"wires": [], "wires_skipped": "--machine none"}, None, None
+    machine = load_machine(machine_name)
+    if not layering_result.stable:
+        return {"wires": [], "wires_skipped": "the layering found no stable order"}, None, machine
+    selected = structure.subset([c.id for c in layering_result.structure.contours])
+    try:
+        result = wires_of.build_wires(selected, layering_result, material, machine, friction, window_mm,
+                                      torque_fraction, cuts, progress=progress)
+    except WireWBError as exc:
+        if cuts or "torque-fraction" in str(exc):
+            raise
+        return {"wires": [], "wires_error": str(exc), "holds": {"stable": False, "reasons": [str(exc)]}}, \
+            None, machine
+    keys = wires_of.report_entries(result, layering_result, material)
+    keys["machine"] = machine.name
+    keys["torque_fraction"] = torque_fraction
+    return keys, result, machine
+
+
+def write_wire_files(result, report, material, machine, out_dir):
+    """DIR/wires/<id>.svg, .dxf and DIR/programs/<id>.json; their names go into report["wires"]."""
+    from ..fabrication import rest_templates
+    for folder in ("wires", "programs"):
+        os.makedirs(os.path.join(out_dir, folder), exist_ok=True)
+    programs = {entry["id"]: rest_templates.bend_program(result.rests[entry["id"]], machine, material,
+                                                         name="contour %d" % entry["id"])
+                for entry in report["wires"]}             # all checked before any file is written
+    for entry in report["wires"]:
+        rest, program = result.rests[entry["id"]], programs[entry["id"]]
+        title = "contour %d rest shape, %.0f mm, %d bends" % (entry["id"], entry["length"], entry["bends"])
+        write_atomically(os.path.join(out_dir, "wires", "%d.svg" % entry["id"]),
+                         rest_templates.svg(rest, title, material.diameter_mm))
+        write_atomically(os.path.join(out_dir, "wires", "%d.dxf" % entry["id"]),
+                         rest_templates.dxf(rest, title, material.diameter_mm))
+        write_json(program.to_json(), os.path.join(out_dir, "programs", "%d.json" % entry["id"]))
+        entry["files"] = {"svg": "wires/%d.svg" % entry["id"], "dxf": "wires/%d.dxf" % entry["id"],
+                          "program": "programs/%d.json" % entry["id"]}
+
+
+def print_summary(report):
+    if "holds" not in report:
+        if report.get("wires_skipped"):
+            print("wires: not made (%s)" % report["wires_skipped"])
+        return
+    if report.get("wires_error"):
+        print("wires: NOT made: %s" % report["wires_error"])
+        return
+    margin = report["margin"]
+    print("wires: %s; gravity factor %.2f (worst orientation), rigid margin %s; %d wires -> wires/, programs/"
+          % ("hold" if report["stable"] else "do NOT hold", report["gravity_factor"],
+             "infinite" if margin is None else "%.3g" % margin, len(report["wires"])))
+    for entry in report["wires"]:
+        print("  contour %d: %.0f mm, %d bends, rest angles up to %.1f deg, cut gap %.1f mm, "
+              "%.0f%% of the plastic limit" % (entry["id"], entry["length"], entry["bends"],
+                                               entry["max_rest_angle"], entry["cut_gap"],
+                                               100 * entry["max_torque_ratio"]))
+    for reason in report["holds"]["reasons"]:
+        print("  not stable: %s" % reason)
+    for change in report["holds"].get("inactivated", []):
+        print("  note: %s" % change["reason"])
