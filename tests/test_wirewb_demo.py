@@ -14,7 +14,12 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     summary = json.loads((tmp_path / "demo-summary.json").read_text())
     assert summary["slice"]["contours"] == 4 and summary["slice"]["crossings"] == 10
     assert summary["planar"]["stable"] and len(summary["planar"]["assembly_order"]) == 4
-    assert [w["step"] for w in summary["planar_wires"]] == [1, 2, 3, 4]
+    # the 100 mm example is too small for 15 mm feeds: its wires are made and said not to hold
+    assert not summary["planar"]["wires_hold"] and len(summary["planar"]["wires"]) == 4
+    assert summary["holding"]["stable"] and summary["holding"]["gravity_factor"] > 1
+    assert {(w["source"], w["contour"]) for w in summary["planar_wires"]} == \
+        {(source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4)}
+    assert all(len(w["files"]) == 6 and not w["refused"] for w in summary["planar_wires"])
     assert all(os.path.exists(path) for w in summary["planar_wires"] for path in w["files"].values())
     assert summary["fit"]["max_error_mm"] <= 0.6
     assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}

@@ -118,7 +118,8 @@ def planar_arguments(name, count):
     path = shared_path("meshes", name)
     _, (points, _) = load_shape_file(path)
     size = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
-    arguments = ["planar", path, "--spacing", "%g" % (size / 100), "--window", "%g" % (size / 30)]
+    arguments = ["planar", path, "--spacing", "%g" % (size / 100), "--window", "%g" % (size / 30),
+                 "--machine", "none"]     # the layering alone: most meshes are a few mm across
     for plane in general_planes(points.min(axis=0), points.max(axis=0), count):
         arguments += ["--plane", plane_text(plane)]
     return arguments

@@ -7,8 +7,6 @@ EXAMPLE_MESH = os.path.join(ROOT, "examples", "blob.obj")
 # four planes that cut the built-in blob into 4 contours with 10 crossings (the paper's Teddy size)
 EXAMPLE_PLANES = ["z=40", "x=0", "y=0", "origin=25,0,40 normal=1,0,0.4"]
 EXAMPLE_SPACING = 4.0          # mm between contour points
-PLANAR_WIRE_MACHINE = "grbl-bender"
-PLANAR_WIRE_EPS = 1.0          # mm: the realized crossings' small kinks need a little slack
 
 
 def slice_stage(out_dir, results):
@@ -31,30 +29,24 @@ def slice_stage(out_dir, results):
 
 
 def planar_wires_stage(out_dir, results):
-    """Each layered wire of the planar stage fitted for the bender and turned into machine files."""
-    from ..fileio import write_json
+    """The bend programs of the planar stage's rest shapes (and of the holding sphere) in every
+    machine format: built from the rest polylines, not fitted."""
     from .export_cmd import export_all
-    from .fit_cmd import fit_file
-    structure_json = results["planar"]["structure_json"]
-    folder = os.path.join(out_dir, "planar", "programs")
-    os.makedirs(folder, exist_ok=True)
     made = []
-    for step, contour_id in enumerate(results["planar"]["assembly_order"], start=1):
-        fit = fit_file(structure_json, PLANAR_WIRE_MACHINE, PLANAR_WIRE_EPS, wire=contour_id - 1)
-        program = os.path.join(folder, "step%d-contour%d.json" % (step, contour_id))
-        write_json(fit.program.to_json(), program)
-        exported = export_all(program, out_dir, os.path.join("machine", "planar"))
-        print("  step %d, contour %d: %s; %d machine files" % (step, contour_id, fit.summary(),
-                                                              len(exported["files"])))
-        made.append({"step": step, "contour": contour_id, "program": program,
-                     "counts": fit.counts, "max_error_mm": fit.max_error,
-                     "files": exported["files"], "refused": exported["refused"]})
+    for source in ("planar", "holding"):
+        for wire in results[source]["wires"]:
+            exported = export_all(wire["program"], out_dir, os.path.join("machine", source))
+            print("  %s contour %d: %d machine files" % (source, wire["id"], len(exported["files"])))
+            made.append({"source": source, "contour": wire["id"], "program": wire["program"],
+                         "files": exported["files"], "refused": exported["refused"]})
     results["planar_wires"] = made
 
 
 from .planar_cmd import demo_stage as planar_stage  # noqa: E402  (the stages import these names)
+from .planar_wires import holding_stage  # noqa: E402
 from .fit_cmd import demo_stage as fit_stage  # noqa: E402
 from .export_cmd import demo_stage as machine_stage  # noqa: E402
 
-STAGES = [("slice", slice_stage), ("planar", planar_stage), ("planar wires", planar_wires_stage),
+STAGES = [("slice", slice_stage), ("planar", planar_stage), ("holding wires", holding_stage),
+          ("planar wires", planar_wires_stage),
           ("fit", fit_stage), ("machine", machine_stage)]

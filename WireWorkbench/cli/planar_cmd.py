@@ -194,12 +194,14 @@ def demo_stage(out_dir, results):
     from .demo_stages import EXAMPLE_MESH, EXAMPLE_PLANES, EXAMPLE_SPACING
     folder = os.path.join(out_dir, "planar")
     report, result = planar_to_folder(EXAMPLE_MESH, EXAMPLE_PLANES, folder, load_material(DEFAULT_MATERIAL),
-                                      spacing=EXAMPLE_SPACING)
+                                      spacing=EXAMPLE_SPACING, machine=planar_wires.DEFAULT_MACHINE)
+    planar_wires.print_summary(report)
     print("  %s; insert the wires in the order %s (%d nodes, %d LPs, %.3f s) -> %s"
           % ("stable" if result.stable else "NOT stable", result.assembly_order, result.search["nodes"],
              result.search["lps"], result.timings["layering"], folder))
     results["planar"] = {"report": os.path.join(folder, "report.json"),
                          "structure_json": os.path.join(folder, "structure.json"),
-                         "design": os.path.join(folder, "design.FCStd"), "stable": report["stable"],
+                         "design": os.path.join(folder, "design.FCStd"), "stable": result.stable,
+                         "wires_hold": report["stable"], "wires": planar_wires.demo_summary(report, folder),
                          "assembly_order": report["assembly_order"],
                          "layering_seconds": report["timings"]["layering"]}

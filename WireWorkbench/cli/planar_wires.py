@@ -105,3 +105,37 @@ def print_summary(report):
         print("  not stable: %s" % reason)
     for change in report["holds"].get("inactivated", []):
         print("  note: %s" % change["reason"])
+
+
+def demo_summary(report, folder):
+    """[{id, program, svg, dxf}] of the wires a planar run wrote into folder."""
+    return [{"id": entry["id"], **{key: os.path.join(folder, path) for key, path in entry["files"].items()}}
+            for entry in report["wires"] if "files" in entry]
+
+
+def holding_stage(out_dir, results):
+    """Demo: a 400 mm sphere cut by 4 planes (planar/generate.py), layered, its wires made and
+    checked: the case that holds (the 100 mm example is too small for 15 mm feeds)."""
+    import numpy as np
+    from ..geometry.structure import Plane
+    from ..planar import layering
+    from ..planar.generate import ellipsoid_structure
+    from ..profiles import load_material
+    material, machine = load_material("steel-3mm"), load_machine(DEFAULT_MACHINE)
+    cap = np.array([1.0, 1.0, 1.0]) / np.sqrt(3)
+    planes = [Plane((0, 0, 0), n) for n in ((0, 0, 1), (1, 0, 0), (0, 1, 0))] + [Plane(cap * 60.0, cap)]
+    structure = ellipsoid_structure((200.0, 200.0, 200.0), planes, 128)
+    layered, friction, window = layering.solve_for_material(structure, material)
+    keys, wires, _ = wires_stage(structure, layered, material, friction, window, machine.name,
+                                 DEFAULT_TORQUE_FRACTION, [])
+    folder = os.path.join(out_dir, "holding")
+    os.makedirs(folder, exist_ok=True)
+    report = {"stable": keys["holds"]["stable"], "assembly_order": layered.assembly_order, **keys,
+              "timings": dict(layered.timings, **(wires.timings if wires else {}))}
+    if wires is not None:
+        write_wire_files(wires, report, material, machine, folder)
+    write_json(report, os.path.join(folder, "report.json"))
+    print_summary(report)
+    results["holding"] = {"report": os.path.join(folder, "report.json"), "stable": report["stable"],
+                          "gravity_factor": report["gravity_factor"], "margin": report["margin"],
+                          "wires": demo_summary(report, folder)}

@@ -46,6 +46,14 @@ LENGTH_SLACK_MM = 1e-7          # edges are asked for l_min + this, so l_min hol
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
 
 
+class InfeasibleShape(WireWBError):
+    """No shape meets the constraints; `crossing` is the active crossing that blocks most."""
+
+    def __init__(self, message, crossing=None):
+        super().__init__(message)
+        self.crossing = crossing
+
+
 @dataclass
 class Frame:
     """The plane's 2D frame: x = origin + a u + b v."""
@@ -432,13 +440,31 @@ def optimize(problem, max_evaluations=400):
     return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
 
 
+def _infeasible(problem, constraints, values, worst, points2d, vertex_of, status):
+    """InfeasibleShape naming the violated constraint and the crossing nearest to it."""
+    edges, bends = len(constraints.edges), constraints.count - len(constraints.edges) - len(constraints.arms)
+    if worst >= edges + bends:
+        crossing, name = constraints.arms[worst - edges - bends][:2]
+        what = "the contact angle at crossing %d (%s edge)" % (crossing, name)
+    else:
+        vertex = int(constraints.edges[worst][0]) if worst < edges else \
+            (worst - edges + (0 if constraints.closed else 1))
+        what = ("an edge shorter than %.1f mm" % problem.min_edge if worst < edges
+                else "a bend beyond %.0f deg" % math.degrees(problem.max_bend))
+        crossing = None
+        if vertex_of:
+            m = len(points2d)
+            crossing = min(vertex_of, key=lambda k: min((vertex_of[k] - vertex) % m, (vertex - vertex_of[k]) % m))
+    return InfeasibleShape("contour %d: no target shape meets the constraints (%s, after %s); scale the "
+                           "model up, space the planes further apart or choose a machine with a larger "
+                           "bend angle" % (problem.contour_id, what, status), crossing)
+
+
 def _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations):
     values, _ = constraints(points2d)
-    worst = float(values.max(initial=-np.inf))
-    if worst > 1e-6:
-        raise WireWBError("contour %d: no target shape meets the machine's constraints (worst "
-                          "violation %.3g after %s); raise the point spacing, scale the model up or "
-                          "choose a machine with a larger bend angle" % (problem.contour_id, worst, status))
+    worst = int(np.argmax(values)) if len(values) else 0
+    if len(values) and values[worst] > 1e-6:
+        raise _infeasible(problem, constraints, values, worst, points2d, vertex_of, status)
     points = problem.frame.to_3d(points2d)
     for crossing in problem.active:
         points[vertex_of[crossing.index]] = crossing.point     # exactly x_c

@@ -89,17 +89,39 @@ def _inactivate_blocked(problems, signs, window_model):
         # the one the layering liked less (larger e_c) goes
         drop = max((a, b), key=lambda k: window_model.crossings[k].deviation(
             contact.CONFIGURATION_OF_SIGN[int(signs[k])]))
-        signs[drop] = 0
         problem = problems[contour_id]
-        changes.append({"crossing": int(drop), "reason": "crossings %d and %d are %.1f mm apart on "
-                        "contour %d, less than two %.1f mm feeds: no bend point fits between them; "
-                        "made inactive (scale the model by %.2f to keep both)"
-                        % (a, b, length, contour_id, problem.min_edge,
-                           target_shape.scale_to_free([(a, b, length)], problem.min_edge))})
-        for problem in problems.values():
-            for spec in problem.crossings:
-                if spec.index == drop:
-                    spec.bisector = None
+        _drop_crossing(problems, signs, drop, "crossings %d and %d are %.1f mm apart on contour %d, less "
+                       "than two %.1f mm feeds: no bend point fits between them; made %d inactive (scale "
+                       "the model by %.2f to keep both)"
+                       % (a, b, length, contour_id, problem.min_edge, drop,
+                          target_shape.scale_to_free([(a, b, length)], problem.min_edge)), changes)
+
+
+def _drop_crossing(problems, signs, crossing, reason, inactivated):
+    signs[crossing] = 0
+    inactivated.append({"crossing": int(crossing), "reason": reason})
+    for problem in problems.values():
+        for spec in problem.crossings:
+            if spec.index == crossing:
+                spec.bisector = None
+
+
+def _target_shapes(problems, signs, inactivated, progress):
+    """TargetShape per contour; a wire with no feasible shape has its most blocking crossing
+    made inactive and every wire is solved again (the paper: try inactive crossings)."""
+    while True:
+        shapes = {}
+        try:
+            for done, (cid, problem) in enumerate(problems.items()):
+                if progress and not progress(done / max(len(problems), 1), "target shape of contour %d" % cid):
+                    raise WireWBError("cancelled")
+                shapes[cid] = target_shape.optimize(problem)
+            return shapes
+        except target_shape.InfeasibleShape as exc:
+            if exc.crossing is None:
+                raise
+            _drop_crossing(problems, signs, exc.crossing, "%s: made crossing %d inactive"
+                           % (exc, exc.crossing), inactivated)
 
 
 def target_structure(structure, shapes, signs):
@@ -178,11 +200,7 @@ def build_wires(structure, layering_result, material, machine, friction, window_
     for _ in range(MAX_ANGLE_ROUNDS):
         problems = wire_problems(structure, window_model, signs, machine, friction, max_bend, spacing)
         inactivated += _inactivate_blocked(problems, signs, window_model)
-        shapes = {}
-        for done, (cid, problem) in enumerate(problems.items()):
-            if progress and not progress(done / max(len(problems), 1), "target shape of contour %d" % cid):
-                raise WireWBError("cancelled")
-            shapes[cid] = target_shape.optimize(problem)
+        shapes = _target_shapes(problems, signs, inactivated, progress)
         timings["shape"] = timings.get("shape", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         targets, index = target_structure(structure, shapes, signs)
@@ -254,7 +272,7 @@ def verdict_reasons(steps, capacity):
     if capacity.gravity_factor < load_capacity.GRAVITY_THRESHOLD:
         reasons.append("gravity factor %.2f: with the preload the structure holds less than its own "
                        "weight in its worst orientation (held by contour %s); raise --torque-fraction "
-                       "or choose other planes" % (capacity.gravity_factor, capacity.worst_held_wire))
+                       "or choose other planes" % (max(0.0, capacity.gravity_factor), capacity.worst_held_wire))
     return reasons
 
 
