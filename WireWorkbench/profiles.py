@@ -99,6 +99,16 @@ def _load(kind, name):
     return data
 
 
+def profile_data(kind, name):
+    """The validated JSON object of a profile ("machines" or "materials"), e.g. to copy it."""
+    return _load(kind, name)
+
+
+def user_folder(kind):
+    """Where a user's own profiles of this kind go (the first folder of the search path)."""
+    return os.path.join(search_path()[0], kind)
+
+
 def load_material(name):
     data = _load("materials", name)
     if data["diameter_mm"] <= 0 or data["bending_stiffness_Nm2"] <= 0:

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from .bend_program import BendProgram, Step
+from .exporters.common import compensate, uncompensate
 
 LENGTH_ROUNDING_MM = 1e-6
 
@@ -32,13 +33,20 @@ def bend_program(rest, machine, material, name=""):
         steps.append(Step("feed", length=float(length)))
         if index < len(rest.rest_turns):
             angle = math.degrees(float(rest.rest_turns[index]))
-            if abs(angle) > machine.max_bend_deg + 1e-9:
-                raise WireWBError("%s: bend %d of %.1f deg exceeds machine '%s' limit %.1f deg"
-                                  % (name or "wire", index + 1, angle, machine.name, machine.max_bend_deg))
+            if abs(compensate(angle, machine)) > machine.max_bend_deg + 1e-9:
+                raise WireWBError("%s: bend %d of %.1f deg needs %.1f deg with springback, beyond machine "
+                                  "'%s' limit %.1f deg" % (name or "wire", index + 1, angle,
+                                                           compensate(angle, machine), machine.name,
+                                                           machine.max_bend_deg))
             steps.append(Step("bend", angle=angle))
     steps.append(Step("cut"))
     return BendProgram(steps=steps, material=material.name, diameter=material.diameter_mm,
                        machine=machine.name, name=name)
+
+
+def largest_wire_bend(machine):
+    """The largest angle (deg) the wire keeps after springback at the machine's largest bend."""
+    return uncompensate(machine.max_bend_deg, machine)
 
 
 def _bounds(*point_sets, margin):

@@ -29,6 +29,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..geometry.structure import Contour, Crossing, Structure
 from ..geometry.vectors import diagonal
+from ..fabrication.rest_templates import largest_wire_bend
 from ..units import mm_to_m
 from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape
 from .stability import stable_by_basis, stable_by_single_lp
@@ -195,7 +196,8 @@ def build_wires(structure, layering_result, material, machine, friction, window_
     start = time.perf_counter()
     window_model = contact.contact_model(structure, friction, window_mm)
     signs = _signs(layering_result)
-    max_bend = machine.max_bend_deg
+    limit = largest_wire_bend(machine)      # section 5.1: springback makes it smaller than the head's
+    max_bend = limit
     inactivated = []
     for _ in range(MAX_ANGLE_ROUNDS):
         problems = wire_problems(structure, window_model, signs, machine, friction, max_bend, spacing)
@@ -237,17 +239,16 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         timings["rest"] = timings.get("rest", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         worst = max(r.max_rest_angle_deg for r in rests.values())
-        if worst <= machine.max_bend_deg + 1e-9:
+        if worst <= limit + 1e-9:
             break
-        max_bend -= worst - machine.max_bend_deg + ANGLE_MARGIN_DEG
+        max_bend -= worst - limit + ANGLE_MARGIN_DEG
         if max_bend <= 2 * math.degrees(math.atan(friction)):
             raise WireWBError("rest angles reach %.1f deg, beyond the machine's %.1f deg, and lowering "
                               "alpha_max leaves no room for the contacts; lower --torque-fraction or "
-                              "use a machine that bends further" % (worst, machine.max_bend_deg))
+                              "use a machine that bends further" % (worst, limit))
     else:
         raise WireWBError("rest angles still reach %.1f deg after %d rounds with a lower alpha_max "
-                          "(machine: %.1f deg); lower --torque-fraction" % (worst, MAX_ANGLE_ROUNDS,
-                                                                           machine.max_bend_deg))
+                          "(machine: %.1f deg); lower --torque-fraction" % (worst, MAX_ANGLE_ROUNDS, limit))
     matrix = model.matrix(target_signs, realized=False)
     capacity = load_capacity.capacity(matrix, force.coefficients, problem.crossing_of_column,
                                       problem.normals, problem.wire_of_crossing, targets, material,
