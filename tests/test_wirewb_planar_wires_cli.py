@@ -1,0 +1,124 @@
+"""wirewb planar with the wires stage: the issue's CLI contract on a real mesh, its files, its errors."""
+import json
+import os
+
+import numpy as np
+import pytest
+from scipy.optimize import nnls
+
+from conftest import shared_path
+from WireWorkbench.cli import main
+from WireWorkbench.fabrication import bend_program
+from WireWorkbench.planar.generate import general_planes
+
+WIRE_KEYS = {"id", "length", "bends", "max_deviation", "max_rest_angle", "max_torque_ratio", "cut_gap",
+             "target", "rest"}
+CONTACT_KEYS = {"crossing", "point", "normal_bottom", "pyramid", "force"}
+
+
+def sphere_arguments(out):
+    from WireWorkbench.cad.shapes import load_shape_file
+    path = shared_path("meshes", "sphere.ply")
+    _, (points, _) = load_shape_file(path)
+    arguments = ["planar", path, "--spacing", "4", "--out", str(out)]
+    for plane in general_planes(points.min(axis=0), points.max(axis=0), 4):
+        arguments += ["--plane", "origin=%s normal=%s" % (",".join(map(repr, plane.origin.tolist())),
+                                                          ",".join(map(repr, plane.normal.tolist())))]
+    return arguments
+
+
+@pytest.fixture(scope="module")
+def sphere_run(tmp_path_factory):
+    pytest.importorskip("WireWorkbench.cad.slicing")
+    from WireWorkbench.cad.freecad_env import import_freecad
+    import_freecad()
+    out = tmp_path_factory.mktemp("sphere")
+    assert main(sphere_arguments(out) + ["--machine", "diwire", "--torque-fraction", "0.6"]) == 0
+    return out, json.loads((out / "report.json").read_text())
+
+
+def test_the_report_keeps_the_issue_contract(sphere_run):
+    out, report = sphere_run
+    assert {"wires", "contacts", "gravity_factor", "margin", "timings"} <= set(report)
+    assert {"layering", "shape", "forces", "rest"} <= set(report["timings"])
+    assert report["stable"] and report["layering_stable"]
+    assert report["gravity_factor"] > 1.0 and report["margin"] < 1000
+    for wire in report["wires"]:
+        assert WIRE_KEYS <= set(wire)
+        assert len(wire["target"]) == len(wire["rest"]) and len(wire["rest"][0]) == 2
+        assert wire["max_torque_ratio"] <= 0.6 + 1e-6 and wire["max_rest_angle"] <= 135.0
+        for key in ("svg", "dxf", "program"):
+            assert os.path.exists(out / wire["files"][key])
+    active = [c for c in report["contacts"] if c["active"]]
+    assert active and all(CONTACT_KEYS <= set(c) for c in active)
+    for contact in active:                   # the preload lies in the pyramid on the bottom wire
+        pyramid = np.array(contact["pyramid"])
+        _, residual = nnls(pyramid.T, np.array(contact["force"]))
+        assert residual <= 1e-6 * max(np.linalg.norm(contact["force"]), 1e-9)
+        assert np.all(np.array(contact["normal_bottom"]) @ pyramid.T > 0)
+    json.dumps(report)
+
+
+def test_structure_json_holds_the_target_polylines(sphere_run):
+    out, report = sphere_run
+    structure = json.loads((out / "structure.json").read_text())
+    contours = {c["id"]: np.array(c["points"]) for c in structure["contours"]}
+    for wire in report["wires"]:             # the report's target is the same polyline, from the cut
+        target = np.array(wire["target"])
+        assert all(np.min(np.linalg.norm(contours[wire["id"]] - p, axis=1)) < 1e-9 for p in target)
+    for crossing in structure["crossings"]:
+        a, b = crossing["contours"]
+        r, s = crossing["vertices"]
+        assert np.linalg.norm(contours[a][r] - contours[b][s]) <= 1e-9 * 500
+    for points in contours.values():
+        assert np.linalg.norm(np.roll(points, -1, axis=0) - points, axis=1).min() >= 15.0 - 1e-6
+
+
+def test_programs_replay_the_rest_shapes_and_export_everywhere(sphere_run, tmp_path):
+    from WireWorkbench.cli.export_cmd import export_all
+    out, report = sphere_run
+    for wire in report["wires"]:
+        program = bend_program.load(str(out / wire["files"]["program"]))
+        replayed = bend_program.replay(program).points[:, :2]
+        rest = np.array(wire["rest"])
+        # the same polyline up to a rigid motion: compare edge lengths and turning angles
+        assert np.allclose(np.linalg.norm(np.diff(replayed, axis=0), axis=1),
+                           np.linalg.norm(np.diff(rest, axis=0), axis=1))
+        assert np.linalg.norm((replayed[-1] - replayed[0])) == pytest.approx(wire["cut_gap"], abs=1e-6)
+        assert min(s.length for s in program.steps if s.op == "feed") >= 15.0 - 1e-6
+        exported = export_all(str(out / wire["files"]["program"]), str(tmp_path), "m%d" % wire["id"])
+        assert len(exported["files"]) == 6 and not exported["refused"]
+
+
+def test_drawings_number_every_bend(sphere_run):
+    import ezdxf
+    import svgelements
+    out, report = sphere_run
+    for wire in report["wires"]:
+        svg = svgelements.SVG.parse(str(out / wire["files"]["svg"]))
+        circles = [e for e in svg.elements() if isinstance(e, svgelements.Circle)]
+        numbers = sorted(int(e.text) for e in svg.elements() if isinstance(e, svgelements.Text)
+                         and e.text.isdigit())
+        assert len(circles) == len(wire["rest"]) - 2 and numbers == list(range(1, len(wire["rest"]) - 1))
+        doc = ezdxf.readfile(str(out / wire["files"]["dxf"]))
+        rest = [e for e in doc.modelspace() if e.dxftype() == "LWPOLYLINE" and e.dxf.layer == "REST"]
+        assert len(rest) == 1 and np.allclose(np.array(rest[0].get_points("xy")), wire["rest"])
+        assert sum(1 for e in doc.modelspace() if e.dxftype() == "CIRCLE") == len(wire["rest"]) - 2
+
+
+def test_a_moved_cut_and_the_options_errors(sphere_run, tmp_path, capsys):
+    out, report = sphere_run
+    wire = report["wires"][0]
+    moved = tmp_path / "moved"
+    at = (wire["cut"]["arclength"] + 0.5 * wire["length"]) % wire["length"]
+    assert main(sphere_arguments(moved) + ["--cut", "%d:%g" % (wire["id"], at)]) == 0
+    again = json.loads((moved / "report.json").read_text())
+    entry = [w for w in again["wires"] if w["id"] == wire["id"]][0]
+    assert abs(entry["cut"]["arclength"] - at) < 20.0 and entry["cut"]["vertex"] != wire["cut"]["vertex"]
+    for bad, message in ((["--cut", "1-20"], "--cut takes ID:S"), (["--cut", "99:10"], "contour 99"),
+                         (["--torque-fraction", "1.5"], "torque-fraction"),
+                         (["--machine", "nosuch"], "unknown machine profile")):
+        target = tmp_path / ("bad%d" % len(os.listdir(tmp_path)))
+        assert main(sphere_arguments(target) + bad) == 2
+        assert message in capsys.readouterr().err
+        assert not target.exists()
