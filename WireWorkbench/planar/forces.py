@@ -25,7 +25,8 @@
 - M a = 0 is imposed on an orthonormal basis of M's row space (the rows of
   M are dependent: the forces of all wires add up to zero).
 
-Solved with nlopt's SLSQP and analytic gradients.  t_max = fraction x the
+Solved with nlopt's SLSQP and analytic gradients; then, among the preloads within
+1 % of that optimum, the one whose weakest crossing presses hardest (``_spread``).  t_max = fraction x the
 material's plastic limit (Table 1's maximum torque; the paper's 30 %, 60 %,
 100 %).
 """
@@ -40,6 +41,7 @@ from ..units import mm_to_m
 from .stability import equilibrated
 
 DEFAULT_TORQUE_FRACTION = 0.6
+SPREAD_TOLERANCE = 0.01     # the preload may give up this share of G for its weakest crossing
 
 
 @dataclass
@@ -85,14 +87,23 @@ def torque_operator(problem, wire):
     return operator
 
 
+def normal_rows(matrix, crossing_of_column, normals, wire_of_crossing):
+    """(C, n): each crossing's normal force |f_k . n_k| per coefficient (crossings sorted).
+    Every pyramid vector of a crossing points to the same side of t: a fixed sign."""
+    crossings = sorted(normals)
+    rows = np.zeros((len(crossings), matrix.shape[1]))
+    for row, crossing in enumerate(crossings):
+        columns = crossing_of_column == crossing
+        wire = wire_of_crossing[crossing][0]
+        along = normals[crossing] @ matrix[6 * wire:6 * wire + 3][:, columns]
+        rows[row, columns] = np.sign(along.sum()) * along
+    return rows
+
+
 def stability_vector(problem):
     """c with G_stb = c . a (eq. (7)), both wires of each crossing counted."""
-    vector = np.zeros(problem.matrix.shape[1])
-    for crossing, (wire_a, _) in problem.wire_of_crossing.items():
-        columns = problem.crossing_of_column == crossing
-        along = problem.normals[crossing] @ force_rows(problem, wire_a)[:, columns]
-        vector[columns] = 2.0 * np.sign(along.sum()) * along
-    return vector
+    return 2.0 * normal_rows(problem.matrix, problem.crossing_of_column, problem.normals,
+                             problem.wire_of_crossing).sum(axis=0)
 
 
 def _newton_rows(problem):
@@ -172,6 +183,7 @@ def optimize_forces(problem, max_evaluations=500):
     except nlopt.RoundoffLimited:
         a, status = start, "roundoff limited"
     a = np.clip(a, 0.0, None)
+    a = _spread(problem, a, objective, torque_constraint, equilibrium, rank, len(torque), max_evaluations)
     # remove what SLSQP leaves of M a (within its tolerance) by projecting on the null space
     a = _project_feasible(a, equality, vt[rank:])
     moments = torque @ a if len(torque) else np.zeros((0, 3))
@@ -189,6 +201,66 @@ def optimize_forces(problem, max_evaluations=500):
         forces[crossing] = force_rows(problem, wire_a)[:, columns] @ a[columns]
     return ForceResult(a, forces, maxima, float(stability @ a), float(a @ gram @ a), status,
                        opt.get_numevals())
+
+
+def _spread(problem, optimum, objective, torque_constraint, equilibrium, rank, torque_rows, max_evaluations):
+    """Among the preloads within SPREAD_TOLERANCE of eq. (6)'s optimum, the one whose weakest
+    crossing presses hardest.  G_stb is linear, so its optimum is rarely unique, and which
+    crossings share the preload decides what load the structure holds (load_capacity.py)."""
+    n = len(optimum)
+    rows = normal_rows(problem.matrix, problem.crossing_of_column, problem.normals, problem.wire_of_crossing)
+    best = -objective(optimum, np.zeros(0))
+    if best <= 0:
+        return optimum
+    f_ref = problem.t_max / problem.size_m
+    opt = nlopt.opt(nlopt.LD_SLSQP, n + 1)
+
+    def weakest(z, grad):
+        if grad.size:
+            grad[:] = 0.0
+            grad[-1] = -1.0
+        return -z[-1] / f_ref
+
+    def pressing(result, z, grad):
+        result[:] = (z[-1] - rows @ z[:-1]) / f_ref
+        if grad.size:
+            grad[:, :-1] = -rows / f_ref
+            grad[:, -1] = 1.0 / f_ref
+
+    def near_optimum(z, grad):
+        gradient = np.zeros(n)
+        value = objective(z[:-1], gradient)
+        if grad.size:
+            grad[:-1] = gradient
+            grad[-1] = 0.0
+        return value + (1.0 - SPREAD_TOLERANCE) * best
+
+    def lifted(function, count):
+        def wrapped(result, z, grad):
+            inner = np.zeros((count, n)) if grad.size else np.zeros((0, 0))
+            function(result, z[:-1], inner)
+            if grad.size:
+                grad[:, :-1] = inner
+                grad[:, -1] = 0.0
+        return wrapped
+
+    opt.set_min_objective(weakest)
+    opt.set_lower_bounds(np.zeros(n + 1))
+    opt.set_upper_bounds(np.full(n + 1, 1e3 * f_ref))
+    opt.add_inequality_mconstraint(pressing, [1e-9] * len(rows))
+    opt.add_inequality_constraint(near_optimum, 1e-9)
+    if torque_rows:
+        opt.add_inequality_mconstraint(lifted(torque_constraint, torque_rows), [1e-9] * torque_rows)
+    if rank:
+        opt.add_equality_mconstraint(lifted(equilibrium, rank), [1e-10] * rank)
+    opt.set_ftol_rel(1e-8)
+    opt.set_maxeval(max_evaluations)
+    start = np.append(optimum, max(float((rows @ optimum).min()), 0.0))
+    try:
+        z = opt.optimize(start)
+    except (nlopt.RoundoffLimited, RuntimeError, ValueError):
+        return optimum
+    return np.clip(z[:-1], 0.0, None) if z[-1] >= start[-1] else optimum
 
 
 def _project_feasible(a, equality, null_basis):

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
+from .forces import normal_rows
 from .stability import _row_scale, gravity_load, load_basis, stable_under_load
 
 MARGIN_LIMIT = 1000.0          # sum(a) / |l| beyond this: a free motion in practice
@@ -67,18 +68,6 @@ def rigid_margin(matrix, wire_count, size_m):
             return float("inf"), lps
         worst = max(worst, answer.total / magnitude)
     return worst, lps
-
-
-def normal_rows(matrix, crossing_of_column, normals, wire_of_crossing):
-    """(C, n): the normal force (along t, as the preload pushes) of each crossing per coefficient."""
-    crossings = sorted(normals)
-    rows = np.zeros((len(crossings), matrix.shape[1]))
-    for row, crossing in enumerate(crossings):
-        columns = crossing_of_column == crossing
-        wire = wire_of_crossing[crossing][0]
-        along = normals[crossing] @ matrix[6 * wire:6 * wire + 3][:, columns]
-        rows[row, columns] = np.sign(along.sum()) * along
-    return rows
 
 
 def gravity_factor(matrix, preload, caps_rows, weights, held_wires, directions):

@@ -14,7 +14,8 @@
   so that every point keeps target points inside its kernel when the
   constraints pull it a few millimetres away).
 - E_r (5): sum_i |u_i - (u_{i-1} + u_{i+1}) / 2|^2 of the displacements u
-  from the initial guess (the paper's Laplacian, squared so it is a norm).
+  from the initial guess (the paper's Laplacian, squared so it is a norm),
+  taken at the free points (u = 0 at the fixed crossing points).
 - c_f: every edge at least l_min, every bend (turning angle) at most alpha_max
   (written cos(theta) >= cos(alpha_max), the same set, smooth).
 - c_c: the points of active crossings are not variables (fixed exactly); each
@@ -23,7 +24,12 @@
   angle(p_{r+-1} - p_r, h*) + alpha(mu) <= alpha*/2 (as cosines, smooth).
   Null crossings are not fixed: the wires must not touch there.
 
-Solved with nlopt's SLSQP and analytic gradients (the paper: Knitro).
+Solved with nlopt's SLSQP and analytic gradients (the paper: Knitro).  With
+the crossing points fixed, energy and constraints split into the stretches
+between crossings except for the bend at a crossing point, which joins two
+stretches: each stretch is solved in turn with the others held, and a
+second sweep runs when a bend at a crossing is left violated.  The MLS
+kernel's neighbours come from a k-d tree (phi vanishes beyond h).
 
 When two active crossings are closer along the wire than 2 l_min, no free
 point fits between them and the shape cannot change there (the paper's
@@ -36,6 +42,7 @@ from dataclasses import dataclass, field
 
 import nlopt
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..errors import WireWBError
 from .contact import friction_widening
@@ -43,6 +50,7 @@ from .contact import friction_widening
 DEFAULT_SPACING_FACTOR = 1.25   # initial point spacing, in l_min
 CONSTRAINT_TOLERANCE = 1e-9
 LENGTH_SLACK_MM = 1e-7          # edges are asked for l_min + this, so l_min holds after rounding
+MAX_SWEEPS = 3                  # passes over the stretches (the bends at crossings couple them)
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
 
 
@@ -226,10 +234,11 @@ def target_normals(points2d, closed):
 class Energy:
     """E = E_d + w_r E_r of eqs (3) to (5) and its gradient, over all points p (m, 2)."""
 
-    def __init__(self, target, normals, initial, closed, support, regularization):
+    def __init__(self, target, normals, initial, closed, support, regularization, fixed=None):
         self.target, self.normals = target, normals
         self.initial, self.closed = initial, closed
-        self.h2 = support ** 2
+        self.support, self.h2 = support, support ** 2
+        self.tree = cKDTree(target)
         self.regularization = regularization
         m = len(initial)
         self.edges = np.array([(i, (i + 1) % m) for i in range(m if closed else m - 1)])
@@ -240,36 +249,55 @@ class Energy:
                     laplacian[i, j % m] -= 0.5
         if not closed:             # the ends have one neighbour: no Laplacian there
             laplacian[[0, m - 1]] = 0.0
+        if fixed is not None:      # nor at the fixed crossing points: the stretches stay apart
+            laplacian[np.asarray(fixed, dtype=bool)] = 0.0
         self.laplacian_gram = laplacian.T @ laplacian
         self.laplacian = laplacian
 
     def distances(self, points):
-        """D_i and dD_i/dp_i: the MLS squared distance of each point (eq. (4) without w_i)."""
-        relative = points[:, None, :] - self.target[None, :, :]          # (m, K, 2)
-        q = 1.0 - np.einsum("mkd,mkd->mk", relative, relative) / self.h2
-        inside = q > 0
-        q = np.where(inside, q, 0.0)
+        """D_i and dD_i/dp_i: the MLS squared distance of each point (eq. (4) without w_i).
+
+        Only target points within h count (phi vanishes beyond), found with a k-d tree."""
+        neighbours = self.tree.query_ball_point(points, self.support)
+        counts = np.array([len(n) for n in neighbours])
+        rows = np.repeat(np.arange(len(points)), counts)
+        cols = np.fromiter((k for n in neighbours for k in n), dtype=int, count=int(counts.sum()))
+        relative = points[rows] - self.target[cols]
+        q = np.clip(1.0 - np.einsum("pd,pd->p", relative, relative) / self.h2, 0.0, None)
         phi = q ** 4
-        dphi = np.where(inside, 4.0 * q ** 3, 0.0)[..., None] * (-2.0 * relative / self.h2)
-        d = np.einsum("mkd,kd->mk", relative, self.normals)
-        total = phi.sum(axis=1) + 1e-300
-        value = (d ** 2 * phi).sum(axis=1) / total
-        grad_numerator = (2.0 * (d * phi)[..., None] * self.normals[None]).sum(axis=1) + \
-            ((d ** 2)[..., None] * dphi).sum(axis=1)
-        grad = (grad_numerator - value[:, None] * dphi.sum(axis=1)) / total[:, None]
+        dphi = (4.0 * q ** 3)[:, None] * (-2.0 * relative / self.h2)
+        d = np.einsum("pd,pd->p", relative, self.normals[cols])
+        m = len(points)
+        total = np.bincount(rows, phi, m) + 1e-300
+        value = np.bincount(rows, d ** 2 * phi, m) / total
+        numerator = 2.0 * (d * phi)[:, None] * self.normals[cols] + (d ** 2)[:, None] * dphi
+        grad = np.zeros((m, 2))
+        for axis in range(2):
+            grad[:, axis] = (np.bincount(rows, numerator[:, axis], m)
+                             - value * np.bincount(rows, dphi[:, axis], m)) / total
         return value, grad
 
-    def __call__(self, points):
-        """(E_d, E_r, dE/dp (m, 2))."""
-        value, grad_value = self.distances(points)
-        a, b = self.edges[:, 0], self.edges[:, 1]
+    def __call__(self, points, group=None):
+        """(E_d, E_r, dE/dp (m, 2)); with `group` (indices), E_d is its part that depends on
+        those points (the rest is constant while only they move) and the gradient is exact there."""
+        edges = self.edges
+        if group is None:
+            value, grad_value = self.distances(points)
+        else:
+            inside = np.zeros(len(points), dtype=bool)
+            inside[group] = True
+            edges = edges[inside[edges[:, 0]] | inside[edges[:, 1]]]
+            near = np.unique(edges)
+            value, grad_value = np.zeros(len(points)), np.zeros((len(points), 2))
+            value[near], grad_value[near] = self.distances(points[near])
+        a, b = edges[:, 0], edges[:, 1]
         vectors = points[b] - points[a]
         lengths = np.linalg.norm(vectors, axis=1)
         units = vectors / np.maximum(lengths, 1e-300)[:, None]
         weights = np.zeros(len(points))
         np.add.at(weights, a, lengths)
         np.add.at(weights, b, lengths)
-        e_d = float(weights @ value)
+        e_d = float(lengths @ (value[a] + value[b]))
         grad = weights[:, None] * grad_value
         coefficient = (value[a] + value[b])[:, None]
         np.add.at(grad, b, coefficient * units)
@@ -396,48 +424,84 @@ def optimize(problem, max_evaluations=400):
     average = float(np.mean(np.linalg.norm(np.diff(np.vstack([initial, initial[:1]]) if problem.closed
                                                    else initial, axis=0), axis=1)))
     energy = Energy(target, target_normals(target, problem.closed), initial, problem.closed,
-                    2.0 * average, problem.regularization)
+                    2.0 * average, problem.regularization, fixed)
     constraints = Constraints(problem, vertex_of, problem.closed, m)
-    free = np.flatnonzero(~fixed)
     scale = 1.0 / max(energy(initial)[0] + 1.0, 1.0)   # keeps the objective near 1 for SLSQP
+    points = initial.copy()
+    statuses, evaluations = [], 0
+    for sweep in range(MAX_SWEEPS):
+        for group in _stretch_groups(fixed, problem.closed):
+            points, status, count = _solve_group(points, group, energy, constraints, problem.regularization,
+                                                 scale, max_evaluations)
+            statuses.append(status)
+            evaluations += count
+        if constraints(points)[0].max(initial=-np.inf) <= 1e-6:
+            break
+    status = max(set(statuses), key=statuses.count) if statuses else "no free point"
+    points2d = points
+    return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
+
+
+def _stretch_groups(fixed, closed):
+    """The free points between consecutive fixed ones (crossing points), one group each."""
+    m = len(fixed)
+    if not fixed.any():
+        return [np.arange(m)]
+    first = int(np.flatnonzero(fixed)[0])
+    order = np.roll(np.arange(m), -first) if closed else np.arange(m)
+    groups, current = [], []
+    for index in order:
+        if fixed[index]:
+            if current:
+                groups.append(np.array(current))
+            current = []
+        else:
+            current.append(index)
+    if current:
+        groups.append(np.array(current))
+    return groups
+
+
+def _solve_group(points, group, energy, constraints, regularization, scale, max_evaluations):
+    """SLSQP on one stretch's points, the others held: with the crossing points fixed and the
+    Laplacian taken at free points, E and the constraints split by stretch except for the bend
+    at a crossing point, which the next sweep sees with both sides updated."""
+    base = points.copy()
 
     def points_of(x):
-        points = initial.copy()
-        points[free] = x.reshape(-1, 2)
-        return points
+        current = base.copy()
+        current[group] = x.reshape(-1, 2)
+        return current
+
+    _, jacobian = constraints(base)
+    rows = np.flatnonzero(np.abs(jacobian[:, group, :]).reshape(len(jacobian), -1).max(axis=1) > 0)
 
     def objective(x, grad):
-        e_d, e_r, gradient = energy(points_of(x))
+        e_d, e_r, gradient = energy(points_of(x), group)
         if grad.size:
-            grad[:] = scale * gradient[free].ravel()
-        return scale * (e_d + problem.regularization * e_r)
+            grad[:] = scale * gradient[group].ravel()
+        return scale * (e_d + regularization * e_r)
 
     def constraint(result, x, grad):
-        values, jacobian = constraints(points_of(x))
-        result[:] = values
+        values, jac = constraints(points_of(x))
+        result[:] = values[rows]
         if grad.size:
-            grad[:] = jacobian[:, free, :].reshape(len(values), -1)
+            grad[:] = jac[rows][:, group, :].reshape(len(rows), -1)
 
-    if free.size:
-        opt = nlopt.opt(nlopt.LD_SLSQP, 2 * free.size)
-        opt.set_min_objective(objective)
-        opt.add_inequality_mconstraint(constraint, [CONSTRAINT_TOLERANCE] * constraints.count)
-        opt.set_xtol_abs(1e-5)      # mm
-        opt.set_ftol_rel(1e-9)
-        opt.set_maxeval(max_evaluations)
-        try:
-            x = opt.optimize(initial[free].ravel())
-            status = {nlopt.SUCCESS: "success", nlopt.FTOL_REACHED: "converged",
-                      nlopt.XTOL_REACHED: "converged", nlopt.MAXEVAL_REACHED: "evaluation limit"}.get(
-                opt.last_optimize_result(), "stopped (%d)" % opt.last_optimize_result())
-        except nlopt.RoundoffLimited:
-            x, status = opt.last_optimum_x() if hasattr(opt, "last_optimum_x") else initial[free].ravel(), \
-                "roundoff limited"
-        evaluations = opt.get_numevals()
-    else:
-        x, status, evaluations = np.zeros(0), "no free point", 0
-    points2d = points_of(np.asarray(x))
-    return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
+    opt = nlopt.opt(nlopt.LD_SLSQP, 2 * len(group))
+    opt.set_min_objective(objective)
+    opt.add_inequality_mconstraint(constraint, [CONSTRAINT_TOLERANCE] * len(rows))
+    opt.set_xtol_abs(1e-6)      # mm
+    opt.set_ftol_rel(1e-10)
+    opt.set_maxeval(max_evaluations)
+    try:
+        x = opt.optimize(base[group].ravel())
+        status = {nlopt.SUCCESS: "success", nlopt.FTOL_REACHED: "converged",
+                  nlopt.XTOL_REACHED: "converged", nlopt.MAXEVAL_REACHED: "evaluation limit"}.get(
+            opt.last_optimize_result(), "stopped (%d)" % opt.last_optimize_result())
+    except nlopt.RoundoffLimited:
+        x, status = base[group].ravel(), "roundoff limited"
+    return points_of(np.asarray(x)), status, opt.get_numevals()
 
 
 def _infeasible(problem, constraints, values, worst, points2d, vertex_of, status):
