@@ -122,3 +122,29 @@ def test_a_moved_cut_and_the_options_errors(sphere_run, tmp_path, capsys):
         assert main(sphere_arguments(target) + bad) == 2
         assert message in capsys.readouterr().err
         assert not target.exists()
+
+
+def test_the_shared_mesh_verdict_passes_the_independent_check(sphere_run):
+    from independent_contacts import contact_columns, holds_every_load
+    out, report = sphere_run
+    structure = json.loads((out / "structure.json").read_text())
+    contours = {c["id"]: c for c in structure["contours"]}
+    points = np.vstack([c["points"] for c in structure["contours"]])
+    centre = points.mean(axis=0)
+    top = {tuple(c["contours"]): c["top"] for c in report["contacts"] if c["active"]}
+    for count in range(2, len(report["assembly_order"]) + 1):
+        chosen = report["assembly_order"][:count]
+        position = {cid: k for k, cid in enumerate(chosen)}
+        wires = [(np.array(contours[c]["points"]), contours[c]["closed"],
+                  np.array(contours[c]["plane"]["normal"])) for c in chosen]
+        crossings = []
+        for crossing in structure["crossings"]:
+            a, b = crossing["contours"]
+            if a in position and b in position:
+                outward = np.cross(wires[position[a]][2], wires[position[b]][2])
+                outward /= np.linalg.norm(outward)
+                point = np.array(crossing["point"])
+                outward = outward if (point - centre) @ outward >= 0 else -outward
+                crossings.append((position[a], crossing["vertices"][0], position[b], crossing["vertices"][1],
+                                  point, -outward if top[(a, b)] == b else outward))
+        assert holds_every_load(contact_columns(wires, crossings, 0.32), count, count == 2)

@@ -180,8 +180,8 @@ def optimize_forces(problem, max_evaluations=500):
     try:
         a = opt.optimize(start)
         status = "converged" if opt.last_optimize_result() > 0 else "stopped"
-    except nlopt.RoundoffLimited:
-        a, status = start, "roundoff limited"
+    except (nlopt.RoundoffLimited, RuntimeError) as exc:
+        a, status = start, "solver stopped (%s): no preload" % exc
     a = np.clip(a, 0.0, None)
     a = _spread(problem, a, objective, torque_constraint, equilibrium, rank, len(torque), max_evaluations)
     # remove what SLSQP leaves of M a (within its tolerance) by projecting on the null space

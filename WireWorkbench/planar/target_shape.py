@@ -499,8 +499,8 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
         status = {nlopt.SUCCESS: "success", nlopt.FTOL_REACHED: "converged",
                   nlopt.XTOL_REACHED: "converged", nlopt.MAXEVAL_REACHED: "evaluation limit"}.get(
             opt.last_optimize_result(), "stopped (%d)" % opt.last_optimize_result())
-    except nlopt.RoundoffLimited:
-        x, status = base[group].ravel(), "roundoff limited"
+    except (nlopt.RoundoffLimited, RuntimeError) as exc:   # nlopt's SLSQP gives up: keep the start
+        x, status = base[group].ravel(), "solver stopped (%s)" % exc
     return points_of(np.asarray(x)), status, opt.get_numevals()
 
 

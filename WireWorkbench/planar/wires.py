@@ -203,6 +203,9 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         problems = wire_problems(structure, window_model, signs, machine, friction, max_bend, spacing)
         inactivated += _inactivate_blocked(problems, signs, window_model)
         shapes = _target_shapes(problems, signs, inactivated, progress)
+        if not any(signs):
+            raise WireWBError("no crossing is left active, so the wires cannot hold each other: %s"
+                              % "; ".join(change["reason"] for change in inactivated[:3]))
         timings["shape"] = timings.get("shape", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         targets, index = target_structure(structure, shapes, signs)
