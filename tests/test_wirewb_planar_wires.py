@@ -165,3 +165,16 @@ def test_a_layering_without_order_is_refused():
     layered.assembly_order = [1, 2]
     with pytest.raises(WireWBError, match="torque-fraction"):
         wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 1.5)
+
+
+def test_rest_angles_past_the_machine_lower_alpha_max_and_solve_again(tmp_path, monkeypatch):
+    import dataclasses
+    structure = sphere_structure()
+    layered, mu, window = layering.solve_for_material(structure, STEEL)
+    stiff = dataclasses.replace(DIWIRE, name="diwire-60", max_bend_deg=60.0)   # rest angles reach ~69 deg
+    result = wires.build_wires(structure, layered, STEEL, stiff, mu, window, 0.6)
+    assert result.max_bend_deg < 60.0
+    assert max(r.max_rest_angle_deg for r in result.rests.values()) <= 60.0 + 1e-9
+    for shape in result.shapes.values():
+        from WireWorkbench.planar.target_shape import bend_angles
+        assert np.degrees(bend_angles(shape.points2d, shape.closed)[1]).max() <= result.max_bend_deg + 1e-6

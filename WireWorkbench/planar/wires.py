@@ -110,10 +110,12 @@ def _drop_crossing(problems, signs, crossing, reason, inactivated):
 def _target_shapes(problems, signs, inactivated, progress):
     """TargetShape per contour; a wire with no feasible shape has its most blocking crossing
     made inactive and every wire is solved again (the paper: try inactive crossings)."""
+    shapes = {}
     while True:
-        shapes = {}
         try:
             for done, (cid, problem) in enumerate(problems.items()):
+                if cid in shapes:
+                    continue
                 if progress and not progress(done / max(len(problems), 1), "target shape of contour %d" % cid):
                     raise WireWBError("cancelled")
                 shapes[cid] = target_shape.optimize(problem)
@@ -123,6 +125,9 @@ def _target_shapes(problems, signs, inactivated, progress):
                 raise
             _drop_crossing(problems, signs, exc.crossing, "%s: made crossing %d inactive"
                            % (exc, exc.crossing), inactivated)
+            for cid, problem in problems.items():     # only the wires through it change
+                if any(spec.index == exc.crossing for spec in problem.crossings):
+                    shapes.pop(cid, None)
 
 
 def target_structure(structure, shapes, signs):
