@@ -159,6 +159,17 @@ class SolveLayering(TaskPanelCommand):
         return LayeringTaskPanel(chosen)
 
 
+class MakeWires(SolveLayering):
+    NAME = "WireWB_MakeWires"
+    MENU = "Make wires"
+    TIP = ("Target shapes, preload and rest shapes of the layered wires (Miguel 4.3, 4.4): "
+           "what the bender makes and whether it holds")
+
+    def panel(self, chosen):
+        from .wires_panel import WiresTaskPanel
+        return WiresTaskPanel(chosen)
+
+
 class SendToMachine(TaskPanelCommand):
     NAME = "WireWB_SendToMachine"
     MENU = "Send to machine"
@@ -174,7 +185,7 @@ class SendToMachine(TaskPanelCommand):
         return SendTaskPanel(chosen)
 
 
-COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, FitForBending, ExportMachineProgram,
+COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, MakeWires, FitForBending, ExportMachineProgram,
             SendToMachine]
 
 

@@ -137,3 +137,32 @@ def color_crossings_by_top(assembly, crossings):
         on_top = top is not None and top.Name in step_of
         crossing.ViewObject.PointColor = step_color(*step_of[top.Name]) if on_top else (0.6, 0.6, 0.6)
         crossing.ViewObject.PointSize = 12.0 if top is not None else 7.0
+
+
+class ViewProviderWires(BaseViewProvider):
+    ICON = "WireWB_MakeWires"
+
+    def claimChildren(self):
+        return list(self.Object.Group)
+
+
+class ViewProviderTargetShape(BaseViewProvider):
+    """The target shape in the contour's colour; its active constraints as large red points."""
+    ICON = "WireWB_MakeWires"
+
+    def setup(self, vobj):
+        contour = vobj.Object.Contour
+        vobj.LineColor = contour.ViewObject.LineColor if contour is not None and contour.ViewObject else PALETTE[0]
+        vobj.LineWidth = 4.0
+        vobj.PointColor = (0.9, 0.0, 0.0)
+        vobj.PointSize = 9.0
+
+
+class ViewProviderRestShape(BaseViewProvider):
+    """The rest shape, thin and grey: what the bender makes before assembly."""
+    ICON = "WireWB_MakeWires"
+
+    def setup(self, vobj):
+        vobj.LineColor = (0.45, 0.45, 0.45)
+        vobj.LineWidth = 2.0
+        vobj.PointSize = 1.0

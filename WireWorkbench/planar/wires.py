@@ -98,6 +98,11 @@ def _inactivate_blocked(problems, signs, window_model):
                           target_shape.scale_to_free([(a, b, length)], problem.min_edge)), changes)
 
 
+def _report(progress, fraction, message):
+    if progress is not None and not progress(fraction, message):
+        raise WireWBError("making the wires was cancelled; nothing was changed")
+
+
 def _drop_crossing(problems, signs, crossing, reason, inactivated):
     signs[crossing] = 0
     inactivated.append({"crossing": int(crossing), "reason": reason})
@@ -116,8 +121,7 @@ def _target_shapes(problems, signs, inactivated, progress):
             for done, (cid, problem) in enumerate(problems.items()):
                 if cid in shapes:
                     continue
-                if progress and not progress(done / max(len(problems), 1), "target shape of contour %d" % cid):
-                    raise WireWBError("cancelled")
+                _report(progress, 0.8 * done / max(len(problems), 1), "target shape of contour %d" % cid)
                 shapes[cid] = target_shape.optimize(problem)
             return shapes
         except target_shape.InfeasibleShape as exc:
@@ -232,9 +236,11 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         t_max = torque_fraction * material.max_torque_Nm
         problem = forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
                                          order, t_max, size)
+        _report(progress, 0.85, "preload of the contacts")
         force = forces_of.optimize_forces(problem)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
+        _report(progress, 0.9, "rest shapes")
         rests, forward = {}, {}
         for cid in model.contour_ids:
             shape, (cut, _, _, vertices) = shapes[cid], walks[cid]
@@ -257,6 +263,7 @@ def build_wires(structure, layering_result, material, machine, friction, window_
     else:
         raise WireWBError("rest angles still reach %.1f deg after %d rounds with a lower alpha_max "
                           "(machine: %.1f deg); lower --torque-fraction" % (worst, MAX_ANGLE_ROUNDS, limit))
+    _report(progress, 0.95, "gravity factor and margin")
     matrix = model.matrix(target_signs, realized=False)
     capacity = load_capacity.capacity(matrix, force.coefficients, problem.crossing_of_column,
                                       problem.normals, problem.wire_of_crossing, targets, material,

@@ -1,0 +1,69 @@
+"""Task panel of "Make wires": machine and torque fraction; target shapes, preload, rest shapes.
+
+The work runs with a progress bar; Stop (or Cancel) interrupts it between two
+wires and keeps the document as it was.  OK commits the result as one
+undoable step.  The cut of each closed wire is the CutArcLength property of
+its rest shape: edit it and make the wires again.
+"""
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtGui
+
+from ..errors import WireWBError
+from ..planar.forces import DEFAULT_TORQUE_FRACTION
+from ..profiles import list_profiles
+from .commands import report_error
+from .layering_panel import LayeringTaskPanel
+from .widgets import combo
+
+PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Wires"
+
+
+class WiresTaskPanel(LayeringTaskPanel):
+    """The layering panel's progress, Stop and Cancel, with the wires' own options."""
+
+    def __init__(self, structure_group):
+        self.structure = structure_group
+        self.params = App.ParamGet(PARAMETERS)
+        self.cancel_requested = False
+        self.running = False
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle("Make wires")
+        layout = QtGui.QFormLayout(self.form)
+        self.machine = combo(list_profiles("machines"), self.params.GetString("Machine", "diwire"))
+        self.fraction = QtGui.QDoubleSpinBox()
+        self.fraction.setRange(0.05, 1.0)
+        self.fraction.setSingleStep(0.05)
+        self.fraction.setValue(self.params.GetFloat("TorqueFraction", DEFAULT_TORQUE_FRACTION))
+        self.progress = QtGui.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.status = QtGui.QLabel("target shapes, preload and rest shapes of the layered wires")
+        stop = QtGui.QPushButton("Stop")
+        stop.clicked.connect(self.request_cancel)
+        layout.addRow("Machine", self.machine)
+        layout.addRow("Torque (share of the plastic limit)", self.fraction)
+        layout.addRow(self.progress)
+        layout.addRow(self.status, stop)
+
+    def accept(self):
+        if self.running:
+            return False
+        from ..features.operations import in_transaction
+        from ..features.wire_shapes import make_wires_in_document
+        machine, fraction = self.machine.currentText(), self.fraction.value()
+        self.params.SetString("Machine", machine)
+        self.params.SetFloat("TorqueFraction", fraction)
+        self.cancel_requested, self.running = False, True
+        try:
+            wires = in_transaction(self.structure.Document, "Make wires",
+                                   lambda doc: make_wires_in_document(self.structure, machine, fraction,
+                                                                      self.report_progress))
+        except WireWBError as exc:
+            report_error("Make wires", str(exc))
+            return False
+        finally:
+            self.running = False
+        for line in wires.Report:
+            App.Console.PrintMessage("WireWorkbench: %s\n" % line)
+        Gui.Control.closeDialog()
+        return True

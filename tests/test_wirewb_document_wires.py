@@ -1,0 +1,67 @@
+"""Make wires in a document: target and rest shapes under each wire, constraint marks, the cut
+as a property, undo, and failures that leave the document as it was."""
+import pytest
+
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.geometry.planes import parse_plane
+
+PLANES = ["z=40", "x=0", "y=0", "origin=25,0,40 normal=1,0,0.4"]
+
+
+def _layered(doc, mesh):
+    from WireWorkbench.features import operations
+    plane_objs = [operations.add_slice_plane(mesh, parse_plane(t)) for t in PLANES]
+    structure = operations.extract_contours(plane_objs, 4.0)[1]
+    operations.in_transaction(doc, "Solve layering and assembly",
+                              lambda d: operations.solve_layering_in_document(structure, "steel-3mm"))
+    return structure
+
+
+def test_wires_appear_under_the_structure_with_their_constraints_and_cut(document):
+    from WireWorkbench.features.operations import in_transaction
+    from WireWorkbench.features.wire_shapes import make_wires_in_document
+    doc, mesh = document
+    structure = _layered(doc, mesh)
+    count = len(doc.Objects)
+    wires = in_transaction(doc, "Make wires", lambda d: make_wires_in_document(structure, "diwire", 0.6))
+    assert doc.UndoNames[0] == "Make wires"
+    kinds = sorted((o.Kind, o.Contour.Label) for o in wires.Group)
+    assert kinds == sorted((k, c.Label) for k in ("Rest", "Target") for c in structure.Contours)
+    # the 100 mm example is too small for 15 mm feeds: made, and said not to hold, with reasons
+    assert not wires.Stable and wires.Report[0].startswith("the wires do NOT hold")
+    assert any(line.startswith("note: ") for line in wires.Report)
+    assert any("must not touch here" in line for line in wires.Report)
+    targets = [o for o in wires.Group if o.Kind == "Target"]
+    assert all(o.Shape.isValid() and o.Shape.Length > 100 for o in wires.Group)
+    assert any(o.Marks for o in targets) and all(len(o.Marks) == len(o.Shape.Vertexes) - len(o.Points)
+                                                 for o in targets if o.Marks)
+    rest = [o for o in wires.Group if o.Kind == "Rest"][0]
+    old_cut, contour = rest.CutArcLength, rest.Contour
+    assert old_cut >= 0
+    rest.CutArcLength = old_cut + 60.0               # the user moves the cut and makes the wires again
+    again = in_transaction(doc, "Make wires", lambda d: make_wires_in_document(structure, "diwire", 0.6))
+    moved = [o for o in again.Group if o.Kind == "Rest" and o.Contour == contour][0]
+    assert abs(moved.CutArcLength - (old_cut + 60.0)) < 20.0 and moved.CutArcLength != old_cut
+    doc.undo()
+    doc.undo()
+    assert len(doc.Objects) == count
+
+
+def test_make_wires_needs_a_layering_and_a_known_machine(document):
+    from WireWorkbench.features import operations
+    from WireWorkbench.features.wire_shapes import make_wires_in_document
+    doc, mesh = document
+    plane_objs = [operations.add_slice_plane(mesh, parse_plane(t)) for t in PLANES]
+    structure = operations.extract_contours(plane_objs, 4.0)[1]
+    names = [o.Name for o in doc.Objects]
+    with pytest.raises(WireWBError, match="solve the layering first"):
+        operations.in_transaction(doc, "Make wires", lambda d: make_wires_in_document(structure, "diwire", 0.6))
+    operations.in_transaction(doc, "Solve layering and assembly",
+                              lambda d: operations.solve_layering_in_document(structure, "steel-3mm"))
+    names = [o.Name for o in doc.Objects]
+    with pytest.raises(WireWBError, match="unknown machine profile"):
+        operations.in_transaction(doc, "Make wires", lambda d: make_wires_in_document(structure, "nosuch", 0.6))
+    with pytest.raises(WireWBError, match="cancelled"):
+        operations.in_transaction(doc, "Make wires", lambda d: make_wires_in_document(
+            structure, "diwire", 0.6, progress=lambda fraction, message: False))
+    assert [o.Name for o in doc.Objects] == names
