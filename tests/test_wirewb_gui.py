@@ -35,6 +35,12 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert len(result["tops"]) == 10 and sum(t is not None for t in result["tops"]) >= 6
     assert result["undo_after_layering"] == "Solve layering and assembly"
     assert_not_blank(tmp_path / "layering.png")
+    # Make wires through its task panel: target and rest shape per wire, constraints marked, undo
+    assert result["wires_panel_ok"] and result["wires"]["kinds"] == ["Rest"] * 4 + ["Target"] * 4
+    assert result["wires"]["marks"] > 0 and result["wires"]["report"][0].startswith("the wires")
+    assert result["wires"]["red_points"] == result["wires"]["marks"]     # active constraints in red
+    assert result["undo_after_wires"] == "Make wires" and result["wires_after_undo"]
+    assert_not_blank(tmp_path / "wires.png", least=0.005)
     # Fit for bending through its task panel (OK pressed): a contour and a drawn wire
     assert result["fit_panel_ok"]
     (contour_label, *contour_counts), (stadium_label, *stadium_counts) = result["fitted"]

@@ -147,15 +147,33 @@ class ViewProviderWires(BaseViewProvider):
 
 
 class ViewProviderTargetShape(BaseViewProvider):
-    """The target shape in the contour's colour; its active constraints as large red points."""
+    """The target shape in the contour's colour, bend points dark, and the points where a
+    constraint is active (bends at alpha_max, contact angles at their bound) red."""
     ICON = "WireWB_MakeWires"
 
     def setup(self, vobj):
         contour = vobj.Object.Contour
         vobj.LineColor = contour.ViewObject.LineColor if contour is not None and contour.ViewObject else PALETTE[0]
         vobj.LineWidth = 4.0
-        vobj.PointColor = (0.9, 0.0, 0.0)
-        vobj.PointSize = 9.0
+        vobj.PointColor = (0.15, 0.15, 0.15)
+        vobj.PointSize = 8.0
+
+    def updateData(self, obj, prop):
+        if prop == "Shape":     # after Part's own redraw, as ViewProviderFittedWire
+            from PySide import QtCore
+            doc_name, name = obj.Document.Name, obj.Name
+            QtCore.QTimer.singleShot(0, lambda: self.color_marks(doc_name, name))
+
+    @staticmethod
+    def color_marks(doc_name, name):
+        import FreeCAD
+        doc = FreeCAD.listDocuments().get(doc_name)
+        obj = doc.getObject(name) if doc is not None else None
+        if obj is None or obj.Shape.isNull():
+            return
+        marks = len(obj.Marks)
+        bends = len(obj.Shape.Vertexes) - marks
+        obj.ViewObject.PointColorArray = [(0.15, 0.15, 0.15)] * bends + [(0.9, 0.0, 0.0)] * marks
 
 
 class ViewProviderRestShape(BaseViewProvider):

@@ -51,6 +51,37 @@ def layering_scenario(doc, result):
     view.saveImage(os.path.join(OUT, "layering.png"), 1000, 750, "White")
 
 
+def wires_scenario(doc, result):
+    """Make wires through its task panel: target and rest shapes under a Wires group."""
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.getObject("Structure"))
+    Gui.runCommand("WireWB_MakeWires")
+    QtGui.QApplication.processEvents()
+    result["wires_panel_ok"] = click_task_button("AcceptRole")
+    QtGui.QApplication.processEvents()
+    QtGui.QApplication.processEvents()      # the marks are coloured after Part's redraw
+    wires = doc.getObject("Wires")
+    result["wires"] = {"stable": wires.Stable, "report": list(wires.Report),
+                       "kinds": sorted(o.Kind for o in wires.Group),
+                       "marks": sum(len(o.Marks) for o in wires.Group),
+                       "red_points": sum(1 for o in wires.Group if o.Kind == "Target"
+                                         for c in o.ViewObject.PointColorArray if c[0] > 0.8 and c[1] < 0.1)
+                       } if wires else None
+    result["undo_after_wires"] = doc.UndoNames[0]
+    for obj in doc.Objects:        # the wires alone, as a user looks at them
+        if obj.ViewObject is not None and not (obj == wires or obj in (wires.Group if wires else [])):
+            obj.ViewObject.Visibility = False
+    view = Gui.activeDocument().activeView()
+    view.viewIsometric()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "wires.png"), 1000, 750, "White")
+    for obj in doc.Objects:
+        if obj.ViewObject is not None:
+            obj.ViewObject.Visibility = True
+    doc.undo()
+    result["wires_after_undo"] = doc.getObject("Wires") is None
+
+
 def fit_scenario(doc, result):
     """Fit for bending on a contour and a drawn wire, through the task panel."""
     import Part
@@ -190,6 +221,7 @@ def run():
         result["after_failed_command"] = len(doc.Objects) - objects_before
         doc.redo()   # the contours again
         layering_scenario(doc, result)
+        wires_scenario(doc, result)
         fit_scenario(doc, result)
         result["ok"] = True
     except Exception:
