@@ -265,10 +265,8 @@ class Energy:
         """D_i and dD_i/dp_i: the MLS squared distance of each point (eq. (4) without w_i).
 
         Only target points within h count (phi vanishes beyond), found with a k-d tree."""
-        neighbours = self.tree.query_ball_point(points, self.support)
-        counts = np.array([len(n) for n in neighbours])
-        rows = np.repeat(np.arange(len(points)), counts)
-        cols = np.fromiter((k for n in neighbours for k in n), dtype=int, count=int(counts.sum()))
+        pairs = cKDTree(points).sparse_distance_matrix(self.tree, self.support, output_type="ndarray")
+        rows, cols = pairs["i"].astype(int), pairs["j"].astype(int)
         relative = points[rows] - self.target[cols]
         q = np.clip(1.0 - np.einsum("pd,pd->p", relative, relative) / self.h2, 0.0, None)
         phi = q ** 4
