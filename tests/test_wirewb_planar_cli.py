@@ -85,7 +85,9 @@ def test_demo_stage_layers_the_built_in_example(tmp_path, freecad):
     demo_stage(str(tmp_path), results)
     report = json.loads((tmp_path / "planar" / "report.json").read_text())
     check_contract(report)
-    assert report["stable"] and results["planar"]["stable"]
+    assert report["layering_stable"] and results["planar"]["stable"]
+    # its wires, made for the 15 mm feeds of the diwire profile, do not hold at 100 mm: said why
+    assert not report["stable"] and report["holds"]["reasons"] and len(report["wires"]) == 4
     assert report["verification"]["all_stable"]
     assert sorted(report["assembly_order"]) == [1, 2, 3, 4] and len(report["crossings"]) == 10
     for name in ("structure.json", "design.FCStd"):
