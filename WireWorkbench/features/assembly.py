@@ -66,10 +66,15 @@ def _matching_decision(crossing_obj, decisions):
 
 
 def remove_assembly(doc, structure_group):
+    remove_result_groups(doc, structure_group, Assembly.TYPE)
+
+
+def remove_result_groups(doc, structure_group, type_name):
+    """Delete a solver's result groups of this structure (and what they hold) before a new run."""
     for obj in list(doc.Objects):
-        if is_type(obj, Assembly.TYPE) and obj.Structure == structure_group:
-            for step in list(obj.Group):
-                doc.removeObject(step.Name)
+        if is_type(obj, type_name) and obj.Structure == structure_group:
+            for item in list(obj.Group):
+                doc.removeObject(item.Name)
             doc.removeObject(obj.Name)
 
 

@@ -16,7 +16,7 @@ import Part
 
 from ..cad import convert
 from ..errors import WireWBError
-from .assembly import Assembly
+from .assembly import Assembly, remove_result_groups
 from .base import BaseProxy, add_property, attach_view_provider, is_type
 from .structure import Crossing, contours_by_id, structure_data
 
@@ -24,22 +24,22 @@ from .structure import Crossing, contours_by_id, structure_data
 class WireSet(BaseProxy):
     TYPE = "WireWB::Wires"
 
+    PROPERTIES = [  # (kind, name, tooltip, default)
+        ("App::PropertyBool", "Stable",
+         "Every step holds with the real pyramids, margin and gravity factor within bounds", False),
+        ("App::PropertyFloat", "GravityFactor",
+         "Largest multiple of its weight held under the preload, worst orientation", 0.0),
+        ("App::PropertyFloat", "Margin",
+         "Rigid test: how many times the load the contact forces must be (-1: infinite)", 0.0),
+        ("App::PropertyString", "Machine", "Machine profile", ""),
+        ("App::PropertyFloat", "TorqueFraction", "t_max as a fraction of the plastic limit", 0.6),
+        ("App::PropertyStringList", "Report", "Verdict, reasons, notes", []),
+    ]
+
     def ensure_properties(self, obj):
         add_property(obj, "App::PropertyLink", "Structure", "Wires", "The structure these wires make")
-        add_property(obj, "App::PropertyBool", "Stable", "Wires",
-                     "Every step holds with the real pyramids, margin and gravity factor within bounds",
-                     False, read_only=True)
-        add_property(obj, "App::PropertyFloat", "GravityFactor", "Wires",
-                     "Largest multiple of its weight held under the preload, worst orientation", 0.0,
-                     read_only=True)
-        add_property(obj, "App::PropertyFloat", "Margin", "Wires",
-                     "Rigid test: how many times the load the contact forces must be (-1: infinite)", 0.0,
-                     read_only=True)
-        add_property(obj, "App::PropertyString", "Machine", "Wires", "Machine profile", "", read_only=True)
-        add_property(obj, "App::PropertyFloat", "TorqueFraction", "Wires",
-                     "t_max as a fraction of the plastic limit", 0.6, read_only=True)
-        add_property(obj, "App::PropertyStringList", "Report", "Wires", "Verdict, reasons, notes", [],
-                     read_only=True)
+        for kind, name, tooltip, default in self.PROPERTIES:
+            add_property(obj, kind, name, "Wires", tooltip, default, read_only=True)
 
 
 class WireShape(BaseProxy):
@@ -97,14 +97,6 @@ def _layering_of_document(structure_group, data):
     return LayeringResult(True, order, decisions, data, [], {}, {}, {}), assemblies[0]
 
 
-def remove_wires(doc, structure_group):
-    for obj in list(doc.Objects):
-        if is_type(obj, WireSet.TYPE) and obj.Structure == structure_group:
-            for item in list(obj.Group):
-                doc.removeObject(item.Name)
-            doc.removeObject(obj.Name)
-
-
 def previous_cuts(doc, structure_group):
     """{ContourId: CutArcLength} the user set on the rest shapes of the last run."""
     cuts = {}
@@ -128,7 +120,7 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
     result = build_wires(data, layered, material, machine, float(assembly.Friction),
                          contact.default_window_mm(material), torque_fraction, cuts, progress=progress)
     keys = report_entries(result, layered, material)
-    remove_wires(doc, structure_group)
+    remove_result_groups(doc, structure_group, WireSet.TYPE)
     group = doc.addObject("App::DocumentObjectGroupPython", "Wires")
     WireSet(group)
     group.Structure = structure_group

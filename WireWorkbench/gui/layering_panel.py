@@ -19,13 +19,7 @@ PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Layering"
 
 class LayeringTaskPanel:
     def __init__(self, structure_group):
-        self.structure = structure_group
-        self.params = App.ParamGet(PARAMETERS)
-        self.cancel_requested = False
-        self.running = False
-        self.form = QtGui.QWidget()
-        self.form.setWindowTitle("Solve layering and assembly")
-        layout = QtGui.QFormLayout(self.form)
+        layout = self.start_form(structure_group, PARAMETERS, "Solve layering and assembly")
         self.material = combo(list_profiles("materials"), self.params.GetString("Material", "steel-3mm"))
         self.friction = QtGui.QDoubleSpinBox()
         self.friction.setRange(0.0, 2.0)
@@ -34,19 +28,33 @@ class LayeringTaskPanel:
         self.max_lps = QtGui.QSpinBox()
         self.max_lps.setRange(100, 10000000)
         self.max_lps.setValue(self.params.GetInt("MaxLPs", 20000))
-        self.progress = QtGui.QProgressBar()
-        self.progress.setRange(0, 1000)
-        self.status = QtGui.QLabel("%d contours, %d crossings" % (len(included_contours(structure_group)),
-                                                                 structure_group.CrossingCount))
-        stop = QtGui.QPushButton("Stop")
-        stop.clicked.connect(self.request_cancel)
         layout.addRow("Material", self.material)
         layout.addRow("Friction coefficient", self.friction)
         layout.addRow("LPs per bound level", self.max_lps)
-        layout.addRow(self.progress)
-        layout.addRow(self.status, stop)
+        self.add_progress(layout, "%d contours, %d crossings" % (len(included_contours(structure_group)),
+                                                               structure_group.CrossingCount))
         self.material.currentIndexChanged.connect(self.material_changed)
         self.material_changed()
+
+    def start_form(self, structure_group, parameters, title):
+        """The panel's state and an empty form; returns its layout."""
+        self.structure = structure_group
+        self.params = App.ParamGet(parameters)
+        self.cancel_requested = False
+        self.running = False
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle(title)
+        return QtGui.QFormLayout(self.form)
+
+    def add_progress(self, layout, text):
+        """Progress bar, status line and Stop button under the options."""
+        self.progress = QtGui.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.status = QtGui.QLabel(text)
+        stop = QtGui.QPushButton("Stop")
+        stop.clicked.connect(self.request_cancel)
+        layout.addRow(self.progress)
+        layout.addRow(self.status, stop)
 
     def material_changed(self, *_):
         self.friction.setValue(load_material(self.material.currentText()).friction)

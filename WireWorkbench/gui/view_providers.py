@@ -29,6 +29,21 @@ class BaseViewProvider(Stateless):
         return icon(self.ICON)
 
 
+def after_redraw(obj, paint):
+    """Call paint(obj) once Part's own view provider has redrawn obj's new shape (which
+    resets per-element colours), unless obj was deleted meanwhile (an aborted command)."""
+    from PySide import QtCore
+    doc_name, name = obj.Document.Name, obj.Name
+
+    def later():
+        import FreeCAD
+        doc = FreeCAD.listDocuments().get(doc_name)
+        current = doc.getObject(name) if doc is not None else None
+        if current is not None and not current.Shape.isNull():
+            paint(current)
+    QtCore.QTimer.singleShot(0, later)
+
+
 class ViewProviderSlicePlane(BaseViewProvider):
     ICON = "WireWB_AddSlicePlane"
 
@@ -84,19 +99,10 @@ class ViewProviderFittedWire(BaseViewProvider):
 
     def updateData(self, obj, prop):
         if prop in ("Shape", "SegmentKinds"):
-            # Part's own view provider redraws the new shape after this call and resets
-            # per-edge colors: colour the edges once it has
-            from PySide import QtCore
-            doc_name, name = obj.Document.Name, obj.Name
-            QtCore.QTimer.singleShot(0, lambda: self.color_segments(doc_name, name))
+            after_redraw(obj, self.color_segments)
 
     @staticmethod
-    def color_segments(doc_name, name):
-        import FreeCAD
-        doc = FreeCAD.listDocuments().get(doc_name)
-        obj = doc.getObject(name) if doc is not None else None
-        if obj is None:   # deleted meanwhile (an aborted Fit for bending)
-            return
+    def color_segments(obj):
         kinds = list(obj.SegmentKinds)
         if not obj.Shape.isNull() and len(kinds) == len(obj.Shape.Edges):
             obj.ViewObject.LineColorArray = [SEGMENT_COLORS.get(k, SEGMENT_COLORS["line"]) for k in kinds]
@@ -159,18 +165,11 @@ class ViewProviderTargetShape(BaseViewProvider):
         vobj.PointSize = 8.0
 
     def updateData(self, obj, prop):
-        if prop == "Shape":     # after Part's own redraw, as ViewProviderFittedWire
-            from PySide import QtCore
-            doc_name, name = obj.Document.Name, obj.Name
-            QtCore.QTimer.singleShot(0, lambda: self.color_marks(doc_name, name))
+        if prop == "Shape":
+            after_redraw(obj, self.color_marks)
 
     @staticmethod
-    def color_marks(doc_name, name):
-        import FreeCAD
-        doc = FreeCAD.listDocuments().get(doc_name)
-        obj = doc.getObject(name) if doc is not None else None
-        if obj is None or obj.Shape.isNull():
-            return
+    def color_marks(obj):
         marks = len(obj.Marks)
         bends = len(obj.Shape.Vertexes) - marks
         obj.ViewObject.PointColorArray = [(0.15, 0.15, 0.15)] * bends + [(0.9, 0.0, 0.0)] * marks

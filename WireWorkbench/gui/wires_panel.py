@@ -23,27 +23,15 @@ class WiresTaskPanel(LayeringTaskPanel):
     """The layering panel's progress, Stop and Cancel, with the wires' own options."""
 
     def __init__(self, structure_group):
-        self.structure = structure_group
-        self.params = App.ParamGet(PARAMETERS)
-        self.cancel_requested = False
-        self.running = False
-        self.form = QtGui.QWidget()
-        self.form.setWindowTitle("Make wires")
-        layout = QtGui.QFormLayout(self.form)
+        layout = self.start_form(structure_group, PARAMETERS, "Make wires")
         self.machine = combo(list_profiles("machines"), self.params.GetString("Machine", "diwire"))
         self.fraction = QtGui.QDoubleSpinBox()
         self.fraction.setRange(0.05, 1.0)
         self.fraction.setSingleStep(0.05)
         self.fraction.setValue(self.params.GetFloat("TorqueFraction", DEFAULT_TORQUE_FRACTION))
-        self.progress = QtGui.QProgressBar()
-        self.progress.setRange(0, 1000)
-        self.status = QtGui.QLabel("target shapes, preload and rest shapes of the layered wires")
-        stop = QtGui.QPushButton("Stop")
-        stop.clicked.connect(self.request_cancel)
         layout.addRow("Machine", self.machine)
         layout.addRow("Torque (share of the plastic limit)", self.fraction)
-        layout.addRow(self.progress)
-        layout.addRow(self.status, stop)
+        self.add_progress(layout, "target shapes, preload and rest shapes of the layered wires")
 
     def accept(self):
         if self.running:

@@ -32,14 +32,20 @@ def click_task_button(name):
     return False
 
 
-def layering_scenario(doc, result):
-    """Solve layering and assembly through its task panel; wires coloured by step."""
+def run_on_structure(doc, command):
+    """Select the Structure, run a command with a task panel and press its OK; True if pressed."""
     Gui.Selection.clearSelection()
     Gui.Selection.addSelection(doc.getObject("Structure"))
-    Gui.runCommand("WireWB_SolveLayering")
+    Gui.runCommand(command)
     QtGui.QApplication.processEvents()
-    result["layering_panel_ok"] = click_task_button("AcceptRole")
+    pressed = click_task_button("AcceptRole")
     QtGui.QApplication.processEvents()
+    return pressed
+
+
+def layering_scenario(doc, result):
+    """Solve layering and assembly through its task panel; wires coloured by step."""
+    result["layering_panel_ok"] = run_on_structure(doc, "WireWB_SolveLayering")
     assembly = doc.getObject("Assembly")
     result["assembly"] = {"stable": assembly.Stable, "order": list(assembly.Order),
                           "steps": [s.Label for s in assembly.Group]} if assembly else None
@@ -53,12 +59,7 @@ def layering_scenario(doc, result):
 
 def wires_scenario(doc, result):
     """Make wires through its task panel: target and rest shapes under a Wires group."""
-    Gui.Selection.clearSelection()
-    Gui.Selection.addSelection(doc.getObject("Structure"))
-    Gui.runCommand("WireWB_MakeWires")
-    QtGui.QApplication.processEvents()
-    result["wires_panel_ok"] = click_task_button("AcceptRole")
-    QtGui.QApplication.processEvents()
+    result["wires_panel_ok"] = run_on_structure(doc, "WireWB_MakeWires")
     QtGui.QApplication.processEvents()      # the marks are coloured after Part's redraw
     wires = doc.getObject("Wires")
     result["wires"] = {"stable": wires.Stable, "report": list(wires.Report),
