@@ -9,7 +9,7 @@ import sys
 
 from ..errors import WireWBError
 
-SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send", "instructions")
+SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send", "calibrate", "instructions")
 
 
 def build_parser():

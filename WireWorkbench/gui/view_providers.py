@@ -32,6 +32,21 @@ class BaseViewProvider(Stateless):
         return icon(self.ICON)
 
 
+def after_redraw(obj, paint):
+    """Call paint(obj) once Part's own view provider has redrawn obj's new shape (which
+    resets per-element colours), unless obj was deleted meanwhile (an aborted command)."""
+    from PySide import QtCore
+    doc_name, name = obj.Document.Name, obj.Name
+
+    def later():
+        import FreeCAD
+        doc = FreeCAD.listDocuments().get(doc_name)
+        current = doc.getObject(name) if doc is not None else None
+        if current is not None and not current.Shape.isNull():
+            paint(current)
+    QtCore.QTimer.singleShot(0, later)
+
+
 class ViewProviderSlicePlane(BaseViewProvider):
     ICON = "WireWB_AddSlicePlane"
     FOR_TYPE = "WireWB::SlicePlane"
@@ -91,19 +106,10 @@ class ViewProviderFittedWire(BaseViewProvider):
 
     def updateData(self, obj, prop):
         if prop in ("Shape", "SegmentKinds"):
-            # Part's own view provider redraws the new shape after this call and resets
-            # per-edge colors: colour the edges once it has
-            from PySide import QtCore
-            doc_name, name = obj.Document.Name, obj.Name
-            QtCore.QTimer.singleShot(0, lambda: self.color_segments(doc_name, name))
+            after_redraw(obj, self.color_segments)
 
     @staticmethod
-    def color_segments(doc_name, name):
-        import FreeCAD
-        doc = FreeCAD.listDocuments().get(doc_name)
-        obj = doc.getObject(name) if doc is not None else None
-        if obj is None:   # deleted meanwhile (an aborted Fit for bending)
-            return
+    def color_segments(obj):
         kinds = list(obj.SegmentKinds)
         if not obj.Shape.isNull() and len(kinds) == len(obj.Shape.Edges):
             obj.ViewObject.LineColorArray = [SEGMENT_COLORS.get(k, SEGMENT_COLORS["line"]) for k in kinds]
@@ -198,3 +204,39 @@ def show_as_saved(doc):
         flag = element.find("Properties/Property[@name='Visibility']/Bool")
         if obj is not None and obj.ViewObject is not None and flag is not None:
             obj.ViewObject.Visibility = flag.get("value") == "true"
+
+
+class ViewProviderWires(BaseViewProvider):
+    ICON = "WireWB_MakeWires"
+    FOR_TYPE = "WireWB::Wires"
+
+    def claimChildren(self):
+        return list(self.Object.Group)
+
+
+class ViewProviderWireShape(BaseViewProvider):
+    """A target shape in the contour's colour, bend points dark, and the points where a
+    constraint is active (bends at alpha_max, contact angles at their bound) red; a rest
+    shape thin and grey: what the bender makes before assembly."""
+    ICON = "WireWB_MakeWires"
+    FOR_TYPE = "WireWB::WireShape"
+
+    def setup(self, vobj):
+        if vobj.Object.Kind == "Rest":
+            vobj.LineColor, vobj.LineWidth, vobj.PointSize = (0.45, 0.45, 0.45), 2.0, 1.0
+            return
+        contour = vobj.Object.Contour
+        vobj.LineColor = contour.ViewObject.LineColor if contour is not None and contour.ViewObject else PALETTE[0]
+        vobj.LineWidth = 4.0
+        vobj.PointColor = (0.15, 0.15, 0.15)
+        vobj.PointSize = 8.0
+
+    def updateData(self, obj, prop):
+        if prop == "Shape" and obj.Kind != "Rest":
+            after_redraw(obj, self.color_marks)
+
+    @staticmethod
+    def color_marks(obj):
+        marks = len(obj.Marks)
+        bends = len(obj.Shape.Vertexes) - marks
+        obj.ViewObject.PointColorArray = [(0.15, 0.15, 0.15)] * bends + [(0.9, 0.0, 0.0)] * marks

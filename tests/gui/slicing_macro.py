@@ -32,14 +32,20 @@ def click_task_button(name):
     return False
 
 
-def layering_scenario(doc, result):
-    """Solve layering and assembly through its task panel; wires coloured by step."""
+def run_on_structure(doc, command):
+    """Select the Structure, run a command with a task panel and press its OK; True if pressed."""
     Gui.Selection.clearSelection()
     Gui.Selection.addSelection(doc.getObject("Structure"))
-    Gui.runCommand("WireWB_SolveLayering")
+    Gui.runCommand(command)
     QtGui.QApplication.processEvents()
-    result["layering_panel_ok"] = click_task_button("AcceptRole")
+    pressed = click_task_button("AcceptRole")
     QtGui.QApplication.processEvents()
+    return pressed
+
+
+def layering_scenario(doc, result):
+    """Solve layering and assembly through its task panel; wires coloured by step."""
+    result["layering_panel_ok"] = run_on_structure(doc, "WireWB_SolveLayering")
     assembly = doc.getObject("Assembly")
     result["assembly"] = {"stable": assembly.Stable, "order": list(assembly.Order),
                           "steps": [s.Label for s in assembly.Group]} if assembly else None
@@ -49,6 +55,32 @@ def layering_scenario(doc, result):
     view.viewIsometric()
     view.fitAll()
     view.saveImage(os.path.join(OUT, "layering.png"), 1000, 750, "White")
+
+
+def wires_scenario(doc, result):
+    """Make wires through its task panel: target and rest shapes under a Wires group."""
+    result["wires_panel_ok"] = run_on_structure(doc, "WireWB_MakeWires")
+    QtGui.QApplication.processEvents()      # the marks are coloured after Part's redraw
+    wires = doc.getObject("Wires")
+    result["wires"] = {"stable": wires.Stable, "report": list(wires.Report),
+                       "kinds": sorted(o.Kind for o in wires.Group),
+                       "marks": sum(len(o.Marks) for o in wires.Group),
+                       "red_points": sum(1 for o in wires.Group if o.Kind == "Target"
+                                         for c in o.ViewObject.PointColorArray if c[0] > 0.8 and c[1] < 0.1)
+                       } if wires else None
+    result["undo_after_wires"] = doc.UndoNames[0]
+    for obj in doc.Objects:        # the wires alone, as a user looks at them
+        if obj.ViewObject is not None and not (obj == wires or obj in (wires.Group if wires else [])):
+            obj.ViewObject.Visibility = False
+    view = Gui.activeDocument().activeView()
+    view.viewIsometric()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "wires.png"), 1000, 750, "White")
+    for obj in doc.Objects:
+        if obj.ViewObject is not None:
+            obj.ViewObject.Visibility = True
+    doc.undo()
+    result["wires_after_undo"] = doc.getObject("Wires") is None
 
 
 def fit_scenario(doc, result):
@@ -212,6 +244,7 @@ def run():
         result["after_failed_command"] = len(doc.Objects) - objects_before
         doc.redo()   # the contours again
         layering_scenario(doc, result)
+        wires_scenario(doc, result)
         fit_scenario(doc, result)
         result["ok"] = True
     except Exception:
