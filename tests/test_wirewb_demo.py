@@ -20,10 +20,12 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert {(w["source"], w["contour"]) for w in summary["planar_wires"]} == \
         {(source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4)}
     holding = [w for w in summary["planar_wires"] if w["source"] == "holding"]
-    assert all(len(w["files"]) == 6 and not w["refused"] for w in holding)
+    # every format but the How To Mechatronics sketch, whose uninitialised 'int sign' makes any
+    # bend but 1-9 deg and whole tens unsafe: refused with the firmware line
+    assert all(len(w["files"]) == 5 and set(w["refused"]) == {"htm"} for w in holding)
     # the example's kinked wires may need a bend past a smaller machine's limit: refused, saying so
-    assert all("beyond its largest bend" in reason for w in summary["planar_wires"]
-               for reason in w["refused"].values())
+    assert all("beyond its largest bend" in reason or "'int sign' never set" in reason
+               for w in summary["planar_wires"] for reason in w["refused"].values())
     assert all(os.path.exists(path) for w in summary["planar_wires"] for path in w["files"].values())
     assert summary["fit"]["max_error_mm"] <= 0.6
     assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}

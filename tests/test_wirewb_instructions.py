@@ -353,8 +353,8 @@ def test_planar_instructions_and_the_document_give_the_same_booklet(tmp_path, fr
     out = tmp_path / "planar"
     argv = ["planar", os.path.join(ROOT, "examples", "blob.obj"), "--plane", "z=40", "--plane", "x=0",
             "--plane", "y=0", "--plane", "origin=25,0,40 normal=1,0,0.4", "--spacing", "4",
-            "--out", str(out), "--instructions", "--paper", "letter"]
-    assert main(argv) == 0
+            "--out", str(out), "--instructions", "--paper", "letter", "--machine", "none"]
+    assert main(argv) == 0      # the layering's booklet (no wires made: the document has none either)
     pdf = out / "assembly.pdf"
     assert np.allclose(page_size_mm(pdf), (215.9, 279.4), atol=0.01)
     report = json.loads((out / "report.json").read_text())

@@ -87,7 +87,9 @@ def test_programs_replay_the_rest_shapes_and_export_everywhere(sphere_run, tmp_p
         assert np.linalg.norm((replayed[-1] - replayed[0])) == pytest.approx(wire["cut_gap"], abs=1e-6)
         assert min(s.length for s in program.steps if s.op == "feed") >= 15.0 - 1e-6
         exported = export_all(str(out / wire["files"]["program"]), str(tmp_path), "m%d" % wire["id"])
-        assert len(exported["files"]) == 6 and not exported["refused"]
+        # all but the HTM sketch, whose uninitialised 'int sign' makes most bend angles unsafe
+        assert len(exported["files"]) == 5 and set(exported["refused"]) == {"htm"}
+        assert "'int sign' never set" in exported["refused"]["htm"]
 
 
 def test_drawings_number_every_bend(sphere_run):

@@ -61,7 +61,8 @@ class BookletData:
     order: list                     # wire ids in insertion order
     parts: dict                     # id -> Part
     crossings: list                 # dicts: contours, point, top (None: no contact), active
-    stable: bool = True
+    stable: bool = True             # the layering's order stands step by step
+    holds: object = None            # the wires as made: None (not judged) or the report's verdict
 
     def crossings_of_step(self, step):
         """(number from 1, crossing) of the crossings the step's wire makes with those placed."""
@@ -101,7 +102,8 @@ def booklet_data(report, structure_json, programs=None, name="design"):
                               programs.get(wire_id), info)
     material = report.get("material", {})
     return BookletData(name, material.get("name", "") if isinstance(material, dict) else str(material),
-                       order, parts, crossings, bool(report.get("stable", True)))
+                       order, parts, crossings, bool(report.get("layering_stable", report.get("stable", True))),
+                       report.get("holds"))
 
 
 def assembly_pages(data, paper="a4", progress=None):
@@ -150,6 +152,15 @@ def crossing_text(data, number, crossing):
         number, a, b, where, crossing["top"], under)
 
 
+def _holding_lines(holds):
+    """What the planar report says of the wires as made (Miguel 4.4): hold or not, and why."""
+    if not holds:
+        return []
+    if holds.get("stable"):
+        return ["The wires as made hold the sculpture with their preload."]
+    return ["Caution: the wires as made do not hold it: %s" % (holds.get("reasons") or ["see the report"])[0]]
+
+
 def cover_page(data, width, height):
     page = Page(width, height, "cover", "cover")
     crossings_count = len(data.crossings)
@@ -159,7 +170,7 @@ def cover_page(data, width, height):
         ("Every step of this order stands by itself (Miguel et al. 2016, 4.2)." if data.stable else
          "No fully stable order was found: the steps below are the largest stable part."),
         "Bend each wire on its 1:1 template (last pages), then insert them in the order of the "
-        "steps, each crossing with the wire named on top."])
+        "steps, each crossing with the wire named on top."] + _holding_lines(data.holds))
     rows = [[part.label, data.order.index(i) + 1, "%.1f" % part.length(), _bend_count(part),
              part.cut_position()] for i, part in ((i, data.parts[i]) for i in data.order)]
     columns = [("wire", 24, "left"), ("step", 14, "right"), ("length mm", 24, "right"),
