@@ -210,9 +210,20 @@ def test_branch_and_bound_finds_the_enumerated_optimum(seed):
         recheck_every_step(result)
 
 
-def test_too_many_free_crossings_are_oriented_greedily_and_said_so(monkeypatch):
-    monkeypatch.setattr(layering, "MAX_FREE_CROSSINGS", 2)
-    result = layering.solve_layering(table2_structure(*TABLE2_SIZES["Duck"]), MU, WINDOW)
-    assert not result.search["optimal"]
+@pytest.mark.parametrize("size,free", [("Duck", 2), ("Chair", 1), ("Chair", 3)])
+def test_greedy_orientation_claims_only_a_proven_bound(monkeypatch, size, free):
+    """Child lists cut to `free` enumerated crossings: a failed bound level proves nothing
+    then, so the lower bound and 'optimal' must still hold against the exact search."""
+    structure = table2_structure(*TABLE2_SIZES[size])
+    exact = layering.solve_layering(structure, MU, WINDOW)
+    assert exact.search["optimal"] and exact.search["gap"] == 0.0
+    monkeypatch.setattr(layering, "MAX_FREE_CROSSINGS", free)
+    result = layering.solve_layering(structure, MU, WINDOW)
+    search = result.search
+    assert search["lower_bound"] <= exact.metric["max"] + 1e-12
     if result.stable:
+        assert search["gap"] == pytest.approx(result.metric["max"] - search["lower_bound"], abs=1e-9)
+        assert search["optimal"] == (search["gap"] == 0.0)
+        if search["optimal"]:
+            assert result.metric["max"] == pytest.approx(exact.metric["max"], abs=1e-9)
         recheck_every_step(result)

@@ -120,19 +120,13 @@ def realized_edges(bisector, contact_angle, plane_normal):
 def arc_lengths_from(points, closed, start, step):
     """Indices walked from `start` in direction step (+1/-1) and their arc length from it."""
     n = len(points)
-    indices, lengths = [], []
-    index, total = start, 0.0
-    for _ in range(n - 1):
-        following = index + step
-        if closed:
-            following %= n
-        elif not 0 <= following < n:
-            break
-        total += float(np.linalg.norm(points[following] - points[index]))
-        indices.append(following)
-        lengths.append(total)
-        index = following
-    return indices, lengths
+    if closed:
+        indices = (start + step * np.arange(1, n)) % n
+    else:
+        indices = np.arange(start + step, n if step > 0 else -1, step)
+    previous = np.concatenate([[start], indices[:-1]]).astype(int)
+    lengths = np.cumsum(np.linalg.norm(points[indices] - points[previous], axis=1))
+    return indices.tolist(), lengths.tolist()
 
 
 @dataclass

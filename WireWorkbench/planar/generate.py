@@ -68,19 +68,20 @@ def table2_structure(wires, crossings, radii=(120.0, 90.0, 150.0), samples=96):
     """A structure with the given numbers of wires and crossings, as in Table 2.
 
     Groups of parallel planes never cross each other; planes of different
-    groups cross twice.  The group sizes are found by a small exhaustive search.
+    groups cross twice, unless two of them meet outside the ellipsoid: the
+    group sizes are found by a small exhaustive search, trying each candidate
+    until the sections give the count.
     """
-    groups = _groups_for(wires, crossings)
-    if groups is None:
-        raise WireWBError("no family of parallel plane groups gives %d wires and %d crossings"
-                          % (wires, crossings))
-    structure = ellipsoid_structure(radii, plane_families(groups, radii), samples)
-    if len(structure.crossings) != crossings:
-        raise WireWBError("generated %d crossings instead of %d" % (len(structure.crossings), crossings))
-    return structure
+    for groups in _groups_for(wires, crossings):
+        structure = ellipsoid_structure(radii, plane_families(groups, radii), samples)
+        if len(structure.crossings) == crossings:
+            return structure
+    raise WireWBError("no family of parallel plane groups gives %d wires and %d crossings"
+                      % (wires, crossings))
 
 
 def _groups_for(wires, crossings, max_groups=5):
+    """Group sizes whose planes would give `crossings` if every pair of groups met twice."""
     def partitions(total, largest, parts):
         if total == 0:
             yield ()
@@ -94,8 +95,7 @@ def _groups_for(wires, crossings, max_groups=5):
     for groups in partitions(wires, wires, max_groups):
         crossing_pairs = (wires * wires - sum(g * g for g in groups)) // 2
         if 2 * crossing_pairs == crossings:
-            return groups
-    return None
+            yield groups
 
 
 # directions and offsets (fractions of the box) of up to 8 planes in general position

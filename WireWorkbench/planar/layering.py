@@ -39,14 +39,24 @@ Children are ordered by (max e_c, sum e_c) and then by how well the new
 wire's pyramid axes balance (small resultant force and torque first), a
 heuristic that finds squeezing orientations early.  A budget of LPs per bound
 level (``max_lps``) stops hopeless searches, and a wire bringing more than
-MAX_FREE_CROSSINGS undecided crossings has the surplus oriented greedily; the
-result then says ``optimal: False``.
+MAX_FREE_CROSSINGS undecided crossings has the surplus oriented greedily; a
+level that fails after either proves nothing.  The result states what is
+proven: ``lower_bound``, the smallest level not proven to fail, ``gap``, how
+far the structure found is above it, and ``optimal`` when the gap is 0.
+
+Cost per node: a node passes its decided crossings' max and sum of e_c to its
+children, which are stored per added wire as changes to the node's signs
+(_Children), written into one signs array while visited and undone after;
+from four wires on the rank condition is read off the new wire's six rows
+(_Search.new_wire_held).
 
 Cancellation: ``progress(fraction, message)`` is called at every node; when it
 returns False the search raises Cancelled, whose ``partial`` is the result
 built from the best structure found so far (or the largest stable partial
 sequence).
 """
+import bisect
+import functools
 import itertools
 import time
 from dataclasses import dataclass, field
@@ -105,7 +115,7 @@ class LayeringResult:
     structure: Structure        # the contours with the chosen pyramids realized
     modified_contours: list     # ids of contours whose points moved
     metric: dict                # {"max": max e_c, "sum": sum e_c} of the chosen configuration
-    search: dict                # nodes, lps, bounds tried, optimal (proven), ...
+    search: dict                # nodes, lps, bounds_tried, optimal, lower_bound, gap
     timings: dict
     partial_order: list = field(default_factory=list)      # largest stable partial sequence
     blocking_wires: list = field(default_factory=list)
@@ -125,14 +135,38 @@ class _Solution:
     signs: np.ndarray
 
 
+@dataclass
+class _Children:
+    """The children of one node that add `wires` (the root's: a pair), as changes to the
+    node's signs.
+
+    Every child sets the `forced` crossings to `forced_signs` and the `free`
+    ones to one row of `choices`; keys are (max e_c, sum e_c, imbalance) per row.
+    """
+    wires: tuple
+    new: np.ndarray             # crossings the wire brings (forced, free and null ones)
+    forced: np.ndarray
+    forced_signs: np.ndarray
+    free: np.ndarray
+    choices: np.ndarray         # (rows, len(free)) of +1 / -1
+    keys: np.ndarray            # (rows, 3)
+
+
 class _Search:
-    """One structure's branch and bound; counts nodes and LPs over all bound levels."""
+    """One structure's branch and bound; counts nodes and LPs over all bound levels.
+
+    The signs of the node being visited live in one array: a child writes its
+    changes into it, and they are undone when its subtree is done.  A node
+    passes the max and sum of its decided crossings' e_c down, so a child's
+    key costs only its own new crossings.
+    """
 
     def __init__(self, model, options, progress, wires, stability_test):
         self.model = model
         self.stability_test = stability_test
         self.wires = list(wires)        # the wire positions this search may place
-        self.core_set = set(self.wires)
+        self.core = np.zeros(model.wire_count, dtype=bool)
+        self.core[self.wires] = True
         self.options = options          # per crossing: list of admissible _Option
         self.progress = progress
         self.nodes = 0
@@ -141,6 +175,9 @@ class _Search:
         self.deepest = _Solution([], np.zeros(len(model.crossings), dtype=int))
         self.pairs = model.pairs
         self.fraction = 0.0
+        # crossings with both wires in the core: the only ones any node of this search decides
+        self.inside = self.core[self.pairs[:, 0]] & self.core[self.pairs[:, 1]] if len(self.pairs) \
+            else np.zeros(0, dtype=bool)
         # the resultant of each crossing's pyramid per wire, torques per unit length
         lever = max(float(np.sqrt(np.mean(np.sum(
             (np.array([mm_to_m(c.point) for c in model.crossings]) - model.reference) ** 2,
@@ -150,117 +187,136 @@ class _Search:
         self.pyramid_resultants = sums.reshape(6 * model.wire_count, -1)  # (6P, C)
 
     def crossings_between(self, wire, placed):
-        mask = np.zeros(self.model.wire_count, dtype=bool)
-        mask[list(placed)] = True
-        return [k for k, (a, b) in enumerate(self.pairs)
-                if (a == wire and mask[b]) or (b == wire and mask[a])]
+        """Indices of the crossings joining `wire` to a wire of the boolean mask `placed`."""
+        a, b = self.pairs[:, 0], self.pairs[:, 1]
+        return np.flatnonzero(((a == wire) & placed[b]) | ((b == wire) & placed[a]))
 
     def run(self, bound, budget, fraction):
+        """A structure within `bound`, or None; self.level_truncated says whether a None
+        is a proof (False) or the search had to cut child lists."""
         self.fraction = fraction
         self.admissible = [[o for o in opts if o.deviation <= bound] for opts in self.options]
+        count = len(self.admissible)
+        # e_c of each orientation (inf when not admissible at this bound)
+        self.deviation = np.full((count, 2), np.inf)      # columns: sign +1, sign -1
+        for k, opts in enumerate(self.admissible):
+            for option in opts:
+                self.deviation[k, 0 if option.sign > 0 else 1] = option.deviation
+        admissible_count = np.array([len(a) for a in self.admissible], dtype=int)
+        self.two_ways = admissible_count == 2
+        self.one_way_sign = np.array([a[0].sign if len(a) == 1 else 0 for a in self.admissible],
+                                     dtype=int)
         self.failed = set()
-        self.rank_ok = {}
         self.budget = self.lps + budget
-        signs = np.zeros(len(self.model.crossings), dtype=int)
+        self.level_truncated = False
+        self.signs = np.zeros(count, dtype=int)
+        self.placed = np.zeros(self.model.wire_count, dtype=bool)
+        self.order = []
         if stranded_wires(self.model, self.admissible, self.wires) or not self.spans_all_loads() \
-                or not self.completable(signs):
+                or not self.completable():
             return None
-        children = []
-        for first, second in itertools.combinations(self.wires, 2):
-            new = self.crossings_between(second, [first])
-            children.extend(self.children_of((), (first, second), new, signs))
-        return self.explore(sorted(children, key=lambda child: child[0]))
+        return self.explore([self.children_of(pair, 0.0, 0.0)
+                             for pair in itertools.combinations(self.wires, 2)])
 
-    def children_of(self, placed, added, new, signs):
-        """(key, order, signs) of each orientation choice for the crossings `new`."""
-        forced = {k: self.admissible[k][0].sign for k in new if len(self.admissible[k]) == 1}
-        free = [k for k in new if len(self.admissible[k]) == 2]
+    def children_of(self, added, decided_max, decided_sum):
+        """_Children adding the wires `added` to the placed ones, whose decided crossings'
+        e_c have the given max and sum."""
+        self.placed[list(added[:-1])] = True
+        new = self.crossings_between(added[-1], self.placed)
+        self.placed[list(added[:-1])] = False
+        forced = new[self.one_way_sign[new] != 0]
+        forced_signs = self.one_way_sign[forced]
+        free = new[self.two_ways[new]]
         rows = np.concatenate([np.arange(6 * w, 6 * w + 6) for w in added])
+        placed_rows = self.pyramid_resultants[rows]
+        fixed = placed_rows[:, forced] @ forced_signs.astype(float)
         if len(free) > MAX_FREE_CROSSINGS:
             # too many to enumerate: orient the surplus greedily toward balance (no longer exact)
-            self.truncated = True
-            resultant = self.pyramid_resultants[rows][:, list(forced)] @ np.array(list(forced.values()), dtype=float)
+            self.truncated = self.level_truncated = True
+            surplus = []
             for k in free[MAX_FREE_CROSSINGS:]:
-                push = self.pyramid_resultants[rows, k]
-                forced[k] = 1 if np.linalg.norm(resultant + push) <= np.linalg.norm(resultant - push) else -1
-                resultant = resultant + forced[k] * push
+                push = placed_rows[:, k]
+                sign = 1 if np.linalg.norm(fixed + push) <= np.linalg.norm(fixed - push) else -1
+                surplus.append(sign)
+                fixed = fixed + sign * push
+            forced = np.concatenate([forced, free[MAX_FREE_CROSSINGS:]])
+            forced_signs = np.concatenate([forced_signs, np.array(surplus, dtype=int)])
             free = free[:MAX_FREE_CROSSINGS]
-        base = signs.copy()
-        for k, sign in forced.items():
-            base[k] = sign
-        choices = np.array(list(itertools.product((1, -1), repeat=len(free))), dtype=int).reshape(
-            2 ** len(free), len(free))
-        deviations = {k: {o.sign: o.deviation for o in self.admissible[k]} for k in new}
-        fixed = self.pyramid_resultants[rows][:, list(forced)] @ np.array(list(forced.values()), dtype=float)
-        moving = self.pyramid_resultants[rows][:, free] @ choices.T.astype(float) if free else 0.0
-        imbalance = np.sum((fixed[:, None] + moving) ** 2, axis=0) if free else np.array([fixed @ fixed])
-        order = tuple(placed) + tuple(added)
-        children = []
-        for choice, balance in zip(choices, np.atleast_1d(imbalance)):
-            child = base.copy()
-            child[free] = choice
-            values = [deviations[k][child[k]] for k in new if child[k]] + \
-                     [self.deviation_of(k, signs[k]) for k in range(len(signs)) if signs[k]]
-            key = (max(values, default=0.0), float(sum(values)), float(balance))
-            children.append((key, order, child))
-        return children
+        choices = _orientation_choices(len(free))
+        forced_dev = self.deviation[forced, np.where(forced_signs > 0, 0, 1)]
+        free_dev = np.where(choices > 0, self.deviation[free, 0], self.deviation[free, 1])
+        keys = np.empty((len(choices), 3))
+        keys[:, 0] = np.maximum(max(decided_max, float(forced_dev.max(initial=0.0))),
+                                free_dev.max(axis=1, initial=0.0))
+        keys[:, 1] = decided_sum + float(forced_dev.sum()) + free_dev.sum(axis=1)
+        moving = choices @ placed_rows[:, free].T if len(free) else np.zeros((1, len(rows)))
+        keys[:, 2] = np.sum((fixed[None, :] + moving) ** 2, axis=1)
+        return _Children(tuple(added), new, forced, forced_signs, free, choices, keys)
 
-    def deviation_of(self, crossing, sign):
-        return next(o.deviation for o in self.options[crossing] if o.sign == sign)
-
-    def explore(self, children):
-        for _, order, signs in children:
-            solution = self.visit(order, signs)
+    def explore(self, blocks):
+        """Visit the children of the current node (lists `blocks`) in key order."""
+        if not blocks:
+            return None
+        keys = np.vstack([block.keys for block in blocks])
+        which = np.repeat(np.arange(len(blocks)), [len(block.keys) for block in blocks])
+        row = np.concatenate([np.arange(len(block.keys)) for block in blocks])
+        for index in np.lexsort((keys[:, 2], keys[:, 1], keys[:, 0])):
+            block = blocks[which[index]]
+            self.signs[block.forced] = block.forced_signs
+            self.signs[block.free] = block.choices[row[index]]
+            self.placed[list(block.wires)] = True
+            self.order.extend(block.wires)
+            solution = self.visit(keys[index, 0], keys[index, 1])
+            del self.order[-len(block.wires):]
+            self.placed[list(block.wires)] = False
+            self.signs[block.new] = 0
             if solution is not None:
                 return solution
         return None
 
-    def visit(self, order, signs):
-        wires = frozenset(order)
+    def visit(self, decided_max, decided_sum):
+        """The node of self.order and self.signs: a _Solution below it, or None."""
+        signs = self.signs
+        wires = frozenset(self.order)
         state = (wires, signs.tobytes())
         if state in self.failed:
             return None
         self.nodes += 1
         if self.progress is not None and not self.progress(
-                self.fraction, "%d of %d wires placed, %d LPs" % (len(order), self.model.wire_count, self.lps)):
+                self.fraction, "%d of %d wires placed, %d LPs" % (len(self.order), self.model.wire_count, self.lps)):
             raise Cancelled(None)
         if not self.stable(wires, signs):
             self.failed.add(state)
             return None
-        if len(order) > len(self.deepest.order):
-            self.deepest = _Solution(list(order), signs.copy())
-        if len(order) == len(self.wires):
-            return _Solution(list(order), signs.copy())
-        if not self.completable(signs):
+        if len(self.order) > len(self.deepest.order):
+            self.deepest = _Solution(list(self.order), signs.copy())
+        if len(self.order) == len(self.wires):
+            return _Solution(list(self.order), signs.copy())
+        if not self.completable():
             self.failed.add(state)
             return None
-        children = []
-        for wire in self.wires:
-            if wire not in wires:
-                new = self.crossings_between(wire, wires)
-                children.extend(self.children_of(order, (wire,), new, signs))
-        solution = self.explore(sorted(children, key=lambda child: child[0]))
+        blocks = [self.children_of((wire,), decided_max, decided_sum)
+                  for wire in self.wires if not self.placed[wire]]
+        if len(self.order) >= 3:
+            blocks = [block for block in blocks if self.new_wire_held(block)]
+        solution = self.explore(blocks)
         if solution is None:
             self.failed.add(state)
         return solution
 
-    def completable(self, signs):
+    def completable(self):
         """Necessary for any completion: the whole structure balanced with the orientations
         chosen so far, the forced ones, and the undecided free crossings pushing either way
         (their pyramids' span, a relaxation of both orientations) -- one LP."""
         if self.lps >= self.budget:
             raise _BudgetExceeded()
-        fixed = signs.copy()
-        for k, admissible in enumerate(self.admissible):
-            if not fixed[k] and len(admissible) == 1:
-                fixed[k] = admissible[0].sign
-        inside = np.array([self.inside_core(c) for c in self.model.crossings])
-        undecided = inside & (fixed == 0) & np.array([len(a) == 2 for a in self.admissible])
+        fixed = np.where(self.signs != 0, self.signs, self.one_way_sign)
+        undecided = self.inside & (fixed == 0) & self.two_ways
         if not undecided.any():
             return True
         matrix = np.hstack([self.model.matrix(fixed, self.wires),
                             self.model.matrix(undecided.astype(int), self.wires)])
-        fixed_count = 4 * int(np.count_nonzero(fixed[inside]))
+        fixed_count = 4 * int(np.count_nonzero(fixed[self.inside]))
         self.lps += 1
         return balanced_with_free_columns(matrix, fixed_count)
 
@@ -272,23 +328,38 @@ class _Search:
         return spans_equilibrium(self.model.matrix(active, self.wires, forces_only), len(self.wires),
                                  forces_only)
 
-    def inside_core(self, crossing):
-        return crossing.sides[0].wire in self.core_set and crossing.sides[1].wire in self.core_set
+    def new_wire_held(self, block):
+        """rank(M) = dim S for the children of a stable node of three or more wires.
+
+        A stable parent's columns span its whole equilibrium subspace S(W), and
+        every new column is an internal force, so modulo S(W) it is fixed by its
+        rows on the new wire w alone: rank(M) = dim S(W) + rank(M_w), M_w the new
+        wire's 6 rows of its new active crossings (the same for every child of
+        the block: at a bound, every admissible crossing is active).  So
+        rank(M) = dim S iff rank(M_w) = 6, a 6-row check instead of an SVD of M.
+        """
+        active = block.new[(self.one_way_sign[block.new] != 0) | self.two_ways[block.new]]
+        wire = block.wires[-1]
+        held = self.model.columns[6 * wire:6 * wire + 6][:, (4 * active[:, None] + np.arange(4)).ravel()]
+        return len(active) > 0 and matrix_rank(equilibrated(held)) >= 6
 
     def stable(self, wires, signs):
+        """The node's stability test; from four wires on, new_wire_held has shown the rank."""
         forces_only = len(wires) == 2
-        active = np.abs(signs)
-        rank_key = (wires, active.tobytes())
-        if rank_key not in self.rank_ok:
-            self.rank_ok[rank_key] = spans_equilibrium(self.model.matrix(active, wires, forces_only),
-                                                       len(wires), forces_only)
-        if not self.rank_ok[rank_key]:
-            return False
         if self.lps >= self.budget:
             raise _BudgetExceeded()
-        answer = self.stability_test(self.model.matrix(signs, wires, forces_only), len(wires), forces_only)
+        answer = self.stability_test(self.model.matrix(signs, wires, forces_only), len(wires), forces_only,
+                                     rank_known=len(wires) >= 4)
         self.lps += answer.lps
         return answer.stable
+
+
+@functools.lru_cache(maxsize=None)
+def _orientation_choices(count):
+    """(2^count, count) rows of +1 / -1: every orientation of `count` free crossings."""
+    choices = np.array(list(itertools.product((1, -1), repeat=count)), dtype=int).reshape(2 ** count, count)
+    choices.setflags(write=False)
+    return choices
 
 
 def stranded_wires(model, admissible, wires):
@@ -427,32 +498,46 @@ def solve_layering(structure, friction, window_mm, progress=None, max_lps=DEFAUL
     core = [w for w in range(model.wire_count) if w not in stranded]
     search = _Search(model, options, progress, core, stability_test)
     levels = sorted({round(o.deviation, 12) for opts in options for o in opts})
-    best, optimal, tried = None, True, []
+    best, tried = None, []
+    proven_below = 0        # every level under levels[proven_below] is proven to fail
 
     def attempt(index, fraction):
-        nonlocal optimal
+        nonlocal proven_below
         tried.append(levels[index])
         try:
-            return search.run(levels[index] + 1e-12, max_lps, fraction)
+            found = search.run(levels[index] + 1e-12, max_lps, fraction)
         except _BudgetExceeded:
-            optimal = False
             return None
+        if found is None and not search.level_truncated:
+            proven_below = max(proven_below, index + 1)
+        return found
 
     try:
         if levels and len(core) >= 2:
             best = attempt(len(levels) - 1, 0.0)
             low, high = -1, len(levels) - 1       # levels[low] fails (or none), levels[high] succeeds
-            while best is not None and not stranded and high - low > 1:
+            while best is not None and not stranded:
+                # the structure found may cost less than the bound it was searched under
+                high = bisect.bisect_left(levels, round(_cost(best, options), 12))
+                if high - low <= 1:
+                    break
                 middle = (low + high) // 2
                 found = attempt(middle, 1.0 - (high - low) / len(levels))
                 if found is None:
                     low = middle
                 else:
-                    best, high = found, middle
+                    best = found
     except Cancelled:
-        partial = _result(structure, model, best, search, options, False, tried, start, stranded)
+        partial = _result(structure, model, best, search, tried, None, start, stranded)
         raise Cancelled(partial) from None
-    return _result(structure, model, best, search, options, optimal, tried, start, stranded)
+    lower_bound = levels[proven_below] if levels and proven_below < len(levels) else None
+    return _result(structure, model, best, search, tried, lower_bound, start, stranded)
+
+
+def _cost(solution, options):
+    """max e_c of a solution's active crossings."""
+    return max((o.deviation for opts, sign in zip(options, solution.signs) if sign
+                for o in opts if o.sign == sign), default=0.0)
 
 
 def solve_for_material(structure, material, friction=None, window_mm=None, progress=None,
@@ -466,7 +551,8 @@ def solve_for_material(structure, material, friction=None, window_mm=None, progr
     return solve_layering(structure, friction, window_mm, progress, max_lps), friction, window_mm
 
 
-def _result(structure, model, best, search, options, optimal, tried, start, stranded):
+def _result(structure, model, best, search, tried, lower_bound, start, stranded):
+    """The LayeringResult; lower_bound: the smallest max e_c not proven impossible."""
     complete = best is not None and not stranded
     chosen = best if best is not None else search.deepest
     signs = chosen.signs
@@ -485,13 +571,16 @@ def _result(structure, model, best, search, options, optimal, tried, start, stra
         crossings=decisions, structure=realized, modified_contours=moved,
         metric={"max": max(deviations, default=0.0), "sum": float(sum(deviations))},
         search={"nodes": search.nodes, "lps": search.lps, "bounds_tried": tried,
-                "optimal": bool(optimal and complete and not search.truncated)},
+                "optimal": False, "lower_bound": lower_bound, "gap": None},
         timings={"layering": time.perf_counter() - start})
+    if complete and lower_bound is not None:
+        gap = max(0.0, round(result.metric["max"], 12) - lower_bound)
+        result.search.update(optimal=gap == 0.0, gap=gap)
     if not complete:
         placed = set(chosen.order)
         result.partial_order = [ids[w] for w in chosen.order]
         result.blocking_wires = [ids[w] for w in range(model.wire_count) if w not in placed]
         result.blocking_crossings = [k for k, (a, b) in enumerate(search.pairs)
                                      if not (a in placed and b in placed)]
-        result.advice = _advice(model, chosen.order, stranded, options)
+        result.advice = _advice(model, chosen.order, stranded, search.options)
     return result

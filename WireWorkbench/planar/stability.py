@@ -123,21 +123,32 @@ def _solve_lp(matrix, right_side, lower_bound):
     return result.status == 0, result
 
 
-def stable_by_single_lp(matrix, wire_count, forces_only=False):
-    """rank(M) = dim S and exists a >= 1 with M a = 0 (DESIGN.md, single-LP test)."""
+def stable_by_single_lp(matrix, wire_count, forces_only=False, rank_known=False):
+    """rank(M) = dim S and exists a >= 1 with M a = 0 (DESIGN.md, single-LP test).
+
+    rank_known: the caller has shown rank(M) = dim S (layering.py does it from the
+    previous node); then only the LP is solved, and the answer's conditioning is nan.
+    """
     _check_shape(matrix, wire_count, forces_only)
     dimension = equilibrium_dimension(wire_count, forces_only)
     scaled = equilibrated(matrix)
-    singular = _singular_values(scaled)
-    rank, conditioning = _rank(singular), _conditioning(singular, dimension)
+    if rank_known:
+        rank, conditioning = dimension, float("nan")
+    else:
+        singular = _singular_values(scaled)
+        rank, conditioning = _rank(singular), _conditioning(singular, dimension)
     if rank < dimension or matrix.shape[1] == 0:
         return StabilityAnswer(False, rank, dimension, 0, conditioning=conditioning)
     feasible, _ = _solve_lp(scaled, np.zeros(matrix.shape[0]), 1.0)
     return StabilityAnswer(feasible, rank, dimension, 1, conditioning=conditioning)
 
 
-def stable_by_basis(matrix, wire_count, forces_only=False):
-    """The paper's test: LP (1) for each column of L and their negative sum (section 4.2)."""
+def stable_by_basis(matrix, wire_count, forces_only=False, rank_known=False):
+    """The paper's test: LP (1) for each column of L and their negative sum (section 4.2).
+
+    rank_known is accepted for the same calls as stable_by_single_lp; the LPs decide here.
+    """
+    del rank_known
     _check_shape(matrix, wire_count, forces_only)
     dimension = equilibrium_dimension(wire_count, forces_only)
     loads = load_basis(wire_count, forces_only)
