@@ -13,6 +13,11 @@ Duck meshes sliced by 4 to 8 planes.
 2. Whole search (solve_layering), median of 5 runs, with the single-LP test and
    with the paper's basis test in the same search (baseline), and against the
    paper's own times (GLPK, 3.8 GHz, one thread).
+3. Growth past the paper's sizes: ellipsoid sections of 10, 12, 16 and 20 wires
+   (66 to 266 crossings) and duck.obj cut by 12 planes; one search each, the
+   time inside the stability tests' LPs measured in the same run as the
+   baseline (what the search cannot avoid), the growth exponent of time over
+   crossings, and the peak memory of a second run under tracemalloc.
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/layering.py  (writes bench/RESULTS-layering.md)
 """
@@ -20,6 +25,7 @@ import os
 import platform
 import statistics
 import time
+import tracemalloc
 
 import numpy as np
 
@@ -38,6 +44,8 @@ SHARED_MESHES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__f
                              "shared", "data", "meshes")
 REAL_MESHES = [("teddy.obj", 4, "Teddy"), ("duck.obj", 5, "Duck"), ("teddy.obj", 8, None),
                ("duck.obj", 8, None)]
+SCALING_SIZES = [(10, 66), (12, 96), (16, 170), (20, 266)]
+SCALING_MESH = ("duck.obj", 12)
 
 
 def test_matrices(structure, result, window, rng):
@@ -96,36 +104,95 @@ def measure(label, structure, window, rng, paper_seconds=None):
     return row
 
 
-def real_mesh_rows(rng):
-    """Sliced shared meshes, kept to the contours that can stand (as the report's advice says)."""
+def sliced_mesh(file_name, count):
+    """(structure kept to the contours that can stand, as the report's advice says; V window;
+    what the planes cut) of a shared mesh, or None with a note when it cannot be read."""
     try:
         from WireWorkbench.cad.shapes import load_shape_file
         from WireWorkbench.cad.slicing import slice_shape_file
     except ImportError as exc:
         print("real meshes skipped: %s" % exc)
-        return []
+        return None
+    path = os.path.join(SHARED_MESHES, file_name)
+    if not os.path.exists(path):
+        print("real meshes skipped: no %s" % path)
+        return None
+    try:
+        _, (points, _) = load_shape_file(path)
+    except WireWBError as exc:
+        print("real meshes skipped: %s" % exc)
+        return None
+    low, high = points.min(axis=0), points.max(axis=0)
+    size = diagonal(points)
+    structure = slice_shape_file(path, general_planes(low, high, count), spacing=size / 100).structure
+    window = size / 30
+    first = layering.solve_layering(structure, FRICTION, window)
+    kept = structure.subset(sorted(first.assembly_order or first.partial_order))
+    return kept, window, "%d contours, %d crossings" % (len(structure.contours), len(structure.crossings))
+
+
+def real_mesh_rows(rng):
+    """Sliced shared meshes, kept to the contours that can stand."""
     rows = []
     for file_name, count, paper_name in REAL_MESHES:
-        path = os.path.join(SHARED_MESHES, file_name)
-        if not os.path.exists(path):
-            print("real meshes skipped: no %s" % path)
+        sliced = sliced_mesh(file_name, count)
+        if sliced is None:
             return rows
-        try:
-            _, (points, _) = load_shape_file(path)
-        except WireWBError as exc:
-            print("real meshes skipped: %s" % exc)
-            return rows
-        low, high = points.min(axis=0), points.max(axis=0)
-        size = diagonal(points)
-        structure = slice_shape_file(path, general_planes(low, high, count), spacing=size / 100).structure
-        window = size / 30
-        first = layering.solve_layering(structure, FRICTION, window)
-        kept = structure.subset(sorted(first.assembly_order or first.partial_order))
+        kept, window, cut = sliced
         row = measure("%s, %d planes" % (file_name, count), kept, window, rng,
                       PAPER_SECONDS.get(paper_name))
-        row["sliced"] = "%d contours, %d crossings" % (len(structure.contours), len(structure.crossings))
+        row["sliced"] = cut
         rows.append(row)
     return rows
+
+
+def scaling_row(label, structure, window):
+    """One search timed with its stability LPs clocked, then its peak memory under tracemalloc."""
+    lp_seconds = [0.0]
+
+    def clocked_test(*args, **kwargs):
+        start = time.perf_counter()
+        answer = stable_by_single_lp(*args, **kwargs)
+        lp_seconds[0] += time.perf_counter() - start
+        return answer
+
+    start = time.perf_counter()
+    result = layering.solve_layering(structure, FRICTION, window, stability_test=clocked_test)
+    seconds = time.perf_counter() - start
+    tracemalloc.start()
+    layering.solve_layering(structure, FRICTION, window)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    row = dict(label=label, wires=len(structure.contours), crossings=len(structure.crossings),
+               seconds=seconds, lp_seconds=lp_seconds[0], peak_mb=peak / 1e6, stable=result.stable,
+               nodes=result.search["nodes"], lps=result.search["lps"], optimal=result.search["optimal"],
+               gap=result.search["gap"], metric=result.metric["max"])
+    print("%-22s P=%d C=%3d  search %.3f s (stability LPs %.3f s), peak %.1f MB, nodes %d, LPs %d, "
+          "stable %s, optimal %s, gap %s" % (label, row["wires"], row["crossings"], seconds, lp_seconds[0],
+                                             row["peak_mb"], row["nodes"], row["lps"], result.stable,
+                                             row["optimal"], row["gap"]), flush=True)
+    return row
+
+
+def growth_exponent(rows):
+    """Slope of log(search seconds) over log(crossings), least squares."""
+    if len(rows) < 2:
+        return float("nan")
+    return float(np.polyfit(np.log([r["crossings"] for r in rows]), np.log([r["seconds"] for r in rows]), 1)[0])
+
+
+def scaling_rows():
+    rows = [scaling_row("ellipsoid %d wires" % wires, table2_structure(wires, crossings), WINDOW)
+            for wires, crossings in SCALING_SIZES]
+    exponent = growth_exponent(rows)
+    print("growth exponent of search time over crossings (ellipsoid rows): %.2f" % exponent)
+    sliced = sliced_mesh(*SCALING_MESH)
+    if sliced is not None:
+        kept, window, cut = sliced
+        row = scaling_row("%s, %d planes" % SCALING_MESH, kept, window)
+        row["sliced"] = cut
+        rows.append(row)
+    return rows, exponent
 
 
 def main():
@@ -134,7 +201,7 @@ def main():
     for name in ORDER:
         rows.append(measure(name + " size", table2_structure(*TABLE2_SIZES[name]), WINDOW, rng,
                             PAPER_SECONDS[name]))
-    write_results(rows, real_mesh_rows(rng))
+    write_results(rows, real_mesh_rows(rng), *scaling_rows())
 
 
 def table_lines(rows):
@@ -160,7 +227,21 @@ def search_lines(rows):
     return lines
 
 
-def write_results(rows, mesh_rows):
+def scaling_lines(rows, exponent):
+    lines = ["| input | P | C | stable | optimal (gap) | nodes | LPs | search (s) | stability LPs (s) "
+             "| search / LPs | peak memory (MB) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append("| %s | %d | %d | %s | %s | %d | %d | %.3f | %.3f | x%.1f | %.1f |"
+                     % (r["label"], r["wires"], r["crossings"], "yes" if r["stable"] else "no",
+                        "yes" if r["optimal"] else "no (%s)" % r["gap"], r["nodes"], r["lps"], r["seconds"],
+                        r["lp_seconds"], r["seconds"] / max(r["lp_seconds"], 1e-9), r["peak_mb"]))
+    lines += ["", "Growth exponent of the search time over the crossings (ellipsoid rows, least squares "
+              "in log-log): %.2f." % exponent]
+    return lines
+
+
+def write_results(rows, mesh_rows, growth_rows, exponent):
     path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "RESULTS-layering.md")
     everything = rows + mesh_rows
     lines = [
@@ -207,6 +288,19 @@ def write_results(rows, mesh_rows):
     if mesh_rows:
         lines += ["Meshes as sliced: " + "; ".join("%s: %s" % (r["label"], r["sliced"]) for r in mesh_rows)
                   + ".", ""]
+    lines += [
+        "## Past the paper's sizes: growth, memory",
+        "",
+        "Ellipsoid sections in three groups of parallel planes (10 to 20 wires) and duck.obj cut by",
+        "12 planes in general position, kept to the contours that can stand; one search each",
+        "(default LP budget). Baseline in the same run: the time spent in the stability tests' LPs",
+        "(rank checks included), which the search cannot avoid. Peak memory: a second run under",
+        "tracemalloc. Goals: 20 wires and duck.obj 12 planes under 2 s, 20 wires under 200 MB.",
+        "",
+    ] + scaling_lines(growth_rows, exponent) + [""]
+    if any("sliced" in r for r in growth_rows):
+        lines += ["As sliced: " + "; ".join("%s: %s" % (r["label"], r["sliced"]) for r in growth_rows
+                                            if "sliced" in r) + ".", ""]
     with open(path, "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines))
     print("results in %s" % path)

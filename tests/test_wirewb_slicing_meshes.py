@@ -126,3 +126,14 @@ def test_coincident_vertices_drop_degenerate_loops_with_a_note(freecad):
     result = slice_shape("mesh", (points, triangles), [Plane(centre, a) for a in np.eye(3)])
     assert all(len(c.points) >= 3 for c in result.structure.contours)
     assert all("degenerate loop" in w for w in result.warnings)
+
+
+@pytest.mark.parametrize("name", ["airplane.ply", "truck.obj", "teddy.obj", "cow.off"])
+def test_edge_report_counts_as_a_row_wise_unique_does(name):
+    """The int64-key count of boundary and non-manifold edges against an independent
+    count of the sorted index pairs (numpy's row-wise unique)."""
+    from WireWorkbench.geometry.slicing import mesh_edges_report
+    _, triangles = load(name)
+    pairs = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(pairs, axis=0, return_counts=True)
+    assert mesh_edges_report(triangles) == (int(np.sum(counts == 1)), int(np.sum(counts > 2)))

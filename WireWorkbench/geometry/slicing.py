@@ -95,10 +95,20 @@ def chain_segments(segment_count_nodes, segments):
 
 
 def mesh_edges_report(triangles):
-    """(boundary edge count, non-manifold edge count) by index topology."""
-    edges = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]],
-                                    triangles[:, [2, 0]]]), axis=1)
-    _, counts = np.unique(edges, axis=0, return_counts=True)
+    """(boundary edge count, non-manifold edge count) by index topology.
+
+    Each undirected edge a < b is one int64 key a N + b (N above every index),
+    so the counts come from one 1-D sort instead of a row-wise unique.
+    """
+    triangles = np.asarray(triangles, dtype=np.int64)
+    if not len(triangles):
+        return 0, 0
+    starts = triangles.ravel()
+    ends = triangles[:, [1, 2, 0]].ravel()
+    keys = np.minimum(starts, ends) * (int(triangles.max()) + 1) + np.maximum(starts, ends)
+    keys.sort()
+    boundaries = np.flatnonzero(np.diff(keys)) + 1
+    counts = np.diff(np.concatenate([[0], boundaries, [len(keys)]]))
     return int(np.sum(counts == 1)), int(np.sum(counts > 2))
 
 

@@ -98,14 +98,14 @@ def _groups_for(wires, crossings, max_groups=5):
             yield groups
 
 
-# directions and offsets (fractions of the box) of up to 8 planes in general position
+# directions and offsets (fractions of the box) of up to 12 planes in general position
 GENERAL_NORMALS = [(0, 0, 1), (1, 0, 0), (0, 1, 0), (1, 0.7, 0.4), (0.3, 1, 0.2), (1, -0.5, 0.3),
-                   (0.2, 0.3, 1), (-0.6, 1, 0.5)]
-GENERAL_SHIFTS = [0, 0, 0, 0.05, -0.05, 0.1, 0.15, -0.1]
+                   (0.2, 0.3, 1), (-0.6, 1, 0.5), (1, 1, 0), (0, 1, -1), (1, 0, -1), (1, -1, 1)]
+GENERAL_SHIFTS = [0, 0, 0, 0.05, -0.05, 0.1, 0.15, -0.1, 0.02, -0.08, 0.12, -0.03]
 
 
 def general_planes(low, high, count):
-    """`count` (up to 8) planes near the middle of the box low..high, through no symmetry
+    """`count` (up to 12) planes near the middle of the box low..high, through no symmetry
     plane of it (a mesh's vertices often lie on those)."""
     low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
     centre = low + (high - low) * np.array([0.5123, 0.4871, 0.5037])
