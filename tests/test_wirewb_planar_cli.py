@@ -7,14 +7,19 @@ import pytest
 
 from conftest import shared_path
 from WireWorkbench.cli import main
-from WireWorkbench.cli.planar_cmd import demo_stage, parse_contour_ids, planar_report
+from WireWorkbench.cli.planar_cmd import demo_stage, parse_contour_ids
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
 from WireWorkbench.planar.contact import CONFIGURATIONS
 from WireWorkbench.planar.generate import TABLE2_SIZES, ellipsoid_structure, general_planes, table2_structure
+from WireWorkbench.planar.report import layer_and_report
 from WireWorkbench.profiles import load_material
 
 STEEL = load_material("steel-3mm")
+
+
+def planar_report(structure, material, contour_ids=None):
+    return layer_and_report(structure, material, contour_ids)[1]
 CONTRACT = {"stable", "assembly_order", "crossings", "search", "timings"}
 CROSSING_KEYS = {"contours", "point", "top", "configuration", "modification"}
 
@@ -134,9 +139,10 @@ def test_real_meshes_give_a_stable_order_checked_step_by_step(freecad, tmp_path,
     pytest.importorskip("WireWorkbench.cad.slicing")
     arguments = planar_arguments(name, count)
     out = tmp_path / "first"
-    assert main(arguments + ["--out", str(out)]) == 0
+    code = main(arguments + ["--out", str(out)])
     report = json.loads((out / "report.json").read_text())
     check_contract(report)
+    assert code == (0 if report["stable"] else 1)    # scripts can tell
     if not report["stable"]:
         # what the advice says: keep the contours that can stand (islands such as ears drop out)
         assert report["blocking_wires"] and len(report["partial_order"]) >= 3
@@ -173,7 +179,7 @@ def test_a_real_mesh_that_cannot_stand_says_why(freecad, tmp_path, capsys):
     # four planes through the bunny: seven contours, none held at three crossings off one line
     pytest.importorskip("WireWorkbench.cad.slicing")
     out = tmp_path / "bunny"
-    assert main(planar_arguments("bunny_8k.obj", 4) + ["--out", str(out)]) == 0
+    assert main(planar_arguments("bunny_8k.obj", 4) + ["--out", str(out)]) == 1
     report = json.loads((out / "report.json").read_text())
     assert not report["stable"] and report["assembly_order"] == [] and report["partial_order"] == []
     assert len(report["blocking_wires"]) == 7

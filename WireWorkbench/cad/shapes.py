@@ -35,14 +35,7 @@ def load_shape_file(path):
                           % (path, ext, ", ".join(e[1:].upper() for e in SHAPE_EXTENSIONS)))
     import_freecad()
     if ext in MESH_EXTENSIONS:
-        import Mesh
-        try:
-            mesh = Mesh.Mesh(path)
-        except Exception as exc:  # FreeCAD raises bare Exceptions for unreadable files
-            raise WireWBError("%s is not a readable mesh: %s" % (path, exc)) from None
-        if mesh.CountFacets == 0:
-            raise WireWBError("%s is not a mesh: no triangles could be read" % path)
-        return "mesh", mesh_arrays(mesh)
+        return "mesh", mesh_arrays(read_mesh(path))
     if ext == ".fcstd":
         return shape_from_document(path)
     import Part
@@ -51,6 +44,37 @@ def load_shape_file(path):
     except Exception as exc:
         raise WireWBError("%s is not a readable CAD file: %s" % (path, exc)) from None
     return "brep", _check_brep(shape, path)
+
+
+def read_mesh(path):
+    """The Mesh.Mesh of a mesh file, with at least one triangle."""
+    import_freecad()
+    import Mesh
+    try:
+        mesh = Mesh.Mesh(path)
+    except Exception as exc:  # FreeCAD raises bare Exceptions for unreadable files
+        raise WireWBError("%s is not a readable mesh: %s" % (path, exc)) from None
+    if mesh.CountFacets == 0:
+        raise WireWBError("%s is not a mesh: no triangles could be read" % path)
+    return mesh
+
+
+def check_scale(factor):
+    if not (np.isfinite(factor) and factor > 0):
+        raise WireWBError("--scale must be a positive number, got %g" % factor)
+    return float(factor)
+
+
+def scaled_shape(kind, data, factor):
+    """A loaded shape scaled about the origin by `factor` (a new object; 1: the same)."""
+    if check_scale(factor) == 1.0:
+        return data
+    if kind == "mesh":
+        points, triangles = data
+        return points * factor, triangles
+    shape = data.copy()
+    shape.scale(factor)
+    return shape
 
 
 def _check_brep(shape, where):

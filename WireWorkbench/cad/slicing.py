@@ -1,36 +1,24 @@
-"""Contours of meshes and solids by OpenCASCADE sections.
+"""Shape sources for the slicing pipeline (geometry.sectioning), by OpenCASCADE sections.
 
 Meshes: the pure geometry.slicing finds the mesh edges that cross the plane
 (only triangles that straddle it), OCC intersects exactly those edges with
 the plane (GeomAPI line/surface intersection), and the triangles join the
 points into loops.  B-rep solids: OCC's section (Part.Shape.slice) gives the
-wires, discretized to a chordal tolerance.  Either way the result is plain
-data: a geometry.structure.Structure with crossings inserted as vertices.
+wires, discretized to a chordal tolerance.  Everything after the sections
+(plane checks, loop cleaning, crossings, resampling) is the core's.
 """
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import WireWBError
-from ..geometry import polyline
-from ..geometry.crossings import build_structure, resample_structure
-from ..geometry.planes import check_distinct
-from ..geometry.slicing import Loop, mesh_edges_report, section_mesh
-from ..geometry.vectors import diagonal, format_vector
-from ..geometry.structure import Contour, Structure
+from ..geometry.sectioning import slice_source
+from ..geometry.slicing import Loop, MeshSource
+from ..geometry.vectors import format_vector
 from .freecad_env import import_freecad
 from .shapes import load_shape_file
 
 DEFAULT_DEFLECTION = 0.05   # mm, chordal tolerance for curved B-rep sections
-MIN_LOOP_POINTS = 3
-
-
-@dataclass
-class SliceResult:
-    structure: Structure
-    warnings: list = field(default_factory=list)
-    plane_of_contour: dict = field(default_factory=dict)   # contour id -> index of its plane
 
 
 def occ_edge_intersector(plane):
@@ -53,118 +41,65 @@ def occ_edge_intersector(plane):
     return intersect
 
 
-def section_mesh_occ(points, triangles, plane, scale=None):
-    return section_mesh(points, triangles, plane, intersect=occ_edge_intersector(plane), scale=scale)
+def mesh_source(points, triangles):
+    """A mesh ShapeSource with OCC's exact edge/plane intersections."""
+    return MeshSource(points, triangles, occ_edge_intersector)
 
 
-def section_brep(shape, plane, deflection=DEFAULT_DEFLECTION):
-    """Loops where a plane cuts a B-rep shape, as polylines within `deflection` mm."""
-    FreeCAD = import_freecad()
-    offset = float(np.dot(plane.origin, plane.normal))
-    wires = shape.slice(FreeCAD.Vector(*plane.normal), offset)
-    if not wires:
-        bb = shape.BoundBox
-        raise WireWBError("the plane through %s with normal %s misses the shape (bounding box %s)"
-                          % (format_vector(plane.origin), format_vector(plane.normal),
-                             "%.4g..%.4g, %.4g..%.4g, %.4g..%.4g"
-                             % (bb.XMin, bb.XMax, bb.YMin, bb.YMax, bb.ZMin, bb.ZMax)))
-    loops = []
-    for wire in wires:
-        pts = np.array([(p.x, p.y, p.z) for p in wire.discretize(Deflection=deflection)])
-        loops.append(Loop(pts, bool(wire.isClosed())))
-    return loops
+def section_mesh_occ(points, triangles, plane):
+    return mesh_source(points, triangles).section(plane)
 
 
-def section_loops(kind, data, plane, size, deflection=DEFAULT_DEFLECTION, min_loop_length=0.0,
-                  warnings=None):
-    """Clean loops of one plane, longest first (a stable order for contour objects).
+class BrepSource:
+    """A B-rep shape as a ShapeSource, sections discretized within `deflection` mm.
 
-    Loops with fewer than three points or shorter than min_loop_length are
-    dropped, with a note appended to `warnings`.
+    Discretized contours each interpolate their own chord, so two may be up to
+    the deflection off on their planes' common line and still cross.
     """
-    loops = (section_mesh_occ(*data, plane, scale=size) if kind == "mesh"
-             else section_brep(data, plane, deflection))
-    kept = []
-    for loop in loops:
-        points = polyline.clean(loop.points, loop.closed, 1e-9 * size)
-        closed = loop.closed and len(points) >= MIN_LOOP_POINTS
-        loop_length = polyline.length(points, closed) if len(points) > 1 else 0.0
-        if len(points) < MIN_LOOP_POINTS or loop_length < min_loop_length:
-            if warnings is not None:
-                why = ("fewer than %d distinct points" % MIN_LOOP_POINTS if len(points) < MIN_LOOP_POINTS
-                       else "shorter than %.3g mm" % min_loop_length)
-                warnings.append("dropped a degenerate loop of %d points and %.3g mm (%s)"
-                                % (len(points), loop_length, why))
-            continue
-        kept.append((loop_length, Loop(points, closed)))
-    kept.sort(key=lambda item: -item[0])
-    return [loop for _, loop in kept]
+
+    def __init__(self, shape, deflection=DEFAULT_DEFLECTION):
+        if not (math.isfinite(deflection) and deflection > 0):
+            raise WireWBError("the chordal tolerance (deflection) must be a positive number of mm, got %g"
+                              % deflection)
+        self.shape = shape
+        self.deflection = float(deflection)
+        self.size = float(shape.BoundBox.DiagonalLength)
+        self.crossing_tolerance = 2.0 * self.deflection + 1e-6 * self.size
+
+    def section(self, plane):
+        FreeCAD = import_freecad()
+        offset = float(np.dot(plane.origin, plane.normal))
+        wires = self.shape.slice(FreeCAD.Vector(*plane.normal), offset)
+        if not wires:
+            bb = self.shape.BoundBox
+            raise WireWBError("the plane through %s with normal %s misses the shape (bounding box %s)"
+                              % (format_vector(plane.origin), format_vector(plane.normal),
+                                 "%.4g..%.4g, %.4g..%.4g, %.4g..%.4g"
+                                 % (bb.XMin, bb.XMax, bb.YMin, bb.YMax, bb.ZMin, bb.ZMax)))
+        return [Loop(np.array([(p.x, p.y, p.z) for p in wire.discretize(Deflection=self.deflection)]),
+                     bool(wire.isClosed())) for wire in wires]
+
+    def notes(self):
+        return []
 
 
-def crossing_tolerance(kind, size, deflection=DEFAULT_DEFLECTION):
-    """How far apart two contours' points on their planes' line may be and still cross.
-
-    Mesh contours meet at the same triangle point (float rounding only); discretized
-    B-rep contours each interpolate their own chord, up to the deflection off.
-    """
-    return 1e-6 * size if kind == "mesh" else 2.0 * deflection + 1e-6 * size
-
-
-def shape_size(kind, data):
-    return diagonal(data[0]) if kind == "mesh" else float(data.BoundBox.DiagonalLength)
+def shape_source(kind, data, deflection=DEFAULT_DEFLECTION):
+    """The ShapeSource of a loaded shape ("mesh", (points, triangles)) or ("brep", Part.Shape)."""
+    return mesh_source(*data) if kind == "mesh" else BrepSource(data, deflection)
 
 
 def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEFAULT_DEFLECTION,
                 min_loop_length=None):
-    """Slice a loaded shape ("mesh", (points, triangles)) or ("brep", Part.Shape) with planes.
-
-    Returns a SliceResult whose contours are numbered from 1 in plane order.
-    Open loops (from open meshes) are kept and reported; loops shorter than
-    min_loop_length (default 1 % of the shape's size) or with fewer than
-    three points are dropped and reported.
-    """
-    if not planes:
-        raise WireWBError("no slice planes given; add at least one plane")
-    if not (math.isfinite(deflection) and deflection > 0):
-        raise WireWBError("the chordal tolerance (deflection) must be a positive number of mm, got %g"
-                          % deflection)
-    size = shape_size(kind, data)
-    tolerance = tolerance if tolerance is not None else crossing_tolerance(kind, size, deflection)
-    min_loop_length = min_loop_length if min_loop_length is not None else 0.01 * size
-    check_distinct(planes, tolerance)
-    warnings = []
-    if kind == "mesh":
-        boundary, non_manifold = mesh_edges_report(data[1])
-        if boundary:
-            warnings.append("the mesh is open (%d boundary edges): its contours may be open wires, "
-                            "which are still valid" % boundary)
-        if non_manifold:
-            warnings.append("the mesh has %d non-manifold edges: contours end where they meet one"
-                            % non_manifold)
-    contours, plane_of = [], {}
-    for index, plane in enumerate(planes):
-        try:
-            loops = section_loops(kind, data, plane, size, deflection, min_loop_length, warnings)
-        except WireWBError as exc:
-            raise WireWBError("plane %d: %s" % (index + 1, exc)) from None
-        for loop in loops:
-            contours.append(Contour(len(contours) + 1, plane, loop.points, loop.closed))
-            plane_of[len(contours)] = index
-            if not loop.closed:
-                warnings.append("plane %d: contour %d is open (the mesh has a hole there)"
-                                % (index + 1, len(contours)))
-    if not contours:
-        raise WireWBError("the planes give no usable contour: every loop was degenerate; "
-                          "move the planes into the thick of the shape")
-    structure = build_structure(contours, tolerance)
-    for touch in structure.touches:
-        warnings.append("contours %d and %d touch without crossing near %s (gap %.3g mm)"
-                        % (touch["contours"][0], touch["contours"][1], format_vector(touch["point"]), touch["gap"]))
-    if spacing:
-        structure = resample_structure(structure, spacing)
-    return SliceResult(structure, warnings, plane_of)
+    """Slice a loaded shape with planes (geometry.sectioning.slice_source): a SliceResult."""
+    return slice_source(shape_source(kind, data, deflection), planes, spacing, tolerance, min_loop_length)
 
 
 def slice_shape_file(path, planes, spacing=None, **options):
     kind, data = load_shape_file(path)
     return slice_shape(kind, data, planes, spacing, **options)
+
+
+def source_of(obj, deflection=DEFAULT_DEFLECTION):
+    """The ShapeSource of a document object (a mesh is converted to arrays here, once)."""
+    from .convert import source_data
+    return shape_source(*source_data(obj), deflection)

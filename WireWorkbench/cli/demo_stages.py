@@ -1,12 +1,11 @@
 """The demo's stages, in pipeline order (see demo_cmd)."""
 import os
 
-from .. import ROOT
+from .example import EXAMPLE_MESH, EXAMPLE_PLANES, EXAMPLE_SPACING
+from .export_cmd import demo_stage as machine_stage
+from .fit_cmd import demo_stage as fit_stage
+from .planar_cmd import demo_stage as planar_stage
 
-EXAMPLE_MESH = os.path.join(ROOT, "examples", "blob.obj")
-# four planes that cut the built-in blob into 4 contours with 10 crossings (the paper's Teddy size)
-EXAMPLE_PLANES = ["z=40", "x=0", "y=0", "origin=25,0,40 normal=1,0,0.4"]
-EXAMPLE_SPACING = 4.0          # mm between contour points
 PLANAR_WIRE_MACHINE = "grbl-bender"
 PLANAR_WIRE_EPS = 1.0          # mm: the realized crossings' small kinks need a little slack
 
@@ -31,16 +30,21 @@ def slice_stage(out_dir, results):
 
 
 def planar_wires_stage(out_dir, results):
-    """Each layered wire of the planar stage fitted for the bender and turned into machine files."""
+    """Each layered wire of the planar stage (planar.wires.wire_results, in insertion order)
+    fitted for the bender and turned into machine files."""
+    import numpy as np
     from ..fileio import write_json
+    from ..profiles import load_material
+    from ..tuneit.fitting import fit_wire
     from .export_cmd import export_all
-    from .fit_cmd import fit_file
-    structure_json = results["planar"]["structure_json"]
+    material = load_material(results["planar"]["material"])
     folder = os.path.join(out_dir, "planar", "programs")
     os.makedirs(folder, exist_ok=True)
     made = []
-    for step, contour_id in enumerate(results["planar"]["assembly_order"], start=1):
-        fit = fit_file(structure_json, PLANAR_WIRE_MACHINE, PLANAR_WIRE_EPS, wire=contour_id - 1)
+    for wire in results["planar"]["wires"]:
+        step, contour_id = wire["step"], wire["contour"]
+        fit = fit_wire(np.array(wire["points"]), wire["closed"], PLANAR_WIRE_MACHINE, PLANAR_WIRE_EPS,
+                       material=material.name, diameter=material.diameter_mm, name="contour %d" % contour_id)
         program = os.path.join(folder, "step%d-contour%d.json" % (step, contour_id))
         write_json(fit.program.to_json(), program)
         exported = export_all(program, out_dir, os.path.join("machine", "planar"))
@@ -51,10 +55,6 @@ def planar_wires_stage(out_dir, results):
                      "files": exported["files"], "refused": exported["refused"]})
     results["planar_wires"] = made
 
-
-from .planar_cmd import demo_stage as planar_stage  # noqa: E402  (the stages import these names)
-from .fit_cmd import demo_stage as fit_stage  # noqa: E402
-from .export_cmd import demo_stage as machine_stage  # noqa: E402
 
 STAGES = [("slice", slice_stage), ("planar", planar_stage), ("planar wires", planar_wires_stage),
           ("fit", fit_stage), ("machine", machine_stage)]

@@ -10,8 +10,7 @@ import sys
 import time
 
 from ..errors import WireWBError
-from ..planar import layering
-from ..planar import verification as verification_of
+from ..planar.report import layer_and_report
 from ..profiles import load_material
 from ..fileio import write_json
 from .slice_cmd import add_shape_arguments
@@ -35,6 +34,9 @@ def add_parser(subparsers):
                         help="arc length around a crossing that forms its V (default 5 diameters)")
     parser.add_argument("--spacing", type=float, default=None, metavar="MM",
                         help="resample contours to this point spacing before layering")
+    parser.add_argument("--largest-stable", action="store_true",
+                        help="when the contours have no stable order, layer the largest stable subset "
+                             "found and say which contours it leaves out")
     parser.add_argument("--out", required=True, help="folder for report.json and design.FCStd")
     parser.set_defaults(run=run)
 
@@ -52,48 +54,6 @@ def parse_contour_ids(text):
     return ids
 
 
-def layer_structure(structure, material, contour_ids=None, friction=None, window_mm=None,
-                    progress=None):
-    """(LayeringResult, friction, window) for the named contours of a Structure and a Material."""
-    selected = structure.subset(contour_ids)
-    result, friction, window_mm = layering.solve_for_material(selected, material, friction, window_mm,
-                                                              progress)
-    return result, friction, window_mm
-
-
-def report_of(result, material, friction, window_mm):
-    verification, model, signs = verification_of.verify_steps(result, friction, window_mm)
-    report = {
-        "stable": result.stable,
-        "assembly_order": result.assembly_order,
-        "crossings": [d.to_json() for d in result.crossings],
-        "search": result.search,
-        "timings": dict(result.timings, verification=verification["seconds"]),
-        "metric": result.metric,
-        "modified_contours": result.modified_contours,
-        "material": {"name": material.name, "friction": friction},
-        "window_mm": window_mm,
-        "verification": {k: verification[k] for k in ("order", "steps", "all_stable")},
-        "gravity": verification_of.gravity_check(result, material, model, signs),
-    }
-    report["warnings"] = verification_of.scale_warnings(result.structure, material)
-    if not result.stable:
-        report["partial_order"] = result.partial_order
-        report["blocking_wires"] = result.blocking_wires
-        report["blocking_crossings"] = [
-            {"contours": list(result.crossings[k].contours), "point": result.crossings[k].point}
-            for k in result.blocking_crossings]
-        report["advice"] = result.advice
-    return report
-
-
-def planar_report(structure, material, contour_ids=None, progress=None):
-    """The report.json dictionary for a Structure (the CLI's logic without files)."""
-    result, friction, window_mm = layer_structure(structure, material, contour_ids,
-                                                     progress=progress)
-    return report_of(result, material, friction, window_mm)
-
-
 def _print_progress():
     last = [time.perf_counter()]
 
@@ -107,12 +67,20 @@ def _print_progress():
 
 
 def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=None, friction=None,
-                     window_mm=None, spacing=None, progress=None):
-    """Slice, layer and write report.json, structure.json and design.FCStd into out_dir.
+                     window_mm=None, spacing=None, progress=None, scale=1.0, largest_stable=False):
+    """Slice (once, in the design document), layer and write report.json, structure.json
+    and design.FCStd into out_dir.
 
-    Returns (report, LayeringResult).  Nothing is written when a step fails.
+    The document's Sections object is the one slicing; the layering runs on
+    its structure, and its results go back onto the Crossing objects by id.
+    largest_stable: when the selected contours have no stable order, layer
+    the largest stable subset found instead (planar.subsets) and say which
+    contours it leaves out.  Returns (report, LayeringResult).  Nothing is
+    written when a step fails.
     """
-    from ..cad.slicing import slice_shape_file
+    from ..features.assembly import apply_layering
+    from ..features.design import write_design
+    from ..features.structure import structure_data
     from ..geometry.planes import parse_plane
     if not plane_texts:
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
@@ -122,27 +90,62 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         raise WireWBError("--out must be a folder, and %s is a file" % out_dir)
     planes = [parse_plane(text) for text in plane_texts]
     start = time.perf_counter()
-    sliced = slice_shape_file(shape_file, planes, spacing)
-    slicing_seconds = time.perf_counter() - start
-    result, friction, window_mm = layer_structure(
-        sliced.structure, material, contour_ids, friction, window_mm, progress)
-    report = report_of(result, material, friction, window_mm)
-    report["timings"]["slicing"] = slicing_seconds
-    report["warnings"] = sliced.warnings + report["warnings"]
+    made = {}
+
+    def layer_in_design(doc, contours, structure_group):
+        made["slicing"] = time.perf_counter() - start
+        if structure_group is None:
+            raise WireWBError("the planes give %d contour(s); layering needs at least two crossing contours"
+                              % len(contours))
+        sliced = structure_data(structure_group)
+        chosen = sliced.subset(contour_ids)
+        result, report = layer_and_report(chosen, material, None, friction, window_mm, progress)
+        if largest_stable and not result.stable:
+            result, report = largest_stable_report(chosen, result, material, friction, window_mm, progress)
+        for contour in contours:     # --contours, --largest-stable: the others are left out, as in the GUI
+            contour.Included = contour.ContourId in {c.id for c in result.structure.contours}
+        doc.recompute()
+        apply_layering(doc, structure_group, result, report, material.name, report["material"]["friction"])
+        report["warnings"] = list(structure_group.Contours[0].Sections.Warnings) + report["warnings"]
+        made.update(result=result, report=report)
+
     os.makedirs(out_dir, exist_ok=True)
     # the design first: it is the step that can fail, and then nothing is written
-    report["design"] = _write_design(shape_file, planes, spacing, result, material, friction,
-                                     os.path.join(out_dir, "design.FCStd"))
+    write_design(shape_file, planes, os.path.join(out_dir, "design.FCStd"), spacing or 0.0,
+                 decorate=layer_in_design, scale=scale)
+    report, result = made["report"], made["result"]
+    report["timings"]["slicing"] = made["slicing"]
+    report["timings"]["total"] = time.perf_counter() - start
+    report["design"] = "design.FCStd"
     write_json(result.structure.to_json(), os.path.join(out_dir, "structure.json"))
     report["structure_json"] = "structure.json"
     write_json(report, os.path.join(out_dir, "report.json"))
     return report, result
 
 
+def largest_stable_report(structure, result, material, friction, window_mm, progress):
+    """(LayeringResult, report) of the largest stable subset found, with what it leaves out."""
+    from ..planar.subsets import largest_stable_subset
+    subset, tried = largest_stable_subset(structure, material, result, friction, window_mm, progress)
+    if subset is None:
+        return result, layer_and_report(structure, material, None, friction, window_mm)[1]
+    chosen, report = subset
+    all_ids = [c.id for c in structure.contours]
+    report["largest_stable_subset"] = {
+        "contours": sorted(c.id for c in chosen.structure.contours),
+        "left_out": [i for i in all_ids if i not in {c.id for c in chosen.structure.contours}],
+        "of": len(all_ids), "solves": tried}
+    return chosen, report
+
+
 def run(args):
     report, result = planar_to_folder(args.shape_file, args.plane, args.out, load_material(args.material),
                                       parse_contour_ids(args.contours), args.friction, args.window,
-                                      args.spacing, _print_progress())
+                                      args.spacing, _print_progress(), args.scale, args.largest_stable)
+    subset = report.get("largest_stable_subset")
+    if subset:
+        print("planar: no stable order for all %d contours; the largest stable subset found leaves out "
+              "contours %s" % (subset["of"], ", ".join(map(str, subset["left_out"]))))
     print("planar: %s; order %s; %d nodes, %d LPs, %.3f s -> %s"
           % ("stable" if result.stable else "NOT stable", result.assembly_order,
              result.search["nodes"], result.search["lps"], result.timings["layering"], args.out))
@@ -151,36 +154,24 @@ def run(args):
     if not result.stable:
         for line in result.advice:
             print("advice: %s" % line)
-
-
-def _write_design(shape_file, planes, spacing, result, material, friction, path):
-    """design.FCStd: the sliced design with the layering written into it (features layer)."""
-    from ..features.assembly import apply_layering
-    from ..features.design import write_design
-
-    chosen = {c.id for c in result.structure.contours}
-
-    def add_layering(doc, contours, structure_group):
-        for contour in contours:     # --contours: the others are left out, as in the GUI
-            contour.Included = contour.ContourId in chosen
-        doc.recompute()
-        apply_layering(doc, structure_group, result, material.name, friction)
-
-    write_design(shape_file, planes, path, spacing or 0.0, decorate=add_layering)
-    return os.path.basename(path)
+        return 1    # scripts can tell: 0 only for a stable result (2: a user error)
+    return 0
 
 
 def demo_stage(out_dir, results):
-    """Demo: the example sliced and layered -> out_dir/planar/{report,structure}.json, design.FCStd."""
-    from .demo_stages import EXAMPLE_MESH, EXAMPLE_PLANES, EXAMPLE_SPACING
+    """Demo: the example sliced and layered -> out_dir/planar/{report,structure}.json, design.FCStd,
+    and its per-wire results (planar.wires) for the next stage."""
+    from ..planar.wires import in_order, wire_results
+    from .example import EXAMPLE_MESH, EXAMPLE_PLANES, EXAMPLE_SPACING
     folder = os.path.join(out_dir, "planar")
-    report, result = planar_to_folder(EXAMPLE_MESH, EXAMPLE_PLANES, folder, load_material(DEFAULT_MATERIAL),
-                                      spacing=EXAMPLE_SPACING)
+    material = load_material(DEFAULT_MATERIAL)
+    report, result = planar_to_folder(EXAMPLE_MESH, EXAMPLE_PLANES, folder, material, spacing=EXAMPLE_SPACING)
     print("  %s; insert the wires in the order %s (%d nodes, %d LPs, %.3f s) -> %s"
           % ("stable" if result.stable else "NOT stable", result.assembly_order, result.search["nodes"],
              result.search["lps"], result.timings["layering"], folder))
     results["planar"] = {"report": os.path.join(folder, "report.json"),
                          "structure_json": os.path.join(folder, "structure.json"),
                          "design": os.path.join(folder, "design.FCStd"), "stable": report["stable"],
-                         "assembly_order": report["assembly_order"],
-                         "layering_seconds": report["timings"]["layering"]}
+                         "assembly_order": report["assembly_order"], "material": material.name,
+                         "layering_seconds": report["timings"]["layering"],
+                         "wires": [dict(w, points=w["points"].tolist()) for w in in_order(wire_results(result))]}

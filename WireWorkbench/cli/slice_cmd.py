@@ -23,16 +23,21 @@ def add_shape_arguments(parser):
     parser.add_argument("shape_file")
     parser.add_argument("--plane", action="append", default=[], metavar="PLANE",
                         help='"z=10" (or x=, y=) or "origin=X,Y,Z normal=X,Y,Z"; repeat for more planes')
+    parser.add_argument("--scale", type=float, default=1.0,
+                        help="scale the shape about the origin by this factor first (the planes are "
+                             "placed on the scaled shape), e.g. when the scale warning says to")
 
 
-def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):
+def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None, scale=1.0):
     """Run the slicing and return (JSON-ready dict, SliceResult)."""
-    from ..cad.slicing import slice_shape_file
+    from ..cad.shapes import load_shape_file, scaled_shape
+    from ..cad.slicing import slice_shape
     from ..geometry.planes import parse_plane
     planes = [parse_plane(text) for text in plane_texts]
     options = {"deflection": deflection} if deflection is not None else {}
     start = time.perf_counter()
-    result = slice_shape_file(shape_file, planes, spacing, **options)
+    kind, data = load_shape_file(shape_file)
+    result = slice_shape(kind, scaled_shape(kind, data, scale), planes, spacing, **options)
     data = result.structure.to_json()
     data["warnings"] = result.warnings
     data["timings"] = {"slicing": time.perf_counter() - start}
@@ -42,7 +47,7 @@ def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):
 def run(args):
     if not args.plane:
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
-    data, _ = slice_to_json(args.shape_file, args.plane, args.spacing, args.deflection)
+    data, _ = slice_to_json(args.shape_file, args.plane, args.spacing, args.deflection, args.scale)
     write_json(data, args.out)
     for warning in data["warnings"]:
         print("warning: %s" % warning)

@@ -6,11 +6,10 @@ is on top, configuration, active, modification) and as an Assembly group with
 one AssemblyStep per wire, in insertion order, holding the wire with the
 chosen contact pyramids realized.  Solving again replaces them.
 """
-import numpy as np
-
 import FreeCAD as App
 
 from ..cad import convert
+from ..planar.report import report_lines
 from .base import BaseProxy, add_property, attach_view_provider, is_type
 from .structure import Crossing, contours_by_id
 
@@ -58,13 +57,6 @@ def ensure_crossing_result_properties(crossing):
                  read_only=True)
 
 
-def _matching_decision(crossing_obj, decisions):
-    pair = tuple(sorted((crossing_obj.ContourA.ContourId, crossing_obj.ContourB.ContourId)))
-    point = np.array(tuple(crossing_obj.Point))
-    candidates = [d for d in decisions if tuple(sorted(d.contours)) == pair]
-    return min(candidates, key=lambda d: np.linalg.norm(np.array(d.point) - point)) if candidates else None
-
-
 def remove_assembly(doc, structure_group):
     for obj in list(doc.Objects):
         if is_type(obj, Assembly.TYPE) and obj.Structure == structure_group:
@@ -73,18 +65,21 @@ def remove_assembly(doc, structure_group):
             doc.removeObject(obj.Name)
 
 
-def apply_layering(doc, structure_group, result, material, friction):
-    """Write a planar.layering.LayeringResult into the document; returns the Assembly group.
+def apply_layering(doc, structure_group, result, report, material, friction):
+    """Write a planar.layering.LayeringResult and its planar report into the document;
+    returns the Assembly group.
 
-    Contour ids of the result are the contours' ContourId (structure.contours_by_id).
+    Contour ids of the result are the contours' ContourId (structure.contours_by_id),
+    crossing ids the Crossing objects' CrossingId.
     """
     by_id = contours_by_id(structure_group)
+    decisions = {d.id: d for d in result.crossings}
     for crossing in structure_group.Group:
         if not is_type(crossing, Crossing.TYPE):
             continue
         ensure_crossing_result_properties(crossing)
         pair = (crossing.ContourA, crossing.ContourB)
-        decision = (_matching_decision(crossing, result.crossings)
+        decision = (decisions.get(crossing.CrossingId)
                     if all(c is not None and c.Included for c in pair) else None)
         if decision is None:   # a left-out contour, or a crossing the solver did not see
             crossing.Top, crossing.Configuration, crossing.Active = None, "excluded", False
@@ -104,7 +99,7 @@ def apply_layering(doc, structure_group, result, material, friction):
     assembly.Order = [by_id[i].Label for i in order]
     assembly.Material = material
     assembly.Friction = float(friction)
-    assembly.Report = layering_summary(result, by_id)
+    assembly.Report = report_lines(report, label_of(by_id))
     attach_view_provider(assembly, "ViewProviderAssembly")
     for step, contour_id in enumerate(order, start=1):
         realized = result.structure.contour(contour_id)
@@ -120,23 +115,6 @@ def apply_layering(doc, structure_group, result, material, friction):
     return assembly
 
 
-def layering_summary(result, by_id):
-    """Report lines of a LayeringResult, contours named by their labels ({id: contour})."""
-    label = {contour_id: c.Label for contour_id, c in by_id.items()}
-    lines = []
-    if result.stable:
-        lines.append("stable; insert in this order: " + ", ".join(label[i] for i in result.assembly_order))
-    else:
-        lines.append("no stable order found; the largest stable partial sequence: "
-                     + (", ".join(label[i] for i in result.partial_order) or "none"))
-        lines.append("blocking: " + ", ".join(label[i] for i in result.blocking_wires))
-        lines.extend(result.advice)
-    active = [d for d in result.crossings if d.active]
-    lines.append("%d of %d crossings active; largest deviation e_c %.3f"
-                 % (len(active), len(result.crossings), result.metric["max"]))
-    lines.extend("crossing %s-%s: %s on top, %s" % (label[d.contours[0]], label[d.contours[1]],
-                                                    label[d.top], d.modification)
-                 for d in active)
-    lines.append("search: %d nodes, %d LPs, %.3f s" % (result.search["nodes"], result.search["lps"],
-                                                       result.timings["layering"]))
-    return lines
+def label_of(by_id):
+    """name(contour id) for report_lines: the contour objects' labels."""
+    return lambda contour_id: by_id[contour_id].Label if contour_id in by_id else "contour %d" % contour_id

@@ -4,32 +4,39 @@ import tempfile
 
 from ..errors import WireWBError
 from ..cad.freecad_env import import_freecad
-from ..cad.shapes import MESH_EXTENSIONS, load_shape_file
+from ..cad.shapes import MESH_EXTENSIONS, check_scale, load_shape_file, read_mesh, scaled_shape
 from . import operations
 
 
-def add_source(doc, shape_path):
-    """The shape file as a document object: a Mesh::Feature or a Part::Feature."""
-    kind, data = load_shape_file(shape_path)
+def add_source(doc, shape_path, scale=1.0):
+    """The shape file, scaled about the origin, as a document object: a Mesh::Feature or
+    a Part::Feature.  A mesh file is read once."""
+    FreeCAD = import_freecad()
     name = os.path.splitext(os.path.basename(shape_path))[0] or "Shape"
-    if kind == "mesh" and os.path.splitext(shape_path)[1].lower() in MESH_EXTENSIONS:
-        import Mesh
+    if os.path.splitext(shape_path)[1].lower() in MESH_EXTENSIONS and os.path.isfile(shape_path):
+        mesh = read_mesh(shape_path)
+        if check_scale(scale) != 1.0:
+            mesh.transform(FreeCAD.Matrix(scale, 0, 0, 0, 0, scale, 0, 0, 0, 0, scale, 0))
         obj = doc.addObject("Mesh::Feature", "Shape")
-        obj.Mesh = Mesh.Mesh(shape_path)
-    elif kind == "mesh":
-        import Mesh
-        points, triangles = data
-        obj = doc.addObject("Mesh::Feature", "Shape")
-        obj.Mesh = Mesh.Mesh([[tuple(points[i]) for i in tri] for tri in triangles])
+        obj.Mesh = mesh
     else:
-        obj = doc.addObject("Part::Feature", "Shape")
-        obj.Shape = data
+        kind, data = load_shape_file(shape_path)
+        data = scaled_shape(kind, data, scale)
+        if kind == "mesh":
+            import Mesh
+            points, triangles = data
+            obj = doc.addObject("Mesh::Feature", "Shape")
+            obj.Mesh = Mesh.Mesh([[tuple(points[i]) for i in tri] for tri in triangles])
+        else:
+            obj = doc.addObject("Part::Feature", "Shape")
+            obj.Shape = data
     obj.Label = name
     return obj
 
 
-def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None):
-    """Build source, planes, contours and crossings in a new document and save it to out_path.
+def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None, scale=1.0):
+    """Build source (scaled by `scale`), planes, contours and crossings in a new document
+    and save it to out_path.
 
     decorate(doc, contours, structure) may add more (a later pipeline stage's
     results) before saving.  Nothing is written when a step fails.
@@ -39,7 +46,7 @@ def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None):
         raise WireWBError("output folder does not exist: %s" % os.path.dirname(out_path))
     doc = FreeCAD.newDocument("WireWBDesign")
     try:
-        source = add_source(doc, shape_path)
+        source = add_source(doc, shape_path, scale)
         plane_objs = [operations.add_slice_plane(source, plane) for plane in planes]
         contours, structure, _ = operations.extract_contours(plane_objs, spacing or 0.0)
         if decorate is not None:

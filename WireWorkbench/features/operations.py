@@ -4,12 +4,11 @@ Callers wrap these in a transaction; on a WireWBError they abort it, so a
 failed command leaves the document as it was.
 """
 from ..cad import convert
-from ..cad.slicing import section_loops, shape_size
 from ..errors import WireWBError
-from ..geometry.planes import check_distinct
 from .base import is_type
 from .contour import make_contour
-from .slice_plane import SlicePlane, make_slice_plane, plane_of
+from .sections import make_sections, sections_result
+from .slice_plane import SlicePlane, make_slice_plane
 from .structure import contours_by_id, make_structure
 
 
@@ -57,7 +56,8 @@ def planes_of_source(doc, source):
 
 
 def extract_contours(plane_objs, spacing=0.0):
-    """One Contour per loop of each plane's section, and a Structure with their crossings.
+    """A Sections object for the planes, one Contour per contour it finds, and a Structure
+    with their crossings.
 
     Returns (contours, structure or None when there are fewer than two contours, warnings).
     """
@@ -67,57 +67,53 @@ def extract_contours(plane_objs, spacing=0.0):
     if len(sources) != 1:
         raise WireWBError("the selected planes must all cut one shape (they cut %d)" % len(sources))
     source = next(iter(sources.values()))
-    kind, data = convert.source_data(source)
-    size = shape_size(kind, data)
-    planes = [plane_of(p) for p in plane_objs]
-    check_distinct(planes, 1e-6 * size)
+    sections = make_sections(source, plane_objs)
+    result = sections_result(sections)
+    contours = [make_contour(sections, plane_objs[result.plane_of_contour[c.id]], c.id, spacing)
+                for c in result.structure.contours]
+    warnings = list(result.warnings)
     doc = source.Document
-    warnings, contours = [], []
-    for plane_obj, plane in zip(plane_objs, planes):
-        try:
-            loops = section_loops(kind, data, plane, size, min_loop_length=0.01 * size, warnings=warnings)
-        except WireWBError as exc:
-            raise WireWBError("%s: %s" % (plane_obj.Label, exc)) from None
-        for index, loop in enumerate(loops):
-            contour = make_contour(source, plane_obj, index, plane_objs, len(contours) + 1, spacing)
-            if not loop.closed:
-                warnings.append("%s is open (the mesh has a hole there); it is still a valid wire"
-                                % contour.Label)
-            contours.append(contour)
-    if not contours:
-        raise WireWBError("the planes give no usable contour: every loop was degenerate")
     doc.recompute()
     structure = make_structure(doc, contours) if len(contours) >= 2 else None
     if structure is not None:
         doc.recompute()
-        warnings.extend("touch: %s" % t for t in structure.Touches)
     return contours, structure, warnings
+
+
+def layer_structure_group(structure_group, material_name, friction=None, progress=None, max_lps=None):
+    """(LayeringResult, planar report, Material, friction) of a Structure group's included
+    contours; the document is not changed."""
+    from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_for_material
+    from ..planar.report import planar_report
+    from ..profiles import load_material
+    from .structure import structure_data
+    material = load_material(material_name)
+    if friction is not None and friction < 0:
+        raise WireWBError("the friction coefficient must not be negative, got %g" % friction)
+    try:
+        result, friction, window_mm = solve_for_material(structure_data(structure_group), material, friction,
+                                                         progress=progress, max_lps=max_lps or DEFAULT_MAX_LPS)
+    except Cancelled:
+        raise WireWBError("the layering search was cancelled; the document is unchanged") from None
+    return result, planar_report(result, material, friction, window_mm), material, friction
 
 
 def solve_layering_in_document(structure_group, material_name, friction=None, progress=None, max_lps=None):
     """Layering and assembly order of a Structure group (Miguel 4.2), written into the document.
 
     Raises WireWBError when the search is cancelled or finds no stable order
-    (the message then names the largest stable partial sequence, the blocking
-    wires and what usually helps); the caller's transaction undoes any change.
+    (the message is the planar report's text: the largest stable partial
+    sequence, the blocking wires and what usually helps); the caller's
+    transaction undoes any change.  The Assembly's Report holds the report's text.
     """
-    from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_for_material
-    from ..profiles import load_material
-    from .assembly import apply_layering, layering_summary
-    from .structure import structure_data
-    material = load_material(material_name)
-    if friction is not None and friction < 0:
-        raise WireWBError("the friction coefficient must not be negative, got %g" % friction)
-    data = structure_data(structure_group)
-    try:
-        result, friction, _ = solve_for_material(data, material, friction, progress=progress,
-                                                 max_lps=max_lps or DEFAULT_MAX_LPS)
-    except Cancelled:
-        raise WireWBError("the layering search was cancelled; the document is unchanged") from None
+    from ..planar.report import report_lines
+    from .assembly import apply_layering, label_of
+    result, report, material, friction = layer_structure_group(structure_group, material_name, friction,
+                                                               progress, max_lps)
     if not result.stable:
-        raise WireWBError("\n".join(layering_summary(result, contours_by_id(structure_group))))
+        raise WireWBError("\n".join(report_lines(report, label_of(contours_by_id(structure_group)))))
     doc = structure_group.Document
-    assembly = apply_layering(doc, structure_group, result, material.name, friction)
+    assembly = apply_layering(doc, structure_group, result, report, material.name, friction)
     for contour in structure_group.Contours:
         if contour.ViewObject is not None:
             contour.ViewObject.Visibility = False

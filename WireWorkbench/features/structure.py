@@ -1,29 +1,22 @@
 """Structure (a group of Crossing objects) and Crossing: where two contours meet.
 
-A Crossing finds itself: the index-th crossing of its two contours, ordered
-along the line where their planes meet.  Objects are created by commands,
-never during a recompute; when a moved plane removes a crossing, that
-Crossing says so instead of silently pointing elsewhere.
+Both show what their Sections object computed (features/sections.py): a
+Crossing is the crossing with its id, "a-b.k" (geometry.structure.Crossing:
+the contour pair and its rank along their planes' common line).  Objects
+are created by commands, never during a recompute; when a moved plane
+removes a crossing, that Crossing says so instead of silently pointing
+elsewhere.
 """
-import collections
-
 import FreeCAD as App
-import numpy as np
 import Part
 
-from ..cad import convert
-from ..cad.slicing import crossing_tolerance, shape_size
 from ..errors import WireWBError
-from ..geometry.crossings import build_structure, find_crossings
+from ..geometry.structure import Crossing as CrossingData
+from ..geometry.structure import Structure as StructureData
+from ..geometry.structure import crossing_id
 from .base import BaseProxy, add_property, attach_view_provider
-from .contour import contour_of
-
-
-def default_tolerance(contour_objs):
-    """The slicing's crossing tolerance for these contours' source (see cad.slicing)."""
-    kind, data = convert.source_data(contour_objs[0].Source)
-    deflection = max(float(c.Deflection) for c in contour_objs)
-    return crossing_tolerance(kind, shape_size(kind, data), deflection)
+from .contour import contour_of, crossing_vertices
+from .sections import sections_result
 
 
 class Structure(BaseProxy):
@@ -31,10 +24,8 @@ class Structure(BaseProxy):
 
     def ensure_properties(self, obj):
         add_property(obj, "App::PropertyLinkList", "Contours", "Structure", "Contours of the sculpture")
-        add_property(obj, "App::PropertyLength", "Tolerance", "Structure",
-                     "Two contours within this distance on their planes' common line cross", 1e-4)
         add_property(obj, "App::PropertyInteger", "CrossingCount", "Structure",
-                     "Crossings found at the last recompute", 0, read_only=True)
+                     "Crossings among the included contours at the last recompute", 0, read_only=True)
         add_property(obj, "App::PropertyStringList", "Touches", "Structure",
                      "Contours that touch without crossing (reported, not counted)", [], read_only=True)
 
@@ -62,9 +53,18 @@ def contours_by_id(obj):
 
 
 def structure_data(obj):
-    """The Structure's included contours, with their ContourId as id, and their crossings."""
-    contours = [contour_of(c, contour_id) for contour_id, c in contours_by_id(obj).items()]
-    return build_structure(contours, float(obj.Tolerance))
+    """The Structure's included contours (as each contour object shows it, resampled to its
+    spacing) and their crossings from the Sections result, by id: plain data."""
+    chosen = included_contours(obj)
+    if not chosen:
+        return StructureData([], [])
+    sliced = sections_result(chosen[0].Sections).structure
+    vertices = {c.ContourId: crossing_vertices(c) for c in chosen}
+    crossings = [CrossingData(x.contours, x.point, (vertices[x.contours[0]][x.id], vertices[x.contours[1]][x.id]),
+                              x.index)
+                 for x in sliced.crossings if x.contours[0] in vertices and x.contours[1] in vertices]
+    touches = [t for t in sliced.touches if set(t["contours"]) <= set(vertices)]
+    return StructureData([contour_of(c) for c in chosen], crossings, touches)
 
 
 class Crossing(BaseProxy):
@@ -75,7 +75,8 @@ class Crossing(BaseProxy):
         add_property(obj, "App::PropertyLink", "ContourB", "Crossing", "Second contour")
         add_property(obj, "App::PropertyInteger", "Index", "Crossing",
                      "Which crossing of these two contours, along their planes' common line", 0)
-        add_property(obj, "App::PropertyLength", "Tolerance", "Crossing", "Matching tolerance", 1e-4)
+        add_property(obj, "App::PropertyString", "CrossingId", "Crossing",
+                     "The crossing's id in reports: contour a-contour b.k", "", read_only=True)
         add_property(obj, "App::PropertyVector", "Point", "Crossing", "Crossing point x_c", read_only=True)
 
     def execute(self, obj):
@@ -84,49 +85,33 @@ class Crossing(BaseProxy):
         if not (obj.ContourA.Included and obj.ContourB.Included):
             obj.Shape = Part.Shape()   # a left-out contour: no contact here
             return
-        crossings = pair_crossings(obj.ContourA, obj.ContourB, float(obj.Tolerance))
-        if obj.Index >= len(crossings):
-            raise WireWBError("%s: contours %s and %s now cross %d time(s); extract the contours again"
-                              % (obj.Label, obj.ContourA.Label, obj.ContourB.Label, len(crossings)))
-        obj.Point = App.Vector(*crossings[obj.Index])
+        obj.CrossingId = crossing_id((obj.ContourA.ContourId, obj.ContourB.ContourId), obj.Index)
+        found = {c.id: c for c in sections_result(obj.ContourA.Sections).structure.crossings}
+        if obj.CrossingId not in found:
+            raise WireWBError("%s: contours %s and %s no longer cross there; extract the contours again"
+                              % (obj.Label, obj.ContourA.Label, obj.ContourB.Label))
+        obj.Point = App.Vector(*found[obj.CrossingId].point)
         obj.Shape = Part.Vertex(obj.Point)
 
 
-def pair_crossings(contour_a, contour_b, tolerance):
-    """Crossing points of two contour objects, ordered along their planes' common line."""
-    a, b = contour_of(contour_a, 1), contour_of(contour_b, 2)
-    found, _ = find_crossings([a, b], tolerance)
-    direction = np.cross(a.plane.normal, b.plane.normal)
-    return sorted((f[2] for f in found), key=lambda p: float(p @ direction))
-
-
 def make_structure(doc, contour_objs, name="Structure"):
-    """A Structure group over the contours with one Crossing object per crossing found now."""
+    """A Structure group over the contours with one Crossing object per crossing among them."""
     if len(contour_objs) < 2:
         raise WireWBError("a structure needs at least two contours; select more contours or add a plane")
     group = doc.addObject("App::DocumentObjectGroupPython", name)
     Structure(group)
     group.Contours = contour_objs
-    group.Tolerance = default_tolerance(contour_objs)
     attach_view_provider(group, "ViewProviderStructure")
-    data = structure_data(group)
-    by_id = contours_by_id(group)
-    for (id_a, id_b), index in _indices_per_pair(data):
+    by_id = {c.ContourId: c for c in contour_objs}
+    for found in sections_result(contour_objs[0].Sections).structure.crossings:
+        if not (found.contours[0] in by_id and found.contours[1] in by_id):
+            continue
         crossing = doc.addObject("Part::FeaturePython", "Crossing")
         Crossing(crossing)
-        crossing.ContourA, crossing.ContourB = by_id[id_a], by_id[id_b]
-        crossing.Index = index
-        crossing.Tolerance = group.Tolerance
-        crossing.Label = "Crossing %d-%d.%d" % (id_a, id_b, index + 1)
+        crossing.ContourA, crossing.ContourB = by_id[found.contours[0]], by_id[found.contours[1]]
+        crossing.Index = found.index
+        crossing.CrossingId = found.id
+        crossing.Label = "Crossing %s" % found.id
         attach_view_provider(crossing, "ViewProviderCrossing")
         group.addObject(crossing)
     return group
-
-
-def _indices_per_pair(data):
-    """((contour a, contour b), k) numbering each pair's crossings 0, 1, ..."""
-    seen = collections.Counter()
-    for crossing in data.crossings:
-        pair = tuple(crossing.contours)
-        yield pair, seen[pair]
-        seen[pair] += 1

@@ -138,30 +138,54 @@ def build_structure(contours, tolerance, touch_tolerance=None):
         for key, idx in index_of.items():
             vertex[(contour.id, key)] = idx
         new_contours.append(Contour(contour.id, contour.plane, pts, contour.closed, contour.name))
-    crossings = [Crossing((a, b), point, (vertex[(a, key)], vertex[(b, key)]))
+    planes = {c.id: c.plane for c in contours}
+    index = _ranks_along_common_lines(found, planes)
+    crossings = [Crossing((a, b), point, (vertex[(a, key)], vertex[(b, key)]), index[key])
                  for key, (a, b, point, _, _) in enumerate(found)]
-    return Structure(new_contours, crossings, touches)
+    return Structure(new_contours, sorted(crossings, key=lambda c: (c.contours, c.index)), touches)
+
+
+def _ranks_along_common_lines(found, planes):
+    """Each crossing's rank among its pair's crossings along n_a x n_b (Crossing.index)."""
+    ranks = {}
+    by_pair = {}
+    for key, (a, b, point, _, _) in enumerate(found):
+        by_pair.setdefault((a, b), []).append((key, point))
+    for (a, b), members in by_pair.items():
+        direction = np.cross(planes[a].normal, planes[b].normal)
+        for rank, (key, _) in enumerate(sorted(members, key=lambda m: float(m[1] @ direction))):
+            ranks[key] = rank
+    return ranks
 
 
 def _size(contours):
     return max(diagonal(np.vstack([c.points for c in contours])), 1.0)
 
 
-def resample_structure(structure, spacing):
-    """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
+def check_spacing(spacing):
     if not math.isfinite(spacing) or spacing < MIN_SPACING:
         raise WireWBError("point spacing must be a number of at least %g mm, got %g mm" % (MIN_SPACING, spacing))
-    keep = {c.id: [] for c in structure.contours}
-    for crossing in structure.crossings:
-        for side in (0, 1):
-            keep[crossing.contours[side]].append(crossing.vertices[side])
-    new_index = {}
-    contours = []
+
+
+def resample_contour(structure, contour_id, spacing):
+    """One contour of a structure resampled to `spacing` mm, its crossing points kept as
+    exact vertices: (points, {crossing id: new vertex index})."""
+    check_spacing(spacing)
+    contour = structure.contour(contour_id)
+    kept = [(c.id, c.vertices[side]) for c in structure.crossings for side in (0, 1)
+            if c.contours[side] == contour_id]
+    points, indices = resample(contour.points, contour.closed, spacing, [vertex for _, vertex in kept])
+    return points, {crossing: index for (crossing, _), index in zip(kept, indices)}
+
+
+def resample_structure(structure, spacing):
+    """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
+    check_spacing(spacing)
+    contours, vertex_of = [], {}
     for contour in structure.contours:
-        pts, indices = resample(contour.points, contour.closed, spacing, keep[contour.id])
-        new_index[contour.id] = dict(zip(keep[contour.id], indices))
-        contours.append(Contour(contour.id, contour.plane, pts, contour.closed, contour.name))
-    crossings = [Crossing(c.contours, c.point, (new_index[c.contours[0]][c.vertices[0]],
-                                                new_index[c.contours[1]][c.vertices[1]]))
-                 for c in structure.crossings]
+        points, vertices = resample_contour(structure, contour.id, spacing)
+        vertex_of[contour.id] = vertices
+        contours.append(Contour(contour.id, contour.plane, points, contour.closed, contour.name))
+    crossings = [Crossing(c.contours, c.point, (vertex_of[c.contours[0]][c.id], vertex_of[c.contours[1]][c.id]),
+                          c.index) for c in structure.crossings]
     return Structure(contours, crossings, structure.touches)

@@ -112,6 +112,38 @@ def mesh_edges_report(triangles):
     return int(np.sum(counts == 1)), int(np.sum(counts > 2))
 
 
+class MeshSource:
+    """A triangle mesh as a geometry.sectioning.ShapeSource.
+
+    intersector(plane) -> intersect(points, edges, distances) gives the
+    crossing points of mesh edges (cad.slicing: OCC's exact ones); None:
+    linear interpolation.  Mesh contours meet at the same triangle points, so
+    the crossing tolerance is float rounding only.
+    """
+
+    def __init__(self, points, triangles, intersector=None):
+        self.points = np.asarray(points, dtype=float)
+        self.triangles = np.asarray(triangles, dtype=np.int64)
+        self.intersector = intersector
+        self.size = diagonal(self.points)
+        self.crossing_tolerance = 1e-6 * self.size
+
+    def section(self, plane):
+        intersect = self.intersector(plane) if self.intersector is not None else None
+        return section_mesh(self.points, self.triangles, plane, intersect=intersect, scale=self.size)
+
+    def notes(self):
+        boundary, non_manifold = mesh_edges_report(self.triangles)
+        notes = []
+        if boundary:
+            notes.append("the mesh is open (%d boundary edges): its contours may be open wires, "
+                         "which are still valid" % boundary)
+        if non_manifold:
+            notes.append("the mesh has %d non-manifold edges: contours end where they meet one"
+                         % non_manifold)
+        return notes
+
+
 def section_mesh(points, triangles, plane, intersect=None, scale=None):
     """Loops where a plane cuts a triangle mesh.
 

@@ -51,13 +51,26 @@ class Contour:
 
 @dataclass
 class Crossing:
+    """x_c of two contours.  Its id, "a-b.k", names the pair and k, its rank (from 1)
+    along the planes' common line n_a x n_b: the same for the CLI, the document, the
+    report and a re-solve, since it follows from the geometry alone."""
     contours: tuple        # (a, b) contour ids, a < b
     point: np.ndarray      # (3,) x_c
     vertices: tuple        # (r, s): index of x_c in contour a's and contour b's points
+    index: int = 0         # rank along the planes' common line, from 0
+
+    @property
+    def id(self):
+        return crossing_id(self.contours, self.index)
 
     def to_json(self):
-        return {"contours": list(self.contours), "point": np.asarray(self.point).tolist(),
-                "vertices": list(self.vertices)}
+        return {"id": self.id, "contours": list(self.contours), "index": self.index,
+                "point": np.asarray(self.point).tolist(), "vertices": list(self.vertices)}
+
+
+def crossing_id(contours, index):
+    """"a-b.k": contour ids a < b, k = index + 1 along their planes' common line."""
+    return "%d-%d.%d" % (contours[0], contours[1], index + 1)
 
 
 @dataclass
@@ -91,3 +104,13 @@ class Structure:
                 "contours": [c.to_json() for c in self.contours],
                 "crossings": [c.to_json() for c in self.crossings],
                 "touches": self.touches}
+
+    @classmethod
+    def from_json(cls, data):
+        """The Structure of a to_json dictionary."""
+        contours = [Contour(int(c["id"]), Plane(c["plane"]["origin"], c["plane"]["normal"]),
+                            np.asarray(c["points"], dtype=float).reshape(-1, 3), bool(c["closed"]))
+                    for c in data["contours"]]
+        crossings = [Crossing(tuple(x["contours"]), np.asarray(x["point"], dtype=float), tuple(x["vertices"]),
+                              int(x.get("index", 0))) for x in data["crossings"]]
+        return cls(contours, crossings, list(data.get("touches", [])))

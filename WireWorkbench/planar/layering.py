@@ -90,6 +90,7 @@ class _BudgetExceeded(Exception):
 
 @dataclass
 class CrossingDecision:
+    id: str                     # the structure crossing's stable id, "a-b.k"
     contours: tuple
     point: list                 # mm
     configuration: str          # contact.CONFIGURATIONS
@@ -102,7 +103,7 @@ class CrossingDecision:
         return self.configuration != "null"
 
     def to_json(self):
-        return {"contours": list(self.contours), "point": list(self.point), "top": self.top,
+        return {"id": self.id, "contours": list(self.contours), "point": list(self.point), "top": self.top,
                 "configuration": self.configuration, "active": self.active,
                 "deviation": self.deviation, "modification": self.modification}
 
@@ -558,11 +559,11 @@ def _result(structure, model, best, search, tried, lower_bound, start, stranded)
     signs = chosen.signs
     realized, texts, moved = _realize(structure, model, signs)
     decisions = []
-    for crossing, sign, text in zip(model.crossings, signs, texts):
+    for source, crossing, sign, text in zip(structure.crossings, model.crossings, signs, texts):
         configuration = contact.CONFIGURATION_OF_SIGN[int(sign)]
         top = None if not sign else crossing.contours[0 if sign < 0 else 1]
-        decisions.append(CrossingDecision(crossing.contours, crossing.point.tolist(), configuration,
-                                          top, crossing.deviation(configuration), text))
+        decisions.append(CrossingDecision(source.id, crossing.contours, crossing.point.tolist(),
+                                          configuration, top, crossing.deviation(configuration), text))
     deviations = [d.deviation for d in decisions if d.active]
     ids = model.contour_ids
     result = LayeringResult(

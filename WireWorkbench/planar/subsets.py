@@ -1,0 +1,46 @@
+"""The largest stable subset of a structure's contours, for when all of them have no
+stable order (a real mesh sliced by a few planes gives small islands: ears, legs).
+
+Start from the largest stable partial sequence the search found (every step
+of it stands), layer those contours as a structure of their own, then try to
+add each left-out contour back, the ones crossing the kept set most first,
+keeping it when the whole still has a stable order.  A contour with fewer
+than three crossings into the kept set is never tried: it cannot be held
+(layering.stranded_wires).  The result is maximal (no left-out contour can be
+added back alone), not proven maximum.
+"""
+from .report import layer_and_report
+
+
+def _crossings_into(structure, contour_id, kept):
+    return sum(1 for c in structure.crossings
+               if contour_id in c.contours and (set(c.contours) - {contour_id}) <= kept)
+
+
+def largest_stable_subset(structure, material, result, friction=None, window_mm=None, progress=None):
+    """((LayeringResult, report) of the subset, or None when no two contours stand; solves run)."""
+    kept = set(result.assembly_order if result.stable else result.partial_order)
+    if len(kept) < 2:
+        return None, 0
+    best = layer_and_report(structure, material, sorted(kept), friction, window_mm, progress)
+    solves = 1
+    if not best[0].stable:
+        return None, solves
+    remaining = [c.id for c in structure.contours if c.id not in kept]
+    while remaining:
+        remaining.sort(key=lambda cid: -_crossings_into(structure, cid, kept))
+        added = False
+        for contour_id in remaining:
+            if _crossings_into(structure, contour_id, kept) < 3:
+                break
+            trial = layer_and_report(structure, material, sorted(kept | {contour_id}), friction, window_mm,
+                                     progress)
+            solves += 1
+            if trial[0].stable:
+                kept.add(contour_id)
+                remaining.remove(contour_id)
+                best, added = trial, True
+                break
+        if not added:
+            break
+    return best, solves
