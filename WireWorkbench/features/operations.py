@@ -67,6 +67,8 @@ def extract_contours(plane_objs, spacing=0.0):
     if len(sources) != 1:
         raise WireWBError("the selected planes must all cut one shape (they cut %d)" % len(sources))
     source = next(iter(sources.values()))
+    # new planes and sources recompute first, so the sections computed now stay valid
+    source.Document.recompute()
     sections = make_sections(source, plane_objs)
     result = sections_result(sections)
     contours = [make_contour(sections, plane_objs[result.plane_of_contour[c.id]], c.id, spacing)
