@@ -27,3 +27,5 @@ class WireWorkbench(Gui.Workbench):
 
 
 Gui.addWorkbench(WireWorkbench())
+# objects made before the workbench is first activated (a script, a macro) get view providers too
+import WireWorkbench.gui.view_providers  # noqa: E402,F401

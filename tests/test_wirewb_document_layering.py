@@ -75,3 +75,19 @@ def test_left_out_contour_keeps_ids_and_labels_in_the_results(document):
             assert (crossing.Configuration, crossing.Modification, crossing.Deviation) == ("excluded", "", 0.0)
         for number in (int(word) for word in crossing.Modification.replace(";", " ").split() if word.isdigit()):
             assert number in ids        # "invert bisector of contour N" names one of its own contours
+
+
+def test_the_largest_stable_subset_can_be_accepted(document):
+    from WireWorkbench.features.operations import in_transaction, solve_layering_in_document
+    doc, mesh = document
+    # as above: the horizontal contours 1 and 3 each meet only the vertical one, so no three
+    # stand, but either horizontal one stands with the vertical one as the root pair
+    structure = _structure(doc, mesh, ["z=40", "x=0", "z=65"])
+    assembly = in_transaction(doc, "Solve", lambda d: solve_layering_in_document(
+        structure, "steel-3mm", largest_stable=True))
+    assert assembly.Stable and len(assembly.Group) == 2
+    left_out = [c.Label for c in structure.Contours if not c.Included]
+    assert left_out in (["Contour 1"], ["Contour 3"]) and "Contour 2" in assembly.Order
+    assert left_out[0] not in assembly.Order
+    doc.undo()                                  # one step: the subset choice goes with the result
+    assert all(c.Included for c in structure.Contours)

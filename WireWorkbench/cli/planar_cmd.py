@@ -11,6 +11,7 @@ import time
 
 from ..errors import WireWBError
 from ..planar.report import layer_and_report
+from ..planar.subsets import largest_stable_report
 from ..profiles import load_material
 from ..fileio import write_json
 from .slice_cmd import add_shape_arguments
@@ -98,15 +99,16 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
             raise WireWBError("the planes give %d contour(s); layering needs at least two crossing contours"
                               % len(contours))
         sliced = structure_data(structure_group)
+        sliced_warnings = list(structure_group.Contours[0].Sections.Warnings)
         chosen = sliced.subset(contour_ids)
         result, report = layer_and_report(chosen, material, None, friction, window_mm, progress)
         if largest_stable and not result.stable:
             result, report = largest_stable_report(chosen, result, material, friction, window_mm, progress)
+        report["warnings"] = sliced_warnings + report["warnings"]
         for contour in contours:     # --contours, --largest-stable: the others are left out, as in the GUI
             contour.Included = contour.ContourId in {c.id for c in result.structure.contours}
         doc.recompute()
         apply_layering(doc, structure_group, result, report, material.name, report["material"]["friction"])
-        report["warnings"] = list(structure_group.Contours[0].Sections.Warnings) + report["warnings"]
         made.update(result=result, report=report)
 
     os.makedirs(out_dir, exist_ok=True)
@@ -121,21 +123,6 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     report["structure_json"] = "structure.json"
     write_json(report, os.path.join(out_dir, "report.json"))
     return report, result
-
-
-def largest_stable_report(structure, result, material, friction, window_mm, progress):
-    """(LayeringResult, report) of the largest stable subset found, with what it leaves out."""
-    from ..planar.subsets import largest_stable_subset
-    subset, tried = largest_stable_subset(structure, material, result, friction, window_mm, progress)
-    if subset is None:
-        return result, layer_and_report(structure, material, None, friction, window_mm)[1]
-    chosen, report = subset
-    all_ids = [c.id for c in structure.contours]
-    report["largest_stable_subset"] = {
-        "contours": sorted(c.id for c in chosen.structure.contours),
-        "left_out": [i for i in all_ids if i not in {c.id for c in chosen.structure.contours}],
-        "of": len(all_ids), "solves": tried}
-    return chosen, report
 
 
 def run(args):

@@ -48,8 +48,15 @@ def is_type(obj, type_name):
     return getattr(proxy, "TYPE", None) == type_name
 
 
+_view_provider_factory = []   # set by gui.view_providers when it loads: features never import gui
+
+
+def set_view_provider_factory(factory):
+    """factory(obj, provider name) gives obj its view provider (the GUI layer registers it)."""
+    _view_provider_factory[:] = [factory]
+
+
 def attach_view_provider(obj, provider_name):
     """Give obj its view provider when the GUI is up (headless documents need none)."""
-    if App.GuiUp:
-        from ..gui import view_providers
-        getattr(view_providers, provider_name)(obj.ViewObject)
+    if App.GuiUp and _view_provider_factory:
+        _view_provider_factory[0](obj, provider_name)

@@ -82,36 +82,52 @@ def extract_contours(plane_objs, spacing=0.0):
     return contours, structure, warnings
 
 
-def layer_structure_group(structure_group, material_name, friction=None, progress=None, max_lps=None):
+def layer_structure_group(structure_group, material_name, friction=None, progress=None, max_lps=None,
+                          largest_stable=False):
     """(LayeringResult, planar report, Material, friction) of a Structure group's included
-    contours; the document is not changed."""
+    contours; the document is not changed.  largest_stable: without a stable order for
+    all of them, the largest stable subset found (planar.subsets)."""
     from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_for_material
     from ..planar.report import planar_report
+    from ..planar.subsets import largest_stable_report
     from ..profiles import load_material
     from .structure import structure_data
     material = load_material(material_name)
     if friction is not None and friction < 0:
         raise WireWBError("the friction coefficient must not be negative, got %g" % friction)
+    data = structure_data(structure_group)
     try:
-        result, friction, window_mm = solve_for_material(structure_data(structure_group), material, friction,
-                                                         progress=progress, max_lps=max_lps or DEFAULT_MAX_LPS)
+        result, friction, window_mm = solve_for_material(data, material, friction, progress=progress,
+                                                         max_lps=max_lps or DEFAULT_MAX_LPS)
+        if largest_stable and not result.stable:
+            result, report = largest_stable_report(data, result, material, friction, window_mm, progress)
+            return result, report, material, friction
     except Cancelled:
         raise WireWBError("the layering search was cancelled; the document is unchanged") from None
     return result, planar_report(result, material, friction, window_mm), material, friction
 
 
-def solve_layering_in_document(structure_group, material_name, friction=None, progress=None, max_lps=None):
+def solve_layering_in_document(structure_group, material_name, friction=None, progress=None, max_lps=None,
+                               largest_stable=False):
     """Layering and assembly order of a Structure group (Miguel 4.2), written into the document.
 
     Raises WireWBError when the search is cancelled or finds no stable order
     (the message is the planar report's text: the largest stable partial
     sequence, the blocking wires and what usually helps); the caller's
     transaction undoes any change.  The Assembly's Report holds the report's text.
+    largest_stable: instead of failing, leave out (Included = false) the contours
+    the largest stable subset found does not keep, and write its result.
     """
     from ..planar.report import report_lines
     from .assembly import apply_layering, label_of
     result, report, material, friction = layer_structure_group(structure_group, material_name, friction,
-                                                               progress, max_lps)
+                                                               progress, max_lps, largest_stable)
+    if "largest_stable_subset" in report:
+        left_out = set(report["largest_stable_subset"]["left_out"])
+        for contour in structure_group.Contours:
+            if contour.ContourId in left_out:
+                contour.Included = False
+        structure_group.Document.recompute()
     if not result.stable:
         raise WireWBError("\n".join(report_lines(report, label_of(contours_by_id(structure_group)))))
     doc = structure_group.Document

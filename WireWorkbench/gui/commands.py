@@ -4,14 +4,8 @@ import FreeCAD as App
 import FreeCADGui as Gui
 
 from ..errors import WireWBError
+from .dialogs import report_error
 from .view_providers import icon
-
-
-def report_error(title, message):
-    """Show a user error in a dialog and the report view."""
-    App.Console.PrintError("WireWorkbench: %s: %s\n" % (title, message))
-    from PySide import QtGui
-    QtGui.QMessageBox.warning(Gui.getMainWindow(), "WireWorkbench: " + title, message)
 
 
 def run_in_transaction(title, work):
@@ -26,6 +20,21 @@ def run_in_transaction(title, work):
     except WireWBError as exc:
         report_error(title, str(exc))
         return None
+
+
+def record(lines):
+    """Run lines through FreeCADGui.doCommand, so they appear in a recorded macro and
+    replay from it; a WireWBError raised there comes back here as itself."""
+    for line in lines:
+        Gui.doCommand(line)
+
+
+def made_by(doc, work, type_name):
+    """Run work(); the objects of type type_name it added to doc, in order."""
+    from ..features.base import is_type
+    before = {o.Name for o in doc.Objects}
+    work()
+    return [o for o in doc.Objects if o.Name not in before and is_type(o, type_name)]
 
 
 class BaseCommand:
@@ -46,15 +55,17 @@ class AddSlicePlane(BaseCommand):
     TIP = "Add a plane through the selected mesh or solid; move it with its Placement"
 
     def Activated(self):
-        from ..features.operations import add_slice_plane
+        from ..features.slice_plane import SlicePlane
         selection = Gui.Selection.getSelection()
 
         def work(doc):
             if not selection:
                 raise WireWBError("select a mesh or a solid first")
-            plane = add_slice_plane(selection[0])
-            doc.recompute()
-            return plane
+            Gui.addModule("WireWorkbench.features.operations")
+            planes = made_by(doc, lambda: record([
+                "WireWorkbench.features.operations.add_slice_plane(App.ActiveDocument.getObject(%r))"
+                % selection[0].Name, "App.ActiveDocument.recompute()"]), SlicePlane.TYPE)
+            return planes[0]
         plane = run_in_transaction(self.MENU, work)
         if plane is not None:
             Gui.Selection.clearSelection()
@@ -68,7 +79,8 @@ class ExtractContours(BaseCommand):
 
     def Activated(self):
         from ..features.base import is_type
-        from ..features.operations import extract_contours, planes_of_source
+        from ..features.contour import Contour
+        from ..features.operations import planes_of_source
         from ..features.slice_plane import SlicePlane
         selection = Gui.Selection.getSelection()
 
@@ -76,11 +88,16 @@ class ExtractContours(BaseCommand):
             planes = [o for o in selection if is_type(o, SlicePlane.TYPE)]
             if not planes and selection:   # the shape itself: all its planes
                 planes = planes_of_source(doc, selection[0])
-            contours, structure, warnings = extract_contours(planes)
-            for warning in warnings:
+            if not planes:
+                raise WireWBError("select slice planes (or the shape they cut); add one with 'Add slice plane'")
+            Gui.addModule("WireWorkbench.features.operations")
+            contours = made_by(doc, lambda: record([
+                "WireWorkbench.features.operations.extract_contours([%s])"
+                % ", ".join("App.ActiveDocument.getObject(%r)" % p.Name for p in planes)]), Contour.TYPE)
+            for warning in contours[0].Sections.Warnings if contours else []:
                 App.Console.PrintWarning("WireWorkbench: %s\n" % warning)
             App.Console.PrintMessage("WireWorkbench: %d contours, %d crossings\n"
-                                     % (len(contours), structure.CrossingCount if structure else 0))
+                                     % (len(contours), contours[0].Sections.CrossingCount if contours else 0))
             for plane in planes:
                 plane.Visibility = False
             return contours

@@ -8,7 +8,7 @@ from PySide import QtGui
 from ..errors import WireWBError
 from ..fabrication.exporters import FORMATS, default_machine
 from ..profiles import list_profiles
-from .commands import report_error
+from .dialogs import report_error
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Export"

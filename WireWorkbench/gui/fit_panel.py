@@ -10,7 +10,7 @@ from PySide import QtGui
 from ..errors import WireWBError
 from ..profiles import list_profiles
 from ..tuneit.fitting import METHODS
-from .commands import report_error
+from .dialogs import report_error
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Fit"

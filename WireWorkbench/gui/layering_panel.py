@@ -11,7 +11,7 @@ from PySide import QtGui
 from ..errors import WireWBError
 from ..features.structure import included_contours
 from ..profiles import list_profiles, load_material
-from .commands import report_error
+from .dialogs import report_error
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Layering"
@@ -34,6 +34,10 @@ class LayeringTaskPanel:
         self.max_lps = QtGui.QSpinBox()
         self.max_lps.setRange(100, 10000000)
         self.max_lps.setValue(self.params.GetInt("MaxLPs", 20000))
+        self.largest_stable = QtGui.QCheckBox("If no order holds every contour, use the largest stable subset")
+        self.largest_stable.setChecked(self.params.GetBool("LargestStable", False))
+        self.largest_stable.setToolTip("Contours the subset leaves out are set to Included = false "
+                                       "(drawn dimmed); undo brings them back")
         self.progress = QtGui.QProgressBar()
         self.progress.setRange(0, 1000)
         self.status = QtGui.QLabel("%d contours, %d crossings" % (len(included_contours(structure_group)),
@@ -43,6 +47,7 @@ class LayeringTaskPanel:
         layout.addRow("Material", self.material)
         layout.addRow("Friction coefficient", self.friction)
         layout.addRow("LPs per bound level", self.max_lps)
+        layout.addRow(self.largest_stable)
         layout.addRow(self.progress)
         layout.addRow(self.status, stop)
         self.material.currentIndexChanged.connect(self.material_changed)
@@ -67,12 +72,14 @@ class LayeringTaskPanel:
         material = self.material.currentText()
         self.params.SetString("Material", material)
         self.params.SetInt("MaxLPs", self.max_lps.value())
+        self.params.SetBool("LargestStable", self.largest_stable.isChecked())
         self.cancel_requested, self.running = False, True
         try:
             assembly = in_transaction(self.structure.Document, "Solve layering and assembly",
                                       lambda doc: solve_layering_in_document(
                                           self.structure, material, self.friction.value(),
-                                          self.report_progress, self.max_lps.value()))
+                                          self.report_progress, self.max_lps.value(),
+                                          self.largest_stable.isChecked()))
         except WireWBError as exc:
             report_error("Solve layering and assembly", str(exc))
             return False

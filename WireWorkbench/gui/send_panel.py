@@ -14,7 +14,7 @@ from PySide import QtCore, QtGui
 from ..errors import WireWBError
 from ..fabrication import serial_link
 from ..profiles import list_profiles
-from .commands import report_error
+from .dialogs import report_error
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Send"

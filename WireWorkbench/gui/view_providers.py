@@ -2,7 +2,7 @@
 import os
 
 from .. import ICONS
-from ..features.base import Stateless
+from ..features.base import Stateless, set_view_provider_factory
 
 PALETTE = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56),
            (0.93, 0.69, 0.13), (0.30, 0.75, 0.93), (0.64, 0.08, 0.18), (0.25, 0.25, 0.25)]
@@ -38,7 +38,11 @@ class ViewProviderSlicePlane(BaseViewProvider):
         vobj.LineColor = (0.20, 0.35, 0.75)
 
 
+DIMMED = 0.82    # a left-out contour's colour is blended this far toward white
+
+
 class ViewProviderContour(BaseViewProvider):
+    """Coloured by its plane; a contour left out (Included false) drawn dimmed and thin."""
     ICON = "WireWB_ExtractContours"
 
     def onDelete(self, vobj, subelements):
@@ -47,11 +51,24 @@ class ViewProviderContour(BaseViewProvider):
         return True
 
     def setup(self, vobj):
-        plane = vobj.Object.SlicePlane
+        self.show_inclusion(vobj)
+
+    def updateData(self, obj, prop):
+        if prop == "Included" and obj.ViewObject is not None:
+            self.show_inclusion(obj.ViewObject)
+
+    @staticmethod
+    def show_inclusion(vobj):
+        obj = vobj.Object
+        plane = obj.SlicePlane
         index = plane.Document.Objects.index(plane) if plane is not None else 0
-        vobj.LineColor = PALETTE[index % len(PALETTE)]
-        vobj.LineWidth = 4.0
-        vobj.PointColor = vobj.LineColor
+        colour = PALETTE[index % len(PALETTE)]
+        included = getattr(obj, "Included", True)
+        if not included:
+            colour = tuple(c + DIMMED * (1.0 - c) for c in colour)
+        vobj.LineColor = colour
+        vobj.LineWidth = 4.0 if included else 1.5
+        vobj.PointColor = colour
         vobj.PointSize = 2.0
 
 
@@ -137,3 +154,10 @@ def color_crossings_by_top(assembly, crossings):
         on_top = top is not None and top.Name in step_of
         crossing.ViewObject.PointColor = step_color(*step_of[top.Name]) if on_top else (0.6, 0.6, 0.6)
         crossing.ViewObject.PointSize = 12.0 if top is not None else 7.0
+
+
+def _attach(obj, provider_name):
+    globals()[provider_name](obj.ViewObject)
+
+
+set_view_provider_factory(_attach)

@@ -44,3 +44,18 @@ def largest_stable_subset(structure, material, result, friction=None, window_mm=
         if not added:
             break
     return best, solves
+
+
+def largest_stable_report(structure, result, material, friction=None, window_mm=None, progress=None):
+    """(LayeringResult, report) of the largest stable subset found, its report saying under
+    "largest_stable_subset" which contours it keeps and leaves out; the given result and
+    its report when no two contours stand."""
+    best, solves = largest_stable_subset(structure, material, result, friction, window_mm, progress)
+    if best is None:
+        return result, layer_and_report(structure, material, None, friction, window_mm)[1]
+    chosen, report = best
+    kept = {c.id for c in chosen.structure.contours}
+    all_ids = [c.id for c in structure.contours]
+    report["largest_stable_subset"] = {"contours": sorted(kept), "left_out": [i for i in all_ids if i not in kept],
+                                       "of": len(all_ids), "solves": solves}
+    return chosen, report
