@@ -35,6 +35,10 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert len(result["tops"]) == 10 and sum(t is not None for t in result["tops"]) >= 6
     assert result["undo_after_layering"] == "Solve layering and assembly"
     assert_not_blank(tmp_path / "layering.png")
+    # a contour left out (Included = false) is drawn dimmed and thin, and back when included
+    width, dimmed_width, colour = result["dimmed"]
+    assert dimmed_width < width == result["undimmed_width"] and min(colour) > 0.75
+    assert_not_blank(tmp_path / "dimmed.png")
     # Fit for bending through its task panel (OK pressed): a contour and a drawn wire
     assert result["fit_panel_ok"]
     (contour_label, *contour_counts), (stadium_label, *stadium_counts) = result["fitted"]

@@ -103,24 +103,6 @@ def _insert_vertices(contour, inserts, snap):
     return np.array(out), index_of
 
 
-def insert_plane_crossings(contour, planes, snap):
-    """The contour with a vertex wherever it passes through one of `planes`.
-
-    Every crossing with another contour lies where this contour meets that
-    contour's plane, so these vertices include all crossing points; a
-    document contour computes them from the planes alone (no dependency on
-    the other contours).  Returns (points, indices of the inserted vertices).
-    """
-    inserts = []
-    for plane in planes:
-        if contour.plane.is_parallel(plane):
-            continue
-        edges, fractions, points = plane_crossings(contour, plane)
-        inserts.extend((int(e), float(t), p, len(inserts)) for e, t, p in zip(edges, fractions, points))
-    new_points, index_of = _insert_vertices(contour, inserts, snap)
-    return new_points, sorted(set(index_of.values()))
-
-
 def build_structure(contours, tolerance, touch_tolerance=None):
     """Contours with every crossing inserted as a vertex of both, and the Crossing list."""
     ids = [c.id for c in contours]

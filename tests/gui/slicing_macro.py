@@ -51,6 +51,26 @@ def layering_scenario(doc, result):
     view.saveImage(os.path.join(OUT, "layering.png"), 1000, 750, "White")
 
 
+def dimmed_scenario(doc, result):
+    """A contour set to Included = false is drawn dimmed and thin; back to normal after."""
+    contours = [o for o in doc.Objects if o.Name.startswith("Contour")]
+    for obj in doc.Objects:
+        obj.ViewObject.Visibility = obj in contours or obj.isDerivedFrom("Mesh::Feature")
+    left_out = contours[1]
+    width = left_out.ViewObject.LineWidth
+    left_out.Included = False
+    doc.recompute()
+    QtGui.QApplication.processEvents()
+    result["dimmed"] = [width, left_out.ViewObject.LineWidth, list(left_out.ViewObject.LineColor)[:3]]
+    view = Gui.activeDocument().activeView()
+    view.viewIsometric()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "dimmed.png"), 1000, 750, "White")
+    left_out.Included = True
+    doc.recompute()
+    result["undimmed_width"] = left_out.ViewObject.LineWidth
+
+
 def fit_scenario(doc, result):
     """Fit for bending on a contour and a drawn wire, through the task panel."""
     import Part
@@ -190,6 +210,7 @@ def run():
         result["after_failed_command"] = len(doc.Objects) - objects_before
         doc.redo()   # the contours again
         layering_scenario(doc, result)
+        dimmed_scenario(doc, result)
         fit_scenario(doc, result)
         result["ok"] = True
     except Exception:
