@@ -117,3 +117,18 @@ def test_numbers_out_of_range_are_refused(tmp_path, freecad, args, message):
     code, _, stderr = wirewb("slice", step, "--plane", "z=5", "--plane", "x=3", *args,
                              "--out", str(tmp_path / "x.json"))
     assert code == 2 and message in stderr and "Traceback" not in stderr
+
+
+def test_scale_slices_the_scaled_shape_and_ids_name_each_crossing(tmp_path, freecad):
+    """--scale 2: the planes are placed on the doubled shape; the same contours, twice the size."""
+    outs = [tmp_path / "once.json", tmp_path / "twice.json"]
+    for out, scale, z in zip(outs, ("1", "2"), ("40", "80")):
+        code, _, stderr = wirewb("slice", EXAMPLE, "--scale", scale, "--plane", "z=" + z, "--plane", "x=0",
+                                 "--out", str(out))
+        assert code == 0, stderr
+    once, twice = (json.loads(out.read_text()) for out in outs)
+    for a, b in zip(once["contours"], twice["contours"]):
+        assert abs(max(map(max, b["points"])) - 2 * max(map(max, a["points"]))) < 1e-6
+    assert [c["id"] for c in twice["crossings"]] == [c["id"] for c in once["crossings"]] == ["1-2.1", "1-2.2"]
+    code, _, stderr = wirewb("slice", EXAMPLE, "--scale", "0", "--plane", "z=40", "--out", str(outs[0]))
+    assert code == 2 and "--scale must be a positive number" in stderr

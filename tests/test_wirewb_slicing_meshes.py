@@ -137,3 +137,17 @@ def test_edge_report_counts_as_a_row_wise_unique_does(name):
     pairs = np.sort(np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]]), axis=1)
     _, counts = np.unique(pairs, axis=0, return_counts=True)
     assert mesh_edges_report(triangles) == (int(np.sum(counts == 1)), int(np.sum(counts > 2)))
+
+
+@pytest.mark.parametrize("name", CLOSED_MESHES + ["airplane.ply", "truck.obj", "cow.off"])
+def test_mesh_arrays_are_what_mesh_topology_says(freecad, name):
+    """The binary-PLY conversion against Mesh.Topology, point for point; a placed mesh too."""
+    import Mesh
+    from WireWorkbench.cad.shapes import mesh_arrays, topology_arrays
+    mesh = Mesh.Mesh(shared_path("meshes", name))
+    placed = mesh.copy()
+    placed.Placement = freecad.Placement(freecad.Vector(1, 2, 3), freecad.Rotation(10, 20, 30))
+    for candidate in (mesh, placed):
+        points, triangles = mesh_arrays(candidate)
+        expected_points, expected_triangles = topology_arrays(candidate)
+        assert np.array_equal(points, expected_points) and np.array_equal(triangles, expected_triangles)

@@ -2,6 +2,7 @@
 import contextlib
 import itertools
 import os
+import tempfile
 
 import numpy as np
 
@@ -14,7 +15,48 @@ SHAPE_EXTENSIONS = MESH_EXTENSIONS + BREP_EXTENSIONS + (".fcstd",)
 
 
 def mesh_arrays(mesh):
-    """(points (N, 3), triangles (T, 3)) of a Mesh.Mesh, by index topology."""
+    """(points (N, 3), triangles (T, 3)) of a Mesh.Mesh, by index topology.
+
+    FreeCAD keeps mesh points in single precision; without a placement its
+    binary PLY writer hands them over exactly, about 5 times faster than
+    Mesh.Topology at a million triangles.  A placed mesh goes through
+    Topology, which applies the placement in double precision.
+    """
+    if mesh.CountFacets == 0:
+        raise WireWBError("the mesh has no triangles")
+    if mesh.Placement.isIdentity():
+        arrays = _arrays_by_ply(mesh)
+        if arrays is not None:
+            return arrays
+    return topology_arrays(mesh)
+
+
+PLY_HEADER = (b"element vertex %d\nproperty float32 x\nproperty float32 y\nproperty float32 z\n"
+              b"element face %d\nproperty list uchar int vertex_index\nend_header\n")
+PLY_FACE = np.dtype([("count", "u1"), ("corners", "<i4", (3,))])
+
+
+def _arrays_by_ply(mesh):
+    """mesh_arrays through FreeCAD's binary PLY writer, or None for any other layout."""
+    with tempfile.TemporaryDirectory(prefix="wirewb-") as folder:
+        path = os.path.join(folder, "mesh.ply")
+        mesh.write(path)
+        with open(path, "rb") as handle:
+            raw = handle.read()
+    end = raw.find(b"end_header\n") + len(b"end_header\n")
+    points, facets = mesh.CountPoints, mesh.CountFacets
+    if not raw[:end].endswith(PLY_HEADER % (points, facets)) or \
+            len(raw) != end + 12 * points + PLY_FACE.itemsize * facets:
+        return None
+    faces = np.frombuffer(raw, dtype=PLY_FACE, count=facets, offset=end + 12 * points)
+    if not (faces["count"] == 3).all():
+        return None
+    return (np.frombuffer(raw, dtype="<f4", count=3 * points, offset=end).reshape(-1, 3).astype(float),
+            faces["corners"].astype(np.int64))
+
+
+def topology_arrays(mesh):
+    """mesh_arrays through Mesh.Topology (any mesh, placement applied)."""
     points, facets = mesh.Topology
     if not facets:
         raise WireWBError("the mesh has no triangles")

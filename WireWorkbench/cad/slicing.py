@@ -28,16 +28,19 @@ def occ_edge_intersector(plane):
     surface = Part.Plane(FreeCAD.Vector(*plane.origin), FreeCAD.Vector(*plane.normal))
 
     def intersect(points, edges, distances):
-        out = np.empty((len(edges), 3))
-        for k, (a, b) in enumerate(edges):
-            segment = Part.LineSegment(FreeCAD.Vector(*points[a]), FreeCAD.Vector(*points[b]))
-            hits, _ = segment.intersect(surface)
+        vector, segment = FreeCAD.Vector, Part.LineSegment
+        # plain floats: numpy scalars make each FreeCAD call several times slower
+        starts, ends = points[edges[:, 0]].tolist(), points[edges[:, 1]].tolist()
+        out = []
+        for k, (start, end) in enumerate(zip(starts, ends)):
+            hits, _ = segment(vector(*start), vector(*end)).intersect(surface)
             if not hits:  # OCC found none where the signs say there is one: rounding at an end
+                a, b = edges[k]
                 t = distances[a] / (distances[a] - distances[b])
-                out[k] = points[a] + t * (points[b] - points[a])
+                out.append(points[a] + t * (points[b] - points[a]))
             else:
-                out[k] = (hits[0].X, hits[0].Y, hits[0].Z)
-        return out
+                out.append((hits[0].X, hits[0].Y, hits[0].Z))
+        return np.array(out, dtype=float).reshape(-1, 3)
     return intersect
 
 

@@ -172,7 +172,6 @@ class _Search:
         self.progress = progress
         self.nodes = 0
         self.lps = 0
-        self.truncated = False          # some child list was cut (MAX_FREE_CROSSINGS)
         self.deepest = _Solution([], np.zeros(len(model.crossings), dtype=int))
         self.pairs = model.pairs
         self.fraction = 0.0
@@ -233,7 +232,7 @@ class _Search:
         fixed = placed_rows[:, forced] @ forced_signs.astype(float)
         if len(free) > MAX_FREE_CROSSINGS:
             # too many to enumerate: orient the surplus greedily toward balance (no longer exact)
-            self.truncated = self.level_truncated = True
+            self.level_truncated = True
             surplus = []
             for k in free[MAX_FREE_CROSSINGS:]:
                 push = placed_rows[:, k]
