@@ -127,7 +127,6 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
         for contour in structure_group.Contours:
             if contour.ContourId in left_out:
                 contour.Included = False
-        structure_group.Document.recompute()
     if not result.stable:
         raise WireWBError("\n".join(report_lines(report, label_of(contours_by_id(structure_group)))))
     doc = structure_group.Document
