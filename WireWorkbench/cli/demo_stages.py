@@ -1,12 +1,12 @@
 """The demo's stages, in pipeline order (see demo_cmd)."""
 import os
 
-from .. import ROOT
-
-EXAMPLE_MESH = os.path.join(ROOT, "examples", "blob.obj")
-# four planes that cut the built-in blob into 4 contours with 10 crossings (the paper's Teddy size)
-EXAMPLE_PLANES = ["z=40", "x=0", "y=0", "origin=25,0,40 normal=1,0,0.4"]
-EXAMPLE_SPACING = 4.0          # mm between contour points
+from .example import EXAMPLE_MESH, EXAMPLE_PLANES, EXAMPLE_SPACING
+from .export_cmd import demo_stage as machine_stage
+from .fit_cmd import demo_stage as fit_stage
+from .instructions_cmd import demo_stage as instructions_stage
+from .planar_cmd import demo_stage as planar_stage
+from .planar_wires import holding_stage
 
 
 def slice_stage(out_dir, results):
@@ -34,19 +34,13 @@ def planar_wires_stage(out_dir, results):
     from .export_cmd import export_all
     made = []
     for source in ("planar", "holding"):
-        for wire in results[source]["wires"]:
+        for wire in (w for w in results[source]["wires"] if "program" in w):   # the wires made
             exported = export_all(wire["program"], out_dir, os.path.join("machine", source))
             print("  %s contour %d: %d machine files" % (source, wire["id"], len(exported["files"])))
             made.append({"source": source, "contour": wire["id"], "program": wire["program"],
                          "files": exported["files"], "refused": exported["refused"]})
     results["planar_wires"] = made
 
-
-from .planar_cmd import demo_stage as planar_stage  # noqa: E402  (the stages import these names)
-from .planar_wires import holding_stage  # noqa: E402
-from .fit_cmd import demo_stage as fit_stage  # noqa: E402
-from .export_cmd import demo_stage as machine_stage  # noqa: E402
-from .instructions_cmd import demo_stage as instructions_stage  # noqa: E402
 
 STAGES = [("slice", slice_stage), ("planar", planar_stage), ("holding wires", holding_stage),
           ("planar wires", planar_wires_stage), ("fit", fit_stage), ("machine", machine_stage),

@@ -32,9 +32,8 @@ class BaseProxy(Stateless):
         self.ensure_properties(obj)
         if first_feature(obj.Document) == obj:   # once per document
             report_lost_proxies(obj.Document)
-        if App.GuiUp:   # a design written headless has no view providers of its own
-            from ..gui import view_providers
-            view_providers.restore_view_provider(obj)
+        if App.GuiUp and "restore" in _gui_hooks:   # a design written headless has no view providers
+            _gui_hooks["restore"](obj)
 
 
 def first_feature(doc):
@@ -73,8 +72,16 @@ def is_type(obj, type_name):
     return getattr(proxy, "TYPE", None) == type_name
 
 
+_gui_hooks = {}   # set by gui.view_providers when it loads: features never import gui
+
+
+def set_gui_hooks(attach, restore):
+    """attach(obj, provider name) gives a new object its view provider; restore(obj) gives one
+    to an object opened from a file that has none (the GUI layer registers both)."""
+    _gui_hooks.update(attach=attach, restore=restore)
+
+
 def attach_view_provider(obj, provider_name):
     """Give obj its view provider when the GUI is up (headless documents need none)."""
-    if App.GuiUp:
-        from ..gui import view_providers
-        getattr(view_providers, provider_name)(obj.ViewObject)
+    if App.GuiUp and "attach" in _gui_hooks:
+        _gui_hooks["attach"](obj, provider_name)

@@ -6,12 +6,11 @@ failed command leaves the document as it was.
 import FreeCAD as App
 
 from ..cad import convert
-from ..cad.slicing import section_loops, shape_size
 from ..errors import WireWBError
-from ..geometry.planes import check_distinct
 from .base import is_type
 from .contour import make_contour
-from .slice_plane import SlicePlane, make_slice_plane, plane_of
+from .sections import make_sections, sections_result
+from .slice_plane import SlicePlane, make_slice_plane
 from .structure import contours_by_id, make_structure
 
 
@@ -73,7 +72,8 @@ def planes_of_source(doc, source):
 
 
 def extract_contours(plane_objs, spacing=0.0):
-    """One Contour per loop of each plane's section, and a Structure with their crossings.
+    """A Sections object for the planes, one Contour per contour it finds, and a Structure
+    with their crossings.
 
     Returns (contours, structure or None when there are fewer than two contours, warnings).
     """
@@ -83,62 +83,74 @@ def extract_contours(plane_objs, spacing=0.0):
     if len(sources) != 1:
         raise WireWBError("the selected planes must all cut one shape (they cut %d)" % len(sources))
     source = next(iter(sources.values()))
-    kind, data = convert.source_data(source)
-    size = shape_size(kind, data)
-    planes = [plane_of(p) for p in plane_objs]
-    check_distinct(planes, 1e-6 * size)
+    # new planes and sources recompute first, so the sections computed now stay valid
+    source.Document.recompute()
+    sections = make_sections(source, plane_objs)
+    result = sections_result(sections)
+    contours = [make_contour(sections, plane_objs[result.plane_of_contour[c.id]], c.id, spacing)
+                for c in result.structure.contours]
+    warnings = list(result.warnings)
     doc = source.Document
-    warnings, contours = [], []
-    for plane_obj, plane in zip(plane_objs, planes):
-        try:
-            loops = section_loops(kind, data, plane, size, min_loop_length=0.01 * size, warnings=warnings)
-        except WireWBError as exc:
-            raise WireWBError("%s: %s" % (plane_obj.Label, exc)) from None
-        for index, loop in enumerate(loops):
-            contour = make_contour(source, plane_obj, index, plane_objs, len(contours) + 1, spacing)
-            if not loop.closed:
-                warnings.append("%s is open (the mesh has a hole there); it is still a valid wire"
-                                % contour.Label)
-            contours.append(contour)
-    if not contours:
-        raise WireWBError("the planes give no usable contour: every loop was degenerate")
     for plane_obj in plane_objs:   # the contours show where they are (also in designs written headless)
         plane_obj.Visibility = False
     doc.recompute()
     structure = make_structure(doc, contours) if len(contours) >= 2 else None
     if structure is not None:
         doc.recompute()
-        warnings.extend("touch: %s" % t for t in structure.Touches)
     return contours, structure, warnings
 
 
-def solve_layering_in_document(structure_group, material_name, friction=None, progress=None, max_lps=None):
-    """Layering and assembly order of a Structure group (Miguel 4.2), written into the document.
-
-    Raises WireWBError when the search is cancelled or finds no stable order
-    (the message then gives the scale warning when it applies, the largest
-    stable partial sequence, the blocking wires and what usually helps; its
-    details the whole report); the caller's transaction undoes any change.
-    """
+def layer_structure_group(structure_group, material_name, friction=None, progress=None, max_lps=None,
+                          largest_stable=False):
+    """(LayeringResult, planar report, Material, friction) of a Structure group's included
+    contours; the document is not changed.  largest_stable: without a stable order for
+    all of them, the largest stable subset found (planar.subsets)."""
     from ..planar.layering import DEFAULT_MAX_LPS, Cancelled, solve_for_material
-    from ..planar.verification import scale_warnings
+    from ..planar.report import planar_report
+    from ..planar.subsets import largest_stable_report
     from ..profiles import load_material
-    from .assembly import apply_layering, failure_summary, layering_summary
     from .structure import structure_data
     material = load_material(material_name)
     if friction is not None and friction < 0:
         raise WireWBError("the friction coefficient must not be negative, got %g" % friction)
     data = structure_data(structure_group)
     try:
-        result, friction, _ = solve_for_material(data, material, friction, progress=progress,
-                                                 max_lps=max_lps or DEFAULT_MAX_LPS)
+        result, friction, window_mm = solve_for_material(data, material, friction, progress=progress,
+                                                         max_lps=max_lps or DEFAULT_MAX_LPS)
+        if largest_stable and not result.stable:
+            result, report = largest_stable_report(data, result, material, friction, window_mm, progress)
+            return result, report, material, friction
     except Cancelled:
         raise WireWBError("the layering search was cancelled; the document is unchanged") from None
+    return result, planar_report(result, material, friction, window_mm), material, friction
+
+
+def solve_layering_in_document(structure_group, material_name, friction=None, progress=None, max_lps=None,
+                               largest_stable=False):
+    """Layering and assembly order of a Structure group (Miguel 4.2), written into the document.
+
+    Raises WireWBError when the search is cancelled or finds no stable order
+    (the message then gives the scale warning when it applies, the largest
+    stable partial sequence, the blocking wires and what usually helps; its
+    details the planar report's whole text); the caller's transaction undoes
+    any change.  The Assembly's Report holds the report's text.
+    largest_stable: instead of failing, leave out (Included = false) the contours
+    the largest stable subset found does not keep, and write its result.
+    """
+    from ..planar.report import report_lines
+    from .assembly import apply_layering, failure_summary, label_of
+    result, report, material, friction = layer_structure_group(structure_group, material_name, friction,
+                                                               progress, max_lps, largest_stable)
+    if "largest_stable_subset" in report:
+        left_out = set(report["largest_stable_subset"]["left_out"])
+        for contour in structure_group.Contours:
+            if contour.ContourId in left_out:
+                contour.Included = False
     if not result.stable:   # the few things that matter; the whole report behind them
-        by_id, warnings = contours_by_id(structure_group), scale_warnings(result.structure, material)
-        raise WireWBError("\n".join(failure_summary(result, by_id, warnings)),
-                          details="\n".join(warnings + layering_summary(result, by_id)))
+        by_id = contours_by_id(structure_group)
+        raise WireWBError("\n".join(failure_summary(result, by_id, report["warnings"])),
+                          details="\n".join(report_lines(report, label_of(by_id))))
     doc = structure_group.Document
-    assembly = apply_layering(doc, structure_group, result, material.name, friction)
+    assembly = apply_layering(doc, structure_group, result, report, material.name, friction)
     doc.recompute()
     return assembly

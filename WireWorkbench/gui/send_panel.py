@@ -15,7 +15,7 @@ from ..errors import WireWBError
 from ..fabrication import serial_link
 from ..fabrication.serial_link import journal
 from ..profiles import list_profiles
-from .commands import report_error
+from .dialogs import report_error
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Send"

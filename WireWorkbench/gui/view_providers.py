@@ -4,7 +4,7 @@ import zipfile
 from xml.etree import ElementTree
 
 from .. import ICONS
-from ..features.base import Stateless, first_feature, is_type
+from ..features.base import Stateless, first_feature, is_type, set_gui_hooks
 
 PALETTE = [(0.85, 0.33, 0.10), (0.00, 0.45, 0.74), (0.47, 0.67, 0.19), (0.49, 0.18, 0.56),
            (0.93, 0.69, 0.13), (0.30, 0.75, 0.93), (0.64, 0.08, 0.18), (0.25, 0.25, 0.25)]
@@ -57,7 +57,11 @@ class ViewProviderSlicePlane(BaseViewProvider):
         vobj.LineColor = (0.20, 0.35, 0.75)
 
 
+DIMMED = 0.82    # a left-out contour's colour is blended this far toward white
+
+
 class ViewProviderContour(BaseViewProvider):
+    """Coloured by its plane; a contour left out (Included false) drawn dimmed and thin."""
     ICON = "WireWB_ExtractContours"
     FOR_TYPE = "WireWB::Contour"
 
@@ -67,11 +71,24 @@ class ViewProviderContour(BaseViewProvider):
         return True
 
     def setup(self, vobj):
-        plane = vobj.Object.SlicePlane
+        self.show_inclusion(vobj)
+
+    def updateData(self, obj, prop):
+        if prop == "Included" and obj.ViewObject is not None:
+            self.show_inclusion(obj.ViewObject)
+
+    @staticmethod
+    def show_inclusion(vobj):
+        obj = vobj.Object
+        plane = obj.SlicePlane
         index = plane.Document.Objects.index(plane) if plane is not None else 0
-        vobj.LineColor = PALETTE[index % len(PALETTE)]
-        vobj.LineWidth = 4.0
-        vobj.PointColor = vobj.LineColor
+        colour = PALETTE[index % len(PALETTE)]
+        included = getattr(obj, "Included", True)
+        if not included:
+            colour = tuple(c + DIMMED * (1.0 - c) for c in colour)
+        vobj.LineColor = colour
+        vobj.LineWidth = 4.0 if included else 1.5
+        vobj.PointColor = colour
         vobj.PointSize = 2.0
 
 
@@ -240,3 +257,10 @@ class ViewProviderWireShape(BaseViewProvider):
         marks = len(obj.Marks)
         bends = len(obj.Shape.Vertexes) - marks
         obj.ViewObject.PointColorArray = [(0.15, 0.15, 0.15)] * bends + [(0.9, 0.0, 0.0)] * marks
+
+
+def _attach(obj, provider_name):
+    globals()[provider_name](obj.ViewObject)
+
+
+set_gui_hooks(_attach, restore_view_provider)

@@ -12,7 +12,7 @@ from PySide import QtGui
 from ..errors import WireWBError
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
 from ..profiles import list_profiles
-from .commands import report_error
+from .dialogs import report_error
 from .layering_panel import LayeringTaskPanel
 from .widgets import combo
 

@@ -68,19 +68,20 @@ def table2_structure(wires, crossings, radii=(120.0, 90.0, 150.0), samples=96):
     """A structure with the given numbers of wires and crossings, as in Table 2.
 
     Groups of parallel planes never cross each other; planes of different
-    groups cross twice.  The group sizes are found by a small exhaustive search.
+    groups cross twice, unless two of them meet outside the ellipsoid: the
+    group sizes are found by a small exhaustive search, trying each candidate
+    until the sections give the count.
     """
-    groups = _groups_for(wires, crossings)
-    if groups is None:
-        raise WireWBError("no family of parallel plane groups gives %d wires and %d crossings"
-                          % (wires, crossings))
-    structure = ellipsoid_structure(radii, plane_families(groups, radii), samples)
-    if len(structure.crossings) != crossings:
-        raise WireWBError("generated %d crossings instead of %d" % (len(structure.crossings), crossings))
-    return structure
+    for groups in _groups_for(wires, crossings):
+        structure = ellipsoid_structure(radii, plane_families(groups, radii), samples)
+        if len(structure.crossings) == crossings:
+            return structure
+    raise WireWBError("no family of parallel plane groups gives %d wires and %d crossings"
+                      % (wires, crossings))
 
 
 def _groups_for(wires, crossings, max_groups=5):
+    """Group sizes whose planes would give `crossings` if every pair of groups met twice."""
     def partitions(total, largest, parts):
         if total == 0:
             yield ()
@@ -94,18 +95,17 @@ def _groups_for(wires, crossings, max_groups=5):
     for groups in partitions(wires, wires, max_groups):
         crossing_pairs = (wires * wires - sum(g * g for g in groups)) // 2
         if 2 * crossing_pairs == crossings:
-            return groups
-    return None
+            yield groups
 
 
-# directions and offsets (fractions of the box) of up to 8 planes in general position
+# directions and offsets (fractions of the box) of up to 12 planes in general position
 GENERAL_NORMALS = [(0, 0, 1), (1, 0, 0), (0, 1, 0), (1, 0.7, 0.4), (0.3, 1, 0.2), (1, -0.5, 0.3),
-                   (0.2, 0.3, 1), (-0.6, 1, 0.5)]
-GENERAL_SHIFTS = [0, 0, 0, 0.05, -0.05, 0.1, 0.15, -0.1]
+                   (0.2, 0.3, 1), (-0.6, 1, 0.5), (1, 1, 0), (0, 1, -1), (1, 0, -1), (1, -1, 1)]
+GENERAL_SHIFTS = [0, 0, 0, 0.05, -0.05, 0.1, 0.15, -0.1, 0.02, -0.08, 0.12, -0.03]
 
 
 def general_planes(low, high, count):
-    """`count` (up to 8) planes near the middle of the box low..high, through no symmetry
+    """`count` (up to 12) planes near the middle of the box low..high, through no symmetry
     plane of it (a mesh's vertices often lie on those)."""
     low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
     centre = low + (high - low) * np.array([0.5123, 0.4871, 0.5037])
