@@ -26,7 +26,7 @@ import tracemalloc
 import nlopt
 import numpy as np
 
-from WireWorkbench.planar import forces as forces_of, layering, target_shape, wires
+from WireWorkbench.planar import forces as forces_of, layering, target_shape, made_wires as wires
 from WireWorkbench.planar.generate import TABLE2_SIZES, table2_structure
 from WireWorkbench.profiles import load_machine, load_material
 

@@ -61,7 +61,7 @@ def test_features_restore_and_recompute_once_the_package_is_imported(saved_desig
     result, log = reopen_in_fresh_process(tmp_path, saved_design, register=True)
     assert "blocked import" not in log
     assert {name.rstrip("0123456789") for name, kind in result["proxies"].items() if kind != "NoneType"} == \
-        {"SlicePlane", "Contour", "Structure", "Crossing"}
+        {"SlicePlane", "Sections", "Contour", "Structure", "Crossing"}
     assert result["proxies"]["SlicePlane001"] == "SlicePlane"
     first, second = result["size"]
     assert second == pytest.approx(33.0) and first != pytest.approx(33.0)   # the plane recomputed

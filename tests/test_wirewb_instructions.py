@@ -12,7 +12,7 @@ from hypothesis import given, settings, strategies as st
 
 from WireWorkbench.cli import main
 from WireWorkbench.cli.instructions_cmd import assembly_pdf, human_bending_pdf
-from WireWorkbench.cli.planar_cmd import layer_structure
+from WireWorkbench.planar.report import layer_and_report
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication.bend_program import BendProgram, Step, from_json
 from WireWorkbench.fileio import write_json
@@ -106,9 +106,7 @@ def rings_folder(folder):
     structure = ellipsoid_structure((100.0, 80.0, 60.0),
                                     [Plane((0, 0, 0), n) for n in ((0, 0, 1), (1, 0, 0), (0, 1, 0))], 48)
     material = load_material("steel-3mm")
-    result, friction, window = layer_structure(structure, material)
-    from WireWorkbench.cli.planar_cmd import report_of
-    report = report_of(result, material, friction, window)
+    result, report = layer_and_report(structure, material)
     os.makedirs(folder, exist_ok=True)
     write_json(report, os.path.join(folder, "report.json"))
     write_json(result.structure.to_json(), os.path.join(folder, "structure.json"))

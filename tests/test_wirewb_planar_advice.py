@@ -8,7 +8,7 @@ from test_wirewb_planar_cli import main, planar_arguments
 
 def test_no_pair_advice_names_the_contours_left_when_pairs_share_two_crossings(freecad, tmp_path):
     out = tmp_path / "bunny"
-    assert main(planar_arguments("bunny_8k.obj", 4) + ["--out", str(out)]) == 0
+    assert main(planar_arguments("bunny_8k.obj", 4) + ["--out", str(out)]) == 1    # no stable order
     report = json.loads((out / "report.json").read_text())
     assert not report["stable"] and report["partial_order"] == []
     per_pair = collections.Counter(tuple(sorted(c["contours"])) for c in report["crossings"])

@@ -6,7 +6,7 @@ import pytest
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
-from WireWorkbench.planar import forces as forces_of, layering, rest_shape, wires
+from WireWorkbench.planar import forces as forces_of, layering, rest_shape, made_wires as wires
 from WireWorkbench.planar.generate import ellipsoid_structure
 from WireWorkbench.profiles import load_machine, load_material
 from independent_contacts import contact_columns, holds_every_load

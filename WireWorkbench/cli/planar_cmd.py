@@ -117,10 +117,16 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         apply_layering(doc, structure_group, result, report, material.name, report["material"]["friction"])
         made.update(result=result, report=report, wires=wires, machine=machine_profile)
 
+    created = not os.path.exists(out_dir)
     os.makedirs(out_dir, exist_ok=True)
     # the design first: it is the step that can fail, and then nothing is written
-    write_design(shape_file, planes, os.path.join(out_dir, "design.FCStd"), spacing or 0.0,
-                 decorate=layer_in_design, scale=scale)
+    try:
+        write_design(shape_file, planes, os.path.join(out_dir, "design.FCStd"), spacing or 0.0,
+                     decorate=layer_in_design, scale=scale)
+    except BaseException:
+        if created:
+            os.rmdir(out_dir)     # still empty: the design is written whole or not at all
+        raise
     report, result = made["report"], made["result"]
     report["timings"]["slicing"] = made["slicing"]
     report["timings"]["total"] = time.perf_counter() - start

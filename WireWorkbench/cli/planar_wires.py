@@ -9,7 +9,7 @@ import os
 
 from ..errors import WireWBError
 from ..fileio import write_atomically, write_json
-from ..planar import wires as wires_of
+from ..planar import made_wires as wires_of
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
 from ..profiles import load_machine
 

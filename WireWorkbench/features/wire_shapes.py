@@ -9,7 +9,6 @@ wire's plane from the cut, carries the cut as a property (CutArcLength):
 change it and make the wires again to move the cut.  Inactive crossings are
 listed with what the builder must do there (keep the wires apart).
 """
-import numpy as np
 
 import FreeCAD as App
 import Part
@@ -80,19 +79,17 @@ def _layering_of_document(structure_group, data):
     if not assemblies or not assemblies[0].Stable:
         raise WireWBError("solve the layering first: 'Make wires' needs a stable assembly order")
     by_label = {c.Label: cid for cid, c in contours_by_id(structure_group).items()}
-    objects = [o for o in structure_group.Group if is_type(o, Crossing.TYPE)]
+    layered = {o.CrossingId: o for o in structure_group.Group
+               if is_type(o, Crossing.TYPE) and getattr(o, "Configuration", "")}
     decisions = []
     for crossing in data.crossings:
-        pair = tuple(sorted(crossing.contours))
-        candidates = [o for o in objects if getattr(o, "Configuration", "") and o.ContourA and o.ContourB
-                      and tuple(sorted((o.ContourA.ContourId, o.ContourB.ContourId))) == pair]
-        if not candidates:
-            raise WireWBError("a crossing of contours %s has no layering; solve the layering again" % (pair,))
-        match = min(candidates, key=lambda o: np.linalg.norm(np.array(tuple(o.Point)) - crossing.point))
+        match = layered.get(crossing.id)
+        if match is None:
+            raise WireWBError("crossing %s has no layering; solve the layering again" % crossing.id)
         configuration = match.Configuration if match.Configuration in ("null", "a-over-b", "b-over-a") else "null"
         top = match.Top.ContourId if match.Top is not None else None
-        decisions.append(CrossingDecision(tuple(crossing.contours), list(crossing.point), configuration, top,
-                                          float(match.Deviation), match.Modification))
+        decisions.append(CrossingDecision(crossing.id, tuple(crossing.contours), list(crossing.point),
+                                          configuration, top, float(match.Deviation), match.Modification))
     order = [by_label[label] for label in assemblies[0].Order]
     return LayeringResult(True, order, decisions, data, [], {}, {}, {}), assemblies[0]
 
@@ -110,7 +107,7 @@ def previous_cuts(doc, structure_group):
 def make_wires_in_document(structure_group, machine_name, torque_fraction, progress=None):
     """Target and rest shapes of a layered Structure group, written into the document."""
     from ..planar import contact
-    from ..planar.wires import build_wires, report_entries
+    from ..planar.made_wires import build_wires, report_entries
     from ..profiles import load_machine, load_material
     doc = structure_group.Document
     data = structure_data(structure_group)
