@@ -21,7 +21,7 @@ COW_PLANES = ["z=0", "y=0", "x=0", "x=0.3", "x=-0.3", "z=-0.1", "z=-0.12", "y=0.
 def test_designs_and_a_failed_solve_in_the_gui(tmp_path):
     cow = shared_path("meshes", "cow.off")
     blob = os.path.join(ROOT, "examples", "blob.obj")
-    arguments = [os.path.join(ROOT, "wirewb"), "planar", blob, "--out", str(tmp_path / "cli")]
+    arguments = [os.path.join(ROOT, "wirewb"), "planar", blob, "--machine", "none", "--out", str(tmp_path / "cli")]
     for plane in PLANES:
         arguments += ["--plane", plane]
     subprocess.run(arguments, check=True, stdout=subprocess.DEVNULL, timeout=300)

@@ -16,7 +16,7 @@ def test_make_instructions_command(tmp_path):
     planar = tmp_path / "planar"
     assert main(["planar", os.path.join(ROOT, "examples", "blob.obj"), "--plane", "z=40", "--plane", "x=0",
                  "--plane", "y=0", "--plane", "origin=25,0,40 normal=1,0,0.4", "--spacing", "4",
-                 "--out", str(planar)]) == 0
+                 "--machine", "none", "--out", str(planar)]) == 0   # the layering: its wires do not hold
     code, log = run_gui_macro("instructions_macro.py", str(tmp_path),
                               {"WIREWB_GUI_DESIGN": str(planar / "design.FCStd")})
     assert code == 0
