@@ -9,7 +9,7 @@ import sys
 
 from ..errors import WireWBError
 
-SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send")
+SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send", "tune")
 
 
 def build_parser():

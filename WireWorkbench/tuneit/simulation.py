@@ -1,0 +1,475 @@
+"""The machine-bending stage, simulated (Tune-It 3.1 and the collision-free constraint, Fig. 3).
+
+A bend program is played in the machine frame of machine_model (outlet at
+the origin, wire leaving along +x, pin turning about z).  The *made part* is
+the wire already out of the outlet; each step moves it rigidly:
+
+- feed L: it slides out by L along +x, and a straight piece [0, L] appears;
+- bend a (flexion bending): the pin pushes it round the outlet by -a about z
+  (a positive program bend turns the next heading toward +y, so the made
+  part swings the other way), then returns home;
+- rotate b (3D benders): it turns about the x axis by +b;
+- arc (interpolated or strike bending): it turns about the arc's centre
+  (0, -sign R, 0) by -angle while the new arc forms on that circle.
+
+The wire is a chain of chords: one per line, and arcs cut into chords at
+most CHORD_SAGITTA_MM off the arc (strike-bent arcs also carry the sagitta
+of their L_in strikes), each chord a capsule of the wire's radius plus that
+margin, so the chords cover the real wire.
+
+What is checked, and why that is the whole motion, not only its end:
+
+- *Machine body* (the profile's boxes and cylinders, plus the unfed wire on
+  the -x axis) during every motion: an *element* is a piece [u0, u1] of a
+  chord over a time interval [t0, t1].  Every point of it stays within
+  ``reach`` of the piece's midpoint at the interval's midpoint: half the
+  piece's length plus the largest displacement over half the interval
+  (2 (rho + half piece) sin(phi / 4) for a turn phi about an axis at
+  distance rho, half the slide for a feed).  Distance is 1-Lipschitz, so an
+  element whose midpoint clearance exceeds its reach is clear throughout.
+  Undecided elements are halved, in space or in time, whichever dominates,
+  until their reach is below SWEEP_TOL_MM.  Hence the bound stated by
+  ``Simulator``: *no contact is ever missed*, and a contact is reported only
+  where the true clearance is below SWEEP_TOL_MM (0.05 mm): the verdict
+  "collision-free" is conservative by at most that.  Far parts of the wire
+  are cleared by one evaluation of a whole chord over the whole motion.
+- *The pin*: during the push the pin turns with the made part; on its way
+  back home it sweeps, seen from the made part, the angles [0, a] round the
+  outlet on its pushing side.  It is tested as a solid in that same sweep,
+  against the made part less the segment it pushes.
+- *The wire itself*: non-adjacent pieces (arc-length gap at least
+  ``adjacency_window``: two pieces meeting at the sharpest bend the machine
+  makes, alpha_max, are farther than a diameter beyond it) must stay a wire
+  diameter apart.  Once formed, wire never moves relative to the rest of the
+  made part, so the made part's shape only grows: two pieces that touch at
+  any moment still touch at the end of the step.  Testing each step's new
+  chords against all earlier ones at the end of the step (exact
+  segment-segment distances) is therefore exact for the motion.
+
+Vectorized with numpy over all elements; the search (tuning.py) calls
+``Simulator.check_unit`` for one bend at a time.  The wire in the program
+frame is rebuilt from the bend angles by one pass over the steps' frames.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import WireWBError
+from .machine_model import Cylinder, SolidSet, machine_model
+
+SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
+CHORD_SAGITTA_MM = 0.02  # arcs become chords no farther than this from the arc
+FLIP = np.array([-1.0, -1.0, 1.0])   # program frame (heading, left, normal) -> machine axes
+UNFED_WIRE_MM = 1000.0   # length of the unfed wire modelled behind the outlet
+
+
+@dataclass
+class Collision:
+    step: int          # index of the program step during which it happens
+    unit: int          # search unit: 0 before the first bend, k from bend k on
+    kind: str          # "body", "pin" or "self"
+    what: str          # the solid hit, or the other piece of wire
+    s: float           # arc length (mm) from the wire start of the made-wire point that hits
+    fraction: float    # how far through the motion (0 start, 1 end)
+
+    def describe(self, program=None):
+        op = program.steps[self.step].op if program is not None else "step"
+        place = "%s at step %d" % (op, self.step)
+        if self.kind == "self":
+            return "%s: the wire at %.1f mm from its start hits %s" % (place, self.s, self.what)
+        return "%s: the wire at %.1f mm from its start hits the %s (%.0f%% through the motion)" \
+            % (place, self.s, self.what, 100.0 * self.fraction)
+
+    def to_json(self):
+        return {"step": self.step, "unit": self.unit, "kind": self.kind, "what": self.what,
+                "s": self.s, "fraction": self.fraction}
+
+
+def _rz(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rx(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _arc_local(radius, turn, phis):
+    """Points of an arc in its step frame (heading x, left y) at turned angles phis >= 0."""
+    sign = math.copysign(1.0, turn)
+    return np.column_stack([radius * np.sin(phis), sign * radius * (1.0 - np.cos(phis)),
+                            np.zeros(len(phis))])
+
+
+@dataclass
+class Motion:
+    """A rigid motion of the made part in the machine frame over a step (t from 0 to 1)."""
+    axis: np.ndarray = None     # unit rotation axis, or None for a slide
+    centre: np.ndarray = None
+    angle: float = 0.0          # radians at t = 1
+    shift: np.ndarray = None    # slide at t = 1
+
+    def at(self, points, t):
+        """Positions of points (n, 3) at per-point times t (n,)."""
+        if self.axis is None:
+            return points + t[:, None] * self.shift
+        v = points - self.centre
+        k = self.axis
+        kv = np.column_stack([k[1] * v[:, 2] - k[2] * v[:, 1], k[2] * v[:, 0] - k[0] * v[:, 2],
+                              k[0] * v[:, 1] - k[1] * v[:, 0]])
+        theta = self.angle * t
+        cos, sin = np.cos(theta)[:, None], np.sin(theta)[:, None]
+        return self.centre + v * cos + kv * sin + (v @ k)[:, None] * k * (1.0 - cos)
+
+    def bound(self, points, half, spread):
+        """Largest displacement, over half-interval ``half`` (n,), of any point within
+        ``spread`` (n,) of ``points`` (n, 3) from where it is at the interval's midpoint."""
+        if self.axis is None:
+            return half * float(np.sqrt(self.shift @ self.shift))
+        v = points - self.centre
+        along = v @ self.axis
+        rho = np.sqrt(np.maximum((v * v).sum(axis=1) - along * along, 0.0)) + spread
+        return 2.0 * rho * np.sin(np.minimum(abs(self.angle) * half, math.pi) / 2.0)
+
+
+STILL = Motion(shift=np.zeros(3))
+
+
+def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0):
+    """First contact of moving chords starts-ends (n, 3) (capsules of radius
+    ``margins``) with an obstacle whose signed distance is ``clearance(points,
+    chords, along)``: (time in [0, 1], chord, position along it in [0, 1]) or None.
+
+    The space-time split of the module docstring; with earliest=False it
+    stops at the first contact found (enough for a yes/no verdict).  With a
+    ``resolution``, the earliest time is found to within it (reported early)."""
+    count = len(starts)
+    if count == 0:
+        return None
+    chord = np.arange(count)
+    u0, u1 = np.zeros(count), np.ones(count)
+    t0, t1 = np.zeros(count), np.ones(count)
+    lengths = np.sqrt(np.einsum("ij,ij->i", ends - starts, ends - starts))
+    best = None
+    while chord.size:
+        um, tm = (u0 + u1) / 2.0, (t0 + t1) / 2.0
+        rest = starts[chord] + um[:, None] * (ends[chord] - starts[chord])
+        spread = lengths[chord] * (u1 - u0) / 2.0
+        drift = motion.bound(rest, (t1 - t0) / 2.0, spread)
+        reach = spread + drift
+        gap = clearance(motion.at(rest, tm), chord, um) - margins[chord]
+        touching = gap <= 0.0
+        fine = ((reach <= SWEEP_TOL_MM) & (gap < reach)) | (touching & (t1 - t0 <= resolution))
+        if not earliest and (touching | fine).any():
+            first = int(np.argmax(touching | fine))
+            return float(np.where(touching, tm, t0)[first]), int(chord[first]), float(um[first])
+        # a touching midpoint bounds the first contact by its time; an undecided fine
+        # element is taken as a contact from its start (conservative)
+        for hits, times in ((touching, tm), (fine, t0)):
+            if hits.any():
+                first = int(np.argmin(np.where(hits, times, np.inf)))
+                if best is None or times[first] < best[0]:
+                    best = (float(times[first]), int(chord[first]), float(um[first]))
+        keep = ~fine & (gap < reach)
+        if best is not None:
+            keep &= t0 < best[0]
+        chord, u0, u1, t0, t1, um, tm = (a[keep] for a in (chord, u0, u1, t0, t1, um, tm))
+        # halve each element in space or in time, whichever dominates its reach
+        space = (lengths[chord] * (u1 - u0) / 2.0) >= drift[keep]
+        chord = np.concatenate([chord, chord])
+        u0, u1 = np.concatenate([u0, np.where(space, um, u0)]), np.concatenate([np.where(space, um, u1), u1])
+        t0, t1 = np.concatenate([t0, np.where(space, t0, tm)]), np.concatenate([np.where(space, t1, tm), t1])
+    return best
+
+
+def segment_segment_distance(a0, a1, b0, b1):
+    """Distances between segments a0-a1 (n, 3) and b0-b1 (n, 3), pairwise by row."""
+    d1, d2, r = a1 - a0, b1 - b0, a0 - b0
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    denom = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(denom > 1e-12 * np.maximum(a * e, 1e-300), (b * f - c * e) / denom, 0.0)
+        s = np.clip(s, 0.0, 1.0)
+        t = np.where(e > 1e-300, (b * s + f) / e, 0.0)
+        clamped = np.clip(t, 0.0, 1.0)
+        s = np.where(t != clamped, np.clip(np.where(a > 1e-300, (b * clamped - c) / a, 0.0),
+                                           0.0, 1.0), s)
+    closest = (a0 + s[:, None] * d1) - (b0 + clamped[:, None] * d2)
+    return np.sqrt(np.einsum("ij,ij->i", closest, closest))
+
+
+class WireLayout:
+    """The wire of a bend program as chords fixed in each step's own frame; the bend
+    angles place them.  Chords are listed in step order, so the made part before
+    step k is a prefix."""
+
+    def __init__(self, program, strike_increment=2.0):
+        self.program = program
+        self.steps = program.steps
+        self.bend_steps = [k for k, st in enumerate(self.steps) if st.op == "bend"]
+        self.target_angles = np.array([self.steps[k].angle for k in self.bend_steps], float)
+        chords = []
+        self.step_start_s = np.zeros(len(self.steps) + 1)
+        s = 0.0
+        for k, step in enumerate(self.steps):
+            self.step_start_s[k] = s
+            if step.op not in ("feed", "arc"):
+                continue
+            if step.op == "feed" or not math.isfinite(step.radius):
+                ends = np.array([[0.0, 0.0, 0.0], [step.length, 0.0, 0.0]])
+                along, margin = np.array([0.0, step.length]), 0.0
+            else:
+                turn, radius = math.radians(step.angle), step.radius
+                # a strike-bent arc is a polygon of L_in strikes: its sagitta off the arc
+                strikes = strike_increment ** 2 / (8.0 * radius) if step.method == "strike" else 0.0
+                max_piece = 2.0 * math.acos(max(-1.0, 1.0 - CHORD_SAGITTA_MM / radius))
+                pieces = max(1, int(math.ceil(abs(turn) / max_piece)))
+                phis = np.linspace(0.0, abs(turn), pieces + 1)
+                margin = radius * (1.0 - math.cos(abs(turn) / pieces / 2.0)) + strikes
+                ends, along = _arc_local(radius, turn, phis), phis * radius
+            pieces = len(ends) - 1
+            chords.append((ends[:-1], ends[1:], np.full(pieces, k), s + along[:-1], s + along[1:],
+                           np.full(pieces, margin)))
+            s += step.length
+        self.step_start_s[len(self.steps)] = s
+        self.length = s
+        if not chords:
+            raise WireWBError("the bend program makes no wire (no feed or arc steps)")
+        (self.chord_a, self.chord_b, self.chord_owner, self.chord_s0, self.chord_s1,
+         self.chord_margin) = (np.concatenate(part) for part in zip(*chords))
+        steps_count = len(self.steps)
+        self.chords_before = np.searchsorted(self.chord_owner, np.arange(steps_count + 1))
+        # search units: unit 0 = steps before the first bend; unit u = bend u and what follows
+        self.units = list(zip([0] + self.bend_steps, self.bend_steps + [steps_count]))
+
+    def frames(self, angles):
+        """(positions (S+1, 3), frames (S+1, 3, 3)) before each step and at the end, in the
+        program frame, with the bend steps at ``angles``; frame columns heading, left, normal."""
+        count = len(self.steps)
+        positions = np.zeros((count + 1, 3))
+        frames = np.zeros((count + 1, 3, 3))
+        position, frame = np.zeros(3), np.eye(3)
+        bend = 0
+        for k, step in enumerate(self.steps):
+            positions[k], frames[k] = position, frame
+            if step.op == "feed" or (step.op == "arc" and not math.isfinite(step.radius)):
+                position = position + step.length * frame[:, 0]
+            elif step.op == "bend":
+                frame = frame @ _rz(math.radians(angles[bend]))
+                bend += 1
+            elif step.op == "rotate":
+                frame = frame @ _rx(math.radians(step.angle))
+            elif step.op == "arc":
+                turn = math.radians(step.angle)
+                position = position + frame @ _arc_local(step.radius, turn, np.array([abs(turn)]))[0]
+                frame = frame @ _rz(turn)
+        positions[count], frames[count] = position, frame
+        return positions, frames
+
+    def placed(self, positions, frames):
+        """Chord ends of the whole wire in the program frame."""
+        owner = self.chord_owner
+        a = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_a)
+        b = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_b)
+        return a, b
+
+    def polyline(self, positions, frames):
+        """The wire's centre line as points (chord ends in order), program frame."""
+        a, b = self.placed(positions, frames)
+        return np.vstack([a, b[-1:]])
+
+
+def to_machine(points, position, frame):
+    """Program-frame points seen from the machine when the outlet is at ``position``, ``frame``."""
+    return ((points - position) @ frame) * FLIP
+
+
+@dataclass
+class Configuration:
+    """The wire with one set of bend angles: step frames and chords (program frame)."""
+    angles: np.ndarray
+    positions: np.ndarray
+    frames: np.ndarray
+    chord_a: np.ndarray
+    chord_b: np.ndarray
+
+
+class Simulator:
+    """Plays a bend program on a machine model and finds the first collision.
+
+    Guarantee (module docstring): a motion reported clear has true clearance
+    >= 0 everywhere; a contact is reported only where the clearance is below
+    SWEEP_TOL_MM.
+    """
+
+    def __init__(self, program, model):
+        if isinstance(model, str):
+            model = machine_model(model)
+        self.model = model
+        self.layout = WireLayout(program, model.strike_increment_mm)
+        self.diameter = program.diameter if program.diameter > 0 else model.wire_diameter
+        self.radius = self.diameter / 2.0
+        sharpest = math.radians(180.0 - min(model.max_bend_deg, 179.0)) / 2.0
+        self.adjacency_window = self.diameter / max(math.sin(sharpest), 0.25)
+        unfed = Cylinder("wire behind the outlet", np.array([-self.adjacency_window, 0.0, 0.0]),
+                         np.array([-UNFED_WIRE_MM, 0.0, 0.0]), self.radius)
+        self.solids = SolidSet(tuple(model.body) + (unfed,))
+        self.with_pin = {side: SolidSet(self.solids.solids + (model.pin.at_home(side, self.radius),))
+                         for side in (1.0, -1.0)}
+        has_rotation = any(st.op == "rotate" and abs(st.angle) > 1e-9 for st in program.steps)
+        if model.dimensions == 2 and has_rotation:
+            raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
+                              "2D bender: pick a 3D machine" % model.name)
+        self.checks = 0   # unit checks run (for reports)
+
+    def configuration(self, angles):
+        angles = np.asarray(angles, dtype=float)
+        positions, frames = self.layout.frames(angles)
+        chord_a, chord_b = self.layout.placed(positions, frames)
+        return Configuration(angles, positions, frames, chord_a, chord_b)
+
+    @staticmethod
+    def motion(step, angle=None):
+        """The made part's motion in the machine frame during a step (bends at ``angle``)."""
+        if step.op == "feed" or (step.op == "arc" and not math.isfinite(step.radius)):
+            return Motion(shift=np.array([step.length, 0.0, 0.0]))
+        if step.op == "bend":
+            return Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3),
+                          -math.radians(step.angle if angle is None else angle))
+        if step.op == "rotate":
+            return Motion(np.array([1.0, 0.0, 0.0]), np.zeros(3), math.radians(step.angle))
+        if step.op == "arc":
+            centre = np.array([0.0, -math.copysign(step.radius, step.angle), 0.0])
+            return Motion(np.array([0.0, 0.0, 1.0]), centre, -math.radians(step.angle))
+        return None
+
+    def made_part(self, config, step, first=0):
+        """Chords first.. of the made part just before a step, in the machine frame."""
+        before = self.layout.chords_before[step]
+        position, frame = config.positions[step], config.frames[step]
+        return (to_machine(config.chord_a[first:before], position, frame),
+                to_machine(config.chord_b[first:before], position, frame))
+
+    def _sweep(self, step_index, unit, starts, ends, first, motion, solids, pin_before_s=None,
+               earliest=False, resolution=0.0):
+        """Sweep chords first.. through a motion against solids (and a pin, which only the
+        chords ending before pin_before_s can meet); a Collision or None."""
+        layout = self.layout
+        margins = layout.chord_margin[first:first + len(starts)] + self.radius
+        s0, s1 = layout.chord_s0[first:], layout.chord_s1[first:]
+        pin_index = len(solids.solids) - 1 if pin_before_s is not None else None
+
+        def distances(points, chords, along):
+            gaps = solids.distances(points)
+            if pin_index is not None:
+                s = s0[chords] + along * (s1[chords] - s0[chords])
+                gaps[:, pin_index] = np.where(s < pin_before_s, gaps[:, pin_index], np.inf)
+            return gaps
+
+        found = swept_contact(starts, ends, margins, motion,
+                              lambda *where: distances(*where).min(axis=1), earliest, resolution)
+        if found is None:
+            return None
+        fraction, chord, along = found
+        point = starts[chord] + along * (ends[chord] - starts[chord])
+        gaps = distances(motion.at(point[None], np.array([fraction])), np.array([chord]),
+                         np.array([along]))[0]
+        what = solids.names[int(np.argmin(gaps))]
+        kind = "pin" if pin_index is not None and int(np.argmin(gaps)) == pin_index else "body"
+        s = float(s0[chord] + along * (s1[chord] - s0[chord]))
+        return Collision(step_index, unit, kind, what, s, fraction)
+
+    def bend_sweep(self, config, k, angle_deg, unit=0, earliest=True, resolution_deg=0.0):
+        """First contact of bend step k at angle_deg (the made part round the outlet, and
+        the returning pin) as a Collision, or None; its fraction is found to within
+        resolution_deg of the turn (reported early)."""
+        starts, ends = self.made_part(config, k)
+        pushed = self.layout.step_start_s[self.last_geometric_step(k)]
+        motion = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle_deg))
+        return self._sweep(k, unit, starts, ends, 0, motion, self.with_pin[1.0 if angle_deg > 0 else -1.0],
+                           pin_before_s=pushed - self.adjacency_window, earliest=earliest,
+                           resolution=resolution_deg / max(abs(angle_deg), 1e-9))
+
+    def check_unit(self, unit, config, earliest=False):
+        """First collision during the steps of a search unit, or None."""
+        self.checks += 1
+        layout = self.layout
+        start, end = layout.units[unit]
+        for k in range(start, end):
+            step = layout.steps[k]
+            made = layout.chords_before[k] > 0
+            if step.op == "bend":
+                angle = float(config.angles[unit - 1])
+                if made and abs(angle) > 1e-9:
+                    found = self.bend_sweep(config, k, angle, unit, earliest)
+                    if found is not None:
+                        return found
+            elif step.op in ("feed", "arc", "rotate"):
+                if made:
+                    starts, ends = self.made_part(config, k)
+                    found = self._sweep(k, unit, starts, ends, 0, self.motion(step), self.solids,
+                                        earliest=earliest)
+                    if found is not None:
+                        return found
+                if step.op != "rotate":
+                    found = self._new_wire_check(k, unit, config)
+                    if found is not None:
+                        return found
+        return None
+
+    def last_geometric_step(self, k):
+        """The feed or arc step that made the wire at the outlet before step k."""
+        for j in range(k - 1, -1, -1):
+            if self.layout.steps[j].op in ("feed", "arc"):
+                return j
+        return 0
+
+    def _new_wire_check(self, k, unit, config):
+        """The wire step k makes, at the end of the step: against the body and the made wire."""
+        layout = self.layout
+        lo, hi = layout.chords_before[k], layout.chords_before[k + 1]
+        position, frame = config.positions[k + 1], config.frames[k + 1]
+        starts = to_machine(config.chord_a[lo:hi], position, frame)
+        ends = to_machine(config.chord_b[lo:hi], position, frame)
+        found = self._sweep(k, unit, starts, ends, lo, STILL, self.solids)
+        if found is not None:
+            found.fraction = 1.0
+            return found
+        new = np.arange(lo, hi)
+        ii, jj = np.meshgrid(new, np.arange(0, hi), indexing="ij")
+        ii, jj = ii.ravel(), jj.ravel()
+        gap_s = np.maximum(layout.chord_s0[ii] - layout.chord_s1[jj],
+                           layout.chord_s0[jj] - layout.chord_s1[ii])
+        far = gap_s >= self.adjacency_window
+        ii, jj = ii[far], jj[far]
+        if ii.size == 0:
+            return None
+        distance = segment_segment_distance(config.chord_a[ii], config.chord_b[ii],
+                                            config.chord_a[jj], config.chord_b[jj])
+        gap = distance - self.diameter - layout.chord_margin[ii] - layout.chord_margin[jj]
+        if gap.min() > 0.0:
+            return None
+        which = int(np.argmin(gap))
+        other = float((layout.chord_s0[jj[which]] + layout.chord_s1[jj[which]]) / 2.0)
+        return Collision(k, unit, "self", "the wire at %.1f mm from its start" % other,
+                         float((layout.chord_s0[ii[which]] + layout.chord_s1[ii[which]]) / 2.0),
+                         1.0)
+
+    def angles(self):
+        return self.layout.target_angles.copy()
+
+    def run(self, angles=None):
+        """First collision playing the whole program with the bend angles given
+        (default: the program's own), or None."""
+        config = self.configuration(self.angles() if angles is None else angles)
+        for unit in range(len(self.layout.units)):
+            found = self.check_unit(unit, config)
+            if found is not None:
+                return found
+        return None

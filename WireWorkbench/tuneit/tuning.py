@@ -1,0 +1,381 @@
+"""Bilevel tuned-wire optimization (Tune-It section 5): the fewest tuned points.
+
+The upper level picks which bend points are *tuned* (made by the machine at
+another angle, bent back by a person); the lower level picks their angles so
+that the simulated machine bending (simulation.Simulator) is collision-free.
+Search units follow the bend order: unit i is bend i and the feeds, arcs and
+rotations up to the next bend (simulation.WireLayout.units).
+
+Section 5 as written, and what we designed where the paper defers to its
+appendices (not in the text we have):
+
+- *Feasible Angle Operator* (5.1, Appendix D): the bend sweeps the made part
+  round the outlet, and the returning pin sweeps [0, a] round it as seen from
+  the made part, so the angles the bend itself can reach without contact are
+  one interval per direction.  ``feasible_range`` sweeps to +-alpha_max and
+  takes the first contact on each side (the swept test of simulation.py), so
+  the range is [-a_minus, a_plus] (the paper's [0, a_max] on each side).
+- *Angle range of the operator*: tuned angles are searched on a grid of
+  ANGLE_STEP_DEG (5 deg) around the target, inside the feasible range and
+  [-alpha_max, alpha_max].  The 10 deg minimum of section 3.2 (a person
+  cannot place smaller bends) is applied twice: the machine angle of a tuned
+  point is at least MIN_TUNE_DEG (so the person can find the point on the
+  wire) and so is the bend the person makes there (machine to target).
+  Candidates are tried nearest the target first, so the person's bends stay
+  small.  The exact search (exact_minimum) uses the same grid without the
+  feasible-range filter, so its minimum is a true lower bound for the beam
+  search's answer.
+- *Collision Resolving Operator* (5.1, Fig. 7): tune one tuned point (in a
+  random order), then two, then three, until units j..i are all clear; the
+  newly tuned point, when there is one, is always among those tuned.  At most
+  CRO_MAX_CHECKS unit checks per call.
+- *Greedy* (5.1) and *beam search* (5.2): width 5, omega 0.3, candidates
+  ranked by the number of constant points, then by the summed priority of
+  their tuned points.  The random draws use numpy's default_rng(seed).
+- *Priority L(p)* (Appendix H): the width of p's feasible range on the
+  untuned wire W', over 2 alpha_max (the score stage, Table 2's Sc).  A
+  tuned point with room to turn is more likely to resolve later collisions
+  through CRO, so among nodes with as many constant points the one whose
+  tuned points have the most room ranks first.
+- *All nodes abandoned* (Appendix G): the level is retried from the previous
+  beam with a wider CRO that may also tune the FALLBACK_NEIGHBOURS constant
+  points nearest before the collision (the case of Fig. 8b, a collision-free
+  point that must be tuned for a later one to be resolvable).  If that fails
+  too, the search stops with ``Untunable``, naming the bend, the piece it hits
+  for every angle tried, and what to change (Fig. 16).
+"""
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .simulation import Simulator
+
+MIN_TUNE_DEG = 10.0
+ANGLE_STEP_DEG = 5.0
+FAO_RESOLUTION_DEG = 0.25   # the feasible range's end, found to within this (reported early)
+CRO_MAX_SUBSET = 3
+CRO_MAX_CHECKS = 400
+FALLBACK_NEIGHBOURS = 4
+BEAM_WIDTH = 5
+OMEGA = 0.3
+
+
+class Untunable(Exception):
+    """No tuning frees the wire: the message names the bend and what to change."""
+
+    def __init__(self, message, bend=None, collision=None):
+        super().__init__(message)
+        self.bend = bend
+        self.collision = collision
+
+
+@dataclass
+class Node:
+    angles: np.ndarray
+    tuned: tuple = ()           # bend indices (0-based) that are tuned
+    score: float = 0.0          # summed priority of the tuned points
+
+    @property
+    def key(self):
+        return tuple(np.round(self.angles, 6))
+
+
+@dataclass
+class Stats:
+    nodes: int = 0
+    cro_calls: int = 0
+    unit_checks: int = 0
+    cro_seconds: float = 0.0
+
+
+@dataclass
+class TuningResult:
+    angles: np.ndarray               # machine angle of every bend
+    target: np.ndarray               # design angle of every bend
+    tuned: list                      # bend indices (0-based), ascending
+    method: str
+    stats: Stats = field(default_factory=Stats)
+
+    def tuned_points(self, layout):
+        """[{bend, step, s, machine_angle, target_angle}] in wire order."""
+        return [{"bend": int(b) + 1, "step": int(layout.bend_steps[b]),
+                 "s": float(layout.step_start_s[layout.bend_steps[b]]),
+                 "machine_angle": float(self.angles[b]), "target_angle": float(self.target[b])}
+                for b in self.tuned]
+
+
+class Tuner:
+    """The section 5 search on one bend program and machine model."""
+
+    def __init__(self, program, model, seed=None, progress=None):
+        self.sim = Simulator(program, model)
+        self.layout = self.sim.layout
+        self.target = self.layout.target_angles.copy()
+        self.count = len(self.target)
+        self.max_bend = self.sim.model.max_bend_deg
+        self.rng = np.random.default_rng(seed)
+        self.progress = progress
+        self.stats = Stats()
+        self.priority = None
+        self.timings = {}
+
+    # -- simulation helpers -------------------------------------------------------------
+    def _clear(self, config, units):
+        for unit in units:
+            if self.sim.check_unit(unit, config) is not None:
+                return False
+        return True
+
+    def collision(self, angles, unit):
+        return self.sim.check_unit(unit, self.sim.configuration(angles))
+
+    def feasible_range(self, angles, bend):
+        """[low, high] (deg) the bend can reach with no contact during its own motion."""
+        config = self.sim.configuration(angles)
+        k = self.layout.bend_steps[bend]
+        if self.layout.chords_before[k] == 0:
+            return -self.max_bend, self.max_bend
+        reach = []
+        for side in (1.0, -1.0):
+            found = self.sim.bend_sweep(config, k, side * self.max_bend,
+                                        resolution_deg=FAO_RESOLUTION_DEG)
+            reach.append(self.max_bend if found is None else found.fraction * self.max_bend)
+        return -reach[1], reach[0]
+
+    def grid(self, bend, low, high):
+        """Candidate tuned angles of a bend inside [low, high], nearest the target first."""
+        target = self.target[bend]
+        top = int(math.floor((2 * self.max_bend) / ANGLE_STEP_DEG))
+        offsets = ANGLE_STEP_DEG * np.arange(-top, top + 1)
+        values = target + offsets
+        ok = (np.abs(offsets) >= MIN_TUNE_DEG - 1e-9) & (np.abs(values) >= MIN_TUNE_DEG - 1e-9) \
+            & (values >= max(low, -self.max_bend) - 1e-9) & (values <= min(high, self.max_bend) + 1e-9)
+        values = values[ok]
+        return values[np.argsort(np.abs(values - target), kind="stable")]
+
+    def compute_priority(self):
+        """L(p) of every bend point on the untuned wire (the score stage)."""
+        start = time.perf_counter()
+        self.priority = np.zeros(self.count)
+        for bend in range(self.count):
+            low, high = self.feasible_range(self.target, bend)
+            self.priority[bend] = (high - low) / (2.0 * self.max_bend)
+        self.timings["score"] = time.perf_counter() - start
+        return self.priority
+
+    # -- Collision Resolving Operator ---------------------------------------------------
+    def cro(self, node, unit, tunable, must=None, max_subset=CRO_MAX_SUBSET):
+        """Angles that make units 1..unit clear by changing tuned points of ``tunable``
+        (always including ``must`` when given), or None."""
+        self.stats.cro_calls += 1
+        start = time.perf_counter()
+        try:
+            return self._cro(node, unit, sorted(tunable), must, max_subset)
+        finally:
+            self.stats.cro_seconds += time.perf_counter() - start
+
+    def _cro(self, node, unit, tunable, must, max_subset):
+        budget = [CRO_MAX_CHECKS]
+        others = [b for b in tunable if b != must]
+        for size in range(1, max_subset + 1):
+            extra = size - (1 if must is not None else 0)
+            if extra < 0 or extra > len(others):
+                continue
+            subsets = [tuple(sorted(c + ((must,) if must is not None else ())))
+                       for c in itertools.combinations(others, extra)]
+            order = self.rng.permutation(len(subsets))
+            for index in order:
+                found = self._assign(node.angles.copy(), list(subsets[index]), unit, budget)
+                if found is not None:
+                    return found
+                if budget[0] <= 0:
+                    return None
+        return None
+
+    def _assign(self, angles, subset, unit, budget):
+        """Depth-first over the subset's bends in wire order, each on its grid inside
+        its feasible range; units from the subset's first bend to ``unit`` must clear."""
+        if budget[0] <= 0:
+            return None
+        bend, rest = subset[0], subset[1:]
+        low, high = self.feasible_range(angles, bend)
+        for value in self.grid(bend, low, high):
+            if budget[0] <= 0:
+                return None
+            trial = angles.copy()
+            trial[bend] = value
+            if rest:
+                # the units between this bend and the next tuned one must already clear
+                budget[0] -= 1
+                if not self._clear(self.sim.configuration(trial), range(bend + 1, rest[0] + 1)):
+                    continue
+                found = self._assign(trial, rest, unit, budget)
+            else:
+                budget[0] -= 1
+                config = self.sim.configuration(trial)
+                units = [unit] + list(range(bend + 1, unit))
+                found = trial if self._clear(config, units) else None
+            if found is not None:
+                return found
+        return None
+
+    # -- the searches -------------------------------------------------------------------
+    def _child(self, node, bend, angles, tuned):
+        tuned = tuple(sorted(set(tuned) | {b for b in range(bend + 1)
+                                            if abs(angles[b] - self.target[b]) > 1e-9}))
+        self.stats.nodes += 1
+        return Node(angles, tuned, float(sum(self.priority[b] for b in tuned)))
+
+    def _first_unit_check(self):
+        found = self.collision(self.target, 0)
+        if found is not None:
+            raise Untunable("the wire collides before its first bend (%s): no bend angle can "
+                            "change that; shorten the first segment or pick a machine with "
+                            "more room in front of the outlet"
+                            % found.describe(self.layout.program), 0, found)
+
+    def greedy(self):
+        """Section 5.1: tune a point when its bend collides, resolve with CRO."""
+        if self.priority is None:
+            self.compute_priority()
+        self._first_unit_check()
+        node = Node(self.target.copy())
+        for bend in range(self.count):
+            unit = bend + 1
+            if self.collision(node.angles, unit) is None:
+                continue
+            tunable = set(node.tuned) | {bend}
+            angles = self.cro(node, unit, tunable, must=bend)
+            if angles is None:
+                self._fail(node, bend)
+            node = self._child(node, bend, angles, node.tuned + (bend,))
+            self._report(unit)
+        self.stats.unit_checks = self.sim.checks
+        return TuningResult(node.angles, self.target, list(node.tuned), "greedy", self.stats)
+
+    def beam(self, width=BEAM_WIDTH, omega=OMEGA):
+        """Section 5.2: beam search over constant/tuned choices, bend by bend."""
+        if self.priority is None:
+            self.compute_priority()
+        self._first_unit_check()
+        beam = [Node(self.target.copy())]
+        for bend in range(self.count):
+            children = self._expand(beam, bend, omega, wide=False)
+            if not children:
+                children = self._expand(beam, bend, omega, wide=True)
+            if not children:
+                self._fail(beam[0], bend)
+            beam = self._select(children, width)
+            self._report(bend + 1)
+        best = beam[0]
+        self.stats.unit_checks = self.sim.checks
+        return TuningResult(best.angles, self.target, list(best.tuned), "beam", self.stats)
+
+    def _expand(self, beam, bend, omega, wide):
+        unit = bend + 1
+        children = []
+        for node in beam:
+            hit = self.collision(node.angles, unit) is not None
+            tunable = set(node.tuned)
+            if wide:
+                before = [b for b in range(bend - 1, -1, -1) if b not in tunable]
+                tunable |= set(before[:FALLBACK_NEIGHBOURS])
+            # constant point: always explored
+            if not hit:
+                children.append(self._child(node, bend, node.angles.copy(), node.tuned))
+            elif tunable:
+                angles = self.cro(node, unit, tunable)
+                if angles is not None:
+                    children.append(self._child(node, bend, angles, node.tuned))
+            # tuned point: when it collides, or with probability omega
+            if hit or self.rng.random() < omega:
+                angles = self.cro(node, unit, tunable | {bend}, must=bend)
+                if angles is not None:
+                    children.append(self._child(node, bend, angles, node.tuned + (bend,)))
+        return children
+
+    @staticmethod
+    def _select(children, width):
+        unique = {}
+        for child in children:
+            unique.setdefault(child.key, child)
+        ranked = sorted(unique.values(), key=lambda n: (len(n.tuned), -n.score))
+        return ranked[:width]
+
+    def _report(self, unit):
+        if self.progress is not None and self.progress(unit / max(self.count, 1)) is False:
+            raise Untunable("tuning cancelled")
+
+    def _fail(self, node, bend):
+        """Fig. 16: the bend no tuning frees, what it hits and what to change."""
+        unit = bend + 1
+        found = self.collision(node.angles, unit)
+        layout = self.layout
+        step = layout.bend_steps[bend]
+        low, high = self.feasible_range(node.angles, bend)
+        what = found.describe(layout.program) if found is not None else "a collision"
+        raise Untunable(
+            "bend %d (step %d, %.1f mm from the wire start, %.1f deg) cannot be made "
+            "collision-free by any tuning of it or of the bends before it: %s; this bend alone "
+            "can reach only %.1f to %.1f deg before the made wire touches the machine.  Change "
+            "the design here: split the wire at this bend, shorten or reshape the part made "
+            "before it, or use a machine with more room around the outlet"
+            % (bend + 1, step, layout.step_start_s[step], self.target[bend], what, low, high),
+            bend + 1, found)
+
+
+def exact_minimum(program, model, max_tuned=None, max_checks=20000):
+    """The fewest tuned points over the tuned-angle grid (branch and bound), or None
+    when the check budget runs out first.  Returns (count, angles) or (None, None).
+
+    Depth first over the bends in order with a budget of k tuned points,
+    k = 0, 1, ...: at each bend, the constant choice when its unit clears, then
+    every grid angle (if budget remains).  A unit's
+    verdict depends only on the bends up to it, so a collision prunes the
+    whole subtree; the first k with a solution is the minimum.
+    """
+    tuner = Tuner(program, model)
+    count = tuner.count
+    checks = [0]
+    limit = count if max_tuned is None else min(count, max_tuned)
+    if tuner.collision(tuner.target, 0) is not None:
+        return None, None
+
+    class OutOfBudget(Exception):
+        pass
+
+    def clear(angles, unit):
+        checks[0] += 1
+        if checks[0] > max_checks:
+            raise OutOfBudget
+        return tuner.collision(angles, unit) is None
+
+    def search(angles, bend, left):
+        if bend == count:
+            return angles
+        if clear(angles, bend + 1):
+            found = search(angles, bend + 1, left)
+            if found is not None:
+                return found
+        if left == 0:
+            return None
+        for value in tuner.grid(bend, -tuner.max_bend, tuner.max_bend):
+            trial = angles.copy()
+            trial[bend] = value
+            if clear(trial, bend + 1):
+                found = search(trial, bend + 1, left - 1)
+                if found is not None:
+                    return found
+        return None
+
+    try:
+        for k in range(limit + 1):
+            found = search(tuner.target.copy(), 0, k)
+            if found is not None:
+                return k, found
+    except OutOfBudget:
+        return None, None
+    return None, None
