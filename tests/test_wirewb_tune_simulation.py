@@ -1,0 +1,225 @@
+"""The machine model (profiles) and the bending simulator: motions, swept contacts, verdicts
+checked against an independent brute-force replay."""
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.fabrication.bend_program import replay
+from WireWorkbench.tuneit.machine_model import Box, MachineModel, Pin, SolidSet, machine_model
+from WireWorkbench.tuneit.simulation import (SWEEP_TOL_MM, Motion, Simulator,
+                                             segment_segment_distance, swept_contact, to_machine)
+from wirewb_tune_support import (brute_force_collisions, program_of, square_spiral, trapped_arc,
+                                 zigzag)
+
+
+def bare_model(body=(), max_bend=110.0, dimensions=3):
+    """A machine with only the given body solids and a pin far below the wire's reach."""
+    return MachineModel("test", dimensions, max_bend, 7.0, 2.0, 1.5,
+                        Pin(7.0, 0.5, -0.5, 0.5), tuple(body))
+
+
+def test_builtin_machines_have_body_models():
+    desktop, diwire = machine_model("tuneit-desktop"), machine_model("diwire")
+    assert (desktop.dimensions, desktop.max_bend_deg, desktop.min_feed_mm) == (3, 110.0, 7.0)
+    assert desktop.pin.distance == 7.0            # L_min is the outlet-to-pin distance (3.1)
+    assert diwire.dimensions == 2 and {s.name for s in diwire.body} >= {"housing", "nozzle"}
+    names = {s.name for s in desktop.body}
+    assert {"feeder and straighteners", "bending head", "nozzle"} <= names
+
+
+def write_profile(folder, simulation):
+    os.makedirs(os.path.join(folder, "machines"), exist_ok=True)
+    data = {"dimensions": 3, "min_feed_mm": 7, "min_radius_mm": 20, "strike_increment_mm": 2,
+            "max_bend_deg": 110}
+    if simulation is not None:
+        data["simulation"] = simulation
+    with open(os.path.join(folder, "machines", "mine.json"), "w") as handle:
+        json.dump(data, handle)
+
+
+GOOD_PIN = {"distance_mm": 7, "radius_mm": 2, "z_min_mm": -3, "z_max_mm": 3}
+
+
+@pytest.mark.parametrize("simulation, message", [
+    (None, "has no \"simulation\" object"),
+    ({"pin": GOOD_PIN, "body": [{"type": "sphere"}]}, "\"type\": \"box\" or \"cylinder\""),
+    ({"pin": GOOD_PIN, "body": [{"type": "box", "min": [0, 0], "max": [1, 1, 1]}]},
+     "list of three numbers"),
+    ({"pin": GOOD_PIN, "body": [{"type": "box", "min": [-5, -5, -5], "max": [5, 5, 5]}]},
+     "contains the wire outlet"),
+    ({"pin": GOOD_PIN, "body": [{"type": "box", "min": [3, -5, -5], "max": [9, 5, 5]}]},
+     "blocks the wire leaving"),
+    ({"pin": GOOD_PIN, "body": [{"type": "cylinder", "from": [-9, 0, 0], "to": [-9, 0, 0],
+                                 "radius": 2}]}, "same point"),
+    ({"pin": {"distance_mm": 7, "radius_mm": 2, "z_min_mm": 1, "z_max_mm": 3}},
+     "z_min_mm < 0 < z_max_mm"),
+    ({"pin": GOOD_PIN, "wire_diameter_mm": -1}, "wire_diameter_mm must be a positive"),
+])
+def test_user_machine_profiles_are_validated(tmp_path, monkeypatch, simulation, message):
+    write_profile(str(tmp_path), simulation)
+    monkeypatch.setenv("WIREWB_PROFILES", str(tmp_path))
+    with pytest.raises(WireWBError, match=message.replace("(", r"\(")):
+        machine_model("mine")
+
+
+def test_a_user_machine_loads(tmp_path, monkeypatch):
+    write_profile(str(tmp_path), {"pin": GOOD_PIN, "body": [
+        {"name": "block", "type": "box", "min": [-50, -20, -20], "max": [-10, 20, 20]}]})
+    monkeypatch.setenv("WIREWB_PROFILES", str(tmp_path))
+    model = machine_model("mine")
+    assert model.body[0].name == "block" and model.to_json()["body"][0]["type"] == "box"
+
+
+def test_solid_set_matches_each_solid():
+    model = machine_model("tuneit-desktop")
+    points = np.random.default_rng(0).uniform(-300, 300, (2000, 3))
+    each = np.array([solid.distance(points) for solid in model.body]).T
+    assert np.allclose(SolidSet(model.body).distances(points), each)
+
+
+programs = st.lists(st.tuples(st.sampled_from(["feed", "bend", "arc", "rotate"]),
+                              st.floats(5.0, 60.0), st.floats(-110.0, 110.0)),
+                    min_size=1, max_size=10)
+
+
+def as_program(raw):
+    ops = []
+    for op, length, angle in raw:
+        ops.append(("feed", length) if op == "feed" else (op, angle) if op in ("bend", "rotate")
+                   else ("arc", length, angle if abs(angle) > 1 else 30.0))
+    return program_of(("feed", 10.0), *ops)
+
+
+@settings(max_examples=40, deadline=None)
+@given(programs)
+def test_layout_replays_like_the_bend_program_and_motions_are_exact(raw):
+    """The simulator's frames land where bend_program.replay does, and each step's
+    motion takes the made part (machine frame) from its place before to its place after."""
+    program = as_program(raw)
+    sim = Simulator(program, bare_model())
+    config = sim.configuration(sim.angles())
+    traced = replay(program)
+    assert np.allclose(config.positions[-1], traced.points[-1], atol=1e-9)
+    for k, step in enumerate(program.steps[:-1]):
+        before = sim.layout.chords_before[k]
+        if before == 0 or step.op == "cut":
+            continue
+        made = config.chord_a[:before]
+        start = to_machine(made, config.positions[k], config.frames[k])
+        end = to_machine(made, config.positions[k + 1], config.frames[k + 1])
+        moved = sim.motion(step).at(start, np.ones(len(start)))
+        assert np.abs(moved - end).max() < 1e-9
+
+
+def test_a_collision_in_mid_motion_is_found_though_both_ends_are_clear():
+    """A block at 45 degrees below the made segment: the bend of 90 deg sweeps the segment
+    through it; before and after the bend it is clear."""
+    block = Box("block", np.array([60.0, -75.0, -5.0]), np.array([75.0, -60.0, 5.0]))
+    model = bare_model([block])
+    program = program_of(("feed", 150.0), ("bend", 90.0), ("feed", 20.0))
+    found = Simulator(program, model).run()
+    assert found is not None and found.kind == "body" and found.what == "block"
+    assert 0.3 < found.fraction < 0.7 and found.step == 1
+    # the end states alone are clear: the made segment along +x, then along -y
+    assert block.distance(np.array([[x, 0.0, 0.0] for x in range(151)])).min() > 50
+    assert block.distance(np.array([[0.0, -y, 0.0] for y in range(151)])).min() > 50
+
+
+def test_self_collision_of_a_crossing_wire():
+    """The fourth side of this spiral crosses the first at 25 mm from the start: the
+    wire-against-wire check finds it.  In the bend plane, though, a loop that closes must
+    first swing the wire it closes on through the incoming wire behind the outlet, and the
+    machine run reports that earlier collision at the third bend."""
+    program = program_of(("feed", 50.0), ("bend", 90.0), ("feed", 30.0), ("bend", 90.0),
+                         ("feed", 20.0), ("bend", 90.0), ("feed", 60.0))
+    sim = Simulator(program, bare_model())
+    crossing = sim._new_wire_check(6, 3, sim.configuration(sim.angles()))
+    assert crossing.kind == "self" and crossing.what == "the wire at 25.0 mm from its start"
+    assert abs(crossing.s - 130.0) < 1.0
+    first = sim.run()
+    assert first.step == 5 and first.what == "wire behind the outlet"
+    # three sides that do not cross: clear
+    assert Simulator(program_of(("feed", 50.0), ("bend", 90.0), ("feed", 30.0), ("bend", 90.0),
+                                ("feed", 20.0)), bare_model()).run() is None
+
+
+def test_rotation_out_of_plane_hits_the_bending_head():
+    """On the 3D desktop machine a made hook turned about the wire axis sweeps down into
+    the bending head below the bend plane."""
+    program = program_of(("feed", 15.0), ("bend", 90.0), ("feed", 10.0), ("rotate", 90.0),
+                         ("bend", 30.0), ("feed", 10.0))
+    found = Simulator(program, "tuneit-desktop").run()
+    assert found is not None and found.what == "bending head" and found.step == 3
+    with pytest.raises(WireWBError, match="2D bender"):
+        Simulator(program, "diwire")
+
+
+def test_spiral_collides_and_zigzag_does_not():
+    found = Simulator(square_spiral(8), "tuneit-desktop").run()
+    assert found is not None and found.kind == "body"
+    assert Simulator(zigzag(6), "tuneit-desktop").run() is None
+
+
+@pytest.mark.parametrize("make", [lambda: square_spiral(5), lambda: zigzag(5), trapped_arc,
+                                  lambda: program_of(("feed", 60.0), ("bend", 100.0),
+                                                     ("feed", 60.0), ("bend", 100.0),
+                                                     ("feed", 40.0))])
+def test_verdicts_agree_with_brute_force(make):
+    """No contact missed: where dense sampling finds the wire inside the body (or itself),
+    the simulator reports a collision; where the simulator says clear, sampling agrees."""
+    program = make()
+    model = machine_model("tuneit-desktop")
+    found = Simulator(program, model).run()
+    body, self_gap = brute_force_collisions(program, model)
+    if found is None:
+        assert body > -1e-6 and self_gap > -1e-6
+    if body < -0.05 or self_gap < -0.05:
+        assert found is not None
+
+
+def test_swept_contact_bound_is_never_optimistic():
+    """Random chords turned about z near a box: whenever fine sampling of the motion finds
+    the capsule inside the box, swept_contact reports a contact no later than it."""
+    rng = np.random.default_rng(3)
+    box = Box("b", np.array([20.0, -40.0, -5.0]), np.array([40.0, -20.0, 5.0]))
+    solids = SolidSet([box])
+    for _ in range(30):
+        starts = rng.uniform(0, 60, (3, 3)) * [1, 1, 0]
+        ends = starts + rng.uniform(-20, 20, (3, 3)) * [1, 1, 0]
+        motion = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(rng.uniform(10, 120)))
+        margins = np.full(3, 0.75)
+        found = swept_contact(starts, ends, margins, motion,
+                              lambda p, c, u: solids.distances(p).min(axis=1))
+        ts = np.linspace(0, 1, 721)
+        us = np.linspace(0, 1, 201)
+        first = None
+        for t in ts:
+            pts = np.concatenate([a + us[:, None] * (b - a) for a, b in zip(starts, ends)])
+            gap = box.distance(motion.at(pts, np.full(len(pts), t))) - 0.75
+            if gap.min() < 0:
+                first = t
+                break
+        if first is not None:
+            assert found is not None and found[0] <= first + 1e-9
+        if found is not None and first is None:
+            # a reported contact is real to within the sweep tolerance
+            pts = np.concatenate([a + us[:, None] * (b - a) for a, b in zip(starts, ends)])
+            gaps = [box.distance(motion.at(pts, np.full(len(pts), t))).min() - 0.75 for t in ts]
+            assert min(gaps) < SWEEP_TOL_MM + 0.2
+
+
+def test_segment_distance_against_sampling():
+    rng = np.random.default_rng(1)
+    a0, a1, b0, b1 = (rng.normal(size=(200, 3)) for _ in range(4))
+    exact = segment_segment_distance(a0, a1, b0, b1)
+    t = np.linspace(0, 1, 401)
+    for i in range(0, 200, 20):
+        pa = a0[i] + t[:, None] * (a1[i] - a0[i])
+        pb = b0[i] + t[:, None] * (b1[i] - b0[i])
+        sampled = np.linalg.norm(pa[:, None] - pb[None], axis=-1).min()
+        assert exact[i] <= sampled + 1e-12 and sampled - exact[i] < 0.02
