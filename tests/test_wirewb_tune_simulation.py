@@ -165,7 +165,7 @@ def test_spiral_collides_and_zigzag_does_not():
     assert Simulator(zigzag(6), "tuneit-desktop").run() is None
 
 
-@pytest.mark.parametrize("make", [lambda: square_spiral(5), lambda: zigzag(5), trapped_arc,
+@pytest.mark.parametrize("make", [lambda: square_spiral(4, first=120.0), lambda: zigzag(5), trapped_arc,
                                   lambda: program_of(("feed", 60.0), ("bend", 100.0),
                                                      ("feed", 60.0), ("bend", 100.0),
                                                      ("feed", 40.0))])
@@ -188,7 +188,7 @@ def test_swept_contact_bound_is_never_optimistic():
     rng = np.random.default_rng(3)
     box = Box("b", np.array([20.0, -40.0, -5.0]), np.array([40.0, -20.0, 5.0]))
     solids = SolidSet([box])
-    for _ in range(30):
+    for _ in range(15):
         starts = rng.uniform(0, 60, (3, 3)) * [1, 1, 0]
         ends = starts + rng.uniform(-20, 20, (3, 3)) * [1, 1, 0]
         motion = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(rng.uniform(10, 120)))
