@@ -38,6 +38,9 @@ class Box:
     low: np.ndarray
     high: np.ndarray
 
+    def z_range(self):
+        return float(self.low[2]), float(self.high[2])
+
     def distance(self, points):
         """Signed distance (negative inside) of points (n, 3) to the box."""
         centre, half = (self.low + self.high) / 2.0, (self.high - self.low) / 2.0
@@ -52,6 +55,12 @@ class Cylinder:
     start: np.ndarray
     end: np.ndarray
     radius: float
+
+    def z_range(self):
+        axis = self.end - self.start
+        spread = self.radius * math.sqrt(max(0.0, 1.0 - (axis[2] / np.linalg.norm(axis)) ** 2))
+        return (float(min(self.start[2], self.end[2]) - spread),
+                float(max(self.start[2], self.end[2]) + spread))
 
     def distance(self, points):
         """Signed distance (negative inside) of points (n, 3) to the solid cylinder."""
@@ -83,10 +92,22 @@ class SolidSet:
         self.cyl_half = np.linalg.norm(axes, axis=1) / 2.0
         self.cyl_unit = axes / np.maximum(2.0 * self.cyl_half, 1e-300)[:, None]
         self.cyl_radius = np.array([s.radius for _, s in cylinders])
+        self.z_range = np.array([s.z_range() for s in self.solids]).reshape(-1, 2)
+        self._subsets = {}
+
+    def within_z(self, low, high):
+        """The solids reaching into the slab low <= z <= high (cached): a motion that keeps
+        every point's z, such as a bend in the bend plane, can only meet those."""
+        mask = tuple(bool(m) for m in (self.z_range[:, 1] >= low) & (self.z_range[:, 0] <= high))
+        if mask not in self._subsets:
+            self._subsets[mask] = SolidSet([s for s, m in zip(self.solids, mask) if m])
+        return self._subsets[mask]
 
     def distances(self, points):
         """Signed distances (n, solids) of points (n, 3) to each solid (negative inside)."""
         out = np.empty((len(points), len(self.solids)))
+        if not self.solids:
+            return np.full((len(points), 1), np.inf)
         if self.box_columns:
             q = np.abs(points[:, None, :] - self.box_centre) - self.box_half
             out[:, self.box_columns] = np.sqrt((np.maximum(q, 0.0) ** 2).sum(-1)) + \

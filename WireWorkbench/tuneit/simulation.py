@@ -27,7 +27,7 @@ What is checked, and why that is the whole motion, not only its end:
   (2 (rho + half piece) sin(phi / 4) for a turn phi about an axis at
   distance rho, half the slide for a feed).  Distance is 1-Lipschitz, so an
   element whose midpoint clearance exceeds its reach is clear throughout.
-  Undecided elements are halved, in space or in time, whichever dominates,
+  Undecided elements are cut in SPLIT, in space or in time, whichever dominates,
   until their reach is below SWEEP_TOL_MM.  Hence the bound stated by
   ``Simulator``: *no contact is ever missed*, and a contact is reported only
   where the true clearance is below SWEEP_TOL_MM (0.05 mm): the verdict
@@ -60,6 +60,7 @@ from .machine_model import Cylinder, SolidSet, machine_model
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
 CHORD_SAGITTA_MM = 0.02  # arcs become chords no farther than this from the arc
+SPLIT = 4                # an undecided element is cut into this many
 FLIP = np.array([-1.0, -1.0, 1.0])   # program frame (heading, left, normal) -> machine axes
 UNFED_WIRE_MM = 1000.0   # length of the unfed wire modelled behind the outlet
 
@@ -110,6 +111,13 @@ class Motion:
     centre: np.ndarray = None
     angle: float = 0.0          # radians at t = 1
     shift: np.ndarray = None    # slide at t = 1
+
+    @property
+    def keeps_z(self):
+        """Whether every point keeps its z (a slide in the bend plane, a turn about z)."""
+        if self.axis is None:
+            return abs(float(self.shift[2])) == 0.0
+        return abs(self.axis[0]) == 0.0 and abs(self.axis[1]) == 0.0
 
     def at(self, points, t):
         """Positions of points (n, 3) at per-point times t (n,)."""
@@ -176,11 +184,15 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         if best is not None:
             keep &= t0 < best[0]
         chord, u0, u1, t0, t1, um, tm = (a[keep] for a in (chord, u0, u1, t0, t1, um, tm))
-        # halve each element in space or in time, whichever dominates its reach
+        # quarter each element in space or in time, whichever dominates its reach
         space = (lengths[chord] * (u1 - u0) / 2.0) >= drift[keep]
-        chord = np.concatenate([chord, chord])
-        u0, u1 = np.concatenate([u0, np.where(space, um, u0)]), np.concatenate([np.where(space, um, u1), u1])
-        t0, t1 = np.concatenate([t0, np.where(space, t0, tm)]), np.concatenate([np.where(space, t1, tm), t1])
+        parts = []
+        for j in range(SPLIT):
+            a, b = j / SPLIT, (j + 1) / SPLIT
+            parts.append((np.where(space, u0 + a * (u1 - u0), u0), np.where(space, u0 + b * (u1 - u0), u1),
+                          np.where(space, t0, t0 + a * (t1 - t0)), np.where(space, t1, t0 + b * (t1 - t0))))
+        chord = np.tile(chord, SPLIT)
+        u0, u1, t0, t1 = (np.concatenate(column) for column in zip(*parts))
     return best
 
 
@@ -363,7 +375,14 @@ class Simulator:
         layout = self.layout
         margins = layout.chord_margin[first:first + len(starts)] + self.radius
         s0, s1 = layout.chord_s0[first:], layout.chord_s1[first:]
-        pin_index = len(solids.solids) - 1 if pin_before_s is not None else None
+        pin = solids.solids[-1] if pin_before_s is not None else None
+        if motion.keeps_z:
+            reach = float(margins.max())
+            z = np.concatenate([starts[:, 2], ends[:, 2]])
+            solids = solids.within_z(float(z.min()) - reach, float(z.max()) + reach)
+            if not solids.solids:
+                return None
+        pin_index = len(solids.solids) - 1 if pin is not None and solids.solids[-1] is pin else None
 
         def distances(points, chords, along):
             gaps = solids.distances(points)

@@ -60,6 +60,7 @@ CRO_MAX_SUBSET = 3
 CRO_MAX_CHECKS = 400
 FALLBACK_NEIGHBOURS = 4
 BEAM_WIDTH = 5
+CONFIG_CACHE = 256
 OMEGA = 0.3
 
 
@@ -121,6 +122,7 @@ class Tuner:
         self.stats = Stats()
         self.priority = None
         self.timings = {}
+        self._configs = {}
 
     # -- simulation helpers -------------------------------------------------------------
     def _clear(self, config, units):
@@ -129,12 +131,23 @@ class Tuner:
                 return False
         return True
 
+    def configuration(self, angles):
+        """The simulator's configuration of these angles, cached: beam nodes that keep their
+        angles from one level to the next are not rebuilt."""
+        key = np.asarray(angles, dtype=float).tobytes()
+        config = self._configs.get(key)
+        if config is None:
+            if len(self._configs) > CONFIG_CACHE:
+                self._configs.clear()
+            config = self._configs[key] = self.sim.configuration(angles)
+        return config
+
     def collision(self, angles, unit):
-        return self.sim.check_unit(unit, self.sim.configuration(angles))
+        return self.sim.check_unit(unit, self.configuration(angles))
 
     def feasible_range(self, angles, bend):
         """[low, high] (deg) the bend can reach with no contact during its own motion."""
-        config = self.sim.configuration(angles)
+        config = self.configuration(angles)
         k = self.layout.bend_steps[bend]
         if self.layout.chords_before[k] == 0:
             return -self.max_bend, self.max_bend
@@ -195,14 +208,25 @@ class Tuner:
                     return None
         return None
 
+    def _candidates(self, angles, bend):
+        """Grid angles of a bend, nearest the target first; after the nearest, only those
+        in the feasible range (computed lazily: the nearest one mostly succeeds)."""
+        values = self.grid(bend, -self.max_bend, self.max_bend)
+        if not len(values):
+            return
+        yield values[0]
+        low, high = self.feasible_range(angles, bend)
+        for value in values[1:]:
+            if low - 1e-9 <= value <= high + 1e-9:
+                yield value
+
     def _assign(self, angles, subset, unit, budget):
         """Depth-first over the subset's bends in wire order, each on its grid inside
         its feasible range; units from the subset's first bend to ``unit`` must clear."""
         if budget[0] <= 0:
             return None
         bend, rest = subset[0], subset[1:]
-        low, high = self.feasible_range(angles, bend)
-        for value in self.grid(bend, low, high):
+        for value in self._candidates(angles, bend):
             if budget[0] <= 0:
                 return None
             trial = angles.copy()
