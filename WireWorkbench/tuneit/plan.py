@@ -148,3 +148,31 @@ def machine_shape(plan):
         config = sim.configuration(sim.angles())
         out.append(sim.layout.polyline(config.positions, config.frames))
     return tuple(np.asarray(line) for line in out)
+
+
+def check_planar_wires(programs, machine="diwire", seed=0, beam=BEAM_WIDTH, omega=OMEGA):
+    """Whether a 2D bender makes each wire of a planar-rod structure as designed, and
+    if not, which points to tune (neither paper checks this).
+
+    ``programs``: {name: BendProgram}, one per wire (the planar pipeline's).
+    Returns one row per wire: {"wire", "bends", "as_designed", "collision", "tuned_points",
+    "collision_free", "untunable"}; ``collision`` is the first collision of the wire as
+    designed, ``untunable`` the message when no tuning frees it."""
+    model = machine_model(machine) if isinstance(machine, str) else machine
+    rows = []
+    for name, program in programs.items():
+        row = {"wire": name, "bends": sum(1 for s in program.steps if s.op == "bend"),
+               "as_designed": False, "collision": None, "tuned_points": [],
+               "collision_free": False, "untunable": None}
+        first = Simulator(program, model).run()
+        if first is None:
+            row.update(as_designed=True, collision_free=True)
+        else:
+            row["collision"] = first.describe(program)
+            try:
+                plan = plan_machine_bending(program, model, beam, omega, seed)
+                row.update(tuned_points=plan.tuned_points, collision_free=plan.collision_free)
+            except Untunable as exc:
+                row["untunable"] = str(exc)
+        rows.append(row)
+    return rows
