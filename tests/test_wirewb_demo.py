@@ -17,5 +17,6 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert [w["step"] for w in summary["planar_wires"]] == [1, 2, 3, 4]
     assert all(os.path.exists(path) for w in summary["planar_wires"] for path in w["files"].values())
     assert summary["fit"]["max_error_mm"] <= 0.6
+    assert summary["tune"]["collision_free"] and summary["tune"]["tuned"] >= summary["tune"]["optimal"]
     assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}
     assert "results in" in log and "Traceback" not in log

@@ -55,6 +55,7 @@ def planar_wires_stage(out_dir, results):
 from .planar_cmd import demo_stage as planar_stage  # noqa: E402  (the stages import these names)
 from .fit_cmd import demo_stage as fit_stage  # noqa: E402
 from .export_cmd import demo_stage as machine_stage  # noqa: E402
+from .tune_cmd import demo_stage as tune_stage  # noqa: E402
 
 STAGES = [("slice", slice_stage), ("planar", planar_stage), ("planar wires", planar_wires_stage),
-          ("fit", fit_stage), ("machine", machine_stage)]
+          ("fit", fit_stage), ("tune", tune_stage), ("machine", machine_stage)]

@@ -100,3 +100,47 @@ def run(args):
           % (plan.search["bends"], len(plan.tuned_points), plan.search["greedy_tuned"],
              plan.optimal, ": " + points if points else "", plan.collision_free, args.out))
     return 0 if plan.collision_free else 1
+
+
+PLANAR_MACHINE = "diwire"
+PLANAR_EPS = 2.0
+
+
+def demo_stage(out_dir, results):
+    """Demo: the fitted heart tuned for the desktop bender (tune/program.json, report.json),
+    and each layered planar wire checked on the 2D bender (tune/planar-wires.json)."""
+    from ..fabrication.bend_program import load
+    from ..tuneit.plan import check_planar_wires, plan_machine_bending
+    from .fit_cmd import fit_file
+    folder = os.path.join(out_dir, "tune")
+    os.makedirs(folder, exist_ok=True)
+    plan = plan_machine_bending(load(results["fit"]["program"]), "tuneit-desktop", seed=0,
+                                exact_if_under=12)
+    write_json(plan.program.to_json(), os.path.join(folder, "program.json"))
+    write_json(plan.to_json(), os.path.join(folder, "report.json"))
+    print("  heart: %d bends, %d tuned (greedy %s, optimal %s), collision-free %s -> %s"
+          % (plan.search["bends"], len(plan.tuned_points), plan.search["greedy_tuned"],
+             plan.optimal, plan.collision_free, folder))
+    programs, refused = {}, {}
+    for wire in results.get("planar_wires", []):
+        name = "step %d, contour %d" % (wire["step"], wire["contour"])
+        try:
+            fit = fit_file(results["planar"]["structure_json"], PLANAR_MACHINE, PLANAR_EPS,
+                           wire=wire["contour"] - 1)
+            programs[name] = fit.program
+        except WireWBError as exc:
+            refused[name] = str(exc)
+    rows = check_planar_wires(programs, PLANAR_MACHINE)
+    write_json({"machine": PLANAR_MACHINE, "wires": rows, "not_fitted": refused},
+               os.path.join(folder, "planar-wires.json"))
+    for row in rows:
+        print("  %s on %s: %s" % (row["wire"], PLANAR_MACHINE, "made as designed" if row["as_designed"]
+                                  else "%d tuned points" % len(row["tuned_points"])
+                                  if row["collision_free"] else row["untunable"]))
+    for name, message in refused.items():
+        print("  %s: not fitted for %s: %s" % (name, PLANAR_MACHINE, message))
+    results["tune"] = {"program": os.path.join(folder, "program.json"),
+                       "report": os.path.join(folder, "report.json"),
+                       "tuned": len(plan.tuned_points), "collision_free": plan.collision_free,
+                       "optimal": plan.optimal,
+                       "planar_wires": os.path.join(folder, "planar-wires.json")}
