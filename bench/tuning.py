@@ -1,0 +1,206 @@
+"""Benchmark: collision-free machine bending with the fewest tuned points (Tune-It section 5).
+
+Inputs of the paper's sizes: the Quick, Draw! sketches of the shared data
+named like Table 1's models (bird, cat, dolphin, leaf, motorbike; horse for
+Ma, swan for Bull, teddy-bear for Woman), longest stroke, resampled to the
+row's point count #N_p and scaled to its length L_t, fitted (fit_wire, eps
+0.6 mm, aluminium 1.5 mm) on the Tune-It desktop machine, then planned by
+plan_machine_bending (score, greedy, beam width 5, omega 0.3, seed 0).
+
+Set against, in the same process:
+- the greedy method of 5.1 (tuned points; the beam must not need more);
+- a naive simulator: the untuned program played with fixed steps (every
+  NAIVE_TURN_DEG of a turn, NAIVE_SLIDE_MM of a slide, points every
+  NAIVE_SPACING_MM), the approach without the adaptive space-time bound:
+  the ratio of its time to ours for the same full play;
+- the paper's Table 2 (Sc + BS + CRO of the row, C++ on an i7-13700) and
+  its #N_tp column.
+A size sweep (the dolphin row at 0.5, 1 and 2 times its length and points)
+gives the growth exponent of time in the number of segments, and
+tracemalloc the peak memory of a plan.
+
+Run: PYTHONPATH=. /usr/bin/python3 bench/tuning.py  (writes bench/RESULTS-tuning.md)
+"""
+import math
+import os
+import platform
+import sys
+import time
+import tracemalloc
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from WireWorkbench.errors import WireWBError  # noqa: E402
+from WireWorkbench.geometry import wire_io  # noqa: E402
+from WireWorkbench.tuneit.fitting import fit_wire  # noqa: E402
+from WireWorkbench.tuneit.machine_model import machine_model  # noqa: E402
+from WireWorkbench.tuneit.plan import plan_machine_bending  # noqa: E402
+from WireWorkbench.tuneit.simulation import Simulator, to_machine  # noqa: E402
+from WireWorkbench.tuneit.tuning import Untunable  # noqa: E402
+
+SHARED = os.environ.get("WIREWB_SHARED_DATA", os.path.join(os.path.dirname(ROOT), "shared", "data"))
+MACHINE = "tuneit-desktop"
+NAIVE_TURN_DEG, NAIVE_SLIDE_MM, NAIVE_SPACING_MM = 0.5, 0.5, 0.5
+
+# Table 1/2 row: (points, length mm, segments, paper Sc + BS + CRO s, paper Algo s, #N_tp, sketch)
+ROWS = [
+    ("Bird", 340, 2473.5, 96, 2.53 + 0.58 + 9.52, 17.96, 3, "bird"),
+    ("Bull", 313, 3307.8, 107, 0.35 + 0.47 + 42.92, 46.01, 7, "swan"),
+    ("Cat", 314, 2043.5, 91, 1.01 + 0.10 + 1.63, 6.19, 3, "cat"),
+    ("Dolphin", 339, 2253.5, 107, 5.46 + 0.30 + 4.18, 14.64, 3, "dolphin"),
+    ("Leaf", 345, 3429.8, 126, 3.06 + 1.10 + 147.99, 155.42, 9, "leaf"),
+    ("Ma", 157, 3304.2, 64, 2.35 + 0.17 + 4.25, 7.81, 4, "horse"),
+    ("Motorbike", 384, 4488.8, 118, 4.38 + 3.43 + 303.36, 314.01, 8, "motorbike"),
+    ("Woman", 329, 2064.5, 110, 0.55 + 0.16 + 4.76, 8.55, 9, "teddy-bear"),
+]
+
+
+def sketch(name, points, length):
+    path = os.path.join(SHARED, "curves", "2d", "quickdraw", name + ".ndjson")
+    wire = max(wire_io.read_wires(path), key=lambda w: w.length())
+    return wire_io.resampled(wire_io.scaled(wire, length / wire.length()), points)
+
+
+def naive_play(program, model):
+    """Smallest body clearance over every motion by fixed-step sampling (the baseline)."""
+    sim = Simulator(program, model)
+    config = sim.configuration(sim.angles())
+    layout = sim.layout
+    worst = math.inf
+    for k, step in enumerate(program.steps):
+        before = layout.chords_before[k]
+        if before == 0 or step.op == "cut":
+            continue
+        a, b = sim.made_part(config, k)
+        pieces = np.maximum(1, np.ceil(np.linalg.norm(b - a, axis=1) / NAIVE_SPACING_MM)).astype(int)
+        points = np.concatenate([a[i] + np.linspace(0, 1, n + 1)[:, None] * (b[i] - a[i])
+                                 for i, n in enumerate(pieces)])
+        motion = sim.motion(step)
+        if motion.axis is None:
+            count = int(math.ceil(np.linalg.norm(motion.shift) / NAIVE_SLIDE_MM))
+        else:
+            count = int(math.ceil(abs(math.degrees(motion.angle)) / NAIVE_TURN_DEG))
+        for t in np.linspace(0.0, 1.0, max(count, 1) + 1):
+            moved = motion.at(points, np.full(len(points), t))
+            worst = min(worst, float(sim.solids.distances(moved).min()) - sim.radius)
+    return worst
+
+
+def plan_row(points, length, sketch_name):
+    wire = sketch(sketch_name, points, length)
+    start = time.perf_counter()
+    fit = fit_wire(wire.points, wire.closed, MACHINE, 0.6, material="aluminium-1.5mm",
+                   diameter=1.5)
+    fit_seconds = time.perf_counter() - start
+    start = time.perf_counter()
+    try:
+        plan = plan_machine_bending(fit.program, MACHINE, seed=0, timings={"fit": fit_seconds})
+        failure = None
+    except Untunable as exc:
+        plan, failure = exc.plan, str(exc)
+    seconds = time.perf_counter() - start
+    return fit, plan, seconds, failure
+
+
+def main():
+    model = machine_model(MACHINE)
+    load = os.getloadavg()[0]
+    lines = []
+    rows = []
+    for model_name, points, length, segments, paper_search, paper_algo, paper_tp, name in ROWS:
+        try:
+            fit, plan, seconds, failure = plan_row(points, length, name)
+        except (WireWBError, OSError) as exc:
+            print("%s: skipped: %s" % (model_name, exc))
+            continue
+        start = time.perf_counter()
+        Simulator(fit.program, model).run()
+        ours = time.perf_counter() - start
+        start = time.perf_counter()
+        naive_play(fit.program, model)
+        naive = time.perf_counter() - start
+        search_seconds = plan.timings["score"] + plan.timings["search"]
+        row = {"model": model_name, "sketch": name, "points": points, "length": length,
+               "segments": fit.counts["segments"], "paper_segments": segments,
+               "bends": plan.search["bends"], "fit_s": plan.timings["fit"],
+               "score_s": plan.timings["score"], "search_s": plan.timings["search"],
+               "cro_s": plan.timings["cro"], "greedy_s": plan.timings.get("greedy", 0.0),
+               "total_s": seconds + plan.timings["fit"], "ours_search": search_seconds,
+               "paper_search": paper_search, "paper_algo": paper_algo,
+               "tuned": len(plan.tuned_points) if failure is None else None,
+               "greedy": plan.search.get("greedy_tuned"), "paper_tp": paper_tp,
+               "nodes": plan.search["nodes"], "cro_calls": plan.search["cro_calls"],
+               "collision_free": plan.collision_free, "failure": failure,
+               "play_s": ours, "naive_s": naive}
+        rows.append(row)
+        print(row, flush=True)
+    # size sweep on the dolphin row
+    sweep = []
+    for factor in (0.5, 1.0, 2.0):
+        tracemalloc.start()
+        fit, plan, seconds, failure = plan_row(int(339 * factor), 2253.5 * factor, "dolphin")
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        sweep.append((factor, fit.counts["segments"], plan.search["bends"],
+                      plan.timings["score"] + plan.timings["search"], peak / 1e6,
+                      None if failure else len(plan.tuned_points)))
+        print(sweep[-1], flush=True)
+    exponent = np.polyfit(np.log([s[1] for s in sweep]), np.log([s[3] for s in sweep]), 1)[0]
+
+    out = ["# Tuned points for collision-free machine bending (Tune-It section 5)", "",
+           "What: `plan_machine_bending` (WireWorkbench/tuneit/plan.py): the score stage (L(p)), "
+           "the greedy method, the beam search (width 5, omega 0.3, seed 0) over the swept "
+           "collision simulator (tuneit/simulation.py), on the Tune-It desktop machine model.", "",
+           "Input: the Quick, Draw! sketches of the shared data named like Tune-It Table 1's "
+           "models (horse for Ma, swan for Bull, teddy-bear for Woman), longest stroke, "
+           "resampled to the row's #N_p and scaled to its L_t, fitted with `fit_wire` "
+           "(epsilon 0.6 mm, aluminium 1.5 mm wire).", "",
+           "How measured: time.perf_counter, one run, one process, x86_64, Python %s, 2 cores "
+           "shared with other sessions (load average %.1f at the start: expect +-30%%). "
+           "*ours* = score + search (greedy excluded: it is the baseline); the paper's figure "
+           "is Sc + BS + CRO of the same row of Table 2 (C++, i7-13700). *play vs naive*: one "
+           "full play of the untuned program by the adaptive simulator against fixed-step "
+           "sampling (every %.1f deg / %.1f mm, points every %.1f mm), same process."
+           % (platform.python_version(), load, NAIVE_TURN_DEG, NAIVE_SLIDE_MM, NAIVE_SPACING_MM), "",
+           "| row | sketch | points | length mm | segments (paper) | bends | fit s | score s | "
+           "search s | CRO s | ours s | paper s | speed-up | tuned (greedy, paper) | nodes | "
+           "CRO calls | collision-free | play s | naive play s | play vs naive |",
+           "|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|---:|---:|---:|"]
+    for r in rows:
+        tuned = "failed" if r["tuned"] is None else str(r["tuned"])
+        out.append("| %s | %s | %d | %.0f | %d (%d) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
+                   "| %.1fx | %s (%s, %d) | %d | %d | %s | %.3f | %.2f | %.0fx |"
+                   % (r["model"], r["sketch"], r["points"], r["length"], r["segments"],
+                      r["paper_segments"], r["bends"], r["fit_s"], r["score_s"], r["search_s"],
+                      r["cro_s"], r["ours_search"], r["paper_search"],
+                      r["paper_search"] / max(r["ours_search"], 1e-9), tuned, r["greedy"],
+                      r["paper_tp"], r["nodes"], r["cro_calls"], r["collision_free"],
+                      r["play_s"], r["naive_s"], r["naive_s"] / max(r["play_s"], 1e-9)))
+    done = [r for r in rows if r["tuned"] is not None]
+    if rows:
+        out += ["", "Over the %d rows: our score + search mean %.2f s (paper's Sc + BS + CRO mean "
+                "%.2f s on the same rows, its Algo mean %.2f s); beam tuned points never above "
+                "greedy on %d of %d; mean tuned %.1f (greedy %.1f, paper %.1f)."
+                % (len(rows), np.mean([r["ours_search"] for r in rows]),
+                   np.mean([r["paper_search"] for r in rows]),
+                   np.mean([r["paper_algo"] for r in rows]),
+                   sum(1 for r in done if r["greedy"] is None or r["tuned"] <= r["greedy"]),
+                   len(done), np.mean([r["tuned"] for r in done]) if done else float("nan"),
+                   np.mean([r["greedy"] for r in done if r["greedy"] is not None]) if done else float("nan"),
+                   np.mean([r["paper_tp"] for r in rows]))]
+    out += ["", "Size sweep (dolphin, points and length scaled together):", "",
+            "| factor | segments | bends | score + search s | peak memory MB | tuned |",
+            "|---:|---:|---:|---:|---:|---|"]
+    for factor, segs, bends, secs, mem, tuned in sweep:
+        out.append("| %.1f | %d | %d | %.2f | %.1f | %s |" % (factor, segs, bends, secs, mem, tuned))
+    out += ["", "Growth exponent of score + search time in segments: %.2f." % exponent, ""]
+    with open(os.path.join(ROOT, "bench", "RESULTS-tuning.md"), "w") as handle:
+        handle.write("\n".join(out))
+    print("\n".join(out))
+
+
+if __name__ == "__main__":
+    main()
