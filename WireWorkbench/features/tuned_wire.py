@@ -1,0 +1,123 @@
+"""TunedWire: a fitted wire planned for machine bending (Tune-It section 5).
+
+Parametric on a FittedWire (its bend program), the machine, the beam width,
+omega and the seed.  It keeps the machine's bend program (tuned angles,
+``tuned`` filled in) and the report of ``wirewb tune`` as JSON, the tuned
+points as text, and shows the machine shape beside the target shape with the
+tuned points as red balls.  ``plan(obj, progress)`` runs the search with a
+progress callback (the task panel's bar and Stop); a recompute with the same
+inputs reuses that result instead of searching again.
+"""
+import hashlib
+import json
+
+import FreeCAD as App
+import numpy as np
+
+from ..errors import WireWBError
+from ..fabrication.bend_program import from_json
+from ..profiles import list_profiles
+from .base import BaseProxy, add_property
+
+
+def simulated_machines():
+    """Profiles that carry a body model (the ones a plan can use)."""
+    from ..profiles import load_machine
+    names = []
+    for name in list_profiles("machines"):
+        try:
+            if "simulation" in load_machine(name).extra:
+                names.append(name)
+        except WireWBError:
+            continue
+    return names
+
+
+class TunedWire(BaseProxy):
+    TYPE = "WireWB::TunedWire"
+
+    def ensure_properties(self, obj):
+        add_property(obj, "App::PropertyLink", "Base", "Plan", "The fitted wire to plan")
+        add_property(obj, "App::PropertyEnumeration", "Machine", "Plan", "Machine with a body model")
+        add_property(obj, "App::PropertyInteger", "BeamWidth", "Plan", "Beam width (5 in the paper)", 5)
+        add_property(obj, "App::PropertyFloat", "Omega", "Plan",
+                     "Probability of tuning a collision-free point (0.3 in the paper)", 0.3)
+        add_property(obj, "App::PropertyInteger", "Seed", "Plan", "Seed of the random choices", 0)
+        add_property(obj, "App::PropertyBool", "CollisionFree", "Result", "", False, read_only=True)
+        add_property(obj, "App::PropertyInteger", "TunedCount", "Result", "", 0, read_only=True)
+        add_property(obj, "App::PropertyStringList", "TunedPoints", "Result",
+                     "bend, distance from the start, machine and target angles", [], read_only=True)
+        add_property(obj, "App::PropertyString", "BendProgram", "Output",
+                     "The machine's bend program (JSON): tuned angles, tuned list", "", read_only=True)
+        add_property(obj, "App::PropertyString", "Report", "Output",
+                     "The report of wirewb tune (JSON)", "", read_only=True)
+        add_property(obj, "App::PropertyString", "InputKey", "Output", "", "", hidden=True)
+        if not obj.Machine:
+            machines = simulated_machines()
+            obj.Machine = machines
+            obj.Machine = "tuneit-desktop" if "tuneit-desktop" in machines else machines[0]
+
+    def input_key(self, obj):
+        if obj.Base is None or not getattr(obj.Base, "BendProgram", ""):
+            raise WireWBError("%s has no fitted wire to plan: select one made by 'Fit for "
+                              "bending'" % obj.Label)
+        text = json.dumps([obj.Base.BendProgram, obj.Machine, obj.BeamWidth, obj.Omega, obj.Seed])
+        return hashlib.sha1(text.encode()).hexdigest()
+
+    def plan(self, obj, progress=None):
+        """Run the search and store its results (WireWBError when nothing frees the wire)."""
+        from ..tuneit.plan import plan_machine_bending
+        from ..tuneit.tuning import Untunable
+        key = self.input_key(obj)
+        program = from_json(json.loads(obj.Base.BendProgram), source=obj.Base.Label)
+        try:
+            plan = plan_machine_bending(program, obj.Machine, max(1, obj.BeamWidth),
+                                        min(max(obj.Omega, 0.0), 1.0), obj.Seed,
+                                        progress=progress)
+        except Untunable as exc:
+            raise WireWBError(str(exc)) from None
+        obj.BendProgram = json.dumps(plan.program.to_json())
+        obj.Report = json.dumps(plan.to_json())
+        obj.InputKey = key
+        self.show(obj, plan.program, from_json(json.loads(obj.Base.BendProgram)), plan.to_json())
+
+    def show(self, obj, made, target, report):
+        from ..cad.tuned import tuned_wire_shape
+        from ..tuneit.simulation import Simulator
+        lines = []
+        for program in (made, target):
+            sim = Simulator(program, obj.Machine)
+            config = sim.configuration(sim.angles())
+            lines.append(sim.layout.polyline(config.positions, config.frames))
+        s = np.concatenate([sim.layout.chord_s0, sim.layout.chord_s1[-1:]])
+        points = report["tuned_points"]
+        obj.Shape, _ = tuned_wire_shape(lines[0], lines[1], [p["s"] for p in points], s)
+        obj.CollisionFree = bool(report["collision_free"])
+        obj.TunedCount = len(points)
+        obj.TunedPoints = ["bend %d at %.1f mm: machine %.1f deg, bend by hand to %.1f deg"
+                           % (p["bend"], p["s"], p["machine_angle"], p["target_angle"])
+                           for p in points]
+
+    def execute(self, obj):
+        if obj.InputKey and obj.InputKey == self.input_key(obj) and obj.BendProgram:
+            self.show(obj, from_json(json.loads(obj.BendProgram)),
+                      from_json(json.loads(obj.Base.BendProgram)), json.loads(obj.Report))
+            return
+        self.plan(obj)
+
+
+
+def make_tuned_wire(fitted, machine=None, beam=None, omega=None, seed=None, progress=None):
+    """A TunedWire on a FittedWire, planned now (with progress) and shown."""
+    obj = fitted.Document.addObject("Part::FeaturePython", "TunedWire")
+    TunedWire(obj)
+    obj.Base = fitted
+    for prop, value in (("Machine", machine), ("BeamWidth", beam), ("Omega", omega), ("Seed", seed)):
+        if value is not None:
+            setattr(obj, prop, value)
+    obj.Label = "Tuned " + fitted.Label
+    obj.Proxy.plan(obj, progress)
+    if App.GuiUp:
+        from ..gui.tune_view import ViewProviderTunedWire
+        ViewProviderTunedWire(obj.ViewObject)
+    return obj

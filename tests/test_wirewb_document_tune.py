@@ -1,0 +1,71 @@
+"""TunedWire in a FreeCAD document (headless): planned from a FittedWire, saved, reopened,
+recomputed without searching again; a wire no tuning frees leaves the document as it was."""
+import json
+import os
+
+import pytest
+
+from wirewb_tune_support import square_spiral
+
+
+def spiral_points():
+    from WireWorkbench.fabrication.bend_program import replay
+    traced = replay(square_spiral(5, first=120.0))
+    return [tuple(p) for p in traced.points]
+
+
+def test_tuned_wire_from_a_fitted_spiral(freecad, tmp_path):
+    import Part
+    from WireWorkbench.features.fitted_wire import make_fitted_wire
+    from WireWorkbench.features.operations import in_transaction
+    from WireWorkbench.features.tuned_wire import make_tuned_wire
+    doc = freecad.newDocument("TuneDoc")
+    try:
+        drawn = doc.addObject("Part::Feature", "Spiral")
+        drawn.Shape = Part.makePolygon([freecad.Vector(*p) for p in spiral_points()])
+        fitted = make_fitted_wire(drawn, machine="tuneit-desktop", material="aluminium-1.5mm")
+        doc.recompute()
+        calls = []
+        tuned = in_transaction(doc, "Plan machine bending",
+                               lambda d: make_tuned_wire(fitted, progress=lambda f: calls.append(f)))
+        doc.recompute()
+        assert tuned.CollisionFree and tuned.TunedCount >= 1 and calls and calls[-1] == 1.0
+        program = json.loads(tuned.BendProgram)
+        assert len(program["tuned"]) == tuned.TunedCount
+        assert tuned.TunedPoints[0].startswith("bend ")
+        # machine shape, target shape, one ball per tuned point on each
+        assert len(tuned.Shape.childShapes()) == 2 + 2 * tuned.TunedCount
+        path = str(tmp_path / "tuned.FCStd")
+        doc.saveAs(path)
+    finally:
+        freecad.closeDocument(doc.Name)
+    doc = freecad.openDocument(path)
+    try:
+        tuned = doc.getObject("TunedWire")
+        key = tuned.InputKey
+        tuned.touch()
+        doc.recompute()
+        assert tuned.InputKey == key and tuned.CollisionFree and "Invalid" not in tuned.State
+    finally:
+        freecad.closeDocument(doc.Name)
+
+
+def test_cancelled_plan_leaves_the_document_as_it_was(freecad):
+    import Part
+    from WireWorkbench.errors import WireWBError
+    from WireWorkbench.features.fitted_wire import make_fitted_wire
+    from WireWorkbench.features.operations import in_transaction
+    from WireWorkbench.features.tuned_wire import make_tuned_wire
+    doc = freecad.newDocument("TuneCancel")
+    try:
+        drawn = doc.addObject("Part::Feature", "Spiral")
+        drawn.Shape = Part.makePolygon([freecad.Vector(*p) for p in spiral_points()])
+        fitted = make_fitted_wire(drawn, machine="tuneit-desktop", material="aluminium-1.5mm")
+        doc.recompute()
+        before = len(doc.Objects)
+        with pytest.raises(WireWBError, match="cancelled"):
+            in_transaction(doc, "Plan machine bending",
+                           lambda d: make_tuned_wire(fitted, progress=lambda f: False))
+        assert len(doc.Objects) == before
+    finally:
+        freecad.closeDocument(doc.Name)
