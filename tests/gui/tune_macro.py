@@ -1,0 +1,64 @@
+# Runs inside the FreeCAD GUI (xvfb-run freecad this.py): fits a drawn spiral, runs
+# "Plan machine bending" through its task panel and saves screenshots of the 3D view.
+import json
+import os
+import traceback
+
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtCore, QtGui
+
+OUT = os.environ["WIREWB_GUI_OUT"]
+
+
+def click_task_button(name):
+    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
+        for button in box.buttons():
+            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, name) and button.isVisible():
+                button.click()
+                return True
+    return False
+
+
+def run():
+    result = {"ok": False}
+    try:
+        import Part
+        Gui.activateWorkbench("WireWorkbench")
+        doc = App.newDocument("GuiTune")
+        points = json.loads(os.environ["WIREWB_GUI_SPIRAL"])
+        spiral = doc.addObject("Part::Feature", "Spiral")
+        spiral.Shape = Part.makePolygon([App.Vector(*p) for p in points])
+        doc.recompute()
+        from WireWorkbench.features.fitted_wire import make_fitted_wire
+        fitted = make_fitted_wire(spiral, machine="tuneit-desktop", material="aluminium-1.5mm")
+        doc.recompute()
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(fitted)
+        Gui.runCommand("WireWB_PlanMachineBending")
+        QtGui.QApplication.processEvents()
+        result["panel_ok"] = click_task_button("AcceptRole")
+        for _ in range(20):
+            QtGui.QApplication.processEvents()
+        tuned = doc.getObject("TunedWire")
+        result["tuned"] = None if tuned is None else {
+            "count": tuned.TunedCount, "collision_free": tuned.CollisionFree,
+            "points": list(tuned.TunedPoints), "children": len(tuned.Shape.childShapes()),
+            "colors": len(set(tuned.ViewObject.LineColorArray))}
+        result["undo"] = doc.UndoNames[0] if doc.UndoNames else None
+        for obj in doc.Objects:
+            obj.ViewObject.Visibility = obj is tuned
+        view = Gui.activeDocument().activeView()
+        view.viewTop()
+        view.fitAll()
+        view.saveImage(os.path.join(OUT, "tuned.png"), 1000, 750, "White")
+        result["ok"] = True
+    except Exception:
+        traceback.print_exc()
+    finally:
+        with open(os.path.join(OUT, "result.json"), "w") as handle:
+            json.dump(result, handle)
+        QtGui.QApplication.quit()
+
+
+QtCore.QTimer.singleShot(1000, run)
