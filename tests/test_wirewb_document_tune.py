@@ -69,3 +69,30 @@ def test_cancelled_plan_leaves_the_document_as_it_was(freecad):
         assert len(doc.Objects) == before
     finally:
         freecad.closeDocument(doc.Name)
+
+
+def test_playback_shows_the_machine_and_the_made_wire(freecad):
+    import Part
+    from WireWorkbench.features.fitted_wire import make_fitted_wire
+    from WireWorkbench.features.tuned_wire import make_tuned_wire
+    doc = freecad.newDocument("TunePlay")
+    try:
+        drawn = doc.addObject("Part::Feature", "Spiral")
+        drawn.Shape = Part.makePolygon([freecad.Vector(*p) for p in spiral_points()])
+        fitted = make_fitted_wire(drawn, machine="tuneit-desktop", material="aluminium-1.5mm")
+        doc.recompute()
+        tuned = make_tuned_wire(fitted)
+        doc.recompute()
+        assert tuned.PlaybackSteps == len(json.loads(tuned.BendProgram)["steps"])
+        tuned.PlaybackStep = tuned.PlaybackSteps
+        doc.recompute()
+        solids = len(tuned.Shape.Solids)
+        assert tuned.PlaybackCollision == "" and solids == 4   # the desktop machine's body
+        tuned.PlaybackProgram = "design"
+        doc.recompute()
+        assert "hits" in tuned.PlaybackCollision and len(tuned.Shape.Solids) == solids + 1
+        tuned.PlaybackStep = 0
+        doc.recompute()
+        assert len(tuned.Shape.childShapes()) == 2 + 2 * tuned.TunedCount
+    finally:
+        freecad.closeDocument(doc.Name)

@@ -25,3 +25,26 @@ def tuned_wire_shape(machine_line, target_line, tuned_s, s_of_points):
     balls = [Part.makeSphere(BALL_MM, App.Vector(*line[int(np.argmin(np.abs(s_of_points - s)))]))
              for line in lines for s in tuned_s]
     return Part.Compound(shapes + balls), [len(shapes[0].Edges), len(shapes[1].Edges)]
+
+
+def machine_scene(model, made_line, hit_point=None):
+    """Part compound for a playback frame, in the machine frame: the made part as a
+    polyline, the body solids, and a ball where a collision happens."""
+    import_freecad()
+    import FreeCAD as App
+    import Part
+    from ..tuneit.machine_model import Box
+    parts = []
+    if len(made_line) > 1:
+        parts.append(Part.makePolygon([App.Vector(*p) for p in made_line]))
+    for solid in model.body:
+        if isinstance(solid, Box):
+            size = solid.high - solid.low
+            parts.append(Part.makeBox(*size, App.Vector(*solid.low)))
+        else:
+            axis = solid.end - solid.start
+            parts.append(Part.makeCylinder(solid.radius, float(np.linalg.norm(axis)),
+                                           App.Vector(*solid.start), App.Vector(*axis)))
+    if hit_point is not None:
+        parts.append(Part.makeSphere(BALL_MM, App.Vector(*hit_point)))
+    return Part.Compound(parts)

@@ -52,6 +52,18 @@ class TunedWire(BaseProxy):
         add_property(obj, "App::PropertyString", "Report", "Output",
                      "The report of wirewb tune (JSON)", "", read_only=True)
         add_property(obj, "App::PropertyString", "InputKey", "Output", "", "", hidden=True)
+        add_property(obj, "App::PropertyInteger", "PlaybackStep", "Playback",
+                     "0: the tuned wire beside its target; k: the machine and the made wire "
+                     "before program step k (machine frame)", 0)
+        add_property(obj, "App::PropertyEnumeration", "PlaybackProgram", "Playback",
+                     "Play the machine's (tuned) program or the design as drawn")
+        add_property(obj, "App::PropertyInteger", "PlaybackSteps", "Playback", "", 0,
+                     read_only=True)
+        add_property(obj, "App::PropertyString", "PlaybackCollision", "Playback",
+                     "The first collision of the program played, if any", "", read_only=True)
+        if not obj.PlaybackProgram:
+            obj.PlaybackProgram = ["machine", "design"]
+            obj.PlaybackProgram = "machine"
         if not obj.Machine:
             machines = simulated_machines()
             obj.Machine = machines
@@ -84,6 +96,10 @@ class TunedWire(BaseProxy):
     def show(self, obj, made, target, report):
         from ..cad.tuned import tuned_wire_shape
         from ..tuneit.simulation import Simulator
+        obj.PlaybackSteps = len(made.steps)
+        if obj.PlaybackStep > 0:
+            self.show_playback(obj, made if obj.PlaybackProgram == "machine" else target)
+            return
         lines = []
         for program in (made, target):
             sim = Simulator(program, obj.Machine)
@@ -97,6 +113,27 @@ class TunedWire(BaseProxy):
         obj.TunedPoints = ["bend %d at %.1f mm: machine %.1f deg, bend by hand to %.1f deg"
                            % (p["bend"], p["s"], p["machine_angle"], p["target_angle"])
                            for p in points]
+
+    def show_playback(self, obj, program):
+        """The machine and the made part just before step PlaybackStep; the first
+        collision of the program marked when it happens in the steps played so far."""
+        from ..cad.tuned import machine_scene
+        from ..tuneit.simulation import Simulator, to_machine
+        sim = Simulator(program, obj.Machine)
+        config = sim.configuration(sim.angles())
+        step = min(obj.PlaybackStep, len(program.steps))
+        positions, frames = config.positions, config.frames
+        line = sim.layout.polyline(positions, frames)
+        s = np.concatenate([sim.layout.chord_s0, sim.layout.chord_s1[-1:]])
+        made = to_machine(line[s <= sim.layout.step_start_s[step] + 1e-9], positions[step],
+                          frames[step])
+        found = sim.run()
+        obj.PlaybackCollision = found.describe(program) if found is not None else ""
+        hit = None
+        if found is not None and found.step < step:
+            hit = to_machine(line[int(np.argmin(np.abs(s - found.s)))][None], positions[step],
+                             frames[step])[0]
+        obj.Shape = machine_scene(sim.model, made, hit)
 
     def execute(self, obj):
         if obj.InputKey and obj.InputKey == self.input_key(obj) and obj.BendProgram:

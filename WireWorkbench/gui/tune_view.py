@@ -2,6 +2,7 @@
 from .view_providers import BaseViewProvider
 
 MACHINE_COLOR = (0.35, 0.45, 0.65)
+BODY_COLOR = (0.70, 0.70, 0.70)
 TARGET_COLOR = (0.20, 0.65, 0.30)
 TUNED_COLOR = (0.90, 0.10, 0.10)
 
@@ -27,6 +28,22 @@ class ViewProviderTunedWire(BaseViewProvider):
         obj = doc.getObject(name) if doc is not None else None
         if obj is None or obj.Shape.isNull():
             return
+        if obj.PlaybackStep > 0:
+            # the machine body grey and see-through, a collision point red
+            faces = obj.Shape.Faces
+            colors = [BODY_COLOR] * len(faces)
+            last = obj.Shape.Solids[-1] if obj.Shape.Solids else None
+            if last is not None and type(last.Faces[0].Surface).__name__ == "Sphere":
+                colors[-1] = TUNED_COLOR
+            obj.ViewObject.Transparency = 55
+            obj.ViewObject.DiffuseColor = colors
+            first = obj.Shape.childShapes()[0]
+            wire = len(first.Edges) if not first.Solids else 0
+            obj.ViewObject.LineColorArray = [MACHINE_COLOR] * wire + \
+                [(0.45, 0.45, 0.45)] * (len(obj.Shape.Edges) - wire)
+            return
+        obj.ViewObject.Transparency = 0
+        obj.ViewObject.DiffuseColor = [TUNED_COLOR] * len(obj.Shape.Faces)
         machine, target = obj.Shape.childShapes()[:2]
         colors = [MACHINE_COLOR] * len(machine.Edges) + [TARGET_COLOR] * len(target.Edges)
         colors += [TUNED_COLOR] * (len(obj.Shape.Edges) - len(colors))

@@ -52,6 +52,17 @@ def run():
         view.viewTop()
         view.fitAll()
         view.saveImage(os.path.join(OUT, "tuned.png"), 1000, 750, "White")
+        # playback of the design as drawn, just after the step where it collides
+        tuned.PlaybackProgram = "design"
+        tuned.PlaybackStep = tuned.PlaybackSteps
+        doc.recompute()
+        for _ in range(10):
+            QtGui.QApplication.processEvents()
+        result["playback_collision"] = tuned.PlaybackCollision
+        result["playback_solids"] = len(tuned.Shape.Solids)
+        view.viewTop()
+        view.fitAll()
+        view.saveImage(os.path.join(OUT, "playback.png"), 1000, 750, "White")
         result["ok"] = True
     except Exception:
         traceback.print_exc()
