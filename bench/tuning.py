@@ -15,9 +15,9 @@ Set against, in the same process:
   the ratio of its time to ours for the same full play;
 - the paper's Table 2 (Sc + BS + CRO of the row, C++ on an i7-13700) and
   its #N_tp column.
-A size sweep (the dolphin row at 0.5, 1 and 2 times its length and points)
-gives the growth exponent of time in the number of segments, and
-tracemalloc the peak memory of a plan.
+A size sweep (the bird row at 0.5, 1 and 2 times its length and points)
+gives the growth exponent of time in the number of segments; memory is the
+process's peak resident size after each run (getrusage).
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/tuning.py  (writes bench/RESULTS-tuning.md)
 """
@@ -26,7 +26,7 @@ import os
 import platform
 import sys
 import time
-import tracemalloc
+import resource
 
 import numpy as np
 
@@ -109,12 +109,13 @@ def main():
     model = machine_model(MACHINE)
     load = os.getloadavg()[0]
     lines = []
-    rows = []
+    rows, skipped = [], []
     for model_name, points, length, segments, paper_search, paper_algo, paper_tp, name in ROWS:
         try:
             fit, plan, seconds, failure = plan_row(points, length, name)
         except (WireWBError, OSError) as exc:
             print("%s: skipped: %s" % (model_name, exc))
+            skipped.append((model_name, name, str(exc)))
             continue
         start = time.perf_counter()
         Simulator(fit.program, model).run()
@@ -137,15 +138,13 @@ def main():
                "play_s": ours, "naive_s": naive}
         rows.append(row)
         print(row, flush=True)
-    # size sweep on the dolphin row
+    # size sweep on the bird row
     sweep = []
     for factor in (0.5, 1.0, 2.0):
-        tracemalloc.start()
-        fit, plan, seconds, failure = plan_row(int(339 * factor), 2253.5 * factor, "dolphin")
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
+        fit, plan, seconds, failure = plan_row(int(340 * factor), 2473.5 * factor, "bird")
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
         sweep.append((factor, fit.counts["segments"], plan.search["bends"],
-                      plan.timings["score"] + plan.timings["search"], peak / 1e6,
+                      plan.timings["score"] + plan.timings["search"], peak,
                       None if failure else len(plan.tuned_points)))
         print(sweep[-1], flush=True)
     exponent = np.polyfit(np.log([s[1] for s in sweep]), np.log([s[3] for s in sweep]), 1)[0]
@@ -191,8 +190,10 @@ def main():
                    len(done), np.mean([r["tuned"] for r in done]) if done else float("nan"),
                    np.mean([r["greedy"] for r in done if r["greedy"] is not None]) if done else float("nan"),
                    np.mean([r["paper_tp"] for r in rows]))]
-    out += ["", "Size sweep (dolphin, points and length scaled together):", "",
-            "| factor | segments | bends | score + search s | peak memory MB | tuned |",
+    for model_name, name, reason in skipped:
+        out += ["", "%s (%s) skipped: the fit failed: %s" % (model_name, name, reason)]
+    out += ["", "Size sweep (bird, points and length scaled together):", "",
+            "| factor | segments | bends | score + search s | process peak RSS MB | tuned |",
             "|---:|---:|---:|---:|---:|---|"]
     for factor, segs, bends, secs, mem, tuned in sweep:
         out.append("| %.1f | %d | %d | %.2f | %.1f | %s |" % (factor, segs, bends, secs, mem, tuned))

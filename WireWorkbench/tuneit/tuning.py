@@ -28,7 +28,8 @@ appendices (not in the text we have):
 - *Collision Resolving Operator* (5.1, Fig. 7): tune one tuned point (in a
   random order), then two, then three, until units j..i are all clear; the
   newly tuned point, when there is one, is always among those tuned.  At most
-  CRO_MAX_CHECKS unit checks per call.
+  CRO_MAX_CHECKS unit checks per call (a call that runs out reports failure:
+  the search then treats that node as the paper treats an unresolved one).
 - *Greedy* (5.1) and *beam search* (5.2): width 5, omega 0.3, candidates
   ranked by the number of constant points, then by the summed priority of
   their tuned points.  The random draws use numpy's default_rng(seed).
@@ -55,9 +56,10 @@ from .simulation import Simulator
 
 MIN_TUNE_DEG = 10.0
 ANGLE_STEP_DEG = 5.0
+FAO_COST = 4               # a feasible range costs about four unit checks
 FAO_RESOLUTION_DEG = 0.25   # the feasible range's end, found to within this (reported early)
 CRO_MAX_SUBSET = 3
-CRO_MAX_CHECKS = 400
+CRO_MAX_CHECKS = 300
 FALLBACK_NEIGHBOURS = 4
 BEAM_WIDTH = 5
 CONFIG_CACHE = 256
@@ -123,6 +125,8 @@ class Tuner:
         self.priority = None
         self.timings = {}
         self._configs = {}
+        self._fao_charge = 0     # feasible ranges computed by CRO, in unit checks
+        self._budget_end = 0
 
     # -- simulation helpers -------------------------------------------------------------
     def _clear(self, config, units):
@@ -191,7 +195,7 @@ class Tuner:
             self.stats.cro_seconds += time.perf_counter() - start
 
     def _cro(self, node, unit, tunable, must, max_subset):
-        budget = [CRO_MAX_CHECKS]
+        self._budget_end = self.sim.checks + self._fao_charge + CRO_MAX_CHECKS
         others = [b for b in tunable if b != must]
         for size in range(1, max_subset + 1):
             extra = size - (1 if must is not None else 0)
@@ -201,10 +205,10 @@ class Tuner:
                        for c in itertools.combinations(others, extra)]
             order = self.rng.permutation(len(subsets))
             for index in order:
-                found = self._assign(node.angles.copy(), list(subsets[index]), unit, budget)
+                found = self._assign(node.angles.copy(), list(subsets[index]), unit)
                 if found is not None:
                     return found
-                if budget[0] <= 0:
+                if self._spent():
                     return None
         return None
 
@@ -216,29 +220,33 @@ class Tuner:
             return
         yield values[0]
         low, high = self.feasible_range(angles, bend)
+        self._fao_charge += FAO_COST
         for value in values[1:]:
             if low - 1e-9 <= value <= high + 1e-9:
                 yield value
 
-    def _assign(self, angles, subset, unit, budget):
+    def _spent(self):
+        """Whether this CRO call has used its CRO_MAX_CHECKS unit checks (a feasible range
+        counts as FAO_COST of them)."""
+        return self.sim.checks + self._fao_charge >= self._budget_end
+
+    def _assign(self, angles, subset, unit):
         """Depth-first over the subset's bends in wire order, each on its grid inside
         its feasible range; units from the subset's first bend to ``unit`` must clear."""
-        if budget[0] <= 0:
+        if self._spent():
             return None
         bend, rest = subset[0], subset[1:]
         for value in self._candidates(angles, bend):
-            if budget[0] <= 0:
+            if self._spent():
                 return None
             trial = angles.copy()
             trial[bend] = value
             if rest:
                 # the units between this bend and the next tuned one must already clear
-                budget[0] -= 1
                 if not self._clear(self.sim.configuration(trial), range(bend + 1, rest[0] + 1)):
                     continue
-                found = self._assign(trial, rest, unit, budget)
+                found = self._assign(trial, rest, unit)
             else:
-                budget[0] -= 1
                 config = self.sim.configuration(trial)
                 units = [unit] + list(range(bend + 1, unit))
                 found = trial if self._clear(config, units) else None
