@@ -14,17 +14,23 @@ def spiral_points():
     return [tuple(p) for p in traced.points]
 
 
-def test_tuned_wire_from_a_fitted_spiral(freecad, tmp_path):
+def fitted_spiral(freecad, doc):
+    """A drawn square spiral and its FittedWire for the desktop machine."""
     import Part
     from WireWorkbench.features.fitted_wire import make_fitted_wire
+    drawn = doc.addObject("Part::Feature", "Spiral")
+    drawn.Shape = Part.makePolygon([freecad.Vector(*p) for p in spiral_points()])
+    fitted = make_fitted_wire(drawn, machine="tuneit-desktop", material="aluminium-1.5mm")
+    doc.recompute()
+    return fitted
+
+
+def test_tuned_wire_from_a_fitted_spiral(freecad, tmp_path):
     from WireWorkbench.features.operations import in_transaction
     from WireWorkbench.features.tuned_wire import make_tuned_wire
     doc = freecad.newDocument("TuneDoc")
     try:
-        drawn = doc.addObject("Part::Feature", "Spiral")
-        drawn.Shape = Part.makePolygon([freecad.Vector(*p) for p in spiral_points()])
-        fitted = make_fitted_wire(drawn, machine="tuneit-desktop", material="aluminium-1.5mm")
-        doc.recompute()
+        fitted = fitted_spiral(freecad, doc)
         calls = []
         tuned = in_transaction(doc, "Plan machine bending",
                                lambda d: make_tuned_wire(fitted, progress=lambda f: calls.append(f)))
@@ -51,17 +57,12 @@ def test_tuned_wire_from_a_fitted_spiral(freecad, tmp_path):
 
 
 def test_cancelled_plan_leaves_the_document_as_it_was(freecad):
-    import Part
     from WireWorkbench.errors import WireWBError
-    from WireWorkbench.features.fitted_wire import make_fitted_wire
     from WireWorkbench.features.operations import in_transaction
     from WireWorkbench.features.tuned_wire import make_tuned_wire
     doc = freecad.newDocument("TuneCancel")
     try:
-        drawn = doc.addObject("Part::Feature", "Spiral")
-        drawn.Shape = Part.makePolygon([freecad.Vector(*p) for p in spiral_points()])
-        fitted = make_fitted_wire(drawn, machine="tuneit-desktop", material="aluminium-1.5mm")
-        doc.recompute()
+        fitted = fitted_spiral(freecad, doc)
         before = len(doc.Objects)
         with pytest.raises(WireWBError, match="cancelled"):
             in_transaction(doc, "Plan machine bending",
@@ -72,15 +73,10 @@ def test_cancelled_plan_leaves_the_document_as_it_was(freecad):
 
 
 def test_playback_shows_the_machine_and_the_made_wire(freecad):
-    import Part
-    from WireWorkbench.features.fitted_wire import make_fitted_wire
     from WireWorkbench.features.tuned_wire import make_tuned_wire
     doc = freecad.newDocument("TunePlay")
     try:
-        drawn = doc.addObject("Part::Feature", "Spiral")
-        drawn.Shape = Part.makePolygon([freecad.Vector(*p) for p in spiral_points()])
-        fitted = make_fitted_wire(drawn, machine="tuneit-desktop", material="aluminium-1.5mm")
-        doc.recompute()
+        fitted = fitted_spiral(freecad, doc)
         tuned = make_tuned_wire(fitted)
         doc.recompute()
         assert tuned.PlaybackSteps == len(json.loads(tuned.BendProgram)["steps"])

@@ -2,7 +2,6 @@
 import json
 import math
 import os
-import subprocess
 
 import numpy as np
 import pytest
@@ -11,16 +10,11 @@ from WireWorkbench.fabrication.bend_program import from_json, replay
 from WireWorkbench.tuneit.machine_model import machine_model
 from WireWorkbench.tuneit.plan import check_planar_wires
 from WireWorkbench.tuneit.simulation import Simulator
+from test_wirewb_fit_cli import wirewb
 from wirewb_tune_support import brute_force_collisions, square_spiral, trapped_arc
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HEART = os.path.join(ROOT, "examples", "curves", "heart.svg")
-
-
-def wirewb(*args):
-    proc = subprocess.run([os.path.join(ROOT, "wirewb")] + [str(a) for a in args],
-                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=600)
-    return proc.returncode, proc.stdout.decode(), proc.stderr.decode()
 
 
 def write_program(program, path):

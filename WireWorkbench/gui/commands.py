@@ -174,15 +174,12 @@ class SendToMachine(TaskPanelCommand):
         return SendTaskPanel(chosen)
 
 
-class PlanMachineBending(TaskPanelCommand):
+class PlanMachineBending(SendToMachine):
+    """Works on one fitted wire, as Send to machine does."""
     NAME = "WireWB_PlanMachineBending"
     MENU = "Plan machine bending"
     TIP = "Simulate the machine bending the selected fitted wire and tune the fewest bend points"
     EMPTY = "select one fitted wire (made with 'Fit for bending') to plan"
-
-    def chosen(self):
-        wires = [o for o in Gui.Selection.getSelection() if getattr(o, "BendProgram", "")]
-        return wires[0] if len(wires) == 1 else None
 
     def panel(self, chosen):
         from .tune_panel import TuneTaskPanel

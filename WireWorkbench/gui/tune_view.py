@@ -1,5 +1,5 @@
 """How a TunedWire looks: machine shape grey-blue, target green, tuned points red."""
-from .view_providers import BaseViewProvider
+from .view_providers import ViewProviderFittedWire
 
 MACHINE_COLOR = (0.35, 0.45, 0.65)
 BODY_COLOR = (0.70, 0.70, 0.70)
@@ -7,7 +7,8 @@ TARGET_COLOR = (0.20, 0.65, 0.30)
 TUNED_COLOR = (0.90, 0.10, 0.10)
 
 
-class ViewProviderTunedWire(BaseViewProvider):
+class ViewProviderTunedWire(ViewProviderFittedWire):
+    """Recoloured after each new shape, as a fitted wire is (its updateData)."""
     ICON = "WireWB_PlanMachineBending"
 
     def setup(self, vobj):
@@ -15,14 +16,8 @@ class ViewProviderTunedWire(BaseViewProvider):
         vobj.PointSize = 1.0
         vobj.ShapeColor = TUNED_COLOR
 
-    def updateData(self, obj, prop):
-        if prop == "Shape":
-            from PySide import QtCore
-            doc_name, name = obj.Document.Name, obj.Name
-            QtCore.QTimer.singleShot(0, lambda: self.color_edges(doc_name, name))
-
     @staticmethod
-    def color_edges(doc_name, name):
+    def color_segments(doc_name, name):
         import FreeCAD
         doc = FreeCAD.listDocuments().get(doc_name)
         obj = doc.getObject(name) if doc is not None else None
