@@ -92,3 +92,35 @@ def test_playback_shows_the_machine_and_the_made_wire(freecad):
         assert len(tuned.Shape.childShapes()) == 2 + 2 * tuned.TunedCount
     finally:
         freecad.closeDocument(doc.Name)
+
+
+def test_bend_points_edited_by_hand_update_the_wire_and_its_check(freecad):
+    from WireWorkbench.features.tuned_wire import make_tuned_wire
+    doc = freecad.newDocument("TuneEdit")
+    try:
+        fitted = fitted_spiral(freecad, doc)
+        tuned = make_tuned_wire(fitted)
+        doc.recompute()
+        points = tuned.BendPoints
+        steps = json.loads(fitted.BendProgram)["steps"]
+        assert len(points) == sum(1 for step in steps if step["op"] == "bend")
+        tuned_points = [p for p in points if p.Tuned]
+        assert len(tuned_points) == tuned.TunedCount >= 1
+        assert all(float(p.Distance) > 0 for p in points)
+        # untune the tuned point: the machine would make the design, which collides
+        point = tuned_points[0]
+        point.MachineAngle = point.TargetAngle
+        doc.recompute()
+        assert not tuned.CollisionFree and tuned.TunedCount == len(tuned_points) - 1
+        assert not point.Tuned
+        program = json.loads(tuned.BendProgram)
+        assert program["steps"][point.Step]["angle"] == float(point.TargetAngle)
+        assert "hits" in json.loads(tuned.Report)["collision"]
+        # another angle by hand: the program takes it and the check is redone
+        point.MachineAngle = float(point.TargetAngle) - 50.0
+        doc.recompute()
+        assert json.loads(tuned.BendProgram)["steps"][point.Step]["angle"] == \
+            float(point.TargetAngle) - 50.0
+        assert tuned.TunedCount == len(tuned_points)
+    finally:
+        freecad.closeDocument(doc.Name)

@@ -52,6 +52,8 @@ class TunedWire(BaseProxy):
         add_property(obj, "App::PropertyString", "Report", "Output",
                      "The report of wirewb tune (JSON)", "", read_only=True)
         add_property(obj, "App::PropertyString", "InputKey", "Output", "", "", hidden=True)
+        add_property(obj, "App::PropertyLinkList", "BendPoints", "Bends",
+                     "One BendPoint per bend; edit their MachineAngle to change the tuning")
         add_property(obj, "App::PropertyInteger", "PlaybackStep", "Playback",
                      "0: the tuned wire beside its target; k: the machine and the made wire "
                      "before program step k (machine frame)", 0)
@@ -137,11 +139,66 @@ class TunedWire(BaseProxy):
 
     def execute(self, obj):
         if obj.InputKey and obj.InputKey == self.input_key(obj) and obj.BendProgram:
-            self.show(obj, from_json(json.loads(obj.BendProgram)),
-                      from_json(json.loads(obj.Base.BendProgram)), json.loads(obj.Report))
+            made = from_json(json.loads(obj.BendProgram))
+            target = from_json(json.loads(obj.Base.BendProgram))
+            report = json.loads(obj.Report)
+            if self.edited(obj, made):
+                report = self.apply_edits(obj, made, target, report)
+            self.show(obj, made, target, report)
             return
         self.plan(obj)
+        self.update_points(obj)
 
+    @staticmethod
+    def edited(obj, made):
+        return any(abs(float(p.MachineAngle) - made.steps[p.Step].angle) > 1e-9
+                   for p in obj.BendPoints if p.Step < len(made.steps))
+
+    def apply_edits(self, obj, made, target, report):
+        """The bend points' angles into the machine's program; tuned list and collision
+        check redone (no search)."""
+        from ..fabrication.bend_program import Tuned
+        from ..tuneit.simulation import Simulator
+        for point in obj.BendPoints:
+            made.steps[point.Step].angle = float(point.MachineAngle)
+        made.tuned = [Tuned(p.Step, float(p.MachineAngle), target.steps[p.Step].angle)
+                      for p in obj.BendPoints
+                      if abs(float(p.MachineAngle) - target.steps[p.Step].angle) > 1e-9]
+        found = Simulator(made, obj.Machine).run()
+        report.update(collision_free=found is None, edited_by_hand=True,
+                      collision=found.describe(made) if found is not None else None,
+                      tuned_points=[{"bend": p.Bend, "step": p.Step, "s": float(p.Distance),
+                                     "machine_angle": float(p.MachineAngle),
+                                     "target_angle": float(p.TargetAngle)}
+                                    for p in obj.BendPoints
+                                    if abs(float(p.MachineAngle) - float(p.TargetAngle)) > 1e-9])
+        obj.BendProgram = json.dumps(made.to_json())
+        obj.Report = json.dumps(report)
+        return report
+
+    def update_points(self, obj):
+        """The bend points take the planned angles (after a new search)."""
+        made = from_json(json.loads(obj.BendProgram))
+        for point in obj.BendPoints:
+            point.MachineAngle = made.steps[point.Step].angle
+
+
+def add_bend_points(obj):
+    """One BendPoint per bend of a planned TunedWire, on its target shape."""
+    from ..tuneit.simulation import Simulator
+    from .bend_point import make_bend_point
+    made = from_json(json.loads(obj.BendProgram))
+    target = from_json(json.loads(obj.Base.BendProgram))
+    sim = Simulator(target, obj.Machine)
+    config = sim.configuration(sim.angles())
+    points = []
+    for bend, step in enumerate(sim.layout.bend_steps):
+        points.append(make_bend_point(obj.Document, bend + 1, step,
+                                      float(sim.layout.step_start_s[step]),
+                                      target.steps[step].angle, made.steps[step].angle,
+                                      config.positions[step]))
+    obj.BendPoints = points
+    return points
 
 
 def make_tuned_wire(fitted, machine=None, beam=None, omega=None, seed=None, progress=None):
@@ -154,6 +211,7 @@ def make_tuned_wire(fitted, machine=None, beam=None, omega=None, seed=None, prog
             setattr(obj, prop, value)
     obj.Label = "Tuned " + fitted.Label
     obj.Proxy.plan(obj, progress)
+    add_bend_points(obj)
     if App.GuiUp:
         from ..gui.tune_view import ViewProviderTunedWire
         ViewProviderTunedWire(obj.ViewObject)

@@ -16,6 +16,9 @@ class ViewProviderTunedWire(ViewProviderFittedWire):
         vobj.PointSize = 1.0
         vobj.ShapeColor = TUNED_COLOR
 
+    def claimChildren(self):
+        return list(self.Object.BendPoints)
+
     @staticmethod
     def color_segments(doc_name, name):
         import FreeCAD
