@@ -105,3 +105,22 @@ def test_tuned_program_replays_clear_by_brute_force_and_bends_back_to_the_design
     for row in rows:
         assert row["direction"] in ("clockwise", "counter-clockwise")
         assert abs(row["bend_by"] - abs(row["angle_to_bend_to"] - row["machine_angle"])) < 1e-9
+
+
+@pytest.mark.parametrize("icon", ["cat", "fish", "leaf"])
+def test_shared_curves_beam_against_greedy_and_the_exact_minimum(icon):
+    """Lucide line icons of the shared data, scaled 6x (about 0.4 m) and fitted: the beam
+    needs no more tuned points than greedy, and the exact minimum is the beam's count
+    (gap 0; on the leaf greedy needs 2 where the optimum is 1)."""
+    from conftest import shared_path
+    from WireWorkbench.geometry import wire_io
+    from WireWorkbench.tuneit.fitting import fit_wire
+    wires = wire_io.read_wires(shared_path("curves", "2d", "lucide", icon + ".svg"))
+    wire = wire_io.scaled(max(wires, key=lambda w: w.length()), 6.0)
+    program = fit_wire(wire.points, wire.closed, MACHINE, 0.6, diameter=1.5).program
+    greedy = Tuner(program, MACHINE, seed=0).greedy()
+    beam = Tuner(program, MACHINE, seed=0).beam()
+    optimum, _ = exact_minimum(program, MACHINE, max_checks=3000)
+    check_tuned(program, beam)
+    assert len(beam.tuned) <= len(greedy.tuned)
+    assert optimum is not None and len(beam.tuned) - optimum == 0
