@@ -15,9 +15,12 @@ Set against, in the same process:
   the ratio of its time to ours for the same full play;
 - the paper's Table 2 (Sc + BS + CRO of the row, C++ on an i7-13700) and
   its #N_tp column.
-A size sweep (the bird row at 0.5, 1 and 2 times its length and points)
-gives the growth exponent of time in the number of segments; memory is the
-process's peak resident size after each run (getrusage).
+A size sweep on generated inward spirals (n bends of 30 deg, segments from
+60 down to 20 mm: every turn closes round the outlet, so tuned points grow
+with n; n = 24, 48, 96, up to Table 1's segment counts and 3.8 m) gives the
+growth exponent of time in the number of bends and the beam's tuned points
+against greedy's; memory is the process's peak resident size after each run
+(getrusage).
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/tuning.py  (writes bench/RESULTS-tuning.md)
 """
@@ -34,6 +37,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from WireWorkbench.errors import WireWBError  # noqa: E402
+from WireWorkbench.fabrication.bend_program import BendProgram, Step  # noqa: E402
 from WireWorkbench.geometry import wire_io  # noqa: E402
 from WireWorkbench.tuneit.fitting import fit_wire  # noqa: E402
 from WireWorkbench.tuneit.machine_model import machine_model  # noqa: E402
@@ -62,6 +66,15 @@ def sketch(name, points, length):
     path = os.path.join(SHARED, "curves", "2d", "quickdraw", name + ".ndjson")
     wire = max(wire_io.read_wires(path), key=lambda w: w.length())
     return wire_io.resampled(wire_io.scaled(wire, length / wire.length()), points)
+
+
+def spiral(bends):
+    """An inward polygonal spiral: every turn encloses the outlet, so it must be tuned."""
+    steps = []
+    for k in range(bends):
+        steps += [Step("feed", length=60.0 - 40.0 * k / bends), Step("bend", angle=30.0)]
+    steps += [Step("feed", length=20.0), Step("cut")]
+    return BendProgram(steps=steps, diameter=1.5, machine=MACHINE)
 
 
 def naive_play(program, model):
@@ -138,16 +151,17 @@ def main():
                "play_s": ours, "naive_s": naive}
         rows.append(row)
         print(row, flush=True)
-    # size sweep on the bird row
+    # size sweep on generated spirals
     sweep = []
-    for factor in (0.5, 1.0, 2.0):
-        fit, plan, seconds, failure = plan_row(int(340 * factor), 2473.5 * factor, "bird")
+    for bends in (24, 48, 96):
+        program = spiral(bends)
+        plan = plan_machine_bending(program, MACHINE, seed=0)
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
-        sweep.append((factor, fit.counts["segments"], plan.search["bends"],
+        sweep.append((bends, program.total_length(), plan.search["greedy_tuned"],
                       plan.timings["score"] + plan.timings["search"], peak,
-                      None if failure else len(plan.tuned_points)))
+                      len(plan.tuned_points), plan.search["cro_calls"]))
         print(sweep[-1], flush=True)
-    exponent = np.polyfit(np.log([s[1] for s in sweep]), np.log([s[3] for s in sweep]), 1)[0]
+    exponent = np.polyfit(np.log([s[0] for s in sweep]), np.log([s[3] for s in sweep]), 1)[0]
 
     out = ["# Tuned points for collision-free machine bending (Tune-It section 5)", "",
            "What: `plan_machine_bending` (WireWorkbench/tuneit/plan.py): the score stage (L(p)), "
@@ -179,25 +193,29 @@ def main():
                       r["paper_tp"], r["nodes"], r["cro_calls"], r["collision_free"],
                       r["play_s"], r["naive_s"], r["naive_s"] / max(r["play_s"], 1e-9)))
     done = [r for r in rows if r["tuned"] is not None]
+    both = [r for r in done if r["greedy"] is not None]
     if rows:
         out += ["", "Over the %d rows: our score + search mean %.2f s (paper's Sc + BS + CRO mean "
-                "%.2f s on the same rows, its Algo mean %.2f s); beam tuned points never above "
-                "greedy on %d of %d; mean tuned %.1f (greedy %.1f, paper %.1f)."
+                "%.2f s on the same rows, its Algo mean %.2f s). Beam tuned points never above "
+                "greedy's on %d of %d rows where greedy finished (mean %.1f against %.1f); greedy "
+                "found no tuning on %d rows where the beam did. Paper's #N_tp mean on these rows "
+                "%.1f (its wires, not ours)."
                 % (len(rows), np.mean([r["ours_search"] for r in rows]),
                    np.mean([r["paper_search"] for r in rows]),
                    np.mean([r["paper_algo"] for r in rows]),
-                   sum(1 for r in done if r["greedy"] is None or r["tuned"] <= r["greedy"]),
-                   len(done), np.mean([r["tuned"] for r in done]) if done else float("nan"),
-                   np.mean([r["greedy"] for r in done if r["greedy"] is not None]) if done else float("nan"),
-                   np.mean([r["paper_tp"] for r in rows]))]
+                   sum(1 for r in both if r["tuned"] <= r["greedy"]), len(both),
+                   np.mean([r["tuned"] for r in both]) if both else float("nan"),
+                   np.mean([r["greedy"] for r in both]) if both else float("nan"),
+                   len(done) - len(both), np.mean([r["paper_tp"] for r in rows]))]
     for model_name, name, reason in skipped:
         out += ["", "%s (%s) skipped: the fit failed: %s" % (model_name, name, reason)]
-    out += ["", "Size sweep (bird, points and length scaled together):", "",
-            "| factor | segments | bends | score + search s | process peak RSS MB | tuned |",
-            "|---:|---:|---:|---:|---:|---|"]
-    for factor, segs, bends, secs, mem, tuned in sweep:
-        out.append("| %.1f | %d | %d | %.2f | %.1f | %s |" % (factor, segs, bends, secs, mem, tuned))
-    out += ["", "Growth exponent of score + search time in segments: %.2f." % exponent, ""]
+    out += ["", "Size sweep (generated inward spirals, 30 deg bends):", "",
+            "| bends | length mm | score + search s | beam tuned | greedy tuned | CRO calls | "
+            "process peak RSS MB |", "|---:|---:|---:|---:|---:|---:|---:|"]
+    for bends, length, greedy, secs, mem, tuned, cro in sweep:
+        out.append("| %d | %.0f | %.2f | %d | %s | %d | %.1f |" % (bends, length, secs, tuned, greedy,
+                                                               cro, mem))
+    out += ["", "Growth exponent of score + search time in bends: %.2f." % exponent, ""]
     with open(os.path.join(ROOT, "bench", "RESULTS-tuning.md"), "w") as handle:
         handle.write("\n".join(out))
     print("\n".join(out))
