@@ -23,5 +23,7 @@ def test_plan_machine_bending_in_the_gui(tmp_path):
     assert tuned["colors"] >= 2           # machine shape and target in their own colours
     assert result["undo"] == "Plan machine bending"
     assert_not_blank(tmp_path / "tuned.png", least=0.005)
+    assert result["playback_panel"]
     assert "hits" in result["playback_collision"] and result["playback_solids"] == 5
+    assert result["panel_closed"] and result["after_close_step"] == 0
     assert_not_blank(tmp_path / "playback.png", least=0.02)

@@ -186,8 +186,25 @@ class PlanMachineBending(SendToMachine):
         return TuneTaskPanel(chosen)
 
 
+class PlayMachineBending(TaskPanelCommand):
+    NAME = "WireWB_PlayMachineBending"
+    MENU = "Play machine bending"
+    TIP = "Play the machine bending a tuned wire step by step, collisions marked"
+    EMPTY = "select one tuned wire (made with 'Plan machine bending') to play"
+
+    def chosen(self):
+        from ..features.base import is_type
+        from ..features.tuned_wire import TunedWire
+        wires = [o for o in Gui.Selection.getSelection() if is_type(o, TunedWire.TYPE)]
+        return wires[0] if len(wires) == 1 else None
+
+    def panel(self, chosen):
+        from .playback_panel import PlaybackTaskPanel
+        return PlaybackTaskPanel(chosen)
+
+
 COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, FitForBending, PlanMachineBending,
-            ExportMachineProgram, SendToMachine]
+            PlayMachineBending, ExportMachineProgram, SendToMachine]
 
 
 def register():

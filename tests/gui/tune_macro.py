@@ -52,10 +52,18 @@ def run():
         view.viewTop()
         view.fitAll()
         view.saveImage(os.path.join(OUT, "tuned.png"), 1000, 750, "White")
-        # playback of the design as drawn, just after the step where it collides
-        tuned.PlaybackProgram = "design"
-        tuned.PlaybackStep = tuned.PlaybackSteps
-        doc.recompute()
+        # playback of the design as drawn, through the Play machine bending panel
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(tuned)
+        Gui.runCommand("WireWB_PlayMachineBending")
+        QtGui.QApplication.processEvents()
+        combos = [c for c in Gui.getMainWindow().findChildren(QtGui.QComboBox)
+                  if c.findText("design") >= 0 and c.findText("machine") >= 0]
+        sliders = Gui.getMainWindow().findChildren(QtGui.QSlider)
+        result["playback_panel"] = bool(combos and sliders)
+        combos[-1].setCurrentIndex(combos[-1].findText("design"))
+        sliders[-1].setValue(sliders[-1].maximum())
+        Gui.Selection.clearSelection()   # the selection highlight would hide the colours
         for _ in range(10):
             QtGui.QApplication.processEvents()
         result["playback_collision"] = tuned.PlaybackCollision
@@ -63,6 +71,9 @@ def run():
         view.viewTop()
         view.fitAll()
         view.saveImage(os.path.join(OUT, "playback.png"), 1000, 750, "White")
+        result["panel_closed"] = click_task_button("RejectRole")
+        QtGui.QApplication.processEvents()
+        result["after_close_step"] = tuned.PlaybackStep
         result["ok"] = True
     except Exception:
         traceback.print_exc()

@@ -1,0 +1,76 @@
+"""Task panel of "Play machine bending": a slider and a Play button over a TunedWire's steps.
+
+Moving the slider sets the wire's PlaybackStep (the machine body and the wire
+made so far before that step, in the machine frame); Play advances it on a
+timer.  Closing the panel returns the wire to its tuned-beside-target view.
+"""
+import FreeCADGui as Gui
+from PySide import QtCore, QtGui
+
+from .widgets import combo
+
+INTERVAL_MS = 300
+
+
+class PlaybackTaskPanel:
+    def __init__(self, tuned):
+        self.tuned = tuned
+        self.form = QtGui.QWidget()
+        self.form.setWindowTitle("Play machine bending")
+        layout = QtGui.QFormLayout(self.form)
+        self.program = combo(["machine", "design"], tuned.PlaybackProgram)
+        self.program.currentIndexChanged.connect(self.show_step)
+        self.slider = QtGui.QSlider(QtCore.Qt.Horizontal)
+        self.slider.setRange(0, tuned.PlaybackSteps)
+        self.slider.valueChanged.connect(self.show_step)
+        self.play = QtGui.QPushButton("Play")
+        self.play.clicked.connect(self.toggle)
+        self.status = QtGui.QLabel("")
+        self.status.setWordWrap(True)
+        layout.addRow("Program", self.program)
+        layout.addRow("Step", self.slider)
+        layout.addRow(self.play)
+        layout.addRow(self.status)
+        self.timer = QtCore.QTimer()
+        self.timer.setInterval(INTERVAL_MS)
+        self.timer.timeout.connect(self.advance)
+
+    def show_step(self, *_):
+        tuned = self.tuned
+        tuned.PlaybackProgram = self.program.currentText()
+        tuned.PlaybackStep = self.slider.value()
+        tuned.Document.recompute()
+        step = self.slider.value()
+        collision = tuned.PlaybackCollision
+        self.status.setText("step %d of %d%s" % (step, tuned.PlaybackSteps,
+                                                  "; first collision: " + collision if collision else
+                                                  "; no collision"))
+
+    def advance(self):
+        if self.slider.value() >= self.slider.maximum():
+            self.toggle()
+            return
+        self.slider.setValue(self.slider.value() + 1)
+
+    def toggle(self):
+        if self.timer.isActive():
+            self.timer.stop()
+            self.play.setText("Play")
+        else:
+            if self.slider.value() >= self.slider.maximum():
+                self.slider.setValue(0)
+            self.timer.start()
+            self.play.setText("Pause")
+
+    def finish(self):
+        self.timer.stop()
+        self.tuned.PlaybackStep = 0
+        self.tuned.Document.recompute()
+        Gui.Control.closeDialog()
+        return True
+
+    accept = finish
+    reject = finish
+
+    def getStandardButtons(self):
+        return int(QtGui.QDialogButtonBox.Close)
