@@ -9,7 +9,7 @@ import sys
 
 from ..errors import WireWBError
 
-SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send", "calibrate", "instructions")
+SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send", "calibrate", "instructions", "tune")
 
 
 def build_parser():

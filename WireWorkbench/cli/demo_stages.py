@@ -7,6 +7,7 @@ from .fit_cmd import demo_stage as fit_stage
 from .instructions_cmd import demo_stage as instructions_stage
 from .planar_cmd import demo_stage as planar_stage
 from .planar_wires import holding_stage
+from .tune_cmd import demo_stage as tune_stage
 
 
 def slice_stage(out_dir, results):
@@ -43,5 +44,5 @@ def planar_wires_stage(out_dir, results):
 
 
 STAGES = [("slice", slice_stage), ("planar", planar_stage), ("holding wires", holding_stage),
-          ("planar wires", planar_wires_stage), ("fit", fit_stage), ("machine", machine_stage),
-          ("instructions", instructions_stage)]
+          ("planar wires", planar_wires_stage), ("fit", fit_stage), ("tune", tune_stage),
+          ("machine", machine_stage), ("instructions", instructions_stage)]

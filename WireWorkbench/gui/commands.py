@@ -203,8 +203,37 @@ class SendToMachine(TaskPanelCommand):
         return SendTaskPanel(chosen)
 
 
-COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, MakeWires, FitForBending, ExportMachineProgram,
-            SendToMachine]
+class PlanMachineBending(SendToMachine):
+    """Works on one fitted wire, as Send to machine does."""
+    NAME = "WireWB_PlanMachineBending"
+    MENU = "Plan machine bending"
+    TIP = "Simulate the machine bending the selected fitted wire and tune the fewest bend points"
+    EMPTY = "select one fitted wire (made with 'Fit for bending') to plan"
+
+    def panel(self, chosen):
+        from .tune_panel import TuneTaskPanel
+        return TuneTaskPanel(chosen)
+
+
+class PlayMachineBending(TaskPanelCommand):
+    NAME = "WireWB_PlayMachineBending"
+    MENU = "Play machine bending"
+    TIP = "Play the machine bending a tuned wire step by step, collisions marked"
+    EMPTY = "select one tuned wire (made with 'Plan machine bending') to play"
+
+    def chosen(self):
+        from ..features.base import is_type
+        from ..features.tuned_wire import TunedWire
+        wires = [o for o in Gui.Selection.getSelection() if is_type(o, TunedWire.TYPE)]
+        return wires[0] if len(wires) == 1 else None
+
+    def panel(self, chosen):
+        from .playback_panel import PlaybackTaskPanel
+        return PlaybackTaskPanel(chosen)
+
+
+COMMANDS = [AddSlicePlane, ExtractContours, SolveLayering, MakeWires, FitForBending, PlanMachineBending,
+            PlayMachineBending, ExportMachineProgram, SendToMachine]
 
 
 def register():
