@@ -20,12 +20,7 @@ class ViewProviderTunedWire(ViewProviderFittedWire):
         return list(self.Object.BendPoints)
 
     @staticmethod
-    def color_segments(doc_name, name):
-        import FreeCAD
-        doc = FreeCAD.listDocuments().get(doc_name)
-        obj = doc.getObject(name) if doc is not None else None
-        if obj is None or obj.Shape.isNull():
-            return
+    def color_segments(obj):
         if obj.PlaybackStep > 0:
             # the machine body grey and see-through, a collision point red
             faces = obj.Shape.Faces

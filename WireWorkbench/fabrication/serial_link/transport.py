@@ -9,6 +9,11 @@ import time
 
 from ...errors import WireWBError
 
+try:   # pyserial's flush (tcdrain) raises termios.error, not OSError, when the link drops
+    from termios import error as _TermiosError
+except ImportError:   # Windows
+    _TermiosError = OSError
+
 
 class LinkLost(Exception):
     """The port went away or failed while the job ran."""
@@ -57,7 +62,7 @@ class SerialTransport:
         try:
             self.link.write(data)
             self.link.flush()
-        except (self._serial_module.SerialException, OSError) as exc:
+        except (self._serial_module.SerialException, OSError, _TermiosError) as exc:
             raise LinkLost(str(exc)) from None
 
     def reset_board(self):
@@ -67,7 +72,7 @@ class SerialTransport:
             self.link.dtr = False
             time.sleep(0.05)
             self.link.dtr = True
-        except (self._serial_module.SerialException, OSError):
+        except (self._serial_module.SerialException, OSError, _TermiosError):
             return False
         self._buffer.clear()
         return True
@@ -76,7 +81,7 @@ class SerialTransport:
         """Drop what the board printed so far (its boot output), received or still buffered."""
         try:
             self.link.reset_input_buffer()
-        except (self._serial_module.SerialException, OSError) as exc:
+        except (self._serial_module.SerialException, OSError, _TermiosError) as exc:
             raise LinkLost(str(exc)) from None
         self._buffer.clear()
 
@@ -84,7 +89,7 @@ class SerialTransport:
         """The complete lines received so far (waits up to the read timeout for the first byte)."""
         try:
             chunk = self.link.read(self.link.in_waiting or 1)
-        except (self._serial_module.SerialException, OSError) as exc:
+        except (self._serial_module.SerialException, OSError, _TermiosError) as exc:
             raise LinkLost(str(exc)) from None
         self._buffer += chunk
         lines = []
@@ -97,5 +102,5 @@ class SerialTransport:
     def close(self):
         try:
             self.link.close()
-        except (self._serial_module.SerialException, OSError):
+        except (self._serial_module.SerialException, OSError, _TermiosError):
             pass
