@@ -7,12 +7,12 @@ or in ~/.wirewb/profiles; those shadow the built-in ones of the same name.
 Keys a module of its own needs (an exporter's axis letters, say) sit in the
 same file and are validated by that module.
 """
-import json
 import os
 from dataclasses import dataclass, field
 
 from . import RESOURCES
 from .errors import WireWBError
+from .fileio import read_json
 
 BUILTIN = os.path.join(RESOURCES, "profiles")
 
@@ -82,10 +82,9 @@ def _find(kind, name):
 def _load(kind, name):
     path = _find(kind, name)
     try:
-        with open(path, encoding="utf-8") as handle:
-            data = json.load(handle)
-    except (OSError, ValueError) as exc:
-        raise WireWBError("cannot read %s profile %s: %s" % (kind[:-1], path, exc)) from None
+        data = read_json(path)
+    except WireWBError as exc:
+        raise WireWBError("cannot read %s profile: %s" % (kind[:-1], exc)) from None
     if not isinstance(data, dict):
         raise WireWBError("%s profile %s must hold a JSON object" % (kind[:-1], path))
     for key, kind_type in _REQUIRED[kind].items():

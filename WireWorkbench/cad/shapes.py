@@ -6,6 +6,8 @@ import os
 import numpy as np
 
 from ..errors import WireWBError
+from ..geometry.mesh_files import check_mesh_file, merge_coincident_vertices
+from ..limits import check_coordinates
 from .freecad_env import import_freecad
 
 MESH_EXTENSIONS = (".obj", ".stl", ".off", ".ply", ".ast", ".bms", ".amf")
@@ -13,16 +15,21 @@ BREP_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".brep", ".brp")
 SHAPE_EXTENSIONS = MESH_EXTENSIONS + BREP_EXTENSIONS + (".fcstd",)
 
 
-def mesh_arrays(mesh):
-    """(points (N, 3), triangles (T, 3)) of a Mesh.Mesh, by index topology."""
+def mesh_arrays(mesh, where="the mesh"):
+    """(points (N, 3), triangles (T, 3)) of a Mesh.Mesh, by index topology, with coincident
+    vertices merged (FreeCAD merges them for STL only)."""
     points, facets = mesh.Topology
     if not facets:
         raise WireWBError("the mesh has no triangles")
     # fromiter over the flattened sequences: about twice as fast as building tuples
     flat_points = itertools.chain.from_iterable(points)
     flat_facets = itertools.chain.from_iterable(facets)
-    return (np.fromiter(flat_points, float, count=3 * len(points)).reshape(-1, 3),
-            np.fromiter(flat_facets, np.int64, count=3 * len(facets)).reshape(-1, 3))
+    points, triangles = merge_coincident_vertices(
+        check_coordinates(np.fromiter(flat_points, float, count=3 * len(points)).reshape(-1, 3), where),
+        np.fromiter(flat_facets, np.int64, count=3 * len(facets)).reshape(-1, 3))
+    if not len(triangles):
+        raise WireWBError("%s has no triangle with three distinct corners" % where)
+    return points, triangles
 
 
 def load_shape_file(path):
@@ -36,13 +43,14 @@ def load_shape_file(path):
     import_freecad()
     if ext in MESH_EXTENSIONS:
         import Mesh
+        check_mesh_file(path)   # FreeCAD hangs on some malformed files
         try:
             mesh = Mesh.Mesh(path)
         except Exception as exc:  # FreeCAD raises bare Exceptions for unreadable files
             raise WireWBError("%s is not a readable mesh: %s" % (path, exc)) from None
         if mesh.CountFacets == 0:
             raise WireWBError("%s is not a mesh: no triangles could be read" % path)
-        return "mesh", mesh_arrays(mesh)
+        return "mesh", mesh_arrays(mesh, path)
     if ext == ".fcstd":
         return shape_from_document(path)
     import Part

@@ -15,6 +15,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..geometry import polyline
 from ..geometry.crossings import build_structure, resample_structure
+from ..geometry.mesh_files import coincident_loops
 from ..geometry.planes import check_distinct
 from ..geometry.slicing import Loop, mesh_edges_report, section_mesh
 from ..geometry.vectors import diagonal, format_vector
@@ -147,6 +148,9 @@ def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEF
             loops = section_loops(kind, data, plane, size, deflection, min_loop_length, warnings)
         except WireWBError as exc:
             raise WireWBError("plane %d: %s" % (index + 1, exc)) from None
+        for i, j in coincident_loops(loops, tolerance):
+            warnings.append("contours %d and %d of plane %d coincide: the shape has overlapping shells "
+                            "there; remove one" % (len(contours) + i + 1, len(contours) + j + 1, index + 1))
         for loop in loops:
             contours.append(Contour(len(contours) + 1, plane, loop.points, loop.closed))
             plane_of[len(contours)] = index

@@ -3,17 +3,17 @@
 Each subcommand lives in its own module here with ``add_parser(subparsers)``
 and ``run(args)``; ``main`` turns a WireWBError into one line and exit 2.
 """
-import argparse
 import importlib
 import sys
 
 from ..errors import WireWBError
+from .arguments import OneLineParser
 
 SUBCOMMANDS = ("slice", "demo", "fit", "planar", "export", "send")
 
 
 def build_parser():
-    parser = argparse.ArgumentParser(prog="wirewb", description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog="wirewb", description=__doc__.splitlines()[0])
     subparsers = parser.add_subparsers(dest="command", required=True)
     for name in SUBCOMMANDS:
         module = importlib.import_module("%s.%s_cmd" % (__name__, name))

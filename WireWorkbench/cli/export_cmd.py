@@ -6,7 +6,7 @@ from .. import ROOT
 from ..errors import WireWBError
 from ..fabrication import bend_program
 from ..fabrication.exporters import FORMATS, default_machine, export_program
-from ..fileio import write_atomically
+from ..fileio import check_output, write_atomically
 from ..profiles import list_profiles, load_machine
 
 EXAMPLE_PROGRAM = os.path.join(ROOT, "examples", "programs", "hook.json")
@@ -34,11 +34,12 @@ def program_machine(program, name):
 
 
 def run(args):
+    check_output(args.out, [args.program])
     program = bend_program.load(args.program)
     machine = program_machine(program, args.machine)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC") if args.timestamp else None
     content = export_program(program, args.format, machine, header=not args.no_header, timestamp=stamp)
-    write_atomically(args.out, content)
+    write_atomically(args.out, content, [args.program])
     size = ("%d bytes" % len(content)) if isinstance(content, bytes) else ("%d lines" % content.count("\n"))
     print("%s for machine %s: %s -> %s" % (args.format, machine.name, size, args.out))
 

@@ -3,7 +3,8 @@ import os
 
 from .. import ROOT
 from ..errors import WireWBError
-from ..fileio import write_json
+from ..fileio import check_output, json_text, write_all, write_json
+from .arguments import positive_number
 
 
 def add_parser(subparsers):
@@ -13,14 +14,14 @@ def add_parser(subparsers):
                     "document (.FCStd) with one wire; coordinates in mm.")
     parser.add_argument("wire_file", metavar="WIRE_FILE")
     parser.add_argument("--machine", default="tuneit-desktop", help="machine profile name or file")
-    parser.add_argument("--eps", type=float, default=0.6, metavar="MM",
+    parser.add_argument("--eps", type=positive_number, default=0.6, metavar="MM",
                         help="fitting tolerance epsilon (default 0.6 mm, Tune-It 6.1)")
     parser.add_argument("--method", choices=("dp", "baseline"), default="dp",
                         help="dp: exact, constraints inside (default); baseline: the paper's "
                              "labeling then refitting")
     parser.add_argument("--wire", type=int, default=None, metavar="N",
                         help="which wire of a file holding several (default: the longest)")
-    parser.add_argument("--scale", type=float, default=1.0,
+    parser.add_argument("--scale", type=positive_number, default=1.0,
                         help="scale the input by this factor first (e.g. SVG icons)")
     parser.add_argument("--material", default="steel-3mm", help="material profile for the program")
     parser.add_argument("--program", default=None, metavar="PATH",
@@ -84,14 +85,17 @@ def demo_stage(out_dir, results):
 
 
 def run(args):
-    for target in filter(None, (args.out, args.program)):   # both or neither get written
-        if not os.path.isdir(os.path.dirname(os.path.abspath(target))):
-            raise WireWBError("cannot write %s: its folder does not exist" % target)
+    inputs = [args.wire_file] + [p for p in (args.machine, args.material) if os.path.isfile(p)]
+    for target in filter(None, (args.out, args.program)):
+        check_output(target, inputs)
+    if args.program and os.path.abspath(args.program) == os.path.abspath(args.out):
+        raise WireWBError("--out and --program both name %s; give each its own file" % args.out)
     result = fit_file(args.wire_file, args.machine, args.eps, args.method, args.wire, args.scale,
                       args.material)
-    write_json(result.to_json(), args.out)
+    outputs = {args.out: json_text(result.to_json(), args.out)}
     if args.program:
-        write_json(result.program.to_json(), args.program)
+        outputs[args.program] = json_text(result.program.to_json(), args.program)
+    write_all(outputs, inputs)   # both or neither
     print("%s -> %s" % (result.summary(), args.out))
     for problem in result.problems:
         print("not fabricable: %s" % problem)

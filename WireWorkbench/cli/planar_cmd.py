@@ -13,7 +13,8 @@ from ..errors import WireWBError
 from ..planar import layering
 from ..planar import verification as verification_of
 from ..profiles import load_material
-from ..fileio import write_json
+from ..fileio import check_output, make_folder, write_json
+from .arguments import non_negative_number, positive_number
 from .slice_cmd import add_shape_arguments
 
 DEFAULT_MATERIAL = "steel-3mm"
@@ -29,11 +30,11 @@ def add_parser(subparsers):
                         help="use only these contours (ids as `wirewb slice` numbers them)")
     parser.add_argument("--material", default=DEFAULT_MATERIAL,
                         help="wire material profile (friction, diameter, density)")
-    parser.add_argument("--friction", type=float, default=None, metavar="MU",
+    parser.add_argument("--friction", type=non_negative_number, default=None, metavar="MU",
                         help="override the material's friction coefficient")
-    parser.add_argument("--window", type=float, default=None, metavar="MM",
+    parser.add_argument("--window", type=positive_number, default=None, metavar="MM",
                         help="arc length around a crossing that forms its V (default 5 diameters)")
-    parser.add_argument("--spacing", type=float, default=None, metavar="MM",
+    parser.add_argument("--spacing", type=non_negative_number, default=None, metavar="MM",
                         help="resample contours to this point spacing before layering")
     parser.add_argument("--out", required=True, help="folder for report.json and design.FCStd")
     parser.set_defaults(run=run)
@@ -120,6 +121,9 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         raise WireWBError("the parent folder of --out does not exist: %s" % out_dir)
     if os.path.exists(out_dir) and not os.path.isdir(out_dir):
         raise WireWBError("--out must be a folder, and %s is a file" % out_dir)
+    outputs = [os.path.join(out_dir, name) for name in ("design.FCStd", "structure.json", "report.json")]
+    for path in outputs if os.path.isdir(out_dir) else ():
+        check_output(path, [shape_file])
     planes = [parse_plane(text) for text in plane_texts]
     start = time.perf_counter()
     sliced = slice_shape_file(shape_file, planes, spacing)
@@ -129,10 +133,10 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     report = report_of(result, material, friction, window_mm)
     report["timings"]["slicing"] = slicing_seconds
     report["warnings"] = sliced.warnings + report["warnings"]
-    os.makedirs(out_dir, exist_ok=True)
+    make_folder(out_dir)
     # the design first: it is the step that can fail, and then nothing is written
     report["design"] = _write_design(shape_file, planes, spacing, result, material, friction,
-                                     os.path.join(out_dir, "design.FCStd"))
+                                     outputs[0])
     write_json(result.structure.to_json(), os.path.join(out_dir, "structure.json"))
     report["structure_json"] = "structure.json"
     write_json(report, os.path.join(out_dir, "report.json"))

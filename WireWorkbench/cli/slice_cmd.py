@@ -2,7 +2,8 @@
 import time
 
 from ..errors import WireWBError
-from ..fileio import write_json
+from ..fileio import check_output, write_json
+from .arguments import non_negative_number, positive_number
 
 
 def add_parser(subparsers):
@@ -10,9 +11,9 @@ def add_parser(subparsers):
         "slice", help="cut a mesh or solid with planes into contours and crossings",
         description="SHAPE_FILE is OBJ, STL, OFF, PLY, STEP or FCStd.")
     add_shape_arguments(parser)
-    parser.add_argument("--spacing", type=float, default=None, metavar="MM",
+    parser.add_argument("--spacing", type=non_negative_number, default=None, metavar="MM",
                         help="resample contours to this point spacing (crossings stay vertices)")
-    parser.add_argument("--deflection", type=float, default=None, metavar="MM",
+    parser.add_argument("--deflection", type=positive_number, default=None, metavar="MM",
                         help="chordal tolerance for curved B-rep sections (default 0.05)")
     parser.add_argument("--out", required=True, help="contours JSON to write")
     parser.set_defaults(run=run)
@@ -42,8 +43,9 @@ def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None):
 def run(args):
     if not args.plane:
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
+    check_output(args.out, [args.shape_file])
     data, _ = slice_to_json(args.shape_file, args.plane, args.spacing, args.deflection)
-    write_json(data, args.out)
+    write_json(data, args.out, [args.shape_file])
     for warning in data["warnings"]:
         print("warning: %s" % warning)
     print("%d contours, %d crossings -> %s" % (len(data["contours"]), len(data["crossings"]), args.out))

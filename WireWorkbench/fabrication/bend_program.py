@@ -6,13 +6,14 @@ advance along an arc, cut.  Every producer writes it, every exporter, the
 simulator and the instruction writer read it, and ``replay`` turns it back
 into the wire it describes, which is the check every producer's tests run.
 """
-import json
 import math
 from dataclasses import dataclass, field, asdict
 
 import numpy as np
 
+from .. import limits
 from ..errors import WireWBError
+from ..fileio import read_json
 from ..geometry.vectors import rotation_matrix
 
 FORMAT = "wirewb-bend-program"
@@ -98,6 +99,7 @@ def from_json(data, source="bend program"):
     raw_steps = data.get("steps")
     if not isinstance(raw_steps, list) or not raw_steps:
         raise WireWBError("%s has no steps" % source)
+    limits.check_count(len(raw_steps), limits.MAX_STEPS, "steps", source)
     steps = []
     for index, raw in enumerate(raw_steps):
         where = "%s step %d" % (source, index)
@@ -115,11 +117,15 @@ def from_json(data, source="bend program"):
             step.method = raw.get("method", "interpolated")
             if step.method not in ARC_METHODS:
                 raise WireWBError("%s: arc method must be interpolated or strike" % where)
+        _check_step_bounds(step, where)
         steps.append(step)
+    limits.check_length(sum(s.length for s in steps), source)
     wire = data.get("wire", {})
     if not isinstance(wire, dict):
         raise WireWBError("%s: \"wire\" must be an object with material and diameter" % source)
     diameter = _number(wire.get("diameter", 0.0), "%s wire diameter" % source)
+    if diameter < 0:
+        raise WireWBError("%s: the wire diameter must not be negative, got %g mm" % (source, diameter))
     for key, value in (("wire material", wire.get("material", "")), ("machine", data.get("machine", "")),
                        ("name", data.get("name", ""))):
         if not isinstance(value, str):
@@ -128,8 +134,12 @@ def from_json(data, source="bend program"):
         raise WireWBError("%s: \"tuned\" must be a list" % source)
     tuned = []
     for raw in data.get("tuned", []):
+        step_number = raw.get("step") if isinstance(raw, dict) else None
+        if isinstance(step_number, bool) or not isinstance(step_number, int):
+            raise WireWBError("%s: a tuned entry's \"step\" must be a whole step number, got %r"
+                              % (source, step_number))
         try:
-            item = Tuned(int(raw["step"]), _number(raw["machine_angle"], "tuned machine_angle"),
+            item = Tuned(step_number, _number(raw["machine_angle"], "tuned machine_angle"),
                          _number(raw["target_angle"], "tuned target_angle"))
         except (KeyError, TypeError, ValueError):
             raise WireWBError("%s: malformed tuned entry %r" % (source, raw)) from None
@@ -141,15 +151,18 @@ def from_json(data, source="bend program"):
                        machine=data.get("machine", ""), tuned=tuned, name=data.get("name", ""))
 
 
+def _check_step_bounds(step, where):
+    """Lengths and turns a real machine makes (limits): a bend or rotation within a full
+    turn, an arc within limits.MAX_TURN_DEG, so that replaying a program stays small."""
+    limits.check_length(step.length, where)
+    bound = limits.MAX_TURN_DEG if step.op == "arc" else 360.0
+    if abs(step.angle) > bound:
+        raise WireWBError("%s: %s angle %g deg is beyond the %g deg a machine can turn"
+                          % (where, step.op, step.angle, bound))
+
+
 def load(path):
-    try:
-        with open(path, encoding="utf-8") as handle:
-            data = json.load(handle)
-    except OSError as exc:
-        raise WireWBError("cannot read %s: %s" % (path, exc.strerror)) from None
-    except ValueError as exc:
-        raise WireWBError("%s is not valid JSON: %s" % (path, exc)) from None
-    return from_json(data, source=path)
+    return from_json(read_json(path), source=path)
 
 
 @dataclass

@@ -49,12 +49,15 @@ def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None):
         if broken:
             raise WireWBError("the design did not recompute: %s" % ", ".join(broken))
         # save under a new name, then rename: no half-written file, no FreeCAD backup copies
-        handle, temporary = tempfile.mkstemp(suffix=".FCStd", prefix=".wirewb-",
-                                             dir=os.path.dirname(os.path.abspath(out_path)))
-        os.close(handle)
-        os.unlink(temporary)
-        doc.saveAs(temporary)
-        os.replace(temporary, os.path.abspath(out_path))
+        try:
+            handle, temporary = tempfile.mkstemp(suffix=".FCStd", prefix=".wirewb-",
+                                                 dir=os.path.dirname(os.path.abspath(out_path)))
+            os.close(handle)
+            os.unlink(temporary)
+            doc.saveAs(temporary)
+            os.replace(temporary, os.path.abspath(out_path))
+        except OSError as exc:
+            raise WireWBError("cannot write %s: %s" % (out_path, exc.strerror)) from None
         return {"contours": len(contours), "crossings": structure.CrossingCount if structure else 0}
     finally:
         FreeCAD.closeDocument(doc.Name)

@@ -4,6 +4,7 @@ import re
 import numpy as np
 
 from ..errors import WireWBError
+from ..limits import MAX_COORDINATE_MM
 from .structure import Plane
 
 AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
@@ -17,7 +18,15 @@ def _vector(text, what, plane_text):
         values = []
     if len(values) != 3 or not np.all(np.isfinite(values)):
         raise WireWBError("plane '%s': %s must be three numbers X,Y,Z; %s" % (plane_text, what, SYNTAX))
+    _check_bound(max(abs(v) for v in values), what, plane_text)
     return np.array(values)
+
+
+def _check_bound(value, what, plane_text):
+    """Numbers past MAX_COORDINATE_MM overflow the geometry (a normal's length, OCC's planes)."""
+    if not value <= MAX_COORDINATE_MM:
+        raise WireWBError("plane '%s': %s holds %g, beyond the +-%g (1 km in mm) a plane may use"
+                          % (plane_text, what, value, MAX_COORDINATE_MM))
 
 
 def parse_plane(text):
@@ -28,6 +37,7 @@ def parse_plane(text):
             offset = float(axis.group(2))
         except ValueError:
             raise WireWBError("plane '%s': bad offset; %s" % (text, SYNTAX)) from None
+        _check_bound(abs(offset), "the offset", text)
         normal = np.array(AXES[axis.group(1)])
         return Plane(normal * offset, normal)
     fields = dict(re.findall(r"(origin|normal)\s*=\s*(\S+)", stripped))

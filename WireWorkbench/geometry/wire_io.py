@@ -13,11 +13,14 @@ first gives a closed wire.  Every reader returns a list of Wire.
 import csv
 import json
 import os
+import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 
 import numpy as np
 
+from .. import limits
 from ..errors import WireWBError
+from ..fileio import read_json as read_json_file, read_text
 from . import polyline
 
 SVG_SPACING_MM = 2.0        # sampling step along SVG curves
@@ -35,7 +38,8 @@ class Wire:
 
 
 def _wire(points, name, closed=None):
-    points = np.asarray(points, dtype=float)
+    points = limits.check_coordinates(points, name)
+    limits.check_count(len(points), limits.MAX_POINTS, "points", name)
     if points.ndim == 2 and points.shape[1] == 2:
         points = np.column_stack([points, np.zeros(len(points))])
     if closed is None:
@@ -45,31 +49,25 @@ def _wire(points, name, closed=None):
     return Wire(points, bool(closed), name)
 
 
-def _open(path):
-    try:
-        return open(path, encoding="utf-8")
-    except OSError as exc:
-        raise WireWBError("cannot read %s: %s" % (path, exc.strerror)) from None
-
-
 # ------------------------------------------------------------------ SVG
 
 def read_svg(path, spacing=SVG_SPACING_MM):
     import svgelements
+    check_svg_size(path)
     try:
         document = svgelements.SVG.parse(path, ppi=25.4)   # 1 user unit of a mm-sized page = 1 mm
     except (OSError, ValueError, SyntaxError) as exc:
         raise WireWBError("cannot read SVG %s: %s" % (path, exc)) from None
     except Exception as exc:   # the XML parser's own ParseError
         raise WireWBError("%s is not a readable SVG file: %s" % (path, exc)) from None
-    wires = []
+    wires, budget = [], [limits.MAX_POINTS]
     for number, element in enumerate(document.elements()):
         if not isinstance(element, svgelements.Shape):
             continue
         path_element = element if isinstance(element, svgelements.Path) else svgelements.Path(element)
         for sub_number, subpath in enumerate(path_element.as_subpaths()):
             wire = _sample_subpath(list(subpath), spacing,
-                                   "%s#%d.%d" % (element.id or "path", number, sub_number))
+                                   "%s#%d.%d" % (element.id or "path", number, sub_number), budget)
             if wire is not None:
                 wires.append(wire)
     if not wires:
@@ -78,9 +76,65 @@ def read_svg(path, spacing=SVG_SPACING_MM):
     return wires
 
 
-def _sample_subpath(segments, spacing, name):
+def check_svg_size(path):
+    """Refuse an SVG nested deeper than MAX_NESTING or whose <use> copies expand past
+    MAX_SVG_ELEMENTS, before svgelements expands it (recursively, copying every use)."""
+    children, linked, ids, open_elements = [], [], {}, []
+    try:
+        for event, element in ElementTree.iterparse(path, events=("start", "end")):
+            if event == "end":
+                open_elements.pop()
+                element.clear()
+                continue
+            index = len(children)
+            children.append([])
+            if open_elements:
+                children[open_elements[-1]].append(index)
+            open_elements.append(index)
+            if len(open_elements) > limits.MAX_NESTING:
+                raise WireWBError("%s nests elements more than %d deep; flatten its groups"
+                                  % (path, limits.MAX_NESTING))
+            if element.get("id"):
+                ids[element.get("id")] = index
+            link = element.get("href") or element.get("{http://www.w3.org/1999/xlink}href") or ""
+            linked.append(link[1:] if element.tag.rsplit("}", 1)[-1] == "use" and link.startswith("#") else None)
+    except ElementTree.ParseError as exc:
+        raise WireWBError("%s is not a readable SVG file: %s" % (path, exc)) from None
+    except OSError as exc:
+        raise WireWBError("cannot read SVG %s: %s" % (path, exc.strerror)) from None
+    if children and _expanded_size(children, [ids.get(k) for k in linked], path) > limits.MAX_SVG_ELEMENTS:
+        raise WireWBError("%s expands to more than %d elements once its <use> copies are made"
+                          % (path, limits.MAX_SVG_ELEMENTS))
+
+
+def _expanded_size(children, used, path):
+    """Elements under the root (index 0) with every <use> replaced by what it refers to;
+    counted without recursion, saturating just past the limit."""
+    cap = limits.MAX_SVG_ELEMENTS + 1
+    size, pending, on_path = [None] * len(children), [0], set()
+    while pending:
+        k = pending[-1]
+        if size[k] is not None:
+            pending.pop()
+            continue
+        parts = children[k] + ([used[k]] if used[k] is not None else [])
+        missing = [p for p in parts if size[p] is None]
+        if not missing:
+            size[k] = min(cap, 1 + sum(size[p] for p in parts))
+            pending.pop()
+            on_path.discard(k)
+        elif k in on_path:
+            raise WireWBError("%s: a <use> refers to an element that contains it" % path)
+        else:
+            on_path.add(k)
+            pending.extend(missing)
+    return size[0]
+
+
+def _sample_subpath(segments, spacing, name, budget):
+    """The wire of one subpath; budget[0], the points the document may still make, decreases."""
     import svgelements
-    points, closed = [], False
+    points, closed, length = [], False, 0.0
     for segment in segments:
         if isinstance(segment, svgelements.Move):
             points.append((segment.end.x, segment.end.y))
@@ -92,7 +146,13 @@ def _sample_subpath(segments, spacing, name):
         if isinstance(segment, (svgelements.Line, svgelements.Close)):
             points.append((segment.end.x, segment.end.y))
             continue
+        length += segment.length()
+        limits.check_length(length, name)
         pieces = max(2, int(np.ceil(segment.length() / spacing)))
+        budget[0] -= pieces
+        if budget[0] < 0:
+            raise WireWBError("%s: sampling the drawing every %g mm makes more than %d points"
+                              % (name, spacing, limits.MAX_POINTS))
         points.extend((p.x, p.y) for p in (segment.point(t) for t in np.linspace(0, 1, pieces + 1)[1:]))
     xy = np.array([(x, -y) for x, y in points], dtype=float)   # SVG y points down
     if len(xy) < 2:
@@ -108,22 +168,21 @@ def _sample_subpath(segments, spacing, name):
 
 def read_csv(path):
     rows = []
-    with _open(path) as handle:
-        for number, row in enumerate(csv.reader(handle), 1):
-            cells = [c.strip() for c in row if c.strip()]
-            if not cells or cells[0].startswith("#"):
-                continue
-            try:
-                values = [float(c) for c in cells]
-            except ValueError:
-                if not rows:
-                    continue          # a header line
-                raise WireWBError("%s line %d: expected numbers x, y[, z], got %r"
-                                  % (path, number, row)) from None
-            if len(values) not in (2, 3):
-                raise WireWBError("%s line %d: expected 2 or 3 coordinates, got %d"
-                                  % (path, number, len(values)))
-            rows.append(values + [0.0] * (3 - len(values)))
+    for number, row in enumerate(csv.reader(read_text(path).splitlines()), 1):
+        cells = [c.strip() for c in row if c.strip()]
+        if not cells or cells[0].startswith("#"):
+            continue
+        try:
+            values = [float(c) for c in cells]
+        except ValueError:
+            if not rows:
+                continue          # a header line
+            raise WireWBError("%s line %d: expected numbers x, y[, z], got %r"
+                              % (path, number, row)) from None
+        if len(values) not in (2, 3):
+            raise WireWBError("%s line %d: expected 2 or 3 coordinates, got %d"
+                              % (path, number, len(values)))
+        rows.append(values + [0.0] * (3 - len(values)))
     if not rows:
         raise WireWBError("%s holds no points (expected rows x, y[, z])" % path)
     return [_wire(rows, os.path.basename(path))]
@@ -132,11 +191,7 @@ def read_csv(path):
 def read_json(path):
     """A polyline (a list of points, or {"points": [...], "closed": bool}), or
     the contours of `wirewb slice` ({"contours": [{"id", "closed", "points"}]})."""
-    with _open(path) as handle:
-        try:
-            data = json.load(handle)
-        except ValueError as exc:
-            raise WireWBError("%s is not valid JSON: %s" % (path, exc)) from None
+    data = read_json_file(path)
     name = os.path.basename(path)
     if isinstance(data, dict) and isinstance(data.get("contours"), list):
         if not data["contours"]:
@@ -151,6 +206,8 @@ def _json_wire(data, name):
     if isinstance(data, dict):
         closed = data.get("closed")
         data = data.get("points")
+        if closed is not None and not isinstance(closed, bool):
+            raise WireWBError("%s: \"closed\" must be true or false, got %r" % (name, closed))
     if not isinstance(data, list) or not data:
         raise WireWBError("%s: expected a list of points or {\"points\": [...], \"closed\": ...}"
                           % name)
@@ -176,18 +233,21 @@ def closed_bspline_samples(controls, per_span=BSPLINE_SAMPLES_PER_SPAN):
 def read_obj(path, bspline_controls=None):
     """OBJ wire; ``bspline_controls`` None decides by the file name (*controls*)."""
     vertices, polylines = [], []
-    with _open(path) as handle:
-        for number, line in enumerate(handle, 1):
-            parts = line.split()
-            if not parts:
-                continue
-            try:
-                if parts[0] == "v":
-                    vertices.append([float(v) for v in parts[1:4]])
-                elif parts[0] == "l":
-                    polylines.append([int(v.split("/")[0]) for v in parts[1:]])
-            except ValueError:
-                raise WireWBError("%s line %d: malformed %r" % (path, number, line.strip())) from None
+    for number, line in enumerate(read_text(path).splitlines(), 1):
+        parts = line.split()
+        if not parts:
+            continue
+        try:
+            if parts[0] == "v":
+                vertices.append([float(v) for v in parts[1:4]])
+                if len(vertices[-1]) != 3:
+                    raise ValueError("a vertex needs x y z")
+            elif parts[0] == "l":
+                polylines.append([int(v.split("/")[0]) for v in parts[1:]])
+                if 0 in polylines[-1]:
+                    raise ValueError("OBJ numbers vertices from 1")
+        except ValueError:
+            raise WireWBError("%s line %d: malformed %r" % (path, number, line[:80].strip())) from None
     if not vertices:
         raise WireWBError("%s has no vertices" % path)
     vertices = np.array(vertices)
@@ -208,6 +268,9 @@ def _join_polylines(polylines, count, path):
     for poly in polylines:
         for a, b in zip(poly, poly[1:]):
             a, b = (a - 1 if a > 0 else count + a), (b - 1 if b > 0 else count + b)
+            if not (0 <= a < count and 0 <= b < count):
+                raise WireWBError("%s: a line element uses vertex %d, but the file has %d vertices"
+                                  % (path, (a if not 0 <= a < count else b) + 1, count))
             if a != b:
                 neighbours.setdefault(a, set()).add(b)
                 neighbours.setdefault(b, set()).add(a)
@@ -248,8 +311,7 @@ def _without_repeats(points):
 def read_quickdraw(path, drawing=0):
     """The strokes of one drawing of a Quick, Draw! ndjson file, one wire each
     (repeated pen samples dropped)."""
-    with _open(path) as handle:
-        lines = [line for line in handle if line.strip()]
+    lines = [line for line in read_text(path).splitlines() if line.strip()]
     if not 0 <= drawing < len(lines):
         raise WireWBError("%s has %d drawings; drawing %d does not exist" % (path, len(lines), drawing))
     try:
@@ -257,7 +319,7 @@ def read_quickdraw(path, drawing=0):
         return [_wire(_without_repeats(np.column_stack([stroke[0], -np.asarray(stroke[1], dtype=float)])),
                       "%s#%d.%d" % (os.path.basename(path), drawing, k))
                 for k, stroke in enumerate(strokes)]
-    except (ValueError, KeyError, TypeError, IndexError) as exc:
+    except (ValueError, KeyError, TypeError, IndexError, RecursionError) as exc:
         raise WireWBError("%s drawing %d is not a Quick, Draw! record: %s" % (path, drawing, exc)) from None
 
 
@@ -265,8 +327,7 @@ def read_hershey(path, glyph):
     """The pen strokes of one glyph (by its position in the .jhf file, or a
     character of an ASCII-ordered font starting at space) as wires."""
     glyphs = []
-    with _open(path) as handle:
-        text = handle.read().splitlines()
+    text = read_text(path).splitlines()
     row = 0
     while row < len(text):
         line = text[row]

@@ -1,0 +1,284 @@
+"""Bad input, table-driven (issue 13, items 4 to 10): every case is a generated file or argument
+that once hung, crashed, ran out of memory or replaced a file.  Each runs the CLI in a child
+process limited to 1.5 GB of address space and 20 s, and must end with exit 2, one line on
+stderr, no traceback, and every file of its folder (inputs and outputs) unchanged."""
+import hashlib
+import json
+import os
+import resource
+import struct
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EXAMPLE_MESH = os.path.join(ROOT, "examples", "blob.obj")
+MEMORY_BOUND = 1536 << 20       # bytes of address space (FreeCAD and OCC load in about 700 MB)
+TIME_BOUND = 20.0               # seconds, generous for a loaded machine
+UNWRITABLE = "/sys"             # refuses new files even to root (chmod does not stop root)
+
+TRIANGLE = "v 0 0 0\nv 10 0 0\nv 0 10 0\n"
+PROGRAM = {"format": "wirewb-bend-program", "version": 1, "units": {"length": "mm", "angle": "deg"},
+           "wire": {"material": "steel-3mm", "diameter": 3.0}, "machine": "grbl-bender",
+           "steps": [{"op": "feed", "length": 20.0}, {"op": "bend", "angle": 90.0},
+                     {"op": "feed", "length": 10.0}, {"op": "cut"}]}
+PLY_HEADER = ("ply\nformat %s 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
+              "property float z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n")
+
+
+def _program(**change):
+    return json.dumps(dict(PROGRAM, **change))
+
+
+def _cube_obj(shared):
+    """A 20 mm cube as an OBJ; shared=False gives every triangle its own three vertices."""
+    corners = [(x, y, z) for x in (0, 20) for y in (0, 20) for z in (0, 20)]
+    faces = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
+             (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)]
+    if shared:
+        return "".join("v %g %g %g\n" % c for c in corners) + \
+            "".join("f %d %d %d\n" % tuple(i + 1 for i in f) for f in faces)
+    lines = []
+    for k, face in enumerate(faces):
+        lines += ["v %g %g %g" % corners[i] for i in face] + ["f %d %d %d" % (3 * k + 1, 3 * k + 2, 3 * k + 3)]
+    return "\n".join(lines) + "\n"
+
+
+def _use_bomb(levels=12):
+    """Each level a group of ten <use> of the previous one: 10**levels copies from about 1.5 KB."""
+    defs = ['<path id="l0" d="M0,0 L1,1"/>']
+    for k in range(1, levels + 1):
+        defs.append('<g id="l%d">%s</g>' % (k, '<use href="#l%d"/>' % (k - 1) * 10))
+    return ('<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="100mm"><defs>%s</defs>'
+            '<use href="#l%d"/></svg>' % ("".join(defs), levels))
+
+
+def _deep_svg(depth=5000):
+    return ('<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="100mm">' + "<g>" * depth +
+            '<path d="M0,0 L10,10 L20,0"/>' + "</g>" * depth + "</svg>")
+
+
+def _svg(path_data):
+    return ('<svg xmlns="http://www.w3.org/2000/svg" width="100mm" height="100mm">'
+            '<path d="%s"/></svg>' % path_data)
+
+
+def _many_points_csv(count):
+    return "x,y\n" + "".join("%d,%d\n" % (k, k % 2) for k in range(count))
+
+
+# (id, {file name: content}, argument list; names of the files stand for their paths)
+CASES = [
+    # 4: mesh files checked before FreeCAD reads them
+    ("4-off-words", {"m.off": "OFF\nfoo bar baz\n"}, ["slice", "m.off", "--plane", "z=0", "--out", "o.json"]),
+    ("4-off-empty", {"m.off": "OFF\n"}, ["slice", "m.off", "--plane", "z=0", "--out", "o.json"]),
+    ("4-off-binary-junk", {"m.off": b"OFF\n" + bytes(range(256)) * 8},
+     ["slice", "m.off", "--plane", "z=0", "--out", "o.json"]),
+    ("4-off-count", {"m.off": "OFF\n1000000000 1 0\n0 0 0\n3 0 0 0\n"},
+     ["slice", "m.off", "--plane", "z=0", "--out", "o.json"]),
+    ("4-off-index", {"m.off": "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"},
+     ["slice", "m.off", "--plane", "z=0", "--out", "o.json"]),
+    ("4-ply-count", {"m.ply": (PLY_HEADER % ("binary_little_endian", 10 ** 9, 1)).encode() + bytes(40)},
+     ["slice", "m.ply", "--plane", "z=0", "--out", "o.json"]),
+    ("4-ply-index", {"m.ply": PLY_HEADER % ("ascii", 3, 1) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n"},
+     ["slice", "m.ply", "--plane", "z=0", "--out", "o.json"]),
+    ("4-ply-header", {"m.ply": "ply\nformat ascii 1.0\nelement vertex abc\nend_header\n"},
+     ["slice", "m.ply", "--plane", "z=0", "--out", "o.json"]),
+    ("4-stl-count", {"m.stl": bytes(80) + struct.pack("<I", 10 ** 6) + bytes(50)},
+     ["slice", "m.stl", "--plane", "z=0", "--out", "o.json"]),
+    ("4-stl-text", {"m.stl": "solid x\nfacet normal nonsense\n"},
+     ["slice", "m.stl", "--plane", "z=0", "--out", "o.json"]),
+    ("4-obj-face-index-0", {"m.obj": TRIANGLE + "f 0 1 2\n"}, ["slice", "m.obj", "--plane", "z=0", "--out", "o.json"]),
+    ("4-obj-face-out-of-range", {"m.obj": TRIANGLE + "f 1 2 9\n"},
+     ["slice", "m.obj", "--plane", "z=0", "--out", "o.json"]),
+    ("4-obj-far-vertex", {"m.obj": TRIANGLE + "v 0 0 1e300\nf 1 2 4\n"},
+     ["slice", "m.obj", "--plane", "z=1", "--out", "o.json"]),
+    # 5: planes
+    ("5-normal-overflow", {}, ["slice", EXAMPLE_MESH, "--plane", "origin=0,0,40 normal=0,0,1e300", "--out", "o.json"]),
+    ("5-offset-infinite", {}, ["slice", EXAMPLE_MESH, "--plane", "z=1e999", "--out", "o.json"]),
+    ("5-offset-nan", {}, ["slice", EXAMPLE_MESH, "--plane", "z=nan", "--out", "o.json"]),
+    ("5-origin-far", {}, ["slice", EXAMPLE_MESH, "--plane", "origin=0,0,1e300 normal=0,0,1", "--out", "o.json"]),
+    # 6: output paths
+    ("6-slice-unwritable", {}, ["slice", EXAMPLE_MESH, "--plane", "z=40", "--out", UNWRITABLE + "/o.json"]),
+    ("6-fit-unwritable", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--out", UNWRITABLE + "/o.json"]),
+    ("6-export-unwritable", {"p.json": _program()},
+     ["export", "p.json", "--format", "grbl", "--out", UNWRITABLE + "/o.gcode"]),
+    ("6-planar-unwritable", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--out", UNWRITABLE + "/design"]),
+    ("6-out-dev-full", {"p.json": _program()}, ["export", "p.json", "--format", "grbl", "--out", "/dev/full"]),
+    ("6-out-fifo", {"p.json": _program(), "fifo": "FIFO"}, ["export", "p.json", "--format", "grbl", "--out", "fifo"]),
+    ("6-out-is-input", {"m.obj": _cube_obj(True)}, ["slice", "m.obj", "--plane", "z=10", "--out", "m.obj"]),
+    ("6-out-is-input-other-spelling", {"m.obj": _cube_obj(True), "link.obj": "LINK m.obj"},
+     ["slice", "m.obj", "--plane", "z=10", "--out", "./link.obj"]),
+    ("6-export-out-is-input", {"p.json": _program()}, ["export", "p.json", "--format", "grbl", "--out", "p.json"]),
+    ("6-fit-out-is-input", {"w.json": json.dumps([[0, 0], [50, 0], [50, 50]])}, ["fit", "w.json", "--out", "w.json"]),
+    ("6-fit-program-unwritable", {"w.csv": "0,0\n50,0\n50,50\n"},
+     ["fit", "w.csv", "--out", "f.json", "--program", UNWRITABLE + "/g.json"]),
+    ("6-fit-program-is-out", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--out", "f.json", "--program", "f.json"]),
+    # 7: resource bounds
+    ("7-arc-huge", {"p.json": _program(steps=[{"op": "feed", "length": 20.0},
+                                              {"op": "arc", "length": 1e12, "angle": 1e9}, {"op": "cut"}])},
+     ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
+    ("7-bend-angle-huge", {"p.json": _program(steps=[{"op": "feed", "length": 20.0},
+                                                     {"op": "bend", "angle": 1e9}, {"op": "cut"}])},
+     ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
+    ("7-svg-use-bomb", {"w.svg": _use_bomb()}, ["fit", "w.svg", "--out", "o.json"]),
+    ("7-svg-far-curve", {"w.svg": _svg("M0,0 Q 1e12,1e12 1e12,0")}, ["fit", "w.svg", "--out", "o.json"]),
+    ("7-svg-long-curve", {"w.svg": _svg("M0,0 " + "Q 90000,90000 90000,0 Q 0,-90000 0,0 " * 20)},
+     ["fit", "w.svg", "--out", "o.json"]),
+    ("7-csv-far-point", {"w.csv": "0,0\n50,0\n1e300,50\n"}, ["fit", "w.csv", "--out", "o.json"]),
+    ("7-csv-too-many-points", {"w.csv": _many_points_csv(1_000_001)}, ["fit", "w.csv", "--out", "o.json"]),
+    # 8: malformed files
+    ("8-csv-binary", {"w.csv": bytes(range(128, 256)) * 4}, ["fit", "w.csv", "--out", "o.json"]),
+    ("8-obj-line-index-0", {"w.obj": TRIANGLE + "l 0 1 2\n"}, ["fit", "w.obj", "--out", "o.json"]),
+    ("8-obj-line-out-of-range", {"w.obj": TRIANGLE + "l 1 2 9\n"}, ["fit", "w.obj", "--out", "o.json"]),
+    ("8-json-deep", {"w.json": "[" * 100000 + "]" * 100000}, ["fit", "w.json", "--out", "o.json"]),
+    ("8-program-deep", {"p.json": "[" * 100000 + "]" * 100000},
+     ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
+    ("8-machine-profile-deep", {"w.csv": "0,0\n50,0\n50,50\n", "m.json": "{\"a\":" * 100000 + "1" + "}" * 100000},
+     ["fit", "w.csv", "--machine", "m.json", "--out", "o.json"]),
+    ("8-svg-deep-groups", {"w.svg": _deep_svg()}, ["fit", "w.svg", "--out", "o.json"]),
+    ("8-program-binary", {"p.json": bytes(range(128, 256))}, ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
+    # 10: numbers and flags
+    ("10-window-nan", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--plane", "x=0", "--window", "nan", "--out", "d"]),
+    ("10-window-negative", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--window", "-1", "--out", "d"]),
+    ("10-friction-inf", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--friction", "inf", "--out", "d"]),
+    ("10-spacing-nan", {}, ["slice", EXAMPLE_MESH, "--plane", "z=40", "--spacing", "nan", "--out", "o.json"]),
+    ("10-eps-nan", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--eps", "nan", "--out", "o.json"]),
+    ("10-scale-inf", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--scale", "inf", "--out", "o.json"]),
+    ("10-negative-diameter", {"p.json": _program(wire={"material": "steel-3mm", "diameter": -3.0})},
+     ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
+    ("10-fractional-tuned-step", {"p.json": _program(tuned=[{"step": 1.5, "machine_angle": 92.0,
+                                                            "target_angle": 90.0}])},
+     ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
+    ("10-closed-yes", {"w.json": json.dumps({"points": [[0, 0], [50, 0], [50, 50]], "closed": "yes"})},
+     ["fit", "w.json", "--out", "o.json"]),
+    ("10-contour-closed-number", {"w.json": json.dumps({"contours": [{"id": 1, "closed": 1,
+                                                                      "points": [[0, 0], [50, 0], [50, 50]]}]})},
+     ["fit", "w.json", "--out", "o.json"]),
+]
+
+
+def _make(folder, files):
+    for name, content in files.items():
+        path = os.path.join(folder, name)
+        if content == "FIFO":
+            os.mkfifo(path)
+        elif isinstance(content, str) and content.startswith("LINK "):
+            os.symlink(content[5:], path)
+        else:
+            with open(path, "wb") as out:
+                out.write(content.encode() if isinstance(content, str) else content)
+
+
+def _state(folder):
+    """Every entry of the folder (and of the unwritable one) with the hash of what it holds."""
+    state = {}
+    for name in sorted(os.listdir(folder)):
+        path = os.path.join(folder, name)
+        if os.path.islink(path) or not os.path.isfile(path):
+            state[name] = os.path.islink(path) or os.path.isdir(path) or "special"
+        else:
+            with open(path, "rb") as handle:
+                state[name] = hashlib.sha256(handle.read()).hexdigest()
+    state["/sys"] = sorted(os.listdir(UNWRITABLE))
+    state["/dev/full"] = os.path.exists("/dev/full") and not os.path.isfile("/dev/full")
+    return state
+
+
+def _bounded():
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_BOUND, MEMORY_BOUND))
+
+
+def run_bounded(args, cwd):
+    """(exit code, stdout, stderr, seconds) of ./wirewb in a child limited in memory and time."""
+    start = time.monotonic()
+    try:
+        proc = subprocess.run([os.path.join(ROOT, "wirewb")] + args, cwd=cwd, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, timeout=TIME_BOUND, preexec_fn=_bounded,
+                              stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired:
+        pytest.fail("did not finish within %g s: %s" % (TIME_BOUND, args))
+    return proc.returncode, proc.stdout.decode(), proc.stderr.decode("utf-8", "replace"), \
+        time.monotonic() - start
+
+
+@pytest.mark.parametrize("files, args", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_input_is_refused_in_one_line(tmp_path, freecad, files, args):
+    _make(str(tmp_path), files)
+    before = _state(str(tmp_path))
+    code, stdout, stderr, _ = run_bounded(args, str(tmp_path))
+    assert "Traceback" not in stderr + stdout
+    assert code == 2, (code, stdout, stderr)
+    assert len(stderr.strip().splitlines()) == 1, stderr
+    assert stderr.startswith("wirewb %s: error: " % args[0]), stderr
+    assert _state(str(tmp_path)) == before
+
+
+# ---------------------------------------------------------------- 9: merged vertices, shells
+
+def _contours(tmp_path, mesh_name, content, planes):
+    path = tmp_path / mesh_name
+    path.write_text(content) if isinstance(content, str) else path.write_bytes(content)
+    out = tmp_path / (mesh_name + ".json")
+    args = ["slice", str(path)] + sum((["--plane", p] for p in planes), []) + ["--out", str(out)]
+    code, stdout, stderr, _ = run_bounded(args, str(tmp_path))
+    assert code == 0, stderr
+    return json.loads(out.read_text()), stdout
+
+
+def _stl(obj_text):
+    vertices = [list(map(float, l.split()[1:])) for l in obj_text.splitlines() if l.startswith("v ")]
+    faces = [[int(i) - 1 for i in l.split()[1:]] for l in obj_text.splitlines() if l.startswith("f ")]
+    lines = ["solid cube"]
+    for face in faces:
+        lines += ["facet normal 0 0 0", "outer loop"] + ["vertex %g %g %g" % tuple(vertices[i]) for i in face] + \
+            ["endloop", "endfacet"]
+    return "\n".join(lines + ["endsolid cube"]) + "\n"
+
+
+@pytest.mark.parametrize("mesh_name, content", [
+    ("unshared.obj", _cube_obj(False)), ("shared.obj", _cube_obj(True)), ("cube.stl", _stl(_cube_obj(True))),
+    ("unshared.off", "OFF\n36 12 0\n" + "".join(l[2:] + "\n" for l in _cube_obj(False).splitlines() if l[0] == "v")
+     + "".join("3 %d %d %d\n" % (3 * k, 3 * k + 1, 3 * k + 2) for k in range(12))),
+])
+def test_every_mesh_format_slices_alike_with_or_without_shared_vertices(tmp_path, freecad, mesh_name, content):
+    data, _ = _contours(tmp_path, mesh_name, content, ["z=10", "x=10"])
+    assert [c["closed"] for c in data["contours"]] == [True, True]
+    square = {(0.0, 0.0), (20.0, 0.0), (20.0, 20.0), (0.0, 20.0)}
+    assert square <= {(round(p[0], 9), round(p[1], 9)) for p in data["contours"][0]["points"]}
+    assert len(data["crossings"]) == 2
+    assert not any("coincide" in w for w in data["warnings"])
+
+
+def test_two_coincident_shells_are_reported(tmp_path, freecad):
+    shell = _cube_obj(True)
+    moved = "".join("f %d %d %d\n" % tuple(int(i) + 8 for i in l.split()[1:])
+                    for l in shell.splitlines() if l.startswith("f "))
+    shifted = "".join("v %.12f %.12f %.12f\n" % tuple(float(x) + 1e-9 for x in l.split()[1:])
+                      for l in shell.splitlines() if l.startswith("v "))
+    doubled = shell + shifted + moved    # a second cube a nanometre off the first
+    data, stdout = _contours(tmp_path, "doubled.obj", doubled, ["z=10"])
+    assert len(data["contours"]) == 2
+    assert any("contours 1 and 2 of plane 1 coincide" in w for w in data["warnings"]), data["warnings"]
+    assert "coincide" in stdout
+
+
+# --------------------------------------------------------------------------- no NaN in JSON
+
+def test_json_is_written_without_nan(tmp_path):
+    from WireWorkbench.errors import WireWBError
+    from WireWorkbench.fileio import write_json
+    target = tmp_path / "report.json"
+    with pytest.raises(WireWBError, match="not a finite number"):
+        write_json({"window_mm": float("nan")}, str(target))
+    assert os.listdir(str(tmp_path)) == []
+
+
+def test_fit_writes_both_files_when_both_can_be_written(tmp_path, freecad):
+    (tmp_path / "w.csv").write_text("0,0\n50,0\n50,50\n")
+    code, _, stderr, _ = run_bounded(["fit", "w.csv", "--out", "f.json", "--program", "g.json"], str(tmp_path))
+    assert code == 0, stderr
+    assert json.loads((tmp_path / "g.json").read_text())["format"] == "wirewb-bend-program"
+    assert json.loads((tmp_path / "f.json").read_text())["program"]["steps"]
