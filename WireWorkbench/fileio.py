@@ -110,9 +110,16 @@ def read_json(path):
                           % path) from None
 
 
-def make_folder(path):
-    """Create an output folder (and its parents) or raise a WireWBError saying why not."""
+def make_folder(path, probe=False):
+    """Create an output folder (and its parents) or raise a WireWBError saying why not;
+    probe: only find out whether it could be, before long work, and leave no folder behind."""
+    created = not os.path.isdir(path)
     try:
         os.makedirs(path, exist_ok=True)
+        if probe:
+            os.unlink(_temporary_copy(os.path.join(path, "probe"), b""))
     except OSError as exc:
         raise WireWBError("cannot create folder %s: %s" % (path, exc.strerror)) from None
+    finally:
+        if probe and created and os.path.isdir(path):
+            os.rmdir(path)

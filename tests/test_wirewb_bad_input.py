@@ -5,7 +5,9 @@ stderr, no traceback, and every file of its folder (inputs and outputs) unchange
 import hashlib
 import json
 import os
+import re
 import resource
+import stat
 import struct
 import subprocess
 import time
@@ -24,6 +26,7 @@ PROGRAM = {"format": "wirewb-bend-program", "version": 1, "units": {"length": "m
            "wire": {"material": "steel-3mm", "diameter": 3.0}, "machine": "grbl-bender",
            "steps": [{"op": "feed", "length": 20.0}, {"op": "bend", "angle": 90.0},
                      {"op": "feed", "length": 10.0}, {"op": "cut"}]}
+SQUARE = [[0, 0], [50, 0], [50, 50], [0, 50]]
 PLY_HEADER = ("ply\nformat %s 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
               "property float z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n")
 
@@ -105,8 +108,10 @@ CASES = [
     ("6-fit-unwritable", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--out", UNWRITABLE + "/o.json"]),
     ("6-export-unwritable", {"p.json": _program()},
      ["export", "p.json", "--format", "grbl", "--out", UNWRITABLE + "/o.gcode"]),
-    ("6-planar-unwritable", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--out", UNWRITABLE + "/design"]),
-    ("6-out-dev-full", {"p.json": _program()}, ["export", "p.json", "--format", "grbl", "--out", "/dev/full"]),
+    ("6-planar-unwritable", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--plane", "x=0",
+                                 "--out", UNWRITABLE + "/design"]),
+    # a copy of /dev/full in the test's folder: were it replaced, the machine's own is not
+    ("6-out-device", {"p.json": _program(), "full": "DEVICE"}, ["export", "p.json", "--format", "grbl", "--out", "full"]),
     ("6-out-fifo", {"p.json": _program(), "fifo": "FIFO"}, ["export", "p.json", "--format", "grbl", "--out", "fifo"]),
     ("6-out-is-input", {"m.obj": _cube_obj(True)}, ["slice", "m.obj", "--plane", "z=10", "--out", "m.obj"]),
     ("6-out-is-input-other-spelling", {"m.obj": _cube_obj(True), "link.obj": "LINK m.obj"},
@@ -142,8 +147,10 @@ CASES = [
     ("8-program-binary", {"p.json": bytes(range(128, 256))}, ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
     # 10: numbers and flags
     ("10-window-nan", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--plane", "x=0", "--window", "nan", "--out", "d"]),
-    ("10-window-negative", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--window", "-1", "--out", "d"]),
-    ("10-friction-inf", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--friction", "inf", "--out", "d"]),
+    ("10-window-negative", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--plane", "x=0", "--window", "-1",
+                                "--out", "d"]),
+    ("10-friction-inf", {}, ["planar", EXAMPLE_MESH, "--plane", "z=40", "--plane", "x=0", "--friction", "inf",
+                             "--out", "d"]),
     ("10-spacing-nan", {}, ["slice", EXAMPLE_MESH, "--plane", "z=40", "--spacing", "nan", "--out", "o.json"]),
     ("10-eps-nan", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--eps", "nan", "--out", "o.json"]),
     ("10-scale-inf", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--scale", "inf", "--out", "o.json"]),
@@ -152,12 +159,44 @@ CASES = [
     ("10-fractional-tuned-step", {"p.json": _program(tuned=[{"step": 1.5, "machine_angle": 92.0,
                                                             "target_angle": 90.0}])},
      ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
-    ("10-closed-yes", {"w.json": json.dumps({"points": [[0, 0], [50, 0], [50, 50]], "closed": "yes"})},
+    ("10-closed-yes", {"w.json": json.dumps({"points": SQUARE, "closed": "yes"})},
      ["fit", "w.json", "--out", "o.json"]),
     ("10-contour-closed-number", {"w.json": json.dumps({"contours": [{"id": 1, "closed": 1,
-                                                                      "points": [[0, 0], [50, 0], [50, 50]]}]})},
+                                                                      "points": SQUARE}]})},
      ["fit", "w.json", "--out", "o.json"]),
 ]
+
+# what each refusal must say (a fragment of its one line): the reason, not some later failure
+REASON = {
+    "4-off-words": "expected a whole number, got 'foo'", "4-off-empty": "no vertex and face counts",
+    "4-off-binary-junk": "not a text file", "4-off-count": "1000000000 vertices is not a possible count",
+    "4-off-index": "vertex index 7 is out of range", "4-ply-count": "1000000000 vertex is not a possible count",
+    "4-ply-index": "vertex index 9 is out of range", "4-ply-header": "expected a whole number, got 'abc'",
+    "4-stl-count": "promises 1000000 triangles", "4-stl-text": "1 facets need 3 vertex lines",
+    "4-obj-face-index-0": "vertex index 0 does not exist", "4-obj-face-out-of-range": "vertex index 9 is out of range",
+    "4-obj-far-vertex": "beyond 1e\\+06 mm", "5-normal-overflow": "normal holds 1e\\+300",
+    "5-offset-infinite": "offset holds inf", "5-offset-nan": "cannot read plane 'z=nan'",
+    "5-origin-far": "origin holds 1e\\+300",
+    "6-slice-unwritable": "cannot write /sys/o.json", "6-fit-unwritable": "cannot write /sys/o.json",
+    "6-export-unwritable": "cannot write /sys/o.gcode", "6-planar-unwritable": "cannot create folder /sys/design",
+    "6-out-device": "not a regular file", "6-out-fifo": "not a regular file",
+    "6-out-is-input": "it is the input", "6-out-is-input-other-spelling": "it is the input",
+    "6-export-out-is-input": "it is the input", "6-fit-out-is-input": "it is the input",
+    "6-fit-program-unwritable": "cannot write /sys/g.json", "6-fit-program-is-out": "give each its own file",
+    "7-arc-huge": "more than the 1e\\+06 mm", "7-bend-angle-huge": "beyond the 360 deg",
+    "7-svg-use-bomb": "expands to more than 100000 elements", "7-svg-far-curve": "beyond 1e\\+06 mm",
+    "7-svg-long-curve": "more than the 1e\\+06 mm", "7-csv-far-point": "beyond 1e\\+06 mm",
+    "7-csv-too-many-points": "1000001 points exceed the limit",
+    "8-csv-binary": "not a text file", "8-obj-line-index-0": "OBJ numbers vertices from 1",
+    "8-obj-line-out-of-range": "uses vertex 9, but the file has 3", "8-json-deep": "nests lists or objects too deeply",
+    "8-program-deep": "nests lists or objects too deeply", "8-machine-profile-deep": "nests lists or objects too deeply",
+    "8-svg-deep-groups": "nests elements more than 200 deep", "8-program-binary": "not a text file",
+    "10-window-nan": "--window: expected a positive finite number", "10-window-negative": "--window: expected a positive",
+    "10-friction-inf": "--friction: expected a finite number", "10-spacing-nan": "--spacing: expected a finite number",
+    "10-eps-nan": "--eps: expected a positive finite number", "10-scale-inf": "--scale: expected a positive finite",
+    "10-negative-diameter": "diameter must not be negative", "10-fractional-tuned-step": "must be a whole step number",
+    "10-closed-yes": '"closed" must be true or false', "10-contour-closed-number": '"closed" must be true or false',
+}
 
 
 def _make(folder, files):
@@ -165,6 +204,11 @@ def _make(folder, files):
         path = os.path.join(folder, name)
         if content == "FIFO":
             os.mkfifo(path)
+        elif content == "DEVICE":
+            try:
+                os.mknod(path, 0o666 | stat.S_IFCHR, os.makedev(1, 7))   # what /dev/full is
+            except PermissionError:
+                pytest.skip("making a device node needs root")
         elif isinstance(content, str) and content.startswith("LINK "):
             os.symlink(content[5:], path)
         else:
@@ -183,7 +227,6 @@ def _state(folder):
             with open(path, "rb") as handle:
                 state[name] = hashlib.sha256(handle.read()).hexdigest()
     state["/sys"] = sorted(os.listdir(UNWRITABLE))
-    state["/dev/full"] = os.path.exists("/dev/full") and not os.path.isfile("/dev/full")
     return state
 
 
@@ -204,8 +247,12 @@ def run_bounded(args, cwd):
         time.monotonic() - start
 
 
-@pytest.mark.parametrize("files, args", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_input_is_refused_in_one_line(tmp_path, freecad, files, args):
+def test_every_case_names_its_reason():
+    assert sorted(REASON) == sorted(c[0] for c in CASES)
+
+
+@pytest.mark.parametrize("case, files, args", CASES, ids=[c[0] for c in CASES])
+def test_bad_input_is_refused_in_one_line(tmp_path, freecad, case, files, args):
     _make(str(tmp_path), files)
     before = _state(str(tmp_path))
     code, stdout, stderr, _ = run_bounded(args, str(tmp_path))
@@ -213,6 +260,7 @@ def test_bad_input_is_refused_in_one_line(tmp_path, freecad, files, args):
     assert code == 2, (code, stdout, stderr)
     assert len(stderr.strip().splitlines()) == 1, stderr
     assert stderr.startswith("wirewb %s: error: " % args[0]), stderr
+    assert re.search(REASON[case], stderr), stderr
     assert _state(str(tmp_path)) == before
 
 

@@ -124,6 +124,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     outputs = [os.path.join(out_dir, name) for name in ("design.FCStd", "structure.json", "report.json")]
     for path in outputs if os.path.isdir(out_dir) else ():
         check_output(path, [shape_file])
+    make_folder(out_dir, probe=True)
     planes = [parse_plane(text) for text in plane_texts]
     start = time.perf_counter()
     sliced = slice_shape_file(shape_file, planes, spacing)

@@ -66,8 +66,11 @@ def read_svg(path, spacing=SVG_SPACING_MM):
             continue
         path_element = element if isinstance(element, svgelements.Path) else svgelements.Path(element)
         for sub_number, subpath in enumerate(path_element.as_subpaths()):
-            wire = _sample_subpath(list(subpath), spacing,
-                                   "%s#%d.%d" % (element.id or "path", number, sub_number), budget)
+            try:
+                wire = _sample_subpath(list(subpath), spacing,
+                                       "%s#%d.%d" % (element.id or "path", number, sub_number), budget)
+            except WireWBError as exc:
+                raise WireWBError("%s %s" % (path, exc)) from None
             if wire is not None:
                 wires.append(wire)
     if not wires:
@@ -131,29 +134,40 @@ def _expanded_size(children, used, path):
     return size[0]
 
 
-def _sample_subpath(segments, spacing, name, budget):
-    """The wire of one subpath; budget[0], the points the document may still make, decreases."""
+def _curve_pieces(segments, spacing, name, budget):
+    """(segment, samples) for the segments of a subpath, samples None for straight ones;
+    the bounds (coordinates, wire length, budget of points) are checked before any sampling."""
     import svgelements
-    points, closed, length = [], False, 0.0
+    pieces, length = [], 0.0
     for segment in segments:
-        if isinstance(segment, svgelements.Move):
-            points.append((segment.end.x, segment.end.y))
+        if segment.end is None or (segment.start is None and not isinstance(segment, svgelements.Move)):
             continue
-        if segment.start is None or segment.end is None:
+        limits.check_coordinates([(p.x, p.y) for p in segment if p is not None], name)
+        if isinstance(segment, (svgelements.Move, svgelements.Line, svgelements.Close)):
+            pieces.append((segment, None))
             continue
-        if isinstance(segment, svgelements.Close):
-            closed = True
-        if isinstance(segment, (svgelements.Line, svgelements.Close)):
-            points.append((segment.end.x, segment.end.y))
-            continue
-        length += segment.length()
+        length += segment.length(error=1e-6)   # mm; the default 1e-12 takes seconds on long curves
         limits.check_length(length, name)
-        pieces = max(2, int(np.ceil(segment.length() / spacing)))
-        budget[0] -= pieces
+        count = max(2, int(np.ceil(segment.length(error=1e-6) / spacing)))
+        budget[0] -= count
         if budget[0] < 0:
             raise WireWBError("%s: sampling the drawing every %g mm makes more than %d points"
                               % (name, spacing, limits.MAX_POINTS))
-        points.extend((p.x, p.y) for p in (segment.point(t) for t in np.linspace(0, 1, pieces + 1)[1:]))
+        pieces.append((segment, count))
+    return pieces
+
+
+def _sample_subpath(segments, spacing, name, budget):
+    """The wire of one subpath; budget[0], the points the document may still make, decreases."""
+    import svgelements
+    points, closed = [], False
+    for segment, pieces in _curve_pieces(segments, spacing, name, budget):
+        if isinstance(segment, svgelements.Close):
+            closed = True
+        if pieces is None:
+            points.append((segment.end.x, segment.end.y))
+        else:
+            points.extend((p.x, p.y) for p in (segment.point(t) for t in np.linspace(0, 1, pieces + 1)[1:]))
     xy = np.array([(x, -y) for x, y in points], dtype=float)   # SVG y points down
     if len(xy) < 2:
         return None
@@ -246,8 +260,8 @@ def read_obj(path, bspline_controls=None):
                 polylines.append([int(v.split("/")[0]) for v in parts[1:]])
                 if 0 in polylines[-1]:
                     raise ValueError("OBJ numbers vertices from 1")
-        except ValueError:
-            raise WireWBError("%s line %d: malformed %r" % (path, number, line[:80].strip())) from None
+        except ValueError as exc:
+            raise WireWBError("%s line %d: malformed %r (%s)" % (path, number, line[:80].strip(), exc)) from None
     if not vertices:
         raise WireWBError("%s has no vertices" % path)
     vertices = np.array(vertices)
