@@ -42,10 +42,12 @@ def _temporary_copy(path, content):
         os.umask(umask)
         os.chmod(temporary, 0o666 & ~umask)   # mkstemp makes it private; a plain file is not
         return temporary
-    except OSError as exc:
+    except BaseException as exc:   # whatever stops the write, no temporary file stays
         if temporary is not None and os.path.exists(temporary):
             os.unlink(temporary)
-        raise WireWBError("cannot write %s: %s" % (path, exc.strerror)) from None
+        if isinstance(exc, OSError):
+            raise WireWBError("cannot write %s: %s" % (path, exc.strerror)) from None
+        raise
 
 
 def write_all(contents, inputs=()):

@@ -25,11 +25,17 @@ PLY_TYPES = {"char": "b", "int8": "b", "uchar": "B", "uint8": "B", "short": "h",
              "float": "f", "float32": "f", "double": "d", "float64": "d"}
 
 
-def _lines(path):
-    """Non-empty lines of a text mesh file without comments, with their line numbers."""
-    text = read_text(path)
-    return [(number, line.split("#", 1)[0].split()) for number, line in enumerate(text.splitlines(), 1)
-            if line.split("#", 1)[0].strip()]
+def _lines(path, kinds=None):
+    """(line number, tokens) of the non-empty lines of a text mesh file, comments left out;
+    kinds: only the lines whose first token is one of these."""
+    found = []
+    for number, line in enumerate(read_text(path).splitlines(), 1):
+        if kinds is not None and line.lstrip()[:1] not in kinds:
+            continue
+        tokens = (line.split("#", 1)[0] if "#" in line else line).split()
+        if tokens and (kinds is None or tokens[0] in kinds):
+            found.append((number, tokens))
+    return found
 
 
 def _int(token, where):
@@ -83,10 +89,12 @@ def check_off(path):
     if len(rest) < vertex_count + face_count:
         raise WireWBError("%s: the header promises %d vertices and %d faces but %d lines follow"
                           % (where, vertex_count, face_count, len(rest)))
+    vertices = []
     for number, tokens in rest[:vertex_count]:
         if len(tokens) < 3:
             raise WireWBError("%s line %d: a vertex needs x y z" % (path, number))
-        limits.check_coordinates(_floats(tokens[:3], "%s line %d" % (path, number)), "%s line %d" % (path, number))
+        vertices.append(_floats(tokens[:3], "%s line %d" % (path, number)))
+    limits.check_coordinates(vertices, path)
     faces = []
     for number, tokens in rest[vertex_count:vertex_count + face_count]:
         where = "%s line %d" % (path, number)
@@ -98,22 +106,23 @@ def check_off(path):
 
 
 def check_obj(path):
-    vertex_count, faces = 0, []
-    for number, tokens in _lines(path):
-        where = "%s line %d" % (path, number)
+    vertices, faces = [], []
+    for number, tokens in _lines(path, ("v", "f")):
         if tokens[0] == "v":
             if len(tokens) < 4:
-                raise WireWBError("%s: a vertex needs x y z" % where)
-            limits.check_coordinates(_floats(tokens[1:4], where), where)
-            vertex_count += 1
+                raise WireWBError("%s line %d: a vertex needs x y z" % (path, number))
+            vertices.append(_floats(tokens[1:4], "%s line %d" % (path, number)))
         elif tokens[0] == "f":
+            where = "%s line %d" % (path, number)
+            vertex_count = len(vertices)
             indices = [_int(t.split("/")[0], where) for t in tokens[1:]]
             if 0 in indices:
                 raise WireWBError("%s: vertex index 0 does not exist (OBJ numbers vertices from 1)" % where)
             # negative indices count back from the last vertex read so far
             faces.append(("line %d" % number, [i - 1 if i > 0 else vertex_count + i for i in indices]))
-    _check_count(vertex_count, "vertices", path)
-    _check_faces(faces, vertex_count, path, first=1)
+    _check_count(len(vertices), "vertices", path)
+    limits.check_coordinates(vertices, path)
+    _check_faces(faces, len(vertices), path, first=1)
 
 
 def check_stl(path):
