@@ -10,6 +10,7 @@ import stat
 import tempfile
 
 from .errors import WireWBError
+from .limits import MAX_TEXT_BYTES
 
 
 def _same_file(a, b):
@@ -93,6 +94,10 @@ def read_text(path):
     """The whole text of a UTF-8 file, or a WireWBError saying why it cannot be read."""
     try:
         with open(path, encoding="utf-8") as handle:
+            size = os.fstat(handle.fileno()).st_size
+            if size > MAX_TEXT_BYTES:
+                raise WireWBError("%s is %d MB, more than the %d MB a text input may have"
+                                  % (path, size >> 20, MAX_TEXT_BYTES >> 20))
             return handle.read()
     except OSError as exc:
         raise WireWBError("cannot read %s: %s" % (path, exc.strerror)) from None

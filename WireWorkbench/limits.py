@@ -17,6 +17,7 @@ MAX_POINTS = 1_000_000         # points of one file (samples, vertices)
 MAX_STEPS = 1_000_000          # steps of one bend program
 MAX_SVG_ELEMENTS = 100_000     # SVG elements once every <use> is expanded
 MAX_NESTING = 200              # depth of SVG groups (real drawings nest a few levels)
+MAX_TEXT_BYTES = 256 << 20     # a text input read whole (a million-point CSV is about 30 MB)
 
 
 def check_coordinates(points, where):

@@ -117,6 +117,7 @@ CASES = [
     ("6-out-is-input-other-spelling", {"m.obj": _cube_obj(True), "link.obj": "LINK m.obj"},
      ["slice", "m.obj", "--plane", "z=10", "--out", "./link.obj"]),
     ("6-export-out-is-input", {"p.json": _program()}, ["export", "p.json", "--format", "grbl", "--out", "p.json"]),
+    ("6-planar-out-holds-input", {"design.FCStd": b"PK"}, ["planar", "design.FCStd", "--plane", "z=1", "--out", "."]),
     ("6-fit-out-is-input", {"w.json": json.dumps([[0, 0], [50, 0], [50, 50]])}, ["fit", "w.json", "--out", "w.json"]),
     ("6-fit-program-unwritable", {"w.csv": "0,0\n50,0\n50,50\n"},
      ["fit", "w.csv", "--out", "f.json", "--program", UNWRITABLE + "/g.json"]),
@@ -132,6 +133,9 @@ CASES = [
     ("7-svg-far-curve", {"w.svg": _svg("M0,0 Q 1e12,1e12 1e12,0")}, ["fit", "w.svg", "--out", "o.json"]),
     ("7-svg-long-curve", {"w.svg": _svg("M0,0 " + "Q 90000,90000 90000,0 Q 0,-90000 0,0 " * 20)},
      ["fit", "w.svg", "--out", "o.json"]),
+    ("7-spacing-too-fine", {"m.obj": _cube_obj(True).replace(" 20", " 900000")},
+     ["slice", "m.obj", "--plane", "z=450000", "--spacing", "0.001", "--out", "o.json"]),
+    ("7-text-too-large", {"w.csv": "SPARSE %d" % (300 << 20)}, ["fit", "w.csv", "--out", "o.json"]),
     ("7-csv-far-point", {"w.csv": "0,0\n50,0\n1e300,50\n"}, ["fit", "w.csv", "--out", "o.json"]),
     ("7-csv-too-many-points", {"w.csv": _many_points_csv(1_000_001)}, ["fit", "w.csv", "--out", "o.json"]),
     # 8: malformed files
@@ -186,14 +190,15 @@ REASON = {
     "7-arc-huge": "more than the 1e\\+06 mm", "7-bend-angle-huge": "beyond the 360 deg",
     "7-svg-use-bomb": "expands to more than 100000 elements", "7-svg-far-curve": "beyond 1e\\+06 mm",
     "7-svg-long-curve": "more than the 1e\\+06 mm", "7-csv-far-point": "beyond 1e\\+06 mm",
-    "7-csv-too-many-points": "1000001 points exceed the limit",
+    "7-csv-too-many-points": "1000001 points exceed the limit", "7-spacing-too-fine": "more than the 1000000 allowed",
+    "7-text-too-large": "300 MB, more than the 256 MB", "6-planar-out-holds-input": "it is the input",
     "8-csv-binary": "not a text file", "8-obj-line-index-0": "OBJ numbers vertices from 1",
     "8-obj-line-out-of-range": "uses vertex 9, but the file has 3", "8-json-deep": "nests lists or objects too deeply",
     "8-program-deep": "nests lists or objects too deeply", "8-machine-profile-deep": "nests lists or objects too deeply",
     "8-svg-deep-groups": "nests elements more than 200 deep", "8-program-binary": "not a text file",
     "10-window-nan": "--window: expected a positive finite number", "10-window-negative": "--window: expected a positive",
-    "10-friction-inf": "--friction: expected a finite number", "10-spacing-nan": "--spacing: expected a finite number",
-    "10-eps-nan": "--eps: expected a positive finite number", "10-scale-inf": "--scale: expected a positive finite",
+    "10-friction-inf": "--friction: expected a finite number", "10-spacing-nan": "point spacing must be a number of at least",
+    "10-eps-nan": "epsilon must be a positive number of mm, got nan", "10-scale-inf": "--scale: expected a positive finite",
     "10-negative-diameter": "diameter must not be negative", "10-fractional-tuned-step": "must be a whole step number",
     "10-closed-yes": '"closed" must be true or false', "10-contour-closed-number": '"closed" must be true or false',
 }
@@ -209,6 +214,9 @@ def _make(folder, files):
                 os.mknod(path, 0o666 | stat.S_IFCHR, os.makedev(1, 7))   # what /dev/full is
             except PermissionError:
                 pytest.skip("making a device node needs root")
+        elif isinstance(content, str) and content.startswith("SPARSE "):
+            with open(path, "wb") as out:
+                out.truncate(int(content[7:]))   # a large file that takes no disk space
         elif isinstance(content, str) and content.startswith("LINK "):
             os.symlink(content[5:], path)
         else:
@@ -223,6 +231,8 @@ def _state(folder):
         path = os.path.join(folder, name)
         if os.path.islink(path) or not os.path.isfile(path):
             state[name] = os.path.islink(path) or os.path.isdir(path) or "special"
+        elif os.path.getsize(path) > 100 << 20:
+            state[name] = (os.path.getsize(path), os.stat(path).st_mtime_ns)
         else:
             with open(path, "rb") as handle:
                 state[name] = hashlib.sha256(handle.read()).hexdigest()
@@ -298,6 +308,17 @@ def test_every_mesh_format_slices_alike_with_or_without_shared_vertices(tmp_path
     assert square <= {(round(p[0], 9), round(p[1], 9)) for p in data["contours"][0]["points"]}
     assert len(data["crossings"]) == 2
     assert not any("coincide" in w for w in data["warnings"])
+
+
+def test_two_copies_of_a_shell_are_sliced_once_and_reported(tmp_path, freecad):
+    shell = _cube_obj(True)
+    again = "".join("f %d %d %d\n" % tuple(int(i) + 8 for i in l.split()[1:])
+                    for l in shell.splitlines() if l.startswith("f "))
+    vertices = "".join(l + "\n" for l in shell.splitlines() if l.startswith("v "))
+    data, stdout = _contours(tmp_path, "twice.obj", shell + vertices + again, ["z=10", "x=10"])
+    assert [c["closed"] for c in data["contours"]] == [True, True] and len(data["crossings"]) == 2
+    assert "12 triangles repeat others: the mesh has overlapping shells" in stdout
+    assert not any("non-manifold" in w for w in data["warnings"])
 
 
 def test_two_coincident_shells_are_reported(tmp_path, freecad):

@@ -125,4 +125,6 @@ def test_coincident_vertices_drop_degenerate_loops_with_a_note(freecad):
     centre = (points.min(axis=0) + points.max(axis=0)) / 2
     result = slice_shape("mesh", (points, triangles), [Plane(centre, a) for a in np.eye(3)])
     assert all(len(c.points) >= 3 for c in result.structure.contours)
-    assert all("degenerate loop" in w for w in result.warnings)
+    # merged, the cow's two coincident vertices make one edge of four triangles: said, not hidden
+    assert any("degenerate loop" in w for w in result.warnings)
+    assert all("degenerate loop" in w or "1 non-manifold edges" in w for w in result.warnings)

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..geometry import polyline
 from ..geometry.crossings import build_structure, resample_structure
-from ..geometry.mesh_files import coincident_loops
+from ..geometry.mesh_files import coincident_loops, without_repeated_triangles
 from ..geometry.planes import check_distinct
 from ..geometry.slicing import Loop, mesh_edges_report, section_mesh
 from ..geometry.vectors import diagonal, format_vector
@@ -135,6 +135,11 @@ def slice_shape(kind, data, planes, spacing=None, tolerance=None, deflection=DEF
     check_distinct(planes, tolerance)
     warnings = []
     if kind == "mesh":
+        triangles, repeated = without_repeated_triangles(data[1])
+        if repeated:
+            warnings.append("%d triangles repeat others: the mesh has overlapping shells; each is "
+                            "sliced once" % repeated)
+            data = (data[0], triangles)
         boundary, non_manifold = mesh_edges_report(data[1])
         if boundary:
             warnings.append("the mesh is open (%d boundary edges): its contours may be open wires, "

@@ -14,7 +14,7 @@ def add_parser(subparsers):
                     "document (.FCStd) with one wire; coordinates in mm.")
     parser.add_argument("wire_file", metavar="WIRE_FILE")
     parser.add_argument("--machine", default="tuneit-desktop", help="machine profile name or file")
-    parser.add_argument("--eps", type=positive_number, default=0.6, metavar="MM",
+    parser.add_argument("--eps", type=float, default=0.6, metavar="MM",
                         help="fitting tolerance epsilon (default 0.6 mm, Tune-It 6.1)")
     parser.add_argument("--method", choices=("dp", "baseline"), default="dp",
                         help="dp: exact, constraints inside (default); baseline: the paper's "

@@ -34,7 +34,7 @@ def add_parser(subparsers):
                         help="override the material's friction coefficient")
     parser.add_argument("--window", type=positive_number, default=None, metavar="MM",
                         help="arc length around a crossing that forms its V (default 5 diameters)")
-    parser.add_argument("--spacing", type=non_negative_number, default=None, metavar="MM",
+    parser.add_argument("--spacing", type=float, default=None, metavar="MM",
                         help="resample contours to this point spacing before layering")
     parser.add_argument("--out", required=True, help="folder for report.json and design.FCStd")
     parser.set_defaults(run=run)

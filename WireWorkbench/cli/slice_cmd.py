@@ -3,7 +3,6 @@ import time
 
 from ..errors import WireWBError
 from ..fileio import check_output, write_json
-from .arguments import non_negative_number, positive_number
 
 
 def add_parser(subparsers):
@@ -11,9 +10,9 @@ def add_parser(subparsers):
         "slice", help="cut a mesh or solid with planes into contours and crossings",
         description="SHAPE_FILE is OBJ, STL, OFF, PLY, STEP or FCStd.")
     add_shape_arguments(parser)
-    parser.add_argument("--spacing", type=non_negative_number, default=None, metavar="MM",
+    parser.add_argument("--spacing", type=float, default=None, metavar="MM",
                         help="resample contours to this point spacing (crossings stay vertices)")
-    parser.add_argument("--deflection", type=positive_number, default=None, metavar="MM",
+    parser.add_argument("--deflection", type=float, default=None, metavar="MM",
                         help="chordal tolerance for curved B-rep sections (default 0.05)")
     parser.add_argument("--out", required=True, help="contours JSON to write")
     parser.set_defaults(run=run)

@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from ..errors import WireWBError
-from .polyline import MIN_SPACING, distance_to_polyline, resample
+from ..limits import MAX_POINTS
+from .polyline import MIN_SPACING, distance_to_polyline, length, resample
 from .vectors import diagonal
 from .structure import Contour, Crossing, Structure
 
@@ -151,6 +152,10 @@ def resample_structure(structure, spacing):
     """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
     if not math.isfinite(spacing) or spacing < MIN_SPACING:
         raise WireWBError("point spacing must be a number of at least %g mm, got %g mm" % (MIN_SPACING, spacing))
+    count = sum(length(c.points, c.closed) for c in structure.contours) / spacing
+    if count > MAX_POINTS:
+        raise WireWBError("a point every %g mm makes %.3g points, more than the %d allowed; use a "
+                          "coarser spacing" % (spacing, count, MAX_POINTS))
     keep = {c.id: [] for c in structure.contours}
     for crossing in structure.crossings:
         for side in (0, 1):

@@ -60,7 +60,7 @@ def _check_count(count, what, where):
 def _check_faces(faces, vertex_count, path, first=0):
     """faces: [(where, [0-based indices])]; first: the number of the first vertex in the file."""
     if not faces:
-        raise WireWBError("%s has no faces: a mesh to slice needs triangles" % path)
+        raise WireWBError("%s is not a mesh: it has no faces" % path)
     for where, indices in faces:
         if len(indices) < 3:
             raise WireWBError("%s %s: a face needs at least 3 vertices, got %d" % (path, where, len(indices)))
@@ -134,7 +134,7 @@ def check_stl(path):
         vertices = re.findall(r"^\s*vertex\s+(.*)$", text, re.MULTILINE)
         facets = len(re.findall(r"^\s*facet\b", text, re.MULTILINE))
         if not facets:
-            raise WireWBError("%s holds no facet: an ASCII STL lists 'facet normal ...' blocks" % path)
+            raise WireWBError("%s is not a mesh: it has no 'facet normal ...' block of an ASCII STL" % path)
         if len(vertices) != 3 * facets:
             raise WireWBError("%s: %d facets need %d vertex lines, the file has %d"
                               % (path, facets, 3 * facets, len(vertices)))
@@ -277,6 +277,14 @@ def merge_coincident_vertices(points, triangles):
     whole = (triangles[:, 0] != triangles[:, 1]) & (triangles[:, 1] != triangles[:, 2]) & \
         (triangles[:, 0] != triangles[:, 2])
     return points[first[order]], triangles[whole]
+
+
+def without_repeated_triangles(triangles):
+    """(triangles, count dropped): a triangle on the same three vertices as an earlier one
+    (in any order) is dropped, as two copies of one shell give once their vertices merge."""
+    triangles = np.asarray(triangles)
+    _, first = np.unique(np.sort(triangles, axis=1), axis=0, return_index=True)
+    return triangles[np.sort(first)], len(triangles) - len(first)
 
 
 def coincident_loops(loops, tolerance):
