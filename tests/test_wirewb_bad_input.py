@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLE_MESH = os.path.join(ROOT, "examples", "blob.obj")
@@ -351,3 +352,55 @@ def test_fit_writes_both_files_when_both_can_be_written(tmp_path, freecad):
     assert code == 0, stderr
     assert json.loads((tmp_path / "g.json").read_text())["format"] == "wirewb-bend-program"
     assert json.loads((tmp_path / "f.json").read_text())["program"]["steps"]
+
+
+# ------------------------------------------------ the checks themselves, without the CLI
+
+@pytest.mark.parametrize("name", ["airplane.ply", "blub_fish.obj", "bob.obj", "bunny_8k.obj", "cow.off",
+                                  "cow_pinch_vertex.obj", "duck.obj", "sphere.ply", "spot.obj", "teddy.obj",
+                                  "torus.stl", "truck.obj"])
+def test_every_real_mesh_passes_the_file_check(name):
+    from conftest import shared_path
+    from WireWorkbench.geometry.mesh_files import check_mesh_file
+    check_mesh_file(shared_path("meshes", name))     # raises on a false refusal
+
+
+def test_a_binary_ply_is_walked_to_its_face_indices(tmp_path):
+    from WireWorkbench.errors import WireWBError
+    from WireWorkbench.geometry.mesh_files import check_ply
+    vertices = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+    good, bad = tmp_path / "good.ply", tmp_path / "bad.ply"
+    good.write_bytes((PLY_HEADER % ("binary_little_endian", 3, 1)).encode() + vertices + struct.pack("<B3i", 3, 0, 1, 2))
+    bad.write_bytes((PLY_HEADER % ("binary_little_endian", 3, 1)).encode() + vertices + struct.pack("<B3i", 3, 0, 1, 5))
+    check_ply(str(good))
+    with pytest.raises(WireWBError, match="face 0: vertex index 5 is out of range"):
+        check_ply(str(bad))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(3, 12), st.integers(1, 30), st.randoms(use_true_random=False))
+def test_merging_keeps_every_triangle_where_it_was(distinct, count, rng):
+    """A triangle soup over a few positions, each corner its own vertex: the merged mesh has one
+    vertex per position, and every triangle with three distinct positions is kept, in place."""
+    from WireWorkbench.geometry.mesh_files import merge_coincident_vertices
+    positions = np.array([[rng.uniform(-5, 5) for _ in range(3)] for _ in range(distinct)])
+    corners = np.array([[rng.randrange(distinct) for _ in range(3)] for _ in range(count)])
+    soup = positions[corners].reshape(-1, 3)
+    points, triangles = merge_coincident_vertices(soup, np.arange(len(soup)).reshape(-1, 3))
+    assert len(np.unique(points, axis=0)) == len(points) == len(np.unique(corners[:, :].ravel()))
+    whole = [c for c in corners if len(set(c)) == 3]
+    assert np.array_equal(points[triangles], positions[np.array(whole).reshape(-1, 3)]) if whole \
+        else len(triangles) == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(3, 40), st.integers(0, 39), st.floats(1e-3, 1.0))
+def test_coincident_loops_are_found_whatever_their_start(count, shift, gap):
+    """A circle and the same circle started elsewhere coincide; moved off by `gap` they do not."""
+    from WireWorkbench.geometry.mesh_files import coincident_loops
+    from WireWorkbench.geometry.slicing import Loop
+    angles = np.linspace(0, 2 * np.pi, count, endpoint=False)
+    circle = np.column_stack([10 * np.cos(angles), 10 * np.sin(angles), np.zeros(count)])
+    same = Loop(np.roll(circle, shift % count, axis=0)[::-1], True)
+    moved = Loop(circle + [gap, 0, 0], True)
+    assert coincident_loops([Loop(circle, True), same, moved], 1e-6) == [(0, 1)]
