@@ -94,6 +94,7 @@ CASES = [
      ["slice", "m.stl", "--plane", "z=0", "--out", "o.json"]),
     ("4-stl-text", {"m.stl": "solid x\nfacet normal nonsense\n"},
      ["slice", "m.stl", "--plane", "z=0", "--out", "o.json"]),
+    ("4-bms-junk", {"m.bms": bytes(range(256)) * 12}, ["slice", "m.bms", "--plane", "z=0", "--out", "o.json"]),
     ("4-obj-face-index-0", {"m.obj": TRIANGLE + "f 0 1 2\n"}, ["slice", "m.obj", "--plane", "z=0", "--out", "o.json"]),
     ("4-obj-face-out-of-range", {"m.obj": TRIANGLE + "f 1 2 9\n"},
      ["slice", "m.obj", "--plane", "z=0", "--out", "o.json"]),
@@ -178,7 +179,7 @@ REASON = {
     "4-off-index": "vertex index 7 is out of range", "4-ply-count": "1000000000 vertex is not a possible count",
     "4-ply-index": "vertex index 9 is out of range", "4-ply-header": "expected a whole number, got 'abc'",
     "4-stl-count": "promises 1000000 triangles", "4-stl-text": "1 facets need 3 vertex lines",
-    "4-obj-face-index-0": "vertex index 0 does not exist", "4-obj-face-out-of-range": "vertex index 9 is out of range",
+    "4-obj-face-index-0": "vertex index 0 does not exist", "4-bms-junk": "not a FreeCAD binary mesh", "4-obj-face-out-of-range": "vertex index 9 is out of range",
     "4-obj-far-vertex": "beyond 1e\\+06 mm", "5-normal-overflow": "normal holds 1e\\+300",
     "5-offset-infinite": "offset holds inf", "5-offset-nan": "cannot read plane 'z=nan'",
     "5-origin-far": "origin holds 1e\\+300",
@@ -309,6 +310,15 @@ def test_every_mesh_format_slices_alike_with_or_without_shared_vertices(tmp_path
     assert square <= {(round(p[0], 9), round(p[1], 9)) for p in data["contours"][0]["points"]}
     assert len(data["crossings"]) == 2
     assert not any("coincide" in w for w in data["warnings"])
+
+
+def test_freecads_own_binary_mesh_passes_its_check_and_slices(tmp_path, freecad):
+    import Mesh
+    Mesh.Mesh(EXAMPLE_MESH).write(str(tmp_path / "blob.bms"))
+    from_bms, _ = _contours(tmp_path, "blob.bms", (tmp_path / "blob.bms").read_bytes(), ["z=40", "x=0"])
+    from_obj, _ = _contours(tmp_path, "blob.obj", open(EXAMPLE_MESH).read(), ["z=40", "x=0"])
+    assert [len(c["points"]) for c in from_bms["contours"]] == [len(c["points"]) for c in from_obj["contours"]]
+    assert len(from_bms["crossings"]) == len(from_obj["crossings"]) == 2
 
 
 def test_two_copies_of_a_shell_are_sliced_once_and_reported(tmp_path, freecad):

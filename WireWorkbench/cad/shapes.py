@@ -10,7 +10,7 @@ from ..geometry.mesh_files import check_mesh_file, merge_coincident_vertices
 from ..limits import check_coordinates
 from .freecad_env import import_freecad
 
-MESH_EXTENSIONS = (".obj", ".stl", ".off", ".ply", ".ast", ".bms", ".amf")
+MESH_EXTENSIONS = (".obj", ".stl", ".off", ".ply", ".ast", ".bms")   # FreeCAD writes AMF, never reads it
 BREP_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".brep", ".brp")
 SHAPE_EXTENSIONS = MESH_EXTENSIONS + BREP_EXTENSIONS + (".fcstd",)
 

@@ -255,7 +255,34 @@ def check_ply(path):
     _check_faces(faces, counts["vertex"], path)
 
 
-CHECKS = {".off": check_off, ".obj": check_obj, ".stl": check_stl, ".ply": check_ply}
+BMS_MAGIC, BMS_VERSION = 0xA0B0C0D0, 0x010000
+BMS_HEADER = 4 + 4 + 256 + 8      # magic, version, info text, point and facet counts
+
+
+def check_bms(path):
+    """FreeCAD's own binary mesh: header, counts against the size, and the facets' point indices."""
+    size = os.path.getsize(path)
+    with open(path, "rb") as handle:
+        head = handle.read(BMS_HEADER)
+    if len(head) < BMS_HEADER or struct.unpack("<II", head[:8]) != (BMS_MAGIC, BMS_VERSION):
+        raise WireWBError("%s is not a FreeCAD binary mesh (.bms) of the current format" % path)
+    points, facets = struct.unpack("<II", head[-8:])
+    expected = BMS_HEADER + 12 * points + 24 * facets + 24   # xyz floats; 3 corners, 3 neighbours; box
+    if size != expected:
+        raise WireWBError("%s: the header promises %d points and %d facets (%d bytes) but the file has "
+                          "%d bytes" % (path, points, facets, expected, size))
+    if not facets:
+        raise WireWBError("%s is not a mesh: it has no faces" % path)
+    corners = np.fromfile(path, dtype="<u4", count=6 * facets, offset=BMS_HEADER + 12 * points).reshape(-1, 6)[:, :3]
+    bad = np.flatnonzero(corners.max(axis=1) >= points)
+    if len(bad):
+        raise WireWBError("%s facet %d: vertex index %d is out of range (the file has %d vertices)"
+                          % (path, bad[0], corners[bad[0]].max(), points))
+    limits.check_coordinates(np.fromfile(path, dtype="<f4", count=3 * points, offset=BMS_HEADER), path)
+
+
+CHECKS = {".off": check_off, ".obj": check_obj, ".stl": check_stl, ".ast": check_stl, ".ply": check_ply,
+          ".bms": check_bms}
 
 
 def check_mesh_file(path):
