@@ -19,7 +19,7 @@ from hypothesis import given, settings, strategies as st
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLE_MESH = os.path.join(ROOT, "examples", "blob.obj")
 MEMORY_BOUND = 1536 << 20       # bytes of address space (FreeCAD and OCC load in about 700 MB)
-TIME_BOUND = 20.0               # seconds, generous for a loaded machine
+TIME_BOUND = 30.0               # seconds: a hang is caught, a machine shared by many jobs is not
 UNWRITABLE = "/sys"             # refuses new files even to root (chmod does not stop root)
 
 TRIANGLE = "v 0 0 0\nv 10 0 0\nv 0 10 0\n"
@@ -160,6 +160,7 @@ CASES = [
     ("10-spacing-nan", {}, ["slice", EXAMPLE_MESH, "--plane", "z=40", "--spacing", "nan", "--out", "o.json"]),
     ("10-eps-nan", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--eps", "nan", "--out", "o.json"]),
     ("10-scale-inf", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--scale", "inf", "--out", "o.json"]),
+    ("7-scale-far", {"w.csv": "0,0\n50,0\n50,50\n"}, ["fit", "w.csv", "--scale", "1e300", "--out", "o.json"]),
     ("10-negative-diameter", {"p.json": _program(wire={"material": "steel-3mm", "diameter": -3.0})},
      ["export", "p.json", "--format", "grbl", "--out", "o.gcode"]),
     ("10-fractional-tuned-step", {"p.json": _program(tuned=[{"step": 1.5, "machine_angle": 92.0,
@@ -193,7 +194,7 @@ REASON = {
     "7-svg-use-bomb": "expands to more than 100000 elements", "7-svg-far-curve": "beyond 1e\\+06 mm",
     "7-svg-long-curve": "more than the 1e\\+06 mm", "7-csv-far-point": "beyond 1e\\+06 mm",
     "7-csv-too-many-points": "1000001 points exceed the limit", "7-spacing-too-fine": "more than the 1000000 allowed",
-    "7-text-too-large": "300 MB, more than the 256 MB", "6-planar-out-holds-input": "it is the input",
+    "7-text-too-large": "300 MB, more than the 256 MB", "7-scale-far": "scaled by 1e\\+300: a coordinate", "6-planar-out-holds-input": "it is the input",
     "8-csv-binary": "not a text file", "8-obj-line-index-0": "OBJ numbers vertices from 1",
     "8-obj-line-out-of-range": "uses vertex 9, but the file has 3", "8-json-deep": "nests lists or objects too deeply",
     "8-program-deep": "nests lists or objects too deeply", "8-machine-profile-deep": "nests lists or objects too deeply",

@@ -4,6 +4,7 @@ import os
 from .. import ROOT
 from ..errors import WireWBError
 from ..fileio import check_output, json_text, write_all, write_json
+from ..limits import check_coordinates
 from .arguments import positive_number
 
 
@@ -62,7 +63,8 @@ def fit_file(path, machine="tuneit-desktop", eps=0.6, method="dp", wire=None, sc
         raise WireWBError("--scale must be positive, got %g" % scale)
     points, closed, name = load_wire(path, wire)
     wire_material = load_material(material)
-    return fit_wire(points * scale, closed, machine, eps, method,
+    points = check_coordinates(points * scale, "%s scaled by %g" % (path, scale))
+    return fit_wire(points, closed, machine, eps, method,
                     material=wire_material.name, diameter=wire_material.diameter_mm,
                     name=name or os.path.basename(path))
 
