@@ -192,63 +192,69 @@ def _ply_header(path):
     return form, elements, body_start
 
 
+class _AsciiBody:
+    """The records of an ASCII PLY body, one line each."""
+
+    def __init__(self, path, data):
+        self.path = path
+        try:
+            self.rows = iter([line.split() for line in data.decode("ascii").splitlines() if line.strip()])
+        except UnicodeDecodeError:
+            raise WireWBError("%s: an ASCII PLY body must be text" % path) from None
+
+    def records(self, name, count, properties):
+        for record in range(count):
+            row = next(self.rows, None)
+            if row is None:
+                raise WireWBError("%s: the body ends after %d of %d %s" % (self.path, record, count, name))
+            values, row = {}, iter(row)
+            for prop, _, is_list in properties:
+                length = _int(next(row, "none"), "%s %s %d" % (self.path, name, record)) if is_list else 1
+                values[prop] = [next(row, None) for _ in range(length)]
+                if None in values[prop]:
+                    raise WireWBError("%s: %s %d has too few values" % (self.path, name, record))
+            yield record, values
+
+
+class _BinaryBody:
+    """The records of a binary PLY body; elements without lists are skipped by their size."""
+
+    def __init__(self, path, data, order):
+        self.path, self.data, self.order, self.offset = path, data, order, 0
+
+    def _take(self, kind):
+        size = struct.calcsize(PLY_TYPES[kind])
+        if self.offset + size > len(self.data):
+            raise WireWBError("%s: the PLY body ends before the counts of its header" % self.path)
+        self.offset += size
+        return struct.unpack_from(self.order + PLY_TYPES[kind], self.data, self.offset - size)[0]
+
+    def records(self, name, count, properties):
+        if not any(is_list for _, _, is_list in properties):
+            size = struct.calcsize(self.order + "".join(PLY_TYPES[kinds[0]] for _, kinds, _ in properties))
+            if self.offset + count * size > len(self.data):
+                raise WireWBError("%s: the header promises %d %s of %d bytes but the body has %d bytes left"
+                                  % (self.path, count, name, size, len(self.data) - self.offset))
+            self.offset += count * size
+            return
+        for record in range(count):
+            yield record, {prop: [self._take(kinds[-1]) for _ in range(self._take(kinds[0]) if is_list else 1)]
+                           for prop, kinds, is_list in properties}
+
+
 def check_ply(path):
     form, elements, body_start = _ply_header(path)
     counts = {name: count for name, count, _ in elements}
     if "vertex" not in counts:
         raise WireWBError("%s has no vertex element" % path)
-    if form == "ascii":
-        with open(path, "rb") as handle:
-            handle.seek(body_start)
-            try:
-                rows = [line.split() for line in handle.read().decode("ascii").splitlines() if line.strip()]
-            except UnicodeDecodeError:
-                raise WireWBError("%s: an ASCII PLY body must be text" % path) from None
-        records = iter(rows)
-        read = lambda: next(records, None)   # noqa: E731 - one row of the body
-    else:
-        with open(path, "rb") as handle:
-            handle.seek(body_start)
-            body = handle.read()
-        order = "<" if form == "binary_little_endian" else ">"
-        offset = [0]
-
-        def read_value(kind):
-            size = struct.calcsize(PLY_TYPES[kind])
-            if offset[0] + size > len(body):
-                raise WireWBError("%s: the PLY body ends before its header's counts (%s)"
-                                  % (path, ", ".join("%d %s" % (c, n) for n, c, _ in elements)))
-            value = struct.unpack_from(order + PLY_TYPES[kind], body, offset[0])[0]
-            offset[0] += size
-            return value
+    with open(path, "rb") as handle:
+        handle.seek(body_start)
+        data = handle.read()
+    body = (_AsciiBody(path, data) if form == "ascii" else
+            _BinaryBody(path, data, "<" if form == "binary_little_endian" else ">"))
     faces = []
     for name, count, properties in elements:
-        fixed = all(not is_list for _, _, is_list in properties)
-        if form != "ascii" and fixed and name != "face":   # check the size without reading each record
-            size = struct.calcsize(order + "".join(PLY_TYPES[k[0]] for _, k, _ in properties))
-            if offset[0] + count * size > len(body):
-                raise WireWBError("%s: the header promises %d %s of %d bytes but the body has %d bytes left"
-                                  % (path, count, name, size, len(body) - offset[0]))
-            offset[0] += count * size
-            continue
-        for record in range(count):
-            values = {}
-            if form == "ascii":
-                row = read()
-                if row is None:
-                    raise WireWBError("%s: the body ends after %d of %d %s" % (path, record, count, name))
-                row = iter(row)
-            for prop, kinds, is_list in properties:
-                if form == "ascii":
-                    take = lambda: next(row, None)   # noqa: E731
-                    length = _int(take() or "x", "%s %s %d" % (path, name, record)) if is_list else 1
-                    items = [take() for _ in range(length)]
-                    if None in items:
-                        raise WireWBError("%s: %s %d has too few values" % (path, name, record))
-                else:
-                    length = read_value(kinds[0]) if is_list else 1
-                    items = [read_value(kinds[-1]) for _ in range(length)]
-                values[prop] = items
+        for record, values in body.records(name, count, properties):
             indices = values.get("vertex_indices", values.get("vertex_index"))
             if name == "face" and indices is not None:
                 faces.append(("face %d" % record, [_int(str(i), "%s face %d" % (path, record)) for i in indices]))
