@@ -69,10 +69,6 @@ def _svg(path_data):
             '<path d="%s"/></svg>' % path_data)
 
 
-def _many_points_csv(count):
-    return "x,y\n" + "".join("%d,%d\n" % (k, k % 2) for k in range(count))
-
-
 # (id, {file name: content}, argument list; names of the files stand for their paths)
 CASES = [
     # 4: mesh files checked before FreeCAD reads them
@@ -139,7 +135,8 @@ CASES = [
      ["slice", "m.obj", "--plane", "z=450000", "--spacing", "0.001", "--out", "o.json"]),
     ("7-text-too-large", {"w.csv": "SPARSE %d" % (300 << 20)}, ["fit", "w.csv", "--out", "o.json"]),
     ("7-csv-far-point", {"w.csv": "0,0\n50,0\n1e300,50\n"}, ["fit", "w.csv", "--out", "o.json"]),
-    ("7-csv-too-many-points", {"w.csv": _many_points_csv(1_000_001)}, ["fit", "w.csv", "--out", "o.json"]),
+    ("7-svg-too-many-samples", {"w.svg": _svg(" ".join(["M0,0 Q 90000,90000 90000,0"] * 16))},
+     ["fit", "w.svg", "--out", "o.json"]),
     # 8: malformed files
     ("8-csv-binary", {"w.csv": bytes(range(128, 256)) * 4}, ["fit", "w.csv", "--out", "o.json"]),
     ("8-obj-line-index-0", {"w.obj": TRIANGLE + "l 0 1 2\n"}, ["fit", "w.obj", "--out", "o.json"]),
@@ -193,7 +190,7 @@ REASON = {
     "7-arc-huge": "more than the 1e\\+06 mm", "7-bend-angle-huge": "beyond the 360 deg",
     "7-svg-use-bomb": "expands to more than 100000 elements", "7-svg-far-curve": "beyond 1e\\+06 mm",
     "7-svg-long-curve": "more than the 1e\\+06 mm", "7-csv-far-point": "beyond 1e\\+06 mm",
-    "7-csv-too-many-points": "1000001 points exceed the limit", "7-spacing-too-fine": "more than the 1000000 allowed",
+    "7-svg-too-many-samples": "makes more than 1000000 points", "7-spacing-too-fine": "more than the 1000000 allowed",
     "7-text-too-large": "300 MB, more than the 256 MB", "7-scale-far": "scaled by 1e\\+300: a coordinate", "6-planar-out-holds-input": "it is the input",
     "8-csv-binary": "not a text file", "8-obj-line-index-0": "OBJ numbers vertices from 1",
     "8-obj-line-out-of-range": "uses vertex 9, but the file has 3", "8-json-deep": "nests lists or objects too deeply",
@@ -347,6 +344,15 @@ def test_two_coincident_shells_are_reported(tmp_path, freecad):
 
 
 # --------------------------------------------------------------------------- no NaN in JSON
+
+def test_a_wire_of_more_than_a_million_points_is_refused(tmp_path):
+    from WireWorkbench.errors import WireWBError
+    from WireWorkbench.geometry.wire_io import read_wires
+    path = tmp_path / "many.json"
+    path.write_text(json.dumps([[k, k % 2] for k in range(1_000_001)]))
+    with pytest.raises(WireWBError, match="1000001 points exceed the limit of 1000000"):
+        read_wires(str(path))
+
 
 def test_json_is_written_without_nan(tmp_path):
     from WireWorkbench.errors import WireWBError

@@ -60,19 +60,18 @@ def read_svg(path, spacing=SVG_SPACING_MM):
         raise WireWBError("cannot read SVG %s: %s" % (path, exc)) from None
     except Exception as exc:   # the XML parser's own ParseError
         raise WireWBError("%s is not a readable SVG file: %s" % (path, exc)) from None
-    wires, budget = [], [limits.MAX_POINTS]
-    for number, element in enumerate(document.elements()):
-        if not isinstance(element, svgelements.Shape):
-            continue
-        path_element = element if isinstance(element, svgelements.Path) else svgelements.Path(element)
-        for sub_number, subpath in enumerate(path_element.as_subpaths()):
-            try:
-                wire = _sample_subpath(list(subpath), spacing,
-                                       "%s#%d.%d" % (element.id or "path", number, sub_number), budget)
-            except WireWBError as exc:
-                raise WireWBError("%s %s" % (path, exc)) from None
-            if wire is not None:
-                wires.append(wire)
+    subpaths, budget = [], [limits.MAX_POINTS]
+    try:   # every subpath planned (bounds checked) before any is sampled
+        for number, element in enumerate(document.elements()):
+            if not isinstance(element, svgelements.Shape):
+                continue
+            path_element = element if isinstance(element, svgelements.Path) else svgelements.Path(element)
+            for sub_number, subpath in enumerate(path_element.as_subpaths()):
+                name = "%s#%d.%d" % (element.id or "path", number, sub_number)
+                subpaths.append((_curve_pieces(list(subpath), spacing, name, budget), name))
+        wires = [wire for wire in (_sample_subpath(*planned) for planned in subpaths) if wire is not None]
+    except WireWBError as exc:
+        raise WireWBError("%s %s" % (path, exc)) from None
     if not wires:
         raise WireWBError("%s has no path or shape to bend (an SVG needs at least one <path>, "
                           "<polyline>, <line>, <rect>, <circle> or <ellipse> with length)" % path)
@@ -157,11 +156,11 @@ def _curve_pieces(segments, spacing, name, budget):
     return pieces
 
 
-def _sample_subpath(segments, spacing, name, budget):
-    """The wire of one subpath; budget[0], the points the document may still make, decreases."""
+def _sample_subpath(planned, name):
+    """The wire of one subpath from its (segment, samples) of _curve_pieces."""
     import svgelements
     points, closed = [], False
-    for segment, pieces in _curve_pieces(segments, spacing, name, budget):
+    for segment, pieces in planned:
         if isinstance(segment, svgelements.Close):
             closed = True
         if pieces is None:
@@ -197,6 +196,7 @@ def read_csv(path):
             raise WireWBError("%s line %d: expected 2 or 3 coordinates, got %d"
                               % (path, number, len(values)))
         rows.append(values + [0.0] * (3 - len(values)))
+        limits.check_count(len(rows), limits.MAX_POINTS, "points", path)   # as they come: small memory
     if not rows:
         raise WireWBError("%s holds no points (expected rows x, y[, z])" % path)
     return [_wire(rows, os.path.basename(path))]
