@@ -125,7 +125,9 @@ def test_coincident_vertices_drop_degenerate_loops_with_a_note(freecad):
     centre = (points.min(axis=0) + points.max(axis=0)) / 2
     result = slice_shape("mesh", (points, triangles), [Plane(centre, a) for a in np.eye(3)])
     assert all(len(c.points) >= 3 for c in result.structure.contours)
-    assert all("degenerate loop" in w for w in result.warnings)
+    # merged, the cow's two coincident vertices make one edge of four triangles: said, not hidden
+    assert any("degenerate loop" in w for w in result.warnings)
+    assert all("degenerate loop" in w or "1 non-manifold edges" in w for w in result.warnings)
 
 
 @pytest.mark.parametrize("name", ["airplane.ply", "truck.obj", "teddy.obj", "cow.off"])
@@ -141,13 +143,15 @@ def test_edge_report_counts_as_a_row_wise_unique_does(name):
 
 @pytest.mark.parametrize("name", CLOSED_MESHES + ["airplane.ply", "truck.obj", "cow.off"])
 def test_mesh_arrays_are_what_mesh_topology_says(freecad, name):
-    """The binary-PLY conversion against Mesh.Topology, point for point; a placed mesh too."""
+    """The binary-PLY conversion against Mesh.Topology, point for point (both merged the
+    same way); a placed mesh too."""
     import Mesh
     from WireWorkbench.cad.shapes import mesh_arrays, topology_arrays
+    from WireWorkbench.geometry.mesh_files import merge_coincident_vertices
     mesh = Mesh.Mesh(shared_path("meshes", name))
     placed = mesh.copy()
     placed.Placement = freecad.Placement(freecad.Vector(1, 2, 3), freecad.Rotation(10, 20, 30))
     for candidate in (mesh, placed):
         points, triangles = mesh_arrays(candidate)
-        expected_points, expected_triangles = topology_arrays(candidate)
+        expected_points, expected_triangles = merge_coincident_vertices(*topology_arrays(candidate))
         assert np.array_equal(points, expected_points) and np.array_equal(triangles, expected_triangles)

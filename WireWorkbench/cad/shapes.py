@@ -7,15 +7,18 @@ import tempfile
 import numpy as np
 
 from ..errors import WireWBError
+from ..geometry.mesh_files import check_mesh_file, merge_coincident_vertices
+from ..limits import check_coordinates
 from .freecad_env import import_freecad
 
-MESH_EXTENSIONS = (".obj", ".stl", ".off", ".ply", ".ast", ".bms", ".amf")
+MESH_EXTENSIONS = (".obj", ".stl", ".off", ".ply", ".ast", ".bms")   # FreeCAD writes AMF, never reads it
 BREP_EXTENSIONS = (".step", ".stp", ".iges", ".igs", ".brep", ".brp")
 SHAPE_EXTENSIONS = MESH_EXTENSIONS + BREP_EXTENSIONS + (".fcstd",)
 
 
-def mesh_arrays(mesh):
-    """(points (N, 3), triangles (T, 3)) of a Mesh.Mesh, by index topology.
+def mesh_arrays(mesh, where="the mesh"):
+    """(points (N, 3), triangles (T, 3)) of a Mesh.Mesh, by index topology, coordinates
+    bounded and coincident vertices merged (FreeCAD merges them for STL only).
 
     FreeCAD keeps mesh points in single precision; without a placement its
     binary PLY writer hands them over exactly, about 5 times faster than
@@ -24,11 +27,12 @@ def mesh_arrays(mesh):
     """
     if mesh.CountFacets == 0:
         raise WireWBError("the mesh has no triangles")
-    if mesh.Placement.isIdentity():
-        arrays = _arrays_by_ply(mesh)
-        if arrays is not None:
-            return arrays
-    return topology_arrays(mesh)
+    arrays = _arrays_by_ply(mesh) if mesh.Placement.isIdentity() else None
+    points, triangles = arrays if arrays is not None else topology_arrays(mesh)
+    points, triangles = merge_coincident_vertices(check_coordinates(points, where), triangles)
+    if not len(triangles):
+        raise WireWBError("%s has no triangle with three distinct corners" % where)
+    return points, triangles
 
 
 PLY_HEADER = (b"element vertex %d\nproperty float32 x\nproperty float32 y\nproperty float32 z\n"
@@ -77,7 +81,7 @@ def load_shape_file(path):
                           % (path, ext, ", ".join(e[1:].upper() for e in SHAPE_EXTENSIONS)))
     import_freecad()
     if ext in MESH_EXTENSIONS:
-        return "mesh", mesh_arrays(read_mesh(path))
+        return "mesh", mesh_arrays(read_mesh(path), path)
     if ext == ".fcstd":
         return shape_from_document(path)
     import Part
@@ -92,6 +96,7 @@ def read_mesh(path):
     """The Mesh.Mesh of a mesh file, with at least one triangle."""
     import_freecad()
     import Mesh
+    check_mesh_file(path)   # FreeCAD hangs on some malformed files
     try:
         mesh = Mesh.Mesh(path)
     except Exception as exc:  # FreeCAD raises bare Exceptions for unreadable files

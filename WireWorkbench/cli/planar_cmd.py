@@ -14,7 +14,8 @@ from ..errors import WireWBError
 from ..planar.report import layer_and_report
 from ..planar.subsets import largest_stable_report
 from ..profiles import load_material
-from ..fileio import write_json
+from ..fileio import check_output, make_folder, write_json
+from .arguments import non_negative_number, positive_number
 from .instructions_cmd import add_paper_argument, assembly_pdf, progress_printer
 from .slice_cmd import add_shape_arguments
 from . import planar_wires
@@ -32,9 +33,9 @@ def add_parser(subparsers):
                         help="use only these contours (ids as `wirewb slice` numbers them)")
     parser.add_argument("--material", default=DEFAULT_MATERIAL,
                         help="wire material profile (friction, diameter, density)")
-    parser.add_argument("--friction", type=float, default=None, metavar="MU",
+    parser.add_argument("--friction", type=non_negative_number, default=None, metavar="MU",
                         help="override the material's friction coefficient")
-    parser.add_argument("--window", type=float, default=None, metavar="MM",
+    parser.add_argument("--window", type=positive_number, default=None, metavar="MM",
                         help="arc length around a crossing that forms its V (default 5 diameters)")
     parser.add_argument("--spacing", type=float, default=None, metavar="MM",
                         help="resample contours to this point spacing before layering")
@@ -86,6 +87,10 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         raise WireWBError("the parent folder of --out does not exist: %s" % out_dir)
     if os.path.exists(out_dir) and not os.path.isdir(out_dir):
         raise WireWBError("--out must be a folder, and %s is a file" % out_dir)
+    outputs = [os.path.join(out_dir, name) for name in ("design.FCStd", "structure.json", "report.json")]
+    for path in outputs if os.path.isdir(out_dir) else ():
+        check_output(path, [shape_file])
+    make_folder(out_dir, probe=True)
     planes = [parse_plane(text) for text in plane_texts]
     start = time.perf_counter()
     made = {}
@@ -118,7 +123,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         made.update(result=result, report=report, wires=wires, machine=machine_profile)
 
     created = not os.path.exists(out_dir)
-    os.makedirs(out_dir, exist_ok=True)
+    make_folder(out_dir)
     # the design first: it is the step that can fail, and then nothing is written
     try:
         write_design(shape_file, planes, os.path.join(out_dir, "design.FCStd"), spacing or 0.0,

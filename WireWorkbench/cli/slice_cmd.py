@@ -2,7 +2,7 @@
 import time
 
 from ..errors import WireWBError
-from ..fileio import write_json
+from ..fileio import check_output, write_json
 
 
 def add_parser(subparsers):
@@ -47,8 +47,9 @@ def slice_to_json(shape_file, plane_texts, spacing=None, deflection=None, scale=
 def run(args):
     if not args.plane:
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
+    check_output(args.out, [args.shape_file])
     data, _ = slice_to_json(args.shape_file, args.plane, args.spacing, args.deflection, args.scale)
-    write_json(data, args.out)
+    write_json(data, args.out, [args.shape_file])
     for warning in data["warnings"]:
         print("warning: %s" % warning)
     print("%d contours, %d crossings -> %s" % (len(data["contours"]), len(data["crossings"]), args.out))

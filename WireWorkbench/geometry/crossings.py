@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from ..errors import WireWBError
-from .polyline import MIN_SPACING, distance_to_polyline, resample
+from ..limits import MAX_POINTS
+from .polyline import MIN_SPACING, distance_to_polyline, length, resample
 from .vectors import diagonal
 from .structure import Contour, Crossing, Structure
 
@@ -149,11 +150,19 @@ def check_spacing(spacing):
         raise WireWBError("point spacing must be a number of at least %g mm, got %g mm" % (MIN_SPACING, spacing))
 
 
+def check_point_count(contours, spacing):
+    count = sum(length(c.points, c.closed) for c in contours) / spacing
+    if count > MAX_POINTS:
+        raise WireWBError("a point every %g mm makes %.3g points, more than the %d allowed; use a "
+                          "coarser spacing" % (spacing, count, MAX_POINTS))
+
+
 def resample_contour(structure, contour_id, spacing):
     """One contour of a structure resampled to `spacing` mm, its crossing points kept as
     exact vertices: (points, {crossing id: new vertex index})."""
     check_spacing(spacing)
     contour = structure.contour(contour_id)
+    check_point_count([contour], spacing)
     kept = [(c.id, c.vertices[side]) for c in structure.crossings for side in (0, 1)
             if c.contours[side] == contour_id]
     points, indices = resample(contour.points, contour.closed, spacing, [vertex for _, vertex in kept])
@@ -163,6 +172,7 @@ def resample_contour(structure, contour_id, spacing):
 def resample_structure(structure, spacing):
     """Resample every contour to `spacing` mm, crossing points kept as exact vertices."""
     check_spacing(spacing)
+    check_point_count(structure.contours, spacing)
     contours, vertex_of = [], {}
     for contour in structure.contours:
         points, vertices = resample_contour(structure, contour.id, spacing)

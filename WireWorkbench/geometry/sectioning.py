@@ -15,6 +15,7 @@ from typing import Protocol
 from ..errors import WireWBError
 from . import polyline
 from .crossings import build_structure, resample_structure
+from .mesh_files import coincident_loops
 from .planes import check_distinct
 from .structure import Contour, Structure
 from .vectors import format_vector
@@ -84,6 +85,9 @@ def slice_source(source, planes, spacing=None, tolerance=None, min_loop_length=N
             loops = clean_loops(source.section(plane), size, min_loop_length, warnings)
         except WireWBError as exc:
             raise WireWBError("%s: %s" % (names[index], exc)) from None
+        for i, j in coincident_loops(loops, tolerance):
+            warnings.append("contours %d and %d of %s coincide: the shape has overlapping shells there; "
+                            "remove one" % (len(contours) + i + 1, len(contours) + j + 1, names[index]))
         for loop in loops:
             contours.append(Contour(len(contours) + 1, plane, loop.points, loop.closed))
             plane_of[len(contours)] = index

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import WireWBError
+from .mesh_files import without_repeated_triangles
 from .vectors import diagonal, format_vector
 
 
@@ -123,7 +124,8 @@ class MeshSource:
 
     def __init__(self, points, triangles, intersector=None):
         self.points = np.asarray(points, dtype=float)
-        self.triangles = np.asarray(triangles, dtype=np.int64)
+        # two copies of one shell (their vertices merged) would give every contour twice
+        self.triangles, self.repeated = without_repeated_triangles(np.asarray(triangles, dtype=np.int64))
         self.intersector = intersector
         self.size = diagonal(self.points)
         self.crossing_tolerance = 1e-6 * self.size
@@ -135,6 +137,9 @@ class MeshSource:
     def notes(self):
         boundary, non_manifold = mesh_edges_report(self.triangles)
         notes = []
+        if self.repeated:
+            notes.append("%d triangles repeat others: the mesh has overlapping shells; each is sliced once"
+                         % self.repeated)
         if boundary:
             notes.append("the mesh is open (%d boundary edges): its contours may be open wires, "
                          "which are still valid" % boundary)
