@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from WireWorkbench.profiles import load_machine
+from WireWorkbench.tuneit.bending_setting import BendingMachine
 from WireWorkbench.tuneit.fitting import fit_wire
 
 
@@ -44,7 +45,11 @@ def test_stadium_is_two_lines_and_two_arcs(radius, method):
         assert (arc.radius < machine.min_radius_mm) == (method == "strike")
         if method == "strike":   # strikes every L_in at most
             assert arc.strikes == math.ceil(math.pi * radius / machine.strike_increment_mm - 1e-9)
-    assert result.max_error < 1e-6
+    if method == "strike":   # measured against the polygon the strikes make, not the circle
+        gap = BendingMachine.from_profile(machine).strike_gap(radius, math.pi)
+        assert result.max_error <= gap + 1e-9
+    else:
+        assert result.max_error < 1e-6
     steps = [(s.op, round(s.length, 6), round(s.angle, 6), s.method if s.op == "arc" else "")
              for s in result.program.steps]
     assert steps == [("feed", 100.0, 0.0, ""),

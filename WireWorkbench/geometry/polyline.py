@@ -27,6 +27,26 @@ def segment_distances(points, starts, ends):
     return np.linalg.norm(points[None, :, :] - foot, axis=-1)
 
 
+def fan_distances(apex, points, ends):
+    """Distances (S, Q) of points (Q, 3) to each segment apex (3,) -> ends (S, 3).
+
+    The segments share their start, so outer products of the points' offsets
+    from it and the segment vectors give every projection and cross product:
+    no (S, Q, 3) temporaries.  The distance is the hypotenuse of the part
+    normal to the segment (|d x o| / |d|) and the part beyond its ends, each
+    computed without squaring away small differences, so a point on the
+    segment is at distance ~1e-16 of the offsets, not its square root."""
+    offsets = points - apex
+    vectors = ends - apex
+    size = np.maximum(np.linalg.norm(vectors, axis=1), 1e-12)[:, None]   # a point-like segment
+    along = (vectors @ offsets.T) / size
+    normal2 = np.zeros_like(along)
+    for i, j in ((1, 2), (2, 0), (0, 1)):
+        normal2 += (np.outer(vectors[:, i], offsets[:, j]) - np.outer(vectors[:, j], offsets[:, i])) ** 2
+    beyond = np.maximum(-along, 0.0) + np.maximum(along - size, 0.0)
+    return np.hypot(np.sqrt(normal2) / size, beyond)
+
+
 def point_segment_distance(queries, starts, ends):
     """Distance from each query (q, 3) to the nearest of the segments (s, 3)-(s, 3)."""
     return segment_distances(np.atleast_2d(queries), starts, ends).min(axis=0)

@@ -46,6 +46,14 @@ class BendingMachine:
     def min_strike_radius_mm(self):
         return self.strike_increment_mm / math.radians(self.max_bend_deg)
 
+    def strike_gap(self, radius, sweep):
+        """Largest distance (mm) between arcs of these radii and sweeps (rad)
+        and the polygons strike bending makes of them: strike_count pieces,
+        each a bend between tangent chords (exporters.common.arc_pieces), so
+        the polygon's corners stand r (1 / cos(theta / 2) - 1) outside the arc."""
+        pieces = np.maximum(1.0, np.ceil(radius * sweep / self.strike_increment_mm - 1e-9))
+        return radius * (1.0 / np.cos(sweep / pieces / 2.0) - 1.0)
+
     def arc_method(self, radius_mm):
         return "strike" if radius_mm < self.min_radius_mm else "interpolated"
 

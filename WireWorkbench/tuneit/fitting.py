@@ -148,25 +148,28 @@ def check_wire(points, closed):
                               "there or round the tip" % (vertex, *points[vertex], turn))
 
 
-def open_in_longest_line(points, eps):
+def open_in_longest_line(points, eps, spacing=None):
     """A closed wire as an open vertex sequence p_0 .. p_n = p_0.
 
     The wire is bent as one open piece whose two ends meet at p_0, so p_0 is
     the one joint no bend makes.  It is put in the middle of the longest
-    stretch that a single line fits within eps: the chain can then start and
-    end with a line, and the ends meet straight.  (An exact closed optimum
-    would rerun the selection from every start.  Measured on the bunny and
-    squiggle curves at 200 points and 2 m: energy within 0.4 % of the best of
-    8 random starts, of which 3 and 3 admitted no fabricable chain at all.)
-    Returns (vertices, start).
+    stretch that a single line between break points (segmentation.break_points
+    at ``spacing``; every vertex when None) fits within eps: the chain can
+    then start and end with a line, and the ends meet straight.  (An exact
+    closed optimum would rerun the selection from every start.  Measured on
+    the bunny and squiggle curves at 200 points and 2 m: energy within 0.4 %
+    of the best of 8 random starts, of which 3 and 3 admitted no fabricable
+    chain at all.)  Returns (vertices, start).
     """
     count = len(points)
     ring = np.vstack([points, points, points[:1]])
+    breaks = segmentation.break_points(ring, spacing or 0.0, eps)
     best_length, start = -1.0, 0
-    for first in range(count):
-        batches = segmentation.grow(count, lambda ahead, a=first: (
-            line_errors(ring, a, a + ahead)[0], None), eps)
-        reach = first + max([int(b[0][-1]) for b in batches if len(b[0])] or [1])
+    for k, first in enumerate(breaks[breaks < count]):
+        ahead = breaks[k + 1:]
+        ends = segmentation.grow(first, ahead[ahead <= first + count],
+                                 lambda chunk, a=first: (line_errors(ring, a, chunk)[0],), eps)[0]
+        reach = int(ends[-1]) if len(ends) else first + 1
         length = float(np.linalg.norm(ring[reach] - ring[first]))
         if length > best_length:
             best_length, start = length, (first + reach) // 2 % count
@@ -187,8 +190,10 @@ def subdivided(points, closed, max_edge):
     return np.vstack(parts)
 
 
-def chain_distances(points, chain):
-    """Distance of each point to the nearest point of the fitted chain."""
+def chain_distances(points, chain, machine=None):
+    """Distance of each point to the nearest point of the fitted chain; with
+    a machine, strike-bent arcs count as the polygon it makes of them
+    (strike_polygon)."""
     best = np.full(len(points), np.inf)
     lines = [s for s in chain if s.kind == "line"]
     if lines:
@@ -196,9 +201,27 @@ def chain_distances(points, chain):
         ends = np.array([s.end for s in lines])
         best = np.minimum(best, point_segment_distance(points, starts, ends))
     for seg in (s for s in chain if s.kind == "arc"):
+        if machine is not None and seg.method == "strike":
+            corners = strike_polygon(seg)
+            best = np.minimum(best, point_segment_distance(points, corners[:-1], corners[1:]))
+            continue
         arcs, _ = segmentation.g1_arcs(seg.start, seg.tangent_in, seg.end[None])
         best = np.minimum(best, arcs.distance(points)[0])
     return best
+
+
+def strike_polygon(seg):
+    """Corners of the polygon strike bending makes of an arc segment: its
+    strikes bend between tangent chords (exporters.common.arc_pieces), so
+    the polygon starts and ends on the arc, tangent to it."""
+    theta = math.radians(seg.sweep_deg) / seg.strikes
+    inward = (seg.centre - seg.start) / seg.radius
+    chord = 2.0 * seg.radius * math.tan(theta / 2.0)
+    corners = [seg.start]
+    for k in range(seg.strikes):
+        heading = math.cos(k * theta) * seg.tangent_in + math.sin(k * theta) * inward
+        corners.append(corners[-1] + heading * (chord / 2.0 if k == 0 else chord))
+    return np.vstack(corners + [seg.end])
 
 
 def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp",
@@ -230,19 +253,26 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     spacing = machine.min_line_mm   # data term per L_min of wire (segmentation docstring)
     levels = [max_edge] if max_edge else [machine.min_line_mm / 2.0, machine.min_line_mm / 4.0]
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
-    for level, edge_limit in enumerate(levels):
+    attempts = [(limit, breaks) for limit in levels
+                for breaks in ((limit, None) if method == "dp" else (None,))]
+    for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
-        vertices = open_in_longest_line(dense, eps)[0] if closed else dense
+        if break_spacing is None and method == "dp" and \
+                len(segmentation.break_points(dense, edge_limit, eps)) == len(dense):
+            continue   # the attempt with fewer breaks already had every vertex
+        vertices = open_in_longest_line(dense, eps, break_spacing)[0] if closed else dense
+        options = {"break_spacing": break_spacing} if method == "dp" else {}
         try:
-            selection = select(vertices, machine, float(eps), spacing, progress)
+            selection = select(vertices, machine, float(eps), spacing, progress, **options)
             break
         except segmentation.FitCancelled:
             raise
-        except WireWBError:
-            if level == len(levels) - 1:
-                raise
+        except WireWBError as exc:
+            failure = exc
+    else:
+        raise failure
     chain = selection.chain
-    errors = chain_distances(dense, chain)
+    errors = chain_distances(dense, chain, machine)
     program, placement = bend_program(chain, machine, material, diameter, name)
     return FitResult(chain, program, placement, float(errors.max()), float(errors.mean()),
                      selection.energy, method, float(eps), machine.name, edge_limit,

@@ -24,7 +24,7 @@ index array, and the result has one row per end vertex.
 """
 import numpy as np
 
-from ..geometry.polyline import segment_distances
+from ..geometry.polyline import fan_distances
 
 TINY = 1e-12
 
@@ -44,9 +44,7 @@ def line_errors(points, start, ends):
     width = int(ends.max()) - start - 1
     if width <= 0:
         return np.zeros(len(ends)), np.zeros((len(ends), 0))
-    interior = points[start + 1:start + 1 + width]
-    dist = segment_distances(interior, np.repeat(points[start][None], len(ends), 0),
-                                  points[ends])
+    dist = fan_distances(points[start], points[start + 1:start + 1 + width], points[ends])
     inside = np.arange(width)[None, :] < (ends - start - 1)[:, None]
     dist = np.where(inside, dist, 0.0)
     return dist.max(axis=1), dist

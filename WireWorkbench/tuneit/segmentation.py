@@ -60,6 +60,9 @@ from .primitives import arc_errors, g1_arcs, line_errors, three_point_arcs
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
+CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
+MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
+MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 
 
 @dataclass
@@ -100,30 +103,67 @@ def _interior_distances(seg, points):
     return arc_errors(points, seg.first, np.array([seg.last]), arcs)[1][0][:seg.last - seg.first - 1]
 
 
+# ---------------------------------------------------------------- break points
+
+def break_points(points, spacing, eps):
+    """Indices of the vertices a chain may break at: the ends, the vertices
+    where the input's curvature jumps (a corner, or where a line meets an
+    arc), and otherwise the vertices the input passes at most ``spacing``
+    apart (a vertex is skipped while the next one is still within
+    ``spacing`` of the last kept).  Input sampled at or above spacing / 2
+    keeps every vertex; a denser one keeps about one vertex per spacing plus
+    its curvature jumps, so the choice of breaks costs the same at any
+    density while the errors are still measured on every input point.
+
+    A jump counts when the discrete curvature (turn over the mean of the two
+    edges) changes by more than eps / (2 spacing^2) from the vertex before:
+    a G1 arc started a spacing away from where such a change happens would
+    miss the input by about half eps."""
+    edges = np.diff(points, axis=0)
+    lengths = np.linalg.norm(edges, axis=1)
+    heading = edges / lengths[:, None]
+    turn = np.arccos(np.clip(np.einsum("ij,ij->i", heading[:-1], heading[1:]), -1.0, 1.0))
+    curvature = np.r_[0.0, turn / ((lengths[:-1] + lengths[1:]) / 2.0), 0.0]
+    jump = np.r_[False, np.abs(np.diff(curvature)) > eps / (2.0 * spacing ** 2)] if spacing \
+        else np.ones(len(points), bool)
+    along = np.r_[0.0, np.cumsum(lengths)]
+    kept, last = [0], 0.0
+    for vertex in range(1, len(points) - 1):
+        if jump[vertex] or along[vertex + 1] - last > spacing * (1 + 1e-9):
+            kept.append(vertex)
+            last = along[vertex]
+    kept.append(len(points) - 1)
+    return np.array(kept)
+
+
 # ---------------------------------------------------------------- candidates
 
-def grow(count_limit, evaluate, eps):
-    """Evaluate ends 1, 2, ... ahead in growing windows until the first whose
-    error exceeds eps (the growth of section 4).  ``evaluate(ends)`` returns
-    (errors, payload); returns the (ends, errors, payload, count) batches, the
-    ends cut at the first failure and count the number kept."""
-    batches, done, window = [], 0, FIRST_WINDOW
-    while done < count_limit:
-        ahead = np.arange(done + 1, min(done + window, count_limit) + 1)
-        errors, payload = evaluate(ahead)
+def grow(start, ends, evaluate, eps):
+    """Evaluate the candidate ends (vertex indices after ``start``, increasing)
+    in growing windows until the first whose error exceeds eps (the growth of
+    section 4).  ``evaluate(window)`` returns (errors, *per-end arrays); a
+    window holds at most CAP values (its ends times the vertices they span),
+    so temporaries stay bounded at any density.  Returns
+    the concatenated (ends, errors, *arrays) of the ends before the failure."""
+    out, done, window = [], 0, FIRST_WINDOW
+    while done < len(ends):
+        size = min(window, len(ends) - done)
+        while size > 1 and (ends[done + size - 1] - start) * size > CAP:
+            size //= 2
+        chunk = ends[done:done + size]
+        errors, *arrays = evaluate(chunk)
         over = np.nonzero(errors > eps)[0]
+        stop = int(over[0]) if over.size else len(chunk)
+        out.append((chunk[:stop], errors[:stop], *(a[:stop] for a in arrays)))
         if over.size:
-            stop = over[0]
-            batches.append((ahead[:stop], errors[:stop], payload, stop))
             break
-        batches.append((ahead, errors, payload, len(ahead)))
-        done, window = ahead[-1], window * 2
-    return batches
+        done, window = done + size, window * 2
+    return tuple(np.concatenate(c) for c in zip(*out))
 
 
 @dataclass
 class LineCandidates:
-    first: np.ndarray
+    first: np.ndarray        # break indices
     last: np.ndarray
     direction: np.ndarray
     length: np.ndarray
@@ -131,48 +171,39 @@ class LineCandidates:
     cost: np.ndarray
 
 
-def line_candidates(points, weights, eps, min_length):
-    """The chords grown forward from every vertex and backward from every
-    vertex while E <= eps (section 4's traversal both ways), kept when at
-    least L_min long.  A chord's error and data term do not depend on its
-    direction, so the backward growth is the forward one on the reversed wire."""
-    n = len(points) - 1
-    forward = _forward_chords(points, weights, eps, min_length)
-    backward = _forward_chords(points[::-1], weights[::-1], eps, min_length)
-    first = np.concatenate([forward[0], n - backward[1]])
-    last = np.concatenate([forward[1], n - backward[0]])
-    _, keep = np.unique(first * (n + 1) + last, return_index=True)   # sorted by first, then last
+def line_candidates(points, weights, breaks, eps, min_length):
+    """The chords between break points grown forward from every break and
+    backward from every break while E <= eps (section 4's traversal both
+    ways), kept when at least L_min long; E and the data term are measured on
+    every input vertex between.  A chord's error and data term do not depend
+    on its direction, so the backward growth is the forward one on the
+    reversed wire."""
+    n, m = len(points) - 1, len(breaks) - 1
+    forward = _forward_chords(points, weights, breaks, eps, min_length)
+    backward = _forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length)
+    first = np.concatenate([forward[0], m - backward[1]])
+    last = np.concatenate([forward[1], m - backward[0]])
+    _, keep = np.unique(first * (m + 1) + last, return_index=True)   # sorted by first, then last
     first, last = first[keep], last[keep]
     length, error, sums = (np.concatenate([f, b])[keep] for f, b in zip(forward[2:], backward[2:]))
-    direction = (points[last] - points[first]) / length[:, None]
+    direction = (points[breaks[last]] - points[breaks[first]]) / length[:, None]
     return LineCandidates(first, last, direction, length, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
 
 
-def _forward_chords(points, weights, eps, min_length):
-    """(firsts, lasts, lengths, errors, weighted interior sums) of the chords
-    grown forward from every vertex."""
-    n = len(points) - 1
+def _forward_chords(points, weights, breaks, eps, min_length):
+    """(first, last break, lengths, errors, weighted interior sums) of the
+    chords grown forward from every break."""
     rows = []
-    for a in range(n):
-        def evaluate(ahead, a=a):
-            errors, dist = line_errors(points, a, a + ahead)
+    for j, a in enumerate(breaks[:-1]):
+        def evaluate(ends, a=a):
+            errors, dist = line_errors(points, a, ends)
             return errors, dist @ weights[a + 1:a + 1 + dist.shape[1]]
-        for ahead, errors, sums, count in grow(n - a, evaluate, eps):
-            ends = a + ahead
-            length = np.linalg.norm(points[ends] - points[a], axis=1)
-            usable = length >= min_length
-            rows.append((np.full(usable.sum(), a), ends[usable], length[usable],
-                         errors[usable], sums[:count][usable]))
+        ends, errors, sums = grow(a, breaks[j + 1:], evaluate, eps)
+        length = np.linalg.norm(points[ends] - points[a], axis=1)
+        usable = length >= min_length
+        rows.append((np.full(usable.sum(), j), j + 1 + np.nonzero(usable)[0], length[usable],
+                     errors[usable], sums[usable]))
     return tuple(np.concatenate(c) for c in zip(*rows))
-
-
-@dataclass
-class ArcCandidates:
-    line: np.ndarray        # index of the line each arc is grown from
-    last: np.ndarray
-    exit_tangent: np.ndarray
-    error: np.ndarray
-    cost: np.ndarray
 
 
 class FitCancelled(WireWBError):
@@ -185,69 +216,28 @@ def report(progress, fraction):
         raise FitCancelled("fitting cancelled")
 
 
-def arc_candidates(points, weights, lines, eps, min_radius, progress=None):
-    """G1 arcs grown forward from the end of every line candidate while E <= eps.
-
-    The arcs depend only on the line's end vertex and direction: the lines
-    ending at one vertex grow theirs together, one numpy evaluation per window
-    of ends for all their distinct directions (all the chords ending at a
-    vertex of a straight stretch share one).
-    """
-    n = len(points) - 1
-    rows = []
-    by_end, bounds = _grouped(lines.last, n)
-    for start in range(1, n):
-        report(progress, start / n)
-        into = by_end[bounds[start]:bounds[start + 1]]
-        if not len(into):
-            continue
-        _, which = np.unique(np.round(lines.direction[into], 12), axis=0,
-                                      return_inverse=True)
-        which = which.reshape(-1)
-        tangents = lines.direction[into][np.unique(which, return_index=True)[1]]
-        for group, (last, exit_tangent, error, sums) in _grow_arcs(points, weights, start,
-                                                                    tangents, eps, min_radius):
-            for line in into[which == group]:
-                rows.append((np.full(len(last), line), last, exit_tangent, error, sums))
-    if not rows:
-        empty = np.zeros(0)
-        return ArcCandidates(empty.astype(int), empty.astype(int), np.zeros((0, 3)), empty, empty)
-    line, last, exit_tangent, error, sums = (np.concatenate(c) for c in zip(*rows))
-    return ArcCandidates(line, last, exit_tangent, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
-
-
-def _grow_arcs(points, weights, start, tangents, eps, min_radius):
-    """Grow the G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3)
-    together, each until its first end with E > eps.  Yields (tangent index,
-    (ends, exit tangents, errors, weighted interior distance sums)) of the usable arcs."""
-    limit = len(points) - 1 - start
-    active = np.arange(len(tangents))
-    found = {t: [] for t in active}
-    done, window = 0, FIRST_WINDOW
-    while len(active) and done < limit:
-        ahead = np.arange(done + 1, min(done + window, limit) + 1)
-        ends = np.tile(start + ahead, len(active))
-        arcs, valid = g1_arcs(points[start], np.repeat(tangents[active], len(ahead), 0),
-                              points[ends])
-        errors, dist = arc_errors(points, start, ends, arcs)
-        # an end on the tangent line has no arc; it does not stop the growth
-        errors = np.where(valid, errors, -1.0).reshape(len(active), len(ahead))
-        failed = errors > eps
-        keep = np.where(failed.any(axis=1), failed.argmax(axis=1), len(ahead))
-        usable = (valid & (arcs.radius >= min_radius)).reshape(len(active), len(ahead))
-        usable &= np.arange(len(ahead))[None, :] < keep[:, None]
-        exit_tangent = arcs.tangent_at(arcs.sweep).reshape(len(active), len(ahead), 3)
-        sums = (dist @ weights[start + 1:start + 1 + dist.shape[1]]).reshape(len(active), len(ahead))
-        for row, tangent_index in enumerate(active):
-            pick = np.nonzero(usable[row])[0]
-            if len(pick):
-                found[tangent_index].append((start + ahead[pick], exit_tangent[row, pick],
-                                             errors[row, pick], sums[row, pick]))
-        active = active[keep == len(ahead)]
-        done, window = ahead[-1], window * 2
-    for tangent_index, parts in found.items():
-        if parts:
-            yield tangent_index, tuple(np.concatenate(c) for c in zip(*parts))
+def grow_arcs(points, weights, start, tangent, ends, eps, machine):
+    """The G1 arcs from vertex ``start`` along ``tangent`` to the candidate
+    ``ends`` (increasing), grown until the first end with E > eps; an end on
+    the tangent line has no arc and does not stop the growth.  A strike-bent
+    arc (radius below R_min) must stay within eps as the polygon the machine
+    makes (machine.strike_gap).  Returns (ends, exit tangents, errors,
+    weighted interior distance sums) of the usable arcs."""
+    def evaluate(chunk):
+        errors, made = np.full(len(chunk), -1.0), np.full(len(chunk), np.inf)
+        sums, exit_tangent = np.zeros(len(chunk)), np.zeros((len(chunk), 3))
+        valid = g1_arcs(points[start], tangent, points[chunk])[1]
+        if valid.any():   # only the ends off the tangent line have arcs to measure
+            arcs, _ = g1_arcs(points[start], tangent, points[chunk[valid]])
+            error, dist = arc_errors(points, start, chunk[valid], arcs)
+            errors[valid] = error
+            made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + np.where(
+                arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0))
+            sums[valid] = dist @ weights[start + 1:start + 1 + dist.shape[1]]
+            exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
+        return errors, made <= eps, made, sums, exit_tangent
+    ends, _, usable, made, sums, exit_tangent = grow(start, ends, evaluate, eps)
+    return ends[usable], exit_tangent[usable], made[usable], sums[usable]
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -267,63 +257,143 @@ def _arc_segment(points, before, last, machine):
     length = radius * sweep
     method = machine.arc_method(radius)
     strikes = strike_count(length, machine.strike_increment_mm) if method == "strike" else 0
+    error = float(errors[0]) + (float(machine.strike_gap(radius, sweep)) if strikes else 0.0)
     return Segment("arc", before.last, int(last), before.end.copy(), points[last].copy(),
                    before.tangent_out.copy(), arcs.tangent_at(arcs.sweep)[0], length,
-                   float(errors[0]), radius=radius, centre=arcs.centre[0], axis=arcs.axis[0],
+                   error, radius=radius, centre=arcs.centre[0], axis=arcs.axis[0],
                    sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
 
 
-def dp_chain(points, machine, eps, spacing=None, progress=None):
+def start_tangents(into, value, direction, cos_merge, count):
+    """The lines (of ``into``, reached) whose directions start the arcs at a
+    vertex: the best-valued line, then the best one more than the merge angle
+    from every line taken, up to ``count``.  A line within the merge angle of
+    a better one is dominated: its arcs would leave almost the same way from
+    a worse chain (the one pruning of the DP, see dp_chain)."""
+    remaining = into[np.argsort(value[into], kind="stable")]
+    remaining = remaining[np.isfinite(value[remaining])]
+    taken = []
+    while len(remaining) and len(taken) < count:
+        best = remaining[0]
+        taken.append(best)
+        remaining = remaining[direction[remaining] @ direction[best] < cos_merge]
+    return taken
+
+
+def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
-    saying where along the wire no fabricable chain gets past."""
+    saying where along the wire no fabricable chain gets past.
+
+    With ``break_spacing``, the chain first breaks only at
+    break_points(points, break_spacing, eps); then the DP runs again with
+    every vertex between the breaks around each joint of that chain also a
+    break, so joints land on the exact vertex (a line meeting an arc) at the
+    cost of a few more breaks per joint.  The second chain is never worse
+    than the first: its breaks include the first's."""
+    n = len(points) - 1
+    if not break_spacing:
+        return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
+    coarse = break_points(points, break_spacing, eps)
+    if len(coarse) == n + 1:
+        return _dp_over(points, machine, eps, spacing, progress, coarse)
+    first = _dp_over(points, machine, eps, spacing, _scaled(progress, 0.0, 0.7), coarse)
+    joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
+    around = [np.arange(coarse[max(j - 1, 0)], coarse[min(j + 1, len(coarse) - 1)] + 1) for j in joints]
+    fine = np.unique(np.concatenate([coarse] + around))
+    second = _dp_over(points, machine, eps, spacing, _scaled(progress, 0.7, 1.0), fine)
+    second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
+    return second
+
+
+def _scaled(progress, low, high):
+    """A progress callback for the part [low, high] of a longer step."""
+    if progress is None:
+        return None
+    return lambda fraction: progress(low + (high - low) * fraction)
+
+
+def _dp_over(points, machine, eps, spacing, progress, breaks):
+    """The DP of dp_chain over the given break points (vertex indices).
+
+    What is optimal: the chain is the exact minimum of the energy over every
+    chain whose break points are among ``breaks`` and whose arcs
+    start from the kept tangents: at each break, the arcs grow from the lines
+    ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
+    apart), chosen by their chain energies, which are final when the DP
+    reaches that break.  Errors and energies are measured on every vertex.
+    bench/fitting.py measures the energy this pruning costs against the
+    unpruned DP.  Cost: O(breaks x reach x vertices per reach) per tangent."""
     started = time.perf_counter()
     n = len(points) - 1
     weights = vertex_weights(points, spacing)
-    lines = line_candidates(points, weights, eps, machine.min_line_mm)
-    arcs = arc_candidates(points, weights, lines, eps, machine.min_strike_radius_mm, progress)
+    m = len(breaks) - 1
+    lines = line_candidates(points, weights, breaks, eps, machine.min_line_mm)
     grown = time.perf_counter()
     cos_max = math.cos(math.radians(machine.max_bend_deg)) - 1e-12
+    cos_merge = math.cos(math.radians(MERGE_DEG))
     line_count = len(lines.first)
     line_value = np.full(line_count, np.inf)
     line_back = np.full(line_count, -1)
-    line_bounds = np.searchsorted(lines.first, np.arange(n + 1))
-    lines_by_end, line_end_bounds = _grouped(lines.last, n)
-    arcs_by_end, arc_end_bounds = _grouped(arcs.last, n)
+    line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
+    lines_by_end, line_end_bounds = _grouped(lines.last, m)
+    arc_line, arc_last, arc_value, arc_exit, arc_cost = [], [], [], [], []
+    arcs_into = [[] for _ in range(m + 1)]
+    arc_time = 0.0
 
-    def ending_at(vertex):
-        """(energies, exit tangents, state ids) of the chains ending at a vertex;
+    def ending_at(v):
+        """(energies, exit tangents, state ids) of the chains ending at break v;
         a state id is a line index, or line_count + an arc index.  Every state
         ending there starts earlier, so its energy is final."""
-        into = lines_by_end[line_end_bounds[vertex]:line_end_bounds[vertex + 1]]
-        arcs_in = arcs_by_end[arc_end_bounds[vertex]:arc_end_bounds[vertex + 1]]
-        energy = np.concatenate([line_value[into], line_value[arcs.line[arcs_in]] + arcs.cost[arcs_in]])
-        tangent = np.concatenate([lines.direction[into], arcs.exit_tangent[arcs_in]])
+        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
+        arcs_in = np.array(arcs_into[v], dtype=int)
+        energy = np.concatenate([line_value[into], np.array([arc_value[a] for a in arcs_in])])
+        tangent = np.concatenate([lines.direction[into],
+                                  np.array([arc_exit[a] for a in arcs_in]).reshape(-1, 3)])
         state = np.concatenate([into, line_count + arcs_in])
         reached = np.isfinite(energy)
         return energy[reached], tangent[reached], state[reached]
 
-    for vertex in range(n):
-        out = np.arange(line_bounds[vertex], line_bounds[vertex + 1])
-        if not len(out):
-            continue
-        if vertex == 0:
+    reached_break = 0
+    for v in range(m):
+        report(progress, v / m)
+        out = np.arange(line_bounds[v], line_bounds[v + 1])
+        if v == 0:
             line_value[out] = lines.cost[out]
             continue
-        energy, tangent, state = ending_at(vertex)
+        energy, tangent, state = ending_at(v)
         if not len(energy):
             continue
-        allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
-        total = np.where(allowed, energy[:, None], np.inf)
-        best = np.argmin(total, axis=0)
-        line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
-        line_back[out] = state[best]
-    energy, _, state = ending_at(n)
+        reached_break = v
+        if len(out):
+            allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
+            total = np.where(allowed, energy[:, None], np.inf)
+            best = np.argmin(total, axis=0)
+            line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
+            line_back[out] = state[best]
+        clock = time.perf_counter()
+        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
+        for line in start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS):
+            ends, exits, _, sums = grow_arcs(points, weights, breaks[v], lines.direction[line],
+                                             breaks[v + 1:], eps, machine)
+            costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
+            for end, exit_tangent, cost in zip(np.searchsorted(breaks, ends), exits, costs):
+                arcs_into[end].append(len(arc_line))
+                arc_line.append(line)
+                arc_last.append(end)
+                arc_value.append(line_value[line] + cost)
+                arc_exit.append(exit_tangent)
+                arc_cost.append(cost)
+        arc_time += time.perf_counter() - clock
+    energy, _, state = ending_at(m)
     if not len(energy):
-        _raise_unreachable(points, lambda v: len(ending_at(v)[0]) > 0, machine, eps)
-    chain = _backtrack(points, lines, arcs, line_back, int(state[np.argmin(energy)]), machine)
+        _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
+    chain = _backtrack(points, breaks, lines, np.array(arc_line, dtype=int),
+                       np.array(arc_last, dtype=int), line_back, int(state[np.argmin(energy)]),
+                       machine)
     finished = time.perf_counter()
     return Selection(chain, float(energy.min()) - 1.0,
-                     {"candidates": grown - started, "selection": finished - grown})
+                     {"candidates": grown - started + arc_time,
+                      "selection": finished - grown - arc_time})
 
 
 def _grouped(ends, n):
@@ -332,28 +402,28 @@ def _grouped(ends, n):
     return order, np.searchsorted(ends[order], np.arange(n + 2))
 
 
-def _backtrack(points, lines, arcs, line_back, state, machine):
+def _backtrack(points, breaks, lines, arc_line, arc_last, line_back, state, machine):
     line_count = len(lines.first)
     picks = []   # (line index, arc end or None), last first
     while state >= 0:
         if state >= line_count:
             arc = state - line_count
-            picks.append((int(arcs.line[arc]), int(arcs.last[arc])))
-            state = int(line_back[arcs.line[arc]])
+            picks.append((int(arc_line[arc]), int(breaks[arc_last[arc]])))
+            state = int(line_back[arc_line[arc]])
         else:
             picks.append((state, None))
             state = int(line_back[state])
     chain = []
     for line, arc_end in reversed(picks):
-        chain.append(_line_segment(points, lines.first[line], lines.last[line], lines.error[line]))
+        chain.append(_line_segment(points, breaks[lines.first[line]], breaks[lines.last[line]],
+                                   lines.error[line]))
         if arc_end is not None:
             chain.append(_arc_segment(points, chain[-1], arc_end, machine))
     return chain
 
 
-def _raise_unreachable(points, is_reached, machine, eps):
+def _raise_unreachable(points, reached, machine, eps):
     """Say where along the wire every fabricable chain gets stuck, and why."""
-    reached = max([v for v in range(1, len(points)) if is_reached(v)] or [0])
     edges = np.diff(points, axis=0)
     lengths = np.linalg.norm(edges, axis=1)
     along = float(lengths[:reached].sum())
