@@ -44,7 +44,8 @@ def test_collinear_points_of_an_open_wire_are_one_straight_feed():
 def test_a_corner_sharper_than_alpha_max_is_located():
     # a 150 degree turn 40 mm along: no bend of the Tune-It machine makes it
     points = [[0, 0], [40, 0], [40 - 40 * np.cos(np.radians(30)), 40 * np.sin(np.radians(30))]]
-    with pytest.raises(WireWBError, match=r"past 40\.0 of 80\.0 mm along it .*turns 150\.0 deg"):
+    with pytest.raises(WireWBError, match=r"turns 150\.0 deg at point 1 \(40, 0, 0\), 40\.0 of 80\.0 mm "
+                                          r"along it, more than alpha_max 110 deg .*split the wire there"):
         fit_wire(points, False, "tuneit-desktop", 0.6)
 
 
@@ -102,7 +103,7 @@ def test_cli_errors_exit_2_and_leave_the_output_alone(tmp_path):
     out.write_text("previous result")
     bad = tmp_path / "cusp.csv"
     bad.write_text("0,0\n30,0\n5,0\n")
-    code, _, stderr = wirewb("fit", bad, "--out", out)
+    code, _, stderr = wirewb("fit", bad, "--no-split", "--out", out)
     assert code == 2
     assert stderr.startswith("wirewb fit: error: the wire doubles back on itself at point 1")
     assert "Traceback" not in stderr

@@ -19,51 +19,81 @@ def add_parser(subparsers):
                         help="dp: exact, constraints inside (default); baseline: the paper's "
                              "labeling then refitting")
     parser.add_argument("--wire", type=int, default=None, metavar="N",
-                        help="which wire of a file holding several (default: the longest)")
+                        help="fit only wire N of a file holding several (default: every wire)")
     parser.add_argument("--scale", type=float, default=1.0,
-                        help="scale the input by this factor first (e.g. SVG icons)")
+                        help="scale the input by this factor first, before SVG curves are "
+                             "sampled (e.g. icons)")
+    parser.add_argument("--no-split", action="store_true",
+                        help="refuse corners the machine cannot bend instead of splitting the "
+                             "wire there into pieces, one program each")
     parser.add_argument("--material", default="steel-3mm", help="material profile for the program")
     parser.add_argument("--program", default=None, metavar="PATH",
-                        help="also write the bend program alone to PATH")
+                        help="also write the bend program alone to PATH (several pieces: "
+                             "PATH with -1, -2, ... before its extension)")
     parser.add_argument("--out", required=True, help="fitted JSON to write")
     parser.set_defaults(run=run)
 
 
-def load_wire(path, index=None):
-    """(points, closed, name) of one wire of a file; FCStd goes through FreeCAD."""
+def load_wires(path, index=None, scale=1.0):
+    """[(points, closed, name)] of the wires of a file (only wire ``index``
+    when given), scaled by ``scale``; FCStd goes through FreeCAD."""
+    if not scale > 0:
+        raise WireWBError("--scale must be positive, got %g" % scale)
     if path.lower().endswith(".fcstd"):
         if not os.path.isfile(path):
             raise WireWBError("no such file: %s" % path)
         from ..cad.wires import document_polyline
         points, closed, label = document_polyline(path)
-        return points, closed, label
+        return [(points * scale, closed, label)]
     from ..geometry.wire_io import read_wires
-    wires = read_wires(path)
+    wires = read_wires(path, scale)
     if index is None:
-        chosen = max(wires, key=lambda w: w.length())
-        if len(wires) > 1:
-            print("%s holds %d wires; fitting the longest, %s (choose with --wire N)"
-                  % (path, len(wires), chosen.name))
-    elif 0 <= index < len(wires):
-        chosen = wires[index]
-    else:
-        raise WireWBError("%s holds %d wires; --wire %d does not exist (0 to %d)"
-                          % (path, len(wires), index, len(wires) - 1))
-    return chosen.points, chosen.closed, chosen.name
+        return [(w.points, w.closed, w.name) for w in wires]
+    if 0 <= index < len(wires):
+        return [(wires[index].points, wires[index].closed, wires[index].name)]
+    raise WireWBError("%s holds %d wires; --wire %d does not exist (0 to %d)"
+                      % (path, len(wires), index, len(wires) - 1))
 
 
 def fit_file(path, machine="tuneit-desktop", eps=0.6, method="dp", wire=None, scale=1.0,
              material="steel-3mm"):
-    """Read, fit and return the FitResult of one wire of a file."""
+    """Read, fit and return the FitResult of one wire of a file (the longest
+    unless ``wire`` picks one)."""
+    from ..geometry.polyline import length
+    wires = load_wires(path, wire, scale)
+    points, closed, name = max(wires, key=lambda w: length(w[0], w[1]))
+    return _fit(points, closed, name or os.path.basename(path), machine, eps, method, material)
+
+
+def _fit(points, closed, name, machine, eps, method, material, split=None):
     from ..profiles import load_material
-    from ..tuneit.fitting import fit_wire
-    if not scale > 0:
-        raise WireWBError("--scale must be positive, got %g" % scale)
-    points, closed, name = load_wire(path, wire)
+    from ..tuneit.fitting import fit_pieces, fit_wire
     wire_material = load_material(material)
-    return fit_wire(points * scale, closed, machine, eps, method,
-                    material=wire_material.name, diameter=wire_material.diameter_mm,
-                    name=name or os.path.basename(path))
+    options = dict(method=method, material=wire_material.name, diameter=wire_material.diameter_mm,
+                   name=name)
+    if split is None:
+        return fit_wire(points, closed, machine, eps, **options)
+    return fit_pieces(points, closed, machine, eps, split, **options)
+
+
+def fit_drawing(path, machine="tuneit-desktop", eps=0.6, method="dp", wire=None, scale=1.0,
+                material="steel-3mm", split=True):
+    """Every wire of a file (or wire ``wire``), each split at the corners the
+    machine cannot bend unless ``split`` is False: ([(wire name, Piece,
+    FitResult)], [(wire name, the corner's message)])."""
+    from ..tuneit.fitting import bending_machine, corner_message
+    fitted, splits = [], []
+    machine = bending_machine(machine)
+    wires = load_wires(path, wire, scale)
+    for number, (points, closed, name) in enumerate(wires):
+        name = name or "%s#%d" % (os.path.basename(path), number)
+        try:
+            pieces, corners = _fit(points, closed, name, machine, eps, method, material, split)
+        except WireWBError as exc:
+            raise WireWBError("%s: %s" % (name, exc) if len(wires) > 1 else str(exc)) from None
+        fitted += [(name, piece, fit) for piece, fit in pieces]
+        splits += [(name, corner_message(points, [corner], machine)) for corner in corners]
+    return fitted, splits
 
 
 EXAMPLE_CURVE = os.path.join(ROOT, "examples", "curves", "heart.svg")
@@ -83,15 +113,35 @@ def demo_stage(out_dir, results):
                       "mean_error_mm": result.mean_error}
 
 
+def numbered(path, number):
+    stem, extension = os.path.splitext(path)
+    return "%s-%d%s" % (stem, number, extension)
+
+
 def run(args):
     for target in filter(None, (args.out, args.program)):   # both or neither get written
         if not os.path.isdir(os.path.dirname(os.path.abspath(target))):
             raise WireWBError("cannot write %s: its folder does not exist" % target)
-    result = fit_file(args.wire_file, args.machine, args.eps, args.method, args.wire, args.scale,
-                      args.material)
-    write_json(result.to_json(), args.out)
-    if args.program:
-        write_json(result.program.to_json(), args.program)
-    print("%s -> %s" % (result.summary(), args.out))
-    for problem in result.problems:
-        print("not fabricable: %s" % problem)
+    fitted, splits = fit_drawing(args.wire_file, args.machine, args.eps, args.method, args.wire,
+                                 args.scale, args.material, not args.no_split)
+    for name, message in splits:
+        print("%s: split: %s" % (name, message))
+    if len(fitted) == 1:
+        result = fitted[0][2]
+        write_json(result.to_json(), args.out)
+        if args.program:
+            write_json(result.program.to_json(), args.program)
+    else:
+        write_json({"pieces": [dict(wire=name, first_point=piece.first, last_point=piece.last,
+                                    **result.to_json()) for name, piece, result in fitted],
+                    "splits": [{"wire": name, "why": message} for name, message in splits]},
+                   args.out)
+        for number, (_, _, result) in enumerate(fitted, start=1):
+            if args.program:
+                write_json(result.program.to_json(), numbered(args.program, number))
+    for number, (name, piece, result) in enumerate(fitted, start=1):
+        where = "" if len(fitted) == 1 else "piece %d (%s, points %d to %d): " % (
+            number, name, piece.first, piece.last)
+        print("%s%s -> %s" % (where, result.summary(), args.out))
+        for problem in result.problems:
+            print("not fabricable: %s" % problem)

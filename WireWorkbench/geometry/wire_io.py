@@ -54,7 +54,9 @@ def _open(path):
 
 # ------------------------------------------------------------------ SVG
 
-def read_svg(path, spacing=SVG_SPACING_MM):
+def read_svg(path, spacing=SVG_SPACING_MM, scale=1.0):
+    """The wires of an SVG, scaled by ``scale`` before the curves are sampled
+    every ``spacing`` mm (so the samples lie on the true scaled curve)."""
     import svgelements
     try:
         document = svgelements.SVG.parse(path, ppi=25.4)   # 1 user unit of a mm-sized page = 1 mm
@@ -67,6 +69,9 @@ def read_svg(path, spacing=SVG_SPACING_MM):
         if not isinstance(element, svgelements.Shape):
             continue
         path_element = element if isinstance(element, svgelements.Path) else svgelements.Path(element)
+        if scale != 1.0:
+            path_element = path_element * svgelements.Matrix.scale(scale)
+            path_element.reify()
         for sub_number, subpath in enumerate(path_element.as_subpaths()):
             wire = _sample_subpath(list(subpath), spacing,
                                    "%s#%d.%d" % (element.id or "path", number, sub_number))
@@ -300,15 +305,18 @@ READERS = {".svg": read_svg, ".csv": read_csv, ".json": read_json, ".obj": read_
            ".ndjson": read_quickdraw}
 
 
-def read_wires(path):
-    """All wires of a file, by its extension (not .FCStd: see cad.wires)."""
+def read_wires(path, scale=1.0):
+    """All wires of a file, by its extension (not .FCStd: see cad.wires),
+    scaled by ``scale`` (an SVG before its curves are sampled)."""
     extension = os.path.splitext(path)[1].lower()
     if not os.path.isfile(path):
         raise WireWBError("no such file: %s" % path)
     if extension not in READERS:
         raise WireWBError("cannot read wires from %s: use SVG, CSV, JSON, OBJ, ndjson or FCStd"
                           % path)
-    return READERS[extension](path)
+    if extension == ".svg":
+        return read_svg(path, scale=scale)
+    return [scaled(wire, scale) for wire in READERS[extension](path)]
 
 
 def scaled(wire, factor):

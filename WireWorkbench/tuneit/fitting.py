@@ -148,6 +148,60 @@ def check_wire(points, closed):
                               "there or round the tip" % (vertex, *points[vertex], turn))
 
 
+def unbendable_corners(points, closed, machine, eps):
+    """(vertex, turn in deg) of each vertex no chain makes within eps: it turns
+    more than alpha_max, and even the shallowest cut of it, two bends with one
+    L_min line between placed symmetrically about it, passes farther than eps
+    from it: (L_min / 2) / tan(interior angle / 2) > eps (more bends round
+    the corner wider).  A cusp's interior angle is 0: never within eps.
+    Found from the vertex turns alone, before any fitting."""
+    ring = np.vstack([points[-1:], points, points[:1]]) if closed else points
+    edges = np.diff(ring, axis=0)
+    heading = edges / np.linalg.norm(edges, axis=1)[:, None]
+    turn = np.arccos(np.clip(np.einsum("ij,ij->i", heading[:-1], heading[1:]), -1.0, 1.0))
+    with np.errstate(divide="ignore"):
+        depth = machine.min_line_mm / 2.0 / np.tan((math.pi - turn) / 2.0)
+    bad = np.nonzero((np.degrees(turn) > machine.max_bend_deg + 1e-9) & (depth > eps))[0]
+    first = 0 if closed else 1
+    return [(int(v) + first, float(np.degrees(turn[v]))) for v in bad]
+
+
+@dataclass
+class Piece:
+    """A part of a wire between unbendable corners, fitted and bent on its own."""
+    points: np.ndarray
+    closed: bool
+    first: int     # input index of its first point
+    last: int      # input index of its last point
+
+
+def split_at_corners(points, closed, machine, eps):
+    """(pieces, corners): the wire cut at its unbendable corners
+    (unbendable_corners), each piece ending on a corner; a closed wire with
+    corners becomes open pieces from corner to corner around it."""
+    machine = bending_machine(machine)
+    points = as_points(points)
+    corners = unbendable_corners(points, closed, machine, eps)
+    count = len(points)
+    if not corners:
+        return [Piece(points, closed, 0, count - 1)], []
+    cuts = [v for v, _ in corners]
+    cuts = cuts + [cuts[0] + count] if closed else [0] + cuts + [count - 1]
+    ring = np.vstack([points, points]) if closed else points
+    return [Piece(ring[a:b + 1], False, a % count, b % count)
+            for a, b in zip(cuts, cuts[1:])], corners
+
+
+def corner_message(points, corners, machine):
+    """What the first unbendable corner is and where, for a refusal or a split report."""
+    vertex, turn = corners[0]
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    return ("the wire turns %.1f deg at point %d (%.4g, %.4g, %.4g), %.1f of %.1f mm along it, "
+            "more than alpha_max %.3g deg of machine '%s'"
+            % (turn, vertex, *points[vertex], float(lengths[:vertex].sum()), float(lengths.sum()),
+               machine.max_bend_deg, machine.name))
+
+
 def open_in_longest_line(points, eps, spacing=None):
     """A closed wire as an open vertex sequence p_0 .. p_n = p_0.
 
@@ -224,6 +278,46 @@ def strike_polygon(seg):
     return np.vstack(corners + [seg.end])
 
 
+def bending_machine(machine):
+    """A BendingMachine from a profile name, a profiles.Machine or itself."""
+    if isinstance(machine, str):
+        from ..profiles import load_machine
+        machine = load_machine(machine)
+    if not isinstance(machine, BendingMachine):
+        machine = BendingMachine.from_profile(machine)
+    return machine
+
+
+def fit_pieces(points, closed=False, machine="tuneit-desktop", eps=0.6, split=True, **options):
+    """Fit a wire as the pieces between its unbendable corners (split_at_corners),
+    each with its own bend program: [(Piece, FitResult)] and the corners.
+    ``split`` False fits it whole (fit_wire refuses such corners).  ``options``
+    go to fit_wire; the name of each piece gets its number."""
+    machine = bending_machine(machine)
+    if not split:
+        return [(Piece(as_points(points), closed, 0, len(points) - 1),
+                 fit_wire(points, closed, machine, eps, **options))], []
+    pieces, corners = split_at_corners(points, closed, machine, eps)
+    name = options.pop("name", "")
+    progress = options.pop("progress", None)
+    fitted = []
+    for number, piece in enumerate(pieces):
+        label = "%s piece %d of %d" % (name, number + 1, len(pieces)) if len(pieces) > 1 else name
+        try:
+            fitted.append((piece, fit_wire(piece.points, piece.closed, machine, eps, name=label.strip(),
+                                           progress=segmentation.scaled_progress(progress, number / len(pieces),
+                                                                         (number + 1) / len(pieces)),
+                                           **options)))
+        except segmentation.FitCancelled:
+            raise
+        except WireWBError as exc:
+            if len(pieces) == 1:
+                raise
+            raise WireWBError("piece %d of %d (points %d to %d): %s"
+                              % (number + 1, len(pieces), piece.first, piece.last, exc)) from None
+    return fitted, corners
+
+
 def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp",
              material="steel-3mm", diameter=3.0, name="", max_edge=None, progress=None):
     """Fit a wire (points in mm) with a fabricable chain; see the module docstring.
@@ -239,17 +333,18 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     cancels the fit (WireWBError "fitting cancelled").
     Raises WireWBError for bad input or when no fabricable chain meets eps.
     """
-    if isinstance(machine, str):
-        from ..profiles import load_machine
-        machine = load_machine(machine)
-    if not isinstance(machine, BendingMachine):
-        machine = BendingMachine.from_profile(machine)
+    machine = bending_machine(machine)
     if method not in METHODS:
         raise WireWBError("unknown fitting method '%s': use %s" % (method, " or ".join(METHODS)))
     if not (isinstance(eps, (int, float)) and math.isfinite(eps) and eps > 0):
         raise WireWBError("epsilon must be a positive number of mm, got %r" % (eps,))
     points = as_points(points)
     check_wire(points, closed)
+    corners = unbendable_corners(points, closed, machine, eps)
+    if corners:
+        raise WireWBError("%s: no bend makes it; split the wire there (wirewb fit and the "
+                          "workbench do unless told not to) or round it"
+                          % corner_message(points, corners, machine))
     spacing = machine.min_line_mm   # data term per L_min of wire (segmentation docstring)
     levels = [max_edge] if max_edge else [machine.min_line_mm / 2.0, machine.min_line_mm / 4.0]
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain

@@ -216,28 +216,56 @@ def report(progress, fraction):
         raise FitCancelled("fitting cancelled")
 
 
-def grow_arcs(points, weights, start, tangent, ends, eps, machine):
-    """The G1 arcs from vertex ``start`` along ``tangent`` to the candidate
-    ``ends`` (increasing), grown until the first end with E > eps; an end on
-    the tangent line has no arc and does not stop the growth.  A strike-bent
-    arc (radius below R_min) must stay within eps as the polygon the machine
-    makes (machine.strike_gap).  Returns (ends, exit tangents, errors,
-    weighted interior distance sums) of the usable arcs."""
-    def evaluate(chunk):
-        errors, made = np.full(len(chunk), -1.0), np.full(len(chunk), np.inf)
-        sums, exit_tangent = np.zeros(len(chunk)), np.zeros((len(chunk), 3))
-        valid = g1_arcs(points[start], tangent, points[chunk])[1]
-        if valid.any():   # only the ends off the tangent line have arcs to measure
-            arcs, _ = g1_arcs(points[start], tangent, points[chunk[valid]])
-            error, dist = arc_errors(points, start, chunk[valid], arcs)
-            errors[valid] = error
-            made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + np.where(
-                arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0))
-            sums[valid] = dist @ weights[start + 1:start + 1 + dist.shape[1]]
-            exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
-        return errors, made <= eps, made, sums, exit_tangent
-    ends, _, usable, made, sums, exit_tangent = grow(start, ends, evaluate, eps)
-    return ends[usable], exit_tangent[usable], made[usable], sums[usable]
+def grow_arcs(points, weights, start, tangents, ends, eps, machine):
+    """The G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3) to
+    the candidate ``ends`` (increasing), each grown until its first end with
+    E > eps; an end on the tangent line has no arc and does not stop the
+    growth.  All tangents share one numpy evaluation per window, of at most
+    CAP values.  A strike-bent arc (radius below R_min) must stay within eps
+    as the polygon the machine makes (machine.strike_gap).  Returns per
+    tangent (ends, exit tangents, errors, weighted interior distance sums)
+    of its usable arcs."""
+    found = [[] for _ in tangents]
+    active = np.arange(len(tangents))
+    done, window = 0, FIRST_WINDOW
+    while len(active) and done < len(ends):
+        size = min(window, len(ends) - done)
+        while size > 1 and (ends[done + size - 1] - start) * size * len(active) > CAP:
+            size //= 2
+        chunk = ends[done:done + size]
+        rows = _arc_rows(points, weights, start, np.repeat(tangents[active], size, 0),
+                         np.tile(chunk, len(active)), machine)
+        errors, made, sums, exit_tangent = (r.reshape((len(active), size) + r.shape[1:]) for r in rows)
+        failed = errors > eps
+        keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
+        usable = (made <= eps) & (np.arange(size)[None, :] < keep[:, None])
+        for row, which in enumerate(active):
+            pick = np.nonzero(usable[row])[0]
+            if len(pick):
+                found[which].append((chunk[pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
+        active = active[keep == size]
+        done, window = done + size, window * 2
+    empty = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
+    return [tuple(np.concatenate(c) for c in zip(*parts)) if parts else empty for parts in found]
+
+
+def _arc_rows(points, weights, start, tangents, ends, machine):
+    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs
+    from ``start`` along tangents[j] to ends[j]; errors -1 where there is no
+    arc (the end on the tangent line), errors as made infinite where it
+    cannot be bent (below the strike-bending radius)."""
+    errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
+    sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
+    valid = g1_arcs(points[start], tangents, points[ends])[1]
+    if valid.any():   # only the ends off the tangent line have arcs to measure
+        arcs, _ = g1_arcs(points[start], tangents[valid], points[ends[valid]])
+        error, dist = arc_errors(points, start, ends[valid], arcs)
+        errors[valid] = error
+        strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
+        made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + strike)
+        sums[valid] = dist @ weights[start + 1:start + 1 + dist.shape[1]]
+        exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
+    return errors, made, sums, exit_tangent
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -296,16 +324,16 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     coarse = break_points(points, break_spacing, eps)
     if len(coarse) == n + 1:
         return _dp_over(points, machine, eps, spacing, progress, coarse)
-    first = _dp_over(points, machine, eps, spacing, _scaled(progress, 0.0, 0.7), coarse)
+    first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
     joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
     around = [np.arange(coarse[max(j - 1, 0)], coarse[min(j + 1, len(coarse) - 1)] + 1) for j in joints]
     fine = np.unique(np.concatenate([coarse] + around))
-    second = _dp_over(points, machine, eps, spacing, _scaled(progress, 0.7, 1.0), fine)
+    second = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.7, 1.0), fine)
     second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
     return second
 
 
-def _scaled(progress, low, high):
+def scaled_progress(progress, low, high):
     """A progress callback for the part [low, high] of a longer step."""
     if progress is None:
         return None
@@ -336,7 +364,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
-    arc_line, arc_last, arc_value, arc_exit, arc_cost = [], [], [], [], []
+    arc_line, arc_last, arc_value, arc_exit = [], [], [], []
     arcs_into = [[] for _ in range(m + 1)]
     arc_time = 0.0
 
@@ -372,9 +400,10 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             line_back[out] = state[best]
         clock = time.perf_counter()
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        for line in start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS):
-            ends, exits, _, sums = grow_arcs(points, weights, breaks[v], lines.direction[line],
-                                             breaks[v + 1:], eps, machine)
+        starts = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS)
+        grown_arcs = grow_arcs(points, weights, breaks[v], lines.direction[starts], breaks[v + 1:],
+                               eps, machine) if starts else []
+        for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
             costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
             for end, exit_tangent, cost in zip(np.searchsorted(breaks, ends), exits, costs):
                 arcs_into[end].append(len(arc_line))
@@ -382,7 +411,6 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                 arc_last.append(end)
                 arc_value.append(line_value[line] + cost)
                 arc_exit.append(exit_tangent)
-                arc_cost.append(cost)
         arc_time += time.perf_counter() - clock
     energy, _, state = ending_at(m)
     if not len(energy):
