@@ -1,7 +1,11 @@
 """Task panel of "Fit for bending": machine, material, epsilon and method.
 
-The last values used are remembered in FreeCAD's parameters; OK commits the
-new fitted wires as one undoable step, Cancel aborts it.
+The last values used are remembered in FreeCAD's parameters.  OK fits every
+selected wire first, in the GUI thread in steps that let Qt paint the
+progress bar and take a click on Stop (features.fitted_wire.prepare_fits);
+a failure or a Stop is reported and leaves the document untouched.  Then
+the fitted wires are made (one per piece of a wire split at corners the
+machine cannot bend) as one undoable step; Cancel closes the panel.
 """
 import FreeCAD as App
 import FreeCADGui as Gui
@@ -10,6 +14,7 @@ from PySide import QtGui
 from ..errors import WireWBError
 from ..profiles import list_profiles
 from ..tuneit.fitting import METHODS
+from ..tuneit.segmentation import FitCancelled
 from .commands import report_error
 from .widgets import combo
 
@@ -36,6 +41,48 @@ class FitTaskPanel:
         layout.addRow("Fitting tolerance", self.epsilon)
         layout.addRow("Method", self.method)
         layout.addRow(QtGui.QLabel("%d wire(s) to fit" % len(selection)))
+        self.progress_bar = QtGui.QProgressBar()
+        self.progress_bar.setRange(0, 1000)
+        self.progress_bar.setValue(0)
+        self.stop_button = QtGui.QPushButton("Stop")
+        self.stop_button.setEnabled(False)
+        self.stop_button.clicked.connect(self.stop)
+        layout.addRow(self.progress_bar, self.stop_button)
+        self.stopped = False
+        self.busy = False
+
+    def stop(self):
+        self.stopped = True
+
+    def report_progress(self, done, count):
+        """A fit's progress callback for wire ``done`` of ``count``: paints the
+        bar, takes the clicks (Stop) and says whether to go on."""
+        def show(fraction):
+            self.progress_bar.setValue(int(1000 * (done + fraction) / count))
+            QtGui.QApplication.processEvents()
+            return not self.stopped
+        return show
+
+    def prepared(self, values):
+        """[(object, subs, [(piece, FitResult)])] of the selection, or None after
+        a failure or a Stop (reported)."""
+        from ..features.fitted_wire import prepare_fits
+        self.stopped, self.busy = False, True
+        self.stop_button.setEnabled(True)
+        try:
+            return [(obj, subs, prepare_fits(obj, subs, progress=self.report_progress(k, len(self.selection)),
+                                             **values))
+                    for k, (obj, subs) in enumerate(self.selection)]
+        except FitCancelled:
+            App.Console.PrintMessage("WireWorkbench: Fit for bending stopped; nothing was changed\n")
+            return None
+        except WireWBError as exc:
+            report_error("Fit for bending", str(exc))
+            return None
+        finally:
+            self.busy = False
+            self.stop_button.setEnabled(False)
+            self.progress_bar.setValue(0)
 
     def values(self):
         return {"machine": self.machine.currentText(), "material": self.material.currentText(),
@@ -49,10 +96,16 @@ class FitTaskPanel:
         self.params.SetString("Material", values["material"])
         self.params.SetString("Method", values["method"])
         self.params.SetFloat("Epsilon", values["eps"])
+        if self.busy:
+            return False
         doc = App.ActiveDocument
+        plans = self.prepared(values)
+        if plans is None:
+            return False
 
         def work(doc):
-            made = [make_fitted_wire(obj, subs, **values) for obj, subs in self.selection]
+            made = [make_fitted_wire(obj, subs, piece=piece, **values)
+                    for obj, subs, fits in plans for piece, _ in fits]
             doc.recompute()
             broken = [o.Label for o in made if "Invalid" in o.State or "Error" in o.State]
             if broken:
@@ -71,5 +124,8 @@ class FitTaskPanel:
         return True
 
     def reject(self):
+        if self.busy:   # Cancel while fitting stops the fit first
+            self.stopped = True
+            return False
         Gui.Control.closeDialog()
         return True
