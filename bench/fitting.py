@@ -1,6 +1,15 @@
 """Benchmark: fitting wires with fabricable lines and arcs (Tune-It section 4).
 
-Inputs of the paper's sizes: eight shared 3D curves, each resampled to the
+Density and length sweeps (issue 12): drawings made here of lines and
+circles (a 1,071 mm rounded rectangle), a spiral and an epitrochoid; the
+rectangle resampled to 350 .. 5,600 points, a serpentine of 2 .. 16 periods
+at 1 mm; each fitted by ``fit_wire`` and by the exact DP it replaced
+(bench/exact_dp.py, loaded from git) in the same process: CPU time
+(time.process_time), peak traced memory (tracemalloc, a separate run), the
+growth exponent (least-squares slope of log time over log size) and the
+energy of both.
+
+Table 1 rows: inputs of the paper's sizes: eight shared 3D curves, each resampled to the
 point count and scaled to the length of one row of Tune-It's Table 1 (157 to
 384 points; lengths capped at 3.5 m as the issue asks).  Each is fitted by the
 exact DP (wirewb's method) and by the paper's two-step baseline in the same
@@ -10,10 +19,12 @@ DP's time is set against the paper's Fit + GR of the same row of Table 2
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/fitting.py  (writes bench/RESULTS-fitting.md)
 """
+import math
 import os
 import platform
 import sys
 import time
+import tracemalloc
 
 import numpy as np
 
@@ -24,9 +35,16 @@ from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.geometry import wire_io  # noqa: E402
 from WireWorkbench.tuneit.fitting import fit_wire, subdivided  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import exact_dp  # noqa: E402
+
 SHARED = os.environ.get("WIREWB_SHARED_DATA", os.path.join(os.path.dirname(ROOT), "shared", "data"))
 EPS = 0.6
-REPEATS = 3
+REPEATS = 2
+DENSITIES = (350, 700, 1400, 2800, 5600)
+EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
+PERIODS = (2, 4, 8, 16)
+EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
 
 # (Table 1/2 row: points, length mm, paper Fit + GR s) -> shared curve standing in for it
@@ -40,6 +58,139 @@ ROWS = [
     ("Motorbike", 384, 4488.8, 2.55 + 0.29, "repulsive_sampleknot.obj"),
     ("Woman", 329, 2064.5, 2.83 + 0.25, "repulsive_squiggle-on-sphere.obj"),
 ]
+
+
+# ------------------------------------------------------------ drawings
+
+def sampled_path(pieces, step=1.0):
+    """Points every ``step`` mm along (kind, ...) pieces: ("line", length) or
+    ("arc", radius, turn in deg, +1 left / -1 right), from the origin heading +x."""
+    position, heading, points = np.zeros(2), 0.0, [np.zeros(2)]
+    for piece in pieces:
+        length = piece[1] if piece[0] == "line" else piece[1] * math.radians(piece[2])
+        count = max(1, int(round(length / step)))
+        for _ in range(count):
+            if piece[0] == "line":
+                position = position + length / count * np.array([math.cos(heading), math.sin(heading)])
+            else:
+                turn = piece[3] * math.radians(piece[2]) / count
+                chord = 2 * piece[1] * math.sin(abs(turn) / 2)
+                position = position + chord * np.array([math.cos(heading + turn / 2),
+                                                        math.sin(heading + turn / 2)])
+                heading += turn
+            points.append(position)
+    return np.column_stack([np.array(points), np.zeros(len(points))])
+
+
+def rounded_rectangle():
+    """330 x 240 mm, corners of radius 40: 1,071 mm of lines and quarter circles."""
+    sides = [("line", 250.0), ("arc", 40.0, 90, 1), ("line", 160.0), ("arc", 40.0, 90, 1)] * 2
+    return wire_io.Wire(sampled_path(sides)[:-1], True, "rounded rectangle")
+
+
+def serpentine(periods):
+    """Lines of 100 mm joined by half circles of radius 30 mm, left and right."""
+    pieces = []
+    for k in range(periods):
+        pieces += [("line", 100.0), ("arc", 30.0, 180, 1 if k % 2 == 0 else -1)]
+    return wire_io.Wire(sampled_path(pieces + [("line", 100.0)]), False, "serpentine %d" % periods)
+
+
+def spiral(step=1.0):
+    """Archimedean spiral, radius 40 to 120 mm over two turns, every ``step`` mm."""
+    theta = np.linspace(0, 4 * math.pi, 20000)
+    radius = 40 + 80 * theta / (4 * math.pi)
+    return _resampled_curve(np.column_stack([radius * np.cos(theta), radius * np.sin(theta)]),
+                            False, step, "spiral")
+
+
+def epitrochoid(step=1.0):
+    """x = 6 cos t - 3.6 cos 6t, y = 6 sin t - 3.6 sin 6t, times 20 mm: five inner loops."""
+    t = np.linspace(0, 2 * math.pi, 20000)[:-1]
+    curve = 20 * np.column_stack([6 * np.cos(t) - 3.6 * np.cos(6 * t), 6 * np.sin(t) - 3.6 * np.sin(6 * t)])
+    return _resampled_curve(curve, True, step, "epitrochoid")
+
+
+def _resampled_curve(xy, closed, step, name):
+    wire = wire_io.Wire(np.column_stack([xy, np.zeros(len(xy))]), closed, name)
+    return wire_io.resampled(wire, int(round(wire.length() / step)))
+
+
+# ------------------------------------------------------------ sweeps
+
+def measured(fit, wire):
+    """(CPU s, peak MB, result or error) of one fit, memory from a second run."""
+    start = time.process_time()
+    try:
+        result = fit(wire.points, wire.closed, "tuneit-desktop", EPS)
+    except WireWBError as exc:
+        result = exc
+    seconds = time.process_time() - start
+    tracemalloc.start()
+    try:
+        fit(wire.points, wire.closed, "tuneit-desktop", EPS)
+    except WireWBError:
+        pass
+    peak = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.stop()
+    return seconds, peak, result
+
+
+def exponent(sizes, seconds):
+    return float(np.polyfit(np.log(sizes), np.log(seconds), 1)[0]) if len(sizes) > 1 else math.nan
+
+
+def sweep(title, wires, exact_fit):
+    """Rows (wire, (s, MB, result) of fit_wire, the same of the exact DP or None)
+    of (wire, run the exact DP too) pairs."""
+    rows = []
+    for wire, with_exact in wires:
+        new = measured(fit_wire, wire)
+        old = measured(exact_fit, wire) if with_exact else None
+        rows.append((wire, new, old))
+        print("%-28s %5d pts %7.0f mm  new %6.2f s %5.0f MB %s   exact %s"
+              % (title, len(wire.points), wire.length(), new[0], new[1], _energy(new[2]),
+                 "-" if old is None else "%6.2f s %5.0f MB %s" % (old[0], old[1], _energy(old[2]))),
+              flush=True)
+    return rows
+
+
+def _energy(result):
+    return "failed" if isinstance(result, WireWBError) else "%.1f" % result.energy
+
+
+def sweep_lines(title, rows):
+    sizes = [len(w.points) for w, _, _ in rows]
+    exact = [(len(w.points), old[0]) for w, _, old in rows if old is not None]
+    lines = ["", "### " + title, "",
+             "| points | length mm | fit s | fit peak MB | fit energy | segments | exact DP s | "
+             "exact peak MB | exact energy | speed-up |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for wire, new, old in rows:
+        segments = "-" if isinstance(new[2], WireWBError) else "%d" % new[2].counts["segments"]
+        lines.append("| %d | %.0f | %.2f | %.0f | %s | %s | %s |"
+                     % (len(wire.points), wire.length(), new[0], new[1], _energy(new[2]), segments,
+                        "- | - | - | -" if old is None else "%.2f | %.0f | %s | %.1fx"
+                        % (old[0], old[1], _energy(old[2]), old[0] / new[0])))
+    lines += ["", "Growth exponent of the CPU time: fit %.2f (%d to %d points), exact DP %.2f "
+              "(%d to %d points)." % (exponent(sizes, [n[0] for _, n, _ in rows]), sizes[0], sizes[-1],
+                                      exponent(*zip(*exact)) if len(exact) > 1 else math.nan,
+                                      exact[0][0], exact[-1][0])]
+    return lines
+
+
+def sweeps():
+    exact_fit = exact_dp.load()
+    base = rounded_rectangle()
+    density = sweep("rounded rectangle", [(wire_io.resampled(base, n), n in EXACT_DENSITIES)
+                                          for n in sorted(set(DENSITIES) | set(EXACT_DENSITIES))],
+                    exact_fit)
+    length = sweep("serpentine", [(serpentine(k), k in EXACT_PERIODS) for k in PERIODS], exact_fit)
+    others = sweep("drawings at 1 mm", [(w, True) for w in (spiral(), epitrochoid())], exact_fit)
+    return exact_fit, (sweep_lines("Density: the 1,071 mm rounded rectangle resampled", density)
+            + sweep_lines("Length: a serpentine of 2 to 16 periods (100 mm lines, r 30 mm half "
+                          "circles) sampled every 1 mm", length)
+            + sweep_lines("Drawings sampled every 1 mm", others)[:-2])
 
 
 def best_of(function, repeats=REPEATS):
@@ -64,6 +215,7 @@ def describe(result):
 
 def main():
     load = os.getloadavg()[0]
+    exact_fit, sweep_text = sweeps()
     rows = []
     for model, count, length, paper_seconds, curve in ROWS:
         path = os.path.join(SHARED, "curves", "3d", curve)
@@ -78,28 +230,34 @@ def main():
         max_edge = None if isinstance(dp, WireWBError) else dp.max_edge
         base_time, base = best_of(lambda: fit_wire(wire.points, True, "tuneit-desktop", EPS,
                                                    "baseline", max_edge=max_edge))
+        exact_time, exact = best_of(lambda: exact_fit(wire.points, True, "tuneit-desktop", EPS, "dp"))
         dense = len(subdivided(wire.points, True, max_edge or 3.5))
         row = {"model": model, "curve": curve, "points": count, "dense": dense, "length": target,
                "paper": paper_seconds, "dp_time": dp_time, "base_time": base_time,
-               "dp": describe(dp), "base": describe(base)}
+               "dp": describe(dp), "base": describe(base), "exact_time": exact_time,
+               "exact": describe(exact)}
         rows.append(row)
-        print("%-9s %-40s %3d pts (%4d after split) %6.0f mm  DP %.2f s  baseline %.2f s  paper %.2f s"
-              % (model, curve, count, dense, target, dp_time, base_time, paper_seconds))
-        for key in ("dp", "base"):
+        print("%-9s %-40s %3d pts (%4d after split) %6.0f mm  DP %.2f s  exact DP %.2f s  "
+              "baseline %.2f s  paper %.2f s"
+              % (model, curve, count, dense, target, dp_time, exact_time, base_time, paper_seconds))
+        for key in ("dp", "exact", "base"):
             info = row[key]
             print("    %-8s %s" % (key, info if not info["ok"] else
                                    "%(counts)s mean %(mean).3f max %(max).3f energy %(energy).0f "
                                    "broken constraints %(problems)d" % info))
-    write_results(rows, load)
+    write_results(rows, load, sweep_text)
 
 
-def write_results(rows, load):
+def write_results(rows, load, sweep_text=()):
     lines = [
         "# Fitting wires with fabricable lines and arcs (Tune-It section 4)",
         "",
-        "What: `fit_wire` (WireWorkbench/tuneit/fitting.py), exact DP over break points with the",
-        "fabrication constraints inside (`dp`), against the paper's two-step method (`baseline`:",
-        "eq. (1) labeling without constraints, then refitting) run in the same process.",
+        "What: `fit_wire` (WireWorkbench/tuneit/fitting.py), the DP over break points with the",
+        "fabrication constraints inside (`dp`; breaks thinned on dense input then refined at the",
+        "joints, at most 8 start tangents per break), against the exact DP it replaced (*exact DP*:",
+        "every vertex a break, every line direction a start tangent; bench/exact_dp.py runs it from",
+        "git) and the paper's two-step method (`baseline`: eq. (1) labeling without constraints,",
+        "then refitting), all run in the same process.",
         "",
         "Input: eight shared 3D curves (`../shared/data/curves/3d`), each resampled to the point",
         "count and scaled to the length of one row of Tune-It Table 1 (lengths capped at 3.5 m),",
@@ -119,8 +277,9 @@ def write_results(rows, load):
         "",
         "| row | curve | points | split | length mm | DP s | DP stages s | paper s | speed-up | baseline s | "
         "DP vs baseline | DP segments (lines/arcs) | DP mean / max err mm | DP energy | "
+        "exact DP s | exact DP energy | DP vs exact energy | "
         "baseline segments | baseline mean / max err mm | baseline energy | baseline broken |",
-        "|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---|---:|---|---|---:|---:|",
+        "|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|---|---:|---:|---:|---:|---|---|---:|---:|",
     ]
     for row in rows:
         dp, base = row["dp"], row["base"]
@@ -129,6 +288,10 @@ def write_results(rows, load):
                         "%.3f / %.3f" % (dp["mean"], dp["max"]), "%.0f" % dp["energy"]]
         else:
             dp_cells = ["infeasible: " + dp["message"].split(": ", 1)[0], "-", "-"]
+        exact = row["exact"]
+        dp_cells += ["%.2f" % row["exact_time"], "%.0f" % exact["energy"] if exact["ok"] else "failed",
+                     "%+.2f %%" % (100 * (dp["energy"] / exact["energy"] - 1))
+                     if exact["ok"] and dp["ok"] else "-"]
         if base["ok"]:
             base_cells = ["%d (%d/%d)" % (base["counts"]["segments"], base["counts"]["lines"],
                                          base["counts"]["arcs"]),
@@ -157,6 +320,19 @@ def write_results(rows, load):
     for row in rows:
         if not row["dp"]["ok"]:
             lines += ["", "%s (%s): the DP reports %s" % (row["model"], row["curve"], row["dp"]["message"])]
+    both = [r for r in fitted if r["exact"]["ok"]]
+    if both:
+        lines += ["", "Against the exact DP on the %d rows both fit: energy %+.2f %% to %+.2f %%, mean "
+                  "time %.2f s against %.2f s." % (
+                      len(both), min(100 * (r["dp"]["energy"] / r["exact"]["energy"] - 1) for r in both),
+                      max(100 * (r["dp"]["energy"] / r["exact"]["energy"] - 1) for r in both),
+                      np.mean([r["dp_time"] for r in both]), np.mean([r["exact_time"] for r in both]))]
+    if sweep_text:
+        lines += ["", "## Density and length sweeps (issue 12)", "",
+                  "CPU seconds (time.process_time) of one `fit_wire` call, peak traced memory",
+                  "(tracemalloc, a second run), the same for the exact DP in the same process;",
+                  "closed drawings but the serpentine and the spiral; Tune-It desktop, epsilon %.1f mm."
+                  % EPS] + list(sweep_text)
     path = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
     with open(path, "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
