@@ -81,18 +81,26 @@ def fit_drawing(path, machine="tuneit-desktop", eps=0.6, method="dp", wire=None,
     """Every wire of a file (or wire ``wire``), each split at the corners the
     machine cannot bend unless ``split`` is False: ([(wire name, Piece,
     FitResult)], [(wire name, the corner's message)])."""
+    from ..geometry.polyline import length
     from ..tuneit.fitting import bending_machine, corner_message
     fitted, splits = [], []
     machine = bending_machine(machine)
     wires = load_wires(path, wire, scale)
     for number, (points, closed, name) in enumerate(wires):
         name = name or "%s#%d" % (os.path.basename(path), number)
+        if len(wires) > 1 and length(points, closed) < machine.min_line_mm:
+            print("%s: skipped: %.2f mm long, shorter than any line machine '%s' feeds (%g mm)"
+                  % (name, length(points, closed), machine.name, machine.min_line_mm))
+            continue
         try:
             pieces, corners = _fit(points, closed, name, machine, eps, method, material, split)
         except WireWBError as exc:
             raise WireWBError("%s: %s" % (name, exc) if len(wires) > 1 else str(exc)) from None
         fitted += [(name, piece, fit) for piece, fit in pieces]
         splits += [(name, corner_message(points, [corner], machine)) for corner in corners]
+    if not fitted:
+        raise WireWBError("%s: every wire is shorter than L_min %g mm of machine '%s'"
+                          % (path, machine.min_line_mm, machine.name))
     return fitted, splits
 
 
