@@ -56,3 +56,15 @@ def assert_not_blank(path, least=0.05):
     image = read_png(str(path))
     drawn = (image[..., :3].min(axis=2) < 0.9).mean()
     assert least < drawn < 0.9, "the 3D view screenshot %s looks empty" % path.name
+
+
+def test_a_fit_stopped_in_the_gui_leaves_the_document_unchanged(tmp_path):
+    code, log = run_gui_macro("fit_stop_macro.py", str(tmp_path), {})
+    assert code == 0
+    assert "Traceback" not in log, log
+    result = json.loads((tmp_path / "result.json").read_text())
+    assert result["ok"] and result.get("stop_clicked"), result
+    assert 0 < result["progress_seen"][-1] < 1000       # the bar had moved when Stop was pressed
+    assert result["unchanged"] and result["panel_still_open"]
+    assert "stopped; nothing was changed" in log
+    assert result["pieces"] == [["Fitted Hook piece 1", 0, 1, True], ["Fitted Hook piece 2", 1, 1, True]]

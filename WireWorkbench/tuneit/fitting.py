@@ -217,7 +217,7 @@ def open_in_longest_line(points, eps, spacing=None):
     """
     count = len(points)
     ring = np.vstack([points, points, points[:1]])
-    breaks = segmentation.break_points(ring, spacing or 0.0, eps)
+    breaks = segmentation.break_points(ring, spacing or 0.0)
     best_length, start = -1.0, 0
     for k, first in enumerate(breaks[breaks < count]):
         ahead = breaks[k + 1:]
@@ -353,7 +353,7 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
         if break_spacing is None and method == "dp" and \
-                len(segmentation.break_points(dense, edge_limit, eps)) == len(dense):
+                len(segmentation.break_points(dense, edge_limit)) == len(dense):
             continue   # the attempt with fewer breaks already had every vertex
         vertices = open_in_longest_line(dense, eps, break_spacing)[0] if closed else dense
         options = {"break_spacing": break_spacing} if method == "dp" else {}

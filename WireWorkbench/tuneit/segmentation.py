@@ -60,6 +60,7 @@ from .primitives import arc_errors, g1_arcs, line_errors, three_point_arcs
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
+LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
 CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
 MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
@@ -105,31 +106,19 @@ def _interior_distances(seg, points):
 
 # ---------------------------------------------------------------- break points
 
-def break_points(points, spacing, eps):
-    """Indices of the vertices a chain may break at: the ends, the vertices
-    where the input's curvature jumps (a corner, or where a line meets an
-    arc), and otherwise the vertices the input passes at most ``spacing``
-    apart (a vertex is skipped while the next one is still within
-    ``spacing`` of the last kept).  Input sampled at or above spacing / 2
-    keeps every vertex; a denser one keeps about one vertex per spacing plus
-    its curvature jumps, so the choice of breaks costs the same at any
-    density while the errors are still measured on every input point.
-
-    A jump counts when the discrete curvature (turn over the mean of the two
-    edges) changes by more than eps / (2 spacing^2) from the vertex before:
-    a G1 arc started a spacing away from where such a change happens would
-    miss the input by about half eps."""
-    edges = np.diff(points, axis=0)
-    lengths = np.linalg.norm(edges, axis=1)
-    heading = edges / lengths[:, None]
-    turn = np.arccos(np.clip(np.einsum("ij,ij->i", heading[:-1], heading[1:]), -1.0, 1.0))
-    curvature = np.r_[0.0, turn / ((lengths[:-1] + lengths[1:]) / 2.0), 0.0]
-    jump = np.r_[False, np.abs(np.diff(curvature)) > eps / (2.0 * spacing ** 2)] if spacing \
-        else np.ones(len(points), bool)
-    along = np.r_[0.0, np.cumsum(lengths)]
+def break_points(points, spacing):
+    """Indices of the vertices a chain may break at: the ends and otherwise
+    the vertices the input passes at most ``spacing`` apart (a vertex is
+    skipped while the next one is still within ``spacing`` of the last
+    kept); every vertex when spacing is 0.  Input sampled at or above
+    spacing / 2 keeps every vertex; a denser one keeps about one vertex per
+    spacing, so the choice of breaks costs the same at any density while the
+    errors are still measured on every input point (dp_chain then refines
+    the breaks around each joint)."""
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     kept, last = [0], 0.0
     for vertex in range(1, len(points) - 1):
-        if jump[vertex] or along[vertex + 1] - last > spacing * (1 + 1e-9):
+        if along[vertex + 1] - last > spacing * (1 + 1e-9):
             kept.append(vertex)
             last = along[vertex]
     kept.append(len(points) - 1)
@@ -171,7 +160,7 @@ class LineCandidates:
     cost: np.ndarray
 
 
-def line_candidates(points, weights, breaks, eps, min_length):
+def line_candidates(points, weights, breaks, eps, min_length, progress=None):
     """The chords between break points grown forward from every break and
     backward from every break while E <= eps (section 4's traversal both
     ways), kept when at least L_min long; E and the data term are measured on
@@ -179,8 +168,10 @@ def line_candidates(points, weights, breaks, eps, min_length):
     on its direction, so the backward growth is the forward one on the
     reversed wire."""
     n, m = len(points) - 1, len(breaks) - 1
-    forward = _forward_chords(points, weights, breaks, eps, min_length)
-    backward = _forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length)
+    forward = _forward_chords(points, weights, breaks, eps, min_length,
+                              scaled_progress(progress, 0.0, 0.5))
+    backward = _forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length,
+                               scaled_progress(progress, 0.5, 1.0))
     first = np.concatenate([forward[0], m - backward[1]])
     last = np.concatenate([forward[1], m - backward[0]])
     _, keep = np.unique(first * (m + 1) + last, return_index=True)   # sorted by first, then last
@@ -190,11 +181,12 @@ def line_candidates(points, weights, breaks, eps, min_length):
     return LineCandidates(first, last, direction, length, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
 
 
-def _forward_chords(points, weights, breaks, eps, min_length):
+def _forward_chords(points, weights, breaks, eps, min_length, progress=None):
     """(first, last break, lengths, errors, weighted interior sums) of the
     chords grown forward from every break."""
     rows = []
     for j, a in enumerate(breaks[:-1]):
+        report(progress, j / len(breaks))
         def evaluate(ends, a=a):
             errors, dist = line_errors(points, a, ends)
             return errors, dist @ weights[a + 1:a + 1 + dist.shape[1]]
@@ -313,7 +305,7 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     saying where along the wire no fabricable chain gets past.
 
     With ``break_spacing``, the chain first breaks only at
-    break_points(points, break_spacing, eps); then the DP runs again with
+    break_points(points, break_spacing); then the DP runs again with
     every vertex between the breaks around each joint of that chain also a
     break, so joints land on the exact vertex (a line meeting an arc) at the
     cost of a few more breaks per joint.  The second chain is never worse
@@ -321,7 +313,7 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
-    coarse = break_points(points, break_spacing, eps)
+    coarse = break_points(points, break_spacing)
     if len(coarse) == n + 1:
         return _dp_over(points, machine, eps, spacing, progress, coarse)
     first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
@@ -355,7 +347,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     n = len(points) - 1
     weights = vertex_weights(points, spacing)
     m = len(breaks) - 1
-    lines = line_candidates(points, weights, breaks, eps, machine.min_line_mm)
+    lines = line_candidates(points, weights, breaks, eps, machine.min_line_mm,
+                            scaled_progress(progress, 0.0, LINE_SHARE))
     grown = time.perf_counter()
     cos_max = math.cos(math.radians(machine.max_bend_deg)) - 1e-12
     cos_merge = math.cos(math.radians(MERGE_DEG))
@@ -383,7 +376,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
 
     reached_break = 0
     for v in range(m):
-        report(progress, v / m)
+        report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
         out = np.arange(line_bounds[v], line_bounds[v + 1])
         if v == 0:
             line_value[out] = lines.cost[out]

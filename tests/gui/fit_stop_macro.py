@@ -1,0 +1,83 @@
+# Runs inside the FreeCAD GUI (xvfb-run freecad this.py): "Fit for bending" on a dense
+# drawing, Stop pressed while it fits (the progress bar moving), then a drawing with a
+# cusp fitted through to one wire per piece.  Results go to WIREWB_GUI_OUT/result.json.
+import json
+import math
+import os
+import traceback
+
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtCore, QtGui
+
+OUT = os.environ["WIREWB_GUI_OUT"]
+result = {"ok": False, "progress_seen": []}
+
+
+def task_button(name):
+    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
+        for button in box.buttons():
+            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, name) and button.isVisible():
+                return button
+    return None
+
+
+def press_stop():
+    """As a user would: watch the bar move, then click Stop."""
+    bars = [b for b in Gui.getMainWindow().findChildren(QtGui.QProgressBar) if b.maximum() == 1000]
+    stops = [b for b in Gui.getMainWindow().findChildren(QtGui.QPushButton) if b.text() == "Stop"]
+    result["progress_seen"].append(bars[0].value() if bars else None)
+    Gui.getMainWindow().grab().save(os.path.join(OUT, "fit-progress.png"))
+    if stops and stops[0].isEnabled() and (result["progress_seen"][-1] or len(result["progress_seen"]) > 50):
+        stops[0].click()
+        result["stop_clicked"] = True
+    else:
+        QtCore.QTimer.singleShot(100, press_stop)
+
+
+def run():
+    try:
+        import Part
+        Gui.activateWorkbench("WireWorkbench")
+        doc = App.newDocument("FitStop")
+        V = App.Vector
+        spiral = [V((40 + 10 * t) * math.cos(t), (40 + 10 * t) * math.sin(t), 0)
+                  for t in [k * 0.01 for k in range(1500)]]    # 1,500 points under 1 mm apart
+        dense = doc.addObject("Part::Feature", "Spiral")
+        dense.Shape = Part.makePolygon(spiral)
+        doc.recompute()
+        before = [o.Name for o in doc.Objects]
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(dense)
+        Gui.runCommand("WireWB_FitForBending")
+        QtGui.QApplication.processEvents()
+        QtCore.QTimer.singleShot(300, press_stop)
+        task_button("AcceptRole").click()        # fits until Stop, then returns to the panel
+        QtGui.QApplication.processEvents()
+        result["after_stop"] = [o.Name for o in doc.Objects]
+        result["unchanged"] = result["after_stop"] == before
+        result["panel_still_open"] = task_button("AcceptRole") is not None
+        task_button("RejectRole").click()
+        QtGui.QApplication.processEvents()
+        # a hook with a cusp: split into two fitted wires, one program each
+        hook = doc.addObject("Part::Feature", "Hook")
+        hook.Shape = Part.makePolygon([V(0, 0, 0), V(60, 0, 0), V(0, 1, 0)])
+        doc.recompute()
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(hook)
+        Gui.runCommand("WireWB_FitForBending")
+        QtGui.QApplication.processEvents()
+        task_button("AcceptRole").click()
+        QtGui.QApplication.processEvents()
+        fitted = [o for o in doc.Objects if o.Name.startswith("FittedWire")]
+        result["pieces"] = [(o.Label, o.Piece, o.Segments, bool(o.BendProgram)) for o in fitted]
+        result["ok"] = True
+    except Exception:
+        traceback.print_exc()
+    finally:
+        with open(os.path.join(OUT, "result.json"), "w") as handle:
+            json.dump(result, handle)
+        QtGui.QApplication.quit()
+
+
+QtCore.QTimer.singleShot(1000, run)
