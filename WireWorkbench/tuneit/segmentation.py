@@ -12,15 +12,19 @@ that line's end, tangent to it, and ends at a vertex (primitives.g1_arcs).
 So "every arc preceded by a G1 line" holds by construction, and the other
 constraints are filters and transition tests in the recursion:
 
-- candidates (section 4, "Candidate fabricable segments"): chords grown
-  forward from every vertex and backward from every vertex until E exceeds
-  epsilon; from the end of every usable line (at least L_min), G1 arcs grown
-  forward the same way (an arc's start tangent is its line's, so arcs grow
-  from lines, not backward).  Growth is vectorised: one numpy evaluation per
-  window of ends, for all line directions at a vertex at once;
+- candidates (section 4, "Candidate fabricable segments"): chords between
+  break points (break_points: every vertex, or about one per L_min / 2 on
+  dense input) grown forward from every break and backward from every break
+  until E, measured on every vertex between, exceeds epsilon; from the end
+  of usable lines (at least L_min), G1 arcs grown forward the same way (an
+  arc's start tangent is its line's, so arcs grow from lines, not
+  backward), from at most MAX_TANGENTS line directions per break, picked by
+  chain energy while the DP runs (start_tangents).  Growth is vectorised:
+  one numpy evaluation per window of ends, for all tangents at a break at
+  once, each window at most CAP values;
 - dynamic programming over break points instead of the graph cut of eq. (1):
-  the labels of eq. (1) are intervals of one chain, so the minimum is found
-  exactly by a recursion over the last segment.  States are "chain ends with
+  the labels of eq. (1) are intervals of one chain, so the minimum over the
+  candidates is found exactly by a recursion over the last segment.  States are "chain ends with
   line (a, b)" and "chain ends with the arc grown from line l"; a line may
   follow a line or an arc only if the bend between them is within alpha_max,
   an arc follows exactly its own line (bend 0).  Strike-bending arcs (radius
