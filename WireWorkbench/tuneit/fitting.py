@@ -148,25 +148,82 @@ def check_wire(points, closed):
                               "there or round the tip" % (vertex, *points[vertex], turn))
 
 
-def open_in_longest_line(points, eps):
+def unbendable_corners(points, closed, machine, eps):
+    """(vertex, turn in deg) of each vertex no chain makes within eps: it turns
+    more than alpha_max, and even the shallowest cut of it, two bends with one
+    L_min line between placed symmetrically about it, passes farther than eps
+    from it: (L_min / 2) / tan(interior angle / 2) > eps (more bends round
+    the corner wider).  A cusp's interior angle is 0: never within eps.
+    Found from the vertex turns alone, before any fitting."""
+    ring = np.vstack([points[-1:], points, points[:1]]) if closed else points
+    edges = np.diff(ring, axis=0)
+    heading = edges / np.linalg.norm(edges, axis=1)[:, None]
+    turn = np.arccos(np.clip(np.einsum("ij,ij->i", heading[:-1], heading[1:]), -1.0, 1.0))
+    with np.errstate(divide="ignore"):
+        depth = machine.min_line_mm / 2.0 / np.tan((math.pi - turn) / 2.0)
+    bad = np.nonzero((np.degrees(turn) > machine.max_bend_deg + 1e-9) & (depth > eps))[0]
+    first = 0 if closed else 1
+    return [(int(v) + first, float(np.degrees(turn[v]))) for v in bad]
+
+
+@dataclass
+class Piece:
+    """A part of a wire between unbendable corners, fitted and bent on its own."""
+    points: np.ndarray
+    closed: bool
+    first: int     # input index of its first point
+    last: int      # input index of its last point
+
+
+def split_at_corners(points, closed, machine, eps):
+    """(pieces, corners): the wire cut at its unbendable corners
+    (unbendable_corners), each piece ending on a corner; a closed wire with
+    corners becomes open pieces from corner to corner around it."""
+    machine = bending_machine(machine)
+    points = as_points(points)
+    corners = unbendable_corners(points, closed, machine, eps)
+    count = len(points)
+    if not corners:
+        return [Piece(points, closed, 0, count - 1)], []
+    cuts = [v for v, _ in corners]
+    cuts = cuts + [cuts[0] + count] if closed else [0] + cuts + [count - 1]
+    ring = np.vstack([points, points]) if closed else points
+    return [Piece(ring[a:b + 1], False, a % count, b % count)
+            for a, b in zip(cuts, cuts[1:])], corners
+
+
+def corner_message(points, corners, machine):
+    """What the first unbendable corner is and where, for a refusal or a split report."""
+    vertex, turn = corners[0]
+    lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    return ("the wire turns %.1f deg at point %d (%.4g, %.4g, %.4g), %.1f of %.1f mm along it, "
+            "more than alpha_max %.3g deg of machine '%s'"
+            % (turn, vertex, *points[vertex], float(lengths[:vertex].sum()), float(lengths.sum()),
+               machine.max_bend_deg, machine.name))
+
+
+def open_in_longest_line(points, eps, spacing=None):
     """A closed wire as an open vertex sequence p_0 .. p_n = p_0.
 
     The wire is bent as one open piece whose two ends meet at p_0, so p_0 is
     the one joint no bend makes.  It is put in the middle of the longest
-    stretch that a single line fits within eps: the chain can then start and
-    end with a line, and the ends meet straight.  (An exact closed optimum
-    would rerun the selection from every start.  Measured on the bunny and
-    squiggle curves at 200 points and 2 m: energy within 0.4 % of the best of
-    8 random starts, of which 3 and 3 admitted no fabricable chain at all.)
-    Returns (vertices, start).
+    stretch that a single line between break points (segmentation.break_points
+    at ``spacing``; every vertex when None) fits within eps: the chain can
+    then start and end with a line, and the ends meet straight.  (An exact
+    closed optimum would rerun the selection from every start.  Measured on
+    the bunny and squiggle curves at 200 points and 2 m: energy within 0.4 %
+    of the best of 8 random starts, of which 3 and 3 admitted no fabricable
+    chain at all.)  Returns (vertices, start).
     """
     count = len(points)
     ring = np.vstack([points, points, points[:1]])
+    breaks = segmentation.break_points(ring, spacing or 0.0)
     best_length, start = -1.0, 0
-    for first in range(count):
-        batches = segmentation.grow(count, lambda ahead, a=first: (
-            line_errors(ring, a, a + ahead)[0], None), eps)
-        reach = first + max([int(b[0][-1]) for b in batches if len(b[0])] or [1])
+    for k, first in enumerate(breaks[breaks < count]):
+        ahead = breaks[k + 1:]
+        ends = segmentation.grow(first, ahead[ahead <= first + count],
+                                 lambda chunk, a=first: (line_errors(ring, a, chunk)[0],), eps)[0]
+        reach = int(ends[-1]) if len(ends) else first + 1
         length = float(np.linalg.norm(ring[reach] - ring[first]))
         if length > best_length:
             best_length, start = length, (first + reach) // 2 % count
@@ -187,8 +244,10 @@ def subdivided(points, closed, max_edge):
     return np.vstack(parts)
 
 
-def chain_distances(points, chain):
-    """Distance of each point to the nearest point of the fitted chain."""
+def chain_distances(points, chain, machine=None):
+    """Distance of each point to the nearest point of the fitted chain; with
+    a machine, strike-bent arcs count as the polygon it makes of them
+    (strike_polygon)."""
     best = np.full(len(points), np.inf)
     lines = [s for s in chain if s.kind == "line"]
     if lines:
@@ -196,9 +255,67 @@ def chain_distances(points, chain):
         ends = np.array([s.end for s in lines])
         best = np.minimum(best, point_segment_distance(points, starts, ends))
     for seg in (s for s in chain if s.kind == "arc"):
+        if machine is not None and seg.method == "strike":
+            corners = strike_polygon(seg)
+            best = np.minimum(best, point_segment_distance(points, corners[:-1], corners[1:]))
+            continue
         arcs, _ = segmentation.g1_arcs(seg.start, seg.tangent_in, seg.end[None])
         best = np.minimum(best, arcs.distance(points)[0])
     return best
+
+
+def strike_polygon(seg):
+    """Corners of the polygon strike bending makes of an arc segment: its
+    strikes bend between tangent chords (exporters.common.arc_pieces), so
+    the polygon starts and ends on the arc, tangent to it."""
+    theta = math.radians(seg.sweep_deg) / seg.strikes
+    inward = (seg.centre - seg.start) / seg.radius
+    chord = 2.0 * seg.radius * math.tan(theta / 2.0)
+    corners = [seg.start]
+    for k in range(seg.strikes):
+        heading = math.cos(k * theta) * seg.tangent_in + math.sin(k * theta) * inward
+        corners.append(corners[-1] + heading * (chord / 2.0 if k == 0 else chord))
+    return np.vstack(corners + [seg.end])
+
+
+def bending_machine(machine):
+    """A BendingMachine from a profile name, a profiles.Machine or itself."""
+    if isinstance(machine, str):
+        from ..profiles import load_machine
+        machine = load_machine(machine)
+    if not isinstance(machine, BendingMachine):
+        machine = BendingMachine.from_profile(machine)
+    return machine
+
+
+def fit_pieces(points, closed=False, machine="tuneit-desktop", eps=0.6, split=True, **options):
+    """Fit a wire as the pieces between its unbendable corners (split_at_corners),
+    each with its own bend program: [(Piece, FitResult)] and the corners.
+    ``split`` False fits it whole (fit_wire refuses such corners).  ``options``
+    go to fit_wire; the name of each piece gets its number."""
+    machine = bending_machine(machine)
+    if not split:
+        return [(Piece(as_points(points), closed, 0, len(points) - 1),
+                 fit_wire(points, closed, machine, eps, **options))], []
+    pieces, corners = split_at_corners(points, closed, machine, eps)
+    name = options.pop("name", "")
+    progress = options.pop("progress", None)
+    fitted = []
+    for number, piece in enumerate(pieces):
+        label = "%s piece %d of %d" % (name, number + 1, len(pieces)) if len(pieces) > 1 else name
+        try:
+            fitted.append((piece, fit_wire(piece.points, piece.closed, machine, eps, name=label.strip(),
+                                           progress=segmentation.scaled_progress(progress, number / len(pieces),
+                                                                         (number + 1) / len(pieces)),
+                                           **options)))
+        except segmentation.FitCancelled:
+            raise
+        except WireWBError as exc:
+            if len(pieces) == 1:
+                raise
+            raise WireWBError("piece %d of %d (points %d to %d): %s"
+                              % (number + 1, len(pieces), piece.first, piece.last, exc)) from None
+    return fitted, corners
 
 
 def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp",
@@ -216,33 +333,41 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     cancels the fit (WireWBError "fitting cancelled").
     Raises WireWBError for bad input or when no fabricable chain meets eps.
     """
-    if isinstance(machine, str):
-        from ..profiles import load_machine
-        machine = load_machine(machine)
-    if not isinstance(machine, BendingMachine):
-        machine = BendingMachine.from_profile(machine)
+    machine = bending_machine(machine)
     if method not in METHODS:
         raise WireWBError("unknown fitting method '%s': use %s" % (method, " or ".join(METHODS)))
     if not (isinstance(eps, (int, float)) and math.isfinite(eps) and eps > 0):
         raise WireWBError("epsilon must be a positive number of mm, got %r" % (eps,))
     points = as_points(points)
     check_wire(points, closed)
+    corners = unbendable_corners(points, closed, machine, eps)
+    if corners:
+        raise WireWBError("%s: no bend makes it; split the wire there (wirewb fit and the "
+                          "workbench do unless told not to) or round it"
+                          % corner_message(points, corners, machine))
     spacing = machine.min_line_mm   # data term per L_min of wire (segmentation docstring)
     levels = [max_edge] if max_edge else [machine.min_line_mm / 2.0, machine.min_line_mm / 4.0]
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
-    for level, edge_limit in enumerate(levels):
+    attempts = [(limit, breaks) for limit in levels
+                for breaks in ((limit, None) if method == "dp" else (None,))]
+    for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
-        vertices = open_in_longest_line(dense, eps)[0] if closed else dense
+        if break_spacing is None and method == "dp" and \
+                len(segmentation.break_points(dense, edge_limit)) == len(dense):
+            continue   # the attempt with fewer breaks already had every vertex
+        vertices = open_in_longest_line(dense, eps, break_spacing)[0] if closed else dense
+        options = {"break_spacing": break_spacing} if method == "dp" else {}
         try:
-            selection = select(vertices, machine, float(eps), spacing, progress)
+            selection = select(vertices, machine, float(eps), spacing, progress, **options)
             break
         except segmentation.FitCancelled:
             raise
-        except WireWBError:
-            if level == len(levels) - 1:
-                raise
+        except WireWBError as exc:
+            failure = exc
+    else:
+        raise failure
     chain = selection.chain
-    errors = chain_distances(dense, chain)
+    errors = chain_distances(dense, chain, machine)
     program, placement = bend_program(chain, machine, material, diameter, name)
     return FitResult(chain, program, placement, float(errors.max()), float(errors.mean()),
                      selection.energy, method, float(eps), machine.name, edge_limit,

@@ -12,15 +12,19 @@ that line's end, tangent to it, and ends at a vertex (primitives.g1_arcs).
 So "every arc preceded by a G1 line" holds by construction, and the other
 constraints are filters and transition tests in the recursion:
 
-- candidates (section 4, "Candidate fabricable segments"): chords grown
-  forward from every vertex and backward from every vertex until E exceeds
-  epsilon; from the end of every usable line (at least L_min), G1 arcs grown
-  forward the same way (an arc's start tangent is its line's, so arcs grow
-  from lines, not backward).  Growth is vectorised: one numpy evaluation per
-  window of ends, for all line directions at a vertex at once;
+- candidates (section 4, "Candidate fabricable segments"): chords between
+  break points (break_points: every vertex, or about one per L_min / 2 on
+  dense input) grown forward from every break and backward from every break
+  until E, measured on every vertex between, exceeds epsilon; from the end
+  of usable lines (at least L_min), G1 arcs grown forward the same way (an
+  arc's start tangent is its line's, so arcs grow from lines, not
+  backward), from at most MAX_TANGENTS line directions per break, picked by
+  chain energy while the DP runs (start_tangents).  Growth is vectorised:
+  one numpy evaluation per window of ends, for all tangents at a break at
+  once, each window at most CAP values;
 - dynamic programming over break points instead of the graph cut of eq. (1):
-  the labels of eq. (1) are intervals of one chain, so the minimum is found
-  exactly by a recursion over the last segment.  States are "chain ends with
+  the labels of eq. (1) are intervals of one chain, so the minimum over the
+  candidates is found exactly by a recursion over the last segment.  States are "chain ends with
   line (a, b)" and "chain ends with the arc grown from line l"; a line may
   follow a line or an arc only if the bend between them is within alpha_max,
   an arc follows exactly its own line (bend 0).  Strike-bending arcs (radius
@@ -60,6 +64,10 @@ from .primitives import arc_errors, g1_arcs, line_errors, three_point_arcs
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
+LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
+CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
+MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
+MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 
 
 @dataclass
@@ -100,30 +108,55 @@ def _interior_distances(seg, points):
     return arc_errors(points, seg.first, np.array([seg.last]), arcs)[1][0][:seg.last - seg.first - 1]
 
 
+# ---------------------------------------------------------------- break points
+
+def break_points(points, spacing):
+    """Indices of the vertices a chain may break at: the ends and otherwise
+    the vertices the input passes at most ``spacing`` apart (a vertex is
+    skipped while the next one is still within ``spacing`` of the last
+    kept); every vertex when spacing is 0.  Input sampled at or above
+    spacing / 2 keeps every vertex; a denser one keeps about one vertex per
+    spacing, so the choice of breaks costs the same at any density while the
+    errors are still measured on every input point (dp_chain then refines
+    the breaks around each joint)."""
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    kept, last = [0], 0.0
+    for vertex in range(1, len(points) - 1):
+        if along[vertex + 1] - last > spacing * (1 + 1e-9):
+            kept.append(vertex)
+            last = along[vertex]
+    kept.append(len(points) - 1)
+    return np.array(kept)
+
+
 # ---------------------------------------------------------------- candidates
 
-def grow(count_limit, evaluate, eps):
-    """Evaluate ends 1, 2, ... ahead in growing windows until the first whose
-    error exceeds eps (the growth of section 4).  ``evaluate(ends)`` returns
-    (errors, payload); returns the (ends, errors, payload, count) batches, the
-    ends cut at the first failure and count the number kept."""
-    batches, done, window = [], 0, FIRST_WINDOW
-    while done < count_limit:
-        ahead = np.arange(done + 1, min(done + window, count_limit) + 1)
-        errors, payload = evaluate(ahead)
+def grow(start, ends, evaluate, eps):
+    """Evaluate the candidate ends (vertex indices after ``start``, increasing)
+    in growing windows until the first whose error exceeds eps (the growth of
+    section 4).  ``evaluate(window)`` returns (errors, *per-end arrays); a
+    window holds at most CAP values (its ends times the vertices they span),
+    so temporaries stay bounded at any density.  Returns
+    the concatenated (ends, errors, *arrays) of the ends before the failure."""
+    out, done, window = [], 0, FIRST_WINDOW
+    while done < len(ends):
+        size = min(window, len(ends) - done)
+        while size > 1 and (ends[done + size - 1] - start) * size > CAP:
+            size //= 2
+        chunk = ends[done:done + size]
+        errors, *arrays = evaluate(chunk)
         over = np.nonzero(errors > eps)[0]
+        stop = int(over[0]) if over.size else len(chunk)
+        out.append((chunk[:stop], errors[:stop], *(a[:stop] for a in arrays)))
         if over.size:
-            stop = over[0]
-            batches.append((ahead[:stop], errors[:stop], payload, stop))
             break
-        batches.append((ahead, errors, payload, len(ahead)))
-        done, window = ahead[-1], window * 2
-    return batches
+        done, window = done + size, window * 2
+    return tuple(np.concatenate(c) for c in zip(*out))
 
 
 @dataclass
 class LineCandidates:
-    first: np.ndarray
+    first: np.ndarray        # break indices
     last: np.ndarray
     direction: np.ndarray
     length: np.ndarray
@@ -131,48 +164,42 @@ class LineCandidates:
     cost: np.ndarray
 
 
-def line_candidates(points, weights, eps, min_length):
-    """The chords grown forward from every vertex and backward from every
-    vertex while E <= eps (section 4's traversal both ways), kept when at
-    least L_min long.  A chord's error and data term do not depend on its
-    direction, so the backward growth is the forward one on the reversed wire."""
-    n = len(points) - 1
-    forward = _forward_chords(points, weights, eps, min_length)
-    backward = _forward_chords(points[::-1], weights[::-1], eps, min_length)
-    first = np.concatenate([forward[0], n - backward[1]])
-    last = np.concatenate([forward[1], n - backward[0]])
-    _, keep = np.unique(first * (n + 1) + last, return_index=True)   # sorted by first, then last
+def line_candidates(points, weights, breaks, eps, min_length, progress=None):
+    """The chords between break points grown forward from every break and
+    backward from every break while E <= eps (section 4's traversal both
+    ways), kept when at least L_min long; E and the data term are measured on
+    every input vertex between.  A chord's error and data term do not depend
+    on its direction, so the backward growth is the forward one on the
+    reversed wire."""
+    n, m = len(points) - 1, len(breaks) - 1
+    forward = _forward_chords(points, weights, breaks, eps, min_length,
+                              scaled_progress(progress, 0.0, 0.5))
+    backward = _forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length,
+                               scaled_progress(progress, 0.5, 1.0))
+    first = np.concatenate([forward[0], m - backward[1]])
+    last = np.concatenate([forward[1], m - backward[0]])
+    _, keep = np.unique(first * (m + 1) + last, return_index=True)   # sorted by first, then last
     first, last = first[keep], last[keep]
     length, error, sums = (np.concatenate([f, b])[keep] for f, b in zip(forward[2:], backward[2:]))
-    direction = (points[last] - points[first]) / length[:, None]
+    direction = (points[breaks[last]] - points[breaks[first]]) / length[:, None]
     return LineCandidates(first, last, direction, length, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
 
 
-def _forward_chords(points, weights, eps, min_length):
-    """(firsts, lasts, lengths, errors, weighted interior sums) of the chords
-    grown forward from every vertex."""
-    n = len(points) - 1
+def _forward_chords(points, weights, breaks, eps, min_length, progress=None):
+    """(first, last break, lengths, errors, weighted interior sums) of the
+    chords grown forward from every break."""
     rows = []
-    for a in range(n):
-        def evaluate(ahead, a=a):
-            errors, dist = line_errors(points, a, a + ahead)
+    for j, a in enumerate(breaks[:-1]):
+        report(progress, j / len(breaks))
+        def evaluate(ends, a=a):
+            errors, dist = line_errors(points, a, ends)
             return errors, dist @ weights[a + 1:a + 1 + dist.shape[1]]
-        for ahead, errors, sums, count in grow(n - a, evaluate, eps):
-            ends = a + ahead
-            length = np.linalg.norm(points[ends] - points[a], axis=1)
-            usable = length >= min_length
-            rows.append((np.full(usable.sum(), a), ends[usable], length[usable],
-                         errors[usable], sums[:count][usable]))
+        ends, errors, sums = grow(a, breaks[j + 1:], evaluate, eps)
+        length = np.linalg.norm(points[ends] - points[a], axis=1)
+        usable = length >= min_length
+        rows.append((np.full(usable.sum(), j), j + 1 + np.nonzero(usable)[0], length[usable],
+                     errors[usable], sums[usable]))
     return tuple(np.concatenate(c) for c in zip(*rows))
-
-
-@dataclass
-class ArcCandidates:
-    line: np.ndarray        # index of the line each arc is grown from
-    last: np.ndarray
-    exit_tangent: np.ndarray
-    error: np.ndarray
-    cost: np.ndarray
 
 
 class FitCancelled(WireWBError):
@@ -185,69 +212,56 @@ def report(progress, fraction):
         raise FitCancelled("fitting cancelled")
 
 
-def arc_candidates(points, weights, lines, eps, min_radius, progress=None):
-    """G1 arcs grown forward from the end of every line candidate while E <= eps.
-
-    The arcs depend only on the line's end vertex and direction: the lines
-    ending at one vertex grow theirs together, one numpy evaluation per window
-    of ends for all their distinct directions (all the chords ending at a
-    vertex of a straight stretch share one).
-    """
-    n = len(points) - 1
-    rows = []
-    by_end, bounds = _grouped(lines.last, n)
-    for start in range(1, n):
-        report(progress, start / n)
-        into = by_end[bounds[start]:bounds[start + 1]]
-        if not len(into):
-            continue
-        _, which = np.unique(np.round(lines.direction[into], 12), axis=0,
-                                      return_inverse=True)
-        which = which.reshape(-1)
-        tangents = lines.direction[into][np.unique(which, return_index=True)[1]]
-        for group, (last, exit_tangent, error, sums) in _grow_arcs(points, weights, start,
-                                                                    tangents, eps, min_radius):
-            for line in into[which == group]:
-                rows.append((np.full(len(last), line), last, exit_tangent, error, sums))
-    if not rows:
-        empty = np.zeros(0)
-        return ArcCandidates(empty.astype(int), empty.astype(int), np.zeros((0, 3)), empty, empty)
-    line, last, exit_tangent, error, sums = (np.concatenate(c) for c in zip(*rows))
-    return ArcCandidates(line, last, exit_tangent, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
-
-
-def _grow_arcs(points, weights, start, tangents, eps, min_radius):
-    """Grow the G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3)
-    together, each until its first end with E > eps.  Yields (tangent index,
-    (ends, exit tangents, errors, weighted interior distance sums)) of the usable arcs."""
-    limit = len(points) - 1 - start
+def grow_arcs(points, weights, start, tangents, ends, eps, machine):
+    """The G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3) to
+    the candidate ``ends`` (increasing), each grown until its first end with
+    E > eps; an end on the tangent line has no arc and does not stop the
+    growth.  All tangents share one numpy evaluation per window, of at most
+    CAP values.  A strike-bent arc (radius below R_min) must stay within eps
+    as the polygon the machine makes (machine.strike_gap).  Returns per
+    tangent (ends, exit tangents, errors, weighted interior distance sums)
+    of its usable arcs."""
+    found = [[] for _ in tangents]
     active = np.arange(len(tangents))
-    found = {t: [] for t in active}
     done, window = 0, FIRST_WINDOW
-    while len(active) and done < limit:
-        ahead = np.arange(done + 1, min(done + window, limit) + 1)
-        ends = np.tile(start + ahead, len(active))
-        arcs, valid = g1_arcs(points[start], np.repeat(tangents[active], len(ahead), 0),
-                              points[ends])
-        errors, dist = arc_errors(points, start, ends, arcs)
-        # an end on the tangent line has no arc; it does not stop the growth
-        errors = np.where(valid, errors, -1.0).reshape(len(active), len(ahead))
+    while len(active) and done < len(ends):
+        size = min(window, len(ends) - done)
+        while size > 1 and (ends[done + size - 1] - start) * size * len(active) > CAP:
+            size //= 2
+        chunk = ends[done:done + size]
+        rows = _arc_rows(points, weights, start, np.repeat(tangents[active], size, 0),
+                         np.tile(chunk, len(active)), machine)
+        errors, made, sums, exit_tangent = (r.reshape((len(active), size) + r.shape[1:]) for r in rows)
         failed = errors > eps
-        keep = np.where(failed.any(axis=1), failed.argmax(axis=1), len(ahead))
-        usable = (valid & (arcs.radius >= min_radius)).reshape(len(active), len(ahead))
-        usable &= np.arange(len(ahead))[None, :] < keep[:, None]
-        exit_tangent = arcs.tangent_at(arcs.sweep).reshape(len(active), len(ahead), 3)
-        sums = (dist @ weights[start + 1:start + 1 + dist.shape[1]]).reshape(len(active), len(ahead))
-        for row, tangent_index in enumerate(active):
+        keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
+        usable = (made <= eps) & (np.arange(size)[None, :] < keep[:, None])
+        for row, which in enumerate(active):
             pick = np.nonzero(usable[row])[0]
             if len(pick):
-                found[tangent_index].append((start + ahead[pick], exit_tangent[row, pick],
-                                             errors[row, pick], sums[row, pick]))
-        active = active[keep == len(ahead)]
-        done, window = ahead[-1], window * 2
-    for tangent_index, parts in found.items():
-        if parts:
-            yield tangent_index, tuple(np.concatenate(c) for c in zip(*parts))
+                found[which].append((chunk[pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
+        active = active[keep == size]
+        done, window = done + size, window * 2
+    empty = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
+    return [tuple(np.concatenate(c) for c in zip(*parts)) if parts else empty for parts in found]
+
+
+def _arc_rows(points, weights, start, tangents, ends, machine):
+    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs
+    from ``start`` along tangents[j] to ends[j]; errors -1 where there is no
+    arc (the end on the tangent line), errors as made infinite where it
+    cannot be bent (below the strike-bending radius)."""
+    errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
+    sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
+    valid = g1_arcs(points[start], tangents, points[ends])[1]
+    if valid.any():   # only the ends off the tangent line have arcs to measure
+        arcs, _ = g1_arcs(points[start], tangents[valid], points[ends[valid]])
+        error, dist = arc_errors(points, start, ends[valid], arcs)
+        errors[valid] = error
+        strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
+        made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + strike)
+        sums[valid] = dist @ weights[start + 1:start + 1 + dist.shape[1]]
+        exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
+    return errors, made, sums, exit_tangent
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -267,63 +281,144 @@ def _arc_segment(points, before, last, machine):
     length = radius * sweep
     method = machine.arc_method(radius)
     strikes = strike_count(length, machine.strike_increment_mm) if method == "strike" else 0
+    error = float(errors[0]) + (float(machine.strike_gap(radius, sweep)) if strikes else 0.0)
     return Segment("arc", before.last, int(last), before.end.copy(), points[last].copy(),
                    before.tangent_out.copy(), arcs.tangent_at(arcs.sweep)[0], length,
-                   float(errors[0]), radius=radius, centre=arcs.centre[0], axis=arcs.axis[0],
+                   error, radius=radius, centre=arcs.centre[0], axis=arcs.axis[0],
                    sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
 
 
-def dp_chain(points, machine, eps, spacing=None, progress=None):
+def start_tangents(into, value, direction, cos_merge, count):
+    """The lines (of ``into``, reached) whose directions start the arcs at a
+    vertex: the best-valued line, then the best one more than the merge angle
+    from every line taken, up to ``count``.  A line within the merge angle of
+    a better one is dominated: its arcs would leave almost the same way from
+    a worse chain (the one pruning of the DP, see dp_chain)."""
+    remaining = into[np.argsort(value[into], kind="stable")]
+    remaining = remaining[np.isfinite(value[remaining])]
+    taken = []
+    while len(remaining) and len(taken) < count:
+        best = remaining[0]
+        taken.append(best)
+        remaining = remaining[direction[remaining] @ direction[best] < cos_merge]
+    return taken
+
+
+def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
-    saying where along the wire no fabricable chain gets past."""
+    saying where along the wire no fabricable chain gets past.
+
+    With ``break_spacing``, the chain first breaks only at
+    break_points(points, break_spacing); then the DP runs again with
+    every vertex between the breaks around each joint of that chain also a
+    break, so joints land on the exact vertex (a line meeting an arc) at the
+    cost of a few more breaks per joint.  The second chain is never worse
+    than the first: its breaks include the first's."""
+    n = len(points) - 1
+    if not break_spacing:
+        return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
+    coarse = break_points(points, break_spacing)
+    if len(coarse) == n + 1:
+        return _dp_over(points, machine, eps, spacing, progress, coarse)
+    first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
+    joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
+    around = [np.arange(coarse[max(j - 1, 0)], coarse[min(j + 1, len(coarse) - 1)] + 1) for j in joints]
+    fine = np.unique(np.concatenate([coarse] + around))
+    second = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.7, 1.0), fine)
+    second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
+    return second
+
+
+def scaled_progress(progress, low, high):
+    """A progress callback for the part [low, high] of a longer step."""
+    if progress is None:
+        return None
+    return lambda fraction: progress(low + (high - low) * fraction)
+
+
+def _dp_over(points, machine, eps, spacing, progress, breaks):
+    """The DP of dp_chain over the given break points (vertex indices).
+
+    What is optimal: the chain is the exact minimum of the energy over every
+    chain whose break points are among ``breaks`` and whose arcs
+    start from the kept tangents: at each break, the arcs grow from the lines
+    ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
+    apart), chosen by their chain energies, which are final when the DP
+    reaches that break.  Errors and energies are measured on every vertex.
+    bench/fitting.py measures the energy this pruning costs against the
+    unpruned DP.  Cost: O(breaks x reach x vertices per reach) per tangent."""
     started = time.perf_counter()
     n = len(points) - 1
     weights = vertex_weights(points, spacing)
-    lines = line_candidates(points, weights, eps, machine.min_line_mm)
-    arcs = arc_candidates(points, weights, lines, eps, machine.min_strike_radius_mm, progress)
+    m = len(breaks) - 1
+    lines = line_candidates(points, weights, breaks, eps, machine.min_line_mm,
+                            scaled_progress(progress, 0.0, LINE_SHARE))
     grown = time.perf_counter()
     cos_max = math.cos(math.radians(machine.max_bend_deg)) - 1e-12
+    cos_merge = math.cos(math.radians(MERGE_DEG))
     line_count = len(lines.first)
     line_value = np.full(line_count, np.inf)
     line_back = np.full(line_count, -1)
-    line_bounds = np.searchsorted(lines.first, np.arange(n + 1))
-    lines_by_end, line_end_bounds = _grouped(lines.last, n)
-    arcs_by_end, arc_end_bounds = _grouped(arcs.last, n)
+    line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
+    lines_by_end, line_end_bounds = _grouped(lines.last, m)
+    arc_line, arc_last, arc_value, arc_exit = [], [], [], []
+    arcs_into = [[] for _ in range(m + 1)]
+    arc_time = 0.0
 
-    def ending_at(vertex):
-        """(energies, exit tangents, state ids) of the chains ending at a vertex;
+    def ending_at(v):
+        """(energies, exit tangents, state ids) of the chains ending at break v;
         a state id is a line index, or line_count + an arc index.  Every state
         ending there starts earlier, so its energy is final."""
-        into = lines_by_end[line_end_bounds[vertex]:line_end_bounds[vertex + 1]]
-        arcs_in = arcs_by_end[arc_end_bounds[vertex]:arc_end_bounds[vertex + 1]]
-        energy = np.concatenate([line_value[into], line_value[arcs.line[arcs_in]] + arcs.cost[arcs_in]])
-        tangent = np.concatenate([lines.direction[into], arcs.exit_tangent[arcs_in]])
+        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
+        arcs_in = np.array(arcs_into[v], dtype=int)
+        energy = np.concatenate([line_value[into], np.array([arc_value[a] for a in arcs_in])])
+        tangent = np.concatenate([lines.direction[into],
+                                  np.array([arc_exit[a] for a in arcs_in]).reshape(-1, 3)])
         state = np.concatenate([into, line_count + arcs_in])
         reached = np.isfinite(energy)
         return energy[reached], tangent[reached], state[reached]
 
-    for vertex in range(n):
-        out = np.arange(line_bounds[vertex], line_bounds[vertex + 1])
-        if not len(out):
-            continue
-        if vertex == 0:
+    reached_break = 0
+    for v in range(m):
+        report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
+        out = np.arange(line_bounds[v], line_bounds[v + 1])
+        if v == 0:
             line_value[out] = lines.cost[out]
             continue
-        energy, tangent, state = ending_at(vertex)
+        energy, tangent, state = ending_at(v)
         if not len(energy):
             continue
-        allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
-        total = np.where(allowed, energy[:, None], np.inf)
-        best = np.argmin(total, axis=0)
-        line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
-        line_back[out] = state[best]
-    energy, _, state = ending_at(n)
+        reached_break = v
+        if len(out):
+            allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
+            total = np.where(allowed, energy[:, None], np.inf)
+            best = np.argmin(total, axis=0)
+            line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
+            line_back[out] = state[best]
+        clock = time.perf_counter()
+        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
+        starts = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS)
+        grown_arcs = grow_arcs(points, weights, breaks[v], lines.direction[starts], breaks[v + 1:],
+                               eps, machine) if starts else []
+        for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
+            costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
+            for end, exit_tangent, cost in zip(np.searchsorted(breaks, ends), exits, costs):
+                arcs_into[end].append(len(arc_line))
+                arc_line.append(line)
+                arc_last.append(end)
+                arc_value.append(line_value[line] + cost)
+                arc_exit.append(exit_tangent)
+        arc_time += time.perf_counter() - clock
+    energy, _, state = ending_at(m)
     if not len(energy):
-        _raise_unreachable(points, lambda v: len(ending_at(v)[0]) > 0, machine, eps)
-    chain = _backtrack(points, lines, arcs, line_back, int(state[np.argmin(energy)]), machine)
+        _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
+    chain = _backtrack(points, breaks, lines, np.array(arc_line, dtype=int),
+                       np.array(arc_last, dtype=int), line_back, int(state[np.argmin(energy)]),
+                       machine)
     finished = time.perf_counter()
     return Selection(chain, float(energy.min()) - 1.0,
-                     {"candidates": grown - started, "selection": finished - grown})
+                     {"candidates": grown - started + arc_time,
+                      "selection": finished - grown - arc_time})
 
 
 def _grouped(ends, n):
@@ -332,28 +427,28 @@ def _grouped(ends, n):
     return order, np.searchsorted(ends[order], np.arange(n + 2))
 
 
-def _backtrack(points, lines, arcs, line_back, state, machine):
+def _backtrack(points, breaks, lines, arc_line, arc_last, line_back, state, machine):
     line_count = len(lines.first)
     picks = []   # (line index, arc end or None), last first
     while state >= 0:
         if state >= line_count:
             arc = state - line_count
-            picks.append((int(arcs.line[arc]), int(arcs.last[arc])))
-            state = int(line_back[arcs.line[arc]])
+            picks.append((int(arc_line[arc]), int(breaks[arc_last[arc]])))
+            state = int(line_back[arc_line[arc]])
         else:
             picks.append((state, None))
             state = int(line_back[state])
     chain = []
     for line, arc_end in reversed(picks):
-        chain.append(_line_segment(points, lines.first[line], lines.last[line], lines.error[line]))
+        chain.append(_line_segment(points, breaks[lines.first[line]], breaks[lines.last[line]],
+                                   lines.error[line]))
         if arc_end is not None:
             chain.append(_arc_segment(points, chain[-1], arc_end, machine))
     return chain
 
 
-def _raise_unreachable(points, is_reached, machine, eps):
+def _raise_unreachable(points, reached, machine, eps):
     """Say where along the wire every fabricable chain gets stuck, and why."""
-    reached = max([v for v in range(1, len(points)) if is_reached(v)] or [0])
     edges = np.diff(points, axis=0)
     lengths = np.linalg.norm(edges, axis=1)
     along = float(lengths[:reached].sum())
