@@ -49,10 +49,9 @@ def load_wires(path, index=None, scale=1.0):
         return [(check_coordinates(points * scale, "%s scaled by %g" % (path, scale)), closed, label)]
     from ..geometry.wire_io import read_wires
     wires = read_wires(path, scale)
-    if index is None:
-        return [(w.points, w.closed, w.name) for w in wires]
-    if 0 <= index < len(wires):
-        return [(wires[index].points, wires[index].closed, wires[index].name)]
+    if index is None or 0 <= index < len(wires):
+        return [(check_coordinates(w.points, "%s scaled by %g" % (path, scale)), w.closed, w.name)
+                for w in (wires if index is None else [wires[index]])]
     raise WireWBError("%s holds %d wires; --wire %d does not exist (0 to %d)"
                       % (path, len(wires), index, len(wires) - 1))
 
@@ -132,6 +131,8 @@ def run(args):
     inputs = [args.wire_file] + [p for p in (args.machine, args.material) if os.path.isfile(p)]
     for target in filter(None, (args.out, args.program)):
         check_output(target, inputs)
+    if args.program and os.path.abspath(args.program) == os.path.abspath(args.out):
+        raise WireWBError("--out and --program both name %s; give each its own file" % args.out)
     fitted, splits = fit_drawing(args.wire_file, args.machine, args.eps, args.method, args.wire,
                                  args.scale, args.material, not args.no_split)
     for name, message in splits:
