@@ -1,26 +1,18 @@
 # Runs inside the FreeCAD GUI (xvfb-run freecad this.py).  Documents as a user meets them:
 # a design written headless opened next to the same design made with the commands, and a
 # layering that fails on a real mesh with many small contours (the dialog, then the next command).
-import json
 import os
-import traceback
+import sys
 
 import FreeCAD as App
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-OUT = os.environ["WIREWB_GUI_OUT"]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # macro_support beside this file
+import macro_support  # noqa: E402
+from macro_support import OUT, click_task_button  # noqa: E402
+
 DIALOGS = []
-
-
-def click_task_button(role):
-    """Press OK (AcceptRole) or Cancel (RejectRole) of the open task panel, as a user would."""
-    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
-        for button in box.buttons():
-            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, role) and button.isVisible():
-                button.click()
-                return True
-    return False
 
 
 def look(doc):
@@ -208,23 +200,12 @@ def coinciding_planes_scenario(result):
     result["coincide_undo_after_edit"] = list(doc.UndoNames)
 
 
-def run():
-    result = {"ok": False}
-    try:
-        Gui.activateWorkbench("WireWorkbench")
-        headless_scenario(result)
-        failure_scenario(result)
-        coinciding_planes_scenario(result)
-        result["dialogs"] = DIALOGS
-        result["ok"] = True
-    except Exception:
-        traceback.print_exc()
-    finally:
-        with open(os.path.join(OUT, "result.json"), "w") as handle:
-            json.dump(result, handle, indent=1)
-        for name in list(App.listDocuments()):   # FreeCAD 1.0.0 crashes at exit with one open
-            App.closeDocument(name)
-        QtGui.QApplication.quit()
+def scenario(result):
+    Gui.activateWorkbench("WireWorkbench")
+    headless_scenario(result)
+    failure_scenario(result)
+    coinciding_planes_scenario(result)
+    result["dialogs"] = DIALOGS
 
 
-QtCore.QTimer.singleShot(1000, run)
+macro_support.start(scenario)

@@ -4,22 +4,17 @@
 import json
 import math
 import os
-import traceback
+import sys
 
 import FreeCAD as App
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
-OUT = os.environ["WIREWB_GUI_OUT"]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # macro_support beside this file
+import macro_support  # noqa: E402
+from macro_support import OUT, task_button  # noqa: E402
+
 result = {"ok": False, "progress_seen": []}
-
-
-def task_button(name):
-    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
-        for button in box.buttons():
-            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, name) and button.isVisible():
-                return button
-    return None
 
 
 def press_stop():
@@ -35,49 +30,41 @@ def press_stop():
         QtCore.QTimer.singleShot(100, press_stop)
 
 
-def run():
-    try:
-        import Part
-        Gui.activateWorkbench("WireWorkbench")
-        doc = App.newDocument("FitStop")
-        V = App.Vector
-        spiral = [V((40 + 10 * t) * math.cos(t), (40 + 10 * t) * math.sin(t), 0)
-                  for t in [k * 0.01 for k in range(1500)]]    # 1,500 points under 1 mm apart
-        dense = doc.addObject("Part::Feature", "Spiral")
-        dense.Shape = Part.makePolygon(spiral)
-        doc.recompute()
-        before = [o.Name for o in doc.Objects]
-        Gui.Selection.clearSelection()
-        Gui.Selection.addSelection(dense)
-        Gui.runCommand("WireWB_FitForBending")
-        QtGui.QApplication.processEvents()
-        QtCore.QTimer.singleShot(300, press_stop)
-        task_button("AcceptRole").click()        # fits until Stop, then returns to the panel
-        QtGui.QApplication.processEvents()
-        result["after_stop"] = [o.Name for o in doc.Objects]
-        result["unchanged"] = result["after_stop"] == before
-        result["panel_still_open"] = task_button("AcceptRole") is not None
-        task_button("RejectRole").click()
-        QtGui.QApplication.processEvents()
-        # a hook with a cusp: split into two fitted wires, one program each
-        hook = doc.addObject("Part::Feature", "Hook")
-        hook.Shape = Part.makePolygon([V(0, 0, 0), V(60, 0, 0), V(0, 1, 0)])
-        doc.recompute()
-        Gui.Selection.clearSelection()
-        Gui.Selection.addSelection(hook)
-        Gui.runCommand("WireWB_FitForBending")
-        QtGui.QApplication.processEvents()
-        task_button("AcceptRole").click()
-        QtGui.QApplication.processEvents()
-        fitted = [o for o in doc.Objects if o.Name.startswith("FittedWire")]
-        result["pieces"] = [(o.Label, o.Piece, o.Segments, bool(o.BendProgram)) for o in fitted]
-        result["ok"] = True
-    except Exception:
-        traceback.print_exc()
-    finally:
-        with open(os.path.join(OUT, "result.json"), "w") as handle:
-            json.dump(result, handle)
-        QtGui.QApplication.quit()
+def scenario(result):
+    import Part
+    Gui.activateWorkbench("WireWorkbench")
+    doc = App.newDocument("FitStop")
+    V = App.Vector
+    spiral = [V((40 + 10 * t) * math.cos(t), (40 + 10 * t) * math.sin(t), 0)
+              for t in [k * 0.01 for k in range(1500)]]    # 1,500 points under 1 mm apart
+    dense = doc.addObject("Part::Feature", "Spiral")
+    dense.Shape = Part.makePolygon(spiral)
+    doc.recompute()
+    before = [o.Name for o in doc.Objects]
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(dense)
+    Gui.runCommand("WireWB_FitForBending")
+    QtGui.QApplication.processEvents()
+    QtCore.QTimer.singleShot(300, press_stop)
+    task_button("AcceptRole").click()        # fits until Stop, then returns to the panel
+    QtGui.QApplication.processEvents()
+    result["after_stop"] = [o.Name for o in doc.Objects]
+    result["unchanged"] = result["after_stop"] == before
+    result["panel_still_open"] = task_button("AcceptRole") is not None
+    task_button("RejectRole").click()
+    QtGui.QApplication.processEvents()
+    # a hook with a cusp: split into two fitted wires, one program each
+    hook = doc.addObject("Part::Feature", "Hook")
+    hook.Shape = Part.makePolygon([V(0, 0, 0), V(60, 0, 0), V(0, 1, 0)])
+    doc.recompute()
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(hook)
+    Gui.runCommand("WireWB_FitForBending")
+    QtGui.QApplication.processEvents()
+    task_button("AcceptRole").click()
+    QtGui.QApplication.processEvents()
+    fitted = [o for o in doc.Objects if o.Name.startswith("FittedWire")]
+    result["pieces"] = [(o.Label, o.Piece, o.Segments, bool(o.BendProgram)) for o in fitted]
 
 
-QtCore.QTimer.singleShot(1000, run)
+macro_support.start(scenario, result)

@@ -2,23 +2,17 @@
 # "Make instructions" as a user would, and saves a screenshot of a TechDraw page.
 import json
 import os
-import traceback
+import sys
 
 import FreeCAD as App
 import FreeCADGui as Gui
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
-OUT = os.environ["WIREWB_GUI_OUT"]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # macro_support beside this file
+import macro_support  # noqa: E402
+from macro_support import OUT, click_task_button  # noqa: E402
+
 DESIGN = os.environ["WIREWB_GUI_DESIGN"]
-
-
-def click_task_button(name):
-    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
-        for button in box.buttons():
-            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, name) and button.isVisible():
-                button.click()
-                return True
-    return False
 
 
 def task_line_edit():
@@ -58,51 +52,40 @@ def human_bending_scenario(doc, result):
     Gui.getMainWindow().grab().save(os.path.join(OUT, "techdraw-human-bending.png"))
 
 
-def run():
-    result = {"ok": False}
+def scenario(result):
+    Gui.activateWorkbench("WireWorkbench")
+    doc = App.openDocument(DESIGN)
+    Gui.runCommand("WireWB_MakeInstructions")
+    QtGui.QApplication.processEvents()
+    edit = task_line_edit()
+    result["default_pdf"] = edit.text() if edit else None
+    edit.setText(os.path.join(OUT, "gui-assembly.pdf"))
+    result["accepted"] = click_task_button("AcceptRole")
+    QtGui.QApplication.processEvents()
+    group = doc.getObject("AssemblyInstructions")
+    pages = list(group.Group) if group else []
+    result["pages"] = [p.Label for p in pages]
+    result["templates"] = [os.path.basename(p.Template.Template) for p in pages[:1]]
+    result["views"] = [[v.TypeId for v in p.Views] for p in pages]
+    result["broken"] = [o.Label for o in doc.Objects if "Invalid" in o.State or "Error" in o.State]
+    result["undo"] = doc.UndoNames[:1]
+    result["editable"] = dict(pages[0].Template.EditableTexts) if pages else {}
+    step = pages[3]   # step 3: a wire with crossings
+    step.ViewObject.doubleClicked()
+    for _ in range(30):
+        QtGui.QApplication.processEvents()
+    Gui.SendMsgToActiveView("ViewFit")
+    for _ in range(30):
+        QtGui.QApplication.processEvents()
+    result["active_view"] = Gui.getMainWindow().findChild(QtGui.QMdiArea).activeSubWindow().windowTitle()
+    Gui.getMainWindow().grab().save(os.path.join(OUT, "techdraw.png"))
     try:
-        Gui.activateWorkbench("WireWorkbench")
-        doc = App.openDocument(DESIGN)
-        Gui.runCommand("WireWB_MakeInstructions")
-        QtGui.QApplication.processEvents()
-        edit = task_line_edit()
-        result["default_pdf"] = edit.text() if edit else None
-        edit.setText(os.path.join(OUT, "gui-assembly.pdf"))
-        result["accepted"] = click_task_button("AcceptRole")
-        QtGui.QApplication.processEvents()
-        group = doc.getObject("AssemblyInstructions")
-        pages = list(group.Group) if group else []
-        result["pages"] = [p.Label for p in pages]
-        result["templates"] = [os.path.basename(p.Template.Template) for p in pages[:1]]
-        result["views"] = [[v.TypeId for v in p.Views] for p in pages]
-        result["broken"] = [o.Label for o in doc.Objects if "Invalid" in o.State or "Error" in o.State]
-        result["undo"] = doc.UndoNames[:1]
-        result["editable"] = dict(pages[0].Template.EditableTexts) if pages else {}
-        step = pages[3]   # step 3: a wire with crossings
-        step.ViewObject.doubleClicked()
-        for _ in range(30):
-            QtGui.QApplication.processEvents()
-        Gui.SendMsgToActiveView("ViewFit")
-        for _ in range(30):
-            QtGui.QApplication.processEvents()
-        result["active_view"] = Gui.getMainWindow().findChild(QtGui.QMdiArea).activeSubWindow().windowTitle()
-        Gui.getMainWindow().grab().save(os.path.join(OUT, "techdraw.png"))
-        try:
-            import TechDrawGui
-            TechDrawGui.exportPageAsSvg(step, os.path.join(OUT, "techdraw-step.svg"))
-        except Exception as exc:  # the export is extra evidence, not what the test is about
-            result["svg_export"] = str(exc)
-        human_bending_scenario(doc, result)
-        doc.saveAs(os.path.join(OUT, "with-pages.FCStd"))
-        result["ok"] = True
-    except Exception:
-        traceback.print_exc()
-    finally:
-        with open(os.path.join(OUT, "result.json"), "w") as handle:
-            json.dump(result, handle)
-        for name in list(App.listDocuments()):   # FreeCAD 1.0 crashes quitting with a document open
-            App.closeDocument(name)
-        QtGui.QApplication.quit()
+        import TechDrawGui
+        TechDrawGui.exportPageAsSvg(step, os.path.join(OUT, "techdraw-step.svg"))
+    except Exception as exc:  # the export is extra evidence, not what the test is about
+        result["svg_export"] = str(exc)
+    human_bending_scenario(doc, result)
+    doc.saveAs(os.path.join(OUT, "with-pages.FCStd"))
 
 
-QtCore.QTimer.singleShot(1000, run)
+macro_support.start(scenario)

@@ -2,85 +2,70 @@
 # "Plan machine bending" through its task panel and saves screenshots of the 3D view.
 import json
 import os
-import traceback
+import sys
 
 import FreeCAD as App
 import FreeCADGui as Gui
-from PySide import QtCore, QtGui
+from PySide import QtGui
 
-OUT = os.environ["WIREWB_GUI_OUT"]
-
-
-def click_task_button(name):
-    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
-        for button in box.buttons():
-            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, name) and button.isVisible():
-                button.click()
-                return True
-    return False
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # macro_support beside this file
+import macro_support  # noqa: E402
+from macro_support import OUT, click_task_button  # noqa: E402
 
 
-def run():
-    result = {"ok": False}
-    try:
-        import Part
-        Gui.activateWorkbench("WireWorkbench")
-        doc = App.newDocument("GuiTune")
-        points = json.loads(os.environ["WIREWB_GUI_SPIRAL"])
-        spiral = doc.addObject("Part::Feature", "Spiral")
-        spiral.Shape = Part.makePolygon([App.Vector(*p) for p in points])
-        doc.recompute()
-        from WireWorkbench.features.fitted_wire import make_fitted_wire
-        fitted = make_fitted_wire(spiral, machine="tuneit-desktop", material="aluminium-1.5mm")
-        doc.recompute()
-        Gui.Selection.clearSelection()
-        Gui.Selection.addSelection(fitted)
-        Gui.runCommand("WireWB_PlanMachineBending")
+
+def scenario(result):
+    import Part
+    Gui.activateWorkbench("WireWorkbench")
+    doc = App.newDocument("GuiTune")
+    points = json.loads(os.environ["WIREWB_GUI_SPIRAL"])
+    spiral = doc.addObject("Part::Feature", "Spiral")
+    spiral.Shape = Part.makePolygon([App.Vector(*p) for p in points])
+    doc.recompute()
+    from WireWorkbench.features.fitted_wire import make_fitted_wire
+    fitted = make_fitted_wire(spiral, machine="tuneit-desktop", material="aluminium-1.5mm")
+    doc.recompute()
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(fitted)
+    Gui.runCommand("WireWB_PlanMachineBending")
+    QtGui.QApplication.processEvents()
+    result["panel_ok"] = click_task_button("AcceptRole")
+    for _ in range(20):
         QtGui.QApplication.processEvents()
-        result["panel_ok"] = click_task_button("AcceptRole")
-        for _ in range(20):
-            QtGui.QApplication.processEvents()
-        tuned = doc.getObject("TunedWire")
-        result["tuned"] = None if tuned is None else {
-            "count": tuned.TunedCount, "collision_free": tuned.CollisionFree,
-            "points": list(tuned.TunedPoints), "children": len(tuned.Shape.childShapes()),
-            "colors": len(set(tuned.ViewObject.LineColorArray))}
-        result["undo"] = doc.UndoNames[0] if doc.UndoNames else None
-        for obj in doc.Objects:
-            obj.ViewObject.Visibility = obj is tuned
-        view = Gui.activeDocument().activeView()
-        view.viewTop()
-        view.fitAll()
-        view.saveImage(os.path.join(OUT, "tuned.png"), 1000, 750, "White")
-        # playback of the design as drawn, through the Play machine bending panel
-        Gui.Selection.clearSelection()
-        Gui.Selection.addSelection(tuned)
-        Gui.runCommand("WireWB_PlayMachineBending")
+    tuned = doc.getObject("TunedWire")
+    result["tuned"] = None if tuned is None else {
+        "count": tuned.TunedCount, "collision_free": tuned.CollisionFree,
+        "points": list(tuned.TunedPoints), "children": len(tuned.Shape.childShapes()),
+        "colors": len(set(tuned.ViewObject.LineColorArray))}
+    result["undo"] = doc.UndoNames[0] if doc.UndoNames else None
+    for obj in doc.Objects:
+        obj.ViewObject.Visibility = obj is tuned
+    view = Gui.activeDocument().activeView()
+    view.viewTop()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "tuned.png"), 1000, 750, "White")
+    # playback of the design as drawn, through the Play machine bending panel
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(tuned)
+    Gui.runCommand("WireWB_PlayMachineBending")
+    QtGui.QApplication.processEvents()
+    combos = [c for c in Gui.getMainWindow().findChildren(QtGui.QComboBox)
+              if c.findText("design") >= 0 and c.findText("machine") >= 0]
+    sliders = Gui.getMainWindow().findChildren(QtGui.QSlider)
+    result["playback_panel"] = bool(combos and sliders)
+    combos[-1].setCurrentIndex(combos[-1].findText("design"))
+    sliders[-1].setValue(sliders[-1].maximum())
+    Gui.Selection.clearSelection()   # the selection highlight would hide the colours
+    for _ in range(10):
         QtGui.QApplication.processEvents()
-        combos = [c for c in Gui.getMainWindow().findChildren(QtGui.QComboBox)
-                  if c.findText("design") >= 0 and c.findText("machine") >= 0]
-        sliders = Gui.getMainWindow().findChildren(QtGui.QSlider)
-        result["playback_panel"] = bool(combos and sliders)
-        combos[-1].setCurrentIndex(combos[-1].findText("design"))
-        sliders[-1].setValue(sliders[-1].maximum())
-        Gui.Selection.clearSelection()   # the selection highlight would hide the colours
-        for _ in range(10):
-            QtGui.QApplication.processEvents()
-        result["playback_collision"] = tuned.PlaybackCollision
-        result["playback_solids"] = len(tuned.Shape.Solids)
-        view.viewTop()
-        view.fitAll()
-        view.saveImage(os.path.join(OUT, "playback.png"), 1000, 750, "White")
-        result["panel_closed"] = click_task_button("RejectRole")
-        QtGui.QApplication.processEvents()
-        result["after_close_step"] = tuned.PlaybackStep
-        result["ok"] = True
-    except Exception:
-        traceback.print_exc()
-    finally:
-        with open(os.path.join(OUT, "result.json"), "w") as handle:
-            json.dump(result, handle)
-        QtGui.QApplication.quit()
+    result["playback_collision"] = tuned.PlaybackCollision
+    result["playback_solids"] = len(tuned.Shape.Solids)
+    view.viewTop()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "playback.png"), 1000, 750, "White")
+    result["panel_closed"] = click_task_button("RejectRole")
+    QtGui.QApplication.processEvents()
+    result["after_close_step"] = tuned.PlaybackStep
 
 
-QtCore.QTimer.singleShot(1000, run)
+macro_support.start(scenario)

@@ -1,0 +1,48 @@
+"""What every GUI macro of the tests shares: the task panel's buttons, and a run that always
+writes result.json, closes its documents (FreeCAD 1.0.0 crashes quitting with one open) and
+quits, whatever the scenario did."""
+import json
+import os
+import traceback
+
+import FreeCAD as App
+import FreeCADGui as Gui
+from PySide import QtCore, QtGui
+
+OUT = os.environ["WIREWB_GUI_OUT"]
+
+
+def task_button(role):
+    """The open task panel's visible button of a role (AcceptRole: OK, RejectRole: Cancel)."""
+    for box in Gui.getMainWindow().findChildren(QtGui.QDialogButtonBox):
+        for button in box.buttons():
+            if box.buttonRole(button) == getattr(QtGui.QDialogButtonBox, role) and button.isVisible():
+                return button
+    return None
+
+
+def click_task_button(role):
+    """Press OK or Cancel of the open task panel, as a user would; True if there was one."""
+    button = task_button(role)
+    if button is not None:
+        button.click()
+    return button is not None
+
+
+def start(scenario, result=None):
+    """Run scenario(result) once the GUI is up; result["ok"] is True only if it returned."""
+    result = {"ok": False} if result is None else result
+
+    def run():
+        try:
+            scenario(result)
+            result["ok"] = True
+        except Exception:
+            traceback.print_exc()
+        finally:
+            with open(os.path.join(OUT, "result.json"), "w") as handle:
+                json.dump(result, handle, indent=1)
+            for name in list(App.listDocuments()):
+                App.closeDocument(name)
+            QtGui.QApplication.quit()
+    QtCore.QTimer.singleShot(1000, run)
