@@ -68,7 +68,8 @@ class WireShape(BaseProxy):
     def execute(self, obj):
         wire = convert.polyline_wire(convert.vectors_to_array(obj.Points), obj.Closed)
         marks = [Part.Vertex(p) for p in obj.Marks]
-        obj.Shape = Part.makeCompound([wire] + marks) if marks else wire
+        # Part.Compound: FreeCAD 1.0.0 crashes in Part.makeCompound given a vertex beside a wire
+        obj.Shape = Part.Compound([wire] + marks) if marks else wire
 
 
 def _layering_of_document(structure_group, data):
