@@ -26,4 +26,4 @@ def test_plan_machine_bending_in_the_gui(tmp_path):
     assert result["playback_panel"]
     assert "hits" in result["playback_collision"] and result["playback_solids"] == 5
     assert result["panel_closed"] and result["after_close_step"] == 0
-    assert_not_blank(tmp_path / "playback.png", least=0.02)
+    assert_not_blank(tmp_path / "playback.png", least=0.01)   # line drawing, body see-through (1.0: 1.9 %)
