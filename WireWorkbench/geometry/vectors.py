@@ -19,3 +19,12 @@ def diagonal(points):
 
 def format_vector(vector):
     return "(%s)" % ", ".join("%.4g" % v for v in vector)
+
+
+def cross(a, b):
+    """a x b for 3-vectors or stacks of them along the last axis, broadcast as numpy does;
+    np.cross's axis handling costs ten times the product on the contact model's small arrays."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)

@@ -47,6 +47,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..geometry import polyline
+from ..geometry.vectors import cross
 from ..units import mm_to_m
 
 CONFIGURATIONS = ("null", "a-over-b", "b-over-a")
@@ -69,14 +70,14 @@ def _unit(vector):
 
 def rotate_in_plane(vector, normal, angle):
     """Turn an in-plane vector about the plane normal by angle (right hand)."""
-    return vector * np.cos(angle) + np.cross(normal, vector) * np.sin(angle)
+    return vector * np.cos(angle) + cross(normal, vector) * np.sin(angle)
 
 
 def bisector_and_angle(edge_before, edge_after):
     """(h_c or None when straight, alpha_c) of section 4.1 for edges e_{r-1}, e_r."""
     before, after = _unit(edge_before), _unit(edge_after)
     turn = after - before
-    alpha = float(np.arctan2(np.linalg.norm(np.cross(after, -before)), np.dot(after, -before)))
+    alpha = float(np.arctan2(np.linalg.norm(cross(after, -before)), np.dot(after, -before)))
     if np.linalg.norm(turn) < STRAIGHT_TOLERANCE:
         return None, alpha
     return turn / np.linalg.norm(turn), alpha
@@ -84,7 +85,7 @@ def bisector_and_angle(edge_before, edge_after):
 
 def in_plane_normal(edge, plane_normal):
     """n_{c,k} = e_k x n / |e_k x n|."""
-    return _unit(np.cross(edge, plane_normal))
+    return _unit(cross(edge, plane_normal))
 
 
 def pyramid_side(edge_before, edge_after, plane_normal, toward, widening):
@@ -92,7 +93,7 @@ def pyramid_side(edge_before, edge_after, plane_normal, toward, widening):
     each turned away from the other one by the friction widening."""
     normals = [in_plane_normal(e, plane_normal) for e in (edge_before, edge_after)]
     normals = [n if np.dot(n, toward) >= 0 else -n for n in normals]
-    spread = np.dot(np.cross(normals[0], normals[1]), plane_normal)
+    spread = np.dot(cross(normals[0], normals[1]), plane_normal)
     # turning directions: away from each other; a straight wire fans out symmetrically
     direction = 1.0 if spread >= 0 else -1.0
     return np.array([rotate_in_plane(normals[0], plane_normal, -direction * widening),
@@ -112,7 +113,7 @@ def contact_pyramid(edges_i, normal_i, edges_j, normal_j, toward_j, widening):
 
 def realized_edges(bisector, contact_angle, plane_normal):
     """Edges (e_before, e_after) of a V with the given bisector and contact angle."""
-    across = np.cross(plane_normal, bisector)
+    across = cross(plane_normal, bisector)
     half = 0.5 * contact_angle
     after = bisector * np.cos(half) + across * np.sin(half)
     before = -(bisector * np.cos(half) - across * np.sin(half))
@@ -249,7 +250,7 @@ def _wire_side(structure, wire, vertex, crossing_vertices, window_mm):
 
 
 def _crossing_line(normal_a, normal_b, point, centroid):
-    line = np.cross(normal_a, normal_b)
+    line = cross(normal_a, normal_b)
     if np.linalg.norm(line) < 1e-9:   # as Plane.is_parallel
         raise WireWBError("a crossing joins two contours on parallel planes; "
                           "check the structure's crossings")
@@ -260,7 +261,7 @@ def _crossing_line(normal_a, normal_b, point, centroid):
 
 def _column_block(pyramid, point_m, reference, wire_a, wire_b, wire_count):
     block = np.zeros((6 * wire_count, 4))
-    torques = np.cross(point_m - reference, pyramid)
+    torques = cross(point_m - reference, pyramid)
     block[6 * wire_a:6 * wire_a + 3] = pyramid.T
     block[6 * wire_a + 3:6 * wire_a + 6] = torques.T
     block[6 * wire_b:6 * wire_b + 3] = -pyramid.T

@@ -67,7 +67,7 @@ from scipy.optimize import linprog
 
 from ..errors import WireWBError
 from ..geometry.structure import Contour, Structure
-from ..geometry.vectors import rotation_matrix
+from ..geometry.vectors import cross, rotation_matrix
 from ..units import mm_to_m
 from . import contact
 from .stability import equilibrated, matrix_rank, spans_equilibrium, stable_by_single_lp
@@ -409,7 +409,7 @@ def _side_transform(side, desired):
     inverted = side.bisector is not None and float(np.dot(bisector, desired)) < 0
     reflection = np.eye(3) - 2.0 * np.outer(bisector, bisector) if inverted else np.eye(3)
     start = -bisector if inverted else bisector
-    turn = float(np.arctan2(np.dot(np.cross(start, desired), side.normal), np.dot(start, desired)))
+    turn = float(np.arctan2(np.dot(cross(start, desired), side.normal), np.dot(start, desired)))
     return rotation_matrix(side.normal, turn) @ reflection, inverted, turn
 
 
