@@ -9,7 +9,7 @@ from PySide import QtGui
 
 from ..errors import WireWBError
 from .commands import TaskPanelCommand, report_error
-from .widgets import combo
+from .widgets import StoppableWork, combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Instructions"
 
@@ -45,7 +45,7 @@ def default_pdf_path(doc, suffix):
     return os.path.join(os.path.expanduser("~"), "%s-%s.pdf" % (doc.Name, suffix))
 
 
-class InstructionsTaskPanel:
+class InstructionsTaskPanel(StoppableWork):
     def __init__(self, kind, target):
         from ..instructions.page import PAPERS
         self.kind, self.target = kind, target
@@ -60,17 +60,10 @@ class InstructionsTaskPanel:
             self.doc, "assembly" if kind == "assembly" else "human-bending-%s" % target.Name))
         browse = QtGui.QPushButton("Browse...")
         browse.clicked.connect(self.browse)
-        self.progress = QtGui.QProgressBar()
-        self.progress.setRange(0, 1000)
-        self.status = QtGui.QLabel("TechDraw pages go into the document; the PDF next to it")
-        self.status.setWordWrap(True)
-        stop = QtGui.QPushButton("Stop")
-        stop.clicked.connect(self.request_cancel)
         layout.addRow("Paper", self.paper)
         layout.addRow("PDF file", self.pdf_path)
         layout.addRow("", browse)
-        layout.addRow(self.progress)
-        layout.addRow(self.status, stop)
+        self.add_progress(layout, "TechDraw pages go into the document; the PDF next to it")
 
     def browse(self):
         path, _ = QtGui.QFileDialog.getSaveFileName(self.form, "Instructions PDF", self.pdf_path.text(),
@@ -78,16 +71,8 @@ class InstructionsTaskPanel:
         if path:
             self.pdf_path.setText(path)
 
-    def request_cancel(self):
-        self.cancel_requested = True
-
     def progress_of(self, start, span):
-        def report(fraction, message):
-            self.progress.setValue(int(1000 * (start + span * fraction)))
-            self.status.setText(message)
-            QtGui.QApplication.processEvents()   # lets Stop and Cancel be pressed
-            return not self.cancel_requested
-        return report
+        return lambda fraction, message: self.report_progress(start + span * fraction, message)
 
     def accept(self):
         if self.running:
@@ -117,12 +102,5 @@ class InstructionsTaskPanel:
             self.running = False
         App.Console.PrintMessage("WireWorkbench: %d instruction pages in the document and %s\n"
                                  % (len(pages), path))
-        Gui.Control.closeDialog()
-        return True
-
-    def reject(self):
-        if self.running:
-            self.cancel_requested = True
-            return False
         Gui.Control.closeDialog()
         return True

@@ -12,12 +12,12 @@ from ..errors import WireWBError
 from ..features.structure import included_contours
 from ..profiles import list_profiles, load_material
 from .dialogs import report_error
-from .widgets import combo
+from .widgets import StoppableWork, combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Layering"
 
 
-class LayeringTaskPanel:
+class LayeringTaskPanel(StoppableWork):
     def __init__(self, structure_group):
         layout = self.start_form(structure_group, PARAMETERS, "Solve layering and assembly")
         self.material = combo(list_profiles("materials"), self.params.GetString("Material", "steel-3mm"))
@@ -51,27 +51,8 @@ class LayeringTaskPanel:
         self.form.setWindowTitle(title)
         return QtGui.QFormLayout(self.form)
 
-    def add_progress(self, layout, text):
-        """Progress bar, status line and Stop button under the options."""
-        self.progress = QtGui.QProgressBar()
-        self.progress.setRange(0, 1000)
-        self.status = QtGui.QLabel(text)
-        stop = QtGui.QPushButton("Stop")
-        stop.clicked.connect(self.request_cancel)
-        layout.addRow(self.progress)
-        layout.addRow(self.status, stop)
-
     def material_changed(self, *_):
         self.friction.setValue(load_material(self.material.currentText()).friction)
-
-    def request_cancel(self):
-        self.cancel_requested = True
-
-    def report_progress(self, fraction, message):
-        self.progress.setValue(int(1000 * max(0.0, min(1.0, fraction))))
-        self.status.setText(message)
-        QtGui.QApplication.processEvents()   # lets the Stop and Cancel buttons be pressed
-        return not self.cancel_requested
 
     def accept(self):
         if self.running:
@@ -99,12 +80,5 @@ class LayeringTaskPanel:
             color_crossing(crossing)
         for line in assembly.Report:
             App.Console.PrintMessage("WireWorkbench: %s\n" % line)
-        Gui.Control.closeDialog()
-        return True
-
-    def reject(self):
-        if self.running:
-            self.cancel_requested = True
-            return False
         Gui.Control.closeDialog()
         return True

@@ -1,4 +1,5 @@
 """Small widgets shared by the task panels, sized for FreeCAD's narrow task view."""
+import FreeCADGui as Gui
 from PySide import QtGui
 
 
@@ -12,3 +13,37 @@ def combo(values, current=None, editable=False):
     if current in values:
         box.setCurrentIndex(list(values).index(current))
     return box
+
+
+class StoppableWork:
+    """A task panel whose work runs in the GUI thread with a progress bar and Stop: the work
+    calls report_progress, which keeps Stop and Cancel pressable and says whether to go on."""
+    running = False
+    cancel_requested = False
+
+    def add_progress(self, layout, text):
+        """Progress bar, status line and Stop button under the options."""
+        self.progress = QtGui.QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.status = QtGui.QLabel(text)
+        self.status.setWordWrap(True)
+        stop = QtGui.QPushButton("Stop")
+        stop.clicked.connect(self.request_cancel)
+        layout.addRow(self.progress)
+        layout.addRow(self.status, stop)
+
+    def request_cancel(self):
+        self.cancel_requested = True
+
+    def report_progress(self, fraction, message):
+        self.progress.setValue(int(1000 * max(0.0, min(1.0, fraction))))
+        self.status.setText(message)
+        QtGui.QApplication.processEvents()   # lets the Stop and Cancel buttons be pressed
+        return not self.cancel_requested
+
+    def reject(self):
+        if self.running:   # Cancel while the work runs stops it first
+            self.cancel_requested = True
+            return False
+        Gui.Control.closeDialog()
+        return True
