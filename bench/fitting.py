@@ -28,6 +28,8 @@ import tracemalloc
 
 import numpy as np
 
+from growth import exponent
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
@@ -134,10 +136,6 @@ def measured(fit, wire):
     peak = tracemalloc.get_traced_memory()[1] / 1e6
     tracemalloc.stop()
     return seconds, peak, result
-
-
-def exponent(sizes, seconds):
-    return float(np.polyfit(np.log(sizes), np.log(seconds), 1)[0]) if len(sizes) > 1 else math.nan
 
 
 def sweep(title, wires, exact_fit):

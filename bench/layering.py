@@ -29,6 +29,8 @@ import tracemalloc
 
 import numpy as np
 
+from growth import exponent
+
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.vectors import diagonal
 from WireWorkbench.planar import contact, layering
@@ -176,9 +178,7 @@ def scaling_row(label, structure, window):
 
 def growth_exponent(rows):
     """Slope of log(search seconds) over log(crossings), least squares."""
-    if len(rows) < 2:
-        return float("nan")
-    return float(np.polyfit(np.log([r["crossings"] for r in rows]), np.log([r["seconds"] for r in rows]), 1)[0])
+    return exponent([r["crossings"] for r in rows], [r["seconds"] for r in rows])
 
 
 def scaling_rows():

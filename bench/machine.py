@@ -27,6 +27,7 @@ sys.path.insert(0, os.path.join(ROOT, "tests"))
 
 from firmware_models import OriginalDiwire  # noqa: E402
 from grbl_emulator import GrblEmulator  # noqa: E402
+from growth import exponent  # noqa: E402
 from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.fabrication import bend_program, exporters, serial_link  # noqa: E402
 from WireWorkbench.fabrication.bend_program import BendProgram, Step  # noqa: E402
@@ -134,12 +135,6 @@ def binary_timing_rows():
         stored = sum(len(line.data) for line in lines) - 1
         rows.append((angle, stored, previous_estimate(lines), estimate, model.seconds))
     return rows
-
-
-def exponent(xs, ys):
-    slope = sum((math.log(x) - sum(map(math.log, xs)) / len(xs)) * (math.log(y) - sum(map(math.log, ys)) / len(ys))
-                for x, y in zip(xs, ys))
-    return slope / sum((math.log(x) - sum(map(math.log, xs)) / len(xs)) ** 2 for x in xs)
 
 
 def cli(args):

@@ -17,7 +17,6 @@ input contour, steel-3mm, the DIWire-like profile (l_min 15 mm), t_max 60 %.
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/planar.py  (writes bench/RESULTS-planar.md)
 """
-import math
 import os
 import platform
 import time
@@ -25,6 +24,8 @@ import tracemalloc
 
 import nlopt
 import numpy as np
+
+from growth import exponent
 
 from WireWorkbench.planar import forces as forces_of, layering, target_shape, made_wires as wires
 from WireWorkbench.planar.generate import TABLE2_SIZES, table2_structure
@@ -65,10 +66,6 @@ def run_model(name):
             "gravity": max(0.0, result.capacity.gravity_factor), "margin": result.capacity.margin,
             "inactive": len(result.inactivated), "peak_mb": peak / 1e6, "structure": structure,
             "layered": layered, "mu": mu, "window": window, "result": result}
-
-
-def exponent(sizes, seconds):
-    return float(np.polyfit(np.log(sizes), np.log(seconds), 1)[0])
 
 
 class FiniteDifferences:

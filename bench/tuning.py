@@ -33,6 +33,8 @@ import resource
 
 import numpy as np
 
+from growth import exponent
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
@@ -161,7 +163,7 @@ def main():
                       plan.timings["score"] + plan.timings["search"], peak,
                       len(plan.tuned_points), plan.search["cro_calls"]))
         print(sweep[-1], flush=True)
-    exponent = np.polyfit(np.log([s[0] for s in sweep]), np.log([s[3] for s in sweep]), 1)[0]
+    growth = exponent([s[0] for s in sweep], [s[3] for s in sweep])
 
     out = ["# Tuned points for collision-free machine bending (Tune-It section 5)", "",
            "What: `plan_machine_bending` (WireWorkbench/tuneit/plan.py): the score stage (L(p)), "
@@ -215,7 +217,7 @@ def main():
     for bends, length, greedy, secs, mem, tuned, cro in sweep:
         out.append("| %d | %.0f | %.2f | %d | %s | %d | %.1f |" % (bends, length, secs, tuned, greedy,
                                                                cro, mem))
-    out += ["", "Growth exponent of score + search time in bends: %.2f." % exponent, ""]
+    out += ["", "Growth exponent of score + search time in bends: %.2f." % growth, ""]
     with open(os.path.join(ROOT, "bench", "RESULTS-tuning.md"), "w") as handle:
         handle.write("\n".join(out))
     print("\n".join(out))

@@ -10,7 +10,7 @@ from PySide import QtCore, QtGui
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # macro_support beside this file
 import macro_support  # noqa: E402
-from macro_support import OUT, click_task_button  # noqa: E402
+from macro_support import OUT, add_planes, click_task_button  # noqa: E402
 
 DIALOGS = []
 
@@ -37,21 +37,6 @@ def screenshot(name, view_name="viewIsometric"):
     getattr(view, view_name)()
     view.fitAll()
     view.saveImage(os.path.join(OUT, name), 1000, 750, "White")
-
-
-def add_planes(doc, mesh, texts):
-    from WireWorkbench.cad.convert import plane_placement
-    from WireWorkbench.geometry.planes import parse_plane
-    planes = []
-    for text in texts:
-        Gui.Selection.clearSelection()
-        Gui.Selection.addSelection(mesh)
-        Gui.runCommand("WireWB_AddSlicePlane")
-        plane = Gui.Selection.getSelection()[0]
-        plane.Placement = plane_placement(parse_plane(text))
-        planes.append(plane)
-    doc.recompute()
-    return planes
 
 
 def design_in_gui(mesh_path, plane_texts, name):

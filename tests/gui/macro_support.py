@@ -29,6 +29,22 @@ def click_task_button(role):
     return button is not None
 
 
+def add_planes(doc, mesh, texts):
+    """Slice planes on the mesh through "Add slice plane", each moved to its text ("z=40")."""
+    from WireWorkbench.cad.convert import plane_placement
+    from WireWorkbench.geometry.planes import parse_plane
+    planes = []
+    for text in texts:
+        Gui.Selection.clearSelection()
+        Gui.Selection.addSelection(mesh)
+        Gui.runCommand("WireWB_AddSlicePlane")
+        plane = Gui.Selection.getSelection()[0]
+        plane.Placement = plane_placement(parse_plane(text))
+        planes.append(plane)
+    doc.recompute()
+    return planes
+
+
 def start(scenario, result=None):
     """Run scenario(result) once the GUI is up; result["ok"] is True only if it returned."""
     result = {"ok": False} if result is None else result

@@ -9,7 +9,7 @@ from PySide import QtCore, QtGui
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # macro_support beside this file
 import macro_support  # noqa: E402
-from macro_support import OUT, click_task_button  # noqa: E402
+from macro_support import OUT, add_planes, click_task_button  # noqa: E402
 
 MESH = os.environ["WIREWB_GUI_MESH"]
 
@@ -218,17 +218,7 @@ def scenario(result):
     mesh = doc.addObject("Mesh::Feature", "Shape")
     mesh.Mesh = Mesh.Mesh(MESH)
     doc.recompute()
-    from WireWorkbench.cad.convert import plane_placement
-    from WireWorkbench.geometry.planes import parse_plane
-    planes = []
-    for text in os.environ["WIREWB_GUI_PLANES"].split(";"):
-        Gui.Selection.clearSelection()
-        Gui.Selection.addSelection(mesh)
-        Gui.runCommand("WireWB_AddSlicePlane")
-        plane = Gui.Selection.getSelection()[0]
-        plane.Placement = plane_placement(parse_plane(text))
-        planes.append(plane)
-    doc.recompute()
+    planes = add_planes(doc, mesh, os.environ["WIREWB_GUI_PLANES"].split(";"))
     Gui.Selection.clearSelection()
     for plane in planes:
         Gui.Selection.addSelection(plane)
