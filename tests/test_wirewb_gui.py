@@ -34,6 +34,14 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert len(result["assembly"]["steps"]) == 4 and result["assembly"]["steps"][0].startswith("Step 1: ")
     assert len(result["tops"]) == 10 and sum(t is not None for t in result["tops"]) >= 6
     assert result["undo_after_layering"] == "Solve layering and assembly"
+    # the panels' work is recorded as a line a macro replays: undone and replayed, the same order
+    assert result["recorded_layering"] and "App.getDocument('GuiSlicing').getObject('Structure')" \
+        in result["recorded_layering"][-1], result["recorded_layering"]
+    assert result["replayed_order_same"]
+    recorded = "\n".join(result["recorded"])
+    for call in ("add_slice_plane(", "extract_contours(", "solve_layering_in_document(",
+                 "make_wires_in_document(", "make_fitted_wire(", "export_objects("):
+        assert call in recorded, (call, result["recorded"])
     assert_not_blank(tmp_path / "layering.png")
     # Make wires through its task panel: target and rest shape per wire, constraints marked, undo
     assert result["wires_panel_ok"] and result["wires"]["kinds"] == ["Rest"] * 4 + ["Target"] * 4

@@ -22,6 +22,7 @@ def test_plan_machine_bending_in_the_gui(tmp_path):
     assert tuned["children"] == 2 + 2 * tuned["count"]
     assert tuned["colors"] >= 2           # machine shape and target in their own colours
     assert result["undo"] == "Plan machine bending"
+    assert any("make_tuned_wire(App.getDocument(" in line for line in result["recorded"]), result["recorded"]
     assert_not_blank(tmp_path / "tuned.png", least=0.005)
     assert result["playback_panel"]
     assert "hits" in result["playback_collision"] and result["playback_solids"] == 5

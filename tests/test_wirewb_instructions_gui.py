@@ -23,6 +23,9 @@ def test_make_instructions_command(tmp_path):
     assert "Traceback" not in log, log
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["ok"] and result["accepted"]
+    recorded = "\n".join(result["recorded"])     # both panels' work, as lines a macro replays
+    assert "make_instructions(App.getDocument(" in recorded and "make_human_bending(" in recorded, recorded
+    assert "pdf=" in recorded
     assert result["default_pdf"] == str(planar / "design-assembly.pdf")
     pages = result["pages"]
     assert pages[0].endswith("cover") and [p.split(": ")[1] for p in pages[1:5]] == [

@@ -9,7 +9,7 @@ from WireWorkbench.geometry.crossings import build_structure
 from WireWorkbench.geometry.structure import Contour, Plane
 from WireWorkbench.planar import contact, layering
 from WireWorkbench.planar.generate import TABLE2_SIZES, ellipse_section, ellipsoid_structure, table2_structure
-from WireWorkbench.planar.stability import matrix_rank, stable_by_basis
+from WireWorkbench.planar.stability import matrix_rank, stable_by_basis, stable_by_single_lp
 
 SPHERE = (100.0, 100.0, 100.0)
 MU, WINDOW = 0.32, 15.0
@@ -122,6 +122,23 @@ def test_structures_of_the_papers_sizes_are_layered_fast(name):
     result = layering.solve_layering(structure, MU, WINDOW)
     assert result.stable and len(result.assembly_order) == wires and result.search["optimal"]
     assert result.timings["layering"] < 5.0           # the paper: 0.09 s to 22.22 s; bench: < 1 s
+    recheck_every_step(result)
+
+
+def test_each_distinct_node_is_tested_once_over_all_bound_levels():
+    """The bisection revisits nodes at every bound level; their stability is kept, so the
+    search with the kept answers finds what a search testing every visit finds."""
+    structure = table2_structure(*TABLE2_SIZES["Car"])
+    tested = []
+
+    def counting_test(matrix, wire_count, forces_only=False, rank_known=False):
+        tested.append(matrix.tobytes())
+        return stable_by_single_lp(matrix, wire_count, forces_only, rank_known)
+
+    result = layering.solve_layering(structure, MU, WINDOW, stability_test=counting_test)
+    assert len(result.search["bounds_tried"]) > 1 and result.stable and result.search["optimal"]
+    # symmetric plane groups can give two states one matrix, so count visits against tests
+    assert len(tested) < 0.6 * result.search["nodes"]     # Car: 35 tests for 63 visits
     recheck_every_step(result)
 
 

@@ -1,4 +1,6 @@
 """What every WireWorkbench proxy shares: a type tag, no pickled state, properties added only if missing."""
+import contextlib
+
 import FreeCAD as App
 
 
@@ -85,3 +87,24 @@ def attach_view_provider(obj, provider_name):
     """Give obj its view provider when the GUI is up (headless documents need none)."""
     if App.GuiUp and "attach" in _gui_hooks:
         _gui_hooks["attach"](obj, provider_name)
+
+
+_panel_progress = []   # the callbacks of task panels running a recorded line, innermost last
+
+
+@contextlib.contextmanager
+def reporting_to(progress):
+    """While a task panel runs its work as a recorded line of text (Gui.doCommand takes
+    no objects), operations called without a progress callback report to the panel's."""
+    _panel_progress.append(progress)
+    try:
+        yield
+    finally:
+        _panel_progress.pop()
+
+
+def progress_or_panel(progress):
+    """The caller's progress callback, else the running task panel's (None in scripts)."""
+    if progress is None and _panel_progress:
+        return _panel_progress[-1]
+    return progress

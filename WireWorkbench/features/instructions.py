@@ -10,7 +10,7 @@ from ..fabrication import bend_program
 from ..instructions.booklet import assembly_pages, booklet_data
 from ..instructions.human_bending import human_bending_pages
 from .assembly import Assembly, AssemblyStep
-from .base import is_type
+from .base import is_type, progress_or_panel
 from .slice_plane import plane_of
 from .structure import Crossing
 
@@ -62,16 +62,33 @@ def booklet_source(doc):
     return report, {"contours": contours}
 
 
-def make_instructions(doc, paper="a4", programs=None, progress=None, name=None):
+def make_instructions(doc, paper="a4", programs=None, progress=None, name=None, pdf=None):
     """The booklet's pages from the document, added as TechDraw pages; returns (pages, group).
 
-    programs: {wire id: BendProgram} for the templates (None: the layered wires)."""
+    programs: {wire id: BendProgram} for the templates (None: the layered wires).
+    pdf: a path to write the pages to as well, once they are in the document."""
     report, structure = booklet_source(doc)
+    progress = progress_or_panel(progress)
     pages = assembly_pages(booklet_data(report, structure, programs, name or design_name(doc)), paper,
-                           progress)
+                           _share(progress, 0.0, 0.5 if pdf else 1.0))
     group = add_pages(doc, pages, GROUP_NAME, "Assembly instructions")
     doc.recompute()
+    _write_pdf_if_asked(pages, pdf, "%s: assembly" % doc.Label, progress)
     return pages, group
+
+
+def _share(progress, start, span):
+    """A progress callback for the part [start, start + span] of the work."""
+    if progress is None:
+        return None
+    return lambda fraction, message: progress(start + span * fraction, message)
+
+
+def _write_pdf_if_asked(pages, pdf, title, progress):
+    """The second half of the progress; a failure leaves the caller's transaction to undo the pages."""
+    if pdf:
+        from ..instructions.render_pdf import write_pdf
+        write_pdf(pages, pdf, title, _share(progress, 0.5, 0.5))
 
 
 def tuned_program(obj):
@@ -86,12 +103,15 @@ def tuned_program(obj):
     return program if program.tuned else None
 
 
-def make_human_bending(obj, paper="a4", progress=None):
-    """The human-bending sheet of a wire with tuned points, added as TechDraw pages."""
+def make_human_bending(obj, paper="a4", progress=None, pdf=None):
+    """The human-bending sheet of a wire with tuned points, added as TechDraw pages (and
+    written to `pdf` when given); returns (pages, group)."""
     program = tuned_program(obj)
     if program is None:
         raise WireWBError("%s has no tuned points: there is nothing to bend by hand" % obj.Label)
-    pages = human_bending_pages(None, program, paper, obj.Label, progress)
+    progress = progress_or_panel(progress)
+    pages = human_bending_pages(None, program, paper, obj.Label, _share(progress, 0.0, 0.5 if pdf else 1.0))
     group = add_pages(obj.Document, pages, HUMAN_BENDING_GROUP + obj.Name, "Human bending %s" % obj.Label)
     obj.Document.recompute()
+    _write_pdf_if_asked(pages, pdf, "%s: human bending" % obj.Label, progress)
     return pages, group

@@ -7,7 +7,7 @@ import FreeCAD as App
 
 from ..cad import convert
 from ..errors import WireWBError
-from .base import is_type
+from .base import is_type, progress_or_panel
 from .contour import make_contour
 from .sections import make_sections, sections_result
 from .slice_plane import SlicePlane, make_slice_plane
@@ -139,6 +139,7 @@ def solve_layering_in_document(structure_group, material_name, friction=None, pr
     """
     from ..planar.report import report_lines
     from .assembly import apply_layering, failure_summary, label_of
+    progress = progress_or_panel(progress)
     result, report, material, friction = layer_structure_group(structure_group, material_name, friction,
                                                                progress, max_lps, largest_stable)
     if "largest_stable_subset" in report:

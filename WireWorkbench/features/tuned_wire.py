@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..fabrication.bend_program import from_json
 from ..profiles import list_profiles
-from .base import BaseProxy, add_property
+from .base import BaseProxy, add_property, progress_or_panel
 
 
 def simulated_machines():
@@ -210,7 +210,7 @@ def make_tuned_wire(fitted, machine=None, beam=None, omega=None, seed=None, prog
         if value is not None:
             setattr(obj, prop, value)
     obj.Label = "Tuned " + fitted.Label
-    obj.Proxy.plan(obj, progress)
+    obj.Proxy.plan(obj, progress_or_panel(progress))
     add_bend_points(obj)
     if App.GuiUp:
         from ..gui.tune_view import ViewProviderTunedWire

@@ -16,7 +16,7 @@ import Part
 from ..cad import convert
 from ..errors import WireWBError
 from .assembly import Assembly, remove_result_groups
-from .base import BaseProxy, add_property, attach_view_provider, is_type
+from .base import BaseProxy, add_property, attach_view_provider, is_type, progress_or_panel
 from .structure import Crossing, contours_by_id, structure_data
 
 
@@ -110,6 +110,7 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
     from ..planar import contact
     from ..planar.made_wires import build_wires, report_entries
     from ..profiles import load_machine, load_material
+    progress = progress_or_panel(progress)
     doc = structure_group.Document
     data = structure_data(structure_group)
     layered, assembly = _layering_of_document(structure_group, data)

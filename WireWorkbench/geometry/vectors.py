@@ -25,6 +25,9 @@ def cross(a, b):
     """a x b for 3-vectors or stacks of them along the last axis, broadcast as numpy does;
     np.cross's axis handling costs ten times the product on the contact model's small arrays."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape == b.shape == (3,):     # most calls: one pair, where even np.stack is the cost
+        (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
+        return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
     return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
                      a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
                      a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)

@@ -5,6 +5,7 @@ import FreeCADGui as Gui
 
 from ..errors import WireWBError
 from .dialogs import report_error
+from .recording import record
 from .view_providers import icon
 
 
@@ -20,13 +21,6 @@ def run_in_transaction(title, work):
     except WireWBError as exc:
         report_error(title, str(exc), exc.details)
         return None
-
-
-def record(lines):
-    """Run lines through FreeCADGui.doCommand, so they appear in a recorded macro and
-    replay from it; a WireWBError raised there comes back here as itself."""
-    for line in lines:
-        Gui.doCommand(line)
 
 
 def made_by(doc, work, type_name):

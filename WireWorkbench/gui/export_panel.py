@@ -9,6 +9,7 @@ from ..errors import WireWBError
 from ..fabrication.exporters import FORMATS, default_machine
 from ..profiles import list_profiles
 from .dialogs import report_error
+from .recording import recorded
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Export"
@@ -68,7 +69,8 @@ class ExportTaskPanel:
     def accept(self):
         from ..features.machine_export import export_objects
         try:
-            paths = export_objects(self.objects, self.path.text(), self.format_name(), self.machine.currentText())
+            paths = recorded("exported", export_objects, self.objects, self.path.text(), self.format_name(),
+                             self.machine.currentText())
         except WireWBError as exc:
             report_error("Export machine program", str(exc))
             return False

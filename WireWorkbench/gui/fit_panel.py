@@ -16,6 +16,7 @@ from ..profiles import list_profiles
 from ..tuneit.fitting import METHODS
 from ..tuneit.segmentation import FitCancelled
 from .dialogs import report_error
+from .recording import python_of, record, recorded
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Fit"
@@ -104,9 +105,9 @@ class FitTaskPanel:
             return False
 
         def work(doc):
-            made = [make_fitted_wire(obj, subs, piece=piece, **values)
+            made = [recorded("fitted", make_fitted_wire, obj, subs, piece=piece, **values)
                     for obj, subs, fits in plans for piece, _ in fits]
-            doc.recompute()
+            record(["%s.recompute()" % python_of(doc)])
             broken = [o.Label for o in made if "Invalid" in o.State or "Error" in o.State]
             if broken:
                 raise WireWBError("could not fit %s: see the report view" % ", ".join(broken))

@@ -8,7 +8,9 @@ import FreeCADGui as Gui
 from PySide import QtGui
 
 from ..errors import WireWBError
-from .commands import TaskPanelCommand, report_error
+from .commands import TaskPanelCommand
+from .dialogs import report_error
+from .recording import recorded
 from .widgets import StoppableWork, combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Instructions"
@@ -71,15 +73,11 @@ class InstructionsTaskPanel(StoppableWork):
         if path:
             self.pdf_path.setText(path)
 
-    def progress_of(self, start, span):
-        return lambda fraction, message: self.report_progress(start + span * fraction, message)
-
     def accept(self):
         if self.running:
             return False
         from ..features.instructions import make_human_bending, make_instructions
         from ..features.operations import in_transaction
-        from ..instructions.render_pdf import write_pdf
         paper, path = self.paper.currentText(), self.pdf_path.text().strip()
         self.params.SetString("Paper", paper)
         self.cancel_requested, self.running = False, True
@@ -88,13 +86,10 @@ class InstructionsTaskPanel(StoppableWork):
                 raise WireWBError("the PDF file must end in .pdf, got '%s'" % path)
             if not os.path.isdir(os.path.dirname(os.path.abspath(path))):
                 raise WireWBError("the folder of %s does not exist" % path)
-            layout = self.progress_of(0.0, 0.5)
-            if self.kind == "assembly":
-                work = lambda doc: make_instructions(doc, paper, progress=layout)   # noqa: E731
-            else:
-                work = lambda doc: make_human_bending(self.target, paper, progress=layout)   # noqa: E731
-            pages, _ = in_transaction(self.doc, "Make instructions", work)
-            write_pdf(pages, path, "%s: %s" % (self.doc.Label, self.kind), self.progress_of(0.5, 0.5))
+            make, target = ((make_instructions, self.doc) if self.kind == "assembly"
+                            else (make_human_bending, self.target))
+            pages, _ = in_transaction(self.doc, "Make instructions", lambda doc: recorded(
+                "instructions", make, target, paper, pdf=path, progress=self.report_progress))
         except WireWBError as exc:
             report_error("Make instructions", str(exc))
             return False

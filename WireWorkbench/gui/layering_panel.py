@@ -12,6 +12,7 @@ from ..errors import WireWBError
 from ..features.structure import included_contours
 from ..profiles import list_profiles, load_material
 from .dialogs import report_error
+from .recording import recorded
 from .widgets import StoppableWork, combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Layering"
@@ -65,10 +66,11 @@ class LayeringTaskPanel(StoppableWork):
         self.cancel_requested, self.running = False, True
         try:
             assembly = in_transaction(self.structure.Document, "Solve layering and assembly",
-                                      lambda doc: solve_layering_in_document(
-                                          self.structure, material, self.friction.value(),
-                                          self.report_progress, self.max_lps.value(),
-                                          self.largest_stable.isChecked()))
+                                      lambda doc: recorded(
+                                          "assembly", solve_layering_in_document, self.structure, material,
+                                          self.friction.value(), max_lps=self.max_lps.value(),
+                                          largest_stable=self.largest_stable.isChecked(),
+                                          progress=self.report_progress))
         except WireWBError as exc:   # the document is as it was: close, as Cancel would
             report_error("Solve layering and assembly", str(exc), exc.details)
             Gui.Control.closeDialog()

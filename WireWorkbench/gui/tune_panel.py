@@ -9,7 +9,8 @@ import FreeCADGui as Gui
 from PySide import QtGui
 
 from ..errors import WireWBError
-from .commands import report_error
+from .dialogs import report_error
+from .recording import recorded
 from .widgets import combo
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Tune"
@@ -72,7 +73,7 @@ class TuneTaskPanel:
         self.status.setText("planning ...")
 
         def work(doc):
-            made = make_tuned_wire(self.fitted, progress=self.on_progress, **values)
+            made = recorded("tuned", make_tuned_wire, self.fitted, progress=self.on_progress, **values)
             doc.recompute()
             return made
         try:

@@ -13,6 +13,7 @@ from ..errors import WireWBError
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
 from ..profiles import list_profiles
 from .dialogs import report_error
+from .recording import recorded
 from .layering_panel import LayeringTaskPanel
 from .widgets import combo
 
@@ -44,8 +45,8 @@ class WiresTaskPanel(LayeringTaskPanel):
         self.cancel_requested, self.running = False, True
         try:
             wires = in_transaction(self.structure.Document, "Make wires",
-                                   lambda doc: make_wires_in_document(self.structure, machine, fraction,
-                                                                      self.report_progress))
+                                   lambda doc: recorded("wires", make_wires_in_document, self.structure,
+                                                        machine, fraction, progress=self.report_progress))
         except WireWBError as exc:
             report_error("Make wires", str(exc))
             return False

@@ -174,6 +174,7 @@ class _Search:
         self.progress = progress
         self.nodes = 0
         self.lps = 0
+        self.stability_answers = {}     # (wires, signs bytes) -> stable, over all bound levels
         self.deepest = _Solution([], np.zeros(len(model.crossings), dtype=int))
         self.pairs = model.pairs
         self.fraction = 0.0
@@ -346,14 +347,21 @@ class _Search:
         return len(active) > 0 and matrix_rank(equilibrated(held)) >= 6
 
     def stable(self, wires, signs):
-        """The node's stability test; from four wires on, new_wire_held has shown the rank."""
-        forces_only = len(wires) == 2
-        if self.lps >= self.budget:
-            raise _BudgetExceeded()
-        answer = self.stability_test(self.model.matrix(signs, wires, forces_only), len(wires), forces_only,
-                                     rank_known=len(wires) >= 4)
-        self.lps += answer.lps
-        return answer.stable
+        """The node's stability test; from four wires on, new_wire_held has shown the rank.
+
+        M depends only on the wires and their crossings' signs, not on the bound, so
+        the answers are kept across bound levels (at 20 wires, 482 distinct nodes
+        among 2,172 visits)."""
+        key = (wires, signs.tobytes())
+        if key not in self.stability_answers:
+            forces_only = len(wires) == 2
+            if self.lps >= self.budget:
+                raise _BudgetExceeded()
+            answer = self.stability_test(self.model.matrix(signs, wires, forces_only), len(wires),
+                                         forces_only, rank_known=len(wires) >= 4)
+            self.lps += answer.lps
+            self.stability_answers[key] = answer.stable
+        return self.stability_answers[key]
 
 
 @functools.lru_cache(maxsize=None)

@@ -86,6 +86,8 @@ def scenario(result):
         result["svg_export"] = str(exc)
     human_bending_scenario(doc, result)
     doc.saveAs(os.path.join(OUT, "with-pages.FCStd"))
+    result["recorded"] = [l for l in macro_support.console_commands() if "WireWorkbench." in l]
 
 
+macro_support.echo_commands_to_console()
 macro_support.start(scenario)

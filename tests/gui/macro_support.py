@@ -29,6 +29,18 @@ def click_task_button(role):
     return button is not None
 
 
+def echo_commands_to_console():
+    """FreeCAD echoes each recorded command in the Python console (as into a macro being
+    recorded) when this preference is on."""
+    App.ParamGet("User parameter:BaseApp/Preferences/Macro").SetBool("ScriptToPyConsole", True)
+
+
+def console_commands():
+    """The lines of the Python console, where FreeCAD echoes what a macro would record."""
+    console = Gui.getMainWindow().findChild(QtGui.QPlainTextEdit, "Python console")
+    return console.toPlainText().splitlines() if console is not None else []
+
+
 def add_planes(doc, mesh, texts):
     """Slice planes on the mesh through "Add slice plane", each moved to its text ("z=40")."""
     from WireWorkbench.cad.convert import plane_placement

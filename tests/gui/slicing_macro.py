@@ -43,10 +43,22 @@ def layering_scenario(doc, result):
                           "steps": [s.Label for s in assembly.Group]} if assembly else None
     result["tops"] = [c.Top.Label if c.Top else None for c in doc.getObject("Structure").Group]
     result["undo_after_layering"] = doc.UndoNames[0]
+    replay_layering(doc, result)
     view = Gui.activeDocument().activeView()
     view.viewIsometric()
     view.fitAll()
     view.saveImage(os.path.join(OUT, "layering.png"), 1000, 750, "White")
+
+
+def replay_layering(doc, result):
+    """Undo the panel's solve and run the line it recorded, as a macro replays it."""
+    line = [l for l in macro_support.console_commands() if "solve_layering_in_document(" in l]
+    result["recorded_layering"] = line
+    order = list(doc.getObject("Assembly").Order)
+    doc.undo()
+    Gui.doCommand(line[-1].lstrip(">. "))
+    result["replayed_order_same"] = list(doc.getObject("Assembly").Order) == order
+    doc.recompute()
 
 
 def wires_scenario(doc, result):
@@ -247,6 +259,8 @@ def scenario(result):
     wires_scenario(doc, result)
     dimmed_scenario(doc, result)
     fit_scenario(doc, result)
+    result["recorded"] = [l for l in macro_support.console_commands() if "WireWorkbench." in l]
 
 
+macro_support.echo_commands_to_console()
 macro_support.start(scenario)

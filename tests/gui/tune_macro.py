@@ -66,6 +66,8 @@ def scenario(result):
     result["panel_closed"] = click_task_button("RejectRole")
     QtGui.QApplication.processEvents()
     result["after_close_step"] = tuned.PlaybackStep
+    result["recorded"] = [l for l in macro_support.console_commands() if "WireWorkbench." in l]
 
 
+macro_support.echo_commands_to_console()
 macro_support.start(scenario)
