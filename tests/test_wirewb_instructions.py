@@ -346,7 +346,7 @@ def test_cli_errors_are_one_line_and_write_nothing(tmp_path, capsys):
 
 
 @needs_poppler
-def test_planar_instructions_and_the_document_give_the_same_booklet(tmp_path, freecad):
+def test_planar_instructions_and_the_document_give_the_same_booklet(tmp_path, freecad, capfd):
     from conftest import ROOT
     out = tmp_path / "planar"
     argv = ["planar", os.path.join(ROOT, "examples", "blob.obj"), "--plane", "z=40", "--plane", "x=0",
@@ -364,6 +364,9 @@ def test_planar_instructions_and_the_document_give_the_same_booklet(tmp_path, fr
     design = out / "design.FCStd"
     assert main(["instructions", str(design), "--out", str(tmp_path / "doc.pdf"), "--techdraw",
                  "--paper", "letter"]) == 0
+    # headless TechDraw asked Qt for the application path without an application: one warning
+    # line per ask on stderr (91 for this booklet) until a core application was made
+    assert "applicationFilePath" not in capfd.readouterr().err
     doc_texts = page_texts(tmp_path / "doc.pdf")
     assert doc_texts == texts   # the same booklet, from the folder or from the document
     doc = freecad.openDocument(str(design), True)

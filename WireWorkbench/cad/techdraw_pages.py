@@ -6,6 +6,7 @@ import os
 
 from ..instructions.page import MARGIN_MM
 from ..instructions.render_svg import FREECAD_NS, page_svg
+from .freecad_env import headless_qt_application
 
 FRAME_MM = MARGIN_MM - 4.0
 
@@ -26,6 +27,7 @@ def add_pages(doc, pages, group_name, title):
 
     Returns the group.  The caller recomputes and saves.
     """
+    headless_qt_application()
     old = doc.getObject(group_name)
     if old is not None:
         for obj in old.OutList:   # the pages, their templates and views
