@@ -29,6 +29,12 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert all(os.path.exists(path) for w in summary["planar_wires"] for path in w["files"].values())
     assert summary["fit"]["max_error_mm"] <= 0.6
     assert summary["tune"]["collision_free"] and summary["tune"]["tuned"] >= summary["tune"]["optimal"]
+    # every planar wire's rest program checked on the 2D bender, in the reports and the output
+    verdicts = json.loads(open(summary["tune"]["planar_wires"]).read())["wires"]
+    assert sorted(row["wire"] for row in verdicts) == sorted(
+        "%s contour %d" % (source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4))
+    assert all(row["as_designed"] or row["collision_free"] or row["untunable"] for row in verdicts)
+    assert log.count(" on diwire: ") >= 8
     assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}
     booklet = summary["instructions"]
     assert os.path.getsize(booklet["assembly_pdf"]) > 10000 and booklet["pages"] >= 1 + 4 + 4

@@ -3,7 +3,10 @@
 Adds --machine, --torque-fraction and --cut ID:S to `wirewb planar`; after a
 stable layering, builds the target shapes, preload and rest shapes
 (planar/wires.py) and writes DIR/wires/<id>.svg, DIR/wires/<id>.dxf and
-DIR/programs/<id>.json.  ``--machine none`` skips the stage (layering only).
+DIR/programs/<id>.json.  Each wire's bend program is then played on the
+machine's simulator (tuneit), and the report says per wire whether the machine
+makes it as designed or which points must be tuned (report.machine_bending_lines).
+``--machine none`` skips the stage (layering only).
 """
 import os
 
@@ -11,9 +14,11 @@ from ..errors import WireWBError
 from ..fileio import write_atomically, write_json
 from ..planar import made_wires as wires_of
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
+from ..planar.report import machine_bending_lines
 from ..profiles import load_machine
 
 DEFAULT_MACHINE = "diwire"
+MACHINE_BENDING_SEED = 0
 
 
 def add_arguments(parser):
@@ -61,7 +66,33 @@ def wires_stage(structure, layering_result, material, friction, window_mm, machi
     keys = wires_of.report_entries(result, layering_result, material)
     keys["machine"] = machine.name
     keys["torque_fraction"] = torque_fraction
+    check_machine_bending(keys, wire_programs(result, keys["wires"], machine, material), machine)
     return keys, result, machine
+
+
+def wire_programs(result, entries, machine, material):
+    """{contour id: BendProgram} of the rest shapes; WireWBError when the machine cannot feed or
+    bend one (all are built before any is used)."""
+    from ..fabrication import rest_templates
+    return {entry["id"]: rest_templates.bend_program(result.rests[entry["id"]], machine, material,
+                                                     name="contour %d" % entry["id"])
+            for entry in entries}
+
+
+def check_machine_bending(keys, programs, machine):
+    """Each wire's program played on the machine: entry["machine_bending"] says whether it is
+    made as designed or which points to tune (the beam search, seeded: a run repeats)."""
+    from ..tuneit.machine_model import machine_model
+    from ..tuneit.plan import check_planar_wires
+    try:
+        model = machine_model(machine)
+    except WireWBError as exc:        # a user's machine without body solids: say so, do not guess
+        keys["machine_bending_skipped"] = str(exc)
+        return
+    rows = check_planar_wires(programs, model, seed=MACHINE_BENDING_SEED)
+    for entry, row in zip(keys["wires"], rows):
+        entry["machine_bending"] = {key: row[key] for key in (
+            "as_designed", "collision", "tuned_points", "collision_free", "untunable")}
 
 
 def write_wire_files(result, report, material, machine, out_dir):
@@ -69,9 +100,7 @@ def write_wire_files(result, report, material, machine, out_dir):
     from ..fabrication import rest_templates
     for folder in ("wires", "programs"):
         os.makedirs(os.path.join(out_dir, folder), exist_ok=True)
-    programs = {entry["id"]: rest_templates.bend_program(result.rests[entry["id"]], machine, material,
-                                                         name="contour %d" % entry["id"])
-                for entry in report["wires"]}             # all checked before any file is written
+    programs = wire_programs(result, report["wires"], machine, material)
     for entry in report["wires"]:
         rest, program = result.rests[entry["id"]], programs[entry["id"]]
         title = "contour %d rest shape, %.0f mm, %d bends" % (entry["id"], entry["length"], entry["bends"])
@@ -101,6 +130,8 @@ def print_summary(report):
               "%.0f%% of the plastic limit" % (entry["id"], entry["length"], entry["bends"],
                                                entry["max_rest_angle"], entry["cut_gap"],
                                                100 * entry["max_torque_ratio"]))
+    for line in machine_bending_lines(report):
+        print("  " + line)
     for reason in report["holds"]["reasons"]:
         print("  not stable: %s" % reason)
     for change in report["holds"].get("inactivated", []):

@@ -111,14 +111,12 @@ def run(args):
     return 0 if plan.collision_free else 1
 
 
-PLANAR_MACHINE = "diwire"
-
-
 def demo_stage(out_dir, results):
     """Demo: the fitted heart tuned for the desktop bender (tune/program.json, report.json),
-    and each layered planar wire checked on the 2D bender (tune/planar-wires.json)."""
+    and the verdicts the planar reports give on their wires' programs (tune/planar-wires.json)."""
     from ..fabrication.bend_program import load
-    from ..tuneit.plan import check_planar_wires, plan_machine_bending
+    from ..fileio import read_json
+    from ..tuneit.plan import plan_machine_bending
     folder = os.path.join(out_dir, "tune")
     os.makedirs(folder, exist_ok=True)
     plan = plan_machine_bending(load(results["fit"]["program"]), "tuneit-desktop", seed=0,
@@ -128,14 +126,13 @@ def demo_stage(out_dir, results):
     print("  heart: %d bends, %d tuned (greedy %s, optimal %s), collision-free %s -> %s"
           % (plan.search["bends"], len(plan.tuned_points), plan.search["greedy_tuned"],
              plan.optimal, plan.collision_free, folder))
-    programs = {"%s contour %d" % (wire["source"], wire["contour"]): load(wire["program"])
-                for wire in results.get("planar_wires", [])}      # the rest shapes' own programs
-    rows = check_planar_wires(programs, PLANAR_MACHINE)
-    write_json({"machine": PLANAR_MACHINE, "wires": rows}, os.path.join(folder, "planar-wires.json"))
-    for row in rows:
-        print("  %s on %s: %s" % (row["wire"], PLANAR_MACHINE, "made as designed" if row["as_designed"]
-                                  else "%d tuned points" % len(row["tuned_points"])
-                                  if row["collision_free"] else row["untunable"]))
+    rows = []
+    for source in ("planar", "holding"):         # checked by the planar stage (planar_wires)
+        report = read_json(results[source]["report"])
+        rows += [dict(wire="%s contour %d" % (source, entry["id"]), machine=report["machine"],
+                      **entry["machine_bending"])
+                 for entry in report["wires"] if "machine_bending" in entry]
+    write_json({"wires": rows}, os.path.join(folder, "planar-wires.json"))
     results["tune"] = {"program": os.path.join(folder, "program.json"),
                        "report": os.path.join(folder, "report.json"),
                        "tuned": len(plan.tuned_points), "collision_free": plan.collision_free,

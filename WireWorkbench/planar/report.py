@@ -5,7 +5,9 @@ The dictionary's keys stay stable; later stages add keys.  It holds the
 layering result, the step-by-step re-check with the paper's own basis test
 on the realized wires (verification.verify_steps), the gravity check, the
 scale advice and, when no stable order exists, the partial order, blocking
-wires and crossings (by their stable ids) and advice.
+wires and crossings (by their stable ids) and advice.  The wires stage adds, per
+wire, "machine_bending": whether the machine makes its bend program as designed
+or which points a person must bend after it (Tune-It's search, tuneit/plan.py).
 """
 from . import verification as verification_of
 
@@ -78,7 +80,32 @@ def report_lines(report, name=default_name):
                                                 % (report.get("gravity_factor"), report.get("margin"))
                                                 if holds["stable"] else "do NOT hold"))
         lines.extend("  %s" % reason for reason in holds.get("reasons", []))
+    lines.extend(machine_bending_lines(report, name))
     lines.extend("warning: %s" % w for w in report["warnings"])
+    return lines
+
+
+def machine_bending_lines(report, name=default_name):
+    """Per wire: made by the machine as designed, or the points to tune (where along the wire,
+    the machine's angle and the design's), or why no tuning frees it."""
+    if report.get("machine_bending_skipped"):
+        return ["machine bending not simulated: %s" % report["machine_bending_skipped"]]
+    lines = []
+    for entry in report.get("wires", []):
+        check = entry.get("machine_bending")
+        if check is None:
+            continue
+        where = "%s on %s" % (name(entry["id"]), report.get("machine", "the machine"))
+        if check["as_designed"]:
+            lines.append("%s: made as designed (no collision)" % where)
+        elif check["untunable"]:
+            lines.append("%s: CANNOT be made: %s" % (where, check["untunable"]))
+        else:
+            lines.append("%s: collides as designed (%s); tune %d point(s), a person bends them back: %s"
+                         % (where, check["collision"], len(check["tuned_points"]), "; ".join(
+                             "bend %d at %.1f mm, machine %.1f deg, design %.1f deg"
+                             % (p["bend"], p["s"], p["machine_angle"], p["target_angle"])
+                             for p in check["tuned_points"])))
     return lines
 
 
