@@ -223,3 +223,50 @@ def test_segment_distance_against_sampling():
         pb = b0[i] + t[:, None] * (b1[i] - b0[i])
         sampled = np.linalg.norm(pa[:, None] - pb[None], axis=-1).min()
         assert exact[i] <= sampled + 1e-12 and sampled - exact[i] < 0.02
+
+
+def hooked_tip(arc_method):
+    """A wire whose start hooks back beside the outlet, on the pin's pushing side, then a
+    90 deg strike arc of radius 6 mm (5 strikes of 18 deg) on the desktop bender."""
+    return program_of(("feed", 9.5), ("bend", -110.0), ("feed", 11.0), ("bend", -100.0), ("feed", 15.0),
+                      ("arc", 6.0 * math.radians(90.0), 90.0, arc_method), ("feed", 10.0))
+
+
+def test_only_the_pins_return_between_strikes_collides(monkeypatch):
+    """Known answer, by hand: before the arc the made part runs from the outlet 15 mm along +x,
+    turns to 100 deg for 11 mm, then to 210 deg for 9.5 mm (the tip); strike 1 first feeds
+    half a chord, 6 tan(9 deg) mm.  The pin at home, (7, 2.75) in the machine frame
+    (radius 2, wire radius 0.75), clears the tip by 0.79 mm; on its return (18 deg round
+    the outlet, seen from the made part) it cuts 1.45 mm into it.  Nothing else touches."""
+    model = machine_model("tuneit-desktop")
+    program = hooked_tip("strike")
+    found = Simulator(program, model).run()
+    assert found is not None and found.kind == "pin" and found.step == 5
+    assert "returning after strike" in found.what and found.s < 9.5
+    # the same motions with the returns left out: clear (the pin is met nowhere else)
+    monkeypatch.setattr(Simulator, "strike_returns", lambda *args, **kwargs: None)
+    assert Simulator(program, model).run() is None
+    monkeypatch.undo()
+    body, own = brute_force_collisions(program, model, spacing=0.25, turn_step_deg=0.5, slide_step=0.25)
+    assert body > 0.0 and own > 0.0
+    # the hand computation of strike 1's return
+    corners = [np.zeros(2), np.array([15.0, 0.0])]
+    for length, heading in ((11.0, 100.0), (9.5, 210.0)):
+        corners.append(corners[-1] + length * np.array([math.cos(math.radians(heading)),
+                                                        math.sin(math.radians(heading))]))
+    corners = np.array(corners) + [6.0 * math.tan(math.radians(9.0)), 0.0]
+    wire = np.vstack([np.linspace(corners[i], corners[i + 1], 400) for i in (1, 2)])
+    gaps = []
+    for turn in np.radians(np.linspace(0.0, 18.0, 181)):
+        c, s = math.cos(turn), math.sin(turn)
+        gaps.append(np.min(np.linalg.norm(wire @ np.array([[c, -s], [s, c]]) - [7.0, 2.75], axis=1)) - 2.75)
+    assert gaps[0] == pytest.approx(0.79, abs=0.01) and min(gaps) == pytest.approx(-1.45, abs=0.01)
+    # an interpolated arc has no strikes, so no returns: the same wire is clear
+    assert Simulator(hooked_tip("interpolated"), model).run() is None
+
+
+def test_strike_arcs_far_from_the_pin_stay_clear():
+    program = program_of(("feed", 30.0), ("arc", 10.0 * math.radians(60.0), 60.0, "strike"), ("feed", 20.0),
+                         ("bend", -40.0), ("feed", 20.0), ("arc", 8.0 * math.radians(-45.0) * -1, -45.0, "strike"),
+                         ("feed", 15.0))
+    assert Simulator(program, machine_model("tuneit-desktop")).run() is None

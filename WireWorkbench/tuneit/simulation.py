@@ -36,7 +36,9 @@ What is checked, and why that is the whole motion, not only its end:
 - *The pin*: during the push the pin turns with the made part; on its way
   back home it sweeps, seen from the made part, the angles [0, a] round the
   outlet on its pushing side.  It is tested as a solid in that same sweep,
-  against the made part less the segment it pushes.
+  against the made part less the segment it pushes.  A strike-bent arc is
+  many small such bends: the pin's return after each strike is swept the
+  same way (``Simulator.strike_returns``).
 - *The wire itself*: non-adjacent pieces (arc-length gap at least
   ``adjacency_window``: two pieces meeting at the sharpest bend the machine
   makes, alpha_max, are farther than a diameter beyond it) must stay a wire
@@ -56,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import WireWBError
+from ..fabrication.bend_program import strike_count
 from .machine_model import Cylinder, SolidSet, machine_model
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
@@ -196,6 +199,16 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
     return best
 
 
+def _radial_overlap(starts, ends, centre, reach):
+    """Whether each segment's distances to the z axis reach [centre - reach, centre + reach]."""
+    a, edge = starts[:, :2], ends[:, :2] - starts[:, :2]
+    along = np.clip(-np.einsum("ij,ij->i", a, edge) / np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300),
+                    0.0, 1.0)
+    inner = np.hypot(*(a + along[:, None] * edge).T)
+    outer = np.maximum(np.hypot(*a.T), np.hypot(*(a + edge).T))
+    return (inner <= centre + reach) & (outer >= centre - reach)
+
+
 def segment_segment_distance(a0, a1, b0, b1):
     """Distances between segments a0-a1 (n, 3) and b0-b1 (n, 3), pairwise by row."""
     d1, d2, r = a1 - a0, b1 - b0, a0 - b0
@@ -334,6 +347,7 @@ class Simulator:
         self.solids = SolidSet(tuple(model.body) + (unfed,))
         self.with_pin = {side: SolidSet(self.solids.solids + (model.pin.at_home(side, self.radius),))
                          for side in (1.0, -1.0)}
+        self.pin_alone = {side: SolidSet((model.pin.at_home(side, self.radius),)) for side in (1.0, -1.0)}
         has_rotation = any(st.op == "rotate" and abs(st.angle) > 1e-9 for st in program.steps)
         if model.dimensions == 2 and has_rotation:
             raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
@@ -372,9 +386,21 @@ class Simulator:
                earliest=False, resolution=0.0):
         """Sweep chords first.. through a motion against solids (and a pin, which only the
         chords ending before pin_before_s can meet); a Collision or None."""
+        ids = np.arange(first, first + len(starts))
+        found = self._contact(starts, ends, ids, motion, solids, pin_before_s, earliest, resolution)
+        if found is None:
+            return None
+        fraction, _, s, what, kind = found
+        return Collision(step_index, unit, kind, what, s, fraction)
+
+    def _contact(self, starts, ends, ids, motion, solids, pin_before_s, earliest, resolution):
+        """(fraction, row, s, solid name, kind) of the first contact of chords starts-ends (the
+        layout's chords ``ids``) moving through ``motion`` against solids, or None.  With a pin
+        (the last solid), only rows whose wire lies before pin_before_s (a number, or one per
+        row) can meet it: the rest is the wire the pin pushes."""
         layout = self.layout
-        margins = layout.chord_margin[first:first + len(starts)] + self.radius
-        s0, s1 = layout.chord_s0[first:], layout.chord_s1[first:]
+        margins = layout.chord_margin[ids] + self.radius
+        s0, s1 = layout.chord_s0[ids], layout.chord_s1[ids]
         pin = solids.solids[-1] if pin_before_s is not None else None
         if motion.keeps_z:
             reach = float(margins.max())
@@ -383,12 +409,14 @@ class Simulator:
             if not solids.solids:
                 return None
         pin_index = len(solids.solids) - 1 if pin is not None and solids.solids[-1] is pin else None
+        if pin_index is not None:
+            pin_limit = np.broadcast_to(np.asarray(pin_before_s, dtype=float), (len(starts),))
 
         def distances(points, chords, along):
             gaps = solids.distances(points)
             if pin_index is not None:
                 s = s0[chords] + along * (s1[chords] - s0[chords])
-                gaps[:, pin_index] = np.where(s < pin_before_s, gaps[:, pin_index], np.inf)
+                gaps[:, pin_index] = np.where(s < pin_limit[chords], gaps[:, pin_index], np.inf)
             return gaps
 
         found = swept_contact(starts, ends, margins, motion,
@@ -399,10 +427,60 @@ class Simulator:
         point = starts[chord] + along * (ends[chord] - starts[chord])
         gaps = distances(motion.at(point[None], np.array([fraction])), np.array([chord]),
                          np.array([along]))[0]
-        what = solids.names[int(np.argmin(gaps))]
-        kind = "pin" if pin_index is not None and int(np.argmin(gaps)) == pin_index else "body"
-        s = float(s0[chord] + along * (s1[chord] - s0[chord]))
-        return Collision(step_index, unit, kind, what, s, fraction)
+        nearest = int(np.argmin(gaps))
+        kind = "pin" if pin_index is not None and nearest == pin_index else "body"
+        return (fraction, chord, float(s0[chord] + along * (s1[chord] - s0[chord])),
+                solids.names[nearest], kind)
+
+    def strike_returns(self, config, k, unit=0, earliest=False):
+        """The pin's returns between the strikes of strike-bent arc step k, swept: a Collision
+        or None.
+
+        The machine makes the arc as exporters.common.arc_pieces says: a feed of half the
+        polygon's chord c = 2 R tan(theta / 2), then n = strike_count strikes, each a flexion
+        bend of theta = angle / n followed by a feed of c.  Just before strike j pushes, the
+        wire made before the arc sits where the smooth arc motion puts it at t = j / n, slid
+        by c / 2 along +x (the polygon's tangent points are the arc's); the arc formed so far
+        is the arc's own chords (the polygon lies within their margins).  The made part
+        moves with the pin while it pushes (the arc motion covers that against the body); on
+        the way back the pin sweeps, seen from the made part, theta round the outlet on its
+        pushing side: the same relative sweep as bend_sweep's, here for every strike at once
+        (the chords of all strikes stacked, one motion).  The wire the pin pushes, within
+        arc length E = 2 R asin(d / 2R) (d: the pin's far edge from the outlet; pi R + d when
+        the arc curls inside it) plus the adjacency window of the outlet, cannot meet it."""
+        layout, step, pin = self.layout, self.layout.steps[k], self.model.pin
+        strikes = max(1, strike_count(step.length, self.model.strike_increment_mm))
+        theta = step.angle / strikes
+        radius = step.radius
+        half_chord = radius * math.tan(abs(math.radians(theta)) / 2.0)
+        hi = layout.chords_before[k + 1]
+        position, frame = config.positions[k + 1], config.frames[k + 1]
+        end_a = to_machine(config.chord_a[:hi], position, frame)
+        end_b = to_machine(config.chord_b[:hi], position, frame)
+        pin_far = pin.distance + pin.radius
+        pushed = (2.0 * radius * math.asin(pin_far / (2.0 * radius)) if pin_far <= 2.0 * radius
+                  else math.pi * radius + pin_far) + self.adjacency_window
+        arc_motion, slide = self.motion(step), np.array([half_chord, 0.0, 0.0])
+        outlet_s = layout.step_start_s[k] + step.length * np.arange(strikes) / strikes
+        strike, ids = np.nonzero(layout.chord_s0[None, :hi] < outlet_s[:, None])   # made by then
+        back = strike / strikes - 1.0
+        starts = arc_motion.at(end_a[ids], back) + slide
+        ends = arc_motion.at(end_b[ids], back) + slide
+        # the return turns about z: only chords whose distance to that axis meets the pin's can
+        near = _radial_overlap(starts, ends, math.hypot(pin.distance, pin.radius + self.radius),
+                               pin.radius + self.radius + layout.chord_margin[ids])
+        if not near.any():
+            return None
+        strike, ids, starts, ends = strike[near], ids[near], starts[near], ends[near]
+        ret = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(theta))
+        found = self._contact(starts, ends, ids, ret, self.pin_alone[1.0 if theta > 0 else -1.0],
+                              outlet_s[strike] - pushed, earliest, 0.0)
+        if found is None:
+            return None
+        fraction, row, s, _, _ = found
+        j = int(strike[row])
+        return Collision(k, unit, "pin", "bending pin returning after strike %d of %d" % (j + 1, strikes),
+                         s, (j + 1.0) / strikes)
 
     def bend_sweep(self, config, k, angle_deg, unit=0, earliest=True, resolution_deg=0.0):
         """First contact of bend step k at angle_deg (the made part round the outlet, and
@@ -434,6 +512,10 @@ class Simulator:
                     starts, ends = self.made_part(config, k)
                     found = self._sweep(k, unit, starts, ends, 0, self.motion(step), self.solids,
                                         earliest=earliest)
+                    if found is not None:
+                        return found
+                if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius):
+                    found = self.strike_returns(config, k, unit, earliest)
                     if found is not None:
                         return found
                 if step.op != "rotate":
