@@ -128,6 +128,14 @@ class Motion:
             return points + t[:, None] * self.shift
         v = points - self.centre
         k = self.axis
+        if self.keeps_z and k[2] == 1.0:     # a turn in the bend plane: Rodrigues' terms that stay
+            theta = self.angle * t
+            cos, sin = np.cos(theta), np.sin(theta)
+            out = np.empty_like(v)
+            out[:, 0] = self.centre[0] + v[:, 0] * cos - v[:, 1] * sin
+            out[:, 1] = self.centre[1] + v[:, 1] * cos + v[:, 0] * sin
+            out[:, 2] = self.centre[2] + (v[:, 2] * cos + v[:, 2] * (1.0 - cos))
+            return out
         kv = np.column_stack([k[1] * v[:, 2] - k[2] * v[:, 1], k[2] * v[:, 0] - k[0] * v[:, 2],
                               k[0] * v[:, 1] - k[1] * v[:, 0]])
         theta = self.angle * t
@@ -186,17 +194,21 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         keep = ~fine & (gap < reach)
         if best is not None:
             keep &= t0 < best[0]
-        chord, u0, u1, t0, t1, um, tm = (a[keep] for a in (chord, u0, u1, t0, t1, um, tm))
-        # quarter each element in space or in time, whichever dominates its reach
-        space = (lengths[chord] * (u1 - u0) / 2.0) >= drift[keep]
-        parts = []
-        for j in range(SPLIT):
-            a, b = j / SPLIT, (j + 1) / SPLIT
-            parts.append((np.where(space, u0 + a * (u1 - u0), u0), np.where(space, u0 + b * (u1 - u0), u1),
-                          np.where(space, t0, t0 + a * (t1 - t0)), np.where(space, t1, t0 + b * (t1 - t0))))
+        if not keep.any():
+            break
+        chord, u0, u1, t0, t1 = chord[keep], u0[keep], u1[keep], t0[keep], t1[keep]
+        # quarter each element in space or in time, whichever dominates its reach (piece j
+        # of every element, then piece j + 1: rows (SPLIT, n) flattened)
+        space = (spread[keep] >= drift[keep])[None, :]
+        du, dt = u1 - u0, t1 - t0
+        u0, u1, t0, t1 = (np.where(space, u0 + _LOW * du, u0).ravel(), np.where(space, u0 + _HIGH * du, u1).ravel(),
+                          np.where(space, t0, t0 + _LOW * dt).ravel(), np.where(space, t1, t0 + _HIGH * dt).ravel())
         chord = np.tile(chord, SPLIT)
-        u0, u1, t0, t1 = (np.concatenate(column) for column in zip(*parts))
     return best
+
+
+_LOW = (np.arange(SPLIT) / SPLIT)[:, None]          # piece j of an element covers [j, j + 1] / SPLIT
+_HIGH = (np.arange(1, SPLIT + 1) / SPLIT)[:, None]
 
 
 def _radial_overlap(starts, ends, centre, reach):
@@ -272,36 +284,68 @@ class WireLayout:
         self.chords_before = np.searchsorted(self.chord_owner, np.arange(steps_count + 1))
         # search units: unit 0 = steps before the first bend; unit u = bend u and what follows
         self.units = list(zip([0] + self.bend_steps, self.bend_steps + [steps_count]))
+        self._moves = self._step_moves()
 
-    def frames(self, angles):
+    def frames(self, angles, base=None):
         """(positions (S+1, 3), frames (S+1, 3, 3)) before each step and at the end, in the
-        program frame, with the bend steps at ``angles``; frame columns heading, left, normal."""
+        program frame, with the bend steps at ``angles``; frame columns heading, left, normal.
+        With ``base`` (positions, frames, angles of another configuration), the steps before
+        the first bend whose angle differs are copied from it: they do not depend on it."""
         count = len(self.steps)
-        positions = np.zeros((count + 1, 3))
-        frames = np.zeros((count + 1, 3, 3))
-        position, frame = np.zeros(3), np.eye(3)
-        bend = 0
-        for k, step in enumerate(self.steps):
+        start, bend = 0, 0
+        if base is not None:
+            differs = np.flatnonzero(np.asarray(base[2]) != np.asarray(angles))
+            bend = int(differs[0]) if differs.size else len(self.bend_steps)
+            start = self.bend_steps[bend] if bend < len(self.bend_steps) else count
+            positions, frames = base[0].copy(), base[1].copy()
+        else:
+            positions = np.zeros((count + 1, 3))
+            frames = np.zeros((count + 1, 3, 3))
+            positions[0], frames[0] = np.zeros(3), np.eye(3)
+        position, frame = positions[start], frames[start]
+        for k in range(start, count):
             positions[k], frames[k] = position, frame
-            if step.op == "feed" or (step.op == "arc" and not math.isfinite(step.radius)):
-                position = position + step.length * frame[:, 0]
-            elif step.op == "bend":
+            step, move = self.steps[k], self._moves[k]
+            if step.op == "bend":
                 frame = frame @ _rz(math.radians(angles[bend]))
                 bend += 1
-            elif step.op == "rotate":
-                frame = frame @ _rx(math.radians(step.angle))
-            elif step.op == "arc":
-                turn = math.radians(step.angle)
-                position = position + frame @ _arc_local(step.radius, turn, np.array([abs(turn)]))[0]
-                frame = frame @ _rz(turn)
+            elif move is not None:
+                offset, turn = move
+                if offset is not None:
+                    position = position + (offset * frame[:, 0] if np.ndim(offset) == 0 else frame @ offset)
+                if turn is not None:
+                    frame = frame @ turn
         positions[count], frames[count] = position, frame
         return positions, frames
 
-    def placed(self, positions, frames):
-        """Chord ends of the whole wire in the program frame."""
-        owner = self.chord_owner
-        a = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_a)
-        b = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_b)
+    def _step_moves(self):
+        """Per step, what it does to the frame whatever the bend angles: (offset, turn) with
+        offset a length along the heading or a vector in the step's frame, turn a rotation."""
+        moves = []
+        for step in self.steps:
+            if step.op == "feed" or (step.op == "arc" and not math.isfinite(step.radius)):
+                moves.append((step.length, None))
+            elif step.op == "rotate":
+                moves.append((None, _rx(math.radians(step.angle))))
+            elif step.op == "arc":
+                turn = math.radians(step.angle)
+                moves.append((_arc_local(step.radius, turn, np.array([abs(turn)]))[0], _rz(turn)))
+            else:
+                moves.append(None)
+        return moves
+
+    def placed(self, positions, frames, base=None):
+        """Chord ends of the whole wire in the program frame; with ``base`` (a Configuration
+        whose frames agree up to some step), the chords before that step are copied."""
+        first = 0
+        if base is not None:
+            same = np.all(base.frames == frames, axis=(1, 2)) & np.all(base.positions == positions, axis=1)
+            first = self.chords_before[int(np.argmin(same)) if not same.all() else len(self.steps)]
+        owner = self.chord_owner[first:]
+        a = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_a[first:])
+        b = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_b[first:])
+        if first:
+            a, b = np.concatenate([base.chord_a[:first], a]), np.concatenate([base.chord_b[:first], b])
         return a, b
 
     def polyline(self, positions, frames):
@@ -354,10 +398,16 @@ class Simulator:
                               "2D bender: pick a 3D machine" % model.name)
         self.checks = 0   # unit checks run (for reports)
 
-    def configuration(self, angles):
+    def configuration(self, angles, base=None):
+        """The wire at these bend angles; with ``base`` (a Configuration), the part before the
+        first bend that differs is copied from it instead of placed again."""
         angles = np.asarray(angles, dtype=float)
-        positions, frames = self.layout.frames(angles)
-        chord_a, chord_b = self.layout.placed(positions, frames)
+        if base is None:
+            positions, frames = self.layout.frames(angles)
+            chord_a, chord_b = self.layout.placed(positions, frames)
+        else:
+            positions, frames = self.layout.frames(angles, (base.positions, base.frames, base.angles))
+            chord_a, chord_b = self.layout.placed(positions, frames, base)
         return Configuration(angles, positions, frames, chord_a, chord_b)
 
     @staticmethod

@@ -125,13 +125,16 @@ class Tuner:
         self.priority = None
         self.timings = {}
         self._configs = {}
+        self._verdicts = {}
+        self._last_config = None
+        self._ranges = {}
         self._fao_charge = 0     # feasible ranges computed by CRO, in unit checks
         self._budget_end = 0
 
     # -- simulation helpers -------------------------------------------------------------
-    def _clear(self, config, units):
+    def _clear(self, angles, units):
         for unit in units:
-            if self.sim.check_unit(unit, config) is not None:
+            if self.collision(angles, unit) is not None:
                 return False
         return True
 
@@ -143,18 +146,38 @@ class Tuner:
         if config is None:
             if len(self._configs) > CONFIG_CACHE:
                 self._configs.clear()
-            config = self._configs[key] = self.sim.configuration(angles)
+            # trials differ from the last wire built in a few bends: its start is reused
+            config = self._configs[key] = self.sim.configuration(angles, self._last_config)
+            self._last_config = config
         return config
 
     def collision(self, angles, unit):
-        return self.sim.check_unit(unit, self.configuration(angles))
+        """The first collision of a unit (check_unit), remembered: a unit's verdict depends
+        only on the bends before it, angles[:unit], and CRO tries the same prefixes again
+        and again.  A remembered verdict still counts as a unit check, so CRO's budget, and
+        so the search and its answer, are those of checking every time."""
+        angles = np.asarray(angles, dtype=float)
+        key = (unit, angles[:unit].tobytes())
+        if key in self._verdicts:
+            self.sim.checks += 1
+            return self._verdicts[key]
+        found = self._verdicts[key] = self.sim.check_unit(unit, self.configuration(angles))
+        return found
 
     def feasible_range(self, angles, bend):
-        """[low, high] (deg) the bend can reach with no contact during its own motion."""
-        config = self.configuration(angles)
+        """[low, high] (deg) the bend can reach with no contact during its own motion
+        (remembered: it depends only on the bends before it)."""
+        angles = np.asarray(angles, dtype=float)
+        key = (bend, angles[:bend].tobytes())
+        if key not in self._ranges:
+            self._ranges[key] = self._feasible_range(angles, bend)
+        return self._ranges[key]
+
+    def _feasible_range(self, angles, bend):
         k = self.layout.bend_steps[bend]
         if self.layout.chords_before[k] == 0:
             return -self.max_bend, self.max_bend
+        config = self.configuration(angles)
         reach = []
         for side in (1.0, -1.0):
             found = self.sim.bend_sweep(config, k, side * self.max_bend,
@@ -243,13 +266,12 @@ class Tuner:
             trial[bend] = value
             if rest:
                 # the units between this bend and the next tuned one must already clear
-                if not self._clear(self.sim.configuration(trial), range(bend + 1, rest[0] + 1)):
+                if not self._clear(trial, range(bend + 1, rest[0] + 1)):
                     continue
                 found = self._assign(trial, rest, unit)
             else:
-                config = self.sim.configuration(trial)
                 units = [unit] + list(range(bend + 1, unit))
-                found = trial if self._clear(config, units) else None
+                found = trial if self._clear(trial, units) else None
             if found is not None:
                 return found
         return None
