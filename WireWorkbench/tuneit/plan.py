@@ -88,9 +88,12 @@ def plan_machine_bending(program, machine="tuneit-desktop", beam=BEAM_WIDTH, ome
     program.tuned = []
     start = time.perf_counter()
     untuned = Simulator(program, model).run()
+    cpu = {}
+    begin_cpu = time.process_time()
     greedy = Tuner(program, model, seed=seed)
     greedy.compute_priority()
     timings["score"] = greedy.timings["score"]
+    cpu["score"] = time.process_time() - begin_cpu
     search = {"beam_width": beam, "omega": omega, "seed": seed,
               "bends": greedy.count}
     try:
@@ -100,14 +103,17 @@ def plan_machine_bending(program, machine="tuneit-desktop", beam=BEAM_WIDTH, ome
         greedy_result = None
         search["greedy_tuned"] = None
     timings["greedy"] = time.perf_counter() - start - timings["score"]
-    searcher = Tuner(program, model, seed=seed, progress=progress)
+    cpu["greedy"] = time.process_time() - begin_cpu - cpu["score"]
+    searcher = Tuner(program, model, seed=seed, progress=progress, memory=greedy)
     searcher.priority = greedy.priority
     failure = None
-    begin = time.perf_counter()
+    begin, begin_cpu = time.perf_counter(), time.process_time()
     try:
         result = searcher.beam(beam, omega)
     except Untunable as exc:
         result, failure = None, exc
+    cpu["search"] = time.process_time() - begin_cpu
+    timings["cpu"] = cpu
     stats = searcher.stats
     search.update(nodes=stats.nodes, cro_calls=stats.cro_calls, unit_checks=stats.unit_checks,
                   greedy_cro_calls=greedy.stats.cro_calls)

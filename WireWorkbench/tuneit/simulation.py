@@ -66,6 +66,8 @@ CHORD_SAGITTA_MM = 0.02  # arcs become chords no farther than this from the arc
 SPLIT = 4                # an undecided element is cut into this many
 FLIP = np.array([-1.0, -1.0, 1.0])   # program frame (heading, left, normal) -> machine axes
 UNFED_WIRE_MM = 1000.0   # length of the unfed wire modelled behind the outlet
+NEAR_BLOCKS = 4          # verdicts remembered for this many blocks nearest the outlet
+BLOCK_CACHE = 200000
 
 
 @dataclass
@@ -397,6 +399,13 @@ class Simulator:
             raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
                               "2D bender: pick a 3D machine" % model.name)
         self.checks = 0   # unit checks run (for reports)
+        self._new_wire_body, self._pairs, self._blocks = {}, {}, {}
+        layout = self.layout
+        self._bends_before = np.searchsorted(layout.bend_steps, np.arange(len(layout.steps) + 1))
+        # block i: the chords between bend i - 1 and bend i
+        self._block_start = [0] + [int(layout.chords_before[k]) for k in layout.bend_steps]
+        lengths = self.layout.chord_b - self.layout.chord_a
+        self._half_length = np.sqrt(np.einsum("ij,ij->i", lengths, lengths)) / 2.0
 
     def configuration(self, angles, base=None):
         """The wire at these bend angles; with ``base`` (a Configuration), the part before the
@@ -537,10 +546,9 @@ class Simulator:
         the returning pin) as a Collision, or None; its fraction is found to within
         resolution_deg of the turn (reported early)."""
         starts, ends = self.made_part(config, k)
-        pushed = self.layout.step_start_s[self.last_geometric_step(k)]
         motion = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle_deg))
         return self._sweep(k, unit, starts, ends, 0, motion, self.with_pin[1.0 if angle_deg > 0 else -1.0],
-                           pin_before_s=pushed - self.adjacency_window, earliest=earliest,
+                           pin_before_s=self._pin_limit(k), earliest=earliest,
                            resolution=resolution_deg / max(abs(angle_deg), 1e-9))
 
     def check_unit(self, unit, config, earliest=False):
@@ -554,14 +562,23 @@ class Simulator:
             if step.op == "bend":
                 angle = float(config.angles[unit - 1])
                 if made and abs(angle) > 1e-9:
-                    found = self.bend_sweep(config, k, angle, unit, earliest)
+                    if earliest:
+                        found = self.bend_sweep(config, k, angle, unit, earliest)
+                    else:
+                        side = 1.0 if angle > 0 else -1.0
+                        found = self._made_part_sweep(
+                            config, k, unit, Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle)),
+                            self.with_pin[side], self._pin_limit(k), angle)
                     if found is not None:
                         return found
             elif step.op in ("feed", "arc", "rotate"):
                 if made:
-                    starts, ends = self.made_part(config, k)
-                    found = self._sweep(k, unit, starts, ends, 0, self.motion(step), self.solids,
-                                        earliest=earliest)
+                    if earliest:
+                        starts, ends = self.made_part(config, k)
+                        found = self._sweep(k, unit, starts, ends, 0, self.motion(step), self.solids,
+                                            earliest=earliest)
+                    else:
+                        found = self._made_part_sweep(config, k, unit, self.motion(step), self.solids)
                     if found is not None:
                         return found
                 if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius):
@@ -574,6 +591,55 @@ class Simulator:
                         return found
         return None
 
+    def _pin_limit(self, k):
+        """The arc length before which the made part can meet the pin at bend step k: the wire
+        from the last feed or arc on is the piece it pushes, and the adjacency window."""
+        return self.layout.step_start_s[self.last_geometric_step(k)] - self.adjacency_window
+
+    def _made_part_sweep(self, config, k, unit, motion, solids, pin_before_s=None, angle=None):
+        """The made part before step k through ``motion`` (yes/no: the first contact found,
+        not the earliest), block by block.
+
+        A block is the wire between two bends.  Seen from the outlet, block i sits where
+        the bends after it put it, angles[i:], whatever the bends before it: so the
+        verdicts of the NEAR_BLOCKS blocks nearest the outlet are remembered under those
+        angles (and the step and motion), and a block known to collide answers at once.
+        The rest (older blocks, blocks not yet known) is swept in one call."""
+        layout = self.layout
+        bends = self._bends_before[k]
+        angles = config.angles
+        nearest = max(0, bends - NEAR_BLOCKS)
+        pending, hit = [], None
+        for block in range(bends, nearest - 1, -1):
+            key = (k, angle, block, angles[block:bends].tobytes())
+            known = self._blocks.get(key, False)
+            if known is False:
+                pending.append((block, key))
+            elif known is not None:
+                return Collision(k, unit, known.kind, known.what, known.s, known.fraction)
+        before = layout.chords_before[k]
+        bounds = [self._block_start[block] for block in range(bends + 1)] + [before]
+        ids = np.concatenate([np.arange(0, bounds[nearest])] +
+                             [np.arange(bounds[block], bounds[block + 1]) for block, _ in pending])
+        if ids.size == 0:
+            return None
+        position, frame = config.positions[k], config.frames[k]
+        found = self._contact(to_machine(config.chord_a[ids], position, frame),
+                              to_machine(config.chord_b[ids], position, frame), ids, motion, solids,
+                              pin_before_s, False, 0.0)
+        if len(self._blocks) > BLOCK_CACHE:
+            self._blocks.clear()
+        if found is None:
+            self._blocks.update((key, None) for _, key in pending)
+            return None
+        fraction, row, s, what, kind = found
+        hit = Collision(k, unit, kind, what, s, fraction)
+        block = int(np.searchsorted(bounds, ids[row], side="right")) - 1
+        for pending_block, key in pending:
+            if pending_block == block:
+                self._blocks[key] = hit
+        return hit
+
     def last_geometric_step(self, k):
         """The feed or arc step that made the wire at the outlet before step k."""
         for j in range(k - 1, -1, -1):
@@ -582,28 +648,37 @@ class Simulator:
         return 0
 
     def _new_wire_check(self, k, unit, config):
-        """The wire step k makes, at the end of the step: against the body and the made wire."""
+        """The wire step k makes, at the end of the step: against the body and the made wire.
+
+        Against the body the new wire sits where it left the outlet, whatever the bend
+        angles, so that verdict is found once per step.  Against the made wire, pairs of
+        chords whose midpoints are farther apart than their half lengths and the contact
+        distance cannot touch (triangle inequality) and are not measured."""
         layout = self.layout
         lo, hi = layout.chords_before[k], layout.chords_before[k + 1]
-        position, frame = config.positions[k + 1], config.frames[k + 1]
-        starts = to_machine(config.chord_a[lo:hi], position, frame)
-        ends = to_machine(config.chord_b[lo:hi], position, frame)
-        found = self._sweep(k, unit, starts, ends, lo, STILL, self.solids)
+        if k not in self._new_wire_body:
+            position, frame = config.positions[k + 1], config.frames[k + 1]
+            starts = to_machine(config.chord_a[lo:hi], position, frame)
+            ends = to_machine(config.chord_b[lo:hi], position, frame)
+            found = self._sweep(k, unit, starts, ends, lo, STILL, self.solids)
+            if found is not None:
+                found.fraction = 1.0
+            self._new_wire_body[k] = found
+        found = self._new_wire_body[k]
         if found is not None:
-            found.fraction = 1.0
-            return found
-        new = np.arange(lo, hi)
-        ii, jj = np.meshgrid(new, np.arange(0, hi), indexing="ij")
-        ii, jj = ii.ravel(), jj.ravel()
-        gap_s = np.maximum(layout.chord_s0[ii] - layout.chord_s1[jj],
-                           layout.chord_s0[jj] - layout.chord_s1[ii])
-        far = gap_s >= self.adjacency_window
-        ii, jj = ii[far], jj[far]
+            return Collision(k, unit, found.kind, found.what, found.s, found.fraction)
+        ii, jj = self._far_pairs(k)
         if ii.size == 0:
             return None
-        distance = segment_segment_distance(config.chord_a[ii], config.chord_b[ii],
-                                            config.chord_a[jj], config.chord_b[jj])
-        gap = distance - self.diameter - layout.chord_margin[ii] - layout.chord_margin[jj]
+        a, b = config.chord_a, config.chord_b
+        middle = (a[ii] + b[ii] - a[jj] - b[jj]) / 2.0
+        contact = self.diameter + layout.chord_margin[ii] + layout.chord_margin[jj]
+        near = np.sqrt(np.einsum("ij,ij->i", middle, middle)) <= contact + self._half_length[ii] + \
+            self._half_length[jj]
+        ii, jj, contact = ii[near], jj[near], contact[near]
+        if ii.size == 0:
+            return None
+        gap = segment_segment_distance(a[ii], b[ii], a[jj], b[jj]) - contact
         if gap.min() > 0.0:
             return None
         which = int(np.argmin(gap))
@@ -611,6 +686,20 @@ class Simulator:
         return Collision(k, unit, "self", "the wire at %.1f mm from its start" % other,
                          float((layout.chord_s0[ii[which]] + layout.chord_s1[ii[which]]) / 2.0),
                          1.0)
+
+    def _far_pairs(self, k):
+        """(new, old) chord pairs of step k farther apart along the wire than the adjacency
+        window (the pairs that must not touch), found once per step."""
+        if k not in self._pairs:
+            layout = self.layout
+            lo, hi = layout.chords_before[k], layout.chords_before[k + 1]
+            ii, jj = np.meshgrid(np.arange(lo, hi), np.arange(0, hi), indexing="ij")
+            ii, jj = ii.ravel(), jj.ravel()
+            gap_s = np.maximum(layout.chord_s0[ii] - layout.chord_s1[jj],
+                               layout.chord_s0[jj] - layout.chord_s1[ii])
+            far = gap_s >= self.adjacency_window
+            self._pairs[k] = (ii[far], jj[far])
+        return self._pairs[k]
 
     def angles(self):
         return self.layout.target_angles.copy()

@@ -113,8 +113,11 @@ class TuningResult:
 class Tuner:
     """The section 5 search on one bend program and machine model."""
 
-    def __init__(self, program, model, seed=None, progress=None):
-        self.sim = Simulator(program, model)
+    def __init__(self, program, model, seed=None, progress=None, memory=None):
+        """``memory``: another Tuner of the same program and model whose simulator and
+        remembered verdicts this one shares (they are facts of the wire, not of a search)."""
+        self.sim = Simulator(program, model) if memory is None else memory.sim
+        self._first_check = self.sim.checks
         self.layout = self.sim.layout
         self.target = self.layout.target_angles.copy()
         self.count = len(self.target)
@@ -124,10 +127,10 @@ class Tuner:
         self.stats = Stats()
         self.priority = None
         self.timings = {}
-        self._configs = {}
-        self._verdicts = {}
+        self._configs = {} if memory is None else memory._configs
+        self._verdicts = {} if memory is None else memory._verdicts
+        self._ranges = {} if memory is None else memory._ranges
         self._last_config = None
-        self._ranges = {}
         self._fao_charge = 0     # feasible ranges computed by CRO, in unit checks
         self._budget_end = 0
 
@@ -307,7 +310,7 @@ class Tuner:
                 self._fail(node, bend)
             node = self._child(node, bend, angles, node.tuned + (bend,))
             self._report(unit)
-        self.stats.unit_checks = self.sim.checks
+        self.stats.unit_checks = self.sim.checks - self._first_check
         return TuningResult(node.angles, self.target, list(node.tuned), "greedy", self.stats)
 
     def beam(self, width=BEAM_WIDTH, omega=OMEGA):
@@ -325,7 +328,7 @@ class Tuner:
             beam = self._select(children, width)
             self._report(bend + 1)
         best = beam[0]
-        self.stats.unit_checks = self.sim.checks
+        self.stats.unit_checks = self.sim.checks - self._first_check
         return TuningResult(best.angles, self.target, list(best.tuned), "beam", self.stats)
 
     def _expand(self, beam, bend, omega, wide):
