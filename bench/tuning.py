@@ -138,7 +138,7 @@ def main():
         start = time.perf_counter()
         naive_play(fit.program, model)
         naive = time.perf_counter() - start
-        search_seconds = plan.timings["score"] + plan.timings["search"]
+        search_seconds = plan.timings["cpu"]["score"] + plan.timings["cpu"]["search"]
         row = {"model": model_name, "sketch": name, "points": points, "length": length,
                "segments": fit.counts["segments"], "paper_segments": segments,
                "bends": plan.search["bends"], "fit_s": plan.timings["fit"],
@@ -160,7 +160,7 @@ def main():
         plan = plan_machine_bending(program, MACHINE, seed=0)
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
         sweep.append((bends, program.total_length(), plan.search["greedy_tuned"],
-                      plan.timings["score"] + plan.timings["search"], peak,
+                      plan.timings["cpu"]["score"] + plan.timings["cpu"]["search"], peak,
                       len(plan.tuned_points), plan.search["cro_calls"]))
         print(sweep[-1], flush=True)
     growth = exponent([s[0] for s in sweep], [s[3] for s in sweep])
@@ -173,9 +173,11 @@ def main():
            "models (horse for Ma, swan for Bull, teddy-bear for Woman), longest stroke, "
            "resampled to the row's #N_p and scaled to its L_t, fitted with `fit_wire` "
            "(epsilon 0.6 mm, aluminium 1.5 mm wire).", "",
-           "How measured: time.perf_counter, one run, one process, x86_64, Python %s, 2 cores "
-           "shared with other sessions (load average %.1f at the start: expect +-30%%). "
-           "*ours* = score + search (greedy excluded: it is the baseline); the paper's figure "
+           "How measured: CPU time (time.process_time) of the score stage and the beam search "
+           "(plan timings[\"cpu\"]; fit, score, search and CRO columns are wall time, "
+           "time.perf_counter), one run, one process, x86_64, Python %s, 2 cores "
+           "shared with other sessions (load average %.1f at the start). "
+           "*ours* = score + search CPU (greedy excluded: it is the baseline); the paper's figure "
            "is Sc + BS + CRO of the same row of Table 2 (C++, i7-13700). *play vs naive*: one "
            "full play of the untuned program by the adaptive simulator against fixed-step "
            "sampling (every %.1f deg / %.1f mm, points every %.1f mm), same process."
@@ -217,7 +219,7 @@ def main():
     for bends, length, greedy, secs, mem, tuned, cro in sweep:
         out.append("| %d | %.0f | %.2f | %d | %s | %d | %.1f |" % (bends, length, secs, tuned, greedy,
                                                                cro, mem))
-    out += ["", "Growth exponent of score + search time in bends: %.2f." % growth, ""]
+    out += ["", "Growth exponent of score + search CPU time in bends: %.2f." % growth, ""]
     with open(os.path.join(ROOT, "bench", "RESULTS-tuning.md"), "w") as handle:
         handle.write("\n".join(out))
     print("\n".join(out))

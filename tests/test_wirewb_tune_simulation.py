@@ -270,3 +270,30 @@ def test_strike_arcs_far_from_the_pin_stay_clear():
                          ("bend", -40.0), ("feed", 20.0), ("arc", 8.0 * math.radians(-45.0) * -1, -45.0, "strike"),
                          ("feed", 15.0))
     assert Simulator(program, machine_model("tuneit-desktop")).run() is None
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 11), st.sampled_from([-60.0, -25.0, 15.0, 40.0, 75.0])),
+                min_size=1, max_size=6))
+def test_remembered_verdicts_match_sweeping_everything(changes):
+    """The search's fast paths (block verdicts near the outlet, remembered once per angles after
+    them; the older wire swept only for a contact before theirs) against the plain sweeps of the
+    whole made part, on one simulator tried with many angle sets (so its memory is used)."""
+    program = square_spiral(12, first=120.0, step=-8.0)
+    model = machine_model("tuneit-desktop")
+    sim = Simulator(program, model)
+    plain = Simulator(program, model)
+    angles = sim.angles()
+    for bend, angle in changes:
+        angles = angles.copy()
+        angles[bend] = angle
+        config = sim.configuration(angles)
+        for unit in range(1, len(sim.layout.units)):
+            remembered = sim.check_unit(unit, config)
+            swept = plain.check_unit(unit, plain.configuration(angles), earliest=True)
+            assert (remembered is None) == (swept is None)
+        for k in sim.layout.bend_steps[1:]:
+            for side in (110.0, -110.0):
+                fraction = sim.first_contact(config, k, side, 0.25)
+                whole = plain.bend_sweep(plain.configuration(angles), k, side, resolution_deg=0.25)
+                assert fraction == (None if whole is None else whole.fraction)

@@ -158,14 +158,17 @@ class Motion:
 STILL = Motion(shift=np.zeros(3))
 
 
-def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0):
+def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0, before=None):
     """First contact of moving chords starts-ends (n, 3) (capsules of radius
     ``margins``) with an obstacle whose signed distance is ``clearance(points,
     chords, along)``: (time in [0, 1], chord, position along it in [0, 1]) or None.
 
     The space-time split of the module docstring; with earliest=False it
     stops at the first contact found (enough for a yes/no verdict).  With a
-    ``resolution``, the earliest time is found to within it (reported early)."""
+    ``resolution``, the earliest time is found to within it (reported early).
+    ``before``: a time some other contact already reaches; elements starting
+    at or after it are not refined (they cannot come first), and None is
+    returned unless a contact earlier than it is found."""
     count = len(starts)
     if count == 0:
         return None
@@ -173,7 +176,7 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
     u0, u1 = np.zeros(count), np.ones(count)
     t0, t1 = np.zeros(count), np.ones(count)
     lengths = np.sqrt(np.einsum("ij,ij->i", ends - starts, ends - starts))
-    best = None
+    best = None if before is None else (before, -1, 0.0)
     while chord.size:
         um, tm = (u0 + u1) / 2.0, (t0 + t1) / 2.0
         rest = starts[chord] + um[:, None] * (ends[chord] - starts[chord])
@@ -206,7 +209,7 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         u0, u1, t0, t1 = (np.where(space, u0 + _LOW * du, u0).ravel(), np.where(space, u0 + _HIGH * du, u1).ravel(),
                           np.where(space, t0, t0 + _LOW * dt).ravel(), np.where(space, t1, t0 + _HIGH * dt).ravel())
         chord = np.tile(chord, SPLIT)
-    return best
+    return None if best is not None and best[1] < 0 else best
 
 
 _LOW = (np.arange(SPLIT) / SPLIT)[:, None]          # piece j of an element covers [j, j + 1] / SPLIT
@@ -399,7 +402,7 @@ class Simulator:
             raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
                               "2D bender: pick a 3D machine" % model.name)
         self.checks = 0   # unit checks run (for reports)
-        self._new_wire_body, self._pairs, self._blocks = {}, {}, {}
+        self._new_wire_body, self._pairs, self._blocks, self._first_near = {}, {}, {}, {}
         layout = self.layout
         self._bends_before = np.searchsorted(layout.bend_steps, np.arange(len(layout.steps) + 1))
         # block i: the chords between bend i - 1 and bend i
@@ -452,7 +455,7 @@ class Simulator:
         fraction, _, s, what, kind = found
         return Collision(step_index, unit, kind, what, s, fraction)
 
-    def _contact(self, starts, ends, ids, motion, solids, pin_before_s, earliest, resolution):
+    def _contact(self, starts, ends, ids, motion, solids, pin_before_s, earliest, resolution, before=None):
         """(fraction, row, s, solid name, kind) of the first contact of chords starts-ends (the
         layout's chords ``ids``) moving through ``motion`` against solids, or None.  With a pin
         (the last solid), only rows whose wire lies before pin_before_s (a number, or one per
@@ -479,7 +482,7 @@ class Simulator:
             return gaps
 
         found = swept_contact(starts, ends, margins, motion,
-                              lambda *where: distances(*where).min(axis=1), earliest, resolution)
+                              lambda *where: distances(*where).min(axis=1), earliest, resolution, before)
         if found is None:
             return None
         fraction, chord, along = found
@@ -521,13 +524,21 @@ class Simulator:
                   else math.pi * radius + pin_far) + self.adjacency_window
         arc_motion, slide = self.motion(step), np.array([half_chord, 0.0, 0.0])
         outlet_s = layout.step_start_s[k] + step.length * np.arange(strikes) / strikes
-        strike, ids = np.nonzero(layout.chord_s0[None, :hi] < outlet_s[:, None])   # made by then
+        pin_centre = math.hypot(pin.distance, pin.radius + self.radius)
+        # the arc turns the made part about the vertical axis through its centre c, so a
+        # chord's distance to that axis stays, and to the outlet's stays within |c| (and the
+        # slide) of it: chords that never come near the pin's circle are dropped first
+        centre = arc_motion.centre
+        swing = float(np.linalg.norm(centre)) + half_chord
+        maybe = _radial_overlap(end_a - centre, end_b - centre, pin_centre,
+                                swing + pin.radius + self.radius + layout.chord_margin[:hi])
+        made = layout.chord_s0[:hi] < outlet_s[:, None]
+        strike, ids = np.nonzero(made & maybe[None, :])        # made by then, and maybe near
         back = strike / strikes - 1.0
         starts = arc_motion.at(end_a[ids], back) + slide
         ends = arc_motion.at(end_b[ids], back) + slide
         # the return turns about z: only chords whose distance to that axis meets the pin's can
-        near = _radial_overlap(starts, ends, math.hypot(pin.distance, pin.radius + self.radius),
-                               pin.radius + self.radius + layout.chord_margin[ids])
+        near = _radial_overlap(starts, ends, pin_centre, pin.radius + self.radius + layout.chord_margin[ids])
         if not near.any():
             return None
         strike, ids, starts, ends = strike[near], ids[near], starts[near], ends[near]
@@ -550,6 +561,39 @@ class Simulator:
         return self._sweep(k, unit, starts, ends, 0, motion, self.with_pin[1.0 if angle_deg > 0 else -1.0],
                            pin_before_s=self._pin_limit(k), earliest=earliest,
                            resolution=resolution_deg / max(abs(angle_deg), 1e-9))
+
+    def first_contact(self, config, k, angle_deg, resolution_deg):
+        """The fraction of bend step k's turn to angle_deg at which the made part first meets
+        the machine or the returning pin (bend_sweep's, to within resolution_deg), or None.
+
+        The NEAR_BLOCKS blocks nearest the outlet, where the contact mostly is and the
+        refinement costs, are swept once per angles after them (their pose does not depend
+        on the others); the older wire is then swept only for a contact before theirs."""
+        bends = self._bends_before[k]
+        nearest = max(0, bends - NEAR_BLOCKS)
+        split = self._block_start[nearest]
+        key = (k, angle_deg, resolution_deg, config.angles[nearest:bends].tobytes())
+        if key not in self._first_near:
+            if len(self._first_near) > BLOCK_CACHE:
+                self._first_near.clear()
+            self._first_near[key] = self._turn_contact(config, k, angle_deg, split, resolution_deg, None)
+        near = self._first_near[key]
+        far = self._turn_contact(config, k, angle_deg, 0, resolution_deg, near, split) if split else None
+        return near if far is None else far
+
+    def _turn_contact(self, config, k, angle_deg, first, resolution_deg, before, last=None):
+        """First contact fraction of chords first..last of the made part in bend step k's turn."""
+        last = self.layout.chords_before[k] if last is None else last
+        if last <= first:
+            return None
+        position, frame = config.positions[k], config.frames[k]
+        found = self._contact(to_machine(config.chord_a[first:last], position, frame),
+                              to_machine(config.chord_b[first:last], position, frame),
+                              np.arange(first, last),
+                              Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle_deg)),
+                              self.with_pin[1.0 if angle_deg > 0 else -1.0], self._pin_limit(k), True,
+                              resolution_deg / max(abs(angle_deg), 1e-9), before)
+        return None if found is None else found[0]
 
     def check_unit(self, unit, config, earliest=False):
         """First collision during the steps of a search unit, or None."""

@@ -183,9 +183,8 @@ class Tuner:
         config = self.configuration(angles)
         reach = []
         for side in (1.0, -1.0):
-            found = self.sim.bend_sweep(config, k, side * self.max_bend,
-                                        resolution_deg=FAO_RESOLUTION_DEG)
-            reach.append(self.max_bend if found is None else found.fraction * self.max_bend)
+            fraction = self.sim.first_contact(config, k, side * self.max_bend, FAO_RESOLUTION_DEG)
+            reach.append(self.max_bend if fraction is None else fraction * self.max_bend)
         return -reach[1], reach[0]
 
     def grid(self, bend, low, high):
