@@ -49,7 +49,11 @@ What is checked, and why that is the whole motion, not only its end:
   segment-segment distances) is therefore exact for the motion.
 
 Vectorized with numpy over all elements; the search (tuning.py) calls
-``Simulator.check_unit`` for one bend at a time.  The wire in the program
+``Simulator.check_unit`` for one bend at a time, asking about the same wire
+under many angle sets, so what depends on part of the wire only is
+remembered: the verdicts of the blocks nearest the outlet under the bends
+after them, a bend's first contact there, the new wire against the body
+(tests compare each with a plain sweep of the whole made part).  The wire in the program
 frame is rebuilt from the bend angles by one pass over the steps' frames.
 """
 import math
