@@ -657,7 +657,7 @@ class Simulator:
         bends = self._bends_before[k]
         angles = config.angles
         nearest = max(0, bends - NEAR_BLOCKS)
-        pending, hit = [], None
+        pending = []
         for block in range(bends, nearest - 1, -1):
             key = (k, angle, block, angles[block:bends].tobytes())
             known = self._blocks.get(key, False)
