@@ -36,7 +36,9 @@ What is checked, and why that is the whole motion, not only its end:
 - *The pin*: during the push the pin turns with the made part; on its way
   back home it sweeps, seen from the made part, the angles [0, a] round the
   outlet on its pushing side.  It is tested as a solid in that same sweep,
-  against the made part less the segment it pushes.
+  against the made part less the segment it pushes.  A strike-bent arc is
+  many small such bends: the pin's return after each strike is swept the
+  same way (``Simulator.strike_returns``).
 - *The wire itself*: non-adjacent pieces (arc-length gap at least
   ``adjacency_window``: two pieces meeting at the sharpest bend the machine
   makes, alpha_max, are farther than a diameter beyond it) must stay a wire
@@ -47,7 +49,11 @@ What is checked, and why that is the whole motion, not only its end:
   segment-segment distances) is therefore exact for the motion.
 
 Vectorized with numpy over all elements; the search (tuning.py) calls
-``Simulator.check_unit`` for one bend at a time.  The wire in the program
+``Simulator.check_unit`` for one bend at a time, asking about the same wire
+under many angle sets, so what depends on part of the wire only is
+remembered: the verdicts of the blocks nearest the outlet under the bends
+after them, a bend's first contact there, the new wire against the body
+(tests compare each with a plain sweep of the whole made part).  The wire in the program
 frame is rebuilt from the bend angles by one pass over the steps' frames.
 """
 import math
@@ -56,6 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import WireWBError
+from ..fabrication.bend_program import strike_count
 from .machine_model import Cylinder, SolidSet, machine_model
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
@@ -63,6 +70,8 @@ CHORD_SAGITTA_MM = 0.02  # arcs become chords no farther than this from the arc
 SPLIT = 4                # an undecided element is cut into this many
 FLIP = np.array([-1.0, -1.0, 1.0])   # program frame (heading, left, normal) -> machine axes
 UNFED_WIRE_MM = 1000.0   # length of the unfed wire modelled behind the outlet
+NEAR_BLOCKS = 4          # verdicts remembered for this many blocks nearest the outlet
+BLOCK_CACHE = 200000
 
 
 @dataclass
@@ -125,6 +134,14 @@ class Motion:
             return points + t[:, None] * self.shift
         v = points - self.centre
         k = self.axis
+        if self.keeps_z and k[2] == 1.0:     # a turn in the bend plane: Rodrigues' terms that stay
+            theta = self.angle * t
+            cos, sin = np.cos(theta), np.sin(theta)
+            out = np.empty_like(v)
+            out[:, 0] = self.centre[0] + v[:, 0] * cos - v[:, 1] * sin
+            out[:, 1] = self.centre[1] + v[:, 1] * cos + v[:, 0] * sin
+            out[:, 2] = self.centre[2] + (v[:, 2] * cos + v[:, 2] * (1.0 - cos))
+            return out
         kv = np.column_stack([k[1] * v[:, 2] - k[2] * v[:, 1], k[2] * v[:, 0] - k[0] * v[:, 2],
                               k[0] * v[:, 1] - k[1] * v[:, 0]])
         theta = self.angle * t
@@ -145,14 +162,17 @@ class Motion:
 STILL = Motion(shift=np.zeros(3))
 
 
-def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0):
+def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0, before=None):
     """First contact of moving chords starts-ends (n, 3) (capsules of radius
     ``margins``) with an obstacle whose signed distance is ``clearance(points,
     chords, along)``: (time in [0, 1], chord, position along it in [0, 1]) or None.
 
     The space-time split of the module docstring; with earliest=False it
     stops at the first contact found (enough for a yes/no verdict).  With a
-    ``resolution``, the earliest time is found to within it (reported early)."""
+    ``resolution``, the earliest time is found to within it (reported early).
+    ``before``: a time some other contact already reaches; elements starting
+    at or after it are not refined (they cannot come first), and None is
+    returned unless a contact earlier than it is found."""
     count = len(starts)
     if count == 0:
         return None
@@ -160,7 +180,7 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
     u0, u1 = np.zeros(count), np.ones(count)
     t0, t1 = np.zeros(count), np.ones(count)
     lengths = np.sqrt(np.einsum("ij,ij->i", ends - starts, ends - starts))
-    best = None
+    best = None if before is None else (before, -1, 0.0)
     while chord.size:
         um, tm = (u0 + u1) / 2.0, (t0 + t1) / 2.0
         rest = starts[chord] + um[:, None] * (ends[chord] - starts[chord])
@@ -183,17 +203,31 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         keep = ~fine & (gap < reach)
         if best is not None:
             keep &= t0 < best[0]
-        chord, u0, u1, t0, t1, um, tm = (a[keep] for a in (chord, u0, u1, t0, t1, um, tm))
-        # quarter each element in space or in time, whichever dominates its reach
-        space = (lengths[chord] * (u1 - u0) / 2.0) >= drift[keep]
-        parts = []
-        for j in range(SPLIT):
-            a, b = j / SPLIT, (j + 1) / SPLIT
-            parts.append((np.where(space, u0 + a * (u1 - u0), u0), np.where(space, u0 + b * (u1 - u0), u1),
-                          np.where(space, t0, t0 + a * (t1 - t0)), np.where(space, t1, t0 + b * (t1 - t0))))
+        if not keep.any():
+            break
+        chord, u0, u1, t0, t1 = chord[keep], u0[keep], u1[keep], t0[keep], t1[keep]
+        # quarter each element in space or in time, whichever dominates its reach (piece j
+        # of every element, then piece j + 1: rows (SPLIT, n) flattened)
+        space = (spread[keep] >= drift[keep])[None, :]
+        du, dt = u1 - u0, t1 - t0
+        u0, u1, t0, t1 = (np.where(space, u0 + _LOW * du, u0).ravel(), np.where(space, u0 + _HIGH * du, u1).ravel(),
+                          np.where(space, t0, t0 + _LOW * dt).ravel(), np.where(space, t1, t0 + _HIGH * dt).ravel())
         chord = np.tile(chord, SPLIT)
-        u0, u1, t0, t1 = (np.concatenate(column) for column in zip(*parts))
-    return best
+    return None if best is not None and best[1] < 0 else best
+
+
+_LOW = (np.arange(SPLIT) / SPLIT)[:, None]          # piece j of an element covers [j, j + 1] / SPLIT
+_HIGH = (np.arange(1, SPLIT + 1) / SPLIT)[:, None]
+
+
+def _radial_overlap(starts, ends, centre, reach):
+    """Whether each segment's distances to the z axis reach [centre - reach, centre + reach]."""
+    a, edge = starts[:, :2], ends[:, :2] - starts[:, :2]
+    along = np.clip(-np.einsum("ij,ij->i", a, edge) / np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300),
+                    0.0, 1.0)
+    inner = np.hypot(*(a + along[:, None] * edge).T)
+    outer = np.maximum(np.hypot(*a.T), np.hypot(*(a + edge).T))
+    return (inner <= centre + reach) & (outer >= centre - reach)
 
 
 def segment_segment_distance(a0, a1, b0, b1):
@@ -259,36 +293,68 @@ class WireLayout:
         self.chords_before = np.searchsorted(self.chord_owner, np.arange(steps_count + 1))
         # search units: unit 0 = steps before the first bend; unit u = bend u and what follows
         self.units = list(zip([0] + self.bend_steps, self.bend_steps + [steps_count]))
+        self._moves = self._step_moves()
 
-    def frames(self, angles):
+    def frames(self, angles, base=None):
         """(positions (S+1, 3), frames (S+1, 3, 3)) before each step and at the end, in the
-        program frame, with the bend steps at ``angles``; frame columns heading, left, normal."""
+        program frame, with the bend steps at ``angles``; frame columns heading, left, normal.
+        With ``base`` (positions, frames, angles of another configuration), the steps before
+        the first bend whose angle differs are copied from it: they do not depend on it."""
         count = len(self.steps)
-        positions = np.zeros((count + 1, 3))
-        frames = np.zeros((count + 1, 3, 3))
-        position, frame = np.zeros(3), np.eye(3)
-        bend = 0
-        for k, step in enumerate(self.steps):
+        start, bend = 0, 0
+        if base is not None:
+            differs = np.flatnonzero(np.asarray(base[2]) != np.asarray(angles))
+            bend = int(differs[0]) if differs.size else len(self.bend_steps)
+            start = self.bend_steps[bend] if bend < len(self.bend_steps) else count
+            positions, frames = base[0].copy(), base[1].copy()
+        else:
+            positions = np.zeros((count + 1, 3))
+            frames = np.zeros((count + 1, 3, 3))
+            positions[0], frames[0] = np.zeros(3), np.eye(3)
+        position, frame = positions[start], frames[start]
+        for k in range(start, count):
             positions[k], frames[k] = position, frame
-            if step.op == "feed" or (step.op == "arc" and not math.isfinite(step.radius)):
-                position = position + step.length * frame[:, 0]
-            elif step.op == "bend":
+            step, move = self.steps[k], self._moves[k]
+            if step.op == "bend":
                 frame = frame @ _rz(math.radians(angles[bend]))
                 bend += 1
-            elif step.op == "rotate":
-                frame = frame @ _rx(math.radians(step.angle))
-            elif step.op == "arc":
-                turn = math.radians(step.angle)
-                position = position + frame @ _arc_local(step.radius, turn, np.array([abs(turn)]))[0]
-                frame = frame @ _rz(turn)
+            elif move is not None:
+                offset, turn = move
+                if offset is not None:
+                    position = position + (offset * frame[:, 0] if np.ndim(offset) == 0 else frame @ offset)
+                if turn is not None:
+                    frame = frame @ turn
         positions[count], frames[count] = position, frame
         return positions, frames
 
-    def placed(self, positions, frames):
-        """Chord ends of the whole wire in the program frame."""
-        owner = self.chord_owner
-        a = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_a)
-        b = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_b)
+    def _step_moves(self):
+        """Per step, what it does to the frame whatever the bend angles: (offset, turn) with
+        offset a length along the heading or a vector in the step's frame, turn a rotation."""
+        moves = []
+        for step in self.steps:
+            if step.op == "feed" or (step.op == "arc" and not math.isfinite(step.radius)):
+                moves.append((step.length, None))
+            elif step.op == "rotate":
+                moves.append((None, _rx(math.radians(step.angle))))
+            elif step.op == "arc":
+                turn = math.radians(step.angle)
+                moves.append((_arc_local(step.radius, turn, np.array([abs(turn)]))[0], _rz(turn)))
+            else:
+                moves.append(None)
+        return moves
+
+    def placed(self, positions, frames, base=None):
+        """Chord ends of the whole wire in the program frame; with ``base`` (a Configuration
+        whose frames agree up to some step), the chords before that step are copied."""
+        first = 0
+        if base is not None:
+            same = np.all(base.frames == frames, axis=(1, 2)) & np.all(base.positions == positions, axis=1)
+            first = self.chords_before[int(np.argmin(same)) if not same.all() else len(self.steps)]
+        owner = self.chord_owner[first:]
+        a = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_a[first:])
+        b = positions[owner] + np.einsum("nij,nj->ni", frames[owner], self.chord_b[first:])
+        if first:
+            a, b = np.concatenate([base.chord_a[:first], a]), np.concatenate([base.chord_b[:first], b])
         return a, b
 
     def polyline(self, positions, frames):
@@ -334,16 +400,30 @@ class Simulator:
         self.solids = SolidSet(tuple(model.body) + (unfed,))
         self.with_pin = {side: SolidSet(self.solids.solids + (model.pin.at_home(side, self.radius),))
                          for side in (1.0, -1.0)}
+        self.pin_alone = {side: SolidSet((model.pin.at_home(side, self.radius),)) for side in (1.0, -1.0)}
         has_rotation = any(st.op == "rotate" and abs(st.angle) > 1e-9 for st in program.steps)
         if model.dimensions == 2 and has_rotation:
             raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
                               "2D bender: pick a 3D machine" % model.name)
         self.checks = 0   # unit checks run (for reports)
+        self._new_wire_body, self._pairs, self._blocks, self._first_near = {}, {}, {}, {}
+        layout = self.layout
+        self._bends_before = np.searchsorted(layout.bend_steps, np.arange(len(layout.steps) + 1))
+        # block i: the chords between bend i - 1 and bend i
+        self._block_start = [0] + [int(layout.chords_before[k]) for k in layout.bend_steps]
+        lengths = self.layout.chord_b - self.layout.chord_a
+        self._half_length = np.sqrt(np.einsum("ij,ij->i", lengths, lengths)) / 2.0
 
-    def configuration(self, angles):
+    def configuration(self, angles, base=None):
+        """The wire at these bend angles; with ``base`` (a Configuration), the part before the
+        first bend that differs is copied from it instead of placed again."""
         angles = np.asarray(angles, dtype=float)
-        positions, frames = self.layout.frames(angles)
-        chord_a, chord_b = self.layout.placed(positions, frames)
+        if base is None:
+            positions, frames = self.layout.frames(angles)
+            chord_a, chord_b = self.layout.placed(positions, frames)
+        else:
+            positions, frames = self.layout.frames(angles, (base.positions, base.frames, base.angles))
+            chord_a, chord_b = self.layout.placed(positions, frames, base)
         return Configuration(angles, positions, frames, chord_a, chord_b)
 
     @staticmethod
@@ -372,9 +452,21 @@ class Simulator:
                earliest=False, resolution=0.0):
         """Sweep chords first.. through a motion against solids (and a pin, which only the
         chords ending before pin_before_s can meet); a Collision or None."""
+        ids = np.arange(first, first + len(starts))
+        found = self._contact(starts, ends, ids, motion, solids, pin_before_s, earliest, resolution)
+        if found is None:
+            return None
+        fraction, _, s, what, kind = found
+        return Collision(step_index, unit, kind, what, s, fraction)
+
+    def _contact(self, starts, ends, ids, motion, solids, pin_before_s, earliest, resolution, before=None):
+        """(fraction, row, s, solid name, kind) of the first contact of chords starts-ends (the
+        layout's chords ``ids``) moving through ``motion`` against solids, or None.  With a pin
+        (the last solid), only rows whose wire lies before pin_before_s (a number, or one per
+        row) can meet it: the rest is the wire the pin pushes."""
         layout = self.layout
-        margins = layout.chord_margin[first:first + len(starts)] + self.radius
-        s0, s1 = layout.chord_s0[first:], layout.chord_s1[first:]
+        margins = layout.chord_margin[ids] + self.radius
+        s0, s1 = layout.chord_s0[ids], layout.chord_s1[ids]
         pin = solids.solids[-1] if pin_before_s is not None else None
         if motion.keeps_z:
             reach = float(margins.max())
@@ -383,37 +475,129 @@ class Simulator:
             if not solids.solids:
                 return None
         pin_index = len(solids.solids) - 1 if pin is not None and solids.solids[-1] is pin else None
+        if pin_index is not None:
+            pin_limit = np.broadcast_to(np.asarray(pin_before_s, dtype=float), (len(starts),))
 
         def distances(points, chords, along):
             gaps = solids.distances(points)
             if pin_index is not None:
                 s = s0[chords] + along * (s1[chords] - s0[chords])
-                gaps[:, pin_index] = np.where(s < pin_before_s, gaps[:, pin_index], np.inf)
+                gaps[:, pin_index] = np.where(s < pin_limit[chords], gaps[:, pin_index], np.inf)
             return gaps
 
         found = swept_contact(starts, ends, margins, motion,
-                              lambda *where: distances(*where).min(axis=1), earliest, resolution)
+                              lambda *where: distances(*where).min(axis=1), earliest, resolution, before)
         if found is None:
             return None
         fraction, chord, along = found
         point = starts[chord] + along * (ends[chord] - starts[chord])
         gaps = distances(motion.at(point[None], np.array([fraction])), np.array([chord]),
                          np.array([along]))[0]
-        what = solids.names[int(np.argmin(gaps))]
-        kind = "pin" if pin_index is not None and int(np.argmin(gaps)) == pin_index else "body"
-        s = float(s0[chord] + along * (s1[chord] - s0[chord]))
-        return Collision(step_index, unit, kind, what, s, fraction)
+        nearest = int(np.argmin(gaps))
+        kind = "pin" if pin_index is not None and nearest == pin_index else "body"
+        return (fraction, chord, float(s0[chord] + along * (s1[chord] - s0[chord])),
+                solids.names[nearest], kind)
+
+    def strike_returns(self, config, k, unit=0, earliest=False):
+        """The pin's returns between the strikes of strike-bent arc step k, swept: a Collision
+        or None.
+
+        The machine makes the arc as exporters.common.arc_pieces says: a feed of half the
+        polygon's chord c = 2 R tan(theta / 2), then n = strike_count strikes, each a flexion
+        bend of theta = angle / n followed by a feed of c.  Just before strike j pushes, the
+        wire made before the arc sits where the smooth arc motion puts it at t = j / n, slid
+        by c / 2 along +x (the polygon's tangent points are the arc's); the arc formed so far
+        is the arc's own chords (the polygon lies within their margins).  The made part
+        moves with the pin while it pushes (the arc motion covers that against the body); on
+        the way back the pin sweeps, seen from the made part, theta round the outlet on its
+        pushing side: the same relative sweep as bend_sweep's, here for every strike at once
+        (the chords of all strikes stacked, one motion).  The wire the pin pushes, within
+        arc length E = 2 R asin(d / 2R) (d: the pin's far edge from the outlet; pi R + d when
+        the arc curls inside it) plus the adjacency window of the outlet, cannot meet it."""
+        layout, step, pin = self.layout, self.layout.steps[k], self.model.pin
+        strikes = max(1, strike_count(step.length, self.model.strike_increment_mm))
+        theta = step.angle / strikes
+        radius = step.radius
+        half_chord = radius * math.tan(abs(math.radians(theta)) / 2.0)
+        hi = layout.chords_before[k + 1]
+        position, frame = config.positions[k + 1], config.frames[k + 1]
+        end_a = to_machine(config.chord_a[:hi], position, frame)
+        end_b = to_machine(config.chord_b[:hi], position, frame)
+        pin_far = pin.distance + pin.radius
+        pushed = (2.0 * radius * math.asin(pin_far / (2.0 * radius)) if pin_far <= 2.0 * radius
+                  else math.pi * radius + pin_far) + self.adjacency_window
+        arc_motion, slide = self.motion(step), np.array([half_chord, 0.0, 0.0])
+        outlet_s = layout.step_start_s[k] + step.length * np.arange(strikes) / strikes
+        pin_centre = math.hypot(pin.distance, pin.radius + self.radius)
+        # the arc turns the made part about the vertical axis through its centre c, so a
+        # chord's distance to that axis stays, and to the outlet's stays within |c| (and the
+        # slide) of it: chords that never come near the pin's circle are dropped first
+        centre = arc_motion.centre
+        swing = float(np.linalg.norm(centre)) + half_chord
+        maybe = _radial_overlap(end_a - centre, end_b - centre, pin_centre,
+                                swing + pin.radius + self.radius + layout.chord_margin[:hi])
+        made = layout.chord_s0[:hi] < outlet_s[:, None]
+        strike, ids = np.nonzero(made & maybe[None, :])        # made by then, and maybe near
+        back = strike / strikes - 1.0
+        starts = arc_motion.at(end_a[ids], back) + slide
+        ends = arc_motion.at(end_b[ids], back) + slide
+        # the return turns about z: only chords whose distance to that axis meets the pin's can
+        near = _radial_overlap(starts, ends, pin_centre, pin.radius + self.radius + layout.chord_margin[ids])
+        if not near.any():
+            return None
+        strike, ids, starts, ends = strike[near], ids[near], starts[near], ends[near]
+        ret = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(theta))
+        found = self._contact(starts, ends, ids, ret, self.pin_alone[1.0 if theta > 0 else -1.0],
+                              outlet_s[strike] - pushed, earliest, 0.0)
+        if found is None:
+            return None
+        fraction, row, s, _, _ = found
+        j = int(strike[row])
+        return Collision(k, unit, "pin", "bending pin returning after strike %d of %d" % (j + 1, strikes),
+                         s, (j + 1.0) / strikes)
 
     def bend_sweep(self, config, k, angle_deg, unit=0, earliest=True, resolution_deg=0.0):
         """First contact of bend step k at angle_deg (the made part round the outlet, and
         the returning pin) as a Collision, or None; its fraction is found to within
         resolution_deg of the turn (reported early)."""
         starts, ends = self.made_part(config, k)
-        pushed = self.layout.step_start_s[self.last_geometric_step(k)]
         motion = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle_deg))
         return self._sweep(k, unit, starts, ends, 0, motion, self.with_pin[1.0 if angle_deg > 0 else -1.0],
-                           pin_before_s=pushed - self.adjacency_window, earliest=earliest,
+                           pin_before_s=self._pin_limit(k), earliest=earliest,
                            resolution=resolution_deg / max(abs(angle_deg), 1e-9))
+
+    def first_contact(self, config, k, angle_deg, resolution_deg):
+        """The fraction of bend step k's turn to angle_deg at which the made part first meets
+        the machine or the returning pin (bend_sweep's, to within resolution_deg), or None.
+
+        The NEAR_BLOCKS blocks nearest the outlet, where the contact mostly is and the
+        refinement costs, are swept once per angles after them (their pose does not depend
+        on the others); the older wire is then swept only for a contact before theirs."""
+        bends = self._bends_before[k]
+        nearest = max(0, bends - NEAR_BLOCKS)
+        split = self._block_start[nearest]
+        key = (k, angle_deg, resolution_deg, config.angles[nearest:bends].tobytes())
+        if key not in self._first_near:
+            if len(self._first_near) > BLOCK_CACHE:
+                self._first_near.clear()
+            self._first_near[key] = self._turn_contact(config, k, angle_deg, split, resolution_deg, None)
+        near = self._first_near[key]
+        far = self._turn_contact(config, k, angle_deg, 0, resolution_deg, near, split) if split else None
+        return near if far is None else far
+
+    def _turn_contact(self, config, k, angle_deg, first, resolution_deg, before, last=None):
+        """First contact fraction of chords first..last of the made part in bend step k's turn."""
+        last = self.layout.chords_before[k] if last is None else last
+        if last <= first:
+            return None
+        position, frame = config.positions[k], config.frames[k]
+        found = self._contact(to_machine(config.chord_a[first:last], position, frame),
+                              to_machine(config.chord_b[first:last], position, frame),
+                              np.arange(first, last),
+                              Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle_deg)),
+                              self.with_pin[1.0 if angle_deg > 0 else -1.0], self._pin_limit(k), True,
+                              resolution_deg / max(abs(angle_deg), 1e-9), before)
+        return None if found is None else found[0]
 
     def check_unit(self, unit, config, earliest=False):
         """First collision during the steps of a search unit, or None."""
@@ -426,14 +610,27 @@ class Simulator:
             if step.op == "bend":
                 angle = float(config.angles[unit - 1])
                 if made and abs(angle) > 1e-9:
-                    found = self.bend_sweep(config, k, angle, unit, earliest)
+                    if earliest:
+                        found = self.bend_sweep(config, k, angle, unit, earliest)
+                    else:
+                        side = 1.0 if angle > 0 else -1.0
+                        found = self._made_part_sweep(
+                            config, k, unit, Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle)),
+                            self.with_pin[side], self._pin_limit(k), angle)
                     if found is not None:
                         return found
             elif step.op in ("feed", "arc", "rotate"):
                 if made:
-                    starts, ends = self.made_part(config, k)
-                    found = self._sweep(k, unit, starts, ends, 0, self.motion(step), self.solids,
-                                        earliest=earliest)
+                    if earliest:
+                        starts, ends = self.made_part(config, k)
+                        found = self._sweep(k, unit, starts, ends, 0, self.motion(step), self.solids,
+                                            earliest=earliest)
+                    else:
+                        found = self._made_part_sweep(config, k, unit, self.motion(step), self.solids)
+                    if found is not None:
+                        return found
+                if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius):
+                    found = self.strike_returns(config, k, unit, earliest)
                     if found is not None:
                         return found
                 if step.op != "rotate":
@@ -441,6 +638,55 @@ class Simulator:
                     if found is not None:
                         return found
         return None
+
+    def _pin_limit(self, k):
+        """The arc length before which the made part can meet the pin at bend step k: the wire
+        from the last feed or arc on is the piece it pushes, and the adjacency window."""
+        return self.layout.step_start_s[self.last_geometric_step(k)] - self.adjacency_window
+
+    def _made_part_sweep(self, config, k, unit, motion, solids, pin_before_s=None, angle=None):
+        """The made part before step k through ``motion`` (yes/no: the first contact found,
+        not the earliest), block by block.
+
+        A block is the wire between two bends.  Seen from the outlet, block i sits where
+        the bends after it put it, angles[i:], whatever the bends before it: so the
+        verdicts of the NEAR_BLOCKS blocks nearest the outlet are remembered under those
+        angles (and the step and motion), and a block known to collide answers at once.
+        The rest (older blocks, blocks not yet known) is swept in one call."""
+        layout = self.layout
+        bends = self._bends_before[k]
+        angles = config.angles
+        nearest = max(0, bends - NEAR_BLOCKS)
+        pending = []
+        for block in range(bends, nearest - 1, -1):
+            key = (k, angle, block, angles[block:bends].tobytes())
+            known = self._blocks.get(key, False)
+            if known is False:
+                pending.append((block, key))
+            elif known is not None:
+                return Collision(k, unit, known.kind, known.what, known.s, known.fraction)
+        before = layout.chords_before[k]
+        bounds = [self._block_start[block] for block in range(bends + 1)] + [before]
+        ids = np.concatenate([np.arange(0, bounds[nearest])] +
+                             [np.arange(bounds[block], bounds[block + 1]) for block, _ in pending])
+        if ids.size == 0:
+            return None
+        position, frame = config.positions[k], config.frames[k]
+        found = self._contact(to_machine(config.chord_a[ids], position, frame),
+                              to_machine(config.chord_b[ids], position, frame), ids, motion, solids,
+                              pin_before_s, False, 0.0)
+        if len(self._blocks) > BLOCK_CACHE:
+            self._blocks.clear()
+        if found is None:
+            self._blocks.update((key, None) for _, key in pending)
+            return None
+        fraction, row, s, what, kind = found
+        hit = Collision(k, unit, kind, what, s, fraction)
+        block = int(np.searchsorted(bounds, ids[row], side="right")) - 1
+        for pending_block, key in pending:
+            if pending_block == block:
+                self._blocks[key] = hit
+        return hit
 
     def last_geometric_step(self, k):
         """The feed or arc step that made the wire at the outlet before step k."""
@@ -450,28 +696,37 @@ class Simulator:
         return 0
 
     def _new_wire_check(self, k, unit, config):
-        """The wire step k makes, at the end of the step: against the body and the made wire."""
+        """The wire step k makes, at the end of the step: against the body and the made wire.
+
+        Against the body the new wire sits where it left the outlet, whatever the bend
+        angles, so that verdict is found once per step.  Against the made wire, pairs of
+        chords whose midpoints are farther apart than their half lengths and the contact
+        distance cannot touch (triangle inequality) and are not measured."""
         layout = self.layout
         lo, hi = layout.chords_before[k], layout.chords_before[k + 1]
-        position, frame = config.positions[k + 1], config.frames[k + 1]
-        starts = to_machine(config.chord_a[lo:hi], position, frame)
-        ends = to_machine(config.chord_b[lo:hi], position, frame)
-        found = self._sweep(k, unit, starts, ends, lo, STILL, self.solids)
+        if k not in self._new_wire_body:
+            position, frame = config.positions[k + 1], config.frames[k + 1]
+            starts = to_machine(config.chord_a[lo:hi], position, frame)
+            ends = to_machine(config.chord_b[lo:hi], position, frame)
+            found = self._sweep(k, unit, starts, ends, lo, STILL, self.solids)
+            if found is not None:
+                found.fraction = 1.0
+            self._new_wire_body[k] = found
+        found = self._new_wire_body[k]
         if found is not None:
-            found.fraction = 1.0
-            return found
-        new = np.arange(lo, hi)
-        ii, jj = np.meshgrid(new, np.arange(0, hi), indexing="ij")
-        ii, jj = ii.ravel(), jj.ravel()
-        gap_s = np.maximum(layout.chord_s0[ii] - layout.chord_s1[jj],
-                           layout.chord_s0[jj] - layout.chord_s1[ii])
-        far = gap_s >= self.adjacency_window
-        ii, jj = ii[far], jj[far]
+            return Collision(k, unit, found.kind, found.what, found.s, found.fraction)
+        ii, jj = self._far_pairs(k)
         if ii.size == 0:
             return None
-        distance = segment_segment_distance(config.chord_a[ii], config.chord_b[ii],
-                                            config.chord_a[jj], config.chord_b[jj])
-        gap = distance - self.diameter - layout.chord_margin[ii] - layout.chord_margin[jj]
+        a, b = config.chord_a, config.chord_b
+        middle = (a[ii] + b[ii] - a[jj] - b[jj]) / 2.0
+        contact = self.diameter + layout.chord_margin[ii] + layout.chord_margin[jj]
+        near = np.sqrt(np.einsum("ij,ij->i", middle, middle)) <= contact + self._half_length[ii] + \
+            self._half_length[jj]
+        ii, jj, contact = ii[near], jj[near], contact[near]
+        if ii.size == 0:
+            return None
+        gap = segment_segment_distance(a[ii], b[ii], a[jj], b[jj]) - contact
         if gap.min() > 0.0:
             return None
         which = int(np.argmin(gap))
@@ -479,6 +734,20 @@ class Simulator:
         return Collision(k, unit, "self", "the wire at %.1f mm from its start" % other,
                          float((layout.chord_s0[ii[which]] + layout.chord_s1[ii[which]]) / 2.0),
                          1.0)
+
+    def _far_pairs(self, k):
+        """(new, old) chord pairs of step k farther apart along the wire than the adjacency
+        window (the pairs that must not touch), found once per step."""
+        if k not in self._pairs:
+            layout = self.layout
+            lo, hi = layout.chords_before[k], layout.chords_before[k + 1]
+            ii, jj = np.meshgrid(np.arange(lo, hi), np.arange(0, hi), indexing="ij")
+            ii, jj = ii.ravel(), jj.ravel()
+            gap_s = np.maximum(layout.chord_s0[ii] - layout.chord_s1[jj],
+                               layout.chord_s0[jj] - layout.chord_s1[ii])
+            far = gap_s >= self.adjacency_window
+            self._pairs[k] = (ii[far], jj[far])
+        return self._pairs[k]
 
     def angles(self):
         return self.layout.target_angles.copy()

@@ -113,8 +113,11 @@ class TuningResult:
 class Tuner:
     """The section 5 search on one bend program and machine model."""
 
-    def __init__(self, program, model, seed=None, progress=None):
-        self.sim = Simulator(program, model)
+    def __init__(self, program, model, seed=None, progress=None, memory=None):
+        """``memory``: another Tuner of the same program and model whose simulator and
+        remembered verdicts this one shares (they are facts of the wire, not of a search)."""
+        self.sim = Simulator(program, model) if memory is None else memory.sim
+        self._first_check = self.sim.checks
         self.layout = self.sim.layout
         self.target = self.layout.target_angles.copy()
         self.count = len(self.target)
@@ -124,14 +127,17 @@ class Tuner:
         self.stats = Stats()
         self.priority = None
         self.timings = {}
-        self._configs = {}
+        self._configs = {} if memory is None else memory._configs
+        self._verdicts = {} if memory is None else memory._verdicts
+        self._ranges = {} if memory is None else memory._ranges
+        self._last_config = None
         self._fao_charge = 0     # feasible ranges computed by CRO, in unit checks
         self._budget_end = 0
 
     # -- simulation helpers -------------------------------------------------------------
-    def _clear(self, config, units):
+    def _clear(self, angles, units):
         for unit in units:
-            if self.sim.check_unit(unit, config) is not None:
+            if self.collision(angles, unit) is not None:
                 return False
         return True
 
@@ -143,23 +149,42 @@ class Tuner:
         if config is None:
             if len(self._configs) > CONFIG_CACHE:
                 self._configs.clear()
-            config = self._configs[key] = self.sim.configuration(angles)
+            # trials differ from the last wire built in a few bends: its start is reused
+            config = self._configs[key] = self.sim.configuration(angles, self._last_config)
+            self._last_config = config
         return config
 
     def collision(self, angles, unit):
-        return self.sim.check_unit(unit, self.configuration(angles))
+        """The first collision of a unit (check_unit), remembered: a unit's verdict depends
+        only on the bends before it, angles[:unit], and CRO tries the same prefixes again
+        and again.  A remembered verdict still counts as a unit check, so CRO's budget, and
+        so the search and its answer, are those of checking every time."""
+        angles = np.asarray(angles, dtype=float)
+        key = (unit, angles[:unit].tobytes())
+        if key in self._verdicts:
+            self.sim.checks += 1
+            return self._verdicts[key]
+        found = self._verdicts[key] = self.sim.check_unit(unit, self.configuration(angles))
+        return found
 
     def feasible_range(self, angles, bend):
-        """[low, high] (deg) the bend can reach with no contact during its own motion."""
-        config = self.configuration(angles)
+        """[low, high] (deg) the bend can reach with no contact during its own motion
+        (remembered: it depends only on the bends before it)."""
+        angles = np.asarray(angles, dtype=float)
+        key = (bend, angles[:bend].tobytes())
+        if key not in self._ranges:
+            self._ranges[key] = self._feasible_range(angles, bend)
+        return self._ranges[key]
+
+    def _feasible_range(self, angles, bend):
         k = self.layout.bend_steps[bend]
         if self.layout.chords_before[k] == 0:
             return -self.max_bend, self.max_bend
+        config = self.configuration(angles)
         reach = []
         for side in (1.0, -1.0):
-            found = self.sim.bend_sweep(config, k, side * self.max_bend,
-                                        resolution_deg=FAO_RESOLUTION_DEG)
-            reach.append(self.max_bend if found is None else found.fraction * self.max_bend)
+            fraction = self.sim.first_contact(config, k, side * self.max_bend, FAO_RESOLUTION_DEG)
+            reach.append(self.max_bend if fraction is None else fraction * self.max_bend)
         return -reach[1], reach[0]
 
     def grid(self, bend, low, high):
@@ -243,13 +268,12 @@ class Tuner:
             trial[bend] = value
             if rest:
                 # the units between this bend and the next tuned one must already clear
-                if not self._clear(self.sim.configuration(trial), range(bend + 1, rest[0] + 1)):
+                if not self._clear(trial, range(bend + 1, rest[0] + 1)):
                     continue
                 found = self._assign(trial, rest, unit)
             else:
-                config = self.sim.configuration(trial)
                 units = [unit] + list(range(bend + 1, unit))
-                found = trial if self._clear(config, units) else None
+                found = trial if self._clear(trial, units) else None
             if found is not None:
                 return found
         return None
@@ -285,7 +309,7 @@ class Tuner:
                 self._fail(node, bend)
             node = self._child(node, bend, angles, node.tuned + (bend,))
             self._report(unit)
-        self.stats.unit_checks = self.sim.checks
+        self.stats.unit_checks = self.sim.checks - self._first_check
         return TuningResult(node.angles, self.target, list(node.tuned), "greedy", self.stats)
 
     def beam(self, width=BEAM_WIDTH, omega=OMEGA):
@@ -303,7 +327,7 @@ class Tuner:
             beam = self._select(children, width)
             self._report(bend + 1)
         best = beam[0]
-        self.stats.unit_checks = self.sim.checks
+        self.stats.unit_checks = self.sim.checks - self._first_check
         return TuningResult(best.angles, self.target, list(best.tuned), "beam", self.stats)
 
     def _expand(self, beam, bend, omega, wide):
