@@ -79,8 +79,7 @@ def test_every_export_path_picks_the_programs_own_machine_first():
     assert default_machine("grbl", program).name == "tuneit-desktop"
     assert default_machine("htm", program).name == "htm-3d-bender"
     assert default_machine("lra", program).name == "tuneit-desktop"   # any machine suits LRA
-    with pytest.raises(WireWBError, match="choose a machine"):
-        default_machine("lra", from_json(dict(GOOD, machine="")))
+    assert default_machine("lra", from_json(dict(GOOD, machine=""))).name == "tuneit-desktop"   # the fallback
 
 
 def test_an_open_svg_path_that_ends_near_its_start_stays_open(tmp_path):

@@ -114,3 +114,99 @@ def test_export_all_for_the_demo(tmp_path):
     assert made["dry_run"]["end_point_error_mm"] < 0.05
     bracket = export_all(BRACKET, str(tmp_path), "bracket")
     assert "fabmo" in bracket["refused"] and "cannot rotate" in bracket["refused"]["fabmo"]
+
+
+# -- which machine a file is made for (issue 12, item 6) ---------------------------------------
+
+NATURAL_MACHINE = {"grbl": "grbl-bender", "fabmo": "fabmo-diwire", "diwire-ascii": "diwire-ascii",
+                   "htm": "htm-3d-bender", "diwire-binary": "diwire-original", "lra": "tuneit-desktop"}
+
+
+def planar_program(tmp_path, machine=""):
+    """A planar wire every machine can make (bends the HTM sketch takes safely), naming ``machine``."""
+    steps = [{"op": "feed", "length": 30.0}, {"op": "bend", "angle": 30.0}, {"op": "feed", "length": 40.0},
+             {"op": "bend", "angle": -60.0}, {"op": "feed", "length": 25.0}, {"op": "cut"}]
+    path = tmp_path / "planar.json"
+    path.write_text(json.dumps({"format": "wirewb-bend-program", "version": 1, "name": "planar",
+                                "units": {"length": "mm", "angle": "deg"}, "machine": machine,
+                                "wire": {"material": "steel-3mm", "diameter": 3.0}, "steps": steps}))
+    return str(path)
+
+
+@pytest.mark.parametrize("format_name", sorted(NATURAL_MACHINE))
+def test_export_of_a_program_naming_no_machine_uses_the_formats_own(tmp_path, capsys, format_name):
+    out = tmp_path / ("out" + exporters.FORMATS[format_name][1])
+    assert main(["export", planar_program(tmp_path), "--format", format_name, "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    machine = NATURAL_MACHINE[format_name]
+    assert "%s for machine %s:" % (format_name, machine) in said and "the program names no machine" in said
+    content = out.read_bytes() if exporters.MODULES[format_name].BINARY else out.read_text()
+    back = exporters.parse_program(content, format_name, machine)
+    assert [abs(round(s.angle)) for s in back.steps if s.op == "bend"] == [30, 60]   # HTM: -60 as z180, b60
+    assert "ends 0.000 mm and 0.000 deg from the program's end" in said
+
+
+@pytest.mark.parametrize("protocol,machine", [(None, "grbl-bender"), ("htm", "htm-3d-bender"),
+                                              ("diwire-ascii", "diwire-ascii"),
+                                              ("diwire-binary", "diwire-original")])
+def test_send_of_a_program_naming_no_machine_uses_the_protocols_own(tmp_path, capsys, protocol, machine):
+    argv = ["send", planar_program(tmp_path), "--dry-run"] + (["--protocol", protocol] if protocol else [])
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("machine %s: " % machine) and "  machine: %s\n" % machine in out
+    report = dict(line.strip().split(": ", 1) for line in out.splitlines() if line.startswith("  "))
+    assert float(report["end_point_error_mm"]) < 1e-3
+
+
+def test_fabmo_export_of_a_grbl_bender_program_carries_fabmo_diwire_calibration(tmp_path, capsys):
+    """The hook names grbl-bender (springback 1.08 x + 1.5 deg), which speaks grbl: the FabMo file is
+    made for fabmo-diwire and over-bends by fabmo-diwire's springback, not by grbl-bender's."""
+    out = tmp_path / "hook.g"
+    assert main(["export", HOOK, "--format", "fabmo", "--out", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "fabmo for machine fabmo-diwire:" in said
+    assert "the program's machine grbl-bender speaks grbl" in said and "springback of fabmo-diwire" in said
+    assert out.read_text() == exporters.export_program(bend_program.load(HOOK), "fabmo", "fabmo-diwire")
+    pins = [float(line.split("X")[1].split()[0]) for line in out.read_text().splitlines()
+            if line.startswith("G1 X")]
+    assert pins[-1] == pytest.approx(-60.0)                  # the hook's last bend, as designed
+    forced = tmp_path / "forced.g"
+    assert main(["export", HOOK, "--format", "fabmo", "--machine", "grbl-bender", "--out", str(forced)]) == 0
+    assert "machine chosen: --machine; springback of grbl-bender applied (scale 1.08" in capsys.readouterr().out
+    assert "G1 X-66.300" in forced.read_text()                # 1.08 * 60 + 1.5
+
+
+def test_whole_unit_firmwares_carry_the_rounding_remainder(tmp_path, monkeypatch, capsys):
+    """25.5 mm feeds and -15.5 / +15.5 deg bends on the HTM sketch (whole mm and degrees): read
+    back from the file's own text, the fed length and the bend angles summed up to any command stay
+    within half a unit of the program's, so the wire's end stays within the machine's resolution."""
+    base = json.load(open(os.path.join(ROOT, "resources", "profiles", "machines", "htm-3d-bender.json")))
+    base["exporters"]["htm"]["sign_initialised"] = True
+    (tmp_path / "machines").mkdir()
+    (tmp_path / "machines" / "htm-fixed.json").write_text(json.dumps(dict(base, name="htm-fixed")))
+    monkeypatch.setenv("WIREWB_PROFILES", str(tmp_path))
+    steps = []
+    for k in range(24):
+        steps += [{"op": "feed", "length": 25.5}, {"op": "bend", "angle": -15.5 if k % 3 else 15.5}]
+    steps.append({"op": "feed", "length": 25.5})
+    path = tmp_path / "halves.json"
+    path.write_text(json.dumps({"format": "wirewb-bend-program", "version": 1, "machine": "htm-fixed",
+                                "units": {"length": "mm", "angle": "deg"}, "steps": steps}))
+    out = tmp_path / "halves.txt"
+    assert main(["export", str(path), "--format", "htm", "--out", str(out)]) == 0
+    commands = [line for line in out.read_text().splitlines() if line[:1] in "fb"]
+    exact = {"f": 0.0, "b": 0.0}
+    sent = {"f": 0, "b": 0}
+    design = iter((s["op"][0], s.get("length", s.get("angle"))) for s in steps)
+    for command in commands:
+        letter, value = command[0], int(command[1:])
+        kind, designed = next(design)
+        assert kind == letter
+        exact[letter] += designed
+        sent[letter] += value
+        assert abs(sent[letter] - exact[letter]) <= 0.5, command
+    assert {command[1:] for command in commands} >= {"25", "26", "-15", "-16", "16"}   # not all one way
+    assert sent["f"] == pytest.approx(25.5 * 25, abs=0.5) and abs(sent["b"] - exact["b"]) <= 0.5
+    gap = float(capsys.readouterr().out.split("the file read back ends ")[1].split(" mm")[0])
+    rounded_each = sum(round(s.get("length", 0)) for s in steps)
+    assert gap < 3.0 and abs(rounded_each - 25.5 * 25) > 10   # rounding each feed alone would lose 12.5 mm

@@ -303,9 +303,9 @@ def test_connected_controller_is_another_machine():
 
 
 def test_program_for_another_machine_and_wrong_protocol():
-    other = dataclasses.replace(BRACKET, machine="tuneit-desktop")
-    with pytest.raises(WireWBError, match="made for machine 'tuneit-desktop', but the machine chosen is 'grbl-bender'"):
-        serial_link.send(other, "grbl-bender", "/dev/null")
+    other = dataclasses.replace(BRACKET, machine="tuneit-desktop")   # geometry: any machine whose limits it keeps
+    outcome, report = serial_link.dry_run(other, "grbl-bender")
+    assert report["machine"] == "grbl-bender" and report["end_point_error_mm"] < 1e-3
     with pytest.raises(WireWBError, match="machine 'grbl-bender' speaks grbl, not htm"):
         serial_link.send(BRACKET, "grbl-bender", "/dev/null", protocol_name="htm")
     hook2d = dataclasses.replace(HOOK, machine="fabmo-diwire")

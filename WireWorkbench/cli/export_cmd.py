@@ -5,9 +5,9 @@ import os
 from .. import ROOT
 from ..errors import WireWBError
 from ..fabrication import bend_program
-from ..fabrication.exporters import FORMATS, default_machine, export_program
+from ..fabrication.exporters import FORMATS, MODULES, default_machine, export_program, fabmo, machine_choice, parse_program
+from ..fabrication.exporters.common import springback
 from ..fileio import check_output, write_atomically
-from ..profiles import list_profiles, load_machine
 
 EXAMPLE_PROGRAM = os.path.join(ROOT, "examples", "programs", "hook.json")
 
@@ -17,7 +17,8 @@ def add_parser(subparsers):
     parser.add_argument("program", help="bend program (JSON)")
     parser.add_argument("--format", required=True, choices=sorted(FORMATS),
                         help="machine dialect: " + "; ".join("%s: %s" % (k, v[0]) for k, v in FORMATS.items()))
-    parser.add_argument("--machine", help="machine profile (default: the program's machine)")
+    parser.add_argument("--machine", help="machine profile (default: the program's machine if it speaks "
+                                           "the format, else the format's own machine)")
     parser.add_argument("--out", required=True, help="file to write")
     parser.add_argument("--no-header", action="store_true", help="leave out the descriptive header")
     parser.add_argument("--timestamp", action="store_true",
@@ -25,23 +26,31 @@ def add_parser(subparsers):
     parser.set_defaults(run=run)
 
 
-def program_machine(program, name):
-    chosen = name or program.machine
-    if not chosen:
-        raise WireWBError("the program names no machine; pass --machine (one of %s)"
-                          % ", ".join(list_profiles("machines")))
-    return load_machine(chosen)
-
-
 def run(args):
     check_output(args.out, [args.program])
     program = bend_program.load(args.program)
-    machine = program_machine(program, args.machine)
+    machine, why = machine_choice(args.format, program, args.machine)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC") if args.timestamp else None
     content = export_program(program, args.format, machine, header=not args.no_header, timestamp=stamp)
+    gap, heading = bend_program.end_gap(parse_program(content, args.format, machine), program)
     write_atomically(args.out, content, [args.program])
     size = ("%d bytes" % len(content)) if isinstance(content, bytes) else ("%d lines" % content.count("\n"))
     print("%s for machine %s: %s -> %s" % (args.format, machine.name, size, args.out))
+    print("  machine chosen: %s; %s" % (why, calibration(args.format, machine)))
+    print("  the file read back ends %.3f mm and %.3f deg from the program's end (the format's rounding)"
+          % (gap, heading))
+
+
+def calibration(format_name, machine):
+    """Which calibration a file carries: always the chosen machine's, the one that bends the wire."""
+    if not MODULES[format_name].COMPENSATED:
+        return "no springback in %s (geometry for another CAM)" % format_name
+    scale, offset = springback(machine)
+    text = "springback of %s applied (scale %g, offset %g deg)" % (machine.name, scale, offset)
+    if format_name == "fabmo":
+        cfg = fabmo.settings(machine)
+        text += ", its pin offsets +%g / -%g deg" % (cfg["positive_pin_offset_deg"], cfg["negative_pin_offset_deg"])
+    return text
 
 
 def export_all(program_path, out_dir, subfolder="machine"):
@@ -65,7 +74,7 @@ def export_all(program_path, out_dir, subfolder="machine"):
         except WireWBError as exc:
             refused[format_name] = str(exc)
     try:
-        outcome, report = serial_link.dry_run(program, program_machine(program, None))
+        outcome, report = serial_link.dry_run(program, serial_link.send_machine(program)[0])
         message = outcome.message
     except WireWBError as exc:
         report, message = {}, "no dry run: %s" % exc

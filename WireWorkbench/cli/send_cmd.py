@@ -5,7 +5,6 @@ import sys
 from ..errors import WireWBError
 from ..fabrication import bend_program, serial_link
 from ..fabrication.serial_link.sender import STREAMED
-from .export_cmd import program_machine
 
 
 def add_parser(subparsers):
@@ -14,7 +13,8 @@ def add_parser(subparsers):
     parser.add_argument("--port", help="serial port or pyserial URL (/dev/ttyUSB0, COM3, socket://host:port)")
     parser.add_argument("--protocol", choices=sorted(STREAMED),
                         help="firmware dialect (default: the machine profile's format)")
-    parser.add_argument("--machine", help="machine profile (default: the program's machine)")
+    parser.add_argument("--machine", help="machine profile (default: the program's machine if it speaks the protocol, "
+                             "else the protocol's own machine; grbl when nothing names one)")
     parser.add_argument("--resume-from", type=int, default=0, metavar="STEP",
                         help="start at this program step, after a fault (the step the fault report names)")
     parser.add_argument("--checked", action="store_true",
@@ -80,7 +80,8 @@ def run(args):
     if not args.program:
         raise WireWBError("give the bend program to send (or --list-ports)")
     program = bend_program.load(args.program)
-    machine = program_machine(program, args.machine)
+    machine, why = serial_link.send_machine(program, args.protocol, args.machine)
+    print("machine %s: %s" % (machine.name, why))
     progress = ProgressLine()
     if args.dry_run:
         outcome, report = serial_link.dry_run(program, machine, args.protocol, args.resume_from, progress)

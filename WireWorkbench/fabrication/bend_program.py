@@ -211,3 +211,12 @@ def replay(program_or_steps, arc_step_deg=2.0):
         vertices.append(len(points) - 1)
         frames.append((heading.copy(), normal.copy()))
     return Replay(np.array(points), vertices, frames)
+
+
+def end_gap(made, designed):
+    """(distance mm, heading angle deg) between the ends of two programs' wires (a machine file
+    read back against its program: what the firmware's rounding leaves)."""
+    made, designed = replay(made), replay(designed)
+    distance = float(np.linalg.norm(made.points[-1] - designed.points[-1]))
+    cosine = np.clip(np.dot(made.frames[-1][0], designed.frames[-1][0]), -1, 1)
+    return distance, math.degrees(math.acos(cosine))

@@ -54,7 +54,7 @@ class ExportTaskPanel:
             name = default_machine(self.format_name(), self.program).name
             self.machine.setCurrentIndex(self.machine.findText(name))
         except WireWBError:
-            pass   # no profile defaults to this format: keep the user's machine
+            pass   # a profile that does not load: keep the user's machine
         stem = os.path.splitext(self.path.text())[0]
         if stem:
             self.path.setText(stem + self.extension())

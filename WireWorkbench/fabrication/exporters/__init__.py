@@ -29,20 +29,39 @@ def module_for(format_name):
                           % (format_name, ", ".join(MODULES))) from None
 
 
-def default_machine(format_name, program):
-    """The program's own machine if it speaks the format, else the first profile made for it,
-    else the program's machine anyway (a format such as LRA suits any machine)."""
+# For a format no profile is made for, when the program names no machine either (LRA is
+# geometry for another CAM: any machine's limits will do; this is the Tune-It paper's machine).
+FALLBACK_MACHINE = "tuneit-desktop"
+
+
+def machine_choice(format_name, program, name=None):
+    """(machine, why) for exporting or sending ``program`` in one format; the one rule of the
+    CLI, GUI, demo and send.
+
+    ``name`` (--machine) wins; else the program's own machine if it speaks the format; else the
+    first profile made for the format; else the program's machine (a format such as LRA suits
+    any machine); else FALLBACK_MACHINE.  The calibration used (springback, FabMo pin offsets)
+    is always the chosen machine's: a program's angles are the wire's geometry, and springback
+    belongs to the machine that bends it.
+    """
+    if name:
+        return load_machine(name), "--machine"
     own = load_machine(program.machine) if program.machine else None
     if own is not None and own.extra.get("format") == format_name:
-        return own
-    for name in list_profiles("machines"):
-        profile = load_machine(name)
-        if profile.extra.get("format") == format_name:
-            return profile
-    if own is None:
-        raise WireWBError("no machine profile uses the format '%s' and the program names no machine; "
-                          "choose a machine" % format_name)
-    return own
+        return own, "the program's machine"
+    made_for = [profile for profile in map(load_machine, list_profiles("machines"))
+                if profile.extra.get("format") == format_name]
+    if made_for:
+        whose = ("the program names no machine" if own is None
+                 else "the program's machine %s speaks %s" % (own.name, own.extra.get("format") or "no format"))
+        return made_for[0], "the default machine for %s (%s)" % (format_name, whose)
+    if own is not None:
+        return own, "the program's machine (any machine suits %s)" % format_name
+    return load_machine(FALLBACK_MACHINE), "the program names no machine and no profile is made for %s" % format_name
+
+
+def default_machine(format_name, program):
+    return machine_choice(format_name, program)[0]
 
 
 def machine_profile(machine):

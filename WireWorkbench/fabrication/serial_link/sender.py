@@ -1,7 +1,9 @@
 """Send a bend program to a machine, or replay it in the simulator instead (dry run).
 
-``send`` checks that the program, the machine profile and the protocol agree,
-exports the job lines of the machine's format (from ``start_step`` to resume
+``send`` checks that the machine profile speaks the protocol and (through the
+exporter) that the program keeps the machine's limits; a program made for another
+machine is fine, its angles being the wire's geometry with the chosen machine's
+springback applied (exporters.machine_choice, the rule of export as well).  It exports the job lines of the machine's format (from ``start_step`` to resume
 after a fault), opens the port and runs the protocol's state machine until it
 reports an Outcome.  Everything the controller says goes to ``log``; progress
 to ``on_progress``; an operator action (cut, reload) to ``operator``, which
@@ -10,17 +12,14 @@ thread (a GUI button, a signal handler) pause, resume or abort.  A send that doe
 not complete is kept in the journal; the next ``start_step`` must then neither
 repeat nor skip a step unless ``checked`` (the operator looked at the wire).
 """
-import math
 import re
 import threading
 import time
 
-import numpy as np
-
 from ...errors import WireWBError
 from .. import exporters
 from ..exporters import grbl
-from ..bend_program import BendProgram, replay
+from ..bend_program import BendProgram, end_gap, replay
 from . import journal, protocol
 from .transport import LinkLost, SerialTransport
 
@@ -82,11 +81,18 @@ def machine_format(machine, protocol_name=None):
     return chosen
 
 
-def check_program_machine(program, machine):
-    if program.machine and program.machine != machine.name:
-        raise WireWBError("the program was made for machine '%s', but the machine chosen is '%s'; "
-                          "its limits and springback differ: regenerate the program for '%s', or pass "
-                          "--machine %s" % (program.machine, machine.name, machine.name, program.machine))
+DEFAULT_PROTOCOL = "grbl"   # the most common bender controller, when neither program nor user names one
+
+
+def send_machine(program, protocol_name=None, machine_name=None):
+    """(machine, why) to stream ``program`` to: exporters.machine_choice for the protocol asked
+    for, else for the format of --machine or of the program's machine if it is streamed, else
+    for DEFAULT_PROTOCOL."""
+    format_name = protocol_name
+    if not format_name and not machine_name:
+        own = exporters.machine_profile(program.machine).extra.get("format") if program.machine else None
+        format_name = own if own in STREAMED else DEFAULT_PROTOCOL
+    return exporters.machine_choice(format_name, program, machine_name)
 
 
 def send(program, machine, port, protocol_name=None, start_step=0, character_counting=False,
@@ -97,7 +103,6 @@ def send(program, machine, port, protocol_name=None, start_step=0, character_cou
     machine); a fault in mid-job comes back as an Outcome with resume_from.
     """
     machine = exporters.machine_profile(machine)
-    check_program_machine(program, machine)
     format_name = machine_format(machine, protocol_name)
     link_settings = serial_settings(machine)
     lines = exporters.job_lines(program, format_name, machine, start_step)
@@ -194,21 +199,19 @@ def dry_run(program, machine, protocol_name=None, start_step=0, on_progress=None
     replay of the program itself.  Returns (Outcome, report dict).
     """
     machine = exporters.machine_profile(machine)
-    check_program_machine(program, machine)
     format_name = machine_format(machine, protocol_name)
     lines = exporters.job_lines(program, format_name, machine, start_step)
     sent = [line for line in lines if line.data]
     data = b"".join(line.data for line in sent)
     parsed = exporters.program_from_lines(sent, format_name, machine)
-    made, designed = replay(parsed), replay(program.steps[start_step:])
+    made = replay(parsed)
     last_step = -1
     for index, line in enumerate(lines):
         if line.step >= 0:
             last_step = line.step
         if on_progress:
             on_progress(protocol.Progress(last_step, len(program.steps), index + 1, len(lines), "dry run"))
-    end_error = float(np.linalg.norm(made.points[-1] - designed.points[-1]))
-    heading_error = math.degrees(math.acos(np.clip(np.dot(made.frames[-1][0], designed.frames[-1][0]), -1, 1)))
+    end_error, heading_error = end_gap(parsed, program.steps[start_step:])
     report = {"format": format_name, "machine": machine.name, "lines": len(sent),
               "bytes": len(data), "operator_pauses": sum(1 for line in lines if line.pause),
               "wire_length_mm": round(parsed.total_length(), 3),
