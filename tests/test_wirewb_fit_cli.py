@@ -171,3 +171,32 @@ def test_fcstd_sketch_line_arc_line_is_fitted_exactly(tmp_path, freecad):
                                            ("line", 80.0, None)]
     assert data["max_error"] < 1e-6
     assert [s["op"] for s in data["program"]["steps"]] == ["feed", "arc", "feed", "cut"]
+
+
+def test_fcstd_scaled_before_it_is_discretized(tmp_path, freecad):
+    """A 4 mm icon-sized stadium half (r 1.2 mm) fitted at --scale 25: the points are taken on the
+    scaled curve, so the reported maximum error is the true one. Second computation: OCC's own
+    distances between the fitted Part wire and the exact scaled wire, sampled every 0.05 mm."""
+    import Part
+    from WireWorkbench.cad.wires import fitted_wire
+    from WireWorkbench.cli.fit_cmd import fit_file
+    V = freecad.Vector
+
+    def stadium(size):
+        return Part.Wire([Part.LineSegment(V(0, 0, 0), V(4 * size, 0, 0)).toShape(),
+                          Part.Arc(V(4 * size, 0, 0), V(5.2 * size, 1.2 * size, 0), V(4 * size, 2.4 * size, 0)).toShape(),
+                          Part.LineSegment(V(4 * size, 2.4 * size, 0), V(0, 2.4 * size, 0)).toShape()])
+    path = tmp_path / "icon.FCStd"
+    make_document(freecad, path, lambda doc: setattr(doc.addObject("Part::Feature", "Icon"), "Shape", stadium(1)))
+    eps = 0.3
+    result = fit_file(str(path), eps=eps, scale=25.0)
+    truth, fitted = stadium(25), fitted_wire(result.segments)
+
+    def farthest(from_wire, to_wire):
+        samples = from_wire.discretize(Distance=0.05)
+        return max(to_wire.distToShape(Part.Vertex(p))[0] for p in samples)
+    true_error = max(farthest(truth, fitted), farthest(fitted, truth))
+    assert true_error <= eps + 1e-6
+    assert result.max_error == pytest.approx(true_error, abs=0.03)   # the points are 0.02 mm from the curve
+    assert [s.kind for s in result.segments] == ["line", "arc", "line"]
+    assert result.segments[1].radius == pytest.approx(30.0, abs=0.3)

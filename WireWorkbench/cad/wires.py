@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from .freecad_env import import_freecad
-from .shapes import opened_document
+from .shapes import opened_document, scaled_shape
 
 DEFLECTION_MM = 0.02   # chordal tolerance when discretizing curved edges (well below epsilon)
 
@@ -47,8 +47,10 @@ def shape_polyline(shape, deflection=DEFLECTION_MM, where="the shape"):
     return points[keep], closed   # discretizing puts each shared vertex once per edge
 
 
-def document_polyline(path, deflection=DEFLECTION_MM):
-    """(points, closed, label) of the one wire-like object of a FreeCAD document.
+def document_polyline(path, deflection=DEFLECTION_MM, scale=1.0):
+    """(points, closed, label) of the one wire-like object of a FreeCAD document, scaled about
+    the origin by ``scale`` before it is discretized (so the points lie within ``deflection``
+    of the true scaled curve, as an SVG's are).
 
     Wire-like: a shape with edges and no faces (Part wires and edges, Draft
     wires and B-splines, Sketcher sketches).  The document is closed again
@@ -68,7 +70,7 @@ def document_polyline(path, deflection=DEFLECTION_MM):
         if len(found) > 1:
             raise WireWBError("%s has %d wires (%s); keep the one to bend in its own document"
                               % (path, len(found), ", ".join(o.Label for o in found)))
-        points, closed = shape_polyline(found[0].Shape, deflection,
+        points, closed = shape_polyline(scaled_shape("brep", found[0].Shape, scale), deflection,
                                         "object '%s' of %s" % (found[0].Label, path))
         return points, closed, found[0].Label
 

@@ -23,8 +23,8 @@ def add_parser(subparsers):
     parser.add_argument("--wire", type=int, default=None, metavar="N",
                         help="fit only wire N of a file holding several (default: every wire)")
     parser.add_argument("--scale", type=positive_number, default=1.0,
-                        help="scale the input by this factor first, before SVG curves are "
-                             "sampled (e.g. icons)")
+                        help="scale the input by this factor first, before SVG and FreeCAD curves "
+                             "are sampled (e.g. icons)")
     parser.add_argument("--no-split", action="store_true",
                         help="refuse corners the machine cannot bend instead of splitting the "
                              "wire there into pieces, one program each")
@@ -45,8 +45,8 @@ def load_wires(path, index=None, scale=1.0):
         if not os.path.isfile(path):
             raise WireWBError("no such file: %s" % path)
         from ..cad.wires import document_polyline
-        points, closed, label = document_polyline(path)
-        return [(check_coordinates(points * scale, "%s scaled by %g" % (path, scale)), closed, label)]
+        points, closed, label = document_polyline(path, scale=scale)
+        return [(check_coordinates(points, "%s scaled by %g" % (path, scale)), closed, label)]
     from ..geometry.wire_io import read_wires
     wires = read_wires(path, scale)
     if index is None or 0 <= index < len(wires):
