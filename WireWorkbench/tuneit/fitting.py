@@ -207,8 +207,9 @@ def open_in_longest_line(points, eps, spacing=None):
 
     The wire is bent as one open piece whose two ends meet at p_0, so p_0 is
     the one joint no bend makes.  It is put in the middle of the longest
-    stretch that a single line between break points (segmentation.break_points
-    at ``spacing``; every vertex when None) fits within eps: the chain can
+    stretch that a single line between break points (the vertices
+    segmentation.thinned keeps at ``spacing``, the line within eps less the
+    thinning gap; every vertex when None) fits within eps: the chain can
     then start and end with a line, and the ends meet straight.  (An exact
     closed optimum would rerun the selection from every start.  Measured on
     the bunny and squiggle curves at 200 points and 2 m: energy within 0.4 %
@@ -217,13 +218,14 @@ def open_in_longest_line(points, eps, spacing=None):
     """
     count = len(points)
     ring = np.vstack([points, points, points[:1]])
-    breaks = segmentation.break_points(ring, spacing or 0.0)
+    keep, gap = segmentation.thinned(ring, segmentation.THIN_MM, spacing) if spacing \
+        else (np.arange(len(ring)), 0.0)
+    thin = ring[keep]
     best_length, start = -1.0, 0
-    for k, first in enumerate(breaks[breaks < count]):
-        ahead = breaks[k + 1:]
-        ends = segmentation.grow(first, ahead[ahead <= first + count],
-                                 lambda chunk, a=first: (line_errors(ring, a, chunk)[0],), eps)[0]
-        reach = int(ends[-1]) if len(ends) else first + 1
+    for k, first in enumerate(keep[keep < count]):
+        ahead = np.arange(k + 1, len(keep))[keep[k + 1:] <= first + count]
+        ends = segmentation.grow(k, ahead, lambda chunk, a=k: (line_errors(thin, a, chunk)[0],), eps - gap)[0]
+        reach = int(keep[ends[-1]]) if len(ends) else first + 1
         length = float(np.linalg.norm(ring[reach] - ring[first]))
         if length > best_length:
             best_length, start = length, (first + reach) // 2 % count

@@ -68,6 +68,10 @@ LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take 
 CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
 MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
+THIN_MM = 0.02         # dropped vertices stay this close to the thinned polyline (dp_chain)
+AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
+THIN_LEVELS = (0.25, 1, 2)   # thinning spacings, in break spacings (dp_chain)
+REPEATS = 2          # more DPs on every input vertex around the joints, while they move
 
 
 @dataclass
@@ -308,16 +312,116 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
-    With ``break_spacing``, the chain first breaks only at
-    break_points(points, break_spacing); then the DP runs again with
-    every vertex between the breaks around each joint of that chain also a
-    break, so joints land on the exact vertex (a line meeting an arc) at the
-    cost of a few more breaks per joint.  The second chain is never worse
-    than the first: its breaks include the first's."""
+    Without ``break_spacing`` every vertex is a break.  With it, dense input
+    is first thinned (thinned: the vertices that keep every dropped vertex
+    within THIN_MM of the thinned polyline, at most ``break_spacing`` apart),
+    so the choice of breaks costs the same at any density:
+
+    1. the DP over the thinned polyline, every thinned vertex a break, with
+       epsilon less the thinning gap;
+    2. the DP again over the thinned polyline plus every input vertex of the
+       thinned edges on either side of each joint of that chain (so joints
+       land on the exact input vertex, a line meeting an arc), all of them
+       breaks; its breaks include the first chain's, so it is never worse;
+    3. that chain's segments rebuilt on every input vertex: their errors,
+       the energy and the G1 arcs are those of the input, not of the thinned
+       polyline.  A line within eps - gap of the thinned polyline is within
+       eps of every input point (the distance to a segment is convex along
+       each thinned edge, and each input point is within the gap of one);
+       an arc is checked: if any segment then exceeds eps, the DP runs on
+       every input vertex instead (breaks as break_points).
+    What is optimal: stage 2's chain is the exact minimum of the energy
+    (measured on its polyline) over the chains breaking at its breaks whose
+    arcs start from the kept tangents (_dp_over)."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
-    coarse = break_points(points, break_spacing)
+    try:
+        return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
+    except _ThinnedTooCoarse:
+        pass
+    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, break_spacing))
+
+
+class _ThinnedTooCoarse(Exception):
+    """A chain chosen on the thinned polyline leaves eps on the input (an arc)."""
+
+
+def thinned(points, tolerance, spacing):
+    """(kept vertex indices, gap): the ends and, walking along the polyline, the
+    last vertex each time the next one would leave a dropped vertex farther
+    than ``tolerance`` from the chord or the chord longer than ``spacing``
+    along the wire; gap is the largest distance of a dropped vertex to its chord."""
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    n = len(points) - 1
+    kept, gap, a = [0], 0.0, 0
+    while a < n:
+        reach = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
+        ends = np.arange(a + 2, reach + 1)
+        b, error = reach, 0.0
+        if len(ends):
+            errors = line_errors(points, a, ends)[0]
+            over = np.nonzero(errors > tolerance)[0]
+            b = int(ends[over[0]]) - 1 if over.size else reach
+            error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
+        kept.append(b)
+        gap, a = max(gap, error), b
+    return np.array(kept), gap
+
+
+def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
+    """Stages 1 to 3 of dp_chain; _ThinnedTooCoarse when thinning cannot serve."""
+    n = len(points) - 1
+    levels, gaps, spacings = [np.arange(n + 1)], [0.0], [0.0]   # nested thinnings, finest first
+    for factor in THIN_LEVELS:
+        keep, gap = thinned(points[levels[-1]], THIN_MM, factor * break_spacing)
+        if len(keep) < len(levels[-1]):
+            levels.append(levels[-1][keep])
+            gaps.append(gaps[-1] + gap)   # within gap of the finer polyline, that within its gap of this
+            spacings.append(factor * break_spacing)
+    if len(levels[-1]) > 0.8 * (n + 1):
+        raise _ThinnedTooCoarse()
+    levels, gaps, spacings = levels[::-1], gaps[::-1], spacings[::-1]
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    runs = len(levels) - 1 + REPEATS   # DPs after the first, at most
+    share = lambda run: scaled_progress(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
+    try:
+        selection = _dp_over(points[levels[0]], machine, eps - gaps[0], spacing,
+                             scaled_progress(progress, 0.0, 0.6), np.arange(len(levels[0])))
+        polyline, timings, joints = levels[0], dict(selection.timings), None
+        for run in range(runs):
+            stage = min(run + 1, len(levels) - 1)
+            previous, joints = joints, polyline[[seg.last for seg in selection.chain[:-1]]]
+            if run >= len(levels) - 1 and np.array_equal(previous, joints):
+                break   # the joints on every input vertex stay where they are
+            fine, reach = levels[stage], AROUND * spacings[stage - 1]
+            around = [fine[np.abs(along[fine] - along[joint]) <= reach] for joint in joints]
+            polyline = np.unique(np.concatenate([levels[1], fine[[0, -1]]] + around))
+            breaks = np.searchsorted(polyline, np.unique(np.concatenate([[0, n]] + around)))
+            selection = _dp_over(points[polyline], machine, eps - gaps[stage], spacing, share(run), breaks)
+            timings = {key: timings[key] + selection.timings[key] for key in timings}
+    except FitCancelled:
+        raise
+    except WireWBError:
+        raise _ThinnedTooCoarse() from None   # no chain at a coarse level: try every vertex
+    chain = []
+    for seg in selection.chain:
+        first_vertex, last_vertex = int(polyline[seg.first]), int(polyline[seg.last])
+        if seg.kind == "line":
+            chain.append(_line_segment(points, first_vertex, last_vertex,
+                                       _chord_error(points, first_vertex, last_vertex)[0]))
+        else:
+            chain.append(_arc_segment(points, chain[-1], last_vertex, machine))
+        if chain[-1].error > eps:
+            raise _ThinnedTooCoarse()
+    return Selection(chain, chain_energy(chain, points, spacing), timings)
+
+
+def _refined_dp(points, machine, eps, spacing, progress, coarse):
+    """The DP breaking at ``coarse``, then again with every vertex between the
+    breaks around each joint of that chain also a break (never worse: its
+    breaks include the first's)."""
+    n = len(points) - 1
     if len(coarse) == n + 1:
         return _dp_over(points, machine, eps, spacing, progress, coarse)
     first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
@@ -333,7 +437,7 @@ def scaled_progress(progress, low, high):
     """A progress callback for the part [low, high] of a longer step."""
     if progress is None:
         return None
-    return lambda fraction: progress(low + (high - low) * fraction)
+    return lambda fraction: progress(float(low + (high - low) * fraction))
 
 
 def _dp_over(points, machine, eps, spacing, progress, breaks):
