@@ -13,8 +13,8 @@ So "every arc preceded by a G1 line" holds by construction, and the other
 constraints are filters and transition tests in the recursion:
 
 - candidates (section 4, "Candidate fabricable segments"): chords between
-  break points (break_points: every vertex, or about one per L_min / 2 on
-  dense input) grown forward from every break and backward from every break
+  break points (every vertex, or on dense input the vertices dp_chain picks
+  from thinned polylines) grown forward from every break and backward from every break
   until E, measured on every vertex between, exceeds epsilon; from the end
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
   arc's start tangent is its line's, so arcs grow from lines, not
@@ -68,7 +68,7 @@ LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take 
 CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
 MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
-THIN_MM = 0.02         # dropped vertices stay this close to the thinned polyline (dp_chain)
+THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
 THIN_LEVELS = (0.25, 1, 2)   # thinning spacings, in break spacings (dp_chain)
 REPEATS = 2          # more DPs on every input vertex around the joints, while they move
@@ -256,9 +256,9 @@ def _arc_rows(points, weights, start, tangents, ends, machine):
     cannot be bent (below the strike-bending radius)."""
     errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
     sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
-    valid = g1_arcs(points[start], tangents, points[ends])[1]
+    arcs, valid = g1_arcs(points[start], tangents, points[ends])
     if valid.any():   # only the ends off the tangent line have arcs to measure
-        arcs, _ = g1_arcs(points[start], tangents[valid], points[ends[valid]])
+        arcs = arcs.take(valid)
         error, dist = arc_errors(points, start, ends[valid], arcs)
         errors[valid] = error
         strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
@@ -313,26 +313,33 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     saying where along the wire no fabricable chain gets past.
 
     Without ``break_spacing`` every vertex is a break.  With it, dense input
-    is first thinned (thinned: the vertices that keep every dropped vertex
-    within THIN_MM of the thinned polyline, at most ``break_spacing`` apart),
-    so the choice of breaks costs the same at any density:
+    is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
+    of the vertices kept around it), at THIN_LEVELS spacings (2, 1 and 1/4
+    break spacings, nested), so the choice of breaks costs about the same at
+    any density (issue 12):
 
-    1. the DP over the thinned polyline, every thinned vertex a break, with
-       epsilon less the thinning gap;
-    2. the DP again over the thinned polyline plus every input vertex of the
-       thinned edges on either side of each joint of that chain (so joints
-       land on the exact input vertex, a line meeting an arc), all of them
-       breaks; its breaks include the first chain's, so it is never worse;
-    3. that chain's segments rebuilt on every input vertex: their errors,
-       the energy and the G1 arcs are those of the input, not of the thinned
-       polyline.  A line within eps - gap of the thinned polyline is within
-       eps of every input point (the distance to a segment is convex along
-       each thinned edge, and each input point is within the gap of one);
-       an arc is checked: if any segment then exceeds eps, the DP runs on
-       every input vertex instead (breaks as break_points).
-    What is optimal: stage 2's chain is the exact minimum of the energy
-    (measured on its polyline) over the chains breaking at its breaks whose
-    arcs start from the kept tangents (_dp_over)."""
+    1. the DP over the coarsest thinned polyline, every vertex of it a break;
+    2. the DP again over the 1-break-spacing polyline plus, as the only
+       breaks, the vertices of the next finer level within AROUND coarser
+       spacings along the wire of each joint of the last chain, down to every
+       input vertex; then up to REPEATS more times around the joints that
+       moved.  Each DP's breaks include the last chain's joints, so a chain
+       only gets better (up to the change of polyline under the data term);
+    3. the chain's segments rebuilt on every input vertex: their errors, the
+       energy and the G1 arcs are those of the input, not of a thinned
+       polyline.
+    Epsilon in stages 1 and 2 is eps less the thinning gap (the largest
+    distance of an input vertex to the polyline): a line within it of a
+    thinned polyline is within eps of every input point (the distance to a
+    segment is convex along each thinned edge, and every input point is
+    within the gap of one).  Arcs are checked in stage 3: if a segment then
+    exceeds eps, or a coarse level has no chain, the DP runs on every input
+    vertex instead (_refined_dp, breaks as break_points).
+    What is optimal: the last DP's chain is the exact minimum of the energy
+    (data term on its polyline) over the chains breaking at its breaks whose
+    arcs start from the kept tangents (_dp_over); the thinning decides which
+    breaks those are.  bench/fitting.py measures the energy this costs
+    against the DP with every vertex a break."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
@@ -382,6 +389,7 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
     if len(levels[-1]) > 0.8 * (n + 1):
         raise _ThinnedTooCoarse()
     levels, gaps, spacings = levels[::-1], gaps[::-1], spacings[::-1]
+    base = 1 if spacings[1] >= break_spacing else 0   # the polyline the later DPs add vertices to
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     runs = len(levels) - 1 + REPEATS   # DPs after the first, at most
     share = lambda run: scaled_progress(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
@@ -392,13 +400,17 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
         for run in range(runs):
             stage = min(run + 1, len(levels) - 1)
             previous, joints = joints, polyline[[seg.last for seg in selection.chain[:-1]]]
-            if run >= len(levels) - 1 and np.array_equal(previous, joints):
-                break   # the joints on every input vertex stay where they are
+            repeat = run >= len(levels) - 1   # on every input vertex again: only joints that moved
+            moving = ~np.isin(joints, previous) if repeat else np.ones(len(joints), bool)
+            if not moving.any():
+                break
             fine, reach = levels[stage], AROUND * spacings[stage - 1]
-            around = [fine[np.abs(along[fine] - along[joint]) <= reach] for joint in joints]
-            polyline = np.unique(np.concatenate([levels[1], fine[[0, -1]]] + around))
-            breaks = np.searchsorted(polyline, np.unique(np.concatenate([[0, n]] + around)))
-            selection = _dp_over(points[polyline], machine, eps - gaps[stage], spacing, share(run), breaks)
+            around = [fine[np.abs(along[fine] - along[joint]) <= reach] if move else np.array([joint])
+                      for joint, move in zip(joints, moving)]
+            breaks = np.unique(np.concatenate([[0, n]] + around))
+            polyline = np.union1d(levels[base], breaks)   # within gaps[base] of the input
+            selection = _dp_over(points[polyline], machine, eps - gaps[base], spacing, share(run),
+                                 np.searchsorted(polyline, breaks))
             timings = {key: timings[key] + selection.timings[key] for key in timings}
     except FitCancelled:
         raise
