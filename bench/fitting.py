@@ -4,7 +4,7 @@ Density and length sweeps (issue 12): drawings made here of lines and
 circles (a 1,071 mm rounded rectangle), a spiral and an epitrochoid; the
 rectangle resampled to 350 .. 5,600 points, a serpentine of 2 .. 16 periods
 at 1 mm; each fitted by ``fit_wire`` and by the exact DP it replaced
-(bench/exact_dp.py, loaded from git) in the same process: CPU time
+and by the session-2 fitter (both loaded from git by bench/exact_dp.py) in the same process: CPU time
 (time.process_time), peak traced memory (tracemalloc, a separate run), the
 growth exponent (least-squares slope of log time over log size) and the
 energy of both.
@@ -43,7 +43,7 @@ import exact_dp  # noqa: E402
 SHARED = os.environ.get("WIREWB_SHARED_DATA", os.path.join(os.path.dirname(ROOT), "shared", "data"))
 EPS = 0.6
 REPEATS = 2
-DENSITIES = (350, 700, 1400, 2800, 5600)
+DENSITIES = (350, 700, 1500, 2800, 5600)
 EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
 PERIODS = (2, 4, 8, 16)
 EXACT_PERIODS = (2, 4, 8)
@@ -138,17 +138,19 @@ def measured(fit, wire):
     return seconds, peak, result
 
 
-def sweep(title, wires, exact_fit):
-    """Rows (wire, (s, MB, result) of fit_wire, the same of the exact DP or None)
-    of (wire, run the exact DP too) pairs."""
+def sweep(title, wires, baselines):
+    """Rows (wire, (s, MB, result) of fit_wire, the same of the session-2 fitter, of the exact
+    DP or None) of (wire, run the exact DP too) pairs, all in this process."""
     rows = []
     for wire, with_exact in wires:
         new = measured(fit_wire, wire)
-        old = measured(exact_fit, wire) if with_exact else None
-        rows.append((wire, new, old))
-        print("%-28s %5d pts %7.0f mm  new %6.2f s %5.0f MB %s   exact %s"
-              % (title, len(wire.points), wire.length(), new[0], new[1], _energy(new[2]),
-                 "-" if old is None else "%6.2f s %5.0f MB %s" % (old[0], old[1], _energy(old[2]))),
+        previous = measured(baselines["previous"], wire)
+        old = measured(baselines["exact"], wire) if with_exact else None
+        rows.append((wire, new, previous, old))
+        print("%-20s %5d pts %5.0f mm  new %5.2f s %4.0f MB %s  session 2 %5.2f s %4.0f MB %s  exact %s"
+              % (title, len(wire.points), wire.length(), new[0], new[1], _energy(new[2]), previous[0],
+                 previous[1], _energy(previous[2]),
+                 "-" if old is None else "%5.2f s %4.0f MB %s" % (old[0], old[1], _energy(old[2]))),
               flush=True)
     return rows
 
@@ -157,38 +159,50 @@ def _energy(result):
     return "failed" if isinstance(result, WireWBError) else "%.1f" % result.energy
 
 
+def _vs(result, other):
+    if isinstance(result, WireWBError) or isinstance(other, WireWBError):
+        return "-"
+    return "%+.1f %%" % (100 * (result.energy / other.energy - 1))
+
+
 def sweep_lines(title, rows):
-    sizes = [len(w.points) for w, _, _ in rows]
-    exact = [(len(w.points), old[0]) for w, _, old in rows if old is not None]
+    sizes = [len(w.points) for w, _, _, _ in rows]
+    exact = [(len(w.points), old[0]) for w, _, _, old in rows if old is not None]
     lines = ["", "### " + title, "",
-             "| points | length mm | fit s | fit peak MB | fit energy | segments | exact DP s | "
-             "exact peak MB | exact energy | speed-up |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for wire, new, old in rows:
+             "| points | length mm | fit s | fit peak MB | fit energy | segments | session 2 s | "
+             "session 2 MB | session 2 energy | speed-up | energy vs session 2 | exact DP s | "
+             "exact peak MB | exact energy | energy vs exact |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for wire, new, previous, old in rows:
         segments = "-" if isinstance(new[2], WireWBError) else "%d" % new[2].counts["segments"]
-        lines.append("| %d | %.0f | %.2f | %.0f | %s | %s | %s |"
+        lines.append("| %d | %.0f | %.2f | %.0f | %s | %s | %.2f | %.0f | %s | %.1fx | %s | %s |"
                      % (len(wire.points), wire.length(), new[0], new[1], _energy(new[2]), segments,
-                        "- | - | - | -" if old is None else "%.2f | %.0f | %s | %.1fx"
-                        % (old[0], old[1], _energy(old[2]), old[0] / new[0])))
-    lines += ["", "Growth exponent of the CPU time: fit %.2f (%d to %d points), exact DP %.2f "
-              "(%d to %d points)." % (exponent(sizes, [n[0] for _, n, _ in rows]), sizes[0], sizes[-1],
-                                      exponent(*zip(*exact)) if len(exact) > 1 else math.nan,
-                                      exact[0][0], exact[-1][0])]
+                        previous[0], previous[1], _energy(previous[2]), previous[0] / new[0],
+                        _vs(new[2], previous[2]),
+                        "- | - | - | -" if old is None else "%.2f | %.0f | %s | %s"
+                        % (old[0], old[1], _energy(old[2]), _vs(new[2], old[2]))))
+    lines += ["", "Growth exponent of the CPU time: fit %.2f, session 2 %.2f (%d to %d points)%s; peak "
+              "memory %.0f to %.0f MB." % (
+                  exponent(sizes, [n[0] for _, n, _, _ in rows]), exponent(sizes, [p[0] for _, _, p, _ in rows]),
+                  sizes[0], sizes[-1],
+                  ", exact DP %.2f (%d to %d points)" % (exponent(*zip(*exact)), exact[0][0], exact[-1][0])
+                  if len(exact) > 1 else "",
+                  min(n[1] for _, n, _, _ in rows), max(n[1] for _, n, _, _ in rows))]
     return lines
 
 
 def sweeps():
-    exact_fit = exact_dp.load()
+    baselines = {"exact": exact_dp.load(), "previous": exact_dp.load(exact_dp.PREVIOUS)}
     base = rounded_rectangle()
     density = sweep("rounded rectangle", [(wire_io.resampled(base, n), n in EXACT_DENSITIES)
                                           for n in sorted(set(DENSITIES) | set(EXACT_DENSITIES))],
-                    exact_fit)
-    length = sweep("serpentine", [(serpentine(k), k in EXACT_PERIODS) for k in PERIODS], exact_fit)
-    others = sweep("drawings at 1 mm", [(w, True) for w in (spiral(), epitrochoid())], exact_fit)
-    return exact_fit, (sweep_lines("Density: the 1,071 mm rounded rectangle resampled", density)
+                    baselines)
+    length = sweep("serpentine", [(serpentine(k), k in EXACT_PERIODS) for k in PERIODS], baselines)
+    others = sweep("drawings at 1 mm", [(w, True) for w in (spiral(), epitrochoid())], baselines)
+    return baselines["exact"], (sweep_lines("Density: the 1,071 mm rounded rectangle resampled", density)
             + sweep_lines("Length: a serpentine of 2 to 16 periods (100 mm lines, r 30 mm half "
                           "circles) sampled every 1 mm", length)
-            + sweep_lines("Drawings sampled every 1 mm", others)[:-2])
+            + sweep_lines("Drawings sampled every 1 mm (spiral, epitrochoid)", others)[:-2])
 
 
 def best_of(function, repeats=REPEATS):
@@ -251,8 +265,9 @@ def write_results(rows, load, sweep_text=()):
         "# Fitting wires with fabricable lines and arcs (Tune-It section 4)",
         "",
         "What: `fit_wire` (WireWorkbench/tuneit/fitting.py), the DP over break points with the",
-        "fabrication constraints inside (`dp`; breaks thinned on dense input then refined at the",
-        "joints, at most 8 start tangents per break), against the exact DP it replaced (*exact DP*:",
+        "fabrication constraints inside (`dp`; on dense input breaks chosen on thinned polylines and",
+        "refined level by level around the joints, errors on every input point; at most 8 start",
+        "tangents per break), against the exact DP it replaced (*exact DP*:",
         "every vertex a break, every line direction a start tangent; bench/exact_dp.py runs it from",
         "git) and the paper's two-step method (`baseline`: eq. (1) labeling without constraints,",
         "then refitting), all run in the same process.",
@@ -328,7 +343,9 @@ def write_results(rows, load, sweep_text=()):
     if sweep_text:
         lines += ["", "## Density and length sweeps (issue 12)", "",
                   "CPU seconds (time.process_time) of one `fit_wire` call, peak traced memory",
-                  "(tracemalloc, a second run), the same for the exact DP in the same process;",
+                  "(tracemalloc, a second run), the same for the session-2 fitter (commit %s: breaks"
+                  % exact_dp.PREVIOUS,
+                  "thinned by break_points, errors on every vertex) and the exact DP in the same process;",
                   "closed drawings but the serpentine and the spiral; Tune-It desktop, epsilon %.1f mm."
                   % EPS] + list(sweep_text)
     path = os.path.join(ROOT, "bench", "RESULTS-fitting.md")

@@ -198,3 +198,63 @@ def test_document_pieces_are_made_from_the_prepared_fits(freecad):
         assert made[0].Segments == 1
     finally:
         freecad.closeDocument(doc.Name)
+
+
+# -- dense input: breaks chosen on thinned polylines, errors on every input point ------------
+
+def traced(chain, step=0.05):
+    """The chain as a polyline every ``step`` mm, from each segment's own geometry (ends, centre,
+    axis, sweep), not from the fitter's distance code."""
+    parts = []
+    for seg in chain:
+        count = max(2, int(math.ceil(seg.length / step)) + 1)
+        if seg.kind == "line":
+            parts.append(seg.start + np.linspace(0.0, 1.0, count)[:, None] * (seg.end - seg.start))
+            continue
+        radial = seg.start - seg.centre
+        angle = np.linspace(0.0, math.radians(seg.sweep_deg), count)[:, None]
+        parts.append(seg.centre + np.cos(angle) * radial + np.sin(angle) * np.cross(seg.axis, radial))
+    return np.vstack(parts)
+
+
+def test_thinning_keeps_every_dropped_vertex_within_its_gap():
+    from WireWorkbench.tuneit.segmentation import thinned
+    from test_wirewb_fit_properties import smooth_wire
+    points = smooth_wire([(60, 30, 1, 0.5), (40, 1e6, 1, 0), (80, 25, -1, -1.0)], 0.3, False)
+    keep, gap = thinned(points, 0.01, 3.5)
+    assert keep[0] == 0 and keep[-1] == len(points) - 1 and len(keep) < len(points) / 3
+    assert gap <= 0.01
+    assert distance_to_polyline(points, points[keep], False).max() <= gap + 1e-12
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    assert np.diff(along[keep]).max() <= 3.5 + 1e-9
+
+
+@pytest.mark.parametrize("name", ["rounded rectangle, 1,500 points", "3D curve at 0.4 mm"])
+def test_dense_fit_is_within_eps_on_every_input_point_and_as_good_as_every_vertex(name):
+    """The thinned DP (segmentation.dp_chain) against the same DP run on every input vertex
+    (segmentation._refined_dp, as before issue 12's thinning): every input point within eps of
+    the traced chain (a second computation), the reported error the true one, energy within 1 %."""
+    from WireWorkbench.tuneit import segmentation
+    from WireWorkbench.tuneit.fitting import open_in_longest_line, subdivided
+    from test_wirewb_fit_properties import smooth_wire
+    if name.startswith("rounded"):
+        corner = np.linspace(0, math.pi / 2, 89)      # 0.71 mm apart, as the lines are
+        quarter = np.column_stack([40 * np.cos(corner), 40 * np.sin(corner)])
+        outline = np.vstack([quarter + (125, 80), quarter[::-1] * (-1, 1) + (-125, 80),
+                             -quarter + (-125, -80), quarter[::-1] * (1, -1) + (125, -80)])
+        ring = sampled(list(map(tuple, np.vstack([outline, outline[:1]]))), 0.714)[:-1]
+        points, closed = np.column_stack([ring, np.zeros(len(ring))]), True
+        assert 1450 <= len(points) <= 1550
+    else:
+        points, closed = smooth_wire([(90, 30, 1, 0.5), (60, 80, -1, 1.0), (90, 40, 1, -0.7),
+                                      (70, 120, -1, 0.3)], 0.4, False), False
+    fit = fit_wire(points, closed, MACHINE, EPS)
+    truth = distance_to_polyline(points, traced(fit.segments), False)
+    assert truth.max() <= EPS + 1e-6
+    assert fit.max_error == pytest.approx(truth.max(), abs=1e-3)
+    assert all(seg.error <= EPS + 1e-9 for seg in fit.segments) and fit.feasible
+    dense = subdivided(points, closed, fit.max_edge)
+    vertices = open_in_longest_line(dense, EPS, MACHINE.min_line_mm)[0] if closed else dense
+    every = segmentation._refined_dp(vertices, MACHINE, EPS, MACHINE.min_line_mm, None,
+                                     segmentation.break_points(vertices, MACHINE.min_line_mm / 2))
+    assert fit.energy <= every.energy * 1.01
