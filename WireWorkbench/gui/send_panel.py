@@ -39,7 +39,11 @@ class SendTaskPanel:
         self.form = QtGui.QWidget()
         self.form.setWindowTitle("Send to machine")
         layout = QtGui.QFormLayout(self.form)
-        self.machine = combo(list_profiles("machines"), self.program.machine)
+        try:   # the machine `wirewb send` would choose (exporters.machine_choice)
+            chosen = serial_link.send_machine(self.program)[0].name
+        except WireWBError:
+            chosen = self.program.machine   # a profile that does not load: the user picks one
+        self.machine = combo(list_profiles("machines"), chosen)
         self.port = combo([], editable=True)
         refresh = QtGui.QToolButton()
         refresh.setText("Scan")
