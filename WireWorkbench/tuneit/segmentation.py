@@ -70,8 +70,9 @@ MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
-THIN_LEVELS = (0.25, 1, 2)   # thinning spacings, in break spacings (dp_chain)
-REPEATS = 2          # more DPs on every input vertex around the joints, while they move
+THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
+FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
+REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 
 
 @dataclass
@@ -314,27 +315,28 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
 
     Without ``break_spacing`` every vertex is a break.  With it, dense input
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
-    of the vertices kept around it), at THIN_LEVELS spacings (2, 1 and 1/4
-    break spacings, nested), so the choice of breaks costs about the same at
-    any density (issue 12):
+    of the vertices kept around it) into nested polylines at most THIN_LEVELS
+    break spacings apart (1 and 1/4), so the choice of breaks costs about the
+    same at any density (issue 12).  Every DP runs on the 1-break-spacing
+    polyline (plus its breaks), with epsilon less its thinning gap:
 
-    1. the DP over the coarsest thinned polyline, every vertex of it a break;
-    2. the DP again over the 1-break-spacing polyline plus, as the only
-       breaks, the vertices of the next finer level within AROUND coarser
-       spacings along the wire of each joint of the last chain, down to every
-       input vertex; then up to REPEATS more times around the joints that
-       moved.  Each DP's breaks include the last chain's joints, so a chain
-       only gets better (up to the change of polyline under the data term);
+    1. the first DP breaks at a coarser thinning of it (FIRST_MM, at most
+       FIRST_SPACING break spacings apart: many breaks where the wire bends,
+       few along straight stretches);
+    2. the DP again, the breaks now only the vertices of the next finer level
+       within AROUND spacings of the last level along the wire of each joint
+       of the last chain, down to every input vertex; then up to REPEATS more
+       times around the joints that moved.  Each DP's breaks include the last
+       chain's joints, so a chain only gets better (the data term measured on
+       a polyline with a few more vertices);
     3. the chain's segments rebuilt on every input vertex: their errors, the
        energy and the G1 arcs are those of the input, not of a thinned
        polyline.
-    Epsilon in stages 1 and 2 is eps less the thinning gap (the largest
-    distance of an input vertex to the polyline): a line within it of a
-    thinned polyline is within eps of every input point (the distance to a
-    segment is convex along each thinned edge, and every input point is
-    within the gap of one).  Arcs are checked in stage 3: if a segment then
-    exceeds eps, or a coarse level has no chain, the DP runs on every input
-    vertex instead (_refined_dp, breaks as break_points).
+    A line within eps less the gap of a thinned polyline is within eps of
+    every input point (the distance to a segment is convex along each thinned
+    edge, and every input point is within the gap of one).  Arcs are checked
+    in stage 3: if a segment then exceeds eps, or a DP finds no chain, the DP
+    runs on every input vertex instead (_refined_dp, breaks as break_points).
     What is optimal: the last DP's chain is the exact minimum of the energy
     (data term on its polyline) over the chains breaking at its breaks whose
     arcs start from the kept tangents (_dp_over); the thinning decides which
@@ -386,36 +388,37 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
             levels.append(levels[-1][keep])
             gaps.append(gaps[-1] + gap)   # within gap of the finer polyline, that within its gap of this
             spacings.append(factor * break_spacing)
-    if len(levels[-1]) > 0.8 * (n + 1):
-        raise _ThinnedTooCoarse()
-    levels, gaps, spacings = levels[::-1], gaps[::-1], spacings[::-1]
-    base = 1 if spacings[1] >= break_spacing else 0   # the polyline the later DPs add vertices to
+    levels, spacings = levels[::-1], [FIRST_SPACING * break_spacing] + spacings[:0:-1]
+    base, eps = levels[0], eps - gaps[-1]   # every DP's polyline holds base: within its gap of the input
+    first = thinned(points[base], FIRST_MM, spacings[0])[0]
+    if len(first) > 0.8 * (n + 1):
+        raise _ThinnedTooCoarse()   # nothing to thin: the breaks of _refined_dp
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
-    runs = len(levels) - 1 + REPEATS   # DPs after the first, at most
+    runs = len(levels) + REPEATS   # DPs after the first, at most
     share = lambda run: scaled_progress(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
     try:
-        selection = _dp_over(points[levels[0]], machine, eps - gaps[0], spacing,
-                             scaled_progress(progress, 0.0, 0.6), np.arange(len(levels[0])))
-        polyline, timings, joints = levels[0], dict(selection.timings), None
+        selection = _dp_over(points[base], machine, eps, spacing, scaled_progress(progress, 0.0, 0.6), first)
+        polyline, timings, joints = base, dict(selection.timings), None
         for run in range(runs):
-            stage = min(run + 1, len(levels) - 1)
+            stage = min(run, len(levels) - 1)
             previous, joints = joints, polyline[[seg.last for seg in selection.chain[:-1]]]
-            repeat = run >= len(levels) - 1   # on every input vertex again: only joints that moved
+            repeat = run >= len(levels)   # on every input vertex again: only joints that moved
             moving = ~np.isin(joints, previous) if repeat else np.ones(len(joints), bool)
             if not moving.any():
                 break
-            fine, reach = levels[stage], AROUND * spacings[stage - 1]
+            fine, reach = levels[stage], AROUND * spacings[stage]
             around = [fine[np.abs(along[fine] - along[joint]) <= reach] if move else np.array([joint])
                       for joint, move in zip(joints, moving)]
             breaks = np.unique(np.concatenate([[0, n]] + around))
-            polyline = np.union1d(levels[base], breaks)   # within gaps[base] of the input
-            selection = _dp_over(points[polyline], machine, eps - gaps[base], spacing, share(run),
+            polyline = np.union1d(base, breaks)
+            selection = _dp_over(points[polyline], machine, eps, spacing, share(run),
                                  np.searchsorted(polyline, breaks))
             timings = {key: timings[key] + selection.timings[key] for key in timings}
     except FitCancelled:
         raise
     except WireWBError:
         raise _ThinnedTooCoarse() from None   # no chain at a coarse level: try every vertex
+    eps = eps + gaps[-1]
     chain = []
     for seg in selection.chain:
         first_vertex, last_vertex = int(polyline[seg.first]), int(polyline[seg.last])
