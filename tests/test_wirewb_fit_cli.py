@@ -174,29 +174,31 @@ def test_fcstd_sketch_line_arc_line_is_fitted_exactly(tmp_path, freecad):
 
 
 def test_fcstd_scaled_before_it_is_discretized(tmp_path, freecad):
-    """A 4 mm icon-sized stadium half (r 1.2 mm) fitted at --scale 25: the points are taken on the
-    scaled curve, so the reported maximum error is the true one. Second computation: OCC's own
-    distances between the fitted Part wire and the exact scaled wire, sampled every 0.05 mm."""
+    """A 4 mm icon-sized shape (a line, half an ellipse of semi-axes 1.6 and 1.2 mm, a line)
+    fitted at --scale 25: the points are taken on the scaled curve, so the reported maximum
+    error is the true one. Second computation: OCC's own distances between the fitted Part wire
+    and the exact scaled wire, sampled every 0.05 mm. (Scaled after discretizing, this shape
+    came out 0.47 mm off the true curve while the fit reported at most 0.3.)"""
     import Part
     from WireWorkbench.cad.wires import fitted_wire
     from WireWorkbench.cli.fit_cmd import fit_file
     V = freecad.Vector
 
-    def stadium(size):
+    def icon(size):
+        centre = V(4 * size, 1.2 * size, 0)
+        ellipse = Part.Ellipse(centre + V(1.6 * size, 0, 0), centre + V(0, 1.2 * size, 0), centre)
         return Part.Wire([Part.LineSegment(V(0, 0, 0), V(4 * size, 0, 0)).toShape(),
-                          Part.Arc(V(4 * size, 0, 0), V(5.2 * size, 1.2 * size, 0), V(4 * size, 2.4 * size, 0)).toShape(),
+                          Part.ArcOfEllipse(ellipse, -math.pi / 2, math.pi / 2).toShape(),
                           Part.LineSegment(V(4 * size, 2.4 * size, 0), V(0, 2.4 * size, 0)).toShape()])
     path = tmp_path / "icon.FCStd"
-    make_document(freecad, path, lambda doc: setattr(doc.addObject("Part::Feature", "Icon"), "Shape", stadium(1)))
+    make_document(freecad, path, lambda doc: setattr(doc.addObject("Part::Feature", "Icon"), "Shape", icon(1)))
     eps = 0.3
     result = fit_file(str(path), eps=eps, scale=25.0)
-    truth, fitted = stadium(25), fitted_wire(result.segments)
+    truth, fitted = icon(25), fitted_wire(result.segments)
 
     def farthest(from_wire, to_wire):
         samples = from_wire.discretize(Distance=0.05)
         return max(to_wire.distToShape(Part.Vertex(p))[0] for p in samples)
     true_error = max(farthest(truth, fitted), farthest(fitted, truth))
-    assert true_error <= eps + 1e-6
+    assert 0.05 < true_error <= eps + 1e-6
     assert result.max_error == pytest.approx(true_error, abs=0.03)   # the points are 0.02 mm from the curve
-    assert [s.kind for s in result.segments] == ["line", "arc", "line"]
-    assert result.segments[1].radius == pytest.approx(30.0, abs=0.3)
