@@ -13,8 +13,8 @@ So "every arc preceded by a G1 line" holds by construction, and the other
 constraints are filters and transition tests in the recursion:
 
 - candidates (section 4, "Candidate fabricable segments"): chords between
-  break points (break_points: every vertex, or about one per L_min / 2 on
-  dense input) grown forward from every break and backward from every break
+  break points (every vertex, or on dense input the vertices dp_chain picks
+  from thinned polylines) grown forward from every break and backward from every break
   until E, measured on every vertex between, exceeds epsilon; from the end
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
   arc's start tangent is its line's, so arcs grow from lines, not
@@ -68,6 +68,11 @@ LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take 
 CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
 MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
+THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
+AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
+THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
+FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
+REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 
 
 @dataclass
@@ -252,9 +257,9 @@ def _arc_rows(points, weights, start, tangents, ends, machine):
     cannot be bent (below the strike-bending radius)."""
     errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
     sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
-    valid = g1_arcs(points[start], tangents, points[ends])[1]
+    arcs, valid = g1_arcs(points[start], tangents, points[ends])
     if valid.any():   # only the ends off the tangent line have arcs to measure
-        arcs, _ = g1_arcs(points[start], tangents[valid], points[ends[valid]])
+        arcs = arcs.take(valid)
         error, dist = arc_errors(points, start, ends[valid], arcs)
         errors[valid] = error
         strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
@@ -308,16 +313,130 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
-    With ``break_spacing``, the chain first breaks only at
-    break_points(points, break_spacing); then the DP runs again with
-    every vertex between the breaks around each joint of that chain also a
-    break, so joints land on the exact vertex (a line meeting an arc) at the
-    cost of a few more breaks per joint.  The second chain is never worse
-    than the first: its breaks include the first's."""
+    Without ``break_spacing`` every vertex is a break.  With it, dense input
+    is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
+    of the vertices kept around it) into nested polylines at most THIN_LEVELS
+    break spacings apart (1 and 1/4), so the choice of breaks costs about the
+    same at any density (issue 12).  Every DP runs on the 1-break-spacing
+    polyline (plus its breaks), with epsilon less its thinning gap:
+
+    1. the first DP breaks at a coarser thinning of it (FIRST_MM, at most
+       FIRST_SPACING break spacings apart: many breaks where the wire bends,
+       few along straight stretches);
+    2. the DP again, the breaks now only the vertices of the next finer level
+       within AROUND spacings of the last level along the wire of each joint
+       of the last chain, down to every input vertex; then up to REPEATS more
+       times around the joints that moved.  Each DP's breaks include the last
+       chain's joints, so a chain only gets better (the data term measured on
+       a polyline with a few more vertices);
+    3. the chain's segments rebuilt on every input vertex: their errors, the
+       energy and the G1 arcs are those of the input, not of a thinned
+       polyline.
+    A line within eps less the gap of a thinned polyline is within eps of
+    every input point (the distance to a segment is convex along each thinned
+    edge, and every input point is within the gap of one).  Arcs are checked
+    in stage 3: if a segment then exceeds eps, or a DP finds no chain, the DP
+    runs on every input vertex instead (_refined_dp, breaks as break_points).
+    What is optimal: the last DP's chain is the exact minimum of the energy
+    (data term on its polyline) over the chains breaking at its breaks whose
+    arcs start from the kept tangents (_dp_over); the thinning decides which
+    breaks those are.  bench/fitting.py measures the energy this costs
+    against the DP with every vertex a break."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
-    coarse = break_points(points, break_spacing)
+    try:
+        return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
+    except _ThinnedTooCoarse:
+        pass
+    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, break_spacing))
+
+
+class _ThinnedTooCoarse(Exception):
+    """A chain chosen on the thinned polyline leaves eps on the input (an arc)."""
+
+
+def thinned(points, tolerance, spacing):
+    """(kept vertex indices, gap): the ends and, walking along the polyline, the
+    last vertex each time the next one would leave a dropped vertex farther
+    than ``tolerance`` from the chord or the chord longer than ``spacing``
+    along the wire; gap is the largest distance of a dropped vertex to its chord."""
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    n = len(points) - 1
+    kept, gap, a = [0], 0.0, 0
+    while a < n:
+        reach = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
+        ends = np.arange(a + 2, reach + 1)
+        b, error = reach, 0.0
+        if len(ends):
+            errors = line_errors(points, a, ends)[0]
+            over = np.nonzero(errors > tolerance)[0]
+            b = int(ends[over[0]]) - 1 if over.size else reach
+            error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
+        kept.append(b)
+        gap, a = max(gap, error), b
+    return np.array(kept), gap
+
+
+def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
+    """Stages 1 to 3 of dp_chain; _ThinnedTooCoarse when thinning cannot serve."""
+    n = len(points) - 1
+    levels, gaps, spacings = [np.arange(n + 1)], [0.0], [0.0]   # nested thinnings, finest first
+    for factor in THIN_LEVELS:
+        keep, gap = thinned(points[levels[-1]], THIN_MM, factor * break_spacing)
+        if len(keep) < len(levels[-1]):
+            levels.append(levels[-1][keep])
+            gaps.append(gaps[-1] + gap)   # within gap of the finer polyline, that within its gap of this
+            spacings.append(factor * break_spacing)
+    levels, spacings = levels[::-1], [FIRST_SPACING * break_spacing] + spacings[:0:-1]
+    base, eps = levels[0], eps - gaps[-1]   # every DP's polyline holds base: within its gap of the input
+    first = thinned(points[base], FIRST_MM, spacings[0])[0]
+    if len(first) > 0.8 * (n + 1):
+        raise _ThinnedTooCoarse()   # nothing to thin: the breaks of _refined_dp
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    runs = len(levels) + REPEATS   # DPs after the first, at most
+    share = lambda run: scaled_progress(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
+    try:
+        selection = _dp_over(points[base], machine, eps, spacing, scaled_progress(progress, 0.0, 0.6), first)
+        polyline, timings, joints = base, dict(selection.timings), None
+        for run in range(runs):
+            stage = min(run, len(levels) - 1)
+            previous, joints = joints, polyline[[seg.last for seg in selection.chain[:-1]]]
+            repeat = run >= len(levels)   # on every input vertex again: only joints that moved
+            moving = ~np.isin(joints, previous) if repeat else np.ones(len(joints), bool)
+            if not moving.any():
+                break
+            fine, reach = levels[stage], AROUND * spacings[stage]
+            around = [fine[np.abs(along[fine] - along[joint]) <= reach] if move else np.array([joint])
+                      for joint, move in zip(joints, moving)]
+            breaks = np.unique(np.concatenate([[0, n]] + around))
+            polyline = np.union1d(base, breaks)
+            selection = _dp_over(points[polyline], machine, eps, spacing, share(run),
+                                 np.searchsorted(polyline, breaks))
+            timings = {key: timings[key] + selection.timings[key] for key in timings}
+    except FitCancelled:
+        raise
+    except WireWBError:
+        raise _ThinnedTooCoarse() from None   # no chain at a coarse level: try every vertex
+    eps = eps + gaps[-1]
+    chain = []
+    for seg in selection.chain:
+        first_vertex, last_vertex = int(polyline[seg.first]), int(polyline[seg.last])
+        if seg.kind == "line":
+            chain.append(_line_segment(points, first_vertex, last_vertex,
+                                       _chord_error(points, first_vertex, last_vertex)[0]))
+        else:
+            chain.append(_arc_segment(points, chain[-1], last_vertex, machine))
+        if chain[-1].error > eps:
+            raise _ThinnedTooCoarse()
+    return Selection(chain, chain_energy(chain, points, spacing), timings)
+
+
+def _refined_dp(points, machine, eps, spacing, progress, coarse):
+    """The DP breaking at ``coarse``, then again with every vertex between the
+    breaks around each joint of that chain also a break (never worse: its
+    breaks include the first's)."""
+    n = len(points) - 1
     if len(coarse) == n + 1:
         return _dp_over(points, machine, eps, spacing, progress, coarse)
     first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
@@ -333,7 +452,7 @@ def scaled_progress(progress, low, high):
     """A progress callback for the part [low, high] of a longer step."""
     if progress is None:
         return None
-    return lambda fraction: progress(low + (high - low) * fraction)
+    return lambda fraction: progress(float(low + (high - low) * fraction))
 
 
 def _dp_over(points, machine, eps, spacing, progress, breaks):
