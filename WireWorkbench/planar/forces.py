@@ -25,23 +25,34 @@
 - M a = 0 is imposed on an orthonormal basis of M's row space (the rows of
   M are dependent: the forces of all wires add up to zero).
 
-Solved with nlopt's SLSQP and analytic gradients; then, among the preloads within
-1 % of that optimum, the one whose weakest crossing presses hardest (``_spread``).  t_max = fraction x the
-material's plastic limit (Table 1's maximum torque; the paper's 30 %, 60 %,
-100 %).
+Eq. (6) is convex (a linear term minus a convex quadratic, norm bounds, linear
+equalities), so it is solved as such: a sequence of LPs on its outer
+approximation by cutting planes (``_OuterApproximation``), which converges to
+the global optimum and bounds it from above, so the gap is known
+(``optimality_gap``).  SLSQP, used before, stopped at points of the boundary
+that were not optimal and left a crossing without preload on the 400 mm test
+sphere.  Then, among the preloads within 1 % of that optimum, the one whose
+weakest crossing presses hardest (``_spread``, one more LP sequence).  t_max =
+fraction x the material's plastic limit (Table 1's maximum torque; the
+paper's 30 %, 60 %, 100 %).
 """
 import math
 from dataclasses import dataclass
 
-import nlopt
 import numpy as np
+from scipy import sparse
+from scipy.optimize import linprog
 
 from ..errors import WireWBError
 from ..units import mm_to_m
 from .stability import equilibrated
 
 DEFAULT_TORQUE_FRACTION = 0.6
-SPREAD_TOLERANCE = 0.01     # the preload may give up this share of G for its weakest crossing
+PRELOAD_TOLERANCE = 0.01    # the preload may give up this share of G to hold more weight
+CUT_TOLERANCE = 1e-6       # share of t_max (and of G_asm) an LP point may pass its constraint by
+MAX_CUT_ROUNDS = 300
+TORQUE_STRIDE = 4          # walked points whose moments are boxed before any cut
+UPPER_FORCE = 1e3          # bound on every coefficient, in f_ref
 
 
 @dataclass
@@ -66,7 +77,9 @@ class ForceResult:
     stability_term: float        # G_stb, N
     assembly_residual: float     # sum_s |M_s a_s|^2, N^2
     status: str
-    evaluations: int
+    evaluations: int             # LPs solved
+    optimality_gap: float = 0.0  # N: the LPs' upper bound on G minus the G reached
+    holding_factor: object = None  # the gravity factor the preload was chosen for (None: not asked)
 
 
 def force_rows(problem, wire):
@@ -129,138 +142,137 @@ def assembly_operators(problem):
     return operators
 
 
-def optimize_forces(problem, max_evaluations=500):
-    """eq. (6) by SLSQP from a = 0 (always feasible: no preload)."""
+class OuterApproximation:
+    """Kelley's cutting planes for the convex part of eq. (6), in b = a / f_ref.
+
+    Variables x = (b (n), s (r), extra columns given per solve).  |t_v| <= t_max becomes
+    d . (T_v b) <= t_max / f_ref for unit directions d (the box's six at every
+    TORQUE_STRIDE-th walked point to begin with, then the direction of every violated
+    moment); G_asm / f_ref = |R b|^2 (R^T R = its Gram matrix) is sum_i s_i with
+    s_i >= (R_i b)^2 cut by tangents, one parabola per row, which converges in a few
+    rounds where one cut of the whole quadratic takes hundreds.  Every LP (HiGHS) is
+    an outer approximation, so its optimum bounds the true one from above; cuts are
+    added until no moment passes t_max and no s_i its parabola by more than CUT_TOLERANCE."""
+
+    def __init__(self, problem, torque, gram, equality):
+        self.n = problem.matrix.shape[1]
+        self.f_ref = problem.t_max / problem.size_m
+        self.torque = torque * (self.f_ref / problem.t_max)          # (V, 3, n), moments in t_max
+        values, vectors = np.linalg.eigh(gram * self.f_ref)
+        keep = values > 1e-12 * max(values.max(initial=0.0), 1e-300)
+        self.factor = (vectors[:, keep] * np.sqrt(values[keep])).T     # R (r, n)
+        self.r = len(self.factor)
+        self.width = self.n + self.r
+        self.equality = np.hstack([equality, np.zeros((len(equality), self.r))])
+        sampled = self.torque[::TORQUE_STRIDE].reshape(-1, self.n)
+        box = np.hstack([np.vstack([sampled, -sampled]), np.zeros((2 * len(sampled), self.r))])
+        self.rows, self.bounds = [box], [np.ones(len(box))]
+        self.lps = 0
+
+    def moments(self, b):
+        return self.torque @ b if len(self.torque) else np.zeros((0, 3))
+
+    def assembly(self, b):
+        """G_asm / f_ref at b."""
+        return float(np.sum((self.factor @ b) ** 2))
+
+    def solve(self, cost, extra_bounds=(), rows=None, bounds=None, eq_rows=None):
+        """min cost . x over the cuts plus the given rows (sparse or dense, over all of x);
+        (x, converged).  The extra columns come after (b, s) with the bounds given."""
+        extra = len(extra_bounds)
+        equality = sparse.vstack([sparse.hstack([sparse.csr_matrix(self.equality),
+                                                 sparse.csr_matrix((len(self.equality), extra))])]
+                                 + ([sparse.csr_matrix(eq_rows)] if eq_rows is not None else []))
+        variable_bounds = [(0, UPPER_FORCE)] * self.n + [(0, None)] * self.r + list(extra_bounds)
+        for _ in range(MAX_CUT_ROUNDS):
+            cuts = sparse.csr_matrix(np.vstack(self.rows))
+            a_ub = sparse.hstack([cuts, sparse.csr_matrix((cuts.shape[0], extra))]) if extra else cuts
+            a_ub = sparse.vstack([a_ub] + ([sparse.csr_matrix(rows)] if rows is not None else []))
+            b_ub = np.concatenate(self.bounds + ([bounds] if bounds is not None else []))
+            result = linprog(cost, A_ub=a_ub, b_ub=b_ub, A_eq=equality if equality.shape[0] else None,
+                             b_eq=np.zeros(equality.shape[0]) if equality.shape[0] else None,
+                             bounds=variable_bounds, method="highs")
+            self.lps += 1
+            if result.status != 0:
+                raise WireWBError("the preload LP failed (%s)" % result.message)
+            if not self._cut(result.x[:self.n], result.x[self.n:self.width]):
+                return result.x, True
+        return result.x, False
+
+    def _cut(self, b, s):
+        """Add the cuts b violates; False when it violates none (within CUT_TOLERANCE)."""
+        moments = self.moments(b)
+        sizes = np.linalg.norm(moments, axis=1)
+        over = np.flatnonzero(sizes > 1.0 + CUT_TOLERANCE)
+        if len(over):
+            cuts = np.zeros((len(over), self.width))
+            cuts[:, :self.n] = np.einsum("vk,vkn->vn", moments[over] / sizes[over, None], self.torque[over])
+            self.rows.append(cuts)
+            self.bounds.append(np.ones(len(over)))
+        values = self.factor @ b
+        short = np.flatnonzero(values ** 2 > s + CUT_TOLERANCE * max(1.0, float(values @ values)))
+        if len(short):                             # s_i >= 2 v_i (R_i b) - v_i^2
+            cuts = np.zeros((len(short), self.width))
+            cuts[:, :self.n] = 2.0 * values[short, None] * self.factor[short]
+            cuts[np.arange(len(short)), self.n + short] = -1.0
+            self.rows.append(cuts)
+            self.bounds.append(values[short] ** 2)
+        return bool(len(over) or len(short))
+
+    def feasible(self, b):
+        """b scaled down until no moment passes t_max (a uniform scale keeps M a = 0 and a >= 0)."""
+        largest = float(np.linalg.norm(self.moments(b), axis=1).max(initial=0.0))
+        return b / largest if largest > 1.0 else b
+
+    def near_optimum_row(self, stability, value):
+        """(row over (b, s), bound): G_stb - G_asm >= (1 - PRELOAD_TOLERANCE) value, in f_ref."""
+        return np.concatenate([-stability, np.ones(self.r)]), -(1.0 - PRELOAD_TOLERANCE) * value
+
+
+def optimize_forces(problem, gravity=None):
+    """eq. (6) as a sequence of LPs (``OuterApproximation``); with `gravity`
+    (load_capacity.GravityCases), the preload within PRELOAD_TOLERANCE of that optimum
+    that holds the most weight in the worst orientation (``GravityCases.most_holding``)."""
     n = problem.matrix.shape[1]
     if n == 0:
         raise WireWBError("no active crossing: the wires do not press on each other anywhere")
     if not (problem.t_max > 0 and math.isfinite(problem.t_max)):
         raise WireWBError("the torque limit must be positive, got %g N.m" % problem.t_max)
+    f_ref = problem.t_max / problem.size_m
     stability = stability_vector(problem)
     asm = assembly_operators(problem)
     gram = sum((op.T @ op for op in asm), np.zeros((n, n)))
-    f_ref = problem.t_max / problem.size_m
     scaled = equilibrated(problem.matrix)
     u, singular, vt = np.linalg.svd(scaled, full_matrices=False)
     rank = int(np.sum(singular > 1e-9 * singular[0])) if singular.size and singular[0] > 0 else 0
-    equality = vt[:rank] * singular[:rank, None]          # same null space as M, full row rank
+    equality = vt[:rank]                                  # orthonormal rows, same null space as M
     operators = [torque_operator(problem, w) for w in range(len(problem.vertex_points_m))]
-    torque = np.concatenate([op for op in operators], axis=0) if operators else np.zeros((0, 3, n))
-    norm = f_ref                                          # objective in units of f_ref
-
-    def objective(a, grad):
-        value = stability @ a - (a @ gram @ a) / f_ref
-        if grad.size:
-            grad[:] = -(stability - 2.0 * (gram @ a) / f_ref) / norm
-        return -value / norm
-
-    def torque_constraint(result, a, grad):
-        moments = torque @ a                              # (V, 3)
-        result[:] = (np.einsum("vk,vk->v", moments, moments) - problem.t_max ** 2) / problem.t_max ** 2
-        if grad.size:
-            grad[:] = 2.0 * np.einsum("vk,vkn->vn", moments, torque) / problem.t_max ** 2
-
-    def equilibrium(result, a, grad):
-        result[:] = equality @ a
-        if grad.size:
-            grad[:] = equality
-
-    opt = nlopt.opt(nlopt.LD_SLSQP, n)
-    opt.set_min_objective(objective)
-    opt.set_lower_bounds(np.zeros(n))
-    opt.set_upper_bounds(np.full(n, 1e3 * f_ref))
-    if len(torque):
-        opt.add_inequality_mconstraint(torque_constraint, [1e-9] * len(torque))
-    if rank:
-        opt.add_equality_mconstraint(equilibrium, [1e-10] * rank)
-    opt.set_ftol_rel(1e-10)
-    opt.set_xtol_abs(1e-9 * f_ref)
-    opt.set_maxeval(max_evaluations)
-    start = np.zeros(n)
-    try:
-        a = opt.optimize(start)
-        status = "converged" if opt.last_optimize_result() > 0 else "stopped"
-    except (nlopt.RoundoffLimited, RuntimeError) as exc:
-        a, status = start, "solver stopped (%s): no preload" % exc
-    a = np.clip(a, 0.0, None)
-    a = _spread(problem, a, objective, torque_constraint, equilibrium, rank, len(torque), max_evaluations)
-    # remove what SLSQP leaves of M a (within its tolerance) by projecting on the null space
-    a = _project_feasible(a, equality, vt[rank:])
+    torque = np.concatenate(operators, axis=0) if operators else np.zeros((0, 3, n))
+    outer = OuterApproximation(problem, torque, gram, equality)
+    x, converged = outer.solve(np.concatenate([-stability, np.ones(outer.r)]))
+    b = x[:n]
+    upper = float(stability @ b - x[n:].sum())
+    b = outer.feasible(b)
+    value = float(stability @ b) - outer.assembly(b)
+    holding = None
+    if gravity is not None and value > 0:
+        b, holding, converged_gravity = gravity.most_holding(outer, stability, b, value)
+        converged = converged and converged_gravity
+    b = outer.feasible(_project_feasible(b, equality, vt[rank:]))
+    a = f_ref * b
     moments = torque @ a if len(torque) else np.zeros((0, 3))
     maxima, offset = [], 0
     for op in operators:
         part = moments[offset:offset + len(op)]
         maxima.append(float(np.linalg.norm(part, axis=1).max(initial=0.0)))
         offset += len(op)
-    if maxima and max(maxima) > problem.t_max * (1 + 1e-6):
-        a *= problem.t_max / max(maxima)      # a uniform scale keeps M a = 0 and a >= 0
-        maxima = [m * problem.t_max / max(maxima) for m in maxima]
     forces = {}
     for crossing, (wire_a, _) in problem.wire_of_crossing.items():
         columns = problem.crossing_of_column == crossing
         forces[crossing] = force_rows(problem, wire_a)[:, columns] @ a[columns]
-    return ForceResult(a, forces, maxima, float(stability @ a), float(a @ gram @ a), status,
-                       opt.get_numevals())
-
-
-def _spread(problem, optimum, objective, torque_constraint, equilibrium, rank, torque_rows, max_evaluations):
-    """Among the preloads within SPREAD_TOLERANCE of eq. (6)'s optimum, the one whose weakest
-    crossing presses hardest.  G_stb is linear, so its optimum is rarely unique, and which
-    crossings share the preload decides what load the structure holds (load_capacity.py)."""
-    n = len(optimum)
-    rows = normal_rows(problem.matrix, problem.crossing_of_column, problem.normals, problem.wire_of_crossing)
-    best = -objective(optimum, np.zeros(0))
-    if best <= 0:
-        return optimum
-    f_ref = problem.t_max / problem.size_m
-    opt = nlopt.opt(nlopt.LD_SLSQP, n + 1)
-
-    def weakest(z, grad):
-        if grad.size:
-            grad[:] = 0.0
-            grad[-1] = -1.0
-        return -z[-1] / f_ref
-
-    def pressing(result, z, grad):
-        result[:] = (z[-1] - rows @ z[:-1]) / f_ref
-        if grad.size:
-            grad[:, :-1] = -rows / f_ref
-            grad[:, -1] = 1.0 / f_ref
-
-    def near_optimum(z, grad):
-        gradient = np.zeros(n)
-        value = objective(z[:-1], gradient)
-        if grad.size:
-            grad[:-1] = gradient
-            grad[-1] = 0.0
-        return value + (1.0 - SPREAD_TOLERANCE) * best
-
-    def lifted(function, count):
-        def wrapped(result, z, grad):
-            inner = np.zeros((count, n)) if grad.size else np.zeros((0, 0))
-            function(result, z[:-1], inner)
-            if grad.size:
-                grad[:, :-1] = inner
-                grad[:, -1] = 0.0
-        return wrapped
-
-    opt.set_min_objective(weakest)
-    opt.set_lower_bounds(np.zeros(n + 1))
-    opt.set_upper_bounds(np.full(n + 1, 1e3 * f_ref))
-    opt.add_inequality_mconstraint(pressing, [1e-9] * len(rows))
-    opt.add_inequality_constraint(near_optimum, 1e-9)
-    if torque_rows:
-        opt.add_inequality_mconstraint(lifted(torque_constraint, torque_rows), [1e-9] * torque_rows)
-    if rank:
-        opt.add_equality_mconstraint(lifted(equilibrium, rank), [1e-10] * rank)
-    opt.set_ftol_rel(1e-8)
-    opt.set_maxeval(max_evaluations)
-    start = np.append(optimum, max(float((rows @ optimum).min()), 0.0))
-    try:
-        z = opt.optimize(start)
-    except (nlopt.RoundoffLimited, RuntimeError, ValueError):
-        return optimum
-    return np.clip(z[:-1], 0.0, None) if z[-1] >= start[-1] else optimum
+    return ForceResult(a, forces, maxima, float(stability @ a), float(a @ gram @ a),
+                       "converged" if converged else "cut rounds limit", outer.lps,
+                       f_ref * max(upper - value, 0.0), holding)
 
 
 def _project_feasible(a, equality, null_basis):

@@ -27,14 +27,20 @@ Two figures a user can act on (Miguel et al. 2016, sections 4.1, 4.4 and 6):
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linprog
 
+from ..errors import WireWBError
 from .forces import normal_rows
 from .stability import _row_scale, gravity_load, load_basis, stable_under_load
 
 MARGIN_LIMIT = 1000.0          # sum(a) / |l| beyond this: a free motion in practice
 GRAVITY_THRESHOLD = 1.0        # times the structure's own weight
 GRAVITY_DIRECTIONS = 48
+MAX_FACTOR = 1e6
+MAX_CASE_ROUNDS = 8
+CASES_PER_ROUND = 3
+CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 
 
 @dataclass
@@ -70,40 +76,102 @@ def rigid_margin(matrix, wire_count, size_m):
     return worst, lps
 
 
-def gravity_factor(matrix, preload, caps_rows, weights, held_wires, directions):
-    """(factor, direction, held wire, LPs): the smallest lambda over directions and held wires.
+class GravityCases:
+    """The load cases of the gravity factor: every direction with every wire held in turn.
 
-    weights(d) -> the 6P gravity load for direction d."""
-    caps = caps_rows @ preload
-    n = matrix.shape[1]
-    worst = (float("inf"), None, None)
-    lps = 0
-    for direction in directions:
-        load = weights(direction)
-        for held in held_wires:
-            keep = np.ones(matrix.shape[0], dtype=bool)
-            keep[6 * held:6 * held + 6] = False
-            scale = _row_scale(np.hstack([matrix[keep], load[keep, None]]))
-            equality = np.hstack([matrix[keep], load[keep, None]]) / scale[:, None]
-            upper = np.hstack([caps_rows, np.zeros((len(caps_rows), 1))])
-            cost = np.zeros(n + 1)
-            cost[-1] = -1.0
-            result = linprog(cost, A_ub=upper, b_ub=caps, A_eq=equality, b_eq=np.zeros(len(equality)),
-                             bounds=[(0, None)] * n + [(0, 1e6)], method="highs")
-            lps += 1
-            factor = float(result.x[-1]) if result.status == 0 else 0.0
-            if factor < worst[0]:
-                worst = (factor, direction.tolist(), held)
-    return worst + (lps,)
+    weights(d) -> the 6P gravity load for direction d; caps_rows (C, n): the normal force of
+    each crossing per coefficient (forces.normal_rows)."""
+
+    def __init__(self, matrix, caps_rows, weights, held_wires, directions):
+        self.n, self.caps_rows = matrix.shape[1], caps_rows
+        self.cases = []                  # (direction, held wire, M without its rows, w likewise)
+        for direction in directions:
+            load = weights(direction)
+            for held in held_wires:
+                keep = np.ones(matrix.shape[0], dtype=bool)
+                keep[6 * held:6 * held + 6] = False
+                self.cases.append((np.asarray(direction, dtype=float), held, matrix[keep], load[keep]))
+
+    def _blocks(self, indices, load_scale):
+        """Equality and cap blocks of the given cases, variables (y_j (n), lambda_j) each, y_j in
+        units of load_scale newtons: M y_j + lambda_j w_j / load_scale = 0, caps_rows y_j <= caps."""
+        equalities, caps = [], []
+        for j in indices:
+            _, _, matrix, load = self.cases[j]
+            block = np.hstack([matrix, load[:, None] / load_scale])
+            equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
+            caps.append(sparse.csr_matrix(np.hstack([self.caps_rows, np.zeros((len(self.caps_rows), 1))])))
+        return equalities, caps
+
+    def factors(self, preload):
+        """lambda of every case under the caps of `preload` (a, N): one block-diagonal LP whose
+        sum of lambdas is maximized; the blocks share nothing, so each lambda is its own maximum."""
+        caps = self.caps_rows @ preload
+        scale = max(float(np.abs(caps).max(initial=0.0)), 1e-300)
+        equalities, cap_blocks = self._blocks(range(len(self.cases)), scale)
+        width = self.n + 1
+        cost = np.zeros(width * len(self.cases))
+        cost[self.n::width] = -1.0
+        result = linprog(cost, A_ub=sparse.block_diag(cap_blocks, format="csr"),
+                         b_ub=np.tile(caps / scale, len(self.cases)),
+                         A_eq=sparse.block_diag(equalities, format="csr"),
+                         b_eq=np.zeros(sum(e.shape[0] for e in equalities)),
+                         bounds=([(0, None)] * self.n + [(0, MAX_FACTOR)]) * len(self.cases), method="highs")
+        if result.status != 0:
+            raise WireWBError("the gravity LP failed (%s)" % result.message)
+        return result.x[self.n::width]
+
+    def most_holding(self, outer, stability, start, value):
+        """(b, lambda, converged): the preload (b = a / f_ref) within forces.PRELOAD_TOLERANCE of eq. (6)'s
+        optimum `value` whose worst case holds the most: max lambda over b and one force y_j per
+        case, M y_j = -lambda w_j, caps_rows y_j <= caps_rows b.  One LP (with the cutting planes
+        of `outer`); the cases enter as they become the worst (case generation), so the LP
+        holds a few of them, and each round checks every case (``factors``)."""
+        n, width, f_ref = outer.n, outer.width, outer.f_ref
+        best, best_factor = start, float(self.factors(f_ref * start).min())
+        chosen, factors, converged = [], self.factors(f_ref * start), True
+        row, bound = outer.near_optimum_row(stability, value)
+        for _ in range(MAX_CASE_ROUNDS):
+            chosen += [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND]
+            equalities, caps = self._blocks(chosen, f_ref)
+            k = len(chosen)
+            # variables: b, s (outer), lambda, then per case y_j; blocks built as (y_j, lambda)
+            eq = sparse.vstack([sparse.hstack([sparse.csr_matrix((e.shape[0], width)), e[:, n:],
+                                               sparse.csr_matrix((e.shape[0], j * n)), e[:, :n],
+                                               sparse.csr_matrix((e.shape[0], (k - 1 - j) * n))])
+                                for j, e in enumerate(equalities)])
+            caps_rows = sparse.csr_matrix(self.caps_rows)
+            ub = [sparse.hstack([sparse.csr_matrix(row[None, :]), sparse.csr_matrix((1, 1 + k * n))])]
+            ub += [sparse.hstack([-caps_rows, sparse.csr_matrix((caps_rows.shape[0], outer.r + 1 + j * n)),
+                                  caps_rows, sparse.csr_matrix((caps_rows.shape[0], (k - 1 - j) * n))])
+                   for j in range(k)]
+            cost = np.zeros(width + 1 + k * n)
+            cost[width] = -1.0
+            x, done = outer.solve(cost, [(0, MAX_FACTOR)] + [(0, None)] * (k * n), sparse.vstack(ub),
+                                  np.concatenate([[bound], np.zeros(k * caps_rows.shape[0])]), eq)
+            converged = converged and done
+            upper = x[width]
+            b = outer.feasible(x[:n])
+            factors = self.factors(f_ref * b)
+            if factors.min() > best_factor:
+                best, best_factor = b, float(factors.min())
+            if best_factor >= upper * (1.0 - CASE_TOLERANCE):
+                return best, best_factor, converged
+        return best, best_factor, False
 
 
-def capacity(matrix, preload, crossing_of_column, normals, wire_of_crossing, structure, material,
-             reference_m, size_m, directions=GRAVITY_DIRECTIONS):
+def capacity(matrix, cases, preload, wire_count, size_m):
     """Capacity of a structure: rigid margin and gravity factor (see the module doc)."""
-    wire_count = len(structure.contours)
     margin, lps = rigid_margin(matrix, wire_count, size_m)
-    caps_rows = normal_rows(matrix, crossing_of_column, normals, wire_of_crossing)
-    factor, direction, held, more = gravity_factor(
-        matrix, preload, caps_rows, lambda d: gravity_load(structure, material, reference_m, d),
-        range(wire_count), fibonacci_directions(directions))
-    return Capacity(margin, factor, direction, held, lps + more)
+    factors = cases.factors(preload)
+    worst = int(np.argmin(factors))
+    direction, held, _, _ = cases.cases[worst]
+    return Capacity(margin, float(factors[worst]), direction.tolist(), held, lps + 1)
+
+
+def gravity_cases(matrix, crossing_of_column, normals, wire_of_crossing, structure, material,
+                  reference_m, directions=GRAVITY_DIRECTIONS):
+    """The GravityCases of a structure: its wires' weight in `directions` Fibonacci directions."""
+    return GravityCases(matrix, normal_rows(matrix, crossing_of_column, normals, wire_of_crossing),
+                        lambda d: gravity_load(structure, material, reference_m, d),
+                        range(len(structure.contours)), fibonacci_directions(directions))

@@ -35,6 +35,9 @@ from . import contact, forces as forces_of, load_capacity, rest_shape, target_sh
 from .stability import stable_by_basis, stable_by_single_lp
 
 MAX_ANGLE_ROUNDS = 3
+CUT_TIE_SHARE = 0.02     # stretches this close to the longest are all tried for the default cut
+MAX_CUT_CANDIDATES = 4   # per wire
+CUT_GAIN = 1e-3          # a tried cut replaces the first only when it holds this much more
 ANGLE_MARGIN_DEG = 1.0
 
 
@@ -166,15 +169,17 @@ def step_answers(model, signs, order_positions):
     return steps
 
 
+def _crossing_vertices(structure, contour_id):
+    """{target crossing index: vertex} of one contour."""
+    return {t: int(crossing.vertices[side]) for t, crossing in enumerate(structure.crossings)
+            for side in (0, 1) if crossing.contours[side] == contour_id}
+
+
 def walks_and_cuts(structure, cuts):
     """Per contour: (cut vertex, walked 3D points, {target crossing index: walk index})."""
     out = {}
     for contour in structure.contours:
-        vertices = {}
-        for t, crossing in enumerate(structure.crossings):
-            for side in (0, 1):
-                if crossing.contours[side] == contour.id:
-                    vertices[t] = int(crossing.vertices[side])
+        vertices = _crossing_vertices(structure, contour.id)
         points = np.asarray(contour.points, dtype=float)
         cut = cuts.get(contour.id) if contour.closed else None
         if contour.closed and cut is None:
@@ -186,6 +191,42 @@ def walks_and_cuts(structure, cuts):
         position = {int(v): i for i, v in enumerate(order[:-1] if contour.closed else order)}
         out[contour.id] = (cut, points[order], {t: position[v] for t, v in vertices.items()}, vertices)
     return out
+
+
+def _preload(model, target_signs, targets, cuts, order, t_max, size, material):
+    """(walks, problem, M, gravity cases, ForceResult) for the given cuts."""
+    walks = walks_and_cuts(targets, cuts)
+    problem = forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
+                                     order, t_max, size)
+    matrix = model.matrix(target_signs, realized=False)
+    cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
+                                        problem.wire_of_crossing, targets, material, model.reference)
+    return walks, problem, matrix, cases, forces_of.optimize_forces(problem, cases)
+
+
+def _holding_preload(model, target_signs, targets, cuts, order, t_max, size, material):
+    """_preload with the default cuts chosen to hold most.  The cut decides where the bending
+    moments along a wire start, so it bounds the preload; the middle of a closed wire's longest
+    stretch is the default, but where stretches tie within CUT_TIE_SHARE (a symmetric wire) the
+    choice among them would be arbitrary, and it changes the gravity factor (1.8 against 3.3
+    on the 400 mm test sphere).  So each tied middle is tried, wire by wire, and the one whose
+    preload holds most is kept."""
+    cuts = dict(cuts)
+    best = _preload(model, target_signs, targets, cuts, order, t_max, size, material)
+    for contour in targets.contours:
+        if contour.id in cuts or not contour.closed:
+            continue
+        frame = target_shape.Frame.of_plane(contour.plane)
+        candidates = rest_shape.cut_candidates(frame.to_2d(contour.points), True,
+                                               set(_crossing_vertices(targets, contour.id).values()),
+                                               CUT_TIE_SHARE)
+        cuts[contour.id] = candidates[0]
+        for vertex in candidates[1:MAX_CUT_CANDIDATES]:
+            trial = _preload(model, target_signs, targets, {**cuts, contour.id: vertex}, order,
+                             t_max, size, material)
+            if (trial[4].holding_factor or 0.0) > (best[4].holding_factor or 0.0) * (1.0 + CUT_GAIN):
+                best, cuts[contour.id] = trial, vertex
+    return best
 
 
 def build_wires(structure, layering_result, material, machine, friction, window_mm,
@@ -231,13 +272,11 @@ def build_wires(structure, layering_result, material, machine, friction, window_
             shape = shapes[cid]
             cuts[cid] = rest_shape.cut_at_arclength(shape.points2d, shape.closed,
                                                     set(shape.vertex_of_crossing.values()), length)
-        walks = walks_and_cuts(targets, cuts)
         size = diagonal(np.vstack([c.points for c in targets.contours]))
         t_max = torque_fraction * material.max_torque_Nm
-        problem = forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
-                                         order, t_max, size)
         _report(progress, 0.85, "preload of the contacts")
-        force = forces_of.optimize_forces(problem)
+        walks, problem, matrix, cases, force = _holding_preload(model, target_signs, targets, cuts, order,
+                                                                t_max, size, material)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
@@ -264,10 +303,8 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         raise WireWBError("rest angles still reach %.1f deg after %d rounds with a lower alpha_max "
                           "(machine: %.1f deg); lower --torque-fraction" % (worst, MAX_ANGLE_ROUNDS, limit))
     _report(progress, 0.95, "gravity factor and margin")
-    matrix = model.matrix(target_signs, realized=False)
-    capacity = load_capacity.capacity(matrix, force.coefficients, problem.crossing_of_column,
-                                      problem.normals, problem.wire_of_crossing, targets, material,
-                                      model.reference, mm_to_m(size))
+    capacity = load_capacity.capacity(matrix, cases, force.coefficients, len(targets.contours),
+                                      mm_to_m(size))
     if capacity.worst_held_wire is not None:
         capacity.worst_held_wire = model.contour_ids[capacity.worst_held_wire]
     timings["capacity"] = time.perf_counter() - start

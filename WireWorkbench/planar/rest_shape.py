@@ -58,27 +58,35 @@ def chain(first, heading, lengths, turns):
     return np.vstack([first, first + np.cumsum(steps, axis=0)])
 
 
-def default_cut(points2d, closed, crossing_vertices):
-    """The vertex nearest the middle of the longest stretch between active crossings."""
+def cut_candidates(points2d, closed, crossing_vertices, share=0.0):
+    """Vertices nearest the middle of the stretches between active crossings whose length is
+    within `share` of the longest, longest first (ties by vertex); [] for an open wire."""
     m = len(points2d)
     if not closed:
-        return None
+        return []
     if not crossing_vertices:
-        return 0
+        return [0]
     lengths = np.linalg.norm(np.roll(points2d, -1, axis=0) - points2d, axis=1)
     anchors = sorted(crossing_vertices)
-    best, best_length = None, -1.0
+    stretches = []
     for start, stop in zip(anchors, anchors[1:] + [anchors[0] + m]):
         if stop - start < 2:
             continue                                 # no vertex between: no cut there
         indices = np.arange(start, stop) % m
         arc = np.concatenate([[0.0], np.cumsum(lengths[indices])])
-        if arc[-1] > best_length:
-            middle = np.argmin(np.abs(arc[1:-1] - 0.5 * arc[-1])) + 1
-            best, best_length = int((start + middle) % m), arc[-1]
-    if best is None:
+        middle = np.argmin(np.abs(arc[1:-1] - 0.5 * arc[-1])) + 1
+        stretches.append((-arc[-1], int((start + middle) % m)))
+    if not stretches:
         raise WireWBError("every vertex of the wire is a crossing: there is no place to cut it")
-    return best
+    stretches.sort()
+    longest = -stretches[0][0]
+    return [vertex for length, vertex in stretches if -length >= (1.0 - share) * longest]
+
+
+def default_cut(points2d, closed, crossing_vertices):
+    """The vertex nearest the middle of the longest stretch between active crossings."""
+    candidates = cut_candidates(points2d, closed, crossing_vertices)
+    return candidates[0] if candidates else None
 
 
 def cut_at_arclength(points2d, closed, crossing_vertices, arclength):
