@@ -78,3 +78,52 @@ def holds_every_load(matrix, p, forces_only=False):
         if result.status != 0:
             return False
     return True
+
+
+def sphere_directions(count):
+    """`count` unit vectors spread on the sphere (golden-angle spiral)."""
+    k = np.arange(count) + 0.5
+    z = 1 - 2 * k / count
+    phi = k * np.pi * (1 + np.sqrt(5))
+    return np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], axis=1)
+
+
+def weights(contours, density, diameter_mm, down):
+    """Per wire (6P): the weight of a round wire along `down` and its torque about the
+    contours' mean point, from the polylines [(points mm, closed, normal)]."""
+    centre = np.vstack([c[0] for c in contours]).mean(axis=0) * 1e-3
+    area = np.pi * (diameter_mm * 1e-3) ** 2 / 4
+    load = np.zeros(6 * len(contours))
+    for w, (points, closed, _) in enumerate(contours):
+        p = np.asarray(points) * 1e-3
+        q = np.vstack([p, p[:1]]) if closed else p
+        lengths = np.linalg.norm(np.diff(q, axis=0), axis=1)
+        middle = (0.5 * (q[1:] + q[:-1]) * lengths[:, None]).sum(axis=0) / lengths.sum()
+        force = density * area * lengths.sum() * 9.81 * down
+        load[6 * w:6 * w + 3], load[6 * w + 3:6 * w + 6] = force, np.cross(middle - centre, force)
+    return load
+
+
+def gravity_factor(matrix, normals, preload_normals, contours, density, diameter_mm, directions):
+    """min over directions and held wires of the largest lambda with M y = -lambda w, y >= 0,
+    and each crossing's normal force (along normals[c]) at most its preload's: one LP each.
+    M's columns come four per crossing (contact_columns)."""
+    p, n = len(contours), matrix.shape[1]
+    caps = np.zeros((len(normals), n + 1))
+    for c, t in enumerate(normals):
+        first_wire_force = matrix[:, 4 * c:4 * c + 4]
+        forces = [first_wire_force[6 * w:6 * w + 3] for w in range(p) if np.any(first_wire_force[6 * w:6 * w + 3])]
+        caps[c, 4 * c:4 * c + 4] = np.abs(t @ forces[0])
+    worst = np.inf
+    for down in directions:
+        load = weights(contours, density, diameter_mm, down)
+        for held in range(p):
+            keep = np.ones(6 * p, dtype=bool)
+            keep[6 * held:6 * held + 6] = False
+            equality = np.hstack([matrix[keep], load[keep, None]])
+            cost = np.zeros(n + 1)
+            cost[-1] = -1
+            result = linprog(cost, A_ub=caps, b_ub=np.abs(preload_normals), A_eq=equality,
+                             b_eq=np.zeros(keep.sum()), bounds=[(0, None)] * n + [(0, 1e6)], method="highs")
+            worst = min(worst, result.x[-1] if result.status == 0 else 0.0)
+    return worst

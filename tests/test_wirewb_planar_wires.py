@@ -6,10 +6,10 @@ import pytest
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
-from WireWorkbench.planar import forces as forces_of, layering, rest_shape, made_wires as wires
+from WireWorkbench.planar import forces as forces_of, layering, rest_shape, target_shape, made_wires as wires
 from WireWorkbench.planar.generate import ellipsoid_structure
 from WireWorkbench.profiles import load_machine, load_material
-from independent_contacts import contact_columns, holds_every_load
+from independent_contacts import contact_columns, gravity_factor, holds_every_load, sphere_directions
 
 STEEL = load_material("steel-3mm")
 DIWIRE = load_machine("diwire")
@@ -29,31 +29,46 @@ def built():
     return structure, result, wires.build_wires(structure, result, STEEL, DIWIRE, mu, window, 0.6)
 
 
-def independent_verdict(result, layered, mu):
-    """Every assembly step re-tested with pyramids built here from the incident edges."""
+def independent_structure(result, layered, chosen):
+    """(contours, crossings) of the wires `chosen` for independent_contacts, from the target
+    polylines and the layering's tops alone."""
     structure = result.target_structure
-    ids = [c.id for c in structure.contours]
     points = np.vstack([c.points for c in structure.contours])
     centre = points.mean(axis=0)
     top = {tuple(d.contours): d.top for d in layered.crossings}
+    position = {cid: k for k, cid in enumerate(chosen)}
+    contours = [(structure.contour(cid).points, structure.contour(cid).closed,
+                 structure.contour(cid).plane.normal) for cid in chosen]
+    crossings = []
+    for crossing in structure.crossings:
+        a, b = crossing.contours
+        if a in position and b in position:
+            outward = np.cross(structure.contour(a).plane.normal, structure.contour(b).plane.normal)
+            outward /= np.linalg.norm(outward)
+            outward = outward if (crossing.point - centre) @ outward >= 0 else -outward
+            away = -outward if top[(a, b)] == b else outward
+            crossings.append((position[a], crossing.vertices[0], position[b], crossing.vertices[1],
+                              crossing.point, away))
+    return contours, crossings
+
+
+def independent_verdict(result, layered, mu):
+    """Every assembly step re-tested with pyramids built here from the incident edges."""
     answers = []
     for count in range(2, len(layered.assembly_order) + 1):
-        chosen = layered.assembly_order[:count]
-        position = {cid: k for k, cid in enumerate(chosen)}
-        contours = [(structure.contour(cid).points, structure.contour(cid).closed,
-                     structure.contour(cid).plane.normal) for cid in chosen]
-        crossings = []
-        for crossing in structure.crossings:
-            a, b = crossing.contours
-            if a in position and b in position:
-                outward = np.cross(structure.contour(a).plane.normal, structure.contour(b).plane.normal)
-                outward /= np.linalg.norm(outward)
-                outward = outward if (crossing.point - centre) @ outward >= 0 else -outward
-                away = -outward if top[(a, b)] == b else outward
-                crossings.append((position[a], crossing.vertices[0], position[b], crossing.vertices[1],
-                                  crossing.point, away))
+        contours, crossings = independent_structure(result, layered, layered.assembly_order[:count])
         answers.append(holds_every_load(contact_columns(contours, crossings, mu), count, count == 2))
     return answers
+
+
+def independent_gravity_factor(result, layered, mu, directions=48):
+    """The gravity factor under the computed preload, with pyramids, weights and LPs built here."""
+    ids = result.model.contour_ids
+    contours, crossings = independent_structure(result, layered, ids)
+    normals = [np.cross(contours[i][2], contours[j][2]) for i, _, j, _, _, _ in crossings]
+    preload = [result.force.forces[t] @ (n / np.linalg.norm(n)) for t, n in enumerate(normals)]
+    return gravity_factor(contact_columns(contours, crossings, mu), [n / np.linalg.norm(n) for n in normals],
+                          preload, contours, STEEL.density_kg_m3, STEEL.diameter_mm, sphere_directions(directions))
 
 
 def test_what_is_called_stable_passes_an_independent_check(built):
@@ -62,6 +77,43 @@ def test_what_is_called_stable_passes_an_independent_check(built):
     assert all(s["single_lp"] and s["basis"] for s in result.steps)
     assert all(independent_verdict(result, layered, STEEL.friction))
     assert result.capacity.margin < 100 and result.capacity.gravity_factor > 1.0
+
+
+def cone_start(initial_polyline):
+    """The paper's initial polyline with each active crossing's neighbours turned into their
+    contact cones: a second start of the target-shape solver."""
+    def start(problem):
+        points, fixed, vertex_of = initial_polyline(problem)
+        points = points.copy()
+        for crossing in problem.active:
+            r = vertex_of[crossing.index]
+            h = problem.frame.direction_2d(crossing.bisector)
+            h /= np.linalg.norm(h)
+            half = 0.999 * problem.half_cone(crossing)
+            for k in (r - 1, (r + 1) % len(points)):
+                arm = points[k] - points[r]
+                if math.acos(np.clip(arm @ h / np.linalg.norm(arm), -1, 1)) > half:
+                    turn = half * (1 if h[0] * arm[1] - h[1] * arm[0] >= 0 else -1)
+                    d = np.array([h[0] * math.cos(turn) - h[1] * math.sin(turn),
+                                  h[0] * math.sin(turn) + h[1] * math.cos(turn)])
+                    points[k] = points[r] + np.linalg.norm(arm) * d
+        return points, fixed, vertex_of
+    return start
+
+
+def test_two_starts_hold_the_same_weight_checked_independently(built, monkeypatch):
+    # session 3 found 3.7 against 0.3 (then 1.3 against 3.4) for these two starts: the preload
+    # solver stopped short and tied default cuts flipped on 2e-4 mm differences
+    structure, layered, first = built
+    monkeypatch.setattr(target_shape, "initial_polyline", cone_start(target_shape.initial_polyline))
+    _, mu, window = layering.solve_for_material(structure, STEEL)
+    second = wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6)
+    factors = [first.capacity.gravity_factor, second.capacity.gravity_factor]
+    assert min(factors) > 1.0 and abs(factors[0] - factors[1]) <= 0.02 * max(factors)
+    for result in (first, second):
+        assert result.force.optimality_gap <= 1e-3 * result.force.objective
+        independent = independent_gravity_factor(result, layered, mu)
+        assert independent == pytest.approx(result.capacity.gravity_factor, rel=1e-3)
 
 
 def test_target_shapes_meet_the_machine_and_share_their_crossings(built):

@@ -80,6 +80,7 @@ class ForceResult:
     evaluations: int             # LPs solved
     optimality_gap: float = 0.0  # N: the LPs' upper bound on G minus the G reached
     holding_factor: object = None  # the gravity factor the preload was chosen for (None: not asked)
+    objective: float = 0.0       # N: G of eq. (6) at its optimum (before the choice for gravity)
 
 
 def force_rows(problem, wire):
@@ -272,7 +273,7 @@ def optimize_forces(problem, gravity=None):
         forces[crossing] = force_rows(problem, wire_a)[:, columns] @ a[columns]
     return ForceResult(a, forces, maxima, float(stability @ a), float(a @ gram @ a),
                        "converged" if converged else "cut rounds limit", outer.lps,
-                       f_ref * max(upper - value, 0.0), holding)
+                       f_ref * max(upper - value, 0.0), holding, f_ref * value)
 
 
 def _project_feasible(a, equality, null_basis):

@@ -92,30 +92,24 @@ class GravityCases:
                 keep[6 * held:6 * held + 6] = False
                 self.cases.append((np.asarray(direction, dtype=float), held, matrix[keep], load[keep]))
 
-    def _blocks(self, indices, load_scale):
-        """Equality and cap blocks of the given cases, variables (y_j (n), lambda_j) each, y_j in
-        units of load_scale newtons: M y_j + lambda_j w_j / load_scale = 0, caps_rows y_j <= caps."""
-        equalities, caps = [], []
-        for j in indices:
-            _, _, matrix, load = self.cases[j]
-            block = np.hstack([matrix, load[:, None] / load_scale])
-            equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
-            caps.append(sparse.csr_matrix(np.hstack([self.caps_rows, np.zeros((len(self.caps_rows), 1))])))
-        return equalities, caps
+        # per case, variables (y_j (n) in newtons, lambda_j): M y_j + lambda_j w_j = 0 and
+        # caps_rows y_j <= caps, rows scaled once; the LPs below only change the caps
+        self.equalities = []
+        for _, _, matrix_kept, load in self.cases:
+            block = np.hstack([matrix_kept, load[:, None]])
+            self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
+        self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
+        self.all_equalities = sparse.block_diag(self.equalities, format="csr")
+        self.all_caps = sparse.block_diag([self.cap_block] * len(self.cases), format="csr")
 
     def factors(self, preload):
         """lambda of every case under the caps of `preload` (a, N): one block-diagonal LP whose
         sum of lambdas is maximized; the blocks share nothing, so each lambda is its own maximum."""
-        caps = self.caps_rows @ preload
-        scale = max(float(np.abs(caps).max(initial=0.0)), 1e-300)
-        equalities, cap_blocks = self._blocks(range(len(self.cases)), scale)
         width = self.n + 1
         cost = np.zeros(width * len(self.cases))
         cost[self.n::width] = -1.0
-        result = linprog(cost, A_ub=sparse.block_diag(cap_blocks, format="csr"),
-                         b_ub=np.tile(caps / scale, len(self.cases)),
-                         A_eq=sparse.block_diag(equalities, format="csr"),
-                         b_eq=np.zeros(sum(e.shape[0] for e in equalities)),
+        result = linprog(cost, A_ub=self.all_caps, b_ub=np.tile(self.caps_rows @ preload, len(self.cases)),
+                         A_eq=self.all_equalities, b_eq=np.zeros(self.all_equalities.shape[0]),
                          bounds=([(0, None)] * self.n + [(0, MAX_FACTOR)]) * len(self.cases), method="highs")
         if result.status != 0:
             raise WireWBError("the gravity LP failed (%s)" % result.message)
@@ -123,26 +117,25 @@ class GravityCases:
 
     def most_holding(self, outer, stability, start, value):
         """(b, lambda, converged): the preload (b = a / f_ref) within forces.PRELOAD_TOLERANCE of eq. (6)'s
-        optimum `value` whose worst case holds the most: max lambda over b and one force y_j per
-        case, M y_j = -lambda w_j, caps_rows y_j <= caps_rows b.  One LP (with the cutting planes
+        optimum `value` whose worst case holds the most: max lambda over b and one force y_j (N) per
+        case, M y_j = -lambda w_j, caps_rows y_j <= caps_rows f_ref b.  One LP (with the cutting planes
         of `outer`); the cases enter as they become the worst (case generation), so the LP
         holds a few of them, and each round checks every case (``factors``)."""
         n, width, f_ref = outer.n, outer.width, outer.f_ref
-        best, best_factor = start, float(self.factors(f_ref * start).min())
-        chosen, factors, converged = [], self.factors(f_ref * start), True
+        factors = self.factors(f_ref * start)
+        best, best_factor, chosen, converged = start, float(factors.min()), [], True
         row, bound = outer.near_optimum_row(stability, value)
+        caps_rows = sparse.csr_matrix(self.caps_rows)
         for _ in range(MAX_CASE_ROUNDS):
             chosen += [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND]
-            equalities, caps = self._blocks(chosen, f_ref)
             k = len(chosen)
-            # variables: b, s (outer), lambda, then per case y_j; blocks built as (y_j, lambda)
+            # variables: b, s (outer), lambda, then y_j (N) per chosen case
             eq = sparse.vstack([sparse.hstack([sparse.csr_matrix((e.shape[0], width)), e[:, n:],
                                                sparse.csr_matrix((e.shape[0], j * n)), e[:, :n],
                                                sparse.csr_matrix((e.shape[0], (k - 1 - j) * n))])
-                                for j, e in enumerate(equalities)])
-            caps_rows = sparse.csr_matrix(self.caps_rows)
+                                for j, e in enumerate(self.equalities[c] for c in chosen)])
             ub = [sparse.hstack([sparse.csr_matrix(row[None, :]), sparse.csr_matrix((1, 1 + k * n))])]
-            ub += [sparse.hstack([-caps_rows, sparse.csr_matrix((caps_rows.shape[0], outer.r + 1 + j * n)),
+            ub += [sparse.hstack([-f_ref * caps_rows, sparse.csr_matrix((caps_rows.shape[0], outer.r + 1 + j * n)),
                                   caps_rows, sparse.csr_matrix((caps_rows.shape[0], (k - 1 - j) * n))])
                    for j in range(k)]
             cost = np.zeros(width + 1 + k * n)

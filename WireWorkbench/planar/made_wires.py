@@ -193,40 +193,43 @@ def walks_and_cuts(structure, cuts):
     return out
 
 
-def _preload(model, target_signs, targets, cuts, order, t_max, size, material):
-    """(walks, problem, M, gravity cases, ForceResult) for the given cuts."""
+def _preload_problem(model, target_signs, targets, cuts, order, t_max, size):
+    """(walks, ForceProblem) for the given cuts."""
     walks = walks_and_cuts(targets, cuts)
-    problem = forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
-                                     order, t_max, size)
-    matrix = model.matrix(target_signs, realized=False)
-    cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
-                                        problem.wire_of_crossing, targets, material, model.reference)
-    return walks, problem, matrix, cases, forces_of.optimize_forces(problem, cases)
+    return walks, forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
+                                         order, t_max, size)
 
 
-def _holding_preload(model, target_signs, targets, cuts, order, t_max, size, material):
-    """_preload with the default cuts chosen to hold most.  The cut decides where the bending
-    moments along a wire start, so it bounds the preload; the middle of a closed wire's longest
-    stretch is the default, but where stretches tie within CUT_TIE_SHARE (a symmetric wire) the
-    choice among them would be arbitrary, and it changes the gravity factor (1.8 against 3.3
-    on the 400 mm test sphere).  So each tied middle is tried, wire by wire, and the one whose
-    preload holds most is kept."""
+def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
+    """The given cuts plus the default of every other closed wire: the middle of its longest
+    stretch.  The cut decides where the bending moments along a wire start, so it bounds the
+    preload; where stretches tie within CUT_TIE_SHARE (a symmetric wire) a choice among them
+    would be arbitrary, and it changes the gravity factor (1.8 against 3.3 on the 400 mm test
+    sphere, from two starts of the target shapes that differ by 2e-4 mm).  So each tied middle
+    is tried, wire by wire, and the one with the largest optimum of eq. (6) (the paper's own
+    objective, which has one optimal value) is kept."""
     cuts = dict(cuts)
-    best = _preload(model, target_signs, targets, cuts, order, t_max, size, material)
+    best = None
     for contour in targets.contours:
         if contour.id in cuts or not contour.closed:
             continue
         frame = target_shape.Frame.of_plane(contour.plane)
         candidates = rest_shape.cut_candidates(frame.to_2d(contour.points), True,
                                                set(_crossing_vertices(targets, contour.id).values()),
-                                               CUT_TIE_SHARE)
+                                               CUT_TIE_SHARE)[:MAX_CUT_CANDIDATES]
         cuts[contour.id] = candidates[0]
-        for vertex in candidates[1:MAX_CUT_CANDIDATES]:
-            trial = _preload(model, target_signs, targets, {**cuts, contour.id: vertex}, order,
-                             t_max, size, material)
-            if (trial[4].holding_factor or 0.0) > (best[4].holding_factor or 0.0) * (1.0 + CUT_GAIN):
-                best, cuts[contour.id] = trial, vertex
-    return best
+        if len(candidates) < 2:
+            continue
+        if best is None:
+            best = forces_of.optimize_forces(_preload_problem(model, target_signs, targets, cuts, order,
+                                                              t_max, size)[1]).objective
+        for vertex in candidates[1:]:
+            trial = {**cuts, contour.id: vertex}
+            value = forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
+                                                               t_max, size)[1]).objective
+            if value > best * (1.0 + CUT_GAIN):
+                best, cuts = value, trial
+    return cuts
 
 
 def build_wires(structure, layering_result, material, machine, friction, window_mm,
@@ -275,8 +278,12 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         size = diagonal(np.vstack([c.points for c in targets.contours]))
         t_max = torque_fraction * material.max_torque_Nm
         _report(progress, 0.85, "preload of the contacts")
-        walks, problem, matrix, cases, force = _holding_preload(model, target_signs, targets, cuts, order,
-                                                                t_max, size, material)
+        cuts = default_cuts(model, target_signs, targets, cuts, order, t_max, size)
+        walks, problem = _preload_problem(model, target_signs, targets, cuts, order, t_max, size)
+        matrix = model.matrix(target_signs, realized=False)
+        cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
+                                            problem.wire_of_crossing, targets, material, model.reference)
+        force = forces_of.optimize_forces(problem, cases)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
