@@ -35,6 +35,9 @@ def test_wires_appear_under_the_structure_with_their_constraints_and_cut(documen
     assert all(o.Shape.isValid() and o.Shape.Length > 100 for o in wires.Group)
     assert any(o.Marks for o in targets) and all(len(o.Marks) == len(o.Shape.Vertexes) - len(o.Points)
                                                  for o in targets if o.Marks)
+    steps = {o.Contour.Name: o for o in doc.Objects if o.Name.startswith("AssemblyStep")}
+    for target in targets:                           # the steps show the wires as made
+        assert [tuple(p) for p in steps[target.Contour.Name].Points] == [tuple(p) for p in target.Points]
     rest = [o for o in wires.Group if o.Kind == "Rest"][0]
     old_cut, contour = rest.CutArcLength, rest.Contour
     assert old_cut >= 0

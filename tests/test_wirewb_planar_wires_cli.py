@@ -150,3 +150,22 @@ def test_the_shared_mesh_verdict_passes_the_independent_check(sphere_run):
                 crossings.append((position[a], crossing["vertices"][0], position[b], crossing["vertices"][1],
                                   point, -outward if top[(a, b)] == b else outward))
         assert holds_every_load(contact_columns(wires, crossings, 0.32), count, count == 2)
+
+
+def test_the_design_shows_the_wires_as_made(sphere_run, freecad):
+    # the assembly steps drew the layering's rigidly turned V's (saw teeth at the crossings);
+    # now they are the target shapes, which the design holds as features too
+    out, report = sphere_run
+    doc = freecad.openDocument(str(out / "design.FCStd"))
+    try:
+        steps = {o.Contour.ContourId: o for o in doc.Objects if o.Name.startswith("AssemblyStep")}
+        targets = {o.Contour.ContourId: o for o in doc.Objects if o.Name.startswith("TargetShape")}
+        assert len([o for o in doc.Objects if o.Name.startswith("RestShape")]) == len(report["wires"])
+        for wire in report["wires"]:
+            step = np.array([tuple(v) for v in steps[wire["id"]].Points])
+            target = np.array([tuple(v) for v in targets[wire["id"]].Points])
+            assert step.shape == target.shape and np.abs(step - target).max() <= 1e-9
+            edges = np.linalg.norm(np.roll(step, -1, axis=0) - step, axis=1)
+            assert edges.min() >= 15.0 - 1e-6       # the machine's feeds: no teeth shorter than l_min
+    finally:
+        freecad.closeDocument(doc.Name)

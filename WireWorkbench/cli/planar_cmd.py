@@ -1,8 +1,8 @@
 """wirewb planar: stable layering and assembly order of sliced contours (Miguel 4.1, 4.2).
 
 Writes DIR/report.json (the keys below stay stable; later stages add keys),
-DIR/structure.json (the contours with the chosen pyramids realized, in the
-format of `wirewb slice`) and DIR/design.FCStd (the parametric design with
+DIR/structure.json (the layered contours as sliced, in the format of
+`wirewb slice`: the layering's rigidly turned V's are its model, not wires) and DIR/design.FCStd (the parametric design with
 the crossings' layering and an Assembly group of the steps).  The wires stage
 (planar_wires.py) then makes the target and rest shapes: structure.json holds
 the target polylines, DIR/wires and DIR/programs one drawing and program per wire.
@@ -80,6 +80,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     from ..features.assembly import apply_layering
     from ..features.design import write_design
     from ..features.structure import structure_data
+    from ..features.wire_shapes import write_wires
     from ..geometry.planes import parse_plane
     if not plane_texts:
         raise WireWBError("give at least one --plane, e.g. --plane z=10")
@@ -119,8 +120,13 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         for contour in contours:     # --contours, --largest-stable: the others are left out, as in the GUI
             contour.Included = contour.ContourId in {c.id for c in result.structure.contours}
         doc.recompute()
-        apply_layering(doc, structure_group, result, report, material.name, report["material"]["friction"])
-        made.update(result=result, report=report, wires=wires, machine=machine_profile)
+        assembly = apply_layering(doc, structure_group, result, report, material.name,
+                                  report["material"]["friction"])
+        if wires is not None:        # target and rest shapes as features, the steps on the targets
+            write_wires(structure_group, assembly, wires, wire_keys, machine_profile.name,
+                        torque_fraction or planar_wires.DEFAULT_TORQUE_FRACTION)
+        made.update(result=result, report=report, wires=wires, machine=machine_profile,
+                    layered=chosen.subset([c.id for c in result.structure.contours]))
 
     created = not os.path.exists(out_dir)
     make_folder(out_dir)
@@ -139,7 +145,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
     wires = made["wires"]
     if wires is not None:
         planar_wires.write_wire_files(wires, report, material, made["machine"], out_dir)
-    write_json((wires.target_structure if wires is not None else result.structure).to_json(),
+    write_json((wires.target_structure if wires is not None else made["layered"]).to_json(),
                os.path.join(out_dir, "structure.json"))
     report["structure_json"] = "structure.json"
     write_json(report, os.path.join(out_dir, "report.json"))

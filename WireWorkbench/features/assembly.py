@@ -3,8 +3,12 @@
 The solve is a one-shot computation, like a FEM solver run: its results are
 written into the document as properties of the Crossing objects (which wire
 is on top, configuration, active, modification) and as an Assembly group with
-one AssemblyStep per wire, in insertion order, holding the wire with the
-chosen contact pyramids realized.  Solving again replaces them.
+one AssemblyStep per wire, in insertion order, holding the wire as it will be
+made: its target shape once the wires are made (Make wires, or the CLI's
+wires stage), the input contour before.  Not the layering's own modification
+of the wire (a V turned rigidly at each crossing), which the wires do not
+have and which showed as saw teeth at the crossings.  Solving again replaces
+them.
 """
 import FreeCAD as App
 
@@ -38,7 +42,8 @@ class AssemblyStep(BaseProxy):
         add_property(obj, "App::PropertyInteger", "Step", "Step", "Insertion step, from 1", 1, read_only=True)
         add_property(obj, "App::PropertyInteger", "StepCount", "Step", "Number of steps", 1, hidden=True)
         add_property(obj, "App::PropertyVectorList", "Points", "Step",
-                     "The wire with its contact pyramids realized", read_only=True)
+                     "The wire as it will be made: its target shape once made, else the contour",
+                     read_only=True)
         add_property(obj, "App::PropertyBool", "Closed", "Step", "", True, read_only=True)
 
     def execute(self, obj):
@@ -109,17 +114,25 @@ def apply_layering(doc, structure_group, result, report, material, friction):
     for contour in structure_group.Contours:   # the steps show them (also in designs written headless)
         contour.Visibility = False
     for step, contour_id in enumerate(order, start=1):
-        realized = result.structure.contour(contour_id)
+        contour = by_id[contour_id]
         item = doc.addObject("Part::FeaturePython", "AssemblyStep")
         AssemblyStep(item)
-        item.Contour = by_id[contour_id]
+        item.Contour = contour
         item.Step, item.StepCount = step, len(order)
-        item.Points = [App.Vector(*p) for p in realized.points]
-        item.Closed = bool(realized.closed)
-        item.Label = "Step %d: %s" % (step, by_id[contour_id].Label)
+        item.Points, item.Closed = list(contour.Points), bool(contour.Closed)
+        item.Label = "Step %d: %s" % (step, contour.Label)
         attach_view_provider(item, "ViewProviderAssemblyStep")
         assembly.addObject(item)
     return assembly
+
+
+def show_target_shapes(assembly, shapes):
+    """Each step's wire becomes its target shape ({ContourId: TargetShape})."""
+    for item in assembly.Group:
+        if is_type(item, AssemblyStep.TYPE) and item.Contour is not None and item.Contour.ContourId in shapes:
+            shape = shapes[item.Contour.ContourId]
+            item.Points = [App.Vector(*p) for p in shape.points]
+            item.Closed = bool(shape.closed)
 
 
 def label_of(by_id):

@@ -15,7 +15,7 @@ import Part
 
 from ..cad import convert
 from ..errors import WireWBError
-from .assembly import Assembly, remove_result_groups
+from .assembly import Assembly, remove_result_groups, show_target_shapes
 from .base import BaseProxy, add_property, attach_view_provider, is_type
 from .structure import Crossing, contours_by_id, structure_data
 
@@ -118,6 +118,15 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
     result = build_wires(data, layered, material, machine, float(assembly.Friction),
                          contact.default_window_mm(material), torque_fraction, cuts, progress=progress)
     keys = report_entries(result, layered, material)
+    group = write_wires(structure_group, assembly, result, keys, machine.name, torque_fraction)
+    doc.recompute()
+    return group
+
+
+def write_wires(structure_group, assembly, result, keys, machine_name, torque_fraction):
+    """The Wires group of a made_wires.WiresResult (report keys `keys`), replacing the last
+    one; the assembly steps show the target shapes."""
+    doc = structure_group.Document
     remove_result_groups(doc, structure_group, WireSet.TYPE)
     group = doc.addObject("App::DocumentObjectGroupPython", "Wires")
     WireSet(group)
@@ -125,7 +134,7 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
     group.Stable = bool(result.stable)
     group.GravityFactor = float(keys["gravity_factor"])
     group.Margin = float(keys["margin"]) if keys["margin"] is not None else -1.0
-    group.Machine, group.TorqueFraction = machine.name, float(torque_fraction)
+    group.Machine, group.TorqueFraction = machine_name, float(torque_fraction)
     group.Report = _summary(keys, result)
     attach_view_provider(group, "ViewProviderWires")
     by_id = contours_by_id(structure_group)
@@ -142,7 +151,7 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
         item = _wire_object(doc, group, contour, "Rest", rest_points, False)
         item.MaxRestAngle, item.CutGap = float(entry["max_rest_angle"]), float(entry["cut_gap"])
         item.CutArcLength = float(entry["cut"]["arclength"]) if entry["cut"] else -1.0
-    doc.recompute()
+    show_target_shapes(assembly, result.shapes)
     return group
 
 
