@@ -155,8 +155,9 @@ class OuterApproximation:
     an outer approximation, so its optimum bounds the true one from above; cuts are
     added until no moment passes t_max and no s_i its parabola by more than CUT_TOLERANCE."""
 
-    def __init__(self, problem, torque, gram, equality):
+    def __init__(self, problem, torque, gram, equality, null_basis):
         self.n = problem.matrix.shape[1]
+        self.null_basis = null_basis
         self.f_ref = problem.t_max / problem.size_m
         self.torque = torque * (self.f_ref / problem.t_max)          # (V, 3, n), moments in t_max
         values, vectors = np.linalg.eigh(gram * self.f_ref)
@@ -221,7 +222,9 @@ class OuterApproximation:
         return bool(len(over) or len(short))
 
     def feasible(self, b):
-        """b scaled down until no moment passes t_max (a uniform scale keeps M a = 0 and a >= 0)."""
+        """b projected on M a = 0, a >= 0 (what the LP leaves of M a within its tolerance), then
+        scaled down until no moment passes t_max (a uniform scale keeps both)."""
+        b = _project_feasible(b, self.equality[:, :self.n], self.null_basis)
         largest = float(np.linalg.norm(self.moments(b), axis=1).max(initial=0.0))
         return b / largest if largest > 1.0 else b
 
@@ -249,7 +252,7 @@ def optimize_forces(problem, gravity=None):
     equality = vt[:rank]                                  # orthonormal rows, same null space as M
     operators = [torque_operator(problem, w) for w in range(len(problem.vertex_points_m))]
     torque = np.concatenate(operators, axis=0) if operators else np.zeros((0, 3, n))
-    outer = OuterApproximation(problem, torque, gram, equality)
+    outer = OuterApproximation(problem, torque, gram, equality, vt[rank:])
     x, converged = outer.solve(np.concatenate([-stability, np.ones(outer.r)]))
     b = x[:n]
     upper = float(stability @ b - x[n:].sum())
@@ -259,7 +262,6 @@ def optimize_forces(problem, gravity=None):
     if gravity is not None and value > 0:
         b, holding, converged_gravity = gravity.most_holding(outer, stability, b, value)
         converged = converged and converged_gravity
-    b = outer.feasible(_project_feasible(b, equality, vt[rank:]))
     a = f_ref * b
     moments = torque @ a if len(torque) else np.zeros((0, 3))
     maxima, offset = [], 0

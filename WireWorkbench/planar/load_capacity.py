@@ -32,7 +32,7 @@ from scipy.optimize import linprog
 
 from ..errors import WireWBError
 from .forces import normal_rows
-from .stability import _row_scale, gravity_load, load_basis, stable_under_load
+from .stability import _row_scale, gravity_load, load_basis
 
 MARGIN_LIMIT = 1000.0          # sum(a) / |l| beyond this: a free motion in practice
 GRAVITY_THRESHOLD = 1.0        # times the structure's own weight
@@ -61,19 +61,23 @@ def fibonacci_directions(count):
 
 
 def rigid_margin(matrix, wire_count, size_m):
-    """max over the load basis of min sum(a) / |l| (LP (1)); inf when some load is not held."""
+    """max over the load basis of min sum(a) / |l| (LP (1)); inf when some load is not held.
+    One block-diagonal LP for all the loads: its blocks share nothing, so each sum(a) is its
+    own minimum (the same answers as stability.stable_under_load per load, one call)."""
     loads = load_basis(wire_count)
     per_row = np.tile(np.array([1.0, 1.0, 1.0, size_m, size_m, size_m]), wire_count)
-    worst, lps = 0.0, 0
-    for column in loads.T:
-        load = column * per_row
-        magnitude = float(np.linalg.norm(column))     # newtons, torques counted per size
-        answer = stable_under_load(matrix, load)
-        lps += 1
-        if not answer.stable:
-            return float("inf"), lps
-        worst = max(worst, answer.total / magnitude)
-    return worst, lps
+    scale = _row_scale(matrix)
+    scaled = sparse.csr_matrix(matrix / scale[:, None])
+    count, n = loads.shape[1], matrix.shape[1]
+    if n == 0:
+        return float("inf"), 1
+    right = np.concatenate([-(column * per_row) / scale for column in loads.T])
+    result = linprog(np.ones(count * n), A_eq=sparse.block_diag([scaled] * count, format="csr"),
+                     b_eq=right, bounds=(0, None), method="highs")
+    if result.status != 0:
+        return float("inf"), 1
+    totals = result.x.reshape(count, n).sum(axis=1)
+    return float(np.max(totals / np.linalg.norm(loads, axis=0))), 1
 
 
 class GravityCases:
@@ -101,10 +105,14 @@ class GravityCases:
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
         self.all_equalities = sparse.block_diag(self.equalities, format="csr")
         self.all_caps = sparse.block_diag([self.cap_block] * len(self.cases), format="csr")
+        self.last = None
 
     def factors(self, preload):
         """lambda of every case under the caps of `preload` (a, N): one block-diagonal LP whose
-        sum of lambdas is maximized; the blocks share nothing, so each lambda is its own maximum."""
+        sum of lambdas is maximized; the blocks share nothing, so each lambda is its own maximum.
+        The last answer is kept: the capacity asks again for the preload the forces chose."""
+        if self.last is not None and np.array_equal(self.last[0], preload):
+            return self.last[1]
         width = self.n + 1
         cost = np.zeros(width * len(self.cases))
         cost[self.n::width] = -1.0
@@ -113,7 +121,8 @@ class GravityCases:
                          bounds=([(0, None)] * self.n + [(0, MAX_FACTOR)]) * len(self.cases), method="highs")
         if result.status != 0:
             raise WireWBError("the gravity LP failed (%s)" % result.message)
-        return result.x[self.n::width]
+        self.last = (np.array(preload, dtype=float), result.x[self.n::width])
+        return self.last[1]
 
     def most_holding(self, outer, stability, start, value):
         """(b, lambda, converged): the preload (b = a / f_ref) within forces.PRELOAD_TOLERANCE of eq. (6)'s

@@ -36,7 +36,8 @@ from .stability import stable_by_basis, stable_by_single_lp
 
 MAX_ANGLE_ROUNDS = 3
 CUT_TIE_SHARE = 0.02     # stretches this close to the longest are all tried for the default cut
-MAX_CUT_CANDIDATES = 4   # per wire
+MAX_CUT_CANDIDATES = 6   # per wire, the first along it
+CUT_PASSES = 3           # over the wires with tied cuts
 CUT_GAIN = 1e-3          # a tried cut replaces the first only when it holds this much more
 ANGLE_MARGIN_DEG = 1.0
 
@@ -206,29 +207,37 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
     preload; where stretches tie within CUT_TIE_SHARE (a symmetric wire) a choice among them
     would be arbitrary, and it changes the gravity factor (1.8 against 3.3 on the 400 mm test
     sphere, from two starts of the target shapes that differ by 2e-4 mm).  So each tied middle
-    is tried, wire by wire, and the one with the largest optimum of eq. (6) (the paper's own
-    objective, which has one optimal value) is kept."""
-    cuts = dict(cuts)
-    best = None
+    is tried, wire by wire (passes until none gains), and the one with the largest optimum of
+    eq. (6) (the paper's own objective, which has one optimal value) is kept."""
+    cuts, choices = dict(cuts), {}
     for contour in targets.contours:
         if contour.id in cuts or not contour.closed:
             continue
         frame = target_shape.Frame.of_plane(contour.plane)
-        candidates = rest_shape.cut_candidates(frame.to_2d(contour.points), True,
-                                               set(_crossing_vertices(targets, contour.id).values()),
-                                               CUT_TIE_SHARE)[:MAX_CUT_CANDIDATES]
-        cuts[contour.id] = candidates[0]
-        if len(candidates) < 2:
-            continue
-        if best is None:
-            best = forces_of.optimize_forces(_preload_problem(model, target_signs, targets, cuts, order,
-                                                              t_max, size)[1]).objective
-        for vertex in candidates[1:]:
-            trial = {**cuts, contour.id: vertex}
-            value = forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
-                                                               t_max, size)[1]).objective
-            if value > best * (1.0 + CUT_GAIN):
-                best, cuts = value, trial
+        choices[contour.id] = rest_shape.cut_candidates(
+            frame.to_2d(contour.points), True, set(_crossing_vertices(targets, contour.id).values()),
+            CUT_TIE_SHARE)[:MAX_CUT_CANDIDATES]
+        cuts[contour.id] = choices[contour.id][0]
+    tied = {cid: vertices for cid, vertices in choices.items() if len(vertices) > 1}
+    if not tied:
+        return cuts
+
+    def objective(trial):
+        return forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
+                                                          t_max, size)[1]).objective
+    best = objective(cuts)
+    for _ in range(CUT_PASSES):               # coordinate ascent, one wire's cut at a time
+        improved = False
+        for cid, vertices in tied.items():
+            for vertex in vertices:
+                if vertex == cuts[cid]:
+                    continue
+                trial = {**cuts, cid: vertex}
+                value = objective(trial)
+                if value > best * (1.0 + CUT_GAIN):
+                    best, cuts, improved = value, trial, True
+        if not improved:
+            break
     return cuts
 
 

@@ -60,7 +60,8 @@ def chain(first, heading, lengths, turns):
 
 def cut_candidates(points2d, closed, crossing_vertices, share=0.0):
     """Vertices nearest the middle of the stretches between active crossings whose length is
-    within `share` of the longest, longest first (ties by vertex); [] for an open wire."""
+    within `share` of the longest, in order along the wire (share 0: the longest alone, so
+    that a choice among near ties never rests on their order); [] for an open wire."""
     m = len(points2d)
     if not closed:
         return []
@@ -79,8 +80,10 @@ def cut_candidates(points2d, closed, crossing_vertices, share=0.0):
     if not stretches:
         raise WireWBError("every vertex of the wire is a crossing: there is no place to cut it")
     stretches.sort()
+    if share <= 0:
+        return [stretches[0][1]]
     longest = -stretches[0][0]
-    return [vertex for length, vertex in stretches if -length >= (1.0 - share) * longest]
+    return sorted(vertex for length, vertex in stretches if -length >= (1.0 - share) * longest)
 
 
 def default_cut(points2d, closed, crossing_vertices):

@@ -527,8 +527,8 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
     opt = nlopt.opt(nlopt.LD_SLSQP, 2 * len(group))
     opt.set_min_objective(objective)
     opt.add_inequality_mconstraint(constraint, [CONSTRAINT_TOLERANCE] * constraints.count)
-    opt.set_xtol_abs(1e-6)      # mm
-    opt.set_ftol_rel(1e-10)
+    opt.set_xtol_abs(1e-4)      # mm: a hundredth of the wire's tolerance
+    opt.set_ftol_rel(1e-8)
     opt.set_maxeval(max_evaluations)
     try:
         x = opt.optimize(base[group].ravel())
