@@ -105,14 +105,15 @@ class GravityCases:
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
         self.all_equalities = sparse.block_diag(self.equalities, format="csr")
         self.all_caps = sparse.block_diag([self.cap_block] * len(self.cases), format="csr")
-        self.last = None
+        self.answers = {}
 
     def factors(self, preload):
         """lambda of every case under the caps of `preload` (a, N): one block-diagonal LP whose
         sum of lambdas is maximized; the blocks share nothing, so each lambda is its own maximum.
-        The last answer is kept: the capacity asks again for the preload the forces chose."""
-        if self.last is not None and np.array_equal(self.last[0], preload):
-            return self.last[1]
+        Answers are kept: the capacity asks again for the preload the forces chose."""
+        key = np.asarray(preload, dtype=float).tobytes()
+        if key in self.answers:
+            return self.answers[key]
         width = self.n + 1
         cost = np.zeros(width * len(self.cases))
         cost[self.n::width] = -1.0
@@ -121,8 +122,8 @@ class GravityCases:
                          bounds=([(0, None)] * self.n + [(0, MAX_FACTOR)]) * len(self.cases), method="highs")
         if result.status != 0:
             raise WireWBError("the gravity LP failed (%s)" % result.message)
-        self.last = (np.array(preload, dtype=float), result.x[self.n::width])
-        return self.last[1]
+        self.answers[key] = result.x[self.n::width]
+        return self.answers[key]
 
     def most_holding(self, outer, stability, start, value):
         """(b, lambda, converged): the preload (b = a / f_ref) within forces.PRELOAD_TOLERANCE of eq. (6)'s
