@@ -6,14 +6,15 @@ longest contour is the paper's l_max: Teddy 125.4 cm, Duck 80.1, Airplane
 (Teddy 4/10, Duck 5/14, Airplane 6/18, Car 6/22, Chair 8/38), 192 points per
 input contour, steel-3mm, the DIWire-like profile (l_min 15 mm), t_max 60 %.
 
-1. Per model: seconds of the target shapes (the paper's S.Opt.) and of the
-   preload plus rest shapes (its R.Conf.), against the paper's times (Knitro,
-   3.8 GHz, one thread), the verdict, gravity factor and margin; peak Python
-   memory (tracemalloc) of the wires stage.
-2. Growth: least-squares exponent of seconds against the optimization size
-   (free 2D points of the target shapes; coefficients of the preload).
-3. Baseline in the same process (Teddy): the same SLSQP problems with
-   central finite-difference gradients instead of the analytic ones.
+1. Per model, processor seconds (time.process_time: the machine is shared) of
+   the whole wires stage and of its stages (target shapes: the paper's
+   S.Opt.; preload plus rest shapes: its R.Conf.), against the paper's times
+   (Knitro, 3.8 GHz, one thread); the verdict, gravity factor (also at t_max
+   100 %) and margin; peak Python memory (tracemalloc) of the stage.
+2. Baseline in the same process, same inputs: the wires stage as it was before
+   this session (bench/wires_before.py loads it from git).
+3. Growth: least-squares exponent of seconds against the free 2D points of the
+   target shapes, for both.
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/planar.py  (writes bench/RESULTS-planar.md)
 """
@@ -22,12 +23,12 @@ import platform
 import time
 import tracemalloc
 
-import nlopt
 import numpy as np
 
+import wires_before
 from growth import exponent
 
-from WireWorkbench.planar import forces as forces_of, layering, target_shape, made_wires as wires
+from WireWorkbench.planar import layering, made_wires as wires
 from WireWorkbench.planar.generate import TABLE2_SIZES, table2_structure
 from WireWorkbench.profiles import load_machine, load_material
 
@@ -36,6 +37,11 @@ PAPER = {"Duck": (80.1, 2.21, 7.54), "Teddy": (125.4, 7.99, 0.02), "Airplane": (
 ORDER = ["Teddy", "Duck", "Airplane", "Car", "Chair"]
 SAMPLES = 192
 STEEL, DIWIRE = load_material("steel-3mm"), load_machine("diwire")
+
+
+class ProcessClock:
+    """Stands for the time module in made_wires, so its stage timings are processor seconds."""
+    perf_counter = staticmethod(time.process_time)
 
 
 def model_structure(name):
@@ -47,143 +53,70 @@ def model_structure(name):
                             samples=SAMPLES)
 
 
-def run_model(name):
+def timed(build, structure, layered, mu, window, fraction=0.6):
+    """(result or error text, processor seconds)."""
+    start = time.process_time()
+    try:
+        result = build(structure, layered, STEEL, DIWIRE, mu, window, fraction)
+    except Exception as exc:      # the baseline may fail where the new stage does not
+        return str(exc), time.process_time() - start
+    return result, time.process_time() - start
+
+
+def run_model(name, before):
     structure = model_structure(name)
     layered, mu, window = layering.solve_for_material(structure, STEEL)
     if not layered.stable:
         return {"name": name, "error": "layering found no stable order"}
-    tracemalloc.start()
-    start, cpu = time.perf_counter(), time.process_time()
-    result = wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6)
-    total, cpu = time.perf_counter() - start, time.process_time() - cpu
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    free = sum(int((~s.fixed).sum()) * 2 for s in result.shapes.values())
-    return {"name": name, "P": len(structure.contours), "C": len(structure.crossings),
-            "shape": result.timings["shape"], "forces": result.timings["forces"], "rest": result.timings["rest"],
-            "capacity": result.timings["capacity"], "total": total, "cpu": cpu, "free": free,
-            "coefficients": len(result.force.coefficients), "stable": result.stable,
-            "gravity": max(0.0, result.capacity.gravity_factor), "margin": result.capacity.margin,
-            "inactive": len(result.inactivated), "peak_mb": peak / 1e6, "structure": structure,
-            "layered": layered, "mu": mu, "window": window, "result": result}
-
-
-class FiniteDifferences:
-    """Replace an nlopt gradient callback by central differences (the naive baseline)."""
-
-    @staticmethod
-    def objective(function, step):
-        def wrapped(x, grad):
-            if grad.size:
-                for k in range(len(x)):
-                    e = np.zeros_like(x)
-                    e[k] = step
-                    grad[k] = (function(x + e, np.zeros(0)) - function(x - e, np.zeros(0))) / (2 * step)
-            return function(x, np.zeros(0))
-        return wrapped
-
-    @staticmethod
-    def constraint(function, count, step):
-        def wrapped(result, x, grad):
-            function(result, x, np.zeros((0, 0)))
-            if grad.size:
-                plus, minus = np.zeros(count), np.zeros(count)
-                for k in range(len(x)):
-                    e = np.zeros_like(x)
-                    e[k] = step
-                    function(plus, x + e, np.zeros((0, 0)))
-                    function(minus, x - e, np.zeros((0, 0)))
-                    grad[:, k] = (plus - minus) / (2 * step)
-        return wrapped
-
-
-def with_finite_differences(action, step):
-    """Run action() with nlopt.opt patched so every gradient is taken by finite differences."""
-    original = nlopt.opt
-
-    class Patched:
-        def __init__(self, algorithm, n):
-            self.inner = original(algorithm, n)
-
-        def set_min_objective(self, f):
-            self.inner.set_min_objective(FiniteDifferences.objective(f, step))
-
-        def add_inequality_mconstraint(self, f, tol):
-            self.inner.add_inequality_mconstraint(FiniteDifferences.constraint(f, len(tol), step), tol)
-
-        def add_equality_mconstraint(self, f, tol):
-            self.inner.add_equality_mconstraint(FiniteDifferences.constraint(f, len(tol), step), tol)
-
-        def __getattr__(self, name):
-            return getattr(self.inner, name)
-
-    nlopt.opt = Patched
+    clock, wires.time = wires.time, ProcessClock
     try:
-        start = time.perf_counter()
-        action()
-        return time.perf_counter() - start
+        tracemalloc.start()
+        result, cpu = timed(wires.build_wires, structure, layered, mu, window)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        full, _ = timed(wires.build_wires, structure, layered, mu, window, 1.0)
     finally:
-        nlopt.opt = original
-
-
-def baseline(row):
-    """(analytic s, finite-difference s) for one wire's target shape and for the preload."""
-    structure, layered, result = row["structure"], row["layered"], row["result"]
-    from WireWorkbench.planar import contact
-    window_model = contact.contact_model(structure, row["mu"], row["window"])
-    problems = wires.wire_problems(structure, window_model, list(result.signs), DIWIRE, row["mu"],
-                                   result.max_bend_deg)
-    problem = next(iter(problems.values()))
-    start = time.perf_counter()
-    target_shape.optimize(problem)
-    shape_analytic = time.perf_counter() - start
-    shape_fd = with_finite_differences(lambda: target_shape.optimize(problem), 1e-6)
-    walks = wires.walks_and_cuts(result.target_structure, {})
-    order = [result.model.contour_ids.index(c) for c in layered.assembly_order]
-    force_problem = forces_of.problem_from(result.model, result.target_signs,
-                                           [walks[c][1:3] for c in result.model.contour_ids], order,
-                                           result.t_max, 1000.0)
-    start = time.perf_counter()
-    forces_of.optimize_forces(force_problem)
-    forces_analytic = time.perf_counter() - start
-    forces_fd = with_finite_differences(lambda: forces_of.optimize_forces(force_problem), 1e-6)
-    return shape_analytic, shape_fd, forces_analytic, forces_fd
+        wires.time = clock
+    old, old_cpu = timed(before, structure, layered, mu, window)
+    free = sum(int((~s.fixed).sum()) * 2 for s in result.shapes.values())
+    return {"name": name, "P": len(structure.contours), "C": len(structure.crossings), "free": free,
+            "shape": result.timings["shape"], "reconf": result.timings["forces"] + result.timings["rest"],
+            "capacity": result.timings["capacity"], "cpu": cpu, "old_cpu": old_cpu, "stable": result.stable,
+            "gravity": max(0.0, result.capacity.gravity_factor), "margin": result.capacity.margin,
+            "gravity_full": max(0.0, full.capacity.gravity_factor),
+            "old_gravity": max(0.0, old.capacity.gravity_factor) if not isinstance(old, str) else float("nan"),
+            "held": result.capacity.worst_held_wire, "inactive": len(result.inactivated), "peak_mb": peak / 1e6}
 
 
 def main():
-    rows = [run_model(name) for name in ORDER]
+    before = wires_before.load()
+    rows = [run_model(name, before) for name in ORDER]
     lines = ["# Benchmark: target shapes, preload, rest shapes (Miguel 2016, 4.3-4.4)", "",
-             "Machine: %s, Python %s; one process, one thread." % (platform.processor() or platform.machine(),
-                                                                  platform.python_version()), "",
-             "Wall-clock seconds per stage (the machine is shared: see the CPU column, the whole "
-             "stage's processor time).", "",
-             "| model | P | C | free DOF | S.Opt. here s | paper s | ratio | forces+rest s | paper R.Conf. s "
-             "| ratio | capacity s | whole stage wall / CPU s | stable | gravity factor | margin | inactive "
-             "| peak MB |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "Machine: %s, Python %s; one process, one thread; load average %s when it ended."
+             % (platform.processor() or platform.machine(), platform.python_version(),
+                " ".join("%.1f" % v for v in os.getloadavg())), "",
+             "Processor seconds (time.process_time). Before: the wires stage at the start of session 3 "
+             "(bench/wires_before.py), same process, same inputs.", "",
+             "| model | P | C | free DOF | S.Opt. here s | paper S.Opt. s | forces+rest s | paper R.Conf. s "
+             "| capacity s | whole stage s | / paper S.Opt. | before s | now / before | stable | gravity factor "
+             "(before) | at t_max 100 % | margin | held wire | peak MB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
     for r in rows:
         if "error" in r:
             lines.append("| %s | - | - | - | %s |" % (r["name"], r["error"]))
             continue
-        _, shape_paper, rest_paper = PAPER[r["name"]]
-        reconf = r["forces"] + r["rest"]
-        lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f / %.1f | %s | %.2f "
-                     "| %.3g | %d | %.1f |"
-                     % (r["name"], r["P"], r["C"], r["free"], r["shape"], shape_paper, r["shape"] / shape_paper,
-                        reconf, rest_paper, reconf / rest_paper, r["capacity"], r["total"], r["cpu"], r["stable"],
-                        r["gravity"], r["margin"], r["inactive"], r["peak_mb"]))
+        _, shape_paper, reconf_paper = PAPER[r["name"]]
+        lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %s "
+                     "| %.2f (%.2f) | %.2f | %.3g | %s | %.1f |"
+                     % (r["name"], r["P"], r["C"], r["free"], r["shape"], shape_paper, r["reconf"], reconf_paper,
+                        r["capacity"], r["cpu"], r["cpu"] / shape_paper, r["old_cpu"], r["cpu"] / r["old_cpu"],
+                        r["stable"], r["gravity"], r["old_gravity"], r["gravity_full"], r["margin"], r["held"],
+                        r["peak_mb"]))
     if len(ok) >= 2:
-        lines += ["", "Growth exponents (log-log least squares): target shapes %.2f against free DOF; "
-                  "preload %.2f against coefficients."
-                  % (exponent([r["free"] for r in ok], [r["shape"] for r in ok]),
-                     exponent([r["coefficients"] for r in ok], [r["forces"] for r in ok]))]
-    teddy = [r for r in ok if r["name"] == "Teddy"]
-    if teddy:
-        sa, sf, fa, ff = baseline(teddy[0])
-        lines += ["", "Baseline, same process, Teddy: one wire's target shape %.2f s with analytic gradients, "
-                  "%.2f s with finite differences (x%.1f); preload %.3f s against %.3f s (x%.1f)."
-                  % (sa, sf, sf / sa, fa, ff, ff / fa)]
+        lines += ["", "Growth exponents (log-log least squares of the whole stage's seconds against free DOF): "
+                  "now %.2f, before %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
+                                             exponent([r["free"] for r in ok], [r["old_cpu"] for r in ok]))]
     text = "\n".join(lines) + "\n"
     print(text)
     with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "RESULTS-planar.md"), "w") as out:

@@ -22,7 +22,9 @@ Two figures a user can act on (Miguel et al. 2016, sections 4.1, 4.4 and 6):
   and over which wire is held (each in turn): the worst orientation.  A
   structure with a factor below GRAVITY_THRESHOLD (its own weight) is not
   stable.  This bound is conservative: a contact can in fact press harder
-  by deforming the wires further.
+  by deforming the wires further.  All the cases are one block-diagonal LP
+  (``GravityCases.factors``); the preload is chosen to make the smallest of
+  them largest (``GravityCases.most_holding``).
 """
 from dataclasses import dataclass
 

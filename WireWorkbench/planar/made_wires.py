@@ -12,7 +12,8 @@ The stages after the layering (Miguel et al. 2016, sections 4.3 and 4.4), in ord
    have.  Every assembly step is re-tested with them (the single LP and the
    paper's basis test).
 3. Preload (forces.py, eqs (6)-(8)) with t_max = torque fraction x the
-   material's plastic limit.
+   material's plastic limit, walked from each wire's cut (``default_cuts``:
+   tied stretches tried), the one near eq. (6)'s optimum that holds most.
 4. Rest shapes (rest_shape.py, eqs (9)-(12)), each checked forward.  When a
    rest angle exceeds the machine's alpha_max, the target shapes are solved
    again with alpha_max lowered by the excess (section 4.3), at most
@@ -38,7 +39,7 @@ MAX_ANGLE_ROUNDS = 3
 CUT_TIE_SHARE = 0.02     # stretches this close to the longest are all tried for the default cut
 MAX_CUT_CANDIDATES = 6   # per wire, the first along it
 CUT_PASSES = 3           # over the wires with tied cuts
-CUT_GAIN = 1e-3          # a tried cut replaces the first only when it holds this much more
+CUT_GAIN = 1e-3          # a tried cut is kept when it raises the optimum of eq. (6) by this share
 ANGLE_MARGIN_DEG = 1.0
 
 
