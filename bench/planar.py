@@ -10,7 +10,8 @@ input contour, steel-3mm, the DIWire-like profile (l_min 15 mm), t_max 60 %.
    the whole wires stage and of its stages (target shapes: the paper's
    S.Opt.; preload plus rest shapes: its R.Conf.), against the paper's times
    (Knitro, 3.8 GHz, one thread); the verdict, gravity factor (also at t_max
-   100 %) and margin; peak Python memory (tracemalloc) of the stage.
+   100 %) and margin; peak Python memory (tracemalloc, in the t_max 100 % run,
+   which is not timed).
 2. Baseline in the same process, same inputs: the wires stage as it was before
    this session (bench/wires_before.py loads it from git).
 3. Growth: least-squares exponent of seconds against the free 2D points of the
@@ -70,13 +71,13 @@ def run_model(name, before):
         return {"name": name, "error": "layering found no stable order"}
     clock, wires.time = wires.time, ProcessClock
     try:
-        tracemalloc.start()
         result, cpu = timed(wires.build_wires, structure, layered, mu, window)
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-        full, _ = timed(wires.build_wires, structure, layered, mu, window, 1.0)
     finally:
         wires.time = clock
+    tracemalloc.start()        # apart: tracemalloc slows Python code two to three times
+    full, _ = timed(wires.build_wires, structure, layered, mu, window, 1.0)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
     old, old_cpu = timed(before, structure, layered, mu, window)
     free = sum(int((~s.fixed).sum()) * 2 for s in result.shapes.values())
     return {"name": name, "P": len(structure.contours), "C": len(structure.crossings), "free": free,

@@ -58,6 +58,7 @@ def check_headless_design(result, tmp_path):
     assert headless["Crossing"]["PointColor"] != [0.9, 0.1, 0.1]  # coloured by the wire on top
     assert len({tuple(headless[n]["LineColor"]) for n in headless if n.startswith("AssemblyStep")}) == 4
     assert headless["AssemblyStep"]["icon"] == "WireWB_SolveLayering.svg"
+    assert len(result["step_offsets"]) == 4 and max(result["step_offsets"]) == 0.0   # no saw teeth
     assert headless == made                                      # the same whichever way it was made
     assert result["gui_reopened"] == made
     assert_not_blank(tmp_path / "headless_design.png")

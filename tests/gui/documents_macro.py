@@ -67,6 +67,10 @@ def headless_scenario(result):
     result["headless"] = look(headless)
     result["headless_proxies"] = {o.Name: type(o.Proxy).__name__ for o in headless.Objects
                                   if getattr(o, "Proxy", None) is not None}
+    # the steps draw the wires as made (here, layering only: the contours), not the layering's V's
+    result["step_offsets"] = [max((p - q).Length for p, q in zip(o.Points, o.Contour.Points))
+                              if len(o.Points) == len(o.Contour.Points) else -1.0
+                              for o in headless.Objects if o.Name.startswith("AssemblyStep")]
     screenshot("headless_design.png")
     App.closeDocument(headless.Name)
     made = design_in_gui(os.environ["WIREWB_GUI_MESH"], os.environ["WIREWB_GUI_PLANES"].split(";"),
