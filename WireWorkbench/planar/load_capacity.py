@@ -42,6 +42,7 @@ GRAVITY_DIRECTIONS = 48
 MAX_FACTOR = 1e6
 MAX_CASE_ROUNDS = 8
 CASES_PER_ROUND = 3
+CASES_PER_LP = 24
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 
 
@@ -105,26 +106,32 @@ class GravityCases:
             block = np.hstack([matrix_kept, load[:, None]])
             self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
-        self.all_equalities = sparse.block_diag(self.equalities, format="csr")
-        self.all_caps = sparse.block_diag([self.cap_block] * len(self.cases), format="csr")
+        self.case_bounds = np.array([[0.0, np.inf]] * self.n + [[0.0, MAX_FACTOR]])
         self.answers = {}
 
     def factors(self, preload):
-        """lambda of every case under the caps of `preload` (a, N): one block-diagonal LP whose
-        sum of lambdas is maximized; the blocks share nothing, so each lambda is its own maximum.
-        Answers are kept: the capacity asks again for the preload the forces chose."""
+        """lambda of every case under the caps of `preload` (a, N).  CASES_PER_LP cases make one
+        block-diagonal LP whose sum of lambdas is maximized; the blocks share nothing, so each
+        lambda is its own maximum (HiGHS takes longer per case on all of them at once, and the
+        call costs more than the solve on one).  Answers are kept: the capacity asks again for
+        the preload the forces chose."""
         key = np.asarray(preload, dtype=float).tobytes()
         if key in self.answers:
             return self.answers[key]
-        width = self.n + 1
-        cost = np.zeros(width * len(self.cases))
-        cost[self.n::width] = -1.0
-        result = linprog(cost, A_ub=self.all_caps, b_ub=np.tile(self.caps_rows @ preload, len(self.cases)),
-                         A_eq=self.all_equalities, b_eq=np.zeros(self.all_equalities.shape[0]),
-                         bounds=([(0, None)] * self.n + [(0, MAX_FACTOR)]) * len(self.cases), method="highs")
-        if result.status != 0:
-            raise WireWBError("the gravity LP failed (%s)" % result.message)
-        self.answers[key] = result.x[self.n::width]
+        caps, width, factors = self.caps_rows @ preload, self.n + 1, []
+        for start in range(0, len(self.cases), CASES_PER_LP):
+            blocks = self.equalities[start:start + CASES_PER_LP]
+            count = len(blocks)
+            cost = np.zeros(width * count)
+            cost[self.n::width] = -1.0
+            result = linprog(cost, A_ub=sparse.block_diag([self.cap_block] * count, format="csr"),
+                             b_ub=np.tile(caps, count), A_eq=sparse.block_diag(blocks, format="csr"),
+                             b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
+                             bounds=np.tile(self.case_bounds, (count, 1)), method="highs-ds")
+            if result.status != 0:
+                raise WireWBError("the gravity LP failed (%s)" % result.message)
+            factors.append(result.x[self.n::width])
+        self.answers[key] = np.concatenate(factors)
         return self.answers[key]
 
     def most_holding(self, outer, stability, start, value):
