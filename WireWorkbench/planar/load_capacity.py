@@ -22,19 +22,28 @@ Two figures a user can act on (Miguel et al. 2016, sections 4.1, 4.4 and 6):
   and over which wire is held (each in turn): the worst orientation.  A
   structure with a factor below GRAVITY_THRESHOLD (its own weight) is not
   stable.  This bound is conservative: a contact can in fact press harder
-  by deforming the wires further.
+  by deforming the wires further.  All the cases are one block-diagonal LP
+  (``GravityCases.factors``); the preload is chosen to make the smallest of
+  them largest (``GravityCases.most_holding``).
 """
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linprog
 
+from ..errors import WireWBError
 from .forces import normal_rows
-from .stability import _row_scale, gravity_load, load_basis, stable_under_load
+from .stability import _row_scale, gravity_load, load_basis
 
 MARGIN_LIMIT = 1000.0          # sum(a) / |l| beyond this: a free motion in practice
 GRAVITY_THRESHOLD = 1.0        # times the structure's own weight
 GRAVITY_DIRECTIONS = 48
+MAX_FACTOR = 1e6
+MAX_CASE_ROUNDS = 8
+CASES_PER_ROUND = 3
+CASES_PER_LP = 24
+CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 
 
 @dataclass
@@ -55,55 +64,126 @@ def fibonacci_directions(count):
 
 
 def rigid_margin(matrix, wire_count, size_m):
-    """max over the load basis of min sum(a) / |l| (LP (1)); inf when some load is not held."""
+    """max over the load basis of min sum(a) / |l| (LP (1)); inf when some load is not held.
+    One block-diagonal LP for all the loads: its blocks share nothing, so each sum(a) is its
+    own minimum (the same answers as stability.stable_under_load per load, one call)."""
     loads = load_basis(wire_count)
     per_row = np.tile(np.array([1.0, 1.0, 1.0, size_m, size_m, size_m]), wire_count)
-    worst, lps = 0.0, 0
-    for column in loads.T:
-        load = column * per_row
-        magnitude = float(np.linalg.norm(column))     # newtons, torques counted per size
-        answer = stable_under_load(matrix, load)
-        lps += 1
-        if not answer.stable:
-            return float("inf"), lps
-        worst = max(worst, answer.total / magnitude)
-    return worst, lps
+    scale = _row_scale(matrix)
+    scaled = sparse.csr_matrix(matrix / scale[:, None])
+    count, n = loads.shape[1], matrix.shape[1]
+    if n == 0:
+        return float("inf"), 1
+    right = np.concatenate([-(column * per_row) / scale for column in loads.T])
+    result = linprog(np.ones(count * n), A_eq=sparse.block_diag([scaled] * count, format="csr"),
+                     b_eq=right, bounds=(0, None), method="highs")
+    if result.status != 0:
+        return float("inf"), 1
+    totals = result.x.reshape(count, n).sum(axis=1)
+    return float(np.max(totals / np.linalg.norm(loads, axis=0))), 1
 
 
-def gravity_factor(matrix, preload, caps_rows, weights, held_wires, directions):
-    """(factor, direction, held wire, LPs): the smallest lambda over directions and held wires.
+class GravityCases:
+    """The load cases of the gravity factor: every direction with every wire held in turn.
 
-    weights(d) -> the 6P gravity load for direction d."""
-    caps = caps_rows @ preload
-    n = matrix.shape[1]
-    worst = (float("inf"), None, None)
-    lps = 0
-    for direction in directions:
-        load = weights(direction)
-        for held in held_wires:
-            keep = np.ones(matrix.shape[0], dtype=bool)
-            keep[6 * held:6 * held + 6] = False
-            scale = _row_scale(np.hstack([matrix[keep], load[keep, None]]))
-            equality = np.hstack([matrix[keep], load[keep, None]]) / scale[:, None]
-            upper = np.hstack([caps_rows, np.zeros((len(caps_rows), 1))])
-            cost = np.zeros(n + 1)
-            cost[-1] = -1.0
-            result = linprog(cost, A_ub=upper, b_ub=caps, A_eq=equality, b_eq=np.zeros(len(equality)),
-                             bounds=[(0, None)] * n + [(0, 1e6)], method="highs")
-            lps += 1
-            factor = float(result.x[-1]) if result.status == 0 else 0.0
-            if factor < worst[0]:
-                worst = (factor, direction.tolist(), held)
-    return worst + (lps,)
+    weights(d) -> the 6P gravity load for direction d; caps_rows (C, n): the normal force of
+    each crossing per coefficient (forces.normal_rows)."""
+
+    def __init__(self, matrix, caps_rows, weights, held_wires, directions):
+        self.n, self.caps_rows = matrix.shape[1], caps_rows
+        self.cases = []                  # (direction, held wire, M without its rows, w likewise)
+        for direction in directions:
+            load = weights(direction)
+            for held in held_wires:
+                keep = np.ones(matrix.shape[0], dtype=bool)
+                keep[6 * held:6 * held + 6] = False
+                self.cases.append((np.asarray(direction, dtype=float), held, matrix[keep], load[keep]))
+
+        # per case, variables (y_j (n) in newtons, lambda_j): M y_j + lambda_j w_j = 0 and
+        # caps_rows y_j <= caps, rows scaled once; the LPs below only change the caps
+        self.equalities = []
+        for _, _, matrix_kept, load in self.cases:
+            block = np.hstack([matrix_kept, load[:, None]])
+            self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
+        self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
+        self.case_bounds = np.array([[0.0, np.inf]] * self.n + [[0.0, MAX_FACTOR]])
+        self.answers = {}
+
+    def factors(self, preload):
+        """lambda of every case under the caps of `preload` (a, N).  CASES_PER_LP cases make one
+        block-diagonal LP whose sum of lambdas is maximized; the blocks share nothing, so each
+        lambda is its own maximum (HiGHS takes longer per case on all of them at once, and the
+        call costs more than the solve on one).  Answers are kept: the capacity asks again for
+        the preload the forces chose."""
+        key = np.asarray(preload, dtype=float).tobytes()
+        if key in self.answers:
+            return self.answers[key]
+        caps, width, factors = self.caps_rows @ preload, self.n + 1, []
+        for start in range(0, len(self.cases), CASES_PER_LP):
+            blocks = self.equalities[start:start + CASES_PER_LP]
+            count = len(blocks)
+            cost = np.zeros(width * count)
+            cost[self.n::width] = -1.0
+            result = linprog(cost, A_ub=sparse.block_diag([self.cap_block] * count, format="csr"),
+                             b_ub=np.tile(caps, count), A_eq=sparse.block_diag(blocks, format="csr"),
+                             b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
+                             bounds=np.tile(self.case_bounds, (count, 1)), method="highs-ds")
+            if result.status != 0:
+                raise WireWBError("the gravity LP failed (%s)" % result.message)
+            factors.append(result.x[self.n::width])
+        self.answers[key] = np.concatenate(factors)
+        return self.answers[key]
+
+    def most_holding(self, outer, stability, start, value):
+        """(b, lambda, converged): the preload (b = a / f_ref) within forces.PRELOAD_TOLERANCE of eq. (6)'s
+        optimum `value` whose worst case holds the most: max lambda over b and one force y_j (N) per
+        case, M y_j = -lambda w_j, caps_rows y_j <= caps_rows f_ref b.  One LP (with the cutting planes
+        of `outer`); the cases enter as they become the worst (case generation), so the LP
+        holds a few of them, and each round checks every case (``factors``)."""
+        n, width, f_ref = outer.n, outer.width, outer.f_ref
+        factors = self.factors(f_ref * start)
+        best, best_factor, chosen, converged = start, float(factors.min()), [], True
+        row, bound = outer.near_optimum_row(stability, value)
+        caps_rows = sparse.csr_matrix(self.caps_rows)
+        for _ in range(MAX_CASE_ROUNDS):
+            chosen += [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND]
+            k = len(chosen)
+            # variables: b, s (outer), lambda, then y_j (N) per chosen case
+            eq = sparse.vstack([sparse.hstack([sparse.csr_matrix((e.shape[0], width)), e[:, n:],
+                                               sparse.csr_matrix((e.shape[0], j * n)), e[:, :n],
+                                               sparse.csr_matrix((e.shape[0], (k - 1 - j) * n))])
+                                for j, e in enumerate(self.equalities[c] for c in chosen)])
+            ub = [sparse.hstack([sparse.csr_matrix(row[None, :]), sparse.csr_matrix((1, 1 + k * n))])]
+            ub += [sparse.hstack([-f_ref * caps_rows, sparse.csr_matrix((caps_rows.shape[0], outer.r + 1 + j * n)),
+                                  caps_rows, sparse.csr_matrix((caps_rows.shape[0], (k - 1 - j) * n))])
+                   for j in range(k)]
+            cost = np.zeros(width + 1 + k * n)
+            cost[width] = -1.0
+            x, done = outer.solve(cost, [(0, MAX_FACTOR)] + [(0, None)] * (k * n), sparse.vstack(ub),
+                                  np.concatenate([[bound], np.zeros(k * caps_rows.shape[0])]), eq)
+            converged = converged and done
+            upper = x[width]
+            b = outer.feasible(x[:n])
+            factors = self.factors(f_ref * b)
+            if factors.min() > best_factor:
+                best, best_factor = b, float(factors.min())
+            if best_factor >= upper * (1.0 - CASE_TOLERANCE):
+                return best, best_factor, converged
+        return best, best_factor, False
 
 
-def capacity(matrix, preload, crossing_of_column, normals, wire_of_crossing, structure, material,
-             reference_m, size_m, directions=GRAVITY_DIRECTIONS):
+def capacity(matrix, cases, preload, wire_count, size_m):
     """Capacity of a structure: rigid margin and gravity factor (see the module doc)."""
-    wire_count = len(structure.contours)
     margin, lps = rigid_margin(matrix, wire_count, size_m)
-    caps_rows = normal_rows(matrix, crossing_of_column, normals, wire_of_crossing)
-    factor, direction, held, more = gravity_factor(
-        matrix, preload, caps_rows, lambda d: gravity_load(structure, material, reference_m, d),
-        range(wire_count), fibonacci_directions(directions))
-    return Capacity(margin, factor, direction, held, lps + more)
+    factors = cases.factors(preload)
+    worst = int(np.argmin(factors))
+    direction, held, _, _ = cases.cases[worst]
+    return Capacity(margin, float(factors[worst]), direction.tolist(), held, lps + 1)
+
+
+def gravity_cases(matrix, crossing_of_column, normals, wire_of_crossing, structure, material,
+                  reference_m, directions=GRAVITY_DIRECTIONS):
+    """The GravityCases of a structure: its wires' weight in `directions` Fibonacci directions."""
+    return GravityCases(matrix, normal_rows(matrix, crossing_of_column, normals, wire_of_crossing),
+                        lambda d: gravity_load(structure, material, reference_m, d),
+                        range(len(structure.contours)), fibonacci_directions(directions))

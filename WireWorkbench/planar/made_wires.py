@@ -12,7 +12,8 @@ The stages after the layering (Miguel et al. 2016, sections 4.3 and 4.4), in ord
    have.  Every assembly step is re-tested with them (the single LP and the
    paper's basis test).
 3. Preload (forces.py, eqs (6)-(8)) with t_max = torque fraction x the
-   material's plastic limit.
+   material's plastic limit, walked from each wire's cut (``default_cuts``:
+   tied stretches tried), the one near eq. (6)'s optimum that holds most.
 4. Rest shapes (rest_shape.py, eqs (9)-(12)), each checked forward.  When a
    rest angle exceeds the machine's alpha_max, the target shapes are solved
    again with alpha_max lowered by the excess (section 4.3), at most
@@ -35,6 +36,10 @@ from . import contact, forces as forces_of, load_capacity, rest_shape, target_sh
 from .stability import stable_by_basis, stable_by_single_lp
 
 MAX_ANGLE_ROUNDS = 3
+CUT_TIE_SHARE = 0.02     # stretches this close to the longest are all tried for the default cut
+MAX_CUT_CANDIDATES = 6   # per wire, the first along it
+CUT_PASSES = 3           # over the wires with tied cuts
+CUT_GAIN = 1e-3          # a tried cut is kept when it raises the optimum of eq. (6) by this share
 ANGLE_MARGIN_DEG = 1.0
 
 
@@ -166,15 +171,17 @@ def step_answers(model, signs, order_positions):
     return steps
 
 
+def _crossing_vertices(structure, contour_id):
+    """{target crossing index: vertex} of one contour."""
+    return {t: int(crossing.vertices[side]) for t, crossing in enumerate(structure.crossings)
+            for side in (0, 1) if crossing.contours[side] == contour_id}
+
+
 def walks_and_cuts(structure, cuts):
     """Per contour: (cut vertex, walked 3D points, {target crossing index: walk index})."""
     out = {}
     for contour in structure.contours:
-        vertices = {}
-        for t, crossing in enumerate(structure.crossings):
-            for side in (0, 1):
-                if crossing.contours[side] == contour.id:
-                    vertices[t] = int(crossing.vertices[side])
+        vertices = _crossing_vertices(structure, contour.id)
         points = np.asarray(contour.points, dtype=float)
         cut = cuts.get(contour.id) if contour.closed else None
         if contour.closed and cut is None:
@@ -186,6 +193,53 @@ def walks_and_cuts(structure, cuts):
         position = {int(v): i for i, v in enumerate(order[:-1] if contour.closed else order)}
         out[contour.id] = (cut, points[order], {t: position[v] for t, v in vertices.items()}, vertices)
     return out
+
+
+def _preload_problem(model, target_signs, targets, cuts, order, t_max, size):
+    """(walks, ForceProblem) for the given cuts."""
+    walks = walks_and_cuts(targets, cuts)
+    return walks, forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
+                                         order, t_max, size)
+
+
+def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
+    """The given cuts plus the default of every other closed wire: the middle of its longest
+    stretch.  The cut decides where the bending moments along a wire start, so it bounds the
+    preload; where stretches tie within CUT_TIE_SHARE (a symmetric wire) a choice among them
+    would be arbitrary, and it changes the gravity factor (1.8 against 3.3 on the 400 mm test
+    sphere, from two starts of the target shapes that differ by 2e-4 mm).  So each tied middle
+    is tried, wire by wire (passes until none gains), and the one with the largest optimum of
+    eq. (6) (the paper's own objective, which has one optimal value) is kept."""
+    cuts, choices = dict(cuts), {}
+    for contour in targets.contours:
+        if contour.id in cuts or not contour.closed:
+            continue
+        frame = target_shape.Frame.of_plane(contour.plane)
+        choices[contour.id] = rest_shape.cut_candidates(
+            frame.to_2d(contour.points), True, set(_crossing_vertices(targets, contour.id).values()),
+            CUT_TIE_SHARE)[:MAX_CUT_CANDIDATES]
+        cuts[contour.id] = choices[contour.id][0]
+    tied = {cid: vertices for cid, vertices in choices.items() if len(vertices) > 1}
+    if not tied:
+        return cuts
+
+    def objective(trial):
+        return forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
+                                                          t_max, size)[1]).objective
+    best = objective(cuts)
+    for _ in range(CUT_PASSES):               # coordinate ascent, one wire's cut at a time
+        improved = False
+        for cid, vertices in tied.items():
+            for vertex in vertices:
+                if vertex == cuts[cid]:
+                    continue
+                trial = {**cuts, cid: vertex}
+                value = objective(trial)
+                if value > best * (1.0 + CUT_GAIN):
+                    best, cuts, improved = value, trial, True
+        if not improved:
+            break
+    return cuts
 
 
 def build_wires(structure, layering_result, material, machine, friction, window_mm,
@@ -231,13 +285,15 @@ def build_wires(structure, layering_result, material, machine, friction, window_
             shape = shapes[cid]
             cuts[cid] = rest_shape.cut_at_arclength(shape.points2d, shape.closed,
                                                     set(shape.vertex_of_crossing.values()), length)
-        walks = walks_and_cuts(targets, cuts)
         size = diagonal(np.vstack([c.points for c in targets.contours]))
         t_max = torque_fraction * material.max_torque_Nm
-        problem = forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
-                                         order, t_max, size)
         _report(progress, 0.85, "preload of the contacts")
-        force = forces_of.optimize_forces(problem)
+        cuts = default_cuts(model, target_signs, targets, cuts, order, t_max, size)
+        walks, problem = _preload_problem(model, target_signs, targets, cuts, order, t_max, size)
+        matrix = model.matrix(target_signs, realized=False)
+        cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
+                                            problem.wire_of_crossing, targets, material, model.reference)
+        force = forces_of.optimize_forces(problem, cases)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
@@ -264,10 +320,8 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         raise WireWBError("rest angles still reach %.1f deg after %d rounds with a lower alpha_max "
                           "(machine: %.1f deg); lower --torque-fraction" % (worst, MAX_ANGLE_ROUNDS, limit))
     _report(progress, 0.95, "gravity factor and margin")
-    matrix = model.matrix(target_signs, realized=False)
-    capacity = load_capacity.capacity(matrix, force.coefficients, problem.crossing_of_column,
-                                      problem.normals, problem.wire_of_crossing, targets, material,
-                                      model.reference, mm_to_m(size))
+    capacity = load_capacity.capacity(matrix, cases, force.coefficients, len(targets.contours),
+                                      mm_to_m(size))
     if capacity.worst_held_wire is not None:
         capacity.worst_held_wire = model.contour_ids[capacity.worst_held_wire]
     timings["capacity"] = time.perf_counter() - start
