@@ -21,6 +21,7 @@ import re
 from dataclasses import dataclass
 
 from ...errors import WireWBError
+from .. import arc_springback
 from ..bend_program import BendProgram, Step, strike_count
 
 SETUP = -1   # step index of lines that prepare the machine rather than make a step
@@ -53,10 +54,14 @@ class Line:
 
 @dataclass(frozen=True)
 class MachineOp:
-    """A feed, bend, rotate or cut as the machine makes it (springback applied)."""
+    """A feed, bend, rotate, hold or cut as the machine makes it (springback applied).
+
+    "hold" is an interpolated arc: the pin held at ``value`` degrees while ``length`` mm of
+    wire is fed past it (Tune-It 3.1), for formats that can hold the pin."""
     op: str
-    value: float     # mm for feed; commanded degrees for bend and rotate; 0 for cut
+    value: float     # mm for feed; commanded degrees for bend, rotate and hold; 0 for cut
     step: int        # index of the bend-program step it belongs to
+    length: float = 0.0   # mm fed past the held pin (hold only)
 
 
 def format_settings(machine, format_name, defaults, validators=None):
@@ -176,9 +181,14 @@ def arc_piece_count(step, machine, arc_segment_deg):
     return max(1, int(math.ceil(abs(step.angle) / arc_segment_deg - 1e-9)))
 
 
-def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True):
-    """Validate the program against the machine and expand it into MachineOps."""
-    ops = []
+def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True, holds_pin=False):
+    """Validate the program against the machine and expand it into MachineOps.
+
+    With ``holds_pin`` (the format can feed with the pin out) interpolated arcs are
+    made as Tune-It 3.1 makes them, one "hold"; otherwise, and for strike arcs, as
+    pieces (arc_pieces).  Then every bend and hold gets its own model's pin angle
+    (``commanded_values``)."""
+    wire = []    # (op, value in wire terms, step index, length)
     for index, step in enumerate(program.steps):
         where = "step %d (%s)" % (index, step.op)
         if step.op == "feed":
@@ -186,49 +196,113 @@ def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True):
                 raise WireWBError("%s: feed %g mm is shorter than the minimum feed %g mm of machine "
                                   "'%s'; lengthen the segment or merge the bends around it"
                                   % (where, step.length, machine.min_feed_mm, machine.name))
-            ops.append(MachineOp("feed", step.length, index))
-        elif step.op == "bend":
-            _check_bend(step.angle, machine, where)
-            if step.angle != 0:
-                ops.append(MachineOp("bend", compensate(step.angle, machine), index))
-        elif step.op == "rotate":
-            if machine.dimensions < 3 or not rotation:
+            wire.append(("feed", step.length, index, 0.0))
+        elif step.op in ("bend", "rotate"):
+            if step.op == "rotate" and (machine.dimensions < 3 or not rotation):
                 raise WireWBError("%s: machine '%s' cannot rotate the wire (2D bender or no rotation "
                                   "axis in this format); use a 3D machine profile"
                                   % (where, machine.name))
             if step.angle != 0:
-                ops.append(MachineOp("rotate", step.angle, index))
+                wire.append((step.op, step.angle, index, 0.0))
         elif step.op == "arc":
-            radius = step.radius
-            if step.method == "interpolated" and radius < machine.min_radius_mm - 1e-9:
+            if step.method == "interpolated" and step.radius < machine.min_radius_mm - 1e-9:
                 raise WireWBError("%s: arc radius %.3g mm is tighter than the minimum interpolated "
                                   "radius %g mm of machine '%s'; use method \"strike\""
-                                  % (where, radius, machine.min_radius_mm, machine.name))
+                                  % (where, step.radius, machine.min_radius_mm, machine.name))
+            if holds_pin and step.method == "interpolated" and step.angle != 0:
+                wire.append(("hold", step.angle, index, step.length))
+                continue
             pieces = arc_piece_count(step, machine, arc_segment_deg)
-            for op, value in arc_pieces(step.length, step.angle, pieces):
-                if op == "bend":
-                    _check_bend(value, machine, where)
-                    value = compensate(value, machine)
-                ops.append(MachineOp(op, value, index))
+            wire += [(op, value, index, 0.0) for op, value in arc_pieces(step.length, step.angle, pieces)]
         else:
-            ops.append(MachineOp("cut", 0.0, index))
+            wire.append(("cut", 0.0, index, 0.0))
+    commanded = commanded_values([(op, value, length) for op, value, _, length in wire], machine)
+    ops = []
+    for (op, value, index, length), command in zip(wire, commanded):
+        if op in ("bend", "hold"):
+            _check_pin(op, value, length, command, machine, "step %d (%s)" % (index, program.steps[index].op))
+        ops.append(MachineOp(op, command, index, length))
     return ops
 
 
-def _check_bend(angle, machine, where):
-    commanded = abs(compensate(angle, machine))
-    if commanded > machine.max_bend_deg + 1e-9:
-        raise WireWBError("%s: bend %g deg needs %g deg on machine '%s' (springback included), beyond "
-                          "its largest bend %g deg; a bend cannot be split in place (the pin swings out from rest "
-                          "and back, so a second swing only retraces the first): use another machine"
-                          % (where, angle, commanded, machine.name, machine.max_bend_deg))
+def _models(machine):
+    line = springback(machine)
+    return arc_springback.interpolated(machine, line), arc_springback.strike(machine, line)
 
 
-def header_lines(program, machine, format_name, timestamp=None, pieces=True):
+def commanded_values(ops, machine):
+    """The commanded value of each (op, wire value, length): a bend's pin angle is its contact
+    angle with the wire made so far plus the stroke of its model (a strike's, or the single
+    bend's line), a hold's the interpolated calibration's pin angle for its radius."""
+    if not any(op in ("bend", "hold") for op, _, _ in ops):
+        return [value for _, value, _ in ops]
+    interpolated, strike = _models(machine)
+    wire = arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    values = []
+    for (op, value, length), is_strike in zip(ops, arc_springback.strike_flags(ops, machine.min_feed_mm)):
+        if op == "bend":
+            stroke = strike.stroke(abs(value)) if is_strike else abs(compensate(value, machine))
+            values.append(wire.contact() + math.copysign(stroke, value))
+            wire.bend(value)
+        elif op == "hold":
+            radius = length / abs(math.radians(value))
+            values.append(math.copysign(interpolated.pin_angle(radius), value))
+            wire.hold(radius, length, math.copysign(1.0, value))
+        else:
+            wire.follow(op, value)
+            values.append(value)
+    return values
+
+
+def wire_values(ops, machine):
+    """Inverse of ``commanded_values`` for parsed (op, value) pairs (a hold's value is
+    (length, pin)): bends as the turns the wire keeps, holds as ("arc", (length, angle))."""
+    interpolated, strike = _models(machine)
+    wire = arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    triples = [(op, value[1], value[0]) if op == "hold" else (op, value, 0.0) for op, value in ops]
+    out = []
+    for (op, value, length), is_strike in zip(triples, arc_springback.strike_flags(triples, machine.min_feed_mm)):
+        if op == "bend":
+            stroke = value - wire.contact()
+            turn = math.copysign(strike.turn(abs(stroke)), stroke) if is_strike else uncompensate(stroke, machine)
+            out.append(("bend", turn))
+            wire.bend(turn)
+        elif op == "hold":
+            radius = interpolated.radius(value)
+            angle = math.copysign(math.degrees(length / radius), value)
+            out.append(("arc", (length, angle)))
+            wire.hold(radius, length, math.copysign(1.0, value))
+        else:
+            wire.follow(op, value)
+            out.append((op, value))
+    return out
+
+
+def _strikes(ops, machine):
+    triples = [(op.op, op.value, op.length) for op in ops]
+    return any(arc_springback.strike_flags(triples, machine.min_feed_mm))
+
+
+def _check_pin(op, angle, length, commanded, machine, where):
+    if abs(commanded) <= machine.max_bend_deg + 1e-9:
+        return
+    if op == "hold":
+        raise WireWBError("%s: an arc of radius %.4g mm needs the pin held at %.4g deg on machine '%s' "
+                          "(interpolated calibration), beyond its largest bend %g deg: use a larger radius"
+                          % (where, length / abs(math.radians(angle)), commanded, machine.name,
+                             machine.max_bend_deg))
+    raise WireWBError("%s: bend %g deg needs %g deg on machine '%s' (springback included), beyond "
+                      "its largest bend %g deg; a bend cannot be split in place (the pin swings out from rest "
+                      "and back, so a second swing only retraces the first): use another machine"
+                      % (where, angle, commanded, machine.name, machine.max_bend_deg))
+
+
+def header_lines(program, machine, format_name, timestamp=None, pieces=True, holds_pin=False):
     """Plain text lines describing the file; a timestamp only when asked (reproducible output).
 
     With ``pieces`` (arcs made as feed and bend pieces) it gives the length fed too: the
-    pieces circumscribe the arc, so more wire is fed than the arc's length."""
+    pieces circumscribe the arc, so more wire is fed than the arc's length (a held pin
+    feeds the arc's own length).  Arcs name the springback model they were made with."""
     lines = ["WireWorkbench %s program" % format_name]
     if program.name:
         lines.append("wire: %s" % program.name)
@@ -236,9 +310,15 @@ def header_lines(program, machine, format_name, timestamp=None, pieces=True):
                  % (machine.name, program.material or "unspecified", program.diameter))
     designed = program.total_length()
     block = machine.extra.get("exporters", {}).get(format_name, {})
-    fed = sum(op.value for op in machine_ops(program, machine, block.get("arc_segment_deg", 5.0))
-              if op.op == "feed") if pieces else designed
+    ops = machine_ops(program, machine, block.get("arc_segment_deg", 5.0), holds_pin=holds_pin)
+    fed = sum(op.value if op.op == "feed" else op.length for op in ops) if pieces else designed
     lines.append("%d steps, %.1f mm of wire designed, %.1f mm fed" % (len(program.steps), designed, fed))
+    if pieces:
+        interpolated, strike = _models(machine)
+        if any(op.op == "hold" for op in ops):
+            lines.append(interpolated.describe())
+        if _strikes(ops, machine):
+            lines.append(strike.describe())
     for tuned in program.tuned:
         lines.append("step %d: machine bends %g deg, then bend by hand to %g deg"
                      % (tuned.step, tuned.machine_angle, tuned.target_angle))
@@ -278,16 +358,17 @@ class WholeUnits:
 
 
 def program_from_ops(ops, machine, template=None, compensated=True):
-    """A BendProgram from parsed (op, value) pairs; springback taken back out if ``compensated``.
+    """A BendProgram from parsed (op, value) pairs; springback taken back out if ``compensated``
+    (``wire_values``: each bend and held arc by its own model).
 
-    An "arc" op carries (length, angle).
+    An "arc" op carries (length, angle), a "hold" (length, pin angle).
     """
     steps = []
-    for op, value in ops:
+    for op, value in wire_values(ops, machine) if compensated else ops:
         if op == "feed":
             steps.append(Step("feed", length=value))
         elif op == "bend":
-            steps.append(Step("bend", angle=uncompensate(value, machine) if compensated else value))
+            steps.append(Step("bend", angle=value))
         elif op == "rotate":
             steps.append(Step("rotate", angle=value))
         elif op == "arc":

@@ -35,6 +35,7 @@ DESCRIPTION = "FabMo DIWire G-code (absolute bend pin, clearance moves, duck on 
 EXTENSION = ".g"
 BINARY = False
 COMPENSATED = True
+HOLDS_PIN = False   # the bend app feeds with the pin at a clearance: arcs are made as strikes
 PROTOCOL = ""   # FabMo takes jobs through its dashboard, not a serial stream
 
 DEFAULTS = {
@@ -105,7 +106,7 @@ def lines(program, machine, start_step=0):
 
 
 def render(program, machine, header=True, timestamp=None):
-    text = render_gcode(NAME, lines(program, machine), program, machine, header, timestamp)
+    text = render_gcode(NAME, lines(program, machine), program, machine, header, timestamp, HOLDS_PIN)
     cfg = settings(machine)
     if header and not (cfg["positive_pin_offset_deg"] or cfg["negative_pin_offset_deg"]):
         warning = ("pin offsets are 0, uncalibrated: a pin position is not the wire's angle, as the FabMo bend "

@@ -45,6 +45,7 @@ DESCRIPTION = "G-code for GRBL-based benders"
 EXTENSION = ".gcode"
 BINARY = False
 COMPENSATED = True
+HOLDS_PIN = True   # the feed axis moves with the pin held out: interpolated arcs as Tune-It 3.1 makes them
 PROTOCOL = "grbl"
 MAX_LINE = 79   # characters before the newline (Grbl's 80-byte line buffer)
 
@@ -82,7 +83,8 @@ def settings(machine):
 def lines(program, machine, start_step=0):
     """The job as Lines; from ``start_step`` on to resume after a fault."""
     cfg = settings(machine)
-    ops = common.machine_ops(program, machine, cfg["arc_segment_deg"], rotation=bool(cfg["rotate_axis"]))
+    ops = common.machine_ops(program, machine, cfg["arc_segment_deg"], rotation=bool(cfg["rotate_axis"]),
+                             holds_pin=HOLDS_PIN)
     absolute = cfg["distance_mode"] == "absolute"
     fmt = lambda value: common.number(value, cfg["decimals"])
     position = {"feed": 0.0, "rotate": 0.0}
@@ -97,13 +99,16 @@ def lines(program, machine, start_step=0):
         elif op.op == "rotate":
             step_lines.append(_move(cfg["rotate_axis"], op.value * cfg["rotate_units_per_deg"] * cfg["rotate_sign"],
                                     "rotate", position, absolute, fmt, cfg["rotate_rate"]))
-        elif op.op == "bend":
+        elif op.op in ("bend", "hold"):
             side = 1 if op.value > 0 else -1
             if last_side and side != last_side:
                 step_lines.extend(cfg["side_change"])
             last_side = side
             out = op.value * cfg["bend_units_per_deg"] * cfg["bend_sign"]
             step_lines.append("G1 %s%s F%s" % (cfg["bend_axis"], fmt(out), "%g" % cfg["bend_rate"]))
+            if op.op == "hold":   # the wire fed past the pin held out: an interpolated arc
+                step_lines.append(_move(cfg["feed_axis"], op.length * cfg["feed_units_per_mm"], "feed",
+                                        position, absolute, fmt, cfg["feed_rate"]))
             step_lines.append("G1 %s%s" % (cfg["bend_axis"], "0" if absolute else fmt(-out)))
         else:
             # M0 answers ok only after cycle start, so its ok means the operator went on
@@ -183,12 +188,12 @@ def settings_verdict(report, machine):
 
 
 def render(program, machine, header=True, timestamp=None):
-    return render_gcode(NAME, lines(program, machine), program, machine, header, timestamp)
+    return render_gcode(NAME, lines(program, machine), program, machine, header, timestamp, HOLDS_PIN)
 
 
-def render_gcode(format_name, job, program, machine, header, timestamp):
+def render_gcode(format_name, job, program, machine, header, timestamp, holds_pin):
     """A G-code file: the header as comments, then the job's lines."""
-    head = common.header_lines(program, machine, format_name, timestamp)
+    head = common.header_lines(program, machine, format_name, timestamp, holds_pin=holds_pin)
     if format_name == NAME:
         head.append("Grbl settings needed: " + ", ".join(
             "$%d%s%g" % (number, relation, value) for number, (relation, value, _)
@@ -253,6 +258,10 @@ def parse(text, machine):
                 elif abs(new) > 1e-9:
                     raise WireWBError("line %d: the bend axis moves from %g to %g without returning "
                                       "to its rest at 0" % (number_, old, new))
+            elif which == "feed" and abs(position["bend"]) > 1e-9 and abs(delta) > 1e-12:
+                # fed with the pin out: an interpolated arc (a hold) at that pin angle
+                held = ops.pop() if ops[-1][0] == "hold" else ("hold", (0.0, ops.pop()[1]))
+                ops.append(("hold", (held[1][0] + delta / scale["feed"], held[1][1])))
             elif abs(delta) > 1e-12:
                 ops.append((which, delta / scale[which]))
     return ops
