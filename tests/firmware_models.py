@@ -20,6 +20,8 @@ import threading
 import time
 import tty
 
+import numpy as np
+
 
 def c_atol(text):
     """C's atoi/atol, as String.toInt() and atoi() read a number: spaces, sign, digits."""
@@ -338,3 +340,172 @@ class PtyFirmware:
         self._running = False
         self._thread.join(timeout=1)
         os.close(self.master)
+
+
+class GrblBender:
+    """A G-code bender as Grbl moves it: X the pin about the outlet, Y the feed, Z the rotation
+    (grbl-bender's axes, units 1), G90/G91.  A pin that goes out and back with no feed is a
+    stroke ("bend", furthest pin angle); wire fed while the pin is out is ("held", (mm, pin))."""
+
+    def __init__(self):
+        self.moves = []
+
+    def run(self, text):
+        absolute, position = True, {"X": 0.0, "Y": 0.0, "Z": 0.0}
+        stroke, held = 0.0, False
+        for raw in text.splitlines():
+            code = re.sub(r"\([^)]*\)", "", raw).replace(" ", "").upper()
+            words = dict((letter, float(value)) for letter, value in re.findall(r"([GXYZ])(-?[\d.]+)", code)
+                         if letter != "G")
+            for value in re.findall(r"G(\d+)", code):
+                if int(value) in (90, 91):
+                    absolute = int(value) == 90
+            for axis in ("Y", "Z", "X"):
+                if axis not in words:
+                    continue
+                new = words[axis] if absolute else position[axis] + words[axis]
+                delta, position[axis] = new - position[axis], new
+                if axis == "Y" and delta:
+                    if abs(position["X"]) > 1e-9:
+                        held = True
+                        self.moves.append(("held", (delta, position["X"])))
+                    else:
+                        self.moves.append(("feed", delta))
+                elif axis == "Z" and delta:
+                    self.moves.append(("rotate", delta))
+                elif axis == "X":
+                    if abs(new) > abs(stroke):
+                        stroke = new
+                    if abs(new) < 1e-9:
+                        if not held and stroke:
+                            self.moves.append(("bend", stroke))
+                        stroke, held = 0.0, False
+
+
+class PinBender:
+    """The wire that pin moves make, from physics written for the tests, not the exporters' code.
+
+    The made wire is a rigid body in the machine frame (outlet at 0, leaving along +x): a feed
+    pushes it out along +x, a stroke turns it about the outlet's z axis by the turn the wire
+    keeps, a rotation turns it about x, wire fed past a held pin comes out an arc.  Read from
+    its start, the wire runs toward the outlet (-x) with the bend plane's normal -z, which is
+    bend_program.replay's frame (heading, side = normal x heading, normal).  The pin meets the wire where the wire crosses the circle of the
+    pin distance (found by bisection), so a stroke's turn is what its part past that contact
+    keeps.  The profile's calibrations are inverted here by bisection on their raw numbers:
+    the single bend's line, the per-strike table (steady pin angle less the steady contact of a
+    polygon of L_in chords), the interpolated table (pin angle against curvature) or the
+    derived formulas of arc_springback's docstring.  A stroke is a strike when another stroke
+    is less than L_min of feed away.
+    """
+
+    def __init__(self, machine):
+        line = machine.springback or {}
+        self.scale, self.offset = line.get("scale", 1.0), line.get("offset_deg", 0.0)
+        pin = machine.extra.get("simulation", {}).get("pin", {})
+        self.distance = pin.get("distance_mm", machine.min_feed_mm)
+        self.min_feed = machine.min_feed_mm
+        arcs = machine.extra.get("arc_springback", {})
+        self.interpolated, self.strike = arcs.get("interpolated"), arcs.get("strike")
+        if self.strike:
+            self.increment = self.strike.get("increment_mm", machine.strike_increment_mm)
+
+    @staticmethod
+    def bisect(function, target, low, high):
+        """x in [low, high] with function(x) = target, function rising."""
+        if not function(low) - 1e-9 <= target <= function(high) + 1e-9:
+            raise ValueError("%g outside %g..%g" % (target, function(low), function(high)))
+        for _ in range(200):
+            middle = (low + high) / 2
+            low, high = (middle, high) if function(middle) < target else (low, middle)
+        return (low + high) / 2
+
+    def crossing(self, points):
+        """Polar angle (deg) where a polyline from the outlet first reaches the pin distance."""
+        for a, b in zip(points[:-1], points[1:]):
+            if math.hypot(*b[:2]) >= self.distance:
+                t = self.bisect(lambda s: math.hypot(*(a[:2] + s * (b[:2] - a[:2]))), self.distance, 0.0, 1.0)
+                point = a + t * (b - a)
+                return math.degrees(math.atan2(point[1], point[0]))
+        return 0.0
+
+    def strike_stroke(self, turn):
+        if not self.strike:
+            return self.scale * turn + self.offset
+        polygon, heading = [np.zeros(3)], 0.0
+        while math.hypot(*polygon[-1][:2]) < self.distance:
+            polygon.append(polygon[-1] + self.increment * np.array([math.cos(heading), math.sin(heading), 0.0]))
+            heading += math.radians(turn)
+        turns = [math.degrees(2 * math.atan(self.increment / (2 * r))) for r in self.strike["radius_mm"]]
+        order = np.argsort(turns)
+        pin = np.interp(turn, np.array(turns)[order], np.array(self.strike["pin_deg"], float)[order])
+        return pin - self.crossing(polygon)
+
+    def kept_turn(self, stroke, strike):
+        size = abs(stroke)
+        if strike:
+            turn = self.bisect(self.strike_stroke, size, 1e-6, 60.0) if size > self.strike_stroke(1e-6) else 0.0
+        else:
+            turn = (size - self.offset) / self.scale
+        return math.copysign(turn, stroke)
+
+    def held_radius(self, pin):
+        pin = abs(pin)
+        if self.interpolated:
+            curvatures = 1.0 / np.array(self.interpolated["radius_mm"], float)
+            pins = np.array(self.interpolated["pin_deg"], float)
+            order = np.argsort(curvatures)
+            function = lambda kappa: np.interp(kappa, curvatures[order], pins[order])
+            return 1.0 / self.bisect(function, pin, curvatures.min(), curvatures.max())
+        slope = self.distance * (0.5 + (self.scale - 1) / 3)
+        function = lambda kappa: math.degrees(math.atan(kappa * slope + 2 * math.radians(self.offset) / 3))
+        return 1.0 / self.bisect(function, pin, 0.0, 10.0)
+
+    def strikes(self, moves):
+        flags, last, fed = [False] * len(moves), None, 0.0
+        for index, (op, value) in enumerate(moves):
+            if op == "feed":
+                fed += value
+            elif op == "bend":
+                if last is not None and 0 < fed < self.min_feed - 1e-9:
+                    flags[index] = flags[last] = True
+                last, fed = index, 0.0
+            elif op == "held":
+                last, fed = None, 0.0
+        return flags
+
+    def make(self, moves):
+        """(end point, end heading) of the wire made, in the wire's own start frame."""
+        points = [np.zeros(3)]
+        frame = np.diag([-1.0, 1.0, -1.0])   # rows: the start's heading, side, bend-plane normal
+        start = np.zeros(3)
+
+        def turn(axis, degrees):
+            nonlocal points, frame, start
+            c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+            i, j = [(1, 2), (2, 0), (0, 1)][axis]
+            rotation = np.eye(3)
+            rotation[i, i], rotation[i, j], rotation[j, i], rotation[j, j] = c, -s, s, c
+            points, frame, start = [rotation @ p for p in points], frame @ rotation.T, rotation @ start
+
+        def feed(mm):
+            nonlocal points, start
+            shift = np.array([mm, 0.0, 0.0])
+            points, start = [np.zeros(3)] + [p + shift for p in points], start + shift
+
+        for (op, value), strike in zip(moves, self.strikes(moves)):
+            if op == "feed":
+                feed(value)
+            elif op == "rotate":
+                turn(0, value)
+            elif op == "bend":
+                turn(2, self.kept_turn(value - self.crossing(points), strike))
+            elif op == "held":
+                length, pin = value
+                radius = self.held_radius(pin)
+                pieces = max(1, int(math.ceil(math.degrees(length / radius) / 0.25)))
+                piece = math.copysign(math.degrees(length / pieces / radius), pin)
+                for _ in range(pieces):   # chords whose ends lie on the arc
+                    turn(2, piece / 2)
+                    feed(2 * radius * math.sin(math.radians(abs(piece)) / 2))
+                    turn(2, piece / 2)
+        return frame @ (np.zeros(3) - start), frame @ np.array([-1.0, 0.0, 0.0])

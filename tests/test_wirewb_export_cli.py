@@ -20,7 +20,7 @@ def test_export_writes_the_golden_file(tmp_path, capsys):
     assert main(["export", HOOK, "--format", "grbl", "--out", str(out), "--no-header"]) == 0
     with open(os.path.join(GOLDEN, "hook-grbl.gcode"), encoding="ascii") as handle:
         assert out.read_text() == handle.read()
-    assert "grbl for machine grbl-bender: 123 lines ->" in capsys.readouterr().out
+    assert "grbl for machine grbl-bender: 17 lines ->" in capsys.readouterr().out   # the arc: pin held once
 
 
 def test_export_binary_and_machine_option(tmp_path):
@@ -109,7 +109,9 @@ def test_send_bad_port_and_missing_arguments(capsys):
 
 def test_export_all_for_the_demo(tmp_path):
     made = export_all(HOOK, str(tmp_path))
-    assert set(made["files"]) == set(exporters.FORMATS) and not made["refused"]
+    # the stock HTM sketch cannot strike the arc (strokes such as 13 deg reach its uninitialised sign)
+    assert set(made["files"]) == set(exporters.FORMATS) - {"htm"} and set(made["refused"]) == {"htm"}
+    assert "would make the sketch go on to a second pin move" in made["refused"]["htm"]
     assert all(os.path.dirname(path) == str(tmp_path / "machine") for path in made["files"].values())
     assert made["dry_run"]["end_point_error_mm"] < 0.05
     bracket = export_all(BRACKET, str(tmp_path), "bracket")

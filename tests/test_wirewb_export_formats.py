@@ -15,7 +15,7 @@ from hypothesis import given, settings, strategies as st
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters
 from WireWorkbench.fabrication.bend_program import BendProgram, Step
-from WireWorkbench.fabrication.exporters import common
+from WireWorkbench.fabrication.exporters import common, diwire_binary
 from WireWorkbench.profiles import load_machine
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -24,9 +24,10 @@ HOOK = bend_program.load(os.path.join(ROOT, "examples", "programs", "hook.json")
 BRACKET = bend_program.load(os.path.join(ROOT, "examples", "programs", "bracket.json"))
 
 # (program, format, machine): every format on the machine made for it; the 3D bracket where it fits
-# (not htm: the sketch cannot bend its 45 deg safely, see test_wirewb_firmware_replay)
+# (not htm: the stock sketch cannot make the bracket's 45 deg nor the hook's strikes safely, see
+# test_wirewb_firmware_replay and test_wirewb_arc_springback)
 CASES = [("hook", "grbl", "grbl-bender"), ("hook", "fabmo", "fabmo-diwire"),
-         ("hook", "diwire-ascii", "diwire-ascii"), ("hook", "htm", "htm-3d-bender"),
+         ("hook", "diwire-ascii", "diwire-ascii"),
          ("hook", "diwire-binary", "diwire-original"), ("hook", "lra", "grbl-bender"),
          ("bracket", "grbl", "grbl-bender"), ("bracket", "diwire-ascii", "diwire-ascii"),
          ("bracket", "diwire-binary", "diwire-original"),
@@ -56,18 +57,33 @@ def test_golden_file(program_name, format_name, machine_name):
     assert (output if isinstance(output, bytes) else output.encode("ascii")) == expected
 
 
+def format_ops(program, format_name, machine):
+    """The machine-level operations as the format makes them: held arcs where it holds the pin,
+    feeds in whole mm (strokes computed from them) where the firmware takes whole units."""
+    module = exporters.module_for(format_name)
+    cfg = module.settings(machine)
+    return common.machine_ops(program, machine, cfg.get("arc_segment_deg", 5.0),
+                              holds_pin=getattr(module, "HOLDS_PIN", False), whole_feeds="decimals" not in cfg,
+                              feed_made=getattr(module, "feed_made", None))
+
+
+def flat(pairs):
+    """(op, value) pairs with a held arc ("hold", (length, pin)) as its pin angle and its feed."""
+    out = []
+    for op, value in pairs:
+        out += [("hold", value[1]), ("held feed", value[0])] if op == "hold" else [(op, value)]
+    return out
+
+
 def expected_ops(program, format_name, machine):
     """What a file of this format must hold: the machine-level operations, runs merged."""
-    cfg = exporters.module_for(format_name).settings(machine)
-    ops = common.machine_ops(program, machine, cfg.get("arc_segment_deg", 5.0))
-    return common.merge_runs([(op.op, op.value) for op in ops])
+    return common.merge_runs(flat([(op.op, (op.length, op.value) if op.op == "hold" else op.value)
+                                   for op in format_ops(program, format_name, machine)]))
 
 
 def raw_values(program, format_name, machine, kind):
     """The values of one kind of machine operation, one per command (arc pieces unmerged)."""
-    cfg = exporters.module_for(format_name).settings(machine)
-    return [op.value for op in common.machine_ops(program, machine, cfg.get("arc_segment_deg", 5.0))
-            if op.op == kind]
+    return [op.value for op in format_ops(program, format_name, machine) if op.op == kind]
 
 
 def resolution(format_name, machine):
@@ -97,8 +113,8 @@ def test_round_trip_reproduces_the_wire(program_name, format_name, machine_name)
 def test_round_trip_within_resolution_op_by_op(program_name, format_name, machine_name):
     machine = load_machine(machine_name)
     program = PROGRAMS[program_name]
-    parsed = common.merge_runs(exporters.module_for(format_name).parse(
-        exporters.export_program(program, format_name, machine), machine))
+    parsed = common.merge_runs(flat(exporters.module_for(format_name).parse(
+        exporters.export_program(program, format_name, machine), machine)))
     expected = [op for op in expected_ops(program, format_name, machine)
                 if op[0] != "cut" or format_name in ("grbl", "fabmo")]
     unit = resolution(format_name, machine)
@@ -156,7 +172,9 @@ def test_binary_feeds_beyond_the_signed_byte_are_split_bends_never():
     data = exporters.export_program(program, "diwire-binary", "diwire-original")
     assert data == bytes([126, 123, 126, 123, 126, 54, 125, 120, 126, 20, 127])
     back = exporters.parse_program(data, "diwire-binary", "diwire-original")
-    assert [(s.op, s.length or s.angle) for s in back.steps] == [("feed", 300), ("bend", 120), ("feed", 20)]
+    # read back as the firmware makes it: feeds in its whole steps (diwire_binary.feed_made)
+    made = diwire_binary.feed_made
+    assert [(s.op, s.length or s.angle) for s in back.steps] == [("feed", made(300)), ("bend", 120), ("feed", made(20))]
 
 
 def test_negative_values_are_twos_complement_bytes():
@@ -350,7 +368,8 @@ def test_whole_unit_programs_round_trip_exactly_through_the_binary_protocol(part
     back = exporters.parse_program(exporters.export_program(program, "diwire-binary", "diwire-original"),
                                    "diwire-binary", "diwire-original")
     # the reader joins runs of one kind (it cannot tell a split value from two commands)
-    want = common.merge_runs([(s.op, s.length if s.op == "feed" else s.angle) for s in steps])
+    want = [(op, diwire_binary.feed_made(value) if op == "feed" else value)     # feeds in whole steps
+            for op, value in common.merge_runs([(s.op, s.length if s.op == "feed" else s.angle) for s in steps])]
     assert [(s.op, s.length if s.op == "feed" else s.angle) for s in back.steps] == want
 
 

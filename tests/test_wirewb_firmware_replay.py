@@ -18,12 +18,13 @@ import time
 import numpy as np
 import pytest
 from conftest import shared_path
-from firmware_models import AsciiDiwire, FabmoDiwire, HtmSketch, OriginalDiwire, PtyFirmware, c_atol
+from firmware_models import (AsciiDiwire, FabmoDiwire, GrblBender, HtmSketch, OriginalDiwire, PinBender,
+                             PtyFirmware, c_atol)
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters, serial_link
 from WireWorkbench.fabrication.bend_program import BendProgram, Step
-from WireWorkbench.fabrication.exporters import common, grbl, htm
+from WireWorkbench.fabrication.exporters import common, diwire_ascii, diwire_binary, grbl, htm
 from WireWorkbench.fabrication.serial_link import protocol, transport
 from WireWorkbench.geometry import wire_io
 from WireWorkbench.profiles import load_machine
@@ -32,6 +33,8 @@ from WireWorkbench.tuneit.fitting import fit_wire
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HOOK = bend_program.load(os.path.join(ROOT, "examples", "programs", "hook.json"))
 BRACKET = bend_program.load(os.path.join(ROOT, "examples", "programs", "bracket.json"))
+BRACKET_FLAT = BendProgram(steps=[Step("feed", length=20.0), Step("bend", angle=-30.0), Step("feed", length=30.0),
+                                  Step("bend", angle=60.0), Step("feed", length=15.0)], name="flat bracket")
 FORMAT = {"diwire-ascii": "diwire-ascii", "diwire-original": "diwire-binary", "htm-3d-bender": "htm"}
 
 
@@ -43,8 +46,20 @@ def variant(machine_name, **block):
     return dataclasses.replace(machine, extra=dict(machine.extra, exporters=blocks))
 
 
+def lines_after_arcs(program):
+    """The program with an L_min feed after every arc that a bend or rotation follows at once: the
+    pin cannot reach wire that an arc still curves across its rest (common._check_pin)."""
+    machine = load_machine(program.machine)
+    steps = []
+    for step, after in zip(program.steps, program.steps[1:] + [Step("cut")]):
+        steps.append(step)
+        if step.op == "arc" and after.op in ("bend", "rotate"):
+            steps.append(Step("feed", length=machine.min_feed_mm))
+    return dataclasses.replace(program, steps=steps)
+
+
 @pytest.fixture(scope="module")
-def fitted():
+def fitted_as_fitted():
     """A 2.4 m 3D wire (the Fabricable 3D Wire Art bunny) fitted for each machine."""
     wire = wire_io.read_wires(shared_path("curves", "3d", "fab3dwire_bunny_controls.obj"))[0]
     wire = wire_io.resampled(wire_io.scaled(wire, 2500.0 / wire.length()), 150)
@@ -53,13 +68,24 @@ def fitted():
 
 
 @pytest.fixture(scope="module")
+def fitted(fitted_as_fitted):
+    return {name: lines_after_arcs(program) for name, program in fitted_as_fitted.items()}
+
+
+def test_a_bend_the_arc_before_it_puts_across_the_pin_is_refused(fitted_as_fitted):
+    with pytest.raises(WireWBError, match=r"step \d+ \(bend\): the wire the pin meets is still curved.*feed at "
+                                          r"least 15 mm between them"):
+        exporters.job_lines(fitted_as_fitted["diwire-ascii"], "diwire-ascii", "diwire-ascii")
+
+
+@pytest.fixture(scope="module")
 def fitted_2d():
     """A 1.2 m planar wire (the longest stroke of a Quick, Draw! swan) fitted for the FabMo DIWire."""
     strokes = wire_io.read_quickdraw(shared_path("curves", "2d", "quickdraw", "swan.ndjson"), 0)
     stroke = max(strokes, key=lambda w: w.length())
     stroke = wire_io.scaled(stroke, 1200.0 / stroke.length())
-    return dataclasses.replace(fit_wire(stroke.points, False, "fabmo-diwire", 2.0, "dp").program,
-                               machine="fabmo-diwire")
+    return lines_after_arcs(dataclasses.replace(fit_wire(stroke.points, False, "fabmo-diwire", 2.0, "dp").program,
+                                                machine="fabmo-diwire"))
 
 
 # -- what the model made against what was designed ------------------------------------------
@@ -84,10 +110,22 @@ def wire_of(moves):
     return bend_program.replay(BendProgram(steps=steps))
 
 
-def assert_made_as_designed(moves, program, machine, arc_segment_deg, step_mm, rotate_step=0.0):
-    assert machine.springback in (None, {}, {"scale": 1.0, "offset_deg": 0.0})   # commanded = wire angle
-    designed = [(op.op, op.value) for op in common.machine_ops(program, machine, arc_segment_deg)
-                if op.op != "cut"]
+def assert_wire_made(moves, program, machine, tolerance_mm, heading_deg=1.0):
+    """The wire the pin moves make (PinBender: the arc models inverted independently) ends where
+    the program's does, heading the same way; returns the end point's error."""
+    end, heading = PinBender(machine).make(moves)
+    want = bend_program.replay(program)
+    error = float(np.linalg.norm(end - want.points[-1]))
+    turn = math.degrees(math.acos(np.clip(heading @ want.frames[-1][0], -1.0, 1.0)))
+    assert error <= tolerance_mm and turn <= heading_deg, (error, turn)
+    return error
+
+
+def assert_made_as_designed(moves, program, machine, arc_segment_deg, step_mm, rotate_step=0.0, feed_made=None):
+    """Whole-unit firmwares: every feed, stroke and rotation the model made against the exporter's
+    (strokes from the feeds the firmware makes), then the wire those moves make against the program."""
+    designed = [(op.op, op.value) for op in common.machine_ops(program, machine, arc_segment_deg, whole_feeds=True,
+                                                               feed_made=feed_made) if op.op != "cut"]
     fed = [v for op, v in moves if op == "feed"]
     # whole mm, rounding carried: the total is within half a mm, plus at most a step per command
     assert abs(sum(fed) - sum(v for op, v in designed if op == "feed")) <= 0.5 + len(fed) * step_mm
@@ -96,13 +134,12 @@ def assert_made_as_designed(moves, program, machine, arc_segment_deg, step_mm, r
     for (turn, angle), (want_turn, want_angle) in zip(made_bends, want_bends):
         assert abs(angle - want_angle) <= 1.0 + 1e-9                  # whole degrees, carried
         assert abs((turn - want_turn + 180.0) % 360.0 - 180.0) <= 1.0 + rotate_step
-    made, want = wire_of(moves), bend_program.replay(program)
-    error = np.linalg.norm(made.points[-1] - want.points[-1])
-    # whole mm and degrees, carried: each bend is within a degree (checked above), and those
+    # whole mm and degrees, carried: each stroke is within a degree (checked above), and those
     # degrees move the end of a long wire by up to about 1 % of its length (11.4 mm on the
     # fitted 2.4 m wire); 1.5 mm on the 100 mm examples
-    assert error <= max(1.5, 0.01 * program.total_length()), error
-    return error
+    # the heading: within 2 deg on the examples, 3 deg after the 214 strokes of the fitted wire
+    return assert_wire_made(moves, program, machine, max(1.5, 0.01 * program.total_length()),
+                            2.0 if program.total_length() < 1000 else 3.0)
 
 
 def re_search(pattern, text):
@@ -135,7 +172,7 @@ def test_ascii_examples_replayed_through_the_firmware(name):
     # the boot feed is one of the model's moves: the wire starts at its start, all the same
     assert model.moves[0] == pytest.approx(("feed", 10.0), abs=0.04)
     assert_made_as_designed(model.moves, program, machine, 5.0, AsciiDiwire.ROLLER_MM / 2000,
-                            rotate_step=0.18)
+                            rotate_step=0.18, feed_made=diwire_ascii.feed_made)
 
 
 def test_ascii_long_fitted_wire_replayed(fitted):
@@ -144,7 +181,7 @@ def test_ascii_long_fitted_wire_replayed(fitted):
     assert program.total_length() > 2000 and sum(1 for s in program.steps if s.op == "bend") > 50
     model = replay_ascii(program, machine)
     assert_made_as_designed(model.moves, program, machine, 5.0, AsciiDiwire.ROLLER_MM / 2000,
-                            rotate_step=0.18)
+                            rotate_step=0.18, feed_made=diwire_ascii.feed_made)
 
 
 def test_ascii_boot_feed_would_acknowledge_a_naive_first_feed():
@@ -219,12 +256,15 @@ def test_binary_examples_replayed_through_the_firmware(name):
     assert not [move for move in model.moves if move[0] == "bad bend"]
     eject = model.moves.pop()
     assert eject[0] == "feed" and eject[1] == pytest.approx(50.0, abs=0.04)
-    assert_made_as_designed(model.moves, program, machine, 5.0, 25.4 * math.pi / 2000, rotate_step=0.18)
+    assert_made_as_designed(model.moves, program, machine, 5.0, 25.4 * math.pi / 2000, rotate_step=0.18,
+                            feed_made=diwire_binary.feed_made)
     # completion estimated from the firmware's own timing: the model's time, within 1 %
     end = next(line for line in lines if line.text == "end")
     assert end.seconds == pytest.approx(model.seconds, rel=0.01)
     if name == "hook":
-        assert 39.0 < end.seconds < 42.0           # 18.2 s before: the operator cut too early
+        # 18.2 s before: the operator cut too early (40 s while strikes were 5 deg strokes; the
+        # strokes now reach past the wire the arc curves away from the pin, up to 25 deg)
+        assert 45.0 < end.seconds < 52.0
 
 
 def test_binary_150_degrees_is_refused_because_a_split_bend_does_not_add_up():
@@ -321,10 +361,10 @@ def replay_htm(program, machine, sign_initialised=False):
     return model
 
 
-def test_htm_hook_replayed_with_its_negative_bend_made_by_turning_the_head():
-    machine = load_machine("htm-3d-bender")
-    model = replay_htm(HOOK, machine)
-    assert ("rotate", 180.0) in model.moves and min(v for op, v in model.moves if op == "bend") > 0
+def test_htm_hook_replayed_on_the_fixed_sketch():
+    # the stock sketch cannot make the arc's strikes (see test_wirewb_arc_springback): fixed sketch
+    machine = variant("htm-3d-bender", sign_initialised=True)
+    model = replay_htm(HOOK, machine, sign_initialised=True)
     assert_made_as_designed(model.moves, HOOK, machine, 5.0, 0.0)
 
 
@@ -371,7 +411,7 @@ def test_htm_second_manual_on_one_connection_is_ignored():
     for text in ("manual", "f20\n", "end\n", "manual", "f30\n"):
         model.read(text)
     assert model.moves == [("feed", 20.0)] and model.printed.count("  // MANUAL MODE //") == 2
-    assert sum(1 for line in exporters.job_lines(HOOK, "htm", "htm-3d-bender") if line.text == "manual") == 1
+    assert sum(1 for line in exporters.job_lines(BRACKET_FLAT, "htm", "htm-3d-bender") if line.text == "manual") == 1
 
 
 # -- FabMo and LRA --------------------------------------------------------------------------
@@ -402,7 +442,9 @@ def test_fabmo_units_are_the_machines_and_only_feeds_are_converted(units):
     want = [op.value for op in common.machine_ops(HOOK, machine, 5.0, rotation=False) if op.op == "feed"]
     assert feeds == pytest.approx(want, abs=5e-4 + 1e-9)     # half a unit of the last decimal
     pins = [v for op, v in moves if op == "pin"]
-    assert max(pins) == pytest.approx(5.0) and min(pins) == pytest.approx(-60.0)   # degrees, never x 25.4
+    strokes = [op.value for op in common.machine_ops(HOOK, machine, 5.0, rotation=False) if op.op == "bend"]
+    assert pins == pytest.approx(strokes, abs=5e-4)                 # degrees, never x 25.4
+    assert min(pins) == pytest.approx(-60.0) and max(pins) > 20.0  # the strikes reach past the curved wire
     back = exporters.parse_program(text, "fabmo", machine)
     assert back.total_length() == pytest.approx(sum(want), abs=5e-4 * len(want))
     assert "pin offsets are 0, uncalibrated" in text
@@ -424,8 +466,7 @@ def test_fabmo_replayed_on_a_diwire_calibrated_in_inches(which, fitted_2d):
         assert made == pytest.approx(want, abs=5e-4 + 1e-9)        # every feed and bend
     assert sum(v for op, v in model.moves if op == "feed") == pytest.approx(
         sum(v for op, v in designed if op == "feed"), abs=5e-4 * len(designed))
-    end = np.linalg.norm(wire_of(model.moves).points[-1] - bend_program.replay(program).points[-1])
-    assert end < 0.05
+    assert_wire_made(model.moves, program, machine, 0.05, 0.05)
 
 
 def test_fabmo_millimetre_job_on_an_inch_machine_scales_the_pin():
@@ -434,7 +475,9 @@ def test_fabmo_millimetre_job_on_an_inch_machine_scales_the_pin():
     model.run(exporters.export_program(HOOK, "fabmo", variant_fabmo(units="mm")))
     assert model.faults                                       # the pin is never where the app puts it
     bends = [v for op, v in model.moves if op == "bend"]
-    assert max(bends) == pytest.approx(5.0 / 25.4, abs=1e-4)
+    strokes = [op.value for op in common.machine_ops(HOOK, load_machine("fabmo-diwire"), 5.0, rotation=False)
+               if op.op == "bend"]
+    assert max(bends) == pytest.approx(max(strokes) / 25.4, abs=1e-4)
 
 
 def variant_fabmo(**block):
@@ -477,7 +520,7 @@ def test_ascii_sender_waits_for_the_boot_and_the_whole_wire_is_made():
     assert outcome.status == "done" and peer.lost == b""        # nothing sent into the bootloader
     model = peer.models[-1]
     assert_made_as_designed(model.moves, program, machine, 5.0, AsciiDiwire.ROLLER_MM / 2000,
-                            rotate_step=0.18)
+                            rotate_step=0.18, feed_made=diwire_ascii.feed_made)
 
 
 def test_ascii_sender_refuses_a_board_that_never_boots():
@@ -563,7 +606,7 @@ def test_htm_sketch_that_never_answers_manual():
     machine = variant("htm-3d-bender", boot_s=0.2, homing_s=0.2, read_timeout_s=0.05)
     peer = PtyFirmware("htm", Mute)
     try:
-        outcome = send(dataclasses.replace(HOOK, machine="htm-3d-bender"), machine, peer,
+        outcome = send(dataclasses.replace(BRACKET_FLAT, machine="htm-3d-bender"), machine, peer,
                        timeouts={"ack_timeout": 0.3})
     finally:
         peer.close()
@@ -597,7 +640,9 @@ def test_grbl_settings_the_profile_needs_against_grbls_defaults():
 
 def test_header_gives_the_length_fed_as_well_as_designed():
     text = exporters.export_program(HOOK, "grbl", "grbl-bender")
-    assert "(6 steps, 157.8 mm of wire designed, 157.9 mm fed)" in text    # arc pieces circumscribe it
+    assert "(6 steps, 157.8 mm of wire designed, 157.8 mm fed)" in text    # fed past the held pin
+    strikes = exporters.export_program(HOOK, "diwire-ascii", "diwire-ascii")
+    assert "; 6 steps, 157.8 mm of wire designed, 157.9 mm fed" in strikes  # strikes circumscribe it
     assert "157.8 mm of wire designed, 157.8 mm fed" in exporters.export_program(HOOK, "lra", "grbl-bender")
 
 

@@ -276,14 +276,16 @@ class OutletWire:
         self.points = self.points @ np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
 
     def hold(self, radius, length, angle_sign):
-        """Fed past a held pin: an arc of ``radius``, made as 0.5 deg feed-and-turn pieces."""
+        """Fed past a held pin: an arc of ``radius``, as chords of at most 0.5 deg with their ends on it."""
         if not math.isfinite(radius):
             self.feed(length)
             return
         pieces = max(1, int(math.ceil(math.degrees(length / radius) / 0.5)))
+        piece = angle_sign * math.degrees(length / pieces / radius)
         for _ in range(pieces):
-            self.feed(length / pieces)
-            self.bend(angle_sign * math.degrees(length / pieces / radius))
+            self.bend(piece / 2)
+            self.feed(2.0 * radius * math.sin(math.radians(abs(piece)) / 2))
+            self.bend(piece / 2)
 
     def follow(self, op, value):
         """A feed, rotation or cut of the wire (other ops leave the wire near the outlet as it is)."""

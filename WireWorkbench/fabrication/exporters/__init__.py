@@ -7,7 +7,9 @@ streamed), ``settings(machine)``, ``lines(program, machine, start_step)`` (the
 job as tagged Lines, for the sender), ``render(program, machine, header,
 timestamp)`` (the file: str, or bytes for a binary protocol) and
 ``parse(data, machine)`` (the file back into operations, for round trips and
-dry runs).  All are stateless: they validate, compute and return.
+dry runs).  HOLDS_PIN says the format makes interpolated arcs with the pin held
+out (grbl); ``feed_made(mm)``, where present, what its firmware feeds for a
+whole-mm command (the DIWires' whole steps).  All are stateless: they validate, compute and return.
 
 The GUI and CLI use only ``FORMATS``, ``export_program`` and ``parse_program``.
 """
@@ -73,7 +75,7 @@ def parse_program(data, format_name, machine, template=None):
     module = module_for(format_name)
     profile = machine_profile(machine)
     return common.program_from_ops(module.parse(data, profile), profile, template,
-                                   compensated=module.COMPENSATED)
+                                   compensated=module.COMPENSATED, feed_made=getattr(module, "feed_made", None))
 
 
 def program_from_lines(lines, format_name, machine):

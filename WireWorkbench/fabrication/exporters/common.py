@@ -181,13 +181,16 @@ def arc_piece_count(step, machine, arc_segment_deg):
     return max(1, int(math.ceil(abs(step.angle) / arc_segment_deg - 1e-9)))
 
 
-def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True, holds_pin=False):
+def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True, holds_pin=False, whole_feeds=False,
+                feed_made=None):
     """Validate the program against the machine and expand it into MachineOps.
 
     With ``holds_pin`` (the format can feed with the pin out) interpolated arcs are
     made as Tune-It 3.1 makes them, one "hold"; otherwise, and for strike arcs, as
     pieces (arc_pieces).  Then every bend and hold gets its own model's pin angle
-    (``commanded_values``)."""
+    (``commanded_values``), from the feeds the machine makes: with ``whole_feeds``
+    (firmwares that take whole mm) the feeds rounded first, their error carried, and
+    ``feed_made`` (a function) gives what the firmware feeds for a commanded feed."""
     wire = []    # (op, value in wire terms, step index, length)
     for index, step in enumerate(program.steps):
         where = "step %d (%s)" % (index, step.op)
@@ -216,7 +219,11 @@ def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True, holds_pin=
             wire += [(op, value, index, 0.0) for op, value in arc_pieces(step.length, step.angle, pieces)]
         else:
             wire.append(("cut", 0.0, index, 0.0))
-    commanded = commanded_values([(op, value, length) for op, value, _, length in wire], machine)
+    if whole_feeds:
+        units = WholeUnits()
+        wire = [(op, units.take(op, value) if op == "feed" else value, index, length)
+                for op, value, index, length in wire]
+    commanded = commanded_values([(op, value, length) for op, value, _, length in wire], machine, feed_made)
     ops = []
     for (op, value, index, length), command in zip(wire, commanded):
         if op in ("bend", "hold"):
@@ -230,7 +237,7 @@ def _models(machine):
     return arc_springback.interpolated(machine, line), arc_springback.strike(machine, line)
 
 
-def commanded_values(ops, machine):
+def commanded_values(ops, machine, feed_made=None):
     """The commanded value of each (op, wire value, length): a bend's pin angle is its contact
     angle with the wire made so far plus the stroke of its model (a strike's, or the single
     bend's line), a hold's the interpolated calibration's pin angle for its radius."""
@@ -249,7 +256,7 @@ def commanded_values(ops, machine):
             values.append(math.copysign(interpolated.pin_angle(radius), value))
             wire.hold(radius, length, math.copysign(1.0, value))
         else:
-            wire.follow(op, value)
+            wire.follow(op, feed_made(value) if feed_made and op == "feed" else value)
             values.append(value)
     return values
 
@@ -284,6 +291,12 @@ def _strikes(ops, machine):
 
 
 def _check_pin(op, angle, length, commanded, machine, where):
+    if op == "bend" and commanded * angle <= 0:
+        raise WireWBError("%s: the wire the pin meets is still curved, by a bend or arc less than the pin's "
+                          "%g mm from the outlet, across the pin's rest on the side it pushes from, so a %g deg "
+                          "bend would need the pin at %.3g deg, on the other side of the wire: feed at least "
+                          "%g mm between them" % (where, arc_springback.pin_distance(machine), angle, commanded,
+                                                   arc_springback.pin_distance(machine)))
     if abs(commanded) <= machine.max_bend_deg + 1e-9:
         return
     if op == "hold":
@@ -357,13 +370,15 @@ class WholeUnits:
         return whole
 
 
-def program_from_ops(ops, machine, template=None, compensated=True):
+def program_from_ops(ops, machine, template=None, compensated=True, feed_made=None):
     """A BendProgram from parsed (op, value) pairs; springback taken back out if ``compensated``
-    (``wire_values``: each bend and held arc by its own model).
+    (``wire_values``: each bend and held arc by its own model); feeds as ``feed_made`` makes them.
 
     An "arc" op carries (length, angle), a "hold" (length, pin angle).
     """
     steps = []
+    if feed_made:
+        ops = [(op, math.copysign(feed_made(abs(value)), value) if op == "feed" else value) for op, value in ops]
     for op, value in wire_values(ops, machine) if compensated else ops:
         if op == "feed":
             steps.append(Step("feed", length=value))
@@ -424,16 +439,17 @@ def split_whole(value, limit):
     return [piece if value > 0 else -piece for piece in pieces]
 
 
-def whole_unit_ops(program, machine, cfg):
+def whole_unit_ops(program, machine, cfg, feed_made=None):
     """(op, whole-unit value) of a firmware that takes integers, the machine's senses applied.
 
     Rounding is carried forward (WholeUnits) and moves that round to nothing
     are left out.  Bends left with no feed between them are joined into one:
     every bending firmware here swings its pin out from rest and back, so a
     second bend at the same place would only retrace the first, not add to it.
+    ``feed_made``: the mm the firmware feeds for a whole-mm command, where its steps differ.
     """
     units, pairs = WholeUnits(), []
-    for op in machine_ops(program, machine, cfg["arc_segment_deg"]):
+    for op in machine_ops(program, machine, cfg["arc_segment_deg"], whole_feeds=True, feed_made=feed_made):
         sense = {"feed": 1, "bend": cfg["bend_sign"], "rotate": cfg["rotate_sign"]}.get(op.op, 0)
         value = units.take(op.op, op.value * sense)
         if op.op == "bend" and pairs and pairs[-1][0].op == "bend":

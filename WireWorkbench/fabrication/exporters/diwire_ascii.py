@@ -77,6 +77,11 @@ def settings(machine):
         "step_s": common.positive, "z_step_s": common.positive, "byte_s": common.non_negative})
 
 
+def feed_made(mm):
+    """The mm the firmware feeds for F<mm>: floor(2000 mm / roller) + 1 steps (:216-220)."""
+    return (math.floor(2000.0 * mm / ROLLER_MM) + 1) * ROLLER_MM / 2000.0 if mm > 0 else 0.0
+
+
 def feed_seconds(mm, cfg):
     return (math.floor(2000.0 * mm / ROLLER_MM) + 1) * cfg["step_s"] + 0.01
 
@@ -92,7 +97,8 @@ def boot(machine):
 
 def _commands(program, machine, cfg, start_step):
     """(op, whole value) of the job, the boot feed taken out of its first feed (or retracted)."""
-    pairs = [(op, value) for op, value in common.whole_unit_ops(program, machine, cfg) if op.step >= start_step]
+    pairs = [(op, value) for op, value in common.whole_unit_ops(program, machine, cfg, feed_made)
+             if op.step >= start_step]
     boot_feed = int(round(cfg["boot_feed_mm"]))
     if not boot_feed:
         return pairs

@@ -106,6 +106,11 @@ def bend_steps(degrees):
     return math.floor(steps) + 1
 
 
+def feed_made(mm):
+    """The mm feed() makes for a command: whole steps, one more than 2000 mm / (25.4 pi) (:177-181)."""
+    return feed_steps(mm) * 25.4 * math.pi / 2000.0
+
+
 def z_steps(degrees):
     return math.floor(2000.0 * abs(degrees) / 360) + 1 if degrees != 0 else 0
 
@@ -134,7 +139,7 @@ def _signed(byte):
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
     limit = int(cfg["max_value"])
-    pieces, ops = [], list(common.whole_unit_ops(program, machine, cfg))   # (kind, value, step) stored
+    pieces, ops = [], list(common.whole_unit_ops(program, machine, cfg, feed_made))   # (kind, value, step) stored
     for position, (op, value) in enumerate(ops):
         if op.op == "cut":
             if position + 1 < len(ops):
