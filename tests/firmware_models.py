@@ -8,10 +8,15 @@ ArduinoAscii.ino (FoxDotBuild/DIWirebender), Arduino.txt (diwire/DIWire-Bender),
 3dwirebendingmachine.ino (the How To Mechatronics sketch, ArduinoMinas copy);
 the FabMo DIWire follows js/bend.js of FabMo/fabmo-bendlist-app.
 
+``GrblBender`` reads G-code as a Grbl bender moves its pin, feed and rotation axes, and
+``PinBender`` turns any model's pin moves into the wire they make, from the pin's own physics
+and the profile's calibrations inverted here (the arc springback models, independently).
+
 ``PtyFirmware`` runs a model behind a pseudo-terminal, resetting it when the
 port is opened (an Arduino's DTR auto-reset) and dropping what arrives while
 its bootloader runs.
 """
+import dataclasses
 import math
 import os
 import re
@@ -393,7 +398,7 @@ class PinBender:
     pin distance (found by bisection), so a stroke's turn is what its part past that contact
     keeps.  The profile's calibrations are inverted here by bisection on their raw numbers:
     the single bend's line, the per-strike table (steady pin angle less the steady contact of a
-    polygon of L_in chords), the interpolated table (pin angle against curvature) or the
+    polygon of L_in chords, linear in the turn), the interpolated table (pin angle against curvature) or the
     derived formulas of arc_springback's docstring.  A stroke is a strike when another stroke
     is less than L_min of feed away.
     """
@@ -414,7 +419,7 @@ class PinBender:
         """x in [low, high] with function(x) = target, function rising."""
         if not function(low) - 1e-9 <= target <= function(high) + 1e-9:
             raise ValueError("%g outside %g..%g" % (target, function(low), function(high)))
-        for _ in range(200):
+        for _ in range(60):
             middle = (low + high) / 2
             low, high = (middle, high) if function(middle) < target else (low, middle)
         return (low + high) / 2
@@ -428,22 +433,33 @@ class PinBender:
                 return math.degrees(math.atan2(point[1], point[0]))
         return 0.0
 
-    def strike_stroke(self, turn):
-        if not self.strike:
-            return self.scale * turn + self.offset
+    def steady_crossing(self, turn):
+        """psi of a long series of strikes of ``turn`` deg, L_in apart: a polygon from the outlet."""
         polygon, heading = [np.zeros(3)], 0.0
-        while math.hypot(*polygon[-1][:2]) < self.distance:
+        while math.hypot(*polygon[-1][:2]) < self.distance and len(polygon) < 1000:
             polygon.append(polygon[-1] + self.increment * np.array([math.cos(heading), math.sin(heading), 0.0]))
             heading += math.radians(turn)
-        turns = [math.degrees(2 * math.atan(self.increment / (2 * r))) for r in self.strike["radius_mm"]]
-        order = np.argsort(turns)
-        pin = np.interp(turn, np.array(turns)[order], np.array(self.strike["pin_deg"], float)[order])
-        return pin - self.crossing(polygon)
+        return self.crossing(polygon)
+
+    def strike_stroke(self, turn):
+        """The stroke past contact for a turn a strike: the single bend's line, or the measured
+        strikes' steady pin angle less their steady contact, linear in the turn between them."""
+        if not self.strike:
+            return self.scale * turn + self.offset
+        if not hasattr(self, "_strike_table"):
+            turns = [math.degrees(2 * math.atan(self.increment / (2 * r))) for r in self.strike["radius_mm"]]
+            strokes = [pin - self.steady_crossing(t) for pin, t in zip(self.strike["pin_deg"], turns)]
+            order = np.argsort(turns)
+            self._strike_table = np.array(turns)[order], np.array(strokes)[order]
+        return float(np.interp(turn, *self._strike_table))
 
     def kept_turn(self, stroke, strike):
         size = abs(stroke)
-        if strike:
-            turn = self.bisect(self.strike_stroke, size, 1e-6, 60.0) if size > self.strike_stroke(1e-6) else 0.0
+        if strike and self.strike:     # within the turns the table measured
+            turns = [math.degrees(2 * math.atan(self.increment / (2 * r))) for r in self.strike["radius_mm"]]
+            turn = self.bisect(self.strike_stroke, size, min(turns), max(turns))
+        elif strike:
+            turn = max(0.0, (size - self.offset) / self.scale)
         else:
             turn = (size - self.offset) / self.scale
         return math.copysign(turn, stroke)
@@ -491,6 +507,10 @@ class PinBender:
             nonlocal points, start
             shift = np.array([mm, 0.0, 0.0])
             points, start = [np.zeros(3)] + [p + shift for p in points], start + shift
+            for index, point in enumerate(points):      # the pin meets only the wire out to its circle
+                if math.hypot(*point[:2]) > self.distance:
+                    points = points[:index + 1]
+                    break
 
         for (op, value), strike in zip(moves, self.strikes(moves)):
             if op == "feed":
@@ -509,3 +529,17 @@ class PinBender:
                     feed(2 * radius * math.sin(math.radians(abs(piece)) / 2))
                     turn(2, piece / 2)
         return frame @ (np.zeros(3) - start), frame @ np.array([-1.0, 0.0, 0.0])
+
+
+def lines_after_arcs(program, min_feed_mm=None):
+    """The program with an L_min feed after every arc that a bend or rotation follows at once: the
+    pin cannot reach wire that an arc still curves across its rest (exporters.common._check_pin)."""
+    from WireWorkbench.fabrication.bend_program import Step
+    from WireWorkbench.profiles import load_machine
+    feed = min_feed_mm or load_machine(program.machine).min_feed_mm
+    steps = []
+    for step, after in zip(program.steps, program.steps[1:] + [Step("cut")]):
+        steps.append(step)
+        if step.op == "arc" and after.op in ("bend", "rotate"):
+            steps.append(Step("feed", length=feed))
+    return dataclasses.replace(program, steps=steps)

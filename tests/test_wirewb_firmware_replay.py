@@ -18,8 +18,8 @@ import time
 import numpy as np
 import pytest
 from conftest import shared_path
-from firmware_models import (AsciiDiwire, FabmoDiwire, GrblBender, HtmSketch, OriginalDiwire, PinBender,
-                             PtyFirmware, c_atol)
+from firmware_models import (AsciiDiwire, FabmoDiwire, HtmSketch, OriginalDiwire, PinBender,
+                             PtyFirmware, c_atol, lines_after_arcs)
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters, serial_link
@@ -44,18 +44,6 @@ def variant(machine_name, **block):
     blocks = dict(machine.extra.get("exporters", {}))
     blocks[format_name] = {**blocks.get(format_name, {}), **block}
     return dataclasses.replace(machine, extra=dict(machine.extra, exporters=blocks))
-
-
-def lines_after_arcs(program):
-    """The program with an L_min feed after every arc that a bend or rotation follows at once: the
-    pin cannot reach wire that an arc still curves across its rest (common._check_pin)."""
-    machine = load_machine(program.machine)
-    steps = []
-    for step, after in zip(program.steps, program.steps[1:] + [Step("cut")]):
-        steps.append(step)
-        if step.op == "arc" and after.op in ("bend", "rotate"):
-            steps.append(Step("feed", length=machine.min_feed_mm))
-    return dataclasses.replace(program, steps=steps)
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,8 @@ A rotary bender makes an arc in one of two ways (Tune-It 3.1, Fig. 5):
   series at one pin angle, feeding L_in between strikes, and measures the
   steady radius (``wirewb calibrate strike``, CSV pin_deg, radius_mm): the
   turn per strike is 2 atan(L_in / 2R) (the strikes make a polygon of L_in
-  chords) and the stroke is the pin angle less the steady contact angle.
+  chords) and the stroke is the pin angle less the steady contact angle,
+  interpolated linearly in the turn between the measured strikes (only there).
 
 A single bend (a program's own bend, made on straight wire) keeps its line,
 ``exporters.common.springback``.  A bend made with another bend closer than
