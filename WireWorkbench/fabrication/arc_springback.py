@@ -61,8 +61,8 @@ CONTACT_STRIKES = 400    # strikes that fill any pin span when finding the stead
 
 def pin_distance(machine):
     """d: the pin's distance from the outlet (simulation block), else L_min (Tune-It 3.1 defines it so)."""
-    pin = machine.extra.get("simulation", {}).get("pin", {}) if isinstance(machine.extra.get("simulation"), dict) \
-        else {}
+    simulation = machine.extra.get("simulation")
+    pin = simulation.get("pin") if isinstance(simulation, dict) else None
     distance = pin.get("distance_mm", machine.min_feed_mm) if isinstance(pin, dict) else machine.min_feed_mm
     if isinstance(distance, bool) or not isinstance(distance, (int, float)) or not distance > 0:
         raise WireWBError("machine profile '%s': arcs need the pin's distance from the outlet "
