@@ -60,14 +60,22 @@ CONTACT_STRIKES = 400    # strikes that fill any pin span when finding the stead
 
 
 def pin_distance(machine):
-    """d: the pin's distance from the outlet (simulation block), else L_min (Tune-It 3.1 defines it so)."""
+    """d: the pin's distance from the outlet (simulation block), else L_min (Tune-It 3.1 defines it so);
+    0 when neither is positive (the pin then never meets a curved wire; arc models refuse it)."""
     simulation = machine.extra.get("simulation")
     pin = simulation.get("pin") if isinstance(simulation, dict) else None
     distance = pin.get("distance_mm", machine.min_feed_mm) if isinstance(pin, dict) else machine.min_feed_mm
     if isinstance(distance, bool) or not isinstance(distance, (int, float)) or not distance > 0:
+        return 0.0
+    return float(distance)
+
+
+def _arc_pin_distance(machine):
+    distance = pin_distance(machine)
+    if not distance:
         raise WireWBError("machine profile '%s': arcs need the pin's distance from the outlet "
                           "(simulation.pin.distance_mm or a positive min_feed_mm)" % machine.name)
-    return float(distance)
+    return distance
 
 
 def _pairs(machine, kind, block, second):
@@ -204,7 +212,7 @@ def interpolated(machine, single_line):
     block = _block(machine)
     if "interpolated" not in block:
         scale, offset = single_line
-        return Interpolated(machine.name, True, distance=pin_distance(machine), scale=scale,
+        return Interpolated(machine.name, True, distance=_arc_pin_distance(machine), scale=scale,
                             offset=math.radians(offset))
     pins, radii = _pairs(machine, "interpolated", block["interpolated"], "radius_mm")
     return Interpolated(machine.name, False, tuple(pins), tuple(1.0 / radii))
@@ -236,7 +244,7 @@ def strike(machine, single_line):
     if isinstance(increment, bool) or not isinstance(increment, (int, float)) or not increment > 0:
         raise WireWBError("machine profile '%s': arc_springback.strike.increment_mm must be a positive number "
                           "(the feed between the measured strikes)" % machine.name)
-    distance = pin_distance(machine)
+    distance = _arc_pin_distance(machine)
     turns = [strike_turn_of_radius(r, increment) for r in radii]
     strokes = [pin - steady_contact(turn, increment, distance) for pin, turn in zip(pins, turns)]
     if strokes[0] <= 0 or np.any(np.diff(strokes) <= 0):
@@ -301,7 +309,7 @@ class OutletWire:
         """psi (deg): polar angle about the outlet of the wire where it crosses the pin's circle;
         0 while the wire out to the pin is straight (or shorter than the pin distance)."""
         radii = np.linalg.norm(self.points, axis=1)
-        if radii[-1] < self.distance:
+        if not self.distance or radii[-1] < self.distance:
             return 0.0
         k = int(np.nonzero(radii >= self.distance)[0][0])
         a, b = self.points[k - 1], self.points[k]

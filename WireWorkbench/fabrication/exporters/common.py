@@ -9,8 +9,10 @@ steps in between are the same for every format and live here:
   than ``min_radius_mm``, a rotation on a 2D machine) and raises a WireWBError
   naming the step; nothing is ever clamped.  It expands arcs into the feed and
   bend pieces a rotary bender makes (Tune-It 3.1: strike bending in steps of
-  ``strike_increment_mm``, interpolated arcs in pieces of ``arc_segment_deg``)
-  and applies the springback compensation of the profile.
+  ``strike_increment_mm``, interpolated arcs held at one pin angle where the
+  format can, else in strikes of ``arc_segment_deg``) and gives every bend the
+  springback compensation of its own model: a single bend the profile's line,
+  a strike and a held arc theirs (arc_springback).
 - ``Line`` is one command on the wire, tagged with the program step it makes,
   so the serial sender can report and resume by step.
 - ``format_settings`` reads and validates a format's block of the profile,
@@ -19,6 +21,7 @@ steps in between are the same for every format and live here:
 import math
 import re
 from dataclasses import dataclass
+from functools import cached_property
 
 from ...errors import WireWBError
 from .. import arc_springback
@@ -232,28 +235,35 @@ def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True, holds_pin=
     return ops
 
 
-def _models(machine):
-    line = springback(machine)
-    return arc_springback.interpolated(machine, line), arc_springback.strike(machine, line)
+class _ArcModels:
+    """A machine's arc models, each built (and its calibration validated) when first needed."""
+
+    def __init__(self, machine):
+        self.machine = machine
+
+    @cached_property
+    def interpolated(self):
+        return arc_springback.interpolated(self.machine, springback(self.machine))
+
+    @cached_property
+    def strike(self):
+        return arc_springback.strike(self.machine, springback(self.machine))
 
 
 def commanded_values(ops, machine, feed_made=None):
     """The commanded value of each (op, wire value, length): a bend's pin angle is its contact
     angle with the wire made so far plus the stroke of its model (a strike's, or the single
     bend's line), a hold's the interpolated calibration's pin angle for its radius."""
-    if not any(op in ("bend", "hold") for op, _, _ in ops):
-        return [value for _, value, _ in ops]
-    interpolated, strike = _models(machine)
-    wire = arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    models, wire = _ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
     values = []
     for (op, value, length), is_strike in zip(ops, arc_springback.strike_flags(ops, machine.min_feed_mm)):
         if op == "bend":
-            stroke = strike.stroke(abs(value)) if is_strike else abs(compensate(value, machine))
+            stroke = models.strike.stroke(abs(value)) if is_strike else abs(compensate(value, machine))
             values.append(wire.contact() + math.copysign(stroke, value))
             wire.bend(value)
         elif op == "hold":
             radius = length / abs(math.radians(value))
-            values.append(math.copysign(interpolated.pin_angle(radius), value))
+            values.append(math.copysign(models.interpolated.pin_angle(radius), value))
             wire.hold(radius, length, math.copysign(1.0, value))
         else:
             wire.follow(op, feed_made(value) if feed_made and op == "feed" else value)
@@ -264,18 +274,17 @@ def commanded_values(ops, machine, feed_made=None):
 def wire_values(ops, machine):
     """Inverse of ``commanded_values`` for parsed (op, value) pairs (a hold's value is
     (length, pin)): bends as the turns the wire keeps, holds as ("arc", (length, angle))."""
-    interpolated, strike = _models(machine)
-    wire = arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    models, wire = _ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
     triples = [(op, value[1], value[0]) if op == "hold" else (op, value, 0.0) for op, value in ops]
     out = []
     for (op, value, length), is_strike in zip(triples, arc_springback.strike_flags(triples, machine.min_feed_mm)):
         if op == "bend":
             stroke = value - wire.contact()
-            turn = math.copysign(strike.turn(abs(stroke)), stroke) if is_strike else uncompensate(stroke, machine)
+            turn = math.copysign(models.strike.turn(abs(stroke)), stroke) if is_strike else uncompensate(stroke, machine)
             out.append(("bend", turn))
             wire.bend(turn)
         elif op == "hold":
-            radius = interpolated.radius(value)
+            radius = models.interpolated.radius(value)
             angle = math.copysign(math.degrees(length / radius), value)
             out.append(("arc", (length, angle)))
             wire.hold(radius, length, math.copysign(1.0, value))
@@ -327,11 +336,11 @@ def header_lines(program, machine, format_name, timestamp=None, pieces=True, hol
     fed = sum(op.value if op.op == "feed" else op.length for op in ops) if pieces else designed
     lines.append("%d steps, %.1f mm of wire designed, %.1f mm fed" % (len(program.steps), designed, fed))
     if pieces:
-        interpolated, strike = _models(machine)
+        models = _ArcModels(machine)
         if any(op.op == "hold" for op in ops):
-            lines.append(interpolated.describe())
+            lines.append(models.interpolated.describe())
         if _strikes(ops, machine):
-            lines.append(strike.describe())
+            lines.append(models.strike.describe())
     for tuned in program.tuned:
         lines.append("step %d: machine bends %g deg, then bend by hand to %g deg"
                      % (tuned.step, tuned.machine_angle, tuned.target_angle))

@@ -77,13 +77,18 @@ def settings(machine):
         "step_s": common.positive, "z_step_s": common.positive, "byte_s": common.non_negative})
 
 
+def feed_steps(mm):
+    """Steps of a feed: floor(2000 mm / roller) + 1 (:216-220)."""
+    return math.floor(2000.0 * mm / ROLLER_MM) + 1
+
+
 def feed_made(mm):
-    """The mm the firmware feeds for F<mm>: floor(2000 mm / roller) + 1 steps (:216-220)."""
-    return (math.floor(2000.0 * mm / ROLLER_MM) + 1) * ROLLER_MM / 2000.0 if mm > 0 else 0.0
+    """The mm the firmware feeds for F<mm>, in its whole steps."""
+    return feed_steps(mm) * ROLLER_MM / 2000.0 if mm > 0 else 0.0
 
 
 def feed_seconds(mm, cfg):
-    return (math.floor(2000.0 * mm / ROLLER_MM) + 1) * cfg["step_s"] + 0.01
+    return feed_steps(mm) * cfg["step_s"] + 0.01
 
 
 def boot(machine):
