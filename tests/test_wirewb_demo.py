@@ -29,7 +29,8 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert all(os.path.exists(path) for w in summary["planar_wires"] for path in w["files"].values())
     assert summary["fit"]["max_error_mm"] <= 0.6
     assert summary["tune"]["collision_free"] and summary["tune"]["tuned"] >= summary["tune"]["optimal"]
-    assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}
+    # the hook's arc: the stock HTM sketch cannot strike it (see test_wirewb_arc_springback)
+    assert len(summary["machine"]["files"]) == 5 and set(summary["machine"]["refused"]) == {"htm"}
     booklet = summary["instructions"]
     assert os.path.getsize(booklet["assembly_pdf"]) > 10000 and booklet["pages"] >= 1 + 4 + 4
     assert "results in" in log and "Traceback" not in log

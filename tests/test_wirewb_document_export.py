@@ -19,6 +19,12 @@ def test_export_each_format_writes_a_file(fitted, tmp_path):
     from WireWorkbench.fabrication.exporters import FORMATS
     from WireWorkbench.features.machine_export import export_objects
     for name, (_, ext) in FORMATS.items():
+        if name == "htm":   # the stock sketch cannot strike the stadium's arcs (its uninitialised sign)
+            before = (tmp_path / ("wire" + ext)).read_bytes()          # the ASCII DIWire's .txt
+            with pytest.raises(WireWBError, match=r"Fitted Stadium: step 1 \(bend\): 'b\d+' would make the sketch"):
+                export_objects([fitted], str(tmp_path / ("wire" + ext)), name)
+            assert (tmp_path / ("wire" + ext)).read_bytes() == before
+            continue
         (path,) = export_objects([fitted], str(tmp_path / ("wire" + ext)), name)
         assert (tmp_path / ("wire" + ext)).stat().st_size > 0, name
 

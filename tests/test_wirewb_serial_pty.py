@@ -327,7 +327,7 @@ def test_abort_from_another_thread_holds_then_resets():
 def test_pause_and_resume_from_another_thread():
     control = serial_link.Control()
     lines = exporters.job_lines(HOOK, "grbl", "grbl-bender")
-    with GrblEmulator(move_seconds=0.01) as emulator:
+    with GrblEmulator(move_seconds=0.05) as emulator:   # the hook's arc is one held move: slow moves
         threading.Timer(0.3, control.request, ("pause",)).start()
         threading.Timer(0.8, control.request, ("resume",)).start()
         start = time.monotonic()
