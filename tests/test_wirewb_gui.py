@@ -59,7 +59,7 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert result["send_status"] and "acknowledged" in result["send_status"][0], result["send_status"]
     assert result["send_progress"] == [4]          # every step of line, arc, line, cut
     assert any("cut the wire and reload" in d for d in result["dialog"])
-    assert result["emulator_received"] >= 100
+    assert result["emulator_received"] >= 10      # line, the arc held at one pin angle, line, cut
     # a fault with the last feed made but unanswered: the panel asks, and starts after it
     assert result["fault_status"] and "was sent but never answered" in result["fault_status"][0]
     assert any("Which is the last step it made?" in d for d in result["dialog"])
