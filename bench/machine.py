@@ -103,7 +103,7 @@ def stream_rows(program):
                                                operator=lambda message: True)
                     times.append(time.perf_counter() - start)
                     assert outcome.status == "done"
-                    assert emulator.received == ["$I"] + [line.text for line in lines]
+                    assert emulator.received == ["$I", "$$"] + [line.text for line in lines]   # identity, settings
                     assert emulator.overflowed == 0
             seconds = min(times)
             baseline = baseline or seconds

@@ -257,32 +257,32 @@ def strike(machine, single_line):
 
 class OutletWire:
     """The made wire near the outlet, in the machine frame (outlet at 0, wire leaving along +x,
-    bends about z, rotations about x), for the pin's contact angle: what the pin meets."""
+    bends about z, rotations about x), for the pin's contact angle: what the pin meets.
+
+    Only the few points out to the pin's circle are kept, as plain tuples: for that many a
+    numpy array costs more than it saves (every exported bend asks for the contact)."""
 
     def __init__(self, distance):
         self.distance = distance
-        self.points = np.zeros((1, 3))       # from the outlet outward
-
-    def _trim(self):
-        """Keep the wire up to just past the pin's circle."""
-        beyond = np.nonzero(np.linalg.norm(self.points, axis=1) > self.distance)[0]
-        if len(beyond):
-            self.points = self.points[:beyond[0] + 1]
+        self.points = [(0.0, 0.0, 0.0)]       # from the outlet outward
 
     def feed(self, length):
-        if length > 0:
-            self.points = np.vstack([np.zeros(3), self.points + [length, 0.0, 0.0]])
-            self._trim()
+        if length <= 0:
+            return
+        kept = [(0.0, 0.0, 0.0)]
+        for x, y, z in self.points:
+            kept.append((x + length, y, z))
+            if math.hypot(x + length, y) > self.distance:
+                break                         # the rest lies beyond the pin
+        self.points = kept
 
     def bend(self, angle):
-        turn = math.radians(angle)
-        c, s = math.cos(turn), math.sin(turn)
-        self.points = self.points @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        c, s = math.cos(math.radians(angle)), math.sin(math.radians(angle))
+        self.points = [(c * x - s * y, s * x + c * y, z) for x, y, z in self.points]
 
     def rotate(self, angle):
-        turn = math.radians(angle)
-        c, s = math.cos(turn), math.sin(turn)
-        self.points = self.points @ np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
+        c, s = math.cos(math.radians(angle)), math.sin(math.radians(angle))
+        self.points = [(x, c * y - s * z, s * y + c * z) for x, y, z in self.points]
 
     def hold(self, radius, length, angle_sign):
         """Fed past a held pin: an arc of ``radius``, as chords of at most 0.5 deg with their ends on it."""
@@ -303,21 +303,20 @@ class OutletWire:
         elif op == "rotate":
             self.rotate(value)
         elif op == "cut":
-            self.points = np.zeros((1, 3))    # the made wire is gone
+            self.points = [(0.0, 0.0, 0.0)]    # the made wire is gone
 
     def contact(self):
-        """psi (deg): polar angle about the outlet of the wire where it crosses the pin's circle;
-        0 while the wire out to the pin is straight (or shorter than the pin distance)."""
-        radii = np.linalg.norm(self.points, axis=1)
-        if not self.distance or radii[-1] < self.distance:
+        """psi (deg): polar angle about the outlet of the wire where it crosses the pin's circle
+        (the pin sweeps the bend plane); 0 while the wire out to the pin is straight (or shorter)."""
+        if not self.distance:
             return 0.0
-        k = int(np.nonzero(radii >= self.distance)[0][0])
-        a, b = self.points[k - 1], self.points[k]
-        step = b - a       # |a + t step| = d, t in [0, 1]
-        qa, qb, qc = step @ step, 2 * a @ step, a @ a - self.distance ** 2
-        t = (-qb + math.sqrt(max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa)
-        point = a + t * step
-        return math.degrees(math.atan2(point[1], point[0]))
+        for (ax, ay, _), (bx, by, _) in zip(self.points, self.points[1:]):
+            if math.hypot(bx, by) >= self.distance:
+                dx, dy = bx - ax, by - ay        # |a + t (b - a)| = d, t in [0, 1]
+                qa, qb, qc = dx * dx + dy * dy, 2 * (ax * dx + ay * dy), ax * ax + ay * ay - self.distance ** 2
+                t = (-qb + math.sqrt(max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa)
+                return math.degrees(math.atan2(ay + t * dy, ax + t * dx))
+        return 0.0
 
 
 def strike_flags(ops, min_feed):
