@@ -286,3 +286,20 @@ def test_calibrate_refuses_bad_tables_and_writes_nothing(tmp_path, profiles, cap
                  "steel-3mm"]) == 2
     assert (profiles / "machines" / "grbl-bender-steel-3mm.json").read_text() == before
     assert json.loads(before)["arc_springback"]["interpolated"]["pin_deg"] == [8.0, 12.0]
+
+
+def test_held_arc_in_absolute_mode_and_resumed_at_the_arc():
+    machine = load_machine("grbl-bender")
+    block = dict(machine.extra["exporters"]["grbl"], distance_mode="absolute")
+    absolute = dataclasses.replace(machine, extra=dict(machine.extra, exporters={"grbl": block}))
+    gcode = exporters.export_program(HOOK, "grbl", absolute, header=False).splitlines()
+    assert gcode[gcode.index("G1 X11.408 F3000") + 1:][:2] == ["G1 Y122.832 F600", "G1 X0"]
+    back = exporters.parse_program("\n".join(gcode), "grbl", absolute)
+    assert math.dist(bend_program.replay(back).points[-1], bend_program.replay(HOOK).points[-1]) < 0.01
+    resumed = [line.text for line in exporters.job_lines(HOOK, "grbl", machine, start_step=1)]
+    assert resumed[2:5] == ["G1 X11.408 F3000", "G1 Y62.832 F600", "G1 X-11.408"]
+
+
+def test_a_feed_with_the_pin_out_and_no_pin_move_is_refused_by_the_parser():
+    with pytest.raises(WireWBError, match="line 2: wire fed with the pin at 5 but no pin move before it"):
+        exporters.parse_program("G92 X5\nG1 Y10 F600\n", "grbl", "grbl-bender")

@@ -260,6 +260,9 @@ def parse(text, machine):
                                       "to its rest at 0" % (number_, old, new))
             elif which == "feed" and abs(position["bend"]) > 1e-9 and abs(delta) > 1e-12:
                 # fed with the pin out: an interpolated arc (a hold) at that pin angle
+                if not ops or ops[-1][0] not in ("bend", "hold"):
+                    raise WireWBError("line %d: wire fed with the pin at %g but no pin move before it"
+                                      % (number_, position["bend"]))
                 held = ops.pop() if ops[-1][0] == "hold" else ("hold", (0.0, ops.pop()[1]))
                 ops.append(("hold", (held[1][0] + delta / scale["feed"], held[1][1])))
             elif abs(delta) > 1e-12:
