@@ -303,3 +303,15 @@ def test_held_arc_in_absolute_mode_and_resumed_at_the_arc():
 def test_a_feed_with_the_pin_out_and_no_pin_move_is_refused_by_the_parser():
     with pytest.raises(WireWBError, match="line 2: wire fed with the pin at 5 but no pin move before it"):
         exporters.parse_program("G92 X5\nG1 Y10 F600\n", "grbl", "grbl-bender")
+
+
+def test_reading_back_tolerates_rounding_at_the_calibrations_edge_only():
+    machine = calibrated(interpolated=INTERPOLATED, strike=STRIKE)
+    interpolated = arc_springback.interpolated(machine, (1.08, 1.5))
+    strike = arc_springback.strike(machine, (1.08, 1.5))
+    assert interpolated.radius(16.4) < 10.0 and interpolated.radius(12.0) == pytest.approx(20.0)
+    assert strike.turn(strike.strokes[-1] + 0.5) > strike.turns[-1]
+    with pytest.raises(WireWBError, match=r"pin angle 17.5 deg is outside the interpolated calibration"):
+        interpolated.radius(17.5)
+    with pytest.raises(WireWBError, match="a strike stroke of .* is outside the strike calibration"):
+        strike.turn(strike.strokes[0] - 2.0)

@@ -57,6 +57,18 @@ import numpy as np
 from ..errors import WireWBError
 
 CONTACT_STRIKES = 400    # strikes that fill any pin span when finding the steady contact angle
+# reading a file back, a pin angle may lie this far outside the calibrated range: a firmware of
+# whole degrees rounds an edge-of-range angle by up to half a degree, its error carried
+READ_MARGIN_DEG = 1.0
+
+
+def _extended(x, xs, ys):
+    """Linear interpolation in (xs, ys), continued past the ends along the end segments."""
+    if x < xs[0]:
+        return ys[0] + (x - xs[0]) * (ys[1] - ys[0]) / (xs[1] - xs[0])
+    if x > xs[-1]:
+        return ys[-1] + (x - xs[-1]) * (ys[-1] - ys[-2]) / (xs[-1] - xs[-2])
+    return float(np.interp(x, xs, ys))
 
 
 def pin_distance(machine):
@@ -145,10 +157,10 @@ class Interpolated:
         if self.derived:
             curvature = (math.tan(math.radians(pin)) - 2.0 * self.offset / 3.0) / self._slope()
         else:
-            if not self.pins[0] - 1e-9 <= pin <= self.pins[-1] + 1e-9:
+            if not self.pins[0] - READ_MARGIN_DEG <= pin <= self.pins[-1] + READ_MARGIN_DEG:
                 raise WireWBError("pin angle %.4g deg is outside the interpolated calibration of machine '%s' "
                                   "(%.4g to %.4g deg)" % (pin, self.machine, self.pins[0], self.pins[-1]))
-            curvature = float(np.interp(pin, self.pins, self.curvatures))
+            curvature = _extended(pin, self.pins, self.curvatures)
         return 1.0 / curvature if curvature > 0 else math.inf
 
     def describe(self):
@@ -182,10 +194,10 @@ class Strike:
         """The turn (deg) a stroke of ``stroke`` deg past contact leaves; 0 below the elastic limit."""
         if self.derived:
             return max(0.0, (stroke - self.offset) / self.scale)
-        if not self.strokes[0] - 1e-9 <= stroke <= self.strokes[-1] + 1e-9:
+        if not self.strokes[0] - READ_MARGIN_DEG <= stroke <= self.strokes[-1] + READ_MARGIN_DEG:
             raise WireWBError("a strike stroke of %.4g deg is outside the strike calibration of machine '%s' "
                               "(%.4g to %.4g deg)" % (stroke, self.machine, self.strokes[0], self.strokes[-1]))
-        return float(np.interp(stroke, self.strokes, self.turns))
+        return max(0.0, _extended(stroke, self.strokes, self.turns))
 
     def describe(self):
         if self.derived:
