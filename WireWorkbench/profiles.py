@@ -5,7 +5,8 @@ A user adds their own by dropping a JSON file in the folder named by the
 environment variable WIREWB_PROFILES (subfolders machines/ and materials/)
 or in ~/.wirewb/profiles; those shadow the built-in ones of the same name.
 Keys a module of its own needs (an exporter's axis letters, say) sit in the
-same file and are validated by that module.
+same file and are validated by that module (the arcs' springback calibrations,
+"arc_springback", by fabrication/arc_springback.py).
 """
 import os
 from dataclasses import dataclass, field
