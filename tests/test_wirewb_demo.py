@@ -35,7 +35,8 @@ def test_demo_runs_every_stage(tmp_path, freecad):
         "%s contour %d" % (source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4))
     assert all(row["as_designed"] or row["collision_free"] or row["untunable"] for row in verdicts)
     assert log.count(" on diwire: ") >= 8
-    assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}
+    # the hook's arc: the stock HTM sketch cannot strike it (see test_wirewb_arc_springback)
+    assert len(summary["machine"]["files"]) == 5 and set(summary["machine"]["refused"]) == {"htm"}
     booklet = summary["instructions"]
     assert os.path.getsize(booklet["assembly_pdf"]) > 10000 and booklet["pages"] >= 1 + 4 + 4
     assert "results in" in log and "Traceback" not in log
