@@ -358,7 +358,9 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
                 len(segmentation.break_points(dense, edge_limit)) == len(dense):
             continue   # the attempt with fewer breaks already had every vertex
         vertices = open_in_longest_line(dense, eps, break_spacing)[0] if closed else dense
-        options = {"break_spacing": break_spacing} if method == "dp" else {}
+        # a coarser level may give up where its breaks get stuck: the finer one follows
+        options = {"break_spacing": break_spacing, "exhaustive": edge_limit == levels[-1]} \
+            if method == "dp" else {}
         try:
             selection = select(vertices, machine, float(eps), spacing, progress, **options)
             break

@@ -72,6 +72,7 @@ THIN_MM = 0.01         # dropped vertices stay this close to the thinned polylin
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
 THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
 FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
+STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 
 
@@ -211,6 +212,14 @@ class FitCancelled(WireWBError):
     """The progress callback asked to stop."""
 
 
+class Unreachable(WireWBError):
+    """No fabricable chain gets past ``vertex`` (an index of the points the DP ran on)."""
+
+    def __init__(self, message, vertex):
+        super().__init__(message)
+        self.vertex = vertex
+
+
 def report(progress, fraction):
     """Tell a progress callback how far a long step is; it returns False to cancel."""
     if progress is not None and progress(fraction) is False:
@@ -309,7 +318,7 @@ def start_tangents(into, value, direction, cos_merge, count):
     return taken
 
 
-def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None):
+def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
@@ -349,7 +358,8 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
         return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
     except _ThinnedTooCoarse:
         pass
-    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, break_spacing))
+    return _refined_dp(points, machine, eps, spacing, progress,
+                       break_points(points, FIRST_SPACING * break_spacing), exhaustive)
 
 
 class _ThinnedTooCoarse(Exception):
@@ -432,16 +442,31 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
     return Selection(chain, chain_energy(chain, points, spacing), timings)
 
 
-def _refined_dp(points, machine, eps, spacing, progress, coarse):
+def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True):
     """The DP breaking at ``coarse``, then again with every vertex between the
     breaks around each joint of that chain also a break (never worse: its
-    breaks include the first's)."""
+    breaks include the first's).  Where the first DP gets stuck (Unreachable),
+    every vertex within STUCK_REACH break spacings along the wire of the stuck
+    vertex becomes a break too and the first DP runs again: the finer breaks
+    go only where a chain needs them.  Stuck where every vertex around is a
+    break already, it gives up (Unreachable), or, ``exhaustive``, runs the DP
+    on every vertex, so it refuses only what that refuses."""
     n = len(points) - 1
-    if len(coarse) == n + 1:
-        return _dp_over(points, machine, eps, spacing, progress, coarse)
-    first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    while True:
+        if len(coarse) == n + 1:
+            return _dp_over(points, machine, eps, spacing, progress, coarse)
+        try:
+            first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
+            break
+        except Unreachable as exc:
+            reach = STUCK_REACH * along[-1] / max(len(coarse) - 1, 1)
+            more = np.union1d(coarse, np.nonzero(np.abs(along - along[exc.vertex]) <= reach)[0])
+            if len(more) == len(coarse) and not exhaustive:
+                raise
+            coarse = more if len(more) > len(coarse) else np.arange(n + 1)
     joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
-    around = [np.arange(coarse[max(j - 1, 0)], coarse[min(j + 1, len(coarse) - 1)] + 1) for j in joints]
+    around = [np.arange(coarse[max(j - 2, 0)], coarse[min(j + 2, len(coarse) - 1)] + 1) for j in joints]
     fine = np.unique(np.concatenate([coarse] + around))
     second = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.7, 1.0), fine)
     second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
@@ -582,10 +607,10 @@ def _raise_unreachable(points, reached, machine, eps):
         why = ("its detail there is too small or too curved for lines of at least L_min %.3g mm "
                "and G1 arcs" % machine.min_line_mm)
     where = points[reached]
-    raise WireWBError(
+    raise Unreachable(
         "no fabricable chain of lines and arcs stays within epsilon %.3g mm of the wire past "
         "%.1f of %.1f mm along it (at %.2f, %.2f, %.2f): %s; raise epsilon, scale the wire up "
-        "or smooth it there" % (eps, along, float(lengths.sum()), where[0], where[1], where[2], why))
+        "or smooth it there" % (eps, along, float(lengths.sum()), where[0], where[1], where[2], why), reached)
 
 
 # ------------------------------------------------------ the paper's baseline
