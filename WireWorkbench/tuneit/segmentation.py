@@ -193,19 +193,58 @@ def line_candidates(points, weights, breaks, eps, min_length, progress=None):
 
 def _forward_chords(points, weights, breaks, eps, min_length, progress=None):
     """(first, last break, lengths, errors, weighted interior sums) of the
-    chords grown forward from every break."""
-    rows = []
-    for j, a in enumerate(breaks[:-1]):
-        report(progress, j / len(breaks))
-        def evaluate(ends, a=a):
-            errors, dist = line_errors(points, a, ends)
-            return errors, dist @ weights[a + 1:a + 1 + dist.shape[1]]
-        ends, errors, sums = grow(a, breaks[j + 1:], evaluate, eps)
-        length = np.linalg.norm(points[ends] - points[a], axis=1)
-        usable = length >= min_length
-        rows.append((np.full(usable.sum(), j), j + 1 + np.nonzero(usable)[0], length[usable],
-                     errors[usable], sums[usable]))
+    chords grown forward from every break: each start's ends up to its first
+    with E > eps (grow), all starts in step, one numpy evaluation per window
+    of ends for as many starts as CAP values allow (polyline.fan_distances
+    per start, batched)."""
+    rows, active, offset, window = [], np.arange(len(breaks) - 1), 1, FIRST_WINDOW
+    while len(active):
+        report(progress, offset / len(breaks))
+        still = []
+        widths = breaks[np.minimum(active + offset + window - 1, len(breaks) - 1)] - breaks[active]
+        per_start = max(1, CAP // max(1, window * int(widths.max())))
+        for part in range(0, len(active), per_start):
+            starts = active[part:part + per_start]
+            first, last, length, error, sums, going = _chord_window(points, weights, breaks, starts,
+                                                                   offset, window, eps)
+            usable = length >= min_length
+            rows.append((first[usable], last[usable], length[usable], error[usable], sums[usable]))
+            still.append(starts[going])
+        active, offset, window = np.concatenate(still), offset + window, window * 2
     return tuple(np.concatenate(c) for c in zip(*rows))
+
+
+def _chord_window(points, weights, breaks, starts, offset, window, eps):
+    """The chords from breaks[j] (j in starts) to breaks[j + k], k in offset ..
+    offset + window - 1, those up to each start's first with E > eps:
+    (first, last break, lengths, errors, weighted sums) of them, and which
+    starts got through the whole window (all within eps, more breaks ahead)."""
+    last = starts[:, None] + np.arange(offset, offset + window)[None, :]        # (A, K) end breaks
+    exists = last < len(breaks)
+    last = np.minimum(last, len(breaks) - 1)
+    apex, ends = breaks[starts], breaks[last]
+    inner = np.arange(int((ends - apex[:, None]).max()))                       # interior vertex offsets
+    index = np.minimum(apex[:, None] + 1 + inner[None, :], len(points) - 1)    # (A, W)
+    offsets = points[index] - points[apex][:, None, :]                         # (A, W, 3)
+    vectors = points[ends] - points[apex][:, None, :]                          # (A, K, 3)
+    size = np.maximum(np.linalg.norm(vectors, axis=2), 1e-12)[:, :, None]
+    along = np.einsum("akd,awd->akw", vectors, offsets) / size
+    normal2 = np.zeros_like(along)
+    for i, j in ((1, 2), (2, 0), (0, 1)):
+        normal2 += (vectors[:, :, i, None] * offsets[:, None, :, j]
+                    - vectors[:, :, j, None] * offsets[:, None, :, i]) ** 2
+    beyond = np.maximum(-along, 0.0) + np.maximum(along - size, 0.0)
+    dist = np.hypot(np.sqrt(normal2) / size, beyond)
+    inside = inner[None, None, :] < (ends - apex[:, None] - 1)[:, :, None]
+    dist = np.where(inside, dist, 0.0)
+    error = dist.max(axis=2, initial=0.0)
+    sums = np.einsum("akw,aw->ak", dist, weights[index])
+    failed = (error > eps) & exists
+    stop = np.where(failed.any(axis=1), failed.argmax(axis=1), window)
+    keep = exists & (np.arange(window)[None, :] < stop[:, None])
+    rows, cols = np.nonzero(keep)
+    return (starts[rows], last[rows, cols], size[rows, cols, 0], error[rows, cols], sums[rows, cols],
+            (stop == window) & exists[:, -1])
 
 
 class FitCancelled(WireWBError):
