@@ -19,7 +19,6 @@ from ..geometry.polyline import point_segment_distance
 from . import segmentation
 from .bending_setting import (TANGENT_TOLERANCE_DEG, BendingMachine, Placement, bend_angles,
                               bend_program, violations)
-from .primitives import line_errors
 
 METHODS = ("dp", "baseline")
 CUSP_DEG = 179.0   # a turn sharper than this doubles the wire back on itself
@@ -221,14 +220,16 @@ def open_in_longest_line(points, eps, spacing=None):
     keep, gap = segmentation.thinned(ring, segmentation.THIN_MM, spacing) if spacing \
         else (np.arange(len(ring)), 0.0)
     thin = ring[keep]
-    best_length, start = -1.0, 0
-    for k, first in enumerate(keep[keep < count]):
-        ahead = np.arange(k + 1, len(keep))[keep[k + 1:] <= first + count]
-        ends = segmentation.grow(k, ahead, lambda chunk, a=k: (line_errors(thin, a, chunk)[0],), eps - gap)[0]
-        reach = int(keep[ends[-1]]) if len(ends) else first + 1
-        length = float(np.linalg.norm(ring[reach] - ring[first]))
-        if length > best_length:
-            best_length, start = length, (first + reach) // 2 % count
+    starts = np.nonzero(keep < count)[0]
+    # every chord within eps from each start, to the first that is not (segmentation.grow)
+    first, last = segmentation.forward_chords(thin, np.zeros(len(thin)), np.arange(len(thin)),
+                                              eps - gap, 0.0, limit=starts[-1] + 1)[:2]
+    first, last = first[keep[last] <= keep[first] + count], last[keep[last] <= keep[first] + count]
+    reach = keep[starts] + 1
+    np.maximum.at(reach, first, keep[last])
+    lengths = np.linalg.norm(ring[reach] - ring[keep[starts]], axis=1)
+    best = int(np.argmax(lengths))   # the first of the longest
+    start = (int(keep[starts[best]]) + int(reach[best])) // 2 % count
     order = np.r_[np.arange(start, count), np.arange(start + 1)]
     return points[order], start
 

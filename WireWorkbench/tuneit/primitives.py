@@ -71,13 +71,19 @@ class Arcs:
     def _angles(first, second):
         return np.mod(np.arctan2(second, first), 2 * np.pi)
 
+    def circle_distance_and_angle(self, points):
+        """Distances (J, M) of points (M, 3) to each full circle, and their
+        angular positions about each centre from the start, in [0, 2 pi): the
+        distance to the arc wherever the angle is within the sweep."""
+        first, second, height = self._coordinates(points)
+        return np.hypot(height, np.hypot(first, second) - self.radius[:, None]), \
+            self._angles(first, second), (first, second, height)
+
     def distance_and_angle(self, points):
         """Distances (J, M) of points (M, 3) to each arc (not the full circle),
         and their angular positions about each centre from the start, in [0, 2 pi)."""
-        first, second, height = self._coordinates(points)
-        angles = self._angles(first, second)
+        on_circle, angles, (first, second, height) = self.circle_distance_and_angle(points)
         radius = self.radius[:, None]
-        on_circle = np.hypot(height, np.hypot(first, second) - radius)
         height2 = height * height
         to_start2 = (first - radius) ** 2 + second ** 2 + height2
         to_end2 = ((first - radius * np.cos(self.sweep)[:, None]) ** 2
@@ -151,7 +157,10 @@ def arc_errors(points, start, ends, arcs):
     vertex ``start`` to each vertex of ``ends`` (see the module docstring)."""
     width = int(ends.max()) - start
     span = points[start:start + width + 1]           # vertices start .. max(end)
-    dist, angles = arcs.distance_and_angle(span)
+    # the interior vertices of an arc that advances monotonically lie within
+    # its sweep, where the distance to the arc is the distance to its circle;
+    # any other arc's error is infinite
+    dist, angles, _ = arcs.circle_distance_and_angle(span)
     offsets = np.arange(width + 1)[None, :]
     last = (ends - start)[:, None]
     # the end vertex sits at the sweep exactly (it defines it)

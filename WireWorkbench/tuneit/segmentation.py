@@ -178,9 +178,9 @@ def line_candidates(points, weights, breaks, eps, min_length, progress=None):
     on its direction, so the backward growth is the forward one on the
     reversed wire."""
     n, m = len(points) - 1, len(breaks) - 1
-    forward = _forward_chords(points, weights, breaks, eps, min_length,
+    forward = forward_chords(points, weights, breaks, eps, min_length,
                               scaled_progress(progress, 0.0, 0.5))
-    backward = _forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length,
+    backward = forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length,
                                scaled_progress(progress, 0.5, 1.0))
     first = np.concatenate([forward[0], m - backward[1]])
     last = np.concatenate([forward[1], m - backward[0]])
@@ -191,13 +191,13 @@ def line_candidates(points, weights, breaks, eps, min_length, progress=None):
     return LineCandidates(first, last, direction, length, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
 
 
-def _forward_chords(points, weights, breaks, eps, min_length, progress=None):
+def forward_chords(points, weights, breaks, eps, min_length, progress=None, limit=None):
     """(first, last break, lengths, errors, weighted interior sums) of the
-    chords grown forward from every break: each start's ends up to its first
-    with E > eps (grow), all starts in step, one numpy evaluation per window
+    chords grown forward from every break (the first ``limit`` breaks): each
+    start's ends up to its first with E > eps (grow), all starts in step, one numpy evaluation per window
     of ends for as many starts as CAP values allow (polyline.fan_distances
     per start, batched)."""
-    rows, active, offset, window = [], np.arange(len(breaks) - 1), 1, FIRST_WINDOW
+    rows, active, offset, window = [], np.arange(min(limit or len(breaks), len(breaks)) - 1), 1, FIRST_WINDOW
     while len(active):
         report(progress, offset / len(breaks))
         still = []
