@@ -73,6 +73,7 @@ AROUND = 1.5           # joints move up to this many spacings of the coarser lev
 THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
 FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
+STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 
 
@@ -397,8 +398,8 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
         return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
     except _ThinnedTooCoarse:
         pass
-    return _refined_dp(points, machine, eps, spacing, progress,
-                       break_points(points, FIRST_SPACING * break_spacing), exhaustive)
+    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
+                       exhaustive, break_points(points, break_spacing))
 
 
 class _ThinnedTooCoarse(Exception):
@@ -481,17 +482,20 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
     return Selection(chain, chain_energy(chain, points, spacing), timings)
 
 
-def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True):
+def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True, denser=None):
     """The DP breaking at ``coarse``, then again with every vertex between the
-    breaks around each joint of that chain also a break (never worse: its
-    breaks include the first's).  Where the first DP gets stuck (Unreachable),
-    every vertex within STUCK_REACH break spacings along the wire of the stuck
-    vertex becomes a break too and the first DP runs again: the finer breaks
-    go only where a chain needs them.  Stuck where every vertex around is a
-    break already, it gives up (Unreachable), or, ``exhaustive``, runs the DP
-    on every vertex, so it refuses only what that refuses."""
+    breaks two either side of each joint of that chain also a break (never
+    worse: its breaks include the first's).  Where the first DP gets stuck
+    (Unreachable), every vertex within STUCK_REACH break spacings along the
+    wire of the stuck vertex becomes a break too and the first DP runs again:
+    the finer breaks go only where a chain needs them.  After STUCK_RETRIES
+    such runs the breaks ``denser`` are added at once.  Stuck where every
+    vertex around is a break already, it gives up (Unreachable), or,
+    ``exhaustive``, runs the DP on every vertex, so it refuses only what
+    that refuses."""
     n = len(points) - 1
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    retries = 0
     while True:
         if len(coarse) == n + 1:
             return _dp_over(points, machine, eps, spacing, progress, coarse)
@@ -501,6 +505,9 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
         except Unreachable as exc:
             reach = STUCK_REACH * along[-1] / max(len(coarse) - 1, 1)
             more = np.union1d(coarse, np.nonzero(np.abs(along - along[exc.vertex]) <= reach)[0])
+            retries += 1
+            if retries > STUCK_RETRIES and denser is not None:
+                more, denser = np.union1d(more, denser), None
             if len(more) == len(coarse) and not exhaustive:
                 raise
             coarse = more if len(more) > len(coarse) else np.arange(n + 1)
