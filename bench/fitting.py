@@ -18,6 +18,9 @@ DP's time is set against the paper's Fit + GR of the same row of Table 2
 (C++ on an i7-13700; ours is Python and numpy on this machine).
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/fitting.py  (writes bench/RESULTS-fitting.md)
+     PYTHONPATH=. /usr/bin/python3 bench/fitting.py --rows [Cat ...]  (the Table 1 rows only, in CPU
+     seconds against the fitter of BEFORE and the exact DP, one run each: the section ROWS_TITLE of
+     bench/RESULTS-fitting.md, which a full run keeps)
 """
 import math
 import os
@@ -48,6 +51,9 @@ EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 p
 PERIODS = (2, 4, 8, 16)
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
+BEFORE = "580e90d"     # main before the rows were made faster (issue 12, session 3)
+ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
+RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
 # (Table 1/2 row: points, length mm, paper Fit + GR s) -> shared curve standing in for it
 ROWS = [
@@ -120,7 +126,7 @@ def _resampled_curve(xy, closed, step, name):
 
 # ------------------------------------------------------------ sweeps
 
-def measured(fit, wire):
+def measured(fit, wire, memory=True):
     """(CPU s, peak MB, result or error) of one fit, memory from a second run."""
     start = time.process_time()
     try:
@@ -128,6 +134,8 @@ def measured(fit, wire):
     except WireWBError as exc:
         result = exc
     seconds = time.process_time() - start
+    if not memory:
+        return seconds, math.nan, result
     tracemalloc.start()
     try:
         fit(wire.points, wire.closed, "tuneit-desktop", EPS)
@@ -159,10 +167,10 @@ def _energy(result):
     return "failed" if isinstance(result, WireWBError) else "%.1f" % result.energy
 
 
-def _vs(result, other):
+def _vs(result, other, digits=1):
     if isinstance(result, WireWBError) or isinstance(other, WireWBError):
         return "-"
-    return "%+.1f %%" % (100 * (result.energy / other.energy - 1))
+    return "%+.*f %%" % (digits, 100 * (result.energy / other.energy - 1))
 
 
 def sweep_lines(title, rows):
@@ -225,7 +233,77 @@ def describe(result):
             "stages": "%.2f / %.2f" % (result.timings["candidates"], result.timings["selection"])}
 
 
+def row_wire(count, length, curve):
+    """The shared curve resampled to the row's point count and scaled to its length (capped)."""
+    wire = wire_io.read_wires(os.path.join(SHARED, "curves", "3d", curve))[0]
+    target = min(length, MAX_LENGTH_MM)
+    return wire_io.resampled(wire_io.scaled(wire, target / wire.length()), count)
+
+
+def rows_cpu(names=()):
+    """The Table 1 rows in CPU seconds: fit_wire, the fitter of BEFORE and the exact DP in
+    this process, one run each, and fit_wire's peak traced memory (a second run)."""
+    load = os.getloadavg()[0]
+    before, exact = exact_dp.load(BEFORE), exact_dp.load()
+    lines = [ROWS_TITLE, "",
+             "CPU seconds (time.process_time) of one `fit_wire` call on each row's input (as in the "
+             "first table), against the fitter of commit %s (main before this change) and the exact DP "
+             "(commit %s), all in one process, one run each; *speed-up* = paper's Fit + GR / CPU s; "
+             "energy against the exact DP's; load average %.1f at the start, %s, Python %s."
+             % (BEFORE, exact_dp.COMMIT, load, platform.machine(), platform.python_version()), "",
+             "| row | points | measured on | CPU s | peak MB | before s | vs before | paper s | speed-up | "
+             "before speed-up | exact DP s | energy | before energy | exact energy | vs exact | "
+             "before vs exact |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    totals = []
+    for model, count, length, paper_seconds, curve in ROWS:
+        if names and model not in names:
+            continue
+        wire = wire_io.Wire(row_wire(count, length, curve).points, True, model)   # closed, as in main
+        new, old, ref = (measured(fit, wire, memory=fit is fit_wire) for fit in (fit_wire, before, exact))
+        lines.append("| %s | %d | %d | %.2f | %.0f | %.2f | %.1fx | %.2f | %.1fx | %.1fx | %.2f | %s | %s | %s "
+                     "| %s | %s |" % (model, count, len(subdivided(wire.points, True, new[2].max_edge)), new[0], new[1], old[0],
+                                      old[0] / new[0], paper_seconds, paper_seconds / new[0],
+                                      paper_seconds / old[0], ref[0], _energy(new[2]), _energy(old[2]),
+                                      _energy(ref[2]), _vs(new[2], ref[2], 2), _vs(old[2], ref[2], 2)))
+        totals.append((new[0], old[0], paper_seconds, 100 * (new[2].energy / ref[2].energy - 1)))
+        print(lines[-1], flush=True)
+    new_s, old_s, paper_s, energy = (np.array(c) for c in zip(*totals))
+    lines += ["", "Mean CPU %.2f s against %.2f s before (%.1fx) and the paper's %.2f s: speed-up %.1fx-%.1fx "
+              "(mean of the times %.1fx); energy against the exact DP %+.2f %% to %+.2f %%." % (
+                  new_s.mean(), old_s.mean(), old_s.mean() / new_s.mean(), paper_s.mean(),
+                  (paper_s / new_s).min(), (paper_s / new_s).max(), paper_s.mean() / new_s.mean(),
+                  energy.min(), energy.max())]
+    return lines
+
+
+def rows_section(text):
+    """The ROWS_TITLE section of a results text ([] if none)."""
+    if ROWS_TITLE not in text:
+        return []
+    section = text[text.index(ROWS_TITLE):].split("\n")
+    ends = [i for i, line in enumerate(section[1:], 1) if line.startswith("## ")]
+    return section[:ends[0] if ends else len(section)]
+
+
+def write_rows(lines):
+    """Put the ROWS_TITLE section into RESULTS (replacing the last one), before the sweeps."""
+    text = open(RESULTS, encoding="utf-8").read() if os.path.isfile(RESULTS) else ""
+    old = rows_section(text)
+    if old:
+        text = text.replace("\n".join(old).rstrip("\n") + "\n", "")
+    sweeps_at = text.find("## Density and length sweeps")
+    block = "\n".join(lines) + "\n\n"
+    text = text[:sweeps_at] + block + text[sweeps_at:] if sweeps_at >= 0 else text + "\n" + block
+    with open(RESULTS, "w", encoding="utf-8") as handle:
+        handle.write(text)
+    print("results -> %s" % RESULTS)
+
+
 def main():
+    if "--rows" in sys.argv:
+        write_rows(rows_cpu(sys.argv[sys.argv.index("--rows") + 1:]))
+        return
     load = os.getloadavg()[0]
     exact_fit, sweep_text = sweeps()
     rows = []
@@ -234,9 +312,8 @@ def main():
         if not os.path.isfile(path):
             print("skipped %s: %s not found" % (model, path))
             continue
-        wire = wire_io.read_wires(path)[0]
         target = min(length, MAX_LENGTH_MM)
-        wire = wire_io.resampled(wire_io.scaled(wire, target / wire.length()), count)
+        wire = row_wire(count, length, curve)
         dp_time, dp = best_of(lambda: fit_wire(wire.points, True, "tuneit-desktop", EPS, "dp"))
         # the baseline selects among the same break points as the DP did
         max_edge = None if isinstance(dp, WireWBError) else dp.max_edge
@@ -348,10 +425,13 @@ def write_results(rows, load, sweep_text=()):
                   "thinned by break_points, errors on every vertex) and the exact DP in the same process;",
                   "closed drawings but the serpentine and the spiral; Tune-It desktop, epsilon %.1f mm."
                   % EPS] + list(sweep_text)
-    path = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
-    with open(path, "w", encoding="utf-8") as handle:
+    if os.path.isfile(RESULTS):   # the rows in CPU seconds, from the last --rows run
+        kept = rows_section(open(RESULTS, encoding="utf-8").read())
+        if kept:
+            lines += [""] + kept
+    with open(RESULTS, "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
-    print("results -> %s" % path)
+    print("results -> %s" % RESULTS)
 
 
 if __name__ == "__main__":

@@ -64,7 +64,10 @@ class Arcs:
         along the start radius, along the start tangent, along the axis (one
         matrix product each, no (J, M, 3) temporaries)."""
         def along(direction):
-            return direction @ points.T - np.einsum("jk,jk->j", direction, self.centre)[:, None]
+            plane = np.einsum("jk,jk->j", direction, self.centre)[:, None]
+            if points.ndim == 3:   # each arc its own points (J, M, 3)
+                return np.einsum("jk,jmk->jm", direction, points) - plane
+            return direction @ points.T - plane
         return along(-self.inward), along(self.tangent), along(self.axis)
 
     @staticmethod
@@ -104,8 +107,8 @@ class Arcs:
 
 
 def g1_arcs(start_point, tangent, end_points):
-    """Arcs starting at start_point along the unit tangent ((3,) or one per end,
-    (J, 3)) and ending at each end point.  Returns (arcs, valid): end points on
+    """Arcs starting at start_point ((3,) or one per end, (J, 3)) along the
+    unit tangent ((3,) or one per end) and ending at each end point.  Returns (arcs, valid): end points on
     the tangent line have no such circle (valid False; placeholder fields)."""
     count = len(end_points)
     tangents = np.broadcast_to(tangent, (count, 3)).copy()
@@ -118,7 +121,7 @@ def g1_arcs(start_point, tangent, end_points):
     radius = np.einsum("ij,ij->i", chord, chord) / (2.0 * offset)
     centre = start_point + radius[:, None] * inward
     axis = np.cross(tangents, inward)
-    arcs = Arcs(centre, radius, axis, np.repeat(np.asarray(start_point)[None], count, 0), tangents,
+    arcs = Arcs(centre, radius, axis, np.broadcast_to(start_point, (count, 3)).copy(), tangents,
                 inward, np.zeros(count))
     arcs.sweep = _own_angles(arcs, end_points)
     return arcs, valid & (arcs.sweep > 1e-9)
@@ -154,9 +157,13 @@ def three_point_arcs(starts, middles, ends):
 
 def arc_errors(points, start, ends, arcs):
     """Fitting errors (J,) and interior vertex distances (J, W) of arcs from
-    vertex ``start`` to each vertex of ``ends`` (see the module docstring)."""
-    width = int(ends.max()) - start
-    span = points[start:start + width + 1]           # vertices start .. max(end)
+    vertex ``start`` (one for all, or one per arc) to each vertex of ``ends``
+    (see the module docstring)."""
+    width = int((ends - start).max())
+    if np.ndim(start) == 0:
+        span = points[start:start + width + 1]       # vertices start .. max(end)
+    else:                                            # each arc's from its start, (J, W + 1, 3)
+        span = points[np.minimum(np.asarray(start)[:, None] + np.arange(width + 1), len(points) - 1)]
     # the interior vertices of an arc that advances monotonically lie within
     # its sweep, where the distance to the arc is the distance to its circle;
     # any other arc's error is infinite

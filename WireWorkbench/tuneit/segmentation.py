@@ -266,34 +266,36 @@ def report(progress, fraction):
         raise FitCancelled("fitting cancelled")
 
 
-def grow_arcs(points, weights, start, tangents, ends, eps, machine):
-    """The G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3) to
-    the candidate ``ends`` (increasing), each grown until its first end with
-    E > eps; an end on the tangent line has no arc and does not stop the
-    growth.  All tangents share one numpy evaluation per window, of at most
-    CAP values.  A strike-bent arc (radius below R_min) must stay within eps
-    as the polygon the machine makes (machine.strike_gap).  Returns per
-    tangent (ends, exit tangents, errors, weighted interior distance sums)
-    of its usable arcs."""
+def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
+    """The G1 arcs from break ``starts[r]`` along ``tangents[r]`` (R, 3) to the
+    breaks after it, each grown until its first end with E > eps; an end on
+    the tangent line has no arc and does not stop the growth.  All rows (any
+    starts, several tangents each) grow in step, one numpy evaluation per
+    window of ends, of at most CAP values.  A strike-bent arc (radius below
+    R_min) must stay within eps as the polygon the machine makes
+    (machine.strike_gap).  Returns per row (end breaks, exit tangents, errors,
+    weighted interior distance sums) of its usable arcs."""
     found = [[] for _ in tangents]
-    active = np.arange(len(tangents))
-    done, window = 0, FIRST_WINDOW
-    while len(active) and done < len(ends):
-        size = min(window, len(ends) - done)
-        while size > 1 and (ends[done + size - 1] - start) * size * len(active) > CAP:
+    active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
+    while len(active):
+        last = starts[active, None] + 1 + done + np.arange(window)[None, :]   # (A, K) end breaks
+        exists = last < len(breaks)
+        last = np.minimum(last, len(breaks) - 1)
+        width = int((breaks[last[:, -1]] - breaks[starts[active]]).max())
+        size = window
+        while size > 1 and width * size * len(active) > CAP:
             size //= 2
-        chunk = ends[done:done + size]
-        rows = _arc_rows(points, weights, start, np.repeat(tangents[active], size, 0),
-                         np.tile(chunk, len(active)), machine)
+        last, exists = last[:, :size], exists[:, :size]
+        rows = _arc_rows(points, weights, np.repeat(breaks[starts[active]], size),
+                         np.repeat(tangents[active], size, 0), breaks[last.ravel()], machine)
         errors, made, sums, exit_tangent = (r.reshape((len(active), size) + r.shape[1:]) for r in rows)
-        failed = errors > eps
+        failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
-        usable = (made <= eps) & (np.arange(size)[None, :] < keep[:, None])
-        for row, which in enumerate(active):
+        usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
+        for row in np.nonzero(usable.any(axis=1))[0]:
             pick = np.nonzero(usable[row])[0]
-            if len(pick):
-                found[which].append((chunk[pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
-        active = active[keep == size]
+            found[active[row]].append((last[row, pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
+        active = active[(keep == size) & exists[:, -1]]
         done, window = done + size, window * 2
     empty = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
     return [tuple(np.concatenate(c) for c in zip(*parts)) if parts else empty for parts in found]
@@ -301,19 +303,20 @@ def grow_arcs(points, weights, start, tangents, ends, eps, machine):
 
 def _arc_rows(points, weights, start, tangents, ends, machine):
     """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs
-    from ``start`` along tangents[j] to ends[j]; errors -1 where there is no
+    from vertex start[j] along tangents[j] to vertex ends[j]; errors -1 where there is no
     arc (the end on the tangent line), errors as made infinite where it
     cannot be bent (below the strike-bending radius)."""
     errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
     sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
     arcs, valid = g1_arcs(points[start], tangents, points[ends])
     if valid.any():   # only the ends off the tangent line have arcs to measure
-        arcs = arcs.take(valid)
+        arcs, start = arcs.take(valid), start[valid]
         error, dist = arc_errors(points, start, ends[valid], arcs)
         errors[valid] = error
         strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
         made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + strike)
-        sums[valid] = dist @ weights[start + 1:start + 1 + dist.shape[1]]
+        interior = np.minimum(start[:, None] + 1 + np.arange(dist.shape[1]), len(weights) - 1)
+        sums[valid] = np.einsum("jw,jw->j", dist, weights[interior])
         exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
     return errors, made, sums, exit_tangent
 
@@ -568,7 +571,10 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         reached = np.isfinite(energy)
         return energy[reached], tangent[reached], state[reached]
 
-    reached_break = 0
+    reached_break, grown_until = 0, 1
+    # every line into break u starts at least gap breaks before it, so when the DP is at v the
+    # start tangents (line values) of breaks v .. v + gap are final
+    gap = int((lines.last - lines.first).min()) if line_count else 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
         out = np.arange(line_bounds[v], line_bounds[v + 1])
@@ -576,28 +582,31 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             line_value[out] = lines.cost[out]
             continue
         energy, tangent, state = ending_at(v)
-        if not len(energy):
-            continue
-        reached_break = v
-        if len(out):
+        if len(energy):
+            reached_break = v
+        if len(energy) and len(out):
             allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
             total = np.where(allowed, energy[:, None], np.inf)
             best = np.argmin(total, axis=0)
             line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
             line_back[out] = state[best]
         clock = time.perf_counter()
-        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        starts = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS)
-        grown_arcs = grow_arcs(points, weights, breaks[v], lines.direction[starts], breaks[v + 1:],
-                               eps, machine) if starts else []
-        for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
-            costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
-            for end, exit_tangent, cost in zip(np.searchsorted(breaks, ends), exits, costs):
-                arcs_into[end].append(len(arc_line))
-                arc_line.append(line)
-                arc_last.append(end)
-                arc_value.append(line_value[line] + cost)
-                arc_exit.append(exit_tangent)
+        if v >= grown_until:   # the arcs from the next few breaks at once (their tangents are final)
+            batch = np.arange(v, min(v + gap + 1, m))
+            picked = [start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value,
+                                     lines.direction, cos_merge, MAX_TANGENTS) for u in batch]
+            starts = np.array([line for taken in picked for line in taken], dtype=int)
+            grown_until = batch[-1] + 1
+            grown_arcs = grow_arcs(points, weights, breaks, lines.last[starts], lines.direction[starts],
+                                   eps, machine) if len(starts) else []
+            for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
+                costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
+                for end, exit_tangent, cost in zip(ends, exits, costs):
+                    arcs_into[end].append(len(arc_line))
+                    arc_line.append(line)
+                    arc_last.append(end)
+                    arc_value.append(line_value[line] + cost)
+                    arc_exit.append(exit_tangent)
         arc_time += time.perf_counter() - clock
     energy, _, state = ending_at(m)
     if not len(energy):
