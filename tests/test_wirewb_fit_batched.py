@@ -1,0 +1,128 @@
+"""The batched candidate growth of the DP (issue 12) against a one-start-at-a-time
+computation: chords grown from every break at once (segmentation.forward_chords),
+G1 arcs grown from many starts and tangents at once (segmentation.grow_arcs), on
+random 3D polylines; and the stuck-point refinement of the DP (_refined_dp) on a
+shared curve whose detail needs breaks between the L_min / 2 points."""
+import os
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from WireWorkbench.geometry import wire_io
+from WireWorkbench.profiles import load_machine
+from WireWorkbench.tuneit import segmentation
+from WireWorkbench.tuneit.bending_setting import BendingMachine
+from WireWorkbench.tuneit.fitting import open_in_longest_line, subdivided
+from WireWorkbench.tuneit.primitives import arc_errors, g1_arcs, line_errors
+
+MACHINE = BendingMachine.from_profile(load_machine("tuneit-desktop"))
+EPS = 0.6
+CURVES = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data", "curves", "3d")
+
+
+def wandering(steps, seed):
+    """A 3D polyline of about 1-3 mm steps whose heading drifts: lines and arcs of many reaches."""
+    rng = np.random.default_rng(seed)
+    heading, points = np.array([1.0, 0.0, 0.0]), [np.zeros(3)]
+    for _ in range(steps):
+        heading = heading + rng.normal(0.0, 0.12, 3)
+        heading /= np.linalg.norm(heading)
+        points.append(points[-1] + rng.uniform(1.0, 3.0) * heading)
+    return np.array(points)
+
+
+def reference_chords(points, weights, breaks, eps):
+    """Per start: the ends up to the first chord with E > eps, one start at a time."""
+    rows = []
+    for j, a in enumerate(breaks[:-1]):
+        for k, b in enumerate(breaks[j + 1:]):
+            errors, dist = line_errors(points, a, np.array([b]))
+            if errors[0] > eps:
+                break
+            rows.append((j, j + 1 + k, errors[0], float(dist[0] @ weights[a + 1:a + 1 + dist.shape[1]])))
+    return rows
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(20, 90), st.integers(0, 10 ** 6), st.booleans())
+def test_chords_of_all_starts_at_once_equal_one_start_at_a_time(steps, seed, every_vertex):
+    points = wandering(steps, seed)
+    weights = segmentation.vertex_weights(points, 7.0)
+    breaks = np.arange(len(points)) if every_vertex else segmentation.break_points(points, 4.0)
+    first, last, length, error, sums = segmentation.forward_chords(points, weights, breaks, EPS, 0.0)
+    got = sorted(zip(first.tolist(), last.tolist(), error.tolist(), sums.tolist()))
+    expected = reference_chords(points, weights, breaks, EPS)
+    assert [(f, l) for f, l, _, _ in got] == [(f, l) for f, l, _, _ in expected]
+    assert np.allclose([g[2:] for g in got], [e[2:] for e in expected], atol=1e-9)
+    assert np.allclose(length, np.linalg.norm(points[breaks[last]] - points[breaks[first]], axis=1))
+
+
+def reference_arcs(points, weights, breaks, start, tangent, eps):
+    """One start and tangent: the usable arcs up to the first end with E > eps."""
+    found = []
+    for end in range(start + 1, len(breaks)):
+        arcs, valid = g1_arcs(points[breaks[start]], tangent, points[breaks[end]][None])
+        if not valid[0]:
+            continue   # on the tangent line: no arc, and the growth goes on
+        errors, dist = arc_errors(points, breaks[start], np.array([breaks[end]]), arcs)
+        if errors[0] > eps:
+            break
+        radius = arcs.radius[0]
+        made = np.inf if radius < MACHINE.min_strike_radius_mm else errors[0] + (
+            MACHINE.strike_gap(arcs.radius, arcs.sweep)[0] if radius < MACHINE.min_radius_mm else 0.0)
+        if made <= eps:
+            a = breaks[start]
+            found.append((end, made, float(dist[0] @ weights[a + 1:a + 1 + dist.shape[1]])))
+    return found
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(30, 80), st.integers(0, 10 ** 6), st.integers(1, 6))
+def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, seed, count):
+    points = wandering(steps, seed)
+    weights = segmentation.vertex_weights(points, 7.0)
+    breaks = np.arange(len(points))
+    rng = np.random.default_rng(seed)
+    starts = rng.integers(1, len(points) - 2, count)
+    # start tangents: the chord into each start, tilted a little (as a line's direction is)
+    tangents = points[starts] - points[starts - 1] + rng.normal(0.0, 0.05, (count, 3))
+    tangents /= np.linalg.norm(tangents, axis=1)[:, None]
+    grown = segmentation.grow_arcs(points, weights, breaks, starts, tangents, EPS, MACHINE)
+    for start, tangent, (ends, exits, made, sums) in zip(starts, tangents, grown):
+        expected = reference_arcs(points, weights, breaks, start, tangent, EPS)
+        assert ends.tolist() == [e for e, _, _ in expected]
+        assert np.allclose(made, [m for _, m, _ in expected], atol=1e-9)
+        assert np.allclose(sums, [s for _, _, s in expected], atol=1e-9)
+        assert np.allclose(np.linalg.norm(exits, axis=1), 1.0)
+
+
+@pytest.fixture(scope="module")
+def cat_row():
+    """The Cat row of Tune-It Table 1 (bench/fitting.py): 314 points, 2,044 mm, closed."""
+    path = os.path.join(CURVES, "fab3dwire_horse_bull_controls_1.obj")
+    if not os.path.isfile(path):
+        pytest.skip("shared curve missing: %s" % path)
+    wire = wire_io.read_wires(path)[0]
+    return wire_io.resampled(wire_io.scaled(wire, 2043.5 / wire.length()), 314).points
+
+
+def test_stuck_dp_refines_around_the_stuck_point_and_matches_every_vertex(cat_row):
+    # at L_min / 2 no chain gets past a detail 702 mm along: the refined DP, allowed to
+    # give up, says so at the same vertex as the DP on every vertex
+    coarse = open_in_longest_line(subdivided(cat_row, True, 3.5), EPS, 3.5)[0]
+    with pytest.raises(segmentation.Unreachable) as stuck:
+        segmentation._refined_dp(coarse, MACHINE, EPS, 7.0, None, segmentation.break_points(coarse, 7.0),
+                                 exhaustive=False, denser=segmentation.break_points(coarse, 3.5))
+    with pytest.raises(segmentation.Unreachable) as every:
+        segmentation._dp_over(coarse, MACHINE, EPS, 7.0, None, np.arange(len(coarse)))
+    assert stuck.value.vertex == every.value.vertex
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(coarse, axis=0), axis=1))]
+    assert 690 < along[stuck.value.vertex] < 710
+    # at L_min / 4 a chain exists; the refined DP finds one within 1 % of the DP on every vertex
+    # (either side: the start tangents each DP keeps depend on its own chain energies)
+    fine = open_in_longest_line(subdivided(cat_row, True, 1.75), EPS, 1.75)[0]
+    refined = segmentation.dp_chain(fine, MACHINE, EPS, 7.0, None, 1.75)
+    exact = segmentation._dp_over(fine, MACHINE, EPS, 7.0, None, np.arange(len(fine)))
+    assert abs(refined.energy / exact.energy - 1.0) <= 0.01
+    assert all(seg.error <= EPS + 1e-9 for seg in refined.chain)
