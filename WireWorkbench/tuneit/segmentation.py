@@ -19,9 +19,12 @@ constraints are filters and transition tests in the recursion:
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
   arc's start tangent is its line's, so arcs grow from lines, not
   backward), from at most MAX_TANGENTS line directions per break, picked by
-  chain energy while the DP runs (start_tangents).  Growth is vectorised:
-  one numpy evaluation per window of ends, for all tangents at a break at
-  once, each window at most CAP values;
+  chain energy while the DP runs (start_tangents).  Growth is vectorised
+  and exact (every end up to the first with E > eps, as one at a time):
+  chords from all breaks in step; arcs from the tangents of several breaks
+  at once, as many as the DP has made final (every line spans at least
+  ``gap`` breaks, so the line values into the next gap + 1 breaks are known);
+  one numpy evaluation per window of ends, each at most CAP values;
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -388,12 +391,14 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     every input point (the distance to a segment is convex along each thinned
     edge, and every input point is within the gap of one).  Arcs are checked
     in stage 3: if a segment then exceeds eps, or a DP finds no chain, the DP
-    runs on every input vertex instead (_refined_dp, breaks as break_points).
+    runs on every input vertex instead, breaking first at break_points of
+    FIRST_SPACING break spacings, every vertex a break around where that gets
+    stuck, then around the joints (_refined_dp).
     What is optimal: the last DP's chain is the exact minimum of the energy
     (data term on its polyline) over the chains breaking at its breaks whose
     arcs start from the kept tangents (_dp_over); the thinning decides which
     breaks those are.  bench/fitting.py measures the energy this costs
-    against the DP with every vertex a break."""
+    against the DP with every vertex a break (-0.1 % to +1.1 % on the Table 1 rows)."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
