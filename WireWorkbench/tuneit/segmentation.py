@@ -19,9 +19,12 @@ constraints are filters and transition tests in the recursion:
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
   arc's start tangent is its line's, so arcs grow from lines, not
   backward), from at most MAX_TANGENTS line directions per break, picked by
-  chain energy while the DP runs (start_tangents).  Growth is vectorised:
-  one numpy evaluation per window of ends, for all tangents at a break at
-  once, each window at most CAP values;
+  chain energy while the DP runs (start_tangents).  Growth is vectorised
+  and exact (every end up to the first with E > eps, as one at a time):
+  chords from all breaks in step; arcs from the tangents of several breaks
+  at once, as many as the DP has made final (every line spans at least
+  ``gap`` breaks, so the line values into the next gap + 1 breaks are known);
+  one numpy evaluation per window of ends, each at most CAP values;
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -72,6 +75,8 @@ THIN_MM = 0.01         # dropped vertices stay this close to the thinned polylin
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
 THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
 FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
+STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
+STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 
 
@@ -177,9 +182,9 @@ def line_candidates(points, weights, breaks, eps, min_length, progress=None):
     on its direction, so the backward growth is the forward one on the
     reversed wire."""
     n, m = len(points) - 1, len(breaks) - 1
-    forward = _forward_chords(points, weights, breaks, eps, min_length,
+    forward = forward_chords(points, weights, breaks, eps, min_length,
                               scaled_progress(progress, 0.0, 0.5))
-    backward = _forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length,
+    backward = forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length,
                                scaled_progress(progress, 0.5, 1.0))
     first = np.concatenate([forward[0], m - backward[1]])
     last = np.concatenate([forward[1], m - backward[0]])
@@ -190,25 +195,72 @@ def line_candidates(points, weights, breaks, eps, min_length, progress=None):
     return LineCandidates(first, last, direction, length, error, LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0)
 
 
-def _forward_chords(points, weights, breaks, eps, min_length, progress=None):
+def forward_chords(points, weights, breaks, eps, min_length, progress=None, limit=None):
     """(first, last break, lengths, errors, weighted interior sums) of the
-    chords grown forward from every break."""
-    rows = []
-    for j, a in enumerate(breaks[:-1]):
-        report(progress, j / len(breaks))
-        def evaluate(ends, a=a):
-            errors, dist = line_errors(points, a, ends)
-            return errors, dist @ weights[a + 1:a + 1 + dist.shape[1]]
-        ends, errors, sums = grow(a, breaks[j + 1:], evaluate, eps)
-        length = np.linalg.norm(points[ends] - points[a], axis=1)
-        usable = length >= min_length
-        rows.append((np.full(usable.sum(), j), j + 1 + np.nonzero(usable)[0], length[usable],
-                     errors[usable], sums[usable]))
+    chords grown forward from every break (the first ``limit`` breaks): each
+    start's ends up to its first with E > eps (grow), all starts in step, one numpy evaluation per window
+    of ends for as many starts as CAP values allow (polyline.fan_distances
+    per start, batched)."""
+    rows, active, offset, window = [], np.arange(min(limit or len(breaks), len(breaks)) - 1), 1, FIRST_WINDOW
+    while len(active):
+        report(progress, offset / len(breaks))
+        still = []
+        widths = breaks[np.minimum(active + offset + window - 1, len(breaks) - 1)] - breaks[active]
+        per_start = max(1, CAP // max(1, window * int(widths.max())))
+        for part in range(0, len(active), per_start):
+            starts = active[part:part + per_start]
+            first, last, length, error, sums, going = _chord_window(points, weights, breaks, starts,
+                                                                   offset, window, eps)
+            usable = length >= min_length
+            rows.append((first[usable], last[usable], length[usable], error[usable], sums[usable]))
+            still.append(starts[going])
+        active, offset, window = np.concatenate(still), offset + window, window * 2
     return tuple(np.concatenate(c) for c in zip(*rows))
+
+
+def _chord_window(points, weights, breaks, starts, offset, window, eps):
+    """The chords from breaks[j] (j in starts) to breaks[j + k], k in offset ..
+    offset + window - 1, those up to each start's first with E > eps:
+    (first, last break, lengths, errors, weighted sums) of them, and which
+    starts got through the whole window (all within eps, more breaks ahead)."""
+    last = starts[:, None] + np.arange(offset, offset + window)[None, :]        # (A, K) end breaks
+    exists = last < len(breaks)
+    last = np.minimum(last, len(breaks) - 1)
+    apex, ends = breaks[starts], breaks[last]
+    inner = np.arange(int((ends - apex[:, None]).max()))                       # interior vertex offsets
+    index = np.minimum(apex[:, None] + 1 + inner[None, :], len(points) - 1)    # (A, W)
+    offsets = points[index] - points[apex][:, None, :]                         # (A, W, 3)
+    vectors = points[ends] - points[apex][:, None, :]                          # (A, K, 3)
+    size = np.maximum(np.linalg.norm(vectors, axis=2), 1e-12)[:, :, None]
+    along = np.einsum("akd,awd->akw", vectors, offsets) / size
+    normal2 = np.zeros_like(along)
+    for i, j in ((1, 2), (2, 0), (0, 1)):
+        normal2 += (vectors[:, :, i, None] * offsets[:, None, :, j]
+                    - vectors[:, :, j, None] * offsets[:, None, :, i]) ** 2
+    beyond = np.maximum(-along, 0.0) + np.maximum(along - size, 0.0)
+    dist = np.hypot(np.sqrt(normal2) / size, beyond)
+    inside = inner[None, None, :] < (ends - apex[:, None] - 1)[:, :, None]
+    dist = np.where(inside, dist, 0.0)
+    error = dist.max(axis=2, initial=0.0)
+    sums = np.einsum("akw,aw->ak", dist, weights[index])
+    failed = (error > eps) & exists
+    stop = np.where(failed.any(axis=1), failed.argmax(axis=1), window)
+    keep = exists & (np.arange(window)[None, :] < stop[:, None])
+    rows, cols = np.nonzero(keep)
+    return (starts[rows], last[rows, cols], size[rows, cols, 0], error[rows, cols], sums[rows, cols],
+            (stop == window) & exists[:, -1])
 
 
 class FitCancelled(WireWBError):
     """The progress callback asked to stop."""
+
+
+class Unreachable(WireWBError):
+    """No fabricable chain gets past ``vertex`` (an index of the points the DP ran on)."""
+
+    def __init__(self, message, vertex):
+        super().__init__(message)
+        self.vertex = vertex
 
 
 def report(progress, fraction):
@@ -217,34 +269,36 @@ def report(progress, fraction):
         raise FitCancelled("fitting cancelled")
 
 
-def grow_arcs(points, weights, start, tangents, ends, eps, machine):
-    """The G1 arcs from vertex ``start`` along each of ``tangents`` (T, 3) to
-    the candidate ``ends`` (increasing), each grown until its first end with
-    E > eps; an end on the tangent line has no arc and does not stop the
-    growth.  All tangents share one numpy evaluation per window, of at most
-    CAP values.  A strike-bent arc (radius below R_min) must stay within eps
-    as the polygon the machine makes (machine.strike_gap).  Returns per
-    tangent (ends, exit tangents, errors, weighted interior distance sums)
-    of its usable arcs."""
+def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
+    """The G1 arcs from break ``starts[r]`` along ``tangents[r]`` (R, 3) to the
+    breaks after it, each grown until its first end with E > eps; an end on
+    the tangent line has no arc and does not stop the growth.  All rows (any
+    starts, several tangents each) grow in step, one numpy evaluation per
+    window of ends, of at most CAP values.  A strike-bent arc (radius below
+    R_min) must stay within eps as the polygon the machine makes
+    (machine.strike_gap).  Returns per row (end breaks, exit tangents, errors,
+    weighted interior distance sums) of its usable arcs."""
     found = [[] for _ in tangents]
-    active = np.arange(len(tangents))
-    done, window = 0, FIRST_WINDOW
-    while len(active) and done < len(ends):
-        size = min(window, len(ends) - done)
-        while size > 1 and (ends[done + size - 1] - start) * size * len(active) > CAP:
+    active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
+    while len(active):
+        last = starts[active, None] + 1 + done + np.arange(window)[None, :]   # (A, K) end breaks
+        exists = last < len(breaks)
+        last = np.minimum(last, len(breaks) - 1)
+        width = int((breaks[last[:, -1]] - breaks[starts[active]]).max())
+        size = window
+        while size > 1 and width * size * len(active) > CAP:
             size //= 2
-        chunk = ends[done:done + size]
-        rows = _arc_rows(points, weights, start, np.repeat(tangents[active], size, 0),
-                         np.tile(chunk, len(active)), machine)
+        last, exists = last[:, :size], exists[:, :size]
+        rows = _arc_rows(points, weights, np.repeat(breaks[starts[active]], size),
+                         np.repeat(tangents[active], size, 0), breaks[last.ravel()], machine)
         errors, made, sums, exit_tangent = (r.reshape((len(active), size) + r.shape[1:]) for r in rows)
-        failed = errors > eps
+        failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
-        usable = (made <= eps) & (np.arange(size)[None, :] < keep[:, None])
-        for row, which in enumerate(active):
+        usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
+        for row in np.nonzero(usable.any(axis=1))[0]:
             pick = np.nonzero(usable[row])[0]
-            if len(pick):
-                found[which].append((chunk[pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
-        active = active[keep == size]
+            found[active[row]].append((last[row, pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
+        active = active[(keep == size) & exists[:, -1]]
         done, window = done + size, window * 2
     empty = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
     return [tuple(np.concatenate(c) for c in zip(*parts)) if parts else empty for parts in found]
@@ -252,19 +306,20 @@ def grow_arcs(points, weights, start, tangents, ends, eps, machine):
 
 def _arc_rows(points, weights, start, tangents, ends, machine):
     """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs
-    from ``start`` along tangents[j] to ends[j]; errors -1 where there is no
+    from vertex start[j] along tangents[j] to vertex ends[j]; errors -1 where there is no
     arc (the end on the tangent line), errors as made infinite where it
     cannot be bent (below the strike-bending radius)."""
     errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
     sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
     arcs, valid = g1_arcs(points[start], tangents, points[ends])
     if valid.any():   # only the ends off the tangent line have arcs to measure
-        arcs = arcs.take(valid)
+        arcs, start = arcs.take(valid), start[valid]
         error, dist = arc_errors(points, start, ends[valid], arcs)
         errors[valid] = error
         strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
         made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + strike)
-        sums[valid] = dist @ weights[start + 1:start + 1 + dist.shape[1]]
+        interior = np.minimum(start[:, None] + 1 + np.arange(dist.shape[1]), len(weights) - 1)
+        sums[valid] = np.einsum("jw,jw->j", dist, weights[interior])
         exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
     return errors, made, sums, exit_tangent
 
@@ -309,7 +364,7 @@ def start_tangents(into, value, direction, cos_merge, count):
     return taken
 
 
-def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None):
+def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
@@ -336,12 +391,14 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     every input point (the distance to a segment is convex along each thinned
     edge, and every input point is within the gap of one).  Arcs are checked
     in stage 3: if a segment then exceeds eps, or a DP finds no chain, the DP
-    runs on every input vertex instead (_refined_dp, breaks as break_points).
+    runs on every input vertex instead, breaking first at break_points of
+    FIRST_SPACING break spacings, every vertex a break around where that gets
+    stuck, then around the joints (_refined_dp).
     What is optimal: the last DP's chain is the exact minimum of the energy
     (data term on its polyline) over the chains breaking at its breaks whose
     arcs start from the kept tangents (_dp_over); the thinning decides which
     breaks those are.  bench/fitting.py measures the energy this costs
-    against the DP with every vertex a break."""
+    against the DP with every vertex a break (-0.1 % to +1.1 % on the Table 1 rows)."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
@@ -349,7 +406,8 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
         return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
     except _ThinnedTooCoarse:
         pass
-    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, break_spacing))
+    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
+                       exhaustive, break_points(points, break_spacing))
 
 
 class _ThinnedTooCoarse(Exception):
@@ -432,16 +490,40 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
     return Selection(chain, chain_energy(chain, points, spacing), timings)
 
 
-def _refined_dp(points, machine, eps, spacing, progress, coarse):
+def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True, denser=None):
     """The DP breaking at ``coarse``, then again with every vertex between the
-    breaks around each joint of that chain also a break (never worse: its
-    breaks include the first's)."""
+    breaks two either side of each joint of that chain also a break (never
+    worse: its breaks include the first's).  Where the first DP gets stuck
+    (Unreachable), every vertex within STUCK_REACH break spacings along the
+    wire of the stuck vertex becomes a break too and the first DP runs again:
+    the finer breaks go only where a chain needs them.  After STUCK_RETRIES
+    such runs the breaks ``denser`` are added at once.  Stuck where every
+    vertex around is a break already, it gives up (Unreachable), or,
+    ``exhaustive``, runs the DP on every vertex, so it refuses only what
+    that refuses.  What is optimal: the last DP's chain is the exact minimum
+    (_dp_over) over the chains breaking at its breaks; the refinement decides
+    which breaks those are (bench/fitting.py --rows: within +0.2 % of the
+    exact DP on the two Table 1 rows that need it)."""
     n = len(points) - 1
-    if len(coarse) == n + 1:
-        return _dp_over(points, machine, eps, spacing, progress, coarse)
-    first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    retries = 0
+    while True:
+        if len(coarse) == n + 1:
+            return _dp_over(points, machine, eps, spacing, progress, coarse)
+        try:
+            first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
+            break
+        except Unreachable as exc:
+            reach = STUCK_REACH * along[-1] / max(len(coarse) - 1, 1)
+            more = np.union1d(coarse, np.nonzero(np.abs(along - along[exc.vertex]) <= reach)[0])
+            retries += 1
+            if retries > STUCK_RETRIES and denser is not None:
+                more, denser = np.union1d(more, denser), None
+            if len(more) == len(coarse) and not exhaustive:
+                raise
+            coarse = more if len(more) > len(coarse) else np.arange(n + 1)
     joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
-    around = [np.arange(coarse[max(j - 1, 0)], coarse[min(j + 1, len(coarse) - 1)] + 1) for j in joints]
+    around = [np.arange(coarse[max(j - 2, 0)], coarse[min(j + 2, len(coarse) - 1)] + 1) for j in joints]
     fine = np.unique(np.concatenate([coarse] + around))
     second = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.7, 1.0), fine)
     second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
@@ -497,7 +579,10 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         reached = np.isfinite(energy)
         return energy[reached], tangent[reached], state[reached]
 
-    reached_break = 0
+    reached_break, grown_until = 0, 1
+    # every line into break u starts at least gap breaks before it, so when the DP is at v the
+    # start tangents (line values) of breaks v .. v + gap are final
+    gap = int((lines.last - lines.first).min()) if line_count else 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
         out = np.arange(line_bounds[v], line_bounds[v + 1])
@@ -505,28 +590,31 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             line_value[out] = lines.cost[out]
             continue
         energy, tangent, state = ending_at(v)
-        if not len(energy):
-            continue
-        reached_break = v
-        if len(out):
+        if len(energy):
+            reached_break = v
+        if len(energy) and len(out):
             allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
             total = np.where(allowed, energy[:, None], np.inf)
             best = np.argmin(total, axis=0)
             line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
             line_back[out] = state[best]
         clock = time.perf_counter()
-        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        starts = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS)
-        grown_arcs = grow_arcs(points, weights, breaks[v], lines.direction[starts], breaks[v + 1:],
-                               eps, machine) if starts else []
-        for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
-            costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
-            for end, exit_tangent, cost in zip(np.searchsorted(breaks, ends), exits, costs):
-                arcs_into[end].append(len(arc_line))
-                arc_line.append(line)
-                arc_last.append(end)
-                arc_value.append(line_value[line] + cost)
-                arc_exit.append(exit_tangent)
+        if v >= grown_until:   # the arcs from the next few breaks at once (their tangents are final)
+            batch = np.arange(v, min(v + gap + 1, m))
+            picked = [start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value,
+                                     lines.direction, cos_merge, MAX_TANGENTS) for u in batch]
+            starts = np.array([line for taken in picked for line in taken], dtype=int)
+            grown_until = batch[-1] + 1
+            grown_arcs = grow_arcs(points, weights, breaks, lines.last[starts], lines.direction[starts],
+                                   eps, machine) if len(starts) else []
+            for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
+                costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
+                for end, exit_tangent, cost in zip(ends, exits, costs):
+                    arcs_into[end].append(len(arc_line))
+                    arc_line.append(line)
+                    arc_last.append(end)
+                    arc_value.append(line_value[line] + cost)
+                    arc_exit.append(exit_tangent)
         arc_time += time.perf_counter() - clock
     energy, _, state = ending_at(m)
     if not len(energy):
@@ -582,10 +670,10 @@ def _raise_unreachable(points, reached, machine, eps):
         why = ("its detail there is too small or too curved for lines of at least L_min %.3g mm "
                "and G1 arcs" % machine.min_line_mm)
     where = points[reached]
-    raise WireWBError(
+    raise Unreachable(
         "no fabricable chain of lines and arcs stays within epsilon %.3g mm of the wire past "
         "%.1f of %.1f mm along it (at %.2f, %.2f, %.2f): %s; raise epsilon, scale the wire up "
-        "or smooth it there" % (eps, along, float(lengths.sum()), where[0], where[1], where[2], why))
+        "or smooth it there" % (eps, along, float(lengths.sum()), where[0], where[1], where[2], why), reached)
 
 
 # ------------------------------------------------------ the paper's baseline
