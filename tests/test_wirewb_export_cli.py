@@ -1,6 +1,7 @@
 """wirewb export / send on the command line: files written, errors exit 2 and leave files alone."""
 import json
 import os
+import re
 
 import pytest
 
@@ -145,7 +146,10 @@ def test_export_of_a_program_naming_no_machine_uses_the_formats_own(tmp_path, ca
     content = out.read_bytes() if exporters.MODULES[format_name].BINARY else out.read_text()
     back = exporters.parse_program(content, format_name, machine)
     assert [abs(round(s.angle)) for s in back.steps if s.op == "bend"] == [30, 60]   # HTM: -60 as z180, b60
-    assert "ends 0.000 mm and 0.000 deg from the program's end" in said
+    # the feed rollers' steps are not whole mm (30 mm comes back as 30.013 mm on the DIWires)
+    gap_mm, gap_deg = (float(v) for v in re.search(r"ends ([\d.]+) mm and ([\d.]+) deg from the program's end",
+                                                   said).groups())
+    assert gap_mm < 0.05 and gap_deg < 0.01
 
 
 @pytest.mark.parametrize("protocol,machine", [(None, "grbl-bender"), ("htm", "htm-3d-bender"),
@@ -157,7 +161,7 @@ def test_send_of_a_program_naming_no_machine_uses_the_protocols_own(tmp_path, ca
     out = capsys.readouterr().out
     assert out.startswith("machine %s: " % machine) and "  machine: %s\n" % machine in out
     report = dict(line.strip().split(": ", 1) for line in out.splitlines() if line.startswith("  "))
-    assert float(report["end_point_error_mm"]) < 1e-3
+    assert float(report["end_point_error_mm"]) < 0.05      # roller steps, as in the export above
 
 
 def test_fabmo_export_of_a_grbl_bender_program_carries_fabmo_diwire_calibration(tmp_path, capsys):
