@@ -148,6 +148,7 @@ class MachineModel:
     wire_diameter: float
     pin: Pin
     body: tuple = field(default_factory=tuple)
+    profile: object = field(default=None, compare=False, repr=False)   # its springback (simulation.py)
 
     def body_distance(self, points):
         """Signed distance of points (n, 3) to the nearest body solid."""
@@ -239,4 +240,4 @@ def machine_model(machine):
                               % (where, solid.name))
     diameter = _positive(data.get("wire_diameter_mm", 1.5), where + " wire_diameter_mm")
     return MachineModel(machine.name, machine.dimensions, machine.max_bend_deg,
-                        machine.min_feed_mm, machine.strike_increment_mm, diameter, pin, body)
+                        machine.min_feed_mm, machine.strike_increment_mm, diameter, pin, body, machine)

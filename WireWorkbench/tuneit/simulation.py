@@ -5,9 +5,13 @@ the origin, wire leaving along +x, pin turning about z).  The *made part* is
 the wire already out of the outlet; each step moves it rigidly:
 
 - feed L: it slides out by L along +x, and a straight piece [0, L] appears;
-- bend a (flexion bending): the pin pushes it round the outlet by -a about z
-  (a positive program bend turns the next heading toward +y, so the made
-  part swings the other way), then returns home;
+- bend a (flexion bending): the pin pushes it round the outlet about z (a
+  positive program bend turns the next heading toward +y, so the made part
+  swings the other way) to the springback-compensated angle the machine
+  commands, ``Simulator.pin_turn(a)``, past a; the wire springs back to a as
+  the pin returns, then the pin returns home alone.  The made part sweeps
+  [0, pin_turn(a)] against the body; the pin, seen from the made part, only
+  [0, a] (it moves with the wire until the wire rests at a);
 - rotate b (3D benders): it turns about the x axis by +b;
 - arc (interpolated or strike bending): it turns about the arc's centre
   (0, -sign R, 0) by -angle while the new arc forms on that circle.
@@ -63,6 +67,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
+from ..fabrication.exporters.common import compensate, uncompensate
 from .machine_model import Cylinder, SolidSet, machine_model
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
@@ -160,6 +165,11 @@ class Motion:
 
 
 STILL = Motion(shift=np.zeros(3))
+
+
+def _about_outlet(turn_deg):
+    """The made part's motion in a bend the pin turns by turn_deg."""
+    return Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(turn_deg))
 
 
 def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0, before=None):
@@ -405,6 +415,8 @@ class Simulator:
         if model.dimensions == 2 and has_rotation:
             raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
                               "2D bender: pick a 3D machine" % model.name)
+        # the largest bend the wire keeps: the pin's largest turn, sprung back
+        self.largest_bend = self.kept_angle(model.max_bend_deg)
         self.checks = 0   # unit checks run (for reports)
         self._new_wire_body, self._pairs, self._blocks, self._first_near = {}, {}, {}, {}
         layout = self.layout
@@ -425,6 +437,21 @@ class Simulator:
             positions, frames = self.layout.frames(angles, (base.positions, base.frames, base.angles))
             chord_a, chord_b = self.layout.placed(positions, frames, base)
         return Configuration(angles, positions, frames, chord_a, chord_b)
+
+    def pin_turn(self, angle_deg):
+        """How far (deg, signed) the pin takes the made part round the outlet for a bend the
+        wire keeps at angle_deg: the machine profile's springback model, the one place the
+        simulator asks it (today the single-bend line of exporters.common.compensate; a
+        model that springs forward is taken as reaching angle_deg, never less)."""
+        if self.model.profile is None or angle_deg == 0:
+            return angle_deg
+        return math.copysign(max(abs(compensate(angle_deg, self.model.profile)), abs(angle_deg)), angle_deg)
+
+    def kept_angle(self, turn_deg):
+        """The largest bend (deg, >= 0) whose pin_turn is at most turn_deg >= 0 (its inverse)."""
+        if self.model.profile is None:
+            return turn_deg
+        return max(0.0, min(turn_deg, uncompensate(turn_deg, self.model.profile)))
 
     @staticmethod
     def motion(step, angle=None):
@@ -557,14 +584,25 @@ class Simulator:
                          s, (j + 1.0) / strikes)
 
     def bend_sweep(self, config, k, angle_deg, unit=0, earliest=True, resolution_deg=0.0):
-        """First contact of bend step k at angle_deg (the made part round the outlet, and
-        the returning pin) as a Collision, or None; its fraction is found to within
+        """First contact of bend step k at angle_deg (the made part round the outlet to the
+        pin's overshoot, and the returning pin) as a Collision, or None; its fraction (of
+        the overshoot, or of the pin's return when the pin is hit) is found to within
         resolution_deg of the turn (reported early)."""
         starts, ends = self.made_part(config, k)
-        motion = Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle_deg))
-        return self._sweep(k, unit, starts, ends, 0, motion, self.with_pin[1.0 if angle_deg > 0 else -1.0],
-                           pin_before_s=self._pin_limit(k), earliest=earliest,
-                           resolution=resolution_deg / max(abs(angle_deg), 1e-9))
+
+        def sweep(turn, solids, pin_before_s):
+            return self._sweep(k, unit, starts, ends, 0, _about_outlet(turn), solids, pin_before_s,
+                               earliest, resolution_deg / max(abs(turn), 1e-9))
+        return self._bend_sweeps(k, angle_deg, sweep)
+
+    def _bend_sweeps(self, k, angle_deg, sweep):
+        """A bend's sweeps by ``sweep(turn, solids, pin_before_s)``: one when the pin takes the
+        wire no further than it keeps, else the body to the overshoot, then the pin's return."""
+        side, turn = (1.0 if angle_deg > 0 else -1.0), self.pin_turn(angle_deg)
+        if turn == angle_deg:
+            return sweep(angle_deg, self.with_pin[side], self._pin_limit(k))
+        found = sweep(turn, self.solids, None)
+        return found if found is not None else sweep(angle_deg, self.pin_alone[side], self._pin_limit(k))
 
     def first_contact(self, config, k, angle_deg, resolution_deg):
         """The fraction of bend step k's turn to angle_deg at which the made part first meets
@@ -594,8 +632,7 @@ class Simulator:
         found = self._contact(to_machine(config.chord_a[first:last], position, frame),
                               to_machine(config.chord_b[first:last], position, frame),
                               np.arange(first, last),
-                              Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle_deg)),
-                              self.with_pin[1.0 if angle_deg > 0 else -1.0], self._pin_limit(k), True,
+                              _about_outlet(angle_deg), self.with_pin[1.0 if angle_deg > 0 else -1.0], self._pin_limit(k), True,
                               resolution_deg / max(abs(angle_deg), 1e-9), before)
         return None if found is None else found[0]
 
@@ -613,10 +650,8 @@ class Simulator:
                     if earliest:
                         found = self.bend_sweep(config, k, angle, unit, earliest)
                     else:
-                        side = 1.0 if angle > 0 else -1.0
-                        found = self._made_part_sweep(
-                            config, k, unit, Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(angle)),
-                            self.with_pin[side], self._pin_limit(k), angle)
+                        found = self._bend_sweeps(k, angle, lambda turn, solids, pin_before_s: self._made_part_sweep(
+                            config, k, unit, _about_outlet(turn), solids, pin_before_s, (turn, len(solids.solids))))
                     if found is not None:
                         return found
             elif step.op in ("feed", "arc", "rotate"):
@@ -644,14 +679,15 @@ class Simulator:
         from the last feed or arc on is the piece it pushes, and the adjacency window."""
         return self.layout.step_start_s[self.last_geometric_step(k)] - self.adjacency_window
 
-    def _made_part_sweep(self, config, k, unit, motion, solids, pin_before_s=None, angle=None):
+    def _made_part_sweep(self, config, k, unit, motion, solids, pin_before_s=None, tag=None):
         """The made part before step k through ``motion`` (yes/no: the first contact found,
         not the earliest), block by block.
 
         A block is the wire between two bends.  Seen from the outlet, block i sits where
         the bends after it put it, angles[i:], whatever the bends before it: so the
         verdicts of the NEAR_BLOCKS blocks nearest the outlet are remembered under those
-        angles (and the step and motion), and a block known to collide answers at once.
+        angles (and the step and ``tag``, naming the motion and solids), and a block known to
+        collide answers at once.
         The rest (older blocks, blocks not yet known) is swept in one call."""
         layout = self.layout
         bends = self._bends_before[k]
@@ -659,7 +695,7 @@ class Simulator:
         nearest = max(0, bends - NEAR_BLOCKS)
         pending = []
         for block in range(bends, nearest - 1, -1):
-            key = (k, angle, block, angles[block:bends].tobytes())
+            key = (k, tag, block, angles[block:bends].tobytes())
             known = self._blocks.get(key, False)
             if known is False:
                 pending.append((block, key))

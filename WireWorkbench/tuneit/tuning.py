@@ -15,6 +15,9 @@ appendices (not in the text we have):
   one interval per direction.  ``feasible_range`` sweeps to +-alpha_max and
   takes the first contact on each side (the swept test of simulation.py), so
   the range is [-a_minus, a_plus] (the paper's [0, a_max] on each side).
+  With springback the pin takes the wire past the angle it keeps
+  (Simulator.pin_turn): the sweep is of the pin's turn and the reach is the
+  bend kept from its first contact, and alpha_max is the largest bend kept.
 - *Angle range of the operator*: tuned angles are searched on a grid of
   ANGLE_STEP_DEG (5 deg) around the target, inside the feasible range and
   [-alpha_max, alpha_max].  The 10 deg minimum of section 3.2 (a person
@@ -121,7 +124,7 @@ class Tuner:
         self.layout = self.sim.layout
         self.target = self.layout.target_angles.copy()
         self.count = len(self.target)
-        self.max_bend = self.sim.model.max_bend_deg
+        self.max_bend = self.sim.largest_bend     # alpha_max as the wire keeps it (springback)
         self.rng = np.random.default_rng(seed)
         self.progress = progress
         self.stats = Stats()
@@ -181,10 +184,12 @@ class Tuner:
         if self.layout.chords_before[k] == 0:
             return -self.max_bend, self.max_bend
         config = self.configuration(angles)
-        reach = []
+        reach, turn = [], self.sim.model.max_bend_deg
         for side in (1.0, -1.0):
-            fraction = self.sim.first_contact(config, k, side * self.max_bend, FAO_RESOLUTION_DEG)
-            reach.append(self.max_bend if fraction is None else fraction * self.max_bend)
+            # the pin's turn to its first contact; the bend the wire keeps from there (the
+            # returning pin sweeps only that kept bend, so this is on the safe side)
+            fraction = self.sim.first_contact(config, k, side * turn, FAO_RESOLUTION_DEG)
+            reach.append(self.max_bend if fraction is None else self.sim.kept_angle(fraction * turn))
         return -reach[1], reach[0]
 
     def grid(self, bend, low, high):
