@@ -1,5 +1,6 @@
 """The machine model (profiles) and the bending simulator: motions, swept contacts, verdicts
 checked against an independent brute-force replay."""
+import dataclasses
 import json
 import math
 import os
@@ -10,6 +11,7 @@ from hypothesis import given, settings, strategies as st
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication.bend_program import replay
+from WireWorkbench.profiles import load_machine
 from WireWorkbench.tuneit.machine_model import Box, MachineModel, Pin, SolidSet, machine_model
 from WireWorkbench.tuneit.simulation import (SWEEP_TOL_MM, Motion, Simulator,
                                              segment_segment_distance, swept_contact, to_machine)
@@ -297,3 +299,59 @@ def test_remembered_verdicts_match_sweeping_everything(changes):
                 fraction = sim.first_contact(config, k, side, 0.25)
                 whole = plain.bend_sweep(plain.configuration(angles), k, side, resolution_deg=0.25)
                 assert fraction == (None if whole is None else whole.fraction)
+
+
+def sprung_desktop(offset_deg, scale=1.0):
+    """The desktop bender with a calibrated springback: the pin turns scale |a| + offset."""
+    return machine_model(dataclasses.replace(load_machine("tuneit-desktop"),
+                                             springback={"scale": scale, "offset_deg": offset_deg}))
+
+
+def overshoot_wire():
+    return program_of(("feed", 20.0), ("bend", 60.0), ("feed", 20.0), ("bend", 95.0), ("feed", 10.0))
+
+
+def test_only_the_pins_overshoot_collides():
+    """Known answer, by hand: before bend 2 the made part runs from the outlet 20 mm along +x,
+    then 20 mm at 120 deg to it, so its tip is 20 sqrt(3) = 34.64 mm out at -30 deg.  Turned
+    by phi round the outlet it sits at x = 34.64 cos(30 + phi); the feeder's face is x = -25,
+    so the wire (radius 0.75) touches it from phi = 104.4 deg on.  Bent to the 95 deg it keeps,
+    the tip stays 4.38 mm clear; a pin that overshoots by 10 deg (springback offset) takes it to
+    105 deg and into the feeder; by 9 deg, to 104 deg, 0.19 mm clear."""
+    program = overshoot_wire()
+    r = 20.0 * math.sqrt(3.0)
+    contact = math.degrees(math.acos((-25.0 + 0.75) / r)) - 30.0
+    assert contact == pytest.approx(104.43, abs=0.01)
+    assert r * math.cos(math.radians(30.0 + 95.0)) + 25.0 - 0.75 == pytest.approx(4.38, abs=0.01)
+    assert Simulator(program, machine_model("tuneit-desktop")).run() is None
+    assert Simulator(program, sprung_desktop(9.0)).run() is None
+    model = sprung_desktop(10.0)
+    sim = Simulator(program, model)
+    assert sim.pin_turn(95.0) == 105.0 and sim.pin_turn(-95.0) == -105.0
+    assert sim.largest_bend == 100.0                # alpha_max 110 deg as the wire keeps it
+    for found in (sim.run(), sim.check_unit(2, sim.configuration(sim.angles()), earliest=True)):
+        assert found is not None and (found.step, found.kind, found.what) == (3, "body", "feeder and straighteners")
+        assert found.s < 1.0                        # the tip
+    earliest = sim.bend_sweep(sim.configuration(sim.angles()), 3, 95.0, resolution_deg=0.05)
+    assert earliest.fraction * 105.0 == pytest.approx(contact, abs=0.2)
+    # the independent replay, sampled, agrees: clear as designed and at 9 deg, into it at 10 deg
+    for offset, inside in ((0.0, False), (9.0, False), (10.0, True)):
+        body, own = brute_force_collisions(program, model, turn_step_deg=0.1, springback=(1.0, offset))
+        assert (body < 0.0) == inside and own > 0.0
+
+
+def test_the_overshoot_is_tuned_away():
+    """The search sees the overshoot too: a tuned set whose program replays clear when every
+    bend overshoots as the calibration says (sampled), and no machine angle past what the
+    pin can make with springback."""
+    from WireWorkbench.tuneit.plan import plan_machine_bending
+    plan = plan_machine_bending(overshoot_wire(), sprung_desktop(10.0), seed=1)
+    assert plan.collision_free
+    # by hand: bend 2 on the 5 deg grid at least 10 deg off 95: 105 needs the pin at 115 deg,
+    # past alpha_max; 85 takes the tip to 95 deg, the clear pose above
+    assert [(p["bend"], p["machine_angle"]) for p in plan.tuned_points] == [(2, 85.0)]
+    angles = [st.angle for st in plan.program.steps if st.op == "bend"]
+    assert max(abs(a) for a in angles) + 10.0 <= 110.0 + 1e-9
+    body, own = brute_force_collisions(plan.program, sprung_desktop(10.0), turn_step_deg=0.1,
+                                       springback=(1.0, 10.0))
+    assert body > 0.0 and own > 0.0

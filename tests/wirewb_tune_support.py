@@ -82,9 +82,10 @@ def _machine_frame(points, frame):
 
 
 def brute_force_collisions(program, model, spacing=0.25, turn_step_deg=0.25,
-                           slide_step=0.25, window=None):
+                           slide_step=0.25, window=None, springback=(1.0, 0.0)):
     """Smallest clearance (mm) of the made wire to the machine body during every motion,
-    and of the finished wire to itself (non-adjacent points), by plain sampling."""
+    and of the finished wire to itself (non-adjacent points), by plain sampling.  A bend
+    a turns the made part to scale |a| + offset (``springback``, the pin's overshoot)."""
     points, owners, frames = _points_and_frames(program, spacing)
     radius = program.diameter / 2.0
     worst_body = math.inf
@@ -97,9 +98,10 @@ def brute_force_collisions(program, model, spacing=0.25, turn_step_deg=0.25,
         if not len(made):
             continue
         if step.op == "bend" and step.angle:
-            count = int(math.ceil(abs(step.angle) / turn_step_deg))
+            turn = math.copysign(springback[0] * abs(step.angle) + springback[1], step.angle)
+            count = int(math.ceil(abs(turn) / turn_step_deg))
             for t in np.arange(count + 1) / count:
-                rot = rotation_matrix(np.array([0, 0, 1.0]), -math.radians(step.angle) * t)
+                rot = rotation_matrix(np.array([0, 0, 1.0]), -math.radians(turn) * t)
                 worst_body = min(worst_body, body_gap(made @ rot.T))
         elif step.op == "rotate" and step.angle:
             count = int(math.ceil(abs(step.angle) / turn_step_deg))
