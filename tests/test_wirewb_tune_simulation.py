@@ -355,3 +355,29 @@ def test_the_overshoot_is_tuned_away():
     body, own = brute_force_collisions(plan.program, sprung_desktop(10.0), turn_step_deg=0.1,
                                        springback=(1.0, 10.0))
     assert body > 0.0 and own > 0.0
+
+
+@pytest.mark.parametrize("model", [machine_model("tuneit-desktop"), sprung_desktop(6.0, 1.05)])
+def test_batched_unit_checks_match_one_at_a_time(model):
+    """check_units (the made parts of many angle sets swept together, one verdict each) against
+    check_unit on a fresh simulator per angle set, on a spiral whose turns meet the body for
+    some angles and not others (with and without the pin's overshoot)."""
+    program = square_spiral(10, first=120.0, step=-8.0)
+    rng = np.random.default_rng(5)
+    base = Simulator(program, model).angles()
+    trials = []
+    for _ in range(24):
+        angles = base.copy()
+        angles[rng.integers(0, len(base), 2)] = rng.choice([-80.0, -30.0, 20.0, 60.0, 100.0], 2)
+        trials.append(angles)
+    verdicts = {True: 0, False: 0}
+    for unit in range(1, len(base) + 1):
+        sim = Simulator(program, model)
+        batched = sim.check_units(unit, [sim.configuration(a) for a in trials])
+        assert sim.checks == len(trials)
+        for angles, hit in zip(trials, batched):
+            alone = Simulator(program, model)
+            single = alone.check_unit(unit, alone.configuration(angles))
+            assert (hit is None) == (single is None)
+            verdicts[hit is None] += 1
+    assert verdicts[True] and verdicts[False]      # both verdicts occur

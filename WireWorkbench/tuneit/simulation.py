@@ -172,7 +172,8 @@ def _about_outlet(turn_deg):
     return Motion(np.array([0.0, 0.0, 1.0]), np.zeros(3), -math.radians(turn_deg))
 
 
-def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0, before=None):
+def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resolution=0.0, before=None,
+                  groups=None, turns=None):
     """First contact of moving chords starts-ends (n, 3) (capsules of radius
     ``margins``) with an obstacle whose signed distance is ``clearance(points,
     chords, along)``: (time in [0, 1], chord, position along it in [0, 1]) or None.
@@ -182,11 +183,16 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
     ``resolution``, the earliest time is found to within it (reported early).
     ``before``: a time some other contact already reaches; elements starting
     at or after it are not refined (they cannot come first), and None is
-    returned unless a contact earlier than it is found."""
+    returned unless a contact earlier than it is found.
+
+    ``groups`` (n,) ints from 0 (with earliest=False): chords of several wires swept at
+    once, one verdict each: {group: the contact its chords alone would give}.  ``turns``
+    (n,): each chord's own turn angle (rad) about the motion's axis."""
     count = len(starts)
     if count == 0:
-        return None
+        return None if groups is None else {}
     chord = np.arange(count)
+    found, done = {}, None if groups is None else np.zeros(int(groups.max()) + 1, dtype=bool)
     u0, u1 = np.zeros(count), np.ones(count)
     t0, t1 = np.zeros(count), np.ones(count)
     lengths = np.sqrt(np.einsum("ij,ij->i", ends - starts, ends - starts))
@@ -195,17 +201,25 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         um, tm = (u0 + u1) / 2.0, (t0 + t1) / 2.0
         rest = starts[chord] + um[:, None] * (ends[chord] - starts[chord])
         spread = lengths[chord] * (u1 - u0) / 2.0
-        drift = motion.bound(rest, (t1 - t0) / 2.0, spread)
+        now = motion if turns is None else Motion(motion.axis, motion.centre, turns[chord])
+        drift = now.bound(rest, (t1 - t0) / 2.0, spread)
         reach = spread + drift
-        gap = clearance(motion.at(rest, tm), chord, um) - margins[chord]
+        gap = clearance(now.at(rest, tm), chord, um) - margins[chord]
         touching = gap <= 0.0
         fine = ((reach <= SWEEP_TOL_MM) & (gap < reach)) | (touching & (t1 - t0 <= resolution))
         if not earliest and (touching | fine).any():
-            first = int(np.argmax(touching | fine))
-            return float(np.where(touching, tm, t0)[first]), int(chord[first]), float(um[first])
+            times = np.where(touching, tm, t0)
+            if groups is None:
+                first = int(np.argmax(touching | fine))
+                return float(times[first]), int(chord[first]), float(um[first])
+            rows = np.flatnonzero(touching | fine)
+            hit, first = np.unique(groups[chord[rows]], return_index=True)
+            for group, row in zip(hit, rows[first]):
+                found[int(group)] = (float(times[row]), int(chord[row]), float(um[row]))
+            done[hit] = True
         # a touching midpoint bounds the first contact by its time; an undecided fine
         # element is taken as a contact from its start (conservative)
-        for hits, times in ((touching, tm), (fine, t0)):
+        for hits, times in ((touching, tm), (fine, t0)) if earliest else ():
             if hits.any():
                 first = int(np.argmin(np.where(hits, times, np.inf)))
                 if best is None or times[first] < best[0]:
@@ -213,6 +227,8 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         keep = ~fine & (gap < reach)
         if best is not None:
             keep &= t0 < best[0]
+        if done is not None:
+            keep &= ~done[groups[chord]]
         if not keep.any():
             break
         chord, u0, u1, t0, t1 = chord[keep], u0[keep], u1[keep], t0[keep], t1[keep]
@@ -223,6 +239,8 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         u0, u1, t0, t1 = (np.where(space, u0 + _LOW * du, u0).ravel(), np.where(space, u0 + _HIGH * du, u1).ravel(),
                           np.where(space, t0, t0 + _LOW * dt).ravel(), np.where(space, t1, t0 + _HIGH * dt).ravel())
         chord = np.tile(chord, SPLIT)
+    if groups is not None:
+        return found
     return None if best is not None and best[1] < 0 else best
 
 
@@ -486,21 +504,21 @@ class Simulator:
         fraction, _, s, what, kind = found
         return Collision(step_index, unit, kind, what, s, fraction)
 
-    def _contact(self, starts, ends, ids, motion, solids, pin_before_s, earliest, resolution, before=None):
+    def _contact(self, starts, ends, ids, motion, solids, pin_before_s, earliest, resolution, before=None,
+                 groups=None, turns=None, near=None):
         """(fraction, row, s, solid name, kind) of the first contact of chords starts-ends (the
         layout's chords ``ids``) moving through ``motion`` against solids, or None.  With a pin
         (the last solid), only rows whose wire lies before pin_before_s (a number, or one per
-        row) can meet it: the rest is the wire the pin pushes."""
+        row) can meet it: the rest is the wire the pin pushes.  With ``groups`` and ``turns``
+        (swept_contact's), {group: that tuple} for the groups that meet the solids; ``near``:
+        the solids the chords can meet, when the caller has found them (_near_solids)."""
         layout = self.layout
         margins = layout.chord_margin[ids] + self.radius
         s0, s1 = layout.chord_s0[ids], layout.chord_s1[ids]
         pin = solids.solids[-1] if pin_before_s is not None else None
-        if motion.keeps_z:
-            reach = float(margins.max())
-            z = np.concatenate([starts[:, 2], ends[:, 2]])
-            solids = solids.within_z(float(z.min()) - reach, float(z.max()) + reach)
-            if not solids.solids:
-                return None
+        solids = self._near_solids(solids, starts, ends, ids, motion) if near is None else near
+        if not solids.solids:
+            return None if groups is None else {}
         pin_index = len(solids.solids) - 1 if pin is not None and solids.solids[-1] is pin else None
         if pin_index is not None:
             pin_limit = np.broadcast_to(np.asarray(pin_before_s, dtype=float), (len(starts),))
@@ -512,18 +530,31 @@ class Simulator:
                 gaps[:, pin_index] = np.where(s < pin_limit[chords], gaps[:, pin_index], np.inf)
             return gaps
 
-        found = swept_contact(starts, ends, margins, motion,
-                              lambda *where: distances(*where).min(axis=1), earliest, resolution, before)
-        if found is None:
-            return None
-        fraction, chord, along = found
-        point = starts[chord] + along * (ends[chord] - starts[chord])
-        gaps = distances(motion.at(point[None], np.array([fraction])), np.array([chord]),
-                         np.array([along]))[0]
-        nearest = int(np.argmin(gaps))
-        kind = "pin" if pin_index is not None and nearest == pin_index else "body"
-        return (fraction, chord, float(s0[chord] + along * (s1[chord] - s0[chord])),
-                solids.names[nearest], kind)
+        def described(found):
+            fraction, chord, along = found
+            point = starts[chord] + along * (ends[chord] - starts[chord])
+            now = motion if turns is None else Motion(motion.axis, motion.centre, turns[chord:chord + 1])
+            gaps = distances(now.at(point[None], np.array([fraction])), np.array([chord]),
+                             np.array([along]))[0]
+            nearest = int(np.argmin(gaps))
+            kind = "pin" if pin_index is not None and nearest == pin_index else "body"
+            return (fraction, chord, float(s0[chord] + along * (s1[chord] - s0[chord])),
+                    solids.names[nearest], kind)
+
+        found = swept_contact(starts, ends, margins, motion, lambda *where: distances(*where).min(axis=1),
+                              earliest, resolution, before, groups, turns)
+        if groups is not None:
+            return {group: described(hit) for group, hit in found.items()}
+        return None if found is None else described(found)
+
+    def _near_solids(self, solids, starts, ends, ids, motion):
+        """The solids the chords can meet in a motion: for one that keeps every point's z,
+        those reaching the chords' slab (widened by their margins)."""
+        if not motion.keeps_z:
+            return solids
+        reach = float((self.layout.chord_margin[ids] + self.radius).max())
+        z = np.concatenate([starts[:, 2], ends[:, 2]])
+        return solids.within_z(float(z.min()) - reach, float(z.max()) + reach)
 
     def strike_returns(self, config, k, unit=0, earliest=False):
         """The pin's returns between the strikes of strike-bent arc step k, swept: a Collision
@@ -589,20 +620,20 @@ class Simulator:
         the overshoot, or of the pin's return when the pin is hit) is found to within
         resolution_deg of the turn (reported early)."""
         starts, ends = self.made_part(config, k)
+        for turn, solids, pin_before_s in self._bend_phases(k, angle_deg):
+            found = self._sweep(k, unit, starts, ends, 0, _about_outlet(turn), solids, pin_before_s,
+                                earliest, resolution_deg / max(abs(turn), 1e-9))
+            if found is not None:
+                return found
+        return None
 
-        def sweep(turn, solids, pin_before_s):
-            return self._sweep(k, unit, starts, ends, 0, _about_outlet(turn), solids, pin_before_s,
-                               earliest, resolution_deg / max(abs(turn), 1e-9))
-        return self._bend_sweeps(k, angle_deg, sweep)
-
-    def _bend_sweeps(self, k, angle_deg, sweep):
-        """A bend's sweeps by ``sweep(turn, solids, pin_before_s)``: one when the pin takes the
+    def _bend_phases(self, k, angle_deg):
+        """A bend's sweeps, (turn, solids, pin_before_s) in order: one when the pin takes the
         wire no further than it keeps, else the body to the overshoot, then the pin's return."""
         side, turn = (1.0 if angle_deg > 0 else -1.0), self.pin_turn(angle_deg)
         if turn == angle_deg:
-            return sweep(angle_deg, self.with_pin[side], self._pin_limit(k))
-        found = sweep(turn, self.solids, None)
-        return found if found is not None else sweep(angle_deg, self.pin_alone[side], self._pin_limit(k))
+            return [(angle_deg, self.with_pin[side], self._pin_limit(k))]
+        return [(turn, self.solids, None), (angle_deg, self.pin_alone[side], self._pin_limit(k))]
 
     def first_contact(self, config, k, angle_deg, resolution_deg):
         """The fraction of bend step k's turn to angle_deg at which the made part first meets
@@ -638,91 +669,128 @@ class Simulator:
 
     def check_unit(self, unit, config, earliest=False):
         """First collision during the steps of a search unit, or None."""
-        self.checks += 1
+        return self.check_units(unit, [config], earliest)[0]
+
+    def check_units(self, unit, configs, earliest=False):
+        """check_unit for one unit under several angle sets: one verdict each.  Without
+        ``earliest``, the made part's sweeps of all the wires run together, one motion at a
+        time (_made_part_sweeps): fewer, larger numpy passes, the same verdicts."""
+        self.checks += len(configs)
         layout = self.layout
+        found = [None] * len(configs)
         start, end = layout.units[unit]
         for k in range(start, end):
             step = layout.steps[k]
             made = layout.chords_before[k] > 0
+            alive = [i for i, hit in enumerate(found) if hit is None]
             if step.op == "bend":
-                angle = float(config.angles[unit - 1])
-                if made and abs(angle) > 1e-9:
-                    if earliest:
-                        found = self.bend_sweep(config, k, angle, unit, earliest)
-                    else:
-                        found = self._bend_sweeps(k, angle, lambda turn, solids, pin_before_s: self._made_part_sweep(
-                            config, k, unit, _about_outlet(turn), solids, pin_before_s, (turn, len(solids.solids))))
-                    if found is not None:
-                        return found
+                if made:
+                    angles = {i: float(configs[i].angles[unit - 1]) for i in alive}
+                    self._sweep_made_parts(found, k, unit, configs, earliest, {
+                        i: [(_about_outlet(turn), solids, pin_before_s, (turn, len(solids.solids)))
+                            for turn, solids, pin_before_s in self._bend_phases(k, angle)]
+                        for i, angle in angles.items() if abs(angle) > 1e-9})
             elif step.op in ("feed", "arc", "rotate"):
                 if made:
-                    if earliest:
-                        starts, ends = self.made_part(config, k)
-                        found = self._sweep(k, unit, starts, ends, 0, self.motion(step), self.solids,
-                                            earliest=earliest)
-                    else:
-                        found = self._made_part_sweep(config, k, unit, self.motion(step), self.solids)
-                    if found is not None:
-                        return found
-                if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius):
-                    found = self.strike_returns(config, k, unit, earliest)
-                    if found is not None:
-                        return found
-                if step.op != "rotate":
-                    found = self._new_wire_check(k, unit, config)
-                    if found is not None:
-                        return found
-        return None
+                    self._sweep_made_parts(found, k, unit, configs, earliest,
+                                           {i: [(self.motion(step), self.solids, None, None)] for i in alive})
+                for i in [i for i in alive if found[i] is None]:
+                    if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius):
+                        found[i] = self.strike_returns(configs[i], k, unit, earliest)
+                    if step.op != "rotate" and found[i] is None:
+                        found[i] = self._new_wire_check(k, unit, configs[i])
+            if all(hit is not None for hit in found):
+                break
+        return found
+
+    def _sweep_made_parts(self, found, k, unit, configs, earliest, phases):
+        """Sweep the made part before step k of configs[i] through phases[i], a list of
+        (motion, solids, pin_before_s, tag) taken in turn until one collides; found[i] gets
+        that Collision.  Earliest: each wire alone (_sweep); else a phase of all at once."""
+        for phase in range(max((len(p) for p in phases.values()), default=0)):
+            rows = [i for i, p in phases.items() if phase < len(p) and found[i] is None]
+            if earliest:
+                for i in rows:
+                    motion, solids, pin_before_s, _ = phases[i][phase]
+                    starts, ends = self.made_part(configs[i], k)
+                    found[i] = self._sweep(k, unit, starts, ends, 0, motion, solids, pin_before_s, True)
+                continue
+            hits = self._made_part_sweeps(k, unit, [(configs[i],) + phases[i][phase] for i in rows])
+            for i, hit in zip(rows, hits):
+                found[i] = hit
 
     def _pin_limit(self, k):
         """The arc length before which the made part can meet the pin at bend step k: the wire
         from the last feed or arc on is the piece it pushes, and the adjacency window."""
         return self.layout.step_start_s[self.last_geometric_step(k)] - self.adjacency_window
 
-    def _made_part_sweep(self, config, k, unit, motion, solids, pin_before_s=None, tag=None):
-        """The made part before step k through ``motion`` (yes/no: the first contact found,
-        not the earliest), block by block.
+    def _made_part_sweeps(self, k, unit, items):
+        """The made part before step k of each (config, motion, solids, pin_before_s, tag)
+        through its motion (yes/no: the first contact found, not the earliest), block by
+        block: a Collision or None each.
 
         A block is the wire between two bends.  Seen from the outlet, block i sits where
         the bends after it put it, angles[i:], whatever the bends before it: so the
         verdicts of the NEAR_BLOCKS blocks nearest the outlet are remembered under those
         angles (and the step and ``tag``, naming the motion and solids), and a block known to
-        collide answers at once.
-        The rest (older blocks, blocks not yet known) is swept in one call."""
+        collide answers at once.  The rest (older blocks, blocks not yet known) of every
+        item is swept in one call, one verdict per item (swept_contact's groups): items of
+        one motion kind and the same solids near their wire, each turning by its own angle."""
         layout = self.layout
         bends = self._bends_before[k]
-        angles = config.angles
         nearest = max(0, bends - NEAR_BLOCKS)
-        pending = []
-        for block in range(bends, nearest - 1, -1):
-            key = (k, tag, block, angles[block:bends].tobytes())
-            known = self._blocks.get(key, False)
-            if known is False:
-                pending.append((block, key))
-            elif known is not None:
-                return Collision(k, unit, known.kind, known.what, known.s, known.fraction)
-        before = layout.chords_before[k]
-        bounds = [self._block_start[block] for block in range(bends + 1)] + [before]
-        ids = np.concatenate([np.arange(0, bounds[nearest])] +
-                             [np.arange(bounds[block], bounds[block + 1]) for block, _ in pending])
-        if ids.size == 0:
-            return None
-        position, frame = config.positions[k], config.frames[k]
-        found = self._contact(to_machine(config.chord_a[ids], position, frame),
-                              to_machine(config.chord_b[ids], position, frame), ids, motion, solids,
-                              pin_before_s, False, 0.0)
+        bounds = [self._block_start[block] for block in range(bends + 1)] + [layout.chords_before[k]]
+        found, batches = [None] * len(items), {}
         if len(self._blocks) > BLOCK_CACHE:
             self._blocks.clear()
-        if found is None:
-            self._blocks.update((key, None) for _, key in pending)
-            return None
-        fraction, row, s, what, kind = found
-        hit = Collision(k, unit, kind, what, s, fraction)
-        block = int(np.searchsorted(bounds, ids[row], side="right")) - 1
-        for pending_block, key in pending:
-            if pending_block == block:
-                self._blocks[key] = hit
-        return hit
+        for index, (config, motion, solids, pin_before_s, tag) in enumerate(items):
+            pending = []
+            for block in range(bends, nearest - 1, -1):
+                key = (k, tag, block, config.angles[block:bends].tobytes())
+                known = self._blocks.get(key, False)
+                if known is False:
+                    pending.append((block, key))
+                elif known is not None:
+                    found[index] = Collision(k, unit, known.kind, known.what, known.s, known.fraction)
+                    break
+            if found[index] is not None:
+                continue
+            ids = np.concatenate([np.arange(0, bounds[nearest])] +
+                                 [np.arange(bounds[block], bounds[block + 1]) for block, _ in pending])
+            if ids.size == 0:
+                continue
+            position, frame = config.positions[k], config.frames[k]
+            starts = to_machine(config.chord_a[ids], position, frame)
+            ends = to_machine(config.chord_b[ids], position, frame)
+            near = self._near_solids(solids, starts, ends, ids, motion)
+            if not near.solids:
+                self._blocks.update((key, None) for _, key in pending)
+                continue
+            batch = (id(solids), id(near), motion.axis is None, pin_before_s is None)
+            batches.setdefault(batch, []).append((index, pending, ids, starts, ends))
+        for members in batches.values():
+            first = items[members[0][0]]
+            sizes = [len(ids) for _, _, ids, _, _ in members]
+            groups = np.repeat(np.arange(len(members)), sizes)
+            turns = None if first[1].axis is None else \
+                np.repeat([items[index][1].angle for index, *_ in members], sizes)
+            pin_rows = None if first[3] is None else np.repeat([items[index][3] for index, *_ in members], sizes)
+            ids = np.concatenate([m[2] for m in members])
+            hits = self._contact(np.concatenate([m[3] for m in members]), np.concatenate([m[4] for m in members]),
+                                 ids, first[1], first[2], pin_rows, False, 0.0, groups=groups, turns=turns,
+                                 near=self._near_solids(first[2], members[0][3], members[0][4], members[0][2],
+                                                        first[1]))
+            for group, (index, pending, _, _, _) in enumerate(members):
+                if group not in hits:
+                    self._blocks.update((key, None) for _, key in pending)
+                    continue
+                fraction, row, s, what, kind = hits[group]
+                found[index] = hit = Collision(k, unit, kind, what, s, fraction)
+                block = int(np.searchsorted(bounds, ids[row], side="right")) - 1
+                for pending_block, key in pending:
+                    if pending_block == block:
+                        self._blocks[key] = hit
+        return found
 
     def last_geometric_step(self, k):
         """The feed or arc step that made the wire at the outlet before step k."""

@@ -61,6 +61,7 @@ MIN_TUNE_DEG = 10.0
 ANGLE_STEP_DEG = 5.0
 FAO_COST = 4               # a feasible range costs about four unit checks
 FAO_RESOLUTION_DEG = 0.25   # the feasible range's end, found to within this (reported early)
+PREFILL_FIRST = 4         # trials whose verdicts are gathered together first (then doubling)
 CRO_MAX_SUBSET = 3
 CRO_MAX_CHECKS = 300
 FALLBACK_NEIGHBOURS = 4
@@ -255,6 +256,47 @@ class Tuner:
             if low - 1e-9 <= value <= high + 1e-9:
                 yield value
 
+    def _trials(self, angles, bend, units):
+        """The angles with the bend at each candidate in turn (_candidates' order and
+        laziness).  After the first, the verdicts of ``units`` for the next trials are
+        gathered ahead, PREFILL_FIRST of them and then twice as many each time, in one
+        batched check per unit (Simulator.check_units) into the remembered verdicts, which
+        the loop then reads: facts of the wire, so the search, its unit-check count and
+        its answer are those of checking one trial at a time."""
+        candidates = self._candidates(angles, bend)
+        for value in candidates:
+            trial = angles.copy()
+            trial[bend] = value
+            yield trial
+            break
+        rest, start, chunk = list(candidates), 0, PREFILL_FIRST
+        while start < len(rest):
+            trials = []
+            for value in rest[start:start + chunk]:
+                trial = angles.copy()
+                trial[bend] = value
+                trials.append(trial)
+            self._prefill(trials, units)
+            yield from trials
+            start, chunk = start + chunk, 2 * chunk
+
+    def _prefill(self, trials, units):
+        """Remember the verdicts of ``units`` for every trial, in unit order, until a trial
+        collides (as _clear would stop), checking all trials of a unit at once; the unit
+        checks are not counted here (the search counts them when it reads them)."""
+        counted = self.sim.checks
+        alive = list(trials)
+        for unit in units:
+            keys = {(unit, trial[:unit].tobytes()): trial for trial in alive}
+            todo = [key for key in keys if key not in self._verdicts]
+            if todo:
+                hits = self.sim.check_units(unit, [self.configuration(keys[key]) for key in todo])
+                self._verdicts.update(zip(todo, hits))
+            alive = [trial for trial in alive if self._verdicts[(unit, trial[:unit].tobytes())] is None]
+            if not alive:
+                break
+        self.sim.checks = counted
+
     def _spent(self):
         """Whether this CRO call has used its CRO_MAX_CHECKS unit checks (a feasible range
         counts as FAO_COST of them)."""
@@ -266,18 +308,17 @@ class Tuner:
         if self._spent():
             return None
         bend, rest = subset[0], subset[1:]
-        for value in self._candidates(angles, bend):
+        # the units each trial must clear: up to the next tuned bend, or all up to ``unit``
+        units = list(range(bend + 1, rest[0] + 1)) if rest else [unit] + list(range(bend + 1, unit))
+        for trial in self._trials(angles, bend, units):
             if self._spent():
                 return None
-            trial = angles.copy()
-            trial[bend] = value
             if rest:
                 # the units between this bend and the next tuned one must already clear
-                if not self._clear(trial, range(bend + 1, rest[0] + 1)):
+                if not self._clear(trial, units):
                     continue
                 found = self._assign(trial, rest, unit)
             else:
-                units = [unit] + list(range(bend + 1, unit))
                 found = trial if self._clear(trial, units) else None
             if found is not None:
                 return found
