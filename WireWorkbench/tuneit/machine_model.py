@@ -22,7 +22,9 @@ L_min as that distance) and is a vertical cylinder from z_min to z_max.  It
 changes sides of the wire below the bend plane (it retracts, as the DIWire's
 and the Tune-It desktop machine's pins do), so only its sweeps about the
 outlet can hit the made wire.  The body solids are the parts of the machine
-that stay put: straighteners, feeder, nozzle, bending head, pedestal.
+that stay put: straighteners, feeder, nozzle, bending head, pedestal.  The
+model keeps its profile (``MachineModel.profile``): the simulator asks the
+profile's springback model how far the pin takes the wire past each bend.
 """
 import math
 from dataclasses import dataclass, field

@@ -53,8 +53,11 @@ What is checked, and why that is the whole motion, not only its end:
   segment-segment distances) is therefore exact for the motion.
 
 Vectorized with numpy over all elements; the search (tuning.py) calls
-``Simulator.check_unit`` for one bend at a time, asking about the same wire
-under many angle sets, so what depends on part of the wire only is
+``Simulator.check_unit`` for one bend at a time, or ``check_units`` for the
+same unit under several angle sets at once (their made parts swept in one
+pass, one verdict each: ``swept_contact``'s groups, each chord turning by its
+own wire's angle), asking about the same wire under many angle sets, so what
+depends on part of the wire only is
 remembered: the verdicts of the blocks nearest the outlet under the bends
 after them, a bend's first contact there, the new wire against the body
 (tests compare each with a plain sweep of the whole made part).  The wire in the program
