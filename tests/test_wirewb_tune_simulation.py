@@ -381,3 +381,8 @@ def test_batched_unit_checks_match_one_at_a_time(model):
             assert (hit is None) == (single is None)
             verdicts[hit is None] += 1
     assert verdicts[True] and verdicts[False]      # both verdicts occur
+
+
+def test_a_bad_springback_is_refused_before_simulating():
+    with pytest.raises(WireWBError, match="springback scale must be positive"):
+        Simulator(overshoot_wire(), sprung_desktop(1.0, scale=-1.0))
