@@ -22,7 +22,9 @@ L_min as that distance) and is a vertical cylinder from z_min to z_max.  It
 changes sides of the wire below the bend plane (it retracts, as the DIWire's
 and the Tune-It desktop machine's pins do), so only its sweeps about the
 outlet can hit the made wire.  The body solids are the parts of the machine
-that stay put: straighteners, feeder, nozzle, bending head, pedestal.
+that stay put: straighteners, feeder, nozzle, bending head, pedestal.  The
+model keeps its profile (``MachineModel.profile``): the simulator asks the
+profile's springback model how far the pin takes the wire past each bend.
 """
 import math
 from dataclasses import dataclass, field
@@ -148,6 +150,7 @@ class MachineModel:
     wire_diameter: float
     pin: Pin
     body: tuple = field(default_factory=tuple)
+    profile: object = field(default=None, compare=False, repr=False)   # its springback (simulation.py)
 
     def body_distance(self, points):
         """Signed distance of points (n, 3) to the nearest body solid."""
@@ -239,4 +242,4 @@ def machine_model(machine):
                               % (where, solid.name))
     diameter = _positive(data.get("wire_diameter_mm", 1.5), where + " wire_diameter_mm")
     return MachineModel(machine.name, machine.dimensions, machine.max_bend_deg,
-                        machine.min_feed_mm, machine.strike_increment_mm, diameter, pin, body)
+                        machine.min_feed_mm, machine.strike_increment_mm, diameter, pin, body, machine)

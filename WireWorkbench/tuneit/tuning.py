@@ -15,6 +15,9 @@ appendices (not in the text we have):
   one interval per direction.  ``feasible_range`` sweeps to +-alpha_max and
   takes the first contact on each side (the swept test of simulation.py), so
   the range is [-a_minus, a_plus] (the paper's [0, a_max] on each side).
+  With springback the pin takes the wire past the angle it keeps
+  (Simulator.pin_turn): the sweep is of the pin's turn and the reach is the
+  bend kept from its first contact, and alpha_max is the largest bend kept.
 - *Angle range of the operator*: tuned angles are searched on a grid of
   ANGLE_STEP_DEG (5 deg) around the target, inside the feasible range and
   [-alpha_max, alpha_max].  The 10 deg minimum of section 3.2 (a person
@@ -58,6 +61,7 @@ MIN_TUNE_DEG = 10.0
 ANGLE_STEP_DEG = 5.0
 FAO_COST = 4               # a feasible range costs about four unit checks
 FAO_RESOLUTION_DEG = 0.25   # the feasible range's end, found to within this (reported early)
+PREFILL_FIRST = 1         # trials whose verdicts are gathered together first (then doubling)
 CRO_MAX_SUBSET = 3
 CRO_MAX_CHECKS = 300
 FALLBACK_NEIGHBOURS = 4
@@ -121,7 +125,7 @@ class Tuner:
         self.layout = self.sim.layout
         self.target = self.layout.target_angles.copy()
         self.count = len(self.target)
-        self.max_bend = self.sim.model.max_bend_deg
+        self.max_bend = self.sim.largest_bend     # alpha_max as the wire keeps it (springback)
         self.rng = np.random.default_rng(seed)
         self.progress = progress
         self.stats = Stats()
@@ -181,10 +185,12 @@ class Tuner:
         if self.layout.chords_before[k] == 0:
             return -self.max_bend, self.max_bend
         config = self.configuration(angles)
-        reach = []
+        reach, turn = [], self.sim.model.max_bend_deg
         for side in (1.0, -1.0):
-            fraction = self.sim.first_contact(config, k, side * self.max_bend, FAO_RESOLUTION_DEG)
-            reach.append(self.max_bend if fraction is None else fraction * self.max_bend)
+            # the pin's turn to its first contact; the bend the wire keeps from there (the
+            # returning pin sweeps only that kept bend, so this is on the safe side)
+            fraction = self.sim.first_contact(config, k, side * turn, FAO_RESOLUTION_DEG)
+            reach.append(self.max_bend if fraction is None else self.sim.kept_angle(fraction * turn))
         return -reach[1], reach[0]
 
     def grid(self, bend, low, high):
@@ -250,6 +256,47 @@ class Tuner:
             if low - 1e-9 <= value <= high + 1e-9:
                 yield value
 
+    def _trials(self, angles, bend, units):
+        """The angles with the bend at each candidate in turn (_candidates' order and
+        laziness).  After the first, the verdicts of ``units`` for the next trials are
+        gathered ahead, PREFILL_FIRST of them and then twice as many each time, in one
+        batched check per unit (Simulator.check_units) into the remembered verdicts, which
+        the loop then reads: facts of the wire, so the search, its unit-check count and
+        its answer are those of checking one trial at a time."""
+        candidates = self._candidates(angles, bend)
+        for value in candidates:
+            trial = angles.copy()
+            trial[bend] = value
+            yield trial
+            break
+        rest, start, chunk = list(candidates), 0, PREFILL_FIRST
+        while start < len(rest):
+            trials = []
+            for value in rest[start:start + chunk]:
+                trial = angles.copy()
+                trial[bend] = value
+                trials.append(trial)
+            self._prefill(trials, units)
+            yield from trials
+            start, chunk = start + chunk, 2 * chunk
+
+    def _prefill(self, trials, units):
+        """Remember the verdicts of ``units`` for every trial, in unit order, until a trial
+        collides (as _clear would stop), checking all trials of a unit at once; the unit
+        checks are not counted here (the search counts them when it reads them)."""
+        counted = self.sim.checks
+        alive = list(trials)
+        for unit in units:
+            keys = {(unit, trial[:unit].tobytes()): trial for trial in alive}
+            todo = [key for key in keys if key not in self._verdicts]
+            if todo:
+                hits = self.sim.check_units(unit, [self.configuration(keys[key]) for key in todo])
+                self._verdicts.update(zip(todo, hits))
+            alive = [trial for trial in alive if self._verdicts[(unit, trial[:unit].tobytes())] is None]
+            if not alive:
+                break
+        self.sim.checks = counted
+
     def _spent(self):
         """Whether this CRO call has used its CRO_MAX_CHECKS unit checks (a feasible range
         counts as FAO_COST of them)."""
@@ -261,18 +308,17 @@ class Tuner:
         if self._spent():
             return None
         bend, rest = subset[0], subset[1:]
-        for value in self._candidates(angles, bend):
+        # the units each trial must clear: up to the next tuned bend, or all up to ``unit``
+        units = list(range(bend + 1, rest[0] + 1)) if rest else [unit] + list(range(bend + 1, unit))
+        for trial in self._trials(angles, bend, units):
             if self._spent():
                 return None
-            trial = angles.copy()
-            trial[bend] = value
             if rest:
                 # the units between this bend and the next tuned one must already clear
-                if not self._clear(trial, range(bend + 1, rest[0] + 1)):
+                if not self._clear(trial, units):
                     continue
                 found = self._assign(trial, rest, unit)
             else:
-                units = [unit] + list(range(bend + 1, unit))
                 found = trial if self._clear(trial, units) else None
             if found is not None:
                 return found
