@@ -68,3 +68,23 @@ def test_make_wires_needs_a_layering_and_a_known_machine(document):
         operations.in_transaction(doc, "Make wires", lambda d: make_wires_in_document(
             structure, "diwire", 0.6, progress=lambda fraction, message: False))
     assert [o.Name for o in doc.Objects] == names
+
+
+def test_stop_inside_the_preload_rounds_leaves_the_document_as_it_was(document):
+    # the preload and its gravity cases are hundreds of LPs (about 20 s on Table 2's Chair):
+    # Stop is asked before every one of them, not only between the stages
+    from WireWorkbench.features import operations
+    from WireWorkbench.features.wire_shapes import make_wires_in_document
+    doc, mesh = document
+    structure = _layered(doc, mesh)
+    names, seen = [o.Name for o in doc.Objects], []
+
+    def stop_at_third_lp(fraction, message):
+        seen.append((fraction, message))
+        return "(LP 3)" not in message
+    with pytest.raises(WireWBError, match="cancelled; nothing was changed"):
+        operations.in_transaction(doc, "Make wires", lambda d: make_wires_in_document(
+            structure, "diwire", 0.6, progress=stop_at_third_lp))
+    assert [m for _, m in seen[-3:]] == ["preload of the contacts (LP %d)" % k for k in (1, 2, 3)]
+    assert not any("rest shapes" in m for _, m in seen)
+    assert [o.Name for o in doc.Objects] == names

@@ -116,6 +116,27 @@ def test_two_starts_hold_the_same_weight_checked_independently(built, monkeypatc
         assert independent == pytest.approx(result.capacity.gravity_factor, rel=1e-3)
 
 
+def test_progress_and_stop_reach_every_lp_of_the_preload_and_gravity_rounds(built):
+    structure, layered, first = built
+    _, mu, window = layering.solve_for_material(structure, STEEL)
+    seen = []
+    again = wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6,
+                              progress=lambda fraction, message: seen.append((fraction, message)) or True)
+    assert again.capacity.gravity_factor == pytest.approx(first.capacity.gravity_factor, rel=1e-9)
+    lps = [(f, m) for f, m in seen if m.startswith("preload of the contacts (LP")]
+    fractions = [f for f, _ in lps]
+    assert len(lps) > 20 and fractions == sorted(fractions) and 0.85 <= fractions[0] and fractions[-1] < 0.9
+    # stopped two LPs before the end: inside the gravity cases' rounds, after every cut was tried
+    late, calls = len(lps) - 2, []
+
+    def stop_late(fraction, message):
+        calls.append(message)
+        return message != lps[late - 1][1]
+    with pytest.raises(WireWBError, match="cancelled"):
+        wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6, progress=stop_late)
+    assert calls[-1] == lps[late - 1][1] and not any("rest shapes" in m for m in calls)
+
+
 def test_target_shapes_meet_the_machine_and_share_their_crossings(built):
     structure, _, result = built
     size = np.linalg.norm(np.ptp(np.vstack([c.points for c in structure.contours]), axis=0))

@@ -158,8 +158,9 @@ class OuterApproximation:
     an outer approximation, so its optimum bounds the true one from above; cuts are
     added until no moment passes t_max and no s_i its parabola by more than CUT_TOLERANCE."""
 
-    def __init__(self, problem, torque, gram, equality, null_basis):
+    def __init__(self, problem, torque, gram, equality, null_basis, checkpoint=None):
         self.n = problem.matrix.shape[1]
+        self.checkpoint = checkpoint or (lambda: None)   # called before every LP: raises to stop
         self.null_basis = null_basis
         self.f_ref = problem.t_max / problem.size_m
         self.torque = torque * (self.f_ref / problem.t_max)          # (V, 3, n), moments in t_max
@@ -181,15 +182,16 @@ class OuterApproximation:
         """G_asm / f_ref at b."""
         return float(np.sum((self.factor @ b) ** 2))
 
-    def solve(self, cost, extra_bounds=(), rows=None, bounds=None, eq_rows=None):
-        """min cost . x over the cuts plus the given rows (sparse or dense, over all of x);
-        (x, converged).  The extra columns come after (b, s) with the bounds given."""
+    def solve(self, cost, extra_bounds=(), rows=None, bounds=None, eq_rows=None, rounds=MAX_CUT_ROUNDS):
+        """min cost . x over the cuts plus the given rows (sparse or dense, over all of x), at most
+        `rounds` LPs; (x, converged).  The extra columns come after (b, s) with the bounds given."""
         extra = len(extra_bounds)
         equality = sparse.vstack([sparse.hstack([sparse.csr_matrix(self.equality),
                                                  sparse.csr_matrix((len(self.equality), extra))])]
                                  + ([sparse.csr_matrix(eq_rows)] if eq_rows is not None else []))
         variable_bounds = [(0, UPPER_FORCE)] * self.n + [(0, None)] * self.r + list(extra_bounds)
-        for _ in range(MAX_CUT_ROUNDS):
+        for _ in range(rounds):
+            self.checkpoint()
             cuts = sparse.csr_matrix(np.vstack(self.rows))
             a_ub = sparse.hstack([cuts, sparse.csr_matrix((cuts.shape[0], extra))]) if extra else cuts
             a_ub = sparse.vstack([a_ub] + ([sparse.csr_matrix(rows)] if rows is not None else []))
@@ -236,10 +238,11 @@ class OuterApproximation:
         return np.concatenate([-stability, np.ones(self.r)]), -(1.0 - PRELOAD_TOLERANCE) * value
 
 
-def optimize_forces(problem, gravity=None):
+def optimize_forces(problem, gravity=None, checkpoint=None):
     """eq. (6) as a sequence of LPs (``OuterApproximation``); with `gravity`
     (load_capacity.GravityCases), the preload within PRELOAD_TOLERANCE of that optimum
-    that holds the most weight in the worst orientation (``GravityCases.most_holding``)."""
+    that holds the most weight in the worst orientation (``GravityCases.most_holding``).
+    `checkpoint()` is called before every LP (it raises to stop: the GUI's Stop)."""
     n = problem.matrix.shape[1]
     if n == 0:
         raise WireWBError("no active crossing: the wires do not press on each other anywhere")
@@ -255,7 +258,7 @@ def optimize_forces(problem, gravity=None):
     equality = vt[:rank]                                  # orthonormal rows, same null space as M
     operators = [torque_operator(problem, w) for w in range(len(problem.vertex_points_m))]
     torque = np.concatenate(operators, axis=0) if operators else np.zeros((0, 3, n))
-    outer = OuterApproximation(problem, torque, gram, equality, vt[rank:])
+    outer = OuterApproximation(problem, torque, gram, equality, vt[rank:], checkpoint)
     x, converged = outer.solve(np.concatenate([-stability, np.ones(outer.r)]))
     b = x[:n]
     upper = float(stability @ b - x[n:].sum())

@@ -40,10 +40,11 @@ MARGIN_LIMIT = 1000.0          # sum(a) / |l| beyond this: a free motion in prac
 GRAVITY_THRESHOLD = 1.0        # times the structure's own weight
 GRAVITY_DIRECTIONS = 48
 MAX_FACTOR = 1e6
-MAX_CASE_ROUNDS = 8
+MAX_CASE_LPS = 40             # LPs of most_holding (each adds cuts, cases or both)
 CASES_PER_ROUND = 3
 CASES_PER_LP = 24
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
+BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
 
 
 @dataclass
@@ -89,8 +90,9 @@ class GravityCases:
     weights(d) -> the 6P gravity load for direction d; caps_rows (C, n): the normal force of
     each crossing per coefficient (forces.normal_rows)."""
 
-    def __init__(self, matrix, caps_rows, weights, held_wires, directions):
+    def __init__(self, matrix, caps_rows, weights, held_wires, directions, checkpoint=None):
         self.n, self.caps_rows = matrix.shape[1], caps_rows
+        self.checkpoint = checkpoint or (lambda: None)   # called before every LP: raises to stop
         self.cases = []                  # (direction, held wire, M without its rows, w likewise)
         for direction in directions:
             load = weights(direction)
@@ -107,20 +109,32 @@ class GravityCases:
             self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
         self.case_bounds = np.array([[0.0, np.inf]] * self.n + [[0.0, MAX_FACTOR]])
-        self.answers = {}
+        self.answers = {}                # preload bytes -> (worst count, factors)
+        self.known = []                  # (caps, factors or lower bounds) of every preload asked
+        self.lps = 0
 
-    def factors(self, preload):
-        """lambda of every case under the caps of `preload` (a, N).  CASES_PER_LP cases make one
-        block-diagonal LP whose sum of lambdas is maximized; the blocks share nothing, so each
-        lambda is its own maximum (HiGHS takes longer per case on all of them at once, and the
-        call costs more than the solve on one).  Answers are kept: the capacity asks again for
-        the preload the forces chose."""
-        key = np.asarray(preload, dtype=float).tobytes()
-        if key in self.answers:
-            return self.answers[key]
-        caps, width, factors = self.caps_rows @ preload, self.n + 1, []
-        for start in range(0, len(self.cases), CASES_PER_LP):
-            blocks = self.equalities[start:start + CASES_PER_LP]
+    def lower_bounds(self, caps):
+        """A lower bound on every case's lambda under `caps`, from the preloads asked before.
+        lambda is nondecreasing in the caps and scales with them (y and lambda scale together,
+        up to MAX_FACTOR), so caps >= t c_k give lambda_j >= min(t lambda_j(c_k), MAX_FACTOR)."""
+        bound = np.zeros(len(self.cases))
+        for known_caps, known in self.known:
+            positive = known_caps > 0
+            if not positive.any():
+                continue
+            scale = float(np.min(caps[positive] / known_caps[positive]))
+            bound = np.maximum(bound, np.minimum(scale * known, MAX_FACTOR))
+        return bound * (1.0 - BOUND_SAFETY)
+
+    def _solve_cases(self, caps, cases):
+        """Exact lambda of the given cases: block-diagonal LPs of CASES_PER_LP cases whose sum of
+        lambdas is maximized; the blocks share nothing, so each lambda is its own maximum
+        (HiGHS takes longer per case on all of them at once, and the call costs more than the
+        solve on one)."""
+        width, out = self.n + 1, []
+        for start in range(0, len(cases), CASES_PER_LP):
+            self.checkpoint()
+            blocks = [self.equalities[j] for j in cases[start:start + CASES_PER_LP]]
             count = len(blocks)
             cost = np.zeros(width * count)
             cost[self.n::width] = -1.0
@@ -128,62 +142,101 @@ class GravityCases:
                              b_ub=np.tile(caps, count), A_eq=sparse.block_diag(blocks, format="csr"),
                              b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
                              bounds=np.tile(self.case_bounds, (count, 1)), method="highs-ds")
+            self.lps += 1
             if result.status != 0:
                 raise WireWBError("the gravity LP failed (%s)" % result.message)
-            factors.append(result.x[self.n::width])
-        self.answers[key] = np.concatenate(factors)
-        return self.answers[key]
+            out.append(result.x[self.n::width])
+        return np.concatenate(out)
+
+    def factors(self, preload, worst=None):
+        """lambda of the cases under the caps of `preload` (a, N).  With `worst` = K only the
+        cases that may be among the K smallest are solved, the smallest lower bounds
+        (``lower_bounds``) first, until every other case's bound is at least the K-th smallest
+        lambda found: the K smallest entries are then exact, the others lower bounds.  Answers
+        are kept: the capacity asks again for the preload the forces chose."""
+        key = np.asarray(preload, dtype=float).tobytes()
+        want = len(self.cases) if worst is None else min(worst, len(self.cases))
+        if key in self.answers and self.answers[key][0] >= want:
+            return self.answers[key][1]
+        caps = self.caps_rows @ preload
+        values = self.lower_bounds(caps)
+        pending = list(np.argsort(values, kind="stable"))
+        solved = []
+        while pending:
+            if len(solved) >= want and values[pending[0]] >= np.sort(values[solved])[want - 1]:
+                break
+            batch, pending = pending[:CASES_PER_LP], pending[CASES_PER_LP:]
+            values[batch] = self._solve_cases(caps, batch)
+            solved += batch
+        self.known.append((caps, values.copy()))
+        self.answers[key] = (want, values)
+        return values
 
     def most_holding(self, outer, stability, start, value):
         """(b, lambda, converged): the preload (b = a / f_ref) within forces.PRELOAD_TOLERANCE of eq. (6)'s
         optimum `value` whose worst case holds the most: max lambda over b and one force y_j (N) per
-        case, M y_j = -lambda w_j, caps_rows y_j <= caps_rows f_ref b.  One LP (with the cutting planes
-        of `outer`); the cases enter as they become the worst (case generation), so the LP
-        holds a few of them, and each round checks every case (``factors``)."""
+        case, M y_j = -lambda w_j, caps_rows y_j <= caps_rows f_ref b.  One LP per round, with the
+        cutting planes of `outer` (one round of cuts each); the cases enter as they become the
+        worst (case generation), so the LP holds a few of them.  Every LP is a relaxation, so its
+        lambda bounds the answer from above; a preload the LP gives that meets eq. (6)'s
+        constraints (its cuts all hold, or it is within the tolerance once made feasible) is
+        checked on every case (``factors``), and the rounds end when the best such preload holds
+        within CASE_TOLERANCE of the bound."""
         n, width, f_ref = outer.n, outer.width, outer.f_ref
-        factors = self.factors(f_ref * start)
-        best, best_factor, chosen, converged = start, float(factors.min()), [], True
+        factors = self.factors(f_ref * start, CASES_PER_ROUND)
+        best, best_factor, chosen = start, float(factors.min()), []
         row, bound = outer.near_optimum_row(stability, value)
         caps_rows = sparse.csr_matrix(self.caps_rows)
-        for _ in range(MAX_CASE_ROUNDS):
-            chosen += [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND]
-            k = len(chosen)
-            # variables: b, s (outer), lambda, then y_j (N) per chosen case
-            eq = sparse.vstack([sparse.hstack([sparse.csr_matrix((e.shape[0], width)), e[:, n:],
-                                               sparse.csr_matrix((e.shape[0], j * n)), e[:, :n],
-                                               sparse.csr_matrix((e.shape[0], (k - 1 - j) * n))])
-                                for j, e in enumerate(self.equalities[c] for c in chosen)])
-            ub = [sparse.hstack([sparse.csr_matrix(row[None, :]), sparse.csr_matrix((1, 1 + k * n))])]
-            ub += [sparse.hstack([-f_ref * caps_rows, sparse.csr_matrix((caps_rows.shape[0], outer.r + 1 + j * n)),
-                                  caps_rows, sparse.csr_matrix((caps_rows.shape[0], (k - 1 - j) * n))])
-                   for j in range(k)]
-            cost = np.zeros(width + 1 + k * n)
-            cost[width] = -1.0
-            x, done = outer.solve(cost, [(0, MAX_FACTOR)] + [(0, None)] * (k * n), sparse.vstack(ub),
-                                  np.concatenate([[bound], np.zeros(k * caps_rows.shape[0])]), eq)
-            converged = converged and done
+        for _ in range(MAX_CASE_LPS):
+            added = [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND] \
+                if factors is not None else []
+            if added:
+                chosen += added
+                lp = self._holding_lp(outer, chosen, caps_rows, row, bound)
+            x, cuts_hold = outer.solve(*lp, rounds=1)
             upper = x[width]
             b = outer.feasible(x[:n])
-            factors = self.factors(f_ref * b)
-            if factors.min() > best_factor:
-                best, best_factor = b, float(factors.min())
+            factors = None
+            if cuts_hold or float(stability @ b) - outer.assembly(b) >= -bound:
+                factors = self.factors(f_ref * b, len(chosen) + CASES_PER_ROUND)
+                if factors.min() > best_factor:
+                    best, best_factor = b, float(factors.min())
             if best_factor >= upper * (1.0 - CASE_TOLERANCE):
-                return best, best_factor, converged
+                return best, best_factor, True
+            if cuts_hold and all(j in chosen for j in np.argsort(factors)[:CASES_PER_ROUND]):
+                break                   # nothing left to add: the LP cannot tighten
         return best, best_factor, False
+
+    def _holding_lp(self, outer, chosen, caps_rows, row, bound):
+        """(cost, extra bounds, rows, bounds, equality rows) of most_holding's LP on the chosen cases:
+        variables b, s (outer), lambda, then y_j (N) per chosen case."""
+        n, width, f_ref, k = outer.n, outer.width, outer.f_ref, len(chosen)
+        eq = sparse.vstack([sparse.hstack([sparse.csr_matrix((e.shape[0], width)), e[:, n:],
+                                           sparse.csr_matrix((e.shape[0], j * n)), e[:, :n],
+                                           sparse.csr_matrix((e.shape[0], (k - 1 - j) * n))])
+                            for j, e in enumerate(self.equalities[c] for c in chosen)])
+        ub = [sparse.hstack([sparse.csr_matrix(row[None, :]), sparse.csr_matrix((1, 1 + k * n))])]
+        ub += [sparse.hstack([-f_ref * caps_rows, sparse.csr_matrix((caps_rows.shape[0], outer.r + 1 + j * n)),
+                              caps_rows, sparse.csr_matrix((caps_rows.shape[0], (k - 1 - j) * n))])
+               for j in range(k)]
+        cost = np.zeros(width + 1 + k * n)
+        cost[width] = -1.0
+        return (cost, [(0, MAX_FACTOR)] + [(0, None)] * (k * n), sparse.vstack(ub),
+                np.concatenate([[bound], np.zeros(k * caps_rows.shape[0])]), eq)
 
 
 def capacity(matrix, cases, preload, wire_count, size_m):
     """Capacity of a structure: rigid margin and gravity factor (see the module doc)."""
     margin, lps = rigid_margin(matrix, wire_count, size_m)
-    factors = cases.factors(preload)
+    factors = cases.factors(preload, 1)
     worst = int(np.argmin(factors))
     direction, held, _, _ = cases.cases[worst]
     return Capacity(margin, float(factors[worst]), direction.tolist(), held, lps + 1)
 
 
 def gravity_cases(matrix, crossing_of_column, normals, wire_of_crossing, structure, material,
-                  reference_m, directions=GRAVITY_DIRECTIONS):
+                  reference_m, directions=GRAVITY_DIRECTIONS, checkpoint=None):
     """The GravityCases of a structure: its wires' weight in `directions` Fibonacci directions."""
     return GravityCases(matrix, normal_rows(matrix, crossing_of_column, normals, wire_of_crossing),
                         lambda d: gravity_load(structure, material, reference_m, d),
-                        range(len(structure.contours)), fibonacci_directions(directions))
+                        range(len(structure.contours)), fibonacci_directions(directions), checkpoint)

@@ -108,6 +108,19 @@ def _report(progress, fraction, message):
         raise WireWBError("making the wires was cancelled; nothing was changed")
 
 
+def _preload_checkpoint(progress):
+    """Called before every LP of the preload and the gravity cases: reports progress (the LP
+    count, which has no known end; the fraction creeps from 0.85 towards 0.9) and raises when
+    the user stops."""
+    count = [0]
+
+    def checkpoint():
+        count[0] += 1
+        _report(progress, 0.9 - 0.05 / (1.0 + 0.02 * count[0]),
+                "preload of the contacts (LP %d)" % count[0])
+    return checkpoint
+
+
 def _drop_crossing(problems, signs, crossing, reason, inactivated):
     signs[crossing] = 0
     inactivated.append({"crossing": int(crossing), "reason": reason})
@@ -202,7 +215,7 @@ def _preload_problem(model, target_signs, targets, cuts, order, t_max, size):
                                          order, t_max, size)
 
 
-def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
+def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint=None):
     """The given cuts plus the default of every other closed wire: the middle of its longest
     stretch.  The cut decides where the bending moments along a wire start, so it bounds the
     preload; where stretches tie within CUT_TIE_SHARE (a symmetric wire) a choice among them
@@ -225,7 +238,7 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
 
     def objective(trial):
         return forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
-                                                          t_max, size)[1]).objective
+                                                          t_max, size)[1], checkpoint=checkpoint).objective
     best = objective(cuts)
     for _ in range(CUT_PASSES):               # coordinate ascent, one wire's cut at a time
         improved = False
@@ -287,13 +300,14 @@ def build_wires(structure, layering_result, material, machine, friction, window_
                                                     set(shape.vertex_of_crossing.values()), length)
         size = diagonal(np.vstack([c.points for c in targets.contours]))
         t_max = torque_fraction * material.max_torque_Nm
-        _report(progress, 0.85, "preload of the contacts")
-        cuts = default_cuts(model, target_signs, targets, cuts, order, t_max, size)
+        checkpoint = _preload_checkpoint(progress)
+        cuts = default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint)
         walks, problem = _preload_problem(model, target_signs, targets, cuts, order, t_max, size)
         matrix = model.matrix(target_signs, realized=False)
         cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
-                                            problem.wire_of_crossing, targets, material, model.reference)
-        force = forces_of.optimize_forces(problem, cases)
+                                            problem.wire_of_crossing, targets, material, model.reference,
+                                            checkpoint=checkpoint)
+        force = forces_of.optimize_forces(problem, cases, checkpoint)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
