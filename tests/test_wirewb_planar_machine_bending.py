@@ -40,7 +40,7 @@ def test_every_wire_has_a_verdict_in_the_report_and_its_text(sphere_run):
     out, report = sphere_run
     assert report["machine"] == "diwire" and len(report["wires"]) == 4
     lines = report_lines(report)
-    for wire in report["wires"]:
+    for wire in (w for w in report["wires"] if not w["refused"]):   # the refused get no program
         check = wire["machine_bending"]
         assert VERDICT_KEYS <= set(check)
         assert check["as_designed"] or check["collision_free"] or check["untunable"]
@@ -50,13 +50,13 @@ def test_every_wire_has_a_verdict_in_the_report_and_its_text(sphere_run):
                 point["bend"], point["s"], point["machine_angle"], point["target_angle"]) in line
     # these closed loops swing their made part through the housing as designed: each needs tuning
     assert all(not w["machine_bending"]["as_designed"] and w["machine_bending"]["tuned_points"]
-               for w in report["wires"])
+               for w in report["wires"] if not w["refused"])
 
 
 def test_each_verdict_holds_in_an_independent_replay(sphere_run):
     out, report = sphere_run
     model = machine_model("diwire")
-    for wire in report["wires"]:
+    for wire in (w for w in report["wires"] if not w["refused"]):
         check = wire["machine_bending"]
         designed = bend_program.load(str(out / wire["files"]["program"]))
         body, _ = sampled_clearances(designed)

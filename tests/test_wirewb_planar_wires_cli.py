@@ -8,6 +8,7 @@ from scipy.optimize import nnls
 
 from conftest import shared_path
 from WireWorkbench.cli import main
+from WireWorkbench.cli.planar_wires import made_entries
 from WireWorkbench.fabrication import bend_program
 from WireWorkbench.planar.generate import general_planes
 
@@ -47,7 +48,7 @@ def test_the_report_keeps_the_issue_contract(sphere_run):
         assert WIRE_KEYS <= set(wire)
         assert len(wire["target"]) == len(wire["rest"]) and len(wire["rest"][0]) == 2
         assert wire["max_torque_ratio"] <= 0.6 + 1e-6 and wire["max_rest_angle"] <= 135.0
-        for key in ("svg", "dxf", "program"):
+        for key in ("svg", "dxf") + (() if wire["refused"] else ("program",)):
             assert os.path.exists(out / wire["files"][key])
     active = [c for c in report["contacts"] if c["active"]]
     assert active and all(CONTACT_KEYS <= set(c) for c in active)
@@ -77,7 +78,7 @@ def test_structure_json_holds_the_target_polylines(sphere_run):
 def test_programs_replay_the_rest_shapes_and_export_everywhere(sphere_run, tmp_path):
     from WireWorkbench.cli.export_cmd import export_all
     out, report = sphere_run
-    for wire in report["wires"]:
+    for wire in made_entries(report["wires"]):
         program = bend_program.load(str(out / wire["files"]["program"]))
         replayed = bend_program.replay(program).points[:, :2]
         rest = np.array(wire["rest"])
@@ -90,6 +91,56 @@ def test_programs_replay_the_rest_shapes_and_export_everywhere(sphere_run, tmp_p
         # all but the HTM sketch, whose uninitialised 'int sign' makes most bend angles unsafe
         assert len(exported["files"]) == 5 and set(exported["refused"]) == {"htm"}
         assert "'int sign' never set" in exported["refused"]["htm"]
+
+
+def test_a_rest_shape_that_runs_into_itself_is_refused_and_said(sphere_run, capsys):
+    # found by the sampled replay of issue 10: on contours 1 and 4 the preload closes the rest
+    # shape tighter than its target loop, its ends run past each other and the polyline crosses
+    # itself; a bender would have to feed the wire through the wire it has made
+    from wirewb_tune_support import brute_force_collisions
+    from WireWorkbench.cli.planar_wires import print_summary
+    from WireWorkbench.fabrication import rest_templates
+    from WireWorkbench.profiles import load_machine, load_material
+    from WireWorkbench.tuneit.machine_model import machine_model
+    out, report = sphere_run
+    refused = [w["id"] for w in report["wires"] if w["refused"]]
+    assert refused == [1, 4]
+    for wire in report["wires"]:
+        rest = np.array(wire["rest"])
+        crossing = _first_self_crossing(rest)          # second computation: plain segment pairs
+        shape = _rest_of(wire)
+        program = rest_templates.bend_program(shape, load_machine("diwire"), load_material("steel-3mm"))
+        _, own = brute_force_collisions(program, machine_model("diwire"), spacing=1.0, turn_step_deg=5.0,
+                                        slide_step=10.0)        # third: the replay's sampled points
+        if wire["refused"]:
+            assert crossing is not None and wire["self_clearance"] == pytest.approx(-3.0)
+            assert own < 0 and "runs into itself" in wire["refused"] and "--cut %d:" % wire["id"] in wire["refused"]
+            assert not (out / "programs" / ("%d.json" % wire["id"])).exists() and "program" not in wire["files"]
+        else:
+            assert crossing is None and wire["self_clearance"] > 0 and own > 0
+    print_summary(report)
+    assert capsys.readouterr().out.count("REFUSED: contour") == 2
+
+
+def _first_self_crossing(points):
+    """(i, j) of the first two non-adjacent edges that cross, or None."""
+    for i in range(len(points) - 1):
+        for j in range(i + 2, len(points) - 1):
+            a, b, c, d = points[i], points[i + 1], points[j], points[j + 1]
+            den = np.cross(b - a, d - c)
+            if abs(den) > 1e-15:
+                t, u = np.cross(c - a, d - c) / den, np.cross(c - a, b - a) / den
+                if 0 <= t <= 1 and 0 <= u <= 1:
+                    return i, j
+    return None
+
+
+def _rest_of(wire):
+    from WireWorkbench.planar.rest_shape import RestShape, signed_turns
+    rest = np.array(wire["rest"])
+    return RestShape(wire["id"], wire["cut"]["vertex"], np.arange(len(rest)), rest, rest,
+                     np.linalg.norm(np.diff(rest, axis=0), axis=1), signed_turns(rest), signed_turns(rest),
+                     np.zeros(len(rest)), wire["cut_gap"], {})
 
 
 def test_drawings_number_every_bend(sphere_run):

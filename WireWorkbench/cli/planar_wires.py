@@ -66,8 +66,14 @@ def wires_stage(structure, layering_result, material, friction, window_mm, machi
     keys = wires_of.report_entries(result, layering_result, material)
     keys["machine"] = machine.name
     keys["torque_fraction"] = torque_fraction
-    check_machine_bending(keys, wire_programs(result, keys["wires"], machine, material), machine)
+    made = made_entries(keys["wires"])
+    check_machine_bending(keys, wire_programs(result, made, machine, material), machine, made)
     return keys, result, machine
+
+
+def made_entries(entries):
+    """The wires that get a bend program: not those whose rest shape runs into itself."""
+    return [entry for entry in entries if not entry["refused"]]
 
 
 def wire_programs(result, entries, machine, material):
@@ -79,9 +85,10 @@ def wire_programs(result, entries, machine, material):
             for entry in entries}
 
 
-def check_machine_bending(keys, programs, machine):
-    """Each wire's program played on the machine: entry["machine_bending"] says whether it is
-    made as designed or which points to tune (the beam search, seeded: a run repeats)."""
+def check_machine_bending(keys, programs, machine, entries=None):
+    """Each wire's program played on the machine (`entries`, by default all of keys["wires"]):
+    entry["machine_bending"] says whether it is made as designed or which points to tune (the
+    beam search, seeded: a run repeats)."""
     from ..tuneit.machine_model import machine_model
     from ..tuneit.plan import check_planar_wires
     try:
@@ -90,7 +97,7 @@ def check_machine_bending(keys, programs, machine):
         keys["machine_bending_skipped"] = str(exc)
         return
     rows = check_planar_wires(programs, model, seed=MACHINE_BENDING_SEED)
-    for entry, row in zip(keys["wires"], rows):
+    for entry, row in zip(keys["wires"] if entries is None else entries, rows):
         entry["machine_bending"] = {key: row[key] for key in (
             "as_designed", "collision", "tuned_points", "collision_free", "untunable")}
 
@@ -100,17 +107,18 @@ def write_wire_files(result, report, material, machine, out_dir):
     from ..fabrication import rest_templates
     for folder in ("wires", "programs"):
         os.makedirs(os.path.join(out_dir, folder), exist_ok=True)
-    programs = wire_programs(result, report["wires"], machine, material)
+    programs = wire_programs(result, made_entries(report["wires"]), machine, material)
     for entry in report["wires"]:
-        rest, program = result.rests[entry["id"]], programs[entry["id"]]
+        rest = result.rests[entry["id"]]
         title = "contour %d rest shape, %.0f mm, %d bends" % (entry["id"], entry["length"], entry["bends"])
         write_atomically(os.path.join(out_dir, "wires", "%d.svg" % entry["id"]),
                          rest_templates.svg(rest, title, material.diameter_mm))
         write_atomically(os.path.join(out_dir, "wires", "%d.dxf" % entry["id"]),
                          rest_templates.dxf(rest, title, material.diameter_mm))
-        write_json(program.to_json(), os.path.join(out_dir, "programs", "%d.json" % entry["id"]))
-        entry["files"] = {"svg": "wires/%d.svg" % entry["id"], "dxf": "wires/%d.dxf" % entry["id"],
-                          "program": "programs/%d.json" % entry["id"]}
+        entry["files"] = {"svg": "wires/%d.svg" % entry["id"], "dxf": "wires/%d.dxf" % entry["id"]}
+        if entry["id"] in programs:
+            write_json(programs[entry["id"]].to_json(), os.path.join(out_dir, "programs", "%d.json" % entry["id"]))
+            entry["files"]["program"] = "programs/%d.json" % entry["id"]
 
 
 def print_summary(report):
@@ -130,6 +138,9 @@ def print_summary(report):
               "%.0f%% of the plastic limit" % (entry["id"], entry["length"], entry["bends"],
                                                entry["max_rest_angle"], entry["cut_gap"],
                                                100 * entry["max_torque_ratio"]))
+    for entry in report["wires"]:
+        if entry["refused"]:
+            print("  REFUSED: %s" % entry["refused"])
     for line in machine_bending_lines(report):
         print("  " + line)
     for reason in report["holds"]["reasons"]:

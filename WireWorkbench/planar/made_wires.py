@@ -376,6 +376,7 @@ def wire_entries(result, material):
         if shape.closed:
             target3d[-1] = target3d[0]
         arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(shape.points2d, axis=0), axis=1))])
+        clearance, where = rest_shape.self_clearance(rest, material.diameter_mm)
         entries.append({
             "id": cid, "closed": bool(shape.closed), "length": float(rest.lengths.sum()),
             "bends": int(np.count_nonzero(np.abs(rest.rest_turns) > 1e-9)),
@@ -387,8 +388,20 @@ def wire_entries(result, material):
             "active_bends": [int(np.flatnonzero(rest.walk == v)[0]) for v in shape.active_bends],
             "active_contacts": [{"crossing": k, "edge": side}
                                 for k, side in shape.active_contacts],
-            "target": target3d.tolist(), "rest": rest.rest.tolist()})
+            "target": target3d.tolist(), "rest": rest.rest.tolist(),
+            "self_clearance": _finite_or_none(clearance), "refused": self_crossing_refusal(cid, clearance, where)})
     return entries
+
+
+def self_crossing_refusal(contour_id, clearance, where):
+    """Why a wire whose rest shape runs into itself (rest_shape.self_clearance below 0) is not
+    made, or None.  Its bend program would make the wire pass through itself."""
+    if clearance >= 0:
+        return None
+    return ("contour %d: its rest shape runs into itself (at %.1f mm and %.1f mm from the cut, %.1f mm "
+            "closer than a wire diameter), so no bender makes it in its plane and no bend program is "
+            "written; move its cut (--cut %d:S) or lower --torque-fraction"
+            % (contour_id, where[0], where[1], -clearance, contour_id))
 
 
 def contact_entries(result, layering_result):

@@ -183,6 +183,48 @@ def rest_shape(contour_id, points2d, closed, cut, crossing_vertices, forces2d, s
                      external_torques(points_m, forces, None), gap, crossing_walk)
 
 
+SELF_WINDOW_DIAMETERS = 4.0     # pieces of wire nearer along it than this (in diameters) are neighbours
+
+
+def _segment_distances(starts, ends):
+    """(E, E) exact distance between every two 2D segments (0 where they cross or touch)."""
+    a, b = starts[:, None, :], ends[:, None, :]
+    c, d = starts[None, :, :], ends[None, :, :]
+
+    def cross(u, v):
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    def point_to_segment(p, q, r):           # point p to segment q-r, broadcast
+        edge = r - q
+        t = np.clip(np.sum((p - q) * edge, axis=-1) / np.maximum(np.sum(edge * edge, axis=-1), 1e-300), 0, 1)
+        return np.linalg.norm(p - (q + t[..., None] * edge), axis=-1)
+    sides = [cross(b - a, c - a), cross(b - a, d - a), cross(d - c, a - c), cross(d - c, b - c)]
+    crossing = (sides[0] * sides[1] <= 0) & (sides[2] * sides[3] <= 0)
+    nearest = np.minimum.reduce([point_to_segment(a, c, d), point_to_segment(b, c, d),
+                                 point_to_segment(c, a, b), point_to_segment(d, a, b)])
+    return np.where(crossing, 0.0, nearest)
+
+
+def self_clearance(shape, diameter):
+    """(clearance mm, (s_a, s_b) mm from the cut): the smallest distance between two pieces of the
+    rest polyline more than SELF_WINDOW_DIAMETERS diameters apart along the wire (around the
+    loop for a closed wire, whose ends are to be joined), minus the wire's diameter.  Below 0
+    the wire runs into itself (-diameter: the polyline crosses itself), and no bender makes
+    that in one plane: the wire being fed would have to pass through the wire already made."""
+    points = shape.rest
+    arc = np.concatenate([[0.0], np.cumsum(shape.lengths)])
+    separation = np.maximum(arc[None, :-1] - arc[1:, None], arc[:-1, None] - arc[None, 1:])
+    if shape.walk[0] == shape.walk[-1]:      # closed: the other way round, through the cut
+        separation = np.minimum(separation, arc[-1] - (np.maximum(arc[1:, None], arc[None, 1:])
+                                                       - np.minimum(arc[:-1, None], arc[None, :-1])))
+    distances = _segment_distances(points[:-1], points[1:])
+    distances[separation < SELF_WINDOW_DIAMETERS * diameter] = np.inf
+    i, j = np.unravel_index(np.argmin(distances), distances.shape)
+    if not np.isfinite(distances[i, j]):
+        return float("inf"), None
+    return float(distances[i, j] - diameter), (float(arc[min(i, j)]), float(arc[max(i, j)]))
+
+
 def forward_check(shape, forces2d, stiffness):
     """Max distance (mm) between the target and the rest shape loaded with the forces.
 
