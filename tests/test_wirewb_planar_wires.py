@@ -6,6 +6,7 @@ import pytest
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
+from WireWorkbench.geometry.vectors import diagonal
 from WireWorkbench.planar import forces as forces_of, layering, rest_shape, target_shape, made_wires as wires
 from WireWorkbench.planar.generate import ellipsoid_structure
 from WireWorkbench.profiles import load_machine, load_material
@@ -135,6 +136,43 @@ def test_progress_and_stop_reach_every_lp_of_the_preload_and_gravity_rounds(buil
     with pytest.raises(WireWBError, match="cancelled"):
         wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6, progress=stop_late)
     assert calls[-1] == lps[late - 1][1] and not any("rest shapes" in m for m in calls)
+
+
+def test_gravity_rounds_reach_the_preload_that_holds_most_among_all_cases_at_once(built):
+    # the rounds add a few cases and one round of cuts per LP and solve only the cases that may
+    # be worst; against one LP with every case in it, cut until it converges (12 directions)
+    from WireWorkbench.planar import load_capacity
+    structure, layered, result = built
+    cuts = {cid: rest.cut for cid, rest in result.rests.items()}
+    position = {cid: k for k, cid in enumerate(result.model.contour_ids)}
+    _, problem = wires._preload_problem(result.model, result.target_signs, result.target_structure, cuts,
+                                        [position[c] for c in layered.assembly_order], result.t_max,
+                                        diagonal(np.vstack([c.points for c in result.target_structure.contours])))
+    matrix = result.model.matrix(result.target_signs, realized=False)
+    cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
+                                        problem.wire_of_crossing, result.target_structure, STEEL,
+                                        result.model.reference, directions=12)
+    every = {}
+
+    class AllCasesToo(load_capacity.GravityCases):
+        def most_holding(self, outer, stability, start, value):
+            row, bound = outer.near_optimum_row(stability, value)
+            lp = self._holding_lp(outer, list(range(len(self.cases))), forces_of.sparse.csr_matrix(self.caps_rows),
+                                  row, bound)
+            x, every["converged"] = outer.solve(*lp)
+            every["bound"] = x[outer.width]
+            return super().most_holding(outer, stability, start, value)
+    cases.__class__ = AllCasesToo
+    force = forces_of.optimize_forces(problem, cases)
+    assert every["converged"] and force.status == "converged"
+    tolerance = load_capacity.CASE_TOLERANCE
+    assert every["bound"] * (1 - tolerance) - 1e-9 <= force.holding_factor <= every["bound"] * (1 + 1e-6)
+    exact = cases.factors(force.coefficients)            # every case solved: the same worst one
+    assert cases.answers[force.coefficients.tobytes()][0] == len(cases.cases)
+    assert exact.min() == pytest.approx(force.holding_factor, rel=1e-6)
+    assert force.objective == pytest.approx(result.force.objective, rel=1e-6)
+    reached = force.stability_term - force.assembly_residual   # the preload chosen gives up at most 1 % of G
+    assert reached >= (1 - forces_of.PRELOAD_TOLERANCE) * force.objective * (1 - 1e-5)
 
 
 def test_target_shapes_meet_the_machine_and_share_their_crossings(built):

@@ -116,7 +116,9 @@ class GravityCases:
     def lower_bounds(self, caps):
         """A lower bound on every case's lambda under `caps`, from the preloads asked before.
         lambda is nondecreasing in the caps and scales with them (y and lambda scale together,
-        up to MAX_FACTOR), so caps >= t c_k give lambda_j >= min(t lambda_j(c_k), MAX_FACTOR)."""
+        up to MAX_FACTOR), so caps >= t c_k give lambda_j >= min(t lambda_j(c_k), MAX_FACTOR);
+        it is concave too, so caps >= sum mu_k c_k (mu >= 0) give lambda_j >= sum mu_k lambda_j(c_k)
+        (mu from one small LP for all the cases)."""
         bound = np.zeros(len(self.cases))
         for known_caps, known in self.known:
             positive = known_caps > 0
@@ -124,6 +126,12 @@ class GravityCases:
                 continue
             scale = float(np.min(caps[positive] / known_caps[positive]))
             bound = np.maximum(bound, np.minimum(scale * known, MAX_FACTOR))
+        if len(self.known) > 1:         # concave and homogeneous: superadditive over the preloads
+            known_caps = np.array([c for c, _ in self.known]).T
+            known = np.array([f for _, f in self.known])
+            mix = linprog(-known.mean(axis=1), A_ub=known_caps, b_ub=caps, bounds=(0, None), method="highs")
+            if mix.status == 0:
+                bound = np.maximum(bound, np.minimum(mix.x @ known, MAX_FACTOR))
         return bound * (1.0 - BOUND_SAFETY)
 
     def _solve_cases(self, caps, cases):
@@ -188,19 +196,20 @@ class GravityCases:
         row, bound = outer.near_optimum_row(stability, value)
         caps_rows = sparse.csr_matrix(self.caps_rows)
         for _ in range(MAX_CASE_LPS):
-            added = [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND] \
-                if factors is not None else []
+            added = [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND]
             if added:
                 chosen += added
                 lp = self._holding_lp(outer, chosen, caps_rows, row, bound)
             x, cuts_hold = outer.solve(*lp, rounds=1)
             upper = x[width]
             b = outer.feasible(x[:n])
-            factors = None
-            if cuts_hold or float(stability @ b) - outer.assembly(b) >= -bound:
-                factors = self.factors(f_ref * b, len(chosen) + CASES_PER_ROUND)
-                if factors.min() > best_factor:
-                    best, best_factor = b, float(factors.min())
+            reached = float(stability @ b) - outer.assembly(b)
+            if reached < -bound:            # G is concave: towards the start, G >= the bound again
+                share = (value + bound) / (value - reached)
+                b = share * b + (1.0 - share) * start
+            factors = self.factors(f_ref * b, len(chosen) + CASES_PER_ROUND)
+            if factors.min() > best_factor:
+                best, best_factor = b, float(factors.min())
             if best_factor >= upper * (1.0 - CASE_TOLERANCE):
                 return best, best_factor, True
             if cuts_hold and all(j in chosen for j in np.argsort(factors)[:CASES_PER_ROUND]):
