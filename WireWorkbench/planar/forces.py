@@ -84,6 +84,7 @@ class ForceResult:
     optimality_gap: float = 0.0  # N: the LPs' upper bound on G minus the G reached
     holding_factor: object = None  # the gravity factor the preload was chosen for (None: not asked)
     objective: float = 0.0       # N: G of eq. (6) at its optimum (before the choice for gravity)
+    cuts: tuple = ()             # the outer approximation's cutting planes (rows, bounds): valid for this problem
 
 
 def force_rows(problem, wire):
@@ -238,11 +239,12 @@ class OuterApproximation:
         return np.concatenate([-stability, np.ones(self.r)]), -(1.0 - PRELOAD_TOLERANCE) * value
 
 
-def optimize_forces(problem, gravity=None, checkpoint=None):
+def optimize_forces(problem, gravity=None, checkpoint=None, known_cuts=None):
     """eq. (6) as a sequence of LPs (``OuterApproximation``); with `gravity`
     (load_capacity.GravityCases), the preload within PRELOAD_TOLERANCE of that optimum
     that holds the most weight in the worst orientation (``GravityCases.most_holding``).
-    `checkpoint()` is called before every LP (it raises to stop: the GUI's Stop)."""
+    `checkpoint()` is called before every LP (it raises to stop: the GUI's Stop); `known_cuts`
+    (a ForceResult.cuts of the same problem) are the cutting planes to start from."""
     n = problem.matrix.shape[1]
     if n == 0:
         raise WireWBError("no active crossing: the wires do not press on each other anywhere")
@@ -259,6 +261,8 @@ def optimize_forces(problem, gravity=None, checkpoint=None):
     operators = [torque_operator(problem, w) for w in range(len(problem.vertex_points_m))]
     torque = np.concatenate(operators, axis=0) if operators else np.zeros((0, 3, n))
     outer = OuterApproximation(problem, torque, gram, equality, vt[rank:], checkpoint)
+    if known_cuts:
+        outer.rows, outer.bounds = list(known_cuts[0]), list(known_cuts[1])
     x, converged = outer.solve(np.concatenate([-stability, np.ones(outer.r)]))
     b = x[:n]
     upper = float(stability @ b - x[n:].sum())
@@ -281,7 +285,7 @@ def optimize_forces(problem, gravity=None, checkpoint=None):
         forces[crossing] = force_rows(problem, wire_a)[:, columns] @ a[columns]
     return ForceResult(a, forces, maxima, float(stability @ a), float(a @ gram @ a),
                        "converged" if converged else "cut rounds limit", outer.lps,
-                       f_ref * max(upper - value, 0.0), holding, f_ref * value)
+                       f_ref * max(upper - value, 0.0), holding, f_ref * value, (outer.rows, outer.bounds))
 
 
 def _project_feasible(a, equality, null_basis):

@@ -222,7 +222,9 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpo
     would be arbitrary, and it changes the gravity factor (1.8 against 3.3 on the 400 mm test
     sphere, from two starts of the target shapes that differ by 2e-4 mm).  So each tied middle
     is tried, wire by wire (passes until none gains), and the one with the largest optimum of
-    eq. (6) (the paper's own objective, which has one optimal value) is kept."""
+    eq. (6) (the paper's own objective, which has one optimal value) is kept.  Returns the cuts
+    and the cutting planes of their preload LPs (None when nothing was tried), which the
+    preload solved again for those cuts starts from."""
     cuts, choices = dict(cuts), {}
     for contour in targets.contours:
         if contour.id in cuts or not contour.closed:
@@ -234,11 +236,14 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpo
         cuts[contour.id] = choices[contour.id][0]
     tied = {cid: vertices for cid, vertices in choices.items() if len(vertices) > 1}
     if not tied:
-        return cuts
+        return cuts, None
+    planes = {}                                # cuts tried -> the cutting planes their LPs found
 
     def objective(trial):
-        return forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
-                                                          t_max, size)[1], checkpoint=checkpoint).objective
+        result = forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
+                                                            t_max, size)[1], checkpoint=checkpoint)
+        planes[tuple(sorted(trial.items()))] = result.cuts
+        return result.objective
     best = objective(cuts)
     for _ in range(CUT_PASSES):               # coordinate ascent, one wire's cut at a time
         improved = False
@@ -252,7 +257,7 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpo
                     best, cuts, improved = value, trial, True
         if not improved:
             break
-    return cuts
+    return cuts, planes[tuple(sorted(cuts.items()))]
 
 
 def build_wires(structure, layering_result, material, machine, friction, window_mm,
@@ -301,13 +306,13 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         size = diagonal(np.vstack([c.points for c in targets.contours]))
         t_max = torque_fraction * material.max_torque_Nm
         checkpoint = _preload_checkpoint(progress)
-        cuts = default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint)
+        cuts, planes = default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint)
         walks, problem = _preload_problem(model, target_signs, targets, cuts, order, t_max, size)
         matrix = model.matrix(target_signs, realized=False)
         cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
                                             problem.wire_of_crossing, targets, material, model.reference,
                                             checkpoint=checkpoint)
-        force = forces_of.optimize_forces(problem, cases, checkpoint)
+        force = forces_of.optimize_forces(problem, cases, checkpoint, planes)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
