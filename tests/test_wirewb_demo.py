@@ -17,8 +17,12 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     # the 100 mm example is too small for 15 mm feeds: its wires are made and said not to hold
     assert not summary["planar"]["wires_hold"] and len(summary["planar"]["wires"]) == 4
     assert summary["holding"]["stable"] and summary["holding"]["gravity_factor"] > 1
-    assert {(w["source"], w["contour"]) for w in summary["planar_wires"]} == \
-        {(source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4)}
+    # the holding sphere's cap wire runs into itself at rest (its ends pass each other): refused
+    refused = {(source, w["id"]) for source in ("planar", "holding") for w in summary[source]["wires"]
+               if w["refused"]}
+    assert refused == {("holding", 4)} and "REFUSED: contour 4: its rest shape runs into itself" in log
+    made = {(source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4)} - refused
+    assert {(w["source"], w["contour"]) for w in summary["planar_wires"]} == made
     holding = [w for w in summary["planar_wires"] if w["source"] == "holding"]
     # every format but the How To Mechatronics sketch, whose uninitialised 'int sign' makes any
     # bend but 1-9 deg and whole tens unsafe: refused with the firmware line
@@ -31,10 +35,9 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert summary["tune"]["collision_free"] and summary["tune"]["tuned"] >= summary["tune"]["optimal"]
     # every planar wire's rest program checked on the 2D bender, in the reports and the output
     verdicts = json.loads(open(summary["tune"]["planar_wires"]).read())["wires"]
-    assert sorted(row["wire"] for row in verdicts) == sorted(
-        "%s contour %d" % (source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4))
+    assert sorted(row["wire"] for row in verdicts) == sorted("%s contour %d" % wire for wire in made)
     assert all(row["as_designed"] or row["collision_free"] or row["untunable"] for row in verdicts)
-    assert log.count(" on diwire: ") >= 8
+    assert log.count(" on diwire: ") >= len(made)
     assert len(summary["machine"]["files"]) == 6 and summary["machine"]["refused"] == {}
     booklet = summary["instructions"]
     assert os.path.getsize(booklet["assembly_pdf"]) > 10000 and booklet["pages"] >= 1 + 4 + 4

@@ -150,8 +150,10 @@ def print_summary(report):
 
 
 def demo_summary(report, folder):
-    """[{id, program, svg, dxf}] of the wires a planar run wrote into folder."""
-    return [{"id": entry["id"], **{key: os.path.join(folder, path) for key, path in entry["files"].items()}}
+    """[{id, refused, program, svg, dxf}] of the wires a planar run wrote into folder (no program
+    for a refused wire)."""
+    return [{"id": entry["id"], "refused": entry["refused"],
+             **{key: os.path.join(folder, path) for key, path in entry["files"].items()}}
             for entry in report["wires"] if "files" in entry]
 
 
