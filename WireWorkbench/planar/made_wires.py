@@ -108,6 +108,19 @@ def _report(progress, fraction, message):
         raise WireWBError("making the wires was cancelled; nothing was changed")
 
 
+def _preload_checkpoint(progress):
+    """Called before every LP of the preload and the gravity cases: reports progress (the LP
+    count, which has no known end; the fraction creeps from 0.85 towards 0.9) and raises when
+    the user stops."""
+    count = [0]
+
+    def checkpoint():
+        count[0] += 1
+        _report(progress, 0.9 - 0.05 / (1.0 + 0.02 * count[0]),
+                "preload of the contacts (LP %d)" % count[0])
+    return checkpoint
+
+
 def _drop_crossing(problems, signs, crossing, reason, inactivated):
     signs[crossing] = 0
     inactivated.append({"crossing": int(crossing), "reason": reason})
@@ -202,14 +215,16 @@ def _preload_problem(model, target_signs, targets, cuts, order, t_max, size):
                                          order, t_max, size)
 
 
-def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
+def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint=None):
     """The given cuts plus the default of every other closed wire: the middle of its longest
     stretch.  The cut decides where the bending moments along a wire start, so it bounds the
     preload; where stretches tie within CUT_TIE_SHARE (a symmetric wire) a choice among them
     would be arbitrary, and it changes the gravity factor (1.8 against 3.3 on the 400 mm test
     sphere, from two starts of the target shapes that differ by 2e-4 mm).  So each tied middle
     is tried, wire by wire (passes until none gains), and the one with the largest optimum of
-    eq. (6) (the paper's own objective, which has one optimal value) is kept."""
+    eq. (6) (the paper's own objective, which has one optimal value) is kept.  Returns the cuts
+    and the cutting planes of their preload LPs (None when nothing was tried), which the
+    preload solved again for those cuts starts from."""
     cuts, choices = dict(cuts), {}
     for contour in targets.contours:
         if contour.id in cuts or not contour.closed:
@@ -221,11 +236,14 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
         cuts[contour.id] = choices[contour.id][0]
     tied = {cid: vertices for cid, vertices in choices.items() if len(vertices) > 1}
     if not tied:
-        return cuts
+        return cuts, None
+    planes = {}                                # cuts tried -> the cutting planes their LPs found
 
     def objective(trial):
-        return forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
-                                                          t_max, size)[1]).objective
+        result = forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
+                                                            t_max, size)[1], checkpoint=checkpoint)
+        planes[tuple(sorted(trial.items()))] = result.cuts
+        return result.objective
     best = objective(cuts)
     for _ in range(CUT_PASSES):               # coordinate ascent, one wire's cut at a time
         improved = False
@@ -239,7 +257,7 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size):
                     best, cuts, improved = value, trial, True
         if not improved:
             break
-    return cuts
+    return cuts, planes[tuple(sorted(cuts.items()))]
 
 
 def build_wires(structure, layering_result, material, machine, friction, window_mm,
@@ -287,13 +305,14 @@ def build_wires(structure, layering_result, material, machine, friction, window_
                                                     set(shape.vertex_of_crossing.values()), length)
         size = diagonal(np.vstack([c.points for c in targets.contours]))
         t_max = torque_fraction * material.max_torque_Nm
-        _report(progress, 0.85, "preload of the contacts")
-        cuts = default_cuts(model, target_signs, targets, cuts, order, t_max, size)
+        checkpoint = _preload_checkpoint(progress)
+        cuts, planes = default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint)
         walks, problem = _preload_problem(model, target_signs, targets, cuts, order, t_max, size)
         matrix = model.matrix(target_signs, realized=False)
         cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
-                                            problem.wire_of_crossing, targets, material, model.reference)
-        force = forces_of.optimize_forces(problem, cases)
+                                            problem.wire_of_crossing, targets, material, model.reference,
+                                            checkpoint=checkpoint)
+        force = forces_of.optimize_forces(problem, cases, checkpoint, planes)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
@@ -362,6 +381,7 @@ def wire_entries(result, material):
         if shape.closed:
             target3d[-1] = target3d[0]
         arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(shape.points2d, axis=0), axis=1))])
+        clearance, where = rest_shape.self_clearance(rest, material.diameter_mm)
         entries.append({
             "id": cid, "closed": bool(shape.closed), "length": float(rest.lengths.sum()),
             "bends": int(np.count_nonzero(np.abs(rest.rest_turns) > 1e-9)),
@@ -373,8 +393,20 @@ def wire_entries(result, material):
             "active_bends": [int(np.flatnonzero(rest.walk == v)[0]) for v in shape.active_bends],
             "active_contacts": [{"crossing": k, "edge": side}
                                 for k, side in shape.active_contacts],
-            "target": target3d.tolist(), "rest": rest.rest.tolist()})
+            "target": target3d.tolist(), "rest": rest.rest.tolist(),
+            "self_clearance": _finite_or_none(clearance), "refused": self_crossing_refusal(cid, clearance, where)})
     return entries
+
+
+def self_crossing_refusal(contour_id, clearance, where):
+    """Why a wire whose rest shape runs into itself (rest_shape.self_clearance below 0) is not
+    made, or None.  Its bend program would make the wire pass through itself."""
+    if clearance >= 0:
+        return None
+    return ("contour %d: its rest shape runs into itself (at %.1f mm and %.1f mm from the cut, %.1f mm "
+            "closer than a wire diameter), so no bender makes it in its plane and no bend program is "
+            "written; move its cut (--cut %d:S) or lower --torque-fraction"
+            % (contour_id, where[0], where[1], -clearance, contour_id))
 
 
 def contact_entries(result, layering_result):
