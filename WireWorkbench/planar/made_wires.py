@@ -405,7 +405,8 @@ def self_crossing_refusal(contour_id, clearance, where):
         return None
     return ("contour %d: its rest shape runs into itself (at %.1f mm and %.1f mm from the cut, %.1f mm "
             "closer than a wire diameter), so no bender makes it in its plane and no bend program is "
-            "written; move its cut (--cut %d:S) or lower --torque-fraction"
+            "written; move its cut (--cut %d:S, S its arc length in mm) or choose another plane "
+            "for it (on sphere.ply a lower --torque-fraction did not help)"
             % (contour_id, where[0], where[1], -clearance, contour_id))
 
 
