@@ -120,6 +120,19 @@ def test_a_rest_shape_that_runs_into_itself_is_refused_and_said(sphere_run, caps
             assert crossing is None and wire["self_clearance"] > 0 and own > 0
     print_summary(report)
     assert capsys.readouterr().out.count("REFUSED: contour") == 2
+    # the design says it too, on the wires and in the Wires group's report
+    from WireWorkbench.cad.freecad_env import import_freecad
+    freecad = import_freecad()
+    import WireWorkbench.features  # noqa: F401  (the proxies the design's objects use)
+    doc = freecad.openDocument(str(out / "design.FCStd"), True)
+    try:
+        rests = {o.Contour.ContourId: o for o in doc.Objects if getattr(o, "Kind", "") == "Rest"}
+        assert sorted(cid for cid, o in rests.items() if o.Refused) == refused
+        assert all(o.Label.endswith("(refused)") == bool(o.Refused) for o in rests.values())
+        wires = doc.getObject("Wires")
+        assert sum(line.startswith("REFUSED: contour") for line in wires.Report) == 2
+    finally:
+        freecad.closeDocument(doc.Name)
 
 
 def _first_self_crossing(points):

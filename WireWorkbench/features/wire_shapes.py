@@ -64,6 +64,8 @@ class WireShape(BaseProxy):
         add_property(obj, "App::PropertyFloat", "CutArcLength", "Wire",
                      "Where the closed wire is cut (mm along the target from its first point); "
                      "change it and make the wires again", -1.0)
+        add_property(obj, "App::PropertyString", "Refused", "Wire",
+                     "Why no bend program is made for this wire (empty: it is made)", "", read_only=True)
 
     def execute(self, obj):
         wire = convert.polyline_wire(convert.vectors_to_array(obj.Points), obj.Closed)
@@ -152,6 +154,9 @@ def write_wires(structure_group, assembly, result, keys, machine_name, torque_fr
         item = _wire_object(doc, group, contour, "Rest", rest_points, False)
         item.MaxRestAngle, item.CutGap = float(entry["max_rest_angle"]), float(entry["cut_gap"])
         item.CutArcLength = float(entry["cut"]["arclength"]) if entry["cut"] else -1.0
+        if entry.get("refused"):      # no bend program is made for it: say so where it is seen
+            item.Refused = entry["refused"]
+            item.Label = "%s (refused)" % item.Label
     show_target_shapes(assembly, result.shapes)
     return group
 
@@ -177,4 +182,5 @@ def _summary(keys, result):
     lines += ["note: %s" % change["reason"] for change in result.inactivated]
     lines += ["crossing %d: inactive, the two wires must not touch here" % c["crossing"]
               for c in keys["contacts"] if not c["active"]]
+    lines += ["REFUSED: %s" % entry["refused"] for entry in keys["wires"] if entry.get("refused")]
     return lines
