@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXAMPLE_MESH = os.path.join(ROOT, "examples", "blob.obj")
@@ -401,6 +401,7 @@ def test_merging_keeps_every_triangle_where_it_was(distinct, count, rng):
     vertex per position, and every triangle with three distinct positions is kept, in place."""
     from WireWorkbench.geometry.mesh_files import merge_coincident_vertices
     positions = np.array([[rng.uniform(-5, 5) for _ in range(3)] for _ in range(distinct)])
+    assume(len(np.unique(positions, axis=0)) == distinct)   # hypothesis's random may repeat a value
     corners = np.array([[rng.randrange(distinct) for _ in range(3)] for _ in range(count)])
     soup = positions[corners].reshape(-1, 3)
     points, triangles = merge_coincident_vertices(soup, np.arange(len(soup)).reshape(-1, 3))
