@@ -23,6 +23,20 @@ def run_in_transaction(title, work):
         return None
 
 
+def selected(accept):
+    """The selected objects for which accept(object) holds, in selection order."""
+    return [o for o in Gui.Selection.getSelection() if accept(o)]
+
+
+def only_one(objects):
+    """The object when there is exactly one, else None (the command then says what to select)."""
+    return objects[0] if len(objects) == 1 else None
+
+
+def has_bend_program(obj):
+    return bool(getattr(obj, "BendProgram", ""))
+
+
 def made_by(doc, work, type_name):
     """Run work(); the objects of type type_name it added to doc, in order."""
     from ..features.base import is_type
@@ -145,7 +159,7 @@ class ExportMachineProgram(TaskPanelCommand):
     EMPTY = "select fitted wires (made with 'Fit for bending') to export"
 
     def chosen(self):
-        return [o for o in Gui.Selection.getSelection() if getattr(o, "BendProgram", "")]
+        return selected(has_bend_program)
 
     def panel(self, chosen):
         from .export_panel import ExportTaskPanel
@@ -161,10 +175,10 @@ class SolveLayering(TaskPanelCommand):
     def chosen(self):
         from ..features.base import is_type
         from ..features.structure import Structure
-        structures = [o for o in Gui.Selection.getSelection() if is_type(o, Structure.TYPE)]
+        structures = selected(lambda o: is_type(o, Structure.TYPE))
         if not structures and App.ActiveDocument is not None:
             structures = [o for o in App.ActiveDocument.Objects if is_type(o, Structure.TYPE)]
-        return structures[0] if len(structures) == 1 else None
+        return only_one(structures)
 
     def panel(self, chosen):
         from .layering_panel import LayeringTaskPanel
@@ -189,8 +203,7 @@ class SendToMachine(TaskPanelCommand):
     EMPTY = "select one fitted wire (made with 'Fit for bending') to send"
 
     def chosen(self):
-        wires = [o for o in Gui.Selection.getSelection() if getattr(o, "BendProgram", "")]
-        return wires[0] if len(wires) == 1 else None
+        return only_one(selected(has_bend_program))
 
     def panel(self, chosen):
         from .send_panel import SendTaskPanel
@@ -218,8 +231,7 @@ class PlayMachineBending(TaskPanelCommand):
     def chosen(self):
         from ..features.base import is_type
         from ..features.tuned_wire import TunedWire
-        wires = [o for o in Gui.Selection.getSelection() if is_type(o, TunedWire.TYPE)]
-        return wires[0] if len(wires) == 1 else None
+        return only_one(selected(lambda o: is_type(o, TunedWire.TYPE)))
 
     def panel(self, chosen):
         from .playback_panel import PlaybackTaskPanel
