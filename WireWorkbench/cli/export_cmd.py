@@ -5,7 +5,7 @@ import os
 from .. import ROOT
 from ..errors import WireWBError
 from ..fabrication import bend_program
-from ..fabrication.exporters import FORMATS, MODULES, default_machine, export_program, fabmo, machine_choice, parse_program
+from ..fabrication.exporters import FORMATS, MODULES, export_program, fabmo, machine_choice, parse_program
 from ..fabrication.exporters.common import springback
 from ..fileio import check_output, write_atomically
 
@@ -53,8 +53,9 @@ def calibration(format_name, machine):
     return text
 
 
-def export_all(program_path, out_dir, subfolder="machine"):
-    """Export one program to every format into out_dir/subfolder and dry-run its send.
+def export_all(program_path, out_dir, subfolder="machine", machine=None):
+    """Export one program to every format into out_dir/subfolder and dry-run its send; ``machine``
+    as --machine (machine_choice).
 
     Returns {"files": {format: path}, "refused": {format: reason}, "dry_run": report}.
     A format whose machine the program does not suit is recorded, not fatal.
@@ -67,9 +68,9 @@ def export_all(program_path, out_dir, subfolder="machine"):
     files, refused = {}, {}
     for format_name, (_, extension) in FORMATS.items():
         try:
-            machine = default_machine(format_name, program)
+            chosen = machine_choice(format_name, program, machine)[0]
             path = os.path.join(folder, "%s-%s%s" % (stem, format_name, extension))
-            write_atomically(path, export_program(program, format_name, machine))
+            write_atomically(path, export_program(program, format_name, chosen))
             files[format_name] = path
         except WireWBError as exc:
             refused[format_name] = str(exc)
@@ -85,9 +86,11 @@ def demo_stage(out_dir, results):
     """Demo: the example hook in every machine format, plus a dry-run send; the fitted program too."""
     results["machine"] = export_all(EXAMPLE_PROGRAM, out_dir)
     fitted = results.get("fit", {}).get("program")
-    if fitted:
-        results["machine"]["fit"] = export_all(fitted, out_dir, os.path.join("machine", "fit"))
-    for name, made in [("hook", results["machine"])] + ([("fit", results["machine"]["fit"])] if fitted else []):
+    if fitted:   # on the machine it was fitted for (--machine): the formats' own machines feed 10-15 mm
+        fit_machine = bend_program.load(fitted).machine
+        results["machine"]["fit"] = export_all(fitted, out_dir, os.path.join("machine", "fit"), fit_machine)
+    for name, made in [("hook", results["machine"])] + ([("fit on %s" % fit_machine, results["machine"]["fit"])]
+                                                        if fitted else []):
         print("  %s: %d formats written, %d refused; %s" % (name, len(made["files"]), len(made["refused"]),
                                                            made["dry_run_message"]))
         for format_name, reason in made["refused"].items():

@@ -22,8 +22,10 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import BendProgram, Step
+from ..fabrication.fabricable import contact_after_arc, fabricable
 
 TANGENT_TOLERANCE_DEG = 1e-6   # a joint turning less than this is G1 (no bend)
+SIN_TANGENT = math.sin(math.radians(TANGENT_TOLERANCE_DEG))
 
 
 @dataclass(frozen=True)
@@ -34,13 +36,25 @@ class BendingMachine:
     min_line_mm: float        # L_min
     min_radius_mm: float      # R_min: tighter arcs are strike-bent
     strike_increment_mm: float  # L_in
-    max_bend_deg: float       # alpha_max
+    max_bend_deg: float       # alpha_max: the largest bend the wire keeps
+    pin_distance_mm: float = 0.0   # d: straight wire between an arc and a turn back against it
+    kept_per_pin_deg: float = 1.0  # kept bend lost per degree of pin contact (springback)
 
     @classmethod
     def from_profile(cls, machine):
-        """The limits of a profiles.Machine (validated when the profile loaded)."""
-        return cls(machine.name, machine.dimensions, machine.min_feed_mm, machine.min_radius_mm,
-                   machine.strike_increment_mm, machine.max_bend_deg)
+        """The limits of a profiles.Machine as the wire keeps them (fabrication.fabricable):
+        alpha_max after springback, every line at least the pin distance too (a shorter one
+        leaves the wire curved out to the pin for the next bend)."""
+        limits = fabricable(machine)
+        return cls(machine.name, machine.dimensions, max(machine.min_feed_mm, limits.pin_distance_mm),
+                   machine.min_radius_mm, machine.strike_increment_mm, limits.max_bend_deg,
+                   limits.pin_distance_mm, limits.kept_per_pin_deg)
+
+    def bend_after_arc_deg(self, radius):
+        """The largest bend (deg) right after an arc of ``radius`` mm (array), the same way as
+        the arc: alpha_max less what the pin's contact with the curved wire costs."""
+        contact = contact_after_arc(radius, self.pin_distance_mm)
+        return np.maximum(0.0, self.max_bend_deg - self.kept_per_pin_deg * contact)
 
     @property
     def min_strike_radius_mm(self):
@@ -129,9 +143,27 @@ def violations(chain, machine, eps=None):
                          % (index, seg.error, eps))
     for index, angle in enumerate(bend_angles(chain)):
         if angle > machine.max_bend_deg + 1e-9:
-            found.append("bend %d: %.2f deg exceeds alpha_max %.3g deg"
+            found.append("bend %d: %.2f deg exceeds alpha_max %.3g deg (the largest bend the wire keeps)"
                          % (index + 1, angle, machine.max_bend_deg))
+    for index, (arc, after) in enumerate(zip(chain, chain[1:])):
+        if arc.kind == "arc":
+            found += ["bend %d: %s" % (index + 1, problem) for problem in after_arc_problems(arc, after, machine)]
     return found
+
+
+def after_arc_problems(arc, after, machine):
+    """What keeps the machine from the joint right after an arc (fabrication.fabricable): a turn
+    back against the arc, with no straight wire for the pin between, or a turn the same way
+    beyond alpha_max less the pin's contact with the curved wire."""
+    inward = (arc.centre - arc.end) / arc.radius
+    if float(np.dot(inward, after.tangent_in)) < -SIN_TANGENT:
+        return ["turns back against the arc before it with no straight wire between: the pin, "
+                "%g mm out, would have to push from across the curved wire" % machine.pin_distance_mm]
+    angle, limit = _angle_deg(arc.tangent_out, after.tangent_in), float(machine.bend_after_arc_deg(arc.radius))
+    if angle > limit + 1e-9:
+        return ["%.2f deg right after an arc of radius %.3g mm exceeds the %.3g deg the pin can still "
+                "turn from its contact with the curved wire" % (angle, arc.radius, limit)]
+    return []
 
 
 def _signed_turn(normal, target, heading):

@@ -61,7 +61,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import segment_distances
-from .bending_setting import Segment
+from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import arc_errors, g1_arcs, line_errors, three_point_arcs
 
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
@@ -485,7 +485,8 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
                                        _chord_error(points, first_vertex, last_vertex)[0]))
         else:
             chain.append(_arc_segment(points, chain[-1], last_vertex, machine))
-        if chain[-1].error > eps:
+        if chain[-1].error > eps or len(chain) > 1 and chain[-2].kind == "arc" and \
+                after_arc_problems(chain[-2], chain[-1], machine):   # rebuilt, the joint may tip
             raise _ThinnedTooCoarse()
     return Selection(chain, chain_energy(chain, points, spacing), timings)
 
@@ -563,21 +564,24 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
     arc_line, arc_last, arc_value, arc_exit = [], [], [], []
+    arc_after = []   # per arc: its inward normal at the end and the cosine of the largest bend after it
     arcs_into = [[] for _ in range(m + 1)]
     arc_time = 0.0
 
     def ending_at(v):
-        """(energies, exit tangents, state ids) of the chains ending at break v;
-        a state id is a line index, or line_count + an arc index.  Every state
-        ending there starts earlier, so its energy is final."""
+        """(energies, exit tangents, state ids, what may follow: _bendable) of the
+        chains ending at break v; a state id is a line index, or line_count + an
+        arc index.  Every state ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
         arcs_in = np.array(arcs_into[v], dtype=int)
         energy = np.concatenate([line_value[into], np.array([arc_value[a] for a in arcs_in])])
         tangent = np.concatenate([lines.direction[into],
                                   np.array([arc_exit[a] for a in arcs_in]).reshape(-1, 3)])
         state = np.concatenate([into, line_count + arcs_in])
+        after = np.concatenate([np.tile([0.0, 0.0, 0.0, cos_max], (len(into), 1)),
+                                np.array([arc_after[a] for a in arcs_in]).reshape(-1, 4)])
         reached = np.isfinite(energy)
-        return energy[reached], tangent[reached], state[reached]
+        return energy[reached], tangent[reached], state[reached], after[reached]
 
     reached_break, grown_until = 0, 1
     # every line into break u starts at least gap breaks before it, so when the DP is at v the
@@ -589,11 +593,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         if v == 0:
             line_value[out] = lines.cost[out]
             continue
-        energy, tangent, state = ending_at(v)
+        energy, tangent, state, after = ending_at(v)
         if len(energy):
             reached_break = v
         if len(energy) and len(out):
-            allowed = tangent @ lines.direction[out].T >= cos_max   # bend within alpha_max
+            allowed = _bendable(tangent, after, lines.direction[out])
             total = np.where(allowed, energy[:, None], np.inf)
             best = np.argmin(total, axis=0)
             line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
@@ -609,6 +613,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                    eps, machine) if len(starts) else []
             for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
                 costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
+                arc_after += list(_after_arcs(points[breaks[lines.last[line]]], points[breaks[ends]], exits, machine))
                 for end, exit_tangent, cost in zip(ends, exits, costs):
                     arcs_into[end].append(len(arc_line))
                     arc_line.append(line)
@@ -616,7 +621,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                     arc_value.append(line_value[line] + cost)
                     arc_exit.append(exit_tangent)
         arc_time += time.perf_counter() - clock
-    energy, _, state = ending_at(m)
+    energy, _, state, _ = ending_at(m)
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
     chain = _backtrack(points, breaks, lines, np.array(arc_line, dtype=int),
@@ -626,6 +631,27 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     return Selection(chain, float(energy.min()) - 1.0,
                      {"candidates": grown - started + arc_time,
                       "selection": finished - grown - arc_time})
+
+
+def _after_arcs(start, ends, exits, machine):
+    """Per G1 arc from point ``start`` to ``ends`` (k, 3) leaving along ``exits``: its inward
+    normal at the end and the cosine of the largest bend after it (bend_after_arc_deg), as rows
+    of 4.  The whole circle lies on the inward side of the tangent at the end, so the start's
+    offset across that tangent gives the normal, and as the chord's c^2 / 2R the radius."""
+    back = start - ends
+    across = back - np.einsum("ij,ij->i", back, exits)[:, None] * exits
+    height = np.maximum(np.linalg.norm(across, axis=1), 1e-300)
+    radius = np.einsum("ij,ij->i", back, back) / (2.0 * height)
+    limit = np.cos(np.radians(machine.bend_after_arc_deg(radius))) - 1e-12
+    return np.column_stack([across / height[:, None], limit])
+
+
+def _bendable(exits, after, directions):
+    """Which (state, line) joints the machine bends (bending_setting.after_arc_problems): the
+    turn within the state's largest bend (after[:, 3], a cosine: alpha_max after a line), and
+    never back against an arc (its inward normal after[:, :3], zero after a line), which would
+    need the pin across the curved wire."""
+    return (exits @ directions.T >= after[:, 3:]) & (after[:, :3] @ directions.T >= -SIN_TANGENT)
 
 
 def _grouped(ends, n):

@@ -1,0 +1,50 @@
+"""What a machine can leave in the wire: the one rule the fitter, the exporters, the tuner and
+the planar pipeline share (Tune-It 3.1, Miguel et al. 5.1).
+
+- The largest bend: the pin turns at most alpha_max (the profile's ``max_bend_deg``) and the wire
+  springs back from there (the profile's single-bend line, exporters.common.compensate), so the
+  largest angle the wire keeps is the inverse of that line at alpha_max, and never more than the
+  pin's turn (the simulator's kept angle).  grbl-bender, 110 deg, scale 1.08, offset 1.5 deg:
+  (110 - 1.5) / 1.08 = 100.46 deg.
+- The pin distance d: a bend right after an arc (or bend) that has curved the wire out to the
+  pin is made from the pin's contact with that curved wire (exporters.common.commanded_values);
+  turning back against the curve it would need the pin on the far side of the wire, so the
+  exporters refuse it.  Between a curve and a turn the other way the wire must run straight for
+  d: arc_springback.pin_distance, the distance the exporters' check uses.
+- A bend the same way right after an arc starts from the pin's contact with the curved wire, so
+  the pin has that much less of alpha_max to turn: each degree of contact costs 1 / scale of
+  kept bend (the single-bend line; exact for scale >= 1, on the safe side below).  The contact
+  after an arc of radius R is at most asin(d / 2R), the polar angle about the outlet of the
+  point of a circle through the outlet at distance d (contact_after_arc).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .arc_springback import pin_distance
+from .exporters.common import springback, uncompensate
+
+
+@dataclass(frozen=True)
+class Fabricable:
+    max_bend_deg: float      # the largest bend the wire keeps (springback included)
+    pin_distance_mm: float   # straight wire needed between a curve and a turn the other way
+    kept_per_pin_deg: float  # kept bend lost per degree the pin starts past its rest (contact)
+
+
+def largest_kept_bend(machine):
+    """The largest angle (deg) the wire keeps after springback at the pin's largest turn."""
+    return max(0.0, min(machine.max_bend_deg, uncompensate(machine.max_bend_deg, machine)))
+
+
+def fabricable(machine):
+    """The Fabricable limits of a profiles.Machine (springback validated on the way)."""
+    return Fabricable(largest_kept_bend(machine), pin_distance(machine), 1.0 / springback(machine)[0])
+
+
+def contact_after_arc(radius, distance):
+    """Bound (deg) on the pin's contact angle with the wire an arc of ``radius`` mm (scalar or
+    array) leaves at the outlet, the pin ``distance`` mm out: asin(d / 2R), 90 deg once the pin's
+    circle holds the whole circle (a shorter arc, its straight line behind it, curves the wire
+    out to the pin less)."""
+    return np.degrees(np.arcsin(np.minimum(1.0, distance / (2.0 * np.asarray(radius, float)))))
