@@ -20,7 +20,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from tuning import MACHINE, ROWS, sketch  # noqa: E402
 from WireWorkbench.errors import WireWBError  # noqa: E402
-from WireWorkbench.fabrication.rest_templates import largest_wire_bend  # noqa: E402
+from WireWorkbench.fabrication.fabricable import largest_kept_bend  # noqa: E402
 from WireWorkbench.profiles import load_machine  # noqa: E402
 from WireWorkbench.tuneit.fitting import fit_wire  # noqa: E402
 from WireWorkbench.tuneit.machine_model import machine_model  # noqa: E402
@@ -52,7 +52,7 @@ def main(names):
     calibrated = dataclasses.replace(load_machine(MACHINE), springback=SPRINGBACK)
     sprung = machine_model(calibrated)
     print("load average %.2f; springback %s; alpha_max kept %.1f deg"
-          % (os.getloadavg()[0], SPRINGBACK, largest_wire_bend(calibrated)))
+          % (os.getloadavg()[0], SPRINGBACK, largest_kept_bend(calibrated)))
     for row in ROWS:
         if names and row[0] not in names:
             continue

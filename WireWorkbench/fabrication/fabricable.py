@@ -25,6 +25,11 @@ from .arc_springback import pin_distance
 from .exporters.common import springback, uncompensate
 
 
+# a held arc is made (arc_springback.OutletWire.hold) of 0.5 deg chords inside the circle, which
+# meet the pin's circle a little further round: at most 0.008 deg more, measured over R 20-120 mm
+HELD_CHORDS_DEG = 0.05
+
+
 @dataclass(frozen=True)
 class Fabricable:
     max_bend_deg: float      # the largest bend the wire keeps (springback included)
@@ -47,4 +52,5 @@ def contact_after_arc(radius, distance):
     array) leaves at the outlet, the pin ``distance`` mm out: asin(d / 2R), 90 deg once the pin's
     circle holds the whole circle (a shorter arc, its straight line behind it, curves the wire
     out to the pin less)."""
-    return np.degrees(np.arcsin(np.minimum(1.0, distance / (2.0 * np.asarray(radius, float)))))
+    circle = np.degrees(np.arcsin(np.minimum(1.0, distance / (2.0 * np.asarray(radius, float)))))
+    return circle + HELD_CHORDS_DEG

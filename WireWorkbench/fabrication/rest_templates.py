@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from .bend_program import BendProgram, Step
-from .exporters.common import compensate, uncompensate
+from .exporters.common import compensate
 
 LENGTH_ROUNDING_MM = 1e-6
 
@@ -42,11 +42,6 @@ def bend_program(rest, machine, material, name=""):
     steps.append(Step("cut"))
     return BendProgram(steps=steps, material=material.name, diameter=material.diameter_mm,
                        machine=machine.name, name=name)
-
-
-def largest_wire_bend(machine):
-    """The largest angle (deg) the wire keeps after springback at the machine's largest bend."""
-    return uncompensate(machine.max_bend_deg, machine)
 
 
 def _bounds(*point_sets, margin):

@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..geometry.structure import Contour, Crossing, Structure
 from ..geometry.vectors import diagonal
-from ..fabrication.rest_templates import largest_wire_bend
+from ..fabrication.fabricable import largest_kept_bend
 from ..units import mm_to_m
 from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape
 from .stability import stable_by_basis, stable_by_single_lp
@@ -277,7 +277,7 @@ def build_wires(structure, layering_result, material, machine, friction, window_
     start = time.perf_counter()
     window_model = contact.contact_model(structure, friction, window_mm)
     signs = _signs(layering_result)
-    limit = largest_wire_bend(machine)      # section 5.1: springback makes it smaller than the head's
+    limit = largest_kept_bend(machine)      # section 5.1: springback makes it smaller than the head's
     max_bend = limit
     inactivated = []
     for _ in range(MAX_ANGLE_ROUNDS):

@@ -196,7 +196,8 @@ def corner_message(points, corners, machine):
     vertex, turn = corners[0]
     lengths = np.linalg.norm(np.diff(points, axis=0), axis=1)
     return ("the wire turns %.1f deg at point %d (%.4g, %.4g, %.4g), %.1f of %.1f mm along it, "
-            "more than alpha_max %.3g deg of machine '%s'"
+            "more than alpha_max %.4g deg of machine '%s' (the largest bend it leaves in the wire, "
+            "after springback)"
             % (turn, vertex, *points[vertex], float(lengths[:vertex].sum()), float(lengths.sum()),
                machine.max_bend_deg, machine.name))
 

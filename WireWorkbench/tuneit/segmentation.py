@@ -690,7 +690,7 @@ def _raise_unreachable(points, reached, machine, eps):
     turns = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", heading[:-1], heading[1:]), -1, 1)))
     nearby = turns[max(reached - 1, 0):min(ahead, len(turns))]
     if nearby.size and nearby.max() > machine.max_bend_deg:
-        why = ("the wire turns %.1f deg there, more than alpha_max %.3g deg of machine '%s'"
+        why = ("the wire turns %.1f deg there, more than alpha_max %.4g deg of machine '%s' (after springback)"
                % (nearby.max(), machine.max_bend_deg, machine.name))
     else:
         why = ("its detail there is too small or too curved for lines of at least L_min %.3g mm "

@@ -313,10 +313,12 @@ def _check_pin(op, angle, length, commanded, machine, where):
                           "(interpolated calibration), beyond its largest bend %g deg: use a larger radius"
                           % (where, length / abs(math.radians(angle)), commanded, machine.name,
                              machine.max_bend_deg))
+    from ..fabricable import largest_kept_bend   # it builds on this module's springback
     raise WireWBError("%s: bend %g deg needs %g deg on machine '%s' (springback included), beyond "
                       "its largest bend %g deg; a bend cannot be split in place (the pin swings out from rest "
-                      "and back, so a second swing only retraces the first): use another machine"
-                      % (where, angle, commanded, machine.name, machine.max_bend_deg))
+                      "and back, so a second swing only retraces the first): use another machine (this one "
+                      "leaves at most %.4g deg in the wire, less right after an arc)"
+                      % (where, angle, commanded, machine.name, machine.max_bend_deg, largest_kept_bend(machine)))
 
 
 def header_lines(program, machine, format_name, timestamp=None, pieces=True, holds_pin=False):
