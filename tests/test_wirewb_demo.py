@@ -40,6 +40,9 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert log.count(" on diwire: ") >= len(made)
     # the hook's arc: the stock HTM sketch cannot strike it (see test_wirewb_arc_springback)
     assert len(summary["machine"]["files"]) == 5 and set(summary["machine"]["refused"]) == {"htm"}
+    # the fitted heart on its machine: every format but that sketch makes it (pin and springback kept)
+    fit_made = summary["machine"]["fit"]
+    assert len(fit_made["files"]) == 5 and set(fit_made["refused"]) == {"htm"} and "sign" in fit_made["refused"]["htm"]
     booklet = summary["instructions"]
     assert os.path.getsize(booklet["assembly_pdf"]) > 10000 and booklet["pages"] >= 1 + 4 + 4
     assert "results in" in log and "Traceback" not in log

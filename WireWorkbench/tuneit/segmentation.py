@@ -611,9 +611,12 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             grown_until = batch[-1] + 1
             grown_arcs = grow_arcs(points, weights, breaks, lines.last[starts], lines.direction[starts],
                                    eps, machine) if len(starts) else []
+            if len(starts):   # in the order the arcs are numbered below
+                ends, exits = (np.concatenate([grown[k] for grown in grown_arcs]) for k in (0, 1))
+                origins = np.repeat(lines.last[starts], [len(grown[0]) for grown in grown_arcs])
+                arc_after += list(_after_arcs(points[breaks[origins]], points[breaks[ends]], exits, machine))
             for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
                 costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
-                arc_after += list(_after_arcs(points[breaks[lines.last[line]]], points[breaks[ends]], exits, machine))
                 for end, exit_tangent, cost in zip(ends, exits, costs):
                     arcs_into[end].append(len(arc_line))
                     arc_line.append(line)
