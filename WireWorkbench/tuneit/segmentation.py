@@ -29,7 +29,11 @@ constraints are filters and transition tests in the recursion:
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
   line (a, b)" and "chain ends with the arc grown from line l"; a line may
-  follow a line or an arc only if the bend between them is within alpha_max,
+  follow a line or an arc only if the bend between them is within alpha_max
+  as the wire keeps it after springback, and after an arc only turning the
+  same way, within what the pin can still turn from its contact with the
+  curved wire (_bendable; fabrication.fabricable: a turn back needs the pin
+  distance of straight wire first, so it must wait for the next joint);
   an arc follows exactly its own line (bend 0).  Strike-bending arcs (radius
   below R_min) are allowed down to L_in / alpha_max.
 - energy of the kind of eq. (1), summed per segment: lambda_1 * (data term:
