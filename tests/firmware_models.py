@@ -16,7 +16,6 @@ and the profile's calibrations inverted here (the arc springback models, indepen
 port is opened (an Arduino's DTR auto-reset) and dropping what arrives while
 its bootloader runs.
 """
-import dataclasses
 import math
 import os
 import re
@@ -529,17 +528,3 @@ class PinBender:
                     feed(2 * radius * math.sin(math.radians(abs(piece)) / 2))
                     turn(2, piece / 2)
         return frame @ (np.zeros(3) - start), frame @ np.array([-1.0, 0.0, 0.0])
-
-
-def lines_after_arcs(program, min_feed_mm=None):
-    """The program with an L_min feed after every arc that a bend or rotation follows at once: the
-    pin cannot reach wire that an arc still curves across its rest (exporters.common._check_pin)."""
-    from WireWorkbench.fabrication.bend_program import Step
-    from WireWorkbench.profiles import load_machine
-    feed = min_feed_mm or load_machine(program.machine).min_feed_mm
-    steps = []
-    for step, after in zip(program.steps, program.steps[1:] + [Step("cut")]):
-        steps.append(step)
-        if step.op == "arc" and after.op in ("bend", "rotate"):
-            steps.append(Step("feed", length=feed))
-    return dataclasses.replace(program, steps=steps)

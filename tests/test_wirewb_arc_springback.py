@@ -13,7 +13,7 @@ import re
 
 import pytest
 from conftest import shared_path
-from firmware_models import AsciiDiwire, FabmoDiwire, GrblBender, PinBender, lines_after_arcs
+from firmware_models import AsciiDiwire, FabmoDiwire, GrblBender, PinBender
 
 from WireWorkbench.cli import main
 from WireWorkbench.errors import WireWBError
@@ -139,11 +139,11 @@ def test_grbl_examples_replayed_through_the_pin_model(name, arcs):
 
 @pytest.fixture(scope="module")
 def fitted_grbl():
-    """The 2.4 m bunny wire fitted for grbl-bender, arcs and strikes, a line after each arc."""
+    """The 2.4 m bunny wire fitted for grbl-bender, arcs and strikes, as fitted (the fitter keeps
+    the pin distance of straight wire between an arc and a turn back against it)."""
     wire = wire_io.read_wires(shared_path("curves", "3d", "fab3dwire_bunny_controls.obj"))[0]
     wire = wire_io.resampled(wire_io.scaled(wire, 2500.0 / wire.length()), 150)
-    return lines_after_arcs(dataclasses.replace(fit_wire(wire.points, False, "grbl-bender", 2.0, "dp").program,
-                                                machine="grbl-bender"))
+    return dataclasses.replace(fit_wire(wire.points, False, "grbl-bender", 2.0, "dp").program, machine="grbl-bender")
 
 
 def test_grbl_long_fitted_wire_replayed_through_the_pin_model(fitted_grbl):

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from conftest import shared_path
 from firmware_models import (AsciiDiwire, FabmoDiwire, HtmSketch, OriginalDiwire, PinBender,
-                             PtyFirmware, c_atol, lines_after_arcs)
+                             PtyFirmware, c_atol)
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import bend_program, exporters, serial_link
@@ -47,23 +47,22 @@ def variant(machine_name, **block):
 
 
 @pytest.fixture(scope="module")
-def fitted_as_fitted():
-    """A 2.4 m 3D wire (the Fabricable 3D Wire Art bunny) fitted for each machine."""
+def fitted():
+    """A 2.4 m 3D wire (the Fabricable 3D Wire Art bunny) fitted for each machine, as fitted: the
+    fitter keeps the pin distance of straight wire after each arc that a bend turns back against
+    (until session 4 these tests put a feed after every arc by hand, else the pin check refused)."""
     wire = wire_io.read_wires(shared_path("curves", "3d", "fab3dwire_bunny_controls.obj"))[0]
     wire = wire_io.resampled(wire_io.scaled(wire, 2500.0 / wire.length()), 150)
     return {name: dataclasses.replace(fit_wire(wire.points, False, name, 2.0, "dp").program, machine=name)
             for name in ("diwire-ascii", "htm-3d-bender")}
 
 
-@pytest.fixture(scope="module")
-def fitted(fitted_as_fitted):
-    return {name: lines_after_arcs(program) for name, program in fitted_as_fitted.items()}
-
-
-def test_a_bend_the_arc_before_it_puts_across_the_pin_is_refused(fitted_as_fitted):
-    with pytest.raises(WireWBError, match=r"step \d+ \(bend\): the wire the pin meets is still curved.*feed at "
+def test_a_bend_the_arc_before_it_puts_across_the_pin_is_refused():
+    program = BendProgram(steps=[Step("feed", length=20.0), Step("arc", length=40.0, angle=60.0),
+                                 Step("bend", angle=-5.0), Step("feed", length=20.0)], machine="diwire-ascii")
+    with pytest.raises(WireWBError, match=r"step 2 \(bend\): the wire the pin meets is still curved.*feed at "
                                           r"least 15 mm between them"):
-        exporters.job_lines(fitted_as_fitted["diwire-ascii"], "diwire-ascii", "diwire-ascii")
+        exporters.job_lines(program, "diwire-ascii", "diwire-ascii")
 
 
 @pytest.fixture(scope="module")
@@ -72,8 +71,8 @@ def fitted_2d():
     strokes = wire_io.read_quickdraw(shared_path("curves", "2d", "quickdraw", "swan.ndjson"), 0)
     stroke = max(strokes, key=lambda w: w.length())
     stroke = wire_io.scaled(stroke, 1200.0 / stroke.length())
-    return lines_after_arcs(dataclasses.replace(fit_wire(stroke.points, False, "fabmo-diwire", 2.0, "dp").program,
-                                                machine="fabmo-diwire"))
+    return dataclasses.replace(fit_wire(stroke.points, False, "fabmo-diwire", 2.0, "dp").program,
+                               machine="fabmo-diwire")
 
 
 # -- what the model made against what was designed ------------------------------------------
