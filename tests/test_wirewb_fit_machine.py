@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import shared_path
 
 from WireWorkbench.cli.fit_cmd import EXAMPLE_CURVE, fit_file
 from WireWorkbench.errors import WireWBError
@@ -17,6 +18,7 @@ from WireWorkbench.fabrication.bend_program import BendProgram, Step
 from WireWorkbench.fabrication.calibration import fit_springback
 from WireWorkbench.fabrication.exporters import FORMATS, export_program, parse_program
 from WireWorkbench.fabrication.fabricable import largest_kept_bend
+from WireWorkbench.geometry import wire_io
 from WireWorkbench.profiles import load_machine, profile_data
 from WireWorkbench.tuneit.fitting import bending_machine, fit_pieces, fit_wire
 from WireWorkbench.tuneit.machine_model import machine_model
@@ -204,3 +206,16 @@ def test_a_bend_right_after_an_arc_stays_within_what_the_pin_can_still_turn():
                 else:
                     with pytest.raises(WireWBError, match="beyond its largest bend"):
                         export_program(program, fmt, desktop)
+
+
+def test_a_drawing_no_makeable_chain_fits_is_refused_at_fitting_saying_why():
+    """The longest stroke of a Quick, Draw! dolphin at 1 m, epsilon 1 mm: session 3's fitter gave
+    a program every format refused at step 14 (a bend turning back right after an arc); now the
+    fit says where no chain the machine makes gets past, and why."""
+    strokes = wire_io.read_quickdraw(shared_path("curves", "2d", "quickdraw", "dolphin.ndjson"), 0)
+    stroke = max(strokes, key=lambda w: w.length())
+    stroke = wire_io.scaled(stroke, 1000.0 / stroke.length())
+    with pytest.raises(WireWBError, match=r"past 567\.7 of 1000\.0 mm along it .*a turn back against an arc "
+                                          r"needs 7 mm of straight wire after it"):
+        fit_wire(stroke.points, stroke.closed, "tuneit-desktop", 1.0)
+    assert fit_wire(stroke.points, stroke.closed, "tuneit-desktop", 2.0).feasible   # a looser epsilon fits

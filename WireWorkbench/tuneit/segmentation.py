@@ -701,7 +701,8 @@ def _raise_unreachable(points, reached, machine, eps):
                % (nearby.max(), machine.max_bend_deg, machine.name))
     else:
         why = ("its detail there is too small or too curved for lines of at least L_min %.3g mm "
-               "and G1 arcs" % machine.min_line_mm)
+               "and G1 arcs (a turn back against an arc needs %.3g mm of straight wire after it, "
+               "the pin's distance)" % (machine.min_line_mm, machine.pin_distance_mm))
     where = points[reached]
     raise Unreachable(
         "no fabricable chain of lines and arcs stays within epsilon %.3g mm of the wire past "
