@@ -12,14 +12,14 @@ from conftest import shared_path
 
 from WireWorkbench.cli.fit_cmd import EXAMPLE_CURVE, fit_file
 from WireWorkbench.errors import WireWBError
-from WireWorkbench.fabrication import bend_program
+from WireWorkbench.fabrication import bend_program, rest_templates
 from WireWorkbench.fabrication.arc_springback import pin_distance
 from WireWorkbench.fabrication.bend_program import BendProgram, Step
 from WireWorkbench.fabrication.calibration import fit_springback
 from WireWorkbench.fabrication.exporters import FORMATS, export_program, parse_program
 from WireWorkbench.fabrication.fabricable import largest_kept_bend
 from WireWorkbench.geometry import wire_io
-from WireWorkbench.profiles import load_machine, profile_data
+from WireWorkbench.profiles import load_machine, load_material, profile_data
 from WireWorkbench.tuneit.fitting import bending_machine, fit_pieces, fit_wire
 from WireWorkbench.tuneit.machine_model import machine_model
 from WireWorkbench.tuneit.simulation import Simulator
@@ -219,3 +219,20 @@ def test_a_drawing_no_makeable_chain_fits_is_refused_at_fitting_saying_why():
                                           r"needs 7 mm of straight wire after it"):
         fit_wire(stroke.points, stroke.closed, "tuneit-desktop", 1.0)
     assert fit_wire(stroke.points, stroke.closed, "tuneit-desktop", 2.0).feasible   # a looser epsilon fits
+
+
+def test_a_pin_farther_than_l_min_lengthens_every_line_in_fitter_and_planar_programs():
+    """A profile whose pin sits 12 mm out but feeds 7 mm: a 9 mm feed between opposite bends
+    leaves the wire curved out to the pin, and the exporters refuse the second bend."""
+    far = dataclasses.replace(load_machine("tuneit-desktop"),
+                              extra=dict(load_machine("tuneit-desktop").extra,
+                                         simulation={"pin": {"distance_mm": 12.0}}))
+    s_bend = BendProgram(steps=[Step("feed", length=20.0), Step("bend", angle=30.0), Step("feed", length=9.0),
+                                Step("bend", angle=-5.0), Step("feed", length=20.0)], machine=far.name)
+    with pytest.raises(WireWBError, match="still curved.*feed at least 12 mm"):
+        export_program(s_bend, "grbl", far)
+    assert bending_machine(far).min_line_mm == 12.0 and bending_machine("tuneit-desktop").min_line_mm == 7.0
+    rest = dataclasses.make_dataclass("Rest", ["lengths", "rest_turns"])([20.0, 9.0, 20.0],
+                                                                         [math.radians(30.0), math.radians(-10.0)])
+    with pytest.raises(WireWBError, match=r"edge 1 is 9.000 mm, below the 12.0 mm machine 'tuneit-desktop' feeds"):
+        rest_templates.bend_program(rest, far, load_material("steel-3mm"))

@@ -10,7 +10,9 @@ the planar pipeline share (Tune-It 3.1, Miguel et al. 5.1).
   pin is made from the pin's contact with that curved wire (exporters.common.commanded_values);
   turning back against the curve it would need the pin on the far side of the wire, so the
   exporters refuse it.  Between a curve and a turn the other way the wire must run straight for
-  d: arc_springback.pin_distance, the distance the exporters' check uses.
+  d: arc_springback.pin_distance, the distance the exporters' check uses.  So every line is at
+  least max(L_min, d) long (min_line_mm; d <= L_min on every built-in profile): a shorter one
+  after a bend would leave the wire curved out to the pin for a turn back at its end.
 - A bend the same way right after an arc starts from the pin's contact with the curved wire, so
   the pin has that much less of alpha_max to turn: each degree of contact costs 1 / scale of
   kept bend (the single-bend line; exact for scale >= 1, on the safe side below).  The contact
@@ -35,6 +37,7 @@ class Fabricable:
     max_bend_deg: float      # the largest bend the wire keeps (springback included)
     pin_distance_mm: float   # straight wire needed between a curve and a turn the other way
     kept_per_pin_deg: float  # kept bend lost per degree the pin starts past its rest (contact)
+    min_line_mm: float       # the shortest straight feed between bends: L_min and d
 
 
 def largest_kept_bend(machine):
@@ -44,7 +47,9 @@ def largest_kept_bend(machine):
 
 def fabricable(machine):
     """The Fabricable limits of a profiles.Machine (springback validated on the way)."""
-    return Fabricable(largest_kept_bend(machine), pin_distance(machine), 1.0 / springback(machine)[0])
+    distance = pin_distance(machine)
+    return Fabricable(largest_kept_bend(machine), distance, 1.0 / springback(machine)[0],
+                      max(machine.min_feed_mm, distance))
 
 
 def contact_after_arc(radius, distance):

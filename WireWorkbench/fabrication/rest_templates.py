@@ -19,17 +19,19 @@ import numpy as np
 from ..errors import WireWBError
 from .bend_program import BendProgram, Step
 from .exporters.common import compensate
+from .fabricable import fabricable
 
 LENGTH_ROUNDING_MM = 1e-6
 
 
 def bend_program(rest, machine, material, name=""):
     """BendProgram of a RestShape (rest.lengths mm, rest.rest_turns rad)."""
-    steps = []
+    steps, shortest = [], fabricable(machine).min_line_mm
     for index, length in enumerate(rest.lengths):
-        if length < machine.min_feed_mm - LENGTH_ROUNDING_MM:
-            raise WireWBError("%s: edge %d is %.3f mm, below machine '%s' minimum feed %.1f mm"
-                              % (name or "wire", index, length, machine.name, machine.min_feed_mm))
+        if length < shortest - LENGTH_ROUNDING_MM:
+            raise WireWBError("%s: edge %d is %.3f mm, below the %.1f mm machine '%s' feeds between bends "
+                              "(its minimum feed and the pin's distance)"
+                              % (name or "wire", index, length, shortest, machine.name))
         steps.append(Step("feed", length=float(length)))
         if index < len(rest.rest_turns):
             angle = math.degrees(float(rest.rest_turns[index]))

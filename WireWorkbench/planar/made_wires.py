@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..geometry.structure import Contour, Crossing, Structure
 from ..geometry.vectors import diagonal
-from ..fabrication.fabricable import largest_kept_bend
+from ..fabrication.fabricable import fabricable, largest_kept_bend
 from ..units import mm_to_m
 from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape
 from .stability import stable_by_basis, stable_by_single_lp
@@ -79,7 +79,7 @@ def wire_problems(structure, window_model, signs, machine, friction, max_bend_de
                 h, side.contact_angle))
     return {c.id: target_shape.WireProblem(
         c.id, np.asarray(c.points, dtype=float), c.closed, target_shape.Frame.of_plane(c.plane),
-        specs[c.id], machine.min_feed_mm, math.radians(max_bend_deg), friction, spacing or 0.0)
+        specs[c.id], fabricable(machine).min_line_mm, math.radians(max_bend_deg), friction, spacing or 0.0)
         for c in structure.contours}
 
 

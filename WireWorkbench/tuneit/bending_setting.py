@@ -43,10 +43,9 @@ class BendingMachine:
     @classmethod
     def from_profile(cls, machine):
         """The limits of a profiles.Machine as the wire keeps them (fabrication.fabricable):
-        alpha_max after springback, every line at least the pin distance too (a shorter one
-        leaves the wire curved out to the pin for the next bend)."""
+        alpha_max after springback, every line at least the pin distance too."""
         limits = fabricable(machine)
-        return cls(machine.name, machine.dimensions, max(machine.min_feed_mm, limits.pin_distance_mm),
+        return cls(machine.name, machine.dimensions, limits.min_line_mm,
                    machine.min_radius_mm, machine.strike_increment_mm, limits.max_bend_deg,
                    limits.pin_distance_mm, limits.kept_per_pin_deg)
 
