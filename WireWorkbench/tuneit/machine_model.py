@@ -43,6 +43,9 @@ class Box:
     def z_range(self):
         return float(self.low[2]), float(self.high[2])
 
+    def bounding_box(self):
+        return self.low, self.high
+
     def distance(self, points):
         """Signed distance (negative inside) of points (n, 3) to the box."""
         centre, half = (self.low + self.high) / 2.0, (self.high - self.low) / 2.0
@@ -64,6 +67,11 @@ class Cylinder:
         return (float(min(self.start[2], self.end[2]) - spread),
                 float(max(self.start[2], self.end[2]) + spread))
 
+    def bounding_box(self):
+        axis = self.end - self.start
+        spread = self.radius * np.sqrt(np.maximum(0.0, 1.0 - (axis / np.linalg.norm(axis)) ** 2))
+        return np.minimum(self.start, self.end) - spread, np.maximum(self.start, self.end) + spread
+
     def distance(self, points):
         """Signed distance (negative inside) of points (n, 3) to the solid cylinder."""
         axis = self.end - self.start
@@ -75,6 +83,11 @@ class Cylinder:
         axial = np.abs(along - length / 2.0) - length / 2.0
         q = np.stack([radial, axial], axis=-1)
         return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
+
+
+def wrap_angle(angle):
+    """Angles (rad) wrapped to [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class SolidSet:
@@ -95,7 +108,10 @@ class SolidSet:
         self.cyl_unit = axes / np.maximum(2.0 * self.cyl_half, 1e-300)[:, None]
         self.cyl_radius = np.array([s.radius for _, s in cylinders])
         self.z_range = np.array([s.z_range() for s in self.solids]).reshape(-1, 2)
-        self._subsets = {}
+        boxes = [s.bounding_box() for s in self.solids]
+        self.box_low = np.array([low for low, _ in boxes]).reshape(-1, 3)
+        self.box_high = np.array([high for _, high in boxes]).reshape(-1, 3)
+        self._subsets, self._polar = {}, {}
 
     def within_z(self, low, high):
         """The solids reaching into the slab low <= z <= high (cached): a motion that keeps
@@ -104,6 +120,27 @@ class SolidSet:
         if mask not in self._subsets:
             self._subsets[mask] = SolidSet([s for s, m in zip(self.solids, mask) if m])
         return self._subsets[mask]
+
+    def polar_bounds(self, centre):
+        """Per solid, bounds seen from the vertical axis through ``centre`` (x, y): distance
+        to the axis [rho_low, rho_high] and polar angle (centre, half width; half pi for a
+        solid around the axis), from the solids' bounding boxes (cached per centre).  A
+        convex region not around the axis spans the angles of its corners."""
+        key = (float(centre[0]), float(centre[1]))
+        if key not in self._polar:
+            low, high = self.box_low[:, :2] - key, self.box_high[:, :2] - key
+            nearest = np.clip(0.0, low, high)
+            rho_low = np.hypot(nearest[:, 0], nearest[:, 1])
+            corners = np.stack([np.column_stack([low[:, 0], low[:, 1]]), np.column_stack([low[:, 0], high[:, 1]]),
+                                np.column_stack([high[:, 0], low[:, 1]]), np.column_stack([high[:, 0], high[:, 1]])])
+            rho_high = np.hypot(corners[..., 0], corners[..., 1]).max(axis=0)
+            middle = (low + high) / 2.0
+            towards = np.arctan2(middle[:, 1], middle[:, 0])
+            offsets = wrap_angle(np.arctan2(corners[..., 1], corners[..., 0]) - towards)
+            lo, hi = offsets.min(axis=0), offsets.max(axis=0)
+            half = np.where(rho_low > 0.0, (hi - lo) / 2.0, math.pi)
+            self._polar[key] = (rho_low, rho_high, towards + (lo + hi) / 2.0, half)
+        return self._polar[key]
 
     def distances(self, points):
         """Signed distances (n, solids) of points (n, 3) to each solid (negative inside)."""

@@ -71,7 +71,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
 from ..fabrication.exporters.common import compensate, uncompensate
-from .machine_model import Cylinder, SolidSet, machine_model
+from .machine_model import Cylinder, SolidSet, machine_model, wrap_angle
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
 CHORD_SAGITTA_MM = 0.02  # arcs become chords no farther than this from the arc
@@ -80,6 +80,7 @@ FLIP = np.array([-1.0, -1.0, 1.0])   # program frame (heading, left, normal) -> 
 UNFED_WIRE_MM = 1000.0   # length of the unfed wire modelled behind the outlet
 NEAR_BLOCKS = 4          # verdicts remembered for this many blocks nearest the outlet
 BLOCK_CACHE = 200000
+CULL_MM = 2.0 * SWEEP_TOL_MM   # beyond a capsule, where no element can be undecided (may_meet)
 
 
 @dataclass
@@ -251,13 +252,53 @@ _LOW = (np.arange(SPLIT) / SPLIT)[:, None]          # piece j of an element cove
 _HIGH = (np.arange(1, SPLIT + 1) / SPLIT)[:, None]
 
 
-def _radial_overlap(starts, ends, centre, reach):
-    """Whether each segment's distances to the z axis reach [centre - reach, centre + reach]."""
-    a, edge = starts[:, :2], ends[:, :2] - starts[:, :2]
+def may_meet(starts, ends, reach, motion, solids, turns=None):
+    """Whether each chord starts-ends (n, 3), as a capsule of radius ``reach`` (n,), can
+    meet one of the solids' bounding boxes at some time of the motion (``turns``: each
+    chord's own angle, as swept_contact's).  False only where it cannot: for a slide, the
+    chord's box stretched by the slide; for a turn about a vertical axis, which keeps every
+    point's distance to the axis and its z, the chord's distance range to the axis and its
+    polar angles widened by the turn, against the solids' (SolidSet.polar_bounds); any
+    other motion is not culled."""
+    count = len(starts)
+    if motion.axis is None:
+        low = np.minimum(starts, ends) - reach[:, None] + np.minimum(motion.shift, 0.0)
+        high = np.maximum(starts, ends) + reach[:, None] + np.maximum(motion.shift, 0.0)
+        return ((low[:, None, :] <= solids.box_high) & (high[:, None, :] >= solids.box_low)).all(axis=2).any(axis=1)
+    if not motion.keeps_z:
+        return np.ones(count, dtype=bool)
+    turn = (motion.angle if turns is None else turns) * motion.axis[2]
+    a, b = starts[:, :2] - motion.centre[:2], ends[:, :2] - motion.centre[:2]
+    inner, outer = _axis_distances(a, b)
+    rho_low, rho_high, towards, solid_half = solids.polar_bounds(motion.centre)
+    first = np.arctan2(a[:, 1], a[:, 0])
+    span = wrap_angle(np.arctan2(b[:, 1], b[:, 0]) - first)
+    # a capsule away from the axis spans its centre line's angles and asin(reach / inner) more
+    widen = np.full(count, math.pi)
+    away = inner > reach
+    widen[away] = np.arcsin(reach[away] / inner[away])
+    middle = first + span / 2.0 + turn / 2.0
+    half = (np.abs(span) + np.abs(turn)) / 2.0 + widen
+    z_low = np.minimum(starts[:, 2], ends[:, 2]) - reach
+    z_high = np.maximum(starts[:, 2], ends[:, 2]) + reach
+    room = half[:, None] + solid_half[None, :]
+    return (((inner - reach)[:, None] <= rho_high) & ((outer + reach)[:, None] >= rho_low) &
+            (z_low[:, None] <= solids.box_high[:, 2]) & (z_high[:, None] >= solids.box_low[:, 2]) &
+            ((room >= math.pi) | (np.abs(wrap_angle(middle[:, None] - towards)) <= room))).any(axis=1)
+
+
+def _axis_distances(a, b):
+    """Nearest and farthest distances to the origin of 2D segments a-b (n, 2)."""
+    edge = b - a
     along = np.clip(-np.einsum("ij,ij->i", a, edge) / np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300),
                     0.0, 1.0)
     inner = np.hypot(*(a + along[:, None] * edge).T)
-    outer = np.maximum(np.hypot(*a.T), np.hypot(*(a + edge).T))
+    return inner, np.maximum(np.hypot(*a.T), np.hypot(*b.T))
+
+
+def _radial_overlap(starts, ends, centre, reach):
+    """Whether each segment's distances to the z axis reach [centre - reach, centre + reach]."""
+    inner, outer = _axis_distances(starts[:, :2], ends[:, :2])
     return (inner <= centre + reach) & (outer >= centre - reach)
 
 
@@ -325,12 +366,23 @@ class WireLayout:
         # search units: unit 0 = steps before the first bend; unit u = bend u and what follows
         self.units = list(zip([0] + self.bend_steps, self.bend_steps + [steps_count]))
         self._moves = self._step_moves()
+        # a wire with no rotation stays in its bend plane: each step turns its frame about the
+        # normal, so the frames follow from the summed turns (frames_in_plane)
+        self.in_plane = not any(st.op == "rotate" and st.angle != 0 for st in self.steps)
+        self._turns = np.array([math.radians(st.angle) if st.op == "arc" and math.isfinite(st.radius)
+                                else 0.0 for st in self.steps])
+        self._offsets = np.zeros((steps_count, 3))
+        for k, move in enumerate(self._moves):
+            if move is not None and move[0] is not None:
+                self._offsets[k] = (move[0], 0.0, 0.0) if np.ndim(move[0]) == 0 else move[0]
 
     def frames(self, angles, base=None):
         """(positions (S+1, 3), frames (S+1, 3, 3)) before each step and at the end, in the
         program frame, with the bend steps at ``angles``; frame columns heading, left, normal.
         With ``base`` (positions, frames, angles of another configuration), the steps before
         the first bend whose angle differs are copied from it: they do not depend on it."""
+        if self.in_plane:
+            return self.frames_in_plane(angles)
         count = len(self.steps)
         start, bend = 0, 0
         if base is not None:
@@ -356,6 +408,24 @@ class WireLayout:
                 if turn is not None:
                     frame = frame @ turn
         positions[count], frames[count] = position, frame
+        return positions, frames
+
+    def frames_in_plane(self, angles):
+        """frames() of a wire that never rotates, in one pass: the heading before each step
+        is the running sum of the turns before it (bends at ``angles``, arcs), each frame
+        that turn about the normal, and each position the running sum of the steps'
+        offsets turned by their headings."""
+        turns = self._turns.copy()
+        turns[self.bend_steps] = np.radians(angles)
+        heading = np.concatenate([[0.0], np.cumsum(turns)])
+        cos, sin = np.cos(heading), np.sin(heading)
+        frames = np.zeros((len(heading), 3, 3))
+        frames[:, 0, 0], frames[:, 1, 0], frames[:, 0, 1], frames[:, 1, 1] = cos, sin, -sin, cos
+        frames[:, 2, 2] = 1.0
+        offsets = self._offsets
+        moves = np.column_stack([cos[:-1] * offsets[:, 0] - sin[:-1] * offsets[:, 1],
+                                 sin[:-1] * offsets[:, 0] + cos[:-1] * offsets[:, 1], offsets[:, 2]])
+        positions = np.concatenate([np.zeros((1, 3)), np.cumsum(moves, axis=0)])
         return positions, frames
 
     def _step_moves(self):
@@ -516,8 +586,6 @@ class Simulator:
         (swept_contact's), {group: that tuple} for the groups that meet the solids; ``near``:
         the solids the chords can meet, when the caller has found them (_near_solids)."""
         layout = self.layout
-        margins = layout.chord_margin[ids] + self.radius
-        s0, s1 = layout.chord_s0[ids], layout.chord_s1[ids]
         pin = solids.solids[-1] if pin_before_s is not None else None
         solids = self._near_solids(solids, starts, ends, ids, motion) if near is None else near
         if not solids.solids:
@@ -525,6 +593,20 @@ class Simulator:
         pin_index = len(solids.solids) - 1 if pin is not None and solids.solids[-1] is pin else None
         if pin_index is not None:
             pin_limit = np.broadcast_to(np.asarray(pin_before_s, dtype=float), (len(starts),))
+        # chords whose whole sweep stays CULL_MM beyond their capsule from every solid's bounds
+        # can give no contact (nor an undecided element): swept_contact never sees them
+        rows = np.flatnonzero(may_meet(starts, ends, layout.chord_margin[ids] + self.radius + CULL_MM,
+                                       motion, solids, turns))
+        if rows.size == 0:
+            return None if groups is None else {}
+        if rows.size < len(starts):
+            starts, ends, ids = starts[rows], ends[rows], ids[rows]
+            groups = None if groups is None else groups[rows]
+            turns = None if turns is None else turns[rows]
+            if pin_index is not None:
+                pin_limit = pin_limit[rows]
+        margins = layout.chord_margin[ids] + self.radius
+        s0, s1 = layout.chord_s0[ids], layout.chord_s1[ids]
 
         def distances(points, chords, along):
             gaps = solids.distances(points)
@@ -541,7 +623,7 @@ class Simulator:
                              np.array([along]))[0]
             nearest = int(np.argmin(gaps))
             kind = "pin" if pin_index is not None and nearest == pin_index else "body"
-            return (fraction, chord, float(s0[chord] + along * (s1[chord] - s0[chord])),
+            return (fraction, int(rows[chord]), float(s0[chord] + along * (s1[chord] - s0[chord])),
                     solids.names[nearest], kind)
 
         found = swept_contact(starts, ends, margins, motion, lambda *where: distances(*where).min(axis=1),
