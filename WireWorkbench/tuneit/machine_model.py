@@ -85,6 +85,9 @@ class Cylinder:
         return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
 
 
+SLAB_CACHE = 10000   # slabs remembered by within_z
+
+
 def wrap_angle(angle):
     """Angles (rad) wrapped to [-pi, pi)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
@@ -111,15 +114,20 @@ class SolidSet:
         boxes = [s.bounding_box() for s in self.solids]
         self.box_low = np.array([low for low, _ in boxes]).reshape(-1, 3)
         self.box_high = np.array([high for _, high in boxes]).reshape(-1, 3)
-        self._subsets, self._polar = {}, {}
+        self._subsets, self._slabs, self._polar = {}, {}, {}
 
     def within_z(self, low, high):
         """The solids reaching into the slab low <= z <= high (cached): a motion that keeps
         every point's z, such as a bend in the bend plane, can only meet those."""
-        mask = tuple(bool(m) for m in (self.z_range[:, 1] >= low) & (self.z_range[:, 0] <= high))
-        if mask not in self._subsets:
-            self._subsets[mask] = SolidSet([s for s, m in zip(self.solids, mask) if m])
-        return self._subsets[mask]
+        slab = self._slabs.get((low, high))
+        if slab is None:
+            mask = tuple(bool(m) for m in (self.z_range[:, 1] >= low) & (self.z_range[:, 0] <= high))
+            if mask not in self._subsets:
+                self._subsets[mask] = SolidSet([s for s, m in zip(self.solids, mask) if m])
+            if len(self._slabs) > SLAB_CACHE:
+                self._slabs.clear()
+            slab = self._slabs[low, high] = self._subsets[mask]
+        return slab
 
     def polar_bounds(self, centre):
         """Per solid, bounds seen from the vertical axis through ``centre`` (x, y): distance

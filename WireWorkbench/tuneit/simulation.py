@@ -637,7 +637,9 @@ class Simulator:
         those reaching the chords' slab (widened by their margins)."""
         if not motion.keeps_z:
             return solids
-        reach = float((self.layout.chord_margin[ids] + self.radius).max())
+        reach = float(self.layout.chord_margin[ids].max()) + self.radius
+        if self.layout.in_plane:     # the whole wire lies in the bend plane, z = 0
+            return solids.within_z(-reach, reach)
         z = np.concatenate([starts[:, 2], ends[:, 2]])
         return solids.within_z(float(z.min()) - reach, float(z.max()) + reach)
 
