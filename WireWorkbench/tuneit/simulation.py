@@ -189,18 +189,23 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
     at or after it are not refined (they cannot come first), and None is
     returned unless a contact earlier than it is found.
 
-    ``groups`` (n,) ints from 0 (with earliest=False): chords of several wires swept at
-    once, one verdict each: {group: the contact its chords alone would give}.  ``turns``
+    ``groups`` (n,) ints from 0: chords of several wires swept at once, one verdict each:
+    {group: the contact its chords alone would give}; with earliest, each group has its
+    own earliest contact, and ``before`` may be one time per group (inf: none).  ``turns``
     (n,): each chord's own turn angle (rad) about the motion's axis."""
     count = len(starts)
     if count == 0:
         return None if groups is None else {}
     chord = np.arange(count)
-    found, done = {}, None if groups is None else np.zeros(int(groups.max()) + 1, dtype=bool)
+    group_count = None if groups is None else int(groups.max()) + 1 if np.ndim(before) == 0 else len(before)
+    found, done = {}, None if groups is None else np.zeros(group_count, dtype=bool)
     u0, u1 = np.zeros(count), np.ones(count)
     t0, t1 = np.zeros(count), np.ones(count)
     lengths = np.sqrt(np.einsum("ij,ij->i", ends - starts, ends - starts))
     best = None if before is None else (before, -1, 0.0)
+    if earliest and groups is not None:      # per group: earliest time, its chord and place
+        best = [np.broadcast_to(np.inf if before is None else np.asarray(before, dtype=float),
+                                done.shape).copy(), np.full(done.shape, -1), np.zeros(done.shape)]
     while chord.size:
         um, tm = (u0 + u1) / 2.0, (t0 + t1) / 2.0
         rest = starts[chord] + um[:, None] * (ends[chord] - starts[chord])
@@ -224,12 +229,16 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         # a touching midpoint bounds the first contact by its time; an undecided fine
         # element is taken as a contact from its start (conservative)
         for hits, times in ((touching, tm), (fine, t0)) if earliest else ():
-            if hits.any():
+            if groups is not None:
+                _earliest_by_group(best, np.flatnonzero(hits), groups[chord], times, chord, um)
+            elif hits.any():
                 first = int(np.argmin(np.where(hits, times, np.inf)))
                 if best is None or times[first] < best[0]:
                     best = (float(times[first]), int(chord[first]), float(um[first]))
         keep = ~fine & (gap < reach)
-        if best is not None:
+        if earliest and groups is not None:
+            keep &= t0 < best[0][groups[chord]]
+        elif best is not None:
             keep &= t0 < best[0]
         if done is not None:
             keep &= ~done[groups[chord]]
@@ -243,9 +252,25 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         u0, u1, t0, t1 = (np.where(space, u0 + _LOW * du, u0).ravel(), np.where(space, u0 + _HIGH * du, u1).ravel(),
                           np.where(space, t0, t0 + _LOW * dt).ravel(), np.where(space, t1, t0 + _HIGH * dt).ravel())
         chord = np.tile(chord, SPLIT)
+    if earliest and groups is not None:
+        return {int(group): (float(best[0][group]), int(best[1][group]), float(best[2][group]))
+                for group in np.flatnonzero(best[1] >= 0)}
     if groups is not None:
         return found
     return None if best is not None and best[1] < 0 else best
+
+
+def _earliest_by_group(best, rows, row_groups, times, chord, um):
+    """Lower each group's best (times, chords, places) to its earliest of ``rows``, the
+    first such row on ties (the single-wire sweep's argmin)."""
+    if not rows.size:
+        return
+    order = rows[np.lexsort((times[rows], row_groups[rows]))]     # stable: row order on ties
+    group, first = np.unique(row_groups[order], return_index=True)
+    pick = order[first]
+    better = times[pick] < best[0][group]
+    group, pick = group[better], pick[better]
+    best[0][group], best[1][group], best[2][group] = times[pick], chord[pick], um[pick]
 
 
 _LOW = (np.arange(SPLIT) / SPLIT)[:, None]          # piece j of an element covers [j, j + 1] / SPLIT
@@ -724,35 +749,68 @@ class Simulator:
 
     def first_contact(self, config, k, angle_deg, resolution_deg):
         """The fraction of bend step k's turn to angle_deg at which the made part first meets
-        the machine or the returning pin (bend_sweep's, to within resolution_deg), or None.
+        the machine or the returning pin (bend_sweep's, to within resolution_deg), or None."""
+        return self.first_contacts(config, [(k, angle_deg)], resolution_deg)[0]
+
+    def first_contacts(self, config, turns, resolution_deg):
+        """first_contact of each (k, angle_deg) of ``turns``, all of one configuration, swept
+        together (swept_contact's groups: each its own earliest contact, the same fractions).
 
         The NEAR_BLOCKS blocks nearest the outlet, where the contact mostly is and the
         refinement costs, are swept once per angles after them (their pose does not depend
         on the others); the older wire is then swept only for a contact before theirs."""
-        bends = self._bends_before[k]
-        nearest = max(0, bends - NEAR_BLOCKS)
-        split = self._block_start[nearest]
-        key = (k, angle_deg, resolution_deg, config.angles[nearest:bends].tobytes())
-        if key not in self._first_near:
-            if len(self._first_near) > BLOCK_CACHE:
-                self._first_near.clear()
-            self._first_near[key] = self._turn_contact(config, k, angle_deg, split, resolution_deg, None)
-        near = self._first_near[key]
-        far = self._turn_contact(config, k, angle_deg, 0, resolution_deg, near, split) if split else None
-        return near if far is None else far
+        keys, splits = [], []
+        for k, angle_deg in turns:
+            bends = self._bends_before[k]
+            nearest = max(0, bends - NEAR_BLOCKS)
+            splits.append(self._block_start[nearest])
+            keys.append((k, angle_deg, resolution_deg, config.angles[nearest:bends].tobytes()))
+        known = {key: self._first_near[key] for key in keys if key in self._first_near}
+        todo = {key: (k, angle_deg, split, None, None)
+                for key, (k, angle_deg), split in zip(keys, turns, splits) if key not in known}
+        known.update(zip(todo, self._turn_contacts(config, list(todo.values()), resolution_deg)))
+        if len(self._first_near) > BLOCK_CACHE:
+            self._first_near.clear()
+        self._first_near.update((key, known[key]) for key in todo)
+        near = [known[key] for key in keys]
+        older = [i for i, split in enumerate(splits) if split]
+        far = self._turn_contacts(config, [turns[i] + (0, splits[i], near[i]) for i in older], resolution_deg)
+        for i, fraction in zip(older, far):
+            if fraction is not None:
+                near[i] = fraction
+        return near
 
-    def _turn_contact(self, config, k, angle_deg, first, resolution_deg, before, last=None):
-        """First contact fraction of chords first..last of the made part in bend step k's turn."""
-        last = self.layout.chords_before[k] if last is None else last
-        if last <= first:
-            return None
-        position, frame = config.positions[k], config.frames[k]
-        found = self._contact(to_machine(config.chord_a[first:last], position, frame),
-                              to_machine(config.chord_b[first:last], position, frame),
-                              np.arange(first, last),
-                              _about_outlet(angle_deg), self.with_pin[1.0 if angle_deg > 0 else -1.0], self._pin_limit(k), True,
-                              resolution_deg / max(abs(angle_deg), 1e-9), before)
-        return None if found is None else found[0]
+    def _turn_contacts(self, config, items, resolution_deg):
+        """First contact fractions (or None) of (k, angle_deg, first, last, before) items:
+        chords first..last (None: to the outlet) of the made part in bend step k's turn to
+        angle_deg, each only before ``before`` when given.  Items of one pin side, turn size
+        and solids near their wire are swept in one call."""
+        found, batches = [None] * len(items), {}
+        for index, (k, angle_deg, first, last, before) in enumerate(items):
+            last = self.layout.chords_before[k] if last is None else last
+            if last <= first:
+                continue
+            position, frame = config.positions[k], config.frames[k]
+            ids = np.arange(first, last)
+            starts = to_machine(config.chord_a[first:last], position, frame)
+            ends = to_machine(config.chord_b[first:last], position, frame)
+            motion, solids = _about_outlet(angle_deg), self.with_pin[1.0 if angle_deg > 0 else -1.0]
+            near = self._near_solids(solids, starts, ends, ids, motion)
+            batches.setdefault((id(solids), id(near), abs(angle_deg)), []).append(
+                (index, starts, ends, ids, motion, solids, near, self._pin_limit(k), before))
+        for (_, _, size_deg), members in batches.items():
+            _, _, _, _, motion, solids, near, _, _ = members[0]
+            sizes = [len(m[3]) for m in members]
+            groups = np.repeat(np.arange(len(members)), sizes)
+            hits = self._contact(np.concatenate([m[1] for m in members]), np.concatenate([m[2] for m in members]),
+                                 np.concatenate([m[3] for m in members]), motion, solids,
+                                 np.repeat([m[7] for m in members], sizes), True,
+                                 resolution_deg / max(size_deg, 1e-9),
+                                 [np.inf if m[8] is None else m[8] for m in members], groups,
+                                 np.repeat([m[4].angle for m in members], sizes), near)
+            for group, hit in hits.items():
+                found[members[group][0]] = hit[0]
+        return found
 
     def check_unit(self, unit, config, earliest=False):
         """First collision during the steps of a search unit, or None."""

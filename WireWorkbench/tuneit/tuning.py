@@ -174,24 +174,29 @@ class Tuner:
     def feasible_range(self, angles, bend):
         """[low, high] (deg) the bend can reach with no contact during its own motion
         (remembered: it depends only on the bends before it)."""
-        angles = np.asarray(angles, dtype=float)
-        key = (bend, angles[:bend].tobytes())
-        if key not in self._ranges:
-            self._ranges[key] = self._feasible_range(angles, bend)
-        return self._ranges[key]
+        return self.feasible_ranges(angles, [bend])[0]
 
-    def _feasible_range(self, angles, bend):
-        k = self.layout.bend_steps[bend]
-        if self.layout.chords_before[k] == 0:
-            return -self.max_bend, self.max_bend
-        config = self.configuration(angles)
-        reach, turn = [], self.sim.model.max_bend_deg
-        for side in (1.0, -1.0):
-            # the pin's turn to its first contact; the bend the wire keeps from there (the
-            # returning pin sweeps only that kept bend, so this is on the safe side)
-            fraction = self.sim.first_contact(config, k, side * turn, FAO_RESOLUTION_DEG)
-            reach.append(self.max_bend if fraction is None else self.sim.kept_angle(fraction * turn))
-        return -reach[1], reach[0]
+    def feasible_ranges(self, angles, bends):
+        """feasible_range of each of ``bends`` under one angle set, the sweeps of those not
+        remembered run together (Simulator.first_contacts)."""
+        angles = np.asarray(angles, dtype=float)
+        keys = [(bend, angles[:bend].tobytes()) for bend in bends]
+        todo = [bend for bend, key in zip(bends, keys) if key not in self._ranges]
+        steps = [self.layout.bend_steps[bend] for bend in todo]
+        made = [k for k in steps if self.layout.chords_before[k] > 0]
+        turn = self.sim.model.max_bend_deg
+        # the pin's turn to its first contact on each side; the bend the wire keeps from there
+        # (the returning pin sweeps only that kept bend, so this is on the safe side)
+        fractions = iter(self.sim.first_contacts(self.configuration(angles),
+                                                 [(k, side * turn) for k in made for side in (1.0, -1.0)],
+                                                 FAO_RESOLUTION_DEG) if made else ())
+        for bend, k in zip(todo, steps):
+            reach = [self.max_bend, self.max_bend]
+            if self.layout.chords_before[k] > 0:
+                reach = [self.max_bend if fraction is None else self.sim.kept_angle(fraction * turn)
+                         for fraction in (next(fractions), next(fractions))]
+            self._ranges[bend, angles[:bend].tobytes()] = (-reach[1], reach[0])
+        return [self._ranges[key] for key in keys]
 
     def grid(self, bend, low, high):
         """Candidate tuned angles of a bend inside [low, high], nearest the target first."""
@@ -207,10 +212,8 @@ class Tuner:
     def compute_priority(self):
         """L(p) of every bend point on the untuned wire (the score stage)."""
         start = time.perf_counter()
-        self.priority = np.zeros(self.count)
-        for bend in range(self.count):
-            low, high = self.feasible_range(self.target, bend)
-            self.priority[bend] = (high - low) / (2.0 * self.max_bend)
+        ranges = np.array(self.feasible_ranges(self.target, list(range(self.count)))).reshape(-1, 2)
+        self.priority = (ranges[:, 1] - ranges[:, 0]) / (2.0 * self.max_bend)
         self.timings["score"] = time.perf_counter() - start
         return self.priority
 
