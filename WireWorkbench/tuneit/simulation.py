@@ -314,11 +314,11 @@ def may_meet(starts, ends, reach, motion, solids, turns=None):
 
 def _axis_distances(a, b):
     """Nearest and farthest distances to the origin of 2D segments a-b (n, 2)."""
-    edge = b - a
-    along = np.clip(-np.einsum("ij,ij->i", a, edge) / np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300),
-                    0.0, 1.0)
-    inner = np.hypot(*(a + along[:, None] * edge).T)
-    return inner, np.maximum(np.hypot(*a.T), np.hypot(*b.T))
+    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    ex, ey = bx - ax, by - ay
+    along = np.clip(-(ax * ex + ay * ey) / np.maximum(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
+    inner = np.hypot(ax + along * ex, ay + along * ey)
+    return inner, np.maximum(np.hypot(ax, ay), np.hypot(bx, by))
 
 
 def _radial_overlap(starts, ends, centre, reach):
@@ -535,6 +535,7 @@ class Simulator:
         self.largest_bend = self.kept_angle(model.max_bend_deg)
         self.checks = 0   # unit checks run (for reports)
         self._new_wire_body, self._pairs, self._blocks, self._first_near = {}, {}, {}, {}
+        self._block_ids = {}   # chords swept at step k when these near blocks are not known
         layout = self.layout
         self._bends_before = np.searchsorted(layout.bend_steps, np.arange(len(layout.steps) + 1))
         # block i: the chords between bend i - 1 and bend i
@@ -900,8 +901,11 @@ class Simulator:
                     break
             if found[index] is not None:
                 continue
-            ids = np.concatenate([np.arange(0, bounds[nearest])] +
-                                 [np.arange(bounds[block], bounds[block + 1]) for block, _ in pending])
+            which = (k, tuple(block for block, _ in pending))
+            ids = self._block_ids.get(which)
+            if ids is None:
+                ids = self._block_ids[which] = np.concatenate(
+                    [np.arange(0, bounds[nearest])] + [np.arange(bounds[block], bounds[block + 1]) for block in which[1]])
             if ids.size == 0:
                 continue
             position, frame = config.positions[k], config.frames[k]
