@@ -14,7 +14,10 @@ the wire already out of the outlet; each step moves it rigidly:
   [0, a] (it moves with the wire until the wire rests at a);
 - rotate b (3D benders): it turns about the x axis by +b;
 - arc (interpolated or strike bending): it turns about the arc's centre
-  (0, -sign R, 0) by -angle while the new arc forms on that circle.
+  (0, -sign R, 0) by -angle while the new arc forms on that circle; where the
+  profile's arc springback models (fabrication.arc_springback) take the wire
+  further, the made part also sweeps that overshoot (``Simulator.arc_overshoot``:
+  each strike's stroke, ``strike_push``; the held pin's angle, ``held_overshoot``).
 
 The wire is a chain of chords: one per line, and arcs cut into chords at
 most CHORD_SAGITTA_MM off the arc (strike-bent arcs also carry the sagitta
@@ -70,7 +73,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..fabrication.exporters.common import compensate, uncompensate
+from ..fabrication.exporters.common import ArcModels, compensate, uncompensate
 from .machine_model import Cylinder, SolidSet, machine_model, wrap_angle
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
@@ -531,6 +534,7 @@ class Simulator:
         if model.dimensions == 2 and has_rotation:
             raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
                               "2D bender: pick a 3D machine" % model.name)
+        self._arc_models = None if model.profile is None else ArcModels(model.profile)
         # the largest bend the wire keeps: the pin's largest turn, sprung back
         self.largest_bend = self.kept_angle(model.max_bend_deg)
         self.checks = 0   # unit checks run (for reports)
@@ -669,6 +673,103 @@ class Simulator:
         z = np.concatenate([starts[:, 2], ends[:, 2]])
         return solids.within_z(float(z.min()) - reach, float(z.max()) + reach)
 
+    def strike_push(self, theta_deg):
+        """How far (deg, signed) the pin takes the made part round the outlet in a strike whose
+        wire keeps theta_deg: the profile's strike model's stroke from contact (arc_springback),
+        never less than theta_deg."""
+        if self.model.profile is None or theta_deg == 0:
+            return theta_deg
+        return math.copysign(max(self._arc_models.strike.stroke(abs(theta_deg)), abs(theta_deg)), theta_deg)
+
+    def held_overshoot(self, step):
+        """How much further (deg, >= 0) than the arc it keeps the made part is turned round the
+        outlet while the pin is held for interpolated arc ``step``: the profile's pin angle for
+        its radius (arc_springback.Interpolated) less the polar angle, about the outlet, at
+        which the kept arc crosses the pin's circle (asin(d / 2R), d the pin distance)."""
+        if self.model.profile is None or not math.isfinite(step.radius):
+            return 0.0
+        pin = self._arc_models.interpolated.pin_angle(step.radius)
+        kept = math.degrees(math.asin(min(1.0, self.model.pin.distance / (2.0 * step.radius))))
+        return max(0.0, pin - kept)
+
+    def arc_overshoot(self, config, k, unit=0, earliest=False):
+        """The made part's sweeps past the arc it keeps in arc step k, against the body (the
+        pin moves with the wire while it pushes, so only the body can be met): a Collision or
+        None.  Nothing to sweep where the profile's arc model takes the wire no further.
+
+        - Strike arcs: before strike j the made part sits as strike_returns says; the pin
+          takes it round the outlet by strike_push(theta), not only the theta it keeps.
+        - Interpolated arcs: the pin is set to its angle, turning the made part held_overshoot
+          further round the outlet than the kept arc does; the arc is fed in that pose (the
+          arc motion turned with it: about the turned centre); the pin's return swings the made
+          part, new arc included, back by as much."""
+        step = self.layout.steps[k]
+        if not math.isfinite(step.radius) or self.model.profile is None:
+            return None
+        turning = 1.0 if step.angle > 0 else -1.0
+        if step.method == "strike":
+            strikes, theta = self._strikes(step)
+            push = self.strike_push(theta)
+            if abs(push) <= abs(theta):
+                return None
+            strike, ids, starts, ends = self._before_strikes(config, k)
+            found = self._sweep_rows(k, unit, starts, ends, ids, _about_outlet(push), earliest)
+            if found is None:
+                return None
+            hit, row = found
+            hit.what += " (strike %d of %d, %.1f deg past the %.1f it keeps)" % (
+                int(strike[row]) + 1, strikes, abs(push) - abs(theta), abs(theta))
+            return hit
+        extra = self.held_overshoot(step)
+        if extra <= 0.0:
+            return None
+        held = _about_outlet(turning * extra)
+        starts, ends = self.made_part(config, k)
+        arc = self.motion(step)
+        turned_arc = Motion(arc.axis, held.at(arc.centre[None], np.ones(1))[0], arc.angle)
+        end_starts, end_ends = self.made_part(config, k + 1)
+        for rows, motion in (((starts, ends), held),
+                             ((held.at(starts, np.ones(len(starts))), held.at(ends, np.ones(len(ends)))), turned_arc),
+                             ((end_starts, end_ends), held)):
+            found = self._sweep_rows(k, unit, rows[0], rows[1], np.arange(len(rows[0])), motion, earliest)
+            if found is not None:
+                found[0].what += " (the pin held %.1f deg past the arc it keeps)" % extra
+                return found[0]
+        return None
+
+    def _sweep_rows(self, k, unit, starts, ends, ids, motion, earliest):
+        """Chords ``ids`` at starts-ends through a motion against the body: (Collision, the row
+        that meets it) or None."""
+        found = self._contact(starts, ends, ids, motion, self.solids, None, earliest, 0.0)
+        if found is None:
+            return None
+        fraction, row, s, what, kind = found
+        return Collision(k, unit, kind, what, s, fraction), row
+
+    def _strikes(self, step):
+        """(n, theta): the strikes of a strike-bent arc step and the turn each keeps (deg)."""
+        strikes = max(1, strike_count(step.length, self.model.strike_increment_mm))
+        return strikes, step.angle / strikes
+
+    def _before_strikes(self, config, k, near=None):
+        """(strike j, chord id, starts, ends) of every chord made before each strike of strike-
+        bent arc step k, where it sits just before strike j pushes (strike_returns); ``near``
+        (machine-frame chord ends at the step's end -> mask) keeps only some chords."""
+        layout, step = self.layout, self.layout.steps[k]
+        strikes, theta = self._strikes(step)
+        half_chord = step.radius * math.tan(abs(math.radians(theta)) / 2.0)
+        hi = layout.chords_before[k + 1]
+        position, frame = config.positions[k + 1], config.frames[k + 1]
+        end_a = to_machine(config.chord_a[:hi], position, frame)
+        end_b = to_machine(config.chord_b[:hi], position, frame)
+        made = layout.chord_s0[:hi] < (layout.step_start_s[k] + step.length * np.arange(strikes) / strikes)[:, None]
+        if near is not None:
+            made &= near(end_a, end_b)[None, :]
+        strike, ids = np.nonzero(made)
+        back = strike / strikes - 1.0
+        arc_motion, slide = self.motion(step), np.array([half_chord, 0.0, 0.0])
+        return (strike, ids, arc_motion.at(end_a[ids], back) + slide, arc_motion.at(end_b[ids], back) + slide)
+
     def strike_returns(self, config, k, unit=0, earliest=False):
         """The pin's returns between the strikes of strike-bent arc step k, swept: a Collision
         or None.
@@ -686,32 +787,22 @@ class Simulator:
         arc length E = 2 R asin(d / 2R) (d: the pin's far edge from the outlet; pi R + d when
         the arc curls inside it) plus the adjacency window of the outlet, cannot meet it."""
         layout, step, pin = self.layout, self.layout.steps[k], self.model.pin
-        strikes = max(1, strike_count(step.length, self.model.strike_increment_mm))
-        theta = step.angle / strikes
+        strikes, theta = self._strikes(step)
         radius = step.radius
         half_chord = radius * math.tan(abs(math.radians(theta)) / 2.0)
         hi = layout.chords_before[k + 1]
-        position, frame = config.positions[k + 1], config.frames[k + 1]
-        end_a = to_machine(config.chord_a[:hi], position, frame)
-        end_b = to_machine(config.chord_b[:hi], position, frame)
         pin_far = pin.distance + pin.radius
         pushed = (2.0 * radius * math.asin(pin_far / (2.0 * radius)) if pin_far <= 2.0 * radius
                   else math.pi * radius + pin_far) + self.adjacency_window
-        arc_motion, slide = self.motion(step), np.array([half_chord, 0.0, 0.0])
         outlet_s = layout.step_start_s[k] + step.length * np.arange(strikes) / strikes
         pin_centre = math.hypot(pin.distance, pin.radius + self.radius)
         # the arc turns the made part about the vertical axis through its centre c, so a
         # chord's distance to that axis stays, and to the outlet's stays within |c| (and the
         # slide) of it: chords that never come near the pin's circle are dropped first
-        centre = arc_motion.centre
+        centre = self.motion(step).centre
         swing = float(np.linalg.norm(centre)) + half_chord
-        maybe = _radial_overlap(end_a - centre, end_b - centre, pin_centre,
-                                swing + pin.radius + self.radius + layout.chord_margin[:hi])
-        made = layout.chord_s0[:hi] < outlet_s[:, None]
-        strike, ids = np.nonzero(made & maybe[None, :])        # made by then, and maybe near
-        back = strike / strikes - 1.0
-        starts = arc_motion.at(end_a[ids], back) + slide
-        ends = arc_motion.at(end_b[ids], back) + slide
+        strike, ids, starts, ends = self._before_strikes(config, k, lambda end_a, end_b: _radial_overlap(
+            end_a - centre, end_b - centre, pin_centre, swing + pin.radius + self.radius + layout.chord_margin[:hi]))
         # the return turns about z: only chords whose distance to that axis meets the pin's can
         near = _radial_overlap(starts, ends, pin_centre, pin.radius + self.radius + layout.chord_margin[ids])
         if not near.any():
@@ -841,7 +932,10 @@ class Simulator:
                     self._sweep_made_parts(found, k, unit, configs, earliest,
                                            {i: [(self.motion(step), self.solids, None, None)] for i in alive})
                 for i in [i for i in alive if found[i] is None]:
-                    if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius):
+                    if step.op == "arc":
+                        found[i] = self.arc_overshoot(configs[i], k, unit, earliest)
+                    if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius) and \
+                            found[i] is None:
                         found[i] = self.strike_returns(configs[i], k, unit, earliest)
                     if step.op != "rotate" and found[i] is None:
                         found[i] = self._new_wire_check(k, unit, configs[i])

@@ -235,7 +235,7 @@ def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True, holds_pin=
     return ops
 
 
-class _ArcModels:
+class ArcModels:
     """A machine's arc models, each built (and its calibration validated) when first needed."""
 
     def __init__(self, machine):
@@ -254,7 +254,7 @@ def commanded_values(ops, machine, feed_made=None):
     """The commanded value of each (op, wire value, length): a bend's pin angle is its contact
     angle with the wire made so far plus the stroke of its model (a strike's, or the single
     bend's line), a hold's the interpolated calibration's pin angle for its radius."""
-    models, wire = _ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    models, wire = ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
     values = []
     for (op, value, length), is_strike in zip(ops, arc_springback.strike_flags(ops, machine.min_feed_mm)):
         if op == "bend":
@@ -274,7 +274,7 @@ def commanded_values(ops, machine, feed_made=None):
 def wire_values(ops, machine):
     """Inverse of ``commanded_values`` for parsed (op, value) pairs (a hold's value is
     (length, pin)): bends as the turns the wire keeps, holds as ("arc", (length, angle))."""
-    models, wire = _ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    models, wire = ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
     triples = [(op, value[1], value[0]) if op == "hold" else (op, value, 0.0) for op, value in ops]
     out = []
     for (op, value, length), is_strike in zip(triples, arc_springback.strike_flags(triples, machine.min_feed_mm)):
@@ -336,7 +336,7 @@ def header_lines(program, machine, format_name, timestamp=None, pieces=True, hol
     fed = sum(op.value if op.op == "feed" else op.length for op in ops) if pieces else designed
     lines.append("%d steps, %.1f mm of wire designed, %.1f mm fed" % (len(program.steps), designed, fed))
     if pieces:
-        models = _ArcModels(machine)
+        models = ArcModels(machine)
         if any(op.op == "hold" for op in ops):
             lines.append(models.interpolated.describe())
         if _strikes(ops, machine):
