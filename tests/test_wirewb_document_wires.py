@@ -88,3 +88,29 @@ def test_stop_inside_the_preload_rounds_leaves_the_document_as_it_was(document):
     assert [m for _, m in seen[-3:]] == ["preload of the contacts (LP %d)" % k for k in (1, 2, 3)]
     assert not any("rest shapes" in m for _, m in seen)
     assert [o.Name for o in doc.Objects] == names
+
+
+def test_make_wires_runs_the_machine_bending_check_and_stop_keeps_the_document(document):
+    """As `wirewb planar` does: each made wire played on the machine, its verdict in the Wires
+    group's Report; Stop during that check changes nothing."""
+    from WireWorkbench.features import operations
+    from WireWorkbench.features.wire_shapes import make_wires_in_document
+    doc, mesh = document
+    structure = _layered(doc, mesh)
+    names, seen = [o.Name for o in doc.Objects], []
+
+    def stop_in_the_check(fraction, message):
+        seen.append(message)
+        return not message.startswith("machine bending")
+    with pytest.raises(WireWBError, match="machine-bending check was stopped; nothing was changed"):
+        operations.in_transaction(doc, "Make wires", lambda d: make_wires_in_document(
+            structure, "diwire", 0.6, progress=stop_in_the_check))
+    assert seen[-1].startswith("machine bending of wire ")
+    assert [o.Name for o in doc.Objects] == names
+    wires = operations.in_transaction(doc, "Make wires", lambda d: make_wires_in_document(structure, "diwire", 0.6))
+    verdicts = [line for line in wires.Report if " on diwire: " in line]
+    refused = sum(1 for line in wires.Report if line.startswith("REFUSED"))
+    assert len(verdicts) == len(structure.Contours) - refused and verdicts
+    assert all("made as designed" in line or "tune" in line or "CANNOT" in line for line in verdicts)
+    assert sorted(line.split(" on ")[0] for line in verdicts) == sorted(
+        "contour %d" % c.ContourId for c in structure.Contours)[:len(verdicts)]

@@ -16,9 +16,9 @@ from ..planar import made_wires as wires_of
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
 from ..planar.report import machine_bending_lines
 from ..profiles import load_machine
+from ..tuneit.planar_wires import check_machine_bending, made_entries, wire_programs  # noqa: F401 (used by tests)
 
 DEFAULT_MACHINE = "diwire"
-MACHINE_BENDING_SEED = 0
 
 
 def add_arguments(parser):
@@ -69,37 +69,6 @@ def wires_stage(structure, layering_result, material, friction, window_mm, machi
     made = made_entries(keys["wires"])
     check_machine_bending(keys, wire_programs(result, made, machine, material), machine, made)
     return keys, result, machine
-
-
-def made_entries(entries):
-    """The wires that get a bend program: not those whose rest shape runs into itself."""
-    return [entry for entry in entries if not entry["refused"]]
-
-
-def wire_programs(result, entries, machine, material):
-    """{contour id: BendProgram} of the rest shapes; WireWBError when the machine cannot feed or
-    bend one (all are built before any is used)."""
-    from ..fabrication import rest_templates
-    return {entry["id"]: rest_templates.bend_program(result.rests[entry["id"]], machine, material,
-                                                     name="contour %d" % entry["id"])
-            for entry in entries}
-
-
-def check_machine_bending(keys, programs, machine, entries=None):
-    """Each wire's program played on the machine (`entries`, by default all of keys["wires"]):
-    entry["machine_bending"] says whether it is made as designed or which points to tune (the
-    beam search, seeded: a run repeats)."""
-    from ..tuneit.machine_model import machine_model
-    from ..tuneit.plan import check_planar_wires
-    try:
-        model = machine_model(machine)
-    except WireWBError as exc:        # a user's machine without body solids: say so, do not guess
-        keys["machine_bending_skipped"] = str(exc)
-        return
-    rows = check_planar_wires(programs, model, seed=MACHINE_BENDING_SEED)
-    for entry, row in zip(keys["wires"] if entries is None else entries, rows):
-        entry["machine_bending"] = {key: row[key] for key in (
-            "as_designed", "collision", "tuned_points", "collision_free", "untunable")}
 
 
 def write_wire_files(result, report, material, machine, out_dir):

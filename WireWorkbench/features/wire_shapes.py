@@ -121,9 +121,25 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
     result = build_wires(data, layered, material, machine, float(assembly.Friction),
                          contact.default_window_mm(material), torque_fraction, cuts, progress=progress)
     keys = report_entries(result, layered, material)
+    check_wires_on_machine(keys, result, machine, material, progress)
     group = write_wires(structure_group, assembly, result, keys, machine.name, torque_fraction)
     doc.recompute()
     return group
+
+
+def check_wires_on_machine(keys, result, machine, material, progress):
+    """`wirewb planar`'s machine-bending check of each made wire, into the report keys: made as
+    designed, or which points to tune (a machine whose profile cannot give a bend program or
+    has no body model is named in the report instead; Stop raises WireWBError)."""
+    from ..tuneit.planar_wires import check_machine_bending, made_entries, wire_programs
+    keys["machine"] = machine.name
+    made = made_entries(keys["wires"])
+    try:
+        programs = wire_programs(result, made, machine, material)
+    except WireWBError as exc:
+        keys["machine_bending_skipped"] = str(exc)
+        return
+    check_machine_bending(keys, programs, machine, made, progress)
 
 
 def write_wires(structure_group, assembly, result, keys, machine_name, torque_fraction):
@@ -183,4 +199,5 @@ def _summary(keys, result):
     lines += ["crossing %d: inactive, the two wires must not touch here" % c["crossing"]
               for c in keys["contacts"] if not c["active"]]
     lines += ["REFUSED: %s" % entry["refused"] for entry in keys["wires"] if entry.get("refused")]
-    return lines
+    from ..planar.report import machine_bending_lines
+    return lines + machine_bending_lines(keys)

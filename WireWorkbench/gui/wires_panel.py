@@ -1,4 +1,5 @@
-"""Task panel of "Make wires": machine and torque fraction; target shapes, preload, rest shapes.
+"""Task panel of "Make wires": machine and torque fraction; target shapes, preload, rest shapes,
+and the machine-bending check of `wirewb planar` (the Wires group's Report says per wire).
 
 The work runs with a progress bar; Stop (or Cancel) interrupts it between two
 wires and keeps the document as it was.  OK commits the result as one
@@ -32,7 +33,8 @@ class WiresTaskPanel(LayeringTaskPanel):
         self.fraction.setValue(self.params.GetFloat("TorqueFraction", DEFAULT_TORQUE_FRACTION))
         layout.addRow("Machine", self.machine)
         layout.addRow("Torque (share of the plastic limit)", self.fraction)
-        self.add_progress(layout, "target shapes, preload and rest shapes of the layered wires")
+        self.add_progress(layout, "target shapes, preload and rest shapes of the layered wires, then each "
+                                  "wire played on the machine (made as designed, or the points to tune)")
 
     def accept(self):
         if self.running:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import WireWBError
 from ..fabrication.bend_program import Tuned
 from .machine_model import machine_model
 from .simulation import Simulator
@@ -156,17 +157,24 @@ def machine_shape(plan):
     return tuple(np.asarray(line) for line in out)
 
 
-def check_planar_wires(programs, machine="diwire", seed=0, beam=BEAM_WIDTH, omega=OMEGA):
+def check_planar_wires(programs, machine="diwire", seed=0, beam=BEAM_WIDTH, omega=OMEGA, progress=None):
     """Whether a 2D bender makes each wire of a planar-rod structure as designed, and
     if not, which points to tune (neither paper checks this).
 
     ``programs``: {name: BendProgram}, one per wire (the planar pipeline's).
     Returns one row per wire: {"wire", "bends", "as_designed", "collision", "tuned_points",
     "collision_free", "untunable"}; ``collision`` is the first collision of the wire as
-    designed, ``untunable`` the message when no tuning frees it."""
+    designed, ``untunable`` the message when no tuning frees it.  ``progress(fraction,
+    message)``, told before each wire and during its search: False stops with WireWBError."""
     model = machine_model(machine) if isinstance(machine, str) else machine
     rows = []
-    for name, program in programs.items():
+    for index, (name, program) in enumerate(programs.items()):
+        def told(fraction, index=index, name=name):
+            if progress is not None and not progress((index + fraction) / len(programs),
+                                                     "machine bending of wire %s" % name):
+                raise WireWBError("the machine-bending check was stopped; nothing was changed")
+            return True
+        told(0.0)
         row = {"wire": name, "bends": sum(1 for s in program.steps if s.op == "bend"),
                "as_designed": False, "collision": None, "tuned_points": [],
                "collision_free": False, "untunable": None}
@@ -176,7 +184,7 @@ def check_planar_wires(programs, machine="diwire", seed=0, beam=BEAM_WIDTH, omeg
         else:
             row["collision"] = first.describe(program)
             try:
-                plan = plan_machine_bending(program, model, beam, omega, seed)
+                plan = plan_machine_bending(program, model, beam, omega, seed, progress=told)
                 row.update(tuned_points=plan.tuned_points, collision_free=plan.collision_free)
             except Untunable as exc:
                 row["untunable"] = str(exc)
