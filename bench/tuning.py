@@ -22,6 +22,11 @@ growth exponent of time in the number of bends and the beam's tuned points
 against greedy's; memory is the process's peak resident size after each run
 (getrusage).
 
+*Before* is the search as it was at BEFORE_COMMIT (session 3's code: every chord swept,
+frames built step by step, feasible ranges one side at a time), loaded from git beside the
+current modules and run on the same fitted programs in the same process; its tuned points,
+nodes and CRO calls must equal ours.
+
 Run: PYTHONPATH=. /usr/bin/python3 bench/tuning.py  (writes bench/RESULTS-tuning.md)
 """
 import math
@@ -33,6 +38,7 @@ import resource
 
 import numpy as np
 
+import git_modules
 from growth import exponent
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -49,6 +55,29 @@ from WireWorkbench.tuneit.tuning import Untunable  # noqa: E402
 
 SHARED = os.environ.get("WIREWB_SHARED_DATA", os.path.join(os.path.dirname(ROOT), "shared", "data"))
 MACHINE = "tuneit-desktop"
+BEFORE_COMMIT = "c71b726"    # main when session 4 started
+
+
+def plan_before():
+    """plan_machine_bending of BEFORE_COMMIT (its tuneit modules renamed ``_before_*``)."""
+    return git_modules.load(BEFORE_COMMIT, "WireWorkbench.tuneit",
+                            ("machine_model", "simulation", "tuning", "plan"), "_before_").plan_machine_bending
+
+
+def search_cpu(plan_function, program):
+    """(score + search CPU s, plan) of one planning run; an Untunable's plan when it fails."""
+    try:
+        plan = plan_function(program, MACHINE, seed=0)
+    except Exception as exc:            # each version's own Untunable
+        if not hasattr(exc, "plan"):
+            raise
+        plan = exc.plan
+    return plan.timings["cpu"]["score"] + plan.timings["cpu"]["search"], plan
+
+
+def answer(plan):
+    return ([(p["bend"], round(p["machine_angle"], 9)) for p in plan.tuned_points],
+            plan.search["nodes"], plan.search["cro_calls"], plan.search["greedy_tuned"])
 NAIVE_TURN_DEG, NAIVE_SLIDE_MM, NAIVE_SPACING_MM = 0.5, 0.5, 0.5
 
 # Table 1/2 row: (points, length mm, segments, paper Sc + BS + CRO s, paper Algo s, #N_tp, sketch)
@@ -123,6 +152,7 @@ def plan_row(points, length, sketch_name):
 def main():
     model = machine_model(MACHINE)
     load = os.getloadavg()[0]
+    before_plan = plan_before()
     lines = []
     rows, skipped = [], []
     for model_name, points, length, segments, paper_search, paper_algo, paper_tp, name in ROWS:
@@ -139,6 +169,7 @@ def main():
         naive_play(fit.program, model)
         naive = time.perf_counter() - start
         search_seconds = plan.timings["cpu"]["score"] + plan.timings["cpu"]["search"]
+        before_seconds, before = search_cpu(before_plan, fit.program)
         row = {"model": model_name, "sketch": name, "points": points, "length": length,
                "segments": fit.counts["segments"], "paper_segments": segments,
                "bends": plan.search["bends"], "fit_s": plan.timings["fit"],
@@ -150,20 +181,23 @@ def main():
                "greedy": plan.search.get("greedy_tuned"), "paper_tp": paper_tp,
                "nodes": plan.search["nodes"], "cro_calls": plan.search["cro_calls"],
                "collision_free": plan.collision_free, "failure": failure,
-               "play_s": ours, "naive_s": naive}
+               "play_s": ours, "naive_s": naive, "before_s": before_seconds,
+               "same_answer": answer(before) == answer(plan)}
         rows.append(row)
         print(row, flush=True)
     # size sweep on generated spirals
     sweep = []
     for bends in (24, 48, 96):
         program = spiral(bends)
-        plan = plan_machine_bending(program, MACHINE, seed=0)
+        seconds, plan = search_cpu(plan_machine_bending, program)
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
-        sweep.append((bends, program.total_length(), plan.search["greedy_tuned"],
-                      plan.timings["cpu"]["score"] + plan.timings["cpu"]["search"], peak,
-                      len(plan.tuned_points), plan.search["cro_calls"]))
+        before_seconds, before = search_cpu(before_plan, program)
+        sweep.append((bends, program.total_length(), plan.search["greedy_tuned"], seconds, peak,
+                      len(plan.tuned_points), plan.search["cro_calls"], before_seconds,
+                      answer(before) == answer(plan)))
         print(sweep[-1], flush=True)
     growth = exponent([s[0] for s in sweep], [s[3] for s in sweep])
+    growth_before = exponent([s[0] for s in sweep], [s[7] for s in sweep])
 
     out = ["# Tuned points for collision-free machine bending (Tune-It section 5)", "",
            "What: `plan_machine_bending` (WireWorkbench/tuneit/plan.py): the score stage (L(p)), "
@@ -183,28 +217,31 @@ def main():
            "sampling (every %.1f deg / %.1f mm, points every %.1f mm), same process."
            % (platform.python_version(), load, NAIVE_TURN_DEG, NAIVE_SLIDE_MM, NAIVE_SPACING_MM), "",
            "| row | sketch | points | length mm | segments (paper) | bends | fit s | score s | "
-           "search s | CRO s | ours s | paper s | speed-up | tuned (greedy, paper) | nodes | "
-           "CRO calls | collision-free | play s | naive play s | play vs naive |",
-           "|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---|---:|---:|---:|"]
+           "search s | CRO s | ours s | before s | paper s | speed-up | paper Algo s | vs Algo | "
+           "tuned (greedy, paper) | same as before | nodes | CRO calls | collision-free | play s | "
+           "naive play s | play vs naive |",
+           "|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"
+           "---:|---:|---|---:|---:|---:|"]
     for r in rows:
         tuned = "failed" if r["tuned"] is None else str(r["tuned"])
-        out.append("| %s | %s | %d | %.0f | %d (%d) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
-                   "| %.1fx | %s (%s, %d) | %d | %d | %s | %.3f | %.2f | %.0fx |"
+        out.append("| %s | %s | %d | %.0f | %d (%d) | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
+                   "| %.1fx | %.2f | %.1fx | %s (%s, %d) | %s | %d | %d | %s | %.3f | %.2f | %.0fx |"
                    % (r["model"], r["sketch"], r["points"], r["length"], r["segments"],
                       r["paper_segments"], r["bends"], r["fit_s"], r["score_s"], r["search_s"],
-                      r["cro_s"], r["ours_search"], r["paper_search"],
-                      r["paper_search"] / max(r["ours_search"], 1e-9), tuned, r["greedy"],
-                      r["paper_tp"], r["nodes"], r["cro_calls"], r["collision_free"],
-                      r["play_s"], r["naive_s"], r["naive_s"] / max(r["play_s"], 1e-9)))
+                      r["cro_s"], r["ours_search"], r["before_s"], r["paper_search"],
+                      r["paper_search"] / max(r["ours_search"], 1e-9), r["paper_algo"],
+                      r["paper_algo"] / max(r["ours_search"], 1e-9), tuned, r["greedy"],
+                      r["paper_tp"], "yes" if r["same_answer"] else "NO", r["nodes"], r["cro_calls"],
+                      r["collision_free"], r["play_s"], r["naive_s"], r["naive_s"] / max(r["play_s"], 1e-9)))
     done = [r for r in rows if r["tuned"] is not None]
     both = [r for r in done if r["greedy"] is not None]
     if rows:
-        out += ["", "Over the %d rows: our score + search mean %.2f s (paper's Sc + BS + CRO mean "
+        out += ["", "Over the %d rows: our score + search mean %.2f s (before: %.2f s; paper's Sc + BS + CRO mean "
                 "%.2f s on the same rows, its Algo mean %.2f s). Beam tuned points never above "
                 "greedy's on %d of %d rows where greedy finished (mean %.1f against %.1f); greedy "
                 "found no tuning on %d rows where the beam did. Paper's #N_tp mean on these rows "
                 "%.1f (its wires, not ours)."
-                % (len(rows), np.mean([r["ours_search"] for r in rows]),
+                % (len(rows), np.mean([r["ours_search"] for r in rows]), np.mean([r["before_s"] for r in rows]),
                    np.mean([r["paper_search"] for r in rows]),
                    np.mean([r["paper_algo"] for r in rows]),
                    sum(1 for r in both if r["tuned"] <= r["greedy"]), len(both),
@@ -214,12 +251,15 @@ def main():
     for model_name, name, reason in skipped:
         out += ["", "%s (%s) skipped: the fit failed: %s" % (model_name, name, reason)]
     out += ["", "Size sweep (generated inward spirals, 30 deg bends):", "",
-            "| bends | length mm | score + search s | beam tuned | greedy tuned | CRO calls | "
-            "process peak RSS MB |", "|---:|---:|---:|---:|---:|---:|---:|"]
-    for bends, length, greedy, secs, mem, tuned, cro in sweep:
-        out.append("| %d | %.0f | %.2f | %d | %s | %d | %.1f |" % (bends, length, secs, tuned, greedy,
-                                                               cro, mem))
-    out += ["", "Growth exponent of score + search CPU time in bends: %.2f." % growth, ""]
+            "| bends | length mm | score + search s | before s | speed-up | beam tuned | greedy tuned | "
+            "CRO calls | same as before | process peak RSS MB |",
+            "|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|"]
+    for bends, length, greedy, secs, mem, tuned, cro, before_secs, same in sweep:
+        out.append("| %d | %.0f | %.2f | %.2f | %.1fx | %d | %s | %d | %s | %.1f |"
+                   % (bends, length, secs, before_secs, before_secs / max(secs, 1e-9), tuned, greedy, cro,
+                      "yes" if same else "NO", mem))
+    out += ["", "Growth exponent of score + search CPU time in bends: %.2f (before: %.2f)."
+            % (growth, growth_before), ""]
     with open(os.path.join(ROOT, "bench", "RESULTS-tuning.md"), "w") as handle:
         handle.write("\n".join(out))
     print("\n".join(out))
