@@ -124,3 +124,49 @@ def test_bend_points_edited_by_hand_update_the_wire_and_its_check(freecad):
         assert tuned.TunedCount == len(tuned_points)
     finally:
         freecad.closeDocument(doc.Name)
+
+
+def test_playback_shows_the_pins_furthest_position_just_after_a_bend(freecad, tmp_path, monkeypatch):
+    """On a machine whose pin overshoots by 6 deg (springback offset), the frame just after a
+    bend shows the made wire and the pin turned round the outlet by the pin's turn: the rest
+    pose's points turned 6 deg further (checked here by rotating them by hand), the pin there."""
+    import math
+    import numpy as np
+    from WireWorkbench.features.tuned_wire import make_tuned_wire
+    from WireWorkbench.profiles import BUILTIN
+    with open(os.path.join(BUILTIN, "machines", "tuneit-desktop.json")) as handle:
+        desktop = json.load(handle)
+    desktop.update(name="sprung-desktop", springback={"scale": 1.0, "offset_deg": 6.0})
+    os.makedirs(tmp_path / "machines")
+    (tmp_path / "machines" / "sprung-desktop.json").write_text(json.dumps(desktop))
+    monkeypatch.setenv("WIREWB_PROFILES", str(tmp_path))
+    doc = freecad.newDocument("TuneOvershoot")
+    try:
+        tuned = make_tuned_wire(fitted_spiral(freecad, doc), machine="sprung-desktop")
+        doc.recompute()
+        steps = json.loads(tuned.BendProgram)["steps"]
+        bend = next(k for k, st in enumerate(steps) if st["op"] == "bend" and k > 0)
+        angle = steps[bend]["angle"]
+
+        def frame(overshoot):
+            tuned.PlaybackOvershoot = overshoot
+            tuned.PlaybackStep = bend + 1
+            doc.recompute()
+            line = tuned.Shape.childShapes()[0]
+            return np.array([[v.X, v.Y, v.Z] for v in line.Vertexes]), tuned.Shape.Solids, tuned.PlaybackPose
+        rest, rest_solids, rest_pose = frame(False)
+        furthest, solids, pose = frame(True)
+        assert rest_pose == "before step %d" % (bend + 1) and len(rest_solids) == 4
+        assert pose == "bend at step %d: the pin at its furthest, %.1f deg (the wire keeps %.1f)" % (
+            bend, abs(angle) + 6.0, abs(angle))
+        turn = -math.copysign(math.radians(6.0), angle)
+        by_hand = rest @ np.array([[math.cos(turn), math.sin(turn), 0.0], [-math.sin(turn), math.cos(turn), 0.0],
+                                   [0.0, 0.0, 1.0]])
+        assert len(solids) == 5 and np.abs(by_hand - furthest).max() < 1e-6
+        pin = solids[4].BoundBox.Center
+        home = math.copysign(2.0 + 0.75, angle)
+        swing = -math.copysign(math.radians(abs(angle) + 6.0), angle)
+        assert (pin.x, pin.y) == pytest.approx((7.0 * math.cos(swing) - home * math.sin(swing),
+                                                7.0 * math.sin(swing) + home * math.cos(swing)), abs=1e-6)
+    finally:
+        freecad.closeDocument(doc.Name)

@@ -26,5 +26,10 @@ def test_plan_machine_bending_in_the_gui(tmp_path):
     assert_not_blank(tmp_path / "tuned.png", least=0.005)
     assert result["playback_panel"]
     assert "hits" in result["playback_collision"] and result["playback_solids"] == 5
+    # just after a bend: the pin drawn where it takes the wire furthest, in its own colour
+    assert result["overshoot_pose"].startswith("bend at step ") and "the pin at its furthest" in \
+        result["overshoot_status"], result
+    assert result["overshoot_solids"] == 5 and result["overshoot_colors"] >= 2
+    assert_not_blank(tmp_path / "playback_overshoot.png", least=0.01)
     assert result["panel_closed"] and result["after_close_step"] == 0
     assert_not_blank(tmp_path / "playback.png", least=0.01)   # line drawing, body see-through (1.0: 1.9 %)

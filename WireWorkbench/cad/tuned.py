@@ -27,9 +27,10 @@ def tuned_wire_shape(machine_line, target_line, tuned_s, s_of_points):
     return Part.Compound(shapes + balls), [len(shapes[0].Edges), len(shapes[1].Edges)]
 
 
-def machine_scene(model, made_line, hit_point=None):
+def machine_scene(model, made_line, hit_point=None, pin=None):
     """Part compound for a playback frame, in the machine frame: the made part as a
-    polyline, the body solids, and a ball where a collision happens."""
+    polyline, the body solids, the bending pin when given (a Cylinder, right after the
+    body solids), and a ball where a collision happens."""
     import_freecad()
     import FreeCAD as App
     import Part
@@ -37,7 +38,7 @@ def machine_scene(model, made_line, hit_point=None):
     parts = []
     if len(made_line) > 1:
         parts.append(Part.makePolygon([App.Vector(*p) for p in made_line]))
-    for solid in model.body:
+    for solid in tuple(model.body) + ((pin,) if pin is not None else ()):
         if isinstance(solid, Box):
             size = solid.high - solid.low
             parts.append(Part.makeBox(*size, App.Vector(*solid.low)))

@@ -63,6 +63,11 @@ class TunedWire(BaseProxy):
                      read_only=True)
         add_property(obj, "App::PropertyString", "PlaybackCollision", "Playback",
                      "The first collision of the program played, if any", "", read_only=True)
+        add_property(obj, "App::PropertyBool", "PlaybackOvershoot", "Playback",
+                     "Just after a bend, show the made wire and the pin where the pin takes them "
+                     "furthest (its springback overshoot), not the pose the wire springs back to", True)
+        add_property(obj, "App::PropertyString", "PlaybackPose", "Playback",
+                     "What the playback frame shows", "", read_only=True)
         if not obj.PlaybackProgram:
             obj.PlaybackProgram = ["machine", "design"]
             obj.PlaybackProgram = "machine"
@@ -118,24 +123,35 @@ class TunedWire(BaseProxy):
 
     def show_playback(self, obj, program):
         """The machine and the made part just before step PlaybackStep; the first
-        collision of the program marked when it happens in the steps played so far."""
+        collision of the program marked when it happens in the steps played so far.  Just
+        after a bend (with PlaybackOvershoot), the pose at the pin's furthest position
+        instead: the made part turned round the outlet by Simulator.pin_turn, the pin with it."""
         from ..cad.tuned import machine_scene
-        from ..tuneit.simulation import Simulator, to_machine
+        from ..tuneit.simulation import Simulator, overshoot_pose, to_machine
         sim = Simulator(program, obj.Machine)
         config = sim.configuration(sim.angles())
         step = min(obj.PlaybackStep, len(program.steps))
         positions, frames = config.positions, config.frames
         line = sim.layout.polyline(positions, frames)
         s = np.concatenate([sim.layout.chord_s0, sim.layout.chord_s1[-1:]])
-        made = to_machine(line[s <= sim.layout.step_start_s[step] + 1e-9], positions[step],
-                          frames[step])
+        pose = (positions[step], frames[step])
+        made = to_machine(line[s <= sim.layout.step_start_s[step] + 1e-9], *pose)
+        bend, pin = step - 1, None
+        obj.PlaybackPose = "before step %d" % step
+        if obj.PlaybackOvershoot and bend >= 0 and program.steps[bend].op == "bend" and program.steps[bend].angle:
+            angle = program.steps[bend].angle
+            made, pin = overshoot_pose(sim, to_machine(line[s <= sim.layout.step_start_s[bend] + 1e-9],
+                                                       positions[bend], frames[bend]), angle)
+            obj.PlaybackPose = ("bend at step %d: the pin at its furthest, %.1f deg (the wire keeps %.1f)"
+                                % (bend, abs(sim.pin_turn(angle)), abs(angle)))
         found = sim.run()
         obj.PlaybackCollision = found.describe(program) if found is not None else ""
         hit = None
         if found is not None and found.step < step:
-            hit = to_machine(line[int(np.argmin(np.abs(s - found.s)))][None], positions[step],
-                             frames[step])[0]
-        obj.Shape = machine_scene(sim.model, made, hit)
+            at = bend if pin is not None else step
+            hit = to_machine(line[int(np.argmin(np.abs(s - found.s)))][None], positions[at], frames[at])
+            hit = (overshoot_pose(sim, hit, program.steps[bend].angle)[0] if pin is not None else hit)[0]
+        obj.Shape = machine_scene(sim.model, made, hit, pin)
 
     def execute(self, obj):
         if obj.InputKey and obj.InputKey == self.input_key(obj) and obj.BendProgram:

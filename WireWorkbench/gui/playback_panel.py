@@ -1,7 +1,8 @@
 """Task panel of "Play machine bending": a slider and a Play button over a TunedWire's steps.
 
 Moving the slider sets the wire's PlaybackStep (the machine body and the wire
-made so far before that step, in the machine frame); Play advances it on a
+made so far before that step, in the machine frame; just after a bend, the pin and
+the wire where the pin takes them furthest, unless unticked); Play advances it on a
 timer.  Closing the panel returns the wire to its tuned-beside-target view.
 """
 import FreeCADGui as Gui
@@ -23,12 +24,16 @@ class PlaybackTaskPanel:
         self.slider = QtGui.QSlider(QtCore.Qt.Horizontal)
         self.slider.setRange(0, tuned.PlaybackSteps)
         self.slider.valueChanged.connect(self.show_step)
+        self.overshoot = QtGui.QCheckBox("Just after a bend, show the pin at its furthest (springback overshoot)")
+        self.overshoot.setChecked(tuned.PlaybackOvershoot)
+        self.overshoot.toggled.connect(self.show_step)
         self.play = QtGui.QPushButton("Play")
         self.play.clicked.connect(self.toggle)
         self.status = QtGui.QLabel("")
         self.status.setWordWrap(True)
         layout.addRow("Program", self.program)
         layout.addRow("Step", self.slider)
+        layout.addRow(self.overshoot)
         layout.addRow(self.play)
         layout.addRow(self.status)
         self.timer = QtCore.QTimer()
@@ -39,12 +44,14 @@ class PlaybackTaskPanel:
         tuned = self.tuned
         tuned.PlaybackProgram = self.program.currentText()
         tuned.PlaybackStep = self.slider.value()
+        tuned.PlaybackOvershoot = self.overshoot.isChecked()
         tuned.Document.recompute()
         step = self.slider.value()
         collision = tuned.PlaybackCollision
-        self.status.setText("step %d of %d%s" % (step, tuned.PlaybackSteps,
-                                                  "; first collision: " + collision if collision else
-                                                  "; no collision"))
+        pose = tuned.PlaybackPose if tuned.PlaybackPose.startswith("bend") else ""
+        self.status.setText("step %d of %d%s%s" % (step, tuned.PlaybackSteps, "; " + pose if pose else "",
+                                                    "; first collision: " + collision if collision else
+                                                    "; no collision"))
 
     def advance(self):
         if self.slider.value() >= self.slider.maximum():

@@ -5,6 +5,7 @@ MACHINE_COLOR = (0.35, 0.45, 0.65)
 BODY_COLOR = (0.70, 0.70, 0.70)
 TARGET_COLOR = (0.20, 0.65, 0.30)
 TUNED_COLOR = (0.90, 0.10, 0.10)
+PIN_COLOR = (0.95, 0.55, 0.10)
 
 
 class ViewProviderTunedWire(ViewProviderFittedWire):
@@ -28,6 +29,12 @@ class ViewProviderTunedWire(ViewProviderFittedWire):
             last = obj.Shape.Solids[-1] if obj.Shape.Solids else None
             if last is not None and type(last.Faces[0].Surface).__name__ == "Sphere":
                 colors[-1] = TUNED_COLOR
+            if obj.PlaybackPose.startswith("bend"):    # the pin, after the body solids
+                from ..tuneit.machine_model import machine_model
+                solids = obj.Shape.Solids
+                body = len(machine_model(obj.Machine).body)
+                first = sum(len(solid.Faces) for solid in solids[:body])
+                colors[first:first + len(solids[body].Faces)] = [PIN_COLOR] * len(solids[body].Faces)
             obj.ViewObject.Transparency = 55
             obj.ViewObject.DiffuseColor = colors
             first = obj.Shape.childShapes()[0]

@@ -497,6 +497,16 @@ def to_machine(points, position, frame):
     return ((points - position) @ frame) * FLIP
 
 
+def overshoot_pose(sim, made, angle_deg):
+    """(made part, pin solid) at the pin's furthest position in a bend of angle_deg: ``made``
+    (points, machine frame, before the bend) and the pin from its home on the pushing side,
+    turned together round the outlet by sim.pin_turn(angle_deg)."""
+    turn = _about_outlet(sim.pin_turn(angle_deg))
+    pin = sim.model.pin.at_home(1.0 if angle_deg > 0 else -1.0, sim.radius)
+    ends = turn.at(np.array([pin.start, pin.end]), np.ones(2))
+    return turn.at(made, np.ones(len(made))), Cylinder(pin.name, ends[0], ends[1], pin.radius)
+
+
 @dataclass
 class Configuration:
     """The wire with one set of bend angles: step frames and chords (program frame)."""

@@ -63,6 +63,22 @@ def scenario(result):
     view.viewTop()
     view.fitAll()
     view.saveImage(os.path.join(OUT, "playback.png"), 1000, 750, "White")
+    # just after the first bend of the machine's program: the pin at its furthest position
+    combos[-1].setCurrentIndex(combos[-1].findText("machine"))
+    steps = json.loads(tuned.BendProgram)["steps"]
+    first_bend = next(k for k, st in enumerate(steps) if st["op"] == "bend" and k > 0)
+    sliders[-1].setValue(first_bend + 1)
+    for _ in range(10):
+        QtGui.QApplication.processEvents()
+    labels = [l.text() for l in Gui.getMainWindow().findChildren(QtGui.QLabel) if "step %d of" % (first_bend + 1)
+              in l.text()]
+    result["overshoot_pose"] = tuned.PlaybackPose
+    result["overshoot_status"] = labels[-1] if labels else ""
+    result["overshoot_solids"] = len(tuned.Shape.Solids)
+    result["overshoot_colors"] = len(set(tuple(c) for c in tuned.ViewObject.DiffuseColor))
+    view.viewTop()
+    view.fitAll()
+    view.saveImage(os.path.join(OUT, "playback_overshoot.png"), 1000, 750, "White")
     result["panel_closed"] = click_task_button("RejectRole")
     QtGui.QApplication.processEvents()
     result["after_close_step"] = tuned.PlaybackStep
