@@ -46,6 +46,12 @@ def test_slicing_commands_in_the_gui(tmp_path):
     # Make wires through its task panel: target and rest shape per wire, constraints marked, undo
     assert result["wires_panel_ok"] and result["wires"]["kinds"] == ["Rest"] * 4 + ["Target"] * 4
     assert result["wires"]["marks"] > 0 and result["wires"]["report"][0].startswith("the wires")
+    # ... and, as `wirewb planar` does, each wire played on the machine: its verdict in the report
+    assert sum(" on diwire: " in line for line in result["wires"]["report"]) == 4, result["wires"]["report"]
+    # Stop while the wires are played on the machine: the document as it was, the reason said
+    assert result["machine_bending_status"].startswith("machine bending of wire ")
+    assert result["wires_stopped_unchanged"]
+    assert any("machine-bending check was stopped" in text for text in result["wires_stopped_dialogs"])
     assert result["wires"]["red_points"] == result["wires"]["marks"]     # active constraints in red
     assert result["undo_after_wires"] == "Make wires" and result["wires_after_undo"]
     assert_not_blank(tmp_path / "wires.png", least=0.005)

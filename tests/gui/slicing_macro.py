@@ -9,7 +9,7 @@ from PySide import QtCore, QtGui
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # macro_support beside this file
 import macro_support  # noqa: E402
-from macro_support import OUT, add_planes, click_task_button  # noqa: E402
+from macro_support import OUT, add_planes, click_task_button, task_button  # noqa: E402
 
 MESH = os.environ["WIREWB_GUI_MESH"]
 
@@ -61,8 +61,36 @@ def replay_layering(doc, result):
     doc.recompute()
 
 
+def stop_in_machine_bending(result):
+    """As a user would: Stop once the status says the wires are being played on the machine."""
+    labels = [l.text() for l in Gui.getMainWindow().findChildren(QtGui.QLabel)]
+    stops = [b for b in Gui.getMainWindow().findChildren(QtGui.QPushButton) if b.text() == "Stop"]
+    seen = [text for text in labels if text.startswith("machine bending of wire")]
+    if seen and stops:
+        result["machine_bending_status"] = seen[0]
+        Gui.getMainWindow().grab().save(os.path.join(OUT, "wires-machine-bending.png"))
+        stops[-1].click()
+        QtCore.QTimer.singleShot(200, close_dialog)     # the "stopped" message
+    elif len(result.setdefault("stop_polls", [])) < 600:
+        result["stop_polls"].append(1)
+        QtCore.QTimer.singleShot(20, lambda: stop_in_machine_bending(result))
+
+
 def wires_scenario(doc, result):
-    """Make wires through its task panel: target and rest shapes under a Wires group."""
+    """Make wires through its task panel: target and rest shapes under a Wires group; first
+    stopped during the machine-bending check, which leaves the document as it was."""
+    before = [o.Name for o in doc.Objects]
+    Gui.Selection.clearSelection()
+    Gui.Selection.addSelection(doc.getObject("Structure"))
+    Gui.runCommand("WireWB_MakeWires")
+    QtGui.QApplication.processEvents()
+    QtCore.QTimer.singleShot(20, lambda: stop_in_machine_bending(result))
+    task_button("AcceptRole").click()
+    QtGui.QApplication.processEvents()
+    result["wires_stopped_unchanged"] = [o.Name for o in doc.Objects] == before
+    result["wires_stopped_dialogs"] = list(DIALOGS)
+    task_button("RejectRole").click()
+    QtGui.QApplication.processEvents()
     result["wires_panel_ok"] = run_on_structure(doc, "WireWB_MakeWires")
     QtGui.QApplication.processEvents()      # the marks are coloured after Part's redraw
     wires = doc.getObject("Wires")
