@@ -133,12 +133,10 @@ class Motion:
     angle: float = 0.0          # radians at t = 1
     shift: np.ndarray = None    # slide at t = 1
 
-    @property
-    def keeps_z(self):
-        """Whether every point keeps its z (a slide in the bend plane, a turn about z)."""
-        if self.axis is None:
-            return abs(float(self.shift[2])) == 0.0
-        return abs(self.axis[0]) == 0.0 and abs(self.axis[1]) == 0.0
+    def __post_init__(self):
+        # whether every point keeps its z (a slide in the bend plane, a turn about z)
+        self.keeps_z = abs(float(self.shift[2])) == 0.0 if self.axis is None else \
+            abs(self.axis[0]) == 0.0 and abs(self.axis[1]) == 0.0
 
     def at(self, points, t):
         """Positions of points (n, 3) at per-point times t (n,)."""
@@ -550,6 +548,7 @@ class Simulator:
         self.checks = 0   # unit checks run (for reports)
         self._new_wire_body, self._pairs, self._blocks, self._first_near = {}, {}, {}, {}
         self._block_ids = {}   # chords swept at step k when these near blocks are not known
+        self._motions, self._pin_turns = {}, {}
         layout = self.layout
         self._bends_before = np.searchsorted(layout.bend_steps, np.arange(len(layout.steps) + 1))
         # block i: the chords between bend i - 1 and bend i
@@ -576,13 +575,22 @@ class Simulator:
         model that springs forward is taken as reaching angle_deg, never less)."""
         if self.model.profile is None or angle_deg == 0:
             return angle_deg
-        return math.copysign(max(abs(compensate(angle_deg, self.model.profile)), abs(angle_deg)), angle_deg)
+        if angle_deg not in self._pin_turns:
+            self._pin_turns[angle_deg] = math.copysign(max(abs(compensate(angle_deg, self.model.profile)),
+                                                           abs(angle_deg)), angle_deg)
+        return self._pin_turns[angle_deg]
 
     def kept_angle(self, turn_deg):
         """The largest bend (deg, >= 0) whose pin_turn is at most turn_deg >= 0 (its inverse)."""
         if self.model.profile is None:
             return turn_deg
         return max(0.0, min(turn_deg, uncompensate(turn_deg, self.model.profile)))
+
+    def step_motion(self, k):
+        """motion(step k), remembered (feeds, arcs and rotations move the same every time)."""
+        if k not in self._motions:
+            self._motions[k] = self.motion(self.layout.steps[k])
+        return self._motions[k]
 
     @staticmethod
     def motion(step, angle=None):
@@ -672,12 +680,14 @@ class Simulator:
             return {group: described(hit) for group, hit in found.items()}
         return None if found is None else described(found)
 
-    def _near_solids(self, solids, starts, ends, ids, motion):
+    def _near_solids(self, solids, starts, ends, ids, motion, reach=None):
         """The solids the chords can meet in a motion: for one that keeps every point's z,
-        those reaching the chords' slab (widened by their margins)."""
+        those reaching the chords' slab (widened by their margins, at most ``reach``: the
+        largest chord margin and the wire radius, when the caller knows it)."""
         if not motion.keeps_z:
             return solids
-        reach = float(self.layout.chord_margin[ids].max()) + self.radius
+        if reach is None:
+            reach = float(self.layout.chord_margin[ids].max()) + self.radius
         if self.layout.in_plane:     # the whole wire lies in the bend plane, z = 0
             return solids.within_z(-reach, reach)
         z = np.concatenate([starts[:, 2], ends[:, 2]])
@@ -940,7 +950,7 @@ class Simulator:
             elif step.op in ("feed", "arc", "rotate"):
                 if made:
                     self._sweep_made_parts(found, k, unit, configs, earliest,
-                                           {i: [(self.motion(step), self.solids, None, None)] for i in alive})
+                                           {i: [(self.step_motion(k), self.solids, None, None)] for i in alive})
                 for i in [i for i in alive if found[i] is None]:
                     if step.op == "arc":
                         found[i] = self.arc_overshoot(configs[i], k, unit, earliest)
@@ -1006,24 +1016,25 @@ class Simulator:
             if found[index] is not None:
                 continue
             which = (k, tuple(block for block, _ in pending))
-            ids = self._block_ids.get(which)
-            if ids is None:
-                ids = self._block_ids[which] = np.concatenate(
-                    [np.arange(0, bounds[nearest])] + [np.arange(bounds[block], bounds[block + 1]) for block in which[1]])
+            if which not in self._block_ids:
+                ids = np.concatenate([np.arange(0, bounds[nearest])] +
+                                     [np.arange(bounds[block], bounds[block + 1]) for block in which[1]])
+                self._block_ids[which] = ids, float(layout.chord_margin[ids].max()) + self.radius if ids.size else 0.0
+            ids, reach = self._block_ids[which]
             if ids.size == 0:
                 continue
             position, frame = config.positions[k], config.frames[k]
             starts = to_machine(config.chord_a[ids], position, frame)
             ends = to_machine(config.chord_b[ids], position, frame)
-            near = self._near_solids(solids, starts, ends, ids, motion)
+            near = self._near_solids(solids, starts, ends, ids, motion, reach)
             if not near.solids:
                 self._blocks.update((key, None) for _, key in pending)
                 continue
             batch = (id(solids), id(near), motion.axis is None, pin_before_s is None)
-            batches.setdefault(batch, []).append((index, pending, ids, starts, ends))
+            batches.setdefault(batch, []).append((index, pending, ids, starts, ends, near))
         for members in batches.values():
             first = items[members[0][0]]
-            sizes = [len(ids) for _, _, ids, _, _ in members]
+            sizes = [len(m[2]) for m in members]
             groups = np.repeat(np.arange(len(members)), sizes)
             turns = None if first[1].axis is None else \
                 np.repeat([items[index][1].angle for index, *_ in members], sizes)
@@ -1031,9 +1042,8 @@ class Simulator:
             ids = np.concatenate([m[2] for m in members])
             hits = self._contact(np.concatenate([m[3] for m in members]), np.concatenate([m[4] for m in members]),
                                  ids, first[1], first[2], pin_rows, False, 0.0, groups=groups, turns=turns,
-                                 near=self._near_solids(first[2], members[0][3], members[0][4], members[0][2],
-                                                        first[1]))
-            for group, (index, pending, _, _, _) in enumerate(members):
+                                 near=members[0][5])
+            for group, (index, pending, *_) in enumerate(members):
                 if group not in hits:
                     self._blocks.update((key, None) for _, key in pending)
                     continue
