@@ -14,7 +14,10 @@ the wire already out of the outlet; each step moves it rigidly:
   [0, a] (it moves with the wire until the wire rests at a);
 - rotate b (3D benders): it turns about the x axis by +b;
 - arc (interpolated or strike bending): it turns about the arc's centre
-  (0, -sign R, 0) by -angle while the new arc forms on that circle.
+  (0, -sign R, 0) by -angle while the new arc forms on that circle; where the
+  profile's arc springback models (fabrication.arc_springback) take the wire
+  further, the made part also sweeps that overshoot (``Simulator.arc_overshoot``:
+  each strike's stroke, ``strike_push``; the held pin's angle, ``held_overshoot``).
 
 The wire is a chain of chords: one per line, and arcs cut into chords at
 most CHORD_SAGITTA_MM off the arc (strike-bent arcs also carry the sagitta
@@ -70,8 +73,8 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..fabrication.exporters.common import compensate, uncompensate
-from .machine_model import Cylinder, SolidSet, machine_model
+from ..fabrication.exporters.common import ArcModels, compensate, uncompensate
+from .machine_model import Cylinder, SolidSet, machine_model, wrap_angle
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
 CHORD_SAGITTA_MM = 0.02  # arcs become chords no farther than this from the arc
@@ -80,6 +83,7 @@ FLIP = np.array([-1.0, -1.0, 1.0])   # program frame (heading, left, normal) -> 
 UNFED_WIRE_MM = 1000.0   # length of the unfed wire modelled behind the outlet
 NEAR_BLOCKS = 4          # verdicts remembered for this many blocks nearest the outlet
 BLOCK_CACHE = 200000
+CULL_MM = 2.0 * SWEEP_TOL_MM   # beyond a capsule, where no element can be undecided (may_meet)
 
 
 @dataclass
@@ -129,12 +133,10 @@ class Motion:
     angle: float = 0.0          # radians at t = 1
     shift: np.ndarray = None    # slide at t = 1
 
-    @property
-    def keeps_z(self):
-        """Whether every point keeps its z (a slide in the bend plane, a turn about z)."""
-        if self.axis is None:
-            return abs(float(self.shift[2])) == 0.0
-        return abs(self.axis[0]) == 0.0 and abs(self.axis[1]) == 0.0
+    def __post_init__(self):
+        # whether every point keeps its z (a slide in the bend plane, a turn about z)
+        self.keeps_z = abs(float(self.shift[2])) == 0.0 if self.axis is None else \
+            abs(self.axis[0]) == 0.0 and abs(self.axis[1]) == 0.0
 
     def at(self, points, t):
         """Positions of points (n, 3) at per-point times t (n,)."""
@@ -188,18 +190,23 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
     at or after it are not refined (they cannot come first), and None is
     returned unless a contact earlier than it is found.
 
-    ``groups`` (n,) ints from 0 (with earliest=False): chords of several wires swept at
-    once, one verdict each: {group: the contact its chords alone would give}.  ``turns``
+    ``groups`` (n,) ints from 0: chords of several wires swept at once, one verdict each:
+    {group: the contact its chords alone would give}; with earliest, each group has its
+    own earliest contact, and ``before`` may be one time per group (inf: none).  ``turns``
     (n,): each chord's own turn angle (rad) about the motion's axis."""
     count = len(starts)
     if count == 0:
         return None if groups is None else {}
     chord = np.arange(count)
-    found, done = {}, None if groups is None else np.zeros(int(groups.max()) + 1, dtype=bool)
+    group_count = None if groups is None else int(groups.max()) + 1 if np.ndim(before) == 0 else len(before)
+    found, done = {}, None if groups is None else np.zeros(group_count, dtype=bool)
     u0, u1 = np.zeros(count), np.ones(count)
     t0, t1 = np.zeros(count), np.ones(count)
     lengths = np.sqrt(np.einsum("ij,ij->i", ends - starts, ends - starts))
     best = None if before is None else (before, -1, 0.0)
+    if earliest and groups is not None:      # per group: earliest time, its chord and place
+        best = [np.broadcast_to(np.inf if before is None else np.asarray(before, dtype=float),
+                                done.shape).copy(), np.full(done.shape, -1), np.zeros(done.shape)]
     while chord.size:
         um, tm = (u0 + u1) / 2.0, (t0 + t1) / 2.0
         rest = starts[chord] + um[:, None] * (ends[chord] - starts[chord])
@@ -223,12 +230,16 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         # a touching midpoint bounds the first contact by its time; an undecided fine
         # element is taken as a contact from its start (conservative)
         for hits, times in ((touching, tm), (fine, t0)) if earliest else ():
-            if hits.any():
+            if groups is not None:
+                _earliest_by_group(best, np.flatnonzero(hits), groups[chord], times, chord, um)
+            elif hits.any():
                 first = int(np.argmin(np.where(hits, times, np.inf)))
                 if best is None or times[first] < best[0]:
                     best = (float(times[first]), int(chord[first]), float(um[first]))
         keep = ~fine & (gap < reach)
-        if best is not None:
+        if earliest and groups is not None:
+            keep &= t0 < best[0][groups[chord]]
+        elif best is not None:
             keep &= t0 < best[0]
         if done is not None:
             keep &= ~done[groups[chord]]
@@ -242,22 +253,78 @@ def swept_contact(starts, ends, margins, motion, clearance, earliest=True, resol
         u0, u1, t0, t1 = (np.where(space, u0 + _LOW * du, u0).ravel(), np.where(space, u0 + _HIGH * du, u1).ravel(),
                           np.where(space, t0, t0 + _LOW * dt).ravel(), np.where(space, t1, t0 + _HIGH * dt).ravel())
         chord = np.tile(chord, SPLIT)
+    if earliest and groups is not None:
+        return {int(group): (float(best[0][group]), int(best[1][group]), float(best[2][group]))
+                for group in np.flatnonzero(best[1] >= 0)}
     if groups is not None:
         return found
     return None if best is not None and best[1] < 0 else best
+
+
+def _earliest_by_group(best, rows, row_groups, times, chord, um):
+    """Lower each group's best (times, chords, places) to its earliest of ``rows``, the
+    first such row on ties (the single-wire sweep's argmin)."""
+    if not rows.size:
+        return
+    order = rows[np.lexsort((times[rows], row_groups[rows]))]     # stable: row order on ties
+    group, first = np.unique(row_groups[order], return_index=True)
+    pick = order[first]
+    better = times[pick] < best[0][group]
+    group, pick = group[better], pick[better]
+    best[0][group], best[1][group], best[2][group] = times[pick], chord[pick], um[pick]
 
 
 _LOW = (np.arange(SPLIT) / SPLIT)[:, None]          # piece j of an element covers [j, j + 1] / SPLIT
 _HIGH = (np.arange(1, SPLIT + 1) / SPLIT)[:, None]
 
 
+def may_meet(starts, ends, reach, motion, solids, turns=None):
+    """Whether each chord starts-ends (n, 3), as a capsule of radius ``reach`` (n,), can
+    meet one of the solids' bounding boxes at some time of the motion (``turns``: each
+    chord's own angle, as swept_contact's).  False only where it cannot: for a slide, the
+    chord's box stretched by the slide; for a turn about a vertical axis, which keeps every
+    point's distance to the axis and its z, the chord's distance range to the axis and its
+    polar angles widened by the turn, against the solids' (SolidSet.polar_bounds); any
+    other motion is not culled."""
+    count = len(starts)
+    if motion.axis is None:
+        low = np.minimum(starts, ends) - reach[:, None] + np.minimum(motion.shift, 0.0)
+        high = np.maximum(starts, ends) + reach[:, None] + np.maximum(motion.shift, 0.0)
+        return ((low[:, None, :] <= solids.box_high) & (high[:, None, :] >= solids.box_low)).all(axis=2).any(axis=1)
+    if not motion.keeps_z:
+        return np.ones(count, dtype=bool)
+    turn = (motion.angle if turns is None else turns) * motion.axis[2]
+    a, b = starts[:, :2] - motion.centre[:2], ends[:, :2] - motion.centre[:2]
+    inner, outer = _axis_distances(a, b)
+    rho_low, rho_high, towards, solid_half = solids.polar_bounds(motion.centre)
+    first = np.arctan2(a[:, 1], a[:, 0])
+    span = wrap_angle(np.arctan2(b[:, 1], b[:, 0]) - first)
+    # a capsule away from the axis spans its centre line's angles and asin(reach / inner) more
+    widen = np.full(count, math.pi)
+    away = inner > reach
+    widen[away] = np.arcsin(reach[away] / inner[away])
+    middle = first + span / 2.0 + turn / 2.0
+    half = (np.abs(span) + np.abs(turn)) / 2.0 + widen
+    z_low = np.minimum(starts[:, 2], ends[:, 2]) - reach
+    z_high = np.maximum(starts[:, 2], ends[:, 2]) + reach
+    room = half[:, None] + solid_half[None, :]
+    return (((inner - reach)[:, None] <= rho_high) & ((outer + reach)[:, None] >= rho_low) &
+            (z_low[:, None] <= solids.box_high[:, 2]) & (z_high[:, None] >= solids.box_low[:, 2]) &
+            ((room >= math.pi) | (np.abs(wrap_angle(middle[:, None] - towards)) <= room))).any(axis=1)
+
+
+def _axis_distances(a, b):
+    """Nearest and farthest distances to the origin of 2D segments a-b (n, 2)."""
+    ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+    ex, ey = bx - ax, by - ay
+    along = np.clip(-(ax * ex + ay * ey) / np.maximum(ex * ex + ey * ey, 1e-300), 0.0, 1.0)
+    inner = np.hypot(ax + along * ex, ay + along * ey)
+    return inner, np.maximum(np.hypot(ax, ay), np.hypot(bx, by))
+
+
 def _radial_overlap(starts, ends, centre, reach):
     """Whether each segment's distances to the z axis reach [centre - reach, centre + reach]."""
-    a, edge = starts[:, :2], ends[:, :2] - starts[:, :2]
-    along = np.clip(-np.einsum("ij,ij->i", a, edge) / np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300),
-                    0.0, 1.0)
-    inner = np.hypot(*(a + along[:, None] * edge).T)
-    outer = np.maximum(np.hypot(*a.T), np.hypot(*(a + edge).T))
+    inner, outer = _axis_distances(starts[:, :2], ends[:, :2])
     return (inner <= centre + reach) & (outer >= centre - reach)
 
 
@@ -325,12 +392,23 @@ class WireLayout:
         # search units: unit 0 = steps before the first bend; unit u = bend u and what follows
         self.units = list(zip([0] + self.bend_steps, self.bend_steps + [steps_count]))
         self._moves = self._step_moves()
+        # a wire with no rotation stays in its bend plane: each step turns its frame about the
+        # normal, so the frames follow from the summed turns (frames_in_plane)
+        self.in_plane = not any(st.op == "rotate" and st.angle != 0 for st in self.steps)
+        self._turns = np.array([math.radians(st.angle) if st.op == "arc" and math.isfinite(st.radius)
+                                else 0.0 for st in self.steps])
+        self._offsets = np.zeros((steps_count, 3))
+        for k, move in enumerate(self._moves):
+            if move is not None and move[0] is not None:
+                self._offsets[k] = (move[0], 0.0, 0.0) if np.ndim(move[0]) == 0 else move[0]
 
     def frames(self, angles, base=None):
         """(positions (S+1, 3), frames (S+1, 3, 3)) before each step and at the end, in the
         program frame, with the bend steps at ``angles``; frame columns heading, left, normal.
         With ``base`` (positions, frames, angles of another configuration), the steps before
         the first bend whose angle differs are copied from it: they do not depend on it."""
+        if self.in_plane:
+            return self.frames_in_plane(angles)
         count = len(self.steps)
         start, bend = 0, 0
         if base is not None:
@@ -356,6 +434,24 @@ class WireLayout:
                 if turn is not None:
                     frame = frame @ turn
         positions[count], frames[count] = position, frame
+        return positions, frames
+
+    def frames_in_plane(self, angles):
+        """frames() of a wire that never rotates, in one pass: the heading before each step
+        is the running sum of the turns before it (bends at ``angles``, arcs), each frame
+        that turn about the normal, and each position the running sum of the steps'
+        offsets turned by their headings."""
+        turns = self._turns.copy()
+        turns[self.bend_steps] = np.radians(angles)
+        heading = np.concatenate([[0.0], np.cumsum(turns)])
+        cos, sin = np.cos(heading), np.sin(heading)
+        frames = np.zeros((len(heading), 3, 3))
+        frames[:, 0, 0], frames[:, 1, 0], frames[:, 0, 1], frames[:, 1, 1] = cos, sin, -sin, cos
+        frames[:, 2, 2] = 1.0
+        offsets = self._offsets
+        moves = np.column_stack([cos[:-1] * offsets[:, 0] - sin[:-1] * offsets[:, 1],
+                                 sin[:-1] * offsets[:, 0] + cos[:-1] * offsets[:, 1], offsets[:, 2]])
+        positions = np.concatenate([np.zeros((1, 3)), np.cumsum(moves, axis=0)])
         return positions, frames
 
     def _step_moves(self):
@@ -399,6 +495,16 @@ def to_machine(points, position, frame):
     return ((points - position) @ frame) * FLIP
 
 
+def overshoot_pose(sim, made, angle_deg):
+    """(made part, pin solid) at the pin's furthest position in a bend of angle_deg: ``made``
+    (points, machine frame, before the bend) and the pin from its home on the pushing side,
+    turned together round the outlet by sim.pin_turn(angle_deg)."""
+    turn = _about_outlet(sim.pin_turn(angle_deg))
+    pin = sim.model.pin.at_home(1.0 if angle_deg > 0 else -1.0, sim.radius)
+    ends = turn.at(np.array([pin.start, pin.end]), np.ones(2))
+    return turn.at(made, np.ones(len(made))), Cylinder(pin.name, ends[0], ends[1], pin.radius)
+
+
 @dataclass
 class Configuration:
     """The wire with one set of bend angles: step frames and chords (program frame)."""
@@ -436,10 +542,13 @@ class Simulator:
         if model.dimensions == 2 and has_rotation:
             raise WireWBError("the program rotates the wire about its axis but machine '%s' is a "
                               "2D bender: pick a 3D machine" % model.name)
+        self._arc_models = None if model.profile is None else ArcModels(model.profile)
         # the largest bend the wire keeps: the pin's largest turn, sprung back
         self.largest_bend = self.kept_angle(model.max_bend_deg)
         self.checks = 0   # unit checks run (for reports)
         self._new_wire_body, self._pairs, self._blocks, self._first_near = {}, {}, {}, {}
+        self._block_ids = {}   # chords swept at step k when these near blocks are not known
+        self._motions, self._pin_turns = {}, {}
         layout = self.layout
         self._bends_before = np.searchsorted(layout.bend_steps, np.arange(len(layout.steps) + 1))
         # block i: the chords between bend i - 1 and bend i
@@ -466,13 +575,22 @@ class Simulator:
         model that springs forward is taken as reaching angle_deg, never less)."""
         if self.model.profile is None or angle_deg == 0:
             return angle_deg
-        return math.copysign(max(abs(compensate(angle_deg, self.model.profile)), abs(angle_deg)), angle_deg)
+        if angle_deg not in self._pin_turns:
+            self._pin_turns[angle_deg] = math.copysign(max(abs(compensate(angle_deg, self.model.profile)),
+                                                           abs(angle_deg)), angle_deg)
+        return self._pin_turns[angle_deg]
 
     def kept_angle(self, turn_deg):
         """The largest bend (deg, >= 0) whose pin_turn is at most turn_deg >= 0 (its inverse)."""
         if self.model.profile is None:
             return turn_deg
         return max(0.0, min(turn_deg, uncompensate(turn_deg, self.model.profile)))
+
+    def step_motion(self, k):
+        """motion(step k), remembered (feeds, arcs and rotations move the same every time)."""
+        if k not in self._motions:
+            self._motions[k] = self.motion(self.layout.steps[k])
+        return self._motions[k]
 
     @staticmethod
     def motion(step, angle=None):
@@ -516,8 +634,6 @@ class Simulator:
         (swept_contact's), {group: that tuple} for the groups that meet the solids; ``near``:
         the solids the chords can meet, when the caller has found them (_near_solids)."""
         layout = self.layout
-        margins = layout.chord_margin[ids] + self.radius
-        s0, s1 = layout.chord_s0[ids], layout.chord_s1[ids]
         pin = solids.solids[-1] if pin_before_s is not None else None
         solids = self._near_solids(solids, starts, ends, ids, motion) if near is None else near
         if not solids.solids:
@@ -525,6 +641,20 @@ class Simulator:
         pin_index = len(solids.solids) - 1 if pin is not None and solids.solids[-1] is pin else None
         if pin_index is not None:
             pin_limit = np.broadcast_to(np.asarray(pin_before_s, dtype=float), (len(starts),))
+        # chords whose whole sweep stays CULL_MM beyond their capsule from every solid's bounds
+        # can give no contact (nor an undecided element): swept_contact never sees them
+        rows = np.flatnonzero(may_meet(starts, ends, layout.chord_margin[ids] + self.radius + CULL_MM,
+                                       motion, solids, turns))
+        if rows.size == 0:
+            return None if groups is None else {}
+        if rows.size < len(starts):
+            starts, ends, ids = starts[rows], ends[rows], ids[rows]
+            groups = None if groups is None else groups[rows]
+            turns = None if turns is None else turns[rows]
+            if pin_index is not None:
+                pin_limit = pin_limit[rows]
+        margins = layout.chord_margin[ids] + self.radius
+        s0, s1 = layout.chord_s0[ids], layout.chord_s1[ids]
 
         def distances(points, chords, along):
             gaps = solids.distances(points)
@@ -541,7 +671,7 @@ class Simulator:
                              np.array([along]))[0]
             nearest = int(np.argmin(gaps))
             kind = "pin" if pin_index is not None and nearest == pin_index else "body"
-            return (fraction, chord, float(s0[chord] + along * (s1[chord] - s0[chord])),
+            return (fraction, int(rows[chord]), float(s0[chord] + along * (s1[chord] - s0[chord])),
                     solids.names[nearest], kind)
 
         found = swept_contact(starts, ends, margins, motion, lambda *where: distances(*where).min(axis=1),
@@ -550,14 +680,115 @@ class Simulator:
             return {group: described(hit) for group, hit in found.items()}
         return None if found is None else described(found)
 
-    def _near_solids(self, solids, starts, ends, ids, motion):
+    def _near_solids(self, solids, starts, ends, ids, motion, reach=None):
         """The solids the chords can meet in a motion: for one that keeps every point's z,
-        those reaching the chords' slab (widened by their margins)."""
+        those reaching the chords' slab (widened by their margins, at most ``reach``: the
+        largest chord margin and the wire radius, when the caller knows it)."""
         if not motion.keeps_z:
             return solids
-        reach = float((self.layout.chord_margin[ids] + self.radius).max())
+        if reach is None:
+            reach = float(self.layout.chord_margin[ids].max()) + self.radius
+        if self.layout.in_plane:     # the whole wire lies in the bend plane, z = 0
+            return solids.within_z(-reach, reach)
         z = np.concatenate([starts[:, 2], ends[:, 2]])
         return solids.within_z(float(z.min()) - reach, float(z.max()) + reach)
+
+    def strike_push(self, theta_deg):
+        """How far (deg, signed) the pin takes the made part round the outlet in a strike whose
+        wire keeps theta_deg: the profile's strike model's stroke from contact (arc_springback),
+        never less than theta_deg."""
+        if self.model.profile is None or theta_deg == 0:
+            return theta_deg
+        return math.copysign(max(self._arc_models.strike.stroke(abs(theta_deg)), abs(theta_deg)), theta_deg)
+
+    def held_overshoot(self, step):
+        """How much further (deg, >= 0) than the arc it keeps the made part is turned round the
+        outlet while the pin is held for interpolated arc ``step``: the profile's pin angle for
+        its radius (arc_springback.Interpolated) less the polar angle, about the outlet, at
+        which the kept arc crosses the pin's circle (asin(d / 2R), d the pin distance)."""
+        if self.model.profile is None or not math.isfinite(step.radius):
+            return 0.0
+        pin = self._arc_models.interpolated.pin_angle(step.radius)
+        kept = math.degrees(math.asin(min(1.0, self.model.pin.distance / (2.0 * step.radius))))
+        return max(0.0, pin - kept)
+
+    def arc_overshoot(self, config, k, unit=0, earliest=False):
+        """The made part's sweeps past the arc it keeps in arc step k, against the body (the
+        pin moves with the wire while it pushes, so only the body can be met): a Collision or
+        None.  Nothing to sweep where the profile's arc model takes the wire no further.
+
+        - Strike arcs: before strike j the made part sits as strike_returns says; the pin
+          takes it round the outlet by strike_push(theta), not only the theta it keeps.
+        - Interpolated arcs: the pin is set to its angle, turning the made part held_overshoot
+          further round the outlet than the kept arc does; the arc is fed in that pose (the
+          arc motion turned with it: about the turned centre); the pin's return swings the made
+          part, new arc included, back by as much."""
+        step = self.layout.steps[k]
+        if not math.isfinite(step.radius) or self.model.profile is None:
+            return None
+        turning = 1.0 if step.angle > 0 else -1.0
+        if step.method == "strike":
+            strikes, theta = self._strikes(step)
+            push = self.strike_push(theta)
+            if abs(push) <= abs(theta):
+                return None
+            strike, ids, starts, ends = self._before_strikes(config, k)
+            found = self._sweep_rows(k, unit, starts, ends, ids, _about_outlet(push), earliest)
+            if found is None:
+                return None
+            hit, row = found
+            hit.what += " (strike %d of %d, %.1f deg past the %.1f it keeps)" % (
+                int(strike[row]) + 1, strikes, abs(push) - abs(theta), abs(theta))
+            return hit
+        extra = self.held_overshoot(step)
+        if extra <= 0.0:
+            return None
+        held = _about_outlet(turning * extra)
+        starts, ends = self.made_part(config, k)
+        arc = self.motion(step)
+        turned_arc = Motion(arc.axis, held.at(arc.centre[None], np.ones(1))[0], arc.angle)
+        end_starts, end_ends = self.made_part(config, k + 1)
+        for rows, motion in (((starts, ends), held),
+                             ((held.at(starts, np.ones(len(starts))), held.at(ends, np.ones(len(ends)))), turned_arc),
+                             ((end_starts, end_ends), held)):
+            found = self._sweep_rows(k, unit, rows[0], rows[1], np.arange(len(rows[0])), motion, earliest)
+            if found is not None:
+                found[0].what += " (the pin held %.1f deg past the arc it keeps)" % extra
+                return found[0]
+        return None
+
+    def _sweep_rows(self, k, unit, starts, ends, ids, motion, earliest):
+        """Chords ``ids`` at starts-ends through a motion against the body: (Collision, the row
+        that meets it) or None."""
+        found = self._contact(starts, ends, ids, motion, self.solids, None, earliest, 0.0)
+        if found is None:
+            return None
+        fraction, row, s, what, kind = found
+        return Collision(k, unit, kind, what, s, fraction), row
+
+    def _strikes(self, step):
+        """(n, theta): the strikes of a strike-bent arc step and the turn each keeps (deg)."""
+        strikes = max(1, strike_count(step.length, self.model.strike_increment_mm))
+        return strikes, step.angle / strikes
+
+    def _before_strikes(self, config, k, near=None):
+        """(strike j, chord id, starts, ends) of every chord made before each strike of strike-
+        bent arc step k, where it sits just before strike j pushes (strike_returns); ``near``
+        (machine-frame chord ends at the step's end -> mask) keeps only some chords."""
+        layout, step = self.layout, self.layout.steps[k]
+        strikes, theta = self._strikes(step)
+        half_chord = step.radius * math.tan(abs(math.radians(theta)) / 2.0)
+        hi = layout.chords_before[k + 1]
+        position, frame = config.positions[k + 1], config.frames[k + 1]
+        end_a = to_machine(config.chord_a[:hi], position, frame)
+        end_b = to_machine(config.chord_b[:hi], position, frame)
+        made = layout.chord_s0[:hi] < (layout.step_start_s[k] + step.length * np.arange(strikes) / strikes)[:, None]
+        if near is not None:
+            made &= near(end_a, end_b)[None, :]
+        strike, ids = np.nonzero(made)
+        back = strike / strikes - 1.0
+        arc_motion, slide = self.motion(step), np.array([half_chord, 0.0, 0.0])
+        return (strike, ids, arc_motion.at(end_a[ids], back) + slide, arc_motion.at(end_b[ids], back) + slide)
 
     def strike_returns(self, config, k, unit=0, earliest=False):
         """The pin's returns between the strikes of strike-bent arc step k, swept: a Collision
@@ -576,32 +807,22 @@ class Simulator:
         arc length E = 2 R asin(d / 2R) (d: the pin's far edge from the outlet; pi R + d when
         the arc curls inside it) plus the adjacency window of the outlet, cannot meet it."""
         layout, step, pin = self.layout, self.layout.steps[k], self.model.pin
-        strikes = max(1, strike_count(step.length, self.model.strike_increment_mm))
-        theta = step.angle / strikes
+        strikes, theta = self._strikes(step)
         radius = step.radius
         half_chord = radius * math.tan(abs(math.radians(theta)) / 2.0)
         hi = layout.chords_before[k + 1]
-        position, frame = config.positions[k + 1], config.frames[k + 1]
-        end_a = to_machine(config.chord_a[:hi], position, frame)
-        end_b = to_machine(config.chord_b[:hi], position, frame)
         pin_far = pin.distance + pin.radius
         pushed = (2.0 * radius * math.asin(pin_far / (2.0 * radius)) if pin_far <= 2.0 * radius
                   else math.pi * radius + pin_far) + self.adjacency_window
-        arc_motion, slide = self.motion(step), np.array([half_chord, 0.0, 0.0])
         outlet_s = layout.step_start_s[k] + step.length * np.arange(strikes) / strikes
         pin_centre = math.hypot(pin.distance, pin.radius + self.radius)
         # the arc turns the made part about the vertical axis through its centre c, so a
         # chord's distance to that axis stays, and to the outlet's stays within |c| (and the
         # slide) of it: chords that never come near the pin's circle are dropped first
-        centre = arc_motion.centre
+        centre = self.motion(step).centre
         swing = float(np.linalg.norm(centre)) + half_chord
-        maybe = _radial_overlap(end_a - centre, end_b - centre, pin_centre,
-                                swing + pin.radius + self.radius + layout.chord_margin[:hi])
-        made = layout.chord_s0[:hi] < outlet_s[:, None]
-        strike, ids = np.nonzero(made & maybe[None, :])        # made by then, and maybe near
-        back = strike / strikes - 1.0
-        starts = arc_motion.at(end_a[ids], back) + slide
-        ends = arc_motion.at(end_b[ids], back) + slide
+        strike, ids, starts, ends = self._before_strikes(config, k, lambda end_a, end_b: _radial_overlap(
+            end_a - centre, end_b - centre, pin_centre, swing + pin.radius + self.radius + layout.chord_margin[:hi]))
         # the return turns about z: only chords whose distance to that axis meets the pin's can
         near = _radial_overlap(starts, ends, pin_centre, pin.radius + self.radius + layout.chord_margin[ids])
         if not near.any():
@@ -640,35 +861,68 @@ class Simulator:
 
     def first_contact(self, config, k, angle_deg, resolution_deg):
         """The fraction of bend step k's turn to angle_deg at which the made part first meets
-        the machine or the returning pin (bend_sweep's, to within resolution_deg), or None.
+        the machine or the returning pin (bend_sweep's, to within resolution_deg), or None."""
+        return self.first_contacts(config, [(k, angle_deg)], resolution_deg)[0]
+
+    def first_contacts(self, config, turns, resolution_deg):
+        """first_contact of each (k, angle_deg) of ``turns``, all of one configuration, swept
+        together (swept_contact's groups: each its own earliest contact, the same fractions).
 
         The NEAR_BLOCKS blocks nearest the outlet, where the contact mostly is and the
         refinement costs, are swept once per angles after them (their pose does not depend
         on the others); the older wire is then swept only for a contact before theirs."""
-        bends = self._bends_before[k]
-        nearest = max(0, bends - NEAR_BLOCKS)
-        split = self._block_start[nearest]
-        key = (k, angle_deg, resolution_deg, config.angles[nearest:bends].tobytes())
-        if key not in self._first_near:
-            if len(self._first_near) > BLOCK_CACHE:
-                self._first_near.clear()
-            self._first_near[key] = self._turn_contact(config, k, angle_deg, split, resolution_deg, None)
-        near = self._first_near[key]
-        far = self._turn_contact(config, k, angle_deg, 0, resolution_deg, near, split) if split else None
-        return near if far is None else far
+        keys, splits = [], []
+        for k, angle_deg in turns:
+            bends = self._bends_before[k]
+            nearest = max(0, bends - NEAR_BLOCKS)
+            splits.append(self._block_start[nearest])
+            keys.append((k, angle_deg, resolution_deg, config.angles[nearest:bends].tobytes()))
+        known = {key: self._first_near[key] for key in keys if key in self._first_near}
+        todo = {key: (k, angle_deg, split, None, None)
+                for key, (k, angle_deg), split in zip(keys, turns, splits) if key not in known}
+        known.update(zip(todo, self._turn_contacts(config, list(todo.values()), resolution_deg)))
+        if len(self._first_near) > BLOCK_CACHE:
+            self._first_near.clear()
+        self._first_near.update((key, known[key]) for key in todo)
+        near = [known[key] for key in keys]
+        older = [i for i, split in enumerate(splits) if split]
+        far = self._turn_contacts(config, [turns[i] + (0, splits[i], near[i]) for i in older], resolution_deg)
+        for i, fraction in zip(older, far):
+            if fraction is not None:
+                near[i] = fraction
+        return near
 
-    def _turn_contact(self, config, k, angle_deg, first, resolution_deg, before, last=None):
-        """First contact fraction of chords first..last of the made part in bend step k's turn."""
-        last = self.layout.chords_before[k] if last is None else last
-        if last <= first:
-            return None
-        position, frame = config.positions[k], config.frames[k]
-        found = self._contact(to_machine(config.chord_a[first:last], position, frame),
-                              to_machine(config.chord_b[first:last], position, frame),
-                              np.arange(first, last),
-                              _about_outlet(angle_deg), self.with_pin[1.0 if angle_deg > 0 else -1.0], self._pin_limit(k), True,
-                              resolution_deg / max(abs(angle_deg), 1e-9), before)
-        return None if found is None else found[0]
+    def _turn_contacts(self, config, items, resolution_deg):
+        """First contact fractions (or None) of (k, angle_deg, first, last, before) items:
+        chords first..last (None: to the outlet) of the made part in bend step k's turn to
+        angle_deg, each only before ``before`` when given.  Items of one pin side, turn size
+        and solids near their wire are swept in one call."""
+        found, batches = [None] * len(items), {}
+        for index, (k, angle_deg, first, last, before) in enumerate(items):
+            last = self.layout.chords_before[k] if last is None else last
+            if last <= first:
+                continue
+            position, frame = config.positions[k], config.frames[k]
+            ids = np.arange(first, last)
+            starts = to_machine(config.chord_a[first:last], position, frame)
+            ends = to_machine(config.chord_b[first:last], position, frame)
+            motion, solids = _about_outlet(angle_deg), self.with_pin[1.0 if angle_deg > 0 else -1.0]
+            near = self._near_solids(solids, starts, ends, ids, motion)
+            batches.setdefault((id(solids), id(near), abs(angle_deg)), []).append(
+                (index, starts, ends, ids, motion, solids, near, self._pin_limit(k), before))
+        for (_, _, size_deg), members in batches.items():
+            _, _, _, _, motion, solids, near, _, _ = members[0]
+            sizes = [len(m[3]) for m in members]
+            groups = np.repeat(np.arange(len(members)), sizes)
+            hits = self._contact(np.concatenate([m[1] for m in members]), np.concatenate([m[2] for m in members]),
+                                 np.concatenate([m[3] for m in members]), motion, solids,
+                                 np.repeat([m[7] for m in members], sizes), True,
+                                 resolution_deg / max(size_deg, 1e-9),
+                                 [np.inf if m[8] is None else m[8] for m in members], groups,
+                                 np.repeat([m[4].angle for m in members], sizes), near)
+            for group, hit in hits.items():
+                found[members[group][0]] = hit[0]
+        return found
 
     def check_unit(self, unit, config, earliest=False):
         """First collision during the steps of a search unit, or None."""
@@ -696,9 +950,12 @@ class Simulator:
             elif step.op in ("feed", "arc", "rotate"):
                 if made:
                     self._sweep_made_parts(found, k, unit, configs, earliest,
-                                           {i: [(self.motion(step), self.solids, None, None)] for i in alive})
+                                           {i: [(self.step_motion(k), self.solids, None, None)] for i in alive})
                 for i in [i for i in alive if found[i] is None]:
-                    if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius):
+                    if step.op == "arc":
+                        found[i] = self.arc_overshoot(configs[i], k, unit, earliest)
+                    if step.op == "arc" and step.method == "strike" and math.isfinite(step.radius) and \
+                            found[i] is None:
                         found[i] = self.strike_returns(configs[i], k, unit, earliest)
                     if step.op != "rotate" and found[i] is None:
                         found[i] = self._new_wire_check(k, unit, configs[i])
@@ -758,22 +1015,26 @@ class Simulator:
                     break
             if found[index] is not None:
                 continue
-            ids = np.concatenate([np.arange(0, bounds[nearest])] +
-                                 [np.arange(bounds[block], bounds[block + 1]) for block, _ in pending])
+            which = (k, tuple(block for block, _ in pending))
+            if which not in self._block_ids:
+                ids = np.concatenate([np.arange(0, bounds[nearest])] +
+                                     [np.arange(bounds[block], bounds[block + 1]) for block in which[1]])
+                self._block_ids[which] = ids, float(layout.chord_margin[ids].max()) + self.radius if ids.size else 0.0
+            ids, reach = self._block_ids[which]
             if ids.size == 0:
                 continue
             position, frame = config.positions[k], config.frames[k]
             starts = to_machine(config.chord_a[ids], position, frame)
             ends = to_machine(config.chord_b[ids], position, frame)
-            near = self._near_solids(solids, starts, ends, ids, motion)
+            near = self._near_solids(solids, starts, ends, ids, motion, reach)
             if not near.solids:
                 self._blocks.update((key, None) for _, key in pending)
                 continue
             batch = (id(solids), id(near), motion.axis is None, pin_before_s is None)
-            batches.setdefault(batch, []).append((index, pending, ids, starts, ends))
+            batches.setdefault(batch, []).append((index, pending, ids, starts, ends, near))
         for members in batches.values():
             first = items[members[0][0]]
-            sizes = [len(ids) for _, _, ids, _, _ in members]
+            sizes = [len(m[2]) for m in members]
             groups = np.repeat(np.arange(len(members)), sizes)
             turns = None if first[1].axis is None else \
                 np.repeat([items[index][1].angle for index, *_ in members], sizes)
@@ -781,9 +1042,8 @@ class Simulator:
             ids = np.concatenate([m[2] for m in members])
             hits = self._contact(np.concatenate([m[3] for m in members]), np.concatenate([m[4] for m in members]),
                                  ids, first[1], first[2], pin_rows, False, 0.0, groups=groups, turns=turns,
-                                 near=self._near_solids(first[2], members[0][3], members[0][4], members[0][2],
-                                                        first[1]))
-            for group, (index, pending, _, _, _) in enumerate(members):
+                                 near=members[0][5])
+            for group, (index, pending, *_) in enumerate(members):
                 if group not in hits:
                     self._blocks.update((key, None) for _, key in pending)
                     continue
