@@ -1,7 +1,12 @@
 """Section 5 search: known answers, Fig. 16-like failure, greedy vs beam vs exact, seeding."""
+import math
+
 import numpy as np
 import pytest
 
+from WireWorkbench.fabrication.fabricable import contact_after_arc, fabricable
+from WireWorkbench.profiles import load_machine
+from WireWorkbench.tuneit.machine_model import machine_model
 from WireWorkbench.tuneit.plan import plan_machine_bending
 from WireWorkbench.tuneit.simulation import Simulator
 from WireWorkbench.tuneit.tuning import MIN_TUNE_DEG, Tuner, Untunable, exact_minimum
@@ -107,20 +112,48 @@ def test_tuned_program_replays_clear_by_brute_force_and_bends_back_to_the_design
         assert abs(row["bend_by"] - abs(row["angle_to_bend_to"] - row["machine_angle"])) < 1e-9
 
 
-@pytest.mark.parametrize("icon", ["cat", "fish", "leaf"])
+# greedy, beam and exact counts of tuned points; greedy finds none on the cat and the fish (its
+# only tunings there turned bends right after arcs back against them, which the pin cannot make:
+# Tuner.bounds), and the beam stays one above the optimum on the leaf
+ICON_COUNTS = {"cat": (None, 1, 1), "fish": (None, 1, 1), "leaf": (2, 2, 1)}
+
+
+@pytest.mark.parametrize("icon", sorted(ICON_COUNTS))
 def test_shared_curves_beam_against_greedy_and_the_exact_minimum(icon):
     """Lucide line icons of the shared data, scaled 6x (about 0.4 m) and fitted: the beam
-    needs no more tuned points than greedy, and the exact minimum is the beam's count
-    (gap 0; on the leaf greedy needs 2 where the optimum is 1)."""
+    needs no more tuned points than greedy where greedy finishes, and its gap to the exact
+    minimum is what ICON_COUNTS records."""
     from conftest import shared_path
     from WireWorkbench.geometry import wire_io
     from WireWorkbench.tuneit.fitting import fit_wire
     wires = wire_io.read_wires(shared_path("curves", "2d", "lucide", icon + ".svg"))
     wire = wire_io.scaled(max(wires, key=lambda w: w.length()), 6.0)
     program = fit_wire(wire.points, wire.closed, MACHINE, 0.6, diameter=1.5).program
-    greedy = Tuner(program, MACHINE, seed=0).greedy()
+    try:
+        greedy = len(Tuner(program, MACHINE, seed=0).greedy().tuned)
+    except Untunable:
+        greedy = None
     beam = Tuner(program, MACHINE, seed=0).beam()
     optimum, _ = exact_minimum(program, MACHINE, max_checks=3000)
     check_tuned(program, beam)
-    assert len(beam.tuned) <= len(greedy.tuned)
-    assert optimum is not None and len(beam.tuned) - optimum == 0
+    assert (greedy, len(beam.tuned), optimum) == ICON_COUNTS[icon]
+
+
+def test_tuned_angles_right_after_an_arc_keep_to_what_the_pin_can_turn():
+    """A tuned bend right after an arc never turns back against it and stays within the pin's
+    reach from its contact (the fitter's and the exporters' rule, fabrication.fabricable)."""
+    program = program_of(("feed", 30.0), ("bend", 40.0), ("feed", 20.0),
+                         ("arc", 40.0, 50.0, "interpolated"), ("bend", 20.0), ("feed", 20.0),
+                         ("arc", 40.0, -50.0, "interpolated"), ("bend", -15.0), ("feed", 20.0))
+    machine = load_machine("tuneit-desktop")
+    tuner = Tuner(program, machine_model(machine))
+    limits = fabricable(machine)
+    radius = 40.0 / math.radians(50.0)
+    reach = limits.max_bend_deg - limits.kept_per_pin_deg * float(contact_after_arc(radius, limits.pin_distance_mm))
+    assert tuner.bounds == [(-tuner.max_bend, tuner.max_bend), (0.0, pytest.approx(reach)),
+                            (pytest.approx(-reach), 0.0)]
+    after_positive, after_negative = tuner.grid(1, -180.0, 180.0), tuner.grid(2, -180.0, 180.0)
+    assert after_positive.size and after_negative.size
+    assert after_positive.min() >= 0.0 and after_positive.max() <= reach + 1e-9
+    assert after_negative.max() <= 0.0 and after_negative.min() >= -reach - 1e-9
+    assert tuner.grid(0, -180.0, 180.0).min() < 0.0 < tuner.grid(0, -180.0, 180.0).max()

@@ -55,6 +55,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .bending_setting import BendingMachine
 from .simulation import Simulator
 
 MIN_TUNE_DEG = 10.0
@@ -114,6 +115,23 @@ class TuningResult:
                 for b in self.tuned]
 
 
+def machine_bounds(layout, profile, max_bend):
+    """[low, high] (deg) of every bend the machine can make: +-alpha_max as the wire keeps it,
+    and right after an arc only the arc's way, within what the pin can still turn from its
+    contact with the curved wire (fabrication.fabricable: the rule the fitter keeps and the
+    exporters check), so a tuned angle never turns back against an arc."""
+    machine = BendingMachine.from_profile(profile) if profile is not None else None
+    bounds = []
+    for k in layout.bend_steps:
+        before = layout.steps[k - 1] if k > 0 else None
+        if machine is None or before is None or before.op != "arc" or not before.angle:
+            bounds.append((-max_bend, max_bend))
+            continue
+        reach = min(max_bend, float(machine.bend_after_arc_deg(before.radius)))
+        bounds.append((0.0, reach) if before.angle > 0 else (-reach, 0.0))
+    return bounds
+
+
 class Tuner:
     """The section 5 search on one bend program and machine model."""
 
@@ -126,6 +144,7 @@ class Tuner:
         self.target = self.layout.target_angles.copy()
         self.count = len(self.target)
         self.max_bend = self.sim.largest_bend     # alpha_max as the wire keeps it (springback)
+        self.bounds = machine_bounds(self.layout, self.sim.model.profile, self.max_bend)
         self.rng = np.random.default_rng(seed)
         self.progress = progress
         self.stats = Stats()
@@ -205,7 +224,7 @@ class Tuner:
         offsets = ANGLE_STEP_DEG * np.arange(-top, top + 1)
         values = target + offsets
         ok = (np.abs(offsets) >= MIN_TUNE_DEG - 1e-9) & (np.abs(values) >= MIN_TUNE_DEG - 1e-9) \
-            & (values >= max(low, -self.max_bend) - 1e-9) & (values <= min(high, self.max_bend) + 1e-9)
+            & (values >= max(low, self.bounds[bend][0]) - 1e-9) & (values <= min(high, self.bounds[bend][1]) + 1e-9)
         values = values[ok]
         return values[np.argsort(np.abs(values - target), kind="stable")]
 
