@@ -88,8 +88,10 @@ def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, see
     # start tangents: the chord into each start, tilted a little (as a line's direction is)
     tangents = points[starts] - points[starts - 1] + rng.normal(0.0, 0.05, (count, 3))
     tangents /= np.linalg.norm(tangents, axis=1)[:, None]
-    grown = segmentation.grow_arcs(points, weights, breaks, starts, tangents, EPS, MACHINE)
-    for start, tangent, (ends, exits, made, sums) in zip(starts, tangents, grown):
+    rows, ends_of, exits_of, made_of, sums_of = segmentation.grow_arcs(points, weights, breaks, starts,
+                                                                       tangents, EPS, MACHINE)
+    for row, (start, tangent) in enumerate(zip(starts, tangents)):
+        ends, exits, made, sums = (a[rows == row] for a in (ends_of, exits_of, made_of, sums_of))
         expected = reference_arcs(points, weights, breaks, start, tangent, EPS)
         assert ends.tolist() == [e for e, _, _ in expected]
         assert np.allclose(made, [m for _, m, _ in expected], atol=1e-9)

@@ -62,7 +62,7 @@ from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import segment_distances
 from .bending_setting import Segment
-from .primitives import arc_errors, g1_arcs, line_errors, three_point_arcs
+from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
@@ -276,52 +276,93 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     starts, several tangents each) grow in step, one numpy evaluation per
     window of ends, of at most CAP values.  A strike-bent arc (radius below
     R_min) must stay within eps as the polygon the machine makes
-    (machine.strike_gap).  Returns per row (end breaks, exit tangents, errors,
-    weighted interior distance sums) of its usable arcs."""
-    found = [[] for _ in tangents]
+    (machine.strike_gap).  Returns flat arrays (rows, end breaks, exit
+    tangents, errors as made, weighted interior distance sums) of the usable
+    arcs, by row and then end."""
+    frames = _tangent_frames(tangents)
+    found = []
     active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
     while len(active):
-        last = starts[active, None] + 1 + done + np.arange(window)[None, :]   # (A, K) end breaks
-        exists = last < len(breaks)
-        last = np.minimum(last, len(breaks) - 1)
-        width = int((breaks[last[:, -1]] - breaks[starts[active]]).max())
+        apex = breaks[starts[active]]
         size = window
-        while size > 1 and width * size * len(active) > CAP:
+        while True:
+            last = starts[active, None] + 1 + done + np.arange(size)[None, :]   # (A, K) end breaks
+            exists = last < len(breaks)
+            last = np.minimum(last, len(breaks) - 1)
+            width = int((breaks[last[:, -1]] - apex).max())
+            if size == 1 or width * size * len(active) <= CAP:
+                break
             size //= 2
-        last, exists = last[:, :size], exists[:, :size]
-        rows = _arc_rows(points, weights, np.repeat(breaks[starts[active]], size),
-                         np.repeat(tangents[active], size, 0), breaks[last.ravel()], machine)
-        errors, made, sums, exit_tangent = (r.reshape((len(active), size) + r.shape[1:]) for r in rows)
+        errors, made, sums, exits = _arc_window(points, weights, apex, frames[active], breaks[last] - apex[:, None],
+                                                width, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
-        for row in np.nonzero(usable.any(axis=1))[0]:
-            pick = np.nonzero(usable[row])[0]
-            found[active[row]].append((last[row, pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
+        rows, cols = np.nonzero(usable)
+        found.append((active[rows], last[rows, cols], exits[rows, cols], made[rows, cols], sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
         done, window = done + size, window * 2
-    empty = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
-    return [tuple(np.concatenate(c) for c in zip(*parts)) if parts else empty for parts in found]
+    if not found:
+        return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+    rows, ends, exits, made, sums = (np.concatenate(c) for c in zip(*found))
+    order = np.lexsort((ends, rows))
+    return rows[order], ends[order], exits[order], made[order], sums[order]
 
 
-def _arc_rows(points, weights, start, tangents, ends, machine):
-    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs
-    from vertex start[j] along tangents[j] to vertex ends[j]; errors -1 where there is no
-    arc (the end on the tangent line), errors as made infinite where it
-    cannot be bent (below the strike-bending radius)."""
-    errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
-    sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
-    arcs, valid = g1_arcs(points[start], tangents, points[ends])
-    if valid.any():   # only the ends off the tangent line have arcs to measure
-        arcs, start = arcs.take(valid), start[valid]
-        error, dist = arc_errors(points, start, ends[valid], arcs)
-        errors[valid] = error
-        strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
-        made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + strike)
-        interior = np.minimum(start[:, None] + 1 + np.arange(dist.shape[1]), len(weights) - 1)
-        sums[valid] = np.einsum("jw,jw->j", dist, weights[interior])
-        exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
-    return errors, made, sums, exit_tangent
+def _tangent_frames(tangents):
+    """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal."""
+    helper = np.eye(3)[np.argmin(np.abs(tangents), axis=1)]   # the axis least along t
+    side = np.cross(tangents, helper)
+    side /= np.linalg.norm(side, axis=1)[:, None]
+    return np.stack([tangents, side, np.cross(tangents, side)], axis=1)
+
+
+def _arc_window(points, weights, apex, frames, reach, width, machine):
+    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs from
+    vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
+    the same as primitives.g1_arcs and arc_errors give, computed in each
+    start's frame (t, e1, e2): the vertices' offsets from the start are
+    projected on it once per start, and every arc from that start is the
+    circle through the end whose normal is the end's offset across t, so a
+    vertex's distance and angle need only products of these projections (no
+    (A, K, W, 3) temporaries).  Errors -1 where there is no arc (the end on
+    the tangent line), errors as made infinite where it cannot be bent (below
+    the strike-bending radius)."""
+    index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
+    along, across1, across2 = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)
+    at_end = reach - 1
+    end_along, end1, end2 = (np.take_along_axis(c, at_end, axis=1) for c in (along, across1, across2))
+    offset = np.hypot(end1, end2)
+    chord2 = end_along ** 2 + offset ** 2
+    valid = offset > 1e-9 * np.maximum(np.sqrt(chord2), TINY)
+    offset = np.where(valid, offset, 1.0)
+    radius = chord2 / (2.0 * offset)
+    cos_n, sin_n = end1 / offset, end2 / offset                      # the inward normal in (e1, e2)
+    sweep = np.mod(np.arctan2(end_along, radius - offset), 2 * np.pi)
+    valid &= sweep > 1e-9
+    r = radius[:, :, None]
+    inward = cos_n[:, :, None] * across1[:, None, :] + sin_n[:, :, None] * across2[:, None, :]
+    height = cos_n[:, :, None] * across2[:, None, :] - sin_n[:, :, None] * across1[:, None, :]
+    first, second = r - inward, along[:, None, :]
+    dist = np.hypot(height, np.hypot(first, second) - r)
+    column = np.arange(1, width + 1)[None, None, :]
+    interior = column < reach[:, :, None]
+    dist = np.where(interior, dist, 0.0)
+    # the angle swept to each vertex (the end's is the sweep), and over each input edge
+    angles = np.where(column == reach[:, :, None], sweep[:, :, None], np.mod(np.arctan2(second, first), 2 * np.pi))
+    step = np.diff(angles, axis=2, prepend=0.0)
+    edge_inside = column <= reach[:, :, None]
+    monotone = np.all((step > 0) | ~edge_inside, axis=2)
+    sagitta = np.where(edge_inside, r * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
+    errors = np.where(monotone, np.maximum(dist.max(axis=2), sagitta.max(axis=2)), np.inf)
+    errors = np.where(valid, errors, -1.0)
+    strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep), 0.0)
+    made = np.where(valid & (radius >= machine.min_strike_radius_mm), errors + strike, np.inf)
+    sums = np.einsum("akw,aw->ak", dist, weights[index])
+    exits = (np.cos(sweep)[:, :, None] * frames[:, None, 0, :]
+             + np.sin(sweep)[:, :, None] * (cos_n[:, :, None] * frames[:, None, 1, :]
+                                            + sin_n[:, :, None] * frames[:, None, 2, :]))
+    return errors, made, sums, exits
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -562,8 +603,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
-    arc_line, arc_last, arc_value, arc_exit = [], [], [], []
-    arcs_into = [[] for _ in range(m + 1)]
+    arc_line, arc_last = [], []   # per batch of grown arcs: their lines and end breaks
+    arcs_into = [[] for _ in range(m + 1)]   # per end break: (energies, exit tangents, arc ids) arrays
+    arc_count = 0
     arc_time = 0.0
 
     def ending_at(v):
@@ -571,11 +613,10 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         a state id is a line index, or line_count + an arc index.  Every state
         ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        arcs_in = np.array(arcs_into[v], dtype=int)
-        energy = np.concatenate([line_value[into], np.array([arc_value[a] for a in arcs_in])])
-        tangent = np.concatenate([lines.direction[into],
-                                  np.array([arc_exit[a] for a in arcs_in]).reshape(-1, 3)])
-        state = np.concatenate([into, line_count + arcs_in])
+        arcs_in = list(zip(*arcs_into[v])) or [(), (), ()]
+        energy = np.concatenate([line_value[into], *arcs_in[0]])
+        tangent = np.concatenate([lines.direction[into], *arcs_in[1]])
+        state = np.concatenate([into, *(line_count + ids for ids in arcs_in[2])]).astype(int)
         reached = np.isfinite(energy)
         return energy[reached], tangent[reached], state[reached]
 
@@ -605,22 +646,24 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                      lines.direction, cos_merge, MAX_TANGENTS) for u in batch]
             starts = np.array([line for taken in picked for line in taken], dtype=int)
             grown_until = batch[-1] + 1
-            grown_arcs = grow_arcs(points, weights, breaks, lines.last[starts], lines.direction[starts],
-                                   eps, machine) if len(starts) else []
-            for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
-                costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
-                for end, exit_tangent, cost in zip(ends, exits, costs):
-                    arcs_into[end].append(len(arc_line))
-                    arc_line.append(line)
-                    arc_last.append(end)
-                    arc_value.append(line_value[line] + cost)
-                    arc_exit.append(exit_tangent)
+            if len(starts):
+                rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
+                                                       lines.direction[starts], eps, machine)
+                values = line_value[starts[rows]] + LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
+                by_end = np.argsort(ends, kind="stable")
+                bounds = np.flatnonzero(np.diff(ends[by_end], prepend=-1, append=m + 1))
+                for low, high in zip(bounds[:-1], bounds[1:]):
+                    group = by_end[low:high]
+                    arcs_into[ends[group[0]]].append((values[group], exits[group], arc_count + group))
+                arc_line.append(starts[rows])
+                arc_last.append(ends)
+                arc_count += len(ends)
         arc_time += time.perf_counter() - clock
     energy, _, state = ending_at(m)
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
-    chain = _backtrack(points, breaks, lines, np.array(arc_line, dtype=int),
-                       np.array(arc_last, dtype=int), line_back, int(state[np.argmin(energy)]),
+    chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
+                       np.concatenate([np.zeros(0, int)] + arc_last), line_back, int(state[np.argmin(energy)]),
                        machine)
     finished = time.perf_counter()
     return Selection(chain, float(energy.min()) - 1.0,
