@@ -294,7 +294,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
                 break
             size //= 2
         errors, made, sums, exits = _arc_window(points, weights, apex, frames[active], breaks[last] - apex[:, None],
-                                                width, machine)
+                                                width, eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
@@ -317,7 +317,7 @@ def _tangent_frames(tangents):
     return np.stack([tangents, side, np.cross(tangents, side)], axis=1)
 
 
-def _arc_window(points, weights, apex, frames, reach, width, machine):
+def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
     """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs from
     vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
     the same as primitives.g1_arcs and arc_errors give, computed in each
@@ -327,7 +327,10 @@ def _arc_window(points, weights, apex, frames, reach, width, machine):
     vertex's distance and angle need only products of these projections (no
     (A, K, W, 3) temporaries).  Errors -1 where there is no arc (the end on
     the tangent line), errors as made infinite where it cannot be bent (below
-    the strike-bending radius)."""
+    the strike-bending radius).  An arc with an interior vertex farther than
+    eps from its circle fails whatever its angles (E is at least that
+    distance): from the first such end of each start on, the errors are
+    infinite and the angles (the dearer part) are not computed."""
     index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
     along, across1, across2 = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)
     at_end = reach - 1
@@ -343,18 +346,26 @@ def _arc_window(points, weights, apex, frames, reach, width, machine):
     r = radius[:, :, None]
     inward = cos_n[:, :, None] * across1[:, None, :] + sin_n[:, :, None] * across2[:, None, :]
     height = cos_n[:, :, None] * across2[:, None, :] - sin_n[:, :, None] * across1[:, None, :]
-    first, second = r - inward, along[:, None, :]
+    first, second = r - inward, np.broadcast_to(along[:, None, :], inward.shape)
     dist = np.hypot(height, np.hypot(first, second) - r)
     column = np.arange(1, width + 1)[None, None, :]
-    interior = column < reach[:, :, None]
-    dist = np.where(interior, dist, 0.0)
-    # the angle swept to each vertex (the end's is the sweep), and over each input edge
-    angles = np.where(column == reach[:, :, None], sweep[:, :, None], np.mod(np.arctan2(second, first), 2 * np.pi))
-    step = np.diff(angles, axis=2, prepend=0.0)
-    edge_inside = column <= reach[:, :, None]
-    monotone = np.all((step > 0) | ~edge_inside, axis=2)
-    sagitta = np.where(edge_inside, r * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
-    errors = np.where(monotone, np.maximum(dist.max(axis=2), sagitta.max(axis=2)), np.inf)
+    dist = np.where(column < reach[:, :, None], dist, 0.0)
+    near = dist.max(axis=2)
+    far = valid & (near > eps)
+    bound = np.where(far.any(axis=1), far.argmax(axis=1), reach.shape[1])   # first sure failure
+    errors = np.full(reach.shape, np.inf)
+    count = int(bound.max())
+    if count:
+        cut = (slice(None), slice(0, count))
+        reach_cut, sweep_cut = reach[cut][:, :, None], sweep[cut][:, :, None]
+        # the angle swept to each vertex (the end's is the sweep), and over each input edge
+        angles = np.where(column == reach_cut, sweep_cut, np.mod(np.arctan2(second[cut], first[cut]), 2 * np.pi))
+        step = np.diff(angles, axis=2, prepend=0.0)
+        edge_inside = column <= reach_cut
+        monotone = np.all((step > 0) | ~edge_inside, axis=2)
+        sagitta = np.where(edge_inside, r[cut] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
+        errors[cut] = np.where(monotone, np.maximum(near[cut], sagitta.max(axis=2)), np.inf)
+    errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep), 0.0)
     made = np.where(valid & (radius >= machine.min_strike_radius_mm), errors + strike, np.inf)
