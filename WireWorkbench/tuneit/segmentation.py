@@ -74,7 +74,7 @@ MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' t
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
 THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
-FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
+FIRST_MM, FIRST_SPACING = 0.04, 1   # the first DP's breaks: a coarser thinning of the polyline
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
@@ -310,11 +310,17 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
 
 
 def _tangent_frames(tangents):
-    """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal."""
-    helper = np.eye(3)[np.argmin(np.abs(tangents), axis=1)]   # the axis least along t
-    side = np.cross(tangents, helper)
+    """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal
+    (e1 = t x the axis least along t, normalised; e2 = t x e1)."""
+    x, y, z = tangents.T
+    helper = np.argmin(np.abs(tangents), axis=1)
+    # t x unit axis k, for k = 0, 1, 2: (0, z, -y), (-z, 0, x), (y, -x, 0)
+    side = np.where((helper == 0)[:, None], np.stack([0 * x, z, -y], 1),
+                    np.where((helper == 1)[:, None], np.stack([-z, 0 * x, x], 1), np.stack([y, -x, 0 * x], 1)))
     side /= np.linalg.norm(side, axis=1)[:, None]
-    return np.stack([tangents, side, np.cross(tangents, side)], axis=1)
+    sx, sy, sz = side.T
+    other = np.stack([y * sz - z * sy, z * sx - x * sz, x * sy - y * sx], 1)
+    return np.stack([tangents, side, other], axis=1)
 
 
 def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
