@@ -1,13 +1,12 @@
 """Earlier fitters loaded from git, so bench/fitting.py can run them as baselines in the
 same process: ``load()`` the exact DP as it was before the near-linear fitter (issue 12):
 every vertex a break point, every line direction a start tangent, each growth window
-re-evaluated from its start; ``load(PREVIOUS)`` the fitter of session 2 (breaks thinned
-by break_points on every input vertex, refined once around the joints).  Nothing here
+re-evaluated from its start; ``load(commit)`` the fitter of any other commit (bench/fitting.py's
+BEFORE: main before the latest change).  Nothing here
 is copied into the package; ``load`` returns that version's ``fit_wire``."""
 import git_modules
 
 COMMIT = "e25d8be"   # the last commit with the exact, unpruned DP
-PREVIOUS = "e92231c"  # the last commit before the thinned, multilevel DP
 MODULES = ("primitives", "segmentation", "fitting")
 
 

@@ -4,7 +4,7 @@ Density and length sweeps (issue 12): drawings made here of lines and
 circles (a 1,071 mm rounded rectangle), a spiral and an epitrochoid; the
 rectangle resampled to 350 .. 5,600 points, a serpentine of 2 .. 16 periods
 at 1 mm; each fitted by ``fit_wire`` and by the exact DP it replaced
-and by the session-2 fitter (both loaded from git by bench/exact_dp.py) in the same process: CPU time
+and by the fitter of BEFORE (both loaded from git by bench/exact_dp.py) in the same process: CPU time
 (time.process_time), peak traced memory (tracemalloc, a separate run), the
 growth exponent (least-squares slope of log time over log size) and the
 energy of both.
@@ -51,7 +51,7 @@ EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 p
 PERIODS = (2, 4, 8, 16)
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "580e90d"     # main before the rows were made faster (issue 12, session 3)
+BEFORE = "c71b726"     # main before the arcs grew in each start's frame (issue 12, session 4)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
@@ -147,7 +147,7 @@ def measured(fit, wire, memory=True):
 
 
 def sweep(title, wires, baselines):
-    """Rows (wire, (s, MB, result) of fit_wire, the same of the session-2 fitter, of the exact
+    """Rows (wire, (s, MB, result) of fit_wire, the same of the fitter of BEFORE, of the exact
     DP or None) of (wire, run the exact DP too) pairs, all in this process."""
     rows = []
     for wire, with_exact in wires:
@@ -155,7 +155,7 @@ def sweep(title, wires, baselines):
         previous = measured(baselines["previous"], wire)
         old = measured(baselines["exact"], wire) if with_exact else None
         rows.append((wire, new, previous, old))
-        print("%-20s %5d pts %5.0f mm  new %5.2f s %4.0f MB %s  session 2 %5.2f s %4.0f MB %s  exact %s"
+        print("%-20s %5d pts %5.0f mm  new %5.2f s %4.0f MB %s  before %5.2f s %4.0f MB %s  exact %s"
               % (title, len(wire.points), wire.length(), new[0], new[1], _energy(new[2]), previous[0],
                  previous[1], _energy(previous[2]),
                  "-" if old is None else "%5.2f s %4.0f MB %s" % (old[0], old[1], _energy(old[2]))),
@@ -177,8 +177,8 @@ def sweep_lines(title, rows):
     sizes = [len(w.points) for w, _, _, _ in rows]
     exact = [(len(w.points), old[0]) for w, _, _, old in rows if old is not None]
     lines = ["", "### " + title, "",
-             "| points | length mm | fit s | fit peak MB | fit energy | segments | session 2 s | "
-             "session 2 MB | session 2 energy | speed-up | energy vs session 2 | exact DP s | "
+             "| points | length mm | fit s | fit peak MB | fit energy | segments | before s | "
+             "before MB | before energy | speed-up | energy vs before | exact DP s | "
              "exact peak MB | exact energy | energy vs exact |",
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for wire, new, previous, old in rows:
@@ -189,7 +189,7 @@ def sweep_lines(title, rows):
                         _vs(new[2], previous[2]),
                         "- | - | - | -" if old is None else "%.2f | %.0f | %s | %s"
                         % (old[0], old[1], _energy(old[2]), _vs(new[2], old[2]))))
-    lines += ["", "Growth exponent of the CPU time: fit %.2f, session 2 %.2f (%d to %d points)%s; peak "
+    lines += ["", "Growth exponent of the CPU time: fit %.2f, before %.2f (%d to %d points)%s; peak "
               "memory %.0f to %.0f MB." % (
                   exponent(sizes, [n[0] for _, n, _, _ in rows]), exponent(sizes, [p[0] for _, _, p, _ in rows]),
                   sizes[0], sizes[-1],
@@ -200,7 +200,7 @@ def sweep_lines(title, rows):
 
 
 def sweeps():
-    baselines = {"exact": exact_dp.load(), "previous": exact_dp.load(exact_dp.PREVIOUS)}
+    baselines = {"exact": exact_dp.load(), "previous": exact_dp.load(BEFORE)}
     base = rounded_rectangle()
     density = sweep("rounded rectangle", [(wire_io.resampled(base, n), n in EXACT_DENSITIES)
                                           for n in sorted(set(DENSITIES) | set(EXACT_DENSITIES))],
@@ -420,9 +420,9 @@ def write_results(rows, load, sweep_text=()):
     if sweep_text:
         lines += ["", "## Density and length sweeps (issue 12)", "",
                   "CPU seconds (time.process_time) of one `fit_wire` call, peak traced memory",
-                  "(tracemalloc, a second run), the same for the session-2 fitter (commit %s: breaks"
-                  % exact_dp.PREVIOUS,
-                  "thinned by break_points, errors on every vertex) and the exact DP in the same process;",
+                  "(tracemalloc, a second run), the same for the fitter of commit %s (main before this"
+                  % BEFORE,
+                  "change) and the exact DP in the same process; load average %.1f at the start;" % load,
                   "closed drawings but the serpentine and the spiral; Tune-It desktop, epsilon %.1f mm."
                   % EPS] + list(sweep_text)
     if os.path.isfile(RESULTS):   # the rows in CPU seconds, from the last --rows run
