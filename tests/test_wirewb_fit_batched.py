@@ -13,20 +13,22 @@ from WireWorkbench.geometry import wire_io
 from WireWorkbench.profiles import load_machine
 from WireWorkbench.tuneit import segmentation
 from WireWorkbench.tuneit.bending_setting import BendingMachine
-from WireWorkbench.tuneit.fitting import open_in_longest_line, subdivided
+from WireWorkbench.tuneit.fitting import as_points, open_in_longest_line, subdivided
 from WireWorkbench.tuneit.primitives import arc_errors, g1_arcs, line_errors
+
+from test_wirewb_fit_known import stadium
 
 MACHINE = BendingMachine.from_profile(load_machine("tuneit-desktop"))
 EPS = 0.6
 CURVES = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data", "curves", "3d")
 
 
-def wandering(steps, seed):
+def wandering(steps, seed, drift=0.12):
     """A 3D polyline of about 1-3 mm steps whose heading drifts: lines and arcs of many reaches."""
     rng = np.random.default_rng(seed)
     heading, points = np.array([1.0, 0.0, 0.0]), [np.zeros(3)]
     for _ in range(steps):
-        heading = heading + rng.normal(0.0, 0.12, 3)
+        heading = heading + rng.normal(0.0, drift, 3)
         heading /= np.linalg.norm(heading)
         points.append(points[-1] + rng.uniform(1.0, 3.0) * heading)
     return np.array(points)
@@ -77,10 +79,12 @@ def reference_arcs(points, weights, breaks, start, tangent, eps):
     return found
 
 
-@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(30, 80), st.integers(0, 10 ** 6), st.integers(1, 6))
-def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, seed, count):
-    points = wandering(steps, seed)
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(30, 160), st.integers(0, 10 ** 6), st.integers(1, 6), st.sampled_from([0.12, 0.02]))
+def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, seed, count, drift):
+    # a small drift makes arcs reach over several windows of ends, and the sampled check of
+    # _arc_window (every SAMPLE-th end and vertex first) cut windows in their middle
+    points = wandering(steps, seed, drift)
     weights = segmentation.vertex_weights(points, 7.0)
     breaks = np.arange(len(points))
     rng = np.random.default_rng(seed)
@@ -128,3 +132,20 @@ def test_stuck_dp_refines_around_the_stuck_point_and_matches_every_vertex(cat_ro
     exact = segmentation._dp_over(fine, MACHINE, EPS, 7.0, None, np.arange(len(fine)))
     assert abs(refined.energy / exact.energy - 1.0) <= 0.01
     assert all(seg.error <= EPS + 1e-9 for seg in refined.chain)
+
+
+@pytest.mark.parametrize("radius", [30.0, 10.0])
+def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, monkeypatch):
+    # known answer: two 100 mm lines and two half circles; the DP keeping MAX_TANGENTS start
+    # tangents per break (directions MERGE_DEG apart) finds the chain and the energy of the DP
+    # that grows arcs from every line's direction
+    points = as_points(stadium(radius, spacing=1.0 if radius < 20 else 2.0))
+    pruned = segmentation.dp_chain(points, MACHINE, EPS, 7.0, None, 3.5)
+    monkeypatch.setattr(segmentation, "MAX_TANGENTS", 10 ** 6)
+    monkeypatch.setattr(segmentation, "MERGE_DEG", 0.0)
+    unpruned = segmentation.dp_chain(points, MACHINE, EPS, 7.0, None, 3.5)
+    every = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    assert [s.kind for s in pruned.chain] == ["line", "arc", "line", "arc"]
+    assert pruned.energy == pytest.approx(unpruned.energy, rel=1e-9)
+    assert pruned.energy == pytest.approx(every.energy, rel=1e-9)
+    assert [s.radius for s in pruned.chain[1::2]] == pytest.approx([radius, radius], abs=0.05)

@@ -68,7 +68,8 @@ LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
-CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
+CAP = 1 << 16          # values per temporary array (512 kB of float64): windows are cut to it
+SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
@@ -333,53 +334,88 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
     vertex's distance and angle need only products of these projections (no
     (A, K, W, 3) temporaries).  Errors -1 where there is no arc (the end on
     the tangent line), errors as made infinite where it cannot be bent (below
-    the strike-bending radius).  An arc with an interior vertex farther than
-    eps from its circle fails whatever its angles (E is at least that
-    distance): from the first such end of each start on, the errors are
-    infinite and the angles (the dearer part) are not computed."""
+    the strike-bending radius).
+
+    An arc with an interior vertex farther than eps from its circle fails
+    whatever its angles (E is at least that distance), and the growth stops
+    at a start's first failure: so the circle distances of every SAMPLE-th
+    end at every SAMPLE-th vertex are computed first, and the rest only for
+    the ends before the first of these sure failures (errors infinite from
+    there on).  The result is that of every end computed in full."""
     index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
-    along, across1, across2 = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)
-    at_end = reach - 1
-    end_along, end1, end2 = (np.take_along_axis(c, at_end, axis=1) for c in (along, across1, across2))
-    offset = np.hypot(end1, end2)
-    chord2 = end_along ** 2 + offset ** 2
+    frame = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)  # along, across1, across2
+    column = np.arange(1, width + 1)
+    circles = _end_circles(frame, reach)
+    valid, sweep = circles[0], circles[4]
+    bound = np.full(len(reach), reach.shape[1])   # per start: its first sure failure
+    every = np.arange(SAMPLE - 1, reach.shape[1], SAMPLE)
+    if len(every):
+        coarse = _circle_distances(frame[:, :, SAMPLE - 1::SAMPLE], [c[:, every] for c in circles])
+        far = valid[:, every] & ((coarse > eps) & (column[SAMPLE - 1::SAMPLE] < reach[:, every, None])).any(axis=2)
+        bound = np.where(far.any(axis=1), every[far.argmax(axis=1)], bound)
+    count = min(reach.shape[1], int(bound.max()) + 1)
+    cut = (slice(None), slice(0, count))
+    reach_cut, radius = reach[cut][:, :, None], circles[1][cut]
+    width = int(reach[:, count - 1].max())   # the vertices the ends before the failures span
+    frame, column, index = frame[:, :, :width], column[:width], index[:, :width]
+    r = radius[:, :, None]
+    dist, (first, second) = _circle_distances(frame, [c[cut] for c in circles], angles=True)
+    dist = np.where(column < reach_cut, dist, 0.0)
+    near = dist.max(axis=2)
+    far = valid[cut] & (near > eps)
+    bound = np.minimum(bound, np.where(far.any(axis=1), far.argmax(axis=1), count))
+    errors = np.full(reach.shape, np.inf)
+    angled = int(bound.max())
+    if angled:
+        part = (slice(None), slice(0, angled))
+        # the angle swept to each vertex (the end's is the sweep), and over each input edge
+        angles = np.where(column == reach_cut[part], sweep[part][:, :, None],
+                          np.mod(np.arctan2(second[part], first[part]), 2 * np.pi))
+        step = np.diff(angles, axis=2, prepend=0.0)
+        edge_inside = column <= reach_cut[part]
+        monotone = np.all((step > 0) | ~edge_inside, axis=2)
+        sagitta = np.where(edge_inside, r[part] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
+        errors[part] = np.where(monotone, np.maximum(near[part], sagitta.max(axis=2)), np.inf)
+    errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
+    errors = np.where(valid, errors, -1.0)
+    made = np.full(reach.shape, np.inf)
+    strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
+    made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
+    sums = np.zeros(reach.shape)
+    sums[cut] = np.einsum("akw,aw->ak", dist, weights[index])
+    cos_n, sin_n = circles[2][cut], circles[3][cut]
+    exits = np.zeros(reach.shape + (3,))
+    exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
+                  + np.sin(sweep[cut])[:, :, None] * (cos_n[:, :, None] * frames[:, None, 1, :]
+                                                      + sin_n[:, :, None] * frames[:, None, 2, :]))
+    return errors, made, sums, exits
+
+
+def _end_circles(frame, reach):
+    """(valid, radius, cos, sin of the inward normal in (e1, e2), sweep) (A, K)
+    of the G1 arcs to the vertices at offsets ``reach`` of the start, from
+    the start's frame coordinates ``frame`` (3, A, W) of offsets 1 .. W."""
+    along, across1, across2 = (np.take_along_axis(c, reach - 1, axis=1) for c in frame)
+    offset = np.hypot(across1, across2)
+    chord2 = along ** 2 + offset ** 2
     valid = offset > 1e-9 * np.maximum(np.sqrt(chord2), TINY)
     offset = np.where(valid, offset, 1.0)
     radius = chord2 / (2.0 * offset)
-    cos_n, sin_n = end1 / offset, end2 / offset                      # the inward normal in (e1, e2)
-    sweep = np.mod(np.arctan2(end_along, radius - offset), 2 * np.pi)
-    valid &= sweep > 1e-9
-    r = radius[:, :, None]
-    inward = cos_n[:, :, None] * across1[:, None, :] + sin_n[:, :, None] * across2[:, None, :]
-    height = cos_n[:, :, None] * across2[:, None, :] - sin_n[:, :, None] * across1[:, None, :]
-    first, second = r - inward, np.broadcast_to(along[:, None, :], inward.shape)
-    dist = np.hypot(height, np.hypot(first, second) - r)
-    column = np.arange(1, width + 1)[None, None, :]
-    dist = np.where(column < reach[:, :, None], dist, 0.0)
-    near = dist.max(axis=2)
-    far = valid & (near > eps)
-    bound = np.where(far.any(axis=1), far.argmax(axis=1), reach.shape[1])   # first sure failure
-    errors = np.full(reach.shape, np.inf)
-    count = int(bound.max())
-    if count:
-        cut = (slice(None), slice(0, count))
-        reach_cut, sweep_cut = reach[cut][:, :, None], sweep[cut][:, :, None]
-        # the angle swept to each vertex (the end's is the sweep), and over each input edge
-        angles = np.where(column == reach_cut, sweep_cut, np.mod(np.arctan2(second[cut], first[cut]), 2 * np.pi))
-        step = np.diff(angles, axis=2, prepend=0.0)
-        edge_inside = column <= reach_cut
-        monotone = np.all((step > 0) | ~edge_inside, axis=2)
-        sagitta = np.where(edge_inside, r[cut] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
-        errors[cut] = np.where(monotone, np.maximum(near[cut], sagitta.max(axis=2)), np.inf)
-    errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
-    errors = np.where(valid, errors, -1.0)
-    strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep), 0.0)
-    made = np.where(valid & (radius >= machine.min_strike_radius_mm), errors + strike, np.inf)
-    sums = np.einsum("akw,aw->ak", dist, weights[index])
-    exits = (np.cos(sweep)[:, :, None] * frames[:, None, 0, :]
-             + np.sin(sweep)[:, :, None] * (cos_n[:, :, None] * frames[:, None, 1, :]
-                                            + sin_n[:, :, None] * frames[:, None, 2, :]))
-    return errors, made, sums, exits
+    sweep = np.mod(np.arctan2(along, radius - offset), 2 * np.pi)
+    return valid & (sweep > 1e-9), radius, across1 / offset, across2 / offset, sweep
+
+
+def _circle_distances(frame, circles, angles=False):
+    """Distances (A, K, W) of the vertices of ``frame`` to the circles of
+    _end_circles; with ``angles``, also the two coordinates of each vertex
+    about each centre (along the start radius, along t) whose angle it is."""
+    along, across1, across2 = frame
+    _, radius, cos_n, sin_n, _ = (c[:, :, None] for c in circles)
+    inward = cos_n * across1[:, None, :] + sin_n * across2[:, None, :]
+    height = cos_n * across2[:, None, :] - sin_n * across1[:, None, :]
+    first, second = radius - inward, np.broadcast_to(along[:, None, :], inward.shape)
+    dist = np.hypot(height, np.hypot(first, second) - radius)
+    return (dist, (first, second)) if angles else dist
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -416,7 +452,7 @@ def start_tangents(into, value, direction, cos_merge, count):
     remaining = remaining[np.isfinite(value[remaining])]
     taken = []
     while len(remaining) and len(taken) < count:
-        best = remaining[0]
+        best, remaining = remaining[0], remaining[1:]   # once, even if rounding puts it outside its own merge angle
         taken.append(best)
         remaining = remaining[direction[remaining] @ direction[best] < cos_merge]
     return taken
