@@ -294,8 +294,8 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
             if size == 1 or width * size * len(active) <= CAP:
                 break
             size //= 2
-        errors, made, sums, exits = _arc_window(points, weights, apex, frames[active], breaks[last] - apex[:, None],
-                                                width, eps, machine)
+        errors, made, sums, exits = _arc_window(points, weights, apex, frames[active],
+                                                breaks[last] - apex[:, None], width, eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
@@ -316,8 +316,8 @@ def _tangent_frames(tangents):
     x, y, z = tangents.T
     helper = np.argmin(np.abs(tangents), axis=1)
     # t x unit axis k, for k = 0, 1, 2: (0, z, -y), (-z, 0, x), (y, -x, 0)
-    side = np.where((helper == 0)[:, None], np.stack([0 * x, z, -y], 1),
-                    np.where((helper == 1)[:, None], np.stack([-z, 0 * x, x], 1), np.stack([y, -x, 0 * x], 1)))
+    crossed = np.stack([np.stack([0 * x, z, -y], 1), np.stack([-z, 0 * x, x], 1), np.stack([y, -x, 0 * x], 1)])
+    side = crossed[helper, np.arange(len(tangents))]
     side /= np.linalg.norm(side, axis=1)[:, None]
     sx, sy, sz = side.T
     other = np.stack([y * sz - z * sy, z * sx - x * sz, x * sy - y * sx], 1)
@@ -343,7 +343,8 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
     the ends before the first of these sure failures (errors infinite from
     there on).  The result is that of every end computed in full."""
     index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
-    frame = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)  # along, across1, across2
+    # along t, across it on e1, on e2: (3, A, W)
+    frame = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)
     column = np.arange(1, width + 1)
     circles = _end_circles(frame, reach)
     valid, sweep = circles[0], circles[4]
@@ -351,7 +352,8 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
     every = np.arange(SAMPLE - 1, reach.shape[1], SAMPLE)
     if len(every):
         coarse = _circle_distances(frame[:, :, SAMPLE - 1::SAMPLE], [c[:, every] for c in circles])
-        far = valid[:, every] & ((coarse > eps) & (column[SAMPLE - 1::SAMPLE] < reach[:, every, None])).any(axis=2)
+        inside = column[SAMPLE - 1::SAMPLE] < reach[:, every, None]
+        far = valid[:, every] & ((coarse > eps) & inside).any(axis=2)
         bound = np.where(far.any(axis=1), every[far.argmax(axis=1)], bound)
     count = min(reach.shape[1], int(bound.max()) + 1)
     cut = (slice(None), slice(0, count))
@@ -496,12 +498,14 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
-    try:
-        return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
-    except _ThinnedTooCoarse:
-        pass
-    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
-                       exhaustive, break_points(points, break_spacing))
+    first = break_points(points, FIRST_SPACING * break_spacing)
+    if len(first) <= 0.8 * (n + 1):   # else thinning keeps as many (its steps are no longer)
+        try:
+            return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
+        except _ThinnedTooCoarse:
+            pass
+    return _refined_dp(points, machine, eps, spacing, progress, first, exhaustive,
+                       break_points(points, break_spacing))
 
 
 class _ThinnedTooCoarse(Exception):
