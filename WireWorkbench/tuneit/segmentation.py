@@ -24,7 +24,11 @@ constraints are filters and transition tests in the recursion:
   chords from all breaks in step; arcs from the tangents of several breaks
   at once, as many as the DP has made final (every line spans at least
   ``gap`` breaks, so the line values into the next gap + 1 breaks are known);
-  one numpy evaluation per window of ends, each at most CAP values;
+  one numpy evaluation per window of ends, each at most CAP values.  Arcs
+  are measured in each start's tangent frame (_arc_window), and a window's
+  arcs are first checked by the circle distances of a sample of ends and
+  vertices: the ends after a start's first sure failure are not measured in
+  full, which changes no result (the growth stops there anyway);
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -75,7 +79,7 @@ MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' t
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
 THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
-FIRST_MM, FIRST_SPACING = 0.04, 1   # the first DP's breaks: a coarser thinning of the polyline
+FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
@@ -464,7 +468,10 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
-    Without ``break_spacing`` every vertex is a break.  With it, dense input
+    Without ``break_spacing`` every vertex is a break.  With it, input no
+    denser than that (break_points keeps more than 80 % of the vertices, as
+    on the Table 1 rows split to L_min / 2) gets the DP on those breaks
+    (_refined_dp: one DP when they are every vertex).  Dense input
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
     of the vertices kept around it) into nested polylines at most THIN_LEVELS
     break spacings apart (1 and 1/4), so the choice of breaks costs about the
@@ -494,18 +501,22 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     (data term on its polyline) over the chains breaking at its breaks whose
     arcs start from the kept tangents (_dp_over); the thinning decides which
     breaks those are.  bench/fitting.py measures the energy this costs
-    against the DP with every vertex a break (-0.1 % to +1.1 % on the Table 1 rows)."""
+    against the exact DP (every vertex a break, every line direction a start
+    tangent): on the Table 1 rows, where the DP runs on every vertex and the
+    start tangents are the one pruning, -0.0 % to +0.5 %; on the
+    epitrochoid at 1 mm (thinned), +1.0 %."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
-    first = break_points(points, FIRST_SPACING * break_spacing)
-    if len(first) <= 0.8 * (n + 1):   # else thinning keeps as many (its steps are no longer)
-        try:
-            return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
-        except _ThinnedTooCoarse:
-            pass
-    return _refined_dp(points, machine, eps, spacing, progress, first, exhaustive,
-                       break_points(points, break_spacing))
+    every = break_points(points, break_spacing)
+    if len(every) > 0.8 * (n + 1):   # input no denser than the breaks: the DP on (almost) every vertex
+        return _refined_dp(points, machine, eps, spacing, progress, every, exhaustive)
+    try:
+        return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
+    except _ThinnedTooCoarse:
+        pass
+    return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
+                       exhaustive, every)
 
 
 class _ThinnedTooCoarse(Exception):
@@ -645,7 +656,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     apart), chosen by their chain energies, which are final when the DP
     reaches that break.  Errors and energies are measured on every vertex.
     bench/fitting.py measures the energy this pruning costs against the
-    unpruned DP.  Cost: O(breaks x reach x vertices per reach) per tangent."""
+    unpruned DP (dp_chain); on stadiums they are equal
+    (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
+    per reach) per tangent, in numpy calls of at most CAP values."""
     started = time.perf_counter()
     n = len(points) - 1
     weights = vertex_weights(points, spacing)
