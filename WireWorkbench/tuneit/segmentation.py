@@ -611,8 +611,8 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
     ``exhaustive``, runs the DP on every vertex, so it refuses only what
     that refuses.  What is optimal: the last DP's chain is the exact minimum
     (_dp_over) over the chains breaking at its breaks; the refinement decides
-    which breaks those are (bench/fitting.py --rows: within +0.2 % of the
-    exact DP on the two Table 1 rows that need it)."""
+    which breaks those are.  On the Table 1 rows its breaks are every vertex
+    (dp_chain), so it is one DP there."""
     n = len(points) - 1
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     retries = 0
