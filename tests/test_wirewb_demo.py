@@ -40,9 +40,11 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     assert log.count(" on diwire: ") >= len(made)
     # the hook's arc: the stock HTM sketch cannot strike it (see test_wirewb_arc_springback)
     assert len(summary["machine"]["files"]) == 5 and set(summary["machine"]["refused"]) == {"htm"}
-    # the fitted heart on its machine: every format but that sketch makes it (pin and springback kept)
+    # the fitted heart on its machine: pin and springback kept, so only that sketch and the
+    # original DIWire's 300-byte memory (301 needed) refuse it
     fit_made = summary["machine"]["fit"]
-    assert len(fit_made["files"]) == 5 and set(fit_made["refused"]) == {"htm"} and "sign" in fit_made["refused"]["htm"]
+    assert len(fit_made["files"]) == 4 and set(fit_made["refused"]) == {"htm", "diwire-binary"}
+    assert "sign" in fit_made["refused"]["htm"] and "at most 300" in fit_made["refused"]["diwire-binary"]
     booklet = summary["instructions"]
     assert os.path.getsize(booklet["assembly_pdf"]) > 10000 and booklet["pages"] >= 1 + 4 + 4
     assert "results in" in log and "Traceback" not in log

@@ -24,7 +24,11 @@ constraints are filters and transition tests in the recursion:
   chords from all breaks in step; arcs from the tangents of several breaks
   at once, as many as the DP has made final (every line spans at least
   ``gap`` breaks, so the line values into the next gap + 1 breaks are known);
-  one numpy evaluation per window of ends, each at most CAP values;
+  one numpy evaluation per window of ends, each at most CAP values.  Arcs
+  are measured in each start's tangent frame (_arc_window), and a window's
+  arcs are first checked by the circle distances of a sample of ends and
+  vertices: the ends after a start's first sure failure are not measured in
+  full, which changes no result (the growth stops there anyway);
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -66,13 +70,14 @@ from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import segment_distances
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
-from .primitives import arc_errors, g1_arcs, line_errors, three_point_arcs
+from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
-CAP = 1 << 18          # values per temporary array (2 MB of float64): windows are cut to it
+CAP = 1 << 16          # values per temporary array (512 kB of float64): windows are cut to it
+SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 8       # start tangents of the arcs at one break (dp_chain)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
@@ -280,52 +285,147 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     starts, several tangents each) grow in step, one numpy evaluation per
     window of ends, of at most CAP values.  A strike-bent arc (radius below
     R_min) must stay within eps as the polygon the machine makes
-    (machine.strike_gap).  Returns per row (end breaks, exit tangents, errors,
-    weighted interior distance sums) of its usable arcs."""
-    found = [[] for _ in tangents]
+    (machine.strike_gap).  Returns flat arrays (rows, end breaks, exit
+    tangents, errors as made, weighted interior distance sums) of the usable
+    arcs, by row and then end."""
+    frames = _tangent_frames(tangents)
+    found = []
     active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
     while len(active):
-        last = starts[active, None] + 1 + done + np.arange(window)[None, :]   # (A, K) end breaks
-        exists = last < len(breaks)
-        last = np.minimum(last, len(breaks) - 1)
-        width = int((breaks[last[:, -1]] - breaks[starts[active]]).max())
+        apex = breaks[starts[active]]
         size = window
-        while size > 1 and width * size * len(active) > CAP:
+        while True:
+            last = starts[active, None] + 1 + done + np.arange(size)[None, :]   # (A, K) end breaks
+            exists = last < len(breaks)
+            last = np.minimum(last, len(breaks) - 1)
+            width = int((breaks[last[:, -1]] - apex).max())
+            if size == 1 or width * size * len(active) <= CAP:
+                break
             size //= 2
-        last, exists = last[:, :size], exists[:, :size]
-        rows = _arc_rows(points, weights, np.repeat(breaks[starts[active]], size),
-                         np.repeat(tangents[active], size, 0), breaks[last.ravel()], machine)
-        errors, made, sums, exit_tangent = (r.reshape((len(active), size) + r.shape[1:]) for r in rows)
+        errors, made, sums, exits = _arc_window(points, weights, apex, frames[active],
+                                                breaks[last] - apex[:, None], width, eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
-        for row in np.nonzero(usable.any(axis=1))[0]:
-            pick = np.nonzero(usable[row])[0]
-            found[active[row]].append((last[row, pick], exit_tangent[row, pick], made[row, pick], sums[row, pick]))
+        rows, cols = np.nonzero(usable)
+        found.append((active[rows], last[rows, cols], exits[rows, cols], made[rows, cols], sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
         done, window = done + size, window * 2
-    empty = (np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
-    return [tuple(np.concatenate(c) for c in zip(*parts)) if parts else empty for parts in found]
+    if not found:
+        return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+    rows, ends, exits, made, sums = (np.concatenate(c) for c in zip(*found))
+    order = np.lexsort((ends, rows))
+    return rows[order], ends[order], exits[order], made[order], sums[order]
 
 
-def _arc_rows(points, weights, start, tangents, ends, machine):
-    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs
-    from vertex start[j] along tangents[j] to vertex ends[j]; errors -1 where there is no
-    arc (the end on the tangent line), errors as made infinite where it
-    cannot be bent (below the strike-bending radius)."""
-    errors, made = np.full(len(ends), -1.0), np.full(len(ends), np.inf)
-    sums, exit_tangent = np.zeros(len(ends)), np.zeros((len(ends), 3))
-    arcs, valid = g1_arcs(points[start], tangents, points[ends])
-    if valid.any():   # only the ends off the tangent line have arcs to measure
-        arcs, start = arcs.take(valid), start[valid]
-        error, dist = arc_errors(points, start, ends[valid], arcs)
-        errors[valid] = error
-        strike = np.where(arcs.radius < machine.min_radius_mm, machine.strike_gap(arcs.radius, arcs.sweep), 0.0)
-        made[valid] = np.where(arcs.radius < machine.min_strike_radius_mm, np.inf, error + strike)
-        interior = np.minimum(start[:, None] + 1 + np.arange(dist.shape[1]), len(weights) - 1)
-        sums[valid] = np.einsum("jw,jw->j", dist, weights[interior])
-        exit_tangent[valid] = arcs.tangent_at(arcs.sweep)
-    return errors, made, sums, exit_tangent
+def _tangent_frames(tangents):
+    """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal
+    (e1 = t x the axis least along t, normalised; e2 = t x e1)."""
+    x, y, z = tangents.T
+    helper = np.argmin(np.abs(tangents), axis=1)
+    # t x unit axis k, for k = 0, 1, 2: (0, z, -y), (-z, 0, x), (y, -x, 0)
+    crossed = np.stack([np.stack([0 * x, z, -y], 1), np.stack([-z, 0 * x, x], 1), np.stack([y, -x, 0 * x], 1)])
+    side = crossed[helper, np.arange(len(tangents))]
+    side /= np.linalg.norm(side, axis=1)[:, None]
+    sx, sy, sz = side.T
+    other = np.stack([y * sz - z * sy, z * sx - x * sz, x * sy - y * sx], 1)
+    return np.stack([tangents, side, other], axis=1)
+
+
+def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
+    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs from
+    vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
+    the same as primitives.g1_arcs and arc_errors give, computed in each
+    start's frame (t, e1, e2): the vertices' offsets from the start are
+    projected on it once per start, and every arc from that start is the
+    circle through the end whose normal is the end's offset across t, so a
+    vertex's distance and angle need only products of these projections (no
+    (A, K, W, 3) temporaries).  Errors -1 where there is no arc (the end on
+    the tangent line), errors as made infinite where it cannot be bent (below
+    the strike-bending radius).
+
+    An arc with an interior vertex farther than eps from its circle fails
+    whatever its angles (E is at least that distance), and the growth stops
+    at a start's first failure: so the circle distances of every SAMPLE-th
+    end at every SAMPLE-th vertex are computed first, and the rest only for
+    the ends before the first of these sure failures (errors infinite from
+    there on).  The result is that of every end computed in full."""
+    index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
+    # along t, across it on e1, on e2: (3, A, W)
+    frame = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)
+    column = np.arange(1, width + 1)
+    circles = _end_circles(frame, reach)
+    valid, sweep = circles[0], circles[4]
+    bound = np.full(len(reach), reach.shape[1])   # per start: its first sure failure
+    every = np.arange(SAMPLE - 1, reach.shape[1], SAMPLE)
+    if len(every):
+        coarse = _circle_distances(frame[:, :, SAMPLE - 1::SAMPLE], [c[:, every] for c in circles])
+        inside = column[SAMPLE - 1::SAMPLE] < reach[:, every, None]
+        far = valid[:, every] & ((coarse > eps) & inside).any(axis=2)
+        bound = np.where(far.any(axis=1), every[far.argmax(axis=1)], bound)
+    count = min(reach.shape[1], int(bound.max()) + 1)
+    cut = (slice(None), slice(0, count))
+    reach_cut, radius = reach[cut][:, :, None], circles[1][cut]
+    width = int(reach[:, count - 1].max())   # the vertices the ends before the failures span
+    frame, column, index = frame[:, :, :width], column[:width], index[:, :width]
+    r = radius[:, :, None]
+    dist, (first, second) = _circle_distances(frame, [c[cut] for c in circles], angles=True)
+    dist = np.where(column < reach_cut, dist, 0.0)
+    near = dist.max(axis=2)
+    far = valid[cut] & (near > eps)
+    bound = np.minimum(bound, np.where(far.any(axis=1), far.argmax(axis=1), count))
+    errors = np.full(reach.shape, np.inf)
+    angled = int(bound.max())
+    if angled:
+        part = (slice(None), slice(0, angled))
+        # the angle swept to each vertex (the end's is the sweep), and over each input edge
+        angles = np.where(column == reach_cut[part], sweep[part][:, :, None],
+                          np.mod(np.arctan2(second[part], first[part]), 2 * np.pi))
+        step = np.diff(angles, axis=2, prepend=0.0)
+        edge_inside = column <= reach_cut[part]
+        monotone = np.all((step > 0) | ~edge_inside, axis=2)
+        sagitta = np.where(edge_inside, r[part] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
+        errors[part] = np.where(monotone, np.maximum(near[part], sagitta.max(axis=2)), np.inf)
+    errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
+    errors = np.where(valid, errors, -1.0)
+    made = np.full(reach.shape, np.inf)
+    strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
+    made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
+    sums = np.zeros(reach.shape)
+    sums[cut] = np.einsum("akw,aw->ak", dist, weights[index])
+    cos_n, sin_n = circles[2][cut], circles[3][cut]
+    exits = np.zeros(reach.shape + (3,))
+    exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
+                  + np.sin(sweep[cut])[:, :, None] * (cos_n[:, :, None] * frames[:, None, 1, :]
+                                                      + sin_n[:, :, None] * frames[:, None, 2, :]))
+    return errors, made, sums, exits
+
+
+def _end_circles(frame, reach):
+    """(valid, radius, cos, sin of the inward normal in (e1, e2), sweep) (A, K)
+    of the G1 arcs to the vertices at offsets ``reach`` of the start, from
+    the start's frame coordinates ``frame`` (3, A, W) of offsets 1 .. W."""
+    along, across1, across2 = (np.take_along_axis(c, reach - 1, axis=1) for c in frame)
+    offset = np.hypot(across1, across2)
+    chord2 = along ** 2 + offset ** 2
+    valid = offset > 1e-9 * np.maximum(np.sqrt(chord2), TINY)
+    offset = np.where(valid, offset, 1.0)
+    radius = chord2 / (2.0 * offset)
+    sweep = np.mod(np.arctan2(along, radius - offset), 2 * np.pi)
+    return valid & (sweep > 1e-9), radius, across1 / offset, across2 / offset, sweep
+
+
+def _circle_distances(frame, circles, angles=False):
+    """Distances (A, K, W) of the vertices of ``frame`` to the circles of
+    _end_circles; with ``angles``, also the two coordinates of each vertex
+    about each centre (along the start radius, along t) whose angle it is."""
+    along, across1, across2 = frame
+    _, radius, cos_n, sin_n, _ = (c[:, :, None] for c in circles)
+    inward = cos_n * across1[:, None, :] + sin_n * across2[:, None, :]
+    height = cos_n * across2[:, None, :] - sin_n * across1[:, None, :]
+    first, second = radius - inward, np.broadcast_to(along[:, None, :], inward.shape)
+    dist = np.hypot(height, np.hypot(first, second) - radius)
+    return (dist, (first, second)) if angles else dist
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -362,7 +462,7 @@ def start_tangents(into, value, direction, cos_merge, count):
     remaining = remaining[np.isfinite(value[remaining])]
     taken = []
     while len(remaining) and len(taken) < count:
-        best = remaining[0]
+        best, remaining = remaining[0], remaining[1:]   # once, even if rounding puts it outside its own merge angle
         taken.append(best)
         remaining = remaining[direction[remaining] @ direction[best] < cos_merge]
     return taken
@@ -372,7 +472,10 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
-    Without ``break_spacing`` every vertex is a break.  With it, dense input
+    Without ``break_spacing`` every vertex is a break.  With it, input no
+    denser than that (break_points keeps more than 80 % of the vertices, as
+    on the Table 1 rows split to L_min / 2) gets the DP on those breaks
+    (_refined_dp: one DP when they are every vertex).  Dense input
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
     of the vertices kept around it) into nested polylines at most THIN_LEVELS
     break spacings apart (1 and 1/4), so the choice of breaks costs about the
@@ -402,16 +505,22 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     (data term on its polyline) over the chains breaking at its breaks whose
     arcs start from the kept tangents (_dp_over); the thinning decides which
     breaks those are.  bench/fitting.py measures the energy this costs
-    against the DP with every vertex a break (-0.1 % to +1.1 % on the Table 1 rows)."""
+    against the exact DP (every vertex a break, every line direction a start
+    tangent): on the Table 1 rows, where the DP runs on every vertex and the
+    start tangents are the one pruning, -0.0 % to +0.5 %; on the
+    epitrochoid at 1 mm (thinned), +1.0 %."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
+    every = break_points(points, break_spacing)
+    if len(every) > 0.8 * (n + 1):   # input no denser than the breaks: the DP on (almost) every vertex
+        return _refined_dp(points, machine, eps, spacing, progress, every, exhaustive)
     try:
         return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
     except _ThinnedTooCoarse:
         pass
     return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
-                       exhaustive, break_points(points, break_spacing))
+                       exhaustive, every)
 
 
 class _ThinnedTooCoarse(Exception):
@@ -507,8 +616,8 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
     ``exhaustive``, runs the DP on every vertex, so it refuses only what
     that refuses.  What is optimal: the last DP's chain is the exact minimum
     (_dp_over) over the chains breaking at its breaks; the refinement decides
-    which breaks those are (bench/fitting.py --rows: within +0.2 % of the
-    exact DP on the two Table 1 rows that need it)."""
+    which breaks those are.  On the Table 1 rows its breaks are every vertex
+    (dp_chain), so it is one DP there."""
     n = len(points) - 1
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     retries = 0
@@ -552,7 +661,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     apart), chosen by their chain energies, which are final when the DP
     reaches that break.  Errors and energies are measured on every vertex.
     bench/fitting.py measures the energy this pruning costs against the
-    unpruned DP.  Cost: O(breaks x reach x vertices per reach) per tangent."""
+    unpruned DP (dp_chain); on stadiums they are equal
+    (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
+    per reach) per tangent, in numpy calls of at most CAP values."""
     started = time.perf_counter()
     n = len(points) - 1
     weights = vertex_weights(points, spacing)
@@ -567,9 +678,10 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
-    arc_line, arc_last, arc_value, arc_exit = [], [], [], []
-    arc_after = []   # per arc: its inward normal at the end and the cosine of the largest bend after it
+    arc_line, arc_last = [], []   # per batch of grown arcs: their lines and end breaks
+    # per end break: (energies, exit tangents, arc ids, what may follow: _after_arcs) arrays
     arcs_into = [[] for _ in range(m + 1)]
+    arc_count = 0
     arc_time = 0.0
 
     def ending_at(v):
@@ -577,13 +689,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         chains ending at break v; a state id is a line index, or line_count + an
         arc index.  Every state ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        arcs_in = np.array(arcs_into[v], dtype=int)
-        energy = np.concatenate([line_value[into], np.array([arc_value[a] for a in arcs_in])])
-        tangent = np.concatenate([lines.direction[into],
-                                  np.array([arc_exit[a] for a in arcs_in]).reshape(-1, 3)])
-        state = np.concatenate([into, line_count + arcs_in])
-        after = np.concatenate([np.tile([0.0, 0.0, 0.0, cos_max], (len(into), 1)),
-                                np.array([arc_after[a] for a in arcs_in]).reshape(-1, 4)])
+        arcs_in = list(zip(*arcs_into[v])) or [(), (), (), ()]
+        energy = np.concatenate([line_value[into], *arcs_in[0]])
+        tangent = np.concatenate([lines.direction[into], *arcs_in[1]])
+        state = np.concatenate([into, *(line_count + ids for ids in arcs_in[2])]).astype(int)
+        after = np.concatenate([np.tile([0.0, 0.0, 0.0, cos_max], (len(into), 1)), *arcs_in[3]])
         reached = np.isfinite(energy)
         return energy[reached], tangent[reached], state[reached], after[reached]
 
@@ -613,26 +723,27 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                      lines.direction, cos_merge, MAX_TANGENTS) for u in batch]
             starts = np.array([line for taken in picked for line in taken], dtype=int)
             grown_until = batch[-1] + 1
-            grown_arcs = grow_arcs(points, weights, breaks, lines.last[starts], lines.direction[starts],
-                                   eps, machine) if len(starts) else []
-            if len(starts):   # in the order the arcs are numbered below
-                ends, exits = (np.concatenate([grown[k] for grown in grown_arcs]) for k in (0, 1))
-                origins = np.repeat(lines.last[starts], [len(grown[0]) for grown in grown_arcs])
-                arc_after += list(_after_arcs(points[breaks[origins]], points[breaks[ends]], exits, machine))
-            for line, (ends, exits, _, sums) in zip(starts, grown_arcs):
-                costs = LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
-                for end, exit_tangent, cost in zip(ends, exits, costs):
-                    arcs_into[end].append(len(arc_line))
-                    arc_line.append(line)
-                    arc_last.append(end)
-                    arc_value.append(line_value[line] + cost)
-                    arc_exit.append(exit_tangent)
+            if len(starts):
+                rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
+                                                       lines.direction[starts], eps, machine)
+                values = line_value[starts[rows]] + LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
+                after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits,
+                                    machine)
+                by_end = np.argsort(ends, kind="stable")
+                bounds = np.flatnonzero(np.diff(ends[by_end], prepend=-1, append=m + 1))
+                for low, high in zip(bounds[:-1], bounds[1:]):
+                    group = by_end[low:high]
+                    arcs_into[ends[group[0]]].append((values[group], exits[group], arc_count + group,
+                                                      after[group]))
+                arc_line.append(starts[rows])
+                arc_last.append(ends)
+                arc_count += len(ends)
         arc_time += time.perf_counter() - clock
     energy, _, state, _ = ending_at(m)
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
-    chain = _backtrack(points, breaks, lines, np.array(arc_line, dtype=int),
-                       np.array(arc_last, dtype=int), line_back, int(state[np.argmin(energy)]),
+    chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
+                       np.concatenate([np.zeros(0, int)] + arc_last), line_back, int(state[np.argmin(energy)]),
                        machine)
     finished = time.perf_counter()
     return Selection(chain, float(energy.min()) - 1.0,
