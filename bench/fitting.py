@@ -38,6 +38,7 @@ sys.path.insert(0, ROOT)
 
 from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.geometry import wire_io  # noqa: E402
+from WireWorkbench.tuneit import segmentation  # noqa: E402
 from WireWorkbench.tuneit.fitting import fit_wire, subdivided  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -240,6 +241,18 @@ def row_wire(count, length, curve):
     return wire_io.resampled(wire_io.scaled(wire, target / wire.length()), count)
 
 
+def unpruned_fit(*args):
+    """fit_wire with every line direction a start tangent: on the rows (no denser than the
+    breaks, so one DP on every vertex) the exact DP under today's machine rules (pin distance
+    after arcs, springback), which the old exact DP of exact_dp.COMMIT did not have."""
+    kept = segmentation.MAX_TANGENTS, segmentation.MERGE_DEG
+    segmentation.MAX_TANGENTS, segmentation.MERGE_DEG = 10 ** 6, 0.0
+    try:
+        return fit_wire(*args)
+    finally:
+        segmentation.MAX_TANGENTS, segmentation.MERGE_DEG = kept
+
+
 def rows_cpu(names=()):
     """The Table 1 rows in CPU seconds: fit_wire, the fitter of BEFORE and the exact DP in
     this process, one run each, and fit_wire's peak traced memory (a second run)."""
@@ -253,27 +266,32 @@ def rows_cpu(names=()):
              % (BEFORE, exact_dp.COMMIT, load, platform.machine(), platform.python_version()), "",
              "| row | points | measured on | CPU s | peak MB | before s | vs before | paper s | speed-up | "
              "before speed-up | exact DP s | energy | before energy | exact energy | vs exact | "
-             "before vs exact |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "before vs exact | unpruned s | unpruned energy | vs unpruned |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     totals = []
     for model, count, length, paper_seconds, curve in ROWS:
         if names and model not in names:
             continue
         wire = wire_io.Wire(row_wire(count, length, curve).points, True, model)   # closed, as in main
-        new, old, ref = (measured(fit, wire, memory=fit is fit_wire) for fit in (fit_wire, before, exact))
+        new, old, ref, rules = (measured(fit, wire, memory=fit is fit_wire)
+                                for fit in (fit_wire, before, exact, unpruned_fit))
         lines.append("| %s | %d | %d | %.2f | %.0f | %.2f | %.1fx | %.2f | %.1fx | %.1fx | %.2f | %s | %s | %s "
-                     "| %s | %s |" % (model, count, len(subdivided(wire.points, True, new[2].max_edge)), new[0], new[1], old[0],
-                                      old[0] / new[0], paper_seconds, paper_seconds / new[0],
-                                      paper_seconds / old[0], ref[0], _energy(new[2]), _energy(old[2]),
-                                      _energy(ref[2]), _vs(new[2], ref[2], 2), _vs(old[2], ref[2], 2)))
-        totals.append((new[0], old[0], paper_seconds, 100 * (new[2].energy / ref[2].energy - 1)))
+                     "| %s | %s | %.2f | %s | %s |" % (
+                         model, count, len(subdivided(wire.points, True, new[2].max_edge)), new[0], new[1], old[0],
+                         old[0] / new[0], paper_seconds, paper_seconds / new[0],
+                         paper_seconds / old[0], ref[0], _energy(new[2]), _energy(old[2]),
+                         _energy(ref[2]), _vs(new[2], ref[2], 2), _vs(old[2], ref[2], 2),
+                         rules[0], _energy(rules[2]), _vs(new[2], rules[2], 2)))
+        totals.append((new[0], old[0], paper_seconds, 100 * (new[2].energy / ref[2].energy - 1),
+                       100 * (new[2].energy / rules[2].energy - 1)))
         print(lines[-1], flush=True)
-    new_s, old_s, paper_s, energy = (np.array(c) for c in zip(*totals))
+    new_s, old_s, paper_s, energy, pruning = (np.array(c) for c in zip(*totals))
     lines += ["", "Mean CPU %.2f s against %.2f s before (%.1fx) and the paper's %.2f s: speed-up %.1fx-%.1fx "
-              "(mean of the times %.1fx); energy against the exact DP %+.2f %% to %+.2f %%." % (
+              "(mean of the times %.1fx); energy against the exact DP %+.2f %% to %+.2f %% (the machine "
+              "rules it lacked included), against the unpruned DP under the same rules %+.2f %% to %+.2f %%." % (
                   new_s.mean(), old_s.mean(), old_s.mean() / new_s.mean(), paper_s.mean(),
                   (paper_s / new_s).min(), (paper_s / new_s).max(), paper_s.mean() / new_s.mean(),
-                  energy.min(), energy.max())]
+                  energy.min(), energy.max(), pruning.min(), pruning.max())]
     return lines
 
 
