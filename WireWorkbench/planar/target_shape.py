@@ -59,6 +59,7 @@ MAX_SWEEPS = 12                 # passes over the blocks (neighbouring blocks an
 BLOCK_POINTS = 16               # free points solved together
 SWEEP_TOLERANCE = 1e-3          # a sweep lowering E by less than this share ends the solve
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
+CANDIDATE_MARGIN = 0.5          # in h: how far a block's point moves before its kernel's targets are gathered again
 
 
 class InfeasibleShape(WireWBError):
@@ -282,20 +283,10 @@ class Energy:
                              - value * np.bincount(rows, dphi[:, axis], m)) / total
         return value, grad
 
-    def __call__(self, points, group=None):
-        """(E_d, E_r, dE/dp (m, 2)); with `group` (indices), E_d is its part that depends on
-        those points (the rest is constant while only they move) and the gradient is exact there."""
-        edges = self.edges
-        if group is None:
-            value, grad_value = self.distances(points)
-        else:
-            inside = np.zeros(len(points), dtype=bool)
-            inside[group] = True
-            edges = edges[inside[edges[:, 0]] | inside[edges[:, 1]]]
-            near = np.unique(edges)
-            value, grad_value = np.zeros(len(points)), np.zeros((len(points), 2))
-            value[near], grad_value[near] = self.distances(points[near])
-        a, b = edges[:, 0], edges[:, 1]
+    def __call__(self, points):
+        """(E_d, E_r, dE/dp (m, 2))."""
+        value, grad_value = self.distances(points)
+        a, b = self.edges[:, 0], self.edges[:, 1]
         vectors = points[b] - points[a]
         lengths = np.linalg.norm(vectors, axis=1)
         units = vectors / np.maximum(lengths, 1e-300)[:, None]
@@ -312,6 +303,91 @@ class Energy:
         e_r = float(np.sum(lap ** 2))
         grad += self.regularization * 2.0 * (self.laplacian_gram @ u)
         return e_d, e_r, grad
+
+
+class BlockEnergy:
+    """E of eq. (3) as a function of one block's points alone, the others held: what SLSQP
+    evaluates thousands of times, so what does not change while the block moves is computed
+    once.  E_d keeps only its edges that touch the block (the rest is constant); E_r is whole
+    (its rows that do not see the block are a constant sum).  The MLS kernel's target points
+    are those within h + CANDIDATE_MARGIN h of the block's points where it started, evaluated
+    densely; they are gathered again if a point moves further than that margin, so every
+    target point within h of a point is always among them (phi vanishes beyond h: the same
+    sums as Energy's)."""
+
+    def __init__(self, energy, points, group):
+        self.energy, self.group = energy, np.asarray(group)
+        inside = np.zeros(len(points), dtype=bool)
+        inside[self.group] = True
+        edges = energy.edges[inside[energy.edges[:, 0]] | inside[energy.edges[:, 1]]]
+        self.near = np.unique(edges)
+        local = np.full(len(points), -1)
+        local[self.near] = np.arange(len(self.near))
+        self.a, self.b = local[edges[:, 0]], local[edges[:, 1]]
+        self.block_in_near = local[self.group]
+        self.near_points = points[self.near].copy()
+        rows = np.flatnonzero(np.any(energy.laplacian[:, self.group] != 0.0, axis=1))
+        u = points - energy.initial
+        lap = energy.laplacian @ u
+        self.lap_block = energy.laplacian[np.ix_(rows, self.group)]              # (R, g)
+        self.lap_held = lap[rows] - self.lap_block @ u[self.group]               # the held points' part
+        self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
+        self.initial = energy.initial[self.group]
+        self._gather(self.near_points)
+
+    def _gather(self, near_points):
+        margin = CANDIDATE_MARGIN * self.energy.support
+        lists = self.energy.tree.query_ball_point(near_points, self.energy.support + margin)
+        candidates = np.unique(np.concatenate([np.asarray(c, dtype=int) for c in lists] + [[0]]))
+        target, normals = self.energy.target[candidates], self.energy.normals[candidates]
+        self.target_x, self.target_y = target[None, :, 0], target[None, :, 1]
+        self.normal_x, self.normal_y = normals[None, :, 0], normals[None, :, 1]
+        self.normals_of_candidates = normals
+        self.centres, self.margin2 = near_points.copy(), margin ** 2
+
+    def distances(self, near_points):
+        """D_i and dD_i/dp_i at the near points (Energy.distances, densely over the candidates,
+        per coordinate: a few whole-array operations, which is what costs here)."""
+        moved = near_points - self.centres
+        if np.max((moved * moved).sum(axis=1)) > self.margin2:
+            self._gather(near_points)
+        h2 = self.energy.h2
+        dx = near_points[:, :1] - self.target_x
+        dy = near_points[:, 1:] - self.target_y
+        q = np.maximum(1.0 - (dx * dx + dy * dy) / h2, 0.0)
+        q3 = q * q * q
+        phi = q3 * q
+        d = dx * self.normal_x + dy * self.normal_y
+        squared = d * d
+        total = phi.sum(axis=1) + 1e-300
+        value = (squared * phi).sum(axis=1) / total
+        slope = (-8.0 / h2) * q3                                    # dphi = slope * relative
+        weight = (squared - value[:, None]) * slope
+        grad = 2.0 * (d * phi) @ self.normals_of_candidates
+        grad[:, 0] += (weight * dx).sum(axis=1)
+        grad[:, 1] += (weight * dy).sum(axis=1)
+        return value, grad / total[:, None]
+
+    def __call__(self, block_points):
+        """(E_d of the block's edges, E_r, dE/dp at the block's points (g, 2))."""
+        near_points = self.near_points.copy()
+        near_points[self.block_in_near] = block_points
+        value, grad_value = self.distances(near_points)
+        a, b = self.a, self.b
+        vectors = near_points[b] - near_points[a]
+        lengths = np.sqrt((vectors * vectors).sum(axis=1))
+        units = vectors / np.maximum(lengths, 1e-300)[:, None]
+        count = len(near_points)
+        weights = np.bincount(a, lengths, count) + np.bincount(b, lengths, count)
+        ends = value[a] + value[b]
+        e_d = float(lengths @ ends)
+        grad = weights[:, None] * grad_value
+        pulled = ends[:, None] * units
+        for axis in range(2):
+            grad[:, axis] += np.bincount(b, pulled[:, axis], count) - np.bincount(a, pulled[:, axis], count)
+        lap = self.lap_held + self.lap_block @ (block_points - self.initial)
+        e_r = self.e_r_held + float(np.sum(lap ** 2))
+        return e_d, e_r, grad[self.block_in_near] + self.energy.regularization * 2.0 * (self.lap_block.T @ lap)
 
 
 def _angle_cosines(points, closed, vertices=None):
@@ -332,7 +408,11 @@ def bend_angles(points, closed):
 
 
 class Constraints:
-    """c(p) <= 0 (nlopt's sign) for edges, bends and contact arms, with their Jacobian."""
+    """c(p) <= 0 (nlopt's sign) for edges, bends and contact arms, with their Jacobian.
+
+    Every constraint names the points it reads (edges: two; bends: a vertex and its
+    neighbours; arms: the crossing point and its neighbour), so a block solve evaluates only
+    the constraints that see its points, on those points alone (``block``)."""
 
     def __init__(self, problem, vertex_of, closed, m):
         self.m, self.closed = m, closed
@@ -348,8 +428,14 @@ class Constraints:
                 if closed or 0 <= k < m:
                     self.arms.append((crossing.index, name, r, k % m, h,
                                       math.cos(problem.half_cone(crossing))))
-
         self.vertices = np.arange(m) if closed else np.arange(1, m - 1)
+        self.bends = np.stack([(self.vertices - 1) % m, self.vertices, (self.vertices + 1) % m], axis=1)
+        self._index_arms()
+
+    def _index_arms(self):
+        self.arm_points = np.array([(r, k) for _, _, r, k, _, _ in self.arms], dtype=int).reshape(-1, 2)
+        self.arm_bisectors = np.array([h for *_, h, _ in self.arms]).reshape(-1, 2)
+        self.arm_cosines = np.array([c for *_, c in self.arms])
 
     @property
     def count(self):
@@ -361,51 +447,60 @@ class Constraints:
         inside[group] = True
         part = copy.copy(self)
         part.edges = self.edges[inside[self.edges[:, 0]] | inside[self.edges[:, 1]]]
-        v = self.vertices
-        part.vertices = v[inside[(v - 1) % self.m] | inside[v] | inside[(v + 1) % self.m]]
+        seen = inside[self.bends].any(axis=1)
+        part.vertices, part.bends = self.vertices[seen], self.bends[seen]
         part.arms = [arm for arm in self.arms if inside[arm[2]] or inside[arm[3]]]
+        part._index_arms()
         return part
+
+    def block(self, group):
+        """(constraints of `group` on the points they read, those points' indices, the group's
+        positions among them): the part's Jacobian columns are those points."""
+        part = self.subset(group)
+        points = np.unique(np.concatenate([part.edges.ravel(), part.bends.ravel(), part.arm_points.ravel(),
+                                           np.asarray(group)]))
+        local = np.full(self.m, -1)
+        local[points] = np.arange(len(points))
+        part.m, part.edges, part.bends = len(points), local[part.edges], local[part.bends]
+        part.arm_points = local[part.arm_points]
+        return part, points, local[np.asarray(group)]
 
     def __call__(self, points):
         """(values (c,), jacobian (c, m, 2))."""
-        m = self.m
-        values, jacobian = [], []
+        edges, bends = len(self.edges), len(self.bends)
+        jacobian = np.zeros((self.count, self.m, 2))
         a, b = self.edges[:, 0], self.edges[:, 1]
         vectors = points[b] - points[a]
-        lengths = np.linalg.norm(vectors, axis=1)
+        lengths = np.sqrt((vectors * vectors).sum(axis=1))
         units = vectors / lengths[:, None]
-        rows = np.zeros((len(a), m, 2))
-        rows[np.arange(len(a)), b] = -units
-        rows[np.arange(len(a)), a] += units
-        values.append(self.min_edge - lengths)
-        jacobian.append(rows)
-        vertices, e1, e2, cosine = _angle_cosines(points, self.closed, self.vertices)
-        l1 = np.linalg.norm(e1, axis=1)[:, None]
-        l2 = np.linalg.norm(e2, axis=1)[:, None]
+        rows = np.arange(edges)
+        jacobian[rows, b] = -units
+        jacobian[rows, a] += units
+        before, vertex, after = self.bends[:, 0], self.bends[:, 1], self.bends[:, 2]
+        e1 = points[vertex] - points[before]
+        e2 = points[after] - points[vertex]
+        l1 = np.sqrt((e1 * e1).sum(axis=1))[:, None]
+        l2 = np.sqrt((e2 * e2).sum(axis=1))[:, None]
+        cosine = (e1 * e2).sum(axis=1) / (l1[:, 0] * l2[:, 0])
         d_e1 = e2 / (l1 * l2) - cosine[:, None] * e1 / l1 ** 2
         d_e2 = e1 / (l1 * l2) - cosine[:, None] * e2 / l2 ** 2
-        rows = np.zeros((len(vertices), m, 2))
-        index = np.arange(len(vertices))
+        rows = edges + np.arange(bends)
         # c = cos(alpha_max) - cos(theta); e1 = p_v - p_{v-1}, e2 = p_{v+1} - p_v
-        rows[index, (vertices - 1) % m] += d_e1
-        rows[index, vertices] += -d_e1 + d_e2
-        rows[index, (vertices + 1) % m] += -d_e2
-        values.append(self.cos_max_bend - cosine)
-        jacobian.append(rows)
+        jacobian[rows, before] += d_e1
+        jacobian[rows, vertex] += -d_e1 + d_e2
+        jacobian[rows, after] += -d_e2
+        values = [self.min_edge - lengths, self.cos_max_bend - cosine]
         if self.arms:
-            rows = np.zeros((len(self.arms), m, 2))
-            arm_values = []
-            for row, (_, _, r, k, h, cos_cone) in enumerate(self.arms):
-                arm = points[k] - points[r]
-                length = np.linalg.norm(arm)
-                cosine_h = float(arm @ h) / length
-                arm_values.append(cos_cone - cosine_h)
-                gradient = h / length - cosine_h * arm / length ** 2
-                rows[row, k] -= gradient
-                rows[row, r] += gradient
-            values.append(np.array(arm_values))
-            jacobian.append(rows)
-        return np.concatenate(values), np.concatenate(jacobian)
+            r, k = self.arm_points[:, 0], self.arm_points[:, 1]
+            arm = points[k] - points[r]
+            length = np.sqrt((arm * arm).sum(axis=1))[:, None]
+            cosine_h = (arm * self.arm_bisectors).sum(axis=1) / length[:, 0]
+            gradient = self.arm_bisectors / length - cosine_h[:, None] * arm / length ** 2
+            rows = edges + bends + np.arange(len(self.arms))
+            jacobian[rows, k] -= gradient
+            jacobian[rows, r] += gradient
+            values.append(self.arm_cosines - cosine_h)
+        return np.concatenate(values), jacobian
 
 
 def arm_angles(shape, problem):
@@ -510,19 +605,24 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
         current[group] = x.reshape(-1, 2)
         return current
 
-    constraints = constraints.subset(group)
+    constraints, constraint_points, group_columns = constraints.block(group)
+    block_energy = BlockEnergy(energy, base, group)
 
     def objective(x, grad):
-        e_d, e_r, gradient = energy(points_of(x), group)
+        e_d, e_r, gradient = block_energy(x.reshape(-1, 2))
         if grad.size:
-            grad[:] = scale * gradient[group].ravel()
+            grad[:] = scale * gradient.ravel()
         return scale * (e_d + regularization * e_r)
 
+    held = base[constraint_points]
+
     def constraint(result, x, grad):
-        values, jac = constraints(points_of(x))
+        current = held.copy()
+        current[group_columns] = x.reshape(-1, 2)
+        values, jac = constraints(current)
         result[:] = values
         if grad.size:
-            grad[:] = jac[:, group, :].reshape(len(values), -1)
+            grad[:] = jac[:, group_columns, :].reshape(len(values), -1)
 
     opt = nlopt.opt(nlopt.LD_SLSQP, 2 * len(group))
     opt.set_min_objective(objective)
