@@ -70,6 +70,7 @@ class ForceProblem:
     steps: list                  # per intermediate assembly step: wire positions placed
     t_max: float                 # N.m
     size_m: float                # structure size (bounding-box diagonal), m
+    walked_vertices: list = None  # per wire position: the polyline vertex of each walked point
 
 
 @dataclass
@@ -84,7 +85,7 @@ class ForceResult:
     optimality_gap: float = 0.0  # N: the LPs' upper bound on G minus the G reached
     holding_factor: object = None  # the gravity factor the preload was chosen for (None: not asked)
     objective: float = 0.0       # N: G of eq. (6) at its optimum (before the choice for gravity)
-    cuts: tuple = ()             # the outer approximation's cutting planes (rows, bounds): valid for this problem
+    cuts: object = None          # CutSet: the outer approximation's cutting planes
 
 
 def force_rows(problem, wire):
@@ -147,6 +148,19 @@ def assembly_operators(problem):
     return operators
 
 
+@dataclass
+class CutSet:
+    """Cutting planes of an OuterApproximation in a form another walk of the same wires can use.
+    The parabola cuts of G_asm do not depend on where the wires are cut (rows, bounds over b, s);
+    a moment cut is a unit direction d at one vertex of one wire, d . t_v <= t_max, valid
+    whatever the walk (|d| = 1), so it is kept as (wire position, vertex, d) and turned into a
+    row with the torque operator of the walk at hand."""
+    parabola_rows: list
+    parabola_bounds: list
+    moment_keys: list            # (wire position, polyline vertex) per moment cut
+    moment_directions: list      # (3,) per moment cut
+
+
 class OuterApproximation:
     """Kelley's cutting planes for the convex part of eq. (6), in b = a / f_ref.
 
@@ -161,6 +175,8 @@ class OuterApproximation:
 
     def __init__(self, problem, torque, gram, equality, null_basis, checkpoint=None):
         self.n = problem.matrix.shape[1]
+        self.keys = [(wire, int(v)) for wire, vertices in enumerate(problem.walked_vertices or [])
+                     for v in vertices]        # of each torque row, when the walks are known
         self.checkpoint = checkpoint or (lambda: None)   # called before every LP: raises to stop
         self.null_basis = null_basis
         self.f_ref = problem.t_max / problem.size_m
@@ -174,7 +190,33 @@ class OuterApproximation:
         sampled = self.torque[::TORQUE_STRIDE].reshape(-1, self.n)
         box = np.hstack([np.vstack([sampled, -sampled]), np.zeros((2 * len(sampled), self.r))])
         self.rows, self.bounds = [box], [np.ones(len(box))]
+        self.parabola_rows, self.parabola_bounds, self.moment_rows, self.moment_directions = [], [], [], []
         self.lps = 0
+
+    def cut_set(self):
+        rows = np.concatenate(self.moment_rows) if self.moment_rows else np.zeros(0, dtype=int)
+        return CutSet(list(self.parabola_rows), list(self.parabola_bounds),
+                      [self.keys[i] for i in rows] if self.keys else [], list(self.moment_directions))
+
+    def adopt(self, cuts):
+        """Start from the cutting planes of `cuts` (a CutSet of the same wires and crossings)."""
+        self.rows += cuts.parabola_rows
+        self.bounds += cuts.parabola_bounds
+        self.parabola_rows += cuts.parabola_rows
+        self.parabola_bounds += cuts.parabola_bounds
+        row_of = {key: i for i, key in reversed(list(enumerate(self.keys)))}
+        pairs = [(row_of[key], d) for key, d in zip(cuts.moment_keys, cuts.moment_directions) if key in row_of]
+        if pairs:
+            self._add_moment_cuts(np.array([i for i, _ in pairs]), np.array([d for _, d in pairs]))
+
+    def _add_moment_cuts(self, over, directions):
+        """d . (T_v b) <= 1 (t_max) at the torque rows `over`."""
+        cuts = np.zeros((len(over), self.width))
+        cuts[:, :self.n] = np.einsum("vk,vkn->vn", directions, self.torque[over])
+        self.rows.append(cuts)
+        self.bounds.append(np.ones(len(over)))
+        self.moment_rows.append(over)
+        self.moment_directions += list(directions)
 
     def moments(self, b):
         return self.torque @ b if len(self.torque) else np.zeros((0, 3))
@@ -213,10 +255,7 @@ class OuterApproximation:
         sizes = np.linalg.norm(moments, axis=1)
         over = np.flatnonzero(sizes > 1.0 + CUT_TOLERANCE)
         if len(over):
-            cuts = np.zeros((len(over), self.width))
-            cuts[:, :self.n] = np.einsum("vk,vkn->vn", moments[over] / sizes[over, None], self.torque[over])
-            self.rows.append(cuts)
-            self.bounds.append(np.ones(len(over)))
+            self._add_moment_cuts(over, moments[over] / sizes[over, None])
         values = self.factor @ b
         short = np.flatnonzero(values ** 2 > s + CUT_TOLERANCE * max(1.0, float(values @ values)))
         if len(short):                             # s_i >= 2 v_i (R_i b) - v_i^2
@@ -225,6 +264,8 @@ class OuterApproximation:
             cuts[np.arange(len(short)), self.n + short] = -1.0
             self.rows.append(cuts)
             self.bounds.append(values[short] ** 2)
+            self.parabola_rows.append(cuts)
+            self.parabola_bounds.append(values[short] ** 2)
         return bool(len(over) or len(short))
 
     def feasible(self, b):
@@ -244,7 +285,8 @@ def optimize_forces(problem, gravity=None, checkpoint=None, known_cuts=None):
     (load_capacity.GravityCases), the preload within PRELOAD_TOLERANCE of that optimum
     that holds the most weight in the worst orientation (``GravityCases.most_holding``).
     `checkpoint()` is called before every LP (it raises to stop: the GUI's Stop); `known_cuts`
-    (a ForceResult.cuts of the same problem) are the cutting planes to start from."""
+    (a ForceResult.cuts of the same wires and crossings, walked from these cuts or others) are
+    the cutting planes to start from."""
     n = problem.matrix.shape[1]
     if n == 0:
         raise WireWBError("no active crossing: the wires do not press on each other anywhere")
@@ -261,8 +303,8 @@ def optimize_forces(problem, gravity=None, checkpoint=None, known_cuts=None):
     operators = [torque_operator(problem, w) for w in range(len(problem.vertex_points_m))]
     torque = np.concatenate(operators, axis=0) if operators else np.zeros((0, 3, n))
     outer = OuterApproximation(problem, torque, gram, equality, vt[rank:], checkpoint)
-    if known_cuts:
-        outer.rows, outer.bounds = list(known_cuts[0]), list(known_cuts[1])
+    if known_cuts is not None:
+        outer.adopt(known_cuts)
     x, converged = outer.solve(np.concatenate([-stability, np.ones(outer.r)]))
     b = x[:n]
     upper = float(stability @ b - x[n:].sum())
@@ -285,7 +327,7 @@ def optimize_forces(problem, gravity=None, checkpoint=None, known_cuts=None):
         forces[crossing] = force_rows(problem, wire_a)[:, columns] @ a[columns]
     return ForceResult(a, forces, maxima, float(stability @ a), float(a @ gram @ a),
                        "converged" if converged else "cut rounds limit", outer.lps,
-                       f_ref * max(upper - value, 0.0), holding, f_ref * value, (outer.rows, outer.bounds))
+                       f_ref * max(upper - value, 0.0), holding, f_ref * value, outer.cut_set())
 
 
 def _project_feasible(a, equality, null_basis):
@@ -300,11 +342,12 @@ def _project_feasible(a, equality, null_basis):
     return a
 
 
-def problem_from(model, signs, walks, order, t_max, structure_size_mm):
+def problem_from(model, signs, walks, order, t_max, structure_size_mm, walked_vertices=None):
     """The ForceProblem of a contact model and the wires' walking orders.
 
     walks: per wire position, (points (V, 3) mm in walking order, {crossing index: walk index}).
-    order: assembly order as wire positions.
+    order: assembly order as wire positions.  walked_vertices: per wire position, the polyline
+    vertex of each walked point (lets the cutting planes carry over to another cut).
     """
     signs = np.asarray(signs)
     active = np.flatnonzero(signs != 0)
@@ -322,4 +365,4 @@ def problem_from(model, signs, walks, order, t_max, structure_size_mm):
         crossings_in_order.append(sorted((w, int(k)) for k, w in walk_of_crossing.items() if k in normals))
     steps = [list(order[:count]) for count in range(2, len(order))]
     return ForceProblem(matrix, crossing_of_column, normals, points, pairs, vertex_points,
-                        crossings_in_order, steps, t_max, mm_to_m(structure_size_mm))
+                        crossings_in_order, steps, t_max, mm_to_m(structure_size_mm), walked_vertices)

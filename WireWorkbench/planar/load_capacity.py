@@ -111,6 +111,7 @@ class GravityCases:
         self.case_bounds = np.array([[0.0, np.inf]] * self.n + [[0.0, MAX_FACTOR]])
         self.answers = {}                # preload bytes -> (worst count, factors)
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
+        self.solved = []                 # (cases, caps each one's force uses (k, C), its lambdas)
         self.lps = 0
 
     def lower_bounds(self, caps):
@@ -118,8 +119,10 @@ class GravityCases:
         lambda is nondecreasing in the caps and scales with them (y and lambda scale together,
         up to MAX_FACTOR), so caps >= t c_k give lambda_j >= min(t lambda_j(c_k), MAX_FACTOR);
         it is concave too, so caps >= sum mu_k c_k (mu >= 0) give lambda_j >= sum mu_k lambda_j(c_k)
-        (mu from one small LP for all the cases)."""
-        bound = np.zeros(len(self.cases))
+        (mu from one small LP for all the cases).  And a force y_j that held case j, scaled by
+        t = min over the crossings it loads of caps / (its normal force there), holds t lambda_j
+        under `caps` (``used_caps_bound``)."""
+        bound = self.used_caps_bound(caps)
         for known_caps, known in self.known:
             positive = known_caps > 0
             if not positive.any():
@@ -133,6 +136,18 @@ class GravityCases:
             if mix.status == 0:
                 bound = np.maximum(bound, np.minimum(mix.x @ known, MAX_FACTOR))
         return bound * (1.0 - BOUND_SAFETY)
+
+    def used_caps_bound(self, caps):
+        """Per case, the largest t lambda_j over the forces y_j found for it before, t the largest
+        scale with t caps_rows y_j <= caps (y_j scaled by t still balances t lambda_j w_j)."""
+        bound = np.zeros(len(self.cases))
+        for cases, used, factors in self.solved:
+            loaded = used > 0
+            ratio = np.where(loaded, caps[None, :] / np.where(loaded, used, 1.0), np.inf)
+            scale = ratio.min(axis=1)
+            held = np.minimum(np.where(factors > 0, scale, 0.0) * factors, MAX_FACTOR)   # unloaded: held as far as asked
+            bound[cases] = np.maximum(bound[cases], held)
+        return bound
 
     def _solve_cases(self, caps, cases):
         """Exact lambda of the given cases: block-diagonal LPs of CASES_PER_LP cases whose sum of
@@ -153,7 +168,10 @@ class GravityCases:
             self.lps += 1
             if result.status != 0:
                 raise WireWBError("the gravity LP failed (%s)" % result.message)
-            out.append(result.x[self.n::width])
+            solution = result.x.reshape(count, width)
+            out.append(solution[:, self.n])
+            self.solved.append((np.asarray(cases[start:start + CASES_PER_LP]),
+                                np.maximum(solution[:, :self.n] @ self.caps_rows.T, 0.0), out[-1]))
         return np.concatenate(out)
 
     def factors(self, preload, worst=None):

@@ -191,7 +191,8 @@ def _crossing_vertices(structure, contour_id):
 
 
 def walks_and_cuts(structure, cuts):
-    """Per contour: (cut vertex, walked 3D points, {target crossing index: walk index})."""
+    """Per contour: (cut vertex, walked 3D points, {target crossing index: walk index},
+    {target crossing index: vertex}, walked vertices)."""
     out = {}
     for contour in structure.contours:
         vertices = _crossing_vertices(structure, contour.id)
@@ -204,7 +205,7 @@ def walks_and_cuts(structure, cuts):
             raise WireWBError("contour %d: the cut may not be at a crossing" % contour.id)
         order = rest_shape.walk(points, contour.closed, cut)
         position = {int(v): i for i, v in enumerate(order[:-1] if contour.closed else order)}
-        out[contour.id] = (cut, points[order], {t: position[v] for t, v in vertices.items()}, vertices)
+        out[contour.id] = (cut, points[order], {t: position[v] for t, v in vertices.items()}, vertices, order)
     return out
 
 
@@ -212,7 +213,7 @@ def _preload_problem(model, target_signs, targets, cuts, order, t_max, size):
     """(walks, ForceProblem) for the given cuts."""
     walks = walks_and_cuts(targets, cuts)
     return walks, forces_of.problem_from(model, target_signs, [walks[cid][1:3] for cid in model.contour_ids],
-                                         order, t_max, size)
+                                         order, t_max, size, [walks[cid][4] for cid in model.contour_ids])
 
 
 def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint=None):
@@ -222,9 +223,11 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpo
     would be arbitrary, and it changes the gravity factor (1.8 against 3.3 on the 400 mm test
     sphere, from two starts of the target shapes that differ by 2e-4 mm).  So each tied middle
     is tried, wire by wire (passes until none gains), and the one with the largest optimum of
-    eq. (6) (the paper's own objective, which has one optimal value) is kept.  Returns the cuts
-    and the cutting planes of their preload LPs (None when nothing was tried), which the
-    preload solved again for those cuts starts from."""
+    eq. (6) (the paper's own objective, which has one optimal value) is kept.  Each trial starts
+    from the cutting planes of the best cuts so far (forces.CutSet: valid whatever the cut), so
+    it takes a few LPs instead of a dozen.  Returns the cuts and the cutting planes of their
+    preload LPs (None when nothing was tried), which the preload solved again for those cuts
+    starts from."""
     cuts, choices = dict(cuts), {}
     for contour in targets.contours:
         if contour.id in cuts or not contour.closed:
@@ -239,9 +242,10 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpo
         return cuts, None
     planes = {}                                # cuts tried -> the cutting planes their LPs found
 
-    def objective(trial):
+    def objective(trial, start=None):
         result = forces_of.optimize_forces(_preload_problem(model, target_signs, targets, trial, order,
-                                                            t_max, size)[1], checkpoint=checkpoint)
+                                                            t_max, size)[1], checkpoint=checkpoint,
+                                           known_cuts=start)
         planes[tuple(sorted(trial.items()))] = result.cuts
         return result.objective
     best = objective(cuts)
@@ -252,7 +256,7 @@ def default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpo
                 if vertex == cuts[cid]:
                     continue
                 trial = {**cuts, cid: vertex}
-                value = objective(trial)
+                value = objective(trial, planes[tuple(sorted(cuts.items()))])
                 if value > best * (1.0 + CUT_GAIN):
                     best, cuts, improved = value, trial, True
         if not improved:
@@ -318,7 +322,7 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         _report(progress, 0.9, "rest shapes")
         rests, forward = {}, {}
         for cid in model.contour_ids:
-            shape, (cut, _, _, vertices) = shapes[cid], walks[cid]
+            shape, (cut, _, _, vertices, _) = shapes[cid], walks[cid]
             sign_of_side = {t: (1.0 if targets.crossings[t].contours[0] == cid else -1.0) for t in vertices}
             forces2d = {t: shape.frame.direction_2d(sign_of_side[t] * force.forces[t])
                         for t in vertices if t in force.forces}
