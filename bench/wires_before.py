@@ -1,11 +1,11 @@
-"""The wires stage as it was before issue 9's third session, loaded from git so that
-bench/planar.py can run it as the baseline in the same process: preload by SLSQP (and a
-max-min spread), the gravity factor and rigid margin one LP per case, the default cut at the
-longest stretch whatever the ties.  Nothing here is copied into the package; ``load()``
+"""The wires stage as it was at the start of issue 9's fourth session (c71b726), loaded from git
+so that bench/planar.py can run it as the baseline in the same process: every SLSQP block
+evaluation over the whole wire, each tied-cut trial of the preload solved from scratch, gravity
+cases bounded only by earlier preloads' caps.  Nothing here is copied into the package; ``load()``
 returns that version's ``build_wires``."""
 import git_modules
 
-COMMIT = "e92231c"   # main when the session started
+COMMIT = "c71b726"   # main when the session started
 MODULES = ("target_shape", "rest_shape", "forces", "load_capacity", "made_wires")   # dependencies first
 
 

@@ -31,7 +31,10 @@ stretches.  So the free points are solved in blocks of at most BLOCK_POINTS
 consecutive points, the others held (SLSQP's work grows with the cube of its
 variables), sweeping over the blocks (cut half a block further on odd
 sweeps) until a sweep lowers E by less than SWEEP_TOLERANCE with every
-constraint met.  On circles of 33 to 132 points this ends within 0.1 % of the
+constraint met, or leaves the largest violation where it was (within
+STALL_SHARE: on the bench models a violated contact angle stays to three
+digits through all MAX_SWEEPS sweeps, so the eleven more sweeps only cost time
+before the crossing is made inactive).  On circles of 33 to 132 points this ends within 0.1 % of the
 energy of one joint solve, 1.1 s instead of 8.1 s at 132 points.  The MLS
 kernel's neighbours come from a k-d tree (phi vanishes beyond h).
 
@@ -58,6 +61,7 @@ LENGTH_SLACK_MM = 1e-7          # edges are asked for l_min + this, so l_min hol
 MAX_SWEEPS = 12                 # passes over the blocks (neighbouring blocks and crossings couple them)
 BLOCK_POINTS = 16               # free points solved together
 SWEEP_TOLERANCE = 1e-3          # a sweep lowering E by less than this share ends the solve
+STALL_SHARE = 1e-3              # a sweep lowering the largest violation by less than this share ends it too
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
 CANDIDATE_MARGIN = 0.5          # in h: how far a block's point moves before its kernel's targets are gathered again
 
@@ -542,7 +546,7 @@ def optimize(problem, max_evaluations=400):
     scale = 1.0 / max(energy(initial)[0] + 1.0, 1.0)   # keeps the objective near 1 for SLSQP
     points = initial.copy()
     statuses, evaluations = [], 0
-    previous = math.inf
+    previous, previous_violation = math.inf, math.inf
     for sweep in range(MAX_SWEEPS):
         for group in _blocks(_stretch_groups(fixed, problem.closed), sweep):
             points, status, count = _solve_group(points, group, energy, constraints, problem.regularization,
@@ -551,9 +555,12 @@ def optimize(problem, max_evaluations=400):
             evaluations += count
         e_d, e_r, _ = energy(points)
         total = e_d + problem.regularization * e_r
-        if constraints(points)[0].max(initial=-np.inf) <= 1e-6 and total >= previous * (1 - SWEEP_TOLERANCE):
+        violation = constraints(points)[0].max(initial=-np.inf)
+        if violation <= 1e-6 and total >= previous * (1 - SWEEP_TOLERANCE):
             break
-        previous = total
+        if violation > 1e-6 and violation >= previous_violation * (1 - STALL_SHARE):
+            break                  # SLSQP cannot reduce it: infeasible as posed (_shape says which)
+        previous, previous_violation = total, violation
     status = max(set(statuses), key=statuses.count) if statuses else "no free point"
     points2d = points
     return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
