@@ -231,16 +231,22 @@ class ViewProviderWires(BaseViewProvider):
         return list(self.Object.Group)
 
 
+REST_LOOK = ((0.45, 0.45, 0.45), 2.0)       # line colour, width of a rest shape the bender makes
+REFUSED_LOOK = ((0.90, 0.05, 0.05), 4.0)    # one it does not: it would run into itself
+
+
 class ViewProviderWireShape(BaseViewProvider):
     """A target shape in the contour's colour, bend points dark, and the points where a
     constraint is active (bends at alpha_max, contact angles at their bound) red; a rest
-    shape thin and grey: what the bender makes before assembly."""
+    shape thin and grey: what the bender makes before assembly; thick and red when it is
+    refused (its Refused property says why)."""
     ICON = "WireWB_MakeWires"
     FOR_TYPE = "WireWB::WireShape"
 
     def setup(self, vobj):
         if vobj.Object.Kind == "Rest":
-            vobj.LineColor, vobj.LineWidth, vobj.PointSize = (0.45, 0.45, 0.45), 2.0, 1.0
+            vobj.PointSize = 1.0
+            self.show_refusal(vobj.Object)
             return
         contour = vobj.Object.Contour
         vobj.LineColor = contour.ViewObject.LineColor if contour is not None and contour.ViewObject else PALETTE[0]
@@ -251,6 +257,13 @@ class ViewProviderWireShape(BaseViewProvider):
     def updateData(self, obj, prop):
         if prop == "Shape" and obj.Kind != "Rest":
             after_redraw(obj, self.color_marks)
+        elif prop == "Refused" and obj.Kind == "Rest":
+            self.show_refusal(obj)
+
+    @staticmethod
+    def show_refusal(obj):
+        if obj.ViewObject is not None:
+            obj.ViewObject.LineColor, obj.ViewObject.LineWidth = REFUSED_LOOK if getattr(obj, "Refused", "") else REST_LOOK
 
     @staticmethod
     def color_marks(obj):
