@@ -12,8 +12,9 @@ input contour, steel-3mm, the DIWire-like profile (l_min 15 mm), t_max 60 %.
    (Knitro, 3.8 GHz, one thread); the verdict, gravity factor (also at t_max
    100 %) and margin; peak Python memory (tracemalloc, in the t_max 100 % run,
    which is not timed).
-2. Baseline in the same process, same inputs: the wires stage as it was before
-   this session (bench/wires_before.py loads it from git).
+2. Baseline in the same process, same inputs: the wires stage as it was at the start
+   of this session (bench/wires_before.py loads it from git), and how far its answers
+   are from the new ones (gravity factor, preload objective, rest shapes).
 3. Growth: least-squares exponent of seconds against the free 2D points of the
    target shapes, for both.
 
@@ -80,40 +81,50 @@ def run_model(name, before):
     tracemalloc.stop()
     old, old_cpu = timed(before, structure, layered, mu, window)
     free = sum(int((~s.fixed).sum()) * 2 for s in result.shapes.values())
+    same = not isinstance(old, str) and sorted(old.rests) == sorted(result.rests) and all(
+        old.rests[c].rest.shape == result.rests[c].rest.shape for c in result.rests)
     return {"name": name, "P": len(structure.contours), "C": len(structure.crossings), "free": free,
             "shape": result.timings["shape"], "reconf": result.timings["forces"] + result.timings["rest"],
             "capacity": result.timings["capacity"], "cpu": cpu, "old_cpu": old_cpu, "stable": result.stable,
             "gravity": max(0.0, result.capacity.gravity_factor), "margin": result.capacity.margin,
             "gravity_full": max(0.0, full.capacity.gravity_factor),
             "old_gravity": max(0.0, old.capacity.gravity_factor) if not isinstance(old, str) else float("nan"),
-            "held": result.capacity.worst_held_wire, "inactive": len(result.inactivated), "peak_mb": peak / 1e6}
+            "held": result.capacity.worst_held_wire, "inactive": len(result.inactivated), "peak_mb": peak / 1e6,
+            "objective_change": abs(result.force.objective - old.force.objective) if same else float("nan"),
+            "rest_change": max(float(np.abs(old.rests[c].rest - result.rests[c].rest).max())
+                               for c in result.rests) if same else float("nan")}
 
 
 def main():
     before = wires_before.load()
+    load_at_start = os.getloadavg()
     rows = [run_model(name, before) for name in ORDER]
     lines = ["# Benchmark: target shapes, preload, rest shapes (Miguel 2016, 4.3-4.4)", "",
-             "Machine: %s, Python %s; one process, one thread; load average %s when it ended."
-             % (platform.processor() or platform.machine(), platform.python_version(),
-                " ".join("%.1f" % v for v in os.getloadavg())), "",
-             "Processor seconds (time.process_time). Before: the wires stage at the start of session 3 "
-             "(bench/wires_before.py), same process, same inputs.", "",
-             "| model | P | C | free DOF | S.Opt. here s | paper S.Opt. s | forces+rest s | paper R.Conf. s "
-             "| capacity s | whole stage s | / paper S.Opt. | before s | now / before | stable | gravity factor "
-             "(before) | at t_max 100 % | margin | held wire | peak MB |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "Machine: %s, Python %s; one process, one thread; load average %s when it started, %s when "
+             "it ended." % (platform.processor() or platform.machine(), platform.python_version(),
+                            " ".join("%.1f" % v for v in load_at_start),
+                            " ".join("%.1f" % v for v in os.getloadavg())), "",
+             "Processor seconds (time.process_time). Before: the wires stage at the start of session 4 "
+             "(c71b726, bench/wires_before.py), same process, same inputs; |change|: how far its answers "
+             "are from the new ones.", "",
+             "| model | P | C | free DOF | S.Opt. here s | paper S.Opt. s | here / paper | forces+rest s "
+             "| paper R.Conf. s | here / paper | capacity s | whole stage s | whole / paper S.Opt. | before s "
+             "| now / before | stable | gravity factor (before) | at t_max 100 % | margin | held wire "
+             "| objective |change| N | rest |change| mm | peak MB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
     for r in rows:
         if "error" in r:
             lines.append("| %s | - | - | - | %s |" % (r["name"], r["error"]))
             continue
         _, shape_paper, reconf_paper = PAPER[r["name"]]
-        lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %s "
-                     "| %.2f (%.2f) | %.2f | %.3g | %s | %.1f |"
-                     % (r["name"], r["P"], r["C"], r["free"], r["shape"], shape_paper, r["reconf"], reconf_paper,
-                        r["capacity"], r["cpu"], r["cpu"] / shape_paper, r["old_cpu"], r["cpu"] / r["old_cpu"],
-                        r["stable"], r["gravity"], r["old_gravity"], r["gravity_full"], r["margin"], r["held"],
-                        r["peak_mb"]))
+        lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
+                     "| %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %.1f |"
+                     % (r["name"], r["P"], r["C"], r["free"], r["shape"], shape_paper, r["shape"] / shape_paper,
+                        r["reconf"], reconf_paper, r["reconf"] / reconf_paper, r["capacity"], r["cpu"],
+                        r["cpu"] / shape_paper, r["old_cpu"], r["cpu"] / r["old_cpu"], r["stable"], r["gravity"],
+                        r["old_gravity"], r["gravity_full"], r["margin"], r["held"], r["objective_change"],
+                        r["rest_change"], r["peak_mb"]))
     if len(ok) >= 2:
         lines += ["", "Growth exponents (log-log least squares of the whole stage's seconds against free DOF): "
                   "now %.2f, before %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
