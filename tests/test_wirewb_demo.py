@@ -17,10 +17,11 @@ def test_demo_runs_every_stage(tmp_path, freecad):
     # the 100 mm example is too small for 15 mm feeds: its wires are made and said not to hold
     assert not summary["planar"]["wires_hold"] and len(summary["planar"]["wires"]) == 4
     assert summary["holding"]["stable"] and summary["holding"]["gravity_factor"] > 1
-    # the holding sphere's cap wire runs into itself at rest (its ends pass each other): refused
+    # the holding sphere's cap wire runs into itself at rest from its default cut (its ends pass
+    # each other): the cut moves along the same stretch, and every wire is made
     refused = {(source, w["id"]) for source in ("planar", "holding") for w in summary[source]["wires"]
                if w["refused"]}
-    assert refused == {("holding", 4)} and "REFUSED: contour 4: its rest shape runs into itself" in log
+    assert refused == set() and "REPAIRED: contour 4: its rest shape ran into itself" in log
     made = {(source, k) for source in ("planar", "holding") for k in (1, 2, 3, 4)} - refused
     assert {(w["source"], w["contour"]) for w in summary["planar_wires"]} == made
     holding = [w for w in summary["planar_wires"] if w["source"] == "holding"]

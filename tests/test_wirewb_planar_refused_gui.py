@@ -1,5 +1,5 @@
 """Refused wires in the real FreeCAD GUI under Xvfb: the rest shapes that run into themselves
-(sphere.ply contours 1 and 4, written by `wirewb planar`) are drawn thick and red, the others
+(sphere.ply contours 1 and 4 cut where the user put the cut, written by `wirewb planar`) are drawn thick and red, the others
 thin and grey, in the design as the CLI wrote it, after the refusal is cleared, and reopened."""
 import json
 
@@ -7,7 +7,7 @@ import pytest
 
 from gui_runner import gui_available, run_gui_macro
 from test_wirewb_gui import assert_not_blank, read_png
-from test_wirewb_planar_wires_cli import sphere_arguments
+from test_wirewb_planar_wires_cli import REFUSING_CUTS, sphere_arguments
 
 pytestmark = pytest.mark.skipif(not gui_available(), reason="needs freecad and xvfb-run")
 
@@ -19,7 +19,7 @@ def test_refused_wires_are_red_in_the_3d_view(tmp_path):
     from WireWorkbench.cli import main
     import_freecad()
     out = tmp_path / "sphere"
-    assert main(sphere_arguments(out) + ["--machine", "diwire", "--torque-fraction", "0.6"]) == 0
+    assert main(sphere_arguments(out) + ["--machine", "diwire", "--torque-fraction", "0.6"] + REFUSING_CUTS) == 0
     report = json.loads((out / "report.json").read_text())
     refused = sorted(str(w["id"]) for w in report["wires"] if w["refused"])
     assert refused == ["1", "4"]

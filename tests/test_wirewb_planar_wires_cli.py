@@ -28,6 +28,11 @@ def sphere_arguments(out):
     return arguments
 
 
+# the default cuts of sphere.ply's contours 1 and 4, from which the preload closes their rest
+# shapes tighter than their target loops: the ends run past each other (the run repairs them)
+REFUSING_CUTS = ["--cut", "1:491.0", "--cut", "4:495.3"]
+
+
 @pytest.fixture(scope="module")
 def sphere_run(tmp_path_factory):
     pytest.importorskip("WireWorkbench.cad.slicing")
@@ -93,25 +98,67 @@ def test_programs_replay_the_rest_shapes_and_export_everywhere(sphere_run, tmp_p
         assert "'int sign' never set" in exported["refused"]["htm"]
 
 
-def test_a_rest_shape_that_runs_into_itself_is_refused_and_said(sphere_run, capsys):
-    # found by the sampled replay of issue 10: on contours 1 and 4 the preload closes the rest
-    # shape tighter than its target loop, its ends run past each other and the polyline crosses
-    # itself; a bender would have to feed the wire through the wire it has made
+def _own_clearances(report):
+    """Per wire: (first self crossing of the rest polyline by plain segment pairs, self clearance
+    of its bend program in the sampled replay): two computations apart from the report's."""
     from wirewb_tune_support import brute_force_collisions
-    from WireWorkbench.cli.planar_wires import print_summary
     from WireWorkbench.fabrication import rest_templates
     from WireWorkbench.profiles import load_machine, load_material
     from WireWorkbench.tuneit.machine_model import machine_model
-    out, report = sphere_run
-    refused = [w["id"] for w in report["wires"] if w["refused"]]
-    assert refused == [1, 4]
+    out = {}
     for wire in report["wires"]:
-        rest = np.array(wire["rest"])
-        crossing = _first_self_crossing(rest)          # second computation: plain segment pairs
-        shape = _rest_of(wire)
-        program = rest_templates.bend_program(shape, load_machine("diwire"), load_material("steel-3mm"))
+        program = rest_templates.bend_program(_rest_of(wire), load_machine("diwire"), load_material("steel-3mm"))
         _, own = brute_force_collisions(program, machine_model("diwire"), spacing=1.0, turn_step_deg=5.0,
-                                        slide_step=10.0)        # third: the replay's sampled points
+                                        slide_step=10.0)
+        out[wire["id"]] = (_first_self_crossing(np.array(wire["rest"])), own)
+    return out
+
+
+def test_a_self_crossing_rest_shape_is_repaired_by_moving_its_cut(sphere_run, capsys):
+    # contours 1 and 4 run into themselves from their default cuts; walked from another vertex of
+    # the same stretch the wire has the same moments, so the same preload, and a rest shape
+    # whose ends clear each other
+    from WireWorkbench.cli.planar_wires import print_summary
+    out, report = sphere_run
+    assert [w["id"] for w in report["wires"] if w["repaired"]] == [1, 4]
+    assert not any(w["refused"] for w in report["wires"])
+    for wire, cut in zip((w for w in report["wires"] if w["repaired"]), REFUSING_CUTS[1::2]):
+        assert "from the cut at %s mm" % cut.split(":")[1] in wire["repaired"] and "same stretch" in wire["repaired"]
+        assert wire["cut"]["arclength"] != pytest.approx(float(cut.split(":")[1]), abs=1.0)
+    clearances = _own_clearances(report)
+    for wire in report["wires"]:
+        crossing, own = clearances[wire["id"]]
+        assert crossing is None and own > 0 and wire["self_clearance"] >= 0
+        assert (out / wire["files"]["program"]).exists()
+    print_summary(report)
+    assert capsys.readouterr().out.count("REPAIRED: contour") == 2
+
+
+@pytest.fixture(scope="module")
+def refused_run(tmp_path_factory):
+    from WireWorkbench.cad.freecad_env import import_freecad
+    import_freecad()
+    out = tmp_path_factory.mktemp("refused")
+    assert main(sphere_arguments(out) + ["--machine", "diwire", "--torque-fraction", "0.6"] + REFUSING_CUTS) == 0
+    return out, json.loads((out / "report.json").read_text())
+
+
+def test_a_rest_shape_that_runs_into_itself_is_refused_and_said(refused_run, sphere_run, capsys):
+    # found by the sampled replay of issue 10: on contours 1 and 4 the preload closes the rest
+    # shape tighter than its target loop, its ends run past each other and the polyline crosses
+    # itself; a bender would have to feed the wire through the wire it has made.  A cut the
+    # user put there stays (the repair moves default cuts only), so the wire is refused.
+    from WireWorkbench.cli.planar_wires import print_summary
+    out, report = refused_run
+    refused = [w["id"] for w in report["wires"] if w["refused"]]
+    assert refused == [1, 4] and not any(w["repaired"] for w in report["wires"])
+    # the repair changed no figure: the same preload holds the same weight with the same margin
+    repaired = sphere_run[1]
+    assert report["gravity_factor"] == pytest.approx(repaired["gravity_factor"], rel=1e-9)
+    assert report["margin"] == pytest.approx(repaired["margin"], rel=1e-9)
+    clearances = _own_clearances(report)
+    for wire in report["wires"]:
+        crossing, own = clearances[wire["id"]]          # second and third computations
         if wire["refused"]:
             assert crossing is not None and wire["self_clearance"] == pytest.approx(-3.0)
             assert own < 0 and "runs into itself" in wire["refused"] and "--cut %d:" % wire["id"] in wire["refused"]

@@ -139,6 +139,8 @@ def print_summary(report):
                                                entry["max_rest_angle"], entry["cut_gap"],
                                                100 * entry["max_torque_ratio"]))
     for entry in report["wires"]:
+        if entry.get("repaired"):
+            print("  REPAIRED: %s" % entry["repaired"])
         if entry["refused"]:
             print("  REFUSED: %s" % entry["refused"])
     for line in machine_bending_lines(report):

@@ -182,5 +182,6 @@ def _summary(keys, result):
     lines += ["note: %s" % change["reason"] for change in result.inactivated]
     lines += ["crossing %d: inactive, the two wires must not touch here" % c["crossing"]
               for c in keys["contacts"] if not c["active"]]
+    lines += ["REPAIRED: %s" % entry["repaired"] for entry in keys["wires"] if entry.get("repaired")]
     lines += ["REFUSED: %s" % entry["refused"] for entry in keys["wires"] if entry.get("refused")]
     return lines

@@ -18,6 +18,8 @@ The stages after the layering (Miguel et al. 2016, sections 4.3 and 4.4), in ord
    rest angle exceeds the machine's alpha_max, the target shapes are solved
    again with alpha_max lowered by the excess (section 4.3), at most
    MAX_ANGLE_ROUNDS times.
+   A rest shape that runs into itself (rest_shape.self_clearance) from a default
+   cut is repaired by moving the cut (``repaired_rest``) before it is refused.
 5. Capacity (load_capacity.py): the rigid margin and the gravity factor under
    the preload; the verdict.
 """
@@ -62,6 +64,7 @@ class WiresResult:
     timings: dict = field(default_factory=dict)
     t_max: float = 0.0
     target_signs: object = None  # per target-structure crossing, in the target model's orientation
+    repairs: dict = field(default_factory=dict)  # contour id -> how its self-crossing rest shape was repaired
 
 
 def _signs(layering_result):
@@ -320,14 +323,18 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
-        rests, forward = {}, {}
-        for cid in model.contour_ids:
+        rests, forward, repairs = {}, {}, {}
+        for position, cid in enumerate(model.contour_ids):
             shape, (cut, _, _, vertices, _) = shapes[cid], walks[cid]
             sign_of_side = {t: (1.0 if targets.crossings[t].contours[0] == cid else -1.0) for t in vertices}
-            forces2d = {t: shape.frame.direction_2d(sign_of_side[t] * force.forces[t])
-                        for t in vertices if t in force.forces}
+            forces3d = {t: sign_of_side[t] * force.forces[t] for t in vertices if t in force.forces}
+            forces2d = {t: shape.frame.direction_2d(f) for t, f in forces3d.items()}
             rests[cid] = rest_shape.rest_shape(cid, shape.points2d, shape.closed, cut, vertices,
                                                forces2d, material.bending_stiffness_Nm2)
+            if cid not in (cut_arclengths or {}):       # the user's own cut stays where it was put
+                repaired = repaired_rest(shape, rests[cid], vertices, forces3d, material, t_max)
+                if repaired is not None:
+                    rests[cid], repairs[cid], force.max_torque[position] = repaired
             forward[cid] = rest_shape.forward_check(rests[cid], forces2d, material.bending_stiffness_Nm2)
         timings["rest"] = timings.get("rest", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
@@ -350,7 +357,65 @@ def build_wires(structure, layering_result, material, machine, friction, window_
     timings["capacity"] = time.perf_counter() - start
     reasons = verdict_reasons(steps, capacity)
     return WiresResult(not reasons, reasons, shapes, rests, targets, index, list(signs), model, force,
-                       capacity, steps, forward, inactivated, max_bend, timings, t_max, target_signs)
+                       capacity, steps, forward, inactivated, max_bend, timings, t_max, target_signs, repairs)
+
+
+def _walk_moment(points_mm, cut, vertices, forces3d):
+    """max |t_v| (N.m) along a closed wire walked from `cut` under the given crossing forces
+    (section 4.4, as forces.torque_operator)."""
+    order = rest_shape.walk(points_mm, True, cut)
+    walked = mm_to_m(np.asarray(points_mm, dtype=float)[order])
+    position = {int(v): i for i, v in enumerate(order[:-1])}
+    moments = np.zeros_like(walked)
+    for t, f in forces3d.items():
+        k = position[vertices[t]]
+        moments[:k] += np.cross(walked[:k] - walked[k], f)
+    return float(np.linalg.norm(moments, axis=1).max(initial=0.0))
+
+
+def repaired_rest(shape, rest, vertices, forces3d, material, t_max):
+    """(RestShape, note, max |t_v|) of a closed wire whose rest shape runs into itself, its cut
+    moved to the nearest vertex from which the rest shape clears itself; None when it does not
+    run into itself or no cut helps (it is then refused).
+
+    First the other vertices of the same stretch between two crossings: walked from any of
+    them, every vertex has the same crossings after it (the wire's contact forces add up to
+    zero), so the moments t_v, eq. (6) and its preload are exactly those solved, and only the
+    rest shape's ends move.  Then the vertices of the other stretches where the preload keeps
+    every |t_v| within t_max: the same forces, still feasible for eq. (6) walked from there
+    (not re-optimized), so the gravity factor and margin stand as computed."""
+    clearance, _ = rest_shape.self_clearance(rest, material.diameter_mm)
+    if clearance >= 0 or not shape.closed:
+        return None
+    points = shape.points2d
+    m = len(points)
+    lengths = np.linalg.norm(np.roll(points, -1, axis=0) - points, axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    along = np.abs(arc - arc[rest.cut])
+    along = np.minimum(along, lengths.sum() - along)
+    anchors = np.array(sorted(vertices.values()))
+    stretch = np.searchsorted(anchors, np.arange(m)) % max(len(anchors), 1)   # vertices after the same crossing
+    free = [v for v in np.argsort(along, kind="stable") if v not in set(anchors.tolist()) and v != rest.cut]
+    same = [v for v in free if stretch[v] == stretch[rest.cut]]
+    others = [v for v in free if stretch[v] != stretch[rest.cut]]
+    base_moment = _walk_moment(shape.points, rest.cut, vertices, forces3d)
+    tried = 0
+    for candidates, kind in ((same, "same stretch"), (others, "another stretch")):
+        for cut in candidates:
+            moment = base_moment if kind == "same stretch" else _walk_moment(shape.points, cut, vertices, forces3d)
+            if moment > t_max * (1.0 + forces_of.CUT_TOLERANCE):
+                continue
+            tried += 1
+            forces2d = {t: shape.frame.direction_2d(f) for t, f in forces3d.items()}
+            moved = rest_shape.rest_shape(rest.contour_id, points, True, int(cut), vertices, forces2d,
+                                          material.bending_stiffness_Nm2)
+            now, _ = rest_shape.self_clearance(moved, material.diameter_mm)
+            if now >= 0:
+                return moved, ("contour %d: its rest shape ran into itself from the cut at %.1f mm (%.1f mm "
+                               "closer than a wire diameter); cut moved to %.1f mm (%s, %d cut(s) tried), "
+                               "where it clears itself by %.1f mm" % (
+                                   rest.contour_id, arc[rest.cut], -clearance, arc[cut], kind, tried, now)), moment
+    return None
 
 
 def verdict_reasons(steps, capacity):
@@ -398,7 +463,8 @@ def wire_entries(result, material):
             "active_contacts": [{"crossing": k, "edge": side}
                                 for k, side in shape.active_contacts],
             "target": target3d.tolist(), "rest": rest.rest.tolist(),
-            "self_clearance": _finite_or_none(clearance), "refused": self_crossing_refusal(cid, clearance, where)})
+            "self_clearance": _finite_or_none(clearance), "refused": self_crossing_refusal(cid, clearance, where),
+            "repaired": result.repairs.get(cid)})
     return entries
 
 
