@@ -91,8 +91,9 @@ def run_model(name, before):
             "old_gravity": max(0.0, old.capacity.gravity_factor) if not isinstance(old, str) else float("nan"),
             "held": result.capacity.worst_held_wire, "inactive": len(result.inactivated), "peak_mb": peak / 1e6,
             "objective_change": abs(result.force.objective - old.force.objective) if same else float("nan"),
-            "rest_change": max(float(np.abs(old.rests[c].rest - result.rests[c].rest).max())
-                               for c in result.rests) if same else float("nan")}
+            "rest_change": max((float(np.abs(old.rests[c].rest - result.rests[c].rest).max())
+                                for c in result.rests if c not in result.repairs), default=0.0)
+            if same else float("nan"), "repaired": sorted(result.repairs)}
 
 
 def main():
@@ -110,8 +111,8 @@ def main():
              "| model | P | C | free DOF | S.Opt. here s | paper S.Opt. s | here / paper | forces+rest s "
              "| paper R.Conf. s | here / paper | capacity s | whole stage s | whole / paper S.Opt. | before s "
              "| now / before | stable | gravity factor (before) | at t_max 100 % | margin | held wire "
-             "| objective |change| N | rest |change| mm | peak MB |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| objective |change| N | rest |change| mm (wires not repaired) | repaired (cut moved) | peak MB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
     for r in rows:
         if "error" in r:
@@ -119,12 +120,12 @@ def main():
             continue
         _, shape_paper, reconf_paper = PAPER[r["name"]]
         lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
-                     "| %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %.1f |"
+                     "| %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %s | %.1f |"
                      % (r["name"], r["P"], r["C"], r["free"], r["shape"], shape_paper, r["shape"] / shape_paper,
                         r["reconf"], reconf_paper, r["reconf"] / reconf_paper, r["capacity"], r["cpu"],
                         r["cpu"] / shape_paper, r["old_cpu"], r["cpu"] / r["old_cpu"], r["stable"], r["gravity"],
                         r["old_gravity"], r["gravity_full"], r["margin"], r["held"], r["objective_change"],
-                        r["rest_change"], r["peak_mb"]))
+                        r["rest_change"], ", ".join(map(str, r["repaired"])) or "-", r["peak_mb"]))
     if len(ok) >= 2:
         lines += ["", "Growth exponents (log-log least squares of the whole stage's seconds against free DOF): "
                   "now %.2f, before %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
