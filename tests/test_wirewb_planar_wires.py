@@ -226,6 +226,18 @@ def test_bending_torque_is_the_energy_gradient():
     assert np.allclose(no_forces, numeric, rtol=1e-6)
 
 
+def test_equilibrium_jacobian_against_finite_differences():
+    # the forward check's Newton steps use it: loaded chain, forces at three of its points
+    rng = np.random.default_rng(4)
+    turns, rest, lengths = rng.normal(0, 0.4, 9), rng.normal(0, 0.4, 9), rng.uniform(0.015, 0.03, 10)
+    forces = {3: rng.normal(0, 20, 2), 6: rng.normal(0, 20, 2), 10: rng.normal(0, 20, 2)}
+    args = (rest, lengths, np.array([0.01, -0.02]), 0.3, forces, 0.73)
+    analytic = rest_shape.equilibrium_jacobian(turns, *args)
+    numeric = np.stack([(rest_shape.equilibrium_residual(turns + h, *args)
+                         - rest_shape.equilibrium_residual(turns - h, *args)) / 2e-7 for h in np.eye(9) * 1e-7], axis=1)
+    assert np.allclose(analytic, numeric, rtol=1e-6, atol=1e-6 * np.abs(numeric).max())
+
+
 def test_force_objective_and_torque_constraint_gradients(built):
     _, _, result = built
     walks = wires.walks_and_cuts(result.target_structure, {})

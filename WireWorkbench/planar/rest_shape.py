@@ -145,6 +145,24 @@ def equilibrium_residual(turns, rest, lengths, first, heading, forces, stiffness
     return elastic + external_torques(points, forces, None)[1:-1]
 
 
+def equilibrium_jacobian(turns, rest, lengths, first, heading, forces, stiffness):
+    """d(equilibrium_residual)/d(turns), analytic.  Turning the chain at vertex u rotates every
+    point after u about p_u (dp_k = J (p_k - p_u), J the quarter turn), so the moment at v of
+    the forces after it changes by S(max(u, v)), S(w) = sum_{k after w} (p_k - p_w) . g_k;
+    the bending term depends on its own turn only."""
+    points = chain(first, heading, lengths, turns)
+    lever = np.zeros(len(points))                       # S(w) at every walked point
+    for index, force in forces.items():
+        lever[:index] += (points[index] - points[:index]) @ np.asarray(force)
+    interior = np.arange(1, len(points) - 1)
+    jacobian = lever[np.maximum.outer(interior, interior)]
+    half = np.tan(0.5 * turns)
+    bending = _stiffness(lengths, stiffness) * 0.5 * (1.0 + half ** 2) * (
+        (1.0 + half ** 2) + 2.0 * half * (half - np.tan(0.5 * rest)))
+    jacobian[np.arange(len(turns)), np.arange(len(turns))] += bending
+    return jacobian
+
+
 @dataclass
 class RestShape:
     contour_id: int
@@ -229,15 +247,16 @@ def forward_check(shape, forces2d, stiffness):
     """Max distance (mm) between the target and the rest shape loaded with the forces.
 
     The direct problem (eqs (9)-(11)): from the rest angles, Newton iterations on
-    the turning angles until the bending torques balance the forces' moments,
-    first edge held where the target's is.
+    the turning angles (Levenberg-Marquardt with the analytic Jacobian,
+    ``equilibrium_jacobian``) until the bending torques balance the forces'
+    moments, first edge held where the target's is.
     """
     forces = {shape.crossing_walk[k]: np.asarray(f, dtype=float) for k, f in forces2d.items()
               if k in shape.crossing_walk}
     lengths_m = mm_to_m(shape.lengths)
     first = mm_to_m(shape.target[0])
     heading = math.atan2(*(shape.target[1] - shape.target[0])[::-1])
-    solution = least_squares(equilibrium_residual, shape.rest_turns.copy(), method="lm",
+    solution = least_squares(equilibrium_residual, shape.rest_turns.copy(), jac=equilibrium_jacobian, method="lm",
                              args=(shape.rest_turns, lengths_m, first, heading, forces, stiffness),
                              xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200 * len(lengths_m))
     deformed = chain(shape.target[0], heading, shape.lengths, solution.x)
