@@ -23,8 +23,15 @@ def test_wires_appear_under_the_structure_with_their_constraints_and_cut(documen
     doc, mesh = document
     structure = _layered(doc, mesh)
     count = len(doc.Objects)
-    wires = in_transaction(doc, "Make wires", lambda d: make_wires_in_document(structure, "diwire", 0.6))
+    told = []
+    wires = in_transaction(doc, "Make wires", lambda d: make_wires_in_document(
+        structure, "diwire", 0.6, progress=lambda fraction, message: told.append((fraction, message)) or True))
     assert doc.UndoNames[0] == "Make wires"
+    # one bar over the whole job: it never goes back, and the machine-bending check comes last
+    fractions = [fraction for fraction, _ in told]
+    assert fractions == sorted(fractions) and fractions[0] < 0.1 and 0.7 <= fractions[-1] <= 1.0
+    checking = [fraction for fraction, message in told if message.startswith("machine bending")]
+    assert checking and min(checking) >= 0.7
     kinds = sorted((o.Kind, o.Contour.Label) for o in wires.Group)
     assert kinds == sorted((k, c.Label) for k in ("Rest", "Target") for c in structure.Contours)
     # the 100 mm example is too small for 15 mm feeds: made, and said not to hold, with reasons

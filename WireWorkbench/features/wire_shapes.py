@@ -16,8 +16,10 @@ import Part
 from ..cad import convert
 from ..errors import WireWBError
 from .assembly import Assembly, remove_result_groups, show_target_shapes
-from .base import BaseProxy, add_property, attach_view_provider, is_type, progress_or_panel
+from .base import BaseProxy, add_property, attach_view_provider, is_type, progress_or_panel, progress_part
 from .structure import Crossing, contours_by_id, structure_data
+
+WIRES_SHARE = 0.7   # about the part of Make wires before the machine-bending check (progress bar)
 
 
 class WireSet(BaseProxy):
@@ -119,9 +121,10 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
     material, machine = load_material(assembly.Material or "steel-3mm"), load_machine(machine_name)
     cuts = previous_cuts(doc, structure_group)
     result = build_wires(data, layered, material, machine, float(assembly.Friction),
-                         contact.default_window_mm(material), torque_fraction, cuts, progress=progress)
+                         contact.default_window_mm(material), torque_fraction, cuts,
+                         progress=progress_part(progress, 0.0, WIRES_SHARE))
     keys = report_entries(result, layered, material)
-    check_wires_on_machine(keys, result, machine, material, progress)
+    check_wires_on_machine(keys, result, machine, material, progress_part(progress, WIRES_SHARE, 1.0))
     group = write_wires(structure_group, assembly, result, keys, machine.name, torque_fraction)
     doc.recompute()
     return group

@@ -50,7 +50,9 @@ class LayeringTaskPanel(StoppableWork):
         self.running = False
         self.form = QtGui.QWidget()
         self.form.setWindowTitle(title)
-        return QtGui.QFormLayout(self.form)
+        layout = QtGui.QFormLayout(self.form)
+        layout.setRowWrapPolicy(QtGui.QFormLayout.WrapLongRows)   # long labels put their field below
+        return layout
 
     def material_changed(self, *_):
         self.friction.setValue(load_material(self.material.currentText()).friction)

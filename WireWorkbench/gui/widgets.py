@@ -22,15 +22,16 @@ class StoppableWork:
     cancel_requested = False
 
     def add_progress(self, layout, text):
-        """Progress bar, status line and Stop button under the options."""
+        """Status line, then progress bar and Stop, under the options (a long status wraps on
+        its own row instead of pushing Stop out of the narrow task view)."""
         self.progress = QtGui.QProgressBar()
         self.progress.setRange(0, 1000)
         self.status = QtGui.QLabel(text)
         self.status.setWordWrap(True)
         stop = QtGui.QPushButton("Stop")
         stop.clicked.connect(self.request_cancel)
-        layout.addRow(self.progress)
-        layout.addRow(self.status, stop)
+        layout.addRow(self.status)
+        layout.addRow(self.progress, stop)
 
     def request_cancel(self):
         self.cancel_requested = True
