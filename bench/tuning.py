@@ -3,8 +3,9 @@
 Inputs of the paper's sizes: the Quick, Draw! sketches of the shared data
 named like Table 1's models (bird, cat, dolphin, leaf, motorbike; horse for
 Ma, swan for Bull, teddy-bear for Woman), longest stroke, resampled to the
-row's point count #N_p and scaled to its length L_t, fitted (fit_wire, eps
-0.6 mm, aluminium 1.5 mm) on the Tune-It desktop machine, then planned by
+row's point count #N_p and scaled to its length L_t, fitted (fit_pieces, eps
+0.6 mm, aluminium 1.5 mm: split at corners the machine cannot bend, as `wirewb fit` does,
+each piece planned and the row's figures summed) on the Tune-It desktop machine, then planned by
 plan_machine_bending (score, greedy, beam width 5, omega 0.3, seed 0).
 
 Set against, in the same process:
@@ -47,7 +48,7 @@ sys.path.insert(0, ROOT)
 from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.fabrication.bend_program import BendProgram, Step  # noqa: E402
 from WireWorkbench.geometry import wire_io  # noqa: E402
-from WireWorkbench.tuneit.fitting import fit_wire  # noqa: E402
+from WireWorkbench.tuneit.fitting import fit_pieces  # noqa: E402
 from WireWorkbench.tuneit.machine_model import machine_model  # noqa: E402
 from WireWorkbench.tuneit.plan import plan_machine_bending  # noqa: E402
 from WireWorkbench.tuneit.simulation import Simulator, to_machine  # noqa: E402
@@ -134,19 +135,58 @@ def naive_play(program, model):
 
 
 def plan_row(points, length, sketch_name):
+    """The row's sketch fitted as ``wirewb fit`` does (split at corners the machine cannot bend,
+    one program per piece), then each piece planned: [(fit, plan, seconds, failure)]."""
     wire = sketch(sketch_name, points, length)
     start = time.perf_counter()
-    fit = fit_wire(wire.points, wire.closed, MACHINE, 0.6, material="aluminium-1.5mm",
-                   diameter=1.5)
-    fit_seconds = time.perf_counter() - start
+    pieces, _ = fit_pieces(wire.points, wire.closed, MACHINE, 0.6, material="aluminium-1.5mm",
+                           diameter=1.5)
+    fit_seconds = (time.perf_counter() - start) / len(pieces)
+    planned = []
+    for _, fit in pieces:
+        start = time.perf_counter()
+        try:
+            plan = plan_machine_bending(fit.program, MACHINE, seed=0, timings={"fit": fit_seconds})
+            failure = None
+        except Untunable as exc:
+            plan, failure = exc.plan, str(exc)
+        planned.append((fit, plan, time.perf_counter() - start, failure))
+    return planned
+
+
+def piece_figures(fit, plan, seconds, failure, model, before_plan):
+    """The bench's figures of one planned piece (summed over a row's pieces by main)."""
     start = time.perf_counter()
-    try:
-        plan = plan_machine_bending(fit.program, MACHINE, seed=0, timings={"fit": fit_seconds})
-        failure = None
-    except Untunable as exc:
-        plan, failure = exc.plan, str(exc)
-    seconds = time.perf_counter() - start
-    return fit, plan, seconds, failure
+    Simulator(fit.program, model).run()
+    ours = time.perf_counter() - start
+    start = time.perf_counter()
+    naive_play(fit.program, model)
+    naive = time.perf_counter() - start
+    before_seconds, before = search_cpu(before_plan, fit.program)
+    return {"segments": fit.counts["segments"], "bends": plan.search["bends"], "fit_s": plan.timings["fit"],
+            "score_s": plan.timings["score"], "search_s": plan.timings["search"],
+            "cro_s": plan.timings["cro"], "greedy_s": plan.timings.get("greedy", 0.0),
+            "total_s": seconds + plan.timings["fit"],
+            "ours_search": plan.timings["cpu"]["score"] + plan.timings["cpu"]["search"],
+            "tuned": len(plan.tuned_points) if failure is None else None,
+            "greedy": plan.search.get("greedy_tuned"), "nodes": plan.search["nodes"],
+            "cro_calls": plan.search["cro_calls"], "collision_free": plan.collision_free,
+            "failure": failure, "play_s": ours, "naive_s": naive,
+            "before_s": before_seconds, "same_answer": answer(before) == answer(plan)}
+
+
+def summed(pieces):
+    """One row's figures from its pieces' (sums; None where any piece has None; all() of flags)."""
+    row = {}
+    for key in pieces[0]:
+        values = [piece[key] for piece in pieces]
+        if key in ("collision_free", "same_answer"):
+            row[key] = all(values)
+        elif key == "failure":
+            row[key] = "; ".join(v for v in values if v) or None
+        else:
+            row[key] = None if any(v is None for v in values) else sum(values)
+    return row
 
 
 def main():
@@ -157,32 +197,15 @@ def main():
     rows, skipped = [], []
     for model_name, points, length, segments, paper_search, paper_algo, paper_tp, name in ROWS:
         try:
-            fit, plan, seconds, failure = plan_row(points, length, name)
+            planned = plan_row(points, length, name)
         except (WireWBError, OSError) as exc:
             print("%s: skipped: %s" % (model_name, exc))
             skipped.append((model_name, name, str(exc)))
             continue
-        start = time.perf_counter()
-        Simulator(fit.program, model).run()
-        ours = time.perf_counter() - start
-        start = time.perf_counter()
-        naive_play(fit.program, model)
-        naive = time.perf_counter() - start
-        search_seconds = plan.timings["cpu"]["score"] + plan.timings["cpu"]["search"]
-        before_seconds, before = search_cpu(before_plan, fit.program)
-        row = {"model": model_name, "sketch": name, "points": points, "length": length,
-               "segments": fit.counts["segments"], "paper_segments": segments,
-               "bends": plan.search["bends"], "fit_s": plan.timings["fit"],
-               "score_s": plan.timings["score"], "search_s": plan.timings["search"],
-               "cro_s": plan.timings["cro"], "greedy_s": plan.timings.get("greedy", 0.0),
-               "total_s": seconds + plan.timings["fit"], "ours_search": search_seconds,
-               "paper_search": paper_search, "paper_algo": paper_algo,
-               "tuned": len(plan.tuned_points) if failure is None else None,
-               "greedy": plan.search.get("greedy_tuned"), "paper_tp": paper_tp,
-               "nodes": plan.search["nodes"], "cro_calls": plan.search["cro_calls"],
-               "collision_free": plan.collision_free, "failure": failure,
-               "play_s": ours, "naive_s": naive, "before_s": before_seconds,
-               "same_answer": answer(before) == answer(plan)}
+        row = {"model": model_name, "sketch": name if len(planned) == 1 else "%s, %d pieces" % (name, len(planned)),
+               "points": points, "length": length, "paper_segments": segments,
+               "paper_search": paper_search, "paper_algo": paper_algo, "paper_tp": paper_tp}
+        row.update(summed([piece_figures(*piece, model, before_plan) for piece in planned]))
         rows.append(row)
         print(row, flush=True)
     # size sweep on generated spirals
@@ -205,7 +228,9 @@ def main():
            "collision simulator (tuneit/simulation.py), on the Tune-It desktop machine model.", "",
            "Input: the Quick, Draw! sketches of the shared data named like Tune-It Table 1's "
            "models (horse for Ma, swan for Bull, teddy-bear for Woman), longest stroke, "
-           "resampled to the row's #N_p and scaled to its L_t, fitted with `fit_wire` "
+           "resampled to the row's #N_p and scaled to its L_t, fitted with `fit_pieces` (split at "
+           "corners the machine cannot bend, as `wirewb fit` does; a split row's figures are its "
+           "pieces' sums) "
            "(epsilon 0.6 mm, aluminium 1.5 mm wire).", "",
            "How measured: CPU time (time.process_time) of the score stage and the beam search "
            "(plan timings[\"cpu\"]; fit, score, search and CRO columns are wall time, "

@@ -103,6 +103,28 @@ def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, see
         assert np.allclose(np.linalg.norm(exits, axis=1), 1.0)
 
 
+def test_arcs_grown_one_end_at_a_time_under_a_tiny_cap_stay_small(monkeypatch):
+    """Where CAP leaves room for one end per window (long reaches), the next window doubles
+    what was measured, not the window asked for: before, the asked window doubled on every
+    pass, and a motorbike piece of Table 1 asked for 22 x 16.8 M ends (2.75 GiB, then 24 GB)."""
+    import tracemalloc
+    points = wandering(200, 7, drift=0.01)     # a nearly straight wire: arcs reach far
+    weights = segmentation.vertex_weights(points, 7.0)
+    breaks = np.arange(len(points))
+    starts = np.array([1, 2])
+    tangents = points[starts + 1] - points[starts]
+    tangents /= np.linalg.norm(tangents, axis=1)[:, None]
+    expected = segmentation.grow_arcs(points, weights, breaks, starts, tangents, EPS, MACHINE)
+    monkeypatch.setattr(segmentation, "CAP", 1)
+    tracemalloc.start()
+    found = segmentation.grow_arcs(points, weights, breaks, starts, tangents, EPS, MACHINE)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 20e6 and len(found[0]) > 10
+    for got, want in zip(found, expected):
+        assert np.allclose(got, want, atol=1e-9)
+
+
 @pytest.fixture(scope="module")
 def cat_row():
     """The Cat row of Tune-It Table 1 (bench/fitting.py): 314 points, 2,044 mm, closed."""

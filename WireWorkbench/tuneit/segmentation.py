@@ -169,7 +169,7 @@ def grow(start, ends, evaluate, eps):
         out.append((chunk[:stop], errors[:stop], *(a[:stop] for a in arrays)))
         if over.size:
             break
-        done, window = done + size, window * 2
+        done, window = done + size, size * 2   # double what fitted under CAP, not the asked window
     return tuple(np.concatenate(c) for c in zip(*out))
 
 
@@ -293,7 +293,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
     while len(active):
         apex = breaks[starts[active]]
-        size = window
+        size = max(1, min(window, len(breaks) - 1 - done - int(starts[active].min())))   # ends that exist
         while True:
             last = starts[active, None] + 1 + done + np.arange(size)[None, :]   # (A, K) end breaks
             exists = last < len(breaks)
