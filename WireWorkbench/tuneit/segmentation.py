@@ -169,7 +169,7 @@ def grow(start, ends, evaluate, eps):
         out.append((chunk[:stop], errors[:stop], *(a[:stop] for a in arrays)))
         if over.size:
             break
-        done, window = done + size, size * 2   # double what fitted under CAP, not the asked window
+        done, window = done + size, window * 2
     return tuple(np.concatenate(c) for c in zip(*out))
 
 
@@ -310,7 +310,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
         rows, cols = np.nonzero(usable)
         found.append((active[rows], last[rows, cols], exits[rows, cols], made[rows, cols], sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
-        done, window = done + size, window * 2
+        done, window = done + size, size * 2   # double what fitted under CAP, not the asked window
     if not found:
         return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
     rows, ends, exits, made, sums = (np.concatenate(c) for c in zip(*found))
