@@ -33,12 +33,17 @@ def check_output(path, inputs=()):
 
 
 def _temporary_copy(path, content):
-    """A finished temporary file beside path holding content; its name."""
+    """A finished temporary file beside path holding content (str, bytes, or a function that
+    writes the file at the path it is given); its name."""
     temporary = None
     try:
-        handle, temporary = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), prefix=".wirewb-")
+        handle, temporary = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), prefix=".wirewb-",
+                                             suffix=os.path.splitext(path)[1])
         with os.fdopen(handle, "wb") as out:
-            out.write(content.encode("utf-8") if isinstance(content, str) else content)
+            if not callable(content):
+                out.write(content.encode("utf-8") if isinstance(content, str) else content)
+        if callable(content):
+            content(temporary)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(temporary, 0o666 & ~umask)   # mkstemp makes it private; a plain file is not
@@ -52,7 +57,8 @@ def _temporary_copy(path, content):
 
 
 def write_all(contents, inputs=()):
-    """Write {path: str or bytes} so that either every file is written or none is changed."""
+    """Write {path: str, bytes or a function writing the file at a path it is given} so that
+    either every file is written or none is changed."""
     paths = list(contents)
     for k, path in enumerate(paths):
         check_output(path, inputs)

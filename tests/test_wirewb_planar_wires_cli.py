@@ -280,3 +280,26 @@ def test_the_design_shows_the_wires_as_made(sphere_run, freecad):
             assert edges.min() >= 15.0 - 1e-6       # the machine's feeds: no teeth shorter than l_min
     finally:
         freecad.closeDocument(doc.Name)
+
+
+def test_a_failure_after_the_wires_are_made_leaves_the_folder_as_it_was(tmp_path, monkeypatch, capsys):
+    """design.FCStd, structure.json, report.json and the wires' files are written together or
+    not at all: here the DXF writer fails after the whole pipeline ran (as a full disk would)."""
+    pytest.importorskip("WireWorkbench.cad.slicing")
+    from WireWorkbench.errors import WireWBError
+    from WireWorkbench.fabrication import rest_templates
+
+    def failing_dxf(*args):
+        raise WireWBError("cannot write the DXF: no space left on device")
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "report.json").write_text("an earlier run's report")
+    monkeypatch.setattr(rest_templates, "dxf", failing_dxf)
+    assert main(sphere_arguments(out) + ["--machine", "diwire"]) == 2
+    assert "no space left on device" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["report.json"]
+    assert (out / "report.json").read_text() == "an earlier run's report"
+    fresh = tmp_path / "fresh"
+    assert main(sphere_arguments(fresh) + ["--machine", "diwire"]) == 2
+    assert not fresh.exists()

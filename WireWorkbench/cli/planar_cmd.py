@@ -14,7 +14,7 @@ from ..errors import WireWBError
 from ..planar.report import layer_and_report
 from ..planar.subsets import largest_stable_report
 from ..profiles import load_material
-from ..fileio import check_output, make_folder, write_json
+from ..fileio import check_output, json_text, make_folder
 from .arguments import non_negative_number, positive_number
 from .instructions_cmd import add_paper_argument, assembly_pdf, progress_printer
 from .slice_cmd import add_shape_arguments
@@ -128,27 +128,31 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         made.update(result=result, report=report, wires=wires, machine=machine_profile,
                     layered=chosen.subset([c.id for c in result.structure.contours]))
 
-    created = not os.path.exists(out_dir)
+    def files_beside_design():
+        """Every file beside the design, written with it (fileio.write_all): all or none."""
+        report, wires = made["report"], made["wires"]
+        report["timings"]["slicing"] = made["slicing"]
+        report["timings"]["total"] = time.perf_counter() - start
+        report["design"], report["structure_json"] = "design.FCStd", "structure.json"
+        files = planar_wires.wire_files(wires, report, material, made["machine"], out_dir) \
+            if wires is not None else {}
+        structure = (wires.target_structure if wires is not None else made["layered"]).to_json()
+        for name, data in (("structure.json", structure), ("report.json", report)):
+            files[os.path.join(out_dir, name)] = json_text(data, name)
+        return files
+
+    folders = [path for path in [out_dir] + [os.path.join(out_dir, f) for f in planar_wires.WIRE_FOLDERS]
+               if not os.path.exists(path)]
     make_folder(out_dir)
-    # the design first: it is the step that can fail, and then nothing is written
     try:
         write_design(shape_file, planes, os.path.join(out_dir, "design.FCStd"), spacing or 0.0,
-                     decorate=layer_in_design, scale=scale)
+                     decorate=layer_in_design, scale=scale, outputs=files_beside_design)
     except BaseException:
-        if created:
-            os.rmdir(out_dir)     # still empty: the design is written whole or not at all
+        for folder in reversed(folders):   # made for this run and still empty: nothing stays behind
+            if os.path.isdir(folder) and not os.listdir(folder):
+                os.rmdir(folder)
         raise
     report, result = made["report"], made["result"]
-    report["timings"]["slicing"] = made["slicing"]
-    report["timings"]["total"] = time.perf_counter() - start
-    report["design"] = "design.FCStd"
-    wires = made["wires"]
-    if wires is not None:
-        planar_wires.write_wire_files(wires, report, material, made["machine"], out_dir)
-    write_json((wires.target_structure if wires is not None else made["layered"]).to_json(),
-               os.path.join(out_dir, "structure.json"))
-    report["structure_json"] = "structure.json"
-    write_json(report, os.path.join(out_dir, "report.json"))
     return report, result
 
 

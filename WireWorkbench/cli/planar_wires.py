@@ -11,7 +11,7 @@ makes it as designed or which points must be tuned (report.machine_bending_lines
 import os
 
 from ..errors import WireWBError
-from ..fileio import write_atomically, write_json
+from ..fileio import json_text, make_folder, write_all
 from ..planar import made_wires as wires_of
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
 from ..planar.report import machine_bending_lines
@@ -71,23 +71,28 @@ def wires_stage(structure, layering_result, material, friction, window_mm, machi
     return keys, result, machine
 
 
-def write_wire_files(result, report, material, machine, out_dir):
-    """DIR/wires/<id>.svg, .dxf and DIR/programs/<id>.json; their names go into report["wires"]."""
+WIRE_FOLDERS = ("wires", "programs")
+
+
+def wire_files(result, report, material, machine, out_dir):
+    """{path: content} of DIR/wires/<id>.svg, .dxf and DIR/programs/<id>.json, for
+    fileio.write_all (its folders made); their names go into report["wires"]."""
     from ..fabrication import rest_templates
-    for folder in ("wires", "programs"):
-        os.makedirs(os.path.join(out_dir, folder), exist_ok=True)
+    for folder in WIRE_FOLDERS:
+        make_folder(os.path.join(out_dir, folder))
     programs = wire_programs(result, made_entries(report["wires"]), machine, material)
+    files = {}
     for entry in report["wires"]:
         rest = result.rests[entry["id"]]
         title = "contour %d rest shape, %.0f mm, %d bends" % (entry["id"], entry["length"], entry["bends"])
-        write_atomically(os.path.join(out_dir, "wires", "%d.svg" % entry["id"]),
-                         rest_templates.svg(rest, title, material.diameter_mm))
-        write_atomically(os.path.join(out_dir, "wires", "%d.dxf" % entry["id"]),
-                         rest_templates.dxf(rest, title, material.diameter_mm))
         entry["files"] = {"svg": "wires/%d.svg" % entry["id"], "dxf": "wires/%d.dxf" % entry["id"]}
+        files[os.path.join(out_dir, entry["files"]["svg"])] = rest_templates.svg(rest, title, material.diameter_mm)
+        files[os.path.join(out_dir, entry["files"]["dxf"])] = rest_templates.dxf(rest, title, material.diameter_mm)
         if entry["id"] in programs:
-            write_json(programs[entry["id"]].to_json(), os.path.join(out_dir, "programs", "%d.json" % entry["id"]))
             entry["files"]["program"] = "programs/%d.json" % entry["id"]
+            path = os.path.join(out_dir, entry["files"]["program"])
+            files[path] = json_text(programs[entry["id"]].to_json(), path)
+    return files
 
 
 def print_summary(report):
@@ -147,9 +152,9 @@ def holding_stage(out_dir, results):
     os.makedirs(folder, exist_ok=True)
     report = {"stable": keys["holds"]["stable"], "assembly_order": layered.assembly_order, **keys,
               "timings": dict(layered.timings, **(wires.timings if wires else {}))}
-    if wires is not None:
-        write_wire_files(wires, report, material, machine, folder)
-    write_json(report, os.path.join(folder, "report.json"))
+    files = wire_files(wires, report, material, machine, folder) if wires is not None else {}
+    path = os.path.join(folder, "report.json")
+    write_all(dict(files, **{path: json_text(report, path)}))
     print_summary(report)
     results["holding"] = {"report": os.path.join(folder, "report.json"), "stable": report["stable"],
                           "gravity_factor": report["gravity_factor"], "margin": report["margin"],

@@ -2,7 +2,7 @@
 import os
 
 from ..errors import WireWBError
-from ..fileio import save_document
+from ..fileio import save_document, write_all
 from ..cad.freecad_env import import_freecad
 from ..cad.shapes import MESH_EXTENSIONS, check_scale, load_shape_file, read_mesh, scaled_shape
 from . import operations
@@ -34,12 +34,13 @@ def add_source(doc, shape_path, scale=1.0):
     return obj
 
 
-def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None, scale=1.0):
+def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None, scale=1.0, outputs=None):
     """Build source (scaled by `scale`), planes, contours and crossings in a new document
     and save it to out_path.
 
     decorate(doc, contours, structure) may add more (a later pipeline stage's
-    results) before saving.  Nothing is written when a step fails.
+    results) before saving; outputs() then gives the {path: content} written
+    with the design (fileio.write_all).  Nothing is written when a step fails.
     """
     FreeCAD = import_freecad()
     if not os.path.isdir(os.path.dirname(os.path.abspath(out_path))):
@@ -55,7 +56,8 @@ def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None, scale
         broken = [o.Label for o in doc.Objects if "Invalid" in o.State or "Error" in o.State]
         if broken:
             raise WireWBError("the design did not recompute: %s" % ", ".join(broken))
-        save_document(doc, out_path)
+        write_all(dict({out_path: lambda temporary: save_document(doc, temporary)},
+                       **(outputs() if outputs is not None else {})))
         return {"contours": len(contours), "crossings": structure.CrossingCount if structure else 0}
     finally:
         FreeCAD.closeDocument(doc.Name)
