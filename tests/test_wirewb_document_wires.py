@@ -19,7 +19,7 @@ def _layered(doc, mesh):
 
 def test_wires_appear_under_the_structure_with_their_constraints_and_cut(document):
     from WireWorkbench.features.operations import in_transaction
-    from WireWorkbench.features.wire_shapes import make_wires_in_document
+    from WireWorkbench.features.wire_shapes import make_wires_in_document, previous_cuts
     doc, mesh = document
     structure = _layered(doc, mesh)
     count = len(doc.Objects)
@@ -47,11 +47,15 @@ def test_wires_appear_under_the_structure_with_their_constraints_and_cut(documen
         assert [tuple(p) for p in steps[target.Contour.Name].Points] == [tuple(p) for p in target.Points]
     rest = [o for o in wires.Group if o.Kind == "Rest"][0]
     old_cut, contour = rest.CutArcLength, rest.Contour
-    assert old_cut >= 0
+    assert old_cut >= 0 and rest.ChosenCut == old_cut
+    # cuts the stage chose itself are chosen again (a default cut may still be moved to repair)
+    assert previous_cuts(doc, structure) == {}
     rest.CutArcLength = old_cut + 60.0               # the user moves the cut and makes the wires again
+    assert previous_cuts(doc, structure) == {contour.ContourId: old_cut + 60.0}
     again = in_transaction(doc, "Make wires", lambda d: make_wires_in_document(structure, "diwire", 0.6))
     moved = [o for o in again.Group if o.Kind == "Rest" and o.Contour == contour][0]
     assert abs(moved.CutArcLength - (old_cut + 60.0)) < 20.0 and moved.CutArcLength != old_cut
+    assert moved.ChosenCut == -1.0 and contour.ContourId in previous_cuts(doc, structure)   # the user's, kept
     doc.undo()
     doc.undo()
     assert len(doc.Objects) == count

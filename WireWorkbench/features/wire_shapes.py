@@ -66,6 +66,9 @@ class WireShape(BaseProxy):
         add_property(obj, "App::PropertyFloat", "CutArcLength", "Wire",
                      "Where the closed wire is cut (mm along the target from its first point); "
                      "change it and make the wires again", -1.0)
+        add_property(obj, "App::PropertyFloat", "ChosenCut", "Wire",
+                     "The cut the wires stage chose itself (its default, or moved to repair the rest "
+                     "shape); -1 when CutArcLength was set by the user", -1.0, read_only=True)
         add_property(obj, "App::PropertyString", "Refused", "Wire",
                      "Why no bend program is made for this wire (empty: it is made)", "", read_only=True)
 
@@ -100,12 +103,16 @@ def _layering_of_document(structure_group, data):
 
 
 def previous_cuts(doc, structure_group):
-    """{ContourId: CutArcLength} the user set on the rest shapes of the last run."""
+    """{ContourId: CutArcLength} the user set on the rest shapes of the last run: cuts the
+    wires stage chose itself (ChosenCut, unchanged since) are chosen again, so a default cut
+    is still moved to repair a rest shape when the wires are made again."""
     cuts = {}
     for obj in doc.Objects:
         if is_type(obj, WireShape.TYPE) and obj.Kind == "Rest" and obj.Contour is not None \
                 and obj.CutArcLength >= 0 and obj.Contour in structure_group.Contours:
-            cuts[obj.Contour.ContourId] = float(obj.CutArcLength)
+            chosen = getattr(obj, "ChosenCut", -1.0)     # documents made before it: the user's
+            if chosen < 0 or abs(obj.CutArcLength - chosen) > 1e-6:
+                cuts[obj.Contour.ContourId] = float(obj.CutArcLength)
     return cuts
 
 
@@ -173,6 +180,7 @@ def write_wires(structure_group, assembly, result, keys, machine_name, torque_fr
         item = _wire_object(doc, group, contour, "Rest", rest_points, False)
         item.MaxRestAngle, item.CutGap = float(entry["max_rest_angle"]), float(entry["cut_gap"])
         item.CutArcLength = float(entry["cut"]["arclength"]) if entry["cut"] else -1.0
+        item.ChosenCut = -1.0 if not entry["cut"] or entry["cut"]["given"] else item.CutArcLength
         if entry.get("refused"):      # no bend program is made for it: say so where it is seen
             item.Refused = entry["refused"]
             item.Label = "%s (refused)" % item.Label

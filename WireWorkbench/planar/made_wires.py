@@ -65,6 +65,7 @@ class WiresResult:
     t_max: float = 0.0
     target_signs: object = None  # per target-structure crossing, in the target model's orientation
     repairs: dict = field(default_factory=dict)  # contour id -> how its self-crossing rest shape was repaired
+    given_cuts: frozenset = frozenset()          # contour ids whose cut the user set (never moved)
 
 
 def _signs(layering_result):
@@ -357,7 +358,8 @@ def build_wires(structure, layering_result, material, machine, friction, window_
     timings["capacity"] = time.perf_counter() - start
     reasons = verdict_reasons(steps, capacity)
     return WiresResult(not reasons, reasons, shapes, rests, targets, index, list(signs), model, force,
-                       capacity, steps, forward, inactivated, max_bend, timings, t_max, target_signs, repairs)
+                       capacity, steps, forward, inactivated, max_bend, timings, t_max, target_signs, repairs,
+                       frozenset(cut_arclengths or {}))
 
 
 def _walk_moment(points_mm, cut, vertices, forces3d):
@@ -457,7 +459,8 @@ def wire_entries(result, material):
             "max_deviation": shape.max_deviation, "max_rest_angle": rest.max_rest_angle_deg,
             "max_torque_ratio": result.force.max_torque[position] / material.max_torque_Nm,
             "cut_gap": rest.cut_gap,
-            "cut": None if rest.cut is None else {"vertex": int(rest.cut), "arclength": float(arc[rest.cut])},
+            "cut": None if rest.cut is None else {"vertex": int(rest.cut), "arclength": float(arc[rest.cut]),
+                                                  "given": cid in result.given_cuts},
             "forward_error": result.forward_errors[cid],
             "active_bends": [int(np.flatnonzero(rest.walk == v)[0]) for v in shape.active_bends],
             "active_contacts": [{"crossing": k, "edge": side}
