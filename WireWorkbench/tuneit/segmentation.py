@@ -79,6 +79,7 @@ LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take 
 CAP = 1 << 16          # values per temporary array (512 kB of float64): windows are cut to it
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
+ARC_BREAKS = 32        # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
@@ -310,7 +311,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
         rows, cols = np.nonzero(usable)
         found.append((active[rows], last[rows, cols], exits[rows, cols], made[rows, cols], sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
-        done, window = done + size, window * 2
+        done, window = done + size, size * 2   # doubled from the size CAP let through
     if not found:
         return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
     rows, ends, exits, made, sums = (np.concatenate(c) for c in zip(*found))
@@ -678,9 +679,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
-    arc_line, arc_last = [], []   # per batch of grown arcs: their lines and end breaks
-    # per end break: (energies, exit tangents, arc ids, what may follow: _after_arcs) arrays
-    arcs_into = [[] for _ in range(m + 1)]
+    picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
+    batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
+    arc_line, arc_last = [], []   # per batch of grown arcs, in arc id order: their lines and end breaks
     arc_count = 0
     arc_time = 0.0
 
@@ -689,24 +690,25 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         chains ending at break v; a state id is a line index, or line_count + an
         arc index.  Every state ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        arcs_in = list(zip(*arcs_into[v])) or [(), (), (), ()]
-        energy = np.concatenate([line_value[into], *arcs_in[0]])
-        tangent = np.concatenate([lines.direction[into], *arcs_in[1]])
-        state = np.concatenate([into, *(line_count + ids for ids in arcs_in[2])]).astype(int)
-        after = np.concatenate([np.tile([0.0, 0.0, 0.0, cos_max], (len(into), 1)), *arcs_in[3]])
+        parts = [(line_value[into], lines.direction[into], into,
+                  np.tile([0.0, 0.0, 0.0, cos_max], (len(into), 1)))]
+        for batch in batches:
+            low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
+            taken = low + np.flatnonzero(picked[batch.line[low:high]])
+            parts.append((line_value[batch.line[taken]] + batch.cost[taken], batch.exit[taken],
+                          line_count + batch.first_id + taken, batch.after[taken]))
+        energy, tangent, state, after = (np.concatenate(c) for c in zip(*parts))
         reached = np.isfinite(energy)
-        return energy[reached], tangent[reached], state[reached], after[reached]
+        return energy[reached], tangent[reached], state[reached].astype(int), after[reached]
 
     reached_break, grown_until = 0, 1
-    # every line into break u starts at least gap breaks before it, so when the DP is at v the
-    # start tangents (line values) of breaks v .. v + gap are final
-    gap = int((lines.last - lines.first).min()) if line_count else 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
         out = np.arange(line_bounds[v], line_bounds[v + 1])
         if v == 0:
             line_value[out] = lines.cost[out]
             continue
+        batches = [batch for batch in batches if batch.high >= v]
         energy, tangent, state, after = ending_at(v)
         if len(energy):
             reached_break = v
@@ -717,27 +719,28 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
             line_back[out] = state[best]
         clock = time.perf_counter()
-        if v >= grown_until:   # the arcs from the next few breaks at once (their tangents are final)
-            batch = np.arange(v, min(v + gap + 1, m))
-            picked = [start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value,
-                                     lines.direction, cos_merge, MAX_TANGENTS) for u in batch]
-            starts = np.array([line for taken in picked for line in taken], dtype=int)
-            grown_until = batch[-1] + 1
+        if v >= grown_until:
+            # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
+            # unreached (their values are final from their first break on): which of them start
+            # arcs is picked below, break by break, once the lines' values are final
+            grown_until = min(v + ARC_BREAKS, m)
+            starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
+            starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
             if len(starts):
                 rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
                                                        lines.direction[starts], eps, machine)
-                values = line_value[starts[rows]] + LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
                 after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits,
                                     machine)
                 by_end = np.argsort(ends, kind="stable")
-                bounds = np.flatnonzero(np.diff(ends[by_end], prepend=-1, append=m + 1))
-                for low, high in zip(bounds[:-1], bounds[1:]):
-                    group = by_end[low:high]
-                    arcs_into[ends[group[0]]].append((values[group], exits[group], arc_count + group,
-                                                      after[group]))
-                arc_line.append(starts[rows])
-                arc_last.append(ends)
+                batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
+                                         exits[by_end], after[by_end], arc_count, v + 1,
+                                         np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)),
+                                         int(ends.max(initial=v))))
+                arc_line.append(batches[-1].line)
+                arc_last.append(ends[by_end])
                 arc_count += len(ends)
+        picked[start_tangents(lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value,
+                              lines.direction, cos_merge, MAX_TANGENTS)] = True
         arc_time += time.perf_counter() - clock
     energy, _, state, _ = ending_at(m)
     if not len(energy):
@@ -749,6 +752,19 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     return Selection(chain, float(energy.min()) - 1.0,
                      {"candidates": grown - started + arc_time,
                       "selection": finished - grown - arc_time})
+
+
+@dataclass
+class _ArcBatch:
+    """The G1 arcs grown at once from the lines into a run of breaks, sorted by end break."""
+    line: np.ndarray      # the line each arc grows from (its start tangent)
+    cost: np.ndarray      # the arc's energy: its line's value plus this
+    exit: np.ndarray      # (k, 3) tangents at the end
+    after: np.ndarray     # (k, 4) what may follow it (_after_arcs)
+    first_id: int         # arc id of the first (state line_count + id)
+    low: int              # the first break an arc may end at
+    bounds: np.ndarray    # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
+    high: int             # the last break an arc ends at
 
 
 def _after_arcs(start, ends, exits, machine):
