@@ -366,34 +366,34 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
         bound = np.where(far.any(axis=1), every[far.argmax(axis=1)], bound)
     count = min(reach.shape[1], int(bound.max()) + 1)
     cut = (slice(None), slice(0, count))
-    reach_cut, radius = reach[cut][:, :, None], circles[1][cut]
-    width = int(reach[:, count - 1].max())   # the vertices the ends before the failures span
-    frame, column, index = frame[:, :, :width], column[:width], index[:, :width]
-    r = radius[:, :, None]
-    dist, (first, second) = _circle_distances(frame, [c[cut] for c in circles], angles=True)
-    dist = np.where(column < reach_cut, dist, 0.0)
-    near = dist.max(axis=2)
-    far = valid[cut] & (near > eps)
-    bound = np.minimum(bound, np.where(far.any(axis=1), far.argmax(axis=1), count))
+    radius = circles[1][cut]
+    # in full only the (start, end) pairs up to each start's first sure failure, as rows of P
+    row, col = np.nonzero(np.arange(count)[None, :] <= bound[:, None])
+    pair_reach = reach[row, col][:, None]
+    width = int(pair_reach.max())   # the vertices these ends span
+    frame, column, index = frame[:, row, :width], column[:width], index[:, :width]
+    pair_circles = [c[row, col][:, None] for c in circles]
+    dist, (first, second) = _circle_distances(frame, pair_circles, angles=True)
+    dist, first, second = dist[:, 0], first[:, 0], second[:, 0]   # (P, W)
+    dist = np.where(column < pair_reach, dist, 0.0)
+    near = dist.max(axis=1)
+    np.minimum.at(bound, row, np.where(pair_circles[0][:, 0] & (near > eps), col, count))
+    # the angle swept to each vertex (the end's is the sweep), and over each input edge
+    angles = np.where(column == pair_reach, pair_circles[4],
+                      np.mod(np.arctan2(second, first), 2 * np.pi))
+    step = np.diff(angles, axis=1, prepend=0.0)
+    edge_inside = column <= pair_reach
+    monotone = np.all((step > 0) | ~edge_inside, axis=1)
+    sagitta = np.where(edge_inside, pair_circles[1] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
     errors = np.full(reach.shape, np.inf)
-    angled = int(bound.max())
-    if angled:
-        part = (slice(None), slice(0, angled))
-        # the angle swept to each vertex (the end's is the sweep), and over each input edge
-        angles = np.where(column == reach_cut[part], sweep[part][:, :, None],
-                          np.mod(np.arctan2(second[part], first[part]), 2 * np.pi))
-        step = np.diff(angles, axis=2, prepend=0.0)
-        edge_inside = column <= reach_cut[part]
-        monotone = np.all((step > 0) | ~edge_inside, axis=2)
-        sagitta = np.where(edge_inside, r[part] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
-        errors[part] = np.where(monotone, np.maximum(near[part], sagitta.max(axis=2)), np.inf)
+    errors[row, col] = np.where(monotone, np.maximum(near, sagitta.max(axis=1)), np.inf)
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
     strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
     made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
     sums = np.zeros(reach.shape)
-    sums[cut] = np.einsum("akw,aw->ak", dist, weights[index])
+    sums[row, col] = np.einsum("pw,pw->p", dist, weights[index][row])
     cos_n, sin_n = circles[2][cut], circles[3][cut]
     exits = np.zeros(reach.shape + (3,))
     exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
