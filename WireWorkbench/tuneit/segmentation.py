@@ -21,14 +21,17 @@ constraints are filters and transition tests in the recursion:
   backward), from at most MAX_TANGENTS line directions per break, picked by
   chain energy while the DP runs (start_tangents).  Growth is vectorised
   and exact (every end up to the first with E > eps, as one at a time):
-  chords from all breaks in step; arcs from the tangents of several breaks
-  at once, as many as the DP has made final (every line spans at least
-  ``gap`` breaks, so the line values into the next gap + 1 breaks are known);
+  chords from all breaks in step; arcs from every line into ARC_BREAKS
+  breaks at once (but lines known unreached), before the DP knows which of
+  them start_tangents will pick: an arc becomes a state of the DP only once
+  its line is picked, so the DP is the same as growing the picked ones only
+  (about 70 to 90 % of the grown arcs on the Table 1 rows are picked);
   one numpy evaluation per window of ends, each at most CAP values.  Arcs
   are measured in each start's tangent frame (_arc_window), and a window's
   arcs are first checked by the circle distances of a sample of ends and
-  vertices: the ends after a start's first sure failure are not measured in
-  full, which changes no result (the growth stops there anyway);
+  vertices: only the (start, end) pairs up to a start's first sure failure
+  are measured in full, which changes no result (the growth stops there
+  anyway);
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -660,10 +663,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     start from the kept tangents: at each break, the arcs grow from the lines
     ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
     apart), chosen by their chain energies, which are final when the DP
-    reaches that break.  Errors and energies are measured on every vertex.
-    bench/fitting.py measures the energy this pruning costs against the
-    unpruned DP (dp_chain); on stadiums they are equal
-    (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
+    reaches that break (the arcs of every line into ARC_BREAKS breaks are
+    grown before that, and those of the lines picked become states then).
+    Errors and energies are measured on every vertex.  bench/fitting.py
+    measures the energy this pruning costs against the unpruned DP
+    (dp_chain); on stadiums they are equal (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
     per reach) per tangent, in numpy calls of at most CAP values."""
     started = time.perf_counter()
     n = len(points) - 1
@@ -679,6 +683,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
+    line_after = np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))   # _bendable: any turn to alpha_max
     picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
     batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
     arc_line, arc_last = [], []   # per batch of grown arcs, in arc id order: their lines and end breaks
@@ -690,8 +695,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         chains ending at break v; a state id is a line index, or line_count + an
         arc index.  Every state ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        parts = [(line_value[into], lines.direction[into], into,
-                  np.tile([0.0, 0.0, 0.0, cos_max], (len(into), 1)))]
+        parts = [(line_value[into], lines.direction[into], into, line_after[into])]
         for batch in batches:
             low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
             taken = low + np.flatnonzero(picked[batch.line[low:high]])
