@@ -386,10 +386,12 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
                       np.mod(np.arctan2(second, first), 2 * np.pi))
     step = np.diff(angles, axis=1, prepend=0.0)
     edge_inside = column <= pair_reach
-    monotone = np.all((step > 0) | ~edge_inside, axis=1)
-    sagitta = np.where(edge_inside, pair_circles[1] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
+    monotone = np.where(edge_inside, step, np.inf).min(axis=1) > 0
+    # an edge's sagitta R (1 - cos(step / 2)) grows with its step: the largest step's is the largest
+    widest = np.clip(np.where(edge_inside, step, 0.0).max(axis=1), 0.0, np.pi)
+    sagitta = pair_circles[1][:, 0] * (1.0 - np.cos(widest / 2.0))
     errors = np.full(reach.shape, np.inf)
-    errors[row, col] = np.where(monotone, np.maximum(near, sagitta.max(axis=1)), np.inf)
+    errors[row, col] = np.where(monotone, np.maximum(near, sagitta), np.inf)
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
