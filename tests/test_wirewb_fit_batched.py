@@ -149,3 +149,17 @@ def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, monkeyp
     assert pruned.energy == pytest.approx(unpruned.energy, rel=1e-9)
     assert pruned.energy == pytest.approx(every.energy, rel=1e-9)
     assert [s.radius for s in pruned.chain[1::2]] == pytest.approx([radius, radius], abs=0.05)
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_at_a_time(seed, monkeypatch):
+    # _dp_over grows the arcs of every line into ARC_BREAKS breaks at once and makes those of
+    # the lines start_tangents picks states later: the same chain as growing them break by break
+    points = wandering(260, seed, drift=0.05)
+    batched = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    for breaks in (1, 5):
+        monkeypatch.setattr(segmentation, "ARC_BREAKS", breaks)
+        single = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+        assert [(s.kind, s.first, s.last) for s in single.chain] == [(s.kind, s.first, s.last) for s in batched.chain]
+        assert single.energy == pytest.approx(batched.energy, rel=1e-12)
+    assert "arc" in [s.kind for s in batched.chain]
