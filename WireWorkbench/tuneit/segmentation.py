@@ -687,6 +687,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
     line_after = np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))   # _bendable: any turn to alpha_max
     picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
+    arc_reach = np.zeros(line_count, int)   # per line: the last break its arcs end at
     batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
     arc_line, arc_last = [], []   # per batch of grown arcs, in arc id order: their lines and end breaks
     arc_count = 0
@@ -713,7 +714,10 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         out = np.arange(line_bounds[v], line_bounds[v + 1])
         if v == 0:
             line_value[out] = lines.cost[out]
+            frontier = int(lines.last[out].max(initial=0))
             continue
+        if v > frontier:   # no state ends here or later: stuck (every value that could is final)
+            break
         batches = [batch for batch in batches if batch.high >= v]
         energy, tangent, state, after = ending_at(v)
         if len(energy):
@@ -724,6 +728,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             best = np.argmin(total, axis=0)
             line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
             line_back[out] = state[best]
+            frontier = max(frontier, int(lines.last[out][np.isfinite(line_value[out])].max(initial=0)))
         clock = time.perf_counter()
         if v >= grown_until:
             # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
@@ -742,13 +747,16 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                          exits[by_end], after[by_end], arc_count, v + 1,
                                          np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)),
                                          int(ends.max(initial=v))))
+                np.maximum.at(arc_reach, starts[rows], ends)
                 arc_line.append(batches[-1].line)
                 arc_last.append(ends[by_end])
                 arc_count += len(ends)
-        picked[start_tangents(lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value,
-                              lines.direction, cos_merge, MAX_TANGENTS)] = True
+        taken = start_tangents(lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value,
+                               lines.direction, cos_merge, MAX_TANGENTS)
+        picked[taken] = True
+        frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
-    energy, _, state, _ = ending_at(m)
+    energy, _, state, _ = ending_at(m) if frontier >= m else ((),) * 4
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
     chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
