@@ -151,11 +151,14 @@ def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, monkeyp
     assert [s.radius for s in pruned.chain[1::2]] == pytest.approx([radius, radius], abs=0.05)
 
 
-@pytest.mark.parametrize("seed", [3, 11])
-def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_at_a_time(seed, monkeypatch):
+@pytest.mark.parametrize("case", ["wandering 3", "wandering 11", "stadium"])
+def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_at_a_time(case, monkeypatch):
     # _dp_over grows the arcs of every line into ARC_BREAKS breaks at once and makes those of
-    # the lines start_tangents picks states later: the same chain as growing them break by break
-    points = wandering(260, seed, drift=0.05)
+    # the lines start_tangents picks states later (breaks with more than MAX_TANGENTS lines, as
+    # along the stadium's straight sides, wait for their picks): the same chain as growing
+    # them break by break
+    points = as_points(stadium(30.0, spacing=2.0)) if case == "stadium" else \
+        wandering(260, int(case.split()[1]), drift=0.05)
     batched = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
     for breaks in (1, 5):
         monkeypatch.setattr(segmentation, "ARC_BREAKS", breaks)

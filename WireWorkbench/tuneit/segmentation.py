@@ -25,7 +25,9 @@ constraints are filters and transition tests in the recursion:
   breaks at once (but lines known unreached), before the DP knows which of
   them start_tangents will pick: an arc becomes a state of the DP only once
   its line is picked, so the DP is the same as growing the picked ones only
-  (about 70 to 90 % of the grown arcs on the Table 1 rows are picked);
+  (about 70 to 90 % of the grown arcs on the Table 1 rows are picked); a
+  break with more lines than MAX_TANGENTS (along straight stretches) waits
+  until its lines' values are final and grows the picked ones only;
   one numpy evaluation per window of ends, each at most CAP values.  Arcs
   are measured in each start's tangent frame (_arc_window), and a window's
   arcs are first checked by the circle distances of a sample of ends and
@@ -708,6 +710,27 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         reached = np.isfinite(energy)
         return energy[reached], tangent[reached], state[reached].astype(int), after[reached]
 
+    def grow_batch(starts, v):
+        """Grow the arcs of the lines ``starts`` (ending at v or later) into a new _ArcBatch."""
+        nonlocal arc_count
+        if not len(starts):
+            return
+        rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
+                                               lines.direction[starts], eps, machine)
+        after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
+        by_end = np.argsort(ends, kind="stable")
+        batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
+                                 exits[by_end], after[by_end], arc_count, v + 1,
+                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)),
+                                 int(ends.max(initial=v))))
+        np.maximum.at(arc_reach, starts[rows], ends)
+        arc_line.append(batches[-1].line)
+        arc_last.append(ends[by_end])
+        arc_count += len(ends)
+
+    final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
+    np.maximum.at(final_at, lines.last, lines.first)
+    pending = np.zeros(0, int)
     reached_break, grown_until = 0, 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
@@ -733,24 +756,20 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         if v >= grown_until:
             # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
             # unreached (their values are final from their first break on): which of them start
-            # arcs is picked below, break by break, once the lines' values are final
+            # arcs is picked below, break by break, once the lines' values are final.  Breaks
+            # with more lines than MAX_TANGENTS wait until their values are final (pending)
             grown_until = min(v + ARC_BREAKS, m)
             starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
             starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
-            if len(starts):
-                rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
-                                                       lines.direction[starts], eps, machine)
-                after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits,
-                                    machine)
-                by_end = np.argsort(ends, kind="stable")
-                batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
-                                         exits[by_end], after[by_end], arc_count, v + 1,
-                                         np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)),
-                                         int(ends.max(initial=v))))
-                np.maximum.at(arc_reach, starts[rows], ends)
-                arc_line.append(batches[-1].line)
-                arc_last.append(ends[by_end])
-                arc_count += len(ends)
+            crowded = np.bincount(lines.last[starts], minlength=m + 1) > MAX_TANGENTS
+            pending = np.union1d(pending, np.flatnonzero(crowded))
+            grow_batch(starts[~crowded[lines.last[starts]]], v)
+        if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now
+            ready = pending[final_at[pending] <= v]
+            pending = np.setdiff1d(pending, ready)
+            grow_batch(np.array([line for u in ready for line in start_tangents(
+                lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value, lines.direction,
+                cos_merge, MAX_TANGENTS)], dtype=int), v)
         taken = start_tangents(lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value,
                                lines.direction, cos_merge, MAX_TANGENTS)
         picked[taken] = True
