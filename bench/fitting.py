@@ -52,7 +52,7 @@ EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 p
 PERIODS = (2, 4, 8, 16)
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "c71b726"     # main before the arcs grew in each start's frame (issue 12, session 4)
+BEFORE = "d1004b0"     # main before the arcs grew for 32 breaks per call (issue 12, session 4b)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
