@@ -21,14 +21,19 @@ constraints are filters and transition tests in the recursion:
   backward), from at most MAX_TANGENTS line directions per break, picked by
   chain energy while the DP runs (start_tangents).  Growth is vectorised
   and exact (every end up to the first with E > eps, as one at a time):
-  chords from all breaks in step; arcs from the tangents of several breaks
-  at once, as many as the DP has made final (every line spans at least
-  ``gap`` breaks, so the line values into the next gap + 1 breaks are known);
+  chords from all breaks in step; arcs from every line into ARC_BREAKS
+  breaks at once (but lines known unreached), before the DP knows which of
+  them start_tangents will pick: an arc becomes a state of the DP only once
+  its line is picked, so the DP is the same as growing the picked ones only
+  (about 70 to 90 % of the grown arcs on the Table 1 rows are picked); a
+  break with more lines than MAX_TANGENTS (along straight stretches) waits
+  until its lines' values are final and grows the picked ones only;
   one numpy evaluation per window of ends, each at most CAP values.  Arcs
   are measured in each start's tangent frame (_arc_window), and a window's
   arcs are first checked by the circle distances of a sample of ends and
-  vertices: the ends after a start's first sure failure are not measured in
-  full, which changes no result (the growth stops there anyway);
+  vertices: only the (start, end) pairs up to a start's first sure failure
+  are measured in full, which changes no result (the growth stops there
+  anyway);
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -79,6 +84,7 @@ LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take 
 CAP = 1 << 16          # values per temporary array (512 kB of float64): windows are cut to it
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
+ARC_BREAKS = 32        # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
@@ -365,34 +371,36 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
         bound = np.where(far.any(axis=1), every[far.argmax(axis=1)], bound)
     count = min(reach.shape[1], int(bound.max()) + 1)
     cut = (slice(None), slice(0, count))
-    reach_cut, radius = reach[cut][:, :, None], circles[1][cut]
-    width = int(reach[:, count - 1].max())   # the vertices the ends before the failures span
-    frame, column, index = frame[:, :, :width], column[:width], index[:, :width]
-    r = radius[:, :, None]
-    dist, (first, second) = _circle_distances(frame, [c[cut] for c in circles], angles=True)
-    dist = np.where(column < reach_cut, dist, 0.0)
-    near = dist.max(axis=2)
-    far = valid[cut] & (near > eps)
-    bound = np.minimum(bound, np.where(far.any(axis=1), far.argmax(axis=1), count))
+    radius = circles[1][cut]
+    # in full only the (start, end) pairs up to each start's first sure failure, as rows of P
+    row, col = np.nonzero(np.arange(count)[None, :] <= bound[:, None])
+    pair_reach = reach[row, col][:, None]
+    width = int(pair_reach.max())   # the vertices these ends span
+    frame, column, index = frame[:, row, :width], column[:width], index[:, :width]
+    pair_circles = [c[row, col][:, None] for c in circles]
+    dist, (first, second) = _circle_distances(frame, pair_circles, angles=True)
+    dist, first, second = dist[:, 0], first[:, 0], second[:, 0]   # (P, W)
+    dist = np.where(column < pair_reach, dist, 0.0)
+    near = dist.max(axis=1)
+    np.minimum.at(bound, row, np.where(pair_circles[0][:, 0] & (near > eps), col, count))
+    # the angle swept to each vertex (the end's is the sweep), and over each input edge
+    angles = np.where(column == pair_reach, pair_circles[4],
+                      np.mod(np.arctan2(second, first), 2 * np.pi))
+    step = np.diff(angles, axis=1, prepend=0.0)
+    edge_inside = column <= pair_reach
+    monotone = np.where(edge_inside, step, np.inf).min(axis=1) > 0
+    # an edge's sagitta R (1 - cos(step / 2)) grows with its step: the largest step's is the largest
+    widest = np.clip(np.where(edge_inside, step, 0.0).max(axis=1), 0.0, np.pi)
+    sagitta = pair_circles[1][:, 0] * (1.0 - np.cos(widest / 2.0))
     errors = np.full(reach.shape, np.inf)
-    angled = int(bound.max())
-    if angled:
-        part = (slice(None), slice(0, angled))
-        # the angle swept to each vertex (the end's is the sweep), and over each input edge
-        angles = np.where(column == reach_cut[part], sweep[part][:, :, None],
-                          np.mod(np.arctan2(second[part], first[part]), 2 * np.pi))
-        step = np.diff(angles, axis=2, prepend=0.0)
-        edge_inside = column <= reach_cut[part]
-        monotone = np.all((step > 0) | ~edge_inside, axis=2)
-        sagitta = np.where(edge_inside, r[part] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0)), 0.0)
-        errors[part] = np.where(monotone, np.maximum(near[part], sagitta.max(axis=2)), np.inf)
+    errors[row, col] = np.where(monotone, np.maximum(near, sagitta), np.inf)
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
     strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
     made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
     sums = np.zeros(reach.shape)
-    sums[cut] = np.einsum("akw,aw->ak", dist, weights[index])
+    sums[row, col] = np.einsum("pw,pw->p", dist, weights[index][row])
     cos_n, sin_n = circles[2][cut], circles[3][cut]
     exits = np.zeros(reach.shape + (3,))
     exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
@@ -659,10 +667,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     start from the kept tangents: at each break, the arcs grow from the lines
     ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
     apart), chosen by their chain energies, which are final when the DP
-    reaches that break.  Errors and energies are measured on every vertex.
-    bench/fitting.py measures the energy this pruning costs against the
-    unpruned DP (dp_chain); on stadiums they are equal
-    (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
+    reaches that break (the arcs of every line into ARC_BREAKS breaks are
+    grown before that, and those of the lines picked become states then).
+    Errors and energies are measured on every vertex.  bench/fitting.py
+    measures the energy this pruning costs against the unpruned DP
+    (dp_chain); on stadiums they are equal (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
     per reach) per tangent, in numpy calls of at most CAP values."""
     started = time.perf_counter()
     n = len(points) - 1
@@ -678,9 +687,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
-    arc_line, arc_last = [], []   # per batch of grown arcs: their lines and end breaks
-    # per end break: (energies, exit tangents, arc ids, what may follow: _after_arcs) arrays
-    arcs_into = [[] for _ in range(m + 1)]
+    line_after = np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))   # _bendable: any turn to alpha_max
+    picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
+    arc_reach = np.zeros(line_count, int)   # per line: the last break its arcs end at
+    batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
+    arc_line, arc_last = [], []   # per batch of grown arcs, in arc id order: their lines and end breaks
     arc_count = 0
     arc_time = 0.0
 
@@ -689,24 +700,48 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         chains ending at break v; a state id is a line index, or line_count + an
         arc index.  Every state ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        arcs_in = list(zip(*arcs_into[v])) or [(), (), (), ()]
-        energy = np.concatenate([line_value[into], *arcs_in[0]])
-        tangent = np.concatenate([lines.direction[into], *arcs_in[1]])
-        state = np.concatenate([into, *(line_count + ids for ids in arcs_in[2])]).astype(int)
-        after = np.concatenate([np.tile([0.0, 0.0, 0.0, cos_max], (len(into), 1)), *arcs_in[3]])
+        parts = [(line_value[into], lines.direction[into], into, line_after[into])]
+        for batch in batches:
+            low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
+            taken = low + np.flatnonzero(picked[batch.line[low:high]])
+            parts.append((line_value[batch.line[taken]] + batch.cost[taken], batch.exit[taken],
+                          line_count + batch.first_id + taken, batch.after[taken]))
+        energy, tangent, state, after = (np.concatenate(c) for c in zip(*parts))
         reached = np.isfinite(energy)
-        return energy[reached], tangent[reached], state[reached], after[reached]
+        return energy[reached], tangent[reached], state[reached].astype(int), after[reached]
 
+    def grow_batch(starts, v):
+        """Grow the arcs of the lines ``starts`` (ending at v or later) into a new _ArcBatch."""
+        nonlocal arc_count
+        if not len(starts):
+            return
+        rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
+                                               lines.direction[starts], eps, machine)
+        after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
+        by_end = np.argsort(ends, kind="stable")
+        batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
+                                 exits[by_end], after[by_end], arc_count, v + 1,
+                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)),
+                                 int(ends.max(initial=v))))
+        np.maximum.at(arc_reach, starts[rows], ends)
+        arc_line.append(batches[-1].line)
+        arc_last.append(ends[by_end])
+        arc_count += len(ends)
+
+    final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
+    np.maximum.at(final_at, lines.last, lines.first)
+    pending = np.zeros(0, int)
     reached_break, grown_until = 0, 1
-    # every line into break u starts at least gap breaks before it, so when the DP is at v the
-    # start tangents (line values) of breaks v .. v + gap are final
-    gap = int((lines.last - lines.first).min()) if line_count else 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
         out = np.arange(line_bounds[v], line_bounds[v + 1])
         if v == 0:
             line_value[out] = lines.cost[out]
+            frontier = int(lines.last[out].max(initial=0))
             continue
+        if v > frontier:   # no state ends here or later: stuck (every value that could is final)
+            break
+        batches = [batch for batch in batches if batch.high >= v]
         energy, tangent, state, after = ending_at(v)
         if len(energy):
             reached_break = v
@@ -716,30 +751,31 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             best = np.argmin(total, axis=0)
             line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
             line_back[out] = state[best]
+            frontier = max(frontier, int(lines.last[out][np.isfinite(line_value[out])].max(initial=0)))
         clock = time.perf_counter()
-        if v >= grown_until:   # the arcs from the next few breaks at once (their tangents are final)
-            batch = np.arange(v, min(v + gap + 1, m))
-            picked = [start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value,
-                                     lines.direction, cos_merge, MAX_TANGENTS) for u in batch]
-            starts = np.array([line for taken in picked for line in taken], dtype=int)
-            grown_until = batch[-1] + 1
-            if len(starts):
-                rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
-                                                       lines.direction[starts], eps, machine)
-                values = line_value[starts[rows]] + LAMBDA_DATA * sums + LAMBDA_LABEL + 1.0
-                after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits,
-                                    machine)
-                by_end = np.argsort(ends, kind="stable")
-                bounds = np.flatnonzero(np.diff(ends[by_end], prepend=-1, append=m + 1))
-                for low, high in zip(bounds[:-1], bounds[1:]):
-                    group = by_end[low:high]
-                    arcs_into[ends[group[0]]].append((values[group], exits[group], arc_count + group,
-                                                      after[group]))
-                arc_line.append(starts[rows])
-                arc_last.append(ends)
-                arc_count += len(ends)
+        if v >= grown_until:
+            # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
+            # unreached (their values are final from their first break on): which of them start
+            # arcs is picked below, break by break, once the lines' values are final.  Breaks
+            # with more lines than MAX_TANGENTS wait until their values are final (pending)
+            grown_until = min(v + ARC_BREAKS, m)
+            starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
+            starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
+            crowded = np.bincount(lines.last[starts], minlength=m + 1) > MAX_TANGENTS
+            pending = np.union1d(pending, np.flatnonzero(crowded))
+            grow_batch(starts[~crowded[lines.last[starts]]], v)
+        if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now
+            ready = pending[final_at[pending] <= v]
+            pending = np.setdiff1d(pending, ready)
+            grow_batch(np.array([line for u in ready for line in start_tangents(
+                lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value, lines.direction,
+                cos_merge, MAX_TANGENTS)], dtype=int), v)
+        taken = start_tangents(lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value,
+                               lines.direction, cos_merge, MAX_TANGENTS)
+        picked[taken] = True
+        frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
-    energy, _, state, _ = ending_at(m)
+    energy, _, state, _ = ending_at(m) if frontier >= m else ((),) * 4
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
     chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
@@ -749,6 +785,19 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     return Selection(chain, float(energy.min()) - 1.0,
                      {"candidates": grown - started + arc_time,
                       "selection": finished - grown - arc_time})
+
+
+@dataclass
+class _ArcBatch:
+    """The G1 arcs grown at once from the lines into a run of breaks, sorted by end break."""
+    line: np.ndarray      # the line each arc grows from (its start tangent)
+    cost: np.ndarray      # the arc's energy: its line's value plus this
+    exit: np.ndarray      # (k, 3) tangents at the end
+    after: np.ndarray     # (k, 4) what may follow it (_after_arcs)
+    first_id: int         # arc id of the first (state line_count + id)
+    low: int              # the first break an arc may end at
+    bounds: np.ndarray    # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
+    high: int             # the last break an arc ends at
 
 
 def _after_arcs(start, ends, exits, machine):
