@@ -361,7 +361,7 @@ def write_results(rows, load, sweep_text=()):
         "",
         "What: `fit_wire` (WireWorkbench/tuneit/fitting.py), the DP over break points with the",
         "fabrication constraints inside (`dp`; on dense input breaks chosen on thinned polylines and",
-        "refined level by level around the joints, errors on every input point; at most 8 start",
+        "refined level by level around the joints, errors on every input point; at most 12 start",
         "tangents per break), against the exact DP it replaced (*exact DP*:",
         "every vertex a break, every line direction a start tangent; bench/exact_dp.py runs it from",
         "git) and the paper's two-step method (`baseline`: eq. (1) labeling without constraints,",
