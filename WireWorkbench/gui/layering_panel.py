@@ -29,9 +29,10 @@ class LayeringTaskPanel(StoppableWork):
         self.max_lps = QtGui.QSpinBox()
         self.max_lps.setRange(100, 10000000)
         self.max_lps.setValue(self.params.GetInt("MaxLPs", 20000))
-        self.largest_stable = QtGui.QCheckBox("If no order holds every contour, use the largest stable subset")
+        self.largest_stable = QtGui.QCheckBox("Largest stable subset")   # short: the task view is narrow
         self.largest_stable.setChecked(self.params.GetBool("LargestStable", False))
-        self.largest_stable.setToolTip("Contours the subset leaves out are set to Included = false "
+        self.largest_stable.setToolTip("If no order holds every contour, layer the largest stable subset; "
+                                       "the contours it leaves out are set to Included = false "
                                        "(drawn dimmed); undo brings them back")
         layout.addRow("Material", self.material)
         layout.addRow("Friction coefficient", self.friction)
