@@ -48,7 +48,7 @@ sys.path.insert(0, ROOT)
 from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.fabrication.bend_program import BendProgram, Step  # noqa: E402
 from WireWorkbench.geometry import wire_io  # noqa: E402
-from WireWorkbench.tuneit.fitting import fit_pieces  # noqa: E402
+from WireWorkbench.tuneit.fitting import fit_pieces, fit_wire  # noqa: E402
 from WireWorkbench.tuneit.machine_model import machine_model  # noqa: E402
 from WireWorkbench.tuneit.plan import plan_machine_bending  # noqa: E402
 from WireWorkbench.tuneit.simulation import Simulator, to_machine  # noqa: E402
@@ -189,6 +189,38 @@ def summed(pieces):
     return row
 
 
+PAPER_MIN_SEGMENTS = 64                 # Table 1's smallest wire
+FINER_EPS = (0.3, 0.15)                 # epsilon lowered until a sketch has as many segments
+
+
+def paper_size_lines():
+    """Rows at the paper's segment counts: each sketch refitted at the first of FINER_EPS that
+    gives it at least Table 1's 64 segments in one piece (none: left out), then planned; score +
+    search CPU against the row's Algo column."""
+    lines = ["", "At the paper's sizes (each sketch refitted at epsilon %s, the first that gives at "
+             "least %d segments in one piece; score + search CPU s):" % (
+                 " then ".join("%g" % e for e in FINER_EPS), PAPER_MIN_SEGMENTS), "",
+             "| row | epsilon mm | segments (paper) | bends | ours s | paper Algo s | vs Algo | tuned (greedy) |",
+             "|---|---:|---|---:|---:|---:|---:|---|"]
+    for model_name, points, length, segments, _, paper_algo, _, name in ROWS:
+        wire = sketch(name, points, length)
+        for eps in FINER_EPS:
+            try:
+                fit = fit_wire(wire.points, wire.closed, MACHINE, eps, material="aluminium-1.5mm", diameter=1.5)
+            except WireWBError:
+                break
+            if fit.counts["segments"] >= PAPER_MIN_SEGMENTS:
+                seconds, plan = search_cpu(plan_machine_bending, fit.program)
+                tuned = "failed" if plan.failure else str(len(plan.tuned_points))
+                lines.append("| %s | %g | %d (%d) | %d | %.2f | %.2f | %.1fx | %s (%s) |"
+                             % (model_name, eps, fit.counts["segments"], segments, plan.search["bends"],
+                                seconds, paper_algo, paper_algo / max(seconds, 1e-9), tuned,
+                                plan.search.get("greedy_tuned")))
+                print(lines[-1], flush=True)
+                break
+    return lines
+
+
 def main():
     model = machine_model(MACHINE)
     load = os.getloadavg()[0]
@@ -284,7 +316,7 @@ def main():
                    % (bends, length, secs, before_secs, before_secs / max(secs, 1e-9), tuned, greedy, cro,
                       "yes" if same else "NO", mem))
     out += ["", "Growth exponent of score + search CPU time in bends: %.2f (before: %.2f)."
-            % (growth, growth_before), ""]
+            % (growth, growth_before)] + paper_size_lines() + [""]
     with open(os.path.join(ROOT, "bench", "RESULTS-tuning.md"), "w") as handle:
         handle.write("\n".join(out))
     print("\n".join(out))
