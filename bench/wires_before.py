@@ -10,8 +10,11 @@ MODULES = ("target_shape", "rest_shape", "forces", "load_capacity", "made_wires"
 
 
 def load():
-    """``build_wires`` of COMMIT, its changed planar modules renamed ``_before_*``."""
+    """``build_wires`` of COMMIT, its changed planar modules renamed ``_before_*`` (with that
+    commit's rest_templates, whose largest_wire_bend the fabricable limits replaced since)."""
+    git_modules.load(COMMIT, "WireWorkbench.fabrication", ("rest_templates",), "_before_")
     return git_modules.load(COMMIT, "WireWorkbench.planar", MODULES, "_before_", [
         ("from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape",
          "from . import contact\nfrom . import _before_forces as forces_of, _before_load_capacity as "
-         "load_capacity, _before_rest_shape as rest_shape, _before_target_shape as target_shape")]).build_wires
+         "load_capacity, _before_rest_shape as rest_shape, _before_target_shape as target_shape"),
+        ("from ..fabrication.rest_templates import", "from ..fabrication._before_rest_templates import")]).build_wires
