@@ -9,7 +9,7 @@ import pytest
 from test_wirewb_planar_wires_cli import sphere_arguments
 from wirewb_tune_support import brute_force_collisions
 from WireWorkbench.cli import main
-from WireWorkbench.cli.planar_wires import check_machine_bending
+from WireWorkbench.tuneit.planar_wires import check_machine_bending
 from WireWorkbench.fabrication import bend_program
 from WireWorkbench.planar.report import machine_bending_lines, report_lines
 from WireWorkbench.profiles import load_machine

@@ -16,7 +16,7 @@ from ..planar import made_wires as wires_of
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
 from ..planar.report import machine_bending_lines
 from ..profiles import load_machine
-from ..tuneit.planar_wires import check_machine_bending, made_entries, wire_programs  # noqa: F401 (used by tests)
+from ..tuneit.planar_wires import machine_bending_of, made_entries, wire_programs
 
 DEFAULT_MACHINE = "diwire"
 
@@ -64,10 +64,8 @@ def wires_stage(structure, layering_result, material, friction, window_mm, machi
         return {"wires": [], "wires_error": str(exc), "holds": {"stable": False, "reasons": [str(exc)]}}, \
             None, machine
     keys = wires_of.report_entries(result, layering_result, material)
-    keys["machine"] = machine.name
     keys["torque_fraction"] = torque_fraction
-    made = made_entries(keys["wires"])
-    check_machine_bending(keys, wire_programs(result, made, machine, material), machine, made)
+    machine_bending_of(keys, result, machine, material)
     return keys, result, machine
 
 

@@ -40,9 +40,15 @@ class Fabricable:
     min_line_mm: float       # the shortest straight feed between bends: L_min and d
 
 
+def kept_bend(turn_deg, machine):
+    """The bend (deg, >= 0) the wire keeps after the pin turns turn_deg >= 0 (the inverse of the
+    single-bend line), never more than the turn itself."""
+    return max(0.0, min(turn_deg, uncompensate(turn_deg, machine)))
+
+
 def largest_kept_bend(machine):
     """The largest angle (deg) the wire keeps after springback at the pin's largest turn."""
-    return max(0.0, min(machine.max_bend_deg, uncompensate(machine.max_bend_deg, machine)))
+    return kept_bend(machine.max_bend_deg, machine)
 
 
 def fabricable(machine):
@@ -52,10 +58,16 @@ def fabricable(machine):
                       max(machine.min_feed_mm, distance))
 
 
+def circle_contact(radius, distance):
+    """Polar angle (deg) about the outlet at which a circle of ``radius`` mm (scalar or array)
+    through the outlet meets the pin's circle of radius ``distance``: asin(d / 2R), 90 deg once
+    the pin's circle holds the whole circle."""
+    return np.degrees(np.arcsin(np.minimum(1.0, distance / (2.0 * np.asarray(radius, float)))))
+
+
 def contact_after_arc(radius, distance):
     """Bound (deg) on the pin's contact angle with the wire an arc of ``radius`` mm (scalar or
     array) leaves at the outlet, the pin ``distance`` mm out: asin(d / 2R), 90 deg once the pin's
     circle holds the whole circle (a shorter arc, its straight line behind it, curves the wire
     out to the pin less)."""
-    circle = np.degrees(np.arcsin(np.minimum(1.0, distance / (2.0 * np.asarray(radius, float)))))
-    return circle + HELD_CHORDS_DEG
+    return circle_contact(radius, distance) + HELD_CHORDS_DEG

@@ -10,7 +10,7 @@ from ..fabrication import bend_program
 from ..instructions.booklet import assembly_pages, booklet_data
 from ..instructions.human_bending import human_bending_pages
 from .assembly import Assembly, AssemblyStep
-from .base import is_type, progress_or_panel
+from .base import is_type, progress_or_panel, progress_part
 from .slice_plane import plane_of
 from .structure import Crossing
 
@@ -70,25 +70,18 @@ def make_instructions(doc, paper="a4", programs=None, progress=None, name=None, 
     report, structure = booklet_source(doc)
     progress = progress_or_panel(progress)
     pages = assembly_pages(booklet_data(report, structure, programs, name or design_name(doc)), paper,
-                           _share(progress, 0.0, 0.5 if pdf else 1.0))
+                           progress_part(progress, 0.0, 0.5 if pdf else 1.0))
     group = add_pages(doc, pages, GROUP_NAME, "Assembly instructions")
     doc.recompute()
     _write_pdf_if_asked(pages, pdf, "%s: assembly" % doc.Label, progress)
     return pages, group
 
 
-def _share(progress, start, span):
-    """A progress callback for the part [start, start + span] of the work."""
-    if progress is None:
-        return None
-    return lambda fraction, message: progress(start + span * fraction, message)
-
-
 def _write_pdf_if_asked(pages, pdf, title, progress):
     """The second half of the progress; a failure leaves the caller's transaction to undo the pages."""
     if pdf:
         from ..instructions.render_pdf import write_pdf
-        write_pdf(pages, pdf, title, _share(progress, 0.5, 0.5))
+        write_pdf(pages, pdf, title, progress_part(progress, 0.5, 1.0))
 
 
 def tuned_program(obj):
@@ -110,7 +103,7 @@ def make_human_bending(obj, paper="a4", progress=None, pdf=None):
     if program is None:
         raise WireWBError("%s has no tuned points: there is nothing to bend by hand" % obj.Label)
     progress = progress_or_panel(progress)
-    pages = human_bending_pages(None, program, paper, obj.Label, _share(progress, 0.0, 0.5 if pdf else 1.0))
+    pages = human_bending_pages(None, program, paper, obj.Label, progress_part(progress, 0.0, 0.5 if pdf else 1.0))
     group = add_pages(obj.Document, pages, HUMAN_BENDING_GROUP + obj.Name, "Human bending %s" % obj.Label)
     obj.Document.recompute()
     _write_pdf_if_asked(pages, pdf, "%s: human bending" % obj.Label, progress)

@@ -121,6 +121,7 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
     from ..planar import contact
     from ..planar.made_wires import build_wires, report_entries
     from ..profiles import load_machine, load_material
+    from ..tuneit.planar_wires import machine_bending_of
     progress = progress_or_panel(progress)
     doc = structure_group.Document
     data = structure_data(structure_group)
@@ -131,25 +132,10 @@ def make_wires_in_document(structure_group, machine_name, torque_fraction, progr
                          contact.default_window_mm(material), torque_fraction, cuts,
                          progress=progress_part(progress, 0.0, WIRES_SHARE))
     keys = report_entries(result, layered, material)
-    check_wires_on_machine(keys, result, machine, material, progress_part(progress, WIRES_SHARE, 1.0))
+    machine_bending_of(keys, result, machine, material, progress_part(progress, WIRES_SHARE, 1.0))
     group = write_wires(structure_group, assembly, result, keys, machine.name, torque_fraction)
     doc.recompute()
     return group
-
-
-def check_wires_on_machine(keys, result, machine, material, progress):
-    """`wirewb planar`'s machine-bending check of each made wire, into the report keys: made as
-    designed, or which points to tune (a machine whose profile cannot give a bend program or
-    has no body model is named in the report instead; Stop raises WireWBError)."""
-    from ..tuneit.planar_wires import check_machine_bending, made_entries, wire_programs
-    keys["machine"] = machine.name
-    made = made_entries(keys["wires"])
-    try:
-        programs = wire_programs(result, made, machine, material)
-    except WireWBError as exc:
-        keys["machine_bending_skipped"] = str(exc)
-        return
-    check_machine_bending(keys, programs, machine, made, progress)
 
 
 def write_wires(structure_group, assembly, result, keys, machine_name, torque_fraction):

@@ -222,7 +222,7 @@ def open_in_longest_line(points, eps, spacing=None):
         else (np.arange(len(ring)), 0.0)
     thin = ring[keep]
     starts = np.nonzero(keep < count)[0]
-    # every chord within eps from each start, to the first that is not (segmentation.grow)
+    # every chord within eps from each start, to the first that is not (segmentation.forward_chords)
     first, last = segmentation.forward_chords(thin, np.zeros(len(thin)), np.arange(len(thin)),
                                               eps - gap, 0.0, limit=starts[-1] + 1)[:2]
     first, last = first[keep[last] <= keep[first] + count], last[keep[last] <= keep[first] + count]

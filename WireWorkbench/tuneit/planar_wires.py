@@ -37,3 +37,16 @@ def check_machine_bending(keys, programs, machine, entries=None, progress=None):
     for entry, row in zip(keys["wires"] if entries is None else entries, rows):
         entry["machine_bending"] = {key: row[key] for key in (
             "as_designed", "collision", "tuned_points", "collision_free", "untunable")}
+
+
+def machine_bending_of(keys, result, machine, material, progress=None):
+    """keys["machine"] and each made wire's verdict (check_machine_bending) on its rest shape's
+    program; a machine that cannot feed or bend one is named in keys["machine_bending_skipped"]."""
+    keys["machine"] = machine.name
+    made = made_entries(keys["wires"])
+    try:
+        programs = wire_programs(result, made, machine, material)
+    except WireWBError as exc:
+        keys["machine_bending_skipped"] = str(exc)
+        return
+    check_machine_bending(keys, programs, machine, made, progress)

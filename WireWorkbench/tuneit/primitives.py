@@ -94,11 +94,6 @@ class Arcs:
         beyond = np.sqrt(np.minimum(to_start2, to_end2))
         return np.where(angles <= self.sweep[:, None], on_circle, beyond), angles
 
-    def take(self, index):
-        """The arcs picked by ``index`` (a mask or indices), as a batch of their own."""
-        return Arcs(*(getattr(self, name)[index] for name in
-                      ("centre", "radius", "axis", "start", "tangent", "inward", "sweep")))
-
     def distance(self, points):
         return self.distance_and_angle(points)[0]
 

@@ -156,29 +156,6 @@ def break_points(points, spacing):
 
 # ---------------------------------------------------------------- candidates
 
-def grow(start, ends, evaluate, eps):
-    """Evaluate the candidate ends (vertex indices after ``start``, increasing)
-    in growing windows until the first whose error exceeds eps (the growth of
-    section 4).  ``evaluate(window)`` returns (errors, *per-end arrays); a
-    window holds at most CAP values (its ends times the vertices they span),
-    so temporaries stay bounded at any density.  Returns
-    the concatenated (ends, errors, *arrays) of the ends before the failure."""
-    out, done, window = [], 0, FIRST_WINDOW
-    while done < len(ends):
-        size = min(window, len(ends) - done)
-        while size > 1 and (ends[done + size - 1] - start) * size > CAP:
-            size //= 2
-        chunk = ends[done:done + size]
-        errors, *arrays = evaluate(chunk)
-        over = np.nonzero(errors > eps)[0]
-        stop = int(over[0]) if over.size else len(chunk)
-        out.append((chunk[:stop], errors[:stop], *(a[:stop] for a in arrays)))
-        if over.size:
-            break
-        done, window = done + size, window * 2
-    return tuple(np.concatenate(c) for c in zip(*out))
-
-
 @dataclass
 class LineCandidates:
     first: np.ndarray        # break indices
@@ -213,7 +190,7 @@ def line_candidates(points, weights, breaks, eps, min_length, progress=None):
 def forward_chords(points, weights, breaks, eps, min_length, progress=None, limit=None):
     """(first, last break, lengths, errors, weighted interior sums) of the
     chords grown forward from every break (the first ``limit`` breaks): each
-    start's ends up to its first with E > eps (grow), all starts in step, one numpy evaluation per window
+    start's ends up to its first with E > eps, all starts in step, one numpy evaluation per window
     of ends for as many starts as CAP values allow (polyline.fan_distances
     per start, batched)."""
     rows, active, offset, window = [], np.arange(min(limit or len(breaks), len(breaks)) - 1), 1, FIRST_WINDOW

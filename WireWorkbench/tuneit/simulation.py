@@ -73,7 +73,8 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..fabrication.exporters.common import ArcModels, compensate, uncompensate
+from ..fabrication.exporters.common import ArcModels, compensate
+from ..fabrication.fabricable import circle_contact, kept_bend
 from .machine_model import Cylinder, SolidSet, machine_model, wrap_angle
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
@@ -584,7 +585,7 @@ class Simulator:
         """The largest bend (deg, >= 0) whose pin_turn is at most turn_deg >= 0 (its inverse)."""
         if self.model.profile is None:
             return turn_deg
-        return max(0.0, min(turn_deg, uncompensate(turn_deg, self.model.profile)))
+        return kept_bend(turn_deg, self.model.profile)
 
     def step_motion(self, k):
         """motion(step k), remembered (feeds, arcs and rotations move the same every time)."""
@@ -709,8 +710,7 @@ class Simulator:
         if self.model.profile is None or not math.isfinite(step.radius):
             return 0.0
         pin = self._arc_models.interpolated.pin_angle(step.radius)
-        kept = math.degrees(math.asin(min(1.0, self.model.pin.distance / (2.0 * step.radius))))
-        return max(0.0, pin - kept)
+        return max(0.0, pin - float(circle_contact(step.radius, self.model.pin.distance)))
 
     def arc_overshoot(self, config, k, unit=0, earliest=False):
         """The made part's sweeps past the arc it keeps in arc step k, against the body (the
