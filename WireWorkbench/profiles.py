@@ -126,7 +126,7 @@ def load_machine(name):
                           % (name, data["max_bend_deg"]))
     if data["strike_increment_mm"] <= 0:
         raise WireWBError("machine profile '%s': strike_increment_mm must be positive" % name)
-    if not isinstance(data.get("springback", {}), dict):   # its numbers: exporters.common.springback
+    if not isinstance(data.get("springback", {}), dict):   # its numbers: single_bend.springback
         raise WireWBError("machine profile '%s': springback must be an object such as "
                           "{\"scale\": 1.05, \"offset_deg\": 1.0}" % name)
     known = set(Machine.__dataclass_fields__) - {"extra"}

@@ -631,8 +631,20 @@ def test_header_gives_the_length_fed_as_well_as_designed():
     text = exporters.export_program(HOOK, "grbl", "grbl-bender")
     assert "(6 steps, 157.8 mm of wire designed, 157.8 mm fed)" in text    # fed past the held pin
     strikes = exporters.export_program(HOOK, "diwire-ascii", "diwire-ascii")
-    assert "; 6 steps, 157.8 mm of wire designed, 157.9 mm fed" in strikes  # strikes circumscribe it
+    assert "; 6 steps, 157.8 mm of wire designed, 158.0 mm fed" in strikes  # strikes circumscribe it, whole mm
     assert "157.8 mm of wire designed, 157.8 mm fed" in exporters.export_program(HOOK, "lra", "grbl-bender")
+
+
+@pytest.mark.parametrize("machine,boot_feed", [(variant("htm-3d-bender", sign_initialised=True, arc_segment_deg=20.0), 0),
+                                               (load_machine("diwire-ascii"), 10)])
+def test_header_of_a_whole_mm_firmware_gives_what_its_commands_feed(machine, boot_feed):
+    # the header used to expand the program again without the whole-mm rounding: 158.5 mm
+    # (htm) and 157.9 mm (diwire-ascii) "fed" over commands that feed 158 mm
+    text = exporters.export_program(HOOK, FORMAT[machine.name], machine)
+    commands = common.int_commands(text, {"manual", "end", "hs", "f", "b", "z", "r"})
+    fed = sum(value for letter, value in commands if letter == "f") + boot_feed - sum(
+        value for letter, value in commands if letter == "r")
+    assert fed == 158 and "157.8 mm of wire designed, 158.0 mm fed" in text
 
 
 def test_transport_reset_and_flush_on_a_pseudo_terminal():

@@ -12,7 +12,7 @@ import dataclasses
 import os
 
 from ..fabrication import arc_springback, calibration
-from ..fabrication.exporters.common import springback
+from ..fabrication.single_bend import springback
 from ..fileio import write_json
 from ..profiles import load_machine, load_material, profile_data, user_folder
 

@@ -6,7 +6,7 @@ from .. import ROOT
 from ..errors import WireWBError
 from ..fabrication import bend_program
 from ..fabrication.exporters import FORMATS, MODULES, export_program, fabmo, machine_choice, parse_program
-from ..fabrication.exporters.common import springback
+from ..fabrication.single_bend import springback
 from ..fileio import check_output, write_atomically
 
 EXAMPLE_PROGRAM = os.path.join(ROOT, "examples", "programs", "hook.json")

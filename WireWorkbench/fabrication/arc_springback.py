@@ -22,7 +22,7 @@ A rotary bender makes an arc in one of two ways (Tune-It 3.1, Fig. 5):
   interpolated linearly in the turn between the measured strikes (only there).
 
 A single bend (a program's own bend, made on straight wire) keeps its line,
-``exporters.common.springback``.  A bend made with another bend closer than
+``single_bend.springback``.  A bend made with another bend closer than
 the machine's L_min (the outlet to pin distance, Tune-It 3.1) on either side
 is a strike: exporters and parsers classify by that rule, so a file read
 back is inverted with the model it was written with.

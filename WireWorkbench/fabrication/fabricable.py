@@ -2,7 +2,7 @@
 the planar pipeline share (Tune-It 3.1, Miguel et al. 5.1).
 
 - The largest bend: the pin turns at most alpha_max (the profile's ``max_bend_deg``) and the wire
-  springs back from there (the profile's single-bend line, exporters.common.compensate), so the
+  springs back from there (the profile's single-bend line, single_bend.compensate), so the
   largest angle the wire keeps is the inverse of that line at alpha_max, and never more than the
   pin's turn (the simulator's kept angle).  grbl-bender, 110 deg, scale 1.08, offset 1.5 deg:
   (110 - 1.5) / 1.08 = 100.46 deg.
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arc_springback import pin_distance
-from .exporters.common import springback, uncompensate
+from .single_bend import springback, uncompensate
 
 
 # a held arc is made (arc_springback.OutletWire.hold) of 0.5 deg chords inside the circle, which

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from .bend_program import BendProgram, Step
-from .exporters.common import compensate
+from .single_bend import compensate
 from .fabricable import fabricable
 
 LENGTH_ROUNDING_MM = 1e-6

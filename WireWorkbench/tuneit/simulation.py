@@ -73,8 +73,9 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..fabrication.exporters.common import ArcModels, compensate
+from ..fabrication.exporters.common import ArcModels
 from ..fabrication.fabricable import circle_contact, kept_bend
+from ..fabrication.single_bend import compensate
 from .machine_model import Cylinder, SolidSet, machine_model, wrap_angle
 
 SWEEP_TOL_MM = 0.05      # motions are refined until every point moves less than this
@@ -572,7 +573,7 @@ class Simulator:
     def pin_turn(self, angle_deg):
         """How far (deg, signed) the pin takes the made part round the outlet for a bend the
         wire keeps at angle_deg: the machine profile's springback model, the one place the
-        simulator asks it (today the single-bend line of exporters.common.compensate; a
+        simulator asks it (today the single-bend line of single_bend.compensate; a
         model that springs forward is taken as reaching angle_deg, never less)."""
         if self.model.profile is None or angle_deg == 0:
             return angle_deg

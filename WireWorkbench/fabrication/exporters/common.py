@@ -12,7 +12,8 @@ steps in between are the same for every format and live here:
   ``strike_increment_mm``, interpolated arcs held at one pin angle where the
   format can, else in strikes of ``arc_segment_deg``) and gives every bend the
   springback compensation of its own model: a single bend the profile's line,
-  a strike and a held arc theirs (arc_springback).
+  a strike and a held arc theirs (arc_springback).  The single bend's line is
+  single_bend's: the fitter and the tuner use it too.
 - ``Line`` is one command on the wire, tagged with the program step it makes,
   so the serial sender can report and resume by step.
 - ``format_settings`` reads and validates a format's block of the profile,
@@ -20,12 +21,14 @@ steps in between are the same for every format and live here:
 """
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 from ...errors import WireWBError
 from .. import arc_springback
 from ..bend_program import BendProgram, Step, strike_count
+from ..fabricable import largest_kept_bend
+from ..single_bend import compensate, springback, uncompensate
 
 SETUP = -1   # step index of lines that prepare the machine rather than make a step
 
@@ -128,35 +131,6 @@ def encode(text):
 
 def axis_letter(value):
     return None if value in ("", "A", "B", "C", "X", "Y", "Z") else "must be one of X Y Z A B C"
-
-
-def springback(machine):
-    """(scale, offset_deg) of the profile, validated: commanded = scale*|a| + offset."""
-    data = machine.springback or {}
-    scale, offset = data.get("scale", 1.0), data.get("offset_deg", 0.0)
-    for key, value in (("scale", scale), ("offset_deg", offset)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise WireWBError("machine profile '%s': springback.%s must be a number" % (machine.name, key))
-    if scale <= 0 or offset < 0:
-        raise WireWBError("machine profile '%s': springback scale must be positive and offset_deg "
-                          "non-negative (they over-bend to compensate)" % machine.name)
-    return float(scale), float(offset)
-
-
-def compensate(angle, machine):
-    """The angle to command so that the wire springs back to ``angle``."""
-    if angle == 0:
-        return 0.0
-    scale, offset = springback(machine)
-    return math.copysign(abs(angle) * scale + offset, angle)
-
-
-def uncompensate(commanded, machine):
-    """Inverse of ``compensate``: the wire angle a commanded bend leaves."""
-    if commanded == 0:
-        return 0.0
-    scale, offset = springback(machine)
-    return math.copysign((abs(commanded) - offset) / scale, commanded)
 
 
 def arc_pieces(length, angle, pieces):
@@ -313,7 +287,6 @@ def _check_pin(op, angle, length, commanded, machine, where):
                           "(interpolated calibration), beyond its largest bend %g deg: use a larger radius"
                           % (where, length / abs(math.radians(angle)), commanded, machine.name,
                              machine.max_bend_deg))
-    from ..fabricable import largest_kept_bend   # it builds on this module's springback
     raise WireWBError("%s: bend %g deg needs %g deg on machine '%s' (springback included), beyond "
                       "its largest bend %g deg; a bend cannot be split in place (the pin swings out from rest "
                       "and back, so a second swing only retraces the first): use another machine (this one "
@@ -321,23 +294,22 @@ def _check_pin(op, angle, length, commanded, machine, where):
                       % (where, angle, commanded, machine.name, machine.max_bend_deg, largest_kept_bend(machine)))
 
 
-def header_lines(program, machine, format_name, timestamp=None, pieces=True, holds_pin=False):
+def header_lines(program, machine, format_name, ops, timestamp=None):
     """Plain text lines describing the file; a timestamp only when asked (reproducible output).
 
-    With ``pieces`` (arcs made as feed and bend pieces) it gives the length fed too: the
-    pieces circumscribe the arc, so more wire is fed than the arc's length (a held pin
-    feeds the arc's own length).  Arcs name the springback model they were made with."""
+    ``ops`` are the MachineOps the file commands (None for a format that writes the program's
+    own steps): the header gives the length they feed, which for arcs made as feed and bend
+    pieces is more than the arc's length (the pieces circumscribe it; a held pin feeds the
+    arc's own length), and names the springback model their arcs were made with."""
     lines = ["WireWorkbench %s program" % format_name]
     if program.name:
         lines.append("wire: %s" % program.name)
     lines.append("machine: %s, material: %s, diameter %g mm"
                  % (machine.name, program.material or "unspecified", program.diameter))
     designed = program.total_length()
-    block = machine.extra.get("exporters", {}).get(format_name, {})
-    ops = machine_ops(program, machine, block.get("arc_segment_deg", 5.0), holds_pin=holds_pin)
-    fed = sum(op.value if op.op == "feed" else op.length for op in ops) if pieces else designed
+    fed = designed if ops is None else sum(op.value if op.op == "feed" else op.length for op in ops)
     lines.append("%d steps, %.1f mm of wire designed, %.1f mm fed" % (len(program.steps), designed, fed))
-    if pieces:
+    if ops is not None:
         models = ArcModels(machine)
         if any(op.op == "hold" for op in ops):
             lines.append(models.interpolated.describe())
@@ -451,7 +423,7 @@ def split_whole(value, limit):
 
 
 def whole_unit_ops(program, machine, cfg, feed_made=None):
-    """(op, whole-unit value) of a firmware that takes integers, the machine's senses applied.
+    """The MachineOps of a firmware that takes integers: values whole, the machine's senses applied.
 
     Rounding is carried forward (WholeUnits) and moves that round to nothing
     are left out.  Bends left with no feed between them are joined into one:
@@ -467,7 +439,7 @@ def whole_unit_ops(program, machine, cfg, feed_made=None):
             pairs[-1] = (pairs[-1][0], pairs[-1][1] + value)
         elif op.op == "cut" or value != 0:
             pairs.append((op, value))
-    return [(op, value) for op, value in pairs if op.op == "cut" or value != 0]
+    return [replace(op, value=value) for op, value in pairs if op.op == "cut" or value != 0]
 
 
 def feed_bend_rotate_ops(commands, cfg):

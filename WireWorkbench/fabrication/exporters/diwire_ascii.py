@@ -100,10 +100,9 @@ def boot(machine):
             "boot_seconds": feed_seconds(cfg["boot_feed_mm"], cfg) + 0.2, "boot_timeout": cfg["boot_timeout_s"]}
 
 
-def _commands(program, machine, cfg, start_step):
+def _commands(ops, cfg, start_step):
     """(op, whole value) of the job, the boot feed taken out of its first feed (or retracted)."""
-    pairs = [(op, value) for op, value in common.whole_unit_ops(program, machine, cfg, feed_made)
-             if op.step >= start_step]
+    pairs = [(op, op.value) for op in ops if op.step >= start_step]
     boot_feed = int(round(cfg["boot_feed_mm"]))
     if not boot_feed:
         return pairs
@@ -115,8 +114,12 @@ def _commands(program, machine, cfg, start_step):
 
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
+    return _lines(common.whole_unit_ops(program, machine, cfg, feed_made), cfg, start_step)
+
+
+def _lines(ops, cfg, start_step):
     body, angle_sum, z_sum, ccw = [], 0, 0, False   # the firmware's state after a reset (:83, :118-121)
-    for op, value in _commands(program, machine, cfg, start_step):
+    for op, value in _commands(ops, cfg, start_step):
         text = ""
         if op is None:
             text = "R%d" % -value
@@ -153,13 +156,15 @@ def lines(program, machine, start_step=0):
 
 
 def render(program, machine, header=True, timestamp=None):
+    cfg = settings(machine)
+    ops = common.whole_unit_ops(program, machine, cfg, feed_made)
     head = []
     if header:
-        head = common.header_lines(program, machine, NAME, timestamp) + [
+        head = common.header_lines(program, machine, NAME, ops, timestamp) + [
             "LF line ends only: the firmware also ends a line at CR and then repeats the last command",
             "the board feeds %g mm by itself at boot: the first feed here is shortened by that"
-            % settings(machine)["boot_feed_mm"]]
-    return common.render_text(lines(program, machine), head, ";")
+            % cfg["boot_feed_mm"]]
+    return common.render_text(_lines(ops, cfg, 0), head, ";")
 
 
 def parse(text, machine):

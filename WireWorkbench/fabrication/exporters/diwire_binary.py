@@ -139,8 +139,9 @@ def _signed(byte):
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
     limit = int(cfg["max_value"])
-    pieces, ops = [], list(common.whole_unit_ops(program, machine, cfg, feed_made))   # (kind, value, step) stored
-    for position, (op, value) in enumerate(ops):
+    pieces, ops = [], common.whole_unit_ops(program, machine, cfg, feed_made)   # (kind, value, step) stored
+    for position, op in enumerate(ops):
+        value = op.value
         if op.op == "cut":
             if position + 1 < len(ops):
                 raise WireWBError("step %d (cut): the original DIWire firmware runs a whole program after its "

@@ -76,15 +76,23 @@ def _commanded(pin, cfg):
     return (pin - offset if pin > 0 else pin + offset) * cfg["bend_sign"]
 
 
+def _ops(program, machine, cfg):
+    return common.machine_ops(program, machine, cfg["arc_segment_deg"], rotation=False, holds_pin=HOLDS_PIN)
+
+
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
+    return _lines(_ops(program, machine, cfg), cfg, start_step)
+
+
+def _lines(ops, cfg, start_step):
     fmt = lambda value: common.number(value, cfg["decimals"])
     inches = cfg["units"] == "in"
     length = lambda mm: common.number(mm / MM_PER_INCH, cfg["decimals"] + 2) if inches else fmt(mm)
     feed_rate = "%g" % round(cfg["feed_rate"] / MM_PER_INCH if inches else cfg["feed_rate"], 3)
     clearance = {True: cfg["positive_clearance_deg"], False: cfg["negative_clearance_deg"]}
     body, pin = [], 0.0   # pin position; like the app, start on the negative side
-    for op in common.machine_ops(program, machine, cfg["arc_segment_deg"], rotation=False):
+    for op in ops:
         if op.op == "feed":
             texts = ["G0 %s%s" % (cfg["pin_axis"], fmt(clearance[pin > 0])), "G91",
                      "G1 %s%s F%s" % (cfg["feed_axis"], length(op.value), feed_rate), "G90"]
@@ -106,8 +114,9 @@ def lines(program, machine, start_step=0):
 
 
 def render(program, machine, header=True, timestamp=None):
-    text = render_gcode(NAME, lines(program, machine), program, machine, header, timestamp, HOLDS_PIN)
     cfg = settings(machine)
+    ops = _ops(program, machine, cfg)
+    text = render_gcode(NAME, _lines(ops, cfg, 0), program, machine, header, timestamp, ops)
     if header and not (cfg["positive_pin_offset_deg"] or cfg["negative_pin_offset_deg"]):
         warning = ("pin offsets are 0, uncalibrated: a pin position is not the wire's angle, as the FabMo bend "
                    "app README warns: calibrate exporters.fabmo positive_pin_offset_deg and negative_pin_offset_deg")

@@ -80,11 +80,18 @@ def settings(machine):
     return values
 
 
+def _ops(program, machine, cfg):
+    return common.machine_ops(program, machine, cfg["arc_segment_deg"], rotation=bool(cfg["rotate_axis"]),
+                              holds_pin=HOLDS_PIN)
+
+
 def lines(program, machine, start_step=0):
     """The job as Lines; from ``start_step`` on to resume after a fault."""
     cfg = settings(machine)
-    ops = common.machine_ops(program, machine, cfg["arc_segment_deg"], rotation=bool(cfg["rotate_axis"]),
-                             holds_pin=HOLDS_PIN)
+    return _lines(_ops(program, machine, cfg), cfg, start_step)
+
+
+def _lines(ops, cfg, start_step):
     absolute = cfg["distance_mode"] == "absolute"
     fmt = lambda value: common.number(value, cfg["decimals"])
     position = {"feed": 0.0, "rotate": 0.0}
@@ -188,17 +195,22 @@ def settings_verdict(report, machine):
 
 
 def render(program, machine, header=True, timestamp=None):
-    return render_gcode(NAME, lines(program, machine), program, machine, header, timestamp, HOLDS_PIN)
+    cfg = settings(machine)
+    ops = _ops(program, machine, cfg)
+    return render_gcode(NAME, _lines(ops, cfg, 0), program, machine, header, timestamp, ops)
 
 
-def render_gcode(format_name, job, program, machine, header, timestamp, holds_pin):
-    """A G-code file: the header as comments, then the job's lines."""
-    head = common.header_lines(program, machine, format_name, timestamp, holds_pin=holds_pin)
-    if format_name == NAME:
-        head.append("Grbl settings needed: " + ", ".join(
-            "$%d%s%g" % (number, relation, value) for number, (relation, value, _)
-            in sorted(controller_settings(machine).items())))
-    text = comment_lines(head) if header else []
+def render_gcode(format_name, job, program, machine, header, timestamp, ops):
+    """A G-code file: the header (describing ``ops``, the MachineOps of ``job``) as comments,
+    then the job's lines."""
+    text = []
+    if header:
+        head = common.header_lines(program, machine, format_name, ops, timestamp)
+        if format_name == NAME:
+            head.append("Grbl settings needed: " + ", ".join(
+                "$%d%s%g" % (number, relation, value) for number, (relation, value, _)
+                in sorted(controller_settings(machine).items())))
+        text = comment_lines(head)
     text += [line.text for line in job]
     return "\n".join(text) + "\n"
 

@@ -110,10 +110,11 @@ def _bend_line(value, step, cfg):
     return common.text_line(text, step, common.echoed("Bend %d degrees." % value), False, bend_seconds(value))
 
 
-def _body(program, machine, cfg):
+def _body(ops, machine, cfg):
     """The job's lines, whether the head ends turned, and how often it was turned for a bend."""
     body, flipped, flips = [], False, 0
-    for op, value in common.whole_unit_ops(program, machine, cfg):
+    for op in ops:
+        value = op.value
         if op.op == "feed":
             body += [common.text_line("f%d" % piece, op.step, common.echoed("Feed %dmm wire." % piece), False,
                                       feed_seconds(piece)) for piece in common.split_whole(value, MAX_FEED_MM)]
@@ -136,21 +137,28 @@ def _body(program, machine, cfg):
     return body, flipped, flips
 
 
-def lines(program, machine, start_step=0):
-    cfg = settings(machine)
-    body, flipped, _ = _body(program, machine, cfg)
+def _job(ops, machine, cfg, start_step):
+    """The job's lines from ``start_step`` on, and how often the head was turned for a bend."""
+    body, flipped, flips = _body(ops, machine, cfg)
     enter = common.text_line("manual", SETUP, common.echoed("// MANUAL MODE //"), True,
                              cfg["homing_s"] + cfg["read_timeout_s"])
     job = [enter] + [line for line in body if line.step >= start_step]
     if flipped:   # leave the head as it was found
         job.insert(len(job) - (1 if not job[-1].data else 0), _rotate_line(-FLIP, SETUP))
-    return job + [common.text_line("end", SETUP, seconds=cfg["read_timeout_s"])]
+    return job + [common.text_line("end", SETUP, seconds=cfg["read_timeout_s"])], flips
+
+
+def lines(program, machine, start_step=0):
+    cfg = settings(machine)
+    return _job(common.whole_unit_ops(program, machine, cfg), machine, cfg, start_step)[0]
 
 
 def render(program, machine, header=True, timestamp=None):
-    job = lines(program, machine)
-    head = common.header_lines(program, machine, NAME, timestamp) if header else []
-    if head and _body(program, machine, settings(machine))[2]:
+    cfg = settings(machine)
+    ops = common.whole_unit_ops(program, machine, cfg)
+    job, flips = _job(ops, machine, cfg, 0)
+    head = common.header_lines(program, machine, NAME, ops, timestamp) if header else []
+    if head and flips:
         head.append("negative bends are made as positive ones with the head turned 180 deg (z180 / z-180): "
                     "the sketch's own negative bend runs its uninitialised sign")
     return common.render_text(job, head, ";")

@@ -77,7 +77,7 @@ def render(program, machine, header=True, timestamp=None):
     decimals = cfg["decimals"]
     out = io.StringIO()
     if header:
-        for line in common.header_lines(program, machine, NAME, timestamp, pieces=False):
+        for line in common.header_lines(program, machine, NAME, None, timestamp):
             out.write("# %s\n" % line)
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(COLUMNS)
