@@ -616,16 +616,17 @@ class Simulator:
         return (to_machine(config.chord_a[first:before], position, frame),
                 to_machine(config.chord_b[first:before], position, frame))
 
-    def _sweep(self, step_index, unit, starts, ends, first, motion, solids, pin_before_s=None,
-               earliest=False, resolution=0.0):
-        """Sweep chords first.. through a motion against solids (and a pin, which only the
-        chords ending before pin_before_s can meet); a Collision or None."""
-        ids = np.arange(first, first + len(starts))
+    def _sweep(self, k, unit, starts, ends, motion, solids, pin_before_s=None, earliest=False, resolution=0.0,
+               ids=None):
+        """Sweep the layout's chords ``ids`` (default: 0.., the made part from the wire's start) at
+        starts-ends through a motion of step k against solids (and a pin, which only the chords
+        ending before pin_before_s can meet): (Collision, the row that meets it) or None."""
+        ids = np.arange(len(starts)) if ids is None else ids
         found = self._contact(starts, ends, ids, motion, solids, pin_before_s, earliest, resolution)
         if found is None:
             return None
-        fraction, _, s, what, kind = found
-        return Collision(step_index, unit, kind, what, s, fraction)
+        fraction, row, s, what, kind = found
+        return Collision(k, unit, kind, what, s, fraction), row
 
     def _contact(self, starts, ends, ids, motion, solids, pin_before_s, earliest, resolution, before=None,
                  groups=None, turns=None, near=None):
@@ -734,7 +735,7 @@ class Simulator:
             if abs(push) <= abs(theta):
                 return None
             strike, ids, starts, ends = self._before_strikes(config, k)
-            found = self._sweep_rows(k, unit, starts, ends, ids, _about_outlet(push), earliest)
+            found = self._sweep(k, unit, starts, ends, _about_outlet(push), self.solids, earliest=earliest, ids=ids)
             if found is None:
                 return None
             hit, row = found
@@ -752,20 +753,11 @@ class Simulator:
         for rows, motion in (((starts, ends), held),
                              ((held.at(starts, np.ones(len(starts))), held.at(ends, np.ones(len(ends)))), turned_arc),
                              ((end_starts, end_ends), held)):
-            found = self._sweep_rows(k, unit, rows[0], rows[1], np.arange(len(rows[0])), motion, earliest)
+            found = self._sweep(k, unit, rows[0], rows[1], motion, self.solids, earliest=earliest)
             if found is not None:
                 found[0].what += " (the pin held %.1f deg past the arc it keeps)" % extra
                 return found[0]
         return None
-
-    def _sweep_rows(self, k, unit, starts, ends, ids, motion, earliest):
-        """Chords ``ids`` at starts-ends through a motion against the body: (Collision, the row
-        that meets it) or None."""
-        found = self._contact(starts, ends, ids, motion, self.solids, None, earliest, 0.0)
-        if found is None:
-            return None
-        fraction, row, s, what, kind = found
-        return Collision(k, unit, kind, what, s, fraction), row
 
     def _strikes(self, step):
         """(n, theta): the strikes of a strike-bent arc step and the turn each keeps (deg)."""
@@ -846,10 +838,10 @@ class Simulator:
         resolution_deg of the turn (reported early)."""
         starts, ends = self.made_part(config, k)
         for turn, solids, pin_before_s in self._bend_phases(k, angle_deg):
-            found = self._sweep(k, unit, starts, ends, 0, _about_outlet(turn), solids, pin_before_s,
+            found = self._sweep(k, unit, starts, ends, _about_outlet(turn), solids, pin_before_s,
                                 earliest, resolution_deg / max(abs(turn), 1e-9))
             if found is not None:
-                return found
+                return found[0]
         return None
 
     def _bend_phases(self, k, angle_deg):
@@ -910,20 +902,31 @@ class Simulator:
             motion, solids = _about_outlet(angle_deg), self.with_pin[1.0 if angle_deg > 0 else -1.0]
             near = self._near_solids(solids, starts, ends, ids, motion)
             batches.setdefault((id(solids), id(near), abs(angle_deg)), []).append(
-                (index, starts, ends, ids, motion, solids, near, self._pin_limit(k), before))
+                (index, (starts, ends, ids, motion, self._pin_limit(k)), solids, near, before))
         for (_, _, size_deg), members in batches.items():
-            _, _, _, _, motion, solids, near, _, _ = members[0]
-            sizes = [len(m[3]) for m in members]
-            groups = np.repeat(np.arange(len(members)), sizes)
-            hits = self._contact(np.concatenate([m[1] for m in members]), np.concatenate([m[2] for m in members]),
-                                 np.concatenate([m[3] for m in members]), motion, solids,
-                                 np.repeat([m[7] for m in members], sizes), True,
-                                 resolution_deg / max(size_deg, 1e-9),
-                                 [np.inf if m[8] is None else m[8] for m in members], groups,
-                                 np.repeat([m[4].angle for m in members], sizes), near)
+            _, _, solids, near, _ = members[0]
+            hits = self._grouped_contacts([m[1] for m in members], solids, near, True,
+                                          resolution_deg / max(size_deg, 1e-9),
+                                          [np.inf if m[4] is None else m[4] for m in members])
             for group, hit in hits.items():
                 found[members[group][0]] = hit[0]
         return found
+
+    def _grouped_contacts(self, wires, solids, near, earliest=False, resolution=0.0, before=None):
+        """_contact of several wires in one call (swept_contact's groups), each (starts, ends,
+        ids, motion, pin_before_s) and all of one motion kind, pin or none, against the same
+        solids and near solids, each turning by its own angle: {wire index: (fraction, its own
+        row, s, solid name, kind)} of the wires that meet them."""
+        sizes = [len(ids) for _, _, ids, _, _ in wires]
+        offsets = np.cumsum(sizes) - sizes
+        motion, pin_before_s = wires[0][3], wires[0][4]
+        turns = None if motion.axis is None else np.repeat([wire[3].angle for wire in wires], sizes)
+        pin_rows = None if pin_before_s is None else np.repeat([wire[4] for wire in wires], sizes)
+        hits = self._contact(np.concatenate([wire[0] for wire in wires]), np.concatenate([wire[1] for wire in wires]),
+                             np.concatenate([wire[2] for wire in wires]), motion, solids, pin_rows, earliest,
+                             resolution, before, np.repeat(np.arange(len(wires)), sizes), turns, near)
+        return {group: (fraction, row - int(offsets[group]), s, what, kind)
+                for group, (fraction, row, s, what, kind) in hits.items()}
 
     def check_unit(self, unit, config, earliest=False):
         """First collision during the steps of a search unit, or None."""
@@ -974,7 +977,8 @@ class Simulator:
                 for i in rows:
                     motion, solids, pin_before_s, _ = phases[i][phase]
                     starts, ends = self.made_part(configs[i], k)
-                    found[i] = self._sweep(k, unit, starts, ends, 0, motion, solids, pin_before_s, True)
+                    hit = self._sweep(k, unit, starts, ends, motion, solids, pin_before_s, True)
+                    found[i] = None if hit is None else hit[0]
                 continue
             hits = self._made_part_sweeps(k, unit, [(configs[i],) + phases[i][phase] for i in rows])
             for i, hit in zip(rows, hits):
@@ -1032,25 +1036,16 @@ class Simulator:
                 self._blocks.update((key, None) for _, key in pending)
                 continue
             batch = (id(solids), id(near), motion.axis is None, pin_before_s is None)
-            batches.setdefault(batch, []).append((index, pending, ids, starts, ends, near))
+            batches.setdefault(batch, []).append((index, pending, (starts, ends, ids, motion, pin_before_s), near))
         for members in batches.values():
-            first = items[members[0][0]]
-            sizes = [len(m[2]) for m in members]
-            groups = np.repeat(np.arange(len(members)), sizes)
-            turns = None if first[1].axis is None else \
-                np.repeat([items[index][1].angle for index, *_ in members], sizes)
-            pin_rows = None if first[3] is None else np.repeat([items[index][3] for index, *_ in members], sizes)
-            ids = np.concatenate([m[2] for m in members])
-            hits = self._contact(np.concatenate([m[3] for m in members]), np.concatenate([m[4] for m in members]),
-                                 ids, first[1], first[2], pin_rows, False, 0.0, groups=groups, turns=turns,
-                                 near=members[0][5])
-            for group, (index, pending, *_) in enumerate(members):
+            hits = self._grouped_contacts([m[2] for m in members], items[members[0][0]][2], members[0][3])
+            for group, (index, pending, wire, _) in enumerate(members):
                 if group not in hits:
                     self._blocks.update((key, None) for _, key in pending)
                     continue
                 fraction, row, s, what, kind = hits[group]
                 found[index] = hit = Collision(k, unit, kind, what, s, fraction)
-                block = int(np.searchsorted(bounds, ids[row], side="right")) - 1
+                block = int(np.searchsorted(bounds, wire[2][row], side="right")) - 1
                 for pending_block, key in pending:
                     if pending_block == block:
                         self._blocks[key] = hit
@@ -1076,10 +1071,10 @@ class Simulator:
             position, frame = config.positions[k + 1], config.frames[k + 1]
             starts = to_machine(config.chord_a[lo:hi], position, frame)
             ends = to_machine(config.chord_b[lo:hi], position, frame)
-            found = self._sweep(k, unit, starts, ends, lo, STILL, self.solids)
-            if found is not None:
-                found.fraction = 1.0
-            self._new_wire_body[k] = found
+            hit = self._sweep(k, unit, starts, ends, STILL, self.solids, ids=np.arange(lo, hi))
+            if hit is not None:
+                hit[0].fraction = 1.0
+            self._new_wire_body[k] = None if hit is None else hit[0]
         found = self._new_wire_body[k]
         if found is not None:
             return Collision(k, unit, found.kind, found.what, found.s, found.fraction)
