@@ -56,10 +56,34 @@ def _temporary_copy(path, content):
         raise
 
 
-def write_all(contents, inputs=()):
+def write_all(contents, inputs=(), make_folders=False):
     """Write {path: str, bytes or a function writing the file at a path it is given} so that
-    either every file is written or none is changed."""
+    either every file is written or none is changed.  With ``make_folders`` the paths' missing
+    folders are made, and removed again when the write fails: no new folder stays behind."""
     paths = list(contents)
+    made = []
+    try:
+        for path in paths if make_folders else ():
+            made += _missing_folders(os.path.dirname(os.path.abspath(path)))
+            make_folder(os.path.dirname(os.path.abspath(path)))
+        _write_all(contents, paths, inputs)
+    except BaseException:
+        for folder in reversed(made):   # deepest first; only ones this call made and left empty
+            if os.path.isdir(folder) and not os.listdir(folder):
+                os.rmdir(folder)
+        raise
+
+
+def _missing_folders(folder):
+    """The folders from the first missing one down to ``folder`` that do not exist, outermost first."""
+    missing = []
+    while not os.path.isdir(folder) and os.path.dirname(folder) != folder:
+        missing.insert(0, folder)
+        folder = os.path.dirname(folder)
+    return missing
+
+
+def _write_all(contents, paths, inputs):
     for k, path in enumerate(paths):
         check_output(path, inputs)
         if any(_same_file(path, other) for other in paths[:k]):

@@ -99,6 +99,26 @@ def test_a_failed_write_leaves_no_temporary_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_write_all_makes_the_folders_it_needs_and_leaves_none_when_it_fails(tmp_path):
+    from WireWorkbench.fileio import write_all
+    (tmp_path / "report.json").write_text("an earlier run's")
+
+    def full_disk(path):
+        raise WireWBError("cannot write %s: no space left on device" % path)
+
+    for failing in (full_disk, 5):   # a writer that fails, content neither text nor bytes
+        with pytest.raises((WireWBError, TypeError)):
+            write_all({str(tmp_path / "report.json"): "new", str(tmp_path / "wires" / "1.svg"): "<svg/>",
+                       str(tmp_path / "out" / "programs" / "1.json"): failing}, make_folders=True)
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]
+        assert (tmp_path / "report.json").read_text() == "an earlier run's"
+    write_all({str(tmp_path / "out" / "programs" / "1.json"): "{}", str(tmp_path / "report.json"): "new"},
+              make_folders=True)
+    assert (tmp_path / "out" / "programs" / "1.json").read_text() == "{}"
+    with pytest.raises(WireWBError, match="does not exist"):   # without make_folders: refused, as before
+        write_all({str(tmp_path / "elsewhere" / "x.json"): "{}"})
+
+
 def test_a_matrix_without_columns_reports_its_rank():
     import numpy as np
     from WireWorkbench.planar.stability import stable_by_basis

@@ -8,7 +8,7 @@ from scipy.optimize import nnls
 
 from conftest import shared_path
 from WireWorkbench.cli import main
-from WireWorkbench.cli.planar_wires import made_entries
+from WireWorkbench.tuneit.planar_wires import made_entries
 from WireWorkbench.fabrication import bend_program
 from WireWorkbench.planar.generate import general_planes
 
@@ -33,14 +33,32 @@ def sphere_arguments(out):
 REFUSING_CUTS = ["--cut", "1:491.0", "--cut", "4:495.3"]
 
 
+PROGRAMS_BUILT = []   # the name of each bend program sphere_run built
+
+
 @pytest.fixture(scope="module")
 def sphere_run(tmp_path_factory):
     pytest.importorskip("WireWorkbench.cad.slicing")
     from WireWorkbench.cad.freecad_env import import_freecad
+    from WireWorkbench.fabrication import rest_templates
     import_freecad()
     out = tmp_path_factory.mktemp("sphere")
-    assert main(sphere_arguments(out) + ["--machine", "diwire", "--torque-fraction", "0.6"]) == 0
+    build = rest_templates.bend_program
+
+    def counted(*args, **kwargs):
+        program = build(*args, **kwargs)
+        PROGRAMS_BUILT.append(program.name)
+        return program
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(rest_templates, "bend_program", counted)
+        assert main(sphere_arguments(out) + ["--machine", "diwire", "--torque-fraction", "0.6"]) == 0
     return out, json.loads((out / "report.json").read_text())
+
+
+def test_each_wire_program_is_built_once(sphere_run):
+    # played on the machine's simulator and written to programs/: the same program, built once
+    _, report = sphere_run
+    assert sorted(PROGRAMS_BUILT) == sorted("contour %d" % wire["id"] for wire in made_entries(report["wires"]))
 
 
 def test_the_report_keeps_the_issue_contract(sphere_run):

@@ -108,7 +108,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         if largest_stable and not result.stable:
             result, report = largest_stable_report(chosen, result, material, friction, window_mm, progress)
         report["warnings"] = sliced_warnings + report["warnings"]
-        wire_keys, wires, machine_profile = planar_wires.wires_stage(
+        wire_keys, wires, machine_profile, programs = planar_wires.wires_stage(
             chosen, result, material, report["material"]["friction"], report["window_mm"], machine,
             torque_fraction or planar_wires.DEFAULT_TORQUE_FRACTION, cuts, progress)
         report.update(wire_keys)
@@ -125,7 +125,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         if wires is not None:        # target and rest shapes as features, the steps on the targets
             write_wires(structure_group, assembly, wires, wire_keys, machine_profile.name,
                         torque_fraction or planar_wires.DEFAULT_TORQUE_FRACTION)
-        made.update(result=result, report=report, wires=wires, machine=machine_profile,
+        made.update(result=result, report=report, wires=wires, programs=programs,
                     layered=chosen.subset([c.id for c in result.structure.contours]))
 
     def files_beside_design():
@@ -134,24 +134,15 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
         report["timings"]["slicing"] = made["slicing"]
         report["timings"]["total"] = time.perf_counter() - start
         report["design"], report["structure_json"] = "design.FCStd", "structure.json"
-        files = planar_wires.wire_files(wires, report, material, made["machine"], out_dir) \
+        files = planar_wires.wire_files(wires, report, material, made["programs"], out_dir) \
             if wires is not None else {}
         structure = (wires.target_structure if wires is not None else made["layered"]).to_json()
         for name, data in (("structure.json", structure), ("report.json", report)):
             files[os.path.join(out_dir, name)] = json_text(data, name)
         return files
 
-    folders = [path for path in [out_dir] + [os.path.join(out_dir, f) for f in planar_wires.WIRE_FOLDERS]
-               if not os.path.exists(path)]
-    make_folder(out_dir)
-    try:
-        write_design(shape_file, planes, os.path.join(out_dir, "design.FCStd"), spacing or 0.0,
-                     decorate=layer_in_design, scale=scale, outputs=files_beside_design)
-    except BaseException:
-        for folder in reversed(folders):   # made for this run and still empty: nothing stays behind
-            if os.path.isdir(folder) and not os.listdir(folder):
-                os.rmdir(folder)
-        raise
+    write_design(shape_file, planes, os.path.join(out_dir, "design.FCStd"), spacing or 0.0,
+                 decorate=layer_in_design, scale=scale, outputs=files_beside_design, make_folders=True)
     report, result = made["report"], made["result"]
     return report, result
 

@@ -11,12 +11,12 @@ makes it as designed or which points must be tuned (report.machine_bending_lines
 import os
 
 from ..errors import WireWBError
-from ..fileio import json_text, make_folder, write_all
+from ..fileio import json_text, write_all
 from ..planar import made_wires as wires_of
 from ..planar.forces import DEFAULT_TORQUE_FRACTION
 from ..planar.report import machine_bending_lines
 from ..profiles import load_machine
-from ..tuneit.planar_wires import machine_bending_of, made_entries, wire_programs
+from ..tuneit.planar_wires import machine_bending_of
 
 DEFAULT_MACHINE = "diwire"
 
@@ -47,13 +47,14 @@ def parse_cuts(texts):
 
 def wires_stage(structure, layering_result, material, friction, window_mm, machine_name,
                 torque_fraction, cut_texts, progress=None):
-    """(report keys, WiresResult or None, machine); the keys say why when no wire is made."""
+    """(report keys, WiresResult or None, machine, the wires' bend programs: machine_bending_of's);
+    the keys say why when no wire is made."""
     cuts = parse_cuts(cut_texts)
     if machine_name == "none":
-        return {"wires": [], "wires_skipped": "--machine none"}, None, None
+        return {"wires": [], "wires_skipped": "--machine none"}, None, None, None
     machine = load_machine(machine_name)
     if not layering_result.stable:
-        return {"wires": [], "wires_skipped": "the layering found no stable order"}, None, machine
+        return {"wires": [], "wires_skipped": "the layering found no stable order"}, None, machine, None
     selected = structure.subset([c.id for c in layering_result.structure.contours])
     try:
         result = wires_of.build_wires(selected, layering_result, material, machine, friction, window_mm,
@@ -62,23 +63,19 @@ def wires_stage(structure, layering_result, material, friction, window_mm, machi
         if cuts or "torque-fraction" in str(exc):
             raise
         return {"wires": [], "wires_error": str(exc), "holds": {"stable": False, "reasons": [str(exc)]}}, \
-            None, machine
+            None, machine, None
     keys = wires_of.report_entries(result, layering_result, material)
     keys["torque_fraction"] = torque_fraction
-    machine_bending_of(keys, result, machine, material)
-    return keys, result, machine
+    programs = machine_bending_of(keys, result, machine, material)
+    return keys, result, machine, programs
 
 
-WIRE_FOLDERS = ("wires", "programs")
-
-
-def wire_files(result, report, material, machine, out_dir):
-    """{path: content} of DIR/wires/<id>.svg, .dxf and DIR/programs/<id>.json, for
-    fileio.write_all (its folders made); their names go into report["wires"]."""
+def wire_files(result, report, material, programs, out_dir):
+    """{path: content} of DIR/wires/<id>.svg, .dxf and DIR/programs/<id>.json (``programs``:
+    wires_stage's), for fileio.write_all with make_folders; their names go into report["wires"]."""
     from ..fabrication import rest_templates
-    for folder in WIRE_FOLDERS:
-        make_folder(os.path.join(out_dir, folder))
-    programs = wire_programs(result, made_entries(report["wires"]), machine, material)
+    if programs is None:    # the machine cannot feed or bend a wire: no program to write
+        raise WireWBError(report["machine_bending_skipped"])
     files = {}
     for entry in report["wires"]:
         rest = result.rests[entry["id"]]
@@ -144,15 +141,14 @@ def holding_stage(out_dir, results):
     planes = [Plane((0, 0, 0), n) for n in ((0, 0, 1), (1, 0, 0), (0, 1, 0))] + [Plane(cap * 60.0, cap)]
     structure = ellipsoid_structure((200.0, 200.0, 200.0), planes, 128)
     layered, friction, window = layering.solve_for_material(structure, material)
-    keys, wires, _ = wires_stage(structure, layered, material, friction, window, machine.name,
-                                 DEFAULT_TORQUE_FRACTION, [])
+    keys, wires, _, programs = wires_stage(structure, layered, material, friction, window, machine.name,
+                                           DEFAULT_TORQUE_FRACTION, [])
     folder = os.path.join(out_dir, "holding")
-    os.makedirs(folder, exist_ok=True)
     report = {"stable": keys["holds"]["stable"], "assembly_order": layered.assembly_order, **keys,
               "timings": dict(layered.timings, **(wires.timings if wires else {}))}
-    files = wire_files(wires, report, material, machine, folder) if wires is not None else {}
+    files = wire_files(wires, report, material, programs, folder) if wires is not None else {}
     path = os.path.join(folder, "report.json")
-    write_all(dict(files, **{path: json_text(report, path)}))
+    write_all(dict(files, **{path: json_text(report, path)}), make_folders=True)
     print_summary(report)
     results["holding"] = {"report": os.path.join(folder, "report.json"), "stable": report["stable"],
                           "gravity_factor": report["gravity_factor"], "margin": report["margin"],

@@ -34,16 +34,18 @@ def add_source(doc, shape_path, scale=1.0):
     return obj
 
 
-def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None, scale=1.0, outputs=None):
+def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None, scale=1.0, outputs=None,
+                 make_folders=False):
     """Build source (scaled by `scale`), planes, contours and crossings in a new document
     and save it to out_path.
 
     decorate(doc, contours, structure) may add more (a later pipeline stage's
     results) before saving; outputs() then gives the {path: content} written
-    with the design (fileio.write_all).  Nothing is written when a step fails.
+    with the design (fileio.write_all; with ``make_folders`` it makes the files' folders, out_path's
+    too).  Nothing is written, and no folder made, when a step fails.
     """
     FreeCAD = import_freecad()
-    if not os.path.isdir(os.path.dirname(os.path.abspath(out_path))):
+    if not make_folders and not os.path.isdir(os.path.dirname(os.path.abspath(out_path))):
         raise WireWBError("output folder does not exist: %s" % os.path.dirname(out_path))
     doc = FreeCAD.newDocument("WireWBDesign")
     try:
@@ -57,7 +59,7 @@ def write_design(shape_path, planes, out_path, spacing=0.0, decorate=None, scale
         if broken:
             raise WireWBError("the design did not recompute: %s" % ", ".join(broken))
         write_all(dict({out_path: lambda temporary: save_document(doc, temporary)},
-                       **(outputs() if outputs is not None else {})))
+                       **(outputs() if outputs is not None else {})), make_folders=make_folders)
         return {"contours": len(contours), "crossings": structure.CrossingCount if structure else 0}
     finally:
         FreeCAD.closeDocument(doc.Name)

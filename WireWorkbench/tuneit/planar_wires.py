@@ -41,12 +41,14 @@ def check_machine_bending(keys, programs, machine, entries=None, progress=None):
 
 def machine_bending_of(keys, result, machine, material, progress=None):
     """keys["machine"] and each made wire's verdict (check_machine_bending) on its rest shape's
-    program; a machine that cannot feed or bend one is named in keys["machine_bending_skipped"]."""
+    program; the programs ({contour id: BendProgram}), or None when the machine cannot feed or
+    bend one, which keys["machine_bending_skipped"] then names."""
     keys["machine"] = machine.name
     made = made_entries(keys["wires"])
     try:
         programs = wire_programs(result, made, machine, material)
     except WireWBError as exc:
         keys["machine_bending_skipped"] = str(exc)
-        return
+        return None
     check_machine_bending(keys, programs, machine, made, progress)
+    return programs
