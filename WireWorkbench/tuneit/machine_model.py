@@ -40,9 +40,6 @@ class Box:
     low: np.ndarray
     high: np.ndarray
 
-    def z_range(self):
-        return float(self.low[2]), float(self.high[2])
-
     def bounding_box(self):
         return self.low, self.high
 
@@ -60,12 +57,6 @@ class Cylinder:
     start: np.ndarray
     end: np.ndarray
     radius: float
-
-    def z_range(self):
-        axis = self.end - self.start
-        spread = self.radius * math.sqrt(max(0.0, 1.0 - (axis[2] / np.linalg.norm(axis)) ** 2))
-        return (float(min(self.start[2], self.end[2]) - spread),
-                float(max(self.start[2], self.end[2]) + spread))
 
     def bounding_box(self):
         axis = self.end - self.start
@@ -110,7 +101,6 @@ class SolidSet:
         self.cyl_half = np.linalg.norm(axes, axis=1) / 2.0
         self.cyl_unit = axes / np.maximum(2.0 * self.cyl_half, 1e-300)[:, None]
         self.cyl_radius = np.array([s.radius for _, s in cylinders])
-        self.z_range = np.array([s.z_range() for s in self.solids]).reshape(-1, 2)
         boxes = [s.bounding_box() for s in self.solids]
         self.box_low = np.array([low for low, _ in boxes]).reshape(-1, 3)
         self.box_high = np.array([high for _, high in boxes]).reshape(-1, 3)
@@ -121,7 +111,7 @@ class SolidSet:
         every point's z, such as a bend in the bend plane, can only meet those."""
         slab = self._slabs.get((low, high))
         if slab is None:
-            mask = tuple(bool(m) for m in (self.z_range[:, 1] >= low) & (self.z_range[:, 0] <= high))
+            mask = tuple(bool(m) for m in (self.box_high[:, 2] >= low) & (self.box_low[:, 2] <= high))
             if mask not in self._subsets:
                 self._subsets[mask] = SolidSet([s for s, m in zip(self.solids, mask) if m])
             if len(self._slabs) > SLAB_CACHE:

@@ -726,8 +726,6 @@ class Simulator:
           arc motion turned with it: about the turned centre); the pin's return swings the made
           part, new arc included, back by as much."""
         step = self.layout.steps[k]
-        if not math.isfinite(step.radius) or self.model.profile is None:
-            return None
         turning = 1.0 if step.angle > 0 else -1.0
         if step.method == "strike":
             strikes, theta = self._strikes(step)
