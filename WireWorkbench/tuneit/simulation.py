@@ -66,6 +66,7 @@ after them, a bend's first contact there, the new wire against the body
 (tests compare each with a plain sweep of the whole made part).  The wire in the program
 frame is rebuilt from the bend angles by one pass over the steps' frames.
 """
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -916,14 +917,16 @@ class Simulator:
         solids and near solids, each turning by its own angle: {wire index: (fraction, its own
         row, s, solid name, kind)} of the wires that meet them."""
         sizes = [len(ids) for _, _, ids, _, _ in wires]
-        offsets = np.cumsum(sizes) - sizes
         motion, pin_before_s = wires[0][3], wires[0][4]
         turns = None if motion.axis is None else np.repeat([wire[3].angle for wire in wires], sizes)
         pin_rows = None if pin_before_s is None else np.repeat([wire[4] for wire in wires], sizes)
         hits = self._contact(np.concatenate([wire[0] for wire in wires]), np.concatenate([wire[1] for wire in wires]),
                              np.concatenate([wire[2] for wire in wires]), motion, solids, pin_rows, earliest,
                              resolution, before, np.repeat(np.arange(len(wires)), sizes), turns, near)
-        return {group: (fraction, row - int(offsets[group]), s, what, kind)
+        if not hits:
+            return hits
+        offsets = [0] + list(itertools.accumulate(sizes))
+        return {group: (fraction, row - offsets[group], s, what, kind)
                 for group, (fraction, row, s, what, kind) in hits.items()}
 
     def check_unit(self, unit, config, earliest=False):
