@@ -1,20 +1,15 @@
-"""The wires stage as it was at the start of issue 9's fourth session (c71b726), loaded from git
-so that bench/planar.py can run it as the baseline in the same process: every SLSQP block
-evaluation over the whole wire, each tied-cut trial of the preload solved from scratch, gravity
-cases bounded only by earlier preloads' caps.  Nothing here is copied into the package; ``load()``
-returns that version's ``build_wires``."""
+"""The wires stage as it was at the start of issue 9's fifth session (cabf276), loaded from git
+so that bench/planar.py can run it as the baseline in the same process.  Nothing here is copied
+into the package; ``load()`` returns that version's ``build_wires``."""
 import git_modules
 
-COMMIT = "c71b726"   # main when the session started
+COMMIT = "cabf276"   # main when the session started
 MODULES = ("target_shape", "rest_shape", "forces", "load_capacity", "made_wires")   # dependencies first
 
 
 def load():
-    """``build_wires`` of COMMIT, its changed planar modules renamed ``_before_*`` (with that
-    commit's rest_templates, whose largest_wire_bend the fabricable limits replaced since)."""
-    git_modules.load(COMMIT, "WireWorkbench.fabrication", ("rest_templates",), "_before_")
+    """``build_wires`` of COMMIT, its changed planar modules renamed ``_before_*``."""
     return git_modules.load(COMMIT, "WireWorkbench.planar", MODULES, "_before_", [
         ("from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape",
          "from . import contact\nfrom . import _before_forces as forces_of, _before_load_capacity as "
-         "load_capacity, _before_rest_shape as rest_shape, _before_target_shape as target_shape"),
-        ("from ..fabrication.rest_templates import", "from ..fabrication._before_rest_templates import")]).build_wires
+         "load_capacity, _before_rest_shape as rest_shape, _before_target_shape as target_shape")]).build_wires

@@ -53,7 +53,6 @@ class Capacity:
     gravity_factor: float
     worst_direction: list
     worst_held_wire: object
-    lps: int
 
 
 def fibonacci_directions(count):
@@ -74,14 +73,14 @@ def rigid_margin(matrix, wire_count, size_m):
     scaled = sparse.csr_matrix(matrix / scale[:, None])
     count, n = loads.shape[1], matrix.shape[1]
     if n == 0:
-        return float("inf"), 1
+        return float("inf")
     right = np.concatenate([-(column * per_row) / scale for column in loads.T])
     result = linprog(np.ones(count * n), A_eq=sparse.block_diag([scaled] * count, format="csr"),
                      b_eq=right, bounds=(0, None), method="highs")
     if result.status != 0:
-        return float("inf"), 1
+        return float("inf")
     totals = result.x.reshape(count, n).sum(axis=1)
-    return float(np.max(totals / np.linalg.norm(loads, axis=0))), 1
+    return float(np.max(totals / np.linalg.norm(loads, axis=0)))
 
 
 class GravityCases:
@@ -254,11 +253,10 @@ class GravityCases:
 
 def capacity(matrix, cases, preload, wire_count, size_m):
     """Capacity of a structure: rigid margin and gravity factor (see the module doc)."""
-    margin, lps = rigid_margin(matrix, wire_count, size_m)
     factors = cases.factors(preload, 1)
     worst = int(np.argmin(factors))
     direction, held, _, _ = cases.cases[worst]
-    return Capacity(margin, float(factors[worst]), direction.tolist(), held, lps + 1)
+    return Capacity(rigid_margin(matrix, wire_count, size_m), float(factors[worst]), direction.tolist(), held)
 
 
 def gravity_cases(matrix, crossing_of_column, normals, wire_of_crossing, structure, material,

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import WireWBError
+from ..geometry.polyline import segment_distances
 from ..units import mm_to_m
 
 FORWARD_TOLERANCE_MM = 1e-3     # the forward check's bound on |deformed - target|
@@ -205,21 +206,15 @@ SELF_WINDOW_DIAMETERS = 4.0     # pieces of wire nearer along it than this (in d
 
 
 def _segment_distances(starts, ends):
-    """(E, E) exact distance between every two 2D segments (0 where they cross or touch)."""
+    """(E, E) exact distance between every two 2D segments (0 where they cross or touch): the
+    nearest of the four end-to-segment distances (polyline.segment_distances) unless they cross."""
     a, b = starts[:, None, :], ends[:, None, :]
     c, d = starts[None, :, :], ends[None, :, :]
-
-    def cross(u, v):
-        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-    def point_to_segment(p, q, r):           # point p to segment q-r, broadcast
-        edge = r - q
-        t = np.clip(np.sum((p - q) * edge, axis=-1) / np.maximum(np.sum(edge * edge, axis=-1), 1e-300), 0, 1)
-        return np.linalg.norm(p - (q + t[..., None] * edge), axis=-1)
-    sides = [cross(b - a, c - a), cross(b - a, d - a), cross(d - c, a - c), cross(d - c, b - c)]
+    sides = [cross2(b - a, c - a), cross2(b - a, d - a), cross2(d - c, a - c), cross2(d - c, b - c)]
     crossing = (sides[0] * sides[1] <= 0) & (sides[2] * sides[3] <= 0)
-    nearest = np.minimum.reduce([point_to_segment(a, c, d), point_to_segment(b, c, d),
-                                 point_to_segment(c, a, b), point_to_segment(d, a, b)])
+    from_starts = segment_distances(starts, starts, ends)       # [i, j]: start j to segment i
+    from_ends = segment_distances(ends, starts, ends)
+    nearest = np.minimum.reduce([from_starts, from_starts.T, from_ends, from_ends.T])
     return np.where(crossing, 0.0, nearest)
 
 

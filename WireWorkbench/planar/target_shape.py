@@ -263,50 +263,11 @@ class Energy:
             laplacian[[0, m - 1]] = 0.0
         if fixed is not None:      # nor at the fixed crossing points: the stretches stay apart
             laplacian[np.asarray(fixed, dtype=bool)] = 0.0
-        self.laplacian_gram = laplacian.T @ laplacian
         self.laplacian = laplacian
 
-    def distances(self, points):
-        """D_i and dD_i/dp_i: the MLS squared distance of each point (eq. (4) without w_i).
-
-        Only target points within h count (phi vanishes beyond), found with a k-d tree."""
-        pairs = cKDTree(points).sparse_distance_matrix(self.tree, self.support, output_type="ndarray")
-        rows, cols = pairs["i"].astype(int), pairs["j"].astype(int)
-        relative = points[rows] - self.target[cols]
-        q = np.clip(1.0 - np.einsum("pd,pd->p", relative, relative) / self.h2, 0.0, None)
-        phi = q ** 4
-        dphi = (4.0 * q ** 3)[:, None] * (-2.0 * relative / self.h2)
-        d = np.einsum("pd,pd->p", relative, self.normals[cols])
-        m = len(points)
-        total = np.bincount(rows, phi, m) + 1e-300
-        value = np.bincount(rows, d ** 2 * phi, m) / total
-        numerator = 2.0 * (d * phi)[:, None] * self.normals[cols] + (d ** 2)[:, None] * dphi
-        grad = np.zeros((m, 2))
-        for axis in range(2):
-            grad[:, axis] = (np.bincount(rows, numerator[:, axis], m)
-                             - value * np.bincount(rows, dphi[:, axis], m)) / total
-        return value, grad
-
     def __call__(self, points):
-        """(E_d, E_r, dE/dp (m, 2))."""
-        value, grad_value = self.distances(points)
-        a, b = self.edges[:, 0], self.edges[:, 1]
-        vectors = points[b] - points[a]
-        lengths = np.linalg.norm(vectors, axis=1)
-        units = vectors / np.maximum(lengths, 1e-300)[:, None]
-        weights = np.zeros(len(points))
-        np.add.at(weights, a, lengths)
-        np.add.at(weights, b, lengths)
-        e_d = float(lengths @ (value[a] + value[b]))
-        grad = weights[:, None] * grad_value
-        coefficient = (value[a] + value[b])[:, None]
-        np.add.at(grad, b, coefficient * units)
-        np.add.at(grad, a, -coefficient * units)
-        u = points - self.initial
-        lap = self.laplacian @ u
-        e_r = float(np.sum(lap ** 2))
-        grad += self.regularization * 2.0 * (self.laplacian_gram @ u)
-        return e_d, e_r, grad
+        """(E_d, E_r, dE/dp (m, 2)): the sums of a block holding every point (one implementation)."""
+        return BlockEnergy(self, points, np.arange(len(points)))(points)
 
 
 class BlockEnergy:
@@ -316,8 +277,8 @@ class BlockEnergy:
     (its rows that do not see the block are a constant sum).  The MLS kernel's target points
     are those within h + CANDIDATE_MARGIN h of the block's points where it started, evaluated
     densely; they are gathered again if a point moves further than that margin, so every
-    target point within h of a point is always among them (phi vanishes beyond h: the same
-    sums as Energy's)."""
+    target point within h of a point is always among them (phi vanishes beyond h).  Energy is
+    the block of every point."""
 
     def __init__(self, energy, points, group):
         self.energy, self.group = energy, np.asarray(group)
