@@ -17,6 +17,11 @@ input contour, steel-3mm, the DIWire-like profile (l_min 15 mm), t_max 60 %.
    are from the new ones (gravity factor, preload objective, rest shapes).
 3. Growth: least-squares exponent of seconds against the free 2D points of the
    target shapes, for both.
+4. Density: one model (DENSITY_MODEL) with the wires' point spacing (the target
+   shapes' initial spacing, at least l_min) at DENSITY_SPACINGS; per spacing the
+   free DOF, the stages' processor seconds, the gravity factor and peak Python
+   memory (a separate run under tracemalloc); the exponent of the whole stage's
+   seconds against the free DOF.
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/planar.py  (writes bench/RESULTS-planar.md)
 """
@@ -38,6 +43,8 @@ PAPER = {"Duck": (80.1, 2.21, 7.54), "Teddy": (125.4, 7.99, 0.02), "Airplane": (
          "Car": (117.5, 10.04, 16.12), "Chair": (133.1, 11.47, 95.76)}   # l_max cm, S.Opt. s, R.Conf. s
 ORDER = ["Teddy", "Duck", "Airplane", "Car", "Chair"]
 SAMPLES = 192
+DENSITY_MODEL = "Car"
+DENSITY_SPACINGS = (37.5, 25.0, 18.75, 15.0)      # mm; 18.75 = the default (1.25 l_min)
 STEEL, DIWIRE = load_material("steel-3mm"), load_machine("diwire")
 
 
@@ -55,11 +62,11 @@ def model_structure(name):
                             samples=SAMPLES)
 
 
-def timed(build, structure, layered, mu, window, fraction=0.6):
+def timed(build, structure, layered, mu, window, fraction=0.6, spacing=None):
     """(result or error text, processor seconds)."""
     start = time.process_time()
     try:
-        result = build(structure, layered, STEEL, DIWIRE, mu, window, fraction)
+        result = build(structure, layered, STEEL, DIWIRE, mu, window, fraction, spacing=spacing)
     except Exception as exc:      # the baseline may fail where the new stage does not
         return str(exc), time.process_time() - start
     return result, time.process_time() - start
@@ -80,7 +87,7 @@ def run_model(name, before):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     old, old_cpu = timed(before, structure, layered, mu, window)
-    free = sum(int((~s.fixed).sum()) * 2 for s in result.shapes.values())
+    free = free_dof(result)
     same = not isinstance(old, str) and sorted(old.rests) == sorted(result.rests) and all(
         old.rests[c].rest.shape == result.rests[c].rest.shape for c in result.rests)
     return {"name": name, "P": len(structure.contours), "C": len(structure.crossings), "free": free,
@@ -96,6 +103,54 @@ def run_model(name, before):
             if same else float("nan"), "repaired": sorted(result.repairs)}
 
 
+def free_dof(result):
+    return sum(int((~s.fixed).sum()) * 2 for s in result.shapes.values())
+
+
+def density_rows(name=DENSITY_MODEL, spacings=DENSITY_SPACINGS):
+    """Per spacing: the whole stage (process clock stage timings) and its peak memory."""
+    structure = model_structure(name)
+    layered, mu, window = layering.solve_for_material(structure, STEEL)
+    rows = []
+    for spacing in spacings:
+        clock, wires.time = wires.time, ProcessClock
+        try:
+            result, cpu = timed(wires.build_wires, structure, layered, mu, window, spacing=spacing)
+        finally:
+            wires.time = clock
+        tracemalloc.start()
+        timed(wires.build_wires, structure, layered, mu, window, spacing=spacing)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        if isinstance(result, str):
+            rows.append({"spacing": spacing, "error": result})
+            continue
+        rows.append({"spacing": spacing, "free": free_dof(result), "shape": result.timings["shape"],
+                     "reconf": result.timings["forces"] + result.timings["rest"], "cpu": cpu,
+                     "gravity": max(0.0, result.capacity.gravity_factor), "inactive": len(result.inactivated),
+                     "peak_mb": peak / 1e6})
+    return rows
+
+
+def density_lines(rows, name=DENSITY_MODEL):
+    lines = ["", "Density: %s with the wires' point spacing varied (input contours %d points each; "
+             "processor seconds; peak memory from a separate run under tracemalloc)." % (name, SAMPLES), "",
+             "| spacing mm | free DOF | S.Opt. here s | forces+rest s | whole stage s | gravity factor "
+             "| inactive crossings | peak MB |", "|---|---|---|---|---|---|---|---|"]
+    ok = [r for r in rows if "error" not in r]
+    for r in rows:
+        if "error" in r:
+            lines.append("| %.2f | %s |" % (r["spacing"], r["error"]))
+            continue
+        lines.append("| %.2f | %d | %.2f | %.2f | %.2f | %.4f | %d | %.1f |" % (
+            r["spacing"], r["free"], r["shape"], r["reconf"], r["cpu"], r["gravity"], r["inactive"], r["peak_mb"]))
+    if len(ok) >= 2:
+        lines += ["", "Density growth exponent (whole stage's seconds against free DOF): %.2f; "
+                  "target shapes alone %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
+                                                 exponent([r["free"] for r in ok], [r["shape"] for r in ok]))]
+    return lines
+
+
 def main():
     before = wires_before.load()
     load_at_start = os.getloadavg()
@@ -105,8 +160,8 @@ def main():
              "it ended." % (platform.processor() or platform.machine(), platform.python_version(),
                             " ".join("%.1f" % v for v in load_at_start),
                             " ".join("%.1f" % v for v in os.getloadavg())), "",
-             "Processor seconds (time.process_time). Before: the wires stage at the start of session 4 "
-             "(c71b726, bench/wires_before.py), same process, same inputs; |change|: how far its answers "
+             "Processor seconds (time.process_time). Before: the wires stage at the start of session 5 "
+             "(cabf276, bench/wires_before.py), same process, same inputs; |change|: how far its answers "
              "are from the new ones.", "",
              "| model | P | C | free DOF | S.Opt. here s | paper S.Opt. s | here / paper | forces+rest s "
              "| paper R.Conf. s | here / paper | capacity s | whole stage s | whole / paper S.Opt. | before s "
@@ -130,6 +185,7 @@ def main():
         lines += ["", "Growth exponents (log-log least squares of the whole stage's seconds against free DOF): "
                   "now %.2f, before %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
                                              exponent([r["free"] for r in ok], [r["old_cpu"] for r in ok]))]
+    lines += density_lines(density_rows())
     text = "\n".join(lines) + "\n"
     print(text)
     with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "RESULTS-planar.md"), "w") as out:

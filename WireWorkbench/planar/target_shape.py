@@ -430,17 +430,24 @@ class Constraints:
         part.arm_points = local[part.arm_points]
         return part, points, local[np.asarray(group)]
 
-    def __call__(self, points):
-        """(values (c,), jacobian (c, m, 2))."""
+    def _entries(self):
+        """(row, point) of every Jacobian entry, in the order ``_terms`` gives them: each row
+        names each point once (edges: b, a; bends: before, vertex, after; arms: k, r)."""
         edges, bends = len(self.edges), len(self.bends)
-        jacobian = np.zeros((self.count, self.m, 2))
+        bend_rows = edges + np.arange(bends)
+        arm_rows = edges + bends + np.arange(len(self.arms))
+        rows = np.concatenate([np.arange(edges), np.arange(edges), bend_rows, bend_rows, bend_rows,
+                               arm_rows, arm_rows])
+        points = np.concatenate([self.edges[:, 1], self.edges[:, 0], self.bends[:, 0], self.bends[:, 1],
+                                 self.bends[:, 2], self.arm_points[:, 1], self.arm_points[:, 0]])
+        return rows, points.astype(int)
+
+    def _terms(self, points):
+        """(values (c,), the Jacobian's entries (``_entries`` order, 2))."""
         a, b = self.edges[:, 0], self.edges[:, 1]
         vectors = points[b] - points[a]
         lengths = np.sqrt((vectors * vectors).sum(axis=1))
         units = vectors / lengths[:, None]
-        rows = np.arange(edges)
-        jacobian[rows, b] = -units
-        jacobian[rows, a] += units
         before, vertex, after = self.bends[:, 0], self.bends[:, 1], self.bends[:, 2]
         e1 = points[vertex] - points[before]
         e2 = points[after] - points[vertex]
@@ -449,23 +456,45 @@ class Constraints:
         cosine = (e1 * e2).sum(axis=1) / (l1[:, 0] * l2[:, 0])
         d_e1 = e2 / (l1 * l2) - cosine[:, None] * e1 / l1 ** 2
         d_e2 = e1 / (l1 * l2) - cosine[:, None] * e2 / l2 ** 2
-        rows = edges + np.arange(bends)
         # c = cos(alpha_max) - cos(theta); e1 = p_v - p_{v-1}, e2 = p_{v+1} - p_v
-        jacobian[rows, before] += d_e1
-        jacobian[rows, vertex] += -d_e1 + d_e2
-        jacobian[rows, after] += -d_e2
         values = [self.min_edge - lengths, self.cos_max_bend - cosine]
+        terms = [-units, units, d_e1, d_e2 - d_e1, -d_e2]
         if self.arms:
             r, k = self.arm_points[:, 0], self.arm_points[:, 1]
             arm = points[k] - points[r]
             length = np.sqrt((arm * arm).sum(axis=1))[:, None]
             cosine_h = (arm * self.arm_bisectors).sum(axis=1) / length[:, 0]
             gradient = self.arm_bisectors / length - cosine_h[:, None] * arm / length ** 2
-            rows = edges + bends + np.arange(len(self.arms))
-            jacobian[rows, k] -= gradient
-            jacobian[rows, r] += gradient
             values.append(self.arm_cosines - cosine_h)
-        return np.concatenate(values), jacobian
+            terms += [-gradient, gradient]
+        return np.concatenate(values), np.concatenate(terms)
+
+    def __call__(self, points):
+        """(values (c,), jacobian (c, m, 2))."""
+        values, terms = self._terms(points)
+        rows, columns = self._entries()
+        jacobian = np.zeros((self.count, self.m, 2))
+        jacobian[rows, columns] = terms
+        return values, jacobian
+
+    def on(self, columns):
+        """f(points) -> (values, d values / d points[columns] (c, 2 len(columns))): the Jacobian
+        of a block's variables alone, filled in one assignment (no (c, m, 2) array)."""
+        position = np.full(self.m, -1)
+        position[columns] = np.arange(len(columns))
+        rows, points = self._entries()
+        keep = position[points] >= 0
+        width = 2 * len(columns)
+        flat = rows[keep] * width + 2 * position[points[keep]]
+        size = self.count * width
+
+        def evaluate(current):
+            values, terms = self._terms(current)
+            gradient = np.zeros(size)
+            gradient[flat] = terms[keep, 0]
+            gradient[flat + 1] = terms[keep, 1]
+            return values, gradient.reshape(self.count, width)
+        return evaluate
 
 
 def arm_angles(shape, problem):
@@ -583,14 +612,15 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
         return scale * (e_d + regularization * e_r)
 
     held = base[constraint_points]
+    evaluate = constraints.on(group_columns)
 
     def constraint(result, x, grad):
         current = held.copy()
         current[group_columns] = x.reshape(-1, 2)
-        values, jac = constraints(current)
+        values, jac = evaluate(current)
         result[:] = values
         if grad.size:
-            grad[:] = jac[:, group_columns, :].reshape(len(values), -1)
+            grad[:] = jac
 
     opt = nlopt.opt(nlopt.LD_SLSQP, 2 * len(group))
     opt.set_min_objective(objective)
