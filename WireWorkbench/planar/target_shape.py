@@ -270,15 +270,51 @@ class Energy:
         return BlockEnergy(self, points, np.arange(len(points)))(points)
 
 
+class _Kernel:
+    """The MLS kernel's target points near some points, in coordinates centred on them (so the
+    expansion |p - t|^2 = |p|^2 - 2 p.t + |t|^2 loses little to cancellation): each point's
+    sums over them are then matrix products, a few whole-array operations, which is what
+    costs on a block of 16 points."""
+
+    def __init__(self, energy, points, reach):
+        lists = energy.tree.query_ball_point(points, reach)
+        candidates = np.unique(np.concatenate([np.asarray(c, dtype=int) for c in lists] + [[0]]))
+        self.origin = points.mean(axis=0)
+        self.target = energy.target[candidates] - self.origin
+        self.normals = energy.normals[candidates]
+        self.offsets = (self.normals * self.target).sum(axis=1)        # n_k . t_k
+        self.squares = (self.target * self.target).sum(axis=1)
+        self.h2 = energy.h2
+
+    def distances(self, points, gradient=True):
+        """D_i (and dD_i/dp_i) of eq. (4) at the points: sum_k d_k^2 phi_k / sum_k phi_k,
+        d_k = n_k . (p - t_k), phi_k = max(0, 1 - |p - t_k|^2 / h^2)^4."""
+        relative = points - self.origin
+        squared = (relative * relative).sum(axis=1)[:, None] - 2.0 * (relative @ self.target.T) + self.squares
+        q = np.maximum(1.0 - squared / self.h2, 0.0)
+        q3 = q * q * q
+        phi = q3 * q
+        d = relative @ self.normals.T - self.offsets
+        d_phi = d * phi
+        total = phi.sum(axis=1) + 1e-300
+        value = (d * d_phi).sum(axis=1) / total
+        if not gradient:
+            return value
+        weight = (d * d - value[:, None]) * q3          # dphi_k = -8 q^3 / h^2 (p - t_k)
+        pulled = relative * weight.sum(axis=1)[:, None] - weight @ self.target
+        grad = 2.0 * (d_phi @ self.normals) - (8.0 / self.h2) * pulled
+        return value, grad / total[:, None]
+
+
 class BlockEnergy:
     """E of eq. (3) as a function of one block's points alone, the others held: what SLSQP
     evaluates thousands of times, so what does not change while the block moves is computed
-    once.  E_d keeps only its edges that touch the block (the rest is constant); E_r is whole
-    (its rows that do not see the block are a constant sum).  The MLS kernel's target points
-    are those within h + CANDIDATE_MARGIN h of the block's points where it started, evaluated
-    densely; they are gathered again if a point moves further than that margin, so every
-    target point within h of a point is always among them (phi vanishes beyond h).  Energy is
-    the block of every point."""
+    once.  E_d keeps only its edges that touch the block (the rest is constant), with the
+    held ends' D_i computed once; E_r is whole (its rows that do not see the block are a
+    constant sum).  The MLS kernel's target points are those within h + CANDIDATE_MARGIN h
+    of the block's points where it started (``_Kernel``); they are gathered again if a point
+    moves further than that margin, so every target point within h of a point is always
+    among them (phi vanishes beyond h).  Energy is the block of every point."""
 
     def __init__(self, energy, points, group):
         self.energy, self.group = energy, np.asarray(group)
@@ -291,6 +327,22 @@ class BlockEnergy:
         self.a, self.b = local[edges[:, 0]], local[edges[:, 1]]
         self.block_in_near = local[self.group]
         self.near_points = points[self.near].copy()
+        # each block point's edges: both ends weigh |e| (w_i), and |e| pulls b forward, a back
+        position = np.full(len(self.near), -1)
+        position[self.block_in_near] = np.arange(len(self.group))
+        self.weights = np.zeros((len(self.group), len(edges)))
+        self.pull = np.zeros((len(self.group), len(edges)))
+        for end, sign in ((self.a, -1.0), (self.b, 1.0)):
+            rows = position[end]
+            columns = np.flatnonzero(rows >= 0)
+            self.weights[rows[columns], columns] += 1.0
+            self.pull[rows[columns], columns] += sign
+        held = np.flatnonzero(position < 0)
+        reach = energy.support * (1.0 + CANDIDATE_MARGIN)
+        self.near_values = np.zeros(len(self.near))
+        if len(held):
+            self.near_values[held] = _Kernel(energy, self.near_points[held], reach).distances(
+                self.near_points[held], gradient=False)
         rows = np.flatnonzero(np.any(energy.laplacian[:, self.group] != 0.0, axis=1))
         u = points - energy.initial
         lap = energy.laplacian @ u
@@ -298,61 +350,31 @@ class BlockEnergy:
         self.lap_held = lap[rows] - self.lap_block @ u[self.group]               # the held points' part
         self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
         self.initial = energy.initial[self.group]
-        self._gather(self.near_points)
+        self._gather(points[self.group])
 
-    def _gather(self, near_points):
+    def _gather(self, block_points):
         margin = CANDIDATE_MARGIN * self.energy.support
-        lists = self.energy.tree.query_ball_point(near_points, self.energy.support + margin)
-        candidates = np.unique(np.concatenate([np.asarray(c, dtype=int) for c in lists] + [[0]]))
-        target, normals = self.energy.target[candidates], self.energy.normals[candidates]
-        self.target_x, self.target_y = target[None, :, 0], target[None, :, 1]
-        self.normal_x, self.normal_y = normals[None, :, 0], normals[None, :, 1]
-        self.normals_of_candidates = normals
-        self.centres, self.margin2 = near_points.copy(), margin ** 2
-
-    def distances(self, near_points):
-        """D_i and dD_i/dp_i at the near points (Energy.distances, densely over the candidates,
-        per coordinate: a few whole-array operations, which is what costs here)."""
-        moved = near_points - self.centres
-        if np.max((moved * moved).sum(axis=1)) > self.margin2:
-            self._gather(near_points)
-        h2 = self.energy.h2
-        dx = near_points[:, :1] - self.target_x
-        dy = near_points[:, 1:] - self.target_y
-        q = np.maximum(1.0 - (dx * dx + dy * dy) / h2, 0.0)
-        q3 = q * q * q
-        phi = q3 * q
-        d = dx * self.normal_x + dy * self.normal_y
-        squared = d * d
-        total = phi.sum(axis=1) + 1e-300
-        value = (squared * phi).sum(axis=1) / total
-        slope = (-8.0 / h2) * q3                                    # dphi = slope * relative
-        weight = (squared - value[:, None]) * slope
-        grad = 2.0 * (d * phi) @ self.normals_of_candidates
-        grad[:, 0] += (weight * dx).sum(axis=1)
-        grad[:, 1] += (weight * dy).sum(axis=1)
-        return value, grad / total[:, None]
+        self.kernel = _Kernel(self.energy, block_points, self.energy.support + margin)
+        self.centres, self.margin2 = block_points.copy(), margin ** 2
 
     def __call__(self, block_points):
         """(E_d of the block's edges, E_r, dE/dp at the block's points (g, 2))."""
+        moved = block_points - self.centres
+        if np.max((moved * moved).sum(axis=1)) > self.margin2:
+            self._gather(block_points)
+        value, grad_value = self.kernel.distances(block_points)
         near_points = self.near_points.copy()
         near_points[self.block_in_near] = block_points
-        value, grad_value = self.distances(near_points)
-        a, b = self.a, self.b
-        vectors = near_points[b] - near_points[a]
+        values = self.near_values.copy()
+        values[self.block_in_near] = value
+        vectors = near_points[self.b] - near_points[self.a]
         lengths = np.sqrt((vectors * vectors).sum(axis=1))
-        units = vectors / np.maximum(lengths, 1e-300)[:, None]
-        count = len(near_points)
-        weights = np.bincount(a, lengths, count) + np.bincount(b, lengths, count)
-        ends = value[a] + value[b]
-        e_d = float(lengths @ ends)
-        grad = weights[:, None] * grad_value
-        pulled = ends[:, None] * units
-        for axis in range(2):
-            grad[:, axis] += np.bincount(b, pulled[:, axis], count) - np.bincount(a, pulled[:, axis], count)
+        ends = values[self.a] + values[self.b]
+        pulled = (ends / np.maximum(lengths, 1e-300))[:, None] * vectors
+        grad = (self.weights @ lengths)[:, None] * grad_value + self.pull @ pulled
         lap = self.lap_held + self.lap_block @ (block_points - self.initial)
-        e_r = self.e_r_held + float(np.sum(lap ** 2))
-        return e_d, e_r, grad[self.block_in_near] + self.energy.regularization * 2.0 * (self.lap_block.T @ lap)
+        return (float(lengths @ ends), self.e_r_held + float((lap * lap).sum()),
+                grad + self.energy.regularization * 2.0 * (self.lap_block.T @ lap))
 
 
 def _angle_cosines(points, closed, vertices=None):
