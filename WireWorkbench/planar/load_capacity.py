@@ -22,10 +22,15 @@ Two figures a user can act on (Miguel et al. 2016, sections 4.1, 4.4 and 6):
   and over which wire is held (each in turn): the worst orientation.  A
   structure with a factor below GRAVITY_THRESHOLD (its own weight) is not
   stable.  This bound is conservative: a contact can in fact press harder
-  by deforming the wires further.  All the cases are one block-diagonal LP
-  (``GravityCases.factors``); the preload is chosen to make the smallest of
-  them largest (``GravityCases.most_holding``).
+  by deforming the wires further.  The cases are solved as block-diagonal
+  LPs (``GravityCases.factors``); the preload is chosen to make the smallest of
+  them largest (``GravityCases.most_holding``).  A case solved before for other
+  caps is first re-solved on the vertex its last LP ended at
+  (``GravityCases.resolved``): when that point is still feasible and reaches the
+  bound of one of the case's earlier dual solutions (the dual's feasible set does
+  not depend on the caps), it is the optimum, certified, with no LP.
 """
+import heapq
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,6 +50,8 @@ CASES_PER_ROUND = 3
 CASES_PER_LP = 24
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
+REUSE_CERTIFICATE = 1e-9       # a re-solved vertex within this share of a dual bound is the optimum
+REUSE_FEASIBILITY = 1e-9       # share of the caps (and of the balance) a re-solved vertex may pass by
 
 
 @dataclass
@@ -111,6 +118,8 @@ class GravityCases:
         self.answers = {}                # preload bytes -> (worst count, factors)
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
         self.solved = []                 # (cases, caps each one's force uses (k, C), its lambdas)
+        self.vertices = {}               # case -> (support of y, caps met) where its last LP ended
+        self.duals = {}                  # case -> [cap duals of its LPs]: lambda <= caps . dual for all caps
         self.lps = 0
 
     def lower_bounds(self, caps):
@@ -168,10 +177,52 @@ class GravityCases:
             if result.status != 0:
                 raise WireWBError("the gravity LP failed (%s)" % result.message)
             solution = result.x.reshape(count, width)
+            cap_duals = -result.ineqlin.marginals.reshape(count, -1)       # >= 0: lambda per newton of cap
+            at_most = -result.upper.marginals.reshape(count, width)[:, self.n]
+            for j, x, dual, top in zip(cases[start:start + CASES_PER_LP], solution, cap_duals, at_most):
+                self._keep_vertex(j, x, dual, top, caps)
             out.append(solution[:, self.n])
             self.solved.append((np.asarray(cases[start:start + CASES_PER_LP]),
                                 np.maximum(solution[:, :self.n] @ self.caps_rows.T, 0.0), out[-1]))
         return np.concatenate(out)
+
+    def _keep_vertex(self, case, x, dual, top, caps):
+        """What ``resolved`` needs of a case's LP answer: where y is positive, which caps it
+        meets, and the LP's dual (caps . dual bounds lambda above whatever the caps)."""
+        if top > 0 or x[self.n] >= MAX_FACTOR * (1.0 - 1e-9):
+            self.vertices.pop(case, None)      # held as far as asked: the dual bounds MAX_FACTOR instead
+            return
+        y = x[:self.n]
+        support = np.flatnonzero(y > 1e-12 * max(float(y.max(initial=0.0)), 1e-300))
+        slack = caps - self.caps_rows @ y
+        self.vertices[case] = (support, np.flatnonzero(slack <= REUSE_FEASIBILITY * max(float(caps.max(initial=0.0)), 1e-300)))
+        self.duals.setdefault(case, []).append(np.maximum(dual, 0.0))
+
+    def resolved(self, case, caps):
+        """(lambda, caps used, certified) of `case` under `caps` on the vertex its last LP ended
+        at: y on the same support, the same caps met exactly (a linear system, least squares);
+        None when that point does not balance, is negative somewhere or passes a cap.  A point
+        found holds its lambda (a lower bound); it is the optimum (certified) when it reaches
+        min over the case's earlier duals of caps . dual (weak duality, within REUSE_CERTIFICATE)."""
+        support, tight = self.vertices[case]
+        rows = self.equalities[case].toarray()
+        system = np.vstack([np.hstack([rows[:, support], rows[:, self.n:]]),
+                            np.hstack([self.caps_rows[np.ix_(tight, support)], np.zeros((len(tight), 1))])])
+        answer = np.linalg.lstsq(system, np.concatenate([np.zeros(len(rows)), caps[tight]]), rcond=None)[0]
+        y = np.zeros(self.n)
+        y[support] = answer[:-1]
+        factor = float(answer[-1])
+        largest = max(float(np.abs(y).max(initial=0.0)), 1e-300)
+        if y.min(initial=0.0) < -1e-12 * largest or not 0.0 <= factor <= MAX_FACTOR:
+            return None
+        y = np.maximum(y, 0.0)
+        used = self.caps_rows @ y
+        balance = rows[:, :self.n] @ y + rows[:, self.n] * factor
+        if np.abs(balance).max(initial=0.0) > REUSE_FEASIBILITY * largest * np.abs(rows).max() or \
+                np.any(used > caps + REUSE_FEASIBILITY * max(float(caps.max(initial=0.0)), 1e-300)):
+            return None
+        bound = float(np.min(np.array(self.duals[case]) @ caps))
+        return factor, used, factor >= bound * (1.0 - REUSE_CERTIFICATE)
 
     def factors(self, preload, worst=None):
         """lambda of the cases under the caps of `preload` (a, N).  With `worst` = K only the
@@ -185,14 +236,31 @@ class GravityCases:
             return self.answers[key][1]
         caps = self.caps_rows @ preload
         values = self.lower_bounds(caps)
-        pending = list(np.argsort(values, kind="stable"))
-        solved = []
-        while pending:
-            if len(solved) >= want and values[pending[0]] >= np.sort(values[solved])[want - 1]:
+        heap = [(value, j) for j, value in enumerate(values)]
+        heapq.heapify(heap)
+        solved, batch, tried = [], [], set()
+        while heap or batch:
+            done = len(solved) >= want and (not heap or heap[0][0] >= np.sort(values[solved])[want - 1])
+            if batch and (done or len(batch) == CASES_PER_LP or not heap):
+                values[batch] = self._solve_cases(caps, batch)
+                solved += batch
+                batch = []
+                continue
+            if done:
                 break
-            batch, pending = pending[:CASES_PER_LP], pending[CASES_PER_LP:]
-            values[batch] = self._solve_cases(caps, batch)
-            solved += batch
+            _, j = heapq.heappop(heap)
+            found = self.resolved(j, caps) if j in self.vertices and j not in tried else None
+            tried.add(j)
+            if found is None:
+                batch.append(j)
+                continue
+            values[j] = max(values[j], found[0])
+            self.solved.append((np.array([j]), found[1][None, :], np.array([found[0]])))
+            if found[2]:
+                values[j] = found[0]
+                solved.append(j)               # certified: the optimum, no LP
+            else:
+                heapq.heappush(heap, (values[j], j))
         self.known.append((caps, values.copy()))
         self.answers[key] = (want, values)
         return values
