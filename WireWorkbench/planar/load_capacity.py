@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import sparse
+from scipy.linalg import lstsq
 from scipy.optimize import linprog
 
 from ..errors import WireWBError
@@ -90,6 +91,18 @@ def rigid_margin(matrix, wire_count, size_m):
     return float(np.max(totals / np.linalg.norm(loads, axis=0)))
 
 
+def block_diagonal(blocks):
+    """sparse.block_diag of CSR blocks (the same matrix), from their arrays at once: scipy's
+    goes through a COO matrix per block, which cost more than the gravity LPs' own set-up."""
+    rows = np.cumsum([0] + [block.shape[0] for block in blocks])
+    columns = np.cumsum([0] + [block.shape[1] for block in blocks])
+    pointers = np.concatenate([[0]] + [block.indptr[1:] + offset for block, offset in
+                                       zip(blocks, np.cumsum([0] + [block.nnz for block in blocks[:-1]]))])
+    indices = np.concatenate([block.indices + offset for block, offset in zip(blocks, columns[:-1])])
+    data = np.concatenate([block.data for block in blocks])
+    return sparse.csr_matrix((data, indices, pointers), shape=(rows[-1], columns[-1]))
+
+
 class GravityCases:
     """The load cases of the gravity factor: every direction with every wire held in turn.
 
@@ -115,6 +128,7 @@ class GravityCases:
             self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
         self.case_bounds = np.array([[0.0, np.inf]] * self.n + [[0.0, MAX_FACTOR]])
+        self.cap_blocks = {}             # case count -> the cap rows' block diagonal
         self.answers = {}                # preload bytes -> (worst count, factors)
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
         self.solved = []                 # (cases, caps each one's force uses (k, C), its lambdas)
@@ -169,9 +183,10 @@ class GravityCases:
             count = len(blocks)
             cost = np.zeros(width * count)
             cost[self.n::width] = -1.0
-            result = linprog(cost, A_ub=sparse.block_diag([self.cap_block] * count, format="csr"),
-                             b_ub=np.tile(caps, count), A_eq=sparse.block_diag(blocks, format="csr"),
-                             b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
+            if count not in self.cap_blocks:
+                self.cap_blocks[count] = block_diagonal([self.cap_block] * count)
+            result = linprog(cost, A_ub=self.cap_blocks[count], b_ub=np.tile(caps, count),
+                             A_eq=block_diagonal(blocks), b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
                              bounds=np.tile(self.case_bounds, (count, 1)), method="highs-ds")
             self.lps += 1
             if result.status != 0:
@@ -208,7 +223,11 @@ class GravityCases:
         rows = self.equalities[case].toarray()
         system = np.vstack([np.hstack([rows[:, support], rows[:, self.n:]]),
                             np.hstack([self.caps_rows[np.ix_(tight, support)], np.zeros((len(tight), 1))])])
-        answer = np.linalg.lstsq(system, np.concatenate([np.zeros(len(rows)), caps[tight]]), rcond=None)[0]
+        right = np.concatenate([np.zeros(len(rows)), caps[tight]])
+        try:                          # QR with pivoting; the point is checked below either way
+            answer = lstsq(system, right, lapack_driver="gelsy", check_finite=False)[0]
+        except np.linalg.LinAlgError:
+            return None
         y = np.zeros(self.n)
         y[support] = answer[:-1]
         factor = float(answer[-1])
