@@ -418,6 +418,7 @@ class Constraints:
         self.vertices = np.arange(m) if closed else np.arange(1, m - 1)
         self.bends = np.stack([(self.vertices - 1) % m, self.vertices, (self.vertices + 1) % m], axis=1)
         self._index_arms()
+        self._index_chain()
 
     def _index_arms(self):
         self.arm_points = np.array([(r, k) for _, _, r, k, _, _ in self.arms], dtype=int).reshape(-1, 2)
@@ -438,6 +439,7 @@ class Constraints:
         part.vertices, part.bends = self.vertices[seen], self.bends[seen]
         part.arms = [arm for arm in self.arms if inside[arm[2]] or inside[arm[3]]]
         part._index_arms()
+        part._index_chain()
         return part
 
     def block(self, group):
@@ -450,6 +452,7 @@ class Constraints:
         local[points] = np.arange(len(points))
         part.m, part.edges, part.bends = len(points), local[part.edges], local[part.bends]
         part.arm_points = local[part.arm_points]
+        part._index_chain()
         return part, points, local[np.asarray(group)]
 
     def _entries(self):
@@ -464,21 +467,44 @@ class Constraints:
                                  self.bends[:, 2], self.arm_points[:, 1], self.arm_points[:, 0]])
         return rows, points.astype(int)
 
+    def _index_chain(self):
+        """(first edge, first bend vertex) when the edges are p_i p_{i+1} and the bends at
+        consecutive vertices, in order (an open wire, a block away from a closed wire's vertex
+        0): their vectors are then slices of one difference; None otherwise."""
+        edges, bends = len(self.edges), len(self.bends)
+        self.chain = None
+        if edges and bends:
+            e0, b0 = int(self.edges[0, 0]), int(self.bends[0, 1])
+            if b0 >= 1 and np.array_equal(self.edges[:, 0], np.arange(e0, e0 + edges)) and \
+                    np.array_equal(self.edges[:, 1], self.edges[:, 0] + 1) and \
+                    np.array_equal(self.bends, np.arange(b0, b0 + bends)[:, None] + np.array([-1, 0, 1])):
+                self.chain = (e0, b0)
+
     def _terms(self, points):
         """(values (c,), the Jacobian's entries (``_entries`` order, 2))."""
-        a, b = self.edges[:, 0], self.edges[:, 1]
-        vectors = points[b] - points[a]
-        lengths = np.sqrt((vectors * vectors).sum(axis=1))
-        units = vectors / lengths[:, None]
-        before, vertex, after = self.bends[:, 0], self.bends[:, 1], self.bends[:, 2]
-        e1 = points[vertex] - points[before]
-        e2 = points[after] - points[vertex]
-        l1 = np.sqrt((e1 * e1).sum(axis=1))[:, None]
-        l2 = np.sqrt((e2 * e2).sum(axis=1))[:, None]
-        cosine = (e1 * e2).sum(axis=1) / (l1[:, 0] * l2[:, 0])
-        d_e1 = e2 / (l1 * l2) - cosine[:, None] * e1 / l1 ** 2
-        d_e2 = e1 / (l1 * l2) - cosine[:, None] * e2 / l2 ** 2
+        edges, bends = len(self.edges), len(self.bends)
+        if self.chain is not None:
+            e0, b0 = self.chain
+            vectors = points[1:] - points[:-1]
+            lengths = np.sqrt((vectors * vectors).sum(axis=1))
+            units = vectors / lengths[:, None]
+            l1, l2 = lengths[b0 - 1:b0 - 1 + bends, None], lengths[b0:b0 + bends, None]
+            u1, u2 = units[b0 - 1:b0 - 1 + bends], units[b0:b0 + bends]
+            lengths, units = lengths[e0:e0 + edges], units[e0:e0 + edges]
+        else:
+            a, b = self.edges[:, 0], self.edges[:, 1]
+            vectors = points[b] - points[a]
+            lengths = np.sqrt((vectors * vectors).sum(axis=1))
+            units = vectors / lengths[:, None]
+            e1 = points[self.bends[:, 1]] - points[self.bends[:, 0]]
+            e2 = points[self.bends[:, 2]] - points[self.bends[:, 1]]
+            l1 = np.sqrt((e1 * e1).sum(axis=1))[:, None]
+            l2 = np.sqrt((e2 * e2).sum(axis=1))[:, None]
+            u1, u2 = e1 / l1, e2 / l2
         # c = cos(alpha_max) - cos(theta); e1 = p_v - p_{v-1}, e2 = p_{v+1} - p_v
+        cosine = (u1 * u2).sum(axis=1)
+        d_e1 = (u2 - cosine[:, None] * u1) / l1
+        d_e2 = (u1 - cosine[:, None] * u2) / l2
         values = [self.min_edge - lengths, self.cos_max_bend - cosine]
         terms = [-units, units, d_e1, d_e2 - d_e1, -d_e2]
         if self.arms:
