@@ -37,6 +37,7 @@ import numpy as np
 from scipy import sparse
 from scipy.linalg import lstsq
 from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import WireWBError
 from .forces import normal_rows
@@ -49,6 +50,7 @@ MAX_FACTOR = 1e6
 MAX_CASE_LPS = 40             # LPs of most_holding (each adds cuts, cases or both)
 CASES_PER_ROUND = 3
 CASES_PER_LP = 24
+SEED_DIRECTIONS = 12           # spread directions solved first: their cones bound the others
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
 REUSE_CERTIFICATE = 1e-9       # a re-solved vertex within this share of a dual bound is the optimum
@@ -133,8 +135,59 @@ class GravityCases:
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
         self.solved = []                 # (cases, caps each one's force uses (k, C), its lambdas)
         self.vertices = {}               # case -> (support of y, caps met) where its last LP ended
+        self.unit_usage = np.full((len(self.cases), len(caps_rows)), np.nan)   # caps per unit of lambda
+        self._index_cones(np.asarray(directions, dtype=float), len(held_wires))
         self.duals = {}                  # case -> [cap duals of its LPs]: lambda <= caps . dual for all caps
         self.lps = 0
+
+    def _index_cones(self, directions, wire_count):
+        """Seeds: SEED_DIRECTIONS directions spread on the sphere (farthest first), solved first
+        (``rank``); every direction d lies in the cone of one triangle of their hull,
+        d = sum_i nu_i d_i with nu >= 0 (``cone_cases``, ``cone_weights``, per case: the seed
+        cases of the same held wire).  The weight is linear in the direction, so forces that
+        hold unit loads along the d_i, combined with weights nu, hold a unit load along d
+        (``cone_bounds``)."""
+        count = len(directions)
+        order = [0]
+        while len(order) < min(SEED_DIRECTIONS, count):
+            nearest = np.max(directions @ directions[order].T, axis=1)
+            nearest[order] = np.inf
+            order.append(int(np.argmin(nearest)))
+        rank = np.full(count, count)
+        rank[order] = np.arange(len(order))
+        self.rank = np.repeat(rank, wire_count)
+        self.cone_cases = np.repeat(np.arange(len(self.cases)), 3).reshape(-1, 3)
+        self.cone_weights = np.tile([1.0, 0.0, 0.0], (len(self.cases), 1))
+        if len(order) < 4 or len(order) == count:
+            return
+        try:
+            triangles = np.array(order)[ConvexHull(directions[order]).simplices]      # (T, 3) directions
+        except QhullError:
+            return
+        try:
+            weights = np.linalg.solve(np.transpose(directions[triangles], (0, 2, 1))[None],
+                                      directions[:, None, :, None])[..., 0]            # (count, T, 3)
+        except np.linalg.LinAlgError:   # a flat triangle: no cones, the cases stand alone
+            return
+        inside = np.where(weights.min(axis=2) >= -1e-12, weights.sum(axis=2), np.inf)
+        best = np.argmin(inside, axis=1)
+        for d in np.flatnonzero(np.isfinite(inside[np.arange(count), best]) & (rank >= len(order))):
+            for held in range(wire_count):
+                case = d * wire_count + held
+                self.cone_cases[case] = triangles[best[d]] * wire_count + held
+                self.cone_weights[case] = np.maximum(weights[d, best[d]], 0.0)
+
+    def cone_bounds(self, caps):
+        """Per case, t with y = t sum_i nu_i y~_i (y~_i: a seed case's force per unit of lambda)
+        within every cap: that y holds t times the case's load, so lambda >= t (0 where a seed
+        case has no force yet)."""
+        usage = np.einsum("nt,ntc->nc", self.cone_weights, self.unit_usage[self.cone_cases])
+        ratio = np.where(usage > 0, caps / np.where(usage > 0, usage, 1.0), np.inf).min(axis=1)
+        return np.where(np.isnan(usage).any(axis=1), 0.0, np.minimum(ratio, MAX_FACTOR)) * (1.0 - BOUND_SAFETY)
+
+    def _note_usage(self, cases, used, factors):
+        positive = factors > 0
+        self.unit_usage[np.asarray(cases)[positive]] = used[positive] / factors[positive, None]
 
     def lower_bounds(self, caps):
         """A lower bound on every case's lambda under `caps`, from the preloads asked before.
@@ -199,6 +252,7 @@ class GravityCases:
             out.append(solution[:, self.n])
             self.solved.append((np.asarray(cases[start:start + CASES_PER_LP]),
                                 np.maximum(solution[:, :self.n] @ self.caps_rows.T, 0.0), out[-1]))
+            self._note_usage(*self.solved[-1])
         return np.concatenate(out)
 
     def _keep_vertex(self, case, x, dual, top, caps):
@@ -254,32 +308,42 @@ class GravityCases:
         if key in self.answers and self.answers[key][0] >= want:
             return self.answers[key][1]
         caps = self.caps_rows @ preload
-        values = self.lower_bounds(caps)
-        heap = [(value, j) for j, value in enumerate(values)]
+        values = np.maximum(self.lower_bounds(caps), self.cone_bounds(caps))
+        heap = [(value, self.rank[j], j) for j, value in enumerate(values)]       # ties: seeds first
         heapq.heapify(heap)
-        solved, batch, tried = [], [], set()
+        solved, batch, tried, taken = [], [], set(), set()
         while heap or batch:
+            if heap and (heap[0][2] in taken or heap[0][0] < values[heap[0][2]]):
+                _, rank, j = heapq.heappop(heap)        # stale: solved, or its bound rose since
+                if j not in taken:
+                    heapq.heappush(heap, (values[j], rank, j))
+                continue
             done = len(solved) >= want and (not heap or heap[0][0] >= np.sort(values[solved])[want - 1])
             if batch and (done or len(batch) == CASES_PER_LP or not heap):
                 values[batch] = self._solve_cases(caps, batch)
                 solved += batch
                 batch = []
+                pending = np.setdiff1d(np.arange(len(values)), list(taken))
+                values[pending] = np.maximum(values[pending], self.cone_bounds(caps)[pending])
                 continue
             if done:
                 break
-            _, j = heapq.heappop(heap)
+            _, rank, j = heapq.heappop(heap)
             found = self.resolved(j, caps) if j in self.vertices and j not in tried else None
             tried.add(j)
             if found is None:
                 batch.append(j)
+                taken.add(j)
                 continue
             values[j] = max(values[j], found[0])
             self.solved.append((np.array([j]), found[1][None, :], np.array([found[0]])))
+            self._note_usage(*self.solved[-1])
             if found[2]:
                 values[j] = found[0]
                 solved.append(j)               # certified: the optimum, no LP
+                taken.add(j)
             else:
-                heapq.heappush(heap, (values[j], j))
+                heapq.heappush(heap, (values[j], rank, j))
         self.known.append((caps, values.copy()))
         self.answers[key] = (want, values)
         return values
