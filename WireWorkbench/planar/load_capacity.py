@@ -105,6 +105,24 @@ def block_diagonal(blocks):
     return sparse.csr_matrix((data, indices, pointers), shape=(rows[-1], columns[-1]))
 
 
+def _cone(directions, corners, target):
+    """(3 directions among `corners` whose cone holds directions[target], their weights nu >= 0)
+    from the corners' convex hull (unit vectors around the origin), or None."""
+    if len(corners) < 4:
+        return None
+    try:
+        triangles = np.asarray(corners)[ConvexHull(directions[corners]).simplices]
+        weights = np.linalg.solve(np.transpose(directions[triangles], (0, 2, 1)),
+                                  np.broadcast_to(directions[target][:, None], (len(triangles), 3, 1)))[..., 0]
+    except (QhullError, np.linalg.LinAlgError):
+        return None
+    inside = np.flatnonzero(weights.min(axis=1) >= -1e-12)
+    if not len(inside):
+        return None
+    best = inside[np.argmin(weights[inside].sum(axis=1))]
+    return triangles[best], np.maximum(weights[best], 0.0)
+
+
 class GravityCases:
     """The load cases of the gravity factor: every direction with every wire held in turn.
 
@@ -141,12 +159,13 @@ class GravityCases:
         self.lps = 0
 
     def _index_cones(self, directions, wire_count):
-        """Seeds: SEED_DIRECTIONS directions spread on the sphere (farthest first), solved first
-        (``rank``); every direction d lies in the cone of one triangle of their hull,
-        d = sum_i nu_i d_i with nu >= 0 (``cone_cases``, ``cone_weights``, per case: the seed
-        cases of the same held wire).  The weight is linear in the direction, so forces that
-        hold unit loads along the d_i, combined with weights nu, hold a unit load along d
-        (``cone_bounds``)."""
+        """Cones of directions (``cone_bounds``).  Every direction d lies in the cone of a
+        triangle of other directions, d = sum_i nu_i d_i with nu >= 0; the weight is linear in
+        the direction, so forces that hold unit loads along the d_i (the same held wire),
+        combined with weights nu, hold a unit load along d.  Two triangles per direction: one
+        of the hull of SEED_DIRECTIONS spread directions (farthest first), whose cases are
+        solved first (``rank``), and one of the hull of all the other directions (its
+        neighbours, a tighter cone once they are solved)."""
         count = len(directions)
         order = [0]
         while len(order) < min(SEED_DIRECTIONS, count):
@@ -156,34 +175,29 @@ class GravityCases:
         rank = np.full(count, count)
         rank[order] = np.arange(len(order))
         self.rank = np.repeat(rank, wire_count)
-        self.cone_cases = np.repeat(np.arange(len(self.cases)), 3).reshape(-1, 3)
-        self.cone_weights = np.tile([1.0, 0.0, 0.0], (len(self.cases), 1))
-        if len(order) < 4 or len(order) == count:
-            return
-        try:
-            triangles = np.array(order)[ConvexHull(directions[order]).simplices]      # (T, 3) directions
-        except QhullError:
-            return
-        try:
-            weights = np.linalg.solve(np.transpose(directions[triangles], (0, 2, 1))[None],
-                                      directions[:, None, :, None])[..., 0]            # (count, T, 3)
-        except np.linalg.LinAlgError:   # a flat triangle: no cones, the cases stand alone
-            return
-        inside = np.where(weights.min(axis=2) >= -1e-12, weights.sum(axis=2), np.inf)
-        best = np.argmin(inside, axis=1)
-        for d in np.flatnonzero(np.isfinite(inside[np.arange(count), best]) & (rank >= len(order))):
-            for held in range(wire_count):
-                case = d * wire_count + held
-                self.cone_cases[case] = triangles[best[d]] * wire_count + held
-                self.cone_weights[case] = np.maximum(weights[d, best[d]], 0.0)
+        self.cones = []                 # (cases (N, 3), weights (N, 3)) per kind of triangle
+        seeds = [(d, order) for d in range(count) if rank[d] >= len(order)]
+        for kind in (seeds, [(d, [e for e in range(count) if e != d]) for d in range(count)]):
+            cases = np.repeat(np.arange(len(self.cases)), 3).reshape(-1, 3)
+            weights = np.tile([1.0, 0.0, 0.0], (len(self.cases), 1))
+            for d, corners in kind:
+                found = _cone(directions, corners, d)
+                if found is not None:
+                    for held in range(wire_count):
+                        cases[d * wire_count + held] = found[0] * wire_count + held
+                        weights[d * wire_count + held] = found[1]
+            self.cones.append((cases, weights))
 
     def cone_bounds(self, caps):
-        """Per case, t with y = t sum_i nu_i y~_i (y~_i: a seed case's force per unit of lambda)
-        within every cap: that y holds t times the case's load, so lambda >= t (0 where a seed
-        case has no force yet)."""
-        usage = np.einsum("nt,ntc->nc", self.cone_weights, self.unit_usage[self.cone_cases])
-        ratio = np.where(usage > 0, caps / np.where(usage > 0, usage, 1.0), np.inf).min(axis=1)
-        return np.where(np.isnan(usage).any(axis=1), 0.0, np.minimum(ratio, MAX_FACTOR)) * (1.0 - BOUND_SAFETY)
+        """Per case, the largest t over its cones with y = t sum_i nu_i y~_i (y~_i: a corner
+        case's force per unit of lambda) within every cap: that y holds t times the case's load,
+        so lambda >= t (0 where a corner case has no force yet)."""
+        bound = np.zeros(len(self.cases))
+        for cases, weights in self.cones:
+            usage = np.einsum("nt,ntc->nc", weights, self.unit_usage[cases])
+            ratio = np.where(usage > 0, caps / np.where(usage > 0, usage, 1.0), np.inf).min(axis=1)
+            bound = np.maximum(bound, np.where(np.isnan(usage).any(axis=1), 0.0, np.minimum(ratio, MAX_FACTOR)))
+        return bound * (1.0 - BOUND_SAFETY)
 
     def _note_usage(self, cases, used, factors):
         positive = factors > 0
