@@ -27,6 +27,7 @@ Run: PYTHONPATH=. /usr/bin/python3 bench/planar.py  (writes bench/RESULTS-planar
 """
 import os
 import platform
+import sys
 import time
 import tracemalloc
 
@@ -86,13 +87,20 @@ def run_model(name, before):
     full, _ = timed(wires.build_wires, structure, layered, mu, window, 1.0)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    old, old_cpu = timed(before, structure, layered, mu, window)
+    old_module = sys.modules[before.__module__]
+    clock, old_module.time = old_module.time, ProcessClock
+    try:
+        old, old_cpu = timed(before, structure, layered, mu, window)
+    finally:
+        old_module.time = clock
     free = free_dof(result)
     same = not isinstance(old, str) and sorted(old.rests) == sorted(result.rests) and all(
         old.rests[c].rest.shape == result.rests[c].rest.shape for c in result.rests)
     return {"name": name, "P": len(structure.contours), "C": len(structure.crossings), "free": free,
             "shape": result.timings["shape"], "reconf": result.timings["forces"] + result.timings["rest"],
             "capacity": result.timings["capacity"], "cpu": cpu, "old_cpu": old_cpu, "stable": result.stable,
+            "old_shape": old.timings["shape"] if not isinstance(old, str) else float("nan"),
+            "old_reconf": old.timings["forces"] + old.timings["rest"] if not isinstance(old, str) else float("nan"),
             "gravity": max(0.0, result.capacity.gravity_factor), "margin": result.capacity.margin,
             "gravity_full": max(0.0, full.capacity.gravity_factor),
             "old_gravity": max(0.0, old.capacity.gravity_factor) if not isinstance(old, str) else float("nan"),
@@ -163,11 +171,11 @@ def main():
              "Processor seconds (time.process_time). Before: the wires stage at the start of session 5 "
              "(cabf276, bench/wires_before.py), same process, same inputs; |change|: how far its answers "
              "are from the new ones.", "",
-             "| model | P | C | free DOF | S.Opt. here s | paper S.Opt. s | here / paper | forces+rest s "
-             "| paper R.Conf. s | here / paper | capacity s | whole stage s | whole / paper S.Opt. | before s "
+             "| model | P | C | free DOF | S.Opt. here s | before s | paper S.Opt. s | here / paper | forces+rest s "
+             "| before s | paper R.Conf. s | here / paper | capacity s | whole stage s | whole / paper S.Opt. | before s "
              "| now / before | stable | gravity factor (before) | at t_max 100 % | margin | held wire "
              "| objective |change| N | rest |change| mm (wires not repaired) | repaired (cut moved) | peak MB |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
     for r in rows:
         if "error" in r:
@@ -175,9 +183,10 @@ def main():
             continue
         _, shape_paper, reconf_paper = PAPER[r["name"]]
         lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
-                     "| %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %s | %.1f |"
-                     % (r["name"], r["P"], r["C"], r["free"], r["shape"], shape_paper, r["shape"] / shape_paper,
-                        r["reconf"], reconf_paper, r["reconf"] / reconf_paper, r["capacity"], r["cpu"],
+                     "| %.2f | %.2f | %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %s | %.1f |"
+                     % (r["name"], r["P"], r["C"], r["free"], r["shape"], r["old_shape"], shape_paper,
+                        r["shape"] / shape_paper, r["reconf"], r["old_reconf"], reconf_paper, r["reconf"] / reconf_paper,
+                        r["capacity"], r["cpu"],
                         r["cpu"] / shape_paper, r["old_cpu"], r["cpu"] / r["old_cpu"], r["stable"], r["gravity"],
                         r["old_gravity"], r["gravity_full"], r["margin"], r["held"], r["objective_change"],
                         r["rest_change"], ", ".join(map(str, r["repaired"])) or "-", r["peak_mb"]))
