@@ -301,3 +301,33 @@ def test_rest_angles_past_the_machine_lower_alpha_max_and_solve_again(tmp_path, 
     for shape in result.shapes.values():
         from WireWorkbench.planar.target_shape import bend_angles
         assert np.degrees(bend_angles(shape.points2d, shape.closed)[1]).max() <= result.max_bend_deg + 1e-6
+
+
+def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
+    # factors(preload, K) solves only the cases that may be among the K worst (bounded below by
+    # cones of solved directions, certified from re-solved vertices); against a fresh set of
+    # cases that solves every one by its own LP, under preloads that differ crossing by crossing
+    from WireWorkbench.planar import load_capacity
+    structure, layered, result = built
+    matrix = result.model.matrix(result.target_signs, realized=False)
+    problem = wires._preload_problem(result.model, result.target_signs, result.target_structure,
+                                     {cid: rest.cut for cid, rest in result.rests.items()},
+                                     [result.model.contour_ids.index(c) for c in layered.assembly_order],
+                                     result.t_max, diagonal(np.vstack([c.points for c in structure.contours])))[1]
+
+    def cases():
+        return load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
+                                           problem.wire_of_crossing, result.target_structure, STEEL,
+                                           result.model.reference)
+    pruned, rng, worst, batches = cases(), np.random.default_rng(4), 5, 0
+    for _ in range(4):
+        preload = result.force.coefficients * rng.uniform(0.2, 1.5, result.force.coefficients.shape)
+        values = pruned.factors(preload, worst)
+        fresh = cases()
+        caps = fresh.caps_rows @ preload
+        exact = fresh._solve_cases(caps, list(range(len(fresh.cases))))
+        batches += fresh.lps
+        assert np.sort(values)[:worst] == pytest.approx(np.sort(exact)[:worst], rel=1e-7)
+        assert np.all(values <= exact * (1 + 1e-7) + 1e-12)
+        assert np.all(pruned.cone_bounds(caps) <= exact * (1 + 1e-7) + 1e-12)
+    assert pruned.lps < batches
