@@ -22,15 +22,22 @@ Two figures a user can act on (Miguel et al. 2016, sections 4.1, 4.4 and 6):
   and over which wire is held (each in turn): the worst orientation.  A
   structure with a factor below GRAVITY_THRESHOLD (its own weight) is not
   stable.  This bound is conservative: a contact can in fact press harder
-  by deforming the wires further.  All the cases are one block-diagonal LP
-  (``GravityCases.factors``); the preload is chosen to make the smallest of
-  them largest (``GravityCases.most_holding``).
+  by deforming the wires further.  The cases are solved as block-diagonal
+  LPs (``GravityCases.factors``); the preload is chosen to make the smallest of
+  them largest (``GravityCases.most_holding``).  A case solved before for other
+  caps is first re-solved on the vertex its last LP ended at
+  (``GravityCases.resolved``): when that point is still feasible and reaches the
+  bound of one of the case's earlier dual solutions (the dual's feasible set does
+  not depend on the caps), it is the optimum, certified, with no LP.
 """
+import heapq
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import sparse
+from scipy.linalg import lstsq
 from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import WireWBError
 from .forces import normal_rows
@@ -43,8 +50,11 @@ MAX_FACTOR = 1e6
 MAX_CASE_LPS = 40             # LPs of most_holding (each adds cuts, cases or both)
 CASES_PER_ROUND = 3
 CASES_PER_LP = 24
+SEED_DIRECTIONS = 12           # spread directions solved first: their cones bound the others
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
+REUSE_CERTIFICATE = 1e-9       # a re-solved vertex within this share of a dual bound is the optimum
+REUSE_FEASIBILITY = 1e-9       # share of the caps (and of the balance) a re-solved vertex may pass by
 
 
 @dataclass
@@ -53,7 +63,6 @@ class Capacity:
     gravity_factor: float
     worst_direction: list
     worst_held_wire: object
-    lps: int
 
 
 def fibonacci_directions(count):
@@ -74,14 +83,44 @@ def rigid_margin(matrix, wire_count, size_m):
     scaled = sparse.csr_matrix(matrix / scale[:, None])
     count, n = loads.shape[1], matrix.shape[1]
     if n == 0:
-        return float("inf"), 1
+        return float("inf")
     right = np.concatenate([-(column * per_row) / scale for column in loads.T])
     result = linprog(np.ones(count * n), A_eq=sparse.block_diag([scaled] * count, format="csr"),
                      b_eq=right, bounds=(0, None), method="highs")
     if result.status != 0:
-        return float("inf"), 1
+        return float("inf")
     totals = result.x.reshape(count, n).sum(axis=1)
-    return float(np.max(totals / np.linalg.norm(loads, axis=0))), 1
+    return float(np.max(totals / np.linalg.norm(loads, axis=0)))
+
+
+def block_diagonal(blocks):
+    """sparse.block_diag of CSR blocks (the same matrix), from their arrays at once: scipy's
+    goes through a COO matrix per block, which cost more than the gravity LPs' own set-up."""
+    rows = np.cumsum([0] + [block.shape[0] for block in blocks])
+    columns = np.cumsum([0] + [block.shape[1] for block in blocks])
+    pointers = np.concatenate([[0]] + [block.indptr[1:] + offset for block, offset in
+                                       zip(blocks, np.cumsum([0] + [block.nnz for block in blocks[:-1]]))])
+    indices = np.concatenate([block.indices + offset for block, offset in zip(blocks, columns[:-1])])
+    data = np.concatenate([block.data for block in blocks])
+    return sparse.csr_matrix((data, indices, pointers), shape=(rows[-1], columns[-1]))
+
+
+def _cone(directions, corners, target):
+    """(3 directions among `corners` whose cone holds directions[target], their weights nu >= 0)
+    from the corners' convex hull (unit vectors around the origin), or None."""
+    if len(corners) < 4:
+        return None
+    try:
+        triangles = np.asarray(corners)[ConvexHull(directions[corners]).simplices]
+        weights = np.linalg.solve(np.transpose(directions[triangles], (0, 2, 1)),
+                                  np.broadcast_to(directions[target][:, None], (len(triangles), 3, 1)))[..., 0]
+    except (QhullError, np.linalg.LinAlgError):
+        return None
+    inside = np.flatnonzero(weights.min(axis=1) >= -1e-12)
+    if not len(inside):
+        return None
+    best = inside[np.argmin(weights[inside].sum(axis=1))]
+    return triangles[best], np.maximum(weights[best], 0.0)
 
 
 class GravityCases:
@@ -109,10 +148,60 @@ class GravityCases:
             self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
         self.case_bounds = np.array([[0.0, np.inf]] * self.n + [[0.0, MAX_FACTOR]])
+        self.cap_blocks = {}             # case count -> the cap rows' block diagonal
         self.answers = {}                # preload bytes -> (worst count, factors)
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
         self.solved = []                 # (cases, caps each one's force uses (k, C), its lambdas)
+        self.vertices = {}               # case -> (support of y, caps met) where its last LP ended
+        self.unit_usage = np.full((len(self.cases), len(caps_rows)), np.nan)   # caps per unit of lambda
+        self._index_cones(np.asarray(directions, dtype=float), len(held_wires))
+        self.duals = {}                  # case -> [cap duals of its LPs]: lambda <= caps . dual for all caps
         self.lps = 0
+
+    def _index_cones(self, directions, wire_count):
+        """Cones of directions (``cone_bounds``).  Every direction d lies in the cone of a
+        triangle of other directions, d = sum_i nu_i d_i with nu >= 0; the weight is linear in
+        the direction, so forces that hold unit loads along the d_i (the same held wire),
+        combined with weights nu, hold a unit load along d.  Two triangles per direction: one
+        of the hull of SEED_DIRECTIONS spread directions (farthest first), whose cases are
+        solved first (``rank``), and one of the hull of all the other directions (its
+        neighbours, a tighter cone once they are solved)."""
+        count = len(directions)
+        order = [0]
+        while len(order) < min(SEED_DIRECTIONS, count):
+            nearest = np.max(directions @ directions[order].T, axis=1)
+            nearest[order] = np.inf
+            order.append(int(np.argmin(nearest)))
+        rank = np.full(count, count)
+        rank[order] = np.arange(len(order))
+        self.rank = np.repeat(rank, wire_count)
+        self.cones = []                 # (cases (N, 3), weights (N, 3)) per kind of triangle
+        seeds = [(d, order) for d in range(count) if rank[d] >= len(order)]
+        for kind in (seeds, [(d, [e for e in range(count) if e != d]) for d in range(count)]):
+            cases = np.repeat(np.arange(len(self.cases)), 3).reshape(-1, 3)
+            weights = np.tile([1.0, 0.0, 0.0], (len(self.cases), 1))
+            for d, corners in kind:
+                found = _cone(directions, corners, d)
+                if found is not None:
+                    for held in range(wire_count):
+                        cases[d * wire_count + held] = found[0] * wire_count + held
+                        weights[d * wire_count + held] = found[1]
+            self.cones.append((cases, weights))
+
+    def cone_bounds(self, caps):
+        """Per case, the largest t over its cones with y = t sum_i nu_i y~_i (y~_i: a corner
+        case's force per unit of lambda) within every cap: that y holds t times the case's load,
+        so lambda >= t (0 where a corner case has no force yet)."""
+        bound = np.zeros(len(self.cases))
+        for cases, weights in self.cones:
+            usage = np.einsum("nt,ntc->nc", weights, self.unit_usage[cases])
+            ratio = np.where(usage > 0, caps / np.where(usage > 0, usage, 1.0), np.inf).min(axis=1)
+            bound = np.maximum(bound, np.where(np.isnan(usage).any(axis=1), 0.0, np.minimum(ratio, MAX_FACTOR)))
+        return bound * (1.0 - BOUND_SAFETY)
+
+    def _note_usage(self, cases, used, factors):
+        positive = factors > 0
+        self.unit_usage[np.asarray(cases)[positive]] = used[positive] / factors[positive, None]
 
     def lower_bounds(self, caps):
         """A lower bound on every case's lambda under `caps`, from the preloads asked before.
@@ -161,18 +250,66 @@ class GravityCases:
             count = len(blocks)
             cost = np.zeros(width * count)
             cost[self.n::width] = -1.0
-            result = linprog(cost, A_ub=sparse.block_diag([self.cap_block] * count, format="csr"),
-                             b_ub=np.tile(caps, count), A_eq=sparse.block_diag(blocks, format="csr"),
-                             b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
+            if count not in self.cap_blocks:
+                self.cap_blocks[count] = block_diagonal([self.cap_block] * count)
+            result = linprog(cost, A_ub=self.cap_blocks[count], b_ub=np.tile(caps, count),
+                             A_eq=block_diagonal(blocks), b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
                              bounds=np.tile(self.case_bounds, (count, 1)), method="highs-ds")
             self.lps += 1
             if result.status != 0:
                 raise WireWBError("the gravity LP failed (%s)" % result.message)
             solution = result.x.reshape(count, width)
+            cap_duals = -result.ineqlin.marginals.reshape(count, -1)       # >= 0: lambda per newton of cap
+            at_most = -result.upper.marginals.reshape(count, width)[:, self.n]
+            for j, x, dual, top in zip(cases[start:start + CASES_PER_LP], solution, cap_duals, at_most):
+                self._keep_vertex(j, x, dual, top, caps)
             out.append(solution[:, self.n])
             self.solved.append((np.asarray(cases[start:start + CASES_PER_LP]),
                                 np.maximum(solution[:, :self.n] @ self.caps_rows.T, 0.0), out[-1]))
+            self._note_usage(*self.solved[-1])
         return np.concatenate(out)
+
+    def _keep_vertex(self, case, x, dual, top, caps):
+        """What ``resolved`` needs of a case's LP answer: where y is positive, which caps it
+        meets, and the LP's dual (caps . dual bounds lambda above whatever the caps)."""
+        if top > 0 or x[self.n] >= MAX_FACTOR * (1.0 - 1e-9):
+            self.vertices.pop(case, None)      # held as far as asked: the dual bounds MAX_FACTOR instead
+            return
+        y = x[:self.n]
+        support = np.flatnonzero(y > 1e-12 * max(float(y.max(initial=0.0)), 1e-300))
+        slack = caps - self.caps_rows @ y
+        self.vertices[case] = (support, np.flatnonzero(slack <= REUSE_FEASIBILITY * max(float(caps.max(initial=0.0)), 1e-300)))
+        self.duals.setdefault(case, []).append(np.maximum(dual, 0.0))
+
+    def resolved(self, case, caps):
+        """(lambda, caps used, certified) of `case` under `caps` on the vertex its last LP ended
+        at: y on the same support, the same caps met exactly (a linear system, least squares);
+        None when that point does not balance, is negative somewhere or passes a cap.  A point
+        found holds its lambda (a lower bound); it is the optimum (certified) when it reaches
+        min over the case's earlier duals of caps . dual (weak duality, within REUSE_CERTIFICATE)."""
+        support, tight = self.vertices[case]
+        rows = self.equalities[case].toarray()
+        system = np.vstack([np.hstack([rows[:, support], rows[:, self.n:]]),
+                            np.hstack([self.caps_rows[np.ix_(tight, support)], np.zeros((len(tight), 1))])])
+        right = np.concatenate([np.zeros(len(rows)), caps[tight]])
+        try:                          # QR with pivoting; the point is checked below either way
+            answer = lstsq(system, right, lapack_driver="gelsy", check_finite=False)[0]
+        except np.linalg.LinAlgError:
+            return None
+        y = np.zeros(self.n)
+        y[support] = answer[:-1]
+        factor = float(answer[-1])
+        largest = max(float(np.abs(y).max(initial=0.0)), 1e-300)
+        if y.min(initial=0.0) < -1e-12 * largest or not 0.0 <= factor <= MAX_FACTOR:
+            return None
+        y = np.maximum(y, 0.0)
+        used = self.caps_rows @ y
+        balance = rows[:, :self.n] @ y + rows[:, self.n] * factor
+        if np.abs(balance).max(initial=0.0) > REUSE_FEASIBILITY * largest * np.abs(rows).max() or \
+                np.any(used > caps + REUSE_FEASIBILITY * max(float(caps.max(initial=0.0)), 1e-300)):
+            return None
+        bound = float(np.min(np.array(self.duals[case]) @ caps))
+        return factor, used, factor >= bound * (1.0 - REUSE_CERTIFICATE)
 
     def factors(self, preload, worst=None):
         """lambda of the cases under the caps of `preload` (a, N).  With `worst` = K only the
@@ -185,15 +322,42 @@ class GravityCases:
         if key in self.answers and self.answers[key][0] >= want:
             return self.answers[key][1]
         caps = self.caps_rows @ preload
-        values = self.lower_bounds(caps)
-        pending = list(np.argsort(values, kind="stable"))
-        solved = []
-        while pending:
-            if len(solved) >= want and values[pending[0]] >= np.sort(values[solved])[want - 1]:
+        values = np.maximum(self.lower_bounds(caps), self.cone_bounds(caps))
+        heap = [(value, self.rank[j], j) for j, value in enumerate(values)]       # ties: seeds first
+        heapq.heapify(heap)
+        solved, batch, tried, taken = [], [], set(), set()
+        while heap or batch:
+            if heap and (heap[0][2] in taken or heap[0][0] < values[heap[0][2]]):
+                _, rank, j = heapq.heappop(heap)        # stale: solved, or its bound rose since
+                if j not in taken:
+                    heapq.heappush(heap, (values[j], rank, j))
+                continue
+            done = len(solved) >= want and (not heap or heap[0][0] >= np.sort(values[solved])[want - 1])
+            if batch and (done or len(batch) == CASES_PER_LP or not heap):
+                values[batch] = self._solve_cases(caps, batch)
+                solved += batch
+                batch = []
+                pending = np.setdiff1d(np.arange(len(values)), list(taken))
+                values[pending] = np.maximum(values[pending], self.cone_bounds(caps)[pending])
+                continue
+            if done:
                 break
-            batch, pending = pending[:CASES_PER_LP], pending[CASES_PER_LP:]
-            values[batch] = self._solve_cases(caps, batch)
-            solved += batch
+            _, rank, j = heapq.heappop(heap)
+            found = self.resolved(j, caps) if j in self.vertices and j not in tried else None
+            tried.add(j)
+            if found is None:
+                batch.append(j)
+                taken.add(j)
+                continue
+            values[j] = max(values[j], found[0])
+            self.solved.append((np.array([j]), found[1][None, :], np.array([found[0]])))
+            self._note_usage(*self.solved[-1])
+            if found[2]:
+                values[j] = found[0]
+                solved.append(j)               # certified: the optimum, no LP
+                taken.add(j)
+            else:
+                heapq.heappush(heap, (values[j], rank, j))
         self.known.append((caps, values.copy()))
         self.answers[key] = (want, values)
         return values
@@ -254,11 +418,10 @@ class GravityCases:
 
 def capacity(matrix, cases, preload, wire_count, size_m):
     """Capacity of a structure: rigid margin and gravity factor (see the module doc)."""
-    margin, lps = rigid_margin(matrix, wire_count, size_m)
     factors = cases.factors(preload, 1)
     worst = int(np.argmin(factors))
     direction, held, _, _ = cases.cases[worst]
-    return Capacity(margin, float(factors[worst]), direction.tolist(), held, lps + 1)
+    return Capacity(rigid_margin(matrix, wire_count, size_m), float(factors[worst]), direction.tolist(), held)
 
 
 def gravity_cases(matrix, crossing_of_column, normals, wire_of_crossing, structure, material,

@@ -263,61 +263,58 @@ class Energy:
             laplacian[[0, m - 1]] = 0.0
         if fixed is not None:      # nor at the fixed crossing points: the stretches stay apart
             laplacian[np.asarray(fixed, dtype=bool)] = 0.0
-        self.laplacian_gram = laplacian.T @ laplacian
         self.laplacian = laplacian
 
-    def distances(self, points):
-        """D_i and dD_i/dp_i: the MLS squared distance of each point (eq. (4) without w_i).
-
-        Only target points within h count (phi vanishes beyond), found with a k-d tree."""
-        pairs = cKDTree(points).sparse_distance_matrix(self.tree, self.support, output_type="ndarray")
-        rows, cols = pairs["i"].astype(int), pairs["j"].astype(int)
-        relative = points[rows] - self.target[cols]
-        q = np.clip(1.0 - np.einsum("pd,pd->p", relative, relative) / self.h2, 0.0, None)
-        phi = q ** 4
-        dphi = (4.0 * q ** 3)[:, None] * (-2.0 * relative / self.h2)
-        d = np.einsum("pd,pd->p", relative, self.normals[cols])
-        m = len(points)
-        total = np.bincount(rows, phi, m) + 1e-300
-        value = np.bincount(rows, d ** 2 * phi, m) / total
-        numerator = 2.0 * (d * phi)[:, None] * self.normals[cols] + (d ** 2)[:, None] * dphi
-        grad = np.zeros((m, 2))
-        for axis in range(2):
-            grad[:, axis] = (np.bincount(rows, numerator[:, axis], m)
-                             - value * np.bincount(rows, dphi[:, axis], m)) / total
-        return value, grad
-
     def __call__(self, points):
-        """(E_d, E_r, dE/dp (m, 2))."""
-        value, grad_value = self.distances(points)
-        a, b = self.edges[:, 0], self.edges[:, 1]
-        vectors = points[b] - points[a]
-        lengths = np.linalg.norm(vectors, axis=1)
-        units = vectors / np.maximum(lengths, 1e-300)[:, None]
-        weights = np.zeros(len(points))
-        np.add.at(weights, a, lengths)
-        np.add.at(weights, b, lengths)
-        e_d = float(lengths @ (value[a] + value[b]))
-        grad = weights[:, None] * grad_value
-        coefficient = (value[a] + value[b])[:, None]
-        np.add.at(grad, b, coefficient * units)
-        np.add.at(grad, a, -coefficient * units)
-        u = points - self.initial
-        lap = self.laplacian @ u
-        e_r = float(np.sum(lap ** 2))
-        grad += self.regularization * 2.0 * (self.laplacian_gram @ u)
-        return e_d, e_r, grad
+        """(E_d, E_r, dE/dp (m, 2)): the sums of a block holding every point (one implementation)."""
+        return BlockEnergy(self, points, np.arange(len(points)))(points)
+
+
+class _Kernel:
+    """The MLS kernel's target points near some points, in coordinates centred on them (so the
+    expansion |p - t|^2 = |p|^2 - 2 p.t + |t|^2 loses little to cancellation): each point's
+    sums over them are then matrix products, a few whole-array operations, which is what
+    costs on a block of 16 points."""
+
+    def __init__(self, energy, points, reach):
+        lists = energy.tree.query_ball_point(points, reach)
+        candidates = np.unique(np.concatenate([np.asarray(c, dtype=int) for c in lists] + [[0]]))
+        self.origin = points.mean(axis=0)
+        self.target = energy.target[candidates] - self.origin
+        self.normals = energy.normals[candidates]
+        self.offsets = (self.normals * self.target).sum(axis=1)        # n_k . t_k
+        self.squares = (self.target * self.target).sum(axis=1)
+        self.h2 = energy.h2
+
+    def distances(self, points, gradient=True):
+        """D_i (and dD_i/dp_i) of eq. (4) at the points: sum_k d_k^2 phi_k / sum_k phi_k,
+        d_k = n_k . (p - t_k), phi_k = max(0, 1 - |p - t_k|^2 / h^2)^4."""
+        relative = points - self.origin
+        squared = (relative * relative).sum(axis=1)[:, None] - 2.0 * (relative @ self.target.T) + self.squares
+        q = np.maximum(1.0 - squared / self.h2, 0.0)
+        q3 = q * q * q
+        phi = q3 * q
+        d = relative @ self.normals.T - self.offsets
+        d_phi = d * phi
+        total = phi.sum(axis=1) + 1e-300
+        value = (d * d_phi).sum(axis=1) / total
+        if not gradient:
+            return value
+        weight = (d * d - value[:, None]) * q3          # dphi_k = -8 q^3 / h^2 (p - t_k)
+        pulled = relative * weight.sum(axis=1)[:, None] - weight @ self.target
+        grad = 2.0 * (d_phi @ self.normals) - (8.0 / self.h2) * pulled
+        return value, grad / total[:, None]
 
 
 class BlockEnergy:
     """E of eq. (3) as a function of one block's points alone, the others held: what SLSQP
     evaluates thousands of times, so what does not change while the block moves is computed
-    once.  E_d keeps only its edges that touch the block (the rest is constant); E_r is whole
-    (its rows that do not see the block are a constant sum).  The MLS kernel's target points
-    are those within h + CANDIDATE_MARGIN h of the block's points where it started, evaluated
-    densely; they are gathered again if a point moves further than that margin, so every
-    target point within h of a point is always among them (phi vanishes beyond h: the same
-    sums as Energy's)."""
+    once.  E_d keeps only its edges that touch the block (the rest is constant), with the
+    held ends' D_i computed once; E_r is whole (its rows that do not see the block are a
+    constant sum).  The MLS kernel's target points are those within h + CANDIDATE_MARGIN h
+    of the block's points where it started (``_Kernel``); they are gathered again if a point
+    moves further than that margin, so every target point within h of a point is always
+    among them (phi vanishes beyond h).  Energy is the block of every point."""
 
     def __init__(self, energy, points, group):
         self.energy, self.group = energy, np.asarray(group)
@@ -330,6 +327,22 @@ class BlockEnergy:
         self.a, self.b = local[edges[:, 0]], local[edges[:, 1]]
         self.block_in_near = local[self.group]
         self.near_points = points[self.near].copy()
+        # each block point's edges: both ends weigh |e| (w_i), and |e| pulls b forward, a back
+        position = np.full(len(self.near), -1)
+        position[self.block_in_near] = np.arange(len(self.group))
+        self.weights = np.zeros((len(self.group), len(edges)))
+        self.pull = np.zeros((len(self.group), len(edges)))
+        for end, sign in ((self.a, -1.0), (self.b, 1.0)):
+            rows = position[end]
+            columns = np.flatnonzero(rows >= 0)
+            self.weights[rows[columns], columns] += 1.0
+            self.pull[rows[columns], columns] += sign
+        held = np.flatnonzero(position < 0)
+        reach = energy.support * (1.0 + CANDIDATE_MARGIN)
+        self.near_values = np.zeros(len(self.near))
+        if len(held):
+            self.near_values[held] = _Kernel(energy, self.near_points[held], reach).distances(
+                self.near_points[held], gradient=False)
         rows = np.flatnonzero(np.any(energy.laplacian[:, self.group] != 0.0, axis=1))
         u = points - energy.initial
         lap = energy.laplacian @ u
@@ -337,61 +350,31 @@ class BlockEnergy:
         self.lap_held = lap[rows] - self.lap_block @ u[self.group]               # the held points' part
         self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
         self.initial = energy.initial[self.group]
-        self._gather(self.near_points)
+        self._gather(points[self.group])
 
-    def _gather(self, near_points):
+    def _gather(self, block_points):
         margin = CANDIDATE_MARGIN * self.energy.support
-        lists = self.energy.tree.query_ball_point(near_points, self.energy.support + margin)
-        candidates = np.unique(np.concatenate([np.asarray(c, dtype=int) for c in lists] + [[0]]))
-        target, normals = self.energy.target[candidates], self.energy.normals[candidates]
-        self.target_x, self.target_y = target[None, :, 0], target[None, :, 1]
-        self.normal_x, self.normal_y = normals[None, :, 0], normals[None, :, 1]
-        self.normals_of_candidates = normals
-        self.centres, self.margin2 = near_points.copy(), margin ** 2
-
-    def distances(self, near_points):
-        """D_i and dD_i/dp_i at the near points (Energy.distances, densely over the candidates,
-        per coordinate: a few whole-array operations, which is what costs here)."""
-        moved = near_points - self.centres
-        if np.max((moved * moved).sum(axis=1)) > self.margin2:
-            self._gather(near_points)
-        h2 = self.energy.h2
-        dx = near_points[:, :1] - self.target_x
-        dy = near_points[:, 1:] - self.target_y
-        q = np.maximum(1.0 - (dx * dx + dy * dy) / h2, 0.0)
-        q3 = q * q * q
-        phi = q3 * q
-        d = dx * self.normal_x + dy * self.normal_y
-        squared = d * d
-        total = phi.sum(axis=1) + 1e-300
-        value = (squared * phi).sum(axis=1) / total
-        slope = (-8.0 / h2) * q3                                    # dphi = slope * relative
-        weight = (squared - value[:, None]) * slope
-        grad = 2.0 * (d * phi) @ self.normals_of_candidates
-        grad[:, 0] += (weight * dx).sum(axis=1)
-        grad[:, 1] += (weight * dy).sum(axis=1)
-        return value, grad / total[:, None]
+        self.kernel = _Kernel(self.energy, block_points, self.energy.support + margin)
+        self.centres, self.margin2 = block_points.copy(), margin ** 2
 
     def __call__(self, block_points):
         """(E_d of the block's edges, E_r, dE/dp at the block's points (g, 2))."""
+        moved = block_points - self.centres
+        if np.max((moved * moved).sum(axis=1)) > self.margin2:
+            self._gather(block_points)
+        value, grad_value = self.kernel.distances(block_points)
         near_points = self.near_points.copy()
         near_points[self.block_in_near] = block_points
-        value, grad_value = self.distances(near_points)
-        a, b = self.a, self.b
-        vectors = near_points[b] - near_points[a]
+        values = self.near_values.copy()
+        values[self.block_in_near] = value
+        vectors = near_points[self.b] - near_points[self.a]
         lengths = np.sqrt((vectors * vectors).sum(axis=1))
-        units = vectors / np.maximum(lengths, 1e-300)[:, None]
-        count = len(near_points)
-        weights = np.bincount(a, lengths, count) + np.bincount(b, lengths, count)
-        ends = value[a] + value[b]
-        e_d = float(lengths @ ends)
-        grad = weights[:, None] * grad_value
-        pulled = ends[:, None] * units
-        for axis in range(2):
-            grad[:, axis] += np.bincount(b, pulled[:, axis], count) - np.bincount(a, pulled[:, axis], count)
+        ends = values[self.a] + values[self.b]
+        pulled = (ends / np.maximum(lengths, 1e-300))[:, None] * vectors
+        grad = (self.weights @ lengths)[:, None] * grad_value + self.pull @ pulled
         lap = self.lap_held + self.lap_block @ (block_points - self.initial)
-        e_r = self.e_r_held + float(np.sum(lap ** 2))
-        return e_d, e_r, grad[self.block_in_near] + self.energy.regularization * 2.0 * (self.lap_block.T @ lap)
+        return (float(lengths @ ends), self.e_r_held + float((lap * lap).sum()),
+                grad + self.energy.regularization * 2.0 * (self.lap_block.T @ lap))
 
 
 def _angle_cosines(points, closed, vertices=None):
@@ -435,6 +418,7 @@ class Constraints:
         self.vertices = np.arange(m) if closed else np.arange(1, m - 1)
         self.bends = np.stack([(self.vertices - 1) % m, self.vertices, (self.vertices + 1) % m], axis=1)
         self._index_arms()
+        self._index_chain()
 
     def _index_arms(self):
         self.arm_points = np.array([(r, k) for _, _, r, k, _, _ in self.arms], dtype=int).reshape(-1, 2)
@@ -455,6 +439,7 @@ class Constraints:
         part.vertices, part.bends = self.vertices[seen], self.bends[seen]
         part.arms = [arm for arm in self.arms if inside[arm[2]] or inside[arm[3]]]
         part._index_arms()
+        part._index_chain()
         return part
 
     def block(self, group):
@@ -467,44 +452,97 @@ class Constraints:
         local[points] = np.arange(len(points))
         part.m, part.edges, part.bends = len(points), local[part.edges], local[part.bends]
         part.arm_points = local[part.arm_points]
+        part._index_chain()
         return part, points, local[np.asarray(group)]
 
-    def __call__(self, points):
-        """(values (c,), jacobian (c, m, 2))."""
+    def _entries(self):
+        """(row, point) of every Jacobian entry, in the order ``_terms`` gives them: each row
+        names each point once (edges: b, a; bends: before, vertex, after; arms: k, r)."""
         edges, bends = len(self.edges), len(self.bends)
-        jacobian = np.zeros((self.count, self.m, 2))
-        a, b = self.edges[:, 0], self.edges[:, 1]
-        vectors = points[b] - points[a]
-        lengths = np.sqrt((vectors * vectors).sum(axis=1))
-        units = vectors / lengths[:, None]
-        rows = np.arange(edges)
-        jacobian[rows, b] = -units
-        jacobian[rows, a] += units
-        before, vertex, after = self.bends[:, 0], self.bends[:, 1], self.bends[:, 2]
-        e1 = points[vertex] - points[before]
-        e2 = points[after] - points[vertex]
-        l1 = np.sqrt((e1 * e1).sum(axis=1))[:, None]
-        l2 = np.sqrt((e2 * e2).sum(axis=1))[:, None]
-        cosine = (e1 * e2).sum(axis=1) / (l1[:, 0] * l2[:, 0])
-        d_e1 = e2 / (l1 * l2) - cosine[:, None] * e1 / l1 ** 2
-        d_e2 = e1 / (l1 * l2) - cosine[:, None] * e2 / l2 ** 2
-        rows = edges + np.arange(bends)
+        bend_rows = edges + np.arange(bends)
+        arm_rows = edges + bends + np.arange(len(self.arms))
+        rows = np.concatenate([np.arange(edges), np.arange(edges), bend_rows, bend_rows, bend_rows,
+                               arm_rows, arm_rows])
+        points = np.concatenate([self.edges[:, 1], self.edges[:, 0], self.bends[:, 0], self.bends[:, 1],
+                                 self.bends[:, 2], self.arm_points[:, 1], self.arm_points[:, 0]])
+        return rows, points.astype(int)
+
+    def _index_chain(self):
+        """(first edge, first bend vertex) when the edges are p_i p_{i+1} and the bends at
+        consecutive vertices, in order (an open wire, a block away from a closed wire's vertex
+        0): their vectors are then slices of one difference; None otherwise."""
+        edges, bends = len(self.edges), len(self.bends)
+        self.chain = None
+        if edges and bends:
+            e0, b0 = int(self.edges[0, 0]), int(self.bends[0, 1])
+            if b0 >= 1 and np.array_equal(self.edges[:, 0], np.arange(e0, e0 + edges)) and \
+                    np.array_equal(self.edges[:, 1], self.edges[:, 0] + 1) and \
+                    np.array_equal(self.bends, np.arange(b0, b0 + bends)[:, None] + np.array([-1, 0, 1])):
+                self.chain = (e0, b0)
+
+    def _terms(self, points):
+        """(values (c,), the Jacobian's entries (``_entries`` order, 2))."""
+        edges, bends = len(self.edges), len(self.bends)
+        if self.chain is not None:
+            e0, b0 = self.chain
+            vectors = points[1:] - points[:-1]
+            lengths = np.sqrt((vectors * vectors).sum(axis=1))
+            units = vectors / lengths[:, None]
+            l1, l2 = lengths[b0 - 1:b0 - 1 + bends, None], lengths[b0:b0 + bends, None]
+            u1, u2 = units[b0 - 1:b0 - 1 + bends], units[b0:b0 + bends]
+            lengths, units = lengths[e0:e0 + edges], units[e0:e0 + edges]
+        else:
+            a, b = self.edges[:, 0], self.edges[:, 1]
+            vectors = points[b] - points[a]
+            lengths = np.sqrt((vectors * vectors).sum(axis=1))
+            units = vectors / lengths[:, None]
+            e1 = points[self.bends[:, 1]] - points[self.bends[:, 0]]
+            e2 = points[self.bends[:, 2]] - points[self.bends[:, 1]]
+            l1 = np.sqrt((e1 * e1).sum(axis=1))[:, None]
+            l2 = np.sqrt((e2 * e2).sum(axis=1))[:, None]
+            u1, u2 = e1 / l1, e2 / l2
         # c = cos(alpha_max) - cos(theta); e1 = p_v - p_{v-1}, e2 = p_{v+1} - p_v
-        jacobian[rows, before] += d_e1
-        jacobian[rows, vertex] += -d_e1 + d_e2
-        jacobian[rows, after] += -d_e2
+        cosine = (u1 * u2).sum(axis=1)
+        d_e1 = (u2 - cosine[:, None] * u1) / l1
+        d_e2 = (u1 - cosine[:, None] * u2) / l2
         values = [self.min_edge - lengths, self.cos_max_bend - cosine]
+        terms = [-units, units, d_e1, d_e2 - d_e1, -d_e2]
         if self.arms:
             r, k = self.arm_points[:, 0], self.arm_points[:, 1]
             arm = points[k] - points[r]
             length = np.sqrt((arm * arm).sum(axis=1))[:, None]
             cosine_h = (arm * self.arm_bisectors).sum(axis=1) / length[:, 0]
             gradient = self.arm_bisectors / length - cosine_h[:, None] * arm / length ** 2
-            rows = edges + bends + np.arange(len(self.arms))
-            jacobian[rows, k] -= gradient
-            jacobian[rows, r] += gradient
             values.append(self.arm_cosines - cosine_h)
-        return np.concatenate(values), jacobian
+            terms += [-gradient, gradient]
+        return np.concatenate(values), np.concatenate(terms)
+
+    def __call__(self, points):
+        """(values (c,), jacobian (c, m, 2))."""
+        values, terms = self._terms(points)
+        rows, columns = self._entries()
+        jacobian = np.zeros((self.count, self.m, 2))
+        jacobian[rows, columns] = terms
+        return values, jacobian
+
+    def on(self, columns):
+        """f(points) -> (values, d values / d points[columns] (c, 2 len(columns))): the Jacobian
+        of a block's variables alone, filled in one assignment (no (c, m, 2) array)."""
+        position = np.full(self.m, -1)
+        position[columns] = np.arange(len(columns))
+        rows, points = self._entries()
+        keep = position[points] >= 0
+        width = 2 * len(columns)
+        flat = rows[keep] * width + 2 * position[points[keep]]
+        size = self.count * width
+
+        def evaluate(current):
+            values, terms = self._terms(current)
+            gradient = np.zeros(size)
+            gradient[flat] = terms[keep, 0]
+            gradient[flat + 1] = terms[keep, 1]
+            return values, gradient.reshape(self.count, width)
+        return evaluate
 
 
 def arm_angles(shape, problem):
@@ -622,14 +660,15 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
         return scale * (e_d + regularization * e_r)
 
     held = base[constraint_points]
+    evaluate = constraints.on(group_columns)
 
     def constraint(result, x, grad):
         current = held.copy()
         current[group_columns] = x.reshape(-1, 2)
-        values, jac = constraints(current)
+        values, jac = evaluate(current)
         result[:] = values
         if grad.size:
-            grad[:] = jac[:, group_columns, :].reshape(len(values), -1)
+            grad[:] = jac
 
     opt = nlopt.opt(nlopt.LD_SLSQP, 2 * len(group))
     opt.set_min_objective(objective)
