@@ -188,3 +188,66 @@ def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_
         assert [(s.kind, s.first, s.last) for s in single.chain] == [(s.kind, s.first, s.last) for s in batched.chain]
         assert single.energy == pytest.approx(batched.energy, rel=1e-12)
     assert "arc" in [s.kind for s in batched.chain]
+
+
+def around_a_circle(kind, count, seed):
+    """Points about a circle of radius 20 mm, a little off its plane: ``turns`` go round it
+    1.75 times (arcs that pass their start again), ``wide`` take steps up to 200 deg (more than
+    pi: primitives.arc_errors' sagitta of half a circle), ``zigzag`` step back now and then."""
+    rng = np.random.default_rng(seed)
+    if kind == "turns":
+        angles = np.linspace(0.0, 3.5 * np.pi, count)
+    elif kind == "wide":
+        angles = np.r_[0.0, np.cumsum(rng.uniform(0.3, 3.5, count - 1))]
+    else:
+        angles = np.r_[0.0, np.cumsum(rng.uniform(-0.4, 1.0, count - 1))]
+    radius = 20.0 + rng.normal(0.0, 0.2, count)
+    return np.column_stack([radius * np.cos(angles), radius * np.sin(angles), rng.normal(0.0, 0.1, count)])
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(["turns", "wide", "zigzag"]), st.integers(3, 40), st.integers(0, 10 ** 6),
+       st.floats(0.0, 0.3))
+def test_arc_window_errors_equal_primitives_arc_errors_around_circles(kind, count, seed, tilt):
+    # _arc_window takes the steps' cross products and a bound on their sagittas, not the angles of
+    # primitives.arc_errors: the same E on arcs passing their start again, with steps of more than
+    # pi, and with steps back; eps so wide that no arc stops the growth
+    points = around_a_circle(kind, count, seed)
+    tangent = np.array([0.0, 1.0, tilt]) / np.hypot(1.0, tilt)
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    weights = segmentation.vertex_weights(points, 7.0)
+    ends = np.arange(1, count)
+    errors, _, sums, _ = segmentation._arc_window(points, weights, along, np.array([0]),
+                                                  segmentation._tangent_frames(tangent[None]), ends[None, :],
+                                                  count - 1, 1e9, MACHINE)
+    arcs, valid = g1_arcs(points[0], tangent, points[ends])
+    expected, dist = arc_errors(points, 0, ends, arcs)
+    assert np.array_equal(errors[0] < 0, ~valid)
+    assert np.allclose(errors[0][valid], expected[valid], rtol=1e-9, atol=1e-9)
+    assert np.allclose(sums[0][valid], (dist @ weights[1:count])[valid], atol=1e-9)
+
+
+def reference_start_tangents(into, value, direction, cos_merge, count):
+    """start_tangents one line at a time: the best, then the best left outside its merge angle."""
+    remaining = [line for line in sorted(into, key=lambda line: value[line]) if np.isfinite(value[line])]
+    taken = []
+    while remaining and len(taken) < count:
+        best = remaining.pop(0)
+        taken.append(best)
+        remaining = [line for line in remaining if direction[line] @ direction[best] < cos_merge]
+    return taken
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 40), st.integers(0, 10 ** 6), st.sampled_from([0.1, 2.0, 20.0]), st.integers(1, 12))
+def test_start_tangents_equal_the_one_at_a_time_pick(lines, seed, merge_deg, count):
+    # clustered directions, some values infinite (lines no chain reaches), ties in value
+    rng = np.random.default_rng(seed)
+    centres = rng.normal(size=(3, 3))
+    direction = centres[rng.integers(0, 3, lines)] + rng.normal(0.0, 0.02, (lines, 3))
+    direction /= np.linalg.norm(direction, axis=1)[:, None]
+    value = np.where(rng.random(lines) < 0.2, np.inf, rng.integers(0, 5, lines).astype(float))
+    into = rng.permutation(lines)
+    cos_merge = np.cos(np.radians(merge_deg))
+    got = segmentation.start_tangents(into, value, direction, cos_merge, count)
+    assert list(got) == reference_start_tangents(into, value, direction, cos_merge, count)

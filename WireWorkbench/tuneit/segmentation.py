@@ -81,7 +81,9 @@ LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
-CAP = 1 << 16          # values per temporary array (512 kB of float64): windows are cut to it
+CAP = 1 << 16          # values per window of ends (512 kB of float64): windows are cut to it
+BLOCK = 1 << 13        # values per temporary array in a window's arcs (64 kB: on glibc, arrays of 128 kB
+                       # and more are mapped afresh each time, and those arrays' arithmetic runs 3-4x slower)
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
 ARC_BREAKS = 32        # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
@@ -272,6 +274,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     tangents, errors as made, weighted interior distance sums) of the usable
     arcs, by row and then end."""
     frames = _tangent_frames(tangents)
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     found = []
     active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
     while len(active):
@@ -285,7 +288,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
             if size == 1 or width * size * len(active) <= CAP:
                 break
             size //= 2
-        errors, made, sums, exits = _arc_window(points, weights, apex, frames[active],
+        errors, made, sums, exits = _arc_window(points, weights, along, apex, frames[active],
                                                 breaks[last] - apex[:, None], width, eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
@@ -315,7 +318,7 @@ def _tangent_frames(tangents):
     return np.stack([tangents, side, other], axis=1)
 
 
-def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
+def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
     """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs from
     vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
     the same as primitives.g1_arcs and arc_errors give, computed in each
@@ -351,33 +354,42 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
     radius = circles[1][cut]
     # in full only the (start, end) pairs up to each start's first sure failure, as rows of P
     row, col = np.nonzero(np.arange(count)[None, :] <= bound[:, None])
-    pair_reach = reach[row, col][:, None]
+    pair_reach = reach[row, col]
     width = int(pair_reach.max())   # the vertices these ends span
-    frame, column, index = frame[:, row, :width], column[:width], index[:, :width]
-    pair_circles = [c[row, col][:, None] for c in circles]
-    dist, (first, second) = _circle_distances(frame, pair_circles, angles=True)
-    dist, first, second = dist[:, 0], first[:, 0], second[:, 0]   # (P, W)
-    dist = np.where(column < pair_reach, dist, 0.0)
-    near = dist.max(axis=1)
-    np.minimum.at(bound, row, np.where(pair_circles[0][:, 0] & (near > eps), col, count))
-    # the angle swept to each vertex (the end's is the sweep), and over each input edge
-    angles = np.where(column == pair_reach, pair_circles[4],
-                      np.mod(np.arctan2(second, first), 2 * np.pi))
-    step = np.diff(angles, axis=1, prepend=0.0)
-    edge_inside = column <= pair_reach
-    monotone = np.where(edge_inside, step, np.inf).min(axis=1) > 0
-    # an edge's sagitta R (1 - cos(step / 2)) grows with its step: the largest step's is the largest
-    widest = np.clip(np.where(edge_inside, step, 0.0).max(axis=1), 0.0, np.pi)
-    sagitta = pair_circles[1][:, 0] * (1.0 - np.cos(widest / 2.0))
+    index = index[:, :width]
+    longest = np.diff(along[np.c_[apex, index]], axis=1).max(axis=1)   # per start, over these vertices
+    span = along[index[row, pair_reach - 1]] - along[apex[row]]
+    near, pair_errors, pair_sums = np.empty(len(row)), np.empty(len(row)), np.empty(len(row))
+    per_block = max(1, BLOCK // width)
+    for low in range(0, len(row), per_block):
+        block = slice(low, low + per_block)
+        rows, ends = row[block], pair_reach[block, None]
+        span_width = int(ends.max())
+        columns = np.arange(1, span_width + 1)
+        pair_circles = [c[rows, col[block]][:, None] for c in circles]
+        dist, (first, second, rho) = _circle_distances(frame[:, rows, :span_width], pair_circles,
+                                                       coordinates=True)
+        dist, first, second, rho = dist[:, 0], first[:, 0], second[:, 0], rho[:, 0]   # (B, W)
+        dist *= columns < ends
+        near[block] = dist.max(axis=1)
+        # E of an arc with a vertex beyond eps is more than eps whatever its angles: that distance
+        fits = near[block] <= eps
+        pair_errors[block] = near[block]
+        if fits.any():
+            pair_errors[low + np.flatnonzero(fits)] = _swept_errors(
+                first[fits], second[fits], rho[fits], pair_circles[1][fits, 0], pair_circles[4][fits, 0],
+                ends[fits], columns, near[block][fits], longest[rows[fits]], span[block][fits])
+        pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
+    np.minimum.at(bound, row, np.where(valid[row, col] & (near > eps), col, count))
     errors = np.full(reach.shape, np.inf)
-    errors[row, col] = np.where(monotone, np.maximum(near, sagitta), np.inf)
+    errors[row, col] = pair_errors
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
     strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
     made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
     sums = np.zeros(reach.shape)
-    sums[row, col] = np.einsum("pw,pw->p", dist, weights[index][row])
+    sums[row, col] = pair_sums
     cos_n, sin_n = circles[2][cut], circles[3][cut]
     exits = np.zeros(reach.shape + (3,))
     exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
@@ -400,17 +412,76 @@ def _end_circles(frame, reach):
     return valid & (sweep > 1e-9), radius, across1 / offset, across2 / offset, sweep
 
 
-def _circle_distances(frame, circles, angles=False):
+def _circle_distances(frame, circles, coordinates=False):
     """Distances (A, K, W) of the vertices of ``frame`` to the circles of
-    _end_circles; with ``angles``, also the two coordinates of each vertex
-    about each centre (along the start radius, along t) whose angle it is."""
+    _end_circles; with ``coordinates``, also each vertex's two coordinates
+    about each centre (along the start radius, along t; the start is at
+    (radius, 0)) and its distance from the centre.  Square roots of sums of
+    squares, not np.hypot, which costs 13 times as much here."""
     along, across1, across2 = frame
     _, radius, cos_n, sin_n, _ = (c[:, :, None] for c in circles)
     inward = cos_n * across1[:, None, :] + sin_n * across2[:, None, :]
     height = cos_n * across2[:, None, :] - sin_n * across1[:, None, :]
     first, second = radius - inward, np.broadcast_to(along[:, None, :], inward.shape)
-    dist = np.hypot(height, np.hypot(first, second) - radius)
-    return (dist, (first, second)) if angles else dist
+    rho = np.sqrt(first * first + second * second)
+    dist = np.sqrt(height * height + (rho - radius) ** 2)
+    return (dist, (first, second, rho)) if coordinates else dist
+
+
+def _swept_errors(first, second, rho, radius, sweep, reach, column, near, longest, span):
+    """E (P,) of arcs (radius, sweep) whose interior vertices are within ``near``
+    of their circles, from the vertices' coordinates about each centre (first,
+    second, rho of _circle_distances, (P, W), vertex offsets ``column`` from the
+    start, the end at ``reach``): infinite unless the vertices advance
+    monotonically about the centre, starting from the start's angle 0 and
+    ending at its end's ``sweep``, else the largest of near and the sagittas R
+    (1 - cos(step / 2)) over the input edges, the largest step's (as
+    primitives.arc_errors), with ``longest`` the longest input edge and
+    ``span`` the input's length from the start to the end.
+
+    From the cross products of consecutive vertices instead of their angles:
+    where every step turns forward by less than pi (cross product > 0), the
+    angles advance unless they pass the start again (from below its radius to
+    above).  Two points at least R - near from the centre whose angles differ by
+    a step are at least 2 (R - near) sin(step / 2) apart, so sin(step / 2) is at
+    most longest / (2 (R - near)) on every edge: the sagitta then is at most
+    R (1 - sqrt(1 - that^2)), and the steps add up to less than pi span / (2 (R -
+    near)); only where that bound exceeds near, or the sum could reach 2 pi, are
+    the steps' cosines (sqrt((1 + cos step) / 2) is cos(step / 2)) or the passes
+    computed.  The few arcs with another step take the angles."""
+    edge_inside = column[1:] <= reach   # the edges from vertex c to c + 1, c = 1 .. W - 1
+    before, after = (slice(None), slice(0, -1)), (slice(None), slice(1, None))
+    cross = first[before] * second[after] - second[before] * first[after]
+    forward = (second[:, 0] > 0) & np.all((cross > 0) | ~edge_inside, axis=1)   # the first edge from (R, 0)
+    room = radius - near
+    with np.errstate(divide="ignore", invalid="ignore"):
+        half_chord = np.where(room > 0, longest / (2.0 * room), np.inf)
+        bound = radius * (1.0 - np.sqrt(1.0 - np.minimum(half_chord, 1.0) ** 2))
+    errors = near.copy()
+    steep = np.flatnonzero(forward & ((half_chord >= 1.0) | (bound > near)))
+    if len(steep):
+        cut = (steep[:, None], slice(None))
+        inside = edge_inside[steep]
+        cos_step = (first[steep][before] * first[steep][after] + second[steep][before] * second[steep][after]) \
+            / (rho[steep][before] * rho[steep][after])
+        cos_step = np.minimum(first[steep, 0] / rho[steep, 0], np.min(cos_step + 2.0 * ~inside, axis=1, initial=1.0))
+        errors[steep] = np.maximum(near[steep], radius[steep] * (1.0 - np.sqrt((1.0 + np.clip(cos_step, -1.0, 1.0)) / 2.0)))
+    around = np.flatnonzero(forward & ((half_chord >= 1.0) | (span * half_chord >= 2.0 * longest)))
+    if len(around):
+        second_around = second[around]
+        passes = np.any((second_around[before] < 0) & (second_around[after] >= 0) & edge_inside[around], axis=1)
+        errors[around[passes]] = np.inf
+    other = np.flatnonzero(~forward)
+    if len(other):
+        inside = column <= reach[other]
+        angles = np.where(column == reach[other], sweep[other, None],
+                          np.mod(np.arctan2(second[other], first[other]), 2 * np.pi))
+        step = np.diff(angles, axis=1, prepend=0.0)
+        monotone = np.where(inside, step, np.inf).min(axis=1) > 0
+        widest = np.clip(np.where(inside, step, 0.0).max(axis=1), 0.0, np.pi)
+        errors[other] = np.where(monotone, np.maximum(near[other], radius[other] * (1.0 - np.cos(widest / 2.0))),
+                                 np.inf)
+    return errors
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -445,12 +516,20 @@ def start_tangents(into, value, direction, cos_merge, count):
     a worse chain (the one pruning of the DP, see dp_chain)."""
     remaining = into[np.argsort(value[into], kind="stable")]
     remaining = remaining[np.isfinite(value[remaining])]
-    taken = []
-    while len(remaining) and len(taken) < count:
-        best, remaining = remaining[0], remaining[1:]   # once, even if rounding puts it outside its own merge angle
-        taken.append(best)
-        remaining = remaining[direction[remaining] @ direction[best] < cos_merge]
-    return taken
+    if len(remaining) < 2:
+        return remaining
+    close = direction[remaining] @ direction[remaining].T >= cos_merge
+    np.fill_diagonal(close, False)   # taken once, even if rounding puts it outside its own merge angle
+    if not close.any():
+        return remaining[:count]
+    taken, alive = [], np.ones(len(remaining), bool)
+    for line in np.flatnonzero(alive):
+        if alive[line]:
+            taken.append(line)
+            if len(taken) == count:
+                break
+            alive &= ~close[line]
+    return remaining[taken]
 
 
 def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True):
@@ -708,6 +787,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
+    chosen = {}   # the start tangents of pending breaks, picked when their arcs grew
     reached_break, grown_until = 0, 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
@@ -744,11 +824,13 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now
             ready = pending[final_at[pending] <= v]
             pending = np.setdiff1d(pending, ready)
-            grow_batch(np.array([line for u in ready for line in start_tangents(
-                lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value, lines.direction,
-                cos_merge, MAX_TANGENTS)], dtype=int), v)
-        taken = start_tangents(lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value,
-                               lines.direction, cos_merge, MAX_TANGENTS)
+            for u in ready:   # their values are final: the picks are those of step u
+                chosen[u] = start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]],
+                                           line_value, lines.direction, cos_merge, MAX_TANGENTS)
+            grow_batch(np.concatenate([chosen[u] for u in ready]), v)
+        taken = chosen.pop(v) if v in chosen else start_tangents(
+            lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value, lines.direction, cos_merge,
+            MAX_TANGENTS)
         picked[taken] = True
         frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
