@@ -82,8 +82,8 @@ LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
 CAP = 1 << 16          # values per window of ends (512 kB of float64): windows are cut to it
-BLOCK = 1 << 13        # values per temporary array in a window's arcs (64 kB: on glibc, arrays of 128 kB
-                       # and more are mapped afresh each time, and those arrays' arithmetic runs 3-4x slower)
+BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest of 4096 to 65536 on the
+                       # Table 1 rows: the arrays stay in cache)
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
 ARC_BREAKS = 32        # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
@@ -743,7 +743,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
-    line_after = np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))   # _bendable: any turn to alpha_max
+    # per line: its exit tangent and what may follow it (_bendable: any turn to alpha_max)
+    line_follow = np.column_stack([lines.direction, np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))])
     picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
     arc_reach = np.zeros(line_count, int)   # per line: the last break its arcs end at
     batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
@@ -752,19 +753,20 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     arc_time = 0.0
 
     def ending_at(v):
-        """(energies, exit tangents, state ids, what may follow: _bendable) of the
+        """(energies, state ids, exit tangents and what may follow: _bendable) of the
         chains ending at break v; a state id is a line index, or line_count + an
         arc index.  Every state ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        parts = [(line_value[into], lines.direction[into], into, line_after[into])]
+        parts = [(line_value[into], into, line_follow[into])]
         for batch in batches:
             low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
-            taken = low + np.flatnonzero(picked[batch.line[low:high]])
-            parts.append((line_value[batch.line[taken]] + batch.cost[taken], batch.exit[taken],
-                          line_count + batch.first_id + taken, batch.after[taken]))
-        energy, tangent, state, after = (np.concatenate(c) for c in zip(*parts))
-        reached = np.isfinite(energy)
-        return energy[reached], tangent[reached], state[reached].astype(int), after[reached]
+            if low < high:
+                taken = low + np.flatnonzero(picked[batch.line[low:high]])
+                parts.append((line_value[batch.line[taken]] + batch.cost[taken],
+                              line_count + batch.first_id + taken, batch.follow[taken]))
+        energy, state, follow = (np.concatenate(c) for c in zip(*parts)) if len(parts) > 1 else parts[0]
+        reached = np.flatnonzero(energy < np.inf)
+        return energy[reached], state[reached], follow[reached]
 
     def grow_batch(starts, v):
         """Grow the arcs of the lines ``starts`` (ending at v or later) into a new _ArcBatch."""
@@ -776,8 +778,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
         by_end = np.argsort(ends, kind="stable")
         batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
-                                 exits[by_end], after[by_end], arc_count, v + 1,
-                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)),
+                                 np.column_stack([exits, after])[by_end], arc_count, v + 1,
+                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)).tolist(),
                                  int(ends.max(initial=v))))
         np.maximum.at(arc_reach, starts[rows], ends)
         arc_line.append(batches[-1].line)
@@ -799,11 +801,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         if v > frontier:   # no state ends here or later: stuck (every value that could is final)
             break
         batches = [batch for batch in batches if batch.high >= v]
-        energy, tangent, state, after = ending_at(v)
+        energy, state, follow = ending_at(v)
         if len(energy):
             reached_break = v
         if len(energy) and len(out):
-            allowed = _bendable(tangent, after, lines.direction[out])
+            allowed = _bendable(follow, lines.direction[out])
             total = np.where(allowed, energy[:, None], np.inf)
             best = np.argmin(total, axis=0)
             line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
@@ -834,7 +836,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         picked[taken] = True
         frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
-    energy, _, state, _ = ending_at(m) if frontier >= m else ((),) * 4
+    energy, state, _ = ending_at(m) if frontier >= m else ((),) * 3
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
     chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
@@ -851,11 +853,10 @@ class _ArcBatch:
     """The G1 arcs grown at once from the lines into a run of breaks, sorted by end break."""
     line: np.ndarray      # the line each arc grows from (its start tangent)
     cost: np.ndarray      # the arc's energy: its line's value plus this
-    exit: np.ndarray      # (k, 3) tangents at the end
-    after: np.ndarray     # (k, 4) what may follow it (_after_arcs)
+    follow: np.ndarray    # (k, 7) tangents at the end and what may follow them (_after_arcs)
     first_id: int         # arc id of the first (state line_count + id)
     low: int              # the first break an arc may end at
-    bounds: np.ndarray    # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
+    bounds: list          # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
     high: int             # the last break an arc ends at
 
 
@@ -872,12 +873,13 @@ def _after_arcs(start, ends, exits, machine):
     return np.column_stack([across / height[:, None], limit])
 
 
-def _bendable(exits, after, directions):
+def _bendable(follow, directions):
     """Which (state, line) joints the machine bends (bending_setting.after_arc_problems): the
-    turn within the state's largest bend (after[:, 3], a cosine: alpha_max after a line), and
-    never back against an arc (its inward normal after[:, :3], zero after a line), which would
-    need the pin across the curved wire."""
-    return (exits @ directions.T >= after[:, 3:]) & (after[:, :3] @ directions.T >= -SIN_TANGENT)
+    turn from the state's exit tangent (follow[:, :3]) within its largest bend (follow[:, 6], a
+    cosine: alpha_max after a line), and never back against an arc (its inward normal
+    follow[:, 3:6], zero after a line), which would need the pin across the curved wire."""
+    turn, back = follow[:, :3] @ directions.T, follow[:, 3:6] @ directions.T
+    return (turn >= follow[:, 6:]) & (back >= -SIN_TANGENT)
 
 
 def _grouped(ends, n):
