@@ -251,3 +251,23 @@ def test_start_tangents_equal_the_one_at_a_time_pick(lines, seed, merge_deg, cou
     cos_merge = np.cos(np.radians(merge_deg))
     got = segmentation.start_tangents(into, value, direction, cos_merge, count)
     assert list(got) == reference_start_tangents(into, value, direction, cos_merge, count)
+
+
+def reference_break_points(points, spacing):
+    """Each vertex kept when the next one is farther than spacing along the wire from the last kept."""
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    kept, last = [0], 0.0
+    for vertex in range(1, len(points) - 1):
+        if along[vertex + 1] - last > spacing * (1 + 1e-9):
+            kept.append(vertex)
+            last = along[vertex]
+    return kept + [len(points) - 1]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 80), st.integers(0, 10 ** 6), st.sampled_from([0.0, 0.5, 1.75, 3.5, 7.0, 50.0]))
+def test_break_points_keep_the_last_vertex_within_spacing_of_the_last_kept(count, seed, spacing):
+    # uneven steps, some far below the spacing
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.uniform(0.1, 3.0, (count, 3)) * rng.choice([1.0, 0.01], (count, 1)), axis=0)
+    assert segmentation.break_points(points, spacing).tolist() == reference_break_points(points, spacing)

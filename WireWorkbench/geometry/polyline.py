@@ -28,23 +28,26 @@ def segment_distances(points, starts, ends):
 
 
 def fan_distances(apex, points, ends):
-    """Distances (S, Q) of points (Q, 3) to each segment apex (3,) -> ends (S, 3).
+    """Distances (..., S, Q) of points (..., Q, 3) to each segment apex (..., 3) -> ends (..., S, 3),
+    batched over any leading axes (one fan per apex).
 
-    The segments share their start, so outer products of the points' offsets
+    The segments share their start, so products of the points' offsets
     from it and the segment vectors give every projection and cross product:
     no (S, Q, 3) temporaries.  The distance is the hypotenuse of the part
     normal to the segment (|d x o| / |d|) and the part beyond its ends, each
     computed without squaring away small differences, so a point on the
     segment is at distance ~1e-16 of the offsets, not its square root."""
+    apex = np.asarray(apex)[..., None, :]
     offsets = points - apex
     vectors = ends - apex
-    size = np.maximum(np.linalg.norm(vectors, axis=1), 1e-12)[:, None]   # a point-like segment
-    along = (vectors @ offsets.T) / size
+    size = np.maximum(np.linalg.norm(vectors, axis=-1), 1e-12)[..., None]   # a point-like segment
+    along = np.einsum("...sd,...qd->...sq", vectors, offsets) / size
     normal2 = np.zeros_like(along)
     for i, j in ((1, 2), (2, 0), (0, 1)):
-        normal2 += (np.outer(vectors[:, i], offsets[:, j]) - np.outer(vectors[:, j], offsets[:, i])) ** 2
+        normal2 += (vectors[..., :, i, None] * offsets[..., None, :, j]
+                    - vectors[..., :, j, None] * offsets[..., None, :, i]) ** 2
     beyond = np.maximum(-along, 0.0) + np.maximum(along - size, 0.0)
-    return np.hypot(np.sqrt(normal2) / size, beyond)
+    return np.sqrt(normal2 / (size * size) + beyond * beyond)   # np.hypot costs 13 times as much
 
 
 def point_segment_distance(queries, starts, ends):

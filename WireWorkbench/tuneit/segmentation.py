@@ -73,7 +73,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..geometry.polyline import segment_distances
+from ..geometry.polyline import fan_distances, segment_distances
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 
@@ -141,19 +141,12 @@ def break_points(points, spacing):
     """Indices of the vertices a chain may break at: the ends and otherwise
     the vertices the input passes at most ``spacing`` apart (a vertex is
     skipped while the next one is still within ``spacing`` of the last
-    kept); every vertex when spacing is 0.  Input sampled at or above
+    kept: ``thinned`` with no tolerance); every vertex when spacing is 0.  Input sampled at or above
     spacing / 2 keeps every vertex; a denser one keeps about one vertex per
     spacing, so the choice of breaks costs the same at any density while the
     errors are still measured on every input point (dp_chain then refines
     the breaks around each joint)."""
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
-    kept, last = [0], 0.0
-    for vertex in range(1, len(points) - 1):
-        if along[vertex + 1] - last > spacing * (1 + 1e-9):
-            kept.append(vertex)
-            last = along[vertex]
-    kept.append(len(points) - 1)
-    return np.array(kept)
+    return thinned(points, math.inf, spacing)[0]
 
 
 # ---------------------------------------------------------------- candidates
@@ -223,16 +216,7 @@ def _chord_window(points, weights, breaks, starts, offset, window, eps):
     apex, ends = breaks[starts], breaks[last]
     inner = np.arange(int((ends - apex[:, None]).max()))                       # interior vertex offsets
     index = np.minimum(apex[:, None] + 1 + inner[None, :], len(points) - 1)    # (A, W)
-    offsets = points[index] - points[apex][:, None, :]                         # (A, W, 3)
-    vectors = points[ends] - points[apex][:, None, :]                          # (A, K, 3)
-    size = np.maximum(np.linalg.norm(vectors, axis=2), 1e-12)[:, :, None]
-    along = np.einsum("akd,awd->akw", vectors, offsets) / size
-    normal2 = np.zeros_like(along)
-    for i, j in ((1, 2), (2, 0), (0, 1)):
-        normal2 += (vectors[:, :, i, None] * offsets[:, None, :, j]
-                    - vectors[:, :, j, None] * offsets[:, None, :, i]) ** 2
-    beyond = np.maximum(-along, 0.0) + np.maximum(along - size, 0.0)
-    dist = np.hypot(np.sqrt(normal2) / size, beyond)
+    dist = fan_distances(points[apex], points[index], points[ends])            # (A, K, W)
     inside = inner[None, None, :] < (ends - apex[:, None] - 1)[:, :, None]
     dist = np.where(inside, dist, 0.0)
     error = dist.max(axis=2, initial=0.0)
@@ -241,7 +225,8 @@ def _chord_window(points, weights, breaks, starts, offset, window, eps):
     stop = np.where(failed.any(axis=1), failed.argmax(axis=1), window)
     keep = exists & (np.arange(window)[None, :] < stop[:, None])
     rows, cols = np.nonzero(keep)
-    return (starts[rows], last[rows, cols], size[rows, cols, 0], error[rows, cols], sums[rows, cols],
+    length = np.linalg.norm(points[ends[rows, cols]] - points[apex[rows]], axis=1)
+    return (starts[rows], last[rows, cols], length, error[rows, cols], sums[rows, cols],
             (stop == window) & exists[:, -1])
 
 
@@ -603,7 +588,7 @@ def thinned(points, tolerance, spacing):
         reach = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
         ends = np.arange(a + 2, reach + 1)
         b, error = reach, 0.0
-        if len(ends):
+        if len(ends) and tolerance < math.inf:
             errors = line_errors(points, a, ends)[0]
             over = np.nonzero(errors > tolerance)[0]
             b = int(ends[over[0]]) - 1 if over.size else reach
