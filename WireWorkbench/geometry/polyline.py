@@ -41,7 +41,7 @@ def fan_distances(apex, points, ends):
     offsets = points - apex
     vectors = ends - apex
     size = np.maximum(np.linalg.norm(vectors, axis=-1), 1e-12)[..., None]   # a point-like segment
-    along = np.einsum("...sd,...qd->...sq", vectors, offsets) / size
+    along = np.matmul(vectors, np.swapaxes(offsets, -1, -2)) / size
     normal2 = np.zeros_like(along)
     for i, j in ((1, 2), (2, 0), (0, 1)):
         normal2 += (vectors[..., :, i, None] * offsets[..., None, :, j]

@@ -220,7 +220,7 @@ def _chord_window(points, weights, breaks, starts, offset, window, eps):
     inside = inner[None, None, :] < (ends - apex[:, None] - 1)[:, :, None]
     dist = np.where(inside, dist, 0.0)
     error = dist.max(axis=2, initial=0.0)
-    sums = np.einsum("akw,aw->ak", dist, weights[index])
+    sums = np.matmul(dist, weights[index][:, :, None])[:, :, 0]
     failed = (error > eps) & exists
     stop = np.where(failed.any(axis=1), failed.argmax(axis=1), window)
     keep = exists & (np.arange(window)[None, :] < stop[:, None])
@@ -323,7 +323,7 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
     there on).  The result is that of every end computed in full."""
     index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
     # along t, across it on e1, on e2: (3, A, W)
-    frame = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)
+    frame = np.matmul(frames, (points[index] - points[apex][:, None, :]).transpose(0, 2, 1)).transpose(1, 0, 2)
     column = np.arange(1, width + 1)
     circles = _end_circles(frame, reach)
     valid, sweep = circles[0], circles[4]
@@ -339,15 +339,19 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
     radius = circles[1][cut]
     # in full only the (start, end) pairs up to each start's first sure failure, as rows of P
     row, col = np.nonzero(np.arange(count)[None, :] <= bound[:, None])
+    by_reach = np.argsort(reach[row, col], kind="stable")   # blocks of pairs of about the same reach
+    row, col = row[by_reach], col[by_reach]
     pair_reach = reach[row, col]
     width = int(pair_reach.max())   # the vertices these ends span
     index = index[:, :width]
     longest = np.diff(along[np.c_[apex, index]], axis=1).max(axis=1)   # per start, over these vertices
     span = along[index[row, pair_reach - 1]] - along[apex[row]]
     near, pair_errors, pair_sums = np.empty(len(row)), np.empty(len(row)), np.empty(len(row))
-    per_block = max(1, BLOCK // width)
-    for low in range(0, len(row), per_block):
-        block = slice(low, low + per_block)
+    low = 0
+    while low < len(row):   # at most BLOCK values: the block's last pair's reach at most that guess
+        guess = pair_reach[min(low + BLOCK // pair_reach[low], len(row)) - 1]
+        block = slice(low, low + max(1, BLOCK // guess))
+        low = block.stop
         rows, ends = row[block], pair_reach[block, None]
         span_width = int(ends.max())
         columns = np.arange(1, span_width + 1)
@@ -361,7 +365,7 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
         fits = near[block] <= eps
         pair_errors[block] = near[block]
         if fits.any():
-            pair_errors[low + np.flatnonzero(fits)] = _swept_errors(
+            pair_errors[block.start + np.flatnonzero(fits)] = _swept_errors(
                 first[fits], second[fits], rho[fits], pair_circles[1][fits, 0], pair_circles[4][fits, 0],
                 ends[fits], columns, near[block][fits], longest[rows[fits]], span[block][fits])
         pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
