@@ -369,7 +369,9 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
                 first[fits], second[fits], rho[fits], pair_circles[1][fits, 0], pair_circles[4][fits, 0],
                 ends[fits], columns, near[block][fits], longest[rows[fits]], span[block][fits])
         pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
-    np.minimum.at(bound, row, np.where(valid[row, col] & (near > eps), col, count))
+    far = np.full((len(reach), count), count)   # each pair once: no np.minimum.at (slow)
+    far[row, col] = np.where(valid[row, col] & (near > eps), col, count)
+    bound = np.minimum(bound, far.min(axis=1))
     errors = np.full(reach.shape, np.inf)
     errors[row, col] = pair_errors
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
@@ -770,7 +772,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                  np.column_stack([exits, after])[by_end], arc_count, v + 1,
                                  np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)).tolist(),
                                  int(ends.max(initial=v))))
-        np.maximum.at(arc_reach, starts[rows], ends)
+        last_of_row = np.r_[rows[1:] != rows[:-1], True] if len(rows) else np.zeros(0, bool)
+        arc_reach[starts[rows[last_of_row]]] = ends[last_of_row]   # by row, then end; each line grows once
         arc_line.append(batches[-1].line)
         arc_last.append(ends[by_end])
         arc_count += len(ends)
