@@ -86,7 +86,7 @@ BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest 
                        # Table 1 rows: the arrays stay in cache)
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
-ARC_BREAKS = 32        # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
+ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
