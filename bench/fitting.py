@@ -52,7 +52,7 @@ EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 p
 PERIODS = (2, 4, 8, 16)
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "d1004b0"     # main before the arcs grew for 32 breaks per call (issue 12, session 4b)
+BEFORE = "cabf276"     # main before the arc errors from cross products and the slimmer DP loop (issue 12, session 5)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
@@ -242,15 +242,16 @@ def row_wire(count, length, curve):
 
 
 def unpruned_fit(*args):
-    """fit_wire with every line direction a start tangent: on the rows (no denser than the
-    breaks, so one DP on every vertex) the exact DP under today's machine rules (pin distance
-    after arcs, springback), which the old exact DP of exact_dp.COMMIT did not have."""
-    kept = segmentation.MAX_TANGENTS, segmentation.MERGE_DEG
-    segmentation.MAX_TANGENTS, segmentation.MERGE_DEG = 10 ** 6, 0.0
+    """fit_wire with every line direction a start tangent and, after a stuck L_min / 2 level,
+    every point a break (segmentation.FROM_STUCK off): on the rows (no denser than the breaks,
+    so one DP on every vertex) the exact DP under today's machine rules (pin distance after
+    arcs, springback), which the old exact DP of exact_dp.COMMIT did not have."""
+    kept = segmentation.MAX_TANGENTS, segmentation.MERGE_DEG, segmentation.FROM_STUCK
+    segmentation.MAX_TANGENTS, segmentation.MERGE_DEG, segmentation.FROM_STUCK = 10 ** 6, 0.0, False
     try:
         return fit_wire(*args)
     finally:
-        segmentation.MAX_TANGENTS, segmentation.MERGE_DEG = kept
+        segmentation.MAX_TANGENTS, segmentation.MERGE_DEG, segmentation.FROM_STUCK = kept
 
 
 def rows_cpu(names=()):

@@ -271,3 +271,28 @@ def test_break_points_keep_the_last_vertex_within_spacing_of_the_last_kept(count
     rng = np.random.default_rng(seed)
     points = np.cumsum(rng.uniform(0.1, 3.0, (count, 3)) * rng.choice([1.0, 0.01], (count, 1)), axis=0)
     assert segmentation.break_points(points, spacing).tolist() == reference_break_points(points, spacing)
+
+
+def test_the_finer_level_starts_from_the_stuck_levels_breaks_within_1_percent(cat_row, monkeypatch):
+    # Cat of Table 1: no chain at L_min / 2 (stuck 702 mm along); the L_min / 4 level's first DP
+    # breaks at the L_min / 2 points and at every point around the stuck one, then around the
+    # joints: fewer breaks than points, an energy within 1 % of the DP on every point, every
+    # input point within eps
+    from WireWorkbench.tuneit.fitting import fit_wire
+    counts = []
+    real = segmentation._dp_over
+
+    def counting(points, machine, eps, spacing, progress, breaks):
+        counts.append((len(breaks), len(points)))
+        return real(points, machine, eps, spacing, progress, breaks)
+
+    monkeypatch.setattr(segmentation, "_dp_over", counting)
+    started = fit_wire(cat_row, True, MACHINE, EPS)
+    monkeypatch.setattr(segmentation, "FROM_STUCK", False)
+    every = fit_wire(cat_row, True, MACHINE, EPS)
+    assert started.max_edge == every.max_edge == 1.75
+    breaks, points = counts[1]   # counts[0]: the stuck L_min / 2 level, every point a break
+    assert counts[0][0] == counts[0][1] and breaks < 0.6 * points
+    assert counts[-1] == (points, points)   # the last run, FROM_STUCK off: every point a break
+    assert abs(started.energy / every.energy - 1.0) <= 0.01
+    assert started.max_error <= EPS + 1e-9 and started.feasible

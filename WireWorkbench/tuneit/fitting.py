@@ -331,7 +331,9 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     than ``max_edge`` mm.  By default edges are split to L_min / 2, and when
     no fabricable chain has its break points there (a tight detail whose
     lines would need lengths between them) the DP runs again on edges split to
-    L_min / 4.  The errors are measured on all these points, which lie on the
+    L_min / 4, breaking first where the first DP did, and at every point around
+    where it got stuck (segmentation.dp_chain's ``stuck``), then refined around
+    the joints.  The errors are measured on all these points, which lie on the
     input wire and include its vertices.
     ``progress(fraction)`` is called as the candidates grow; returning False
     cancels the fit (WireWBError "fitting cancelled").
@@ -354,6 +356,7 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
     attempts = [(limit, breaks) for limit in levels
                 for breaks in ((limit, None) if method == "dp" else (None,))]
+    stuck = None
     for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
         if break_spacing is None and method == "dp" and \
@@ -361,7 +364,7 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
             continue   # the attempt with fewer breaks already had every vertex
         vertices = open_in_longest_line(dense, eps, break_spacing)[0] if closed else dense
         # a coarser level may give up where its breaks get stuck: the finer one follows
-        options = {"break_spacing": break_spacing, "exhaustive": edge_limit == levels[-1]} \
+        options = {"break_spacing": break_spacing, "exhaustive": edge_limit == levels[-1], "stuck": stuck} \
             if method == "dp" else {}
         try:
             selection = select(vertices, machine, float(eps), spacing, progress, **options)
@@ -370,6 +373,8 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
             raise
         except WireWBError as exc:
             failure = exc
+            if isinstance(exc, segmentation.Unreachable) and break_spacing:
+                stuck = (break_spacing, vertices[exc.vertex])   # the finer level starts from these breaks
     else:
         raise failure
     chain = selection.chain

@@ -95,6 +95,7 @@ FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning 
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
+FROM_STUCK = True        # dp_chain after a coarser DP got stuck: start from its breaks (bench: False)
 
 
 @dataclass
@@ -523,14 +524,22 @@ def start_tangents(into, value, direction, cos_merge, count):
     return remaining[taken]
 
 
-def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True):
+def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True,
+             stuck=None):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
     Without ``break_spacing`` every vertex is a break.  With it, input no
     denser than that (break_points keeps more than 80 % of the vertices, as
     on the Table 1 rows split to L_min / 2) gets the DP on those breaks
-    (_refined_dp: one DP when they are every vertex).  Dense input
+    (_refined_dp: one DP when they are every vertex).  ``stuck`` (coarser
+    spacing, point) says the DP on the breaks of that spacing got no chain
+    past that point (fitting.fit_wire, whose L_min / 4 level follows a stuck
+    L_min / 2 one): with FROM_STUCK, the breaks are then first those of the
+    coarser spacing, and every vertex within STUCK_REACH of their spacings
+    along the wire of the point, refined around the joints (_refined_dp;
+    on the Cat and Dolphin rows of Table 1 this costs +0.3 % of energy against
+    the DP on every vertex, for a third less time on Cat).  Dense input
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
     of the vertices kept around it) into nested polylines at most THIN_LEVELS
     break spacings apart (1 and 1/4), so the choice of breaks costs about the
@@ -569,13 +578,29 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
     every = break_points(points, break_spacing)
     if len(every) > 0.8 * (n + 1):   # input no denser than the breaks: the DP on (almost) every vertex
-        return _refined_dp(points, machine, eps, spacing, progress, every, exhaustive)
+        coarse = _around_stuck(points, stuck, len(every)) if stuck and FROM_STUCK else every
+        return _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive, every)
     try:
         return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
     except _ThinnedTooCoarse:
         pass
     return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
                        exhaustive, every)
+
+
+def _around_stuck(points, stuck, count):
+    """The breaks of the coarser spacing of ``stuck`` (spacing, point where its DP got stuck) and
+    every vertex within STUCK_REACH of those spacings along the wire of the vertex nearest the point
+    (_refined_dp's refinement where a DP gets stuck, found by the coarser DP already); all
+    ``count`` breaks if that is no fewer."""
+    spacing, point = stuck
+    coarse = break_points(points, spacing)
+    if len(coarse) >= count:
+        return np.arange(len(points))
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    nearest = int(np.argmin(np.linalg.norm(points - point, axis=1)))
+    reach = STUCK_REACH * along[-1] / max(len(coarse) - 1, 1)
+    return np.union1d(coarse, np.flatnonzero(np.abs(along - along[nearest]) <= reach))
 
 
 class _ThinnedTooCoarse(Exception):
