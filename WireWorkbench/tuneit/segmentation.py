@@ -614,6 +614,8 @@ def thinned(points, tolerance, spacing):
     along the wire; gap is the largest distance of a dropped vertex to its chord."""
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     n = len(points) - 1
+    if np.all(along[2:] - along[:-2] > spacing * (1 + 1e-9)):   # no chord skips a vertex: all kept
+        return np.arange(n + 1), 0.0
     kept, gap, a = [0], 0.0, 0
     while a < n:
         reach = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
