@@ -25,15 +25,18 @@ constraints are filters and transition tests in the recursion:
   breaks at once (but lines known unreached), before the DP knows which of
   them start_tangents will pick: an arc becomes a state of the DP only once
   its line is picked, so the DP is the same as growing the picked ones only
-  (about 70 to 90 % of the grown arcs on the Table 1 rows are picked); a
-  break with more lines than MAX_TANGENTS (along straight stretches) waits
-  until its lines' values are final and grows the picked ones only;
-  one numpy evaluation per window of ends, each at most CAP values.  Arcs
-  are measured in each start's tangent frame (_arc_window), and a window's
-  arcs are first checked by the circle distances of a sample of ends and
-  vertices: only the (start, end) pairs up to a start's first sure failure
-  are measured in full, which changes no result (the growth stops there
-  anyway);
+  (79 to 99 % of the lines whose arcs grow are picked on the Table 1 rows);
+  a break with more lines than CROWDED (along straight
+  stretches) waits until its lines' values are final and grows the picked
+  ones only; one numpy evaluation per window of ends, each at most CAP
+  values.  Arcs are measured in each start's tangent frame (_arc_window),
+  and a window's arcs are first checked by the circle distances of a sample
+  of ends and vertices: only the (start, end) pairs up to a start's first
+  sure failure are measured in full, in blocks of pairs of about the same
+  reach, which changes no result (the growth stops there anyway); their
+  E comes from the cross products of consecutive vertices about the centre
+  and a bound on the sagittas, not from the vertices' angles
+  (_swept_errors: the same E as primitives.arc_errors);
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -87,6 +90,7 @@ BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest 
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
 ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
+CROWDED = 24           # a break with more lines than this (and MAX_TANGENTS) grows the picked ones only
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
@@ -835,11 +839,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
             # unreached (their values are final from their first break on): which of them start
             # arcs is picked below, break by break, once the lines' values are final.  Breaks
-            # with more lines than MAX_TANGENTS wait until their values are final (pending)
+            # with more lines than CROWDED wait until their values are final (pending)
             grown_until = min(v + ARC_BREAKS, m)
             starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
             starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
-            crowded = np.bincount(lines.last[starts], minlength=m + 1) > MAX_TANGENTS
+            crowded = np.bincount(lines.last[starts], minlength=m + 1) > max(MAX_TANGENTS, CROWDED)
             pending = np.union1d(pending, np.flatnonzero(crowded))
             grow_batch(starts[~crowded[lines.last[starts]]], v)
         if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now
