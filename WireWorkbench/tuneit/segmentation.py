@@ -441,8 +441,9 @@ def _swept_errors(first, second, rho, radius, sweep, reach, column, near, longes
     above).  Two points at least R - near from the centre whose angles differ by
     a step are at least 2 (R - near) sin(step / 2) apart, so sin(step / 2) is at
     most longest / (2 (R - near)) on every edge: the sagitta then is at most
-    R (1 - sqrt(1 - that^2)), and the steps add up to less than pi span / (2 (R -
-    near)); only where that bound exceeds near, or the sum could reach 2 pi, are
+    R (1 - sqrt(1 - that^2)), and (a step being at most pi sin(step / 2)) the
+    steps add up to at most pi span / (2 (R - near)), less than 2 pi where span
+    < 4 (R - near); only where the bound exceeds near, or the sum could reach 2 pi, are
     the steps' cosines (sqrt((1 + cos step) / 2) is cos(step / 2)) or the passes
     computed.  The few arcs with another step take the angles."""
     edge_inside = column[1:] <= reach   # the edges from vertex c to c + 1, c = 1 .. W - 1
@@ -456,13 +457,12 @@ def _swept_errors(first, second, rho, radius, sweep, reach, column, near, longes
     errors = near.copy()
     steep = np.flatnonzero(forward & ((half_chord >= 1.0) | (bound > near)))
     if len(steep):
-        cut = (steep[:, None], slice(None))
         inside = edge_inside[steep]
         cos_step = (first[steep][before] * first[steep][after] + second[steep][before] * second[steep][after]) \
             / (rho[steep][before] * rho[steep][after])
         cos_step = np.minimum(first[steep, 0] / rho[steep, 0], np.min(cos_step + 2.0 * ~inside, axis=1, initial=1.0))
         errors[steep] = np.maximum(near[steep], radius[steep] * (1.0 - np.sqrt((1.0 + np.clip(cos_step, -1.0, 1.0)) / 2.0)))
-    around = np.flatnonzero(forward & ((half_chord >= 1.0) | (span * half_chord >= 2.0 * longest)))
+    around = np.flatnonzero(forward & ((room <= 0) | (span >= 4.0 * room)))   # the steps could add up to 2 pi
     if len(around):
         second_around = second[around]
         passes = np.any((second_around[before] < 0) & (second_around[after] >= 0) & edge_inside[around], axis=1)
