@@ -571,12 +571,13 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     stuck, then around the joints (_refined_dp).
     What is optimal: the last DP's chain is the exact minimum of the energy
     (data term on its polyline) over the chains breaking at its breaks whose
-    arcs start from the kept tangents (_dp_over); the thinning decides which
-    breaks those are.  bench/fitting.py measures the energy this costs
-    against the exact DP (every vertex a break, every line direction a start
-    tangent): on the Table 1 rows, where the DP runs on every vertex and the
-    start tangents are the one pruning, -0.0 % to +0.5 %; on the
-    epitrochoid at 1 mm (thinned), +1.0 %."""
+    arcs start from the kept tangents (_dp_over); the thinning, or the
+    refinement after a stuck level, decides which breaks those are.
+    bench/fitting.py measures the energy this costs against the DP on every
+    vertex with every line direction a start tangent (under the same machine
+    rules): on the Table 1 rows, where the DP runs on every vertex but after
+    a stuck level (Cat, Dolphin), +0.00 % to +0.34 %; on the epitrochoid at
+    1 mm (thinned), +1.0 % against the old exact DP."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
