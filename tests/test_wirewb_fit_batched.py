@@ -251,6 +251,18 @@ def test_start_tangents_equal_the_one_at_a_time_pick(lines, seed, merge_deg, cou
     cos_merge = np.cos(np.radians(merge_deg))
     got = segmentation.start_tangents(into, value, direction, cos_merge, count)
     assert list(got) == reference_start_tangents(into, value, direction, cos_merge, count)
+    # _apart per break (lines grouped by a random end), and the pick it allows without angles
+    ends = rng.integers(0, 4, lines)
+    by_end, bounds = segmentation._grouped(ends, 3)
+    apart = segmentation._apart(by_end, bounds, direction, cos_merge, 24)
+    for end in range(4):
+        group = by_end[bounds[end]:bounds[end + 1]]
+        gram = direction[group] @ direction[group].T
+        close = (gram >= cos_merge) & ~np.eye(len(group), dtype=bool)
+        assert apart[end] == (len(group) < 2 or not close.any())
+        if apart[end]:
+            assert list(segmentation.start_tangents(group, value, direction, cos_merge, count, True)) == \
+                reference_start_tangents(group, value, direction, cos_merge, count)
 
 
 def reference_break_points(points, spacing):

@@ -504,16 +504,18 @@ def _arc_segment(points, before, last, machine):
                    sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
 
 
-def start_tangents(into, value, direction, cos_merge, count):
+def start_tangents(into, value, direction, cos_merge, count, apart=False):
     """The lines (of ``into``, reached) whose directions start the arcs at a
     vertex: the best-valued line, then the best one more than the merge angle
     from every line taken, up to ``count``.  A line within the merge angle of
     a better one is dominated: its arcs would leave almost the same way from
-    a worse chain (the one pruning of the DP, see dp_chain)."""
-    remaining = into[np.argsort(value[into], kind="stable")]
-    remaining = remaining[np.isfinite(value[remaining])]
-    if len(remaining) < 2:
-        return remaining
+    a worse chain (the one pruning of the DP, see dp_chain).  ``apart``: no
+    two of ``into`` are within the merge angle (_apart), so the best ``count``."""
+    values = value[into]
+    order = np.argsort(values, kind="stable")   # unreached lines (infinite values) last: dropped
+    remaining = into[order[:np.count_nonzero(values < np.inf)]]
+    if len(remaining) < 2 or apart:
+        return remaining[:count]
     close = direction[remaining] @ direction[remaining].T >= cos_merge
     np.fill_diagonal(close, False)   # taken once, even if rounding puts it outside its own merge angle
     if not close.any():
@@ -526,6 +528,25 @@ def start_tangents(into, value, direction, cos_merge, count):
                 break
             alive &= ~close[line]
     return remaining[taken]
+
+
+def _apart(lines_by_end, bounds, direction, cos_merge, most):
+    """Per break (bounds: its run of lines_by_end): True where it has at most ``most`` lines in
+    and no two of them are within the merge angle (start_tangents then needs no angles), from
+    one batched Gram matrix per 256 breaks."""
+    sizes = np.diff(bounds)
+    apart = np.zeros(len(sizes), bool)
+    small = np.flatnonzero((sizes >= 2) & (sizes <= most))
+    apart[sizes < 2] = True
+    for low in range(0, len(small), 256):
+        group = small[low:low + 256]
+        width = int(sizes[group].max())
+        member = np.arange(width)[None, :] < sizes[group][:, None]                 # (G, K)
+        index = lines_by_end[np.minimum(bounds[group][:, None] + np.arange(width), len(lines_by_end) - 1)]
+        gram = np.matmul(direction[index], direction[index].transpose(0, 2, 1))    # (G, K, K)
+        close = (gram >= cos_merge) & member[:, :, None] & member[:, None, :] & ~np.eye(width, dtype=bool)
+        apart[group] = ~close.any(axis=(1, 2))
+    return apart
 
 
 def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True,
@@ -784,11 +805,20 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         for batch in batches:
             low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
             if low < high:
-                taken = low + np.flatnonzero(picked[batch.line[low:high]])
-                parts.append((line_value[batch.line[taken]] + batch.cost[taken],
-                              line_count + batch.first_id + taken, batch.follow[taken]))
+                lines_of = batch.line[low:high]
+                chosen_ones = picked[lines_of]
+                if chosen_ones.all():   # the usual case: slices, no gathers
+                    parts.append((line_value[lines_of] + batch.cost[low:high],
+                                  np.arange(line_count + batch.first_id + low, line_count + batch.first_id + high),
+                                  batch.follow[low:high]))
+                else:
+                    taken = low + np.flatnonzero(chosen_ones)
+                    parts.append((line_value[batch.line[taken]] + batch.cost[taken],
+                                  line_count + batch.first_id + taken, batch.follow[taken]))
         energy, state, follow = (np.concatenate(c) for c in zip(*parts)) if len(parts) > 1 else parts[0]
         reached = np.flatnonzero(energy < np.inf)
+        if len(reached) == len(energy):
+            return energy, state, follow
         return energy[reached], state[reached], follow[reached]
 
     def grow_batch(starts, v):
@@ -810,6 +840,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         arc_last.append(ends[by_end])
         arc_count += len(ends)
 
+    apart = _apart(lines_by_end, line_end_bounds, lines.direction, cos_merge, max(MAX_TANGENTS, CROWDED))
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
@@ -817,7 +848,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     reached_break, grown_until = 0, 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
-        out = np.arange(line_bounds[v], line_bounds[v + 1])
+        out = slice(line_bounds[v], line_bounds[v + 1])   # the lines from v, by end
         if v == 0:
             line_value[out] = lines.cost[out]
             frontier = int(lines.last[out].max(initial=0))
@@ -828,13 +859,14 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         energy, state, follow = ending_at(v)
         if len(energy):
             reached_break = v
-        if len(energy) and len(out):
-            allowed = _bendable(follow, lines.direction[out])
-            total = np.where(allowed, energy[:, None], np.inf)
+        if len(energy) and out.stop > out.start:
+            total = np.where(_bendable(follow, lines.direction[out]), energy[:, None], np.inf)
             best = np.argmin(total, axis=0)
-            line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
+            line_value[out] = total.min(axis=0) + lines.cost[out]
             line_back[out] = state[best]
-            frontier = max(frontier, int(lines.last[out][np.isfinite(line_value[out])].max(initial=0)))
+            reached = np.flatnonzero(line_value[out] < np.inf)
+            if len(reached):   # sorted by end: the last reached line reaches farthest
+                frontier = max(frontier, int(lines.last[out.start + reached[-1]]))
         clock = time.perf_counter()
         if v >= grown_until:
             # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
@@ -856,7 +888,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
         taken = chosen.pop(v) if v in chosen else start_tangents(
             lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value, lines.direction, cos_merge,
-            MAX_TANGENTS)
+            MAX_TANGENTS, apart[v])
         picked[taken] = True
         frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
