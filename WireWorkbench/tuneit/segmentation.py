@@ -812,11 +812,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                   np.arange(line_count + batch.first_id + low, line_count + batch.first_id + high),
                                   batch.follow[low:high]))
                 else:
-                    taken = low + np.flatnonzero(chosen_ones)
+                    taken = low + chosen_ones.nonzero()[0]
                     parts.append((line_value[batch.line[taken]] + batch.cost[taken],
                                   line_count + batch.first_id + taken, batch.follow[taken]))
         energy, state, follow = (np.concatenate(c) for c in zip(*parts)) if len(parts) > 1 else parts[0]
-        reached = np.flatnonzero(energy < np.inf)
+        reached = (energy < np.inf).nonzero()[0]
         if len(reached) == len(energy):
             return energy, state, follow
         return energy[reached], state[reached], follow[reached]
@@ -864,7 +864,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             best = np.argmin(total, axis=0)
             line_value[out] = total.min(axis=0) + lines.cost[out]
             line_back[out] = state[best]
-            reached = np.flatnonzero(line_value[out] < np.inf)
+            reached = (line_value[out] < np.inf).nonzero()[0]
             if len(reached):   # sorted by end: the last reached line reaches farthest
                 frontier = max(frontier, int(lines.last[out.start + reached[-1]]))
         clock = time.perf_counter()
