@@ -25,15 +25,18 @@ constraints are filters and transition tests in the recursion:
   breaks at once (but lines known unreached), before the DP knows which of
   them start_tangents will pick: an arc becomes a state of the DP only once
   its line is picked, so the DP is the same as growing the picked ones only
-  (about 70 to 90 % of the grown arcs on the Table 1 rows are picked); a
-  break with more lines than MAX_TANGENTS (along straight stretches) waits
-  until its lines' values are final and grows the picked ones only;
-  one numpy evaluation per window of ends, each at most CAP values.  Arcs
-  are measured in each start's tangent frame (_arc_window), and a window's
-  arcs are first checked by the circle distances of a sample of ends and
-  vertices: only the (start, end) pairs up to a start's first sure failure
-  are measured in full, which changes no result (the growth stops there
-  anyway);
+  (79 to 99 % of the lines whose arcs grow are picked on the Table 1 rows);
+  a break with more lines than CROWDED (along straight
+  stretches) waits until its lines' values are final and grows the picked
+  ones only; one numpy evaluation per window of ends, each at most CAP
+  values.  Arcs are measured in each start's tangent frame (_arc_window),
+  and a window's arcs are first checked by the circle distances of a sample
+  of ends and vertices: only the (start, end) pairs up to a start's first
+  sure failure are measured in full, in blocks of pairs of about the same
+  reach, which changes no result (the growth stops there anyway); their
+  E comes from the cross products of consecutive vertices about the centre
+  and a bound on the sagittas, not from the vertices' angles
+  (_swept_errors: the same E as primitives.arc_errors);
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -73,7 +76,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..geometry.polyline import segment_distances
+from ..geometry.polyline import fan_distances, segment_distances
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 
@@ -81,10 +84,13 @@ LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
-CAP = 1 << 16          # values per temporary array (512 kB of float64): windows are cut to it
+CAP = 1 << 16          # values per window of ends (512 kB of float64): windows are cut to it
+BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest of 4096 to 65536 on the
+                       # Table 1 rows: the arrays stay in cache)
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
-ARC_BREAKS = 32        # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
+ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
+CROWDED = 24           # a break with more lines than this (and MAX_TANGENTS) grows the picked ones only
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
@@ -93,6 +99,7 @@ FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning 
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
+FROM_STUCK = True        # dp_chain after a coarser DP got stuck: start from its breaks (bench: False)
 
 
 @dataclass
@@ -139,19 +146,12 @@ def break_points(points, spacing):
     """Indices of the vertices a chain may break at: the ends and otherwise
     the vertices the input passes at most ``spacing`` apart (a vertex is
     skipped while the next one is still within ``spacing`` of the last
-    kept); every vertex when spacing is 0.  Input sampled at or above
+    kept: ``thinned`` with no tolerance); every vertex when spacing is 0.  Input sampled at or above
     spacing / 2 keeps every vertex; a denser one keeps about one vertex per
     spacing, so the choice of breaks costs the same at any density while the
     errors are still measured on every input point (dp_chain then refines
     the breaks around each joint)."""
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
-    kept, last = [0], 0.0
-    for vertex in range(1, len(points) - 1):
-        if along[vertex + 1] - last > spacing * (1 + 1e-9):
-            kept.append(vertex)
-            last = along[vertex]
-    kept.append(len(points) - 1)
-    return np.array(kept)
+    return thinned(points, math.inf, spacing)[0]
 
 
 # ---------------------------------------------------------------- candidates
@@ -221,25 +221,17 @@ def _chord_window(points, weights, breaks, starts, offset, window, eps):
     apex, ends = breaks[starts], breaks[last]
     inner = np.arange(int((ends - apex[:, None]).max()))                       # interior vertex offsets
     index = np.minimum(apex[:, None] + 1 + inner[None, :], len(points) - 1)    # (A, W)
-    offsets = points[index] - points[apex][:, None, :]                         # (A, W, 3)
-    vectors = points[ends] - points[apex][:, None, :]                          # (A, K, 3)
-    size = np.maximum(np.linalg.norm(vectors, axis=2), 1e-12)[:, :, None]
-    along = np.einsum("akd,awd->akw", vectors, offsets) / size
-    normal2 = np.zeros_like(along)
-    for i, j in ((1, 2), (2, 0), (0, 1)):
-        normal2 += (vectors[:, :, i, None] * offsets[:, None, :, j]
-                    - vectors[:, :, j, None] * offsets[:, None, :, i]) ** 2
-    beyond = np.maximum(-along, 0.0) + np.maximum(along - size, 0.0)
-    dist = np.hypot(np.sqrt(normal2) / size, beyond)
+    dist = fan_distances(points[apex], points[index], points[ends])            # (A, K, W)
     inside = inner[None, None, :] < (ends - apex[:, None] - 1)[:, :, None]
     dist = np.where(inside, dist, 0.0)
     error = dist.max(axis=2, initial=0.0)
-    sums = np.einsum("akw,aw->ak", dist, weights[index])
+    sums = np.matmul(dist, weights[index][:, :, None])[:, :, 0]
     failed = (error > eps) & exists
     stop = np.where(failed.any(axis=1), failed.argmax(axis=1), window)
     keep = exists & (np.arange(window)[None, :] < stop[:, None])
     rows, cols = np.nonzero(keep)
-    return (starts[rows], last[rows, cols], size[rows, cols, 0], error[rows, cols], sums[rows, cols],
+    length = np.linalg.norm(points[ends[rows, cols]] - points[apex[rows]], axis=1)
+    return (starts[rows], last[rows, cols], length, error[rows, cols], sums[rows, cols],
             (stop == window) & exists[:, -1])
 
 
@@ -272,6 +264,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     tangents, errors as made, weighted interior distance sums) of the usable
     arcs, by row and then end."""
     frames = _tangent_frames(tangents)
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     found = []
     active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
     while len(active):
@@ -285,7 +278,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
             if size == 1 or width * size * len(active) <= CAP:
                 break
             size //= 2
-        errors, made, sums, exits = _arc_window(points, weights, apex, frames[active],
+        errors, made, sums, exits = _arc_window(points, weights, along, apex, frames[active],
                                                 breaks[last] - apex[:, None], width, eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
@@ -315,7 +308,7 @@ def _tangent_frames(tangents):
     return np.stack([tangents, side, other], axis=1)
 
 
-def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
+def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
     """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs from
     vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
     the same as primitives.g1_arcs and arc_errors give, computed in each
@@ -335,7 +328,7 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
     there on).  The result is that of every end computed in full."""
     index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
     # along t, across it on e1, on e2: (3, A, W)
-    frame = np.einsum("awd,acd->caw", points[index] - points[apex][:, None, :], frames)
+    frame = np.matmul(frames, (points[index] - points[apex][:, None, :]).transpose(0, 2, 1)).transpose(1, 0, 2)
     column = np.arange(1, width + 1)
     circles = _end_circles(frame, reach)
     valid, sweep = circles[0], circles[4]
@@ -351,33 +344,48 @@ def _arc_window(points, weights, apex, frames, reach, width, eps, machine):
     radius = circles[1][cut]
     # in full only the (start, end) pairs up to each start's first sure failure, as rows of P
     row, col = np.nonzero(np.arange(count)[None, :] <= bound[:, None])
-    pair_reach = reach[row, col][:, None]
+    by_reach = np.argsort(reach[row, col], kind="stable")   # blocks of pairs of about the same reach
+    row, col = row[by_reach], col[by_reach]
+    pair_reach = reach[row, col]
     width = int(pair_reach.max())   # the vertices these ends span
-    frame, column, index = frame[:, row, :width], column[:width], index[:, :width]
-    pair_circles = [c[row, col][:, None] for c in circles]
-    dist, (first, second) = _circle_distances(frame, pair_circles, angles=True)
-    dist, first, second = dist[:, 0], first[:, 0], second[:, 0]   # (P, W)
-    dist = np.where(column < pair_reach, dist, 0.0)
-    near = dist.max(axis=1)
-    np.minimum.at(bound, row, np.where(pair_circles[0][:, 0] & (near > eps), col, count))
-    # the angle swept to each vertex (the end's is the sweep), and over each input edge
-    angles = np.where(column == pair_reach, pair_circles[4],
-                      np.mod(np.arctan2(second, first), 2 * np.pi))
-    step = np.diff(angles, axis=1, prepend=0.0)
-    edge_inside = column <= pair_reach
-    monotone = np.where(edge_inside, step, np.inf).min(axis=1) > 0
-    # an edge's sagitta R (1 - cos(step / 2)) grows with its step: the largest step's is the largest
-    widest = np.clip(np.where(edge_inside, step, 0.0).max(axis=1), 0.0, np.pi)
-    sagitta = pair_circles[1][:, 0] * (1.0 - np.cos(widest / 2.0))
+    index = index[:, :width]
+    longest = np.diff(along[np.c_[apex, index]], axis=1).max(axis=1)   # per start, over these vertices
+    span = along[index[row, pair_reach - 1]] - along[apex[row]]
+    near, pair_errors, pair_sums = np.empty(len(row)), np.empty(len(row)), np.empty(len(row))
+    low = 0
+    while low < len(row):   # at most BLOCK values: the block's last pair's reach at most that guess
+        guess = pair_reach[min(low + BLOCK // pair_reach[low], len(row)) - 1]
+        block = slice(low, low + max(1, BLOCK // guess))
+        low = block.stop
+        rows, ends = row[block], pair_reach[block, None]
+        span_width = int(ends.max())
+        columns = np.arange(1, span_width + 1)
+        pair_circles = [c[rows, col[block]][:, None] for c in circles]
+        dist, (first, second, rho) = _circle_distances(frame[:, rows, :span_width], pair_circles,
+                                                       coordinates=True)
+        dist, first, second, rho = dist[:, 0], first[:, 0], second[:, 0], rho[:, 0]   # (B, W)
+        dist *= columns < ends
+        near[block] = dist.max(axis=1)
+        # E of an arc with a vertex beyond eps is more than eps whatever its angles: that distance
+        fits = near[block] <= eps
+        pair_errors[block] = near[block]
+        if fits.any():
+            pair_errors[block.start + np.flatnonzero(fits)] = _swept_errors(
+                first[fits], second[fits], rho[fits], pair_circles[1][fits, 0], pair_circles[4][fits, 0],
+                ends[fits], columns, near[block][fits], longest[rows[fits]], span[block][fits])
+        pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
+    far = np.full((len(reach), count), count)   # each pair once: no np.minimum.at (slow)
+    far[row, col] = np.where(valid[row, col] & (near > eps), col, count)
+    bound = np.minimum(bound, far.min(axis=1))
     errors = np.full(reach.shape, np.inf)
-    errors[row, col] = np.where(monotone, np.maximum(near, sagitta), np.inf)
+    errors[row, col] = pair_errors
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
     strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
     made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
     sums = np.zeros(reach.shape)
-    sums[row, col] = np.einsum("pw,pw->p", dist, weights[index][row])
+    sums[row, col] = pair_sums
     cos_n, sin_n = circles[2][cut], circles[3][cut]
     exits = np.zeros(reach.shape + (3,))
     exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
@@ -400,17 +408,76 @@ def _end_circles(frame, reach):
     return valid & (sweep > 1e-9), radius, across1 / offset, across2 / offset, sweep
 
 
-def _circle_distances(frame, circles, angles=False):
+def _circle_distances(frame, circles, coordinates=False):
     """Distances (A, K, W) of the vertices of ``frame`` to the circles of
-    _end_circles; with ``angles``, also the two coordinates of each vertex
-    about each centre (along the start radius, along t) whose angle it is."""
+    _end_circles; with ``coordinates``, also each vertex's two coordinates
+    about each centre (along the start radius, along t; the start is at
+    (radius, 0)) and its distance from the centre.  Square roots of sums of
+    squares, not np.hypot, which costs 13 times as much here."""
     along, across1, across2 = frame
     _, radius, cos_n, sin_n, _ = (c[:, :, None] for c in circles)
     inward = cos_n * across1[:, None, :] + sin_n * across2[:, None, :]
     height = cos_n * across2[:, None, :] - sin_n * across1[:, None, :]
     first, second = radius - inward, np.broadcast_to(along[:, None, :], inward.shape)
-    dist = np.hypot(height, np.hypot(first, second) - radius)
-    return (dist, (first, second)) if angles else dist
+    rho = np.sqrt(first * first + second * second)
+    dist = np.sqrt(height * height + (rho - radius) ** 2)
+    return (dist, (first, second, rho)) if coordinates else dist
+
+
+def _swept_errors(first, second, rho, radius, sweep, reach, column, near, longest, span):
+    """E (P,) of arcs (radius, sweep) whose interior vertices are within ``near``
+    of their circles, from the vertices' coordinates about each centre (first,
+    second, rho of _circle_distances, (P, W), vertex offsets ``column`` from the
+    start, the end at ``reach``): infinite unless the vertices advance
+    monotonically about the centre, starting from the start's angle 0 and
+    ending at its end's ``sweep``, else the largest of near and the sagittas R
+    (1 - cos(step / 2)) over the input edges, the largest step's (as
+    primitives.arc_errors), with ``longest`` the longest input edge and
+    ``span`` the input's length from the start to the end.
+
+    From the cross products of consecutive vertices instead of their angles:
+    where every step turns forward by less than pi (cross product > 0), the
+    angles advance unless they pass the start again (from below its radius to
+    above).  Two points at least R - near from the centre whose angles differ by
+    a step are at least 2 (R - near) sin(step / 2) apart, so sin(step / 2) is at
+    most longest / (2 (R - near)) on every edge: the sagitta then is at most
+    R (1 - sqrt(1 - that^2)), and (a step being at most pi sin(step / 2)) the
+    steps add up to at most pi span / (2 (R - near)), less than 2 pi where span
+    < 4 (R - near); only where the bound exceeds near, or the sum could reach 2 pi, are
+    the steps' cosines (sqrt((1 + cos step) / 2) is cos(step / 2)) or the passes
+    computed.  The few arcs with another step take the angles."""
+    edge_inside = column[1:] <= reach   # the edges from vertex c to c + 1, c = 1 .. W - 1
+    before, after = (slice(None), slice(0, -1)), (slice(None), slice(1, None))
+    cross = first[before] * second[after] - second[before] * first[after]
+    forward = (second[:, 0] > 0) & np.all((cross > 0) | ~edge_inside, axis=1)   # the first edge from (R, 0)
+    room = radius - near
+    with np.errstate(divide="ignore", invalid="ignore"):
+        half_chord = np.where(room > 0, longest / (2.0 * room), np.inf)
+        bound = radius * (1.0 - np.sqrt(1.0 - np.minimum(half_chord, 1.0) ** 2))
+    errors = near.copy()
+    steep = np.flatnonzero(forward & ((half_chord >= 1.0) | (bound > near)))
+    if len(steep):
+        inside = edge_inside[steep]
+        cos_step = (first[steep][before] * first[steep][after] + second[steep][before] * second[steep][after]) \
+            / (rho[steep][before] * rho[steep][after])
+        cos_step = np.minimum(first[steep, 0] / rho[steep, 0], np.min(cos_step + 2.0 * ~inside, axis=1, initial=1.0))
+        errors[steep] = np.maximum(near[steep], radius[steep] * (1.0 - np.sqrt((1.0 + np.clip(cos_step, -1.0, 1.0)) / 2.0)))
+    around = np.flatnonzero(forward & ((room <= 0) | (span >= 4.0 * room)))   # the steps could add up to 2 pi
+    if len(around):
+        second_around = second[around]
+        passes = np.any((second_around[before] < 0) & (second_around[after] >= 0) & edge_inside[around], axis=1)
+        errors[around[passes]] = np.inf
+    other = np.flatnonzero(~forward)
+    if len(other):
+        inside = column <= reach[other]
+        angles = np.where(column == reach[other], sweep[other, None],
+                          np.mod(np.arctan2(second[other], first[other]), 2 * np.pi))
+        step = np.diff(angles, axis=1, prepend=0.0)
+        monotone = np.where(inside, step, np.inf).min(axis=1) > 0
+        widest = np.clip(np.where(inside, step, 0.0).max(axis=1), 0.0, np.pi)
+        errors[other] = np.where(monotone, np.maximum(near[other], radius[other] * (1.0 - np.cos(widest / 2.0))),
+                                 np.inf)
+    return errors
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -437,30 +504,67 @@ def _arc_segment(points, before, last, machine):
                    sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
 
 
-def start_tangents(into, value, direction, cos_merge, count):
+def start_tangents(into, value, direction, cos_merge, count, apart=False):
     """The lines (of ``into``, reached) whose directions start the arcs at a
     vertex: the best-valued line, then the best one more than the merge angle
     from every line taken, up to ``count``.  A line within the merge angle of
     a better one is dominated: its arcs would leave almost the same way from
-    a worse chain (the one pruning of the DP, see dp_chain)."""
-    remaining = into[np.argsort(value[into], kind="stable")]
-    remaining = remaining[np.isfinite(value[remaining])]
-    taken = []
-    while len(remaining) and len(taken) < count:
-        best, remaining = remaining[0], remaining[1:]   # once, even if rounding puts it outside its own merge angle
-        taken.append(best)
-        remaining = remaining[direction[remaining] @ direction[best] < cos_merge]
-    return taken
+    a worse chain (the one pruning of the DP, see dp_chain).  ``apart``: no
+    two of ``into`` are within the merge angle (_apart), so the best ``count``."""
+    values = value[into]
+    order = np.argsort(values, kind="stable")   # unreached lines (infinite values) last: dropped
+    remaining = into[order[:np.count_nonzero(values < np.inf)]]
+    if len(remaining) < 2 or apart:
+        return remaining[:count]
+    close = direction[remaining] @ direction[remaining].T >= cos_merge
+    np.fill_diagonal(close, False)   # taken once, even if rounding puts it outside its own merge angle
+    if not close.any():
+        return remaining[:count]
+    taken, alive = [], np.ones(len(remaining), bool)
+    for line in np.flatnonzero(alive):
+        if alive[line]:
+            taken.append(line)
+            if len(taken) == count:
+                break
+            alive &= ~close[line]
+    return remaining[taken]
 
 
-def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True):
+def _apart(lines_by_end, bounds, direction, cos_merge, most):
+    """Per break (bounds: its run of lines_by_end): True where it has at most ``most`` lines in
+    and no two of them are within the merge angle (start_tangents then needs no angles), from
+    one batched Gram matrix per 256 breaks."""
+    sizes = np.diff(bounds)
+    apart = np.zeros(len(sizes), bool)
+    small = np.flatnonzero((sizes >= 2) & (sizes <= most))
+    apart[sizes < 2] = True
+    for low in range(0, len(small), 256):
+        group = small[low:low + 256]
+        width = int(sizes[group].max())
+        member = np.arange(width)[None, :] < sizes[group][:, None]                 # (G, K)
+        index = lines_by_end[np.minimum(bounds[group][:, None] + np.arange(width), len(lines_by_end) - 1)]
+        gram = np.matmul(direction[index], direction[index].transpose(0, 2, 1))    # (G, K, K)
+        close = (gram >= cos_merge) & member[:, :, None] & member[:, None, :] & ~np.eye(width, dtype=bool)
+        apart[group] = ~close.any(axis=(1, 2))
+    return apart
+
+
+def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True,
+             stuck=None):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
     Without ``break_spacing`` every vertex is a break.  With it, input no
     denser than that (break_points keeps more than 80 % of the vertices, as
     on the Table 1 rows split to L_min / 2) gets the DP on those breaks
-    (_refined_dp: one DP when they are every vertex).  Dense input
+    (_refined_dp: one DP when they are every vertex).  ``stuck`` (coarser
+    spacing, point) says the DP on the breaks of that spacing got no chain
+    past that point (fitting.fit_wire, whose L_min / 4 level follows a stuck
+    L_min / 2 one): with FROM_STUCK, the breaks are then first those of the
+    coarser spacing, and every vertex within STUCK_REACH of their spacings
+    along the wire of the point, refined around the joints (_refined_dp;
+    on the Cat and Dolphin rows of Table 1 this costs +0.3 % of energy against
+    the DP on every vertex, for a third less time on Cat).  Dense input
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
     of the vertices kept around it) into nested polylines at most THIN_LEVELS
     break spacings apart (1 and 1/4), so the choice of breaks costs about the
@@ -488,24 +592,41 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     stuck, then around the joints (_refined_dp).
     What is optimal: the last DP's chain is the exact minimum of the energy
     (data term on its polyline) over the chains breaking at its breaks whose
-    arcs start from the kept tangents (_dp_over); the thinning decides which
-    breaks those are.  bench/fitting.py measures the energy this costs
-    against the exact DP (every vertex a break, every line direction a start
-    tangent): on the Table 1 rows, where the DP runs on every vertex and the
-    start tangents are the one pruning, -0.0 % to +0.5 %; on the
-    epitrochoid at 1 mm (thinned), +1.0 %."""
+    arcs start from the kept tangents (_dp_over); the thinning, or the
+    refinement after a stuck level, decides which breaks those are.
+    bench/fitting.py measures the energy this costs against the DP on every
+    vertex with every line direction a start tangent (under the same machine
+    rules): on the Table 1 rows, where the DP runs on every vertex but after
+    a stuck level (Cat, Dolphin), +0.00 % to +0.34 %; on the epitrochoid at
+    1 mm (thinned), +1.0 % against the old exact DP."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
     every = break_points(points, break_spacing)
     if len(every) > 0.8 * (n + 1):   # input no denser than the breaks: the DP on (almost) every vertex
-        return _refined_dp(points, machine, eps, spacing, progress, every, exhaustive)
+        coarse = _around_stuck(points, stuck, len(every)) if stuck and FROM_STUCK else every
+        return _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive, every)
     try:
         return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
     except _ThinnedTooCoarse:
         pass
     return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
                        exhaustive, every)
+
+
+def _around_stuck(points, stuck, count):
+    """The breaks of the coarser spacing of ``stuck`` (spacing, point where its DP got stuck) and
+    every vertex within STUCK_REACH of those spacings along the wire of the vertex nearest the point
+    (_refined_dp's refinement where a DP gets stuck, found by the coarser DP already); all
+    ``count`` breaks if that is no fewer."""
+    spacing, point = stuck
+    coarse = break_points(points, spacing)
+    if len(coarse) >= count:
+        return np.arange(len(points))
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    nearest = int(np.argmin(np.linalg.norm(points - point, axis=1)))
+    reach = STUCK_REACH * along[-1] / max(len(coarse) - 1, 1)
+    return np.union1d(coarse, np.flatnonzero(np.abs(along - along[nearest]) <= reach))
 
 
 class _ThinnedTooCoarse(Exception):
@@ -519,12 +640,14 @@ def thinned(points, tolerance, spacing):
     along the wire; gap is the largest distance of a dropped vertex to its chord."""
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     n = len(points) - 1
+    if np.all(along[2:] - along[:-2] > spacing * (1 + 1e-9)):   # no chord skips a vertex: all kept
+        return np.arange(n + 1), 0.0
     kept, gap, a = [0], 0.0, 0
     while a < n:
         reach = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
         ends = np.arange(a + 2, reach + 1)
         b, error = reach, 0.0
-        if len(ends):
+        if len(ends) and tolerance < math.inf:
             errors = line_errors(points, a, ends)[0]
             over = np.nonzero(errors > tolerance)[0]
             b = int(ends[over[0]]) - 1 if over.size else reach
@@ -664,7 +787,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     line_back = np.full(line_count, -1)
     line_bounds = np.searchsorted(lines.first, np.arange(m + 1))
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
-    line_after = np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))   # _bendable: any turn to alpha_max
+    # per line: its exit tangent and what may follow it (_bendable: any turn to alpha_max)
+    line_follow = np.column_stack([lines.direction, np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))])
     picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
     arc_reach = np.zeros(line_count, int)   # per line: the last break its arcs end at
     batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
@@ -673,19 +797,29 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     arc_time = 0.0
 
     def ending_at(v):
-        """(energies, exit tangents, state ids, what may follow: _bendable) of the
+        """(energies, state ids, exit tangents and what may follow: _bendable) of the
         chains ending at break v; a state id is a line index, or line_count + an
         arc index.  Every state ending there starts earlier, so its energy is final."""
         into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        parts = [(line_value[into], lines.direction[into], into, line_after[into])]
+        parts = [(line_value[into], into, line_follow[into])]
         for batch in batches:
             low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
-            taken = low + np.flatnonzero(picked[batch.line[low:high]])
-            parts.append((line_value[batch.line[taken]] + batch.cost[taken], batch.exit[taken],
-                          line_count + batch.first_id + taken, batch.after[taken]))
-        energy, tangent, state, after = (np.concatenate(c) for c in zip(*parts))
-        reached = np.isfinite(energy)
-        return energy[reached], tangent[reached], state[reached].astype(int), after[reached]
+            if low < high:
+                lines_of = batch.line[low:high]
+                chosen_ones = picked[lines_of]
+                if chosen_ones.all():   # the usual case: slices, no gathers
+                    parts.append((line_value[lines_of] + batch.cost[low:high],
+                                  np.arange(line_count + batch.first_id + low, line_count + batch.first_id + high),
+                                  batch.follow[low:high]))
+                else:
+                    taken = low + chosen_ones.nonzero()[0]
+                    parts.append((line_value[batch.line[taken]] + batch.cost[taken],
+                                  line_count + batch.first_id + taken, batch.follow[taken]))
+        energy, state, follow = (np.concatenate(c) for c in zip(*parts)) if len(parts) > 1 else parts[0]
+        reached = (energy < np.inf).nonzero()[0]
+        if len(reached) == len(energy):
+            return energy, state, follow
+        return energy[reached], state[reached], follow[reached]
 
     def grow_batch(starts, v):
         """Grow the arcs of the lines ``starts`` (ending at v or later) into a new _ArcBatch."""
@@ -697,21 +831,24 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
         by_end = np.argsort(ends, kind="stable")
         batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
-                                 exits[by_end], after[by_end], arc_count, v + 1,
-                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)),
+                                 np.column_stack([exits, after])[by_end], arc_count, v + 1,
+                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)).tolist(),
                                  int(ends.max(initial=v))))
-        np.maximum.at(arc_reach, starts[rows], ends)
+        last_of_row = np.r_[rows[1:] != rows[:-1], True] if len(rows) else np.zeros(0, bool)
+        arc_reach[starts[rows[last_of_row]]] = ends[last_of_row]   # by row, then end; each line grows once
         arc_line.append(batches[-1].line)
         arc_last.append(ends[by_end])
         arc_count += len(ends)
 
+    apart = _apart(lines_by_end, line_end_bounds, lines.direction, cos_merge, max(MAX_TANGENTS, CROWDED))
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
+    chosen = {}   # the start tangents of pending breaks, picked when their arcs grew
     reached_break, grown_until = 0, 1
     for v in range(m):
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
-        out = np.arange(line_bounds[v], line_bounds[v + 1])
+        out = slice(line_bounds[v], line_bounds[v + 1])   # the lines from v, by end
         if v == 0:
             line_value[out] = lines.cost[out]
             frontier = int(lines.last[out].max(initial=0))
@@ -719,40 +856,43 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         if v > frontier:   # no state ends here or later: stuck (every value that could is final)
             break
         batches = [batch for batch in batches if batch.high >= v]
-        energy, tangent, state, after = ending_at(v)
+        energy, state, follow = ending_at(v)
         if len(energy):
             reached_break = v
-        if len(energy) and len(out):
-            allowed = _bendable(tangent, after, lines.direction[out])
-            total = np.where(allowed, energy[:, None], np.inf)
+        if len(energy) and out.stop > out.start:
+            total = np.where(_bendable(follow, lines.direction[out]), energy[:, None], np.inf)
             best = np.argmin(total, axis=0)
-            line_value[out] = total[best, np.arange(len(out))] + lines.cost[out]
+            line_value[out] = total.min(axis=0) + lines.cost[out]
             line_back[out] = state[best]
-            frontier = max(frontier, int(lines.last[out][np.isfinite(line_value[out])].max(initial=0)))
+            reached = (line_value[out] < np.inf).nonzero()[0]
+            if len(reached):   # sorted by end: the last reached line reaches farthest
+                frontier = max(frontier, int(lines.last[out.start + reached[-1]]))
         clock = time.perf_counter()
         if v >= grown_until:
             # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
             # unreached (their values are final from their first break on): which of them start
             # arcs is picked below, break by break, once the lines' values are final.  Breaks
-            # with more lines than MAX_TANGENTS wait until their values are final (pending)
+            # with more lines than CROWDED wait until their values are final (pending)
             grown_until = min(v + ARC_BREAKS, m)
             starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
             starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
-            crowded = np.bincount(lines.last[starts], minlength=m + 1) > MAX_TANGENTS
+            crowded = np.bincount(lines.last[starts], minlength=m + 1) > max(MAX_TANGENTS, CROWDED)
             pending = np.union1d(pending, np.flatnonzero(crowded))
             grow_batch(starts[~crowded[lines.last[starts]]], v)
         if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now
             ready = pending[final_at[pending] <= v]
             pending = np.setdiff1d(pending, ready)
-            grow_batch(np.array([line for u in ready for line in start_tangents(
-                lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value, lines.direction,
-                cos_merge, MAX_TANGENTS)], dtype=int), v)
-        taken = start_tangents(lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value,
-                               lines.direction, cos_merge, MAX_TANGENTS)
+            for u in ready:   # their values are final: the picks are those of step u
+                chosen[u] = start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]],
+                                           line_value, lines.direction, cos_merge, MAX_TANGENTS)
+            grow_batch(np.concatenate([chosen[u] for u in ready]), v)
+        taken = chosen.pop(v) if v in chosen else start_tangents(
+            lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value, lines.direction, cos_merge,
+            MAX_TANGENTS, apart[v])
         picked[taken] = True
         frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
-    energy, _, state, _ = ending_at(m) if frontier >= m else ((),) * 4
+    energy, state, _ = ending_at(m) if frontier >= m else ((),) * 3
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
     chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
@@ -769,11 +909,10 @@ class _ArcBatch:
     """The G1 arcs grown at once from the lines into a run of breaks, sorted by end break."""
     line: np.ndarray      # the line each arc grows from (its start tangent)
     cost: np.ndarray      # the arc's energy: its line's value plus this
-    exit: np.ndarray      # (k, 3) tangents at the end
-    after: np.ndarray     # (k, 4) what may follow it (_after_arcs)
+    follow: np.ndarray    # (k, 7) tangents at the end and what may follow them (_after_arcs)
     first_id: int         # arc id of the first (state line_count + id)
     low: int              # the first break an arc may end at
-    bounds: np.ndarray    # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
+    bounds: list          # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
     high: int             # the last break an arc ends at
 
 
@@ -790,12 +929,13 @@ def _after_arcs(start, ends, exits, machine):
     return np.column_stack([across / height[:, None], limit])
 
 
-def _bendable(exits, after, directions):
+def _bendable(follow, directions):
     """Which (state, line) joints the machine bends (bending_setting.after_arc_problems): the
-    turn within the state's largest bend (after[:, 3], a cosine: alpha_max after a line), and
-    never back against an arc (its inward normal after[:, :3], zero after a line), which would
-    need the pin across the curved wire."""
-    return (exits @ directions.T >= after[:, 3:]) & (after[:, :3] @ directions.T >= -SIN_TANGENT)
+    turn from the state's exit tangent (follow[:, :3]) within its largest bend (follow[:, 6], a
+    cosine: alpha_max after a line), and never back against an arc (its inward normal
+    follow[:, 3:6], zero after a line), which would need the pin across the curved wire."""
+    turn, back = follow[:, :3] @ directions.T, follow[:, 3:6] @ directions.T
+    return (turn >= follow[:, 6:]) & (back >= -SIN_TANGENT)
 
 
 def _grouped(ends, n):
