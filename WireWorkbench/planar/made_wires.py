@@ -134,18 +134,33 @@ def _drop_crossing(problems, signs, crossing, reason, inactivated):
                 spec.bisector = None
 
 
+def crowded_first(problems):
+    """Contour ids, the wires with the most active crossings per millimetre first: those are
+    the ones whose contact constraints fail, and a crossing made inactive re-solves the wires
+    through it that are already solved, so solving the likely failures first solves the
+    others once (the same drops where no two failing wires share a crossing)."""
+    def crowding(cid):
+        problem = problems[cid]
+        points = problem.points
+        length = float(np.linalg.norm(np.diff(np.vstack([points, points[:1]]) if problem.closed else points,
+                                              axis=0), axis=1).sum())
+        return -len(problem.active) / max(length, 1e-9)
+    return sorted(problems, key=crowding)
+
+
 def _target_shapes(problems, signs, inactivated, progress):
     """TargetShape per contour; a wire with no feasible shape has its most blocking crossing
-    made inactive and every wire is solved again (the paper: try inactive crossings)."""
+    made inactive and every wire is solved again (the paper: try inactive crossings).
+    Solved in ``crowded_first`` order; returned in the problems' order."""
     shapes = {}
     while True:
         try:
-            for done, (cid, problem) in enumerate(problems.items()):
+            for done, cid in enumerate(crowded_first(problems)):
                 if cid in shapes:
                     continue
                 _report(progress, 0.8 * done / max(len(problems), 1), "target shape of contour %d" % cid)
-                shapes[cid] = target_shape.optimize(problem)
-            return shapes
+                shapes[cid] = target_shape.optimize(problems[cid])
+            return {cid: shapes[cid] for cid in problems}
         except target_shape.InfeasibleShape as exc:
             if exc.crossing is None:
                 raise
