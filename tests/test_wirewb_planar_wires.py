@@ -331,3 +331,38 @@ def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
         assert np.all(values <= exact * (1 + 1e-7) + 1e-12)
         assert np.all(pruned.cone_bounds(caps) <= exact * (1 + 1e-7) + 1e-12)
     assert pruned.lps < batches
+
+
+def test_crowded_wires_first_drop_the_same_crossings_with_fewer_solves(monkeypatch):
+    """The Duck of Table 2 (bench/planar.py's scale): its contact constraints fail on the two
+    wires with the most crossings; solving those first drops the same crossings and solves the
+    wires through them once, and every target shape still meets l_min and alpha_max."""
+    from WireWorkbench.planar import contact
+    from WireWorkbench.planar.generate import table2_structure
+    base = table2_structure(5, 14, samples=192)
+    longest = max(np.linalg.norm(np.roll(c.points, -1, axis=0) - c.points, axis=1).sum() for c in base.contours)
+    factor = 801.0 / longest
+    structure = table2_structure(5, 14, radii=tuple(factor * r for r in (120.0, 90.0, 150.0)), samples=192)
+    layered, mu, window = layering.solve_for_material(structure, STEEL)
+    solve = target_shape.optimize
+    runs = {}
+    for order in ("crowded", "given"):
+        if order == "given":
+            monkeypatch.setattr(wires, "crowded_first", lambda problems: list(problems))
+        calls = []
+        monkeypatch.setattr(target_shape, "optimize", lambda problem: calls.append(problem.contour_id) or
+                            solve(problem))
+        signs = wires._signs(layered)
+        problems = wires.wire_problems(structure, contact.contact_model(structure, mu, window), signs, DIWIRE, mu,
+                                       wires.largest_kept_bend(DIWIRE))
+        inactivated = []
+        shapes = wires._target_shapes(problems, signs, inactivated, None)
+        runs[order] = (shapes, {c["crossing"] for c in inactivated}, calls)
+    (shapes, dropped, calls), (given, dropped_given, calls_given) = runs["crowded"], runs["given"]
+    assert dropped == dropped_given and dropped
+    assert list(shapes) == list(given) and len(calls) < len(calls_given)
+    for cid, shape in shapes.items():
+        assert np.array_equal(shape.points2d, given[cid].points2d)
+        p = shape.points2d
+        assert np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).min() >= DIWIRE.min_feed_mm - 1e-6
+        assert max(target_shape.bend_angles(p, True)[1]) <= math.radians(shape.max_bend_deg) + 1e-6

@@ -63,6 +63,8 @@ BLOCK_POINTS = 16               # free points solved together
 SWEEP_TOLERANCE = 1e-3          # a sweep lowering E by less than this share ends the solve
 STALL_SHARE = 1e-3              # a sweep lowering the largest violation by less than this share ends it too
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
+XTOL_MM = 1e-4                  # SLSQP stops when no point moves more (a hundredth of the wire's tolerance)
+FTOL_REL = 1e-8                 # or when E changes by less than this share
 CANDIDATE_MARGIN = 0.5          # in h: how far a block's point moves before its kernel's targets are gathered again
 
 
@@ -673,8 +675,8 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
     opt = nlopt.opt(nlopt.LD_SLSQP, 2 * len(group))
     opt.set_min_objective(objective)
     opt.add_inequality_mconstraint(constraint, [CONSTRAINT_TOLERANCE] * constraints.count)
-    opt.set_xtol_abs(1e-4)      # mm: a hundredth of the wire's tolerance
-    opt.set_ftol_rel(1e-8)
+    opt.set_xtol_abs(XTOL_MM)
+    opt.set_ftol_rel(FTOL_REL)
     opt.set_maxeval(max_evaluations)
     try:
         x = opt.optimize(base[group].ravel())
