@@ -94,3 +94,24 @@ def test_crossings_without_a_free_point_between_them_are_named():
     assert ts.scale_to_free(blocked, 15.0) == pytest.approx(2 * 15 * 1.05 / blocked[0][2])
     with pytest.raises(WireWBError, match="no bend point fits between them"):
         ts.optimize(problem)
+
+
+def test_slsqp_starts_from_about_the_objectives_curvature():
+    """objective_scale makes E's curvature along a free point's normal about 1 (SLSQP's start
+    Hessian is the identity), which is what keeps its evaluations few."""
+    problem = circle_problem()
+    initial, fixed, vertex_of = ts.initial_polyline(problem)
+    target = problem.frame.to_2d(problem.points)
+    average = float(np.mean(np.linalg.norm(np.roll(initial, -1, axis=0) - initial, axis=1)))
+    energy = ts.Energy(target, ts.target_normals(target, True), initial, True, 2.0 * average,
+                       problem.regularization, fixed)
+    scale, normals, step = ts.objective_scale(average, problem.regularization), ts.target_normals(initial, True), 1e-4
+    curvatures = []
+    for i in np.flatnonzero(~fixed):
+        plus, minus = initial.copy(), initial.copy()
+        plus[i] += step * normals[i]
+        minus[i] -= step * normals[i]
+        curvatures.append(scale * (energy(plus)[2][i] - energy(minus)[2][i]) @ normals[i] / (2 * step))
+    assert 0.3 <= np.median(curvatures) <= 3.0
+    shape = ts.optimize(problem)
+    assert shape.iterations <= 4 * int((~shape.fixed).sum())     # 8 per free point when E was scaled to 1

@@ -583,11 +583,7 @@ def optimize(problem, max_evaluations=400):
     energy = Energy(target, target_normals(target, problem.closed), initial, problem.closed,
                     2.0 * average, problem.regularization, fixed)
     constraints = Constraints(problem, vertex_of, problem.closed, m)
-    # SLSQP starts from the identity as its Hessian: E divided by its curvature at a point
-    # (about 4 |e| from E_d, the point's two edges weighing D_i = d^2, and 1.5 w_r from E_r)
-    # makes that start right, and takes 2.2 times fewer evaluations on the bench models than
-    # E scaled to 1 (where the start was ~100 times too stiff), at the same energy.
-    scale = 1.0 / (4.0 * average + 1.5 * problem.regularization)
+    scale = objective_scale(average, problem.regularization)
     points = initial.copy()
     statuses, evaluations = [], 0
     previous, previous_violation = math.inf, math.inf
@@ -608,6 +604,15 @@ def optimize(problem, max_evaluations=400):
     status = max(set(statuses), key=statuses.count) if statuses else "no free point"
     points2d = points
     return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
+
+
+def objective_scale(average, regularization):
+    """What SLSQP's objective is E times.  SLSQP starts from the identity as its Hessian: E
+    divided by its curvature at a point along the normal (about 4 |e| from E_d, D_i = d^2
+    weighed by the point's two edges, plus 1.5 w_r from E_r) makes that start right.  On the
+    bench models it takes 2.2 times fewer evaluations than E scaled to about 1 (a start some
+    100 times too stiff), at the same energy."""
+    return 1.0 / (4.0 * average + 1.5 * regularization)
 
 
 def _stretch_groups(fixed, closed):
