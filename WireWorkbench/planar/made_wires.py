@@ -152,13 +152,14 @@ def _target_shapes(problems, signs, inactivated, progress):
     """TargetShape per contour; a wire with no feasible shape has its most blocking crossing
     made inactive and every wire is solved again (the paper: try inactive crossings).
     Solved in ``crowded_first`` order; returned in the problems' order."""
-    shapes = {}
+    shapes, fraction = {}, 0.0
     while True:
         try:
-            for done, cid in enumerate(crowded_first(problems)):
+            for cid in crowded_first(problems):
                 if cid in shapes:
                     continue
-                _report(progress, 0.8 * done / max(len(problems), 1), "target shape of contour %d" % cid)
+                fraction = max(fraction, 0.8 * len(shapes) / max(len(problems), 1))   # never goes back
+                _report(progress, fraction, "target shape of contour %d" % cid)
                 shapes[cid] = target_shape.optimize(problems[cid])
             return {cid: shapes[cid] for cid in problems}
         except target_shape.InfeasibleShape as exc:
