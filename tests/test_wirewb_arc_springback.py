@@ -19,6 +19,7 @@ from WireWorkbench.cli import main
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.fabrication import arc_springback, bend_program, exporters, serial_link
 from WireWorkbench.fabrication.bend_program import BendProgram, Step
+from WireWorkbench.fabrication import single_bend
 from WireWorkbench.fabrication.exporters import common
 from WireWorkbench.geometry import wire_io
 from WireWorkbench.profiles import load_machine
@@ -63,8 +64,8 @@ def test_hook_arc_pin_turn_before_and_after():
     arc = HOOK.steps[1]
     # before: 36 chord pieces of 5 deg, each compensated as a single bend
     pieces = [value for op, value in common.arc_pieces(arc.length, arc.angle, 36) if op == "bend"]
-    assert sum(common.compensate(piece, machine) for piece in pieces) == pytest.approx(248.4)
-    assert common.compensate(arc.angle, machine) == pytest.approx(195.9)
+    assert sum(single_bend.compensate(piece, machine) for piece in pieces) == pytest.approx(248.4)
+    assert single_bend.compensate(arc.angle, machine) == pytest.approx(195.9)
     # after: the pin is set once and 62.832 mm are fed past it (Tune-It 3.1); the derived pin
     # angle for R = 20 mm with the pin 7 mm out: atan(kappa d (1/2 + (s - 1)/3) + 2c/3)
     want = math.degrees(math.atan(7.0 / 20.0 * (0.5 + 0.08 / 3) + 2 * math.radians(1.5) / 3))

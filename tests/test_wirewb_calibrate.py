@@ -7,7 +7,7 @@ from scipy.optimize import least_squares
 
 from WireWorkbench.cli import main
 from WireWorkbench.fabrication import calibration
-from WireWorkbench.fabrication.exporters.common import compensate
+from WireWorkbench.fabrication.single_bend import compensate
 from WireWorkbench.planar import rest_shape
 from WireWorkbench.profiles import load_machine, load_material
 

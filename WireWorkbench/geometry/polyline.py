@@ -17,8 +17,13 @@ def length(points, closed):
     return float(np.linalg.norm(edges_of(points, closed), axis=1).sum())
 
 
+def arc_lengths(points):
+    """Length along the polyline from its first vertex to each vertex (0 first)."""
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+
+
 def segment_distances(points, starts, ends):
-    """Distances (S, Q) of points (Q, 3) to each segment starts (S, 3) -> ends (S, 3)."""
+    """Distances (S, Q) of points (Q, d) to each segment starts (S, d) -> ends (S, d), d = 2 or 3."""
     direction = ends - starts
     length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)   # a point-like segment
     rel = points[None, :, :] - starts[:, None, :]
@@ -77,8 +82,7 @@ def resample(points, closed, spacing, keep=()):
     if not closed and anchors[-1] != n - 1:
         anchors.append(n - 1)
     cyclic = np.vstack([points, points[:1]]) if closed else points
-    seg = np.linalg.norm(np.diff(cyclic, axis=0), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    arc = arc_lengths(cyclic)
     total = arc[-1]
     stops = anchors + ([anchors[0] + n] if closed else [])
     out, new_index = [], {}

@@ -401,7 +401,7 @@ def scaled(wire, factor):
 def resampled(wire, count):
     """The wire with ``count`` points evenly spaced along it (Table 1 sizes)."""
     ring = np.vstack([wire.points, wire.points[:1]]) if wire.closed else wire.points
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(ring, axis=0), axis=1))]
+    along = polyline.arc_lengths(ring)
     targets = np.linspace(0.0, along[-1], count + (1 if wire.closed else 0))
     if wire.closed:
         targets = targets[:-1]

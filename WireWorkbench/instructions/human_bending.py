@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import replay
+from ..geometry.polyline import arc_lengths
 from .drawing import BODY_PT, HIGHLIGHT, PLACED, SMALL_PT, footers, header, table
 from .page import MARGIN_MM, Page, fit_transform, paper_size, report_progress
 
@@ -93,7 +94,7 @@ def local_view(program, point_step, radius=AROUND_MM):
     heading, normal = trace.frames[point_step - 1] if point_step else (np.array([1.0, 0, 0]),
                                                                         np.array([0, 0, 1.0]))
     side = np.cross(normal, heading)
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(trace.points, axis=0), axis=1))])
+    arc = arc_lengths(trace.points)
     keep = np.abs(arc - arc[vertex]) <= radius
     local = trace.points[keep] - trace.points[vertex]
     return np.column_stack([local @ heading, local @ side]), int(np.argmax(np.flatnonzero(keep) == vertex))

@@ -53,8 +53,9 @@ CASES_PER_LP = 24
 SEED_DIRECTIONS = 12           # spread directions solved first: their cones bound the others
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
+ROUNDING = 1e-12               # relative size below which a cone weight or a force is rounding, not a value
 REUSE_CERTIFICATE = 1e-9       # a re-solved vertex within this share of a dual bound is the optimum
-REUSE_FEASIBILITY = 1e-9       # share of the caps (and of the balance) a re-solved vertex may pass by
+REUSE_FEASIBILITY = 1e-9       # share of the balance a re-solved vertex may miss (and of a cap it is scaled back from)
 
 
 @dataclass
@@ -94,8 +95,9 @@ def rigid_margin(matrix, wire_count, size_m):
 
 
 def block_diagonal(blocks):
-    """sparse.block_diag of CSR blocks (the same matrix), from their arrays at once: scipy's
-    goes through a COO matrix per block, which cost more than the gravity LPs' own set-up."""
+    """The block-diagonal CSR matrix of CSR blocks (what sparse.block_diag gives), from their
+    arrays at once: scipy's goes through a COO matrix per block, which cost more than the
+    gravity LPs' own set-up."""
     rows = np.cumsum([0] + [block.shape[0] for block in blocks])
     columns = np.cumsum([0] + [block.shape[1] for block in blocks])
     pointers = np.concatenate([[0]] + [block.indptr[1:] + offset for block, offset in
@@ -116,7 +118,7 @@ def _cone(directions, corners, target):
                                   np.broadcast_to(directions[target][:, None], (len(triangles), 3, 1)))[..., 0]
     except (QhullError, np.linalg.LinAlgError):
         return None
-    inside = np.flatnonzero(weights.min(axis=1) >= -1e-12)
+    inside = np.flatnonzero(weights.min(axis=1) >= -ROUNDING)
     if not len(inside):
         return None
     best = inside[np.argmin(weights[inside].sum(axis=1))]
@@ -276,7 +278,7 @@ class GravityCases:
             self.vertices.pop(case, None)      # held as far as asked: the dual bounds MAX_FACTOR instead
             return
         y = x[:self.n]
-        support = np.flatnonzero(y > 1e-12 * max(float(y.max(initial=0.0)), 1e-300))
+        support = np.flatnonzero(y > ROUNDING * max(float(y.max(initial=0.0)), 1e-300))
         slack = caps - self.caps_rows @ y
         self.vertices[case] = (support, np.flatnonzero(slack <= REUSE_FEASIBILITY * max(float(caps.max(initial=0.0)), 1e-300)))
         self.duals.setdefault(case, []).append(np.maximum(dual, 0.0))
@@ -284,7 +286,8 @@ class GravityCases:
     def resolved(self, case, caps):
         """(lambda, caps used, certified) of `case` under `caps` on the vertex its last LP ended
         at: y on the same support, the same caps met exactly (a linear system, least squares);
-        None when that point does not balance, is negative somewhere or passes a cap.  A point
+        None when that point does not balance, is negative somewhere or passes a cap by more than
+        REUSE_FEASIBILITY of it (a point passing by less is scaled down into every cap).  A point
         found holds its lambda (a lower bound); it is the optimum (certified) when it reaches
         min over the case's earlier duals of caps . dual (weak duality, within REUSE_CERTIFICATE)."""
         support, tight = self.vertices[case]
@@ -300,23 +303,30 @@ class GravityCases:
         y[support] = answer[:-1]
         factor = float(answer[-1])
         largest = max(float(np.abs(y).max(initial=0.0)), 1e-300)
-        if y.min(initial=0.0) < -1e-12 * largest or not 0.0 <= factor <= MAX_FACTOR:
+        if y.min(initial=0.0) < -ROUNDING * largest or not 0.0 <= factor <= MAX_FACTOR:
             return None
         y = np.maximum(y, 0.0)
-        used = self.caps_rows @ y
         balance = rows[:, :self.n] @ y + rows[:, self.n] * factor
-        if np.abs(balance).max(initial=0.0) > REUSE_FEASIBILITY * largest * np.abs(rows).max() or \
-                np.any(used > caps + REUSE_FEASIBILITY * max(float(caps.max(initial=0.0)), 1e-300)):
+        if np.abs(balance).max(initial=0.0) > REUSE_FEASIBILITY * largest * np.abs(rows).max():
             return None
+        used = self.caps_rows @ y
+        loaded = used > 0
+        scale = min(1.0, float(np.min(caps[loaded] / used[loaded], initial=np.inf)))
+        if scale < 1.0 - REUSE_FEASIBILITY:
+            return None
+        y, factor, used = scale * y, scale * factor, scale * used   # within every cap, not just nearly
         bound = float(np.min(np.array(self.duals[case]) @ caps))
         return factor, used, factor >= bound * (1.0 - REUSE_CERTIFICATE)
 
     def factors(self, preload, worst=None):
         """lambda of the cases under the caps of `preload` (a, N).  With `worst` = K only the
-        cases that may be among the K smallest are solved, the smallest lower bounds
-        (``lower_bounds``) first, until every other case's bound is at least the K-th smallest
-        lambda found: the K smallest entries are then exact, the others lower bounds.  Answers
-        are kept: the capacity asks again for the preload the forces chose."""
+        cases that may be among the K smallest are solved: smallest lower bound first (the
+        larger of ``lower_bounds`` and ``cone_bounds``; ties: the seed directions first), each
+        case first re-solved on its last vertex (``resolved``: certified, or a higher bound),
+        the rest in LPs of up to CASES_PER_LP cases, until every other case's bound is at least
+        the K-th smallest lambda found.  The K smallest entries are then exact (an LP's answer,
+        or certified within REUSE_CERTIFICATE), the others lower bounds.  Answers are kept: the
+        capacity asks again for the preload the forces chose."""
         key = np.asarray(preload, dtype=float).tobytes()
         want = len(self.cases) if worst is None else min(worst, len(self.cases))
         if key in self.answers and self.answers[key][0] >= want:

@@ -33,6 +33,7 @@ from ..errors import WireWBError
 from ..geometry.structure import Contour, Crossing, Structure
 from ..geometry.vectors import diagonal
 from ..fabrication.fabricable import fabricable, largest_kept_bend
+from ..geometry.polyline import arc_lengths
 from ..units import mm_to_m
 from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape
 from .stability import stable_by_basis, stable_by_single_lp
@@ -467,7 +468,7 @@ def wire_entries(result, material):
             target3d[walk_index] = result.target_structure.crossings[t].point
         if shape.closed:
             target3d[-1] = target3d[0]
-        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(shape.points2d, axis=0), axis=1))])
+        arc = arc_lengths(shape.points2d)
         clearance, where = rest_shape.self_clearance(rest, material.diameter_mm)
         entries.append({
             "id": cid, "closed": bool(shape.closed), "length": float(rest.lengths.sum()),

@@ -53,6 +53,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import WireWBError
+from ..geometry.polyline import arc_lengths
 from .contact import friction_widening
 
 DEFAULT_SPACING_FACTOR = 1.25   # initial point spacing, in l_min
@@ -167,7 +168,7 @@ class TargetShape:
 
 def _arc(points, closed):
     cyclic = np.vstack([points, points[:1]]) if closed else points
-    return cyclic, np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(cyclic, axis=0), axis=1))])
+    return cyclic, arc_lengths(cyclic)
 
 
 def _at(cyclic, arc, s):
@@ -608,10 +609,10 @@ def optimize(problem, max_evaluations=400):
 
 def objective_scale(average, regularization):
     """What SLSQP's objective is E times.  SLSQP starts from the identity as its Hessian: E
-    divided by its curvature at a point along the normal (about 4 |e| from E_d, D_i = d^2
-    weighed by the point's two edges, plus 1.5 w_r from E_r) makes that start right.  On the
-    bench models it takes 2.2 times fewer evaluations than E scaled to about 1 (a start some
-    100 times too stiff), at the same energy."""
+    divided by about its curvature at a point along the normal (4 |e| from E_d, D_i = d^2
+    weighed by the point's two edges, plus 1.5 w_r for E_r: half its diagonal 3 w_r, a share
+    set on the bench models) makes that start about right.  On the bench models it takes 2.2 times fewer evaluations than E
+    scaled to about 1 (a start some 100 times too stiff), at the same energy."""
     return 1.0 / (4.0 * average + 1.5 * regularization)
 
 

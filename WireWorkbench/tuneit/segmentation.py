@@ -76,7 +76,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..geometry.polyline import fan_distances, segment_distances
+from ..geometry.polyline import arc_lengths, fan_distances, segment_distances
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 
@@ -91,6 +91,7 @@ SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
 ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
 CROWDED = 24           # a break with more lines than this (and MAX_TANGENTS) grows the picked ones only
+GRAM_BREAKS = 256      # breaks per batched Gram matrix of _apart (each at most CROWDED^2 values: < 1.2 MB)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
@@ -264,7 +265,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     tangents, errors as made, weighted interior distance sums) of the usable
     arcs, by row and then end."""
     frames = _tangent_frames(tangents)
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    along = arc_lengths(points)
     found = []
     active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
     while len(active):
@@ -533,13 +534,13 @@ def start_tangents(into, value, direction, cos_merge, count, apart=False):
 def _apart(lines_by_end, bounds, direction, cos_merge, most):
     """Per break (bounds: its run of lines_by_end): True where it has at most ``most`` lines in
     and no two of them are within the merge angle (start_tangents then needs no angles), from
-    one batched Gram matrix per 256 breaks."""
+    one batched Gram matrix per GRAM_BREAKS breaks."""
     sizes = np.diff(bounds)
     apart = np.zeros(len(sizes), bool)
     small = np.flatnonzero((sizes >= 2) & (sizes <= most))
     apart[sizes < 2] = True
-    for low in range(0, len(small), 256):
-        group = small[low:low + 256]
+    for low in range(0, len(small), GRAM_BREAKS):
+        group = small[low:low + GRAM_BREAKS]
         width = int(sizes[group].max())
         member = np.arange(width)[None, :] < sizes[group][:, None]                 # (G, K)
         index = lines_by_end[np.minimum(bounds[group][:, None] + np.arange(width), len(lines_by_end) - 1)]
@@ -604,7 +605,7 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
     every = break_points(points, break_spacing)
     if len(every) > 0.8 * (n + 1):   # input no denser than the breaks: the DP on (almost) every vertex
-        coarse = _around_stuck(points, stuck, len(every)) if stuck and FROM_STUCK else every
+        coarse = _around_stuck(points, stuck, every) if stuck and FROM_STUCK else every
         return _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive, every)
     try:
         return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
@@ -614,19 +615,24 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
                        exhaustive, every)
 
 
-def _around_stuck(points, stuck, count):
+def _around_stuck(points, stuck, every):
     """The breaks of the coarser spacing of ``stuck`` (spacing, point where its DP got stuck) and
     every vertex within STUCK_REACH of those spacings along the wire of the vertex nearest the point
-    (_refined_dp's refinement where a DP gets stuck, found by the coarser DP already); all
-    ``count`` breaks if that is no fewer."""
+    (_refined_dp's refinement where a DP gets stuck, found by the coarser DP already); the breaks
+    ``every`` if that is no fewer."""
     spacing, point = stuck
     coarse = break_points(points, spacing)
-    if len(coarse) >= count:
-        return np.arange(len(points))
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    if len(coarse) >= len(every):
+        return every
     nearest = int(np.argmin(np.linalg.norm(points - point, axis=1)))
+    return _with_vertices_around(coarse, arc_lengths(points), nearest)
+
+
+def _with_vertices_around(coarse, along, vertex):
+    """The breaks ``coarse`` and every vertex within STUCK_REACH of their mean spacing along the
+    wire (``along``: arc_lengths) of ``vertex``."""
     reach = STUCK_REACH * along[-1] / max(len(coarse) - 1, 1)
-    return np.union1d(coarse, np.flatnonzero(np.abs(along - along[nearest]) <= reach))
+    return np.union1d(coarse, np.flatnonzero(np.abs(along - along[vertex]) <= reach))
 
 
 class _ThinnedTooCoarse(Exception):
@@ -638,7 +644,7 @@ def thinned(points, tolerance, spacing):
     last vertex each time the next one would leave a dropped vertex farther
     than ``tolerance`` from the chord or the chord longer than ``spacing``
     along the wire; gap is the largest distance of a dropped vertex to its chord."""
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    along = arc_lengths(points)
     n = len(points) - 1
     if np.all(along[2:] - along[:-2] > spacing * (1 + 1e-9)):   # no chord skips a vertex: all kept
         return np.arange(n + 1), 0.0
@@ -672,7 +678,7 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
     first = thinned(points[base], FIRST_MM, spacings[0])[0]
     if len(first) > 0.8 * (n + 1):
         raise _ThinnedTooCoarse()   # nothing to thin: the breaks of _refined_dp
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    along = arc_lengths(points)
     runs = len(levels) + REPEATS   # DPs after the first, at most
     share = lambda run: scaled_progress(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
     try:
@@ -727,7 +733,7 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
     which breaks those are.  On the Table 1 rows its breaks are every vertex
     (dp_chain), so it is one DP there."""
     n = len(points) - 1
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    along = arc_lengths(points)
     retries = 0
     while True:
         if len(coarse) == n + 1:
@@ -736,8 +742,7 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
             first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
             break
         except Unreachable as exc:
-            reach = STUCK_REACH * along[-1] / max(len(coarse) - 1, 1)
-            more = np.union1d(coarse, np.nonzero(np.abs(along - along[exc.vertex]) <= reach)[0])
+            more = _with_vertices_around(coarse, along, exc.vertex)
             retries += 1
             if retries > STUCK_RETRIES and denser is not None:
                 more, denser = np.union1d(more, denser), None
@@ -840,7 +845,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         arc_last.append(ends[by_end])
         arc_count += len(ends)
 
-    apart = _apart(lines_by_end, line_end_bounds, lines.direction, cos_merge, max(MAX_TANGENTS, CROWDED))
+    waiting = max(MAX_TANGENTS, CROWDED)   # lines at a break above which its arcs wait for the picks
+    apart = _apart(lines_by_end, line_end_bounds, lines.direction, cos_merge, waiting)
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
@@ -876,7 +882,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             grown_until = min(v + ARC_BREAKS, m)
             starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
             starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
-            crowded = np.bincount(lines.last[starts], minlength=m + 1) > max(MAX_TANGENTS, CROWDED)
+            crowded = np.bincount(lines.last[starts], minlength=m + 1) > waiting
             pending = np.union1d(pending, np.flatnonzero(crowded))
             grow_batch(starts[~crowded[lines.last[starts]]], v)
         if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now

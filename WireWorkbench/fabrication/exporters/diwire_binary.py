@@ -47,7 +47,6 @@ What the firmware does with the bytes, and the rules it imposes here:
 Profile block ``exporters.diwire-binary``.
 """
 import math
-from dataclasses import replace
 
 from ...errors import WireWBError
 from . import common
