@@ -39,11 +39,12 @@ def _temporary_copy(path, content):
     try:
         handle, temporary = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), prefix=".wirewb-",
                                              suffix=os.path.splitext(path)[1])
-        with os.fdopen(handle, "wb") as out:
-            if not callable(content):
-                out.write(content.encode("utf-8") if isinstance(content, str) else content)
         if callable(content):
+            os.close(handle)
             content(temporary)
+        else:
+            with os.fdopen(handle, "wb") as out:
+                out.write(content.encode("utf-8") if isinstance(content, str) else content)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(temporary, 0o666 & ~umask)   # mkstemp makes it private; a plain file is not

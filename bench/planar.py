@@ -30,6 +30,7 @@ import platform
 import sys
 import time
 import tracemalloc
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -52,6 +53,16 @@ STEEL, DIWIRE = load_material("steel-3mm"), load_machine("diwire")
 class ProcessClock:
     """Stands for the time module in made_wires, so its stage timings are processor seconds."""
     perf_counter = staticmethod(time.process_time)
+
+
+@contextmanager
+def process_clock(module):
+    """The module's stage timings in processor seconds while inside."""
+    clock, module.time = module.time, ProcessClock
+    try:
+        yield
+    finally:
+        module.time = clock
 
 
 def model_structure(name):
@@ -78,21 +89,14 @@ def run_model(name, before):
     layered, mu, window = layering.solve_for_material(structure, STEEL)
     if not layered.stable:
         return {"name": name, "error": "layering found no stable order"}
-    clock, wires.time = wires.time, ProcessClock
-    try:
+    with process_clock(wires):
         result, cpu = timed(wires.build_wires, structure, layered, mu, window)
-    finally:
-        wires.time = clock
     tracemalloc.start()        # apart: tracemalloc slows Python code two to three times
     full, _ = timed(wires.build_wires, structure, layered, mu, window, 1.0)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    old_module = sys.modules[before.__module__]
-    clock, old_module.time = old_module.time, ProcessClock
-    try:
+    with process_clock(sys.modules[before.__module__]):
         old, old_cpu = timed(before, structure, layered, mu, window)
-    finally:
-        old_module.time = clock
     free = free_dof(result)
     same = not isinstance(old, str) and sorted(old.rests) == sorted(result.rests) and all(
         old.rests[c].rest.shape == result.rests[c].rest.shape for c in result.rests)
@@ -121,11 +125,8 @@ def density_rows(name=DENSITY_MODEL, spacings=DENSITY_SPACINGS):
     layered, mu, window = layering.solve_for_material(structure, STEEL)
     rows = []
     for spacing in spacings:
-        clock, wires.time = wires.time, ProcessClock
-        try:
+        with process_clock(wires):
             result, cpu = timed(wires.build_wires, structure, layered, mu, window, spacing=spacing)
-        finally:
-            wires.time = clock
         tracemalloc.start()
         timed(wires.build_wires, structure, layered, mu, window, spacing=spacing)
         peak = tracemalloc.get_traced_memory()[1]

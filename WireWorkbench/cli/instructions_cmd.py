@@ -14,6 +14,7 @@ import time
 
 from ..errors import WireWBError
 from ..fabrication import bend_program
+from ..progress import progress_part
 
 PAPERS = ("a4", "letter")
 
@@ -79,9 +80,7 @@ def progress_printer(command):
 
 def halves(progress):
     """(layout, rendering) progress callbacks sharing one 0..1 scale (None: none)."""
-    if progress is None:
-        return None, None
-    return (lambda f, m: progress(0.5 * f, m)), (lambda f, m: progress(0.5 + 0.5 * f, m))
+    return progress_part(progress, 0.0, 0.5), progress_part(progress, 0.5, 1.0)
 
 
 def assembly_pdf(folder, path, paper="a4", name=None, progress=None):

@@ -2,10 +2,11 @@
 
 Adds --machine, --torque-fraction and --cut ID:S to `wirewb planar`; after a
 stable layering, builds the target shapes, preload and rest shapes
-(planar/wires.py) and writes DIR/wires/<id>.svg, DIR/wires/<id>.dxf and
-DIR/programs/<id>.json.  Each wire's bend program is then played on the
-machine's simulator (tuneit), and the report says per wire whether the machine
-makes it as designed or which points must be tuned (report.machine_bending_lines).
+(planar/wires.py), builds each wire's bend program and plays it on the
+machine's simulator (tuneit.planar_wires.machine_bending_of: the report says per
+wire whether the machine makes it as designed or which points must be tuned,
+report.machine_bending_lines), and gives DIR/wires/<id>.svg, DIR/wires/<id>.dxf
+and DIR/programs/<id>.json (wire_files) to be written with the design, all or none.
 ``--machine none`` skips the stage (layering only).
 """
 import os

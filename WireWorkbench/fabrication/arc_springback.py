@@ -51,10 +51,12 @@ physical estimate, to be replaced by calibration:
 """
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from ..errors import WireWBError
+from .single_bend import springback
 
 CONTACT_STRIKES = 400    # strikes that fill any pin span when finding the steady contact angle
 # reading a file back, a pin angle may lie this far outside the calibrated range: a firmware of
@@ -346,3 +348,19 @@ def strike_flags(ops, min_feed):
         elif op in ("hold", "cut"):
             last_bend, fed = None, 0.0
     return flags
+
+
+class ArcModels:
+    """A machine's arc models (interpolated and strike, with its single-bend springback), each
+    built (and its calibration validated) when first needed."""
+
+    def __init__(self, machine):
+        self.machine = machine
+
+    @cached_property
+    def interpolated(self):
+        return interpolated(self.machine, springback(self.machine))
+
+    @cached_property
+    def strike(self):
+        return strike(self.machine, springback(self.machine))

@@ -103,14 +103,6 @@ def reporting_to(progress):
         _panel_progress.pop()
 
 
-def progress_part(progress, low, high):
-    """A (fraction, message) progress callback for the part [low, high] of a longer job, so
-    the bar does not start again at 0 % with each stage (None stays None)."""
-    if progress is None:
-        return None
-    return lambda fraction, message: progress(low + (high - low) * fraction, message)
-
-
 def progress_or_panel(progress):
     """The caller's progress callback, else the running task panel's (None in scripts)."""
     if progress is None and _panel_progress:

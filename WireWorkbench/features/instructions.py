@@ -10,7 +10,8 @@ from ..fabrication import bend_program
 from ..instructions.booklet import assembly_pages, booklet_data
 from ..instructions.human_bending import human_bending_pages
 from .assembly import Assembly, AssemblyStep
-from .base import is_type, progress_or_panel, progress_part
+from ..progress import progress_part
+from .base import is_type, progress_or_panel
 from .slice_plane import plane_of
 from .structure import Crossing
 

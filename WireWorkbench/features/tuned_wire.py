@@ -33,6 +33,14 @@ def simulated_machines():
     return names
 
 
+OVERSHOOT_POSE = "bend at step"   # how PlaybackPose begins when it shows the pin's furthest pose
+
+
+def shows_overshoot(obj):
+    """True when the TunedWire's playback frame shows a bend's overshoot pose (the pin in it)."""
+    return obj.PlaybackPose.startswith(OVERSHOOT_POSE)
+
+
 class TunedWire(BaseProxy):
     TYPE = "WireWB::TunedWire"
 
@@ -134,23 +142,25 @@ class TunedWire(BaseProxy):
         positions, frames = config.positions, config.frames
         line = sim.layout.polyline(positions, frames)
         s = np.concatenate([sim.layout.chord_s0, sim.layout.chord_s1[-1:]])
-        pose = (positions[step], frames[step])
-        made = to_machine(line[s <= sim.layout.step_start_s[step] + 1e-9], *pose)
-        bend, pin = step - 1, None
-        obj.PlaybackPose = "before step %d" % step
-        if obj.PlaybackOvershoot and bend >= 0 and program.steps[bend].op == "bend" and program.steps[bend].angle:
-            angle = program.steps[bend].angle
-            made, pin = overshoot_pose(sim, to_machine(line[s <= sim.layout.step_start_s[bend] + 1e-9],
-                                                       positions[bend], frames[bend]), angle)
-            obj.PlaybackPose = ("bend at step %d: the pin at its furthest, %.1f deg (the wire keeps %.1f)"
-                                % (bend, abs(sim.pin_turn(angle)), abs(angle)))
+        bend = step - 1
+        overshoot = obj.PlaybackOvershoot and bend >= 0 and program.steps[bend].op == "bend" \
+            and program.steps[bend].angle
+        at = bend if overshoot else step      # the frame of the pose shown
+        made = to_machine(line[s <= sim.layout.step_start_s[at] + 1e-9], positions[at], frames[at])
         found = sim.run()
         obj.PlaybackCollision = found.describe(program) if found is not None else ""
-        hit = None
-        if found is not None and found.step < step:
-            at = bend if pin is not None else step
-            hit = to_machine(line[int(np.argmin(np.abs(s - found.s)))][None], positions[at], frames[at])
-            hit = (overshoot_pose(sim, hit, program.steps[bend].angle)[0] if pin is not None else hit)[0]
+        hit = found is not None and found.step < step
+        if hit:
+            made = np.vstack([made, to_machine(line[int(np.argmin(np.abs(s - found.s)))][None],
+                                               positions[at], frames[at])])
+        pin = None
+        obj.PlaybackPose = "before step %d" % step
+        if overshoot:
+            angle = program.steps[bend].angle
+            made, pin = overshoot_pose(sim, made, angle)
+            obj.PlaybackPose = ("%s %d: the pin at its furthest, %.1f deg (the wire keeps %.1f)"
+                                % (OVERSHOOT_POSE, bend, abs(sim.pin_turn(angle)), abs(angle)))
+        made, hit = (made[:-1], made[-1]) if hit else (made, None)
         obj.Shape = machine_scene(sim.model, made, hit, pin)
 
     def execute(self, obj):

@@ -16,7 +16,8 @@ import Part
 from ..cad import convert
 from ..errors import WireWBError
 from .assembly import Assembly, remove_result_groups, show_target_shapes
-from .base import BaseProxy, add_property, attach_view_provider, is_type, progress_or_panel, progress_part
+from ..progress import progress_part
+from .base import BaseProxy, add_property, attach_view_provider, is_type, progress_or_panel
 from .structure import Crossing, contours_by_id, structure_data
 
 WIRES_SHARE = 0.7   # about the part of Make wires before the machine-bending check (progress bar)
@@ -110,7 +111,7 @@ def previous_cuts(doc, structure_group):
     for obj in doc.Objects:
         if is_type(obj, WireShape.TYPE) and obj.Kind == "Rest" and obj.Contour is not None \
                 and obj.CutArcLength >= 0 and obj.Contour in structure_group.Contours:
-            chosen = getattr(obj, "ChosenCut", -1.0)     # documents made before it: the user's
+            chosen = obj.ChosenCut     # -1 in documents made before it (ensure_properties): the user's
             if chosen < 0 or abs(obj.CutArcLength - chosen) > 1e-6:
                 cuts[obj.Contour.ContourId] = float(obj.CutArcLength)
     return cuts

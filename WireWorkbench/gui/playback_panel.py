@@ -8,6 +8,7 @@ timer.  Closing the panel returns the wire to its tuned-beside-target view.
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
+from ..features.tuned_wire import shows_overshoot
 from .widgets import combo
 
 INTERVAL_MS = 300
@@ -48,7 +49,7 @@ class PlaybackTaskPanel:
         tuned.Document.recompute()
         step = self.slider.value()
         collision = tuned.PlaybackCollision
-        pose = tuned.PlaybackPose if tuned.PlaybackPose.startswith("bend") else ""
+        pose = tuned.PlaybackPose if shows_overshoot(tuned) else ""
         self.status.setText("step %d of %d%s%s" % (step, tuned.PlaybackSteps, "; " + pose if pose else "",
                                                     "; first collision: " + collision if collision else
                                                     "; no collision"))

@@ -1,4 +1,5 @@
 """How a TunedWire looks: machine shape grey-blue, target green, tuned points red."""
+from ..features.tuned_wire import shows_overshoot
 from .view_providers import ViewProviderFittedWire
 
 MACHINE_COLOR = (0.35, 0.45, 0.65)
@@ -26,15 +27,14 @@ class ViewProviderTunedWire(ViewProviderFittedWire):
             # the machine body grey and see-through, a collision point red
             faces = obj.Shape.Faces
             colors = [BODY_COLOR] * len(faces)
-            last = obj.Shape.Solids[-1] if obj.Shape.Solids else None
-            if last is not None and type(last.Faces[0].Surface).__name__ == "Sphere":
+            solids = obj.Shape.Solids
+            ball = int(bool(solids) and type(solids[-1].Faces[0].Surface).__name__ == "Sphere")
+            if ball:
                 colors[-1] = TUNED_COLOR
-            if obj.PlaybackPose.startswith("bend"):    # the pin, after the body solids
-                from ..tuneit.machine_model import machine_model
-                solids = obj.Shape.Solids
-                body = len(machine_model(obj.Machine).body)
-                first = sum(len(solid.Faces) for solid in solids[:body])
-                colors[first:first + len(solids[body].Faces)] = [PIN_COLOR] * len(solids[body].Faces)
+            if shows_overshoot(obj):    # the pin: the last solid before the ball (cad.tuned.machine_scene)
+                pin_faces = len(solids[-1 - ball].Faces)
+                end = len(faces) - ball
+                colors[end - pin_faces:end] = [PIN_COLOR] * pin_faces
             obj.ViewObject.Transparency = 55
             obj.ViewObject.DiffuseColor = colors
             first = obj.Shape.childShapes()[0]

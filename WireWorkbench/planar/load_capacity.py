@@ -86,7 +86,7 @@ def rigid_margin(matrix, wire_count, size_m):
     if n == 0:
         return float("inf")
     right = np.concatenate([-(column * per_row) / scale for column in loads.T])
-    result = linprog(np.ones(count * n), A_eq=sparse.block_diag([scaled] * count, format="csr"),
+    result = linprog(np.ones(count * n), A_eq=block_diagonal([scaled] * count),
                      b_eq=right, bounds=(0, None), method="highs")
     if result.status != 0:
         return float("inf")

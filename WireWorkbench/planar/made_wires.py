@@ -33,7 +33,7 @@ from ..errors import WireWBError
 from ..geometry.structure import Contour, Crossing, Structure
 from ..geometry.vectors import diagonal
 from ..fabrication.fabricable import fabricable, largest_kept_bend
-from ..geometry.polyline import arc_lengths
+from ..geometry import polyline
 from ..units import mm_to_m
 from . import contact, forces as forces_of, load_capacity, rest_shape, target_shape
 from .stability import stable_by_basis, stable_by_single_lp
@@ -142,10 +142,7 @@ def crowded_first(problems):
     others once (the same drops where no two failing wires share a crossing)."""
     def crowding(cid):
         problem = problems[cid]
-        points = problem.points
-        length = float(np.linalg.norm(np.diff(np.vstack([points, points[:1]]) if problem.closed else points,
-                                              axis=0), axis=1).sum())
-        return -len(problem.active) / max(length, 1e-9)
+        return -len(problem.active) / max(polyline.length(problem.points, problem.closed), 1e-9)
     return sorted(problems, key=crowding)
 
 
@@ -409,7 +406,7 @@ def repaired_rest(shape, rest, vertices, forces3d, material, t_max):
     points = shape.points2d
     m = len(points)
     lengths = np.linalg.norm(np.roll(points, -1, axis=0) - points, axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    arc = polyline.arc_lengths(points)
     along = np.abs(arc - arc[rest.cut])
     along = np.minimum(along, lengths.sum() - along)
     anchors = np.array(sorted(vertices.values()))
@@ -468,7 +465,7 @@ def wire_entries(result, material):
             target3d[walk_index] = result.target_structure.crossings[t].point
         if shape.closed:
             target3d[-1] = target3d[0]
-        arc = arc_lengths(shape.points2d)
+        arc = polyline.arc_lengths(shape.points2d)
         clearance, where = rest_shape.self_clearance(rest, material.diameter_mm)
         entries.append({
             "id": cid, "closed": bool(shape.closed), "length": float(rest.lengths.sum()),

@@ -34,7 +34,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import WireWBError
-from ..geometry.polyline import segment_distances
+from ..geometry.polyline import arc_lengths, segment_distances
 from ..units import mm_to_m
 
 FORWARD_TOLERANCE_MM = 1e-3     # the forward check's bound on |deformed - target|
@@ -101,7 +101,7 @@ def cut_at_arclength(points2d, closed, crossing_vertices, arclength):
     total = float(lengths.sum())
     if not (0 <= arclength <= total):
         raise WireWBError("the cut at %g mm is off the wire, which is %.1f mm long" % (arclength, total))
-    arc = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    arc = arc_lengths(points2d)
     distance = np.abs(arc - arclength)
     distance = np.minimum(distance, total - distance)
     distance[list(crossing_vertices)] = np.inf
@@ -116,7 +116,7 @@ def walk(points, closed, cut):
     return np.concatenate([np.arange(cut, m), np.arange(0, cut), [cut]])
 
 
-def external_torques(points_m, forces, crossing_walk):
+def external_torques(points_m, forces):
     """t_v of eq. (11) (N.m) at each walked point; forces: {walk index: g (2,) N}."""
     torques = np.zeros(len(points_m))
     for index, force in forces.items():
@@ -133,7 +133,7 @@ def rest_angles(points_m, forces, stiffness):
     """alpha_bar_v of eq. (12) at the interior walked vertices (rad)."""
     lengths = np.linalg.norm(np.diff(points_m, axis=0), axis=1)
     half = np.tan(0.5 * signed_turns(points_m))
-    torques = external_torques(points_m, forces, None)[1:-1]
+    torques = external_torques(points_m, forces)[1:-1]
     rest_half = half + torques / (_stiffness(lengths, stiffness) * (1.0 + half ** 2))
     return 2.0 * np.arctan(rest_half)
 
@@ -143,7 +143,7 @@ def equilibrium_residual(turns, rest, lengths, first, heading, forces, stiffness
     points = chain(first, heading, lengths, turns)
     half = np.tan(0.5 * turns)
     elastic = _stiffness(lengths, stiffness) * (half - np.tan(0.5 * rest)) * (1.0 + half ** 2)
-    return elastic + external_torques(points, forces, None)[1:-1]
+    return elastic + external_torques(points, forces)[1:-1]
 
 
 def equilibrium_jacobian(turns, rest, lengths, first, heading, forces, stiffness):
@@ -199,7 +199,7 @@ def rest_shape(contour_id, points2d, closed, cut, crossing_vertices, forces2d, s
     rest_points = chain(target[0], heading, lengths, rest)
     gap = float(np.linalg.norm(rest_points[-1] - rest_points[0])) if closed else 0.0
     return RestShape(contour_id, cut, order, target, rest_points, lengths, rest, turns,
-                     external_torques(points_m, forces, None), gap, crossing_walk)
+                     external_torques(points_m, forces), gap, crossing_walk)
 
 
 SELF_WINDOW_DIAMETERS = 4.0     # pieces of wire nearer along it than this (in diameters) are neighbours
@@ -241,7 +241,7 @@ def self_clearance(shape, diameter):
 def forward_check(shape, forces2d, stiffness):
     """Max distance (mm) between the target and the rest shape loaded with the forces.
 
-    The direct problem (eqs (9)-(11)): from the rest angles, Newton iterations on
+    The direct problem (eqs (9)-(11)): from the rest angles, Levenberg-Marquardt iterations on
     the turning angles (Levenberg-Marquardt with the analytic Jacobian,
     ``equilibrium_jacobian``) until the bending torques balance the forces'
     moments, first edge held where the target's is.

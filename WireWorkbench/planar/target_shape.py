@@ -520,6 +520,10 @@ class Constraints:
             terms += [-gradient, gradient]
         return np.concatenate(values), np.concatenate(terms)
 
+    def values(self, points):
+        """The constraint values (c,) alone: no Jacobian built."""
+        return self._terms(points)[0]
+
     def __call__(self, points):
         """(values (c,), jacobian (c, m, 2))."""
         values, terms = self._terms(points)
@@ -596,7 +600,7 @@ def optimize(problem, max_evaluations=400):
             evaluations += count
         e_d, e_r, _ = energy(points)
         total = e_d + problem.regularization * e_r
-        violation = constraints(points)[0].max(initial=-np.inf)
+        violation = constraints.values(points).max(initial=-np.inf)
         if violation <= 1e-6 and total >= previous * (1 - SWEEP_TOLERANCE):
             break
         if violation > 1e-6 and violation >= previous_violation * (1 - STALL_SHARE):
@@ -719,7 +723,7 @@ def _infeasible(problem, constraints, values, worst, points2d, vertex_of, status
 
 
 def _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations):
-    values, _ = constraints(points2d)
+    values = constraints.values(points2d)
     worst = int(np.argmax(values)) if len(values) else 0
     if len(values) and values[worst] > 1e-6:
         raise _infeasible(problem, constraints, values, worst, points2d, vertex_of, status)

@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..fabrication.bend_program import replay
 from ..geometry.polyline import point_segment_distance
+from ..progress import progress_part
 from . import segmentation
 from .bending_setting import (TANGENT_TOLERANCE_DEG, BendingMachine, Placement, bend_angles,
                               bend_program, violations)
@@ -309,8 +310,8 @@ def fit_pieces(points, closed=False, machine="tuneit-desktop", eps=0.6, split=Tr
         label = "%s piece %d of %d" % (name, number + 1, len(pieces)) if len(pieces) > 1 else name
         try:
             fitted.append((piece, fit_wire(piece.points, piece.closed, machine, eps, name=label.strip(),
-                                           progress=segmentation.scaled_progress(progress, number / len(pieces),
-                                                                         (number + 1) / len(pieces)),
+                                           progress=progress_part(progress, number / len(pieces),
+                                                                  (number + 1) / len(pieces)),
                                            **options)))
         except segmentation.FitCancelled:
             raise

@@ -75,6 +75,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import WireWBError
+from ..progress import progress_part
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import arc_lengths, fan_distances, segment_distances
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
@@ -176,9 +177,9 @@ def line_candidates(points, weights, breaks, eps, min_length, progress=None):
     reversed wire."""
     n, m = len(points) - 1, len(breaks) - 1
     forward = forward_chords(points, weights, breaks, eps, min_length,
-                              scaled_progress(progress, 0.0, 0.5))
+                              progress_part(progress, 0.0, 0.5))
     backward = forward_chords(points[::-1], weights[::-1], (n - breaks)[::-1], eps, min_length,
-                               scaled_progress(progress, 0.5, 1.0))
+                               progress_part(progress, 0.5, 1.0))
     first = np.concatenate([forward[0], m - backward[1]])
     last = np.concatenate([forward[1], m - backward[0]])
     _, keep = np.unique(first * (m + 1) + last, return_index=True)   # sorted by first, then last
@@ -298,15 +299,9 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
 def _tangent_frames(tangents):
     """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal
     (e1 = t x the axis least along t, normalised; e2 = t x e1)."""
-    x, y, z = tangents.T
-    helper = np.argmin(np.abs(tangents), axis=1)
-    # t x unit axis k, for k = 0, 1, 2: (0, z, -y), (-z, 0, x), (y, -x, 0)
-    crossed = np.stack([np.stack([0 * x, z, -y], 1), np.stack([-z, 0 * x, x], 1), np.stack([y, -x, 0 * x], 1)])
-    side = crossed[helper, np.arange(len(tangents))]
+    side = np.cross(tangents, np.eye(3)[np.argmin(np.abs(tangents), axis=1)])
     side /= np.linalg.norm(side, axis=1)[:, None]
-    sx, sy, sz = side.T
-    other = np.stack([y * sz - z * sy, z * sx - x * sz, x * sy - y * sx], 1)
-    return np.stack([tangents, side, other], axis=1)
+    return np.stack([tangents, side, np.cross(tangents, side)], axis=1)
 
 
 def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
@@ -680,9 +675,9 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
         raise _ThinnedTooCoarse()   # nothing to thin: the breaks of _refined_dp
     along = arc_lengths(points)
     runs = len(levels) + REPEATS   # DPs after the first, at most
-    share = lambda run: scaled_progress(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
+    share = lambda run: progress_part(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
     try:
-        selection = _dp_over(points[base], machine, eps, spacing, scaled_progress(progress, 0.0, 0.6), first)
+        selection = _dp_over(points[base], machine, eps, spacing, progress_part(progress, 0.0, 0.6), first)
         polyline, timings, joints = base, dict(selection.timings), None
         for run in range(runs):
             stage = min(run, len(levels) - 1)
@@ -730,8 +725,9 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
     ``exhaustive``, runs the DP on every vertex, so it refuses only what
     that refuses.  What is optimal: the last DP's chain is the exact minimum
     (_dp_over) over the chains breaking at its breaks; the refinement decides
-    which breaks those are.  On the Table 1 rows its breaks are every vertex
-    (dp_chain), so it is one DP there."""
+    which breaks those are.  It is one DP when its breaks are every vertex;
+    after a stuck coarser level (the Cat and Dolphin rows of Table 1) it starts
+    from _around_stuck's breaks (dp_chain)."""
     n = len(points) - 1
     along = arc_lengths(points)
     retries = 0
@@ -739,7 +735,7 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
         if len(coarse) == n + 1:
             return _dp_over(points, machine, eps, spacing, progress, coarse)
         try:
-            first = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.0, 0.7), coarse)
+            first = _dp_over(points, machine, eps, spacing, progress_part(progress, 0.0, 0.7), coarse)
             break
         except Unreachable as exc:
             more = _with_vertices_around(coarse, along, exc.vertex)
@@ -752,16 +748,9 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
     joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
     around = [np.arange(coarse[max(j - 2, 0)], coarse[min(j + 2, len(coarse) - 1)] + 1) for j in joints]
     fine = np.unique(np.concatenate([coarse] + around))
-    second = _dp_over(points, machine, eps, spacing, scaled_progress(progress, 0.7, 1.0), fine)
+    second = _dp_over(points, machine, eps, spacing, progress_part(progress, 0.7, 1.0), fine)
     second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
     return second
-
-
-def scaled_progress(progress, low, high):
-    """A progress callback for the part [low, high] of a longer step."""
-    if progress is None:
-        return None
-    return lambda fraction: progress(float(low + (high - low) * fraction))
 
 
 def _dp_over(points, machine, eps, spacing, progress, breaks):
@@ -783,7 +772,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     weights = vertex_weights(points, spacing)
     m = len(breaks) - 1
     lines = line_candidates(points, weights, breaks, eps, machine.min_line_mm,
-                            scaled_progress(progress, 0.0, LINE_SHARE))
+                            progress_part(progress, 0.0, LINE_SHARE))
     grown = time.perf_counter()
     cos_max = math.cos(math.radians(machine.max_bend_deg)) - 1e-12
     cos_merge = math.cos(math.radians(MERGE_DEG))

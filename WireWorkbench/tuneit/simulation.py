@@ -74,7 +74,7 @@ import numpy as np
 
 from ..errors import WireWBError
 from ..fabrication.bend_program import strike_count
-from ..fabrication.exporters.common import ArcModels
+from ..fabrication.arc_springback import ArcModels
 from ..fabrication.fabricable import circle_contact, kept_bend
 from ..fabrication.single_bend import compensate
 from .machine_model import Cylinder, SolidSet, machine_model, wrap_angle

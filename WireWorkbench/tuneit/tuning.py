@@ -20,7 +20,8 @@ appendices (not in the text we have):
   bend kept from its first contact, and alpha_max is the largest bend kept.
 - *Angle range of the operator*: tuned angles are searched on a grid of
   ANGLE_STEP_DEG (5 deg) around the target, inside the feasible range and
-  [-alpha_max, alpha_max].  The 10 deg minimum of section 3.2 (a person
+  machine_bounds: [-alpha_max, alpha_max], or right after an arc only the
+  arc's own direction, up to bend_after_arc_deg (the pin's reach).  The 10 deg minimum of section 3.2 (a person
   cannot place smaller bends) is applied twice: the machine angle of a tuned
   point is at least MIN_TUNE_DEG (so the person can find the point on the
   wire) and so is the bend the person makes there (machine to target).

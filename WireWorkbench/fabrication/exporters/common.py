@@ -22,13 +22,12 @@ steps in between are the same for every format and live here:
 import math
 import re
 from dataclasses import dataclass, replace
-from functools import cached_property
 
 from ...errors import WireWBError
 from .. import arc_springback
 from ..bend_program import BendProgram, Step, strike_count
 from ..fabricable import largest_kept_bend
-from ..single_bend import compensate, springback, uncompensate
+from ..single_bend import compensate, uncompensate
 
 SETUP = -1   # step index of lines that prepare the machine rather than make a step
 
@@ -209,26 +208,11 @@ def machine_ops(program, machine, arc_segment_deg=5.0, rotation=True, holds_pin=
     return ops
 
 
-class ArcModels:
-    """A machine's arc models, each built (and its calibration validated) when first needed."""
-
-    def __init__(self, machine):
-        self.machine = machine
-
-    @cached_property
-    def interpolated(self):
-        return arc_springback.interpolated(self.machine, springback(self.machine))
-
-    @cached_property
-    def strike(self):
-        return arc_springback.strike(self.machine, springback(self.machine))
-
-
 def commanded_values(ops, machine, feed_made=None):
     """The commanded value of each (op, wire value, length): a bend's pin angle is its contact
     angle with the wire made so far plus the stroke of its model (a strike's, or the single
     bend's line), a hold's the interpolated calibration's pin angle for its radius."""
-    models, wire = ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    models, wire = arc_springback.ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
     values = []
     for (op, value, length), is_strike in zip(ops, arc_springback.strike_flags(ops, machine.min_feed_mm)):
         if op == "bend":
@@ -248,7 +232,7 @@ def commanded_values(ops, machine, feed_made=None):
 def wire_values(ops, machine):
     """Inverse of ``commanded_values`` for parsed (op, value) pairs (a hold's value is
     (length, pin)): bends as the turns the wire keeps, holds as ("arc", (length, angle))."""
-    models, wire = ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
+    models, wire = arc_springback.ArcModels(machine), arc_springback.OutletWire(arc_springback.pin_distance(machine))
     triples = [(op, value[1], value[0]) if op == "hold" else (op, value, 0.0) for op, value in ops]
     out = []
     for (op, value, length), is_strike in zip(triples, arc_springback.strike_flags(triples, machine.min_feed_mm)):
@@ -310,7 +294,7 @@ def header_lines(program, machine, format_name, ops, timestamp=None):
     fed = designed if ops is None else sum(op.value if op.op == "feed" else op.length for op in ops)
     lines.append("%d steps, %.1f mm of wire designed, %.1f mm fed" % (len(program.steps), designed, fed))
     if ops is not None:
-        models = ArcModels(machine)
+        models = arc_springback.ArcModels(machine)
         if any(op.op == "hold" for op in ops):
             lines.append(models.interpolated.describe())
         if _strikes(ops, machine):

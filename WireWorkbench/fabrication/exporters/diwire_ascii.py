@@ -101,7 +101,8 @@ def boot(machine):
 
 
 def _commands(ops, cfg, start_step):
-    """(op, whole value) of the job, the boot feed taken out of its first feed (or retracted)."""
+    """(MachineOp or None, whole value sent) of the job: the op's own value, but the boot feed
+    taken out of its first feed (or retracted, with no op)."""
     pairs = [(op, op.value) for op in ops if op.step >= start_step]
     boot_feed = int(round(cfg["boot_feed_mm"]))
     if not boot_feed:

@@ -138,7 +138,7 @@ def _signed(byte):
 def lines(program, machine, start_step=0):
     cfg = settings(machine)
     limit = int(cfg["max_value"])
-    pieces, ops = [], common.whole_unit_ops(program, machine, cfg, feed_made)   # (kind, value, step) stored
+    pieces, ops = [], common.whole_unit_ops(program, machine, cfg, feed_made)   # pieces: (kind, value, step) stored
     for position, op in enumerate(ops):
         value = op.value
         if op.op == "cut":
