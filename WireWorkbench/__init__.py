@@ -8,8 +8,12 @@ Layers (imports point downward only):
   cli/        the same pipelines for scripts (./wirewb)
 """
 import os
+import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEPENDENCIES = os.path.join(ROOT, ".deps")    # what tools/setup-debian.sh installs beside us
+if os.path.isdir(DEPENDENCIES) and DEPENDENCIES not in sys.path:
+    sys.path.append(DEPENDENCIES)             # after the system's packages: they win a tie
 RESOURCES = os.path.join(ROOT, "resources")
 ICONS = os.path.join(RESOURCES, "icons")
 __version__ = "0.1.0"

@@ -7,11 +7,14 @@ longest contour is the paper's l_max: Teddy 125.4 cm, Duck 80.1, Airplane
 input contour, steel-3mm, the DIWire-like profile (l_min 15 mm), t_max 60 %.
 
 1. Per model, processor seconds (time.process_time: the machine is shared) of
-   the whole wires stage and of its stages (target shapes: the paper's
-   S.Opt.; preload plus rest shapes: its R.Conf.), against the paper's times
-   (Knitro, 3.8 GHz, one thread); the verdict, gravity factor (also at t_max
-   100 %) and margin; peak Python memory (tracemalloc, in the t_max 100 % run,
-   which is not timed).
+   the whole wires stage and of its stages against the paper's times (Knitro,
+   3.8 GHz, one thread): target shapes against its S.Opt.; eq. (6)'s optimum
+   plus the rest shapes (what the paper computes there) against its R.Conf.;
+   apart, the stages the paper does not have: the choice among eq. (6)'s
+   near-optimal preloads of the one that holds the most weight (gravity) and
+   the verdict (the steps' rigid test on the target shapes, gravity factor,
+   margin); the verdict, gravity factor (also at t_max 100 %) and margin; peak
+   Python memory (tracemalloc, in the t_max 100 % run, which is not timed).
 2. Baseline in the same process, same inputs: the wires stage as it was at the start
    of this session (bench/wires_before.py loads it from git), and how far its answers
    are from the new ones (gravity factor, preload objective, rest shapes).
@@ -102,9 +105,9 @@ def run_model(name, before):
         old.rests[c].rest.shape == result.rests[c].rest.shape for c in result.rests)
     return {"name": name, "P": len(structure.contours), "C": len(structure.crossings), "free": free,
             "shape": result.timings["shape"], "reconf": result.timings["forces"] + result.timings["rest"],
-            "capacity": result.timings["capacity"], "cpu": cpu, "old_cpu": old_cpu, "stable": result.stable,
+            "holding": result.timings["gravity"], "capacity": result.timings["capacity"], "cpu": cpu,
+            "old_cpu": old_cpu, "stable": result.stable,
             "old_shape": old.timings["shape"] if not isinstance(old, str) else float("nan"),
-            "old_reconf": old.timings["forces"] + old.timings["rest"] if not isinstance(old, str) else float("nan"),
             "gravity": max(0.0, result.capacity.gravity_factor), "margin": result.capacity.margin,
             "gravity_full": max(0.0, full.capacity.gravity_factor),
             "old_gravity": max(0.0, old.capacity.gravity_factor) if not isinstance(old, str) else float("nan"),
@@ -135,7 +138,8 @@ def density_rows(name=DENSITY_MODEL, spacings=DENSITY_SPACINGS):
             rows.append({"spacing": spacing, "error": result})
             continue
         rows.append({"spacing": spacing, "free": free_dof(result), "shape": result.timings["shape"],
-                     "reconf": result.timings["forces"] + result.timings["rest"], "cpu": cpu,
+                     "reconf": result.timings["forces"] + result.timings["rest"],
+                     "holding": result.timings["gravity"], "cpu": cpu,
                      "gravity": max(0.0, result.capacity.gravity_factor), "inactive": len(result.inactivated),
                      "peak_mb": peak / 1e6})
     return rows
@@ -144,15 +148,16 @@ def density_rows(name=DENSITY_MODEL, spacings=DENSITY_SPACINGS):
 def density_lines(rows, name=DENSITY_MODEL):
     lines = ["", "Density: %s with the wires' point spacing varied (input contours %d points each; "
              "processor seconds; peak memory from a separate run under tracemalloc)." % (name, SAMPLES), "",
-             "| spacing mm | free DOF | S.Opt. here s | forces+rest s | whole stage s | gravity factor "
-             "| inactive crossings | peak MB |", "|---|---|---|---|---|---|---|---|"]
+             "| spacing mm | free DOF | S.Opt. here s | eq. (6)+rest s | gravity s | whole stage s | gravity factor "
+             "| inactive crossings | peak MB |", "|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
     for r in rows:
         if "error" in r:
             lines.append("| %.2f | %s |" % (r["spacing"], r["error"]))
             continue
-        lines.append("| %.2f | %d | %.2f | %.2f | %.2f | %.4f | %d | %.1f |" % (
-            r["spacing"], r["free"], r["shape"], r["reconf"], r["cpu"], r["gravity"], r["inactive"], r["peak_mb"]))
+        lines.append("| %.2f | %d | %.2f | %.2f | %.2f | %.2f | %.4f | %d | %.1f |" % (
+            r["spacing"], r["free"], r["shape"], r["reconf"], r["holding"], r["cpu"], r["gravity"], r["inactive"],
+            r["peak_mb"]))
     if len(ok) >= 2:
         lines += ["", "Density growth exponent (whole stage's seconds against free DOF): %.2f; "
                   "target shapes alone %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
@@ -169,12 +174,14 @@ def main():
              "it ended." % (platform.processor() or platform.machine(), platform.python_version(),
                             " ".join("%.1f" % v for v in load_at_start),
                             " ".join("%.1f" % v for v in os.getloadavg())), "",
-             "Processor seconds (time.process_time). Before: the wires stage at the start of session 5 "
-             "(cabf276, bench/wires_before.py), same process, same inputs; |change|: how far its answers "
-             "are from the new ones.", "",
-             "| model | P | C | free DOF | S.Opt. here s | before s | paper S.Opt. s | here / paper | forces+rest s "
-             "| before s | paper R.Conf. s | here / paper | capacity s | whole stage s | whole / paper S.Opt. | before s "
-             "| now / before | stable | gravity factor (before) | at t_max 100 % | margin | held wire "
+             "Processor seconds (time.process_time). Before: the wires stage at the start of session 6 "
+             "(7187821, bench/wires_before.py), same process, same inputs; |change|: how far its answers "
+             "are from the new ones. eq. (6)+rest: eq. (6)'s optimum and the rest shapes, the paper's "
+             "R.Conf.; gravity: the choice among its near-optimal preloads of the one that holds the most "
+             "weight; verdict: the steps' rigid test, gravity factor and margin (both not in the paper).", "",
+             "| model | P | C | free DOF | S.Opt. here s | before s | paper S.Opt. s | here / paper | eq. (6)+rest s "
+             "| paper R.Conf. s | here / paper | gravity s | verdict s | whole stage s | whole / paper S.Opt.+R.Conf. "
+             "| before s | now / before | stable | gravity factor (before) | at t_max 100 % | margin | held wire "
              "| objective |change| N | rest |change| mm (wires not repaired) | repaired (cut moved) | peak MB |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
@@ -183,12 +190,12 @@ def main():
             lines.append("| %s | - | - | - | %s |" % (r["name"], r["error"]))
             continue
         _, shape_paper, reconf_paper = PAPER[r["name"]]
-        lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
-                     "| %.2f | %.2f | %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %s | %.1f |"
+        lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.3f | %.2f | %.3f | %.2f | %.2f | %.2f "
+                     "| %.3f | %.2f | %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %s | %.1f |"
                      % (r["name"], r["P"], r["C"], r["free"], r["shape"], r["old_shape"], shape_paper,
-                        r["shape"] / shape_paper, r["reconf"], r["old_reconf"], reconf_paper, r["reconf"] / reconf_paper,
-                        r["capacity"], r["cpu"],
-                        r["cpu"] / shape_paper, r["old_cpu"], r["cpu"] / r["old_cpu"], r["stable"], r["gravity"],
+                        r["shape"] / shape_paper, r["reconf"], reconf_paper, r["reconf"] / reconf_paper,
+                        r["holding"], r["capacity"], r["cpu"], r["cpu"] / (shape_paper + reconf_paper),
+                        r["old_cpu"], r["cpu"] / r["old_cpu"], r["stable"], r["gravity"],
                         r["old_gravity"], r["gravity_full"], r["margin"], r["held"], r["objective_change"],
                         r["rest_change"], ", ".join(map(str, r["repaired"])) or "-", r["peak_mb"]))
     if len(ok) >= 2:

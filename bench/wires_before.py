@@ -1,9 +1,9 @@
-"""The wires stage as it was at the start of issue 9's fifth session (cabf276), loaded from git
+"""The wires stage as it was at the start of issue 9's sixth session (7187821), loaded from git
 so that bench/planar.py can run it as the baseline in the same process.  Nothing here is copied
 into the package; ``load()`` returns that version's ``build_wires``."""
 import git_modules
 
-COMMIT = "cabf276"   # main when the session started
+COMMIT = "7187821"   # main when the session started
 MODULES = ("target_shape", "rest_shape", "forces", "load_capacity", "made_wires")   # dependencies first
 
 

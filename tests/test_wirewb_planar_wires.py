@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import linprog
 
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
@@ -156,14 +157,13 @@ def test_gravity_rounds_reach_the_preload_that_holds_most_among_all_cases_at_onc
 
     class AllCasesToo(load_capacity.GravityCases):
         def most_holding(self, outer, stability, start, value):
-            row, bound = outer.near_optimum_row(stability, value)
-            lp = self._holding_lp(outer, list(range(len(self.cases))), forces_of.sparse.csr_matrix(self.caps_rows),
-                                  row, bound)
-            x, every["converged"] = outer.solve(*lp)
-            every["bound"] = x[outer.width]
+            lp = load_capacity.HoldingLP(self, outer, stability, value)
+            lp.add_cases(range(len(self.cases)))
+            x, every["converged"] = outer.solve(lp.lp)
+            every["bound"] = x[lp.factor_column]
             return super().most_holding(outer, stability, start, value)
     cases.__class__ = AllCasesToo
-    force = forces_of.optimize_forces(problem, cases)
+    force = forces_of.hold_most(problem, forces_of.optimize_forces(problem), cases)
     assert every["converged"] and force.status == "converged"
     tolerance = load_capacity.CASE_TOLERANCE
     assert every["bound"] * (1 - tolerance) - 1e-9 <= force.holding_factor <= every["bound"] * (1 + 1e-6)
@@ -305,8 +305,9 @@ def test_rest_angles_past_the_machine_lower_alpha_max_and_solve_again(tmp_path, 
 
 def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
     # factors(preload, K) solves only the cases that may be among the K worst (bounded below by
-    # cones of solved directions, certified from re-solved vertices); against a fresh set of
-    # cases that solves every one by its own LP, under preloads that differ crossing by crossing
+    # cones of solved directions and by forces found before, each case's LP started from its
+    # last basis); against scipy's linprog on every case, cold, under preloads that differ
+    # crossing by crossing
     from WireWorkbench.planar import load_capacity
     structure, layered, result = built
     matrix = result.model.matrix(result.target_signs, realized=False)
@@ -319,18 +320,25 @@ def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
         return load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
                                            problem.wire_of_crossing, result.target_structure, STEEL,
                                            result.model.reference)
-    pruned, rng, worst, batches = cases(), np.random.default_rng(4), 5, 0
+    def cold(case, caps):             # max lambda: M y = -lambda w, caps_rows y <= caps, y >= 0
+        _, _, kept, load = case
+        n = kept.shape[1]
+        answer = linprog(np.append(np.zeros(n), -1.0), A_ub=np.hstack([pruned.caps_rows, np.zeros((len(caps), 1))]),
+                         b_ub=caps, A_eq=np.hstack([kept, load[:, None]]), b_eq=np.zeros(len(load)),
+                         bounds=[(0, None)] * n + [(0, load_capacity.MAX_FACTOR)], method="highs")
+        assert answer.status == 0
+        return answer.x[-1]
+    pruned, rng, worst = cases(), np.random.default_rng(4), 5
     for _ in range(4):
         preload = result.force.coefficients * rng.uniform(0.2, 1.5, result.force.coefficients.shape)
+        lps = pruned.lps
         values = pruned.factors(preload, worst)
-        fresh = cases()
-        caps = fresh.caps_rows @ preload
-        exact = fresh._solve_cases(caps, list(range(len(fresh.cases))))
-        batches += fresh.lps
+        caps = pruned.caps_rows @ preload
+        exact = np.array([cold(case, caps) for case in pruned.cases])
         assert np.sort(values)[:worst] == pytest.approx(np.sort(exact)[:worst], rel=1e-7)
         assert np.all(values <= exact * (1 + 1e-7) + 1e-12)
         assert np.all(pruned.cone_bounds(caps) <= exact * (1 + 1e-7) + 1e-12)
-    assert pruned.lps < batches
+        assert pruned.lps - lps < len(pruned.cases)
 
 
 def test_crowded_wires_first_drop_the_same_crossings_with_fewer_solves(monkeypatch):

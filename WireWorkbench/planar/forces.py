@@ -35,7 +35,7 @@ boundary that were not optimal and left a crossing without preload on the
 which crossings share the preload decides what load the structure holds:
 with the gravity cases given, among the preloads within PRELOAD_TOLERANCE
 (1 %) of the optimum the one that holds the most weight in the worst
-orientation is taken (load_capacity.GravityCases.most_holding), a figure
+orientation is taken (``hold_most``, load_capacity.GravityCases.most_holding), a figure
 with one optimal value.  t_max = fraction x the material's plastic limit
 (Table 1's maximum torque; the paper's 30 %, 60 %, 100 %).
 """
@@ -43,11 +43,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import sparse
-from scipy.optimize import linprog
 
 from ..errors import WireWBError
 from ..units import mm_to_m
+from .lp import LP
 from .stability import equilibrated
 
 DEFAULT_TORQUE_FRACTION = 0.6
@@ -86,6 +85,7 @@ class ForceResult:
     holding_factor: object = None  # the gravity factor the preload was chosen for (None: not asked)
     objective: float = 0.0       # N: G of eq. (6) at its optimum (before the choice for gravity)
     cuts: object = None          # CutSet: the outer approximation's cutting planes
+    optimum: object = None       # Optimum: eq. (6)'s, for hold_most
 
 
 def force_rows(problem, wire):
@@ -186,12 +186,13 @@ class OuterApproximation:
         self.factor = (vectors[:, keep] * np.sqrt(values[keep])).T     # R (r, n)
         self.r = len(self.factor)
         self.width = self.n + self.r
-        self.equality = np.hstack([equality, np.zeros((len(equality), self.r))])
+        self.equality = equality
         sampled = self.torque[::TORQUE_STRIDE].reshape(-1, self.n)
         box = np.hstack([np.vstack([sampled, -sampled]), np.zeros((2 * len(sampled), self.r))])
         self.rows, self.bounds = [box], [np.ones(len(box))]
         self.parabola_rows, self.parabola_bounds, self.moment_rows, self.moment_directions = [], [], [], []
         self.lps = 0
+        self.pushed = {}                 # LP -> how many blocks of self.rows it holds
 
     def cut_set(self):
         rows = np.concatenate(self.moment_rows) if self.moment_rows else np.zeros(0, dtype=int)
@@ -225,29 +226,29 @@ class OuterApproximation:
         """G_asm / f_ref at b."""
         return float(np.sum((self.factor @ b) ** 2))
 
-    def solve(self, cost, extra_bounds=(), rows=None, bounds=None, eq_rows=None, rounds=MAX_CUT_ROUNDS):
-        """min cost . x over the cuts plus the given rows (sparse or dense, over all of x), at most
-        `rounds` LPs; (x, converged).  The extra columns come after (b, s) with the bounds given."""
-        extra = len(extra_bounds)
-        equality = sparse.vstack([sparse.hstack([sparse.csr_matrix(self.equality),
-                                                 sparse.csr_matrix((len(self.equality), extra))])]
-                                 + ([sparse.csr_matrix(eq_rows)] if eq_rows is not None else []))
-        variable_bounds = [(0, UPPER_FORCE)] * self.n + [(0, None)] * self.r + list(extra_bounds)
+    def new_lp(self, cost, lower=(), upper=()):
+        """An LP over (b, s) and extra columns (bounds `lower`, `upper`) with M a = 0 in it;
+        ``solve`` brings it the cutting planes."""
+        lp = LP(cost, np.concatenate([np.zeros(self.width), lower]),
+                np.concatenate([np.full(self.n, UPPER_FORCE), np.full(self.r, np.inf), upper]), "preload LP")
+        if len(self.equality):
+            lp.add_rows(self.equality, 0.0, equal=True)
+        self.pushed[lp] = 0
+        return lp
+
+    def solve(self, lp, rounds=MAX_CUT_ROUNDS):
+        """min over `lp` (``new_lp``) with the cuts, at most `rounds` LPs, each adding the cuts
+        its point violates; (x, converged).  HiGHS starts each from the last one's basis."""
         for _ in range(rounds):
             self.checkpoint()
-            cuts = sparse.csr_matrix(np.vstack(self.rows))
-            a_ub = sparse.hstack([cuts, sparse.csr_matrix((cuts.shape[0], extra))]) if extra else cuts
-            a_ub = sparse.vstack([a_ub] + ([sparse.csr_matrix(rows)] if rows is not None else []))
-            b_ub = np.concatenate(self.bounds + ([bounds] if bounds is not None else []))
-            result = linprog(cost, A_ub=a_ub, b_ub=b_ub, A_eq=equality if equality.shape[0] else None,
-                             b_eq=np.zeros(equality.shape[0]) if equality.shape[0] else None,
-                             bounds=variable_bounds, method="highs")
+            for rows, bounds in zip(self.rows[self.pushed[lp]:], self.bounds[self.pushed[lp]:]):
+                lp.add_rows(rows, bounds)
+            self.pushed[lp] = len(self.rows)
+            x = lp.solve().x
             self.lps += 1
-            if result.status != 0:
-                raise WireWBError("the preload LP failed (%s)" % result.message)
-            if not self._cut(result.x[:self.n], result.x[self.n:self.width]):
-                return result.x, True
-        return result.x, False
+            if not self._cut(x[:self.n], x[self.n:self.width]):
+                return x, True
+        return x, False
 
     def _cut(self, b, s):
         """Add the cuts b violates; False when it violates none (within CUT_TOLERANCE)."""
@@ -271,7 +272,7 @@ class OuterApproximation:
     def feasible(self, b):
         """b projected on M a = 0, a >= 0 (what the LP leaves of M a within its tolerance), then
         scaled down until no moment passes t_max (a uniform scale keeps both)."""
-        b = _project_feasible(b, self.equality[:, :self.n], self.null_basis)
+        b = _project_feasible(b, self.equality, self.null_basis)
         largest = float(np.linalg.norm(self.moments(b), axis=1).max(initial=0.0))
         return b / largest if largest > 1.0 else b
 
@@ -280,10 +281,21 @@ class OuterApproximation:
         return np.concatenate([-stability, np.ones(self.r)]), -(1.0 - PRELOAD_TOLERANCE) * value
 
 
-def optimize_forces(problem, gravity=None, checkpoint=None, known_cuts=None):
-    """eq. (6) as a sequence of LPs (``OuterApproximation``); with `gravity`
-    (load_capacity.GravityCases), the preload within PRELOAD_TOLERANCE of that optimum
-    that holds the most weight in the worst orientation (``GravityCases.most_holding``).
+@dataclass
+class Optimum:
+    """What eq. (6)'s optimum leaves for the choice among near-optimal preloads (``hold_most``)."""
+    outer: OuterApproximation
+    stability: np.ndarray        # c of G_stb, per coefficient
+    b: np.ndarray                # the optimal preload, in f_ref
+    value: float                 # G at b, in f_ref
+    upper: float                 # the last LP's bound on G, in f_ref
+    converged: bool
+    operators: list              # per wire position: torque_operator
+    gram: np.ndarray             # G_asm = a . gram a
+
+
+def optimize_forces(problem, checkpoint=None, known_cuts=None):
+    """The ForceResult of eq. (6)'s optimum, as a sequence of LPs (``OuterApproximation``).
     `checkpoint()` is called before every LP (it raises to stop: the GUI's Stop); `known_cuts`
     (a ForceResult.cuts of the same wires and crossings, walked from these cuts or others) are
     the cutting planes to start from."""
@@ -292,7 +304,6 @@ def optimize_forces(problem, gravity=None, checkpoint=None, known_cuts=None):
         raise WireWBError("no active crossing: the wires do not press on each other anywhere")
     if not (problem.t_max > 0 and math.isfinite(problem.t_max)):
         raise WireWBError("the torque limit must be positive, got %g N.m" % problem.t_max)
-    f_ref = problem.t_max / problem.size_m
     stability = stability_vector(problem)
     asm = assembly_operators(problem)
     gram = sum((op.T @ op for op in asm), np.zeros((n, n)))
@@ -305,29 +316,37 @@ def optimize_forces(problem, gravity=None, checkpoint=None, known_cuts=None):
     outer = OuterApproximation(problem, torque, gram, equality, vt[rank:], checkpoint)
     if known_cuts is not None:
         outer.adopt(known_cuts)
-    x, converged = outer.solve(np.concatenate([-stability, np.ones(outer.r)]))
-    b = x[:n]
-    upper = float(stability @ b - x[n:].sum())
-    b = outer.feasible(b)
-    value = float(stability @ b) - outer.assembly(b)
-    holding = None
-    if gravity is not None and value > 0:
-        b, holding, converged_gravity = gravity.most_holding(outer, stability, b, value)
-        converged = converged and converged_gravity
-    a = f_ref * b
-    moments = torque @ a if len(torque) else np.zeros((0, 3))
-    maxima, offset = [], 0
-    for op in operators:
-        part = moments[offset:offset + len(op)]
-        maxima.append(float(np.linalg.norm(part, axis=1).max(initial=0.0)))
-        offset += len(op)
+    x, converged = outer.solve(outer.new_lp(np.concatenate([-stability, np.ones(outer.r)])))
+    upper = float(stability @ x[:n] - x[n:outer.width].sum())
+    b = outer.feasible(x[:n])
+    optimum = Optimum(outer, stability, b, float(stability @ b) - outer.assembly(b), upper, converged,
+                      operators, gram)
+    return _force_result(problem, optimum, b, None, converged)
+
+
+def hold_most(problem, result, gravity):
+    """The ForceResult of the preload within PRELOAD_TOLERANCE of eq. (6)'s optimum (`result`,
+    ``optimize_forces``'s) that holds the most weight in the worst orientation
+    (load_capacity.GravityCases.most_holding); `result` itself when it has no preload."""
+    optimum = result.optimum
+    if optimum.value <= 0:
+        return result
+    b, holding, converged = gravity.most_holding(optimum.outer, optimum.stability, optimum.b, optimum.value)
+    return _force_result(problem, optimum, b, holding, optimum.converged and converged)
+
+
+def _force_result(problem, optimum, b, holding, converged):
+    outer = optimum.outer
+    a = outer.f_ref * b
+    maxima = [float(np.linalg.norm(op @ a, axis=1).max(initial=0.0)) for op in optimum.operators]
     forces = {}
     for crossing, (wire_a, _) in problem.wire_of_crossing.items():
         columns = problem.crossing_of_column == crossing
         forces[crossing] = force_rows(problem, wire_a)[:, columns] @ a[columns]
-    return ForceResult(a, forces, maxima, float(stability @ a), float(a @ gram @ a),
+    return ForceResult(a, forces, maxima, float(optimum.stability @ a), float(a @ optimum.gram @ a),
                        "converged" if converged else "cut rounds limit", outer.lps,
-                       f_ref * max(upper - value, 0.0), holding, f_ref * value, outer.cut_set())
+                       outer.f_ref * max(optimum.upper - optimum.value, 0.0), holding,
+                       outer.f_ref * optimum.value, outer.cut_set(), optimum)
 
 
 def _project_feasible(a, equality, null_basis):

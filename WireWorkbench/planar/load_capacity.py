@@ -22,25 +22,22 @@ Two figures a user can act on (Miguel et al. 2016, sections 4.1, 4.4 and 6):
   and over which wire is held (each in turn): the worst orientation.  A
   structure with a factor below GRAVITY_THRESHOLD (its own weight) is not
   stable.  This bound is conservative: a contact can in fact press harder
-  by deforming the wires further.  The cases are solved as block-diagonal
-  LPs (``GravityCases.factors``); the preload is chosen to make the smallest of
-  them largest (``GravityCases.most_holding``).  A case solved before for other
-  caps is first re-solved on the vertex its last LP ended at
-  (``GravityCases.resolved``): when that point is still feasible and reaches the
-  bound of one of the case's earlier dual solutions (the dual's feasible set does
-  not depend on the caps), it is the optimum, certified, with no LP.
+  by deforming the wires further.  Each case is one LP, kept and solved again
+  from its last basis when the caps change (lp.py); only the cases that may be
+  worst are solved (``GravityCases.factors``), and the preload is chosen to make
+  the smallest of them largest (``GravityCases.most_holding``).
 """
 import heapq
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import sparse
-from scipy.linalg import lstsq
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 from ..errors import WireWBError
 from .forces import normal_rows
+from .lp import LP
 from .stability import _row_scale, gravity_load, load_basis
 
 MARGIN_LIMIT = 1000.0          # sum(a) / |l| beyond this: a free motion in practice
@@ -49,13 +46,11 @@ GRAVITY_DIRECTIONS = 48
 MAX_FACTOR = 1e6
 MAX_CASE_LPS = 40             # LPs of most_holding (each adds cuts, cases or both)
 CASES_PER_ROUND = 3
-CASES_PER_LP = 24
+CASES_PER_BATCH = 4           # cases solved between two updates of the cone bounds
 SEED_DIRECTIONS = 12           # spread directions solved first: their cones bound the others
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
 ROUNDING = 1e-12               # relative size below which a cone weight or a force is rounding, not a value
-REUSE_CERTIFICATE = 1e-9       # a re-solved vertex within this share of a dual bound is the optimum
-REUSE_FEASIBILITY = 1e-9       # share of the balance a re-solved vertex may miss (and of a cap it is scaled back from)
 
 
 @dataclass
@@ -149,15 +144,12 @@ class GravityCases:
             block = np.hstack([matrix_kept, load[:, None]])
             self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
-        self.case_bounds = np.array([[0.0, np.inf]] * self.n + [[0.0, MAX_FACTOR]])
-        self.cap_blocks = {}             # case count -> the cap rows' block diagonal
+        self.case_lps = {}               # case -> (its LP, its cap rows), kept warm
         self.answers = {}                # preload bytes -> (worst count, factors)
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
-        self.solved = []                 # (cases, caps each one's force uses (k, C), its lambdas)
-        self.vertices = {}               # case -> (support of y, caps met) where its last LP ended
+        self.forces = ([], [], [])       # per force found: its case, the caps it uses (C,), its lambda
         self.unit_usage = np.full((len(self.cases), len(caps_rows)), np.nan)   # caps per unit of lambda
         self._index_cones(np.asarray(directions, dtype=float), len(held_wires))
-        self.duals = {}                  # case -> [cap duals of its LPs]: lambda <= caps . dual for all caps
         self.lps = 0
 
     def _index_cones(self, directions, wire_count):
@@ -201,9 +193,11 @@ class GravityCases:
             bound = np.maximum(bound, np.where(np.isnan(usage).any(axis=1), 0.0, np.minimum(ratio, MAX_FACTOR)))
         return bound * (1.0 - BOUND_SAFETY)
 
-    def _note_usage(self, cases, used, factors):
-        positive = factors > 0
-        self.unit_usage[np.asarray(cases)[positive]] = used[positive] / factors[positive, None]
+    def _note_force(self, case, used, factor):
+        for kept, value in zip(self.forces, (case, used, factor)):
+            kept.append(value)
+        if factor > 0:
+            self.unit_usage[case] = used / factor
 
     def lower_bounds(self, caps):
         """A lower bound on every case's lambda under `caps`, from the preloads asked before.
@@ -232,101 +226,46 @@ class GravityCases:
         """Per case, the largest t lambda_j over the forces y_j found for it before, t the largest
         scale with t caps_rows y_j <= caps (y_j scaled by t still balances t lambda_j w_j)."""
         bound = np.zeros(len(self.cases))
-        for cases, used, factors in self.solved:
+        if self.forces[0]:
+            cases, used, factors = (np.array(kept) for kept in self.forces)
             loaded = used > 0
-            ratio = np.where(loaded, caps[None, :] / np.where(loaded, used, 1.0), np.inf)
-            scale = ratio.min(axis=1)
+            scale = np.where(loaded, caps[None, :] / np.where(loaded, used, 1.0), np.inf).min(axis=1)
             held = np.minimum(np.where(factors > 0, scale, 0.0) * factors, MAX_FACTOR)   # unloaded: held as far as asked
-            bound[cases] = np.maximum(bound[cases], held)
+            np.maximum.at(bound, cases, held)
         return bound
 
     def _solve_cases(self, caps, cases):
-        """Exact lambda of the given cases: block-diagonal LPs of CASES_PER_LP cases whose sum of
-        lambdas is maximized; the blocks share nothing, so each lambda is its own maximum
-        (HiGHS takes longer per case on all of them at once, and the call costs more than the
-        solve on one)."""
-        width, out = self.n + 1, []
-        for start in range(0, len(cases), CASES_PER_LP):
+        """Exact lambda of the given cases, each by its own LP (``case_lp``), started from where
+        that case's last LP ended (only the caps changed)."""
+        out = np.zeros(len(cases))
+        for k, j in enumerate(cases):
             self.checkpoint()
-            blocks = [self.equalities[j] for j in cases[start:start + CASES_PER_LP]]
-            count = len(blocks)
-            cost = np.zeros(width * count)
-            cost[self.n::width] = -1.0
-            if count not in self.cap_blocks:
-                self.cap_blocks[count] = block_diagonal([self.cap_block] * count)
-            result = linprog(cost, A_ub=self.cap_blocks[count], b_ub=np.tile(caps, count),
-                             A_eq=block_diagonal(blocks), b_eq=np.zeros(sum(block.shape[0] for block in blocks)),
-                             bounds=np.tile(self.case_bounds, (count, 1)), method="highs-ds")
+            lp, cap_rows = self.case_lp(j)
+            lp.set_row_upper(cap_rows, caps)
+            solution = lp.solve()
             self.lps += 1
-            if result.status != 0:
-                raise WireWBError("the gravity LP failed (%s)" % result.message)
-            solution = result.x.reshape(count, width)
-            cap_duals = -result.ineqlin.marginals.reshape(count, -1)       # >= 0: lambda per newton of cap
-            at_most = -result.upper.marginals.reshape(count, width)[:, self.n]
-            for j, x, dual, top in zip(cases[start:start + CASES_PER_LP], solution, cap_duals, at_most):
-                self._keep_vertex(j, x, dual, top, caps)
-            out.append(solution[:, self.n])
-            self.solved.append((np.asarray(cases[start:start + CASES_PER_LP]),
-                                np.maximum(solution[:, :self.n] @ self.caps_rows.T, 0.0), out[-1]))
-            self._note_usage(*self.solved[-1])
-        return np.concatenate(out)
+            out[k] = solution.x[self.n]
+            self._note_force(j, np.maximum(self.caps_rows @ solution.x[:self.n], 0.0), out[k])
+        return out
 
-    def _keep_vertex(self, case, x, dual, top, caps):
-        """What ``resolved`` needs of a case's LP answer: where y is positive, which caps it
-        meets, and the LP's dual (caps . dual bounds lambda above whatever the caps)."""
-        if top > 0 or x[self.n] >= MAX_FACTOR * (1.0 - 1e-9):
-            self.vertices.pop(case, None)      # held as far as asked: the dual bounds MAX_FACTOR instead
-            return
-        y = x[:self.n]
-        support = np.flatnonzero(y > ROUNDING * max(float(y.max(initial=0.0)), 1e-300))
-        slack = caps - self.caps_rows @ y
-        self.vertices[case] = (support, np.flatnonzero(slack <= REUSE_FEASIBILITY * max(float(caps.max(initial=0.0)), 1e-300)))
-        self.duals.setdefault(case, []).append(np.maximum(dual, 0.0))
-
-    def resolved(self, case, caps):
-        """(lambda, caps used, certified) of `case` under `caps` on the vertex its last LP ended
-        at: y on the same support, the same caps met exactly (a linear system, least squares);
-        None when that point does not balance, is negative somewhere or passes a cap by more than
-        REUSE_FEASIBILITY of it (a point passing by less is scaled down into every cap).  A point
-        found holds its lambda (a lower bound); it is the optimum (certified) when it reaches
-        min over the case's earlier duals of caps . dual (weak duality, within REUSE_CERTIFICATE)."""
-        support, tight = self.vertices[case]
-        rows = self.equalities[case].toarray()
-        system = np.vstack([np.hstack([rows[:, support], rows[:, self.n:]]),
-                            np.hstack([self.caps_rows[np.ix_(tight, support)], np.zeros((len(tight), 1))])])
-        right = np.concatenate([np.zeros(len(rows)), caps[tight]])
-        try:                          # QR with pivoting; the point is checked below either way
-            answer = lstsq(system, right, lapack_driver="gelsy", check_finite=False)[0]
-        except np.linalg.LinAlgError:
-            return None
-        y = np.zeros(self.n)
-        y[support] = answer[:-1]
-        factor = float(answer[-1])
-        largest = max(float(np.abs(y).max(initial=0.0)), 1e-300)
-        if y.min(initial=0.0) < -ROUNDING * largest or not 0.0 <= factor <= MAX_FACTOR:
-            return None
-        y = np.maximum(y, 0.0)
-        balance = rows[:, :self.n] @ y + rows[:, self.n] * factor
-        if np.abs(balance).max(initial=0.0) > REUSE_FEASIBILITY * largest * np.abs(rows).max():
-            return None
-        used = self.caps_rows @ y
-        loaded = used > 0
-        scale = min(1.0, float(np.min(caps[loaded] / used[loaded], initial=np.inf)))
-        if scale < 1.0 - REUSE_FEASIBILITY:
-            return None
-        y, factor, used = scale * y, scale * factor, scale * used   # within every cap, not just nearly
-        bound = float(np.min(np.array(self.duals[case]) @ caps))
-        return factor, used, factor >= bound * (1.0 - REUSE_CERTIFICATE)
+    def case_lp(self, case):
+        """(LP, its cap rows) of one case: variables (y_j (n) in newtons, lambda_j), maximize
+        lambda_j subject to M y_j + lambda_j w_j = 0 (rows scaled once) and caps_rows y_j <= caps."""
+        if case not in self.case_lps:
+            lp = LP(np.append(np.zeros(self.n), -1.0), 0.0, np.append(np.full(self.n, np.inf), MAX_FACTOR),
+                    "gravity LP")
+            lp.add_rows(self.equalities[case], 0.0, equal=True)
+            self.case_lps[case] = (lp, lp.add_rows(self.cap_block, 0.0))
+        return self.case_lps[case]
 
     def factors(self, preload, worst=None):
         """lambda of the cases under the caps of `preload` (a, N).  With `worst` = K only the
         cases that may be among the K smallest are solved: smallest lower bound first (the
-        larger of ``lower_bounds`` and ``cone_bounds``; ties: the seed directions first), each
-        case first re-solved on its last vertex (``resolved``: certified, or a higher bound),
-        the rest in LPs of up to CASES_PER_LP cases, until every other case's bound is at least
-        the K-th smallest lambda found.  The K smallest entries are then exact (an LP's answer,
-        or certified within REUSE_CERTIFICATE), the others lower bounds.  Answers are kept: the
-        capacity asks again for the preload the forces chose."""
+        larger of ``lower_bounds`` and ``cone_bounds``; ties: the seed directions first), in
+        batches of CASES_PER_BATCH (the cone bounds rise after each), until every other case's
+        bound is at least the K-th smallest lambda found.  The K smallest entries are then
+        exact (an LP's optimum), the others lower bounds.  Answers are kept: the capacity asks
+        again for the preload the forces chose."""
         key = np.asarray(preload, dtype=float).tobytes()
         want = len(self.cases) if worst is None else min(worst, len(self.cases))
         if key in self.answers and self.answers[key][0] >= want:
@@ -335,7 +274,7 @@ class GravityCases:
         values = np.maximum(self.lower_bounds(caps), self.cone_bounds(caps))
         heap = [(value, self.rank[j], j) for j, value in enumerate(values)]       # ties: seeds first
         heapq.heapify(heap)
-        solved, batch, tried, taken = [], [], set(), set()
+        solved, batch, taken = [], [], set()
         while heap or batch:
             if heap and (heap[0][2] in taken or heap[0][0] < values[heap[0][2]]):
                 _, rank, j = heapq.heappop(heap)        # stale: solved, or its bound rose since
@@ -343,7 +282,7 @@ class GravityCases:
                     heapq.heappush(heap, (values[j], rank, j))
                 continue
             done = len(solved) >= want and (not heap or heap[0][0] >= np.sort(values[solved])[want - 1])
-            if batch and (done or len(batch) == CASES_PER_LP or not heap):
+            if batch and (done or len(batch) == CASES_PER_BATCH or not heap):
                 values[batch] = self._solve_cases(caps, batch)
                 solved += batch
                 batch = []
@@ -352,22 +291,9 @@ class GravityCases:
                 continue
             if done:
                 break
-            _, rank, j = heapq.heappop(heap)
-            found = self.resolved(j, caps) if j in self.vertices and j not in tried else None
-            tried.add(j)
-            if found is None:
-                batch.append(j)
-                taken.add(j)
-                continue
-            values[j] = max(values[j], found[0])
-            self.solved.append((np.array([j]), found[1][None, :], np.array([found[0]])))
-            self._note_usage(*self.solved[-1])
-            if found[2]:
-                values[j] = found[0]
-                solved.append(j)               # certified: the optimum, no LP
-                taken.add(j)
-            else:
-                heapq.heappush(heap, (values[j], rank, j))
+            j = heapq.heappop(heap)[2]
+            batch.append(j)
+            taken.add(j)
         self.known.append((caps, values.copy()))
         self.answers[key] = (want, values)
         return values
@@ -383,47 +309,56 @@ class GravityCases:
         checked on every case (``factors``), and the rounds end when the best such preload holds
         within CASE_TOLERANCE of the bound."""
         n, width, f_ref = outer.n, outer.width, outer.f_ref
-        factors = self.factors(f_ref * start, CASES_PER_ROUND)
-        best, best_factor, chosen = start, float(factors.min()), []
-        row, bound = outer.near_optimum_row(stability, value)
-        caps_rows = sparse.csr_matrix(self.caps_rows)
+        factors = self.factors(f_ref * start, 1)
+        best, best_factor = start, float(factors.min())
+        lp = HoldingLP(self, outer, stability, value)
         for _ in range(MAX_CASE_LPS):
-            added = [int(j) for j in np.argsort(factors) if j not in chosen][:CASES_PER_ROUND]
-            if added:
-                chosen += added
-                lp = self._holding_lp(outer, chosen, caps_rows, row, bound)
-            x, cuts_hold = outer.solve(*lp, rounds=1)
+            lp.add_cases([int(j) for j in np.argsort(factors) if j not in lp.chosen][:CASES_PER_ROUND])
+            x, cuts_hold = outer.solve(lp.lp, rounds=1)
             upper = x[width]
             b = outer.feasible(x[:n])
             reached = float(stability @ b) - outer.assembly(b)
-            if reached < -bound:            # G is concave: towards the start, G >= the bound again
-                share = (value + bound) / (value - reached)
+            if reached < -lp.bound:         # G is concave: towards the start, G >= the bound again
+                share = (value + lp.bound) / (value - reached)
                 b = share * b + (1.0 - share) * start
-            factors = self.factors(f_ref * b, len(chosen) + CASES_PER_ROUND)
+            factors = self.factors(f_ref * b, 1)
             if factors.min() > best_factor:
                 best, best_factor = b, float(factors.min())
             if best_factor >= upper * (1.0 - CASE_TOLERANCE):
                 return best, best_factor, True
-            if cuts_hold and all(j in chosen for j in np.argsort(factors)[:CASES_PER_ROUND]):
+            if cuts_hold and all(j in lp.chosen for j in np.argsort(factors)[:CASES_PER_ROUND]):
                 break                   # nothing left to add: the LP cannot tighten
         return best, best_factor, False
 
-    def _holding_lp(self, outer, chosen, caps_rows, row, bound):
-        """(cost, extra bounds, rows, bounds, equality rows) of most_holding's LP on the chosen cases:
-        variables b, s (outer), lambda, then y_j (N) per chosen case."""
-        n, width, f_ref, k = outer.n, outer.width, outer.f_ref, len(chosen)
-        eq = sparse.vstack([sparse.hstack([sparse.csr_matrix((e.shape[0], width)), e[:, n:],
-                                           sparse.csr_matrix((e.shape[0], j * n)), e[:, :n],
-                                           sparse.csr_matrix((e.shape[0], (k - 1 - j) * n))])
-                            for j, e in enumerate(self.equalities[c] for c in chosen)])
-        ub = [sparse.hstack([sparse.csr_matrix(row[None, :]), sparse.csr_matrix((1, 1 + k * n))])]
-        ub += [sparse.hstack([-f_ref * caps_rows, sparse.csr_matrix((caps_rows.shape[0], outer.r + 1 + j * n)),
-                              caps_rows, sparse.csr_matrix((caps_rows.shape[0], (k - 1 - j) * n))])
-               for j in range(k)]
-        cost = np.zeros(width + 1 + k * n)
-        cost[width] = -1.0
-        return (cost, [(0, MAX_FACTOR)] + [(0, None)] * (k * n), sparse.vstack(ub),
-                np.concatenate([[bound], np.zeros(k * caps_rows.shape[0])]), eq)
+
+class HoldingLP:
+    """most_holding's LP, grown case by case: columns b, s (outer's), lambda, then y_j (N) per
+    chosen case; rows: M a = 0 and the cuts (outer's), G within the tolerance of eq. (6)'s
+    optimum, and per case its balance and caps_rows y_j <= f_ref caps_rows b."""
+
+    def __init__(self, cases, outer, stability, value):
+        self.cases, self.outer, self.chosen = cases, outer, []
+        self.lp = outer.new_lp(np.concatenate([np.zeros(outer.width), [-1.0]]), [0.0], [MAX_FACTOR])
+        self.factor_column = outer.width
+        row, self.bound = outer.near_optimum_row(stability, value)
+        self.lp.add_rows(row[None, :], self.bound)
+        self.caps = sparse.csr_matrix(np.hstack([-outer.f_ref * cases.caps_rows, cases.caps_rows]))
+
+    def add_cases(self, chosen):
+        n = self.outer.n
+        for case in chosen:
+            columns = self.lp.add_columns(np.zeros(n), 0.0, np.inf)
+            self.lp.add_rows(_placed(self.cases.equalities[case], np.append(columns, self.factor_column),
+                                     self.lp.width), 0.0, equal=True)
+            self.lp.add_rows(_placed(self.caps, np.concatenate([np.arange(n), columns]), self.lp.width), 0.0)
+            self.chosen.append(case)
+
+
+def _placed(matrix, columns, width):
+    """`matrix` (sparse) with its column k moved to columns[k] of `width` columns."""
+    matrix = sparse.coo_matrix(matrix)
+    return sparse.csr_matrix((matrix.data, (matrix.row, np.asarray(columns)[matrix.col])),
+                             shape=(matrix.shape[0], width))
 
 
 def capacity(matrix, cases, preload, wire_count, size_m):

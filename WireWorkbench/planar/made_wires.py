@@ -316,7 +316,6 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         target_signs = _target_signs(model, window_model, index, signs)
         position = {cid: k for k, cid in enumerate(model.contour_ids)}
         order = [position[c] for c in layering_result.assembly_order]
-        steps = step_answers(model, target_signs, order)
         cuts = {}
         for cid, length in (cut_arclengths or {}).items():
             if cid not in shapes:
@@ -330,12 +329,15 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         checkpoint = _preload_checkpoint(progress)
         cuts, planes = default_cuts(model, target_signs, targets, cuts, order, t_max, size, checkpoint)
         walks, problem = _preload_problem(model, target_signs, targets, cuts, order, t_max, size)
+        optimum = forces_of.optimize_forces(problem, checkpoint, planes)
+        timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
+        start = time.perf_counter()
         matrix = model.matrix(target_signs, realized=False)
         cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
                                             problem.wire_of_crossing, targets, material, model.reference,
                                             checkpoint=checkpoint)
-        force = forces_of.optimize_forces(problem, cases, checkpoint, planes)
-        timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
+        force = forces_of.hold_most(problem, optimum, cases)
+        timings["gravity"] = timings.get("gravity", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
         _report(progress, 0.9, "rest shapes")
         rests, forward, repairs = {}, {}, {}
@@ -365,6 +367,7 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         raise WireWBError("rest angles still reach %.1f deg after %d rounds with a lower alpha_max "
                           "(machine: %.1f deg); lower --torque-fraction" % (worst, MAX_ANGLE_ROUNDS, limit))
     _report(progress, 0.95, "gravity factor and margin")
+    steps = step_answers(model, target_signs, order)        # the last round's target shapes
     capacity = load_capacity.capacity(matrix, cases, force.coefficients, len(targets.contours),
                                       mm_to_m(size))
     if capacity.worst_held_wire is not None:

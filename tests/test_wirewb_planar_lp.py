@@ -1,0 +1,93 @@
+"""LPs solved again from their last basis (planar/lp.py) against the same LPs solved cold."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from scipy.optimize import linprog
+
+from WireWorkbench.errors import WireWBError
+from WireWorkbench.planar import lp as lp_module
+from WireWorkbench.planar.lp import LP
+
+pytestmark = pytest.mark.skipif(lp_module.highspy is None, reason="highspy is not installed")
+
+
+def changed_lps(seed):
+    """The same sequence of changes on a warm and a cold LP: rows, bounds, columns, rows on them.
+    Yields (warm, cold, cost, dense A_ub, b_ub, A_eq, b_eq, column bounds) after each change."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 12))
+    cost = -rng.uniform(0.1, 1.0, n)
+    lps = [LP(cost, 0.0, 4.0, warm=warm) for warm in (True, False)]
+    ub, ub_rhs = rng.normal(size=(2 * n, n)), rng.uniform(0.5, 2.0, 2 * n)
+    eq = rng.normal(size=(1, n))
+    for lp in lps:
+        lp.add_rows(ub[:n], ub_rhs[:n])
+        lp.add_rows(eq, 0.0, equal=True)
+    yield lps
+    for lp in lps:
+        lp.add_rows(ub[n:], ub_rhs[n:])
+    yield lps
+    lowered = rng.choice(n, size=max(1, n // 3), replace=False)
+    for lp in lps:
+        lp.set_row_upper(lowered, ub_rhs[lowered] * 0.3)
+    yield lps
+    extra = rng.normal(size=(2, n + 2))
+    extra[:, n:] = rng.uniform(0.5, 1.0, (2, 2))       # the unbounded new column stays bounded
+    for lp in lps:
+        lp.add_columns([-0.5, -0.2], 0.0, [1.0, np.inf])
+        lp.add_rows(extra, [1.0, 0.5])
+    yield lps
+
+
+def dense_rows(cold):
+    """The rows a cold LP keeps, as one dense matrix over all its columns."""
+    return np.vstack([np.hstack([r.toarray(), np.zeros((r.shape[0], cold.width - r.shape[1]))]) for r in cold.rows])
+
+
+def reference(cold):
+    """The LP's optimum by scipy, cold, from the rows the cold LP keeps."""
+    rows, inequal = dense_rows(cold), ~cold.equal
+    answer = linprog(cold.cost, A_ub=rows[inequal], b_ub=cold.row_upper[inequal], A_eq=rows[cold.equal],
+                     b_eq=cold.row_upper[cold.equal], bounds=np.column_stack([cold.lower, cold.upper]),
+                     method="highs")
+    assert answer.status == 0
+    return answer.fun
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000))
+def test_warm_solves_reach_the_cold_optimum_after_every_change(seed):
+    for warm, cold in changed_lps(seed):
+        hot, fresh = warm.solve(), cold.solve()
+        assert warm.cost @ hot.x == pytest.approx(reference(cold), abs=1e-7)
+        assert cold.cost @ fresh.x == pytest.approx(reference(cold), abs=1e-7)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000))
+def test_duals_certify_the_optimum_in_both_solvers(seed):
+    # cost = A^T y + z and the dual objective b . y + bounds . z equals the primal one (strong
+    # duality), with y <= 0 on upper-bounded rows: the signs load_capacity reads
+    warm, cold = list(changed_lps(seed))[-1]
+    rows = dense_rows(cold)
+    for lp in (warm, cold):
+        solution = lp.solve()
+        y, z = solution.row_duals, solution.column_duals
+        assert np.all(y[~lp.equal] <= 1e-9)
+        assert np.allclose(lp.cost, rows.T @ y + z, atol=1e-7)
+        at_bound = np.where(z > 0, lp.lower, np.where(z < 0, lp.upper, 0.0))
+        assert lp.row_upper @ y + at_bound @ z == pytest.approx(lp.cost @ solution.x, abs=1e-7)
+
+
+def test_rows_for_the_cold_solver_are_kept_only_without_highspy():
+    warm = LP([-1.0, -1.0], 0.0, 1.0)
+    warm.add_rows([[1.0, 1.0]], 1.5)
+    assert warm.warm and warm.rows == [] and warm.solve().x.sum() == pytest.approx(1.5)
+
+
+@pytest.mark.parametrize("warm", [True, False])
+def test_an_infeasible_lp_says_which_lp_failed(warm):
+    lp = LP([1.0], 0.0, 1.0, "gravity LP", warm=warm)
+    lp.add_rows([[1.0]], -1.0)
+    with pytest.raises(WireWBError, match="the gravity LP failed"):
+        lp.solve()
