@@ -37,18 +37,18 @@ def independent_structure(result, layered, chosen):
     structure = result.target_structure
     points = np.vstack([c.points for c in structure.contours])
     centre = points.mean(axis=0)
-    top = {tuple(d.contours): d.top for d in layered.crossings}
     position = {cid: k for k, cid in enumerate(chosen)}
     contours = [(structure.contour(cid).points, structure.contour(cid).closed,
                  structure.contour(cid).plane.normal) for cid in chosen]
     crossings = []
-    for crossing in structure.crossings:
+    for t, crossing in enumerate(structure.crossings):
         a, b = crossing.contours
-        if a in position and b in position:
+        if a in position and b in position:   # a pair of wires may cross twice, each with its own top
+            top = layered.crossings[result.crossing_index[t]].top
             outward = np.cross(structure.contour(a).plane.normal, structure.contour(b).plane.normal)
             outward /= np.linalg.norm(outward)
             outward = outward if (crossing.point - centre) @ outward >= 0 else -outward
-            away = -outward if top[(a, b)] == b else outward
+            away = -outward if top == b else outward
             crossings.append((position[a], crossing.vertices[0], position[b], crossing.vertices[1],
                               crossing.point, away))
     return contours, crossings
@@ -341,16 +341,32 @@ def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
         assert pruned.lps - lps < len(pruned.cases)
 
 
+def table2_at_paper_scale(wire_count, crossings, longest_mm):
+    """bench/planar.py's model of a Table 2 row: its longest wire as long as the paper's l_max."""
+    from WireWorkbench.planar.generate import table2_structure
+    base = table2_structure(wire_count, crossings, samples=192)
+    longest = max(np.linalg.norm(np.roll(c.points, -1, axis=0) - c.points, axis=1).sum() for c in base.contours)
+    factor = longest_mm / longest
+    return table2_structure(wire_count, crossings, radii=tuple(factor * r for r in (120.0, 90.0, 150.0)), samples=192)
+
+
+def test_chair_gravity_factor_is_the_worst_case_solved_independently():
+    """The Chair of Table 2 (8 wires, 38 crossings): its first gravity round finds no weight held
+    (every case's LP ends at lambda = 0 up to rounding), and forces that balance only rounding
+    must not bound other cases (they once gave 0.0402 where the worst case holds 0.0175)."""
+    structure = table2_at_paper_scale(8, 38, 1331.0)
+    layered, mu, window = layering.solve_for_material(structure, STEEL)
+    result = wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6)
+    assert result.capacity.gravity_factor > 0.01
+    assert independent_gravity_factor(result, layered, mu) == pytest.approx(result.capacity.gravity_factor, rel=1e-3)
+
+
 def test_crowded_wires_first_drop_the_same_crossings_with_fewer_solves(monkeypatch):
     """The Duck of Table 2 (bench/planar.py's scale): its contact constraints fail on the two
     wires with the most crossings; solving those first drops the same crossings and solves the
     wires through them once, and every target shape still meets l_min and alpha_max."""
     from WireWorkbench.planar import contact
-    from WireWorkbench.planar.generate import table2_structure
-    base = table2_structure(5, 14, samples=192)
-    longest = max(np.linalg.norm(np.roll(c.points, -1, axis=0) - c.points, axis=1).sum() for c in base.contours)
-    factor = 801.0 / longest
-    structure = table2_structure(5, 14, radii=tuple(factor * r for r in (120.0, 90.0, 150.0)), samples=192)
+    structure = table2_at_paper_scale(5, 14, 801.0)
     layered, mu, window = layering.solve_for_material(structure, STEEL)
     solve = target_shape.optimize
     runs = {}

@@ -167,13 +167,13 @@ class OuterApproximation:
     Variables x = (b (n), s (r), extra columns given per solve).  |t_v| <= t_max becomes
     d . (T_v b) <= t_max / f_ref for unit directions d (the box's six at every
     TORQUE_STRIDE-th walked point to begin with, then the direction of every violated
-    moment); G_asm / f_ref = |R b|^2 (R^T R = its Gram matrix) is sum_i s_i with
+    moment); G_asm / f_ref = |R b|^2 (R: the steps' operators stacked, times sqrt f_ref) is sum_i s_i with
     s_i >= (R_i b)^2 cut by tangents, one parabola per row, which converges in a few
     rounds where one cut of the whole quadratic takes hundreds.  Every LP (HiGHS) is
     an outer approximation, so its optimum bounds the true one from above; cuts are
     added until no moment passes t_max and no s_i its parabola by more than CUT_TOLERANCE."""
 
-    def __init__(self, problem, torque, gram, equality, null_basis, checkpoint=None):
+    def __init__(self, problem, torque, assembly, equality, null_basis, checkpoint=None):
         self.n = problem.matrix.shape[1]
         self.keys = [(wire, int(v)) for wire, vertices in enumerate(problem.walked_vertices or [])
                      for v in vertices]        # of each torque row, when the walks are known
@@ -181,9 +181,8 @@ class OuterApproximation:
         self.null_basis = null_basis
         self.f_ref = problem.t_max / problem.size_m
         self.torque = torque * (self.f_ref / problem.t_max)          # (V, 3, n), moments in t_max
-        values, vectors = np.linalg.eigh(gram * self.f_ref)
-        keep = values > 1e-12 * max(values.max(initial=0.0), 1e-300)
-        self.factor = (vectors[:, keep] * np.sqrt(values[keep])).T     # R (r, n)
+        rows = np.vstack(assembly) if assembly else np.zeros((0, self.n))
+        self.factor = np.sqrt(self.f_ref) * rows[np.abs(rows).max(axis=1, initial=0.0) > 0]   # R (r, n)
         self.r = len(self.factor)
         self.width = self.n + self.r
         self.equality = equality
@@ -313,7 +312,7 @@ def optimize_forces(problem, checkpoint=None, known_cuts=None):
     equality = vt[:rank]                                  # orthonormal rows, same null space as M
     operators = [torque_operator(problem, w) for w in range(len(problem.vertex_points_m))]
     torque = np.concatenate(operators, axis=0) if operators else np.zeros((0, 3, n))
-    outer = OuterApproximation(problem, torque, gram, equality, vt[rank:], checkpoint)
+    outer = OuterApproximation(problem, torque, asm, equality, vt[rank:], checkpoint)
     if known_cuts is not None:
         outer.adopt(known_cuts)
     x, converged = outer.solve(outer.new_lp(np.concatenate([-stability, np.ones(outer.r)])))

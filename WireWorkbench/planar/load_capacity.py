@@ -50,6 +50,7 @@ CASES_PER_BATCH = 4           # cases solved between two updates of the cone bou
 SEED_DIRECTIONS = 12           # spread directions solved first: their cones bound the others
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
+BALANCE_SHARE = 1e-7           # a force bounds other caps and cases only if it balances its load this closely
 ROUNDING = 1e-12               # relative size below which a cone weight or a force is rounding, not a value
 
 
@@ -244,8 +245,11 @@ class GravityCases:
             lp.set_row_upper(cap_rows, caps)
             solution = lp.solve()
             self.lps += 1
-            out[k] = solution.x[self.n]
-            self._note_force(j, np.maximum(self.caps_rows @ solution.x[:self.n], 0.0), out[k])
+            x = solution.x
+            out[k] = x[self.n]
+            miss = np.abs(self.equalities[j] @ x).max(initial=0.0)
+            if miss <= BALANCE_SHARE * x[self.n] * np.abs(self.equalities[j][:, self.n]).max():
+                self._note_force(j, np.maximum(self.caps_rows @ x[:self.n], 0.0), out[k])
         return out
 
     def case_lp(self, case):
