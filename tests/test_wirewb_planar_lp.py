@@ -12,8 +12,8 @@ pytestmark = pytest.mark.skipif(lp_module.highspy is None, reason="highspy is no
 
 
 def changed_lps(seed):
-    """The same sequence of changes on a warm and a cold LP: rows, bounds, columns, rows on them.
-    Yields (warm, cold, cost, dense A_ub, b_ub, A_eq, b_eq, column bounds) after each change."""
+    """The same sequence of changes on a warm and a cold LP: rows, bounds, columns and rows on
+    them, a column's entries, a basis kept and started from; yields (warm, cold) after each."""
     rng = np.random.default_rng(seed)
     n = int(rng.integers(3, 12))
     cost = -rng.uniform(0.1, 1.0, n)
@@ -36,6 +36,15 @@ def changed_lps(seed):
     for lp in lps:
         lp.add_columns([-0.5, -0.2], 0.0, [1.0, np.inf])
         lp.add_rows(extra, [1.0, 0.5])
+    yield lps
+    column = rng.normal(size=n)
+    for lp in lps:
+        lp.set_column(1, np.arange(n), column)
+    yield lps
+    for lp in lps:                     # a basis kept, the LP changed, then started from it
+        kept = lp.basis()
+        lp.set_row_upper([0, 1], ub_rhs[:2] * 2.0)
+        lp.set_basis(kept)
     yield lps
 
 

@@ -85,7 +85,7 @@ class ForceResult:
     holding_factor: object = None  # the gravity factor the preload was chosen for (None: not asked)
     objective: float = 0.0       # N: G of eq. (6) at its optimum (before the choice for gravity)
     cuts: object = None          # CutSet: the outer approximation's cutting planes
-    optimum: object = None       # Optimum: eq. (6)'s, for hold_most
+    optimum: object = None       # Optimum: eq. (6)'s, for hold_most (None in hold_most's result)
 
 
 def force_rows(problem, wire):
@@ -331,7 +331,9 @@ def hold_most(problem, result, gravity):
     if optimum.value <= 0:
         return result
     b, holding, converged = gravity.most_holding(optimum.outer, optimum.stability, optimum.b, optimum.value)
-    return _force_result(problem, optimum, b, holding, optimum.converged and converged)
+    chosen = _force_result(problem, optimum, b, holding, optimum.converged and converged)
+    chosen.optimum = None          # its LPs are done with: what the result keeps stays small
+    return chosen
 
 
 def _force_result(problem, optimum, b, holding, converged):

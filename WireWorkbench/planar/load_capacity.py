@@ -131,21 +131,23 @@ class GravityCases:
         self.n, self.caps_rows = matrix.shape[1], caps_rows
         self.checkpoint = checkpoint or (lambda: None)   # called before every LP: raises to stop
         self.cases = []                  # (direction, held wire, M without its rows, w likewise)
+        # per case, variables (y_j (n) in newtons, lambda_j): M y_j + lambda_j w_j = 0 (rows scaled
+        # by M's, the same for every case of a held wire) and caps_rows y_j <= caps
+        self.equalities, self.load_columns, kept_rows = [], [], {}
+        for held in held_wires:
+            keep = np.ones(matrix.shape[0], dtype=bool)
+            keep[6 * held:6 * held + 6] = False
+            kept_rows[held] = (keep, _row_scale(matrix[keep]))
         for direction in directions:
             load = weights(direction)
             for held in held_wires:
-                keep = np.ones(matrix.shape[0], dtype=bool)
-                keep[6 * held:6 * held + 6] = False
+                keep, scale = kept_rows[held]
                 self.cases.append((np.asarray(direction, dtype=float), held, matrix[keep], load[keep]))
-
-        # per case, variables (y_j (n) in newtons, lambda_j): M y_j + lambda_j w_j = 0 and
-        # caps_rows y_j <= caps, rows scaled once; the LPs below only change the caps
-        self.equalities = []
-        for _, _, matrix_kept, load in self.cases:
-            block = np.hstack([matrix_kept, load[:, None]])
-            self.equalities.append(sparse.csr_matrix(block / _row_scale(block)[:, None]))
+                self.load_columns.append(load[keep] / scale)
+                self.equalities.append(sparse.csr_matrix(np.hstack([matrix[keep], load[keep, None]]) / scale[:, None]))
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
-        self.case_lps = {}               # case -> (its LP, its cap rows), kept warm
+        self.held_lps = {}               # held wire -> [its LP, balance rows, cap rows, case in its load column]
+        self.bases = {}                  # case -> where its last LP ended
         self.answers = {}                # preload bytes -> (worst count, factors)
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
         self.forces = ([], [], [])       # per force found: its case, the caps it uses (C,), its lambda
@@ -236,31 +238,40 @@ class GravityCases:
         return bound
 
     def _solve_cases(self, caps, cases):
-        """Exact lambda of the given cases, each by its own LP (``case_lp``), started from where
-        that case's last LP ended (only the caps changed)."""
+        """Exact lambda of the given cases.  The cases of one held wire differ only in their load
+        column and the caps, so they share one LP (``held_lp``); each case starts from where its
+        last LP ended, a new one from where the last case ended."""
         out = np.zeros(len(cases))
         for k, j in enumerate(cases):
             self.checkpoint()
-            lp, cap_rows = self.case_lp(j)
+            kept = self.held_lp(self.cases[j][1])
+            lp, balance, cap_rows, loaded = kept
+            if loaded != j:
+                lp.set_column(self.n, balance, self.load_columns[j])
+                kept[3] = j
             lp.set_row_upper(cap_rows, caps)
+            lp.set_basis(self.bases.get(j))
             solution = lp.solve()
+            self.bases[j] = lp.basis()
             self.lps += 1
             x = solution.x
             out[k] = x[self.n]
             miss = np.abs(self.equalities[j] @ x).max(initial=0.0)
-            if miss <= BALANCE_SHARE * x[self.n] * np.abs(self.equalities[j][:, self.n]).max():
+            if miss <= BALANCE_SHARE * x[self.n] * np.abs(self.load_columns[j]).max(initial=0.0):
                 self._note_force(j, np.maximum(self.caps_rows @ x[:self.n], 0.0), out[k])
         return out
 
-    def case_lp(self, case):
-        """(LP, its cap rows) of one case: variables (y_j (n) in newtons, lambda_j), maximize
-        lambda_j subject to M y_j + lambda_j w_j = 0 (rows scaled once) and caps_rows y_j <= caps."""
-        if case not in self.case_lps:
+    def held_lp(self, held):
+        """[LP, balance rows, cap rows, the case whose load it holds] of the cases holding wire
+        `held`: variables (y (n) in newtons, lambda), maximize lambda subject to the balance
+        and caps_rows y <= caps."""
+        if held not in self.held_lps:
+            case = next(j for j, c in enumerate(self.cases) if c[1] == held)
             lp = LP(np.append(np.zeros(self.n), -1.0), 0.0, np.append(np.full(self.n, np.inf), MAX_FACTOR),
                     "gravity LP")
-            lp.add_rows(self.equalities[case], 0.0, equal=True)
-            self.case_lps[case] = (lp, lp.add_rows(self.cap_block, 0.0))
-        return self.case_lps[case]
+            self.held_lps[held] = [lp, lp.add_rows(self.equalities[case], 0.0, equal=True),
+                                   lp.add_rows(self.cap_block, 0.0), case]
+        return self.held_lps[held]
 
     def factors(self, preload, worst=None):
         """lambda of the cases under the caps of `preload` (a, N).  With `worst` = K only the

@@ -93,6 +93,36 @@ class LP:
             for row, value in zip(rows.tolist(), self.row_upper[rows].tolist()):
                 self.highs.changeRowBounds(row, -highspy.kHighsInf, value)
 
+    def set_column(self, column, rows, values):
+        """New entries of `column` in `rows` (rows added before)."""
+        if self.warm:
+            for row, value in zip(np.asarray(rows).tolist(), np.asarray(values, dtype=float).tolist()):
+                self.highs.changeCoeff(row, column, value)
+            return
+        matrix = self._stacked().tolil()
+        matrix[np.asarray(rows), column] = np.asarray(values, dtype=float)[:, None]
+        self.rows = [matrix.tocsr()]
+
+    def basis(self):
+        """Where the last solve ended (None when solving cold), for ``set_basis``."""
+        if not self.warm:
+            return None
+        kept = self.highs.getBasis()
+        basis = highspy.HighsBasis()
+        basis.col_status, basis.row_status = list(kept.col_status), list(kept.row_status)
+        basis.valid = kept.valid
+        return basis
+
+    def set_basis(self, basis):
+        """Start the next solve from `basis` (``basis()`` of this LP, perhaps with other entries)."""
+        if self.warm and basis is not None:
+            self.highs.setBasis(basis)
+
+    def _stacked(self):
+        """The rows kept for the cold solve as one matrix over every column."""
+        return sparse.vstack([sparse.csr_matrix((r.data, r.indices, r.indptr), shape=(r.shape[0], self.width))
+                              for r in self.rows] or [sparse.csr_matrix((0, self.width))], format="csr")
+
     def solve(self):
         """The current LP's Solution."""
         if self.warm:
@@ -103,8 +133,7 @@ class LP:
             solution = self.highs.getSolution()
             return Solution(np.array(solution.col_value), np.array(solution.row_dual),
                             np.array(solution.col_dual), int(self.highs.getInfo().simplex_iteration_count))
-        rows = sparse.vstack([sparse.csr_matrix((r.data, r.indices, r.indptr), shape=(r.shape[0], self.width))
-                              for r in self.rows] or [sparse.csr_matrix((0, self.width))], format="csr")
+        rows = self._stacked()
         inequal, equal = ~self.equal, self.equal
         result = linprog(self.cost, A_ub=rows[inequal] if inequal.any() else None,
                          b_ub=self.row_upper[inequal] if inequal.any() else None,
