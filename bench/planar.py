@@ -14,7 +14,9 @@ input contour, steel-3mm, the DIWire-like profile (l_min 15 mm), t_max 60 %.
    near-optimal preloads of the one that holds the most weight (gravity) and
    the verdict (the steps' rigid test on the target shapes, gravity factor,
    margin); the verdict, gravity factor (also at t_max 100 %) and margin; peak
-   Python memory (tracemalloc, in the t_max 100 % run, which is not timed).
+   Python memory (tracemalloc, in the t_max 100 % run, which is not timed) and
+   the peak resident memory the stage adds, C libraries included (HiGHS' LPs:
+   bench/memory.py, a run in a fresh interpreter).
 2. Baseline in the same process, same inputs: the wires stage as it was at the start
    of this session (bench/wires_before.py loads it from git), and how far its answers
    are from the new ones (gravity factor, preload objective, rest shapes).
@@ -39,6 +41,7 @@ import numpy as np
 
 import wires_before
 from growth import exponent
+from memory import FLAG, report_growth, resident_growth_mb
 
 from WireWorkbench.planar import layering, made_wires as wires
 from WireWorkbench.planar.generate import TABLE2_SIZES, table2_structure
@@ -98,6 +101,8 @@ def run_model(name, before):
     full, _ = timed(wires.build_wires, structure, layered, mu, window, 1.0)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
+    resident = resident_growth_mb(__file__, name)
+    old_resident = resident_growth_mb(__file__, name, "", "before")
     with process_clock(sys.modules[before.__module__]):
         old, old_cpu = timed(before, structure, layered, mu, window)
     free = free_dof(result)
@@ -112,6 +117,7 @@ def run_model(name, before):
             "gravity_full": max(0.0, full.capacity.gravity_factor),
             "old_gravity": max(0.0, old.capacity.gravity_factor) if not isinstance(old, str) else float("nan"),
             "held": result.capacity.worst_held_wire, "inactive": len(result.inactivated), "peak_mb": peak / 1e6,
+            "resident_mb": resident, "old_resident_mb": old_resident,
             "objective_change": abs(result.force.objective - old.force.objective) if same else float("nan"),
             "rest_change": max((float(np.abs(old.rests[c].rest - result.rests[c].rest).max())
                                 for c in result.rests if c not in result.repairs), default=0.0)
@@ -137,31 +143,35 @@ def density_rows(name=DENSITY_MODEL, spacings=DENSITY_SPACINGS):
         if isinstance(result, str):
             rows.append({"spacing": spacing, "error": result})
             continue
+        resident = resident_growth_mb(__file__, name, spacing)
         rows.append({"spacing": spacing, "free": free_dof(result), "shape": result.timings["shape"],
                      "reconf": result.timings["forces"] + result.timings["rest"],
                      "holding": result.timings["gravity"], "cpu": cpu,
                      "gravity": max(0.0, result.capacity.gravity_factor), "inactive": len(result.inactivated),
-                     "peak_mb": peak / 1e6})
+                     "peak_mb": peak / 1e6, "resident_mb": resident})
     return rows
 
 
 def density_lines(rows, name=DENSITY_MODEL):
     lines = ["", "Density: %s with the wires' point spacing varied (input contours %d points each; "
-             "processor seconds; peak memory from a separate run under tracemalloc)." % (name, SAMPLES), "",
+             "processor seconds; peak memory from a separate run under tracemalloc; resident: the stage's peak "
+             "resident growth, C libraries included, in a fresh interpreter)." % (name, SAMPLES), "",
              "| spacing mm | free DOF | S.Opt. here s | eq. (6)+rest s | gravity s | whole stage s | gravity factor "
-             "| inactive crossings | peak MB |", "|---|---|---|---|---|---|---|---|---|"]
+             "| inactive crossings | peak MB | resident MB |", "|---|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
     for r in rows:
         if "error" in r:
             lines.append("| %.2f | %s |" % (r["spacing"], r["error"]))
             continue
-        lines.append("| %.2f | %d | %.2f | %.2f | %.2f | %.2f | %.4f | %d | %.1f |" % (
+        lines.append("| %.2f | %d | %.2f | %.2f | %.2f | %.2f | %.4f | %d | %.1f | %.0f |" % (
             r["spacing"], r["free"], r["shape"], r["reconf"], r["holding"], r["cpu"], r["gravity"], r["inactive"],
-            r["peak_mb"]))
+            r["peak_mb"], r["resident_mb"]))
     if len(ok) >= 2:
+        free = [r["free"] for r in ok]
         lines += ["", "Density growth exponent (whole stage's seconds against free DOF): %.2f; "
-                  "target shapes alone %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
-                                                 exponent([r["free"] for r in ok], [r["shape"] for r in ok]))]
+                  "target shapes alone %.2f; resident memory %.2f." % (
+                      exponent(free, [r["cpu"] for r in ok]), exponent(free, [r["shape"] for r in ok]),
+                      exponent(free, [max(r["resident_mb"], 1.0) for r in ok]))]
     return lines
 
 
@@ -182,8 +192,9 @@ def main():
              "| model | P | C | free DOF | S.Opt. here s | before s | paper S.Opt. s | here / paper | eq. (6)+rest s "
              "| paper R.Conf. s | here / paper | gravity s | verdict s | whole stage s | whole / paper S.Opt.+R.Conf. "
              "| before s | now / before | stable | gravity factor (before) | at t_max 100 % | margin | held wire "
-             "| objective |change| N | rest |change| mm (wires not repaired) | repaired (cut moved) | peak MB |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| objective |change| N | rest |change| mm (wires not repaired) | repaired (cut moved) | peak MB "
+             "| resident MB (before) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     ok = [r for r in rows if "error" not in r]
     for r in rows:
         if "error" in r:
@@ -191,17 +202,20 @@ def main():
             continue
         _, shape_paper, reconf_paper = PAPER[r["name"]]
         lines.append("| %s | %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.3f | %.2f | %.3f | %.2f | %.2f | %.2f "
-                     "| %.3f | %.2f | %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %s | %.1f |"
+                     "| %.3f | %.2f | %.2f | %s | %.4f (%.4f) | %.2f | %.3g | %s | %.1e | %.1e | %s | %.1f | %.0f (%.0f) |"
                      % (r["name"], r["P"], r["C"], r["free"], r["shape"], r["old_shape"], shape_paper,
                         r["shape"] / shape_paper, r["reconf"], reconf_paper, r["reconf"] / reconf_paper,
                         r["holding"], r["capacity"], r["cpu"], r["cpu"] / (shape_paper + reconf_paper),
                         r["old_cpu"], r["cpu"] / r["old_cpu"], r["stable"], r["gravity"],
                         r["old_gravity"], r["gravity_full"], r["margin"], r["held"], r["objective_change"],
-                        r["rest_change"], ", ".join(map(str, r["repaired"])) or "-", r["peak_mb"]))
+                        r["rest_change"], ", ".join(map(str, r["repaired"])) or "-", r["peak_mb"], r["resident_mb"],
+                        r["old_resident_mb"]))
     if len(ok) >= 2:
-        lines += ["", "Growth exponents (log-log least squares of the whole stage's seconds against free DOF): "
-                  "now %.2f, before %.2f." % (exponent([r["free"] for r in ok], [r["cpu"] for r in ok]),
-                                             exponent([r["free"] for r in ok], [r["old_cpu"] for r in ok]))]
+        free = [r["free"] for r in ok]
+        lines += ["", "Growth exponents (log-log least squares against free DOF): the whole stage's seconds "
+                  "now %.2f, before %.2f; resident memory %.2f." % (
+                      exponent(free, [r["cpu"] for r in ok]), exponent(free, [r["old_cpu"] for r in ok]),
+                      exponent(free, [max(r["resident_mb"], 1.0) for r in ok]))]
     lines += density_lines(density_rows())
     text = "\n".join(lines) + "\n"
     print(text)
@@ -209,5 +223,20 @@ def main():
         out.write(text)
 
 
+def resident_run(name, spacing="", version="now"):
+    """The wires stage of one model (and spacing; "before": the baseline's) for bench/memory.py's
+    fresh interpreter."""
+    build = wires_before.load() if version == "before" else wires.build_wires
+
+    def prepare():
+        structure = model_structure(name)
+        return (structure,) + tuple(layering.solve_for_material(structure, STEEL))
+    report_growth(prepare, lambda p: build(p[0], p[1], STEEL, DIWIRE, p[2], p[3], 0.6,
+                                           spacing=float(spacing) if spacing else None))
+
+
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:2] == [FLAG]:
+        resident_run(*sys.argv[2:])
+    else:
+        main()

@@ -29,11 +29,12 @@ Eq. (6) is convex (a linear term minus a convex quadratic, norm bounds, linear
 equalities), so it is solved as such: a sequence of LPs on its outer
 approximation by cutting planes (``OuterApproximation``), which converges to
 the global optimum and bounds it from above, so the gap is known
-(``optimality_gap``, N).  SLSQP, used before, stopped at points of the
+(``optimality_gap``, N); each LP is the last one with its new cuts added,
+started from the last one's basis (lp.py).  SLSQP, used before, stopped at points of the
 boundary that were not optimal and left a crossing without preload on the
 400 mm test sphere.  G_stb is linear, so the optimum is rarely unique, and
 which crossings share the preload decides what load the structure holds:
-with the gravity cases given, among the preloads within PRELOAD_TOLERANCE
+given the gravity cases, among the preloads within PRELOAD_TOLERANCE
 (1 %) of the optimum the one that holds the most weight in the worst
 orientation is taken (``hold_most``, load_capacity.GravityCases.most_holding), a figure
 with one optimal value.  t_max = fraction x the material's plastic limit

@@ -9,19 +9,21 @@ The stages after the layering (Miguel et al. 2016, sections 4.3 and 4.4), in ord
    as the paper does (``inactivated`` says which and why).
 2. The contact model of the target shapes from the edges incident to each
    crossing point (contact.incident_model): the pyramids these wires really
-   have.  Every assembly step is re-tested with them (the single LP and the
-   paper's basis test).
+   have.
 3. Preload (forces.py, eqs (6)-(8)) with t_max = torque fraction x the
    material's plastic limit, walked from each wire's cut (``default_cuts``:
-   tied stretches tried), the one near eq. (6)'s optimum that holds most.
+   tied stretches tried); then, among the preloads near eq. (6)'s optimum, the
+   one that holds most (``forces.hold_most``; timed apart as "gravity": the
+   paper has no such stage).
 4. Rest shapes (rest_shape.py, eqs (9)-(12)), each checked forward.  When a
    rest angle exceeds the machine's alpha_max, the target shapes are solved
    again with alpha_max lowered by the excess (section 4.3), at most
    MAX_ANGLE_ROUNDS times.
    A rest shape that runs into itself (rest_shape.self_clearance) from a default
    cut is repaired by moving the cut (``repaired_rest``) before it is refused.
-5. Capacity (load_capacity.py): the rigid margin and the gravity factor under
-   the preload; the verdict.
+5. Capacity (load_capacity.py): every assembly step re-tested with the
+   pyramids of stage 2 (the single LP and the paper's basis test), the rigid
+   margin and the gravity factor under the preload; the verdict.
 """
 import math
 import time
