@@ -72,15 +72,15 @@ class LP:
     def add_rows(self, matrix, upper, equal=False):
         """Rows A x <= upper (A x = upper when `equal`) over the first columns (the others: 0);
         their indices."""
-        matrix = sparse.csr_matrix(matrix)
+        matrix = _csr(matrix)
         upper = np.ascontiguousarray(np.broadcast_to(np.asarray(upper, dtype=float), (matrix.shape[0],)))
         first = len(self.row_upper)
         self.row_upper = np.concatenate([self.row_upper, upper])
         self.equal = np.concatenate([self.equal, np.full(len(upper), equal)])
         if self.warm:
             lower = upper if equal else np.full(len(upper), -highspy.kHighsInf)
-            self.highs.addRows(len(upper), lower, upper, matrix.nnz, matrix.indptr[:-1].astype(np.int32),
-                               matrix.indices.astype(np.int32), matrix.data)
+            self.highs.addRows(len(upper), lower, upper, len(matrix.data), matrix.indptr[:-1], matrix.indices,
+                               matrix.data)
         else:
             self.rows.append(matrix)
         return np.arange(first, len(self.row_upper))
@@ -148,3 +148,16 @@ class LP:
         if equal.any():
             duals[equal] = result.eqlin.marginals
         return Solution(result.x, duals, result.lower.marginals + result.upper.marginals, int(result.nit))
+
+
+def _csr(matrix):
+    """`matrix` (dense or sparse) as CSR with int32 indices, without scipy's checks on dense
+    blocks (the cutting planes come dense, a few hundred a round)."""
+    if sparse.issparse(matrix):
+        matrix = sparse.csr_matrix(matrix)
+        return sparse.csr_matrix((matrix.data, matrix.indices.astype(np.int32), matrix.indptr.astype(np.int32)),
+                                 shape=matrix.shape)
+    dense = np.atleast_2d(np.asarray(matrix, dtype=float))
+    rows, columns = np.nonzero(dense)
+    starts = np.searchsorted(rows, np.arange(dense.shape[0] + 1)).astype(np.int32)
+    return sparse.csr_matrix((dense[rows, columns], columns.astype(np.int32), starts), shape=dense.shape)
