@@ -100,3 +100,14 @@ def test_an_infeasible_lp_says_which_lp_failed(warm):
     lp.add_rows([[1.0]], -1.0)
     with pytest.raises(WireWBError, match="the gravity LP failed"):
         lp.solve()
+
+
+def test_a_warm_solve_that_fails_is_tried_once_more_from_no_basis(monkeypatch):
+    lp = LP([-1.0, -2.0], 0.0, 3.0)
+    lp.add_rows([[1.0, 1.0]], 4.0)
+    lp.solve()
+    statuses = [lp_module.highspy.HighsModelStatus.kUnknown]     # as HiGHS may after many changes
+    real_status, cleared = lp.highs.getModelStatus, []
+    monkeypatch.setattr(lp.highs, "getModelStatus", lambda: statuses.pop() if statuses else real_status())
+    monkeypatch.setattr(lp.highs, "clearSolver", lambda: cleared.append(1))
+    assert lp.solve().x @ [-1.0, -2.0] == pytest.approx(-7.0) and cleared == [1]

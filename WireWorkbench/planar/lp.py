@@ -128,6 +128,10 @@ class LP:
         if self.warm:
             self.highs.run()
             status = self.highs.getModelStatus()
+            if status != highspy.HighsModelStatus.kOptimal:      # once more from no basis at all
+                self.highs.clearSolver()
+                self.highs.run()
+                status = self.highs.getModelStatus()
             if status != highspy.HighsModelStatus.kOptimal:
                 raise WireWBError("the %s failed (%s)" % (self.what, self.highs.modelStatusToString(status)))
             solution = self.highs.getSolution()
