@@ -45,13 +45,13 @@ GRAVITY_THRESHOLD = 1.0        # times the structure's own weight
 GRAVITY_DIRECTIONS = 48
 MAX_FACTOR = 1e6
 MAX_CASE_LPS = 40             # LPs of most_holding (each adds cuts, cases or both)
-CASES_PER_ROUND = 3
+CASES_PER_ROUND = 3            # cases most_holding's LP takes in per round: the smallest factors (or bounds) not in it
 CASES_PER_BATCH = 4           # cases solved between two updates of the cone bounds
 SEED_DIRECTIONS = 12           # spread directions solved first: their cones bound the others
 CASE_TOLERANCE = 1e-3          # the preload's worst case within this share of the LP's bound
 BOUND_SAFETY = 1e-6            # lower bounds given up by this share: the LPs' own tolerance
 BALANCE_SHARE = 1e-7           # a force bounds other caps and cases only if it balances its load this closely
-ROUNDING = 1e-12               # relative size below which a cone weight or a force is rounding, not a value
+ROUNDING = 1e-12               # relative size below which a cone weight is rounding, not a value
 
 
 @dataclass
