@@ -64,7 +64,7 @@ def test_each_wire_program_is_built_once(sphere_run):
 def test_the_report_keeps_the_issue_contract(sphere_run):
     out, report = sphere_run
     assert {"wires", "contacts", "gravity_factor", "margin", "timings"} <= set(report)
-    assert {"layering", "shape", "forces", "rest"} <= set(report["timings"])
+    assert {"layering", "shape", "forces", "gravity", "rest", "capacity"} <= set(report["timings"])
     assert report["stable"] and report["layering_stable"]
     assert report["gravity_factor"] > 1.0 and report["margin"] < 1000
     for wire in report["wires"]:
