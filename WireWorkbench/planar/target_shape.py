@@ -66,6 +66,7 @@ STALL_SHARE = 1e-3              # a sweep lowering the largest violation by less
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
 XTOL_MM = 1e-4                  # SLSQP stops when no point moves more (a hundredth of the wire's tolerance)
 FTOL_REL = 1e-8                 # or when E changes by less than this share
+INACTIVE_MARGIN = 1e-4          # a held point moved: its constraints this far inside (mm, cosine) keep a block solved
 CANDIDATE_MARGIN = 0.5          # in h: how far a block's point moves before its kernel's targets are gathered again
 
 
@@ -592,12 +593,22 @@ def optimize(problem, max_evaluations=400):
     points = initial.copy()
     statuses, evaluations = [], 0
     previous, previous_violation = math.inf, math.inf
+    parts, solved = {}, {}
     for sweep in range(MAX_SWEEPS):
         for group in _blocks(_stretch_groups(fixed, problem.closed), sweep):
-            points, status, count = _solve_group(points, group, energy, constraints, problem.regularization,
-                                                 scale, max_evaluations)
+            key = tuple(group.tolist())
+            if key not in parts:
+                parts[key] = constraints.block(group)
+            if _still_solved(solved.get(key), points, *parts[key]):
+                continue
+            points, status, count, near = _solve_group(points, group, energy, parts[key],
+                                                       problem.regularization, scale, max_evaluations)
             statuses.append(status)
             evaluations += count
+            if status in ("success", "converged"):
+                solved[key] = _Solved(points, group, parts[key][1], near)
+            else:
+                solved.pop(key, None)
         e_d, e_r, _ = energy(points)
         total = e_d + problem.regularization * e_r
         violation = constraints.values(points).max(initial=-np.inf)
@@ -655,10 +666,41 @@ def _blocks(groups, sweep):
     return out
 
 
-def _solve_group(points, group, energy, constraints, regularization, scale, max_evaluations):
+class _Solved:
+    """A block's last converged solve: the points it reads (its own, the held points of its
+    energy, those its constraints read) as that solve left them."""
+
+    def __init__(self, points, group, constraint_points, near):
+        self.reads = np.union1d(constraint_points, near)
+        self.after = points[self.reads]
+        self.free = np.isin(self.reads, group) | np.isin(self.reads, near)   # E reads these
+
+
+def _still_solved(record, points, part, constraint_points, group_columns):
+    """Whether a block's last converged solve still stands, so solving it again is skipped:
+    nothing it reads has moved since, or only held points that its energy does not read
+    and whose every constraint is strictly inactive now (INACTIVE_MARGIN).  The objective is
+    then the same and the constraints active at its solution are the same functions, so the
+    solution is still a KKT point of the block's problem (a re-solve from it stops within
+    XTOL_MM)."""
+    if record is None:
+        return False
+    moved = np.any(points[record.reads] != record.after, axis=1)
+    if not moved.any():
+        return True
+    if moved[record.free].any():
+        return False
+    local = np.searchsorted(constraint_points, record.reads[moved])
+    rows, columns = part._entries()
+    touched = np.unique(rows[np.isin(columns, local)])
+    return bool(np.all(part.values(points[constraint_points])[touched] <= -INACTIVE_MARGIN))
+
+
+def _solve_group(points, group, energy, block, regularization, scale, max_evaluations):
     """SLSQP on one stretch's points, the others held: with the crossing points fixed and the
     Laplacian taken at free points, E and the constraints split by stretch except for the bend
-    at a crossing point, which the next sweep sees with both sides updated."""
+    at a crossing point, which the next sweep sees with both sides updated.  `block`: the
+    constraints' ``block(group)``.  (points, status, evaluations, the points E reads)."""
     base = points.copy()
 
     def points_of(x):
@@ -666,7 +708,7 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
         current[group] = x.reshape(-1, 2)
         return current
 
-    constraints, constraint_points, group_columns = constraints.block(group)
+    constraints, constraint_points, group_columns = block
     block_energy = BlockEnergy(energy, base, group)
 
     def objective(x, grad):
@@ -699,7 +741,7 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
             opt.last_optimize_result(), "stopped (%d)" % opt.last_optimize_result())
     except (nlopt.RoundoffLimited, RuntimeError) as exc:   # nlopt's SLSQP gives up: keep the start
         x, status = base[group].ravel(), "solver stopped (%s)" % exc
-    return points_of(np.asarray(x)), status, opt.get_numevals()
+    return points_of(np.asarray(x)), status, opt.get_numevals(), block_energy.near
 
 
 def _infeasible(problem, constraints, values, worst, points2d, vertex_of, status):
