@@ -149,8 +149,11 @@ def crowded_first(problems):
 def _target_shapes(problems, signs, inactivated, progress):
     """TargetShape per contour; a wire with no feasible shape has its most blocking crossing
     made inactive and every wire is solved again (the paper: try inactive crossings).
-    Solved in ``crowded_first`` order; returned in the problems' order."""
+    Solved in ``crowded_first`` order; returned in the problems' order.  A wire solved again
+    starts from its last solve's stretches that the dropped crossing does not end
+    (``target_shape.optimize``'s memory)."""
     shapes, fraction = {}, 0.0
+    memories = {cid: {} for cid in problems}
     while True:
         try:
             for cid in crowded_first(problems):
@@ -158,7 +161,7 @@ def _target_shapes(problems, signs, inactivated, progress):
                     continue
                 fraction = max(fraction, 0.8 * len(shapes) / max(len(problems), 1))   # never goes back
                 _report(progress, fraction, "target shape of contour %d" % cid)
-                shapes[cid] = target_shape.optimize(problems[cid])
+                shapes[cid] = target_shape.optimize(problems[cid], memory=memories[cid])
             return {cid: shapes[cid] for cid in problems}
         except target_shape.InfeasibleShape as exc:
             if exc.crossing is None:

@@ -565,8 +565,15 @@ def arm_angles(shape, problem):
     return out
 
 
-def optimize(problem, max_evaluations=400):
-    """The TargetShape of one wire: eq. (3) solved with SLSQP from the paper's initial guess."""
+def optimize(problem, max_evaluations=400, memory=None):
+    """The TargetShape of one wire: eq. (3) solved with SLSQP from the paper's initial guess.
+
+    memory: a dict kept between solves of the same wire with the same machine (the caller's,
+    empty at first), which this solve leaves its stretches' solutions in, infeasible or not.
+    A stretch whose initial points, crossing points included, are those of one solved before
+    (the paper's initialization resamples each stretch between crossings apart, so making a
+    crossing inactive leaves the other stretches' initial points as they were) starts from
+    that solution, and its blocks' solves still stand under ``_still_solved``."""
     if problem.closed and len(problem.points) < 3:
         raise WireWBError("contour %d has fewer than 3 points" % problem.contour_id)
     blocked = blocked_crossings(problem)
@@ -593,7 +600,8 @@ def optimize(problem, max_evaluations=400):
     points = initial.copy()
     statuses, evaluations = [], 0
     previous, previous_violation = math.inf, math.inf
-    parts, solved = {}, {}
+    parts = {}
+    solved = _recall(memory, initial, points, fixed, problem, energy, constraints, parts)
     for sweep in range(MAX_SWEEPS):
         for group in _blocks(_stretch_groups(fixed, problem.closed), sweep):
             key = tuple(group.tolist())
@@ -617,6 +625,8 @@ def optimize(problem, max_evaluations=400):
         if violation > 1e-6 and violation >= previous_violation * (1 - STALL_SHARE):
             break                  # SLSQP cannot reduce it: infeasible as posed (_shape says which)
         previous, previous_violation = total, violation
+    if memory is not None:
+        memory.update(key=_memory_key(problem), initial=initial, points=points, fixed=fixed, solved=solved)
     status = max(set(statuses), key=statuses.count) if statuses else "no free point"
     points2d = points
     return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
@@ -674,6 +684,63 @@ class _Solved:
         self.reads = np.union1d(constraint_points, near)
         self.after = points[self.reads]
         self.free = np.isin(self.reads, group) | np.isin(self.reads, near)   # E reads these
+
+    def moved_to(self, mapping, reads, free):
+        """This record for a new polyline whose point i was point mapping[i] here (-1: new);
+        `reads`, `free` as in __init__ on the new indices.  A new point reads as moved."""
+        record = copy.copy(self)
+        record.reads, record.free = reads, free
+        record.after = np.full((len(reads), 2), np.nan)
+        old = mapping[reads]
+        where = np.minimum(np.searchsorted(self.reads, old), len(self.reads) - 1)
+        known = (old >= 0) & (self.reads[where] == old)
+        record.after[known] = self.after[where[known]]
+        return record
+
+
+def _memory_key(problem):
+    return (problem.contour_id, problem.closed, problem.min_edge, problem.max_bend, problem.friction,
+            problem.spacing, problem.regularization)
+
+
+def _stretch_spans(fixed, closed):
+    """Per stretch (``_stretch_groups``), its free points with the fixed points that end it."""
+    m = len(fixed)
+    out = []
+    for group in _stretch_groups(fixed, closed):
+        before, after = group[0] - 1, group[-1] + 1
+        out.append(np.array(([before % m] if closed or before >= 0 else []) + list(group) +
+                            ([after % m] if closed or after < m else []), dtype=int))
+    return out
+
+
+def _recall(memory, initial, points, fixed, problem, energy, constraints, parts):
+    """The block records that an earlier solve in `memory` left for the stretches whose
+    initial points are the same as now, those stretches started (in `points`) where that
+    solve left them; {} when none."""
+    if not memory or memory.get("key") != _memory_key(problem):
+        return {}
+    before = {memory["initial"][span].tobytes(): span for span in _stretch_spans(memory["fixed"], problem.closed)}
+    mapping = np.full(len(initial), -1)
+    for span in _stretch_spans(fixed, problem.closed):
+        old = before.get(initial[span].tobytes())
+        if old is not None:
+            mapping[span] = old
+            points[span] = memory["points"][old]
+    inverse = np.full(len(memory["initial"]), -1)
+    inverse[mapping[mapping >= 0]] = np.flatnonzero(mapping >= 0)
+    solved = {}
+    for key, record in memory["solved"].items():
+        group = inverse[np.asarray(key)]
+        if (group < 0).any():
+            continue
+        key = tuple(group.tolist())
+        if key not in parts:
+            parts[key] = constraints.block(group)
+        near = np.unique(energy.edges[np.isin(energy.edges, group).any(axis=1)])
+        reads = np.union1d(parts[key][1], near)
+        solved[key] = record.moved_to(mapping, reads, np.isin(reads, near))
+    return solved
 
 
 def _still_solved(record, points, part, constraint_points, group_columns):
