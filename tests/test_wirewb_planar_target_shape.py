@@ -115,3 +115,30 @@ def test_slsqp_starts_from_about_the_objectives_curvature():
     assert 0.3 <= np.median(curvatures) <= 3.0
     shape = ts.optimize(problem)
     assert shape.iterations <= 4 * int((~shape.fixed).sum())     # 8 per free point when E was scaled to 1
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_block_energy_is_the_whole_energy_of_its_points(closed):
+    """BlockEnergy (a path of consecutive points, a block wrapping a closed wire's vertex 0,
+    a whole wire) changes as E does when its points move, with E's gradient there."""
+    rng = np.random.default_rng(11)
+    problem = circle_problem()
+    target = problem.frame.to_2d(problem.points)
+    initial, fixed, _ = ts.initial_polyline(problem)
+    energy = ts.Energy(target, ts.target_normals(target, closed), initial, closed, 40.0, 7.0, fixed)
+    points = initial + rng.normal(0, 1.0, initial.shape)
+    m = len(points)
+    for group in (np.arange(3, 12), np.arange(0, 5), np.array([m - 2, m - 1, 0, 1]), np.arange(m)):
+        if not closed and group[0] > group[-1]:
+            continue
+        block = ts.BlockEnergy(energy, points, group)
+        assert (block.path is None) == (len(group) == m)       # the path's shortcut where it applies
+        moved = points.copy()
+        moved[group] += rng.normal(0, 0.5, (len(group), 2))
+        e_d, e_r, grad = block(moved[group])
+        f_d, f_r, full_grad = energy(moved)
+        g_d, g_r, _ = energy(points)
+        b_d, b_r, _ = block(points[group])
+        assert e_r == pytest.approx(f_r, rel=1e-12)
+        assert e_d - b_d == pytest.approx(f_d - g_d, rel=1e-9, abs=1e-9 * f_d)
+        assert np.allclose(grad, full_grad[group], rtol=1e-9, atol=1e-9 * np.abs(full_grad).max())

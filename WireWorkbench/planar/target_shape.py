@@ -287,25 +287,32 @@ class _Kernel:
         self.target = energy.target[candidates] - self.origin
         self.normals = energy.normals[candidates]
         self.offsets = (self.normals * self.target).sum(axis=1)        # n_k . t_k
-        self.squares = (self.target * self.target).sum(axis=1)
         self.h2 = energy.h2
+        count = len(self.target)
+        # q = 1 - |p - t|^2 / h^2 = (1 - |t|^2 / h^2) - |p|^2 / h^2 + p . (2 t / h^2), and
+        # d = p . n - n . t: both from one product with [2 t / h^2 | n]
+        self.products = np.hstack([(2.0 / self.h2) * self.target.T, self.normals.T])
+        self.q0 = 1.0 - (self.target * self.target).sum(axis=1) / self.h2
+        self.count = count
 
     def distances(self, points, gradient=True):
         """D_i (and dD_i/dp_i) of eq. (4) at the points: sum_k d_k^2 phi_k / sum_k phi_k,
         d_k = n_k . (p - t_k), phi_k = max(0, 1 - |p - t_k|^2 / h^2)^4."""
         relative = points - self.origin
-        squared = (relative * relative).sum(axis=1)[:, None] - 2.0 * (relative @ self.target.T) + self.squares
-        q = np.maximum(1.0 - squared / self.h2, 0.0)
-        q3 = q * q * q
-        phi = q3 * q
-        d = relative @ self.normals.T - self.offsets
+        product = relative @ self.products
+        q = self.q0 - (np.add.reduce(relative * relative, axis=1) / self.h2)[:, None] + product[:, :self.count]
+        np.maximum(q, 0.0, out=q)
+        q2 = q * q
+        q3 = q2 * q
+        phi = q2 * q2
+        d = product[:, self.count:] - self.offsets
         d_phi = d * phi
-        total = phi.sum(axis=1) + 1e-300
-        value = (d * d_phi).sum(axis=1) / total
+        total = np.add.reduce(phi, axis=1) + 1e-300
+        value = np.add.reduce(d * d_phi, axis=1) / total
         if not gradient:
             return value
         weight = (d * d - value[:, None]) * q3          # dphi_k = -8 q^3 / h^2 (p - t_k)
-        pulled = relative * weight.sum(axis=1)[:, None] - weight @ self.target
+        pulled = relative * np.add.reduce(weight, axis=1)[:, None] - weight @ self.target
         grad = 2.0 * (d_phi @ self.normals) - (8.0 / self.h2) * pulled
         return value, grad / total[:, None]
 
@@ -355,6 +362,26 @@ class BlockEnergy:
         self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
         self.initial = energy.initial[self.group]
         self._gather(points[self.group])
+        self._index_path(len(points))
+
+    def _index_path(self, m):
+        """When the block's edges are a path held - block points - held in order (a block of
+        consecutive points that is not a whole closed wire), its edge vectors are differences
+        of that path, and each block point's edges the two next to it: ``_path_call``."""
+        self.path = None
+        g = len(self.group)
+        if g == m or not np.array_equal((self.group[1:] - self.group[:-1]) % m, np.ones(g - 1, dtype=int)):
+            return
+        first, last = int(self.group[0]), int(self.group[-1])
+        ends = self.near[(self.near != first) & ~np.isin(self.near, self.group)]
+        left = [(first - 1) % m] if (first - 1) % m in ends and (self.energy.closed or first > 0) else []
+        right = [(last + 1) % m] if (last + 1) % m in ends and (self.energy.closed or last < m - 1) else []
+        if len(left) + len(right) != len(ends) or len(self.a) != g - 1 + len(left) + len(right):
+            return
+        local = np.full(m, -1)
+        local[self.near] = np.arange(len(self.near))
+        self.path = (len(left), self.near_points[local[left]], self.near_points[local[right]],
+                     self.near_values[local[left]], self.near_values[local[right]])
 
     def _gather(self, block_points):
         margin = CANDIDATE_MARGIN * self.energy.support
@@ -364,9 +391,11 @@ class BlockEnergy:
     def __call__(self, block_points):
         """(E_d of the block's edges, E_r, dE/dp at the block's points (g, 2))."""
         moved = block_points - self.centres
-        if np.max((moved * moved).sum(axis=1)) > self.margin2:
+        if np.add.reduce(moved * moved, axis=1).max() > self.margin2:
             self._gather(block_points)
         value, grad_value = self.kernel.distances(block_points)
+        if self.path is not None:
+            return self._path_call(block_points, value, grad_value)
         near_points = self.near_points.copy()
         near_points[self.block_in_near] = block_points
         values = self.near_values.copy()
@@ -378,6 +407,25 @@ class BlockEnergy:
         grad = (self.weights @ lengths)[:, None] * grad_value + self.pull @ pulled
         lap = self.lap_held + self.lap_block @ (block_points - self.initial)
         return (float(lengths @ ends), self.e_r_held + float((lap * lap).sum()),
+                grad + self.energy.regularization * 2.0 * (self.lap_block.T @ lap))
+
+    def _path_call(self, block_points, value, grad_value):
+        """__call__ on a path (``_index_path``): E_d = sum_e |e| (D_a + D_b) over its edges."""
+        left, left_points, right_points, left_values, right_values = self.path
+        path = np.concatenate([left_points, block_points, right_points])
+        values = np.concatenate([left_values, value, right_values])
+        vectors = path[1:] - path[:-1]
+        lengths = np.sqrt(np.add.reduce(vectors * vectors, axis=1))
+        ends = values[1:] + values[:-1]
+        pulled = (ends / np.maximum(lengths, 1e-300))[:, None] * vectors
+        g = len(block_points)
+        # block point j is path point left + j: edges left + j - 1 (in) and left + j (out)
+        both = np.concatenate([[0.0], lengths, [0.0]])
+        pulled = np.concatenate([np.zeros((1, 2)), pulled, np.zeros((1, 2))])
+        incident = both[left:left + g] + both[left + 1:left + g + 1]
+        grad = incident[:, None] * grad_value + pulled[left:left + g] - pulled[left + 1:left + g + 1]
+        lap = self.lap_held + self.lap_block @ (block_points - self.initial)
+        return (float(lengths @ ends), self.e_r_held + float(np.add.reduce(lap * lap, axis=None)),
                 grad + self.energy.regularization * 2.0 * (self.lap_block.T @ lap))
 
 
