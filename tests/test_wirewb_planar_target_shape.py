@@ -142,3 +142,15 @@ def test_block_energy_is_the_whole_energy_of_its_points(closed):
         assert e_r == pytest.approx(f_r, rel=1e-12)
         assert e_d - b_d == pytest.approx(f_d - g_d, rel=1e-9, abs=1e-9 * f_d)
         assert np.allclose(grad, full_grad[group], rtol=1e-9, atol=1e-9 * np.abs(full_grad).max())
+
+
+def test_energy_total_is_the_energy():
+    rng = np.random.default_rng(13)
+    problem = circle_problem()
+    target = problem.frame.to_2d(problem.points)
+    initial, fixed, _ = ts.initial_polyline(problem)
+    for closed in (True, False):
+        energy = ts.Energy(target, ts.target_normals(target, closed), initial, closed, 40.0, 7.0, fixed)
+        points = initial + rng.normal(0, 2.0, initial.shape)
+        e_d, e_r, _ = energy(points)
+        assert energy.total(points) == pytest.approx((e_d, e_r), rel=1e-12)

@@ -350,8 +350,8 @@ def test_crowded_wires_first_drop_the_same_crossings_with_fewer_solves(monkeypat
         if order == "given":
             monkeypatch.setattr(wires, "crowded_first", lambda problems: list(problems))
         calls = []
-        monkeypatch.setattr(target_shape, "optimize", lambda problem: calls.append(problem.contour_id) or
-                            solve(problem))
+        monkeypatch.setattr(target_shape, "optimize", lambda problem, **options: calls.append(problem.contour_id)
+                            or solve(problem, **options))
         signs = wires._signs(layered)
         problems = wires.wire_problems(structure, contact.contact_model(structure, mu, window), signs, DIWIRE, mu,
                                        wires.largest_kept_bend(DIWIRE))

@@ -45,6 +45,7 @@ the caller then tries one of them inactive, as the paper does, and otherwise
 tells the user the scale that frees a point (``scale_to_free``).
 """
 import copy
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -269,6 +270,33 @@ class Energy:
         if fixed is not None:      # nor at the fixed crossing points: the stretches stay apart
             laplacian[np.asarray(fixed, dtype=bool)] = 0.0
         self.laplacian = laplacian
+        self.fixed = np.zeros(m, dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
+        self.fixed_values = {}
+
+    def held_values(self, points, indices):
+        """D_i of eq. (4) at the points `indices` of `points`; a fixed point's (crossing points
+        never move) is computed once."""
+        out = np.empty(len(indices))
+        known = [k for k, i in enumerate(indices) if i in self.fixed_values and
+                 self.fixed_values[i][0] == tuple(points[i])]
+        for k in known:
+            out[k] = self.fixed_values[indices[k]][1]
+        moving = [k for k in range(len(indices)) if k not in known]
+        if moving:
+            where = [indices[k] for k in moving]
+            out[moving] = _Kernel(self, points[where], self.support).distances(points[where], gradient=False)
+            for k, i in zip(moving, where):
+                if self.fixed[i]:
+                    self.fixed_values[i] = (tuple(points[i]), out[k])
+        return out
+
+    def total(self, points):
+        """(E_d, E_r) alone, no gradient: what a sweep ends with."""
+        values = _Kernel(self, points, self.support).distances(points, gradient=False)
+        vectors = points[self.edges[:, 1]] - points[self.edges[:, 0]]
+        lap = self.laplacian @ (points - self.initial)
+        return (float(np.sqrt(np.add.reduce(vectors * vectors, axis=1)) @ (values[self.edges[:, 0]] + values[self.edges[:, 1]])),
+                float(np.add.reduce(lap * lap, axis=None)))
 
     def __call__(self, points):
         """(E_d, E_r, dE/dp (m, 2)): the sums of a block holding every point (one implementation)."""
@@ -283,8 +311,8 @@ class _Kernel:
 
     def __init__(self, energy, points, reach):
         lists = energy.tree.query_ball_point(points, reach)
-        candidates = np.unique(np.concatenate([np.asarray(c, dtype=int) for c in lists] + [[0]]))
-        self.origin = points.mean(axis=0)
+        candidates = np.unique(np.fromiter(itertools.chain([0], *lists), dtype=np.intp))
+        self.origin = np.add.reduce(points, axis=0) / len(points)
         self.target = energy.target[candidates] - self.origin
         self.normals = energy.normals[candidates]
         self.offsets = (self.normals * self.target).sum(axis=1)        # n_k . t_k
@@ -330,6 +358,41 @@ class BlockEnergy:
 
     def __init__(self, energy, points, group):
         self.energy, self.group = energy, np.asarray(group)
+        m, g = len(points), len(self.group)
+        self.path = self._path_ends(m)
+        if self.path is not None:
+            left, right = self.path
+            self.near = np.array(left + self.group.tolist() + right, dtype=int)
+            values = energy.held_values(points, left + right)
+            self.path = (len(left), points[left], points[right], values[:len(left)], values[len(left):])
+        else:
+            self._index_edges(points)
+        rows = np.flatnonzero(np.any(energy.laplacian[:, self.group] != 0.0, axis=1))
+        u = points - energy.initial
+        lap = energy.laplacian @ u
+        self.lap_block = energy.laplacian[np.ix_(rows, self.group)]              # (R, g)
+        self.lap_held = lap[rows] - self.lap_block @ u[self.group]               # the held points' part
+        self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
+        self.initial = energy.initial[self.group]
+        self._gather(points[self.group])
+
+    def _path_ends(self, m):
+        """([held point before], [held point after]) when the block's edges are a path held -
+        block points - held in order (consecutive points that are not a whole closed wire, nor
+        all but one of its points): its edge vectors are then differences along the path, and
+        each block point's edges the two next to it (``_path_call``).  None otherwise."""
+        g = len(self.group)
+        if g >= m - (1 if self.energy.closed else 0) or \
+                not np.array_equal((self.group[1:] - self.group[:-1]) % m, np.ones(g - 1, dtype=int)):
+            return None
+        first, last = int(self.group[0]), int(self.group[-1])
+        closed = self.energy.closed
+        return ([(first - 1) % m] if closed or first > 0 else [],
+                [(last + 1) % m] if closed or last < m - 1 else [])
+
+    def _index_edges(self, points):
+        """The general case: the edges touching the block, their ends among the near points."""
+        energy = self.energy
         inside = np.zeros(len(points), dtype=bool)
         inside[self.group] = True
         edges = energy.edges[inside[energy.edges[:, 0]] | inside[energy.edges[:, 1]]]
@@ -350,39 +413,8 @@ class BlockEnergy:
             self.weights[rows[columns], columns] += 1.0
             self.pull[rows[columns], columns] += sign
         held = np.flatnonzero(position < 0)
-        reach = energy.support * (1.0 + CANDIDATE_MARGIN)
         self.near_values = np.zeros(len(self.near))
-        if len(held):
-            self.near_values[held] = _Kernel(energy, self.near_points[held], reach).distances(
-                self.near_points[held], gradient=False)
-        rows = np.flatnonzero(np.any(energy.laplacian[:, self.group] != 0.0, axis=1))
-        u = points - energy.initial
-        lap = energy.laplacian @ u
-        self.lap_block = energy.laplacian[np.ix_(rows, self.group)]              # (R, g)
-        self.lap_held = lap[rows] - self.lap_block @ u[self.group]               # the held points' part
-        self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
-        self.initial = energy.initial[self.group]
-        self._gather(points[self.group])
-        self._index_path(len(points))
-
-    def _index_path(self, m):
-        """When the block's edges are a path held - block points - held in order (a block of
-        consecutive points that is not a whole closed wire), its edge vectors are differences
-        of that path, and each block point's edges the two next to it: ``_path_call``."""
-        self.path = None
-        g = len(self.group)
-        if g == m or not np.array_equal((self.group[1:] - self.group[:-1]) % m, np.ones(g - 1, dtype=int)):
-            return
-        first, last = int(self.group[0]), int(self.group[-1])
-        ends = self.near[(self.near != first) & ~np.isin(self.near, self.group)]
-        left = [(first - 1) % m] if (first - 1) % m in ends and (self.energy.closed or first > 0) else []
-        right = [(last + 1) % m] if (last + 1) % m in ends and (self.energy.closed or last < m - 1) else []
-        if len(left) + len(right) != len(ends) or len(self.a) != g - 1 + len(left) + len(right):
-            return
-        local = np.full(m, -1)
-        local[self.near] = np.arange(len(self.near))
-        self.path = (len(left), self.near_points[local[left]], self.near_points[local[right]],
-                     self.near_values[local[left]], self.near_values[local[right]])
+        self.near_values[held] = energy.held_values(points, self.near[held].tolist())
 
     def _gather(self, block_points):
         margin = CANDIDATE_MARGIN * self.energy.support
@@ -411,7 +443,7 @@ class BlockEnergy:
                 grad + self.energy.regularization * 2.0 * (self.lap_block.T @ lap))
 
     def _path_call(self, block_points, value, grad_value):
-        """__call__ on a path (``_index_path``): E_d = sum_e |e| (D_a + D_b) over its edges."""
+        """__call__ on a path (``_path_ends``): E_d = sum_e |e| (D_a + D_b) over its edges."""
         left, left_points, right_points, left_values, right_values = self.path
         path = np.concatenate([left_points, block_points, right_points])
         values = np.concatenate([left_values, value, right_values])
@@ -506,6 +538,7 @@ class Constraints:
         part.m, part.edges, part.bends = len(points), local[part.edges], local[part.bends]
         part.arm_points = local[part.arm_points]
         part._index_chain()
+        part.entries = part._entries()          # what _still_solved reads each sweep
         return part, points, local[np.asarray(group)]
 
     def _entries(self):
@@ -666,7 +699,7 @@ def optimize(problem, max_evaluations=400, memory=None):
                 solved[key] = _Solved(points, group, parts[key][1], near)
             else:
                 solved.pop(key, None)
-        e_d, e_r, _ = energy(points)
+        e_d, e_r = energy.total(points)
         total = e_d + problem.regularization * e_r
         violation = constraints.values(points).max(initial=-np.inf)
         if violation <= 1e-6 and total >= previous * (1 - SWEEP_TOLERANCE):
@@ -807,7 +840,7 @@ def _still_solved(record, points, part, constraint_points, group_columns):
     if moved[record.free].any():
         return False
     local = np.searchsorted(constraint_points, record.reads[moved])
-    rows, columns = part._entries()
+    rows, columns = part.entries
     touched = np.unique(rows[np.isin(columns, local)])
     return bool(np.all(part.values(points[constraint_points])[touched] <= -INACTIVE_MARGIN))
 
@@ -831,11 +864,16 @@ def _preconditioner(block_energy, points, group, scale, regularization):
     else:
         padded = np.concatenate([[0.0], lengths, [0.0]])
         incident = padded[group] + padded[group + 1]
-    hessian = np.kron(2.0 * regularization * (block_energy.lap_block.T @ block_energy.lap_block), np.eye(2))
-    diagonal = 2 * np.arange(g)[:, None, None] + np.arange(2)
-    hessian[diagonal, diagonal.transpose(0, 2, 1)] += 2.0 * incident[:, None, None] * \
-        normals[:, :, None] * normals[:, None, :]
-    hessian += PRECONDITION_RIDGE * max(float(np.mean(np.diag(hessian))), 1e-12) * np.eye(2 * g)
+    hessian = np.zeros((2 * g, 2 * g))
+    hessian[0::2, 0::2] = hessian[1::2, 1::2] = 2.0 * regularization * (block_energy.lap_block.T @ block_energy.lap_block)
+    x, y = 2 * np.arange(g), 2 * np.arange(g) + 1
+    weight = 2.0 * incident
+    hessian[x, x] += weight * normals[:, 0] ** 2
+    hessian[y, y] += weight * normals[:, 1] ** 2
+    hessian[x, y] += weight * normals[:, 0] * normals[:, 1]
+    hessian[y, x] = hessian[x, y]
+    every = np.arange(2 * g)
+    hessian[every, every] += PRECONDITION_RIDGE * max(float(np.trace(hessian)) / (2 * g), 1e-12)
     try:
         return np.linalg.inv(np.linalg.cholesky(scale * hessian).T)
     except np.linalg.LinAlgError:
@@ -932,6 +970,6 @@ def _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, st
                              if angle >= bound - tolerance]
     from ..geometry.polyline import distance_to_polyline
     shape.max_deviation = float(distance_to_polyline(points, problem.points, problem.closed).max())
-    e_d, e_r, _ = energy(points2d)
+    e_d, e_r = energy.total(points2d)
     shape.energy = {"distance": e_d, "regularizer": e_r, "w_r": problem.regularization}
     return shape
