@@ -154,3 +154,59 @@ def test_energy_total_is_the_energy():
         points = initial + rng.normal(0, 2.0, initial.shape)
         e_d, e_r, _ = energy(points)
         assert energy.total(points) == pytest.approx((e_d, e_r), rel=1e-12)
+
+
+def test_a_wire_solved_again_starts_from_its_last_solve():
+    """optimize's memory: with one crossing made inactive, the stretches it does not end start
+    where the last solve left them; the shape meets every constraint, its energy is the cold
+    solve's (within the sweeps' tolerance) and it takes fewer evaluations."""
+    crossings = ((0, (1, 0, 0)), (50, (0, 1, 0)), (100, (-1, 0, 0)), (150, (0, -1, 0)))
+    memory = {}
+    ts.optimize(circle_problem(crossings=crossings), memory=memory)
+    problem = circle_problem(crossings=crossings)
+    problem.crossings[1].bisector = None
+    again = ts.optimize(problem, memory=memory)
+    cold = ts.optimize(circle_problem(crossings=crossings[:1] + crossings[2:]))
+    total = lambda shape: shape.energy["distance"] + shape.energy["w_r"] * shape.energy["regularizer"]
+    assert total(again) == pytest.approx(total(cold), rel=2e-3)
+    assert again.iterations < cold.iterations
+    p = again.points2d
+    assert np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).min() >= problem.min_edge - 1e-6
+    assert ts.bend_angles(p, True)[1].max() <= problem.max_bend + 1e-6
+    for (crossing, side), (angle, bound) in ts.arm_angles(again, problem).items():
+        assert angle <= bound + 1e-6
+    # a memory of another machine is not used
+    other = circle_problem(crossings=crossings, min_edge=14.0)
+    other.crossings[1].bisector = None
+    assert ts.optimize(other, memory=memory).iterations == ts.optimize(
+        circle_problem(crossings=crossings[:1] + crossings[2:], min_edge=14.0)).iterations
+
+
+def test_a_block_is_solved_again_only_when_what_it_reads_moved():
+    problem = circle_problem()
+    initial, fixed, vertex_of = ts.initial_polyline(problem)
+    constraints = ts.Constraints(problem, vertex_of, True, len(initial))
+    target = problem.frame.to_2d(problem.points)
+    energy = ts.Energy(target, ts.target_normals(target, True), initial, True, 40.0, problem.regularization, fixed)
+    group = ts._stretch_groups(fixed, True)[0]
+    block = constraints.block(group)
+    points, status, _, near = ts._solve_group(initial, group, energy, block, problem.regularization,
+                                              ts.objective_scale(20.0, problem.regularization), 400)
+    record = ts._Solved(points, group, block[1], near)
+    assert ts._still_solved(record, points, *block)
+    crossing = group[-1] + 1                   # the fixed point after the stretch; its neighbour beyond:
+    beyond = (crossing + 1) % len(points)      # read by the bend at the crossing, not by E
+    assert fixed[crossing] and beyond in block[1] and beyond not in near
+    moved = points.copy()
+    moved[beyond] += 1e-3 * (points[beyond] - points[crossing])      # the bend stays far from alpha_max
+    assert ts._still_solved(record, moved, *block)
+    moved = points.copy()
+    moved[group[0]] += 1e-6                    # its own point moved
+    assert not ts._still_solved(record, moved, *block)
+    # the bend at the crossing brought to alpha_max: solved again
+    moved = points.copy()
+    u = points[crossing] - points[group[-1]]
+    turn = problem.max_bend
+    rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+    moved[beyond] = points[crossing] + rotation @ u
+    assert not ts._still_solved(record, moved, *block)
