@@ -35,8 +35,18 @@ constraint met, or leaves the largest violation where it was (within
 STALL_SHARE: on the bench models a violated contact angle stays to three
 digits through all MAX_SWEEPS sweeps, so the eleven more sweeps only cost time
 before the crossing is made inactive).  On circles of 33 to 132 points this ends within 0.1 % of the
-energy of one joint solve, 1.1 s instead of 8.1 s at 132 points.  The MLS
+energy of one joint solve, 1.1 s instead of 8.1 s at 132 points (session 4, blocks of 16).  The MLS
 kernel's neighbours come from a k-d tree (phi vanishes beyond h).
+
+Each block is solved in preconditioned variables (``_preconditioner``: SLSQP
+starts from the identity as its Hessian, and E is some hundred times flatter
+along the wire than across it), which takes about 2.2 times fewer evaluations
+and, with blocks of 24, fewer sweeps.  A block whose last solve still stands
+(``_still_solved``: nothing it reads moved, or only held points of strictly
+inactive constraints) is not solved again; and a wire solved again after a
+crossing is made inactive starts from its last solve where its stretches are
+unchanged (``optimize``'s memory).  On the Duck of bench/planar.py (3 of 8
+solves infeasible) the evaluations went from 1,257 to 375 per run.
 
 When two active crossings are closer along the wire than 2 l_min, no free
 point fits between them and the shape cannot change there (the paper's
@@ -61,7 +71,7 @@ DEFAULT_SPACING_FACTOR = 1.25   # initial point spacing, in l_min
 CONSTRAINT_TOLERANCE = 1e-9
 LENGTH_SLACK_MM = 1e-7          # edges are asked for l_min + this, so l_min holds after rounding
 MAX_SWEEPS = 12                 # passes over the blocks (neighbouring blocks and crossings couple them)
-BLOCK_POINTS = 16               # free points solved together
+BLOCK_POINTS = 24               # free points solved together (16 before the preconditioner: fewer sweeps now pay)
 SWEEP_TOLERANCE = 1e-3          # a sweep lowering E by less than this share ends the solve
 STALL_SHARE = 1e-3              # a sweep lowering the largest violation by less than this share ends it too
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
