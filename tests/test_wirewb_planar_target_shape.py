@@ -210,3 +210,24 @@ def test_a_block_is_solved_again_only_when_what_it_reads_moved():
     rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
     moved[beyond] = points[crossing] + rotation @ u
     assert not ts._still_solved(record, moved, *block)
+
+
+def test_a_blocks_constraints_are_the_wires_across_vertex_0_too():
+    rng = np.random.default_rng(17)
+    problem = circle_problem(crossings=((5, (1, 0, 0)), (100, (-1, 0, 0))))
+    initial, _, vertex_of = ts.initial_polyline(problem)
+    constraints = ts.Constraints(problem, vertex_of, True, len(initial))
+    points = initial + rng.normal(0, 1.0, initial.shape)
+    values, jacobian = constraints(points)
+    m = len(points)
+    for group in (np.arange(3, 9), np.array([m - 3, m - 2, m - 1, 0, 1, 2])):
+        part, columns, group_columns = constraints.block(group)
+        assert part.chain is not None                      # edges and bends as slices along the wire
+        block_values, block_jacobian = part.on(group_columns)(points[columns])
+        full = constraints.subset(group)
+        full_values, full_jacobian = full(points)
+        assert len(block_values) == len(full_values)
+        for row, value in enumerate(block_values):         # rows in another order: matched by value
+            same = int(np.argmin(np.abs(full_values - value)))
+            assert full_values[same] == pytest.approx(value, abs=1e-12)
+            assert np.allclose(block_jacobian[row], full_jacobian[same][group].ravel(), atol=1e-12)

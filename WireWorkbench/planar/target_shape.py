@@ -61,6 +61,7 @@ from dataclasses import dataclass, field
 
 import nlopt
 import numpy as np
+import scipy.linalg
 from scipy.spatial import cKDTree
 
 from ..errors import WireWBError
@@ -543,9 +544,16 @@ class Constraints:
         part = self.subset(group)
         points = np.unique(np.concatenate([part.edges.ravel(), part.bends.ravel(), part.arm_points.ravel(),
                                            np.asarray(group)]))
+        if self.closed and len(points) < self.m:   # in order along the wire across vertex 0 too
+            present = np.zeros(self.m, dtype=bool)
+            present[points] = True
+            starts = points[~present[(points - 1) % self.m]]
+            if len(starts) == 1:
+                points = (starts[0] + np.arange(len(points))) % self.m
         local = np.full(self.m, -1)
         local[points] = np.arange(len(points))
         part.m, part.edges, part.bends = len(points), local[part.edges], local[part.bends]
+        part.edges, part.bends = part.edges[np.argsort(part.edges[:, 0])], part.bends[np.argsort(part.bends[:, 1])]
         part.arm_points = local[part.arm_points]
         part._index_chain()
         part.entries = part._entries()          # what _still_solved reads each sweep
@@ -849,7 +857,7 @@ def _still_solved(record, points, part, constraint_points, group_columns):
         return True
     if moved[record.free].any():
         return False
-    local = np.searchsorted(constraint_points, record.reads[moved])
+    local = np.flatnonzero(np.isin(constraint_points, record.reads[moved]))
     rows, columns = part.entries
     touched = np.unique(rows[np.isin(columns, local)])
     return bool(np.all(part.values(points[constraint_points])[touched] <= -INACTIVE_MARGIN))
@@ -885,9 +893,12 @@ def _preconditioner(block_energy, points, group, scale, regularization):
     every = np.arange(2 * g)
     hessian[every, every] += PRECONDITION_RIDGE * max(float(np.trace(hessian)) / (2 * g), 1e-12)
     try:
-        return np.linalg.inv(np.linalg.cholesky(scale * hessian).T)
+        inverse, info = scipy.linalg.lapack.dtrtri(np.linalg.cholesky(scale * hessian).T)
+        if info == 0:
+            return inverse
     except np.linalg.LinAlgError:
-        return np.eye(2 * g)
+        pass
+    return np.eye(2 * g)
 
 
 def _solve_group(points, group, energy, block, regularization, scale, max_evaluations):
