@@ -30,7 +30,7 @@ def sphere_arguments(out):
 
 # the default cuts of sphere.ply's contours 1 and 4, from which the preload closes their rest
 # shapes tighter than their target loops: the ends run past each other (the run repairs them)
-REFUSING_CUTS = ["--cut", "1:491.0", "--cut", "4:495.5"]
+REFUSING_CUTS = ["--cut", "1:491.0", "--cut", "4:496.1"]
 
 
 PROGRAMS_BUILT = []   # the name of each bend program sphere_run built
