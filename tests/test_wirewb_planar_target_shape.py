@@ -115,3 +115,119 @@ def test_slsqp_starts_from_about_the_objectives_curvature():
     assert 0.3 <= np.median(curvatures) <= 3.0
     shape = ts.optimize(problem)
     assert shape.iterations <= 4 * int((~shape.fixed).sum())     # 8 per free point when E was scaled to 1
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_block_energy_is_the_whole_energy_of_its_points(closed):
+    """BlockEnergy (a path of consecutive points, a block wrapping a closed wire's vertex 0,
+    a whole wire) changes as E does when its points move, with E's gradient there."""
+    rng = np.random.default_rng(11)
+    problem = circle_problem()
+    target = problem.frame.to_2d(problem.points)
+    initial, fixed, _ = ts.initial_polyline(problem)
+    energy = ts.Energy(target, ts.target_normals(target, closed), initial, closed, 40.0, 7.0, fixed)
+    points = initial + rng.normal(0, 1.0, initial.shape)
+    m = len(points)
+    for group in (np.arange(3, 12), np.arange(0, 5), np.array([m - 2, m - 1, 0, 1]), np.arange(m)):
+        if not closed and group[0] > group[-1]:
+            continue
+        block = ts.BlockEnergy(energy, points, group)
+        assert (block.path is None) == (len(group) == m)       # the path's shortcut where it applies
+        moved = points.copy()
+        moved[group] += rng.normal(0, 0.5, (len(group), 2))
+        e_d, e_r, grad = block(moved[group])
+        f_d, f_r, full_grad = energy(moved)
+        g_d, g_r, _ = energy(points)
+        b_d, b_r, _ = block(points[group])
+        assert e_r == pytest.approx(f_r, rel=1e-12)
+        assert e_d - b_d == pytest.approx(f_d - g_d, rel=1e-9, abs=1e-9 * f_d)
+        assert np.allclose(grad, full_grad[group], rtol=1e-9, atol=1e-9 * np.abs(full_grad).max())
+
+
+def test_energy_total_is_the_energy():
+    rng = np.random.default_rng(13)
+    problem = circle_problem()
+    target = problem.frame.to_2d(problem.points)
+    initial, fixed, _ = ts.initial_polyline(problem)
+    for closed in (True, False):
+        energy = ts.Energy(target, ts.target_normals(target, closed), initial, closed, 40.0, 7.0, fixed)
+        points = initial + rng.normal(0, 2.0, initial.shape)
+        e_d, e_r, _ = energy(points)
+        assert energy.total(points) == pytest.approx((e_d, e_r), rel=1e-12)
+
+
+def test_a_wire_solved_again_starts_from_its_last_solve():
+    """optimize's memory: with one crossing made inactive, the stretches it does not end start
+    where the last solve left them; the shape meets every constraint, its energy is the cold
+    solve's (within the sweeps' tolerance) and it takes fewer evaluations."""
+    crossings = ((0, (1, 0, 0)), (50, (0, 1, 0)), (100, (-1, 0, 0)), (150, (0, -1, 0)))
+    memory = {}
+    ts.optimize(circle_problem(crossings=crossings), memory=memory)
+    problem = circle_problem(crossings=crossings)
+    problem.crossings[1].bisector = None
+    again = ts.optimize(problem, memory=memory)
+    cold = ts.optimize(circle_problem(crossings=crossings[:1] + crossings[2:]))
+    total = lambda shape: shape.energy["distance"] + shape.energy["w_r"] * shape.energy["regularizer"]
+    assert total(again) == pytest.approx(total(cold), rel=2e-3)
+    assert again.iterations < cold.iterations
+    p = again.points2d
+    assert np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).min() >= problem.min_edge - 1e-6
+    assert ts.bend_angles(p, True)[1].max() <= problem.max_bend + 1e-6
+    for (crossing, side), (angle, bound) in ts.arm_angles(again, problem).items():
+        assert angle <= bound + 1e-6
+    # a memory of another machine is not used
+    other = circle_problem(crossings=crossings, min_edge=14.0)
+    other.crossings[1].bisector = None
+    assert ts.optimize(other, memory=memory).iterations == ts.optimize(
+        circle_problem(crossings=crossings[:1] + crossings[2:], min_edge=14.0)).iterations
+
+
+def test_a_block_is_solved_again_only_when_what_it_reads_moved():
+    problem = circle_problem()
+    initial, fixed, vertex_of = ts.initial_polyline(problem)
+    constraints = ts.Constraints(problem, vertex_of, True, len(initial))
+    target = problem.frame.to_2d(problem.points)
+    energy = ts.Energy(target, ts.target_normals(target, True), initial, True, 40.0, problem.regularization, fixed)
+    group = ts._stretch_groups(fixed, True)[0]
+    block = constraints.block(group)
+    points, status, _, near = ts._solve_group(initial, group, energy, block, problem.regularization,
+                                              ts.objective_scale(20.0, problem.regularization), 400)
+    record = ts._Solved(points, group, block[1], near)
+    assert ts._still_solved(record, points, *block)
+    crossing = group[-1] + 1                   # the fixed point after the stretch; its neighbour beyond:
+    beyond = (crossing + 1) % len(points)      # read by the bend at the crossing, not by E
+    assert fixed[crossing] and beyond in block[1] and beyond not in near
+    moved = points.copy()
+    moved[beyond] += 1e-3 * (points[beyond] - points[crossing])      # the bend stays far from alpha_max
+    assert ts._still_solved(record, moved, *block)
+    moved = points.copy()
+    moved[group[0]] += 1e-6                    # its own point moved
+    assert not ts._still_solved(record, moved, *block)
+    # the bend at the crossing brought to alpha_max: solved again
+    moved = points.copy()
+    u = points[crossing] - points[group[-1]]
+    turn = problem.max_bend
+    rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+    moved[beyond] = points[crossing] + rotation @ u
+    assert not ts._still_solved(record, moved, *block)
+
+
+def test_a_blocks_constraints_are_the_wires_across_vertex_0_too():
+    rng = np.random.default_rng(17)
+    problem = circle_problem(crossings=((5, (1, 0, 0)), (100, (-1, 0, 0))))
+    initial, _, vertex_of = ts.initial_polyline(problem)
+    constraints = ts.Constraints(problem, vertex_of, True, len(initial))
+    points = initial + rng.normal(0, 1.0, initial.shape)
+    values, jacobian = constraints(points)
+    m = len(points)
+    for group in (np.arange(3, 9), np.array([m - 3, m - 2, m - 1, 0, 1, 2])):
+        part, columns, group_columns = constraints.block(group)
+        assert part.chain is not None                      # edges and bends as slices along the wire
+        block_values, block_jacobian = part.on(group_columns)(points[columns])
+        full = constraints.subset(group)
+        full_values, full_jacobian = full(points)
+        assert len(block_values) == len(full_values)
+        for row, value in enumerate(block_values):         # rows in another order: matched by value
+            same = int(np.argmin(np.abs(full_values - value)))
+            assert full_values[same] == pytest.approx(value, abs=1e-12)
+            assert np.allclose(block_jacobian[row], full_jacobian[same][group].ravel(), atol=1e-12)

@@ -35,8 +35,18 @@ constraint met, or leaves the largest violation where it was (within
 STALL_SHARE: on the bench models a violated contact angle stays to three
 digits through all MAX_SWEEPS sweeps, so the eleven more sweeps only cost time
 before the crossing is made inactive).  On circles of 33 to 132 points this ends within 0.1 % of the
-energy of one joint solve, 1.1 s instead of 8.1 s at 132 points.  The MLS
+energy of one joint solve, 1.1 s instead of 8.1 s at 132 points (session 4, blocks of 16).  The MLS
 kernel's neighbours come from a k-d tree (phi vanishes beyond h).
+
+Each block is solved in preconditioned variables (``_preconditioner``: SLSQP
+starts from the identity as its Hessian, and E is some hundred times flatter
+along the wire than across it), which takes about 2.2 times fewer evaluations
+and, with blocks of 24, fewer sweeps.  A block whose last solve still stands
+(``_still_solved``: nothing it reads moved, or only held points of strictly
+inactive constraints) is not solved again; and a wire solved again after a
+crossing is made inactive starts from its last solve where its stretches are
+unchanged (``optimize``'s memory).  On the Duck of bench/planar.py (3 of 8
+solves infeasible) the evaluations went from 1,257 to 375 per run.
 
 When two active crossings are closer along the wire than 2 l_min, no free
 point fits between them and the shape cannot change there (the paper's
@@ -45,11 +55,13 @@ the caller then tries one of them inactive, as the paper does, and otherwise
 tells the user the scale that frees a point (``scale_to_free``).
 """
 import copy
+import itertools
 import math
 from dataclasses import dataclass, field
 
 import nlopt
 import numpy as np
+import scipy.linalg
 from scipy.spatial import cKDTree
 
 from ..errors import WireWBError
@@ -60,12 +72,14 @@ DEFAULT_SPACING_FACTOR = 1.25   # initial point spacing, in l_min
 CONSTRAINT_TOLERANCE = 1e-9
 LENGTH_SLACK_MM = 1e-7          # edges are asked for l_min + this, so l_min holds after rounding
 MAX_SWEEPS = 12                 # passes over the blocks (neighbouring blocks and crossings couple them)
-BLOCK_POINTS = 16               # free points solved together
+BLOCK_POINTS = 24               # free points solved together (16 before the preconditioner: fewer sweeps now pay)
 SWEEP_TOLERANCE = 1e-3          # a sweep lowering E by less than this share ends the solve
 STALL_SHARE = 1e-3              # a sweep lowering the largest violation by less than this share ends it too
 ACTIVE_TOLERANCE_DEG = 0.1      # a bend or contact angle this close to its bound is reported active
 XTOL_MM = 1e-4                  # SLSQP stops when no point moves more (a hundredth of the wire's tolerance)
 FTOL_REL = 1e-8                 # or when E changes by less than this share
+INACTIVE_MARGIN = 1e-4          # a held point moved: its constraints this far inside (mm, cosine) keep a block solved
+PRECONDITION_RIDGE = 0.05       # share of the mean curvature added in every direction (``_preconditioner``)
 CANDIDATE_MARGIN = 0.5          # in h: how far a block's point moves before its kernel's targets are gathered again
 
 
@@ -267,6 +281,33 @@ class Energy:
         if fixed is not None:      # nor at the fixed crossing points: the stretches stay apart
             laplacian[np.asarray(fixed, dtype=bool)] = 0.0
         self.laplacian = laplacian
+        self.fixed = np.zeros(m, dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
+        self.fixed_values = {}
+
+    def held_values(self, points, indices):
+        """D_i of eq. (4) at the points `indices` of `points`; a fixed point's (crossing points
+        never move) is computed once."""
+        out = np.empty(len(indices))
+        known = [k for k, i in enumerate(indices) if i in self.fixed_values and
+                 self.fixed_values[i][0] == tuple(points[i])]
+        for k in known:
+            out[k] = self.fixed_values[indices[k]][1]
+        moving = [k for k in range(len(indices)) if k not in known]
+        if moving:
+            where = [indices[k] for k in moving]
+            out[moving] = _Kernel(self, points[where], self.support).distances(points[where], gradient=False)
+            for k, i in zip(moving, where):
+                if self.fixed[i]:
+                    self.fixed_values[i] = (tuple(points[i]), out[k])
+        return out
+
+    def total(self, points):
+        """(E_d, E_r) alone, no gradient: what a sweep ends with."""
+        values = _Kernel(self, points, self.support).distances(points, gradient=False)
+        vectors = points[self.edges[:, 1]] - points[self.edges[:, 0]]
+        lap = self.laplacian @ (points - self.initial)
+        return (float(np.sqrt(np.add.reduce(vectors * vectors, axis=1)) @ (values[self.edges[:, 0]] + values[self.edges[:, 1]])),
+                float(np.add.reduce(lap * lap, axis=None)))
 
     def __call__(self, points):
         """(E_d, E_r, dE/dp (m, 2)): the sums of a block holding every point (one implementation)."""
@@ -281,30 +322,37 @@ class _Kernel:
 
     def __init__(self, energy, points, reach):
         lists = energy.tree.query_ball_point(points, reach)
-        candidates = np.unique(np.concatenate([np.asarray(c, dtype=int) for c in lists] + [[0]]))
-        self.origin = points.mean(axis=0)
+        candidates = np.unique(np.fromiter(itertools.chain([0], *lists), dtype=np.intp))
+        self.origin = np.add.reduce(points, axis=0) / len(points)
         self.target = energy.target[candidates] - self.origin
         self.normals = energy.normals[candidates]
         self.offsets = (self.normals * self.target).sum(axis=1)        # n_k . t_k
-        self.squares = (self.target * self.target).sum(axis=1)
         self.h2 = energy.h2
+        count = len(self.target)
+        # q = 1 - |p - t|^2 / h^2 = (1 - |t|^2 / h^2) - |p|^2 / h^2 + p . (2 t / h^2), and
+        # d = p . n - n . t: both from one product with [2 t / h^2 | n]
+        self.products = np.hstack([(2.0 / self.h2) * self.target.T, self.normals.T])
+        self.q0 = 1.0 - (self.target * self.target).sum(axis=1) / self.h2
+        self.count = count
 
     def distances(self, points, gradient=True):
         """D_i (and dD_i/dp_i) of eq. (4) at the points: sum_k d_k^2 phi_k / sum_k phi_k,
         d_k = n_k . (p - t_k), phi_k = max(0, 1 - |p - t_k|^2 / h^2)^4."""
         relative = points - self.origin
-        squared = (relative * relative).sum(axis=1)[:, None] - 2.0 * (relative @ self.target.T) + self.squares
-        q = np.maximum(1.0 - squared / self.h2, 0.0)
-        q3 = q * q * q
-        phi = q3 * q
-        d = relative @ self.normals.T - self.offsets
+        product = relative @ self.products
+        q = self.q0 - (np.add.reduce(relative * relative, axis=1) / self.h2)[:, None] + product[:, :self.count]
+        np.maximum(q, 0.0, out=q)
+        q2 = q * q
+        q3 = q2 * q
+        phi = q2 * q2
+        d = product[:, self.count:] - self.offsets
         d_phi = d * phi
-        total = phi.sum(axis=1) + 1e-300
-        value = (d * d_phi).sum(axis=1) / total
+        total = np.add.reduce(phi, axis=1) + 1e-300
+        value = np.add.reduce(d * d_phi, axis=1) / total
         if not gradient:
             return value
         weight = (d * d - value[:, None]) * q3          # dphi_k = -8 q^3 / h^2 (p - t_k)
-        pulled = relative * weight.sum(axis=1)[:, None] - weight @ self.target
+        pulled = relative * np.add.reduce(weight, axis=1)[:, None] - weight @ self.target
         grad = 2.0 * (d_phi @ self.normals) - (8.0 / self.h2) * pulled
         return value, grad / total[:, None]
 
@@ -321,6 +369,41 @@ class BlockEnergy:
 
     def __init__(self, energy, points, group):
         self.energy, self.group = energy, np.asarray(group)
+        m, g = len(points), len(self.group)
+        self.path = self._path_ends(m)
+        if self.path is not None:
+            left, right = self.path
+            self.near = np.array(left + self.group.tolist() + right, dtype=int)
+            values = energy.held_values(points, left + right)
+            self.path = (len(left), points[left], points[right], values[:len(left)], values[len(left):])
+        else:
+            self._index_edges(points)
+        rows = np.flatnonzero(np.any(energy.laplacian[:, self.group] != 0.0, axis=1))
+        u = points - energy.initial
+        lap = energy.laplacian @ u
+        self.lap_block = energy.laplacian[np.ix_(rows, self.group)]              # (R, g)
+        self.lap_held = lap[rows] - self.lap_block @ u[self.group]               # the held points' part
+        self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
+        self.initial = energy.initial[self.group]
+        self._gather(points[self.group])
+
+    def _path_ends(self, m):
+        """([held point before], [held point after]) when the block's edges are a path held -
+        block points - held in order (consecutive points that are not a whole closed wire, nor
+        all but one of its points): its edge vectors are then differences along the path, and
+        each block point's edges the two next to it (``_path_call``).  None otherwise."""
+        g = len(self.group)
+        if g >= m - (1 if self.energy.closed else 0) or \
+                not np.array_equal((self.group[1:] - self.group[:-1]) % m, np.ones(g - 1, dtype=int)):
+            return None
+        first, last = int(self.group[0]), int(self.group[-1])
+        closed = self.energy.closed
+        return ([(first - 1) % m] if closed or first > 0 else [],
+                [(last + 1) % m] if closed or last < m - 1 else [])
+
+    def _index_edges(self, points):
+        """The general case: the edges touching the block, their ends among the near points."""
+        energy = self.energy
         inside = np.zeros(len(points), dtype=bool)
         inside[self.group] = True
         edges = energy.edges[inside[energy.edges[:, 0]] | inside[energy.edges[:, 1]]]
@@ -341,19 +424,8 @@ class BlockEnergy:
             self.weights[rows[columns], columns] += 1.0
             self.pull[rows[columns], columns] += sign
         held = np.flatnonzero(position < 0)
-        reach = energy.support * (1.0 + CANDIDATE_MARGIN)
         self.near_values = np.zeros(len(self.near))
-        if len(held):
-            self.near_values[held] = _Kernel(energy, self.near_points[held], reach).distances(
-                self.near_points[held], gradient=False)
-        rows = np.flatnonzero(np.any(energy.laplacian[:, self.group] != 0.0, axis=1))
-        u = points - energy.initial
-        lap = energy.laplacian @ u
-        self.lap_block = energy.laplacian[np.ix_(rows, self.group)]              # (R, g)
-        self.lap_held = lap[rows] - self.lap_block @ u[self.group]               # the held points' part
-        self.e_r_held = float(np.sum(lap ** 2) - np.sum(lap[rows] ** 2))         # rows not seeing the block
-        self.initial = energy.initial[self.group]
-        self._gather(points[self.group])
+        self.near_values[held] = energy.held_values(points, self.near[held].tolist())
 
     def _gather(self, block_points):
         margin = CANDIDATE_MARGIN * self.energy.support
@@ -363,9 +435,11 @@ class BlockEnergy:
     def __call__(self, block_points):
         """(E_d of the block's edges, E_r, dE/dp at the block's points (g, 2))."""
         moved = block_points - self.centres
-        if np.max((moved * moved).sum(axis=1)) > self.margin2:
+        if np.add.reduce(moved * moved, axis=1).max() > self.margin2:
             self._gather(block_points)
         value, grad_value = self.kernel.distances(block_points)
+        if self.path is not None:
+            return self._path_call(block_points, value, grad_value)
         near_points = self.near_points.copy()
         near_points[self.block_in_near] = block_points
         values = self.near_values.copy()
@@ -377,6 +451,25 @@ class BlockEnergy:
         grad = (self.weights @ lengths)[:, None] * grad_value + self.pull @ pulled
         lap = self.lap_held + self.lap_block @ (block_points - self.initial)
         return (float(lengths @ ends), self.e_r_held + float((lap * lap).sum()),
+                grad + self.energy.regularization * 2.0 * (self.lap_block.T @ lap))
+
+    def _path_call(self, block_points, value, grad_value):
+        """__call__ on a path (``_path_ends``): E_d = sum_e |e| (D_a + D_b) over its edges."""
+        left, left_points, right_points, left_values, right_values = self.path
+        path = np.concatenate([left_points, block_points, right_points])
+        values = np.concatenate([left_values, value, right_values])
+        vectors = path[1:] - path[:-1]
+        lengths = np.sqrt(np.add.reduce(vectors * vectors, axis=1))
+        ends = values[1:] + values[:-1]
+        pulled = (ends / np.maximum(lengths, 1e-300))[:, None] * vectors
+        g = len(block_points)
+        # block point j is path point left + j: edges left + j - 1 (in) and left + j (out)
+        both = np.concatenate([[0.0], lengths, [0.0]])
+        pulled = np.concatenate([np.zeros((1, 2)), pulled, np.zeros((1, 2))])
+        incident = both[left:left + g] + both[left + 1:left + g + 1]
+        grad = incident[:, None] * grad_value + pulled[left:left + g] - pulled[left + 1:left + g + 1]
+        lap = self.lap_held + self.lap_block @ (block_points - self.initial)
+        return (float(lengths @ ends), self.e_r_held + float(np.add.reduce(lap * lap, axis=None)),
                 grad + self.energy.regularization * 2.0 * (self.lap_block.T @ lap))
 
 
@@ -451,11 +544,19 @@ class Constraints:
         part = self.subset(group)
         points = np.unique(np.concatenate([part.edges.ravel(), part.bends.ravel(), part.arm_points.ravel(),
                                            np.asarray(group)]))
+        if self.closed and len(points) < self.m:   # in order along the wire across vertex 0 too
+            present = np.zeros(self.m, dtype=bool)
+            present[points] = True
+            starts = points[~present[(points - 1) % self.m]]
+            if len(starts) == 1:
+                points = (starts[0] + np.arange(len(points))) % self.m
         local = np.full(self.m, -1)
         local[points] = np.arange(len(points))
         part.m, part.edges, part.bends = len(points), local[part.edges], local[part.bends]
+        part.edges, part.bends = part.edges[np.argsort(part.edges[:, 0])], part.bends[np.argsort(part.bends[:, 1])]
         part.arm_points = local[part.arm_points]
         part._index_chain()
+        part.entries = part._entries()          # what _still_solved reads each sweep
         return part, points, local[np.asarray(group)]
 
     def _entries(self):
@@ -564,8 +665,15 @@ def arm_angles(shape, problem):
     return out
 
 
-def optimize(problem, max_evaluations=400):
-    """The TargetShape of one wire: eq. (3) solved with SLSQP from the paper's initial guess."""
+def optimize(problem, max_evaluations=400, memory=None):
+    """The TargetShape of one wire: eq. (3) solved with SLSQP from the paper's initial guess.
+
+    memory: a dict kept between solves of the same wire with the same machine (the caller's,
+    empty at first), which this solve leaves its stretches' solutions in, infeasible or not.
+    A stretch whose initial points, crossing points included, are those of one solved before
+    (the paper's initialization resamples each stretch between crossings apart, so making a
+    crossing inactive leaves the other stretches' initial points as they were) starts from
+    that solution, and its blocks' solves still stand under ``_still_solved``."""
     if problem.closed and len(problem.points) < 3:
         raise WireWBError("contour %d has fewer than 3 points" % problem.contour_id)
     blocked = blocked_crossings(problem)
@@ -592,13 +700,24 @@ def optimize(problem, max_evaluations=400):
     points = initial.copy()
     statuses, evaluations = [], 0
     previous, previous_violation = math.inf, math.inf
+    parts = {}
+    solved = _recall(memory, initial, points, fixed, problem, energy, constraints, parts)
     for sweep in range(MAX_SWEEPS):
         for group in _blocks(_stretch_groups(fixed, problem.closed), sweep):
-            points, status, count = _solve_group(points, group, energy, constraints, problem.regularization,
-                                                 scale, max_evaluations)
+            key = tuple(group.tolist())
+            if key not in parts:
+                parts[key] = constraints.block(group)
+            if _still_solved(solved.get(key), points, *parts[key]):
+                continue
+            points, status, count, near = _solve_group(points, group, energy, parts[key],
+                                                       problem.regularization, scale, max_evaluations)
             statuses.append(status)
             evaluations += count
-        e_d, e_r, _ = energy(points)
+            if status in ("success", "converged"):
+                solved[key] = _Solved(points, group, parts[key][1], near)
+            else:
+                solved.pop(key, None)
+        e_d, e_r = energy.total(points)
         total = e_d + problem.regularization * e_r
         violation = constraints.values(points).max(initial=-np.inf)
         if violation <= 1e-6 and total >= previous * (1 - SWEEP_TOLERANCE):
@@ -606,6 +725,8 @@ def optimize(problem, max_evaluations=400):
         if violation > 1e-6 and violation >= previous_violation * (1 - STALL_SHARE):
             break                  # SLSQP cannot reduce it: infeasible as posed (_shape says which)
         previous, previous_violation = total, violation
+    if memory is not None:
+        memory.update(key=_memory_key(problem), initial=initial, points=points, fixed=fixed, solved=solved)
     status = max(set(statuses), key=statuses.count) if statuses else "no free point"
     points2d = points
     return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
@@ -655,10 +776,136 @@ def _blocks(groups, sweep):
     return out
 
 
-def _solve_group(points, group, energy, constraints, regularization, scale, max_evaluations):
+class _Solved:
+    """A block's last converged solve: the points it reads (its own, the held points of its
+    energy, those its constraints read) as that solve left them."""
+
+    def __init__(self, points, group, constraint_points, near):
+        self.reads = np.union1d(constraint_points, near)
+        self.after = points[self.reads]
+        self.free = np.isin(self.reads, group) | np.isin(self.reads, near)   # E reads these
+
+    def moved_to(self, mapping, reads, free):
+        """This record for a new polyline whose point i was point mapping[i] here (-1: new);
+        `reads`, `free` as in __init__ on the new indices.  A new point reads as moved."""
+        record = copy.copy(self)
+        record.reads, record.free = reads, free
+        record.after = np.full((len(reads), 2), np.nan)
+        old = mapping[reads]
+        where = np.minimum(np.searchsorted(self.reads, old), len(self.reads) - 1)
+        known = (old >= 0) & (self.reads[where] == old)
+        record.after[known] = self.after[where[known]]
+        return record
+
+
+def _memory_key(problem):
+    return (problem.contour_id, problem.closed, problem.min_edge, problem.max_bend, problem.friction,
+            problem.spacing, problem.regularization)
+
+
+def _stretch_spans(fixed, closed):
+    """Per stretch (``_stretch_groups``), its free points with the fixed points that end it."""
+    m = len(fixed)
+    out = []
+    for group in _stretch_groups(fixed, closed):
+        before, after = group[0] - 1, group[-1] + 1
+        out.append(np.array(([before % m] if closed or before >= 0 else []) + list(group) +
+                            ([after % m] if closed or after < m else []), dtype=int))
+    return out
+
+
+def _recall(memory, initial, points, fixed, problem, energy, constraints, parts):
+    """The block records that an earlier solve in `memory` left for the stretches whose
+    initial points are the same as now, those stretches started (in `points`) where that
+    solve left them; {} when none."""
+    if not memory or memory.get("key") != _memory_key(problem):
+        return {}
+    before = {memory["initial"][span].tobytes(): span for span in _stretch_spans(memory["fixed"], problem.closed)}
+    mapping = np.full(len(initial), -1)
+    for span in _stretch_spans(fixed, problem.closed):
+        old = before.get(initial[span].tobytes())
+        if old is not None:
+            mapping[span] = old
+            points[span] = memory["points"][old]
+    inverse = np.full(len(memory["initial"]), -1)
+    inverse[mapping[mapping >= 0]] = np.flatnonzero(mapping >= 0)
+    solved = {}
+    for key, record in memory["solved"].items():
+        group = inverse[np.asarray(key)]
+        if (group < 0).any():
+            continue
+        key = tuple(group.tolist())
+        if key not in parts:
+            parts[key] = constraints.block(group)
+        near = np.unique(energy.edges[np.isin(energy.edges, group).any(axis=1)])
+        reads = np.union1d(parts[key][1], near)
+        solved[key] = record.moved_to(mapping, reads, np.isin(reads, near))
+    return solved
+
+
+def _still_solved(record, points, part, constraint_points, group_columns):
+    """Whether a block's last converged solve still stands, so solving it again is skipped:
+    nothing it reads has moved since, or only held points that its energy does not read
+    and whose every constraint is strictly inactive now (INACTIVE_MARGIN).  The objective is
+    then the same and the constraints active at its solution are the same functions, so the
+    solution is still a KKT point of the block's problem (a re-solve from it stops within
+    XTOL_MM)."""
+    if record is None:
+        return False
+    moved = np.any(points[record.reads] != record.after, axis=1)
+    if not moved.any():
+        return True
+    if moved[record.free].any():
+        return False
+    local = np.flatnonzero(np.isin(constraint_points, record.reads[moved]))
+    rows, columns = part.entries
+    touched = np.unique(rows[np.isin(columns, local)])
+    return bool(np.all(part.values(points[constraint_points])[touched] <= -INACTIVE_MARGIN))
+
+
+def _preconditioner(block_energy, points, group, scale, regularization):
+    """R^-1, R^T R about the Hessian of SLSQP's objective in the block's points: SLSQP then
+    solves for y with x = x_0 + R^-1 y, whose Hessian is about the identity it starts from
+    (the scalar ``objective_scale`` only matches a point's curvature along its normal; along
+    the wire E is some hundred times flatter).  E_d: 2 (|e_in| + |e_out|) n n^T at a point,
+    n the normal of the target point nearest to it; w_r E_r: 2 w_r L^T L (L the Laplacian's
+    columns of the block); plus PRECONDITION_RIDGE of the mean diagonal, so that a direction
+    that neither sees stays about as stiff as the others.  On the bench models this takes
+    2.2 times fewer evaluations than ``objective_scale`` alone, at the same energy."""
+    energy = block_energy.energy
+    g = len(group)
+    _, nearest = energy.tree.query(points[group])
+    normals = energy.normals[nearest]
+    lengths = np.linalg.norm(np.diff(np.vstack([points, points[:1]]) if energy.closed else points, axis=0), axis=1)
+    if energy.closed:
+        incident = lengths[group] + lengths[group - 1]
+    else:
+        padded = np.concatenate([[0.0], lengths, [0.0]])
+        incident = padded[group] + padded[group + 1]
+    hessian = np.zeros((2 * g, 2 * g))
+    hessian[0::2, 0::2] = hessian[1::2, 1::2] = 2.0 * regularization * (block_energy.lap_block.T @ block_energy.lap_block)
+    x, y = 2 * np.arange(g), 2 * np.arange(g) + 1
+    weight = 2.0 * incident
+    hessian[x, x] += weight * normals[:, 0] ** 2
+    hessian[y, y] += weight * normals[:, 1] ** 2
+    hessian[x, y] += weight * normals[:, 0] * normals[:, 1]
+    hessian[y, x] = hessian[x, y]
+    every = np.arange(2 * g)
+    hessian[every, every] += PRECONDITION_RIDGE * max(float(np.trace(hessian)) / (2 * g), 1e-12)
+    try:
+        inverse, info = scipy.linalg.lapack.dtrtri(np.linalg.cholesky(scale * hessian).T)
+        if info == 0:
+            return inverse
+    except np.linalg.LinAlgError:
+        pass
+    return np.eye(2 * g)
+
+
+def _solve_group(points, group, energy, block, regularization, scale, max_evaluations):
     """SLSQP on one stretch's points, the others held: with the crossing points fixed and the
     Laplacian taken at free points, E and the constraints split by stretch except for the bend
-    at a crossing point, which the next sweep sees with both sides updated."""
+    at a crossing point, which the next sweep sees with both sides updated.  `block`: the
+    constraints' ``block(group)``.  (points, status, evaluations, the points E reads)."""
     base = points.copy()
 
     def points_of(x):
@@ -666,40 +913,43 @@ def _solve_group(points, group, energy, constraints, regularization, scale, max_
         current[group] = x.reshape(-1, 2)
         return current
 
-    constraints, constraint_points, group_columns = constraints.block(group)
+    constraints, constraint_points, group_columns = block
     block_energy = BlockEnergy(energy, base, group)
 
-    def objective(x, grad):
-        e_d, e_r, gradient = block_energy(x.reshape(-1, 2))
+    start = base[group].ravel()
+    inverse = _preconditioner(block_energy, base, group, scale, regularization)   # x = start + inverse y
+
+    def objective(y, grad):
+        e_d, e_r, gradient = block_energy((start + inverse @ y).reshape(-1, 2))
         if grad.size:
-            grad[:] = scale * gradient.ravel()
+            grad[:] = scale * (gradient.ravel() @ inverse)
         return scale * (e_d + regularization * e_r)
 
     held = base[constraint_points]
     evaluate = constraints.on(group_columns)
 
-    def constraint(result, x, grad):
+    def constraint(result, y, grad):
         current = held.copy()
-        current[group_columns] = x.reshape(-1, 2)
+        current[group_columns] = (start + inverse @ y).reshape(-1, 2)
         values, jac = evaluate(current)
         result[:] = values
         if grad.size:
-            grad[:] = jac
+            grad[:] = jac @ inverse
 
     opt = nlopt.opt(nlopt.LD_SLSQP, 2 * len(group))
     opt.set_min_objective(objective)
     opt.add_inequality_mconstraint(constraint, [CONSTRAINT_TOLERANCE] * constraints.count)
-    opt.set_xtol_abs(XTOL_MM)
+    opt.set_xtol_abs(XTOL_MM / np.abs(inverse).sum(axis=1).max())    # no point moves more than XTOL_MM
     opt.set_ftol_rel(FTOL_REL)
     opt.set_maxeval(max_evaluations)
     try:
-        x = opt.optimize(base[group].ravel())
+        x = start + inverse @ opt.optimize(np.zeros(len(start)))
         status = {nlopt.SUCCESS: "success", nlopt.FTOL_REACHED: "converged",
                   nlopt.XTOL_REACHED: "converged", nlopt.MAXEVAL_REACHED: "evaluation limit"}.get(
             opt.last_optimize_result(), "stopped (%d)" % opt.last_optimize_result())
     except (nlopt.RoundoffLimited, RuntimeError) as exc:   # nlopt's SLSQP gives up: keep the start
         x, status = base[group].ravel(), "solver stopped (%s)" % exc
-    return points_of(np.asarray(x)), status, opt.get_numevals()
+    return points_of(np.asarray(x)), status, opt.get_numevals(), block_energy.near
 
 
 def _infeasible(problem, constraints, values, worst, points2d, vertex_of, status):
@@ -741,6 +991,6 @@ def _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, st
                              if angle >= bound - tolerance]
     from ..geometry.polyline import distance_to_polyline
     shape.max_deviation = float(distance_to_polyline(points, problem.points, problem.closed).max())
-    e_d, e_r, _ = energy(points2d)
+    e_d, e_r = energy.total(points2d)
     shape.energy = {"distance": e_d, "regularizer": e_r, "w_r": problem.regularization}
     return shape
