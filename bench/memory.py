@@ -2,16 +2,10 @@
 Python's allocations; HiGHS' LPs and BLAS buffers are outside it).  Measured in a fresh
 interpreter, whose heap holds nothing freed by earlier work that could hide the growth."""
 import os
-import resource
 import subprocess
 import sys
 
 FLAG = "--resident"
-
-
-def _resident_mb():
-    with open("/proc/self/statm") as statm:
-        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
 def resident_growth_mb(script, *args):
@@ -25,9 +19,21 @@ def resident_growth_mb(script, *args):
         return float("nan")
 
 
+def _status_mb(field):
+    with open("/proc/self/status") as status:
+        for line in status:
+            if line.startswith(field + ":"):
+                return int(line.split()[1]) / 1024
+    raise RuntimeError("no %s in /proc/self/status" % field)
+
+
 def report_growth(prepare, work):
-    """In the child: `prepare()` (not counted), then print how far `work(prepared)` raises the peak."""
+    """In the child: `prepare()` (not counted), then print how far `work(prepared)` raises the
+    peak.  The peak (VmHWM) is first reset to the current resident set (clear_refs 5, Linux
+    4.0 on), or imports and `prepare` would set it."""
     prepared = prepare()
-    start = _resident_mb()
+    with open("/proc/self/clear_refs", "w") as clear:
+        clear.write("5")
+    start = _status_mb("VmRSS")
     work(prepared)
-    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024 - start)
+    print(_status_mb("VmHWM") - start)
