@@ -790,33 +790,37 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     arc_count = 0
     arc_time = 0.0
 
-    def ending_at(v):
-        """(energies, state ids, exit tangents and what may follow: _bendable) of the
-        chains ending at break v; a state id is a line index, or line_count + an
-        arc index.  Every state ending there starts earlier, so its energy is final."""
-        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        parts = [(line_value[into], into, line_follow[into])]
+    def ending_at(v, w):
+        """(energies, state ids, exit tangents and what may follow: _bendable, end breaks, or
+        None when w is v + 1) of the chains ending at breaks v .. w - 1; a state id is a line
+        index, or line_count + an arc index.  Every state ending there starts before v (w - v
+        is at most the shortest line's span), so its energy is final."""
+        into = lines_by_end[line_end_bounds[v]:line_end_bounds[w]]
+        several = w - v > 1
+        parts = [(line_value[into], into, line_follow[into]) + ((lines.last[into],) if several else ())]
         for batch in batches:
-            low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
+            low, high = batch.bounds[v - batch.low], batch.bounds[w - batch.low]
             if low < high:
                 lines_of = batch.line[low:high]
                 chosen_ones = picked[lines_of]
                 if chosen_ones.all():   # the usual case: slices, no gathers
                     parts.append((line_value[lines_of] + batch.cost[low:high],
                                   np.arange(line_count + batch.first_id + low, line_count + batch.first_id + high),
-                                  batch.follow[low:high]))
+                                  batch.follow[low:high]) + ((batch.last[low:high],) if several else ()))
                 else:
                     taken = low + chosen_ones.nonzero()[0]
                     parts.append((line_value[batch.line[taken]] + batch.cost[taken],
-                                  line_count + batch.first_id + taken, batch.follow[taken]))
-        energy, state, follow = (np.concatenate(c) for c in zip(*parts)) if len(parts) > 1 else parts[0]
-        reached = (energy < np.inf).nonzero()[0]
-        if len(reached) == len(energy):
-            return energy, state, follow
-        return energy[reached], state[reached], follow[reached]
+                                  line_count + batch.first_id + taken, batch.follow[taken])
+                                 + ((batch.last[taken],) if several else ()))
+        columns = [np.concatenate(c) for c in zip(*parts)] if len(parts) > 1 else list(parts[0])
+        reached = (columns[0] < np.inf).nonzero()[0]
+        if len(reached) < len(columns[0]):
+            columns = [c[reached] for c in columns]
+        return tuple(columns) if several else tuple(columns) + (None,)
 
     def grow_batch(starts, v):
-        """Grow the arcs of the lines ``starts`` (ending at v or later) into a new _ArcBatch."""
+        """Grow the arcs of the lines ``starts`` (ending at v or later: their arcs at v + 1 or
+        later) into a new _ArcBatch."""
         nonlocal arc_count
         if not len(starts):
             return
@@ -825,8 +829,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
         by_end = np.argsort(ends, kind="stable")
         batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
-                                 np.column_stack([exits, after])[by_end], arc_count, v + 1,
-                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)).tolist(),
+                                 np.column_stack([exits, after])[by_end], ends[by_end], arc_count, v,
+                                 np.searchsorted(ends[by_end], np.arange(v, m + 2)).tolist(),
                                  int(ends.max(initial=v))))
         last_of_row = np.r_[rows[1:] != rows[:-1], True] if len(rows) else np.zeros(0, bool)
         arc_reach[starts[rows[last_of_row]]] = ends[last_of_row]   # by row, then end; each line grows once
@@ -841,53 +845,62 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     pending = np.zeros(0, int)
     chosen = {}   # the start tangents of pending breaks, picked when their arcs grew
     reached_break, grown_until = 0, 1
-    for v in range(m):
+    # no line is shorter than `span` breaks, so the states ending at v .. v + span - 1 all start
+    # before v: one step of the recursion takes them together (the lines out of them at once)
+    span = max(1, int((lines.last - lines.first).min(initial=m)))
+    out = slice(line_bounds[0], line_bounds[1])
+    line_value[out] = lines.cost[out]
+    frontier = int(lines.last[out].max(initial=0))
+    v = 1
+    while v < m:
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
-        out = slice(line_bounds[v], line_bounds[v + 1])   # the lines from v, by end
-        if v == 0:
-            line_value[out] = lines.cost[out]
-            frontier = int(lines.last[out].max(initial=0))
-            continue
         if v > frontier:   # no state ends here or later: stuck (every value that could is final)
             break
-        batches = [batch for batch in batches if batch.high >= v]
-        energy, state, follow = ending_at(v)
-        if len(energy):
-            reached_break = v
-        if len(energy) and out.stop > out.start:
-            total = np.where(_bendable(follow, lines.direction[out]), energy[:, None], np.inf)
-            best = np.argmin(total, axis=0)
-            line_value[out] = total.min(axis=0) + lines.cost[out]
-            line_back[out] = state[best]
-            reached = (line_value[out] < np.inf).nonzero()[0]
-            if len(reached):   # sorted by end: the last reached line reaches farthest
-                frontier = max(frontier, int(lines.last[out.start + reached[-1]]))
+        w = min(v + span, m)   # this step's breaks: v .. w - 1
         clock = time.perf_counter()
-        if v >= grown_until:
+        if w > grown_until:
             # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
             # unreached (their values are final from their first break on): which of them start
             # arcs is picked below, break by break, once the lines' values are final.  Breaks
             # with more lines than CROWDED wait until their values are final (pending)
-            grown_until = min(v + ARC_BREAKS, m)
-            starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
-            starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
+            first_end, grown_until = grown_until, min(max(w, grown_until + ARC_BREAKS), m)
+            starts = lines_by_end[line_end_bounds[first_end]:line_end_bounds[grown_until]]
+            starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] >= v)]
             crowded = np.bincount(lines.last[starts], minlength=m + 1) > waiting
             pending = np.union1d(pending, np.flatnonzero(crowded))
             grow_batch(starts[~crowded[lines.last[starts]]], v)
-        if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now
-            ready = pending[final_at[pending] <= v]
+        if len(pending) and pending[0] < w:   # the pending breaks whose line values are final now
+            ready = pending[final_at[pending] < v]
             pending = np.setdiff1d(pending, ready)
             for u in ready:   # their values are final: the picks are those of step u
                 chosen[u] = start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]],
                                            line_value, lines.direction, cos_merge, MAX_TANGENTS)
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
-        taken = chosen.pop(v) if v in chosen else start_tangents(
-            lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value, lines.direction, cos_merge,
-            MAX_TANGENTS, apart[v])
-        picked[taken] = True
-        frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
+        for u in range(v, w):   # the lines into u are final (they start before v)
+            taken = chosen.pop(u) if u in chosen else start_tangents(
+                lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value, lines.direction, cos_merge,
+                MAX_TANGENTS, apart[u])
+            picked[taken] = True
+            frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
-    energy, state, _ = ending_at(m) if frontier >= m else ((),) * 3
+        batches = [batch for batch in batches if batch.high >= v]
+        energy, state, follow, end = ending_at(v, w)
+        if len(energy):
+            reached_break = w - 1 if end is None else int(end.max())
+        out = slice(line_bounds[v], line_bounds[w])   # the lines from v .. w - 1, by start and end
+        if len(energy) and out.stop > out.start:
+            bendable = _bendable(follow, lines.direction[out])
+            if end is not None:
+                bendable &= end[:, None] == lines.first[out][None, :]
+            total = np.where(bendable, energy[:, None], np.inf)
+            best = np.argmin(total, axis=0)
+            line_value[out] = total[best, np.arange(len(best))] + lines.cost[out]
+            line_back[out] = state[best]
+            reached = (line_value[out] < np.inf).nonzero()[0]
+            if len(reached):
+                frontier = max(frontier, int(lines.last[out][reached].max()))
+        v = w
+    energy, state = ending_at(m, m + 1)[:2] if frontier >= m else ((), ())
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
     chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
@@ -905,8 +918,9 @@ class _ArcBatch:
     line: np.ndarray      # the line each arc grows from (its start tangent)
     cost: np.ndarray      # the arc's energy: its line's value plus this
     follow: np.ndarray    # (k, 7) tangents at the end and what may follow them (_after_arcs)
+    last: np.ndarray      # the break each arc ends at
     first_id: int         # arc id of the first (state line_count + id)
-    low: int              # the first break an arc may end at
+    low: int              # no arc ends at this break or before
     bounds: list          # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
     high: int             # the last break an arc ends at
 
