@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import WireWBError
 from ..fabrication.bend_program import BendProgram, Step
 from ..fabrication.fabricable import contact_after_arc, fabricable
+from ..geometry.vectors import cross
 
 TANGENT_TOLERANCE_DEG = 1e-6   # a joint turning less than this is G1 (no bend)
 SIN_TANGENT = math.sin(math.radians(TANGENT_TOLERANCE_DEG))
@@ -114,7 +115,7 @@ def _list(vector):
 
 
 def _angle_deg(u, v):
-    return math.degrees(math.atan2(np.linalg.norm(np.cross(u, v)), float(np.dot(u, v))))
+    return math.degrees(math.atan2(np.linalg.norm(cross(u, v)), float(np.dot(u, v))))
 
 
 def bend_angles(chain):
@@ -167,7 +168,7 @@ def after_arc_problems(arc, after, machine):
 
 def _signed_turn(normal, target, heading):
     """Angle (deg) that rotates unit normal onto target about heading (right-hand rule)."""
-    return math.degrees(math.atan2(float(np.dot(np.cross(normal, target), heading)),
+    return math.degrees(math.atan2(float(np.dot(cross(normal, target), heading)),
                                    float(np.dot(normal, target))))
 
 
@@ -179,11 +180,11 @@ def _first_plane_normal(chain):
         if seg.kind == "arc":
             return seg.axis
         if before is not None:
-            axis = np.cross(before.tangent_out, seg.tangent_in)
+            axis = cross(before.tangent_out, seg.tangent_in)
             if np.linalg.norm(axis) > 1e-9:
                 return axis / np.linalg.norm(axis)
     helper = np.eye(3)[int(np.argmin(np.abs(heading)))]
-    axis = np.cross(heading, helper)
+    axis = cross(heading, helper)
     return axis / np.linalg.norm(axis)
 
 
@@ -213,7 +214,7 @@ def bend_program(chain, machine, material="steel-3mm", diameter=3.0, name=""):
     heading = chain[0].tangent_in
     normal = _first_plane_normal(chain)
     placement = Placement(chain[0].start.copy(),
-                          np.column_stack([heading, np.cross(normal, heading), normal]))
+                          np.column_stack([heading, cross(normal, heading), normal]))
     steps = []
 
     def turn_plane(axis):
@@ -232,7 +233,7 @@ def bend_program(chain, machine, material="steel-3mm", diameter=3.0, name=""):
 
     for index, seg in enumerate(chain):
         if index:
-            axis = np.cross(heading, seg.tangent_in)
+            axis = cross(heading, seg.tangent_in)
             turn = _angle_deg(heading, seg.tangent_in)
             if turn > TANGENT_TOLERANCE_DEG:
                 sign = turn_plane(axis / np.linalg.norm(axis))

@@ -25,6 +25,7 @@ index array, and the result has one row per end vertex.
 import numpy as np
 
 from ..geometry.polyline import fan_distances
+from ..geometry.vectors import cross
 
 TINY = 1e-12
 
@@ -115,7 +116,7 @@ def g1_arcs(start_point, tangent, end_points):
     inward = normal / offset[:, None]
     radius = np.einsum("ij,ij->i", chord, chord) / (2.0 * offset)
     centre = start_point + radius[:, None] * inward
-    axis = np.cross(tangents, inward)
+    axis = cross(tangents, inward)
     arcs = Arcs(centre, radius, axis, np.broadcast_to(start_point, (count, 3)).copy(), tangents,
                 inward, np.zeros(count))
     arcs.sweep = _own_angles(arcs, end_points)
@@ -133,18 +134,18 @@ def three_point_arcs(starts, middles, ends):
     """Arcs through start, middle and end (each (J, 3)), travelling start -> middle -> end.
     Returns (arcs, valid); collinear triples are not valid."""
     a, b = middles - starts, ends - starts
-    axis_raw = np.cross(a, b)
+    axis_raw = cross(a, b)
     area2 = np.einsum("ij,ij->i", axis_raw, axis_raw)
     valid = area2 > 1e-18 * np.maximum(np.einsum("ij,ij->i", b, b), TINY) ** 2
     area2 = np.where(valid, area2, 1.0)
     # circumcentre relative to start: (|a|^2 b x (a x b) + |b|^2 (a x b) x a) / (2 |a x b|^2)
-    centre_rel = (np.einsum("ij,ij->i", a, a)[:, None] * np.cross(b, axis_raw)
-                  + np.einsum("ij,ij->i", b, b)[:, None] * np.cross(axis_raw, a)) / (2 * area2[:, None])
+    centre_rel = (np.einsum("ij,ij->i", a, a)[:, None] * cross(b, axis_raw)
+                  + np.einsum("ij,ij->i", b, b)[:, None] * cross(axis_raw, a)) / (2 * area2[:, None])
     centre = starts + centre_rel
     radius = np.linalg.norm(centre_rel, axis=1)
     axis = _unit(axis_raw)
     inward = _unit(centre_rel)
-    tangent = np.cross(axis, -inward)
+    tangent = cross(axis, -inward)
     arcs = Arcs(centre, radius, axis, starts.copy(), tangent, inward, np.zeros(len(starts)))
     arcs.sweep = _own_angles(arcs, ends)
     return arcs, valid

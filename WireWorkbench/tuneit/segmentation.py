@@ -78,6 +78,7 @@ from ..errors import WireWBError
 from ..progress import progress_part
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import arc_lengths, fan_distances, segment_distances
+from ..geometry.vectors import cross
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 
@@ -299,9 +300,9 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
 def _tangent_frames(tangents):
     """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal
     (e1 = t x the axis least along t, normalised; e2 = t x e1)."""
-    side = np.cross(tangents, np.eye(3)[np.argmin(np.abs(tangents), axis=1)])
+    side = cross(tangents, np.eye(3)[np.argmin(np.abs(tangents), axis=1)])
     side /= np.linalg.norm(side, axis=1)[:, None]
-    return np.stack([tangents, side, np.cross(tangents, side)], axis=1)
+    return np.stack([tangents, side, cross(tangents, side)], axis=1)
 
 
 def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
@@ -365,7 +366,10 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
         # E of an arc with a vertex beyond eps is more than eps whatever its angles: that distance
         fits = near[block] <= eps
         pair_errors[block] = near[block]
-        if fits.any():
+        if fits.all():   # the usual case: no copies
+            pair_errors[block] = _swept_errors(first, second, rho, pair_circles[1][:, 0], pair_circles[4][:, 0],
+                                               ends, columns, near[block], longest[rows], span[block])
+        elif fits.any():
             pair_errors[block.start + np.flatnonzero(fits)] = _swept_errors(
                 first[fits], second[fits], rho[fits], pair_circles[1][fits, 0], pair_circles[4][fits, 0],
                 ends[fits], columns, near[block][fits], longest[rows[fits]], span[block][fits])
