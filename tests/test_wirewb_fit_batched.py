@@ -308,3 +308,41 @@ def test_the_finer_level_starts_from_the_stuck_levels_breaks_within_1_percent(ca
     assert counts[-1] == (points, points)   # the last run, FROM_STUCK off: every point a break
     assert abs(started.energy / every.energy - 1.0) <= 0.01
     assert started.max_error <= EPS + 1e-9 and started.feasible
+
+
+@pytest.mark.parametrize("case", ["wandering 3", "wandering 11", "stadium", "cat L_min / 4"])
+def test_recursion_steps_over_a_shortest_line_of_breaks_give_the_dp_of_one_break_at_a_time(case, monkeypatch,
+                                                                                          cat_row):
+    # no line spans fewer than _step_breaks breaks (3 to 4 here), so _dp_over takes that many
+    # breaks per step of its recursion: the same chain and energy as one break per step
+    if case == "cat L_min / 4":
+        points = open_in_longest_line(subdivided(cat_row, True, 1.75), EPS, 1.75)[0]
+    elif case == "stadium":
+        points = as_points(stadium(30.0, spacing=2.0))
+    else:
+        points = wandering(260, int(case.split()[1]), drift=0.05)
+    steps = []
+    real = segmentation._step_breaks
+    monkeypatch.setattr(segmentation, "_step_breaks", lambda lines, m: steps.append(real(lines, m)) or steps[-1])
+    several = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    monkeypatch.setattr(segmentation, "_step_breaks", lambda lines, m: 1)
+    single = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    assert steps[0] >= 3
+    assert [(s.kind, s.first, s.last) for s in single.chain] == [(s.kind, s.first, s.last) for s in several.chain]
+    assert single.energy == pytest.approx(several.energy, rel=1e-12)
+
+
+def test_recursion_steps_over_several_breaks_get_stuck_where_one_break_at_a_time_does(cat_row, monkeypatch):
+    # Cat at L_min / 2: no chain gets past the detail 702 mm along; taking 3 breaks per step
+    # (no line spans fewer) the DP says so at the same vertex as one break at a time
+    coarse = open_in_longest_line(subdivided(cat_row, True, 3.5), EPS, 3.5)[0]
+    assert segmentation._step_breaks(segmentation.line_candidates(
+        coarse, segmentation.vertex_weights(coarse, 7.0), np.arange(len(coarse)), EPS, 7.0), len(coarse)) == 3
+    stuck = []
+    for step in (None, 1):
+        if step:
+            monkeypatch.setattr(segmentation, "_step_breaks", lambda lines, m: step)
+        with pytest.raises(segmentation.Unreachable) as raised:
+            segmentation._dp_over(coarse, MACHINE, EPS, 7.0, None, np.arange(len(coarse)))
+        stuck.append((raised.value.vertex, str(raised.value)))
+    assert stuck[0] == stuck[1]

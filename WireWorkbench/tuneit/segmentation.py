@@ -346,7 +346,8 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
     pair_reach = reach[row, col]
     width = int(pair_reach.max())   # the vertices these ends span
     index = index[:, :width]
-    longest = np.diff(along[np.c_[apex, index]], axis=1).max(axis=1)   # per start, over these vertices
+    edges = np.diff(along)
+    longest = edges[np.minimum(index - 1, len(edges) - 1)].max(axis=1)   # per start, over these vertices
     span = along[index[row, pair_reach - 1]] - along[apex[row]]
     near, pair_errors, pair_sums = np.empty(len(row)), np.empty(len(row)), np.empty(len(row))
     low = 0
@@ -849,9 +850,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     pending = np.zeros(0, int)
     chosen = {}   # the start tangents of pending breaks, picked when their arcs grew
     reached_break, grown_until = 0, 1
-    # no line is shorter than `span` breaks, so the states ending at v .. v + span - 1 all start
-    # before v: one step of the recursion takes them together (the lines out of them at once)
-    span = max(1, int((lines.last - lines.first).min(initial=m)))
+    span = _step_breaks(lines, m)
     out = slice(line_bounds[0], line_bounds[1])
     line_value[out] = lines.cost[out]
     frontier = int(lines.last[out].max(initial=0))
@@ -881,9 +880,13 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                            line_value, lines.direction, cos_merge, MAX_TANGENTS)
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
         for u in range(v, w):   # the lines into u are final (they start before v)
-            taken = chosen.pop(u) if u in chosen else start_tangents(
-                lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]], line_value, lines.direction, cos_merge,
-                MAX_TANGENTS, apart[u])
+            into = lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]]
+            if u in chosen:
+                taken = chosen.pop(u)
+            elif apart[u] and len(into) <= MAX_TANGENTS:   # start_tangents takes every reached one
+                taken = into[line_value[into] < np.inf]
+            else:
+                taken = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS, apart[u])
             picked[taken] = True
             frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
@@ -914,6 +917,16 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     return Selection(chain, float(energy.min()) - 1.0,
                      {"candidates": grown - started + arc_time,
                       "selection": finished - grown - arc_time})
+
+
+def _step_breaks(lines, m):
+    """How many breaks one step of _dp_over's recursion takes together: the fewest breaks a line
+    spans (at least 1).  No line then runs between two breaks of one step, so every state ending
+    at one of them (a line from an earlier break, an arc from a line into an earlier one) has its
+    energy final before the step, and the lines out of all of them take their values at once: the
+    same recursion as break by break, in fewer numpy calls (3 breaks per step on the Table 1 rows
+    split to L_min / 2 and their 3 mm spacing, 4 at L_min / 4)."""
+    return max(1, int((lines.last - lines.first).min(initial=m)))
 
 
 @dataclass
