@@ -52,7 +52,7 @@ EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 p
 PERIODS = (2, 4, 8, 16)
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "cabf276"     # main before the arc errors from cross products and the slimmer DP loop (issue 12, session 5)
+BEFORE = "7187821"     # main at the start of session 6 (before the DP steps of several breaks, issue 12)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 

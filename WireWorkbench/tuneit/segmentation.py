@@ -47,7 +47,10 @@ constraints are filters and transition tests in the recursion:
   curved wire (_bendable; fabrication.fabricable: a turn back needs the pin
   distance of straight wire first, so it must wait for the next joint);
   an arc follows exactly its own line (bend 0).  Strike-bending arcs (radius
-  below R_min) are allowed down to L_in / alpha_max.
+  below R_min) are allowed down to L_in / alpha_max.  One step of the
+  recursion takes as many consecutive breaks as the shortest line spans
+  (_step_breaks: 3 on the Table 1 rows): every state ending at them starts
+  before the first, so this is the same recursion in fewer numpy calls.
 - energy of the kind of eq. (1), summed per segment: lambda_1 * (data term:
   the sum over the traversed input edges of their distance to the segment,
   an edge's distance being the mean of its end vertices') + 1 per change of
