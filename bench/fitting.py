@@ -19,8 +19,9 @@ DP's time is set against the paper's Fit + GR of the same row of Table 2
 
 Run: PYTHONPATH=. /usr/bin/python3 bench/fitting.py  (writes bench/RESULTS-fitting.md)
      PYTHONPATH=. /usr/bin/python3 bench/fitting.py --rows [Cat ...]  (the Table 1 rows only, in CPU
-     seconds against the fitter of BEFORE and the exact DP, one run each: the section ROWS_TITLE of
-     bench/RESULTS-fitting.md, which a full run keeps)
+     seconds against the fitter of BEFORE (least of ROW_RUNS runs of the two in turn), the exact
+     DP and the unpruned DP (one run each): the section ROWS_TITLE of bench/RESULTS-fitting.md,
+     which a full run keeps)
 """
 import math
 import os
@@ -47,6 +48,7 @@ import exact_dp  # noqa: E402
 SHARED = os.environ.get("WIREWB_SHARED_DATA", os.path.join(os.path.dirname(ROOT), "shared", "data"))
 EPS = 0.6
 REPEATS = 2
+ROW_RUNS = 3           # --rows: fit_wire and the fitter of BEFORE in turn, the least CPU time of each
 DENSITIES = (350, 700, 1500, 2800, 5600)
 EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
 PERIODS = (2, 4, 8, 16)
@@ -254,46 +256,59 @@ def unpruned_fit(*args):
         segmentation.MAX_TANGENTS, segmentation.MERGE_DEG, segmentation.FROM_STUCK = kept
 
 
+def interleaved(fits, wire, runs=ROW_RUNS):
+    """(least CPU s, result) of each fit, the fits run in turn ``runs`` times (the load of the
+    shared machine changes from second to second: the least is the time it takes)."""
+    best = [(math.inf, None)] * len(fits)
+    for _ in range(runs):
+        for index, fit in enumerate(fits):
+            seconds, _, result = measured(fit, wire, memory=False)
+            best[index] = min(best[index], (seconds, result), key=lambda pair: pair[0])
+    return best
+
+
 def rows_cpu(names=()):
-    """The Table 1 rows in CPU seconds: fit_wire, the fitter of BEFORE and the exact DP in
-    this process, one run each, and fit_wire's peak traced memory (a second run)."""
+    """The Table 1 rows in CPU seconds: fit_wire and the fitter of BEFORE in turn, least of
+    ROW_RUNS runs each, the exact DP and the unpruned DP in this process, one run each, and
+    fit_wire's peak traced memory (another run)."""
     load = os.getloadavg()[0]
     before, exact = exact_dp.load(BEFORE), exact_dp.load()
-    lines = [ROWS_TITLE, "",
-             "CPU seconds (time.process_time) of one `fit_wire` call on each row's input (as in the "
-             "first table), against the fitter of commit %s (main before this change) and the exact DP "
-             "(commit %s), all in one process, one run each; *speed-up* = paper's Fit + GR / CPU s; "
-             "energy against the exact DP's; load average %.1f at the start, %s, Python %s."
-             % (BEFORE, exact_dp.COMMIT, load, platform.machine(), platform.python_version()), "",
-             "| row | points | measured on | CPU s | peak MB | before s | vs before | paper s | speed-up | "
-             "before speed-up | exact DP s | energy | before energy | exact energy | vs exact | "
-             "before vs exact | unpruned s | unpruned energy | vs unpruned |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    totals = []
+    rows, totals = [], []
     for model, count, length, paper_seconds, curve in ROWS:
         if names and model not in names:
             continue
         wire = wire_io.Wire(row_wire(count, length, curve).points, True, model)   # closed, as in main
-        new, old, ref, rules = (measured(fit, wire, memory=fit is fit_wire)
-                                for fit in (fit_wire, before, exact, unpruned_fit))
-        lines.append("| %s | %d | %d | %.2f | %.0f | %.2f | %.1fx | %.2f | %.1fx | %.1fx | %.2f | %s | %s | %s "
-                     "| %s | %s | %.2f | %s | %s |" % (
-                         model, count, len(subdivided(wire.points, True, new[2].max_edge)), new[0], new[1], old[0],
-                         old[0] / new[0], paper_seconds, paper_seconds / new[0],
-                         paper_seconds / old[0], ref[0], _energy(new[2]), _energy(old[2]),
-                         _energy(ref[2]), _vs(new[2], ref[2], 2), _vs(old[2], ref[2], 2),
-                         rules[0], _energy(rules[2]), _vs(new[2], rules[2], 2)))
-        totals.append((new[0], old[0], paper_seconds, 100 * (new[2].energy / ref[2].energy - 1),
-                       100 * (new[2].energy / rules[2].energy - 1)))
-        print(lines[-1], flush=True)
+        (new_s, new), (old_s, old) = interleaved((fit_wire, before), wire)
+        peak = measured(fit_wire, wire)[1]
+        (ref_s, _, ref), (rules_s, _, rules) = (measured(fit, wire, memory=False) for fit in (exact, unpruned_fit))
+        rows.append("| %s | %d | %d | %.2f | %.0f | %.2f | %.2fx | %.2f | %.1fx | %.1fx | %.2f | %s | %s | %s "
+                    "| %s | %s | %.2f | %s | %s |" % (
+                        model, count, len(subdivided(wire.points, True, new.max_edge)), new_s, peak, old_s,
+                        old_s / new_s, paper_seconds, paper_seconds / new_s, paper_seconds / old_s, ref_s,
+                        _energy(new), _energy(old), _energy(ref), _vs(new, ref, 2), _vs(old, ref, 2),
+                        rules_s, _energy(rules), _vs(new, rules, 2)))
+        totals.append((new_s, old_s, paper_seconds, 100 * (new.energy / ref.energy - 1),
+                       100 * (new.energy / rules.energy - 1)))
+        print(rows[-1], flush=True)
     new_s, old_s, paper_s, energy, pruning = (np.array(c) for c in zip(*totals))
-    lines += ["", "Mean CPU %.2f s against %.2f s before (%.1fx) and the paper's %.2f s: speed-up %.1fx-%.1fx "
-              "(mean of the times %.1fx); energy against the exact DP %+.2f %% to %+.2f %% (the machine "
-              "rules it lacked included), against the unpruned DP under the same rules %+.2f %% to %+.2f %%." % (
-                  new_s.mean(), old_s.mean(), old_s.mean() / new_s.mean(), paper_s.mean(),
-                  (paper_s / new_s).min(), (paper_s / new_s).max(), paper_s.mean() / new_s.mean(),
-                  energy.min(), energy.max(), pruning.min(), pruning.max())]
-    return lines
+    return [ROWS_TITLE, "",
+            "CPU seconds (time.process_time) of one `fit_wire` call on each row's input (as in the "
+            "first table), against the fitter of commit %s (main before this change), least of %d "
+            "runs of the two in turn, and the exact DP (commit %s) and the unpruned DP, one run each, "
+            "all in one process; *speed-up* = paper's Fit + GR / CPU s; energy against the exact DP's; "
+            "load average %.1f at the start, %.1f at the end, %s, Python %s."
+            % (BEFORE, ROW_RUNS, exact_dp.COMMIT, load, os.getloadavg()[0], platform.machine(),
+               platform.python_version()), "",
+            "| row | points | measured on | CPU s | peak MB | before s | vs before | paper s | speed-up | "
+            "before speed-up | exact DP s | energy | before energy | exact energy | vs exact | "
+            "before vs exact | unpruned s | unpruned energy | vs unpruned |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"] + rows + [
+            "", "Mean CPU %.2f s against %.2f s before (%.2fx) and the paper's %.2f s: speed-up %.1fx-%.1fx "
+            "(mean of the times %.1fx); energy against the exact DP %+.2f %% to %+.2f %% (the machine "
+            "rules it lacked included), against the unpruned DP under the same rules %+.2f %% to %+.2f %%." % (
+                new_s.mean(), old_s.mean(), old_s.mean() / new_s.mean(), paper_s.mean(),
+                (paper_s / new_s).min(), (paper_s / new_s).max(), paper_s.mean() / new_s.mean(),
+                energy.min(), energy.max(), pruning.min(), pruning.max())]
 
 
 def rows_section(text):
