@@ -346,3 +346,29 @@ def test_recursion_steps_over_several_breaks_get_stuck_where_one_break_at_a_time
             segmentation._dp_over(coarse, MACHINE, EPS, 7.0, None, np.arange(len(coarse)))
         stuck.append((raised.value.vertex, str(raised.value)))
     assert stuck[0] == stuck[1]
+
+
+def test_lines_along_one_direction_into_a_break_share_their_arcs_and_give_the_same_dp(monkeypatch):
+    # a polygon of 21 mm edges split to 3 mm points (as Ma of Table 1): the chords into a break
+    # from the points of its input edge all run along that edge, so their arcs are the same; they
+    # grow once (fewer rows), for the line start_tangents picks: the chain and energy of the DP
+    # growing every line's arcs
+    turns = np.linspace(0.0, 2.0 * np.pi, 41)[:-1]
+    corners = np.column_stack([180.0 * np.cos(turns), 120.0 * np.sin(turns), 15.0 * np.sin(3.0 * turns)])
+    points = open_in_longest_line(subdivided(corners, True, 3.5), EPS, 3.5)[0]
+    rows = []
+    real = segmentation.grow_arcs
+
+    def counting(points, weights, breaks, starts, tangents, eps, machine):
+        rows.append(len(starts))
+        return real(points, weights, breaks, starts, tangents, eps, machine)
+
+    monkeypatch.setattr(segmentation, "grow_arcs", counting)
+    shared = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    shared_rows, rows[:] = sum(rows), []
+    monkeypatch.setattr(segmentation, "SAME_DIRECTION", 0.0)
+    own = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    assert shared_rows < 0.9 * sum(rows)
+    assert [(s.kind, s.first, s.last) for s in shared.chain] == [(s.kind, s.first, s.last) for s in own.chain]
+    assert shared.energy == pytest.approx(own.energy, rel=1e-9)
+    assert "arc" in [s.kind for s in shared.chain]

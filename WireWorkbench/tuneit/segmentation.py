@@ -25,7 +25,10 @@ constraints are filters and transition tests in the recursion:
   breaks at once (but lines known unreached), before the DP knows which of
   them start_tangents will pick: an arc becomes a state of the DP only once
   its line is picked, so the DP is the same as growing the picked ones only
-  (79 to 99 % of the lines whose arcs grow are picked on the Table 1 rows);
+  (79 to 99 % of the lines whose arcs grow are picked on the Table 1 rows;
+  lines into one break along one direction, such as the chords from the
+  points splitting one long input edge, of which start_tangents picks one
+  at most, grow their arcs once: 22 % fewer distances on Ma);
   a break with more lines than CROWDED (along straight
   stretches) waits until its lines' values are final and grows the picked
   ones only; one numpy evaluation per window of ends, each at most CAP
@@ -98,6 +101,7 @@ ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow
 CROWDED = 24           # a break with more lines than this (and MAX_TANGENTS) grows the picked ones only
 GRAM_BREAKS = 256      # breaks per batched Gram matrix of _apart (each at most CROWDED^2 values: < 1.2 MB)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
+SAME_DIRECTION = 1e-11   # lines into a break whose unit directions round alike at this share their arcs
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
 THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
@@ -792,6 +796,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     # per line: its exit tangent and what may follow it (_bendable: any turn to alpha_max)
     line_follow = np.column_stack([lines.direction, np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))])
     picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
+    sharer = np.arange(line_count)   # per line: the line along the same direction whose arcs it shares
+    owner = np.arange(line_count)    # per line whose arcs grew: the line picked of those sharing them
     arc_reach = np.zeros(line_count, int)   # per line: the last break its arcs end at
     batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
     arc_line, arc_last = [], []   # per batch of grown arcs, in arc id order: their lines and end breaks
@@ -809,7 +815,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         for batch in batches:
             low, high = batch.bounds[v - batch.low], batch.bounds[w - batch.low]
             if low < high:
-                lines_of = batch.line[low:high]
+                lines_of = owner[batch.line[low:high]]
                 chosen_ones = picked[lines_of]
                 if chosen_ones.all():   # the usual case: slices, no gathers
                     parts.append((line_value[lines_of] + batch.cost[low:high],
@@ -817,7 +823,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                   batch.follow[low:high]) + ((batch.last[low:high],) if several else ()))
                 else:
                     taken = low + chosen_ones.nonzero()[0]
-                    parts.append((line_value[batch.line[taken]] + batch.cost[taken],
+                    parts.append((line_value[owner[batch.line[taken]]] + batch.cost[taken],
                                   line_count + batch.first_id + taken, batch.follow[taken])
                                  + ((batch.last[taken],) if several else ()))
         columns = [np.concatenate(c) for c in zip(*parts)] if len(parts) > 1 else list(parts[0])
@@ -832,6 +838,14 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         nonlocal arc_count
         if not len(starts):
             return
+        members = starts
+        if cos_merge < 1.0 and SAME_DIRECTION > 0:
+            # lines into one break along one direction (the chords from the points that split one
+            # long input edge) have the same arcs, and start_tangents picks at most one of them
+            # (they are within the merge angle): their arcs grow once, for the line picked (owner)
+            key = np.column_stack([lines.last[members], np.round(lines.direction[members] / SAME_DIRECTION)])
+            _, first, group = np.unique(key, axis=0, return_index=True, return_inverse=True)
+            starts = members[first]
         rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
                                                lines.direction[starts], eps, machine)
         after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
@@ -842,6 +856,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                                  int(ends.max(initial=v))))
         last_of_row = np.r_[rows[1:] != rows[:-1], True] if len(rows) else np.zeros(0, bool)
         arc_reach[starts[rows[last_of_row]]] = ends[last_of_row]   # by row, then end; each line grows once
+        if len(starts) < len(members):
+            sharer[members] = starts[group.ravel()]
+            arc_reach[members] = arc_reach[sharer[members]]
         arc_line.append(batches[-1].line)
         arc_last.append(ends[by_end])
         arc_count += len(ends)
@@ -891,6 +908,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             else:
                 taken = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS, apart[u])
             picked[taken] = True
+            owner[sharer[taken]] = taken
             frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
         batches = [batch for batch in batches if batch.high >= v]
@@ -913,7 +931,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     energy, state = ending_at(m, m + 1)[:2] if frontier >= m else ((), ())
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
-    chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
+    chain = _backtrack(points, breaks, lines, owner[np.concatenate([np.zeros(0, int)] + arc_line)],
                        np.concatenate([np.zeros(0, int)] + arc_last), line_back, int(state[np.argmin(energy)]),
                        machine)
     finished = time.perf_counter()
