@@ -528,13 +528,13 @@ def start_tangents(into, value, direction, cos_merge, count, apart=False):
     np.fill_diagonal(close, False)   # taken once, even if rounding puts it outside its own merge angle
     if not close.any():
         return remaining[:count]
-    taken, alive = [], np.ones(len(remaining), bool)
-    for line in np.flatnonzero(alive):
-        if alive[line]:
+    taken, dropped = [], set()   # Python sets and lists: a break has a few dozen lines at most
+    for line, near in enumerate(close.tolist()):
+        if line not in dropped:
             taken.append(line)
             if len(taken) == count:
                 break
-            alive &= ~close[line]
+            dropped.update(other for other, is_close in enumerate(near) if is_close)
     return remaining[taken]
 
 
