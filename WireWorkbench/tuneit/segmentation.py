@@ -774,7 +774,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
     apart), chosen by their chain energies, which are final when the DP
     reaches that break (the arcs of every line into ARC_BREAKS breaks are
-    grown before that, and those of the lines picked become states then).
+    grown before that, and those of the lines picked become states then;
+    lines into one break whose directions agree to SAME_DIRECTION, of which
+    at most one is picked, grow them once, along the first one's direction).
     Errors and energies are measured on every vertex.  bench/fitting.py
     measures the energy this pruning costs against the unpruned DP
     (dp_chain); on stadiums they are equal (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
