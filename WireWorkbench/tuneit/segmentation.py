@@ -25,7 +25,10 @@ constraints are filters and transition tests in the recursion:
   breaks at once (but lines known unreached), before the DP knows which of
   them start_tangents will pick: an arc becomes a state of the DP only once
   its line is picked, so the DP is the same as growing the picked ones only
-  (79 to 99 % of the lines whose arcs grow are picked on the Table 1 rows);
+  (79 to 99 % of the lines whose arcs grow are picked on the Table 1 rows;
+  lines into one break along one direction, such as the chords from the
+  points splitting one long input edge, of which start_tangents picks one
+  at most, grow their arcs once: 22 % fewer distances on Ma);
   a break with more lines than CROWDED (along straight
   stretches) waits until its lines' values are final and grows the picked
   ones only; one numpy evaluation per window of ends, each at most CAP
@@ -47,7 +50,10 @@ constraints are filters and transition tests in the recursion:
   curved wire (_bendable; fabrication.fabricable: a turn back needs the pin
   distance of straight wire first, so it must wait for the next joint);
   an arc follows exactly its own line (bend 0).  Strike-bending arcs (radius
-  below R_min) are allowed down to L_in / alpha_max.
+  below R_min) are allowed down to L_in / alpha_max.  One step of the
+  recursion takes as many consecutive breaks as the shortest line spans
+  (_step_breaks: 3 on the Table 1 rows): every state ending at them starts
+  before the first, so this is the same recursion in fewer numpy calls.
 - energy of the kind of eq. (1), summed per segment: lambda_1 * (data term:
   the sum over the traversed input edges of their distance to the segment,
   an edge's distance being the mean of its end vertices') + 1 per change of
@@ -78,6 +84,7 @@ from ..errors import WireWBError
 from ..progress import progress_part
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import arc_lengths, fan_distances, segment_distances
+from ..geometry.vectors import cross
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 
@@ -94,6 +101,7 @@ ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow
 CROWDED = 24           # a break with more lines than this (and MAX_TANGENTS) grows the picked ones only
 GRAM_BREAKS = 256      # breaks per batched Gram matrix of _apart (each at most CROWDED^2 values: < 1.2 MB)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
+SAME_DIRECTION = 1e-11   # lines into a break whose unit directions round alike at this share their arcs
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
 THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
@@ -299,9 +307,9 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
 def _tangent_frames(tangents):
     """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal
     (e1 = t x the axis least along t, normalised; e2 = t x e1)."""
-    side = np.cross(tangents, np.eye(3)[np.argmin(np.abs(tangents), axis=1)])
+    side = cross(tangents, np.eye(3)[np.argmin(np.abs(tangents), axis=1)])
     side /= np.linalg.norm(side, axis=1)[:, None]
-    return np.stack([tangents, side, np.cross(tangents, side)], axis=1)
+    return np.stack([tangents, side, cross(tangents, side)], axis=1)
 
 
 def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
@@ -345,7 +353,8 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
     pair_reach = reach[row, col]
     width = int(pair_reach.max())   # the vertices these ends span
     index = index[:, :width]
-    longest = np.diff(along[np.c_[apex, index]], axis=1).max(axis=1)   # per start, over these vertices
+    edges = np.diff(along)
+    longest = edges[np.minimum(index - 1, len(edges) - 1)].max(axis=1)   # per start, over these vertices
     span = along[index[row, pair_reach - 1]] - along[apex[row]]
     near, pair_errors, pair_sums = np.empty(len(row)), np.empty(len(row)), np.empty(len(row))
     low = 0
@@ -365,7 +374,10 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
         # E of an arc with a vertex beyond eps is more than eps whatever its angles: that distance
         fits = near[block] <= eps
         pair_errors[block] = near[block]
-        if fits.any():
+        if fits.all():   # the usual case: no copies
+            pair_errors[block] = _swept_errors(first, second, rho, pair_circles[1][:, 0], pair_circles[4][:, 0],
+                                               ends, columns, near[block], longest[rows], span[block])
+        elif fits.any():
             pair_errors[block.start + np.flatnonzero(fits)] = _swept_errors(
                 first[fits], second[fits], rho[fits], pair_circles[1][fits, 0], pair_circles[4][fits, 0],
                 ends[fits], columns, near[block][fits], longest[rows[fits]], span[block][fits])
@@ -516,13 +528,13 @@ def start_tangents(into, value, direction, cos_merge, count, apart=False):
     np.fill_diagonal(close, False)   # taken once, even if rounding puts it outside its own merge angle
     if not close.any():
         return remaining[:count]
-    taken, alive = [], np.ones(len(remaining), bool)
-    for line in np.flatnonzero(alive):
-        if alive[line]:
+    taken, dropped = [], set()   # Python sets and lists: a break has a few dozen lines at most
+    for line, near in enumerate(close.tolist()):
+        if line not in dropped:
             taken.append(line)
             if len(taken) == count:
                 break
-            alive &= ~close[line]
+            dropped.update(other for other, is_close in enumerate(near) if is_close)
     return remaining[taken]
 
 
@@ -762,7 +774,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
     apart), chosen by their chain energies, which are final when the DP
     reaches that break (the arcs of every line into ARC_BREAKS breaks are
-    grown before that, and those of the lines picked become states then).
+    grown before that, and those of the lines picked become states then;
+    lines into one break whose directions agree to SAME_DIRECTION, of which
+    at most one is picked, grow them once, along the first one's direction).
     Errors and energies are measured on every vertex.  bench/fitting.py
     measures the energy this pruning costs against the unpruned DP
     (dp_chain); on stadiums they are equal (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
@@ -784,52 +798,69 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     # per line: its exit tangent and what may follow it (_bendable: any turn to alpha_max)
     line_follow = np.column_stack([lines.direction, np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))])
     picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
+    sharer = np.arange(line_count)   # per line: the line along the same direction whose arcs it shares
+    owner = np.arange(line_count)    # per line whose arcs grew: the line picked of those sharing them
     arc_reach = np.zeros(line_count, int)   # per line: the last break its arcs end at
     batches = []   # grown arcs (_ArcBatch) that may still end at a break the DP has not reached
     arc_line, arc_last = [], []   # per batch of grown arcs, in arc id order: their lines and end breaks
     arc_count = 0
     arc_time = 0.0
 
-    def ending_at(v):
-        """(energies, state ids, exit tangents and what may follow: _bendable) of the
-        chains ending at break v; a state id is a line index, or line_count + an
-        arc index.  Every state ending there starts earlier, so its energy is final."""
-        into = lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]]
-        parts = [(line_value[into], into, line_follow[into])]
+    def ending_at(v, w):
+        """(energies, state ids, exit tangents and what may follow: _bendable, end breaks, or
+        None when w is v + 1) of the chains ending at breaks v .. w - 1; a state id is a line
+        index, or line_count + an arc index.  Every state ending there starts before v (w - v
+        is at most the shortest line's span), so its energy is final."""
+        into = lines_by_end[line_end_bounds[v]:line_end_bounds[w]]
+        several = w - v > 1
+        parts = [(line_value[into], into, line_follow[into]) + ((lines.last[into],) if several else ())]
         for batch in batches:
-            low, high = batch.bounds[v - batch.low], batch.bounds[v - batch.low + 1]
+            low, high = batch.bounds[v - batch.low], batch.bounds[w - batch.low]
             if low < high:
-                lines_of = batch.line[low:high]
+                lines_of = owner[batch.line[low:high]]
                 chosen_ones = picked[lines_of]
                 if chosen_ones.all():   # the usual case: slices, no gathers
                     parts.append((line_value[lines_of] + batch.cost[low:high],
                                   np.arange(line_count + batch.first_id + low, line_count + batch.first_id + high),
-                                  batch.follow[low:high]))
+                                  batch.follow[low:high]) + ((batch.last[low:high],) if several else ()))
                 else:
                     taken = low + chosen_ones.nonzero()[0]
-                    parts.append((line_value[batch.line[taken]] + batch.cost[taken],
-                                  line_count + batch.first_id + taken, batch.follow[taken]))
-        energy, state, follow = (np.concatenate(c) for c in zip(*parts)) if len(parts) > 1 else parts[0]
-        reached = (energy < np.inf).nonzero()[0]
-        if len(reached) == len(energy):
-            return energy, state, follow
-        return energy[reached], state[reached], follow[reached]
+                    parts.append((line_value[owner[batch.line[taken]]] + batch.cost[taken],
+                                  line_count + batch.first_id + taken, batch.follow[taken])
+                                 + ((batch.last[taken],) if several else ()))
+        columns = [np.concatenate(c) for c in zip(*parts)] if len(parts) > 1 else list(parts[0])
+        reached = (columns[0] < np.inf).nonzero()[0]
+        if len(reached) < len(columns[0]):
+            columns = [c[reached] for c in columns]
+        return tuple(columns) if several else tuple(columns) + (None,)
 
     def grow_batch(starts, v):
-        """Grow the arcs of the lines ``starts`` (ending at v or later) into a new _ArcBatch."""
+        """Grow the arcs of the lines ``starts`` (ending at v or later: their arcs at v + 1 or
+        later) into a new _ArcBatch."""
         nonlocal arc_count
         if not len(starts):
             return
+        members = starts
+        if cos_merge < 1.0 and SAME_DIRECTION > 0:
+            # lines into one break along one direction (the chords from the points that split one
+            # long input edge) have the same arcs, and start_tangents picks at most one of them
+            # (they are within the merge angle): their arcs grow once, for the line picked (owner)
+            key = np.column_stack([lines.last[members], np.round(lines.direction[members] / SAME_DIRECTION)])
+            _, first, group = np.unique(key, axis=0, return_index=True, return_inverse=True)
+            starts = members[first]
         rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
                                                lines.direction[starts], eps, machine)
         after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
         by_end = np.argsort(ends, kind="stable")
         batches.append(_ArcBatch(starts[rows[by_end]], LAMBDA_DATA * sums[by_end] + LAMBDA_LABEL + 1.0,
-                                 np.column_stack([exits, after])[by_end], arc_count, v + 1,
-                                 np.searchsorted(ends[by_end], np.arange(v + 1, m + 2)).tolist(),
+                                 np.column_stack([exits, after])[by_end], ends[by_end], arc_count, v,
+                                 np.searchsorted(ends[by_end], np.arange(v, m + 2)).tolist(),
                                  int(ends.max(initial=v))))
         last_of_row = np.r_[rows[1:] != rows[:-1], True] if len(rows) else np.zeros(0, bool)
         arc_reach[starts[rows[last_of_row]]] = ends[last_of_row]   # by row, then end; each line grows once
+        if len(starts) < len(members):
+            sharer[members] = starts[group.ravel()]
+            arc_reach[members] = arc_reach[sharer[members]]
         arc_line.append(batches[-1].line)
         arc_last.append(ends[by_end])
         arc_count += len(ends)
@@ -841,56 +872,68 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     pending = np.zeros(0, int)
     chosen = {}   # the start tangents of pending breaks, picked when their arcs grew
     reached_break, grown_until = 0, 1
-    for v in range(m):
+    span = _step_breaks(lines, m)
+    out = slice(line_bounds[0], line_bounds[1])
+    line_value[out] = lines.cost[out]
+    frontier = int(lines.last[out].max(initial=0))
+    v = 1
+    while v < m:
         report(progress, LINE_SHARE + (1.0 - LINE_SHARE) * v / m)
-        out = slice(line_bounds[v], line_bounds[v + 1])   # the lines from v, by end
-        if v == 0:
-            line_value[out] = lines.cost[out]
-            frontier = int(lines.last[out].max(initial=0))
-            continue
         if v > frontier:   # no state ends here or later: stuck (every value that could is final)
             break
-        batches = [batch for batch in batches if batch.high >= v]
-        energy, state, follow = ending_at(v)
-        if len(energy):
-            reached_break = v
-        if len(energy) and out.stop > out.start:
-            total = np.where(_bendable(follow, lines.direction[out]), energy[:, None], np.inf)
-            best = np.argmin(total, axis=0)
-            line_value[out] = total.min(axis=0) + lines.cost[out]
-            line_back[out] = state[best]
-            reached = (line_value[out] < np.inf).nonzero()[0]
-            if len(reached):   # sorted by end: the last reached line reaches farthest
-                frontier = max(frontier, int(lines.last[out.start + reached[-1]]))
+        w = min(v + span, m)   # this step's breaks: v .. w - 1
         clock = time.perf_counter()
-        if v >= grown_until:
+        if w > grown_until:
             # the arcs from every line into the next ARC_BREAKS breaks at once, but those known
             # unreached (their values are final from their first break on): which of them start
             # arcs is picked below, break by break, once the lines' values are final.  Breaks
             # with more lines than CROWDED wait until their values are final (pending)
-            grown_until = min(v + ARC_BREAKS, m)
-            starts = lines_by_end[line_end_bounds[v]:line_end_bounds[grown_until]]
-            starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] > v)]
+            first_end, grown_until = grown_until, min(max(w, grown_until + ARC_BREAKS), m)
+            starts = lines_by_end[line_end_bounds[first_end]:line_end_bounds[grown_until]]
+            starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] >= v)]
             crowded = np.bincount(lines.last[starts], minlength=m + 1) > waiting
             pending = np.union1d(pending, np.flatnonzero(crowded))
             grow_batch(starts[~crowded[lines.last[starts]]], v)
-        if len(pending) and pending[0] == v:   # the pending breaks whose line values are final now
-            ready = pending[final_at[pending] <= v]
+        if len(pending) and pending[0] < w:   # the pending breaks whose line values are final now
+            ready = pending[final_at[pending] < v]
             pending = np.setdiff1d(pending, ready)
             for u in ready:   # their values are final: the picks are those of step u
                 chosen[u] = start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]],
                                            line_value, lines.direction, cos_merge, MAX_TANGENTS)
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
-        taken = chosen.pop(v) if v in chosen else start_tangents(
-            lines_by_end[line_end_bounds[v]:line_end_bounds[v + 1]], line_value, lines.direction, cos_merge,
-            MAX_TANGENTS, apart[v])
-        picked[taken] = True
-        frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
+        for u in range(v, w):   # the lines into u are final (they start before v)
+            into = lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]]
+            if u in chosen:
+                taken = chosen.pop(u)
+            elif apart[u] and len(into) <= MAX_TANGENTS:   # start_tangents takes every reached one
+                taken = into[line_value[into] < np.inf]
+            else:
+                taken = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS, apart[u])
+            picked[taken] = True
+            owner[sharer[taken]] = taken
+            frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
-    energy, state, _ = ending_at(m) if frontier >= m else ((),) * 3
+        batches = [batch for batch in batches if batch.high >= v]
+        energy, state, follow, end = ending_at(v, w)
+        if len(energy):
+            reached_break = w - 1 if end is None else int(end.max())
+        out = slice(line_bounds[v], line_bounds[w])   # the lines from v .. w - 1, by start and end
+        if len(energy) and out.stop > out.start:
+            bendable = _bendable(follow, lines.direction[out])
+            if end is not None:
+                bendable &= end[:, None] == lines.first[out][None, :]
+            total = np.where(bendable, energy[:, None], np.inf)
+            best = np.argmin(total, axis=0)
+            line_value[out] = total[best, np.arange(len(best))] + lines.cost[out]
+            line_back[out] = state[best]
+            reached = (line_value[out] < np.inf).nonzero()[0]
+            if len(reached):
+                frontier = max(frontier, int(lines.last[out][reached].max()))
+        v = w
+    energy, state = ending_at(m, m + 1)[:2] if frontier >= m else ((), ())
     if not len(energy):
         _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
-    chain = _backtrack(points, breaks, lines, np.concatenate([np.zeros(0, int)] + arc_line),
+    chain = _backtrack(points, breaks, lines, owner[np.concatenate([np.zeros(0, int)] + arc_line)],
                        np.concatenate([np.zeros(0, int)] + arc_last), line_back, int(state[np.argmin(energy)]),
                        machine)
     finished = time.perf_counter()
@@ -899,14 +942,25 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                       "selection": finished - grown - arc_time})
 
 
+def _step_breaks(lines, m):
+    """How many breaks one step of _dp_over's recursion takes together: the fewest breaks a line
+    spans (at least 1).  No line then runs between two breaks of one step, so every state ending
+    at one of them (a line from an earlier break, an arc from a line into an earlier one) has its
+    energy final before the step, and the lines out of all of them take their values at once: the
+    same recursion as break by break, in fewer numpy calls (3 breaks per step on the Table 1 rows
+    split to L_min / 2 and their 3 mm spacing, 4 at L_min / 4)."""
+    return max(1, int((lines.last - lines.first).min(initial=m)))
+
+
 @dataclass
 class _ArcBatch:
     """The G1 arcs grown at once from the lines into a run of breaks, sorted by end break."""
     line: np.ndarray      # the line each arc grows from (its start tangent)
     cost: np.ndarray      # the arc's energy: its line's value plus this
     follow: np.ndarray    # (k, 7) tangents at the end and what may follow them (_after_arcs)
+    last: np.ndarray      # the break each arc ends at
     first_id: int         # arc id of the first (state line_count + id)
-    low: int              # the first break an arc may end at
+    low: int              # no arc ends at this break or before
     bounds: list          # the arcs ending at break v are bounds[v - low] .. bounds[v - low + 1]
     high: int             # the last break an arc ends at
 
