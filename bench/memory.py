@@ -13,10 +13,9 @@ def resident_growth_mb(script, *args):
     raised its resident set above where it stood before its work."""
     run = subprocess.run([sys.executable, script, FLAG, *map(str, args)], capture_output=True, text=True,
                          env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path)))
-    try:
-        return float(run.stdout.split()[-1])
-    except (IndexError, ValueError):
-        return float("nan")
+    if run.returncode != 0:
+        raise RuntimeError("%s %s %s failed:\n%s" % (script, FLAG, " ".join(map(str, args)), run.stderr[-2000:]))
+    return float(run.stdout.split()[-1])
 
 
 def _status_mb(field):

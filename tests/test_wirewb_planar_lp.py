@@ -68,30 +68,14 @@ def reference(cold):
 def test_warm_solves_reach_the_cold_optimum_after_every_change(seed):
     for warm, cold in changed_lps(seed):
         hot, fresh = warm.solve(), cold.solve()
-        assert warm.cost @ hot.x == pytest.approx(reference(cold), abs=1e-7)
-        assert cold.cost @ fresh.x == pytest.approx(reference(cold), abs=1e-7)
-
-
-@settings(max_examples=25, deadline=None)
-@given(st.integers(0, 10_000))
-def test_duals_certify_the_optimum_in_both_solvers(seed):
-    # cost = A^T y + z and the dual objective b . y + bounds . z equals the primal one (strong
-    # duality), with y <= 0 on upper-bounded rows: the signs load_capacity reads
-    warm, cold = list(changed_lps(seed))[-1]
-    rows = dense_rows(cold)
-    for lp in (warm, cold):
-        solution = lp.solve()
-        y, z = solution.row_duals, solution.column_duals
-        assert np.all(y[~lp.equal] <= 1e-9)
-        assert np.allclose(lp.cost, rows.T @ y + z, atol=1e-7)
-        at_bound = np.where(z > 0, lp.lower, np.where(z < 0, lp.upper, 0.0))
-        assert lp.row_upper @ y + at_bound @ z == pytest.approx(lp.cost @ solution.x, abs=1e-7)
+        assert warm.cost @ hot == pytest.approx(reference(cold), abs=1e-7)
+        assert cold.cost @ fresh == pytest.approx(reference(cold), abs=1e-7)
 
 
 def test_rows_for_the_cold_solver_are_kept_only_without_highspy():
     warm = LP([-1.0, -1.0], 0.0, 1.0)
     warm.add_rows([[1.0, 1.0]], 1.5)
-    assert warm.warm and warm.rows == [] and warm.solve().x.sum() == pytest.approx(1.5)
+    assert warm.warm and warm.rows == [] and warm.solve().sum() == pytest.approx(1.5)
 
 
 @pytest.mark.parametrize("warm", [True, False])
@@ -107,7 +91,7 @@ def test_a_warm_solve_that_fails_is_tried_once_more_from_no_basis(monkeypatch):
     lp.add_rows([[1.0, 1.0]], 4.0)
     lp.solve()
     statuses = [lp_module.highspy.HighsModelStatus.kUnknown]     # as HiGHS may after many changes
-    real_status, cleared = lp.highs.getModelStatus, []
+    real_status, real_clear, cleared = lp.highs.getModelStatus, lp.highs.clearSolver, []
     monkeypatch.setattr(lp.highs, "getModelStatus", lambda: statuses.pop() if statuses else real_status())
-    monkeypatch.setattr(lp.highs, "clearSolver", lambda: cleared.append(1))
-    assert lp.solve().x @ [-1.0, -2.0] == pytest.approx(-7.0) and cleared == [1]
+    monkeypatch.setattr(lp.highs, "clearSolver", lambda: cleared.append(real_clear()))
+    assert lp.solve() @ [-1.0, -2.0] == pytest.approx(-7.0) and len(cleared) == 1

@@ -303,6 +303,31 @@ def test_rest_angles_past_the_machine_lower_alpha_max_and_solve_again(tmp_path, 
         assert np.degrees(bend_angles(shape.points2d, shape.closed)[1]).max() <= result.max_bend_deg + 1e-6
 
 
+def test_preload_and_gravity_rounds_agree_with_and_without_warm_starts(built, monkeypatch):
+    # planar/lp.py solves cold with scipy where highspy is missing: the same eq. (6) optimum,
+    # the same K worst cases of a given preload, a gravity choice within its tolerance
+    from WireWorkbench.planar import load_capacity, lp as lp_module
+    structure, layered, result = built
+    matrix = result.model.matrix(result.target_signs, realized=False)
+    problem = wires._preload_problem(result.model, result.target_signs, result.target_structure,
+                                     {cid: rest.cut for cid, rest in result.rests.items()},
+                                     [result.model.contour_ids.index(c) for c in layered.assembly_order],
+                                     result.t_max, diagonal(np.vstack([c.points for c in structure.contours])))[1]
+
+    def run():
+        cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
+                                            problem.wire_of_crossing, result.target_structure, STEEL,
+                                            result.model.reference, directions=12)
+        optimum = forces_of.optimize_forces(problem)
+        return optimum, forces_of.hold_most(problem, optimum, cases), cases.factors(result.force.coefficients, 5)
+    warm = run()
+    monkeypatch.setattr(lp_module, "highspy", None)
+    cold = run()
+    assert cold[0].objective == pytest.approx(warm[0].objective, rel=1e-6)
+    assert np.sort(cold[2])[:5] == pytest.approx(np.sort(warm[2])[:5], rel=1e-7)
+    assert cold[1].holding_factor == pytest.approx(warm[1].holding_factor, rel=2 * load_capacity.CASE_TOLERANCE)
+
+
 def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
     # factors(preload, K) solves only the cases that may be among the K worst (bounded below by
     # cones of solved directions and by forces found before, each case's LP started from its
@@ -353,7 +378,8 @@ def table2_at_paper_scale(wire_count, crossings, longest_mm):
 def test_chair_gravity_factor_is_the_worst_case_solved_independently():
     """The Chair of Table 2 (8 wires, 38 crossings): its first gravity round finds no weight held
     (every case's LP ends at lambda = 0 up to rounding), and forces that balance only rounding
-    must not bound other cases (they once gave 0.0402 where the worst case holds 0.0175)."""
+    must not bound other cases (in a state of the code that never landed they gave 0.0402
+    where the worst case held 0.0175)."""
     structure = table2_at_paper_scale(8, 38, 1331.0)
     layered, mu, window = layering.solve_for_material(structure, STEEL)
     result = wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6)

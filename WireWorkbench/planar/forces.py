@@ -41,6 +41,7 @@ with one optimal value.  t_max = fraction x the material's plastic limit
 (Table 1's maximum torque; the paper's 30 %, 60 %, 100 %).
 """
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -192,7 +193,7 @@ class OuterApproximation:
         self.rows, self.bounds = [box], [np.ones(len(box))]
         self.parabola_rows, self.parabola_bounds, self.moment_rows, self.moment_directions = [], [], [], []
         self.lps = 0
-        self.pushed = {}                 # LP -> how many blocks of self.rows it holds
+        self.pushed = weakref.WeakKeyDictionary()   # LP -> how many blocks of self.rows it holds
 
     def cut_set(self):
         rows = np.concatenate(self.moment_rows) if self.moment_rows else np.zeros(0, dtype=int)
@@ -244,7 +245,7 @@ class OuterApproximation:
             for rows, bounds in zip(self.rows[self.pushed[lp]:], self.bounds[self.pushed[lp]:]):
                 lp.add_rows(rows, bounds)
             self.pushed[lp] = len(self.rows)
-            x = lp.solve().x
+            x = lp.solve()
             self.lps += 1
             if not self._cut(x[:self.n], x[self.n:self.width]):
                 return x, True
@@ -330,9 +331,10 @@ def hold_most(problem, result, gravity):
     (load_capacity.GravityCases.most_holding); `result` itself when it has no preload."""
     optimum = result.optimum
     if optimum.value <= 0:
-        return result
-    b, holding, converged = gravity.most_holding(optimum.outer, optimum.stability, optimum.b, optimum.value)
-    chosen = _force_result(problem, optimum, b, holding, optimum.converged and converged)
+        chosen = _force_result(problem, optimum, optimum.b, None, optimum.converged)
+    else:
+        b, holding, converged = gravity.most_holding(optimum.outer, optimum.stability, optimum.b, optimum.value)
+        chosen = _force_result(problem, optimum, b, holding, optimum.converged and converged)
     chosen.optimum = None          # its LPs are done with: what the result keeps stays small
     return chosen
 

@@ -131,20 +131,23 @@ class GravityCases:
         self.n, self.caps_rows = matrix.shape[1], caps_rows
         self.checkpoint = checkpoint or (lambda: None)   # called before every LP: raises to stop
         self.cases = []                  # (direction, held wire, M without its rows, w likewise)
-        # per case, variables (y_j (n) in newtons, lambda_j): M y_j + lambda_j w_j = 0 (rows scaled
-        # by M's, the same for every case of a held wire) and caps_rows y_j <= caps
-        self.equalities, self.load_columns, kept_rows = [], [], {}
+        # per case, variables (y_j (n) in newtons, lambda_j): M y_j + lambda_j w_j = 0 and
+        # caps_rows y_j <= caps; the rows of M kept and scaled once per held wire (its
+        # balance), each case's load column in those rows
+        self.balances, self.load_columns = {}, []
+        kept = {}
         for held in held_wires:
             keep = np.ones(matrix.shape[0], dtype=bool)
             keep[6 * held:6 * held + 6] = False
-            kept_rows[held] = (keep, _row_scale(matrix[keep]))
+            scale = _row_scale(matrix[keep])
+            kept[held] = (keep, scale, matrix[keep])
+            self.balances[held] = sparse.csr_matrix(matrix[keep] / scale[:, None])
         for direction in directions:
             load = weights(direction)
             for held in held_wires:
-                keep, scale = kept_rows[held]
-                self.cases.append((np.asarray(direction, dtype=float), held, matrix[keep], load[keep]))
+                keep, scale, matrix_kept = kept[held]
+                self.cases.append((np.asarray(direction, dtype=float), held, matrix_kept, load[keep]))
                 self.load_columns.append(load[keep] / scale)
-                self.equalities.append(sparse.csr_matrix(np.hstack([matrix[keep], load[keep, None]]) / scale[:, None]))
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
         self.held_lps = {}               # held wire -> [its LP, balance rows, cap rows, case in its load column]
         self.bases = {}                  # case -> where its last LP ended
@@ -251,15 +254,18 @@ class GravityCases:
                 kept[3] = j
             lp.set_row_upper(cap_rows, caps)
             lp.set_basis(self.bases.get(j))
-            solution = lp.solve()
+            x = lp.solve()
             self.bases[j] = lp.basis()
             self.lps += 1
-            x = solution.x
             out[k] = x[self.n]
-            miss = np.abs(self.equalities[j] @ x).max(initial=0.0)
+            miss = np.abs(self.balances[self.cases[j][1]] @ x[:self.n] + x[self.n] * self.load_columns[j]).max(initial=0.0)
             if miss <= BALANCE_SHARE * x[self.n] * np.abs(self.load_columns[j]).max(initial=0.0):
                 self._note_force(j, np.maximum(self.caps_rows @ x[:self.n], 0.0), out[k])
         return out
+
+    def equality(self, case):
+        """The balance of `case` over (y, lambda): its held wire's scaled rows and its load."""
+        return sparse.hstack([self.balances[self.cases[case][1]], self.load_columns[case][:, None]], format="csr")
 
     def held_lp(self, held):
         """[LP, balance rows, cap rows, the case whose load it holds] of the cases holding wire
@@ -269,7 +275,7 @@ class GravityCases:
             case = next(j for j, c in enumerate(self.cases) if c[1] == held)
             lp = LP(np.append(np.zeros(self.n), -1.0), 0.0, np.append(np.full(self.n, np.inf), MAX_FACTOR),
                     "gravity LP")
-            self.held_lps[held] = [lp, lp.add_rows(self.equalities[case], 0.0, equal=True),
+            self.held_lps[held] = [lp, lp.add_rows(self.equality(case), 0.0, equal=True),
                                    lp.add_rows(self.cap_block, 0.0), case]
         return self.held_lps[held]
 
@@ -363,7 +369,7 @@ class HoldingLP:
         n = self.outer.n
         for case in chosen:
             columns = self.lp.add_columns(np.zeros(n), 0.0, np.inf)
-            self.lp.add_rows(_placed(self.cases.equalities[case], np.append(columns, self.factor_column),
+            self.lp.add_rows(_placed(self.cases.equality(case), np.append(columns, self.factor_column),
                                      self.lp.width), 0.0, equal=True)
             self.lp.add_rows(_placed(self.caps, np.concatenate([np.arange(n), columns]), self.lp.width), 0.0)
             self.chosen.append(case)

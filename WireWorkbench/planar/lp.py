@@ -9,12 +9,8 @@ of hundreds.  Without highspy (a Python that lacks it) every solve is a fresh sc
 same HiGHS started cold: the same optimal values, slower.
 
 An LP here: minimize cost . x, lower <= x <= upper, row_lower <= A x <= row_upper, where each
-row is either an equality or has only an upper bound.  Duals follow HiGHS: cost = A^T y + z,
-so at an optimum an upper-bounded row that binds has y <= 0 and a column at its upper bound
-z <= 0.
+row is either an equality or has only an upper bound.
 """
-from dataclasses import dataclass
-
 import numpy as np
 from scipy import sparse
 from scipy.optimize import linprog
@@ -25,14 +21,6 @@ try:
     import highspy
 except ImportError:          # the fallback below gives the same answers
     highspy = None
-
-
-@dataclass
-class Solution:
-    x: np.ndarray
-    row_duals: np.ndarray
-    column_duals: np.ndarray
-    iterations: int
 
 
 class LP:
@@ -124,7 +112,7 @@ class LP:
                               for r in self.rows] or [sparse.csr_matrix((0, self.width))], format="csr")
 
     def solve(self):
-        """The current LP's Solution."""
+        """x at the current LP's optimum."""
         if self.warm:
             self.highs.run()
             status = self.highs.getModelStatus()
@@ -134,9 +122,7 @@ class LP:
                 status = self.highs.getModelStatus()
             if status != highspy.HighsModelStatus.kOptimal:
                 raise WireWBError("the %s failed (%s)" % (self.what, self.highs.modelStatusToString(status)))
-            solution = self.highs.getSolution()
-            return Solution(np.array(solution.col_value), np.array(solution.row_dual),
-                            np.array(solution.col_dual), int(self.highs.getInfo().simplex_iteration_count))
+            return np.array(self.highs.getSolution().col_value)
         rows = self._stacked()
         inequal, equal = ~self.equal, self.equal
         result = linprog(self.cost, A_ub=rows[inequal] if inequal.any() else None,
@@ -146,12 +132,7 @@ class LP:
                          bounds=np.column_stack([self.lower, self.upper]), method="highs")
         if result.status != 0:
             raise WireWBError("the %s failed (%s)" % (self.what, result.message))
-        duals = np.zeros(len(self.row_upper))
-        if inequal.any():
-            duals[inequal] = result.ineqlin.marginals
-        if equal.any():
-            duals[equal] = result.eqlin.marginals
-        return Solution(result.x, duals, result.lower.marginals + result.upper.marginals, int(result.nit))
+        return result.x
 
 
 def _csr(matrix):

@@ -701,7 +701,7 @@ def optimize(problem, max_evaluations=400, memory=None):
     statuses, evaluations = [], 0
     previous, previous_violation = math.inf, math.inf
     parts = {}
-    solved = _recall(memory, initial, points, fixed, problem, energy, constraints, parts)
+    solved = _recall(memory, initial, points, fixed, problem, energy, scale, constraints, parts)
     for sweep in range(MAX_SWEEPS):
         for group in _blocks(_stretch_groups(fixed, problem.closed), sweep):
             key = tuple(group.tolist())
@@ -726,7 +726,8 @@ def optimize(problem, max_evaluations=400, memory=None):
             break                  # SLSQP cannot reduce it: infeasible as posed (_shape says which)
         previous, previous_violation = total, violation
     if memory is not None:
-        memory.update(key=_memory_key(problem), initial=initial, points=points, fixed=fixed, solved=solved)
+        memory.update(key=_memory_key(problem), initial=initial, points=points, fixed=fixed, solved=solved,
+                      objective=(energy.support, scale))
     status = max(set(statuses), key=statuses.count) if statuses else "no free point"
     points2d = points
     return _shape(problem, points2d, fixed, vertex_of, initial, energy, constraints, status, evaluations)
@@ -814,12 +815,15 @@ def _stretch_spans(fixed, closed):
     return out
 
 
-def _recall(memory, initial, points, fixed, problem, energy, constraints, parts):
+def _recall(memory, initial, points, fixed, problem, energy, scale, constraints, parts):
     """The block records that an earlier solve in `memory` left for the stretches whose
     initial points are the same as now, those stretches started (in `points`) where that
-    solve left them; {} when none."""
+    solve left them; {} when none.  The records stand only for the same objective: the MLS
+    support (twice the mean initial edge) and the scale change when a dropped crossing
+    resamples a stretch, and then only the starting points are kept."""
     if not memory or memory.get("key") != _memory_key(problem):
         return {}
+    same_objective = memory.get("objective") == (energy.support, scale)
     before = {memory["initial"][span].tobytes(): span for span in _stretch_spans(memory["fixed"], problem.closed)}
     mapping = np.full(len(initial), -1)
     for span in _stretch_spans(fixed, problem.closed):
@@ -830,7 +834,7 @@ def _recall(memory, initial, points, fixed, problem, energy, constraints, parts)
     inverse = np.full(len(memory["initial"]), -1)
     inverse[mapping[mapping >= 0]] = np.flatnonzero(mapping >= 0)
     solved = {}
-    for key, record in memory["solved"].items():
+    for key, record in memory["solved"].items() if same_objective else ():
         group = inverse[np.asarray(key)]
         if (group < 0).any():
             continue
