@@ -303,16 +303,20 @@ def test_rest_angles_past_the_machine_lower_alpha_max_and_solve_again(tmp_path, 
         assert np.degrees(bend_angles(shape.points2d, shape.closed)[1]).max() <= result.max_bend_deg + 1e-6
 
 
+def preload_problem(structure, layered, result):
+    """(M, ForceProblem) of a built result's wires, walked from the cuts it chose."""
+    return result.model.matrix(result.target_signs, realized=False), wires._preload_problem(
+        result.model, result.target_signs, result.target_structure, {cid: rest.cut for cid, rest in result.rests.items()},
+        [result.model.contour_ids.index(c) for c in layered.assembly_order], result.t_max,
+        diagonal(np.vstack([c.points for c in structure.contours])))[1]
+
+
 def test_preload_and_gravity_rounds_agree_with_and_without_warm_starts(built, monkeypatch):
     # planar/lp.py solves cold with scipy where highspy is missing: the same eq. (6) optimum,
     # the same K worst cases of a given preload, a gravity choice within its tolerance
     from WireWorkbench.planar import load_capacity, lp as lp_module
     structure, layered, result = built
-    matrix = result.model.matrix(result.target_signs, realized=False)
-    problem = wires._preload_problem(result.model, result.target_signs, result.target_structure,
-                                     {cid: rest.cut for cid, rest in result.rests.items()},
-                                     [result.model.contour_ids.index(c) for c in layered.assembly_order],
-                                     result.t_max, diagonal(np.vstack([c.points for c in structure.contours])))[1]
+    matrix, problem = preload_problem(structure, layered, result)
 
     def run():
         cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
@@ -335,11 +339,7 @@ def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
     # crossing by crossing
     from WireWorkbench.planar import load_capacity
     structure, layered, result = built
-    matrix = result.model.matrix(result.target_signs, realized=False)
-    problem = wires._preload_problem(result.model, result.target_signs, result.target_structure,
-                                     {cid: rest.cut for cid, rest in result.rests.items()},
-                                     [result.model.contour_ids.index(c) for c in layered.assembly_order],
-                                     result.t_max, diagonal(np.vstack([c.points for c in structure.contours])))[1]
+    matrix, problem = preload_problem(structure, layered, result)
 
     def cases():
         return load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
