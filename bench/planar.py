@@ -124,6 +124,12 @@ def run_model(name, before):
             if same else float("nan"), "repaired": sorted(result.repairs)}
 
 
+def growth(rows, key):
+    """Growth exponent of rows' `key` against their free DOF (memory under 1 MB counts as 1 MB:
+    the log of a growth near zero would rule the slope)."""
+    return exponent([r["free"] for r in rows], [max(r[key], 1.0) if key == "resident_mb" else r[key] for r in rows])
+
+
 def free_dof(result):
     return sum(int((~s.fixed).sum()) * 2 for s in result.shapes.values())
 
@@ -167,11 +173,9 @@ def density_lines(rows, name=DENSITY_MODEL):
             r["spacing"], r["free"], r["shape"], r["reconf"], r["holding"], r["cpu"], r["gravity"], r["inactive"],
             r["peak_mb"], r["resident_mb"]))
     if len(ok) >= 2:
-        free = [r["free"] for r in ok]
         lines += ["", "Density growth exponent (whole stage's seconds against free DOF): %.2f; "
                   "target shapes alone %.2f; resident memory %.2f." % (
-                      exponent(free, [r["cpu"] for r in ok]), exponent(free, [r["shape"] for r in ok]),
-                      exponent(free, [max(r["resident_mb"], 1.0) for r in ok]))]
+                      growth(ok, "cpu"), growth(ok, "shape"), growth(ok, "resident_mb"))]
     return lines
 
 
@@ -211,11 +215,9 @@ def main():
                         r["rest_change"], ", ".join(map(str, r["repaired"])) or "-", r["peak_mb"], r["resident_mb"],
                         r["old_resident_mb"]))
     if len(ok) >= 2:
-        free = [r["free"] for r in ok]
         lines += ["", "Growth exponents (log-log least squares against free DOF): the whole stage's seconds "
                   "now %.2f, before %.2f; resident memory %.2f." % (
-                      exponent(free, [r["cpu"] for r in ok]), exponent(free, [r["old_cpu"] for r in ok]),
-                      exponent(free, [max(r["resident_mb"], 1.0) for r in ok]))]
+                      growth(ok, "cpu"), growth(ok, "old_cpu"), growth(ok, "resident_mb"))]
     lines += density_lines(density_rows())
     text = "\n".join(lines) + "\n"
     print(text)

@@ -292,7 +292,6 @@ class Optimum:
     upper: float                 # the last LP's bound on G, in f_ref
     converged: bool
     operators: list              # per wire position: torque_operator
-    gram: np.ndarray             # G_asm = a . gram a
 
 
 def optimize_forces(problem, checkpoint=None, known_cuts=None):
@@ -307,7 +306,6 @@ def optimize_forces(problem, checkpoint=None, known_cuts=None):
         raise WireWBError("the torque limit must be positive, got %g N.m" % problem.t_max)
     stability = stability_vector(problem)
     asm = assembly_operators(problem)
-    gram = sum((op.T @ op for op in asm), np.zeros((n, n)))
     scaled = equilibrated(problem.matrix)
     u, singular, vt = np.linalg.svd(scaled, full_matrices=False)
     rank = int(np.sum(singular > 1e-9 * singular[0])) if singular.size and singular[0] > 0 else 0
@@ -320,15 +318,14 @@ def optimize_forces(problem, checkpoint=None, known_cuts=None):
     x, converged = outer.solve(outer.new_lp(np.concatenate([-stability, np.ones(outer.r)])))
     upper = float(stability @ x[:n] - x[n:outer.width].sum())
     b = outer.feasible(x[:n])
-    optimum = Optimum(outer, stability, b, float(stability @ b) - outer.assembly(b), upper, converged,
-                      operators, gram)
+    optimum = Optimum(outer, stability, b, float(stability @ b) - outer.assembly(b), upper, converged, operators)
     return _force_result(problem, optimum, b, None, converged)
 
 
 def hold_most(problem, result, gravity):
     """The ForceResult of the preload within PRELOAD_TOLERANCE of eq. (6)'s optimum (`result`,
     ``optimize_forces``'s) that holds the most weight in the worst orientation
-    (load_capacity.GravityCases.most_holding); `result` itself when it has no preload."""
+    (load_capacity.GravityCases.most_holding); eq. (6)'s optimum itself when it has no preload."""
     optimum = result.optimum
     if optimum.value <= 0:
         chosen = _force_result(problem, optimum, optimum.b, None, optimum.converged)
@@ -347,7 +344,7 @@ def _force_result(problem, optimum, b, holding, converged):
     for crossing, (wire_a, _) in problem.wire_of_crossing.items():
         columns = problem.crossing_of_column == crossing
         forces[crossing] = force_rows(problem, wire_a)[:, columns] @ a[columns]
-    return ForceResult(a, forces, maxima, float(optimum.stability @ a), float(a @ optimum.gram @ a),
+    return ForceResult(a, forces, maxima, float(optimum.stability @ a), outer.assembly(b) * outer.f_ref,
                        "converged" if converged else "cut rounds limit", outer.lps,
                        outer.f_ref * max(optimum.upper - optimum.value, 0.0), holding,
                        outer.f_ref * optimum.value, outer.cut_set(), optimum)

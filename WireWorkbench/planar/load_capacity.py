@@ -121,6 +121,15 @@ def _cone(directions, corners, target):
     return triangles[best], np.maximum(weights[best], 0.0)
 
 
+@dataclass
+class HeldLP:
+    """The LP that the cases of one held wire share, and whose load is in its column now."""
+    lp: LP
+    balance_rows: np.ndarray
+    cap_rows: np.ndarray
+    case: object = None
+
+
 class GravityCases:
     """The load cases of the gravity factor: every direction with every wire held in turn.
 
@@ -139,9 +148,10 @@ class GravityCases:
         for held in held_wires:
             keep = np.ones(matrix.shape[0], dtype=bool)
             keep[6 * held:6 * held + 6] = False
-            scale = _row_scale(matrix[keep])
-            kept[held] = (keep, scale, matrix[keep])
-            self.balances[held] = sparse.csr_matrix(matrix[keep] / scale[:, None])
+            matrix_kept = matrix[keep]
+            scale = _row_scale(matrix_kept)
+            kept[held] = (keep, scale, matrix_kept)
+            self.balances[held] = sparse.csr_matrix(matrix_kept / scale[:, None])
         for direction in directions:
             load = weights(direction)
             for held in held_wires:
@@ -149,7 +159,7 @@ class GravityCases:
                 self.cases.append((np.asarray(direction, dtype=float), held, matrix_kept, load[keep]))
                 self.load_columns.append(load[keep] / scale)
         self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
-        self.held_lps = {}               # held wire -> [its LP, balance rows, cap rows, case in its load column]
+        self.held_lps = {}               # held wire -> HeldLP
         self.bases = {}                  # case -> where its last LP ended
         self.answers = {}                # preload bytes -> (worst count, factors)
         self.known = []                  # (caps, factors or lower bounds) of every preload asked
@@ -247,19 +257,19 @@ class GravityCases:
         out = np.zeros(len(cases))
         for k, j in enumerate(cases):
             self.checkpoint()
-            kept = self.held_lp(self.cases[j][1])
-            lp, balance, cap_rows, loaded = kept
-            if loaded != j:
-                lp.set_column(self.n, balance, self.load_columns[j])
-                kept[3] = j
-            lp.set_row_upper(cap_rows, caps)
-            lp.set_basis(self.bases.get(j))
-            x = lp.solve()
-            self.bases[j] = lp.basis()
+            held = self.held_lp(self.cases[j][1])
+            if held.case != j:
+                held.lp.set_column(self.n, held.balance_rows, self.load_columns[j])
+                held.case = j
+            held.lp.set_row_upper(held.cap_rows, caps)
+            held.lp.set_basis(self.bases.get(j))
+            x = held.lp.solve()
+            self.bases[j] = held.lp.basis()
             self.lps += 1
             out[k] = x[self.n]
-            miss = np.abs(self.balances[self.cases[j][1]] @ x[:self.n] + x[self.n] * self.load_columns[j]).max(initial=0.0)
-            if miss <= BALANCE_SHARE * x[self.n] * np.abs(self.load_columns[j]).max(initial=0.0):
+            load = x[self.n] * self.load_columns[j]
+            miss = np.abs(self.balances[self.cases[j][1]] @ x[:self.n] + load).max(initial=0.0)
+            if miss <= BALANCE_SHARE * np.abs(load).max(initial=0.0):
                 self._note_force(j, np.maximum(self.caps_rows @ x[:self.n], 0.0), out[k])
         return out
 
@@ -268,15 +278,14 @@ class GravityCases:
         return sparse.hstack([self.balances[self.cases[case][1]], self.load_columns[case][:, None]], format="csr")
 
     def held_lp(self, held):
-        """[LP, balance rows, cap rows, the case whose load it holds] of the cases holding wire
-        `held`: variables (y (n) in newtons, lambda), maximize lambda subject to the balance
-        and caps_rows y <= caps."""
+        """The HeldLP of the cases holding wire `held`: variables (y (n) in newtons, lambda),
+        maximize lambda subject to the balance (the load column set per case) and
+        caps_rows y <= caps."""
         if held not in self.held_lps:
-            case = next(j for j, c in enumerate(self.cases) if c[1] == held)
             lp = LP(np.append(np.zeros(self.n), -1.0), 0.0, np.append(np.full(self.n, np.inf), MAX_FACTOR),
                     "gravity LP")
-            self.held_lps[held] = [lp, lp.add_rows(self.equality(case), 0.0, equal=True),
-                                   lp.add_rows(self.cap_block, 0.0), case]
+            self.held_lps[held] = HeldLP(lp, lp.add_rows(self.balances[held], 0.0, equal=True),
+                                         lp.add_rows(self.cap_block, 0.0))
         return self.held_lps[held]
 
     def factors(self, preload, worst=None):

@@ -93,13 +93,7 @@ class LP:
 
     def basis(self):
         """Where the last solve ended (None when solving cold), for ``set_basis``."""
-        if not self.warm:
-            return None
-        kept = self.highs.getBasis()
-        basis = highspy.HighsBasis()
-        basis.col_status, basis.row_status = list(kept.col_status), list(kept.row_status)
-        basis.valid = kept.valid
-        return basis
+        return self.highs.getBasis() if self.warm else None      # a copy: later solves leave it
 
     def set_basis(self, basis):
         """Start the next solve from `basis` (``basis()`` of this LP, perhaps with other entries)."""
