@@ -357,7 +357,7 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
     attempts = [(limit, breaks) for limit in levels
                 for breaks in ((limit, None) if method == "dp" else (None,))]
-    stuck = None
+    stuck, thin = None, segmentation.oversampled(points)
     for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
         if break_spacing is None and method == "dp" and \
@@ -365,8 +365,8 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
             continue   # the attempt with fewer breaks already had every vertex
         vertices = open_in_longest_line(dense, eps, break_spacing)[0] if closed else dense
         # a coarser level may give up where its breaks get stuck: the finer one follows
-        options = {"break_spacing": break_spacing, "exhaustive": edge_limit == levels[-1], "stuck": stuck} \
-            if method == "dp" else {}
+        options = {"break_spacing": break_spacing, "exhaustive": edge_limit == levels[-1], "stuck": stuck,
+                   "oversampled": thin} if method == "dp" else {}
         try:
             selection = select(vertices, machine, float(eps), spacing, progress, **options)
             break

@@ -104,8 +104,10 @@ MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' t
 SAME_DIRECTION = 1e-11   # lines into a break whose unit directions round alike at this share their arcs
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
-THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
-FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
+THIN_LEVELS = (0.25, 1, 3, math.inf)  # longest edges of the thinned polylines, in break spacings (dp_chain)
+FIRST_MM = 0.04        # the first DP's breaks: a coarser thinning of the polyline, edges of any length
+FIRST_SPACING = 2      # break spacings between the first breaks where the thinning cannot serve
+OVERSAMPLED = 0.6      # input whose thinning keeps at most this share of its vertices is thinned (dp_chain)
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
@@ -558,7 +560,7 @@ def _apart(lines_by_end, bounds, direction, cos_merge, most):
 
 
 def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True,
-             stuck=None):
+             stuck=None, oversampled=False):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
@@ -611,15 +613,24 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
     every = break_points(points, break_spacing)
-    if len(every) > 0.8 * (n + 1):   # input no denser than the breaks: the DP on (almost) every vertex
+    dense = len(every) <= 0.8 * (n + 1)   # else input no denser than the breaks
+    if dense or oversampled and not stuck:
+        try:
+            return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
+        except _ThinnedTooCoarse:
+            pass
+    if not dense:                          # the DP on (almost) every vertex
         coarse = _around_stuck(points, stuck, every) if stuck and FROM_STUCK else every
         return _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive, every)
-    try:
-        return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
-    except _ThinnedTooCoarse:
-        pass
     return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
                        exhaustive, every)
+
+
+def oversampled(points):
+    """Whether a polyline has far more vertices than its shape needs: its thinning (THIN_MM,
+    edges of any length) keeps at most OVERSAMPLED of them, as on a drawing sampled every 2 mm
+    and scaled to metres.  dp_chain thins such input as it thins dense input."""
+    return len(thinned(points, THIN_MM)[0]) <= OVERSAMPLED * len(points)
 
 
 def _around_stuck(points, stuck, every):
@@ -642,29 +653,46 @@ def _with_vertices_around(coarse, along, vertex):
     return np.union1d(coarse, np.flatnonzero(np.abs(along - along[vertex]) <= reach))
 
 
+def _local_spacing(along, level, joints):
+    """Per joint, the shorter stretch of wire from it to a vertex of ``level`` (sorted) either
+    side of it that is not the joint."""
+    at, joint_at = along[level], along[joints]
+    k = np.searchsorted(at, joint_at)
+    before = joint_at - at[np.maximum(k - 1, 0)]
+    after = at[np.minimum(np.searchsorted(at, joint_at, "right"), len(at) - 1)] - joint_at
+    before, after = np.where(before > 0, before, np.inf), np.where(after > 0, after, np.inf)
+    return np.minimum(before, after)
+
+
 class _ThinnedTooCoarse(Exception):
     """A chain chosen on the thinned polyline leaves eps on the input (an arc)."""
 
 
-def thinned(points, tolerance, spacing):
+def thinned(points, tolerance, spacing=math.inf):
     """(kept vertex indices, gap): the ends and, walking along the polyline, the
     last vertex each time the next one would leave a dropped vertex farther
     than ``tolerance`` from the chord or the chord longer than ``spacing``
-    along the wire; gap is the largest distance of a dropped vertex to its chord."""
+    along the wire; gap is the largest distance of a dropped vertex to its chord.
+    Each chord is tried on a window of ends doubled while every end fits, so a
+    kept vertex costs about the square of its reach, not of the polyline."""
     along = arc_lengths(points)
     n = len(points) - 1
     if np.all(along[2:] - along[:-2] > spacing * (1 + 1e-9)):   # no chord skips a vertex: all kept
         return np.arange(n + 1), 0.0
     kept, gap, a = [0], 0.0, 0
     while a < n:
-        reach = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
-        ends = np.arange(a + 2, reach + 1)
-        b, error = reach, 0.0
-        if len(ends) and tolerance < math.inf:
+        last = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
+        window, b, error = FIRST_WINDOW, last, 0.0
+        while tolerance < math.inf and last >= a + 2:
+            reach = min(last, a + window)
+            ends = np.arange(a + 2, reach + 1)
             errors = line_errors(points, a, ends)[0]
             over = np.nonzero(errors > tolerance)[0]
-            b = int(ends[over[0]]) - 1 if over.size else reach
-            error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
+            if over.size or reach == last:
+                b = int(ends[over[0]]) - 1 if over.size else reach
+                error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
+                break
+            window *= 2
         kept.append(b)
         gap, a = max(gap, error), b
     return np.array(kept), gap
@@ -680,15 +708,16 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
             levels.append(levels[-1][keep])
             gaps.append(gaps[-1] + gap)   # within gap of the finer polyline, that within its gap of this
             spacings.append(factor * break_spacing)
-    levels, spacings = levels[::-1], [FIRST_SPACING * break_spacing] + spacings[:0:-1]
+    levels, spacings = levels[::-1], [math.inf] + spacings[:0:-1]    # the first breaks' edges: any length
     base, eps = levels[0], eps - gaps[-1]   # every DP's polyline holds base: within its gap of the input
-    first = thinned(points[base], FIRST_MM, spacings[0])[0]
+    first = thinned(points[base], FIRST_MM)[0]
     if len(first) > 0.8 * (n + 1):
         raise _ThinnedTooCoarse()   # nothing to thin: the breaks of _refined_dp
     along = arc_lengths(points)
     runs = len(levels) + REPEATS   # DPs after the first, at most
     share = lambda run: progress_part(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
     try:
+        coarser = [base[first]] + levels[:-1]      # per stage: the level its joints move within
         selection = _dp_over(points[base], machine, eps, spacing, progress_part(progress, 0.0, 0.6), first)
         polyline, timings, joints = base, dict(selection.timings), None
         for run in range(runs):
@@ -698,9 +727,11 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
             moving = ~np.isin(joints, previous) if repeat else np.ones(len(joints), bool)
             if not moving.any():
                 break
-            fine, reach = levels[stage], AROUND * spacings[stage]
-            around = [fine[np.abs(along[fine] - along[joint]) <= reach] if move else np.array([joint])
-                      for joint, move in zip(joints, moving)]
+            fine = levels[stage]
+            reach = AROUND * (spacings[stage] if spacings[stage] < math.inf else
+                              _local_spacing(along, coarser[stage], joints))
+            around = [fine[np.abs(along[fine] - along[joint]) <= r] if move else np.array([joint])
+                      for joint, r, move in zip(joints, np.broadcast_to(reach, joints.shape), moving)]
             breaks = np.unique(np.concatenate([[0, n]] + around))
             polyline = np.union1d(base, breaks)
             selection = _dp_over(points[polyline], machine, eps, spacing, share(run),
