@@ -104,10 +104,10 @@ MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' t
 SAME_DIRECTION = 1e-11   # lines into a break whose unit directions round alike at this share their arcs
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
-THIN_LEVELS = (0.25, 1, 3, math.inf)  # longest edges of the thinned polylines, in break spacings (dp_chain)
-FIRST_MM = 0.04        # the first DP's breaks: a coarser thinning of the polyline, edges of any length
-FIRST_SPACING = 2      # break spacings between the first breaks where the thinning cannot serve
+THIN_LEVELS = (0.25, 1)  # longest edges of the thinned polylines, in break spacings (dp_chain)
+FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
 OVERSAMPLED = 0.6      # input whose thinning keeps at most this share of its vertices is thinned (dp_chain)
+SCALED_LEVELS, SCALED_FIRST = (0.25, 1, 3), 6   # THIN_LEVELS and FIRST_SPACING for it: its arcs reach farther
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
@@ -616,7 +616,8 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     dense = len(every) <= 0.8 * (n + 1)   # else input no denser than the breaks
     if dense or oversampled and not stuck:
         try:
-            return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
+            return _thinned_dp(points, machine, eps, spacing, progress, break_spacing,
+                               *((THIN_LEVELS, FIRST_SPACING) if dense else (SCALED_LEVELS, SCALED_FIRST)))
         except _ThinnedTooCoarse:
             pass
     if not dense:                          # the DP on (almost) every vertex
@@ -653,17 +654,6 @@ def _with_vertices_around(coarse, along, vertex):
     return np.union1d(coarse, np.flatnonzero(np.abs(along - along[vertex]) <= reach))
 
 
-def _local_spacing(along, level, joints):
-    """Per joint, the shorter stretch of wire from it to a vertex of ``level`` (sorted) either
-    side of it that is not the joint."""
-    at, joint_at = along[level], along[joints]
-    k = np.searchsorted(at, joint_at)
-    before = joint_at - at[np.maximum(k - 1, 0)]
-    after = at[np.minimum(np.searchsorted(at, joint_at, "right"), len(at) - 1)] - joint_at
-    before, after = np.where(before > 0, before, np.inf), np.where(after > 0, after, np.inf)
-    return np.minimum(before, after)
-
-
 class _ThinnedTooCoarse(Exception):
     """A chain chosen on the thinned polyline leaves eps on the input (an arc)."""
 
@@ -698,26 +688,26 @@ def thinned(points, tolerance, spacing=math.inf):
     return np.array(kept), gap
 
 
-def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
+def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_levels=THIN_LEVELS,
+                first_spacing=FIRST_SPACING):
     """Stages 1 to 3 of dp_chain; _ThinnedTooCoarse when thinning cannot serve."""
     n = len(points) - 1
     levels, gaps, spacings = [np.arange(n + 1)], [0.0], [0.0]   # nested thinnings, finest first
-    for factor in THIN_LEVELS:
+    for factor in thin_levels:
         keep, gap = thinned(points[levels[-1]], THIN_MM, factor * break_spacing)
         if len(keep) < len(levels[-1]):
             levels.append(levels[-1][keep])
             gaps.append(gaps[-1] + gap)   # within gap of the finer polyline, that within its gap of this
             spacings.append(factor * break_spacing)
-    levels, spacings = levels[::-1], [math.inf] + spacings[:0:-1]    # the first breaks' edges: any length
+    levels, spacings = levels[::-1], [first_spacing * break_spacing] + spacings[:0:-1]
     base, eps = levels[0], eps - gaps[-1]   # every DP's polyline holds base: within its gap of the input
-    first = thinned(points[base], FIRST_MM)[0]
+    first = thinned(points[base], FIRST_MM, spacings[0])[0]
     if len(first) > 0.8 * (n + 1):
         raise _ThinnedTooCoarse()   # nothing to thin: the breaks of _refined_dp
     along = arc_lengths(points)
     runs = len(levels) + REPEATS   # DPs after the first, at most
     share = lambda run: progress_part(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
     try:
-        coarser = [base[first]] + levels[:-1]      # per stage: the level its joints move within
         selection = _dp_over(points[base], machine, eps, spacing, progress_part(progress, 0.0, 0.6), first)
         polyline, timings, joints = base, dict(selection.timings), None
         for run in range(runs):
@@ -727,11 +717,9 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
             moving = ~np.isin(joints, previous) if repeat else np.ones(len(joints), bool)
             if not moving.any():
                 break
-            fine = levels[stage]
-            reach = AROUND * (spacings[stage] if spacings[stage] < math.inf else
-                              _local_spacing(along, coarser[stage], joints))
-            around = [fine[np.abs(along[fine] - along[joint]) <= r] if move else np.array([joint])
-                      for joint, r, move in zip(joints, np.broadcast_to(reach, joints.shape), moving)]
+            fine, reach = levels[stage], AROUND * spacings[stage]
+            around = [fine[np.abs(along[fine] - along[joint]) <= reach] if move else np.array([joint])
+                      for joint, move in zip(joints, moving)]
             breaks = np.unique(np.concatenate([[0, n]] + around))
             polyline = np.union1d(base, breaks)
             selection = _dp_over(points[polyline], machine, eps, spacing, share(run),
