@@ -52,6 +52,7 @@ ROW_RUNS = 3           # --rows: fit_wire and the fitter of BEFORE in turn, the 
 DENSITIES = (350, 700, 1500, 2800, 5600)
 EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
 PERIODS = (2, 4, 8, 16)
+SCALES = (10, 20, 40, 80, 160)     # the leaf's scale sweep: BEFORE takes 20 s at 80
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
 BEFORE = "7187821"     # main at the start of session 6 (before the DP steps of several breaks, issue 12)
@@ -122,6 +123,13 @@ def epitrochoid(step=1.0):
     return _resampled_curve(curve, True, step, "epitrochoid")
 
 
+def leaf(scale):
+    """The outline of the shared leaf icon (lucide, 24 units) scaled before the SVG is sampled."""
+    wire = wire_io.read_svg(os.path.join(SHARED, "curves", "2d", "lucide", "leaf.svg"), scale=scale)[0]
+    wire.name = "leaf x%d" % scale
+    return wire
+
+
 def _resampled_curve(xy, closed, step, name):
     wire = wire_io.Wire(np.column_stack([xy, np.zeros(len(xy))]), closed, name)
     return wire_io.resampled(wire, int(round(wire.length() / step)))
@@ -151,11 +159,11 @@ def measured(fit, wire, memory=True):
 
 def sweep(title, wires, baselines):
     """Rows (wire, (s, MB, result) of fit_wire, the same of the fitter of BEFORE, of the exact
-    DP or None) of (wire, run the exact DP too) pairs, all in this process."""
+    DP or None) of (wire, run the exact DP too[, run BEFORE too]) tuples, all in this process."""
     rows = []
-    for wire, with_exact in wires:
+    for wire, with_exact, *with_previous in wires:
         new = measured(fit_wire, wire)
-        previous = measured(baselines["previous"], wire)
+        previous = measured(baselines["previous"], wire) if with_previous != [False] else (math.nan, math.nan, None)
         old = measured(baselines["exact"], wire) if with_exact else None
         rows.append((wire, new, previous, old))
         print("%-20s %5d pts %5.0f mm  new %5.2f s %4.0f MB %s  before %5.2f s %4.0f MB %s  exact %s"
@@ -167,11 +175,11 @@ def sweep(title, wires, baselines):
 
 
 def _energy(result):
-    return "failed" if isinstance(result, WireWBError) else "%.1f" % result.energy
+    return "-" if result is None else "failed" if isinstance(result, WireWBError) else "%.1f" % result.energy
 
 
 def _vs(result, other, digits=1):
-    if isinstance(result, WireWBError) or isinstance(other, WireWBError):
+    if any(r is None or isinstance(r, WireWBError) for r in (result, other)):
         return "-"
     return "%+.*f %%" % (digits, 100 * (result.energy / other.energy - 1))
 
@@ -186,16 +194,18 @@ def sweep_lines(title, rows):
              "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for wire, new, previous, old in rows:
         segments = "-" if isinstance(new[2], WireWBError) else "%d" % new[2].counts["segments"]
-        lines.append("| %d | %.0f | %.2f | %.0f | %s | %s | %.2f | %.0f | %s | %.1fx | %s | %s |"
+        lines.append("| %d | %.0f | %.2f | %.0f | %s | %s | %s | %s | %s |"
                      % (len(wire.points), wire.length(), new[0], new[1], _energy(new[2]), segments,
-                        previous[0], previous[1], _energy(previous[2]), previous[0] / new[0],
+                        "- | - | - | -" if previous[2] is None else "%.2f | %.0f | %s | %.1fx" % (
+                            previous[0], previous[1], _energy(previous[2]), previous[0] / new[0]),
                         _vs(new[2], previous[2]),
                         "- | - | - | -" if old is None else "%.2f | %.0f | %s | %s"
                         % (old[0], old[1], _energy(old[2]), _vs(new[2], old[2]))))
+    before = [(len(w.points), p[0]) for w, _, p, _ in rows if p[2] is not None]
     lines += ["", "Growth exponent of the CPU time: fit %.2f, before %.2f (%d to %d points)%s; peak "
               "memory %.0f to %.0f MB." % (
-                  exponent(sizes, [n[0] for _, n, _, _ in rows]), exponent(sizes, [p[0] for _, _, p, _ in rows]),
-                  sizes[0], sizes[-1],
+                  exponent(sizes, [n[0] for _, n, _, _ in rows]), exponent(*zip(*before)),
+                  before[0][0], before[-1][0],
                   ", exact DP %.2f (%d to %d points)" % (exponent(*zip(*exact)), exact[0][0], exact[-1][0])
                   if len(exact) > 1 else "",
                   min(n[1] for _, n, _, _ in rows), max(n[1] for _, n, _, _ in rows))]
@@ -210,10 +220,15 @@ def sweeps():
                     baselines)
     length = sweep("serpentine", [(serpentine(k), k in EXACT_PERIODS) for k in PERIODS], baselines)
     others = sweep("drawings at 1 mm", [(w, True) for w in (spiral(), epitrochoid())], baselines)
+    scaled = sweep("leaf scaled", [(leaf(scale), scale <= SCALES[1], scale <= SCALES[-2]) for scale in SCALES],
+                   baselines)
     return baselines["exact"], (sweep_lines("Density: the 1,071 mm rounded rectangle resampled", density)
             + sweep_lines("Length: a serpentine of 2 to 16 periods (100 mm lines, r 30 mm half "
                           "circles) sampled every 1 mm", length)
-            + sweep_lines("Drawings sampled every 1 mm (spiral, epitrochoid)", others)[:-2])
+            + sweep_lines("Drawings sampled every 1 mm (spiral, epitrochoid)", others)[:-2]
+            + sweep_lines("Scale: the outline of lucide's leaf.svg (shared) scaled %d to %d times (0.56 to "
+                          "8.9 m) as `--scale` reads it, a sample every 2 mm (BEFORE not run on the largest)"
+                          % (SCALES[0], SCALES[-1]), scaled))
 
 
 def best_of(function, repeats=REPEATS):

@@ -13,6 +13,8 @@ from WireWorkbench.geometry.wire_io import read_svg
 from WireWorkbench.tuneit import segmentation
 from WireWorkbench.tuneit.fitting import fit_wire, open_in_longest_line, subdivided
 
+BREAKS = MACHINE.min_line_mm / 2    # fit_wire's first break spacing
+
 
 def chord_distance(point, a, b):
     """Distance of ``point`` to the segment a-b, written here."""
@@ -48,11 +50,11 @@ def test_thinning_in_doubling_windows_is_the_plain_walk(steps, tolerance):
 
 def test_a_drawing_scaled_to_metres_is_oversampled_and_a_sparse_curve_is_not():
     leaf = read_svg(shared_path("curves", "2d", "lucide", "leaf.svg"), scale=40)[0]
-    assert segmentation.oversampled(leaf.points)              # 2.2 m, a sample every 2 mm
+    assert segmentation.oversampled(leaf.points, BREAKS)              # 2.2 m, a sample every 2 mm
     small = read_svg(shared_path("curves", "2d", "lucide", "leaf.svg"), scale=10)[0]
-    assert not segmentation.oversampled(small.points)         # 0.56 m: its samples carry its shape
+    assert not segmentation.oversampled(small.points, BREAKS)         # 0.56 m: its samples carry its shape
     corners = np.array([[0, 0, 0], [100, 0, 0], [100, 80, 0], [0, 80, 0.0]])
-    assert not segmentation.oversampled(corners)
+    assert not segmentation.oversampled(corners, BREAKS)
 
 
 def test_a_scaled_drawing_is_within_eps_everywhere_and_near_the_dp_on_every_vertex():

@@ -357,7 +357,7 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
     attempts = [(limit, breaks) for limit in levels
                 for breaks in ((limit, None) if method == "dp" else (None,))]
-    stuck, thin = None, segmentation.oversampled(points)
+    stuck, thin = None, segmentation.oversampled(points, levels[0])
     for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
         if break_spacing is None and method == "dp" and \

@@ -627,11 +627,12 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
                        exhaustive, every)
 
 
-def oversampled(points):
+def oversampled(points, break_spacing):
     """Whether a polyline has far more vertices than its shape needs: its thinning (THIN_MM,
-    edges of any length) keeps at most OVERSAMPLED of them, as on a drawing sampled every 2 mm
-    and scaled to metres.  dp_chain thins such input as it thins dense input."""
-    return len(thinned(points, THIN_MM)[0]) <= OVERSAMPLED * len(points)
+    edges up to the first breaks' SCALED_FIRST break spacings) keeps at most OVERSAMPLED of
+    them, as on a drawing sampled every 2 mm and scaled to metres.  dp_chain thins such input
+    as it thins dense input."""
+    return len(thinned(points, THIN_MM, SCALED_FIRST * break_spacing)[0]) <= OVERSAMPLED * len(points)
 
 
 def _around_stuck(points, stuck, every):
@@ -707,9 +708,11 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_lev
     along = arc_lengths(points)
     runs = len(levels) + REPEATS   # DPs after the first, at most
     share = lambda run: progress_part(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
+    best = None                  # (energy on the input, chain rebuilt on it) of the runs' chains
     try:
         selection = _dp_over(points[base], machine, eps, spacing, progress_part(progress, 0.0, 0.6), first)
         polyline, timings, joints = base, dict(selection.timings), None
+        best = _better(best, _rebuilt(points, polyline, selection.chain, machine, eps + gaps[-1]), points, spacing)
         for run in range(runs):
             stage = min(run, len(levels) - 1)
             previous, joints = joints, polyline[[seg.last for seg in selection.chain[:-1]]]
@@ -725,23 +728,40 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_lev
             selection = _dp_over(points[polyline], machine, eps, spacing, share(run),
                                  np.searchsorted(polyline, breaks))
             timings = {key: timings[key] + selection.timings[key] for key in timings}
+            best = _better(best, _rebuilt(points, polyline, selection.chain, machine, eps + gaps[-1]),
+                           points, spacing)
     except FitCancelled:
         raise
     except WireWBError:
-        raise _ThinnedTooCoarse() from None   # no chain at a coarse level: try every vertex
-    eps = eps + gaps[-1]
-    chain = []
-    for seg in selection.chain:
+        pass                      # no chain at this level: the best so far, if any
+    if best is None:
+        raise _ThinnedTooCoarse()   # try every vertex
+    return Selection(best[1], best[0], timings)
+
+
+def _rebuilt(points, polyline, chain, machine, eps):
+    """A chain chosen on the vertices ``polyline`` of points, its segments rebuilt on every input
+    vertex (errors, G1 arcs); None when a segment then exceeds eps or a joint after an arc tips."""
+    rebuilt = []
+    for seg in chain:
         first_vertex, last_vertex = int(polyline[seg.first]), int(polyline[seg.last])
         if seg.kind == "line":
-            chain.append(_line_segment(points, first_vertex, last_vertex,
-                                       _chord_error(points, first_vertex, last_vertex)[0]))
+            rebuilt.append(_line_segment(points, first_vertex, last_vertex,
+                                         _chord_error(points, first_vertex, last_vertex)[0]))
         else:
-            chain.append(_arc_segment(points, chain[-1], last_vertex, machine))
-        if chain[-1].error > eps or len(chain) > 1 and chain[-2].kind == "arc" and \
-                after_arc_problems(chain[-2], chain[-1], machine):   # rebuilt, the joint may tip
-            raise _ThinnedTooCoarse()
-    return Selection(chain, chain_energy(chain, points, spacing), timings)
+            rebuilt.append(_arc_segment(points, rebuilt[-1], last_vertex, machine))
+        if rebuilt[-1].error > eps or len(rebuilt) > 1 and rebuilt[-2].kind == "arc" and \
+                after_arc_problems(rebuilt[-2], rebuilt[-1], machine):
+            return None
+    return rebuilt
+
+
+def _better(best, chain, points, spacing):
+    """The lower in energy of ``best`` (energy, chain) and ``chain`` (None: not a candidate)."""
+    if chain is None:
+        return best
+    energy = chain_energy(chain, points, spacing)
+    return (energy, chain) if best is None or energy < best[0] else best
 
 
 def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True, denser=None):
