@@ -3,7 +3,9 @@
 Density and length sweeps (issue 12): drawings made here of lines and
 circles (a 1,071 mm rounded rectangle), a spiral and an epitrochoid; the
 rectangle resampled to 350 .. 5,600 points, a serpentine of 2 .. 16 periods
-at 1 mm; each fitted by ``fit_wire`` and by the exact DP it replaced
+at 1 mm; and a scale sweep: the outline of the shared leaf icon scaled 10 .. 160
+times (0.56 to 8.9 m), sampled as --scale reads it (a drawing whose features grow
+with it); each fitted by ``fit_wire`` and by the exact DP it replaced
 and by the fitter of BEFORE (both loaded from git by bench/exact_dp.py) in the same process: CPU time
 (time.process_time), peak traced memory (tracemalloc, a separate run), the
 growth exponent (least-squares slope of log time over log size) and the

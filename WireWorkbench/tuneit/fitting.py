@@ -4,7 +4,9 @@
 long edges (more break points), opens a closed wire in the middle of its
 longest straight stretch (the wire is bent as one open piece whose ends meet
 there, so that joint is never a machine bend), selects the chain
-(segmentation.dp_chain, or the paper's two-step baseline), measures the
+(segmentation.dp_chain, or the paper's two-step baseline; input with far
+more vertices than its shape needs, such as a drawing scaled to metres, is
+thinned there), measures the
 fitting errors against every input point and writes the bend program
 (bending_setting.bend_program).  The features, the GUI and the CLI call this.
 """

@@ -13,7 +13,7 @@ So "every arc preceded by a G1 line" holds by construction, and the other
 constraints are filters and transition tests in the recursion:
 
 - candidates (section 4, "Candidate fabricable segments"): chords between
-  break points (every vertex, or on dense input the vertices dp_chain picks
+  break points (every vertex, or on dense or oversampled input the vertices dp_chain picks
   from thinned polylines) grown forward from every break and backward from every break
   until E, measured on every vertex between, exceeds epsilon; from the end
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
@@ -578,8 +578,13 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
     of the vertices kept around it) into nested polylines at most THIN_LEVELS
     break spacings apart (1 and 1/4), so the choice of breaks costs about the
-    same at any density (issue 12).  Every DP runs on the 1-break-spacing
-    polyline (plus its breaks), with epsilon less its thinning gap:
+    same at any density (issue 12).  So is ``oversampled`` input (fitting.fit_wire
+    asks on the input before its edges are split), no denser than the breaks but
+    with far more vertices than its shape needs, as a drawing scaled to metres:
+    there the arcs reach farther as the drawing grows, and on every vertex a DP
+    costs about the square of the length; its levels are SCALED_LEVELS (3, 1 and
+    1/4) and its first breaks up to SCALED_FIRST apart.  Every DP runs on the
+    coarsest polyline (plus its breaks), with epsilon less its thinning gap:
 
     1. the first DP breaks at a coarser thinning of it (FIRST_MM, at most
        FIRST_SPACING break spacings apart: many breaks where the wire bends,
@@ -587,16 +592,16 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     2. the DP again, the breaks now only the vertices of the next finer level
        within AROUND spacings of the last level along the wire of each joint
        of the last chain, down to every input vertex; then up to REPEATS more
-       times around the joints that moved.  Each DP's breaks include the last
-       chain's joints, so a chain only gets better (the data term measured on
-       a polyline with a few more vertices);
-    3. the chain's segments rebuilt on every input vertex: their errors, the
-       energy and the G1 arcs are those of the input, not of a thinned
-       polyline.
+       times around the joints that moved;
+    3. each DP's chain rebuilt on every input vertex: its errors, energy and
+       G1 arcs are those of the input, not of a thinned polyline; the chain of
+       least energy is kept.  (The DPs' own energies are on polylines with
+       different vertices, so a later DP may end higher: on the leaf scaled 80
+       times, 3,600, 4,536, 3,478 and 4,494 in turn.)
     A line within eps less the gap of a thinned polyline is within eps of
     every input point (the distance to a segment is convex along each thinned
     edge, and every input point is within the gap of one).  Arcs are checked
-    in stage 3: if a segment then exceeds eps, or a DP finds no chain, the DP
+    in stage 3: if every chain then has a segment past eps, or the first DP finds no chain, the DP
     runs on every input vertex instead, breaking first at break_points of
     FIRST_SPACING break spacings, every vertex a break around where that gets
     stuck, then around the joints (_refined_dp).
@@ -608,7 +613,9 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     vertex with every line direction a start tangent (under the same machine
     rules): on the Table 1 rows, where the DP runs on every vertex but after
     a stuck level (Cat, Dolphin), +0.00 % to +0.34 %; on the epitrochoid at
-    1 mm (thinned), +1.0 % against the old exact DP."""
+    1 mm (thinned), +1.0 % against the old exact DP; on the leaf scaled 10 to 80
+    times (oversampled from 40), -8.7 % to +0.5 % against the DP on every vertex
+    (tests/test_wirewb_fit_scaled.py: at most +2 % at 40)."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
