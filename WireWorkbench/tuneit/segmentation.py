@@ -13,7 +13,7 @@ So "every arc preceded by a G1 line" holds by construction, and the other
 constraints are filters and transition tests in the recursion:
 
 - candidates (section 4, "Candidate fabricable segments"): chords between
-  break points (every vertex, or on dense input the vertices dp_chain picks
+  break points (every vertex, or on dense or oversampled input the vertices dp_chain picks
   from thinned polylines) grown forward from every break and backward from every break
   until E, measured on every vertex between, exceeds epsilon; from the end
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
@@ -104,8 +104,10 @@ MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' t
 SAME_DIRECTION = 1e-11   # lines into a break whose unit directions round alike at this share their arcs
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
-THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings (dp_chain)
+THIN_LEVELS = (0.25, 1)  # longest edges of the thinned polylines, in break spacings (dp_chain)
 FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
+OVERSAMPLED = 0.6      # input whose thinning keeps at most this share of its vertices is thinned (dp_chain)
+SCALED_LEVELS, SCALED_FIRST = (0.25, 1, 3), 6   # THIN_LEVELS and FIRST_SPACING for it: its arcs reach farther
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
@@ -558,7 +560,7 @@ def _apart(lines_by_end, bounds, direction, cos_merge, most):
 
 
 def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True,
-             stuck=None):
+             stuck=None, oversampled=False):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
     saying where along the wire no fabricable chain gets past.
 
@@ -576,8 +578,13 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
     of the vertices kept around it) into nested polylines at most THIN_LEVELS
     break spacings apart (1 and 1/4), so the choice of breaks costs about the
-    same at any density (issue 12).  Every DP runs on the 1-break-spacing
-    polyline (plus its breaks), with epsilon less its thinning gap:
+    same at any density (issue 12).  So is ``oversampled`` input (fitting.fit_wire
+    asks on the input before its edges are split), no denser than the breaks but
+    with far more vertices than its shape needs, as a drawing scaled to metres:
+    there the arcs reach farther as the drawing grows, and on every vertex a DP
+    costs about the square of the length; its levels are SCALED_LEVELS (3, 1 and
+    1/4) and its first breaks up to SCALED_FIRST apart.  Every DP runs on the
+    coarsest polyline (plus its breaks), with epsilon less its thinning gap:
 
     1. the first DP breaks at a coarser thinning of it (FIRST_MM, at most
        FIRST_SPACING break spacings apart: many breaks where the wire bends,
@@ -585,16 +592,16 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     2. the DP again, the breaks now only the vertices of the next finer level
        within AROUND spacings of the last level along the wire of each joint
        of the last chain, down to every input vertex; then up to REPEATS more
-       times around the joints that moved.  Each DP's breaks include the last
-       chain's joints, so a chain only gets better (the data term measured on
-       a polyline with a few more vertices);
-    3. the chain's segments rebuilt on every input vertex: their errors, the
-       energy and the G1 arcs are those of the input, not of a thinned
-       polyline.
+       times around the joints that moved;
+    3. each DP's chain rebuilt on every input vertex: its errors, energy and
+       G1 arcs are those of the input, not of a thinned polyline; the chain of
+       least energy is kept.  (The DPs' own energies are on polylines with
+       different vertices, so a later DP may end higher: on the leaf scaled 80
+       times, 3,600, 4,536, 3,478 and 4,494 in turn.)
     A line within eps less the gap of a thinned polyline is within eps of
     every input point (the distance to a segment is convex along each thinned
     edge, and every input point is within the gap of one).  Arcs are checked
-    in stage 3: if a segment then exceeds eps, or a DP finds no chain, the DP
+    in stage 3: if every chain then has a segment past eps, or the first DP finds no chain, the DP
     runs on every input vertex instead, breaking first at break_points of
     FIRST_SPACING break spacings, every vertex a break around where that gets
     stuck, then around the joints (_refined_dp).
@@ -606,20 +613,33 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     vertex with every line direction a start tangent (under the same machine
     rules): on the Table 1 rows, where the DP runs on every vertex but after
     a stuck level (Cat, Dolphin), +0.00 % to +0.34 %; on the epitrochoid at
-    1 mm (thinned), +1.0 % against the old exact DP."""
+    1 mm (thinned), +1.0 % against the old exact DP; on the leaf scaled 10 to 80
+    times (oversampled from 40), -8.7 % to +0.5 % against the DP on every vertex
+    (tests/test_wirewb_fit_scaled.py: at most +2 % at 40)."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
     every = break_points(points, break_spacing)
-    if len(every) > 0.8 * (n + 1):   # input no denser than the breaks: the DP on (almost) every vertex
+    dense = len(every) <= 0.8 * (n + 1)   # else input no denser than the breaks
+    if dense or oversampled and not stuck:
+        try:
+            return _thinned_dp(points, machine, eps, spacing, progress, break_spacing,
+                               *((THIN_LEVELS, FIRST_SPACING) if dense else (SCALED_LEVELS, SCALED_FIRST)))
+        except _ThinnedTooCoarse:
+            pass
+    if not dense:                          # the DP on (almost) every vertex
         coarse = _around_stuck(points, stuck, every) if stuck and FROM_STUCK else every
         return _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive, every)
-    try:
-        return _thinned_dp(points, machine, eps, spacing, progress, break_spacing)
-    except _ThinnedTooCoarse:
-        pass
     return _refined_dp(points, machine, eps, spacing, progress, break_points(points, FIRST_SPACING * break_spacing),
                        exhaustive, every)
+
+
+def oversampled(points, break_spacing):
+    """Whether a polyline has far more vertices than its shape needs: its thinning (THIN_MM,
+    edges up to the first breaks' SCALED_FIRST break spacings) keeps at most OVERSAMPLED of
+    them, as on a drawing sampled every 2 mm and scaled to metres.  dp_chain thins such input
+    as it thins dense input."""
+    return len(thinned(points, THIN_MM, SCALED_FIRST * break_spacing)[0]) <= OVERSAMPLED * len(points)
 
 
 def _around_stuck(points, stuck, every):
@@ -646,41 +666,48 @@ class _ThinnedTooCoarse(Exception):
     """A chain chosen on the thinned polyline leaves eps on the input (an arc)."""
 
 
-def thinned(points, tolerance, spacing):
+def thinned(points, tolerance, spacing=math.inf):
     """(kept vertex indices, gap): the ends and, walking along the polyline, the
     last vertex each time the next one would leave a dropped vertex farther
     than ``tolerance`` from the chord or the chord longer than ``spacing``
-    along the wire; gap is the largest distance of a dropped vertex to its chord."""
+    along the wire; gap is the largest distance of a dropped vertex to its chord.
+    Each chord is tried on a window of ends doubled while every end fits, so a
+    kept vertex costs about the square of its reach, not of the polyline."""
     along = arc_lengths(points)
     n = len(points) - 1
     if np.all(along[2:] - along[:-2] > spacing * (1 + 1e-9)):   # no chord skips a vertex: all kept
         return np.arange(n + 1), 0.0
     kept, gap, a = [0], 0.0, 0
     while a < n:
-        reach = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
-        ends = np.arange(a + 2, reach + 1)
-        b, error = reach, 0.0
-        if len(ends) and tolerance < math.inf:
+        last = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
+        window, b, error = FIRST_WINDOW, last, 0.0
+        while tolerance < math.inf and last >= a + 2:
+            reach = min(last, a + window)
+            ends = np.arange(a + 2, reach + 1)
             errors = line_errors(points, a, ends)[0]
             over = np.nonzero(errors > tolerance)[0]
-            b = int(ends[over[0]]) - 1 if over.size else reach
-            error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
+            if over.size or reach == last:
+                b = int(ends[over[0]]) - 1 if over.size else reach
+                error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
+                break
+            window *= 2
         kept.append(b)
         gap, a = max(gap, error), b
     return np.array(kept), gap
 
 
-def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
+def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_levels=THIN_LEVELS,
+                first_spacing=FIRST_SPACING):
     """Stages 1 to 3 of dp_chain; _ThinnedTooCoarse when thinning cannot serve."""
     n = len(points) - 1
     levels, gaps, spacings = [np.arange(n + 1)], [0.0], [0.0]   # nested thinnings, finest first
-    for factor in THIN_LEVELS:
+    for factor in thin_levels:
         keep, gap = thinned(points[levels[-1]], THIN_MM, factor * break_spacing)
         if len(keep) < len(levels[-1]):
             levels.append(levels[-1][keep])
             gaps.append(gaps[-1] + gap)   # within gap of the finer polyline, that within its gap of this
             spacings.append(factor * break_spacing)
-    levels, spacings = levels[::-1], [FIRST_SPACING * break_spacing] + spacings[:0:-1]
+    levels, spacings = levels[::-1], [first_spacing * break_spacing] + spacings[:0:-1]
     base, eps = levels[0], eps - gaps[-1]   # every DP's polyline holds base: within its gap of the input
     first = thinned(points[base], FIRST_MM, spacings[0])[0]
     if len(first) > 0.8 * (n + 1):
@@ -688,9 +715,11 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
     along = arc_lengths(points)
     runs = len(levels) + REPEATS   # DPs after the first, at most
     share = lambda run: progress_part(progress, 0.6 + 0.4 * run / runs, 0.6 + 0.4 * (run + 1) / runs)
+    best = None                  # (energy on the input, chain rebuilt on it) of the runs' chains
     try:
         selection = _dp_over(points[base], machine, eps, spacing, progress_part(progress, 0.0, 0.6), first)
         polyline, timings, joints = base, dict(selection.timings), None
+        best = _better(best, _rebuilt(points, polyline, selection.chain, machine, eps + gaps[-1]), points, spacing)
         for run in range(runs):
             stage = min(run, len(levels) - 1)
             previous, joints = joints, polyline[[seg.last for seg in selection.chain[:-1]]]
@@ -706,23 +735,40 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing):
             selection = _dp_over(points[polyline], machine, eps, spacing, share(run),
                                  np.searchsorted(polyline, breaks))
             timings = {key: timings[key] + selection.timings[key] for key in timings}
+            best = _better(best, _rebuilt(points, polyline, selection.chain, machine, eps + gaps[-1]),
+                           points, spacing)
     except FitCancelled:
         raise
     except WireWBError:
-        raise _ThinnedTooCoarse() from None   # no chain at a coarse level: try every vertex
-    eps = eps + gaps[-1]
-    chain = []
-    for seg in selection.chain:
+        pass                      # no chain at this level: the best so far, if any
+    if best is None:
+        raise _ThinnedTooCoarse()   # try every vertex
+    return Selection(best[1], best[0], timings)
+
+
+def _rebuilt(points, polyline, chain, machine, eps):
+    """A chain chosen on the vertices ``polyline`` of points, its segments rebuilt on every input
+    vertex (errors, G1 arcs); None when a segment then exceeds eps or a joint after an arc tips."""
+    rebuilt = []
+    for seg in chain:
         first_vertex, last_vertex = int(polyline[seg.first]), int(polyline[seg.last])
         if seg.kind == "line":
-            chain.append(_line_segment(points, first_vertex, last_vertex,
-                                       _chord_error(points, first_vertex, last_vertex)[0]))
+            rebuilt.append(_line_segment(points, first_vertex, last_vertex,
+                                         _chord_error(points, first_vertex, last_vertex)[0]))
         else:
-            chain.append(_arc_segment(points, chain[-1], last_vertex, machine))
-        if chain[-1].error > eps or len(chain) > 1 and chain[-2].kind == "arc" and \
-                after_arc_problems(chain[-2], chain[-1], machine):   # rebuilt, the joint may tip
-            raise _ThinnedTooCoarse()
-    return Selection(chain, chain_energy(chain, points, spacing), timings)
+            rebuilt.append(_arc_segment(points, rebuilt[-1], last_vertex, machine))
+        if rebuilt[-1].error > eps or len(rebuilt) > 1 and rebuilt[-2].kind == "arc" and \
+                after_arc_problems(rebuilt[-2], rebuilt[-1], machine):
+            return None
+    return rebuilt
+
+
+def _better(best, chain, points, spacing):
+    """The lower in energy of ``best`` (energy, chain) and ``chain`` (None: not a candidate)."""
+    if chain is None:
+        return best
+    energy = chain_energy(chain, points, spacing)
+    return (energy, chain) if best is None or energy < best[0] else best
 
 
 def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True, denser=None):
