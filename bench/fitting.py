@@ -2,8 +2,8 @@
 
 Density and length sweeps (issue 12): drawings made here of lines and
 circles (a 1,071 mm rounded rectangle), a spiral and an epitrochoid; the
-rectangle resampled to 350 .. 5,600 points, a serpentine of 2 .. 16 periods
-at 1 mm; and a scale sweep: the outline of the shared leaf icon scaled 10 .. 160
+rectangle resampled to 350 .. 5,600 points, a half ellipse (242 mm) at 2,500 ..
+20,000 points, a serpentine of 2 .. 16 periods at 1 mm; and a scale sweep: the outline of the shared leaf icon scaled 10 .. 160
 times (0.56 to 8.9 m), sampled as --scale reads it (a drawing whose features grow
 with it); each fitted by ``fit_wire`` and by the exact DP it replaced
 and by the fitter of BEFORE (both loaded from git by bench/exact_dp.py) in the same process: CPU time
@@ -55,6 +55,7 @@ DENSITIES = (350, 700, 1500, 2800, 5600)
 EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
 PERIODS = (2, 4, 8, 16)
 SCALES = (10, 20, 40, 80, 160)     # the leaf's scale sweep: BEFORE takes 20 s at 80
+ELLIPSE_POINTS = (2500, 5000, 10000, 20000)   # the curved density sweep: BEFORE takes 171 s at 20,000
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
 BEFORE = "7187821"     # main at the start of session 6 (before the DP steps of several breaks, issue 12)
@@ -125,6 +126,13 @@ def epitrochoid(step=1.0):
     return _resampled_curve(curve, True, step, "epitrochoid")
 
 
+def half_ellipse(count):
+    """Half an ellipse of axes 100 and 50 mm, ``count`` points evenly in its parameter."""
+    t = np.linspace(0.0, math.pi, count)
+    return wire_io.Wire(np.column_stack([100 * np.cos(t), 50 * np.sin(t), np.zeros(count)]), False,
+                        "half ellipse %d" % count)
+
+
 def leaf(scale):
     """The outline of the shared leaf icon (lucide, 24 units) scaled before the SVG is sampled."""
     wire = wire_io.read_svg(os.path.join(SHARED, "curves", "2d", "lucide", "leaf.svg"), scale=scale)[0]
@@ -160,12 +168,13 @@ def measured(fit, wire, memory=True):
 
 
 def sweep(title, wires, baselines):
-    """Rows (wire, (s, MB, result) of fit_wire, the same of the fitter of BEFORE, of the exact
-    DP or None) of (wire, run the exact DP too[, run BEFORE too]) tuples, all in this process."""
+    """Rows (wire, (s, MB, result) of fit_wire, the same of the fitter of BEFORE or (nan, nan,
+    None), of the exact DP or None) of (wire, run the exact DP too, run BEFORE too) triples, all
+    in this process."""
     rows = []
-    for wire, with_exact, *with_previous in wires:
+    for wire, with_exact, with_previous in wires:
         new = measured(fit_wire, wire)
-        previous = measured(baselines["previous"], wire) if with_previous != [False] else (math.nan, math.nan, None)
+        previous = measured(baselines["previous"], wire) if with_previous else (math.nan, math.nan, None)
         old = measured(baselines["exact"], wire) if with_exact else None
         rows.append((wire, new, previous, old))
         print("%-20s %5d pts %5.0f mm  new %5.2f s %4.0f MB %s  before %5.2f s %4.0f MB %s  exact %s"
@@ -204,10 +213,11 @@ def sweep_lines(title, rows):
                         "- | - | - | -" if old is None else "%.2f | %.0f | %s | %s"
                         % (old[0], old[1], _energy(old[2]), _vs(new[2], old[2]))))
     before = [(len(w.points), p[0]) for w, _, p, _ in rows if p[2] is not None]
-    lines += ["", "Growth exponent of the CPU time: fit %.2f, before %.2f (%d to %d points)%s; peak "
+    lines += ["", "Growth exponent of the CPU time: fit %.2f (%d to %d points), before %s%s; peak "
               "memory %.0f to %.0f MB." % (
-                  exponent(sizes, [n[0] for _, n, _, _ in rows]), exponent(*zip(*before)),
-                  before[0][0], before[-1][0],
+                  exponent(sizes, [n[0] for _, n, _, _ in rows]), sizes[0], sizes[-1],
+                  "%.2f (%d to %d points)" % (exponent(*zip(*before)), before[0][0], before[-1][0])
+                  if len(before) > 1 else "-",
                   ", exact DP %.2f (%d to %d points)" % (exponent(*zip(*exact)), exact[0][0], exact[-1][0])
                   if len(exact) > 1 else "",
                   min(n[1] for _, n, _, _ in rows), max(n[1] for _, n, _, _ in rows))]
@@ -217,14 +227,19 @@ def sweep_lines(title, rows):
 def sweeps():
     baselines = {"exact": exact_dp.load(), "previous": exact_dp.load(BEFORE)}
     base = rounded_rectangle()
-    density = sweep("rounded rectangle", [(wire_io.resampled(base, n), n in EXACT_DENSITIES)
+    density = sweep("rounded rectangle", [(wire_io.resampled(base, n), n in EXACT_DENSITIES, True)
                                           for n in sorted(set(DENSITIES) | set(EXACT_DENSITIES))],
                     baselines)
-    length = sweep("serpentine", [(serpentine(k), k in EXACT_PERIODS) for k in PERIODS], baselines)
-    others = sweep("drawings at 1 mm", [(w, True) for w in (spiral(), epitrochoid())], baselines)
+    curved = sweep("half ellipse", [(half_ellipse(n), False, n <= ELLIPSE_POINTS[-2]) for n in ELLIPSE_POINTS],
+                   baselines)
+    length = sweep("serpentine", [(serpentine(k), k in EXACT_PERIODS, True) for k in PERIODS], baselines)
+    others = sweep("drawings at 1 mm", [(w, True, True) for w in (spiral(), epitrochoid())], baselines)
     scaled = sweep("leaf scaled", [(leaf(scale), scale <= SCALES[1], scale <= SCALES[-2]) for scale in SCALES],
                    baselines)
     return baselines["exact"], (sweep_lines("Density: the 1,071 mm rounded rectangle resampled", density)
+            + sweep_lines("Density, curved: a half ellipse of axes 100 and 50 mm (242 mm) sampled %d to "
+                          "%d times (BEFORE not run on the densest)" % (ELLIPSE_POINTS[0], ELLIPSE_POINTS[-1]),
+                          curved)
             + sweep_lines("Length: a serpentine of 2 to 16 periods (100 mm lines, r 30 mm half "
                           "circles) sampled every 1 mm", length)
             + sweep_lines("Drawings sampled every 1 mm (spiral, epitrochoid)", others)[:-2]

@@ -359,7 +359,9 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     select = segmentation.dp_chain if method == "dp" else segmentation.baseline_chain
     attempts = [(limit, breaks) for limit in levels
                 for breaks in ((limit, None) if method == "dp" else (None,))]
-    stuck, thin = None, segmentation.oversampled(points, levels[0])
+    stuck = None
+    thin = method == "dp" and len(segmentation.break_points(points, levels[0])) > 0.8 * len(points) and \
+        segmentation.oversampled(points, levels[0])   # dense input is thinned anyway
     for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
         if break_spacing is None and method == "dp" and \

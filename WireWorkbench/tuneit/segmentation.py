@@ -1,4 +1,4 @@
-"""Segment-bendable wire generation (Tune-It section 4), solved exactly.
+"""Segment-bendable wire generation (Tune-It section 4): each DP exact over its candidates.
 
 Input: the vertices p_0 .. p_n of a wire (a closed wire is opened at one
 vertex, so p_n = p_0).  Output: a chain of line and arc bending segments
@@ -15,7 +15,8 @@ constraints are filters and transition tests in the recursion:
 - candidates (section 4, "Candidate fabricable segments"): chords between
   break points (every vertex, or on dense or oversampled input the vertices dp_chain picks
   from thinned polylines) grown forward from every break and backward from every break
-  until E, measured on every vertex between, exceeds epsilon; from the end
+  until E, measured on every vertex between (of the DP's polyline: on dense or
+  oversampled input a thinned one, dp_chain), exceeds epsilon; from the end
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
   arc's start tangent is its line's, so arcs grow from lines, not
   backward), from at most MAX_TANGENTS line directions per break, picked by
@@ -91,6 +92,7 @@ from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
+THIN_WINDOW = 256      # ends one chord of a thinning reaches at most (thinned)
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
 CAP = 1 << 16          # values per window of ends (512 kB of float64): windows are cut to it
 BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest of 4096 to 65536 on the
@@ -104,10 +106,10 @@ MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' t
 SAME_DIRECTION = 1e-11   # lines into a break whose unit directions round alike at this share their arcs
 THIN_MM = 0.01         # dropped vertices stay this close to the thinned polyline (dp_chain)
 AROUND = 1.5           # joints move up to this many spacings of the coarser level per DP
-THIN_LEVELS = (0.25, 1)  # longest edges of the thinned polylines, in break spacings (dp_chain)
+THIN_LEVELS = (1 / 64, 1 / 16, 0.25, 1)  # longest edges of the thinned polylines, in break spacings (dp_chain)
 FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
 OVERSAMPLED = 0.6      # input whose thinning keeps at most this share of its vertices is thinned (dp_chain)
-SCALED_LEVELS, SCALED_FIRST = (0.25, 1, 3), 6   # THIN_LEVELS and FIRST_SPACING for it: its arcs reach farther
+SCALED_LEVELS, SCALED_FIRST = THIN_LEVELS + (3,), 6   # THIN_LEVELS, FIRST_SPACING for it: its arcs reach farther
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
@@ -577,45 +579,55 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     the DP on every vertex, for a third less time on Cat).  Dense input
     is thinned (``thinned``: each dropped vertex within THIN_MM of the chord
     of the vertices kept around it) into nested polylines at most THIN_LEVELS
-    break spacings apart (1 and 1/4), so the choice of breaks costs about the
-    same at any density (issue 12).  So is ``oversampled`` input (fitting.fit_wire
-    asks on the input before its edges are split), no denser than the breaks but
-    with far more vertices than its shape needs, as a drawing scaled to metres:
-    there the arcs reach farther as the drawing grows, and on every vertex a DP
-    costs about the square of the length; its levels are SCALED_LEVELS (3, 1 and
-    1/4) and its first breaks up to SCALED_FIRST apart.  Every DP runs on the
-    coarsest polyline (plus its breaks), with epsilon less its thinning gap:
+    break spacings apart (1, 1/4, 1/16 and 1/64; a level that keeps every
+    vertex of the finer one is left out), so the choice of breaks costs about
+    the same at any density (issue 12): each level's joints move among a few
+    vertices of the next.  So is ``oversampled`` input (fitting.fit_wire asks on
+    the input before its edges are split), no denser than the breaks but with
+    far more vertices than its shape needs, as a drawing scaled to metres:
+    there the arcs reach farther as the drawing grows, and on every vertex a
+    DP costs about the square of the length; its levels are SCALED_LEVELS (a
+    level of 3 break spacings more) and its first breaks up to SCALED_FIRST
+    apart.  (The share is of the whole wire: long straight edges and one
+    oversampled curve stay on every vertex; and after a stuck L_min / 2 level
+    the L_min / 4 one runs on every vertex.)  Every DP runs on the coarsest
+    polyline (plus its breaks), with epsilon less its thinning gap:
 
     1. the first DP breaks at a coarser thinning of it (FIRST_MM, at most
        FIRST_SPACING break spacings apart: many breaks where the wire bends,
        few along straight stretches);
     2. the DP again, the breaks now only the vertices of the next finer level
        within AROUND spacings of the last level along the wire of each joint
-       of the last chain, down to every input vertex; then up to REPEATS more
-       times around the joints that moved;
+       of the best chain so far, down to every input vertex; then up to REPEATS
+       more times around the joints that moved;
     3. each DP's chain rebuilt on every input vertex: its errors, energy and
        G1 arcs are those of the input, not of a thinned polyline; the chain of
        least energy is kept.  (The DPs' own energies are on polylines with
        different vertices, so a later DP may end higher: on the leaf scaled 80
-       times, 3,600, 4,536, 3,478 and 4,494 in turn.)
+       times, 3,600, 4,536, 3,478 and 4,494 in turn.)  A DP that finds no
+       chain ends the refinement with the best chain so far.
     A line within eps less the gap of a thinned polyline is within eps of
     every input point (the distance to a segment is convex along each thinned
     edge, and every input point is within the gap of one).  Arcs are checked
-    in stage 3: if every chain then has a segment past eps, or the first DP finds no chain, the DP
-    runs on every input vertex instead, breaking first at break_points of
-    FIRST_SPACING break spacings, every vertex a break around where that gets
-    stuck, then around the joints (_refined_dp).
-    What is optimal: the last DP's chain is the exact minimum of the energy
-    (data term on its polyline) over the chains breaking at its breaks whose
-    arcs start from the kept tangents (_dp_over); the thinning, or the
+    in stage 3: if every chain then has a segment past eps, or the first DP
+    finds no chain, the DP runs on every input vertex instead, breaking first
+    at break_points of FIRST_SPACING break spacings, every vertex a break
+    around where that gets stuck, then around the joints (_refined_dp).
+    What is optimal: each DP's chain is the exact minimum of the energy (data
+    term and epsilon on its polyline's vertices, epsilon less the thinning gap
+    there) over the chains breaking at its breaks whose arcs start from the
+    kept tangents (_dp_over); on the thinned routes the chain kept is the
+    least in energy on the input among those chains that stay within eps once
+    rebuilt, a minimum over no set defined on the input.  The thinning, or the
     refinement after a stuck level, decides which breaks those are.
     bench/fitting.py measures the energy this costs against the DP on every
     vertex with every line direction a start tangent (under the same machine
     rules): on the Table 1 rows, where the DP runs on every vertex but after
     a stuck level (Cat, Dolphin), +0.00 % to +0.34 %; on the epitrochoid at
-    1 mm (thinned), +1.0 % against the old exact DP; on the leaf scaled 10 to 80
-    times (oversampled from 40), -8.7 % to +0.5 % against the DP on every vertex
-    (tests/test_wirewb_fit_scaled.py: at most +2 % at 40)."""
+    1 mm (thinned), +1.0 % against the old exact DP.  On the leaf scaled 30, 40
+    and 80 times (oversampled), -1.7 %, +0.5 % and -5.4 % against the same DP
+    run on every vertex of the same points (tests/test_wirewb_fit_scaled.py
+    holds 30 to +1 %)."""
     n = len(points) - 1
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
@@ -663,16 +675,18 @@ def _with_vertices_around(coarse, along, vertex):
 
 
 class _ThinnedTooCoarse(Exception):
-    """A chain chosen on the thinned polyline leaves eps on the input (an arc)."""
+    """The thinned DP cannot serve: nothing to thin, no chain at its first level, or every
+    chain it found leaves eps on the input once rebuilt there (an arc)."""
 
 
-def thinned(points, tolerance, spacing=math.inf):
+def thinned(points, tolerance, spacing):
     """(kept vertex indices, gap): the ends and, walking along the polyline, the
     last vertex each time the next one would leave a dropped vertex farther
     than ``tolerance`` from the chord or the chord longer than ``spacing``
     along the wire; gap is the largest distance of a dropped vertex to its chord.
-    Each chord is tried on a window of ends doubled while every end fits, so a
-    kept vertex costs about the square of its reach, not of the polyline."""
+    Each chord is tried on a window of ends doubled while every end fits, up to
+    THIN_WINDOW ends (a chord ends there), so a kept vertex costs about the square
+    of its reach, not of the polyline, and at most THIN_WINDOW^2 values."""
     along = arc_lengths(points)
     n = len(points) - 1
     if np.all(along[2:] - along[:-2] > spacing * (1 + 1e-9)):   # no chord skips a vertex: all kept
@@ -686,7 +700,7 @@ def thinned(points, tolerance, spacing=math.inf):
             ends = np.arange(a + 2, reach + 1)
             errors = line_errors(points, a, ends)[0]
             over = np.nonzero(errors > tolerance)[0]
-            if over.size or reach == last:
+            if over.size or reach == last or window >= THIN_WINDOW:
                 b = int(ends[over[0]]) - 1 if over.size else reach
                 error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
                 break
@@ -722,7 +736,9 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_lev
         best = _better(best, _rebuilt(points, polyline, selection.chain, machine, eps + gaps[-1]), points, spacing)
         for run in range(runs):
             stage = min(run, len(levels) - 1)
-            previous, joints = joints, polyline[[seg.last for seg in selection.chain[:-1]]]
+            previous = joints      # the joints of the best chain so far, else of the last DP's
+            joints = np.array([seg.last for seg in best[1][:-1]], dtype=int) if best else \
+                polyline[[seg.last for seg in selection.chain[:-1]]]
             repeat = run >= len(levels)   # on every input vertex again: only joints that moved
             moving = ~np.isin(joints, previous) if repeat else np.ones(len(joints), bool)
             if not moving.any():
