@@ -54,7 +54,7 @@ EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 p
 PERIODS = (2, 4, 8, 16)
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "7187821"     # main at the start of session 6 (before the DP steps of several breaks, issue 12)
+BEFORE = "88302a4"     # main at the start of session 7 (before arcs inside straight runs started along them only)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
@@ -244,16 +244,20 @@ def row_wire(count, length, curve):
 
 
 def unpruned_fit(*args):
-    """fit_wire with every line direction a start tangent and, after a stuck L_min / 2 level,
-    every point a break (segmentation.FROM_STUCK off): on the rows (no denser than the breaks,
+    """fit_wire with every line direction a start tangent, every line one that may start arcs
+    (segmentation.ALONG_RUNS off) and, after a stuck L_min / 2 level, every point a break
+    (segmentation.FROM_STUCK off): on the rows (no denser than the breaks,
     so one DP on every vertex) the exact DP under today's machine rules (pin distance after
     arcs, springback), which the old exact DP of exact_dp.COMMIT did not have."""
-    kept = segmentation.MAX_TANGENTS, segmentation.MERGE_DEG, segmentation.FROM_STUCK
-    segmentation.MAX_TANGENTS, segmentation.MERGE_DEG, segmentation.FROM_STUCK = 10 ** 6, 0.0, False
+    names = ("MAX_TANGENTS", "MERGE_DEG", "FROM_STUCK", "ALONG_RUNS")
+    kept = [getattr(segmentation, name) for name in names]
+    for name, value in zip(names, (10 ** 6, 0.0, False, False)):
+        setattr(segmentation, name, value)
     try:
         return fit_wire(*args)
     finally:
-        segmentation.MAX_TANGENTS, segmentation.MERGE_DEG, segmentation.FROM_STUCK = kept
+        for name, value in zip(names, kept):
+            setattr(segmentation, name, value)
 
 
 def interleaved(fits, wire, runs=ROW_RUNS):

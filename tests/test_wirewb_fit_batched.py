@@ -159,12 +159,13 @@ def test_stuck_dp_refines_around_the_stuck_point_and_matches_every_vertex(cat_ro
 @pytest.mark.parametrize("radius", [30.0, 10.0])
 def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, monkeypatch):
     # known answer: two 100 mm lines and two half circles; the DP keeping MAX_TANGENTS start
-    # tangents per break (directions MERGE_DEG apart) finds the chain and the energy of the DP
-    # that grows arcs from every line's direction
+    # tangents per break (directions MERGE_DEG apart, along the straight sides only) finds the
+    # chain and the energy of the DP that grows arcs from every line's direction
     points = as_points(stadium(radius, spacing=1.0 if radius < 20 else 2.0))
     pruned = segmentation.dp_chain(points, MACHINE, EPS, 7.0, None, 3.5)
     monkeypatch.setattr(segmentation, "MAX_TANGENTS", 10 ** 6)
     monkeypatch.setattr(segmentation, "MERGE_DEG", 0.0)
+    monkeypatch.setattr(segmentation, "ALONG_RUNS", False)
     unpruned = segmentation.dp_chain(points, MACHINE, EPS, 7.0, None, 3.5)
     every = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
     assert [s.kind for s in pruned.chain] == ["line", "arc", "line", "arc"]
@@ -372,3 +373,56 @@ def test_lines_along_one_direction_into_a_break_share_their_arcs_and_give_the_sa
     assert [(s.kind, s.first, s.last) for s in shared.chain] == [(s.kind, s.first, s.last) for s in own.chain]
     assert shared.energy == pytest.approx(own.energy, rel=1e-9)
     assert "arc" in [s.kind for s in shared.chain]
+
+
+def _arc_rows(monkeypatch):
+    """Count the rows (start, tangent) segmentation.grow_arcs grows, into the list returned."""
+    rows, real = [], segmentation.grow_arcs
+
+    def counting(points, weights, breaks, starts, tangents, eps, machine):
+        rows.append(len(starts))
+        return real(points, weights, breaks, starts, tangents, eps, machine)
+
+    monkeypatch.setattr(segmentation, "grow_arcs", counting)
+    return rows
+
+
+@pytest.mark.parametrize("radius", [30.0, 12.0])
+def test_arcs_along_long_straight_runs_only_give_the_unpruned_dp_on_a_stadium(radius, monkeypatch):
+    # known answer: a stadium whose 100 mm sides are single input edges, split to 3.5 mm points
+    # (straight runs of 100 mm): two lines and two half circles of the radius; the DP that starts
+    # arcs inside the runs from the lines along them only (_arc_leads) finds the chain and the
+    # energy of the DP starting them from every line, growing fewer arcs
+    x, y = stadium(radius, spacing=2.0).T
+    inside_sides = (np.isclose(y, 0.0) | np.isclose(y, 2.0 * radius)) & (x > 1e-9) & (x < 100.0 - 1e-9)
+    points = as_points(subdivided(np.column_stack([x, y])[~inside_sides], False, 3.5))
+    rows = _arc_rows(monkeypatch)
+    pruned = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    pruned_rows, rows[:] = sum(rows), []
+    monkeypatch.setattr(segmentation, "ALONG_RUNS", False)
+    unpruned = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    assert [s.kind for s in pruned.chain] == ["line", "arc", "line", "arc"]
+    assert [(s.kind, s.first, s.last) for s in pruned.chain] == [(s.kind, s.first, s.last) for s in unpruned.chain]
+    assert pruned.energy == pytest.approx(unpruned.energy, rel=1e-9)
+    assert [s.radius for s in pruned.chain[1::2]] == pytest.approx([radius, radius], abs=0.05)
+    assert pruned_rows < 0.9 * sum(rows)
+
+
+def test_arcs_along_long_input_edges_only_cost_little_on_a_polygon_of_21_mm_edges(monkeypatch):
+    # a 3D polygon of 21 mm edges split to 3 mm points (as Ma of Table 1, whose energy it costs
+    # +0.07 %): arcs start inside an edge from the lines along it only; half the arcs or fewer
+    # grow, the energy within 0.5 % of the DP starting them from every line, every segment
+    # within eps, measured again on every point
+    turns = np.linspace(0.0, 2.0 * np.pi, 41)[:-1]
+    corners = np.column_stack([180.0 * np.cos(turns), 120.0 * np.sin(turns), 15.0 * np.sin(3.0 * turns)])
+    points = open_in_longest_line(subdivided(corners, True, 3.5), EPS, 3.5)[0]
+    rows = _arc_rows(monkeypatch)
+    pruned = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    pruned_rows, rows[:] = sum(rows), []
+    monkeypatch.setattr(segmentation, "ALONG_RUNS", False)
+    unpruned = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    assert pruned_rows <= 0.5 * sum(rows)
+    assert unpruned.energy <= pruned.energy <= 1.005 * unpruned.energy
+    assert "arc" in [s.kind for s in pruned.chain]
+    for seg in pruned.chain:
+        assert np.all(segmentation._interior_distances(seg, points) <= EPS + 1e-9)

@@ -19,7 +19,9 @@ constraints are filters and transition tests in the recursion:
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
   arc's start tangent is its line's, so arcs grow from lines, not
   backward), from at most MAX_TANGENTS line directions per break, picked by
-  chain energy while the DP runs (start_tangents).  Growth is vectorised
+  chain energy while the DP runs (start_tangents), and inside a straight
+  run of the input at least LONG_RUN L_min long (a long input edge split
+  into points) from the lines along it only (_arc_leads).  Growth is vectorised
   and exact (every end up to the first with E > eps, as one at a time):
   chords from all breaks in step; arcs from every line into ARC_BREAKS
   breaks at once (but lines known unreached), before the DP knows which of
@@ -110,6 +112,8 @@ STUCK_REACH = 4          # break spacings around a vertex no chain gets past: al
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 FROM_STUCK = True        # dp_chain after a coarser DP got stuck: start from its breaks (bench: False)
+ALONG_RUNS = True        # inside straight runs of the input arcs start along them only (_arc_leads; bench: False)
+LONG_RUN = 2.0           # runs at least this many L_min long: no chord cutting the corner before them starts arcs
 
 
 @dataclass
@@ -772,7 +776,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     chain whose break points are among ``breaks`` and whose arcs
     start from the kept tangents: at each break, the arcs grow from the lines
     ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
-    apart), chosen by their chain energies, which are final when the DP
+    apart) among those that may start arcs (_arc_leads: inside a straight
+    run of the input at least LONG_RUN L_min long, those along it only;
+    this one is a heuristic: on the Table 1 rows only Ma has such runs, its
+    21 mm input edges, where it costs +0.07 % of energy and takes 2.5 times
+    less time), chosen by their chain energies, which are final when the DP
     reaches that break (the arcs of every line into ARC_BREAKS breaks are
     grown before that, and those of the lines picked become states then;
     lines into one break whose directions agree to SAME_DIRECTION, of which
@@ -866,7 +874,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         arc_count += len(ends)
 
     waiting = max(MAX_TANGENTS, CROWDED)   # lines at a break above which its arcs wait for the picks
-    apart = _apart(lines_by_end, line_end_bounds, lines.direction, cos_merge, waiting)
+    leads = np.flatnonzero(_arc_leads(points, breaks, lines, machine.min_line_mm)) if ALONG_RUNS \
+        else np.arange(line_count)
+    order, lead_bounds = _grouped(lines.last[leads], m)
+    leads_by_end = leads[order]   # the lines that may start arcs, by end break
+    apart = _apart(leads_by_end, lead_bounds, lines.direction, cos_merge, waiting)
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
@@ -889,7 +901,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             # arcs is picked below, break by break, once the lines' values are final.  Breaks
             # with more lines than CROWDED wait until their values are final (pending)
             first_end, grown_until = grown_until, min(max(w, grown_until + ARC_BREAKS), m)
-            starts = lines_by_end[line_end_bounds[first_end]:line_end_bounds[grown_until]]
+            starts = leads_by_end[lead_bounds[first_end]:lead_bounds[grown_until]]
             starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] >= v)]
             crowded = np.bincount(lines.last[starts], minlength=m + 1) > waiting
             pending = np.union1d(pending, np.flatnonzero(crowded))
@@ -898,11 +910,11 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             ready = pending[final_at[pending] < v]
             pending = np.setdiff1d(pending, ready)
             for u in ready:   # their values are final: the picks are those of step u
-                chosen[u] = start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]],
+                chosen[u] = start_tangents(leads_by_end[lead_bounds[u]:lead_bounds[u + 1]],
                                            line_value, lines.direction, cos_merge, MAX_TANGENTS)
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
         for u in range(v, w):   # the lines into u are final (they start before v)
-            into = lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]]
+            into = leads_by_end[lead_bounds[u]:lead_bounds[u + 1]]
             if u in chosen:
                 taken = chosen.pop(u)
             elif apart[u] and len(into) <= MAX_TANGENTS:   # start_tangents takes every reached one
@@ -940,6 +952,27 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     return Selection(chain, float(energy.min()) - 1.0,
                      {"candidates": grown - started + arc_time,
                       "selection": finished - grown - arc_time})
+
+
+def _arc_leads(points, breaks, lines, min_line):
+    """Which lines may start arcs (a pruning of the DP, see _dp_over):
+    at a break inside a straight run of the input at least LONG_RUN L_min long (a vertex whose
+    two edges are parallel, as the points splitting a long input edge), only the lines along the
+    run (from a vertex of it), not the chords cutting the corner before it, whose arcs would
+    leave the straight input at an angle: a line along the run leads an arc in a little further
+    on.  Elsewhere every line may."""
+    n = len(points) - 1
+    edges = np.diff(points, axis=0)
+    sizes = np.linalg.norm(edges, axis=1)
+    parallel = (np.linalg.norm(cross(edges[:-1], edges[1:]), axis=1) <= 1e-9 * sizes[:-1] * sizes[1:]) \
+        & (np.einsum("ij,ij->i", edges[:-1], edges[1:]) > 0)
+    corners = np.flatnonzero(~np.r_[False, parallel, False])   # the ends of the straight runs
+    run_start = corners[np.searchsorted(corners, np.arange(n + 1), side="right") - 1]
+    run_end = corners[np.searchsorted(corners, np.arange(n + 1))]
+    along_wire = arc_lengths(points)
+    inside_long_run = (run_start < run_end) & (along_wire[run_end] - along_wire[run_start] >= LONG_RUN * min_line)
+    end = breaks[lines.last]
+    return ~inside_long_run[end] | (breaks[lines.first] >= run_start[end])
 
 
 def _step_breaks(lines, m):
