@@ -259,13 +259,18 @@ def chain_distances(points, chain, machine=None):
         starts = np.array([s.start for s in lines])
         ends = np.array([s.end for s in lines])
         best = np.minimum(best, point_segment_distance(points, starts, ends))
+    circular = []
     for seg in (s for s in chain if s.kind == "arc"):
         if machine is not None and seg.method == "strike":
             corners = strike_polygon(seg)
             best = np.minimum(best, point_segment_distance(points, corners[:-1], corners[1:]))
-            continue
-        arcs, _ = segmentation.g1_arcs(seg.start, seg.tangent_in, seg.end[None])
-        best = np.minimum(best, arcs.distance(points)[0])
+        else:
+            circular.append(seg)
+    per_call = max(1, segmentation.CAP // len(points))   # arcs at once: (arcs, points) matrices of CAP values
+    for low in range(0, len(circular), per_call):
+        arcs, _ = segmentation.g1_arcs(*(np.array([getattr(s, name) for s in circular[low:low + per_call]])
+                                         for name in ("start", "tangent_in", "end")))
+        best = np.minimum(best, arcs.distance(points).min(axis=0))
     return best
 
 

@@ -99,7 +99,7 @@ BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest 
                        # Table 1 rows: the arrays stay in cache)
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
-ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
+ARC_BREAKS = 256       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
 CROWDED = 24           # a break with more lines than this (and MAX_TANGENTS) grows the picked ones only
 GRAM_BREAKS = 256      # breaks per batched Gram matrix of _apart (each at most CROWDED^2 values: < 1.2 MB)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
@@ -110,6 +110,7 @@ THIN_LEVELS = (0.25, 1)  # spacings of the thinned polylines, in break spacings 
 FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
+REFINE = 2               # _refined_dp: every vertex this many coarse breaks either side of a joint is a break
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 FROM_STUCK = True        # dp_chain after a coarser DP got stuck: start from its breaks (bench: False)
 ALONG_RUNS = True        # inside straight runs of the input arcs start along them only (_arc_leads; bench: False)
@@ -292,13 +293,14 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
             if size == 1 or width * size * len(active) <= CAP:
                 break
             size //= 2
-        errors, made, sums, exits = _arc_window(points, weights, along, apex, frames[active],
-                                                breaks[last] - apex[:, None], width, eps, machine)
+        errors, made, sums, circles = _arc_window(points, weights, along, apex, frames[active],
+                                                  breaks[last] - apex[:, None], width, eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
         rows, cols = np.nonzero(usable)
-        found.append((active[rows], last[rows, cols], exits[rows, cols], made[rows, cols], sums[rows, cols]))
+        exits = _exit_tangents(frames[active[rows]], *(c[rows, cols] for c in circles[2:]))
+        found.append((active[rows], last[rows, cols], exits, made[rows, cols], sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
         done, window = done + size, size * 2   # double what fitted under CAP, not the asked window
     if not found:
@@ -317,7 +319,7 @@ def _tangent_frames(tangents):
 
 
 def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
-    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs from
+    """(errors, errors as made, weighted sums, circles of _end_circles) of the G1 arcs from
     vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
     the same as primitives.g1_arcs and arc_errors give, computed in each
     start's frame (t, e1, e2): the vertices' offsets from the start are
@@ -394,16 +396,20 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
-    strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
+    strike = np.zeros(radius.shape)
+    struck = radius < machine.min_radius_mm
+    strike[struck] = machine.strike_gap(radius[struck], sweep[cut][struck])
     made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
     sums = np.zeros(reach.shape)
     sums[row, col] = pair_sums
-    cos_n, sin_n = circles[2][cut], circles[3][cut]
-    exits = np.zeros(reach.shape + (3,))
-    exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
-                  + np.sin(sweep[cut])[:, :, None] * (cos_n[:, :, None] * frames[:, None, 1, :]
-                                                      + sin_n[:, :, None] * frames[:, None, 2, :]))
-    return errors, made, sums, exits
+    return errors, made, sums, circles
+
+
+def _exit_tangents(frames, cos_n, sin_n, sweep):
+    """Unit tangents (P, 3) at the ends of G1 arcs from start frames (t, e1, e2) (P, 3, 3), their
+    inward normals at the start cos_n e1 + sin_n e2, turned by their sweeps."""
+    normal = cos_n[:, None] * frames[:, 1] + sin_n[:, None] * frames[:, 2]
+    return np.cos(sweep)[:, None] * frames[:, 0] + np.sin(sweep)[:, None] * normal
 
 
 def _end_circles(frame, reach):
@@ -411,12 +417,14 @@ def _end_circles(frame, reach):
     of the G1 arcs to the vertices at offsets ``reach`` of the start, from
     the start's frame coordinates ``frame`` (3, A, W) of offsets 1 .. W."""
     along, across1, across2 = (np.take_along_axis(c, reach - 1, axis=1) for c in frame)
-    offset = np.hypot(across1, across2)
-    chord2 = along ** 2 + offset ** 2
+    offset2 = across1 * across1 + across2 * across2
+    offset = np.sqrt(offset2)   # mm-sized: no overflow for np.hypot to guard against
+    chord2 = along * along + offset2
     valid = offset > 1e-9 * np.maximum(np.sqrt(chord2), TINY)
     offset = np.where(valid, offset, 1.0)
     radius = chord2 / (2.0 * offset)
-    sweep = np.mod(np.arctan2(along, radius - offset), 2 * np.pi)
+    sweep = np.arctan2(along, radius - offset)
+    sweep[sweep < 0.0] += 2 * np.pi
     return valid & (sweep > 1e-9), radius, across1 / offset, across2 / offset, sweep
 
 
@@ -762,7 +770,7 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
                 raise
             coarse = more if len(more) > len(coarse) else np.arange(n + 1)
     joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
-    around = [np.arange(coarse[max(j - 2, 0)], coarse[min(j + 2, len(coarse) - 1)] + 1) for j in joints]
+    around = [np.arange(coarse[max(j - REFINE, 0)], coarse[min(j + REFINE, len(coarse) - 1)] + 1) for j in joints]
     fine = np.unique(np.concatenate([coarse] + around))
     second = _dp_over(points, machine, eps, spacing, progress_part(progress, 0.7, 1.0), fine)
     second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
