@@ -349,30 +349,11 @@ def test_recursion_steps_over_several_breaks_get_stuck_where_one_break_at_a_time
     assert stuck[0] == stuck[1]
 
 
-def test_lines_along_one_direction_into_a_break_share_their_arcs_and_give_the_same_dp(monkeypatch):
-    # a polygon of 21 mm edges split to 3 mm points (as Ma of Table 1): the chords into a break
-    # from the points of its input edge all run along that edge, so their arcs are the same; they
-    # grow once (fewer rows), for the line start_tangents picks: the chain and energy of the DP
-    # growing every line's arcs
+def polygon_of_long_edges():
+    """A closed 3D 40-gon of 20 to 28 mm edges split to 3.5 mm or less (as Ma of Table 1), opened."""
     turns = np.linspace(0.0, 2.0 * np.pi, 41)[:-1]
     corners = np.column_stack([180.0 * np.cos(turns), 120.0 * np.sin(turns), 15.0 * np.sin(3.0 * turns)])
-    points = open_in_longest_line(subdivided(corners, True, 3.5), EPS, 3.5)[0]
-    rows = []
-    real = segmentation.grow_arcs
-
-    def counting(points, weights, breaks, starts, tangents, eps, machine):
-        rows.append(len(starts))
-        return real(points, weights, breaks, starts, tangents, eps, machine)
-
-    monkeypatch.setattr(segmentation, "grow_arcs", counting)
-    shared = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
-    shared_rows, rows[:] = sum(rows), []
-    monkeypatch.setattr(segmentation, "SAME_DIRECTION", 0.0)
-    own = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
-    assert shared_rows < 0.9 * sum(rows)
-    assert [(s.kind, s.first, s.last) for s in shared.chain] == [(s.kind, s.first, s.last) for s in own.chain]
-    assert shared.energy == pytest.approx(own.energy, rel=1e-9)
-    assert "arc" in [s.kind for s in shared.chain]
+    return open_in_longest_line(subdivided(corners, True, 3.5), EPS, 3.5)[0]
 
 
 def _arc_rows(monkeypatch):
@@ -385,6 +366,23 @@ def _arc_rows(monkeypatch):
 
     monkeypatch.setattr(segmentation, "grow_arcs", counting)
     return rows
+
+
+def test_lines_along_one_direction_into_a_break_share_their_arcs_and_give_the_same_dp(monkeypatch):
+    # a polygon of 20 to 28 mm edges split to 3.5 mm or less (as Ma of Table 1): the chords into a break
+    # from the points of its input edge all run along that edge, so their arcs are the same; they
+    # grow once (fewer rows), for the line start_tangents picks: the chain and energy of the DP
+    # growing every line's arcs
+    points = polygon_of_long_edges()
+    rows = _arc_rows(monkeypatch)
+    shared = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    shared_rows, rows[:] = sum(rows), []
+    monkeypatch.setattr(segmentation, "SAME_DIRECTION", 0.0)
+    own = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
+    assert shared_rows < 0.9 * sum(rows)
+    assert [(s.kind, s.first, s.last) for s in shared.chain] == [(s.kind, s.first, s.last) for s in own.chain]
+    assert shared.energy == pytest.approx(own.energy, rel=1e-9)
+    assert "arc" in [s.kind for s in shared.chain]
 
 
 @pytest.mark.parametrize("radius", [30.0, 12.0])
@@ -408,14 +406,12 @@ def test_arcs_along_long_straight_runs_only_give_the_unpruned_dp_on_a_stadium(ra
     assert pruned_rows < 0.9 * sum(rows)
 
 
-def test_arcs_along_long_input_edges_only_cost_little_on_a_polygon_of_21_mm_edges(monkeypatch):
-    # a 3D polygon of 21 mm edges split to 3 mm points (as Ma of Table 1, whose energy it costs
-    # +0.07 %): arcs start inside an edge from the lines along it only; half the arcs or fewer
+def test_arcs_along_long_input_edges_only_cost_little_on_a_polygon_of_long_edges(monkeypatch):
+    # the 3D polygon of 20 to 28 mm edges split to points (as Ma of Table 1, whose energy it costs
+    # +0.07 %): arcs start inside an edge from the lines along it only; half the arc rows or fewer
     # grow, the energy within 0.5 % of the DP starting them from every line, every segment
     # within eps, measured again on every point
-    turns = np.linspace(0.0, 2.0 * np.pi, 41)[:-1]
-    corners = np.column_stack([180.0 * np.cos(turns), 120.0 * np.sin(turns), 15.0 * np.sin(3.0 * turns)])
-    points = open_in_longest_line(subdivided(corners, True, 3.5), EPS, 3.5)[0]
+    points = polygon_of_long_edges()
     rows = _arc_rows(monkeypatch)
     pruned = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
     pruned_rows, rows[:] = sum(rows), []
