@@ -569,6 +569,17 @@ def _apart(lines_by_end, bounds, direction, cos_merge, most):
     return apart
 
 
+def _parallel(lines_by_end, bounds, direction):
+    """Per break (bounds: its run of lines_by_end): True where it has several lines in and their
+    unit directions round alike at SAME_DIRECTION (the chords from the points of one long input
+    edge): start_tangents then takes the best reached one (they are within the merge angle)."""
+    key = np.round(direction[lines_by_end] / SAME_DIRECTION)
+    sizes = np.diff(bounds)
+    group = np.repeat(np.arange(len(sizes)), sizes)
+    other = np.any(key != key[bounds[group]], axis=1)   # unlike its break's first line
+    return (sizes >= 2) & (np.bincount(group, weights=other, minlength=len(sizes)) == 0)
+
+
 def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True,
              stuck=None):
     """The minimum-energy fabricable chain (module docstring), or WireWBError
@@ -887,6 +898,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     order, lead_bounds = _grouped(lines.last[leads], m)
     leads_by_end = leads[order]   # the lines that may start arcs, by end break
     apart = _apart(leads_by_end, lead_bounds, lines.direction, cos_merge, waiting)
+    parallel = _parallel(leads_by_end, lead_bounds, lines.direction) if cos_merge < 1.0 and SAME_DIRECTION > 0 \
+        else np.zeros(m + 1, bool)
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
@@ -927,6 +940,9 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                 taken = chosen.pop(u)
             elif apart[u] and len(into) <= MAX_TANGENTS:   # start_tangents takes every reached one
                 taken = into[line_value[into] < np.inf]
+            elif parallel[u]:   # all along one direction: start_tangents takes the best reached one
+                taken = into[np.argmin(line_value[into])][None]
+                taken = taken[line_value[taken] < np.inf]
             else:
                 taken = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS, apart[u])
             picked[taken] = True
