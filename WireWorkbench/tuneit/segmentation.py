@@ -511,17 +511,33 @@ def _line_segment(points, first, last, error):
 
 
 def _arc_segment(points, before, last, machine):
-    arcs, _ = g1_arcs(before.end, before.tangent_out, points[last][None])
-    errors, _ = arc_errors(points, before.last, np.array([last]), arcs)
-    radius, sweep = float(arcs.radius[0]), float(arcs.sweep[0])
-    length = radius * sweep
-    method = machine.arc_method(radius)
-    strikes = strike_count(length, machine.strike_increment_mm) if method == "strike" else 0
-    error = float(errors[0]) + (float(machine.strike_gap(radius, sweep)) if strikes else 0.0)
-    return Segment("arc", before.last, int(last), before.end.copy(), points[last].copy(),
-                   before.tangent_out.copy(), arcs.tangent_at(arcs.sweep)[0], length,
-                   error, radius=radius, centre=arcs.centre[0], axis=arcs.axis[0],
-                   sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
+    return _arc_segments(points, [before], [last], machine)[0]
+
+
+def _arc_segments(points, befores, lasts, machine):
+    """The G1 arc segments from the end of each segment of ``befores`` along its exit tangent to
+    vertex ``lasts[i]``, their errors measured at once (in calls of at most CAP values)."""
+    lasts = np.asarray(lasts, dtype=int)
+    firsts = np.array([before.last for before in befores])
+    per_call = max(1, CAP // int((lasts - firsts).max(initial=0) + 1))
+    segments = []
+    for low in range(0, len(befores), per_call):
+        part = slice(low, low + per_call)
+        arcs, _ = g1_arcs(np.array([b.end for b in befores[part]]), np.array([b.tangent_out for b in befores[part]]),
+                          points[lasts[part]])
+        errors = arc_errors(points, firsts[part], lasts[part], arcs)[0]
+        exits = arcs.tangent_at(arcs.sweep)
+        for k, before in enumerate(befores[part]):
+            radius, sweep, last = float(arcs.radius[k]), float(arcs.sweep[k]), int(lasts[part][k])
+            length = radius * sweep
+            method = machine.arc_method(radius)
+            strikes = strike_count(length, machine.strike_increment_mm) if method == "strike" else 0
+            error = float(errors[k]) + (float(machine.strike_gap(radius, sweep)) if strikes else 0.0)
+            segments.append(Segment("arc", before.last, last, before.end.copy(), points[last].copy(),
+                                    before.tangent_out.copy(), exits[k], length, error, radius=radius,
+                                    centre=arcs.centre[k], axis=arcs.axis[k], sweep_deg=math.degrees(sweep),
+                                    method=method, strikes=strikes))
+    return segments
 
 
 def start_tangents(into, value, direction, cos_merge, count, apart=False):
@@ -1061,12 +1077,16 @@ def _backtrack(points, breaks, lines, arc_line, arc_last, line_back, state, mach
         else:
             picks.append((state, None))
             state = int(line_back[state])
+    picks = picks[::-1]
+    leads = [_line_segment(points, breaks[lines.first[line]], breaks[lines.last[line]], lines.error[line])
+             for line, _ in picks]
+    arcs = iter(_arc_segments(points, [lead for lead, (_, end) in zip(leads, picks) if end is not None],
+                              [end for _, end in picks if end is not None], machine))
     chain = []
-    for line, arc_end in reversed(picks):
-        chain.append(_line_segment(points, breaks[lines.first[line]], breaks[lines.last[line]],
-                                   lines.error[line]))
+    for lead, (_, arc_end) in zip(leads, picks):
+        chain.append(lead)
         if arc_end is not None:
-            chain.append(_arc_segment(points, chain[-1], arc_end, machine))
+            chain.append(next(arcs))
     return chain
 
 
