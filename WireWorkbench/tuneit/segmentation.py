@@ -808,21 +808,22 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     """The DP of dp_chain over the given break points (vertex indices).
 
     What is optimal: the chain is the exact minimum of the energy over every
-    chain whose break points are among ``breaks`` and whose arcs
-    start from the kept tangents: at each break, the arcs grow from the lines
+    chain whose break points are among ``breaks`` and whose arcs start from
+    the kept tangents: at each break, the arcs grow from the lines
     ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
     apart) among those that may start arcs (_arc_leads: inside a straight
-    run of the input at least LONG_RUN L_min long, those along it only;
-    this one is a heuristic: on the Table 1 rows only Ma has such runs, its
-    21 mm input edges, where it costs +0.07 % of energy and takes 2.5 times
-    less time), chosen by their chain energies, which are final when the DP
-    reaches that break (the arcs of every line into ARC_BREAKS breaks are
-    grown before that, and those of the lines picked become states then;
-    lines into one break whose directions agree to SAME_DIRECTION, of which
-    at most one is picked, grow them once, along the first one's direction).
-    Errors and energies are measured on every vertex.  bench/fitting.py
-    measures the energy this pruning costs against the unpruned DP
-    (dp_chain); on stadiums they are equal (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
+    run of the input at least LONG_RUN L_min long, those along it only; a
+    heuristic: of the Table 1 rows only Ma has such runs, its 21 mm input
+    edges, where it costs +0.07 % of energy for about 2.4 times less CPU
+    time, bench/fitting.py --rows), chosen by their chain energies, which
+    are final when the DP reaches that break (the arcs of every line into
+    ARC_BREAKS breaks are grown before that, and those of the lines picked
+    become states then; lines into one break whose directions agree to
+    SAME_DIRECTION, of which at most one is picked, grow them once, along
+    the first one's direction).  Errors and energies are measured on every
+    vertex.  bench/fitting.py measures the energy this pruning costs against
+    the unpruned DP (dp_chain); on stadiums they are equal
+    (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
     per reach) per tangent, in numpy calls of at most CAP values."""
     started = time.perf_counter()
     n = len(points) - 1
@@ -995,7 +996,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
 
 
 def _arc_leads(points, breaks, lines, min_line):
-    """Which lines may start arcs (a pruning of the DP, see _dp_over):
+    """Which lines may start arcs (section 4's candidates, pruned; see _dp_over):
     at a break inside a straight run of the input at least LONG_RUN L_min long (a vertex whose
     two edges are parallel, as the points splitting a long input edge), only the lines along the
     run (from a vertex of it), not the chords cutting the corner before it, whose arcs would
@@ -1004,9 +1005,9 @@ def _arc_leads(points, breaks, lines, min_line):
     n = len(points) - 1
     edges = np.diff(points, axis=0)
     sizes = np.linalg.norm(edges, axis=1)
-    parallel = (np.linalg.norm(cross(edges[:-1], edges[1:]), axis=1) <= 1e-9 * sizes[:-1] * sizes[1:]) \
+    straight_on = (np.linalg.norm(cross(edges[:-1], edges[1:]), axis=1) <= 1e-9 * sizes[:-1] * sizes[1:]) \
         & (np.einsum("ij,ij->i", edges[:-1], edges[1:]) > 0)
-    corners = np.flatnonzero(~np.r_[False, parallel, False])   # the ends of the straight runs
+    corners = np.flatnonzero(~np.r_[False, straight_on, False])   # the ends of the straight runs
     run_start = corners[np.searchsorted(corners, np.arange(n + 1), side="right") - 1]
     run_end = corners[np.searchsorted(corners, np.arange(n + 1))]
     along_wire = arc_lengths(points)
