@@ -138,14 +138,15 @@ def check_wire(points, closed):
         raise WireWBError("the closed wire has all its points on one straight line: it has no "
                           "area to enclose; give it as an open wire")
     heading = edges / lengths[:, None]
-    pairs = zip(heading, np.roll(heading, -1, axis=0)) if closed else zip(heading[:-1], heading[1:])
-    for index, (before, after) in enumerate(pairs):
-        turn = math.degrees(math.acos(float(np.clip(np.dot(before, after), -1.0, 1.0))))
-        if turn > CUSP_DEG:
-            vertex = (index + 1) % count
-            raise WireWBError("the wire doubles back on itself at point %d (%.4g, %.4g, %.4g), "
-                              "a cusp turning %.1f deg: no bend can make it; split the wire "
-                              "there or round the tip" % (vertex, *points[vertex], turn))
+    after = np.roll(heading, -1, axis=0) if closed else heading[1:]
+    before = heading if closed else heading[:-1]
+    turns = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", before, after), -1.0, 1.0)))
+    cusps = np.flatnonzero(turns > CUSP_DEG)
+    if cusps.size:
+        vertex = (int(cusps[0]) + 1) % count
+        raise WireWBError("the wire doubles back on itself at point %d (%.4g, %.4g, %.4g), "
+                          "a cusp turning %.1f deg: no bend can make it; split the wire "
+                          "there or round the tip" % (vertex, *points[vertex], turns[cusps[0]]))
 
 
 def unbendable_corners(points, closed, machine, eps):
