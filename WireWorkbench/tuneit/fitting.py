@@ -140,14 +140,15 @@ def check_wire(points, closed):
         raise WireWBError("the closed wire has all its points on one straight line: it has no "
                           "area to enclose; give it as an open wire")
     heading = edges / lengths[:, None]
-    pairs = zip(heading, np.roll(heading, -1, axis=0)) if closed else zip(heading[:-1], heading[1:])
-    for index, (before, after) in enumerate(pairs):
-        turn = math.degrees(math.acos(float(np.clip(np.dot(before, after), -1.0, 1.0))))
-        if turn > CUSP_DEG:
-            vertex = (index + 1) % count
-            raise WireWBError("the wire doubles back on itself at point %d (%.4g, %.4g, %.4g), "
-                              "a cusp turning %.1f deg: no bend can make it; split the wire "
-                              "there or round the tip" % (vertex, *points[vertex], turn))
+    after = np.roll(heading, -1, axis=0) if closed else heading[1:]
+    before = heading if closed else heading[:-1]
+    turns = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", before, after), -1.0, 1.0)))
+    cusps = np.flatnonzero(turns > CUSP_DEG)
+    if cusps.size:
+        vertex = (int(cusps[0]) + 1) % count
+        raise WireWBError("the wire doubles back on itself at point %d (%.4g, %.4g, %.4g), "
+                          "a cusp turning %.1f deg: no bend can make it; split the wire "
+                          "there or round the tip" % (vertex, *points[vertex], turns[cusps[0]]))
 
 
 def unbendable_corners(points, closed, machine, eps):
@@ -261,13 +262,18 @@ def chain_distances(points, chain, machine=None):
         starts = np.array([s.start for s in lines])
         ends = np.array([s.end for s in lines])
         best = np.minimum(best, point_segment_distance(points, starts, ends))
+    circular = []
     for seg in (s for s in chain if s.kind == "arc"):
         if machine is not None and seg.method == "strike":
             corners = strike_polygon(seg)
             best = np.minimum(best, point_segment_distance(points, corners[:-1], corners[1:]))
-            continue
-        arcs, _ = segmentation.g1_arcs(seg.start, seg.tangent_in, seg.end[None])
-        best = np.minimum(best, arcs.distance(points)[0])
+        else:
+            circular.append(seg)
+    per_call = max(1, segmentation.CAP // len(points))   # arcs at once: (arcs, points) matrices of CAP values
+    for low in range(0, len(circular), per_call):
+        arcs, _ = segmentation.g1_arcs(*(np.array([getattr(s, name) for s in circular[low:low + per_call]])
+                                         for name in ("start", "tangent_in", "end")))
+        best = np.minimum(best, arcs.distance(points).min(axis=0))
     return best
 
 

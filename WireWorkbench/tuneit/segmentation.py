@@ -20,7 +20,9 @@ constraints are filters and transition tests in the recursion:
   of usable lines (at least L_min), G1 arcs grown forward the same way (an
   arc's start tangent is its line's, so arcs grow from lines, not
   backward), from at most MAX_TANGENTS line directions per break, picked by
-  chain energy while the DP runs (start_tangents).  Growth is vectorised
+  chain energy while the DP runs (start_tangents), and inside a straight
+  run of the input at least LONG_RUN L_min long (a long input edge split
+  into points) from the lines along it only (_arc_leads).  Growth is vectorised
   and exact (every end up to the first with E > eps, as one at a time):
   chords from all breaks in step; arcs from every line into ARC_BREAKS
   breaks at once (but lines known unreached), before the DP knows which of
@@ -99,7 +101,7 @@ BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest 
                        # Table 1 rows: the arrays stay in cache)
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
 MAX_TANGENTS = 12      # start tangents of the arcs at one break (dp_chain; 8 cost Dolphin +2.1 %)
-ARC_BREAKS = 128       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
+ARC_BREAKS = 256       # arcs grow from the lines into this many breaks per grow_arcs call (_dp_over)
 CROWDED = 24           # a break with more lines than this (and MAX_TANGENTS) grows the picked ones only
 GRAM_BREAKS = 256      # breaks per batched Gram matrix of _apart (each at most CROWDED^2 values: < 1.2 MB)
 MERGE_DEG = 0.1        # lines closer in direction than this share their arcs' tangent
@@ -112,8 +114,11 @@ OVERSAMPLED = 0.6      # input whose thinning keeps at most this share of its ve
 SCALED_LEVELS, SCALED_FIRST = THIN_LEVELS + (3,), 6   # THIN_LEVELS, FIRST_SPACING for it: its arcs reach farther
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
+REFINE = 2               # _refined_dp: every vertex this many coarse breaks either side of a joint is a break
 REPEATS = 2              # more DPs on every input vertex around the joints, while they move
 FROM_STUCK = True        # dp_chain after a coarser DP got stuck: start from its breaks (bench: False)
+ALONG_RUNS = True        # inside straight runs of the input arcs start along them only (_arc_leads; bench: False)
+LONG_RUN = 2.0           # runs at least this many L_min long: no chord cutting the corner before them starts arcs
 
 
 @dataclass
@@ -292,13 +297,14 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
             if size == 1 or width * size * len(active) <= CAP:
                 break
             size //= 2
-        errors, made, sums, exits = _arc_window(points, weights, along, apex, frames[active],
-                                                breaks[last] - apex[:, None], width, eps, machine)
+        errors, made, sums, circles = _arc_window(points, weights, along, apex, frames[active],
+                                                  breaks[last] - apex[:, None], width, eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
         rows, cols = np.nonzero(usable)
-        found.append((active[rows], last[rows, cols], exits[rows, cols], made[rows, cols], sums[rows, cols]))
+        exits = _exit_tangents(frames[active[rows]], *(c[rows, cols] for c in circles[2:]))
+        found.append((active[rows], last[rows, cols], exits, made[rows, cols], sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
         done, window = done + size, size * 2   # double what fitted under CAP, not the asked window
     if not found:
@@ -317,7 +323,7 @@ def _tangent_frames(tangents):
 
 
 def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
-    """(errors, errors as made, weighted sums, exit tangents) of the G1 arcs from
+    """(errors, errors as made, weighted sums, circles of _end_circles) of the G1 arcs from
     vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
     the same as primitives.g1_arcs and arc_errors give, computed in each
     start's frame (t, e1, e2): the vertices' offsets from the start are
@@ -394,16 +400,20 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
-    strike = np.where(radius < machine.min_radius_mm, machine.strike_gap(radius, sweep[cut]), 0.0)
+    strike = np.zeros(radius.shape)
+    struck = radius < machine.min_radius_mm
+    strike[struck] = machine.strike_gap(radius[struck], sweep[cut][struck])
     made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
     sums = np.zeros(reach.shape)
     sums[row, col] = pair_sums
-    cos_n, sin_n = circles[2][cut], circles[3][cut]
-    exits = np.zeros(reach.shape + (3,))
-    exits[cut] = (np.cos(sweep[cut])[:, :, None] * frames[:, None, 0, :]
-                  + np.sin(sweep[cut])[:, :, None] * (cos_n[:, :, None] * frames[:, None, 1, :]
-                                                      + sin_n[:, :, None] * frames[:, None, 2, :]))
-    return errors, made, sums, exits
+    return errors, made, sums, circles
+
+
+def _exit_tangents(frames, cos_n, sin_n, sweep):
+    """Unit tangents (P, 3) at the ends of G1 arcs from start frames (t, e1, e2) (P, 3, 3), their
+    inward normals at the start cos_n e1 + sin_n e2, turned by their sweeps."""
+    normal = cos_n[:, None] * frames[:, 1] + sin_n[:, None] * frames[:, 2]
+    return np.cos(sweep)[:, None] * frames[:, 0] + np.sin(sweep)[:, None] * normal
 
 
 def _end_circles(frame, reach):
@@ -411,12 +421,14 @@ def _end_circles(frame, reach):
     of the G1 arcs to the vertices at offsets ``reach`` of the start, from
     the start's frame coordinates ``frame`` (3, A, W) of offsets 1 .. W."""
     along, across1, across2 = (np.take_along_axis(c, reach - 1, axis=1) for c in frame)
-    offset = np.hypot(across1, across2)
-    chord2 = along ** 2 + offset ** 2
+    offset2 = across1 * across1 + across2 * across2
+    offset = np.sqrt(offset2)   # mm-sized: no overflow for np.hypot to guard against
+    chord2 = along * along + offset2
     valid = offset > 1e-9 * np.maximum(np.sqrt(chord2), TINY)
     offset = np.where(valid, offset, 1.0)
     radius = chord2 / (2.0 * offset)
-    sweep = np.mod(np.arctan2(along, radius - offset), 2 * np.pi)
+    sweep = np.arctan2(along, radius - offset)
+    sweep[sweep < 0.0] += 2 * np.pi
     return valid & (sweep > 1e-9), radius, across1 / offset, across2 / offset, sweep
 
 
@@ -503,17 +515,33 @@ def _line_segment(points, first, last, error):
 
 
 def _arc_segment(points, before, last, machine):
-    arcs, _ = g1_arcs(before.end, before.tangent_out, points[last][None])
-    errors, _ = arc_errors(points, before.last, np.array([last]), arcs)
-    radius, sweep = float(arcs.radius[0]), float(arcs.sweep[0])
-    length = radius * sweep
-    method = machine.arc_method(radius)
-    strikes = strike_count(length, machine.strike_increment_mm) if method == "strike" else 0
-    error = float(errors[0]) + (float(machine.strike_gap(radius, sweep)) if strikes else 0.0)
-    return Segment("arc", before.last, int(last), before.end.copy(), points[last].copy(),
-                   before.tangent_out.copy(), arcs.tangent_at(arcs.sweep)[0], length,
-                   error, radius=radius, centre=arcs.centre[0], axis=arcs.axis[0],
-                   sweep_deg=math.degrees(sweep), method=method, strikes=strikes)
+    return _arc_segments(points, [before], [last], machine)[0]
+
+
+def _arc_segments(points, befores, lasts, machine):
+    """The G1 arc segments from the end of each segment of ``befores`` along its exit tangent to
+    vertex ``lasts[i]``, their errors measured at once (in calls of at most CAP values)."""
+    lasts = np.asarray(lasts, dtype=int)
+    firsts = np.array([before.last for before in befores])
+    per_call = max(1, CAP // int((lasts - firsts).max(initial=0) + 1))
+    segments = []
+    for low in range(0, len(befores), per_call):
+        part = slice(low, low + per_call)
+        arcs, _ = g1_arcs(np.array([b.end for b in befores[part]]), np.array([b.tangent_out for b in befores[part]]),
+                          points[lasts[part]])
+        errors = arc_errors(points, firsts[part], lasts[part], arcs)[0]
+        exits = arcs.tangent_at(arcs.sweep)
+        for k, before in enumerate(befores[part]):
+            radius, sweep, last = float(arcs.radius[k]), float(arcs.sweep[k]), int(lasts[part][k])
+            length = radius * sweep
+            method = machine.arc_method(radius)
+            strikes = strike_count(length, machine.strike_increment_mm) if method == "strike" else 0
+            error = float(errors[k]) + (float(machine.strike_gap(radius, sweep)) if strikes else 0.0)
+            segments.append(Segment("arc", before.last, last, before.end.copy(), points[last].copy(),
+                                    before.tangent_out.copy(), exits[k], length, error, radius=radius,
+                                    centre=arcs.centre[k], axis=arcs.axis[k], sweep_deg=math.degrees(sweep),
+                                    method=method, strikes=strikes))
+    return segments
 
 
 def start_tangents(into, value, direction, cos_merge, count, apart=False):
@@ -559,6 +587,17 @@ def _apart(lines_by_end, bounds, direction, cos_merge, most):
         close = (gram >= cos_merge) & member[:, :, None] & member[:, None, :] & ~np.eye(width, dtype=bool)
         apart[group] = ~close.any(axis=(1, 2))
     return apart
+
+
+def _parallel(lines_by_end, bounds, direction):
+    """Per break (bounds: its run of lines_by_end): True where it has several lines in and their
+    unit directions round alike at SAME_DIRECTION (the chords from the points of one long input
+    edge): start_tangents then takes the best reached one (they are within the merge angle)."""
+    key = np.round(direction[lines_by_end] / SAME_DIRECTION)
+    sizes = np.diff(bounds)
+    group = np.repeat(np.arange(len(sizes)), sizes)
+    other = np.any(key != key[bounds[group]], axis=1)   # unlike its break's first line
+    return (sizes >= 2) & (np.bincount(group, weights=other, minlength=len(sizes)) == 0)
 
 
 def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=None, exhaustive=True,
@@ -820,7 +859,7 @@ def _refined_dp(points, machine, eps, spacing, progress, coarse, exhaustive=True
                 raise
             coarse = more if len(more) > len(coarse) else np.arange(n + 1)
     joints = np.searchsorted(coarse, [seg.last for seg in first.chain[:-1]])
-    around = [np.arange(coarse[max(j - 2, 0)], coarse[min(j + 2, len(coarse) - 1)] + 1) for j in joints]
+    around = [np.arange(coarse[max(j - REFINE, 0)], coarse[min(j + REFINE, len(coarse) - 1)] + 1) for j in joints]
     fine = np.unique(np.concatenate([coarse] + around))
     second = _dp_over(points, machine, eps, spacing, progress_part(progress, 0.7, 1.0), fine)
     second.timings = {key: first.timings[key] + second.timings[key] for key in second.timings}
@@ -831,17 +870,22 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     """The DP of dp_chain over the given break points (vertex indices).
 
     What is optimal: the chain is the exact minimum of the energy over every
-    chain whose break points are among ``breaks`` and whose arcs
-    start from the kept tangents: at each break, the arcs grow from the lines
+    chain whose break points are among ``breaks`` and whose arcs start from
+    the kept tangents: at each break, the arcs grow from the lines
     ``start_tangents`` picks (at most MAX_TANGENTS, directions MERGE_DEG
-    apart), chosen by their chain energies, which are final when the DP
-    reaches that break (the arcs of every line into ARC_BREAKS breaks are
-    grown before that, and those of the lines picked become states then;
-    lines into one break whose directions agree to SAME_DIRECTION, of which
-    at most one is picked, grow them once, along the first one's direction).
-    Errors and energies are measured on every vertex.  bench/fitting.py
-    measures the energy this pruning costs against the unpruned DP
-    (dp_chain); on stadiums they are equal (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
+    apart) among those that may start arcs (_arc_leads: inside a straight
+    run of the input at least LONG_RUN L_min long, those along it only; a
+    heuristic: of the Table 1 rows only Ma has such runs, its 21 mm input
+    edges, where it costs +0.07 % of energy for about 2.4 times less CPU
+    time, bench/fitting.py --rows), chosen by their chain energies, which
+    are final when the DP reaches that break (the arcs of every line into
+    ARC_BREAKS breaks are grown before that, and those of the lines picked
+    become states then; lines into one break whose directions agree to
+    SAME_DIRECTION, of which at most one is picked, grow them once, along
+    the first one's direction).  Errors and energies are measured on every
+    vertex.  bench/fitting.py measures the energy this pruning costs against
+    the unpruned DP (dp_chain); on stadiums they are equal
+    (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
     per reach) per tangent, in numpy calls of at most CAP values."""
     started = time.perf_counter()
     n = len(points) - 1
@@ -928,7 +972,13 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         arc_count += len(ends)
 
     waiting = max(MAX_TANGENTS, CROWDED)   # lines at a break above which its arcs wait for the picks
-    apart = _apart(lines_by_end, line_end_bounds, lines.direction, cos_merge, waiting)
+    leads = np.flatnonzero(_arc_leads(points, breaks, lines, machine.min_line_mm)) if ALONG_RUNS \
+        else np.arange(line_count)
+    order, lead_bounds = _grouped(lines.last[leads], m)
+    leads_by_end = leads[order]   # the lines that may start arcs, by end break
+    apart = _apart(leads_by_end, lead_bounds, lines.direction, cos_merge, waiting)
+    parallel = _parallel(leads_by_end, lead_bounds, lines.direction) if cos_merge < 1.0 and SAME_DIRECTION > 0 \
+        else np.zeros(m + 1, bool)
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
@@ -951,7 +1001,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             # arcs is picked below, break by break, once the lines' values are final.  Breaks
             # with more lines than CROWDED wait until their values are final (pending)
             first_end, grown_until = grown_until, min(max(w, grown_until + ARC_BREAKS), m)
-            starts = lines_by_end[line_end_bounds[first_end]:line_end_bounds[grown_until]]
+            starts = leads_by_end[lead_bounds[first_end]:lead_bounds[grown_until]]
             starts = starts[np.isfinite(line_value[starts]) | (lines.first[starts] >= v)]
             crowded = np.bincount(lines.last[starts], minlength=m + 1) > waiting
             pending = np.union1d(pending, np.flatnonzero(crowded))
@@ -960,15 +1010,18 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             ready = pending[final_at[pending] < v]
             pending = np.setdiff1d(pending, ready)
             for u in ready:   # their values are final: the picks are those of step u
-                chosen[u] = start_tangents(lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]],
+                chosen[u] = start_tangents(leads_by_end[lead_bounds[u]:lead_bounds[u + 1]],
                                            line_value, lines.direction, cos_merge, MAX_TANGENTS)
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
         for u in range(v, w):   # the lines into u are final (they start before v)
-            into = lines_by_end[line_end_bounds[u]:line_end_bounds[u + 1]]
+            into = leads_by_end[lead_bounds[u]:lead_bounds[u + 1]]
             if u in chosen:
                 taken = chosen.pop(u)
             elif apart[u] and len(into) <= MAX_TANGENTS:   # start_tangents takes every reached one
                 taken = into[line_value[into] < np.inf]
+            elif parallel[u]:   # all along one direction: start_tangents takes the best reached one
+                taken = into[np.argmin(line_value[into])][None]
+                taken = taken[line_value[taken] < np.inf]
             else:
                 taken = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS, apart[u])
             picked[taken] = True
@@ -1002,6 +1055,27 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     return Selection(chain, float(energy.min()) - 1.0,
                      {"candidates": grown - started + arc_time,
                       "selection": finished - grown - arc_time})
+
+
+def _arc_leads(points, breaks, lines, min_line):
+    """Which lines may start arcs (section 4's candidates, pruned; see _dp_over):
+    at a break inside a straight run of the input at least LONG_RUN L_min long (a vertex whose
+    two edges are parallel, as the points splitting a long input edge), only the lines along the
+    run (from a vertex of it), not the chords cutting the corner before it, whose arcs would
+    leave the straight input at an angle: a line along the run leads an arc in a little further
+    on.  Elsewhere every line may."""
+    n = len(points) - 1
+    edges = np.diff(points, axis=0)
+    sizes = np.linalg.norm(edges, axis=1)
+    straight_on = (np.linalg.norm(cross(edges[:-1], edges[1:]), axis=1) <= 1e-9 * sizes[:-1] * sizes[1:]) \
+        & (np.einsum("ij,ij->i", edges[:-1], edges[1:]) > 0)
+    corners = np.flatnonzero(~np.r_[False, straight_on, False])   # the ends of the straight runs
+    run_start = corners[np.searchsorted(corners, np.arange(n + 1), side="right") - 1]
+    run_end = corners[np.searchsorted(corners, np.arange(n + 1))]
+    along_wire = arc_lengths(points)
+    inside_long_run = (run_start < run_end) & (along_wire[run_end] - along_wire[run_start] >= LONG_RUN * min_line)
+    end = breaks[lines.last]
+    return ~inside_long_run[end] | (breaks[lines.first] >= run_start[end])
 
 
 def _step_breaks(lines, m):
@@ -1066,12 +1140,16 @@ def _backtrack(points, breaks, lines, arc_line, arc_last, line_back, state, mach
         else:
             picks.append((state, None))
             state = int(line_back[state])
+    picks = picks[::-1]
+    leads = [_line_segment(points, breaks[lines.first[line]], breaks[lines.last[line]], lines.error[line])
+             for line, _ in picks]
+    arcs = iter(_arc_segments(points, [lead for lead, (_, end) in zip(leads, picks) if end is not None],
+                              [end for _, end in picks if end is not None], machine))
     chain = []
-    for line, arc_end in reversed(picks):
-        chain.append(_line_segment(points, breaks[lines.first[line]], breaks[lines.last[line]],
-                                   lines.error[line]))
+    for lead, (_, arc_end) in zip(leads, picks):
+        chain.append(lead)
         if arc_end is not None:
-            chain.append(_arc_segment(points, chain[-1], arc_end, machine))
+            chain.append(next(arcs))
     return chain
 
 
