@@ -44,7 +44,7 @@ from growth import exponent
 from memory import FLAG, report_growth, resident_growth_mb
 
 from WireWorkbench.planar import layering, made_wires as wires
-from WireWorkbench.planar.generate import TABLE2_SIZES, table2_structure
+from WireWorkbench.planar.generate import TABLE2_SIZES, table2_at_length
 from WireWorkbench.profiles import load_machine, load_material
 
 PAPER = {"Duck": (80.1, 2.21, 7.54), "Teddy": (125.4, 7.99, 0.02), "Airplane": (209.5, 50.91, 5.86),
@@ -72,12 +72,7 @@ def process_clock(module):
 
 
 def model_structure(name):
-    wires_count, crossings = TABLE2_SIZES[name]
-    base = table2_structure(wires_count, crossings, samples=SAMPLES)
-    longest = max(np.linalg.norm(np.roll(c.points, -1, axis=0) - c.points, axis=1).sum() for c in base.contours)
-    factor = PAPER[name][0] * 10.0 / longest
-    return table2_structure(wires_count, crossings, radii=tuple(factor * r for r in (120.0, 90.0, 150.0)),
-                            samples=SAMPLES)
+    return table2_at_length(*TABLE2_SIZES[name], PAPER[name][0] * 10.0, SAMPLES)
 
 
 def timed(build, structure, layered, mu, window, fraction=0.6, spacing=None):

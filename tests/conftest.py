@@ -7,9 +7,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
-# test-only packages from PyPI, after Debian's own so that those always win
-if os.path.join(ROOT, ".deps") not in sys.path:
-    sys.path.append(os.path.join(ROOT, ".deps"))
+import WireWorkbench  # noqa: E402,F401  (it puts .deps/, the packages Debian lacks, on the path)
 
 SHARED_DATA = os.environ.get("WIREWB_SHARED_DATA",
                              os.path.join(os.path.dirname(ROOT), "shared", "data"))

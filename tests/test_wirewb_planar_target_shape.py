@@ -218,7 +218,6 @@ def test_a_blocks_constraints_are_the_wires_across_vertex_0_too():
     initial, _, vertex_of = ts.initial_polyline(problem)
     constraints = ts.Constraints(problem, vertex_of, True, len(initial))
     points = initial + rng.normal(0, 1.0, initial.shape)
-    values, jacobian = constraints(points)
     m = len(points)
     for group in (np.arange(3, 9), np.array([m - 3, m - 2, m - 1, 0, 1, 2])):
         part, columns, group_columns = constraints.block(group)

@@ -9,7 +9,7 @@ from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry.structure import Plane
 from WireWorkbench.geometry.vectors import diagonal
 from WireWorkbench.planar import forces as forces_of, layering, rest_shape, target_shape, made_wires as wires
-from WireWorkbench.planar.generate import ellipsoid_structure
+from WireWorkbench.planar.generate import ellipsoid_structure, table2_at_length
 from WireWorkbench.profiles import load_machine, load_material
 from independent_contacts import contact_columns, gravity_factor, holds_every_load, sphere_directions
 
@@ -366,21 +366,12 @@ def test_gravity_cases_pruned_give_the_worst_exactly_and_bound_the_rest(built):
         assert pruned.lps - lps < len(pruned.cases)
 
 
-def table2_at_paper_scale(wire_count, crossings, longest_mm):
-    """bench/planar.py's model of a Table 2 row: its longest wire as long as the paper's l_max."""
-    from WireWorkbench.planar.generate import table2_structure
-    base = table2_structure(wire_count, crossings, samples=192)
-    longest = max(np.linalg.norm(np.roll(c.points, -1, axis=0) - c.points, axis=1).sum() for c in base.contours)
-    factor = longest_mm / longest
-    return table2_structure(wire_count, crossings, radii=tuple(factor * r for r in (120.0, 90.0, 150.0)), samples=192)
-
-
 def test_chair_gravity_factor_is_the_worst_case_solved_independently():
     """The Chair of Table 2 (8 wires, 38 crossings): its first gravity round finds no weight held
     (every case's LP ends at lambda = 0 up to rounding), and forces that balance only rounding
     must not bound other cases (in a state of the code that never landed they gave 0.0402
     where the worst case held 0.0175)."""
-    structure = table2_at_paper_scale(8, 38, 1331.0)
+    structure = table2_at_length(8, 38, 1331.0, samples=192)   # bench/planar.py's Chair
     layered, mu, window = layering.solve_for_material(structure, STEEL)
     result = wires.build_wires(structure, layered, STEEL, DIWIRE, mu, window, 0.6)
     assert result.capacity.gravity_factor > 0.01
@@ -392,7 +383,7 @@ def test_crowded_wires_first_drop_the_same_crossings_with_fewer_solves(monkeypat
     wires with the most crossings; solving those first drops the same crossings and solves the
     wires through them once, and every target shape still meets l_min and alpha_max."""
     from WireWorkbench.planar import contact
-    structure = table2_at_paper_scale(5, 14, 801.0)
+    structure = table2_at_length(5, 14, 801.0, samples=192)
     layered, mu, window = layering.solve_for_material(structure, STEEL)
     solve = target_shape.optimize
     runs = {}

@@ -113,9 +113,7 @@ def planar_to_folder(shape_file, plane_texts, out_dir, material, contour_ids=Non
             torque_fraction or planar_wires.DEFAULT_TORQUE_FRACTION, cuts, progress)
         report.update(wire_keys)
         if wires is not None:
-            report["timings"].update(shape=wires.timings["shape"], forces=wires.timings["forces"],
-                                     gravity=wires.timings["gravity"],
-                                     rest=wires.timings["rest"], capacity=wires.timings["capacity"])
+            report["timings"].update(wires.timings)
         if "holds" in report:        # the verdict on the wires as made, not on the layering's V's
             report["layering_stable"], report["stable"] = report["stable"], report["holds"]["stable"]
         for contour in contours:     # --contours, --largest-stable: the others are left out, as in the GUI

@@ -80,6 +80,16 @@ def table2_structure(wires, crossings, radii=(120.0, 90.0, 150.0), samples=96):
                       % (wires, crossings))
 
 
+def table2_at_length(wires, crossings, longest_mm, samples=96):
+    """table2_structure scaled so that its longest wire is ``longest_mm`` long (a Table 2 row at
+    the paper's l_max)."""
+    base = table2_structure(wires, crossings, samples=samples)
+    longest = max(np.linalg.norm(np.roll(c.points, -1, axis=0) - c.points, axis=1).sum() for c in base.contours)
+    factor = longest_mm / longest
+    return table2_structure(wires, crossings, radii=tuple(factor * r for r in (120.0, 90.0, 150.0)),
+                            samples=samples)
+
+
 def _groups_for(wires, crossings, max_groups=5):
     """Group sizes whose planes would give `crossings` if every pair of groups met twice."""
     def partitions(total, largest, parts):

@@ -35,7 +35,6 @@ from scipy import sparse
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
-from ..errors import WireWBError
 from .forces import normal_rows
 from .lp import LP
 from .stability import _row_scale, gravity_load, load_basis
@@ -158,7 +157,6 @@ class GravityCases:
                 keep, scale, matrix_kept = kept[held]
                 self.cases.append((np.asarray(direction, dtype=float), held, matrix_kept, load[keep]))
                 self.load_columns.append(load[keep] / scale)
-        self.cap_block = sparse.csr_matrix(np.hstack([caps_rows, np.zeros((len(caps_rows), 1))]))
         self.held_lps = {}               # held wire -> HeldLP
         self.bases = {}                  # case -> where its last LP ended
         self.answers = {}                # preload bytes -> (worst count, factors)
@@ -285,7 +283,7 @@ class GravityCases:
             lp = LP(np.append(np.zeros(self.n), -1.0), 0.0, np.append(np.full(self.n, np.inf), MAX_FACTOR),
                     "gravity LP")
             self.held_lps[held] = HeldLP(lp, lp.add_rows(self.balances[held], 0.0, equal=True),
-                                         lp.add_rows(self.cap_block, 0.0))
+                                         lp.add_rows(self.caps_rows, 0.0))
         return self.held_lps[held]
 
     def factors(self, preload, worst=None):

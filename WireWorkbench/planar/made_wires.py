@@ -337,7 +337,7 @@ def build_wires(structure, layering_result, material, machine, friction, window_
         optimum = forces_of.optimize_forces(problem, checkpoint, planes)
         timings["forces"] = timings.get("forces", 0.0) + time.perf_counter() - start
         start = time.perf_counter()
-        matrix = model.matrix(target_signs, realized=False)
+        matrix = problem.matrix
         cases = load_capacity.gravity_cases(matrix, problem.crossing_of_column, problem.normals,
                                             problem.wire_of_crossing, targets, material, model.reference,
                                             checkpoint=checkpoint)

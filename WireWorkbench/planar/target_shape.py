@@ -369,7 +369,7 @@ class BlockEnergy:
 
     def __init__(self, energy, points, group):
         self.energy, self.group = energy, np.asarray(group)
-        m, g = len(points), len(self.group)
+        m = len(points)
         self.path = self._path_ends(m)
         if self.path is not None:
             left, right = self.path

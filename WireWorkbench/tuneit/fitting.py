@@ -366,8 +366,7 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
     attempts = [(limit, breaks) for limit in levels
                 for breaks in ((limit, None) if method == "dp" else (None,))]
     stuck = None
-    thin = method == "dp" and len(segmentation.break_points(points, levels[0])) > 0.8 * len(points) and \
-        segmentation.oversampled(points, levels[0])   # dense input is thinned anyway
+    thin = method == "dp" and segmentation.oversampled(points, levels[0])
     for edge_limit, break_spacing in attempts:
         dense = subdivided(points, closed, edge_limit)
         if break_spacing is None and method == "dp" and \

@@ -111,6 +111,7 @@ AROUND = 1.5           # joints move up to this many spacings of the coarser lev
 THIN_LEVELS = (1 / 64, 1 / 16, 0.25, 1)  # longest edges of the thinned polylines, in break spacings (dp_chain)
 FIRST_MM, FIRST_SPACING = 0.04, 2   # the first DP's breaks: a coarser thinning of the polyline
 OVERSAMPLED = 0.6      # input whose thinning keeps at most this share of its vertices is thinned (dp_chain)
+DENSE = 0.8            # input whose breaks are at most this share of its vertices is dense (dp_chain)
 SCALED_LEVELS, SCALED_FIRST = THIN_LEVELS + (3,), 6   # THIN_LEVELS, FIRST_SPACING for it: its arcs reach farther
 STUCK_REACH = 4          # break spacings around a vertex no chain gets past: all vertices breaks
 STUCK_RETRIES = 2        # DPs stuck at one more place before the denser breaks are taken everywhere
@@ -671,7 +672,7 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
     if not break_spacing:
         return _dp_over(points, machine, eps, spacing, progress, np.arange(n + 1))
     every = break_points(points, break_spacing)
-    dense = len(every) <= 0.8 * (n + 1)   # else input no denser than the breaks
+    dense = len(every) <= DENSE * (n + 1)   # else input no denser than the breaks
     if dense or oversampled and not stuck:
         try:
             return _thinned_dp(points, machine, eps, spacing, progress, break_spacing,
@@ -686,11 +687,12 @@ def dp_chain(points, machine, eps, spacing=None, progress=None, break_spacing=No
 
 
 def oversampled(points, break_spacing):
-    """Whether a polyline has far more vertices than its shape needs: its thinning (THIN_MM,
-    edges up to the first breaks' SCALED_FIRST break spacings) keeps at most OVERSAMPLED of
-    them, as on a drawing sampled every 2 mm and scaled to metres.  dp_chain thins such input
-    as it thins dense input."""
-    return len(thinned(points, THIN_MM, SCALED_FIRST * break_spacing)[0]) <= OVERSAMPLED * len(points)
+    """Whether a polyline no denser than the breaks has far more vertices than its shape needs:
+    its thinning (THIN_MM, edges up to the first breaks' SCALED_FIRST break spacings) keeps at
+    most OVERSAMPLED of them, as on a drawing sampled every 2 mm and scaled to metres.  dp_chain
+    thins such input as it thins dense input (False for dense input: thinned anyway)."""
+    return len(break_points(points, break_spacing)) > DENSE * len(points) and \
+        len(thinned(points, THIN_MM, SCALED_FIRST * break_spacing)[0]) <= OVERSAMPLED * len(points)
 
 
 def _around_stuck(points, stuck, every):
@@ -763,7 +765,7 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_lev
     levels, spacings = levels[::-1], [first_spacing * break_spacing] + spacings[:0:-1]
     base, eps = levels[0], eps - gaps[-1]   # every DP's polyline holds base: within its gap of the input
     first = thinned(points[base], FIRST_MM, spacings[0])[0]
-    if len(first) > 0.8 * (n + 1):
+    if len(first) > DENSE * (n + 1):
         raise _ThinnedTooCoarse()   # nothing to thin: the breaks of _refined_dp
     along = arc_lengths(points)
     runs = len(levels) + REPEATS   # DPs after the first, at most
@@ -803,18 +805,19 @@ def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_lev
 
 def _rebuilt(points, polyline, chain, machine, eps):
     """A chain chosen on the vertices ``polyline`` of points, its segments rebuilt on every input
-    vertex (errors, G1 arcs); None when a segment then exceeds eps or a joint after an arc tips."""
-    rebuilt = []
-    for seg in chain:
-        first_vertex, last_vertex = int(polyline[seg.first]), int(polyline[seg.last])
-        if seg.kind == "line":
-            rebuilt.append(_line_segment(points, first_vertex, last_vertex,
-                                         _chord_error(points, first_vertex, last_vertex)[0]))
-        else:
-            rebuilt.append(_arc_segment(points, rebuilt[-1], last_vertex, machine))
-        if rebuilt[-1].error > eps or len(rebuilt) > 1 and rebuilt[-2].kind == "arc" and \
-                after_arc_problems(rebuilt[-2], rebuilt[-1], machine):
-            return None
+    vertex (errors; G1 arcs from their lines, at once: _arc_segments); None when a segment then
+    exceeds eps or a joint after an arc tips."""
+    ends = [(int(polyline[seg.first]), int(polyline[seg.last])) for seg in chain]
+    rebuilt = [_line_segment(points, first, last, _chord_error(points, first, last)[0])
+               if seg.kind == "line" else None for seg, (first, last) in zip(chain, ends)]
+    arcs = [k for k, seg in enumerate(chain) if seg.kind == "arc"]   # each follows its line
+    for k, arc in zip(arcs, _arc_segments(points, [rebuilt[k - 1] for k in arcs], [ends[k][1] for k in arcs],
+                                          machine)):
+        rebuilt[k] = arc
+    if any(seg.error > eps for seg in rebuilt) or any(
+            before.kind == "arc" and after_arc_problems(before, after, machine)
+            for before, after in zip(rebuilt[:-1], rebuilt[1:])):
+        return None
     return rebuilt
 
 
