@@ -218,14 +218,37 @@ def test_arc_window_errors_equal_primitives_arc_errors_around_circles(kind, coun
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     weights = segmentation.vertex_weights(points, 7.0)
     ends = np.arange(1, count)
+    offsets = segmentation._FrameOffsets(points, np.array([0]), segmentation._tangent_frames(tangent[None]))
     errors, _, sums, _ = segmentation._arc_window(points, weights, along, np.array([0]),
-                                                  segmentation._tangent_frames(tangent[None]), ends[None, :],
-                                                  count - 1, 1e9, MACHINE)
+                                                  offsets.upto(np.array([0]), count - 1), ends[None, :],
+                                                  1e9, MACHINE)
     arcs, valid = g1_arcs(points[0], tangent, points[ends])
     expected, dist = arc_errors(points, 0, ends, arcs)
     assert np.array_equal(errors[0] < 0, ~valid)
     assert np.allclose(errors[0][valid], expected[valid], rtol=1e-9, atol=1e-9)
     assert np.allclose(sums[0][valid], (dist @ weights[1:count])[valid], atol=1e-9)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10 ** 6), st.lists(st.integers(-3, 12), min_size=1, max_size=6))
+def test_frame_offsets_kept_across_windows_equal_those_computed_at_once(seed, steps):
+    # grow_arcs' windows ask for the offsets up to a growing width of fewer and fewer rows: kept
+    # from window to window, they are those of the rows computed in one go
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.normal(0.0, 3.0, (60, 3)), axis=0)
+    apex = rng.integers(0, 59, 8)
+    tangents = rng.normal(size=(8, 3))
+    frames = segmentation._tangent_frames(tangents / np.linalg.norm(tangents, axis=1)[:, None])
+    offsets, rows, width = segmentation._FrameOffsets(points, apex, frames), np.arange(8), 0
+    for step in steps:
+        width = max(1, width + step)   # the rows left may reach less far than the last window's
+        got = offsets.upto(rows, width)
+        index = np.minimum(apex[rows, None] + 1 + np.arange(width)[None, :], len(points) - 1)
+        relative = points[index] - points[apex[rows]][:, None, :]
+        expected = np.einsum("rij,rwj->irw", frames[rows], relative)
+        assert got.shape == (3, len(rows), width)
+        assert np.allclose(got, expected, rtol=0.0, atol=1e-12)
+        rows = rows[rng.random(len(rows)) < 0.7] if len(rows) > 1 else rows
 
 
 def reference_start_tangents(into, value, direction, cos_merge, count):

@@ -278,12 +278,15 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     breaks after it, each grown until its first end with E > eps; an end on
     the tangent line has no arc and does not stop the growth.  All rows (any
     starts, several tangents each) grow in step, one numpy evaluation per
-    window of ends, of at most CAP values.  A strike-bent arc (radius below
+    window of ends (its sampled check, _arc_window, of at most CAP values;
+    the vertices' offsets in each start's frame are computed once, kept from
+    window to window: _FrameOffsets).  A strike-bent arc (radius below
     R_min) must stay within eps as the polygon the machine makes
     (machine.strike_gap).  Returns flat arrays (rows, end breaks, exit
     tangents, errors as made, weighted interior distance sums) of the usable
     arcs, by row and then end."""
     frames = _tangent_frames(tangents)
+    offsets = _FrameOffsets(points, breaks[starts], frames)
     along = arc_lengths(points)
     found = []
     active, done, window = np.arange(len(tangents)), 0, FIRST_WINDOW
@@ -295,11 +298,11 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
             exists = last < len(breaks)
             last = np.minimum(last, len(breaks) - 1)
             width = int((breaks[last[:, -1]] - apex).max())
-            if size == 1 or width * size * len(active) <= CAP:
+            if size == 1 or width * size * len(active) <= CAP * SAMPLE * SAMPLE:   # the sampled check's values
                 break
             size //= 2
-        errors, made, sums, circles = _arc_window(points, weights, along, apex, frames[active],
-                                                  breaks[last] - apex[:, None], width, eps, machine)
+        errors, made, sums, circles = _arc_window(points, weights, along, apex, offsets.upto(active, width),
+                                                  breaks[last] - apex[:, None], eps, machine)
         failed = (errors > eps) & exists
         keep = np.where(failed.any(axis=1), failed.argmax(axis=1), size)
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
@@ -315,6 +318,31 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     return rows[order], ends[order], exits[order], made[order], sums[order]
 
 
+class _FrameOffsets:
+    """The offsets of the vertices after each start ``apex[r]`` in its frame ``frames[r]`` (t, e1,
+    e2) (_tangent_frames), offsets 1 .. W as (3, A, W) (along t, across it on e1, on e2) for the
+    A rows still growing: each window of grow_arcs needs them up to its farthest end, and those
+    of the windows before it are kept, not computed again (windows are a few ends: recomputing
+    was a third of the growth on the Table 1 rows)."""
+
+    def __init__(self, points, apex, frames):
+        self.points, self.apex, self.frames = points, apex, frames
+        self.rows, self.values = np.arange(len(apex)), np.zeros((3, len(apex), 0))
+
+    def upto(self, rows, width):
+        """(3, len(rows), width): the offsets 1 .. width of the starts ``rows``, a subset of the
+        last call's (rows only shrink as grow_arcs' rows stop)."""
+        if len(rows) < len(self.rows):
+            self.values, self.rows = self.values[:, np.searchsorted(self.rows, rows)], rows
+        known = self.values.shape[2]
+        if width > known:
+            apex = self.apex[rows]
+            index = np.minimum(apex[:, None] + 1 + np.arange(known, width)[None, :], len(self.points) - 1)
+            more = np.matmul(self.frames[rows], (self.points[index] - self.points[apex][:, None, :]).transpose(0, 2, 1))
+            self.values = np.concatenate([self.values, more.transpose(1, 0, 2)], axis=2)
+        return self.values[:, :, :width]
+
+
 def _tangent_frames(tangents):
     """(R, 3, 3): each unit tangent t and two unit vectors e1, e2 with (t, e1, e2) orthonormal
     (e1 = t x the axis least along t, normalised; e2 = t x e1)."""
@@ -323,12 +351,12 @@ def _tangent_frames(tangents):
     return np.stack([tangents, side, cross(tangents, side)], axis=1)
 
 
-def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine):
+def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     """(errors, errors as made, weighted sums, circles of _end_circles) of the G1 arcs from
-    vertex apex[a] along frames[a, 0] to vertex apex[a] + reach[a, k] (A, K),
-    the same as primitives.g1_arcs and arc_errors give, computed in each
-    start's frame (t, e1, e2): the vertices' offsets from the start are
-    projected on it once per start, and every arc from that start is the
+    vertex apex[a] to vertex apex[a] + reach[a, k] (A, K), tangent at the start to t of its
+    frame (t, e1, e2), the same as primitives.g1_arcs and arc_errors give, computed in each
+    start's frame: ``frame`` (3, A, W) holds the offsets 1 .. W of the vertices after each
+    start projected on it (_FrameOffsets), and every arc from that start is the
     circle through the end whose normal is the end's offset across t, so a
     vertex's distance and angle need only products of these projections (no
     (A, K, W, 3) temporaries).  Errors -1 where there is no arc (the end on
@@ -341,9 +369,8 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
     end at every SAMPLE-th vertex are computed first, and the rest only for
     the ends before the first of these sure failures (errors infinite from
     there on).  The result is that of every end computed in full."""
+    width = frame.shape[2]
     index = np.minimum(apex[:, None] + 1 + np.arange(width)[None, :], len(points) - 1)   # offsets 1 .. width
-    # along t, across it on e1, on e2: (3, A, W)
-    frame = np.matmul(frames, (points[index] - points[apex][:, None, :]).transpose(0, 2, 1)).transpose(1, 0, 2)
     column = np.arange(1, width + 1)
     circles = _end_circles(frame, reach)
     valid, sweep = circles[0], circles[4]
@@ -383,15 +410,10 @@ def _arc_window(points, weights, along, apex, frames, reach, width, eps, machine
         dist *= columns < ends
         near[block] = dist.max(axis=1)
         # E of an arc with a vertex beyond eps is more than eps whatever its angles: that distance
-        fits = near[block] <= eps
-        pair_errors[block] = near[block]
-        if fits.all():   # the usual case: no copies
-            pair_errors[block] = _swept_errors(first, second, rho, pair_circles[1][:, 0], pair_circles[4][:, 0],
-                                               ends, columns, near[block], longest[rows], span[block])
-        elif fits.any():
-            pair_errors[block.start + np.flatnonzero(fits)] = _swept_errors(
-                first[fits], second[fits], rho[fits], pair_circles[1][fits, 0], pair_circles[4][fits, 0],
-                ends[fits], columns, near[block][fits], longest[rows[fits]], span[block][fits])
+        # (the few such pairs of a block are measured with the rest: cheaper than copying the others)
+        pair_errors[block] = np.where(near[block] <= eps, _swept_errors(
+            first, second, rho, pair_circles[1][:, 0], pair_circles[4][:, 0], ends, columns, near[block],
+            longest[rows], span[block]), near[block])
         pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
     far = np.full((len(reach), count), count)   # each pair once: no np.minimum.at (slow)
     far[row, col] = np.where(valid[row, col] & (near > eps), col, count)
