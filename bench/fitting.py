@@ -50,7 +50,7 @@ import exact_dp  # noqa: E402
 SHARED = os.environ.get("WIREWB_SHARED_DATA", os.path.join(os.path.dirname(ROOT), "shared", "data"))
 EPS = 0.6
 REPEATS = 2
-ROW_RUNS = 3           # --rows: fit_wire and the fitter of BEFORE in turn, the least CPU time of each
+ROW_RUNS = 5           # --rows: fit_wire and the fitter of BEFORE in turn, the least CPU time of each
 DENSITIES = (350, 700, 1500, 2800, 5600)
 EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
 PERIODS = (2, 4, 8, 16)
@@ -58,7 +58,7 @@ SCALES = (10, 20, 40, 80, 160)     # the leaf's scale sweep: BEFORE takes 20 s a
 ELLIPSE_POINTS = (2500, 5000, 10000, 20000)   # the curved density sweep: BEFORE takes 171 s at 20,000
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "88302a4"     # main at the start of session 7 (before arcs inside straight runs started along them only)
+BEFORE = "2a83c6f"     # main at the start of session 8 (before the arc windows kept their frame offsets)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
