@@ -498,9 +498,8 @@ def _swept_errors(first, second, rho, radius, sweep, reach, column, near, longes
     cross = first[before] * second[after] - second[before] * first[after]
     forward = (second[:, 0] > 0) & np.all((cross > 0) | ~edge_inside, axis=1)   # the first edge from (R, 0)
     room = radius - near
-    with np.errstate(divide="ignore", invalid="ignore"):
-        half_chord = np.where(room > 0, longest / (2.0 * room), np.inf)
-        bound = radius * (1.0 - np.sqrt(1.0 - np.minimum(half_chord, 1.0) ** 2))
+    half_chord = np.divide(longest, 2.0 * room, out=np.full(len(room), np.inf), where=room > 0)
+    bound = radius * (1.0 - np.sqrt(1.0 - np.minimum(half_chord, 1.0) ** 2))
     errors = near.copy()
     steep = np.flatnonzero(forward & ((half_chord >= 1.0) | (bound > near)))
     if len(steep):
