@@ -94,6 +94,7 @@ from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
 FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end still fits
+CHORD_WINDOW = 4       # chords' first window of ends, then at least half the ends so far (forward_chords)
 THIN_WINDOW = 256      # ends one chord of a thinning reaches at most (thinned)
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
 CAP = 1 << 16          # values per window of ends (512 kB of float64): windows are cut to it
@@ -212,8 +213,11 @@ def forward_chords(points, weights, breaks, eps, min_length, progress=None, limi
     chords grown forward from every break (the first ``limit`` breaks): each
     start's ends up to its first with E > eps, all starts in step, one numpy evaluation per window
     of ends for as many starts as CAP values allow (polyline.fan_distances
-    per start, batched)."""
-    rows, active, offset, window = [], np.arange(min(limit or len(breaks), len(breaks)) - 1), 1, FIRST_WINDOW
+    per start, batched).  The windows grow slowly (CHORD_WINDOW ends, then
+    half the ends so far): a window costs its ends times the vertices they
+    span, and most chords of the Table 1 rows reach 5 to 15 breaks, where
+    windows of 16 doubling computed 5 to 11 times the distances needed."""
+    rows, active, offset, window = [], np.arange(min(limit or len(breaks), len(breaks)) - 1), 1, CHORD_WINDOW
     while len(active):
         report(progress, offset / len(breaks))
         still = []
@@ -226,7 +230,8 @@ def forward_chords(points, weights, breaks, eps, min_length, progress=None, limi
             usable = length >= min_length
             rows.append((first[usable], last[usable], length[usable], error[usable], sums[usable]))
             still.append(starts[going])
-        active, offset, window = np.concatenate(still), offset + window, window * 2
+        active, offset = np.concatenate(still), offset + window
+        window = max(CHORD_WINDOW, offset // 2)
     return tuple(np.concatenate(c) for c in zip(*rows))
 
 
