@@ -246,10 +246,10 @@ def subdivided(points, closed, max_edge):
     ring = np.vstack([points, points[:1]]) if closed else points
     edges = np.diff(ring, axis=0)
     pieces = np.maximum(1, np.ceil(np.linalg.norm(edges, axis=1) / max_edge).astype(int))
-    parts = [ring[i] + edges[i] * (np.arange(k) / k)[:, None] for i, k in enumerate(pieces)]
-    if not closed:
-        parts.append(ring[-1:])
-    return np.vstack(parts)
+    edge = np.repeat(np.arange(len(edges)), pieces)                      # the edge of each new point
+    step = np.arange(len(edge)) - np.repeat(np.cumsum(pieces) - pieces, pieces)   # its place on the edge
+    parts = ring[edge] + edges[edge] * (step / pieces[edge])[:, None]
+    return parts if closed else np.vstack([parts, ring[-1:]])
 
 
 def chain_distances(points, chain, machine=None):

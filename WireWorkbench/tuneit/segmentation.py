@@ -557,23 +557,22 @@ def start_tangents(into, value, direction, cos_merge, count, apart=False):
     a better one is dominated: its arcs would leave almost the same way from
     a worse chain (the one pruning of the DP, see dp_chain).  ``apart``: no
     two of ``into`` are within the merge angle (_apart), so the best ``count``."""
-    values = value[into]
-    order = np.argsort(values, kind="stable")   # unreached lines (infinite values) last: dropped
-    remaining = into[order[:np.count_nonzero(values < np.inf)]]
+    values = value[into].tolist()   # Python lists and ints: a break has a few dozen lines at most
+    remaining = [line for line in sorted(range(len(values)), key=values.__getitem__) if values[line] < math.inf]
     if len(remaining) < 2 or apart:
-        return remaining[:count]
-    close = direction[remaining] @ direction[remaining].T >= cos_merge
-    np.fill_diagonal(close, False)   # taken once, even if rounding puts it outside its own merge angle
-    if not close.any():
-        return remaining[:count]
-    taken, dropped = [], set()   # Python sets and lists: a break has a few dozen lines at most
-    for line, near in enumerate(close.tolist()):
-        if line not in dropped:
+        return into[remaining[:count]]
+    # row i of close as an int, bit j set where line j is within the merge angle of line i
+    directions = direction[into]
+    close = np.packbits(directions @ directions.T >= cos_merge, axis=1, bitorder="little")
+    width, rows = close.shape[1], close.tobytes()
+    taken, dropped = [], 0
+    for line in remaining:   # in order of value
+        if not dropped >> line & 1:
             taken.append(line)
             if len(taken) == count:
                 break
-            dropped.update(other for other, is_close in enumerate(near) if is_close)
-    return remaining[taken]
+            dropped |= int.from_bytes(rows[line * width:(line + 1) * width], "little")
+    return into[taken]
 
 
 def _apart(lines_by_end, bounds, direction, cos_merge, most):
@@ -737,23 +736,36 @@ def thinned(points, tolerance, spacing):
     n = len(points) - 1
     if np.all(along[2:] - along[:-2] > spacing * (1 + 1e-9)):   # no chord skips a vertex: all kept
         return np.arange(n + 1), 0.0
+    # for every vertex at once: the last vertex within spacing along the wire (at least the next),
+    # and whether the chord to the next but one surely leaves the next farther than tolerance (a
+    # margin of 1e-9 for the rounding of this batched product), so that the next is kept
+    lasts = np.maximum(np.arange(1, n + 2), np.searchsorted(along, along + spacing * (1 + 1e-9), "right") - 1)
+    lasts = lasts.tolist()
+    sure = (fan_distances(points[:-2], points[1:-1, None], points[2:, None])[:, 0, 0] > tolerance * (1 + 1e-9)
+            ).tolist() if tolerance < math.inf else []
     kept, gap, a = [0], 0.0, 0
     while a < n:
-        last = max(a + 1, int(np.searchsorted(along, along[a] + spacing * (1 + 1e-9), "right")) - 1)
-        window, b, error = FIRST_WINDOW, last, 0.0
-        while tolerance < math.inf and last >= a + 2:
-            reach = min(last, a + window)
-            ends = np.arange(a + 2, reach + 1)
-            errors = line_errors(points, a, ends)[0]
-            over = np.nonzero(errors > tolerance)[0]
-            if over.size or reach == last or window >= THIN_WINDOW:
-                b = int(ends[over[0]]) - 1 if over.size else reach
-                error = float(errors[b - a - 2]) if b >= a + 2 else 0.0
-                break
-            window *= 2
+        b, error = lasts[a], 0.0
+        if tolerance < math.inf and b >= a + 2:
+            b, error = (a + 1, 0.0) if sure[a] else _chord_end(points, a, b, tolerance)
         kept.append(b)
         gap, a = max(gap, error), b
     return np.array(kept), gap
+
+
+def _chord_end(points, a, last, tolerance):
+    """(b, error) of thinned: the last end up to ``last`` (at least a + 2) of the chords from
+    vertex a before the first leaving a vertex farther than tolerance, and that chord's error."""
+    window = FIRST_WINDOW
+    while True:
+        reach = min(last, a + window)
+        ends = np.arange(a + 2, reach + 1)
+        errors = line_errors(points, a, ends)[0]
+        over = np.nonzero(errors > tolerance)[0]
+        if over.size or reach == last or window >= THIN_WINDOW:
+            b = int(ends[over[0]]) - 1 if over.size else reach
+            return b, float(errors[b - a - 2]) if b >= a + 2 else 0.0
+        window *= 2
 
 
 def _thinned_dp(points, machine, eps, spacing, progress, break_spacing, thin_levels=THIN_LEVELS,
@@ -911,6 +923,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     lines_by_end, line_end_bounds = _grouped(lines.last, m)
     # per line: its exit tangent and what may follow it (_bendable: any turn to alpha_max)
     line_follow = np.column_stack([lines.direction, np.tile([0.0, 0.0, 0.0, cos_max], (line_count, 1))])
+    follow_by_end, last_by_end = line_follow[lines_by_end], lines.last[lines_by_end]   # ending_at: slices
     picked = np.zeros(line_count, bool)   # the lines start_tangents took: their arcs are states
     sharer = np.arange(line_count)   # per line: the line along the same direction whose arcs it shares
     owner = np.arange(line_count)    # per line whose arcs grew: the line picked of those sharing them
@@ -925,9 +938,14 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
         None when w is v + 1) of the chains ending at breaks v .. w - 1; a state id is a line
         index, or line_count + an arc index.  Every state ending there starts before v (w - v
         is at most the shortest line's span), so its energy is final."""
-        into = lines_by_end[line_end_bounds[v]:line_end_bounds[w]]
+        run = slice(line_end_bounds[v], line_end_bounds[w])
+        into, values = lines_by_end[run], line_value[lines_by_end[run]]
         several = w - v > 1
-        parts = [(line_value[into], into, line_follow[into]) + ((lines.last[into],) if several else ())]
+        part = (values, into, follow_by_end[run]) + ((last_by_end[run],) if several else ())
+        reached = values < np.inf   # the lines only: an arc's line was picked, so it is reached
+        if not reached.all():
+            part = tuple(c[reached] for c in part)
+        parts = [part]
         for batch in batches:
             low, high = batch.bounds[v - batch.low], batch.bounds[w - batch.low]
             if low < high:
@@ -942,11 +960,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                     parts.append((line_value[owner[batch.line[taken]]] + batch.cost[taken],
                                   line_count + batch.first_id + taken, batch.follow[taken])
                                  + ((batch.last[taken],) if several else ()))
-        columns = [np.concatenate(c) for c in zip(*parts)] if len(parts) > 1 else list(parts[0])
-        reached = (columns[0] < np.inf).nonzero()[0]
-        if len(reached) < len(columns[0]):
-            columns = [c[reached] for c in columns]
-        return tuple(columns) if several else tuple(columns) + (None,)
+        columns = tuple(np.concatenate(c) for c in zip(*parts)) if len(parts) > 1 else parts[0]
+        return columns if several else columns + (None,)
 
     def grow_batch(starts, v):
         """Grow the arcs of the lines ``starts`` (ending at v or later: their arcs at v + 1 or
@@ -987,11 +1002,14 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     apart = _apart(leads_by_end, lead_bounds, lines.direction, cos_merge, waiting)
     parallel = _parallel(leads_by_end, lead_bounds, lines.direction) if cos_merge < 1.0 and SAME_DIRECTION > 0 \
         else np.zeros(m + 1, bool)
+    # start_tangents takes every reached line into these breaks (at most MAX_TANGENTS, no two close)
+    every_reached = apart & (np.diff(lead_bounds) <= MAX_TANGENTS)
+    every_reached_lead, every_reached = every_reached[lines.last[leads_by_end]], every_reached.tolist()
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
     chosen = {}   # the start tangents of pending breaks, picked when their arcs grew
-    reached_break, grown_until = 0, 1
+    last_reached, grown_until = (1, None), 1
     span = _step_breaks(lines, m)
     out = slice(line_bounds[0], line_bounds[1])
     line_value[out] = lines.cost[out]
@@ -1021,25 +1039,29 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                 chosen[u] = start_tangents(leads_by_end[lead_bounds[u]:lead_bounds[u + 1]],
                                            line_value, lines.direction, cos_merge, MAX_TANGENTS)
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
-        for u in range(v, w):   # the lines into u are final (they start before v)
-            into = leads_by_end[lead_bounds[u]:lead_bounds[u + 1]]
-            if u in chosen:
-                taken = chosen.pop(u)
-            elif apart[u] and len(into) <= MAX_TANGENTS:   # start_tangents takes every reached one
-                taken = into[line_value[into] < np.inf]
-            elif parallel[u]:   # all along one direction: start_tangents takes the best reached one
-                taken = into[np.argmin(line_value[into])][None]
-                taken = taken[line_value[taken] < np.inf]
-            else:
-                taken = start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS, apart[u])
-            picked[taken] = True
-            owner[sharer[taken]] = taken
-            frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
+        # the start tangents at v .. w - 1 (the lines into them are final: they start before v)
+        into = leads_by_end[lead_bounds[v]:lead_bounds[w]]
+        taken = [into[every_reached_lead[lead_bounds[v]:lead_bounds[w]] & (line_value[into] < np.inf)]]
+        for u in range(v, w):
+            if not every_reached[u]:
+                into = leads_by_end[lead_bounds[u]:lead_bounds[u + 1]]
+                if u in chosen:
+                    taken.append(chosen.pop(u))
+                elif parallel[u]:   # all along one direction: start_tangents takes the best reached one
+                    top = into[np.argmin(line_value[into])][None]
+                    taken.append(top[line_value[top] < np.inf])
+                else:
+                    taken.append(start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS,
+                                                apart[u]))
+        taken = np.concatenate(taken) if len(taken) > 1 else taken[0]
+        picked[taken] = True
+        owner[sharer[taken]] = taken
+        frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
         arc_time += time.perf_counter() - clock
         batches = [batch for batch in batches if batch.high >= v]
         energy, state, follow, end = ending_at(v, w)
         if len(energy):
-            reached_break = w - 1 if end is None else int(end.max())
+            last_reached = (w, end)   # the last step any chain reached (_raise_unreachable)
         out = slice(line_bounds[v], line_bounds[w])   # the lines from v .. w - 1, by start and end
         if len(energy) and out.stop > out.start:
             bendable = _bendable(follow, lines.direction[out])
@@ -1047,15 +1069,15 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
                 bendable &= end[:, None] == lines.first[out][None, :]
             total = np.where(bendable, energy[:, None], np.inf)
             best = np.argmin(total, axis=0)
-            line_value[out] = total[best, np.arange(len(best))] + lines.cost[out]
+            values = total[best, np.arange(len(best))] + lines.cost[out]
+            line_value[out] = values
             line_back[out] = state[best]
-            reached = (line_value[out] < np.inf).nonzero()[0]
-            if len(reached):
-                frontier = max(frontier, int(lines.last[out][reached].max()))
+            frontier = max(frontier, int(lines.last[out][values < np.inf].max(initial=frontier)))
         v = w
     energy, state = ending_at(m, m + 1)[:2] if frontier >= m else ((), ())
     if not len(energy):
-        _raise_unreachable(points, int(breaks[reached_break]), machine, eps)
+        w, end = last_reached
+        _raise_unreachable(points, int(breaks[w - 1 if end is None else end.max()]), machine, eps)
     chain = _backtrack(points, breaks, lines, owner[np.concatenate([np.zeros(0, int)] + arc_line)],
                        np.concatenate([np.zeros(0, int)] + arc_last), line_back, int(state[np.argmin(energy)]),
                        machine)
