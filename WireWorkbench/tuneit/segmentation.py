@@ -231,7 +231,7 @@ def forward_chords(points, weights, breaks, eps, min_length, progress=None, limi
             rows.append((first[usable], last[usable], length[usable], error[usable], sums[usable]))
             still.append(starts[going])
         active, offset = np.concatenate(still), offset + window
-        window = max(CHORD_WINDOW, offset // 2)
+        window = max(CHORD_WINDOW, offset // 3)
     return tuple(np.concatenate(c) for c in zip(*rows))
 
 
@@ -247,8 +247,7 @@ def _chord_window(points, weights, breaks, starts, offset, window, eps):
     inner = np.arange(int((ends - apex[:, None]).max()))                       # interior vertex offsets
     index = np.minimum(apex[:, None] + 1 + inner[None, :], len(points) - 1)    # (A, W)
     dist = fan_distances(points[apex], points[index], points[ends])            # (A, K, W)
-    inside = inner[None, None, :] < (ends - apex[:, None] - 1)[:, :, None]
-    dist = np.where(inside, dist, 0.0)
+    dist *= inner[None, None, :] < (ends - apex[:, None] - 1)[:, :, None]   # 0 past each chord's end
     error = dist.max(axis=2, initial=0.0)
     sums = np.matmul(dist, weights[index][:, :, None])[:, :, 0]
     failed = (error > eps) & exists
