@@ -78,7 +78,7 @@ def point_segment_distance(queries, starts, ends, bound=None):
     pair as segment_distances does (the same values), about 3 per query along a wire instead
     of every segment."""
     queries = np.atleast_2d(queries)
-    scale = 1.0 + max(float(np.abs(queries).max()), float(np.abs(starts).max()), float(np.abs(ends).max()))
+    scale = 1.0 + max(float(np.abs(array).max(initial=0.0)) for array in (queries, starts, ends))
     centres, half = (starts + ends) / 2.0, np.linalg.norm(ends - starts, axis=1) / 2.0
     # squared distances to the midpoints by products (no (q, s, 3) temporaries), less a bound on
     # their rounding (at most 12 scale^2 ulps): low is at most the distance to each segment
