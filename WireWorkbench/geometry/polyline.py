@@ -42,8 +42,8 @@ def fan_distances(apex, points, ends):
     normal to the segment (|d x o| / |d|) and the part beyond its ends, each
     computed without squaring away small differences, so a point on the
     segment is at distance ~1e-16 of the offsets, not its square root.
-    The (..., S, Q) arrays are updated in place, four in all: a fresh one for each step took
-    60 % of the time (the same values, in the same order)."""
+    The (..., S, Q) arrays are updated in place where that keeps the same values in the same
+    order (5 to 10 % faster on the Table 1 rows' chords than a fresh array per step)."""
     apex = np.asarray(apex)[..., None, :]
     offsets = points - apex
     vectors = ends - apex

@@ -231,7 +231,7 @@ def forward_chords(points, weights, breaks, eps, min_length, progress=None, limi
             rows.append((first[usable], last[usable], length[usable], error[usable], sums[usable]))
             still.append(starts[going])
         active, offset = np.concatenate(still), offset + window
-        window = max(CHORD_WINDOW, offset // 3)
+        window = max(CHORD_WINDOW, offset // 2)
     return tuple(np.concatenate(c) for c in zip(*rows))
 
 
