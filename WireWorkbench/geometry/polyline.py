@@ -75,8 +75,8 @@ def point_segment_distance(queries, starts, ends, bound=None):
     A segment lies within half its length of its midpoint, so a query no nearer its midpoint
     than that plus the distance to some segment (the one whose midpoint bound is least) or the
     bound cannot have it nearest: only the other (query, segment) pairs are measured, pair by
-    pair as segment_distances does (the same values), about 3 per query along a wire instead
-    of every segment."""
+    pair as segment_distances does (the same values): 1.1 to 1.8 per query for the chains of
+    the Table 1 rows (fitting.chain_distances) instead of every segment."""
     queries = np.atleast_2d(queries)
     scale = 1.0 + max(float(np.abs(array).max(initial=0.0)) for array in (queries, starts, ends))
     centres, half = (starts + ends) / 2.0, np.linalg.norm(ends - starts, axis=1) / 2.0
