@@ -68,42 +68,9 @@ def fan_distances(apex, points, ends):
     return np.sqrt(normal2, out=normal2)   # np.hypot costs 13 times as much
 
 
-def point_segment_distance(queries, starts, ends, bound=None):
-    """Distance from each query (q, 3) to the nearest of the segments (s, 3)-(s, 3); with
-    ``bound`` (q,), the least of that and the bound (the distance to something else).
-
-    A segment lies within half its length of its midpoint, so a query no nearer its midpoint
-    than that plus the distance to some segment (the one whose midpoint bound is least) or the
-    bound cannot have it nearest: only the other (query, segment) pairs are measured, pair by
-    pair as segment_distances does (the same values): 1.1 to 1.8 per query for the chains of
-    the Table 1 rows (fitting.chain_distances) instead of every segment."""
-    queries = np.atleast_2d(queries)
-    scale = 1.0 + max(float(np.abs(array).max(initial=0.0)) for array in (queries, starts, ends))
-    centres, half = (starts + ends) / 2.0, np.linalg.norm(ends - starts, axis=1) / 2.0
-    # squared distances to the midpoints by products (no (q, s, 3) temporaries), less a bound on
-    # their rounding (at most 12 scale^2 ulps): low is at most the distance to each segment
-    square = np.einsum("ij,ij->i", queries, queries)[:, None] + np.einsum("ij,ij->i", centres, centres)[None, :] \
-        - 2.0 * queries @ centres.T
-    low = np.sqrt(np.maximum(square - 1e-11 * scale * scale, 0.0)) - half[None, :]
-    guess = low.argmin(axis=1)
-    best = _pair_distances(queries, starts[guess], ends[guess])
-    if bound is not None:
-        best = np.minimum(best, bound)
-    query, segment = np.nonzero(low <= best[:, None] + 1e-9 * scale)   # the margin: rounding of the rest
-    if len(query):
-        distances = _pair_distances(queries[query], starts[segment], ends[segment])
-        first = np.flatnonzero(np.r_[True, query[1:] != query[:-1]])   # by query (row-major order)
-        best[query[first]] = np.minimum(best[query[first]], np.minimum.reduceat(distances, first))
-    return best
-
-
-def _pair_distances(points, starts, ends):
-    """Distance of each point (P, 3) to its segment starts (P, 3) -> ends (P, 3), computed as
-    segment_distances computes each of its values."""
-    direction = ends - starts
-    length2 = np.maximum(np.einsum("ij,ij->i", direction, direction), 1e-12)
-    along = np.clip(np.einsum("ij,ij->i", points - starts, direction) / length2, 0.0, 1.0)
-    return np.linalg.norm(points - (starts + along[:, None] * direction), axis=-1)
+def point_segment_distance(queries, starts, ends):
+    """Distance from each query (q, 3) to the nearest of the segments (s, 3)-(s, 3)."""
+    return segment_distances(np.atleast_2d(queries), starts, ends).min(axis=0)
 
 
 def distance_to_polyline(queries, points, closed):

@@ -257,13 +257,16 @@ def chain_distances(points, chain, machine=None):
     a machine, strike-bent arcs count as the polygon it makes of them
     (strike_polygon)."""
     best = np.full(len(points), np.inf)
-    straight, circular = [], []   # the lines and the strike polygons' edges; the arcs
-    for seg in chain:
-        if seg.kind == "line":
-            straight.append((seg.start[None], seg.end[None]))
-        elif machine is not None and seg.method == "strike":
+    lines = [s for s in chain if s.kind == "line"]
+    if lines:
+        starts = np.array([s.start for s in lines])
+        ends = np.array([s.end for s in lines])
+        best = np.minimum(best, point_segment_distance(points, starts, ends))
+    circular = []
+    for seg in (s for s in chain if s.kind == "arc"):
+        if machine is not None and seg.method == "strike":
             corners = strike_polygon(seg)
-            straight.append((corners[:-1], corners[1:]))
+            best = np.minimum(best, point_segment_distance(points, corners[:-1], corners[1:]))
         else:
             circular.append(seg)
     per_call = max(1, segmentation.CAP // len(points))   # arcs at once: (arcs, points) matrices of CAP values
@@ -271,8 +274,6 @@ def chain_distances(points, chain, machine=None):
         arcs, _ = segmentation.g1_arcs(*(np.array([getattr(s, name) for s in circular[low:low + per_call]])
                                          for name in ("start", "tangent_in", "end")))
         best = np.minimum(best, arcs.distance(points).min(axis=0))
-    if straight:   # the arcs' distances bound which segments can be nearer (point_segment_distance)
-        best = point_segment_distance(points, *(np.concatenate(ends) for ends in zip(*straight)), best)
     return best
 
 
