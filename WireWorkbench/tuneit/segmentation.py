@@ -318,7 +318,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     if not found:
         return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
     rows, ends, exits, made, sums = (np.concatenate(c) for c in zip(*found))
-    order = np.argsort(rows, kind="stable")   # each row's ends come window by window: in order
+    order = _by_key(rows, len(tangents))   # stable: each row's ends come window by window, in order
     return rows[order], ends[order], exits[order], made[order], sums[order]
 
 
