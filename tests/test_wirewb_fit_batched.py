@@ -230,7 +230,7 @@ def test_arc_window_errors_equal_primitives_arc_errors_around_circles(kind, coun
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 10 ** 6), st.lists(st.integers(-3, 12), min_size=1, max_size=6))
+@given(st.integers(0, 10 ** 6), st.lists(st.sampled_from([-3, -1, 1, 1, 2, 5, 12]), min_size=1, max_size=8))
 def test_frame_offsets_kept_across_windows_equal_those_computed_at_once(seed, steps):
     # grow_arcs' windows ask for the offsets up to a growing width of fewer and fewer rows: kept
     # from window to window, they are those of the rows computed in one go
@@ -243,12 +243,49 @@ def test_frame_offsets_kept_across_windows_equal_those_computed_at_once(seed, st
     for step in steps:
         width = max(1, width + step)   # the rows left may reach less far than the last window's
         got = offsets.upto(rows, width)
-        index = np.minimum(apex[rows, None] + 1 + np.arange(width)[None, :], len(points) - 1)
+        # one product over the whole width (of two vertices at least: matmul rounds one column
+        # differently), as grow_arcs computed them before it kept them
+        index = np.minimum(apex[rows, None] + 1 + np.arange(max(width, 2))[None, :], len(points) - 1)
         relative = points[index] - points[apex[rows]][:, None, :]
-        expected = np.einsum("rij,rwj->irw", frames[rows], relative)
+        expected = np.matmul(frames[rows], relative.transpose(0, 2, 1)).transpose(1, 0, 2)[:, :, :width]
         assert got.shape == (3, len(rows), width)
-        assert np.allclose(got, expected, rtol=0.0, atol=1e-12)
+        assert np.array_equal(got, expected)   # to the last bit, also after a window one vertex wider
         rows = rows[rng.random(len(rows)) < 0.7] if len(rows) > 1 else rows
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.integers(0, 70000), max_size=300), st.integers(0, 3))
+def test_by_key_is_the_stable_argsort(keys, slack):
+    # 16-bit radix keys where every key fits, the plain stable sort where one does not
+    keys = np.array(keys, dtype=int)
+    bound = int(keys.max(initial=0)) + 1 + slack
+    assert np.array_equal(segmentation._by_key(keys, bound), np.argsort(keys, kind="stable"))
+    for edge in (1 << 16, (1 << 16) + 1):
+        small = keys % edge
+        assert np.array_equal(segmentation._by_key(small, edge), np.argsort(small, kind="stable"))
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(st.integers(-20, 20), st.integers(-20, 20), st.integers(-5, 5)), min_size=1, max_size=12),
+       st.booleans(), st.sampled_from([0.7, 3.5, 50.0]))
+def test_subdivided_splits_each_edge_evenly(corners, closed, max_edge):
+    # one edge at a time, as a reader would: k = ceil(length / max_edge) (at least 1) equal pieces;
+    # open wires end on their last point, closed ones before coming back to the first
+    points = np.array(corners, dtype=float)
+    ring = np.vstack([points, points[:1]]) if closed else points
+    expected = []
+    for start, end in zip(ring[:-1], ring[1:]):
+        pieces = max(1, int(np.ceil(np.linalg.norm(end - start) / max_edge)))
+        expected += [start + (end - start) * k / pieces for k in range(pieces)]
+    if not closed:
+        expected.append(ring[-1])
+    assert np.allclose(subdivided(points, closed, max_edge), np.array(expected).reshape(-1, 3), rtol=0.0, atol=1e-12)
+
+
+def test_fan_distances_take_integer_points():
+    # it divides its arrays in place: integer input is made float first
+    from WireWorkbench.geometry.polyline import fan_distances
+    assert fan_distances([0, 0, 0], [[1, 1, 0]], [[2, 0, 0]]).tolist() == [[1.0]]
 
 
 def reference_start_tangents(into, value, direction, cos_merge, count):
@@ -263,7 +300,7 @@ def reference_start_tangents(into, value, direction, cos_merge, count):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 40), st.integers(0, 10 ** 6), st.sampled_from([0.1, 2.0, 20.0]), st.integers(1, 12))
+@given(st.integers(0, 100), st.integers(0, 10 ** 6), st.sampled_from([0.1, 2.0, 20.0]), st.integers(1, 12))
 def test_start_tangents_equal_the_one_at_a_time_pick(lines, seed, merge_deg, count):
     # clustered directions, some values infinite (lines no chain reaches), ties in value
     rng = np.random.default_rng(seed)
@@ -283,7 +320,7 @@ def test_start_tangents_equal_the_one_at_a_time_pick(lines, seed, merge_deg, cou
         group = by_end[bounds[end]:bounds[end + 1]]
         gram = direction[group] @ direction[group].T
         close = (gram >= cos_merge) & ~np.eye(len(group), dtype=bool)
-        assert apart[end] == (len(group) < 2 or not close.any())
+        assert apart[end] == (len(group) < 2 or len(group) <= 24 and not close.any())   # at most 24: _apart's most
         if apart[end]:
             assert list(segmentation.start_tangents(group, value, direction, cos_merge, count, True)) == \
                 reference_start_tangents(group, value, direction, cos_merge, count)

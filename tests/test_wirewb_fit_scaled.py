@@ -14,6 +14,7 @@ from WireWorkbench.geometry import wire_io
 from WireWorkbench.geometry.polyline import distance_to_polyline
 from WireWorkbench.tuneit import segmentation
 from WireWorkbench.tuneit.fitting import fit_wire, open_in_longest_line, subdivided
+from WireWorkbench.tuneit.primitives import line_errors
 
 BREAKS = MACHINE.min_line_mm / 2    # fit_wire's first break spacing
 
@@ -25,18 +26,25 @@ def chord_distances(points, a, b):
     return np.linalg.norm(points[a + 1:b] - (start + t[:, None] * direction), axis=1)
 
 
-def plain_thinning(points, tolerance, spacing):
+def chord_errors(points, a, b):
+    """Distances of points a+1 .. b-1 to the chord from point a to point b, as the fitter's
+    chord errors measure them (primitives.line_errors)."""
+    return line_errors(points, a, np.array([b]))[1][0][:max(b - a - 1, 0)]
+
+
+def plain_thinning(points, tolerance, spacing, distances=chord_distances):
     """segmentation.thinned's rule walked one end at a time: from each kept vertex the chord
     grows while it stays within ``spacing`` along the wire and THIN_WINDOW vertices and every
-    vertex it skips is within ``tolerance``; the kept vertices and the largest such distance."""
+    vertex it skips is within ``tolerance`` (``distances``); the kept vertices and the largest
+    such distance."""
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     kept, gap, a, n = [0], 0.0, 0, len(points) - 1
     while a < n:
         b = a + 1
         while b + 1 <= n and along[b + 1] - along[a] <= spacing * (1 + 1e-9) and \
-                b + 1 - a <= segmentation.THIN_WINDOW and chord_distances(points, a, b + 1).max() <= tolerance:
+                b + 1 - a <= segmentation.THIN_WINDOW and distances(points, a, b + 1).max() <= tolerance:
             b += 1
-        gap = max(gap, chord_distances(points, a, b).max(initial=0.0))
+        gap = max(gap, distances(points, a, b).max(initial=0.0))
         kept.append(b)
         a = b
     return kept, gap
@@ -47,6 +55,23 @@ def gentle_curve(count, step, bend):
     heading = np.cumsum(np.full(count - 1, bend))
     return np.vstack([np.zeros(3), np.cumsum(step * np.column_stack(
         [np.cos(heading), np.sin(heading), np.zeros(count - 1)]), axis=0)])
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10 ** 6), st.sampled_from([0.0, 1e-12, 1e-3]), st.sampled_from([5.0, math.inf]))
+def test_thinning_of_collinear_points_with_repeats_is_the_plain_walk(seed, tolerance, spacing):
+    # thinned's batched first check (is the next vertex surely kept?) on its hardest input: points
+    # on one line, some repeated, at tolerance 0 where only rounding tells kept from dropped; the
+    # walk one end at a time measures with the same chord errors (primitives.line_errors), so
+    # that at tolerance 0 both read the same roundings
+    rng = np.random.default_rng(seed)
+    steps = np.where(rng.random(60) < 0.2, 0.0, rng.uniform(0.1, 3.0, 60))
+    turns = np.where(rng.random(60) < 0.15, rng.normal(0.0, 0.5, 60), 0.0)
+    points = np.column_stack([np.cumsum(steps), np.cumsum(turns * steps), np.zeros(60)])
+    keep, gap = segmentation.thinned(points, tolerance, spacing)
+    kept, plain_gap = plain_thinning(points, tolerance, spacing, chord_errors)
+    assert list(keep) == kept
+    assert gap == pytest.approx(plain_gap, abs=1e-12)
 
 
 @settings(max_examples=40, deadline=None)

@@ -44,9 +44,9 @@ def fan_distances(apex, points, ends):
     segment is at distance ~1e-16 of the offsets, not its square root.
     The (..., S, Q) arrays are updated in place where that keeps the same values in the same
     order (5 to 10 % faster on the Table 1 rows' chords than a fresh array per step)."""
-    apex = np.asarray(apex)[..., None, :]
-    offsets = points - apex
-    vectors = ends - apex
+    apex = np.asarray(apex, dtype=float)[..., None, :]   # float: the arrays below are divided in place
+    offsets = np.asarray(points, dtype=float) - apex
+    vectors = np.asarray(ends, dtype=float) - apex
     size = np.maximum(np.linalg.norm(vectors, axis=-1), 1e-12)[..., None]   # a point-like segment
     along = np.matmul(vectors, np.swapaxes(offsets, -1, -2))
     along /= size

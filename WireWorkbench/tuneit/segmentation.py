@@ -34,8 +34,10 @@ constraints are filters and transition tests in the recursion:
   at most, grow their arcs once: 22 % fewer distances on Ma);
   a break with more lines than CROWDED (along straight
   stretches) waits until its lines' values are final and grows the picked
-  ones only; one numpy evaluation per window of ends, each at most CAP
-  values.  Arcs are measured in each start's tangent frame (_arc_window),
+  ones only; one numpy evaluation per window of ends (grow_arcs: its
+  sampled check at most CAP values, the rest in blocks of BLOCK).  Arcs are
+  measured in each start's tangent frame, the vertices' offsets in it
+  computed once and kept from window to window (_FrameOffsets, _arc_window),
   and a window's arcs are first checked by the circle distances of a sample
   of ends and vertices: only the (start, end) pairs up to a start's first
   sure failure are measured in full, in blocks of pairs of about the same
@@ -97,7 +99,7 @@ FIRST_WINDOW = 16      # ends evaluated per numpy call; doubled while every end 
 CHORD_WINDOW = 4       # chords' first window of ends, then at least half the ends so far (forward_chords)
 THIN_WINDOW = 256      # ends one chord of a thinning reaches at most (thinned)
 LINE_SHARE = 0.3       # about the part of a DP's time its line candidates take (progress)
-CAP = 1 << 16          # values per window of ends (512 kB of float64): windows are cut to it
+CAP = 1 << 16          # values per numpy evaluation (512 kB of float64): chord windows, arcs' sampled checks
 BLOCK = 1 << 14        # values per temporary array of a window's arcs (fastest of 4096 to 65536 on the
                        # Table 1 rows: the arrays stay in cache)
 SAMPLE = 4             # arcs' first check of a window: every 4th end at every 4th vertex (_arc_window)
@@ -302,7 +304,9 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
             exists = last < len(breaks)
             last = np.minimum(last, len(breaks) - 1)
             width = int((breaks[last[:, -1]] - apex).max())
-            if size == 1 or width * size * len(active) <= CAP * SAMPLE * SAMPLE:   # the sampled check's values
+            # the sampled check (every SAMPLE-th end and vertex) within CAP; below SAMPLE ends, no
+            # check and the pairs in blocks of BLOCK
+            if size == 1 or width * size * len(active) <= CAP * SAMPLE * SAMPLE:
                 break
             size //= 2
         errors, made, sums, circles = _arc_window(points, weights, along, apex, offsets.upto(active, width),
@@ -314,7 +318,7 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
         exits = _exit_tangents(frames[active[rows]], *(c[rows, cols] for c in circles[2:]))
         found.append((active[rows], last[rows, cols], exits, made[rows, cols], sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
-        done, window = done + size, size * 2   # double what fitted under CAP, not the asked window
+        done, window = done + size, size * 2   # double what fitted, not the asked window
     if not found:
         return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
     rows, ends, exits, made, sums = (np.concatenate(c) for c in zip(*found))
@@ -326,22 +330,26 @@ class _FrameOffsets:
     """The offsets of the vertices after each start ``apex[r]`` in its frame ``frames[r]`` (t, e1,
     e2) (_tangent_frames), offsets 1 .. W as (3, A, W) (along t, across it on e1, on e2) for the
     A rows still growing: each window of grow_arcs needs them up to its farthest end, and those
-    of the windows before it are kept, not computed again (windows are a few ends: recomputing
-    was a third of the growth on the Table 1 rows)."""
+    of the windows before it are kept, not computed again (recomputing them from the start was
+    a third of the growth on the Table 1 rows).  New offsets are computed two vertices at
+    least: numpy's matmul rounds a single column differently, and these are the values of one
+    product over the whole width to the last bit."""
 
     def __init__(self, points, apex, frames):
         self.points, self.apex, self.frames = points, apex, frames
         self.rows, self.values = np.arange(len(apex)), np.zeros((3, len(apex), 0))
 
     def upto(self, rows, width):
-        """(3, len(rows), width): the offsets 1 .. width of the starts ``rows``, a subset of the
-        last call's (rows only shrink as grow_arcs' rows stop)."""
+        """(3, len(rows), width), a view not to be written: the offsets 1 .. width of the starts
+        ``rows``, sorted, the last call's or a subset of them (rows only shrink as grow_arcs'
+        rows stop)."""
         if len(rows) < len(self.rows):
             self.values, self.rows = self.values[:, np.searchsorted(self.rows, rows)], rows
         known = self.values.shape[2]
         if width > known:
             apex = self.apex[rows]
-            index = np.minimum(apex[:, None] + 1 + np.arange(known, width)[None, :], len(self.points) - 1)
+            columns = np.arange(known, max(width, known + 2))   # past the end: the last vertex again
+            index = np.minimum(apex[:, None] + 1 + columns[None, :], len(self.points) - 1)
             more = np.matmul(self.frames[rows], (self.points[index] - self.points[apex][:, None, :]).transpose(0, 2, 1))
             self.values = np.concatenate([self.values, more.transpose(1, 0, 2)], axis=2)
         return self.values[:, :, :width]
@@ -577,21 +585,21 @@ def start_tangents(into, value, direction, cos_merge, count, apart=False):
     a better one is dominated: its arcs would leave almost the same way from
     a worse chain (the one pruning of the DP, see dp_chain).  ``apart``: no
     two of ``into`` are within the merge angle (_apart), so the best ``count``."""
-    values = value[into].tolist()   # Python lists and ints: a break has a few dozen lines at most
+    values = value[into].tolist()   # Python lists and ints: a break has a few dozen lines (a crowded one more)
     remaining = [line for line in sorted(range(len(values)), key=values.__getitem__) if values[line] < math.inf]
     if len(remaining) < 2 or apart:
         return into[remaining[:count]]
     # row i of close as an int, bit j set where line j is within the merge angle of line i
     directions = direction[into]
     close = np.packbits(directions @ directions.T >= cos_merge, axis=1, bitorder="little")
-    width, rows = close.shape[1], close.tobytes()
+    width, bits = close.shape[1], close.tobytes()
     taken, dropped = [], 0
     for line in remaining:   # in order of value
         if not dropped >> line & 1:
             taken.append(line)
             if len(taken) == count:
                 break
-            dropped |= int.from_bytes(rows[line * width:(line + 1) * width], "little")
+            dropped |= int.from_bytes(bits[line * width:(line + 1) * width], "little")
     return into[taken]
 
 
@@ -758,11 +766,11 @@ def thinned(points, tolerance, spacing):
         return np.arange(n + 1), 0.0
     # for every vertex at once: the last vertex within spacing along the wire (at least the next),
     # and whether the chord to the next but one surely leaves the next farther than tolerance (a
-    # margin of 1e-9 for the rounding of this batched product), so that the next is kept
+    # margin of 1e-9 and 1e-12 mm for the rounding of this batched product), so that the next is kept
     lasts = np.maximum(np.arange(1, n + 2), np.searchsorted(along, along + spacing * (1 + 1e-9), "right") - 1)
     lasts = lasts.tolist()
-    sure = (fan_distances(points[:-2], points[1:-1, None], points[2:, None])[:, 0, 0] > tolerance * (1 + 1e-9)
-            ).tolist() if tolerance < math.inf else []
+    sure = (fan_distances(points[:-2], points[1:-1, None], points[2:, None])[:, 0, 0]
+            > tolerance * (1 + 1e-9) + 1e-12).tolist() if tolerance < math.inf else []
     kept, gap, a = [0], 0.0, 0
     while a < n:
         b, error = lasts[a], 0.0
@@ -926,7 +934,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     vertex.  bench/fitting.py measures the energy this pruning costs against
     the unpruned DP (dp_chain); on stadiums they are equal
     (tests/test_wirewb_fit_batched.py).  Cost: O(breaks x reach x vertices
-    per reach) per tangent, in numpy calls of at most CAP values."""
+    per reach) per tangent, in numpy calls of bounded size (CAP, BLOCK)."""
     started = time.perf_counter()
     n = len(points) - 1
     weights = vertex_weights(points, spacing)
@@ -1028,8 +1036,8 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
     parallel = _parallel(leads_by_end, lead_bounds, lines.direction) if cos_merge < 1.0 and SAME_DIRECTION > 0 \
         else np.zeros(m + 1, bool)
     # start_tangents takes every reached line into these breaks (at most MAX_TANGENTS, no two close)
-    every_reached = apart & (np.diff(lead_bounds) <= MAX_TANGENTS)
-    every_reached_lead, every_reached = every_reached[lines.last[leads_by_end]], every_reached.tolist()
+    takes_every = apart & (np.diff(lead_bounds) <= MAX_TANGENTS)
+    takes_every_lead, takes_every = takes_every[lines.last[leads_by_end]], takes_every.tolist()
     final_at = np.full(m + 1, -1)   # per break: the DP step from which its lines' values are final
     np.maximum.at(final_at, lines.last, lines.first)
     pending = np.zeros(0, int)
@@ -1066,19 +1074,19 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             grow_batch(np.concatenate([chosen[u] for u in ready]), v)
         # the start tangents at v .. w - 1 (the lines into them are final: they start before v)
         into = leads_by_end[lead_bounds[v]:lead_bounds[w]]
-        taken = [into[every_reached_lead[lead_bounds[v]:lead_bounds[w]] & (line_value[into] < np.inf)]]
+        picks = [into[takes_every_lead[lead_bounds[v]:lead_bounds[w]] & (line_value[into] < np.inf)]]
         for u in range(v, w):
-            if not every_reached[u]:
+            if not takes_every[u]:
                 into = leads_by_end[lead_bounds[u]:lead_bounds[u + 1]]
                 if u in chosen:
-                    taken.append(chosen.pop(u))
+                    picks.append(chosen.pop(u))
                 elif parallel[u]:   # all along one direction: start_tangents takes the best reached one
                     top = into[np.argmin(line_value[into])][None]
-                    taken.append(top[line_value[top] < np.inf])
+                    picks.append(top[line_value[top] < np.inf])
                 else:
-                    taken.append(start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS,
+                    picks.append(start_tangents(into, line_value, lines.direction, cos_merge, MAX_TANGENTS,
                                                 apart[u]))
-        taken = np.concatenate(taken) if len(taken) > 1 else taken[0]
+        taken = np.concatenate(picks) if len(picks) > 1 else picks[0]
         picked[taken] = True
         owner[sharer[taken]] = taken
         frontier = max(frontier, int(arc_reach[taken].max(initial=0)))
