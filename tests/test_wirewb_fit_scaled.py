@@ -58,12 +58,13 @@ def gentle_curve(count, step, bend):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(0, 10 ** 6), st.sampled_from([0.0, 1e-12, 1e-3]), st.sampled_from([5.0, math.inf]))
+@given(st.integers(0, 10 ** 6), st.sampled_from([1e-12, 1e-9, 1e-3]), st.sampled_from([5.0, math.inf]))
 def test_thinning_of_collinear_points_with_repeats_is_the_plain_walk(seed, tolerance, spacing):
     # thinned's batched first check (is the next vertex surely kept?) on its hardest input: points
-    # on one line, some repeated, at tolerance 0 where only rounding tells kept from dropped; the
-    # walk one end at a time measures with the same chord errors (primitives.line_errors), so
-    # that at tolerance 0 both read the same roundings
+    # on one line, some repeated, at tolerances just above rounding (at 0 only the rounding of
+    # one product or another tells kept from dropped: there thinned falls back to its window walk
+    # wherever the batched check is not sure by 1e-12 mm); the walk one end at a time measures
+    # with the fitter's chord errors (primitives.line_errors)
     rng = np.random.default_rng(seed)
     steps = np.where(rng.random(60) < 0.2, 0.0, rng.uniform(0.1, 3.0, 60))
     turns = np.where(rng.random(60) < 0.15, rng.normal(0.0, 0.5, 60), 0.0)
