@@ -852,13 +852,15 @@ def _rebuilt(points, polyline, chain, machine, eps):
     """A chain chosen on the vertices ``polyline`` of points, its segments rebuilt on every input
     vertex (errors; G1 arcs from their lines, at once: _arc_segments); None when a segment then
     exceeds eps or a joint after an arc tips."""
-    ends = [(int(polyline[seg.first]), int(polyline[seg.last])) for seg in chain]
-    rebuilt = [_line_segment(points, first, last, _chord_error(points, first, last)[0])
-               if seg.kind == "line" else None for seg, (first, last) in zip(chain, ends)]
-    arcs = [k for k, seg in enumerate(chain) if seg.kind == "arc"]   # each follows its line
-    for k, arc in zip(arcs, _arc_segments(points, [rebuilt[k - 1] for k in arcs], [ends[k][1] for k in arcs],
-                                          machine)):
-        rebuilt[k] = arc
+    leads, arc_ends = [], []   # each line, and the end of the arc after it (None: a line follows)
+    for seg in chain:
+        if seg.kind == "line":
+            first, last = int(polyline[seg.first]), int(polyline[seg.last])
+            leads.append(_line_segment(points, first, last, _chord_error(points, first, last)[0]))
+            arc_ends.append(None)
+        else:
+            arc_ends[-1] = int(polyline[seg.last])
+    rebuilt = _lines_and_arcs(points, leads, arc_ends, machine)
     if any(seg.error > eps for seg in rebuilt) or any(
             before.kind == "arc" and after_arc_problems(before, after, machine)
             for before, after in zip(rebuilt[:-1], rebuilt[1:])):
@@ -1213,10 +1215,16 @@ def _backtrack(points, breaks, lines, arc_line, arc_last, line_back, state, mach
     picks = picks[::-1]
     leads = [_line_segment(points, breaks[lines.first[line]], breaks[lines.last[line]], lines.error[line])
              for line, _ in picks]
-    arcs = iter(_arc_segments(points, [lead for lead, (_, end) in zip(leads, picks) if end is not None],
-                              [end for _, end in picks if end is not None], machine))
+    return _lines_and_arcs(points, leads, [end for _, end in picks], machine)
+
+
+def _lines_and_arcs(points, leads, arc_ends, machine):
+    """The chain of the lines ``leads``, each followed by its G1 arc to vertex ``arc_ends[i]``
+    where that is not None; the arcs made at once (_arc_segments)."""
+    arcs = iter(_arc_segments(points, [lead for lead, end in zip(leads, arc_ends) if end is not None],
+                              [end for end in arc_ends if end is not None], machine))
     chain = []
-    for lead, (_, arc_end) in zip(leads, picks):
+    for lead, arc_end in zip(leads, arc_ends):
         chain.append(lead)
         if arc_end is not None:
             chain.append(next(arcs))
