@@ -92,13 +92,12 @@ def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, see
     # start tangents: the chord into each start, tilted a little (as a line's direction is)
     tangents = points[starts] - points[starts - 1] + rng.normal(0.0, 0.05, (count, 3))
     tangents /= np.linalg.norm(tangents, axis=1)[:, None]
-    rows, ends_of, exits_of, made_of, sums_of = segmentation.grow_arcs(points, weights, breaks, starts,
-                                                                       tangents, EPS, MACHINE)
+    rows, ends_of, exits_of, sums_of = segmentation.grow_arcs(points, weights, breaks, starts, tangents, EPS,
+                                                              MACHINE)
     for row, (start, tangent) in enumerate(zip(starts, tangents)):
-        ends, exits, made, sums = (a[rows == row] for a in (ends_of, exits_of, made_of, sums_of))
+        ends, exits, sums = (a[rows == row] for a in (ends_of, exits_of, sums_of))
         expected = reference_arcs(points, weights, breaks, start, tangent, EPS)
         assert ends.tolist() == [e for e, _, _ in expected]
-        assert np.allclose(made, [m for _, m, _ in expected], atol=1e-9)
         assert np.allclose(sums, [s for _, _, s in expected], atol=1e-9)
         assert np.allclose(np.linalg.norm(exits, axis=1), 1.0)
 
@@ -209,24 +208,33 @@ def around_a_circle(kind, count, seed):
 @settings(max_examples=60, deadline=None)
 @given(st.sampled_from(["turns", "wide", "zigzag"]), st.integers(3, 40), st.integers(0, 10 ** 6),
        st.floats(0.0, 0.3))
-def test_arc_window_errors_equal_primitives_arc_errors_around_circles(kind, count, seed, tilt):
-    # _arc_window takes the steps' cross products and a bound on their sagittas, not the angles of
-    # primitives.arc_errors: the same E on arcs passing their start again, with steps of more than
-    # pi, and with steps back; eps so wide that no arc stops the growth
+def test_arc_window_decides_as_primitives_arc_errors_around_circles(kind, count, seed, tilt):
+    # _arc_window takes the steps' cross products and a bound on E where that bound leaves an arc
+    # usable, not the angles and edges of primitives.arc_errors: the same decisions (E above eps)
+    # on arcs passing their start again, with steps of more than pi and with steps back, up to
+    # each start's first failure (where the growth stops), at eps from none to all arcs failing
     points = around_a_circle(kind, count, seed)
     tangent = np.array([0.0, 1.0, tilt]) / np.hypot(1.0, tilt)
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     weights = segmentation.vertex_weights(points, 7.0)
     ends = np.arange(1, count)
     offsets = segmentation._FrameOffsets(points, np.array([0]), segmentation._tangent_frames(tangent[None]))
-    errors, _, sums, _ = segmentation._arc_window(points, weights, along, np.array([0]),
-                                                  offsets.upto(np.array([0]), count - 1), ends[None, :],
-                                                  1e9, MACHINE)
     arcs, valid = g1_arcs(points[0], tangent, points[ends])
     expected, dist = arc_errors(points, 0, ends, arcs)
-    assert np.array_equal(errors[0] < 0, ~valid)
-    assert np.allclose(errors[0][valid], expected[valid], rtol=1e-9, atol=1e-9)
-    assert np.allclose(sums[0][valid], (dist @ weights[1:count])[valid], atol=1e-9)
+    finite = np.unique(expected[valid & np.isfinite(expected)])
+    between = (finite[:-1] + finite[1:]) / 2.0   # eps between two arcs' E: no tie for rounding to decide
+    for eps in np.r_[1e9, between[::max(1, len(between) // 4)]]:
+        errors, _, sums, _ = segmentation._arc_window(points, weights, along, np.array([0]),
+                                                      offsets.upto(np.array([0]), count - 1), ends[None, :],
+                                                      eps, MACHINE)
+        assert np.array_equal(errors[0] < 0, ~valid)
+        fails = np.flatnonzero(valid & (expected > eps))
+        upto = valid & (np.arange(len(ends)) <= (fails[0] if len(fails) else len(ends)))
+        assert np.array_equal(errors[0][upto] > eps, expected[upto] > eps)
+        usable = upto & (expected <= eps)
+        assert np.all(errors[0][usable] >= expected[usable] - 1e-9)   # E, or a bound on it
+        if eps == 1e9:
+            assert np.allclose(sums[0][valid], (dist @ weights[1:count])[valid], atol=1e-9)
 
 
 @settings(max_examples=40, deadline=None)

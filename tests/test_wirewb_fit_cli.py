@@ -169,7 +169,9 @@ def test_fcstd_sketch_line_arc_line_is_fitted_exactly(tmp_path, freecad):
     assert [(s["type"], round(s["length"], 6), s["radius"] and round(s["radius"], 6))
             for s in data["segments"]] == [("line", 80.0, None), ("arc", round(40 * math.pi, 6), 40.0),
                                            ("line", 80.0, None)]
-    assert data["max_error"] < 1e-6
+    # every point on the chain; between them the arc is the discretization's sagitta off its chords
+    from WireWorkbench.cad.wires import DEFLECTION_MM
+    assert data["mean_error"] < 1e-6 and data["max_error"] <= 1.25 * DEFLECTION_MM
     assert [s["op"] for s in data["program"]["steps"]] == ["feed", "arc", "feed", "cut"]
 
 

@@ -83,3 +83,20 @@ def test_readers_on_the_shared_files():
     cat = wire_io.read_wires(shared_path("curves", "2d", "lucide", "cat.svg"))
     assert [w.closed for w in cat][:1] == [True] and len(cat) == 4
     assert np.ptp(cat[0].points[:, 0]) == pytest.approx(18.0, abs=0.2)   # viewBox units = mm
+
+
+@pytest.mark.parametrize("model, count, length, curve", [
+    ("Leaf", 345, 3429.8, "fab3dwire_guitar_coffee_controls.obj"),
+    ("Motorbike", 384, 4488.8, "repulsive_sampleknot.obj")])
+def test_table1_rows_are_within_eps_of_their_input_along_its_edges(model, count, length, curve):
+    """The Tune-It Table 1 rows of bench/fitting.py (length capped at 3.5 m) whose arcs were
+    farther from their input between its points than at them (0.648 and 0.606 mm, eps 0.6):
+    the chain traced from its own geometry and the input within eps of each other both ways,
+    and the reported error that distance."""
+    from test_wirewb_fit_split import both_ways
+    wire = wire_io.read_wires(shared_path("curves", "3d", curve))[0]
+    wire = wire_io.resampled(wire_io.scaled(wire, min(length, 3500.0) / wire.length()), count)
+    fit = fit_wire(wire.points, True, "tuneit-desktop", EPS)
+    truth = both_ways(wire.points, True, fit.segments)
+    assert fit.feasible and truth <= EPS + 1e-6
+    assert truth - 1e-3 <= fit.max_error <= EPS + 1e-9

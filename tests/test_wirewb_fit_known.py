@@ -45,11 +45,13 @@ def test_stadium_is_two_lines_and_two_arcs(radius, method):
         assert (arc.radius < machine.min_radius_mm) == (method == "strike")
         if method == "strike":   # strikes every L_in at most
             assert arc.strikes == math.ceil(math.pi * radius / machine.strike_increment_mm - 1e-9)
-    if method == "strike":   # measured against the polygon the strikes make, not the circle
-        gap = BendingMachine.from_profile(machine).strike_gap(radius, math.pi)
-        assert result.max_error <= gap + 1e-9
-    else:
-        assert result.max_error < 1e-6
+    # the points lie on the arc; between them their chords are the sagitta inside it, and the
+    # strikes' polygon (which the error measures, not the circle) stands its gap outside it
+    turn = int(math.ceil(math.pi * radius / (1.0 if radius < 10 else 2.0)))
+    sagitta = radius * (1.0 - math.cos(math.pi / turn / 2.0))
+    gap = BendingMachine.from_profile(machine).strike_gap(radius, math.pi) if method == "strike" else 0.0
+    assert result.mean_error <= gap + 1e-9
+    assert result.max_error == pytest.approx(sagitta + gap, abs=1e-9)
     steps = [(s.op, round(s.length, 6), round(s.angle, 6), s.method if s.op == "arc" else "")
              for s in result.program.steps]
     assert steps == [("feed", 100.0, 0.0, ""),

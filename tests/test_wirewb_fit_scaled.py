@@ -8,10 +8,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from conftest import shared_path
-from test_wirewb_fit_split import EPS, MACHINE, traced
+from test_wirewb_fit_split import EPS, MACHINE, both_ways
 from WireWorkbench.errors import WireWBError
 from WireWorkbench.geometry import wire_io
-from WireWorkbench.geometry.polyline import distance_to_polyline
 from WireWorkbench.tuneit import segmentation
 from WireWorkbench.tuneit.fitting import fit_wire, open_in_longest_line, subdivided
 from WireWorkbench.tuneit.primitives import line_errors
@@ -120,18 +119,18 @@ def every_vertex_energy(points, closed, fit):
 
 
 def test_a_scaled_drawing_is_thinned_within_eps_everywhere_and_near_the_dp_on_every_vertex(monkeypatch):
-    """lucide's leaf scaled 30 times (1.7 m): thinned with the scaled levels, every input point
-    within eps of the chain traced from its own geometry, the reported error the true one,
-    energy at most 1 % above the DP on every vertex."""
+    """lucide's leaf scaled 30 times (1.7 m): thinned with the scaled levels, the input and the
+    chain traced from its own geometry within eps of each other both ways, the reported error
+    the true one, energy at most 1 % above the DP on every vertex."""
     leaf = wire_io.read_svg(shared_path("curves", "2d", "lucide", "leaf.svg"), scale=30)[0]
     levels = []
     thinned_dp = segmentation._thinned_dp
     monkeypatch.setattr(segmentation, "_thinned_dp", lambda *args: levels.append(args[6]) or thinned_dp(*args))
     fit = fit_wire(leaf.points, leaf.closed, MACHINE, EPS)
     assert levels == [segmentation.SCALED_LEVELS]
-    truth = distance_to_polyline(leaf.points, traced(fit.segments), False)
-    assert truth.max() <= EPS + 1e-6 and fit.feasible
-    assert fit.max_error == pytest.approx(truth.max(), abs=1e-3)
+    truth = both_ways(leaf.points, leaf.closed, fit.segments)
+    assert truth <= EPS + 1e-6 and fit.feasible
+    assert fit.max_error == pytest.approx(truth, abs=1e-3)
     monkeypatch.undo()
     assert fit.energy <= every_vertex_energy(leaf.points, leaf.closed, fit) * 1.01
 
@@ -150,8 +149,7 @@ def test_a_level_without_a_chain_leaves_the_best_chain_found_before_it(monkeypat
     monkeypatch.setattr(segmentation, "_dp_over", failing_second)
     fit = fit_wire(leaf.points, leaf.closed, MACHINE, EPS)
     assert len(calls) == 2
-    truth = distance_to_polyline(leaf.points, traced(fit.segments), False)
-    assert truth.max() <= EPS + 1e-6 and fit.feasible
+    assert both_ways(leaf.points, leaf.closed, fit.segments) <= EPS + 1e-6 and fit.feasible
     energy = segmentation.chain_energy(fit.segments, fitted_vertices(leaf.points, leaf.closed, fit),
                                        MACHINE.min_line_mm)
     assert fit.energy == pytest.approx(energy, rel=1e-9)

@@ -217,6 +217,19 @@ def traced(chain, step=0.05):
     return np.vstack(parts)
 
 
+def both_ways(points, closed, chain, step=0.05):
+    """The largest distance between the input polyline and the chain traced every ``step`` mm
+    from each segment's own geometry, both ways: the input's points to the traced chain, and
+    the traced chain to the input's edges (exact point to segment distances; near its largest
+    the distance changes slowly along the chain, so the tracing misses little of it)."""
+    trace = traced(chain, step)
+    to_chain = max(distance_to_polyline(points[low:low + 500], trace, False).max()
+                   for low in range(0, len(points), 500))
+    to_input = max(distance_to_polyline(trace[low:low + 2000], points, closed).max()
+                   for low in range(0, len(trace), 2000))
+    return max(to_chain, to_input)
+
+
 def test_thinning_keeps_every_dropped_vertex_within_its_gap():
     from WireWorkbench.tuneit.segmentation import thinned
     from test_wirewb_fit_properties import smooth_wire
@@ -249,9 +262,9 @@ def test_dense_fit_is_within_eps_on_every_input_point_and_as_good_as_every_verte
         points, closed = smooth_wire([(90, 30, 1, 0.5), (60, 80, -1, 1.0), (90, 40, 1, -0.7),
                                       (70, 120, -1, 0.3)], 0.4, False), False
     fit = fit_wire(points, closed, MACHINE, EPS)
-    truth = distance_to_polyline(points, traced(fit.segments), False)
-    assert truth.max() <= EPS + 1e-6
-    assert fit.max_error == pytest.approx(truth.max(), abs=1e-3)
+    truth = both_ways(points, closed, fit.segments)
+    assert truth <= EPS + 1e-6
+    assert fit.max_error == pytest.approx(truth, abs=1e-3)
     assert all(seg.error <= EPS + 1e-9 for seg in fit.segments) and fit.feasible
     dense = subdivided(points, closed, fit.max_edge)
     vertices = open_in_longest_line(dense, EPS, MACHINE.min_line_mm)[0] if closed else dense

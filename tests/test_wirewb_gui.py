@@ -63,7 +63,9 @@ def test_slicing_commands_in_the_gui(tmp_path):
     assert result["fit_panel_ok"]
     (contour_label, *contour_counts), (stadium_label, *stadium_counts) = result["fitted"]
     assert contour_label == "Fitted Contour 1" and contour_counts[0] >= 4 and contour_counts[3] <= 0.6
-    assert stadium_counts[:3] == [3, 2, 1] and stadium_counts[3] < 1e-6   # line, arc, line: exact
+    # line, arc, line: exact, but for the chords its arc was discretized into (within DEFLECTION_MM)
+    from WireWorkbench.cad.wires import DEFLECTION_MM
+    assert stadium_counts[:3] == [3, 2, 1] and stadium_counts[3] <= 1.25 * DEFLECTION_MM
     assert result["fit_colors"] == [2, 2]    # lines and arcs drawn in their own colours
     assert_not_blank(tmp_path / "fitting.png", least=0.01)
     assert result["export_panel_ok"] and result["exported"] == ["Fitted_Stadium.gcode"]

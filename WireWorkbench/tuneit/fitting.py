@@ -32,7 +32,8 @@ class FitResult:
     segments: list                  # bending_setting.Segment, in wire order
     program: object                 # fabrication.bend_program.BendProgram
     placement: Placement            # program frame -> input frame
-    max_error: float                # mm, over every input point and edge-splitting point
+    max_error: float                # mm, both ways: input and edge-splitting points to the chain, and
+                                    # each segment's E along the input edges it traverses
     mean_error: float               # mm, over the same points (Table 1's E_fit)
     energy: float                   # eq. (1)-style energy of the chain
     method: str
@@ -389,7 +390,9 @@ def fit_wire(points, closed=False, machine="tuneit-desktop", eps=0.6, method="dp
         raise failure
     chain = selection.chain
     errors = chain_distances(dense, chain, machine)
+    # an arc may be farther from the input between its points than at them: its E says how far
+    largest = max(float(errors.max()), max(seg.error for seg in chain))
     program, placement = bend_program(chain, machine, material, diameter, name)
-    return FitResult(chain, program, placement, float(errors.max()), float(errors.mean()),
+    return FitResult(chain, program, placement, largest, float(errors.mean()),
                      selection.energy, method, float(eps), machine.name, edge_limit,
                      violations(chain, machine, eps), dict(selection.timings))

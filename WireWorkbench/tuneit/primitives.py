@@ -11,13 +11,19 @@ segments of a chain share end points exactly (G0 by construction):
   the paper's unconstrained labeling (the baseline), which ignores G1.
 
 The fitting error E of a segment over the input vertices it traverses is the
-paper's "largest distance from the fitted segment to the traversed input":
-for a line, the largest distance of the interior vertices to the chord (the
-distance to a segment is convex, so no point of the input polyline between
-them is farther); for an arc, the largest of the vertex distances and, per
-input edge, the sagitta of the arc piece over that edge (how far the arc
-bulges away from the straight input edge).  An arc whose vertices do not
-advance monotonically along it (it would loop) gets an infinite error.
+paper's "largest distance from the fitted segment to the traversed input",
+measured along the input's edges, not only at its vertices:
+
+- for a line, the largest distance of the interior vertices to the chord
+  (the distance to a segment is convex, so no point of the input polyline
+  between them is farther);
+- for an arc, the largest over the input edges of edge_errors: its vertices'
+  distances to the circle and, where the edge passes inside the circle, its
+  least distance from the centre (the arc bulges farther from the edge there
+  than from either end).  Exact for planar wires, at least the true distance
+  in 3D.  An arc whose vertices do not advance monotonically along it, by
+  less than half a turn per edge, gets an infinite error (it loops, or an
+  edge spans half its circle).
 
 All functions are vectorised over many end vertices at once: ``ends`` is an
 index array, and the result has one row per end vertex.
@@ -163,7 +169,7 @@ def arc_errors(points, start, ends, arcs):
     # the interior vertices of an arc that advances monotonically lie within
     # its sweep, where the distance to the arc is the distance to its circle;
     # any other arc's error is infinite
-    dist, angles, _ = arcs.circle_distance_and_angle(span)
+    dist, angles, (first, second, height) = arcs.circle_distance_and_angle(span)
     offsets = np.arange(width + 1)[None, :]
     last = (ends - start)[:, None]
     # the end vertex sits at the sweep exactly (it defines it)
@@ -171,11 +177,41 @@ def arc_errors(points, start, ends, arcs):
     angles[:, 0] = 0.0
     step = np.diff(angles, axis=1)                   # angle swept over each input edge
     edge_inside = offsets[:, 1:] <= last
-    monotone = np.all((step > 0) | ~edge_inside, axis=1)
-    sagitta = arcs.radius[:, None] * (1.0 - np.cos(np.clip(step, 0.0, np.pi) / 2.0))
-    sagitta = np.where(edge_inside, sagitta, 0.0)
+    monotone = np.all(((step > 0) & (step < np.pi)) | ~edge_inside, axis=1)
+    vertices = (first, second, height, dist)
+    along_edges = edge_errors([v[:, :-1] for v in vertices], [v[:, 1:] for v in vertices], arcs.radius[:, None])
+    along_edges = np.where(edge_inside, along_edges, 0.0)
     interior = (offsets > 0) & (offsets < last)
     dist = np.where(interior, dist, 0.0)
-    errors = np.maximum(dist.max(axis=1), sagitta.max(axis=1))
+    errors = np.maximum(dist.max(axis=1), along_edges.max(axis=1))
     errors = np.where(monotone, errors, np.inf)
     return errors, dist[:, 1:]
+
+
+def edge_errors(starts, ends, radius):
+    """The largest distance from an arc of circle ``radius`` to each input edge, over the part of
+    the arc between the angles of the edge's ends (less than pi apart), from the coordinates of
+    the edges' start and end vertices about the centre: ``starts`` and ``ends`` are each (first,
+    second in the circle's plane, height off it, distance to the circle), arrays of one shape.
+
+    The arc point at the angle of an edge point s(t) (t in 0 .. 1) is at most
+    f(t) = sqrt((R - g(t))^2 + h(t)^2) from it, with g(t) the in-plane distance of s(t) from the
+    centre (convex in t) and h(t) its height (linear).  Where g(t) >= R, f(t) is at most the
+    larger end distance (both squares are at most their linear interpolations).  Where g(t) < R
+    it is at most sqrt((R - m)^2 + h_max^2), m the least g on the edge (attained in the plane),
+    and also at most the larger end distance plus the gap between g and its chord, which is at
+    most L^2 / (8 m) for an in-plane edge length L (g'' <= L^2 / m).  The smaller of the two
+    bounds beside the end distances: exact for planar wires, at least f in 3D."""
+    (first_a, second_a, height_a, dist_a), (first_b, second_b, height_b, dist_b) = starts, ends
+    run, rise = first_b - first_a, second_b - second_a
+    length2 = run * run + rise * rise
+    toward = first_a * run + second_a * rise   # < 0 < toward + length2: the foot inside the edge
+    cross = first_a * second_b - second_a * first_b
+    least2 = np.where((toward < 0) & (toward + length2 > 0), cross * cross / np.maximum(length2, TINY * TINY),
+                      np.minimum(first_a * first_a + second_a * second_a, first_b * first_b + second_b * second_b))
+    least = np.sqrt(least2)
+    farther = np.maximum(dist_a, dist_b)
+    deepest = np.sqrt((radius - least) ** 2 + np.maximum(height_a * height_a, height_b * height_b))
+    with np.errstate(divide="ignore"):
+        bowed = farther + length2 / (8.0 * least)
+    return np.where(least < radius, np.maximum(farther, np.minimum(deepest, bowed)), farther)

@@ -42,9 +42,12 @@ constraints are filters and transition tests in the recursion:
   of ends and vertices: only the (start, end) pairs up to a start's first
   sure failure are measured in full, in blocks of pairs of about the same
   reach, which changes no result (the growth stops there anyway); their
-  E comes from the cross products of consecutive vertices about the centre
-  and a bound on the sagittas, not from the vertices' angles
-  (_swept_errors: the same E as primitives.arc_errors);
+  monotony comes from the cross products of consecutive vertices about the
+  centre, not from the vertices' angles, and their E from a bound on how far
+  an input edge passes inside the circle (_swept_errors), measured edge by
+  edge only for the few arcs where the bound leaves a decision open
+  (_measured_errors: the decisions of primitives.arc_errors' E, which counts
+  the input along its edges, not only at its points);
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -91,7 +94,7 @@ from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import arc_lengths, fan_distances, segment_distances
 from ..geometry.vectors import cross
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
-from .primitives import TINY, arc_errors, g1_arcs, line_errors, three_point_arcs
+from .primitives import TINY, arc_errors, edge_errors, g1_arcs, line_errors, three_point_arcs
 
 LAMBDA_DATA = 30.0     # lambda_1 of eq. (2)
 LAMBDA_LABEL = 50.0    # lambda_2 of the label term
@@ -289,8 +292,8 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     window to window: _FrameOffsets).  A strike-bent arc (radius below
     R_min) must stay within eps as the polygon the machine makes
     (machine.strike_gap).  Returns flat arrays (rows, end breaks, exit
-    tangents, errors as made, weighted interior distance sums) of the usable
-    arcs, by row and then end."""
+    tangents, weighted interior distance sums) of the usable arcs, by row
+    and then end (their E is measured when a chain takes them: _arc_segments)."""
     frames = _tangent_frames(tangents)
     offsets = _FrameOffsets(points, breaks[starts], frames)
     along = arc_lengths(points)
@@ -316,14 +319,14 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
         usable = (made <= eps) & exists & (np.arange(size)[None, :] < keep[:, None])
         rows, cols = np.nonzero(usable)
         exits = _exit_tangents(frames[active[rows]], *(c[rows, cols] for c in circles[2:]))
-        found.append((active[rows], last[rows, cols], exits, made[rows, cols], sums[rows, cols]))
+        found.append((active[rows], last[rows, cols], exits, sums[rows, cols]))
         active = active[(keep == size) & exists[:, -1]]
         done, window = done + size, size * 2   # double what fitted, not the asked window
     if not found:
-        return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
-    rows, ends, exits, made, sums = (np.concatenate(c) for c in zip(*found))
+        return np.zeros(0, int), np.zeros(0, int), np.zeros((0, 3)), np.zeros(0)
+    rows, ends, exits, sums = (np.concatenate(c) for c in zip(*found))
     order = _by_key(rows, len(tangents))   # stable: each row's ends come window by window, in order
-    return rows[order], ends[order], exits[order], made[order], sums[order]
+    return rows[order], ends[order], exits[order], sums[order]
 
 
 class _FrameOffsets:
@@ -366,7 +369,9 @@ def _tangent_frames(tangents):
 def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     """(errors, errors as made, weighted sums, circles of _end_circles) of the G1 arcs from
     vertex apex[a] to vertex apex[a] + reach[a, k] (A, K), tangent at the start to t of its
-    frame (t, e1, e2), the same as primitives.g1_arcs and arc_errors give, computed in each
+    frame (t, e1, e2), the same decisions (errors above eps, errors as made above eps) as
+    primitives.g1_arcs and arc_errors give (errors E, or a bound on E where that leaves the
+    arc usable: _swept_errors), computed in each
     start's frame: ``frame`` (3, A, W) holds the offsets 1 .. W of the vertices after each
     start projected on it (_FrameOffsets), and every arc from that start is the
     circle through the end whose normal is the end's offset across t, so a
@@ -396,6 +401,9 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     count = min(reach.shape[1], int(bound.max()) + 1)
     cut = (slice(None), slice(0, count))
     radius = circles[1][cut]
+    strike = np.zeros(radius.shape)   # a strike-bent arc must stay within eps as the machine's polygon
+    struck = radius < machine.min_radius_mm
+    strike[struck] = machine.strike_gap(radius[struck], sweep[cut][struck])
     # in full only the (start, end) pairs up to each start's first sure failure, as rows of P
     row, col = np.nonzero(np.arange(count)[None, :] <= bound[:, None])
     by_reach = np.argsort(reach[row, col], kind="stable")   # blocks of pairs of about the same reach
@@ -407,7 +415,8 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     longest = edges[np.minimum(index - 1, len(edges) - 1)].max(axis=1)   # per start, over these vertices
     span = along[index[row, pair_reach - 1]] - along[apex[row]]
     near, pair_errors, pair_sums = np.empty(len(row)), np.empty(len(row)), np.empty(len(row))
-    low = 0
+    pair_strike = strike[row, col]
+    low, open_pairs = 0, []
     while low < len(row):   # at most BLOCK values: the block's last pair's reach at most that guess
         guess = pair_reach[min(low + BLOCK // pair_reach[low], len(row)) - 1]
         block = slice(low, low + max(1, BLOCK // guess))
@@ -416,17 +425,22 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
         span_width = int(ends.max())
         columns = np.arange(1, span_width + 1)
         pair_circles = [c[rows, col[block]][:, None] for c in circles]
-        dist, (first, second, rho) = _circle_distances(frame[:, rows, :span_width], pair_circles,
-                                                       coordinates=True)
-        dist, first, second, rho = dist[:, 0], first[:, 0], second[:, 0], rho[:, 0]   # (B, W)
+        dist, coordinates = _circle_distances(frame[:, rows, :span_width], pair_circles, coordinates=True)
+        dist, coordinates = dist[:, 0], [c[:, 0] for c in coordinates]   # (B, W)
         dist *= columns < ends
         near[block] = dist.max(axis=1)
         # E of an arc with a vertex beyond eps is more than eps whatever its angles: that distance
         # (the few such pairs of a block are measured with the rest: cheaper than copying the others)
-        pair_errors[block] = np.where(near[block] <= eps, _swept_errors(
-            first, second, rho, pair_circles[1][:, 0], pair_circles[4][:, 0], ends, columns, near[block],
-            longest[rows], span[block]), near[block])
+        bounds, undecided = _swept_errors(coordinates, pair_circles[1][:, 0], ends, columns, near[block],
+                                          longest[rows], span[block], eps, pair_strike[block])
+        pair_errors[block] = np.where(near[block] <= eps, bounds, near[block])
+        open_pairs.append(block.start + undecided)
         pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
+    pairs = np.concatenate(open_pairs)   # measured edge by edge, all at once (few: 1 % on Table 1's rows)
+    if len(pairs):
+        pair_errors[pairs] = _measured_errors(frame, [c[row[pairs], col[pairs]][:, None] for c in circles],
+                                              row[pairs], pair_reach[pairs], near[pairs],
+                                              eps - pair_strike[pairs], pair_errors[pairs] - near[pairs])
     far = np.full((len(reach), count), count)   # each pair once: no np.minimum.at (slow)
     far[row, col] = np.where(valid[row, col] & (near > eps), col, count)
     bound = np.minimum(bound, far.min(axis=1))
@@ -435,9 +449,6 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     errors = np.where(np.arange(reach.shape[1])[None, :] < bound[:, None], errors, np.inf)
     errors = np.where(valid, errors, -1.0)
     made = np.full(reach.shape, np.inf)
-    strike = np.zeros(radius.shape)
-    struck = radius < machine.min_radius_mm
-    strike[struck] = machine.strike_gap(radius[struck], sweep[cut][struck])
     made[cut] = np.where(valid[cut] & (radius >= machine.min_strike_radius_mm), errors[cut] + strike, np.inf)
     sums = np.zeros(reach.shape)
     sums[row, col] = pair_sums
@@ -469,9 +480,9 @@ def _end_circles(frame, reach):
 
 def _circle_distances(frame, circles, coordinates=False):
     """Distances (A, K, W) of the vertices of ``frame`` to the circles of
-    _end_circles; with ``coordinates``, also each vertex's two coordinates
-    about each centre (along the start radius, along t; the start is at
-    (radius, 0)) and its distance from the centre.  Square roots of sums of
+    _end_circles; with ``coordinates``, also each vertex's coordinates
+    about each centre (along the start radius, along t, along the axis; the
+    start is at (radius, 0, 0)) and its in-plane distance from the centre.  Square roots of sums of
     squares, not np.hypot, which costs 13 times as much here."""
     along, across1, across2 = frame
     _, radius, cos_n, sin_n, _ = (c[:, :, None] for c in circles)
@@ -480,62 +491,72 @@ def _circle_distances(frame, circles, coordinates=False):
     first, second = radius - inward, np.broadcast_to(along[:, None, :], inward.shape)
     rho = np.sqrt(first * first + second * second)
     dist = np.sqrt(height * height + (rho - radius) ** 2)
-    return (dist, (first, second, rho)) if coordinates else dist
+    return (dist, (first, second, height, rho)) if coordinates else dist
 
 
-def _swept_errors(first, second, rho, radius, sweep, reach, column, near, longest, span):
-    """E (P,) of arcs (radius, sweep) whose interior vertices are within ``near``
-    of their circles, from the vertices' coordinates about each centre (first,
-    second, rho of _circle_distances, (P, W), vertex offsets ``column`` from the
-    start, the end at ``reach``): infinite unless the vertices advance
-    monotonically about the centre, starting from the start's angle 0 and
-    ending at its end's ``sweep``, else the largest of near and the sagittas R
-    (1 - cos(step / 2)) over the input edges, the largest step's (as
-    primitives.arc_errors), with ``longest`` the longest input edge and
-    ``span`` the input's length from the start to the end.
+def _swept_errors(coordinates, radius, reach, column, near, longest, span, eps, strike):
+    """A bound (P,) on E of arcs of ``radius`` whose interior vertices are within ``near`` of
+    their circles, and the arcs (indices) whose decisions it leaves open (E above eps with near
+    at most eps, E + ``strike`` above eps with near + strike not): from the vertices' coordinates
+    about each centre (first, second, height, rho of _circle_distances, (P, W)) at offsets
+    ``column`` from the start, the end at ``reach``.  Infinite unless the vertices advance
+    about the centre from the start (R, 0) to the end by less than pi per input edge (a
+    positive cross product of consecutive vertices) without passing the start again, as
+    primitives.arc_errors; ``longest`` is the longest input edge and ``span`` the input's
+    length from the start to the end.
 
-    From the cross products of consecutive vertices instead of their angles:
-    where every step turns forward by less than pi (cross product > 0), the
-    angles advance unless they pass the start again (from below its radius to
-    above).  Two points at least R - near from the centre whose angles differ by
-    a step are at least 2 (R - near) sin(step / 2) apart, so sin(step / 2) is at
-    most longest / (2 (R - near)) on every edge: the sagitta then is at most
-    R (1 - sqrt(1 - that^2)), and (a step being at most pi sin(step / 2)) the
-    steps add up to at most pi span / (2 (R - near)), less than 2 pi where span
-    < 4 (R - near); only where the bound exceeds near, or the sum could reach 2 pi, are
-    the steps' cosines (sqrt((1 + cos step) / 2) is cos(step / 2)) or the passes
-    computed.  The few arcs with another step take the angles."""
+    Every vertex is at least R - near from the centre, so no edge (at most ``longest``) passes
+    nearer than m = sqrt((R - near)^2 - longest^2 / 4), and E is at most near + longest^2 / (8 m)
+    (primitives.edge_errors).  Two vertices at least R - near from the centre whose angles
+    differ by a step are at least 2 (R - near) sin(step / 2) apart, and a step is at most
+    pi sin(step / 2): the steps add up to at most pi span / (2 (R - near)), less than 2 pi where
+    span < 4 (R - near); only where they could reach 2 pi are the passes of the start looked for."""
+    first, second, _, _ = coordinates
     edge_inside = column[1:] <= reach   # the edges from vertex c to c + 1, c = 1 .. W - 1
     before, after = (slice(None), slice(0, -1)), (slice(None), slice(1, None))
     cross = first[before] * second[after] - second[before] * first[after]
     forward = (second[:, 0] > 0) & np.all((cross > 0) | ~edge_inside, axis=1)   # the first edge from (R, 0)
     room = radius - near
-    half_chord = np.divide(longest, 2.0 * room, out=np.full(len(room), np.inf), where=room > 0)
-    bound = radius * (1.0 - np.sqrt(1.0 - np.minimum(half_chord, 1.0) ** 2))
-    errors = near.copy()
-    steep = np.flatnonzero(forward & ((half_chord >= 1.0) | (bound > near)))
-    if len(steep):
-        inside = edge_inside[steep]
-        cos_step = (first[steep][before] * first[steep][after] + second[steep][before] * second[steep][after]) \
-            / (rho[steep][before] * rho[steep][after])
-        cos_step = np.minimum(first[steep, 0] / rho[steep, 0], np.min(cos_step + 2.0 * ~inside, axis=1, initial=1.0))
-        errors[steep] = np.maximum(near[steep], radius[steep] * (1.0 - np.sqrt((1.0 + np.clip(cos_step, -1.0, 1.0)) / 2.0)))
+    nearest2 = room * room - longest * longest / 4.0
+    errors = np.full(len(room), np.inf)
+    sure = (room > 0) & (nearest2 > 0)
+    errors[sure] = near[sure] + longest[sure] ** 2 / (8.0 * np.sqrt(nearest2[sure]))
     around = np.flatnonzero(forward & ((room <= 0) | (span >= 4.0 * room)))   # the steps could add up to 2 pi
     if len(around):
         second_around = second[around]
         passes = np.any((second_around[before] < 0) & (second_around[after] >= 0) & edge_inside[around], axis=1)
-        errors[around[passes]] = np.inf
-    other = np.flatnonzero(~forward)
-    if len(other):
-        inside = column <= reach[other]
-        angles = np.where(column == reach[other], sweep[other, None],
-                          np.mod(np.arctan2(second[other], first[other]), 2 * np.pi))
-        step = np.diff(angles, axis=1, prepend=0.0)
-        monotone = np.where(inside, step, np.inf).min(axis=1) > 0
-        widest = np.clip(np.where(inside, step, 0.0).max(axis=1), 0.0, np.pi)
-        errors[other] = np.where(monotone, np.maximum(near[other], radius[other] * (1.0 - np.cos(widest / 2.0))),
-                                 np.inf)
-    return errors
+        forward[around[passes]] = False
+    undecided = forward & (((errors > eps) & (near <= eps)) | ((errors > eps - strike) & (near <= eps - strike)))
+    errors[~forward] = np.inf
+    return errors, np.flatnonzero(undecided)
+
+
+def _measured_errors(frame, circles, rows, reach, near, limit, most_gap):
+    """E of the G1 arcs of ``circles`` (_end_circles, one per arc) from the starts ``rows`` of
+    ``frame`` (_arc_window) to their ends at ``reach``, where it is above ``limit``, else
+    ``limit``: an input edge is at most its farther end's distance plus ``most_gap`` from the
+    arc (primitives.edge_errors), so only the edges with an end at least limit - most_gap from
+    the circle are measured."""
+    width = int(reach.max())
+    dist, coordinates = _circle_distances(frame[:, rows, :width], circles, coordinates=True)
+    dist, coordinates = dist[:, 0], [c[:, 0] for c in coordinates]   # (P, W), vertices 1 .. W
+    hot = dist >= (limit - most_gap)[:, None]   # vertex c + 1 at column c; the start's distance is 0
+    hot[:, 1:] |= hot[:, :-1]                   # edge c, from vertex c to c + 1: either end
+    arc, col = np.nonzero(hot & (np.arange(1, width + 1) <= reach[:, None]))
+    radius = circles[1][arc, 0]
+    end = arc * width + col                 # flat index of the edge's end vertex
+    from_start = col == 0                   # the start vertex: (R, 0, 0) in the circle's plane, on it
+    starts, ends = [], []
+    for values, at_start in zip(coordinates[:3] + [dist], (radius, 0.0, 0.0, 0.0)):
+        values = values.ravel()
+        starts.append(np.where(from_start, at_start, values.take(end - 1)))
+        ends.append(values.take(end))
+    along = edge_errors(starts, ends, radius)
+    worst = near.copy()
+    if len(arc):
+        first_of = np.flatnonzero(np.r_[True, arc[1:] != arc[:-1]])   # np.nonzero runs row by row
+        worst[arc[first_of]] = np.maximum(worst[arc[first_of]], np.maximum.reduceat(along, first_of))
+    return np.where(worst > limit, worst, limit)
 
 
 # ------------------------------------------------------- exact selection (DP)
@@ -1011,7 +1032,7 @@ def _dp_over(points, machine, eps, spacing, progress, breaks):
             starts = members[order[new]]   # the first line of each group, groups by key
             group = np.empty(len(members), int)
             group[order] = np.cumsum(new) - 1
-        rows, ends, exits, _, sums = grow_arcs(points, weights, breaks, lines.last[starts],
+        rows, ends, exits, sums = grow_arcs(points, weights, breaks, lines.last[starts],
                                                lines.direction[starts], eps, machine)
         after = _after_arcs(points[breaks[lines.last[starts[rows]]]], points[breaks[ends]], exits, machine)
         by_end = _by_key(ends, m + 1)
