@@ -58,7 +58,7 @@ SCALES = (10, 20, 40, 80, 160)     # the leaf's scale sweep: BEFORE takes 20 s a
 ELLIPSE_POINTS = (2500, 5000, 10000, 20000)   # the curved density sweep: BEFORE takes 171 s at 20,000
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "2a83c6f"     # main at the start of session 8 (before the arc windows kept their frame offsets)
+BEFORE = "d7ec1c3"     # main at the start of session 9 (before arc errors counted the input along its edges)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 

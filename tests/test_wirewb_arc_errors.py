@@ -31,7 +31,8 @@ def noisy_arc(seed, count, radius, sweep_deg, noise, lift):
 
 def traced_errors(points, arcs):
     """(largest distance of the arc from each traversed input edge over that edge's angles, from
-    the whole input polyline, and of the input edges from the arc), each edge traced TRACE times."""
+    the whole input polyline, and of the input edges from the arc, each edge traced TRACE times;
+    the angles the edges span about the arc's centre)."""
     centre, start = arcs.centre[0], arcs.start[0]
     first_axis = (start - centre) / arcs.radius[0]
     second_axis = arcs.tangent[0]
@@ -47,7 +48,7 @@ def traced_errors(points, arcs):
         whole = max(whole, point_segment_distance(on_arc, points[:-1], points[1:]).max())
     on_edges = (points[:-1, None, :] + fraction[None] * (points[1:] - points[:-1])[:, None, :]).reshape(-1, 3)
     to_arc = arcs.distance(on_edges).max()
-    return own, whole, to_arc
+    return own, whole, to_arc, np.diff(angles)
 
 
 @settings(max_examples=80, deadline=None)
@@ -58,10 +59,11 @@ def test_arc_error_bounds_the_arc_and_its_input_edges_both_ways(seed, count, rad
     arcs, valid = g1_arcs(points[0], tangent, points[-1:])
     assert valid[0]
     error = arc_errors(points, 0, np.array([count - 1]), arcs)[0][0]
-    if np.diff(np.arctan2(points[:, 1], points[:, 0]) % (2 * math.pi)).max() >= math.pi - 1e-9:
-        assert error == np.inf   # an edge spanning half the circle: not a fit of it
+    own, whole, to_arc, steps = traced_errors(points, arcs)
+    if steps.min() <= 1e-9 or steps.max() >= math.pi - 1e-9:
+        assert error == np.inf   # vertices going back, or an edge spanning half the circle: no fit
         return
-    own, whole, to_arc = traced_errors(points, arcs)
+    assert np.isfinite(error)
     tolerance = 1e-9 + 2.0 * arcs.radius[0] * arcs.sweep[0] / (TRACE * (count - 1))   # the tracing's step
     assert error >= max(whole, to_arc) - 1e-9   # the arc within E of its input, and the input of it
     if lift == 0.0:

@@ -193,7 +193,7 @@ def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_
 def around_a_circle(kind, count, seed):
     """Points about a circle of radius 20 mm, a little off its plane: ``turns`` go round it
     1.75 times (arcs that pass their start again), ``wide`` take steps up to 200 deg (more than
-    pi: primitives.arc_errors' sagitta of half a circle), ``zigzag`` step back now and then."""
+    pi: an infinite E), ``zigzag`` step back now and then."""
     rng = np.random.default_rng(seed)
     if kind == "turns":
         angles = np.linspace(0.0, 3.5 * np.pi, count)
@@ -205,36 +205,67 @@ def around_a_circle(kind, count, seed):
     return np.column_stack([radius * np.cos(angles), radius * np.sin(angles), rng.normal(0.0, 0.1, count)])
 
 
+def reference_decisions(points, tangent):
+    """The arcs from vertex 0 along ``tangent`` to every later vertex, as primitives gives them:
+    (valid, E of arc_errors, E as made: plus the strike gap below R_min, infinite below the
+    strike-bending radius)."""
+    arcs, valid = g1_arcs(points[0], tangent, points[1:])
+    expected = arc_errors(points, 0, np.arange(1, len(points)), arcs)[0]
+    strike = np.where(arcs.radius < MACHINE.min_radius_mm, MACHINE.strike_gap(arcs.radius, arcs.sweep), 0.0)
+    return valid, expected, np.where(arcs.radius >= MACHINE.min_strike_radius_mm, expected + strike, np.inf)
+
+
+def assert_window_decides_as_reference(points, tangent, eps):
+    """_arc_window's decisions on the arcs of reference_decisions, up to the first failure
+    (where the growth stops): E above eps (failed), E as made at most eps (usable)."""
+    valid, expected, made_expected = reference_decisions(points, tangent)
+    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    count = len(points)
+    offsets = segmentation._FrameOffsets(points, np.array([0]), segmentation._tangent_frames(tangent[None]))
+    errors, made, sums, _ = segmentation._arc_window(points, segmentation.vertex_weights(points, 7.0), along,
+                                                     np.array([0]), offsets.upto(np.array([0]), count - 1),
+                                                     np.arange(1, count)[None, :], eps, MACHINE)
+    assert np.array_equal(errors[0] < 0, ~valid)
+    fails = np.flatnonzero(valid & (expected > eps))
+    upto = valid & (np.arange(count - 1) <= (fails[0] if len(fails) else count))
+    assert np.array_equal(errors[0][upto] > eps, expected[upto] > eps)
+    assert np.array_equal(made[0][upto] <= eps, made_expected[upto] <= eps)
+    return sums[0]
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.sampled_from(["turns", "wide", "zigzag"]), st.integers(3, 40), st.integers(0, 10 ** 6),
        st.floats(0.0, 0.3))
 def test_arc_window_decides_as_primitives_arc_errors_around_circles(kind, count, seed, tilt):
-    # _arc_window takes the steps' cross products and a bound on E where that bound leaves an arc
-    # usable, not the angles and edges of primitives.arc_errors: the same decisions (E above eps)
-    # on arcs passing their start again, with steps of more than pi and with steps back, up to
-    # each start's first failure (where the growth stops), at eps from none to all arcs failing
+    # _arc_window takes the steps' cross products and a bound on E, measuring edge by edge only
+    # where the bound leaves a decision open, not the angles and edges of primitives.arc_errors:
+    # the same decisions on arcs passing their start again, with steps of more than pi and with
+    # steps back, at eps from none to all arcs failing (radii about 20 mm: about half of the
+    # arcs are strike-bent, R_min 20 mm)
     points = around_a_circle(kind, count, seed)
     tangent = np.array([0.0, 1.0, tilt]) / np.hypot(1.0, tilt)
-    along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
-    weights = segmentation.vertex_weights(points, 7.0)
-    ends = np.arange(1, count)
-    offsets = segmentation._FrameOffsets(points, np.array([0]), segmentation._tangent_frames(tangent[None]))
-    arcs, valid = g1_arcs(points[0], tangent, points[ends])
-    expected, dist = arc_errors(points, 0, ends, arcs)
-    finite = np.unique(expected[valid & np.isfinite(expected)])
-    between = (finite[:-1] + finite[1:]) / 2.0   # eps between two arcs' E: no tie for rounding to decide
-    for eps in np.r_[1e9, between[::max(1, len(between) // 4)]]:
-        errors, _, sums, _ = segmentation._arc_window(points, weights, along, np.array([0]),
-                                                      offsets.upto(np.array([0]), count - 1), ends[None, :],
-                                                      eps, MACHINE)
-        assert np.array_equal(errors[0] < 0, ~valid)
-        fails = np.flatnonzero(valid & (expected > eps))
-        upto = valid & (np.arange(len(ends)) <= (fails[0] if len(fails) else len(ends)))
-        assert np.array_equal(errors[0][upto] > eps, expected[upto] > eps)
-        usable = upto & (expected <= eps)
-        assert np.all(errors[0][usable] >= expected[usable] - 1e-9)   # E, or a bound on it
-        if eps == 1e9:
-            assert np.allclose(sums[0][valid], (dist @ weights[1:count])[valid], atol=1e-9)
+    valid, expected, made_expected = reference_decisions(points, tangent)
+    values = np.unique(np.r_[expected, made_expected][np.isfinite(np.r_[expected, made_expected])])
+    between = (values[:-1] + values[1:]) / 2.0   # eps between two values: no tie for rounding to decide
+    for eps in np.r_[0.6, between[::max(1, len(between) // 6)]]:
+        assert_window_decides_as_reference(points, tangent, eps)
+    sums = assert_window_decides_as_reference(points, tangent, 1e9)
+    arcs, _ = g1_arcs(points[0], tangent, points[1:])
+    dist = arc_errors(points, 0, np.arange(1, count), arcs)[1]
+    assert np.allclose(sums[valid], (dist @ segmentation.vertex_weights(points, 7.0)[1:count])[valid], atol=1e-9)
+
+
+@pytest.mark.parametrize("radius", [12.0, 13.0, 14.0, 15.0, 16.0, 17.0])
+def test_strike_bent_arcs_are_usable_where_primitives_say(radius):
+    # a review found strike-bent arcs (radius below R_min) dropped where eps - gap + gap rounds
+    # one unit above eps: six 2 mm chords of the circle, then three of 10 mm, 0.05 mm off it
+    chords = np.r_[[2.0] * 6, [10.0] * 3]
+    angles = np.r_[0.0, np.cumsum(2.0 * np.arcsin(chords / (2.0 * radius)))]
+    for seed in range(40):
+        off = np.r_[0.0, np.random.default_rng(seed).uniform(-0.05, 0.05, len(angles) - 2), 0.0]
+        points = np.column_stack([(radius + off) * np.cos(angles), (radius + off) * np.sin(angles),
+                                  np.zeros(len(angles))])
+        assert_window_decides_as_reference(points, np.array([0.0, 1.0, 0.0]), EPS)
 
 
 @settings(max_examples=40, deadline=None)

@@ -219,15 +219,32 @@ def traced(chain, step=0.05):
 
 def both_ways(points, closed, chain, step=0.05):
     """The largest distance between the input polyline and the chain traced every ``step`` mm
-    from each segment's own geometry, both ways: the input's points to the traced chain, and
-    the traced chain to the input's edges (exact point to segment distances; near its largest
-    the distance changes slowly along the chain, so the tracing misses little of it)."""
+    from each segment's own geometry, both ways: the traced chain to the input's edges, and the
+    input's edges, traced every ``step`` mm too, to the traced chain (exact point to segment
+    distances, to the traced segments at the 4 nearest traced points; near its largest the
+    distance changes slowly along either curve, so the tracing misses little of it)."""
+    from scipy.spatial import cKDTree
     trace = traced(chain, step)
-    to_chain = max(distance_to_polyline(points[low:low + 500], trace, False).max()
-                   for low in range(0, len(points), 500))
     to_input = max(distance_to_polyline(trace[low:low + 2000], points, closed).max()
                    for low in range(0, len(trace), 2000))
-    return max(to_chain, to_input)
+    ring = np.vstack([points, points[:1]]) if closed else points
+    along = [a + np.linspace(0.0, 1.0, int(math.ceil(np.linalg.norm(b - a) / step)) + 2)[:-1, None] * (b - a)
+             for a, b in zip(ring[:-1], ring[1:])]
+    on_input = np.vstack(along + [ring[-1:]])
+    nearest = cKDTree(trace).query(on_input, k=4)[1]
+    to_chain = np.full(len(on_input), np.inf)
+    for first in (np.maximum(nearest - 1, 0), np.minimum(nearest, len(trace) - 2)):   # the segments either side
+        for k in range(nearest.shape[1]):
+            to_chain = np.minimum(to_chain, segment_distance(on_input, trace[first[:, k]], trace[first[:, k] + 1]))
+    return max(to_input, to_chain.max())
+
+
+def segment_distance(queries, starts, ends):
+    """Distance of each query to its own segment starts[i] - ends[i]."""
+    edge = ends - starts
+    t = np.clip(np.einsum("ij,ij->i", queries - starts, edge) / np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300),
+                0.0, 1.0)
+    return np.linalg.norm(queries - starts - t[:, None] * edge, axis=1)
 
 
 def test_thinning_keeps_every_dropped_vertex_within_its_gap():

@@ -33,7 +33,8 @@ class FitResult:
     program: object                 # fabrication.bend_program.BendProgram
     placement: Placement            # program frame -> input frame
     max_error: float                # mm, both ways: input and edge-splitting points to the chain, and
-                                    # each segment's E along the input edges it traverses
+                                    # each segment's E along the input edges it traverses (a strike-
+                                    # bent arc's plus its polygon's gap: segmentation._arc_segments)
     mean_error: float               # mm, over the same points (Table 1's E_fit)
     energy: float                   # eq. (1)-style energy of the chain
     method: str

@@ -197,7 +197,8 @@ def edge_errors(starts, ends, radius):
     The arc point at the angle of an edge point s(t) (t in 0 .. 1) is at most
     f(t) = sqrt((R - g(t))^2 + h(t)^2) from it, with g(t) the in-plane distance of s(t) from the
     centre (convex in t) and h(t) its height (linear).  Where g(t) >= R, f(t) is at most the
-    larger end distance (both squares are at most their linear interpolations).  Where g(t) < R
+    larger end distance ((g - R)_+^2 and h^2 are convex: each at most its linear interpolation,
+    and (g - R)_+ at most |g - R| at the ends).  Where g(t) < R
     it is at most sqrt((R - m)^2 + h_max^2), m the least g on the edge (attained in the plane),
     and also at most the larger end distance plus the gap between g and its chord, which is at
     most L^2 / (8 m) for an in-plane edge length L (g'' <= L^2 / m).  The smaller of the two
@@ -212,6 +213,6 @@ def edge_errors(starts, ends, radius):
     least = np.sqrt(least2)
     farther = np.maximum(dist_a, dist_b)
     deepest = np.sqrt((radius - least) ** 2 + np.maximum(height_a * height_a, height_b * height_b))
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):   # least 0: bowed inf or nan, fmin takes deepest
         bowed = farther + length2 / (8.0 * least)
-    return np.where(least < radius, np.maximum(farther, np.minimum(deepest, bowed)), farther)
+    return np.where(least < radius, np.maximum(farther, np.fmin(deepest, bowed)), farther)

@@ -369,9 +369,10 @@ def _tangent_frames(tangents):
 def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     """(errors, errors as made, weighted sums, circles of _end_circles) of the G1 arcs from
     vertex apex[a] to vertex apex[a] + reach[a, k] (A, K), tangent at the start to t of its
-    frame (t, e1, e2), the same decisions (errors above eps, errors as made above eps) as
-    primitives.g1_arcs and arc_errors give (errors E, or a bound on E where that leaves the
-    arc usable: _swept_errors), computed in each
+    frame (t, e1, e2), the same decisions (errors above eps: the growth stops; errors as made
+    at most eps: usable) as primitives.g1_arcs and arc_errors give (errors on the same side of
+    eps as E, and errors + strike gap as E + strike gap; E itself only where that is open:
+    _swept_errors, _measured_errors), computed in each
     start's frame: ``frame`` (3, A, W) holds the offsets 1 .. W of the vertices after each
     start projected on it (_FrameOffsets), and every arc from that start is the
     circle through the end whose normal is the end's offset across t, so a
@@ -526,17 +527,19 @@ def _swept_errors(coordinates, radius, reach, column, near, longest, span, eps, 
         second_around = second[around]
         passes = np.any((second_around[before] < 0) & (second_around[after] >= 0) & edge_inside[around], axis=1)
         forward[around[passes]] = False
-    undecided = forward & (((errors > eps) & (near <= eps)) | ((errors > eps - strike) & (near <= eps - strike)))
+    # as _arc_window decides: failed where errors > eps, usable where errors + strike <= eps
+    # as _arc_window decides: failed where errors > eps, usable where errors + strike <= eps
+    undecided = forward & (((errors > eps) & (near <= eps)) | ((errors + strike > eps) & (near + strike <= eps)))
     errors[~forward] = np.inf
     return errors, np.flatnonzero(undecided)
 
 
 def _measured_errors(frame, circles, rows, reach, near, limit, most_gap):
     """E of the G1 arcs of ``circles`` (_end_circles, one per arc) from the starts ``rows`` of
-    ``frame`` (_arc_window) to their ends at ``reach``, where it is above ``limit``, else
-    ``limit``: an input edge is at most its farther end's distance plus ``most_gap`` from the
-    arc (primitives.edge_errors), so only the edges with an end at least limit - most_gap from
-    the circle are measured."""
+    ``frame`` (_arc_window) to their ends at ``reach`` where it is above ``limit``, else at most
+    E (the largest over the edges measured): an input edge is at most its farther end's
+    distance plus ``most_gap`` from the arc (primitives.edge_errors), so only the edges with an
+    end at least limit - most_gap from the circle are measured, the others being below limit."""
     width = int(reach.max())
     dist, coordinates = _circle_distances(frame[:, rows, :width], circles, coordinates=True)
     dist, coordinates = dist[:, 0], [c[:, 0] for c in coordinates]   # (P, W), vertices 1 .. W
@@ -556,7 +559,7 @@ def _measured_errors(frame, circles, rows, reach, near, limit, most_gap):
     if len(arc):
         first_of = np.flatnonzero(np.r_[True, arc[1:] != arc[:-1]])   # np.nonzero runs row by row
         worst[arc[first_of]] = np.maximum(worst[arc[first_of]], np.maximum.reduceat(along, first_of))
-    return np.where(worst > limit, worst, limit)
+    return worst
 
 
 # ------------------------------------------------------- exact selection (DP)
