@@ -417,11 +417,8 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     span = along[index[row, pair_reach - 1]] - along[apex[row]]
     near, pair_errors, pair_sums = np.empty(len(row)), np.empty(len(row)), np.empty(len(row))
     pair_strike = strike[row, col]
-    low, open_pairs = 0, []
-    while low < len(row):   # at most BLOCK values: the block's last pair's reach at most that guess
-        guess = pair_reach[min(low + BLOCK // pair_reach[low], len(row)) - 1]
-        block = slice(low, low + max(1, BLOCK // guess))
-        low = block.stop
+    open_pairs = []
+    for block in _blocks(pair_reach):
         rows, ends = row[block], pair_reach[block, None]
         span_width = int(ends.max())
         columns = np.arange(1, span_width + 1)
@@ -437,11 +434,12 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
         pair_errors[block] = np.where(near[block] <= eps, bounds, near[block])
         open_pairs.append(block.start + undecided)
         pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
-    pairs = np.concatenate(open_pairs)   # measured edge by edge, all at once (few: 1 % on Table 1's rows)
-    if len(pairs):
-        pair_errors[pairs] = _measured_errors(frame, [c[row[pairs], col[pairs]][:, None] for c in circles],
-                                              row[pairs], pair_reach[pairs], near[pairs],
-                                              eps - pair_strike[pairs], pair_errors[pairs] - near[pairs])
+    pairs = np.concatenate(open_pairs)   # measured edge by edge, blocks of all blocks' (1 % on Table 1's rows)
+    for block in _blocks(pair_reach[pairs]):
+        part = pairs[block]
+        pair_errors[part] = _measured_errors(frame, [c[row[part], col[part]][:, None] for c in circles], row[part],
+                                             pair_reach[part], near[part], eps - pair_strike[part],
+                                             pair_errors[part] - near[part])
     far = np.full((len(reach), count), count)   # each pair once: no np.minimum.at (slow)
     far[row, col] = np.where(valid[row, col] & (near > eps), col, count)
     bound = np.minimum(bound, far.min(axis=1))
@@ -454,6 +452,17 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     sums = np.zeros(reach.shape)
     sums[row, col] = pair_sums
     return errors, made, sums, circles
+
+
+def _blocks(reach):
+    """Slices of pairs sorted by ``reach`` (vertices spanned) of at most BLOCK values each (one
+    pair at least): the block's last pair's reach at most the guess it is cut by."""
+    low = 0
+    while low < len(reach):
+        guess = reach[min(low + BLOCK // reach[low], len(reach)) - 1]
+        block = slice(low, low + max(1, BLOCK // guess))
+        low = block.stop
+        yield block
 
 
 def _exit_tangents(frames, cos_n, sin_n, sweep):
