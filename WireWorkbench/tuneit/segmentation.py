@@ -434,7 +434,7 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
         pair_errors[block] = np.where(near[block] <= eps, bounds, near[block])
         open_pairs.append(block.start + undecided)
         pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
-    pairs = np.concatenate(open_pairs)   # measured edge by edge, blocks of all blocks' (1 % on Table 1's rows)
+    pairs = np.concatenate(open_pairs)   # measured edge by edge (0.6 to 1.9 % on Table 1's rows)
     for block in _blocks(pair_reach[pairs]):
         part = pairs[block]
         pair_errors[part] = _measured_errors(frame, [c[row[part], col[part]][:, None] for c in circles], row[part],
