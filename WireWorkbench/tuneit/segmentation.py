@@ -492,8 +492,8 @@ def _circle_distances(frame, circles, coordinates=False):
     """Distances (A, K, W) of the vertices of ``frame`` to the circles of
     _end_circles; with ``coordinates``, also each vertex's coordinates
     about each centre (along the start radius, along t, along the axis; the
-    start is at (radius, 0, 0)) and its in-plane distance from the centre.  Square roots of sums of
-    squares, not np.hypot, which costs 13 times as much here."""
+    start is at (radius, 0, 0)).  Square roots of sums of squares, not
+    np.hypot, which costs 13 times as much here."""
     along, across1, across2 = frame
     _, radius, cos_n, sin_n, _ = (c[:, :, None] for c in circles)
     inward = cos_n * across1[:, None, :] + sin_n * across2[:, None, :]
@@ -501,14 +501,14 @@ def _circle_distances(frame, circles, coordinates=False):
     first, second = radius - inward, np.broadcast_to(along[:, None, :], inward.shape)
     rho = np.sqrt(first * first + second * second)
     dist = np.sqrt(height * height + (rho - radius) ** 2)
-    return (dist, (first, second, height, rho)) if coordinates else dist
+    return (dist, (first, second, height)) if coordinates else dist
 
 
 def _swept_errors(coordinates, radius, reach, column, near, longest, span, eps, strike):
     """A bound (P,) on E of arcs of ``radius`` whose interior vertices are within ``near`` of
     their circles, and the arcs (indices) whose decisions it leaves open (E above eps with near
     at most eps, E + ``strike`` above eps with near + strike not): from the vertices' coordinates
-    about each centre (first, second, height, rho of _circle_distances, (P, W)) at offsets
+    about each centre (first, second, height of _circle_distances, (P, W)) at offsets
     ``column`` from the start, the end at ``reach``.  Infinite unless the vertices advance
     about the centre from the start (R, 0) to the end by less than pi per input edge (a
     positive cross product of consecutive vertices) without passing the start again, as
@@ -521,7 +521,7 @@ def _swept_errors(coordinates, radius, reach, column, near, longest, span, eps, 
     differ by a step are at least 2 (R - near) sin(step / 2) apart, and a step is at most
     pi sin(step / 2): the steps add up to at most pi span / (2 (R - near)), less than 2 pi where
     span < 4 (R - near); only where they could reach 2 pi are the passes of the start looked for."""
-    first, second, _, _ = coordinates
+    first, second, _ = coordinates
     edge_inside = column[1:] <= reach   # the edges from vertex c to c + 1, c = 1 .. W - 1
     before, after = (slice(None), slice(0, -1)), (slice(None), slice(1, None))
     cross = first[before] * second[after] - second[before] * first[after]
@@ -536,7 +536,6 @@ def _swept_errors(coordinates, radius, reach, column, near, longest, span, eps, 
         second_around = second[around]
         passes = np.any((second_around[before] < 0) & (second_around[after] >= 0) & edge_inside[around], axis=1)
         forward[around[passes]] = False
-    # as _arc_window decides: failed where errors > eps, usable where errors + strike <= eps
     # as _arc_window decides: failed where errors > eps, usable where errors + strike <= eps
     undecided = forward & (((errors > eps) & (near <= eps)) | ((errors + strike > eps) & (near + strike <= eps)))
     errors[~forward] = np.inf
@@ -559,7 +558,7 @@ def _measured_errors(frame, circles, rows, reach, near, limit, most_gap):
     end = arc * width + col                 # flat index of the edge's end vertex
     from_start = col == 0                   # the start vertex: (R, 0, 0) in the circle's plane, on it
     starts, ends = [], []
-    for values, at_start in zip(coordinates[:3] + [dist], (radius, 0.0, 0.0, 0.0)):
+    for values, at_start in zip(coordinates + [dist], (radius, 0.0, 0.0, 0.0)):
         values = values.ravel()
         starts.append(np.where(from_start, at_start, values.take(end - 1)))
         ends.append(values.take(end))
