@@ -224,6 +224,7 @@ def both_ways(points, closed, chain, step=0.05):
     distances, to the traced segments at the 4 nearest traced points; near its largest the
     distance changes slowly along either curve, so the tracing misses little of it)."""
     from scipy.spatial import cKDTree
+    from WireWorkbench.tuneit.simulation import segment_segment_distance   # a point: a segment of length 0
     trace = traced(chain, step)
     to_input = max(distance_to_polyline(trace[low:low + 2000], points, closed).max()
                    for low in range(0, len(trace), 2000))
@@ -235,16 +236,9 @@ def both_ways(points, closed, chain, step=0.05):
     to_chain = np.full(len(on_input), np.inf)
     for first in (np.maximum(nearest - 1, 0), np.minimum(nearest, len(trace) - 2)):   # the segments either side
         for k in range(nearest.shape[1]):
-            to_chain = np.minimum(to_chain, segment_distance(on_input, trace[first[:, k]], trace[first[:, k] + 1]))
+            to_chain = np.minimum(to_chain, segment_segment_distance(on_input, on_input, trace[first[:, k]],
+                                                                     trace[first[:, k] + 1]))
     return max(to_input, to_chain.max())
-
-
-def segment_distance(queries, starts, ends):
-    """Distance of each query to its own segment starts[i] - ends[i]."""
-    edge = ends - starts
-    t = np.clip(np.einsum("ij,ij->i", queries - starts, edge) / np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-300),
-                0.0, 1.0)
-    return np.linalg.norm(queries - starts - t[:, None] * edge, axis=1)
 
 
 def test_thinning_keeps_every_dropped_vertex_within_its_gap():

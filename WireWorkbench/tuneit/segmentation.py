@@ -434,12 +434,15 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
         pair_errors[block] = np.where(near[block] <= eps, bounds, near[block])
         open_pairs.append(block.start + undecided)
         pair_sums[block] = np.einsum("pw,pw->p", dist, weights[index[rows, :span_width]])
-    pairs = np.concatenate(open_pairs)   # measured edge by edge (0.6 to 1.9 % on Table 1's rows)
+    # measured edge by edge (0.6 to 1.9 % on Table 1's rows), their distances computed again: cheaper
+    # than keeping every block's coordinates; an edge whose ends are both nearer the circle than
+    # eps - strike less the bound's gap over near stays below eps - strike
+    pairs = np.concatenate(open_pairs)
     for block in _blocks(pair_reach[pairs]):
         part = pairs[block]
+        hot_from = eps - pair_strike[part] - (pair_errors[part] - near[part])
         pair_errors[part] = _measured_errors(frame, [c[row[part], col[part]][:, None] for c in circles], row[part],
-                                             pair_reach[part], near[part], eps - pair_strike[part],
-                                             pair_errors[part] - near[part])
+                                             pair_reach[part], near[part], hot_from)
     far = np.full((len(reach), count), count)   # each pair once: no np.minimum.at (slow)
     far[row, col] = np.where(valid[row, col] & (near > eps), col, count)
     bound = np.minimum(bound, far.min(axis=1))
@@ -542,16 +545,16 @@ def _swept_errors(coordinates, radius, reach, column, near, longest, span, eps, 
     return errors, np.flatnonzero(undecided)
 
 
-def _measured_errors(frame, circles, rows, reach, near, limit, most_gap):
-    """E of the G1 arcs of ``circles`` (_end_circles, one per arc) from the starts ``rows`` of
-    ``frame`` (_arc_window) to their ends at ``reach`` where it is above ``limit``, else at most
-    E (the largest over the edges measured): an input edge is at most its farther end's
-    distance plus ``most_gap`` from the arc (primitives.edge_errors), so only the edges with an
-    end at least limit - most_gap from the circle are measured, the others being below limit."""
+def _measured_errors(frame, circles, rows, reach, near, hot_from):
+    """The largest of ``near`` and the errors (primitives.edge_errors) of the input edges with an
+    end at least ``hot_from`` from the circle, of the G1 arcs of ``circles`` (_end_circles, one
+    per arc) from the starts ``rows`` of ``frame`` (_arc_window) to their ends at ``reach``: E
+    where the other edges are below it (an edge is at most its farther end's distance plus the
+    gap of _swept_errors' bound from the arc), else at most E."""
     width = int(reach.max())
     dist, coordinates = _circle_distances(frame[:, rows, :width], circles, coordinates=True)
     dist, coordinates = dist[:, 0], [c[:, 0] for c in coordinates]   # (P, W), vertices 1 .. W
-    hot = dist >= (limit - most_gap)[:, None]   # vertex c + 1 at column c; the start's distance is 0
+    hot = dist >= hot_from[:, None]             # vertex c + 1 at column c; the start's distance is 0
     hot[:, 1:] |= hot[:, :-1]                   # edge c, from vertex c to c + 1: either end
     arc, col = np.nonzero(hot & (np.arange(1, width + 1) <= reach[:, None]))
     radius = circles[1][arc, 0]
