@@ -25,9 +25,12 @@ Run: PYTHONPATH=. /usr/bin/python3 bench/fitting.py  (writes bench/RESULTS-fitti
      DP and the unpruned DP (one run each): the section ROWS_TITLE of bench/RESULTS-fitting.md,
      which a full run keeps)
 """
+import json
 import math
 import os
 import platform
+import resource
+import subprocess
 import sys
 import time
 import tracemalloc
@@ -41,7 +44,7 @@ sys.path.insert(0, ROOT)
 
 from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.geometry import wire_io  # noqa: E402
-from WireWorkbench.tuneit import segmentation  # noqa: E402
+from WireWorkbench.tuneit import compiled_arcs, segmentation  # noqa: E402
 from WireWorkbench.tuneit.fitting import fit_wire, subdivided  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -54,11 +57,11 @@ ROW_RUNS = 5           # --rows: fit_wire and the fitter of BEFORE in turn, the 
 DENSITIES = (350, 700, 1500, 2800, 5600)
 EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
 PERIODS = (2, 4, 8, 16)
-SCALES = (10, 20, 40, 80, 160)     # the leaf's scale sweep: BEFORE takes 20 s at 80
-ELLIPSE_POINTS = (2500, 5000, 10000, 20000)   # the curved density sweep: BEFORE takes 171 s at 20,000
+SCALES = (10, 20, 40, 80, 160)     # the leaf's scale sweep
+ELLIPSE_POINTS = (2500, 5000, 10000, 20000)   # the curved density sweep
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "d7ec1c3"     # main at the start of session 9 (before arc errors counted the input along its edges)
+BEFORE = "e34f7f7"     # main at the start of session 10: the numpy arc kernel only (before compiled_arcs)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
@@ -224,28 +227,55 @@ def sweep_lines(title, rows):
     return lines
 
 
+def fresh_first_fit(kernel):
+    """What one fit costs a fresh process with ``kernel`` ("compiled": numba imported and the
+    cached loop loaded; "numpy"): a dict of the first fit's CPU s, the process's CPU s in all
+    and its peak resident MB (C libraries included), on the 1,000-point rectangle."""
+    if kernel is None:   # the child: run one fit, print the figures
+        compiled_arcs.ENABLED = sys.argv[sys.argv.index("--fresh") + 1] == "compiled"
+        wire = wire_io.resampled(rounded_rectangle(), 1000)
+        start = time.process_time()
+        fit_wire(wire.points, wire.closed, "tuneit-desktop", EPS)
+        print(json.dumps({"fit": time.process_time() - start, "process": time.process_time(),
+                          "resident": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+        return None
+    out = subprocess.run([sys.executable, os.path.abspath(__file__), "--fresh", kernel], check=True,
+                         capture_output=True, text=True).stdout
+    return json.loads(out.splitlines()[-1])
+
+
+def fresh_lines():
+    figures = {kernel: fresh_first_fit(kernel) for kernel in ("compiled", "numpy")}
+    print("fresh process:", figures, flush=True)
+    return ["", "A fresh process fitting the 1,000-point rectangle once (its first fit's CPU s, the "
+            "process's CPU s in all, peak resident MB): with compiled_arcs %(fit).2f s, %(process).2f s, "
+            "%(resident).0f MB; " % figures["compiled"] + "numpy kernel only %(fit).2f s, %(process).2f s, "
+            "%(resident).0f MB (numba and LLVM are loaded once per process)." % figures["numpy"]]
+
+
 def sweeps():
     baselines = {"exact": exact_dp.load(), "previous": exact_dp.load(BEFORE)}
     base = rounded_rectangle()
     density = sweep("rounded rectangle", [(wire_io.resampled(base, n), n in EXACT_DENSITIES, True)
                                           for n in sorted(set(DENSITIES) | set(EXACT_DENSITIES))],
                     baselines)
-    curved = sweep("half ellipse", [(half_ellipse(n), False, n <= ELLIPSE_POINTS[-2]) for n in ELLIPSE_POINTS],
+    curved = sweep("half ellipse", [(half_ellipse(n), False, True) for n in ELLIPSE_POINTS],
                    baselines)
     length = sweep("serpentine", [(serpentine(k), k in EXACT_PERIODS, True) for k in PERIODS], baselines)
     others = sweep("drawings at 1 mm", [(w, True, True) for w in (spiral(), epitrochoid())], baselines)
-    scaled = sweep("leaf scaled", [(leaf(scale), scale <= SCALES[1], scale <= SCALES[-2]) for scale in SCALES],
+    scaled = sweep("leaf scaled", [(leaf(scale), scale <= SCALES[1], True) for scale in SCALES],
                    baselines)
     return baselines["exact"], (sweep_lines("Density: the 1,071 mm rounded rectangle resampled", density)
             + sweep_lines("Density, curved: a half ellipse of axes 100 and 50 mm (242 mm) sampled %d to "
-                          "%d times (BEFORE not run on the densest)" % (ELLIPSE_POINTS[0], ELLIPSE_POINTS[-1]),
+                          "%d times" % (ELLIPSE_POINTS[0], ELLIPSE_POINTS[-1]),
                           curved)
             + sweep_lines("Length: a serpentine of 2 to 16 periods (100 mm lines, r 30 mm half "
                           "circles) sampled every 1 mm", length)
             + sweep_lines("Drawings sampled every 1 mm (spiral, epitrochoid)", others)[:-2]
             + sweep_lines("Scale: the outline of lucide's leaf.svg (shared) scaled %d to %d times (0.56 to "
-                          "8.9 m) as `--scale` reads it, a sample every 2 mm (BEFORE not run on the largest)"
-                          % (SCALES[0], SCALES[-1]), scaled))
+                          "8.9 m) as `--scale` reads it, a sample every 2 mm"
+                          % (SCALES[0], SCALES[-1]), scaled)
+            + fresh_lines())
 
 
 def best_of(function, repeats=REPEATS):
@@ -371,6 +401,9 @@ def write_rows(lines):
 
 
 def main():
+    if "--fresh" in sys.argv:
+        fresh_first_fit(None)
+        return
     if "--rows" in sys.argv:
         write_rows(rows_cpu(sys.argv[sys.argv.index("--rows") + 1:]))
         return

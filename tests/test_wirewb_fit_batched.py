@@ -3,6 +3,7 @@ computation: chords grown from every break at once (segmentation.forward_chords)
 G1 arcs grown from many starts and tangents at once (segmentation.grow_arcs), on
 random 3D polylines; and the stuck-point refinement of the DP (_refined_dp) on a
 shared curve whose detail needs breaks between the L_min / 2 points."""
+import contextlib
 import os
 
 import numpy as np
@@ -11,9 +12,9 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from WireWorkbench.geometry import wire_io
 from WireWorkbench.profiles import load_machine
-from WireWorkbench.tuneit import segmentation
+from WireWorkbench.tuneit import compiled_arcs, segmentation
 from WireWorkbench.tuneit.bending_setting import BendingMachine
-from WireWorkbench.tuneit.fitting import as_points, open_in_longest_line, subdivided
+from WireWorkbench.tuneit.fitting import as_points, fit_wire, open_in_longest_line, subdivided
 from WireWorkbench.tuneit.primitives import arc_errors, g1_arcs, line_errors
 
 from test_wirewb_fit_known import stadium
@@ -21,6 +22,19 @@ from test_wirewb_fit_known import stadium
 MACHINE = BendingMachine.from_profile(load_machine("tuneit-desktop"))
 EPS = 0.6
 CURVES = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data", "curves", "3d")
+NO_NUMBA = pytest.mark.skipif(not compiled_arcs.available(), reason="numba not installed")
+KERNELS = ["numpy", pytest.param("compiled", marks=NO_NUMBA)]
+
+
+@contextlib.contextmanager
+def arc_kernel(name):
+    """grow_arcs by its numpy kernel or by compiled_arcs (hypothesis tests take no monkeypatch)."""
+    was = compiled_arcs.ENABLED
+    compiled_arcs.ENABLED = name == "compiled"
+    try:
+        yield
+    finally:
+        compiled_arcs.ENABLED = was
 
 
 def wandering(steps, seed, drift=0.12):
@@ -79,9 +93,10 @@ def reference_arcs(points, weights, breaks, start, tangent, eps):
     return found
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(30, 160), st.integers(0, 10 ** 6), st.integers(1, 6), st.sampled_from([0.12, 0.02]))
-def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, seed, count, drift):
+def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(kernel, steps, seed, count, drift):
     # a small drift makes arcs reach over several windows of ends, and the sampled check of
     # _arc_window (every SAMPLE-th end and vertex first) cut windows in their middle
     points = wandering(steps, seed, drift)
@@ -92,8 +107,9 @@ def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(steps, see
     # start tangents: the chord into each start, tilted a little (as a line's direction is)
     tangents = points[starts] - points[starts - 1] + rng.normal(0.0, 0.05, (count, 3))
     tangents /= np.linalg.norm(tangents, axis=1)[:, None]
-    rows, ends_of, exits_of, sums_of = segmentation.grow_arcs(points, weights, breaks, starts, tangents, EPS,
-                                                              MACHINE)
+    with arc_kernel(kernel):
+        rows, ends_of, exits_of, sums_of = segmentation.grow_arcs(points, weights, breaks, starts, tangents, EPS,
+                                                                  MACHINE)
     for row, (start, tangent) in enumerate(zip(starts, tangents)):
         ends, exits, sums = (a[rows == row] for a in (ends_of, exits_of, sums_of))
         expected = reference_arcs(points, weights, breaks, start, tangent, EPS)
@@ -132,6 +148,37 @@ def cat_row():
         pytest.skip("shared curve missing: %s" % path)
     wire = wire_io.read_wires(path)[0]
     return wire_io.resampled(wire_io.scaled(wire, 2043.5 / wire.length()), 314).points
+
+
+@NO_NUMBA
+def test_compiled_arcs_refill_their_buffers_where_rows_overflow_them(monkeypatch):
+    # a nearly straight wire: each start's arcs reach past 20 ends or more; with room for one
+    # arc per row the buffers overflow mid-row again and again, and grow starts the row over
+    points = wandering(400, 5, drift=0.01)
+    weights, breaks = segmentation.vertex_weights(points, 7.0), np.arange(len(points))
+    starts = np.array([1, 2, 30])
+    tangents = points[starts + 1] - points[starts]
+    frames = segmentation._tangent_frames(tangents / np.linalg.norm(tangents, axis=1)[:, None])
+    roomy = compiled_arcs.grow(points, weights, breaks, starts, frames, EPS)
+    monkeypatch.setattr(compiled_arcs, "ROW_ARCS", 1)
+    tight = compiled_arcs.grow(points, weights, breaks, starts, frames, EPS)
+    assert np.bincount(roomy[0]).min() > 20
+    for got, want in zip(tight, roomy):
+        assert np.array_equal(got, want)
+
+
+@NO_NUMBA
+def test_both_arc_kernels_fit_the_cat_row_alike(cat_row):
+    # Table 1's Cat row (its L_min / 2 DP gets stuck, the L_min / 4 one refines): the compiled
+    # loop and the numpy windows give the same chain, the same energy and errors
+    fits = {}
+    for kernel in ("numpy", "compiled"):
+        with arc_kernel(kernel):
+            fits[kernel] = fit_wire(cat_row, True)
+    chains = [[(s.kind, s.first, s.last) for s in fits[k].segments] for k in ("numpy", "compiled")]
+    assert chains[0] == chains[1] and len(chains[0]) > 50
+    assert fits["compiled"].energy == pytest.approx(fits["numpy"].energy, rel=1e-12)
+    assert fits["compiled"].max_error == pytest.approx(fits["numpy"].max_error, rel=1e-12)
 
 
 def test_stuck_dp_refines_around_the_stuck_point_and_matches_every_vertex(cat_row):
@@ -255,8 +302,47 @@ def test_arc_window_decides_as_primitives_arc_errors_around_circles(kind, count,
     assert np.allclose(sums[valid], (dist @ segmentation.vertex_weights(points, 7.0)[1:count])[valid], atol=1e-9)
 
 
+def assert_compiled_grows_as_reference(points, tangent, eps):
+    """compiled_arcs.grow from vertex 0 along ``tangent``: the arcs up to the first with E above
+    eps, their E that of primitives.arc_errors; and grow_arcs by it, the usable ones and their
+    sums as reference_arcs (one arc at a time)."""
+    breaks, weights = np.arange(len(points)), segmentation.vertex_weights(points, 7.0)
+    frames = segmentation._tangent_frames(tangent[None])
+    _, ends, errors = compiled_arcs.grow(points, weights, breaks, np.array([0]), frames, eps)[:3]
+    valid, expected, _ = reference_decisions(points, tangent)
+    fails = np.flatnonzero(valid & (expected > eps))
+    within = np.flatnonzero(valid & (expected <= eps) & (np.arange(len(expected)) < (fails[0] if len(fails) else
+                                                                                       len(expected))))
+    assert ends.tolist() == (within + 1).tolist()
+    assert np.allclose(errors, expected[within], rtol=1e-9, atol=1e-12)
+    with arc_kernel("compiled"):
+        _, usable, _, sums = segmentation.grow_arcs(points, weights, breaks, np.array([0]), tangent[None], eps,
+                                                    MACHINE)
+    reference = reference_arcs(points, weights, breaks, 0, tangent, eps)
+    assert usable.tolist() == [end for end, _, _ in reference]
+    assert np.allclose(sums, [total for _, _, total in reference], atol=1e-9)
+
+
+@NO_NUMBA
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(["turns", "wide", "zigzag"]), st.integers(3, 40), st.integers(0, 10 ** 6),
+       st.floats(0.0, 0.3))
+def test_compiled_arcs_measure_e_as_primitives_arc_errors_around_circles(kind, count, seed, tilt):
+    # the compiled loop measures E edge by edge (no bound) and steps by cross products: the E of
+    # primitives.arc_errors (angles and edges) on arcs passing their start again, with steps of
+    # more than pi and with steps back, at eps from none to all arcs failing
+    points = around_a_circle(kind, count, seed)
+    tangent = np.array([0.0, 1.0, tilt]) / np.hypot(1.0, tilt)
+    _, expected, made_expected = reference_decisions(points, tangent)
+    values = np.unique(np.r_[expected, made_expected][np.isfinite(np.r_[expected, made_expected])])
+    between = (values[:-1] + values[1:]) / 2.0
+    for eps in np.r_[0.6, between[::max(1, len(between) // 6)], 1e9]:
+        assert_compiled_grows_as_reference(points, tangent, eps)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("radius", [12.0, 13.0, 14.0, 15.0, 16.0, 17.0])
-def test_strike_bent_arcs_are_usable_where_primitives_say(radius):
+def test_strike_bent_arcs_are_usable_where_primitives_say(radius, kernel):
     # a review found strike-bent arcs (radius below R_min) dropped where eps - gap + gap rounds
     # one unit above eps: six 2 mm chords of the circle, then three of 10 mm, 0.05 mm off it
     chords = np.r_[[2.0] * 6, [10.0] * 3]
@@ -265,7 +351,10 @@ def test_strike_bent_arcs_are_usable_where_primitives_say(radius):
         off = np.r_[0.0, np.random.default_rng(seed).uniform(-0.05, 0.05, len(angles) - 2), 0.0]
         points = np.column_stack([(radius + off) * np.cos(angles), (radius + off) * np.sin(angles),
                                   np.zeros(len(angles))])
-        assert_window_decides_as_reference(points, np.array([0.0, 1.0, 0.0]), EPS)
+        if kernel == "compiled":
+            assert_compiled_grows_as_reference(points, np.array([0.0, 1.0, 0.0]), EPS)
+        else:
+            assert_window_decides_as_reference(points, np.array([0.0, 1.0, 0.0]), EPS)
 
 
 @settings(max_examples=40, deadline=None)

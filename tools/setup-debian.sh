@@ -3,7 +3,7 @@
 # Uses sudo when not root.  Python packages not in Debian go to .deps/ (pip --target).
 set -e
 here="$(cd "$(dirname "$0")/.." && pwd)"
-packages="freecad python3-numpy python3-scipy python3-nlopt python3-serial python3-pytest
+packages="freecad python3-numpy python3-scipy python3-nlopt python3-serial python3-numba python3-pytest
 python3-hypothesis python3-matplotlib python3-ezdxf python3-svgelements python3-pip python3-pypdf
 xvfb xauth poppler-utils socat"
 missing=""

@@ -47,7 +47,9 @@ constraints are filters and transition tests in the recursion:
   an input edge passes inside the circle (_swept_errors), measured edge by
   edge only for the few arcs where the bound leaves a decision open
   (_measured_errors: the decisions of primitives.arc_errors' E, which counts
-  the input along its edges, not only at its points);
+  the input along its edges, not only at its points).  Where numba is
+  installed, compiled_arcs grows each start's arcs instead, end after end up
+  to its first failure, E measured along every edge: the same candidates;
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -93,6 +95,7 @@ from ..progress import progress_part
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import arc_lengths, fan_distances, segment_distances
 from ..geometry.vectors import cross
+from . import compiled_arcs
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import TINY, arc_errors, edge_errors, g1_arcs, line_errors, three_point_arcs
 
@@ -293,8 +296,11 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     R_min) must stay within eps as the polygon the machine makes
     (machine.strike_gap).  Returns flat arrays (rows, end breaks, exit
     tangents, weighted interior distance sums) of the usable arcs, by row
-    and then end (their E is measured when a chain takes them: _arc_segments)."""
+    and then end (their E is measured when a chain takes them: _arc_segments).  With numba, by
+    compiled_arcs (_grown_compiled)."""
     frames = _tangent_frames(tangents)
+    if compiled_arcs.available():
+        return _grown_compiled(points, weights, breaks, starts, frames, eps, machine)
     offsets = _FrameOffsets(points, breaks[starts], frames)
     along = arc_lengths(points)
     found = []
@@ -327,6 +333,18 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     rows, ends, exits, sums = (np.concatenate(c) for c in zip(*found))
     order = _by_key(rows, len(tangents))   # stable: each row's ends come window by window, in order
     return rows[order], ends[order], exits[order], sums[order]
+
+
+def _grown_compiled(points, weights, breaks, starts, frames, eps, machine):
+    """grow_arcs by compiled_arcs.grow: its arcs within eps, those the machine makes within eps
+    kept (as _arc_window: strike-bent ones with their polygon's gap, none below the strike
+    radius)."""
+    rows, ends, errors, radius, sweep, exits, sums = compiled_arcs.grow(points, weights, breaks, starts, frames, eps)
+    struck = radius < machine.min_radius_mm
+    made = errors.copy()
+    made[struck] += machine.strike_gap(radius[struck], sweep[struck])
+    usable = (made <= eps) & (radius >= machine.min_strike_radius_mm)
+    return rows[usable], ends[usable], exits[usable], sums[usable]
 
 
 class _FrameOffsets:

@@ -1,0 +1,160 @@
+"""G1 arc candidates of Tune-It section 4 grown by one compiled loop, where numba is installed.
+
+segmentation.grow_arcs grows the arcs of many starts and tangents at once in numpy: every
+window of ends is evaluated in full arrays, about 30 array passes per (arc, vertex), and a
+start's ends past its first failure are measured before the failure is known (1.8 times the
+distances the usable arcs need on Tune-It's Table 1 rows).  This loop measures each arc once,
+end after end, and stops a start at its first failure: the same candidates, E computed
+exactly along every input edge (primitives.edge_errors, one edge at a time) where the numpy
+kernel decides by a bound and measures only the open cases.  tests/test_wirewb_fit_batched.py
+sets both against primitives.arc_errors one arc at a time.
+
+Without numba (FreeCAD bundles that do not ship it) ``available()`` is False and grow_arcs
+runs its numpy kernel.  numba is imported at the first fit, not with the workbench (loading it
+takes about 0.3 s), and the compiled code is cached beside this file (or in the user's cache
+where that is not writable): only the first fit on a machine pays the compilation (about 2 s).
+"""
+import functools
+import math
+import warnings
+
+import numpy as np
+
+ENABLED = True   # False: grow_arcs runs its numpy kernel (the tests and bench/fitting.py compare both)
+TINY = 1e-12     # primitives.TINY
+ROW_ARCS = 32    # room for this many arcs per row in grow's first buffers (about 15 on Table 1's rows)
+
+
+def available():
+    """True where grow uses the compiled loop: numba installed and loading, and ENABLED."""
+    return ENABLED and _compiled() is not None
+
+
+def grow(points, weights, breaks, starts, frames, eps):
+    """The G1 arcs from break ``starts[r]`` in its tangent frame ``frames[r]`` (t, e1, e2; rows
+    of (R, 3, 3)) to the breaks after it, up to each start's first end with E > eps (an end on
+    the tangent line has no arc and does not stop it): flat arrays (rows, end breaks, E, radius,
+    sweep, exit tangents (P, 3), weighted interior distance sums) of the arcs with E <= eps, by
+    row and then end.  The loop writes into buffers made here (numpy's, so tracemalloc counts
+    them), as many rows at a time as they hold, doubled when one row's arcs do not fit."""
+    kernel = _compiled()
+    points, weights, frames = (np.ascontiguousarray(a, dtype=float) for a in (points, weights, frames))
+    breaks, starts = (np.ascontiguousarray(a, dtype=np.int64) for a in (breaks, starts))
+    offsets = np.empty((len(points) + 1, 3))   # scratch: one row's vertex offsets in its frame
+    capacity, row, parts = ROW_ARCS * len(starts), 0, []
+    while row < len(starts):
+        ends, columns = np.empty((2, capacity), np.int64), np.empty((7, capacity))
+        count, after = kernel(points, weights, breaks, starts, frames, float(eps), row, offsets, ends, columns)
+        if after == row:
+            capacity *= 2
+            continue
+        parts.append((ends[:, :count], columns[:, :count]))
+        row = after
+    ends, columns = (np.concatenate(c, axis=1) for c in zip(*parts)) if parts else (np.zeros((2, 0), np.int64),
+                                                                                 np.zeros((7, 0)))
+    return ends[0], ends[1], columns[0], columns[1], columns[2], columns[3:6].T, columns[6]
+
+
+def _edge_error(first_a, second_a, height_a, dist_a, first_b, second_b, height_b, dist_b, radius):
+    """primitives.edge_errors of one edge (its ends' coordinates about the centre)."""
+    run, rise = first_b - first_a, second_b - second_a
+    length2 = run * run + rise * rise
+    toward = first_a * run + second_a * rise
+    if toward < 0.0 < toward + length2:
+        cross = first_a * second_b - second_a * first_b
+        least2 = cross * cross / max(length2, TINY * TINY)
+    else:
+        least2 = min(first_a * first_a + second_a * second_a, first_b * first_b + second_b * second_b)
+    least = math.sqrt(least2)
+    farther = max(dist_a, dist_b)
+    if least >= radius:
+        return farther
+    deepest = math.sqrt((radius - least) ** 2 + max(height_a * height_a, height_b * height_b))
+    if least > 0.0:
+        deepest = min(deepest, farther + length2 / (8.0 * least))
+    return max(farther, deepest)
+
+
+def _grow(points, weights, breaks, starts, frames, eps, first_row, offsets, ends, columns):
+    """grow's loop from row ``first_row`` on, into ``ends`` (row, end break) and ``columns`` (E,
+    radius, sweep, the exit tangent, sum) of the arcs: (their count, the first row not written
+    for want of room)."""
+    count, capacity = 0, ends.shape[1]
+    last_vertex = len(points) - 1
+    for row in range(first_row, len(starts)):
+        row_count = count
+        apex = breaks[starts[row]]
+        known = 0   # offsets computed for vertices 1 .. known
+        for end in range(starts[row] + 1, len(breaks)):
+            reach = breaks[end] - apex
+            while known < reach:
+                known += 1
+                vertex = min(apex + known, last_vertex)
+                for axis in range(3):
+                    offsets[known, axis] = (frames[row, axis, 0] * (points[vertex, 0] - points[apex, 0])
+                                            + frames[row, axis, 1] * (points[vertex, 1] - points[apex, 1])
+                                            + frames[row, axis, 2] * (points[vertex, 2] - points[apex, 2]))
+            # the circle through the end, tangent to t at the start (segmentation._end_circles)
+            along, across1, across2 = offsets[reach, 0], offsets[reach, 1], offsets[reach, 2]
+            offset2 = across1 * across1 + across2 * across2
+            offset = math.sqrt(offset2)
+            chord2 = along * along + offset2
+            if not offset > 1e-9 * max(math.sqrt(chord2), TINY):
+                continue   # the end on the tangent line: no arc
+            radius = chord2 / (2.0 * offset)
+            sweep = math.atan2(along, radius - offset)
+            if sweep < 0.0:
+                sweep += 2.0 * math.pi
+            if not sweep > 1e-9:
+                continue
+            cos_n, sin_n = across1 / offset, across2 / offset
+            # each vertex about the centre (first, second, height) and its distance to the circle;
+            # E: infinite unless the vertices advance, by less than pi per edge, without passing
+            # the start again (segmentation._swept_errors), else the largest edge error
+            error, total = 0.0, 0.0
+            first_a, second_a, height_a, dist_a = radius, 0.0, 0.0, 0.0   # the start
+            for column in range(1, reach + 1):
+                u, v = offsets[column, 1], offsets[column, 2]
+                inward = cos_n * u + sin_n * v
+                height = cos_n * v - sin_n * u
+                first, second = radius - inward, offsets[column, 0]
+                rho = math.sqrt(first * first + second * second)
+                dist = math.sqrt(height * height + (rho - radius) ** 2)
+                if first_a * second - second_a * first <= 0.0 or (second_a < 0.0 <= second):
+                    error = math.inf
+                    break
+                error = max(error, _edge_error(first_a, second_a, height_a, dist_a,
+                                               first, second, height, dist, radius))
+                if error > eps:
+                    break   # failed whatever the rest
+                if column < reach:
+                    total += dist * weights[min(apex + column, last_vertex)]
+                first_a, second_a, height_a, dist_a = first, second, height, dist
+            if error > eps:
+                break   # the start's first failure: its growth stops
+            if count == capacity:
+                return row_count, row   # this row again, into the next buffers
+            ends[0, count], ends[1, count] = row, end
+            columns[0, count], columns[1, count], columns[2, count] = error, radius, sweep
+            # the start tangent turned by the sweep towards the inward normal (segmentation._exit_tangents)
+            for axis in range(3):
+                columns[3 + axis, count] = (math.cos(sweep) * frames[row, 0, axis] + math.sin(sweep)
+                                            * (cos_n * frames[row, 1, axis] + sin_n * frames[row, 2, axis]))
+            columns[6, count] = total
+            count += 1
+    return count, len(starts)
+
+
+@functools.lru_cache(maxsize=None)
+def _compiled():
+    """_grow compiled, or None without a numba that loads (segmentation.grow_arcs then runs numpy)."""
+    global _edge_error
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)   # llvmlite's own, on Python 3.11
+        try:
+            import numba
+        except ImportError:
+            return None
+    jit = numba.njit(cache=True, nogil=True)   # nogil: the GUI's fit thread leaves FreeCAD responsive
+    _edge_error = jit(_edge_error)   # _grow calls it: compiled before it
+    return jit(_grow)
