@@ -29,7 +29,6 @@ import json
 import math
 import os
 import platform
-import resource
 import subprocess
 import sys
 import time
@@ -236,8 +235,10 @@ def fresh_first_fit(kernel):
         wire = wire_io.resampled(rounded_rectangle(), 1000)
         start = time.process_time()
         fit_wire(wire.points, wire.closed, "tuneit-desktop", EPS)
+        with open("/proc/self/status") as status:   # VmHWM, not ru_maxrss: that keeps the parent's peak
+            peak_kb = next(int(line.split()[1]) for line in status if line.startswith("VmHWM:"))
         print(json.dumps({"fit": time.process_time() - start, "process": time.process_time(),
-                          "resident": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                          "resident": peak_kb / 1024}))
         return None
     out = subprocess.run([sys.executable, os.path.abspath(__file__), "--fresh", kernel], check=True,
                          capture_output=True, text=True).stdout
@@ -404,6 +405,7 @@ def main():
     if "--fresh" in sys.argv:
         fresh_first_fit(None)
         return
+    compiled_arcs.available()   # numba loaded before any timing (fresh_lines measures what that costs)
     if "--rows" in sys.argv:
         write_rows(rows_cpu(sys.argv[sys.argv.index("--rows") + 1:]))
         return

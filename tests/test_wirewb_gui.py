@@ -98,3 +98,6 @@ def test_a_fit_stopped_in_the_gui_leaves_the_document_unchanged(tmp_path):
     assert result["unchanged"] and result["panel_still_open"]
     assert "stopped; nothing was changed" in log
     assert result["pieces"] == [["Fitted Hook piece 1", 0, 1, True], ["Fitted Hook piece 2", 1, 1, True]]
+    # the compiled fitter loads in a thread (2 s the first time on a machine): the GUI goes on
+    assert result["waited_for"] == "slept" and result["ticks_while_waiting"] >= 10
+    assert result["raised_in_gui_thread"]

@@ -2,7 +2,8 @@
 
 The last values used are remembered in FreeCAD's parameters.  OK fits every
 selected wire first, in the GUI thread in steps that let Qt paint the
-progress bar and take a click on Stop (features.fitted_wire.prepare_fits);
+progress bar and take a click on Stop (features.fitted_wire.prepare_fits;
+the compiled fitter is loaded before, in a thread: widgets.in_background);
 a failure or a Stop is reported and leaves the document untouched.  Then
 the fitted wires are made (one per piece of a wire split at corners the
 machine cannot bend) as one undoable step; Cancel closes the panel.
@@ -13,11 +14,12 @@ from PySide import QtGui
 
 from ..errors import WireWBError
 from ..profiles import list_profiles
+from ..tuneit import compiled_arcs
 from ..tuneit.fitting import METHODS
 from ..tuneit.segmentation import FitCancelled
 from .dialogs import report_error
 from .recording import python_of, record, recorded
-from .widgets import combo
+from .widgets import combo, in_background
 
 PARAMETERS = "User parameter:BaseApp/Preferences/Mod/WireWorkbench/Fit"
 
@@ -71,6 +73,7 @@ class FitTaskPanel:
         self.stopped, self.busy = False, True
         self.stop_button.setEnabled(True)
         try:
+            in_background(compiled_arcs.available)   # numba: 0.3 s, and 2 s the first time on a machine
             return [(obj, subs, prepare_fits(obj, subs, progress=self.report_progress(k, len(self.selection)),
                                              **values))
                     for k, (obj, subs) in enumerate(self.selection)]

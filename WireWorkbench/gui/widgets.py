@@ -1,6 +1,29 @@
 """Small widgets shared by the task panels, sized for FreeCAD's narrow task view."""
+import threading
+
 import FreeCADGui as Gui
 from PySide import QtGui
+
+
+def in_background(function):
+    """function() run in a worker thread while the GUI thread keeps painting and taking clicks:
+    for work with no progress of its own to report (loading the compiled fitter)."""
+    outcome = []
+
+    def run():
+        try:
+            outcome.append((True, function()))
+        except BaseException as exc:   # raised again in the GUI thread, where the panel reports it
+            outcome.append((False, exc))
+    worker = threading.Thread(target=run, daemon=True)
+    worker.start()
+    while worker.is_alive():
+        QtGui.QApplication.processEvents()
+        worker.join(0.02)
+    done, value = outcome[0]
+    if not done:
+        raise value
+    return value
 
 
 def combo(values, current=None, editable=False):

@@ -12,7 +12,8 @@ sets both against primitives.arc_errors one arc at a time.
 Without numba (FreeCAD bundles that do not ship it) ``available()`` is False and grow_arcs
 runs its numpy kernel.  numba is imported at the first fit, not with the workbench (loading it
 takes about 0.3 s), and the compiled code is cached beside this file (or in the user's cache
-where that is not writable): only the first fit on a machine pays the compilation (about 2 s).
+where that is not writable): only the first fit on a machine pays the compilation (about 2 s;
+the fit panel loads it in a thread while FreeCAD keeps painting: ``available()``).
 """
 import functools
 import math
@@ -147,7 +148,8 @@ def _grow(points, weights, breaks, starts, frames, eps, first_row, offsets, ends
 
 @functools.lru_cache(maxsize=None)
 def _compiled():
-    """_grow compiled, or None without a numba that loads (segmentation.grow_arcs then runs numpy)."""
+    """_grow compiled (here, from the cache after the first time), or None without a numba that
+    loads and compiles it (segmentation.grow_arcs then runs numpy)."""
     global _edge_error
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)   # llvmlite's own, on Python 3.11
@@ -155,6 +157,13 @@ def _compiled():
             import numba
         except ImportError:
             return None
-    jit = numba.njit(cache=True, nogil=True)   # nogil: the GUI's fit thread leaves FreeCAD responsive
-    _edge_error = jit(_edge_error)   # _grow calls it: compiled before it
-    return jit(_grow)
+    from numba import float64, int64, types
+    jit = functools.partial(numba.njit, cache=True, nogil=True)   # nogil: other threads run meanwhile
+    try:
+        _edge_error = jit(float64(*[float64] * 9))(_edge_error)   # _grow calls it: compiled before it
+        return jit(types.UniTuple(int64, 2)(float64[:, ::1], float64[::1], int64[::1], int64[::1],
+                                            float64[:, :, ::1], float64, int64, float64[:, ::1], int64[:, ::1],
+                                            float64[:, ::1]))(_grow)
+    except Exception as exc:   # a numba release that cannot compile the loop: the numpy kernel does the same
+        warnings.warn("WireWorkbench: numba could not compile the arc growth (%s); fitting in numpy" % exc)
+        return None

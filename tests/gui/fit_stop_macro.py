@@ -30,9 +30,28 @@ def press_stop():
         QtCore.QTimer.singleShot(100, press_stop)
 
 
+def waits_painting(result):
+    """widgets.in_background, which loads the compiled fitter: the GUI thread keeps taking
+    events while the work runs, and the work's exception reaches it."""
+    import time
+    from WireWorkbench.gui.widgets import in_background
+    ticks = []
+    timer = QtCore.QTimer()
+    timer.timeout.connect(lambda: ticks.append(1))
+    timer.start(20)
+    result["waited_for"] = in_background(lambda: time.sleep(0.5) or "slept")
+    timer.stop()
+    result["ticks_while_waiting"] = len(ticks)
+    try:
+        in_background(lambda: 1 / 0)
+    except ZeroDivisionError:
+        result["raised_in_gui_thread"] = True
+
+
 def scenario(result):
     import Part
     Gui.activateWorkbench("WireWorkbench")
+    waits_painting(result)
     doc = App.newDocument("FitStop")
     V = App.Vector
     spiral = [V((40 + 10 * t) * math.cos(t), (40 + 10 * t) * math.sin(t), 0)
