@@ -264,7 +264,7 @@ def reference_decisions(points, tangent):
 
 def assert_window_decides_as_reference(points, tangent, eps):
     """_arc_window's decisions on the arcs of reference_decisions, up to the first failure
-    (where the growth stops): E above eps (failed), E as made at most eps (usable)."""
+    (where the growth stops): E above eps (failed), E as made at most eps (usable); their sums."""
     valid, expected, made_expected = reference_decisions(points, tangent)
     along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
     count = len(points)
@@ -277,29 +277,9 @@ def assert_window_decides_as_reference(points, tangent, eps):
     upto = valid & (np.arange(count - 1) <= (fails[0] if len(fails) else count))
     assert np.array_equal(errors[0][upto] > eps, expected[upto] > eps)
     assert np.array_equal(made[0][upto] <= eps, made_expected[upto] <= eps)
-    return sums[0]
-
-
-@settings(max_examples=60, deadline=None)
-@given(st.sampled_from(["turns", "wide", "zigzag"]), st.integers(3, 40), st.integers(0, 10 ** 6),
-       st.floats(0.0, 0.3))
-def test_arc_window_decides_as_primitives_arc_errors_around_circles(kind, count, seed, tilt):
-    # _arc_window takes the steps' cross products and a bound on E, measuring edge by edge only
-    # where the bound leaves a decision open, not the angles and edges of primitives.arc_errors:
-    # the same decisions on arcs passing their start again, with steps of more than pi and with
-    # steps back, at eps from none to all arcs failing (radii about 20 mm: about half of the
-    # arcs are strike-bent, R_min 20 mm)
-    points = around_a_circle(kind, count, seed)
-    tangent = np.array([0.0, 1.0, tilt]) / np.hypot(1.0, tilt)
-    valid, expected, made_expected = reference_decisions(points, tangent)
-    values = np.unique(np.r_[expected, made_expected][np.isfinite(np.r_[expected, made_expected])])
-    between = (values[:-1] + values[1:]) / 2.0   # eps between two values: no tie for rounding to decide
-    for eps in np.r_[0.6, between[::max(1, len(between) // 6)]]:
-        assert_window_decides_as_reference(points, tangent, eps)
-    sums = assert_window_decides_as_reference(points, tangent, 1e9)
     arcs, _ = g1_arcs(points[0], tangent, points[1:])
     dist = arc_errors(points, 0, np.arange(1, count), arcs)[1]
-    assert np.allclose(sums[valid], (dist @ segmentation.vertex_weights(points, 7.0)[1:count])[valid], atol=1e-9)
+    assert np.allclose(sums[0][upto], (dist @ segmentation.vertex_weights(points, 7.0)[1:count])[upto], atol=1e-9)
 
 
 def assert_compiled_grows_as_reference(points, tangent, eps):
@@ -323,21 +303,29 @@ def assert_compiled_grows_as_reference(points, tangent, eps):
     assert np.allclose(sums, [total for _, _, total in reference], atol=1e-9)
 
 
-@NO_NUMBA
+def assert_kernel_decides_as_reference(kernel, points, tangent, eps):
+    (assert_compiled_grows_as_reference if kernel == "compiled" else assert_window_decides_as_reference)(
+        points, tangent, eps)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
 @settings(max_examples=60, deadline=None)
 @given(st.sampled_from(["turns", "wide", "zigzag"]), st.integers(3, 40), st.integers(0, 10 ** 6),
        st.floats(0.0, 0.3))
-def test_compiled_arcs_measure_e_as_primitives_arc_errors_around_circles(kind, count, seed, tilt):
-    # the compiled loop measures E edge by edge (no bound) and steps by cross products: the E of
-    # primitives.arc_errors (angles and edges) on arcs passing their start again, with steps of
-    # more than pi and with steps back, at eps from none to all arcs failing
+def test_arc_kernels_decide_as_primitives_arc_errors_around_circles(kernel, kind, count, seed, tilt):
+    # the numpy kernel (_arc_window) takes the steps' cross products and a bound on E, measuring
+    # edge by edge only where the bound leaves a decision open; the compiled loop measures E
+    # edge by edge; primitives.arc_errors takes angles and edges: the same decisions (and the
+    # compiled loop's E the same) on arcs passing their start again, with steps of more than pi
+    # and with steps back, at eps from none to all arcs failing (radii about 20 mm: about half
+    # of the arcs are strike-bent, R_min 20 mm)
     points = around_a_circle(kind, count, seed)
     tangent = np.array([0.0, 1.0, tilt]) / np.hypot(1.0, tilt)
     _, expected, made_expected = reference_decisions(points, tangent)
     values = np.unique(np.r_[expected, made_expected][np.isfinite(np.r_[expected, made_expected])])
-    between = (values[:-1] + values[1:]) / 2.0
+    between = (values[:-1] + values[1:]) / 2.0   # eps between two values: no tie for rounding to decide
     for eps in np.r_[0.6, between[::max(1, len(between) // 6)], 1e9]:
-        assert_compiled_grows_as_reference(points, tangent, eps)
+        assert_kernel_decides_as_reference(kernel, points, tangent, eps)
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
@@ -351,10 +339,7 @@ def test_strike_bent_arcs_are_usable_where_primitives_say(radius, kernel):
         off = np.r_[0.0, np.random.default_rng(seed).uniform(-0.05, 0.05, len(angles) - 2), 0.0]
         points = np.column_stack([(radius + off) * np.cos(angles), (radius + off) * np.sin(angles),
                                   np.zeros(len(angles))])
-        if kernel == "compiled":
-            assert_compiled_grows_as_reference(points, np.array([0.0, 1.0, 0.0]), EPS)
-        else:
-            assert_window_decides_as_reference(points, np.array([0.0, 1.0, 0.0]), EPS)
+        assert_kernel_decides_as_reference(kernel, points, np.array([0.0, 1.0, 0.0]), EPS)
 
 
 @settings(max_examples=40, deadline=None)
