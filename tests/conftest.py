@@ -21,6 +21,11 @@ def shared_path(*parts):
     return path
 
 
+def pytest_configure(config):
+    # llvmlite's own, when numba loads on Python 3.11
+    config.addinivalue_line("filterwarnings", "ignore:path is deprecated:DeprecationWarning")
+
+
 @pytest.fixture(autouse=True)
 def send_journal(tmp_path, monkeypatch):
     """Each test keeps its own record of unfinished sends (never the user's ~/.wirewb/state)."""

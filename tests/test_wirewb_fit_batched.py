@@ -119,10 +119,11 @@ def test_arcs_of_many_starts_and_tangents_at_once_equal_one_at_a_time(kernel, st
 
 
 def test_arcs_grown_one_end_at_a_time_under_a_tiny_cap_stay_small(monkeypatch):
-    """Where CAP leaves room for one end per window (long reaches), the next window doubles
-    what was measured, not the window asked for: before, the asked window doubled on every
-    pass, and a motorbike piece of Table 1 asked for 22 x 16.8 M ends (2.75 GiB, then 24 GB)."""
+    """Where CAP leaves room for one end per window of the numpy kernel (long reaches), the next
+    window doubles what was measured, not the window asked for: before, the asked window doubled
+    on every pass, and a motorbike piece of Table 1 asked for 22 x 16.8 M ends (2.75 GiB, then 24 GB)."""
     import tracemalloc
+    monkeypatch.setattr(compiled_arcs, "ENABLED", False)
     points = wandering(200, 7, drift=0.01)     # a nearly straight wire: arcs reach far
     weights = segmentation.vertex_weights(points, 7.0)
     breaks = np.arange(len(points))
@@ -167,6 +168,42 @@ def test_compiled_arcs_refill_their_buffers_where_rows_overflow_them(monkeypatch
         assert np.array_equal(got, want)
 
 
+@pytest.mark.parametrize("breakage", ["import", pytest.param("compile", marks=NO_NUMBA)])
+def test_a_numba_that_fails_leaves_the_numpy_kernel_with_a_warning(breakage, monkeypatch):
+    # a numba built for another numpy, or one that cannot compile the loop: the fit goes on
+    import importlib.machinery
+    import sys
+    import types
+    monkeypatch.setattr(compiled_arcs, "_KERNEL", [])
+    monkeypatch.setattr(compiled_arcs, "_edge_error", getattr(compiled_arcs._edge_error, "py_func",
+                                                              compiled_arcs._edge_error))
+    if breakage == "import":
+        broken = types.ModuleType("numba")   # found, but without what the loop needs
+        broken.__spec__ = importlib.machinery.ModuleSpec("numba", None)
+        monkeypatch.setitem(sys.modules, "numba", broken)
+    else:
+        monkeypatch.setattr(compiled_arcs, "_grow", lambda *args: open(args[0]))
+    with pytest.warns(UserWarning, match="fitting in numpy"):
+        assert not compiled_arcs.available()
+    fit = fit_wire(as_points(stadium(30.0, spacing=2.0)))
+    assert [s.kind for s in fit.segments] == ["line", "arc", "line", "arc"]
+
+
+@NO_NUMBA
+def test_the_compiled_loop_loads_once_for_threads_asking_at_once(monkeypatch, recwarn):
+    # the fit panel loads it in a thread while FreeCAD may recompute a fitted wire meanwhile
+    import threading
+    monkeypatch.setattr(compiled_arcs, "_KERNEL", [])
+    got = []
+    threads = [threading.Thread(target=lambda: got.append(compiled_arcs._compiled())) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(got) == 4 and got[0] is not None and all(kernel is got[0] for kernel in got)
+    assert not [w for w in recwarn if "WireWorkbench" in str(w.message)]
+
+
 @NO_NUMBA
 def test_both_arc_kernels_fit_the_cat_row_alike(cat_row):
     # Table 1's Cat row (its L_min / 2 DP gets stuck, the L_min / 4 one refines): the compiled
@@ -202,11 +239,13 @@ def test_stuck_dp_refines_around_the_stuck_point_and_matches_every_vertex(cat_ro
     assert all(seg.error <= EPS + 1e-9 for seg in refined.chain)
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("radius", [30.0, 10.0])
-def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, monkeypatch):
+def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, kernel, monkeypatch):
     # known answer: two 100 mm lines and two half circles; the DP keeping MAX_TANGENTS start
     # tangents per break (directions MERGE_DEG apart, along the straight sides only) finds the
     # chain and the energy of the DP that grows arcs from every line's direction
+    monkeypatch.setattr(compiled_arcs, "ENABLED", kernel == "compiled")
     points = as_points(stadium(radius, spacing=1.0 if radius < 20 else 2.0))
     pruned = segmentation.dp_chain(points, MACHINE, EPS, 7.0, None, 3.5)
     monkeypatch.setattr(segmentation, "MAX_TANGENTS", 10 ** 6)
@@ -220,12 +259,15 @@ def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, monkeyp
     assert [s.radius for s in pruned.chain[1::2]] == pytest.approx([radius, radius], abs=0.05)
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("case", ["wandering 3", "wandering 11", "stadium"])
-def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_at_a_time(case, monkeypatch):
+def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_at_a_time(case, kernel,
+                                                                                           monkeypatch):
     # _dp_over grows the arcs of every line into ARC_BREAKS breaks at once and makes those of
     # the lines start_tangents picks states later (breaks with more than MAX_TANGENTS lines, as
     # along the stadium's straight sides, wait for their picks): the same chain as growing
     # them break by break
+    monkeypatch.setattr(compiled_arcs, "ENABLED", kernel == "compiled")
     points = as_points(stadium(30.0, spacing=2.0)) if case == "stadium" else \
         wandering(260, int(case.split()[1]), drift=0.05)
     batched = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))

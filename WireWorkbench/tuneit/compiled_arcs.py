@@ -4,9 +4,9 @@ segmentation.grow_arcs grows the arcs of many starts and tangents at once in num
 window of ends is evaluated in full arrays, about 30 array passes per (arc, vertex), and a
 start's ends past its first failure are measured before the failure is known (1.8 times the
 distances the usable arcs need on Tune-It's Table 1 rows).  This loop measures each arc once,
-end after end, and stops a start at its first failure: the same candidates, E computed
-exactly along every input edge (primitives.edge_errors, one edge at a time) where the numpy
-kernel decides by a bound and measures only the open cases.  tests/test_wirewb_fit_batched.py
+end after end, and stops a start at its first failure: the same candidates, E measured edge
+by edge along the whole input (primitives.edge_errors: exact in the plane, an upper bound in
+3D) where the numpy kernel decides by a bound and measures only the open cases.  tests/test_wirewb_fit_batched.py
 sets both against primitives.arc_errors one arc at a time.
 
 Without numba (FreeCAD bundles that do not ship it) ``available()`` is False and grow_arcs
@@ -16,7 +16,9 @@ where that is not writable): only the first fit on a machine pays the compilatio
 the fit panel loads it in a thread while FreeCAD keeps painting: ``available()``).
 """
 import functools
+import importlib.util
 import math
+import threading
 import warnings
 
 import numpy as np
@@ -24,6 +26,8 @@ import numpy as np
 ENABLED = True   # False: grow_arcs runs its numpy kernel (the tests and bench/fitting.py compare both)
 TINY = 1e-12     # primitives.TINY
 ROW_ARCS = 32    # room for this many arcs per row in grow's first buffers (about 15 on Table 1's rows)
+_LOADING = threading.Lock()
+_KERNEL = []     # [the compiled loop or None] once _compiled has tried
 
 
 def available():
@@ -42,7 +46,7 @@ def grow(points, weights, breaks, starts, frames, eps):
     points, weights, frames = (np.ascontiguousarray(a, dtype=float) for a in (points, weights, frames))
     breaks, starts = (np.ascontiguousarray(a, dtype=np.int64) for a in (breaks, starts))
     offsets = np.empty((len(points) + 1, 3))   # scratch: one row's vertex offsets in its frame
-    capacity, row, parts = ROW_ARCS * len(starts), 0, []
+    capacity, row, parts = max(1, ROW_ARCS * len(starts)), 0, []
     while row < len(starts):
         ends, columns = np.empty((2, capacity), np.int64), np.empty((7, capacity))
         count, after = kernel(points, weights, breaks, starts, frames, float(eps), row, offsets, ends, columns)
@@ -81,7 +85,6 @@ def _grow(points, weights, breaks, starts, frames, eps, first_row, offsets, ends
     radius, sweep, the exit tangent, sum) of the arcs: (their count, the first row not written
     for want of room)."""
     count, capacity = 0, ends.shape[1]
-    last_vertex = len(points) - 1
     for row in range(first_row, len(starts)):
         row_count = count
         apex = breaks[starts[row]]
@@ -90,7 +93,7 @@ def _grow(points, weights, breaks, starts, frames, eps, first_row, offsets, ends
             reach = breaks[end] - apex
             while known < reach:
                 known += 1
-                vertex = min(apex + known, last_vertex)
+                vertex = apex + known   # at most the last vertex: breaks[end] is
                 for axis in range(3):
                     offsets[known, axis] = (frames[row, axis, 0] * (points[vertex, 0] - points[apex, 0])
                                             + frames[row, axis, 1] * (points[vertex, 1] - points[apex, 1])
@@ -120,7 +123,8 @@ def _grow(points, weights, breaks, starts, frames, eps, first_row, offsets, ends
                 height = cos_n * v - sin_n * u
                 first, second = radius - inward, offsets[column, 0]
                 rho = math.sqrt(first * first + second * second)
-                dist = math.sqrt(height * height + (rho - radius) ** 2)
+                gap = (inward * (inward - 2.0 * radius) + second * second) / (rho + radius)   # rho - R, as
+                dist = math.sqrt(height * height + gap * gap)                               # _circle_distances
                 if first_a * second - second_a * first <= 0.0 or (second_a < 0.0 <= second):
                     error = math.inf
                     break
@@ -129,7 +133,7 @@ def _grow(points, weights, breaks, starts, frames, eps, first_row, offsets, ends
                 if error > eps:
                     break   # failed whatever the rest
                 if column < reach:
-                    total += dist * weights[min(apex + column, last_vertex)]
+                    total += dist * weights[apex + column]
                 first_a, second_a, height_a, dist_a = first, second, height, dist
             if error > eps:
                 break   # the start's first failure: its growth stops
@@ -146,21 +150,30 @@ def _grow(points, weights, breaks, starts, frames, eps, first_row, offsets, ends
     return count, len(starts)
 
 
-@functools.lru_cache(maxsize=None)
 def _compiled():
-    """_grow compiled (here, from the cache after the first time), or None without a numba that
-    loads and compiles it (segmentation.grow_arcs then runs numpy)."""
+    """_grow compiled, or None without a numba that loads and compiles it (segmentation.grow_arcs
+    then runs numpy): made at the first call, from the cache after the first time on a machine;
+    a call from another thread meanwhile (a recompute while the fit panel loads it) waits."""
+    with _LOADING:
+        if not _KERNEL:
+            _KERNEL.append(_compile())
+        return _KERNEL[0]
+
+
+def _compile():
     global _edge_error
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)   # llvmlite's own, on Python 3.11
-        try:
-            import numba
-        except ImportError:
-            return None
-    from numba import float64, int64, types
+    if importlib.util.find_spec("numba") is None:
+        return None
+    try:
+        import numba
+        from numba import float64, int64, types
+    except Exception as exc:   # installed but not loading here (built for another numpy, a broken llvmlite)
+        warnings.warn("WireWorkbench: numba does not load (%s); fitting in numpy" % exc)
+        return None
     jit = functools.partial(numba.njit, cache=True, nogil=True)   # nogil: other threads run meanwhile
     try:
-        _edge_error = jit(float64(*[float64] * 9))(_edge_error)   # _grow calls it: compiled before it
+        # _grow calls _edge_error: compiled before it (from its Python function if compiled already)
+        _edge_error = jit(float64(*[float64] * 9))(getattr(_edge_error, "py_func", _edge_error))
         return jit(types.UniTuple(int64, 2)(float64[:, ::1], float64[::1], int64[::1], int64[::1],
                                             float64[:, :, ::1], float64, int64, float64[:, ::1], int64[:, ::1],
                                             float64[:, ::1]))(_grow)

@@ -521,7 +521,10 @@ def _circle_distances(frame, circles, coordinates=False):
     height = cos_n * across2[:, None, :] - sin_n * across1[:, None, :]
     first, second = radius - inward, np.broadcast_to(along[:, None, :], inward.shape)
     rho = np.sqrt(first * first + second * second)
-    dist = np.sqrt(height * height + (rho - radius) ** 2)
+    # rho - R as (rho^2 - R^2) / (rho + R): no cancellation of two lengths near R on nearly
+    # straight arcs (R of 1e6 mm and more), where rho - R would be off by R's rounding unit
+    gap = (inward * (inward - 2.0 * radius) + second * second) / (rho + radius)
+    dist = np.sqrt(height * height + gap * gap)
     return (dist, (first, second, height)) if coordinates else dist
 
 
