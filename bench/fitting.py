@@ -7,7 +7,8 @@ rectangle resampled to 350 .. 5,600 points, a half ellipse (242 mm) at 2,500 ..
 times (0.56 to 8.9 m), sampled as --scale reads it (a drawing whose features grow
 with it); each fitted by ``fit_wire`` and by the exact DP it replaced
 and by the fitter of BEFORE (both loaded from git by bench/exact_dp.py) in the same process: CPU time
-(time.process_time), peak traced memory (tracemalloc, a separate run), the
+(time.process_time, the least of SWEEP_RUNS fits; the exact DP once), peak traced memory
+(tracemalloc, a separate run), the
 growth exponent (least-squares slope of log time over log size) and the
 energy of both.
 
@@ -53,6 +54,7 @@ SHARED = os.environ.get("WIREWB_SHARED_DATA", os.path.join(os.path.dirname(ROOT)
 EPS = 0.6
 REPEATS = 2
 ROW_RUNS = 5           # --rows: fit_wire and the fitter of BEFORE in turn, the least CPU time of each
+SWEEP_RUNS = 2         # sweeps: the least CPU time of this many fits (single runs swing on a shared machine)
 DENSITIES = (350, 700, 1500, 2800, 5600)
 EXACT_DENSITIES = (350, 500, 700, 1000)     # the exact DP takes 20 s at 1,000 points
 PERIODS = (2, 4, 8, 16)
@@ -149,14 +151,16 @@ def _resampled_curve(xy, closed, step, name):
 
 # ------------------------------------------------------------ sweeps
 
-def measured(fit, wire, memory=True):
-    """(CPU s, peak MB, result or error) of one fit, memory from a second run."""
-    start = time.process_time()
-    try:
-        result = fit(wire.points, wire.closed, "tuneit-desktop", EPS)
-    except WireWBError as exc:
-        result = exc
-    seconds = time.process_time() - start
+def measured(fit, wire, memory=True, runs=1):
+    """(least CPU s of ``runs`` fits, peak MB, result or error), memory from another run."""
+    seconds = math.inf
+    for _ in range(runs):
+        start = time.process_time()
+        try:
+            result = fit(wire.points, wire.closed, "tuneit-desktop", EPS)
+        except WireWBError as exc:
+            result = exc
+        seconds = min(seconds, time.process_time() - start)
     if not memory:
         return seconds, math.nan, result
     tracemalloc.start()
@@ -175,8 +179,9 @@ def sweep(title, wires, baselines):
     in this process."""
     rows = []
     for wire, with_exact, with_previous in wires:
-        new = measured(fit_wire, wire)
-        previous = measured(baselines["previous"], wire) if with_previous else (math.nan, math.nan, None)
+        new = measured(fit_wire, wire, runs=SWEEP_RUNS)
+        previous = measured(baselines["previous"], wire, runs=SWEEP_RUNS) if with_previous else \
+            (math.nan, math.nan, None)
         old = measured(baselines["exact"], wire) if with_exact else None
         rows.append((wire, new, previous, old))
         print("%-20s %5d pts %5.0f mm  new %5.2f s %4.0f MB %s  before %5.2f s %4.0f MB %s  exact %s"
@@ -524,10 +529,12 @@ def write_results(rows, load, sweep_text=()):
                       np.mean([r["dp_time"] for r in both]), np.mean([r["exact_time"] for r in both]))]
     if sweep_text:
         lines += ["", "## Density and length sweeps (issue 12)", "",
-                  "CPU seconds (time.process_time) of one `fit_wire` call, peak traced memory",
-                  "(tracemalloc, a second run), the same for the fitter of commit %s (main before this"
+                  "CPU seconds (time.process_time) of one `fit_wire` call (the least of %d), peak traced"
+                  % SWEEP_RUNS,
+                  "memory (tracemalloc, another run), the same for the fitter of commit %s (main before"
                   % BEFORE,
-                  "change) and the exact DP in the same process; load average %.1f at the start;" % load,
+                  "this change) and the exact DP (one run) in the same process; load average %.1f at the"
+                  % load, "start;",
                   "closed drawings but the serpentine and the spiral; Tune-It desktop, epsilon %.1f mm."
                   % EPS] + list(sweep_text)
     if os.path.isfile(RESULTS):   # the rows in CPU seconds, from the last --rows run
