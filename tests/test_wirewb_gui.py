@@ -101,3 +101,4 @@ def test_a_fit_stopped_in_the_gui_leaves_the_document_unchanged(tmp_path):
     # the compiled fitter loads in a thread (2 s the first time on a machine): the GUI goes on
     assert result["waited_for"] == "slept" and result["ticks_while_waiting"] >= 10
     assert result["raised_in_gui_thread"]
+    assert result["bar_while_loading"] == "loading"   # and the window painted it (fit-loading.png)

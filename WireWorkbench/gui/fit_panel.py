@@ -73,7 +73,9 @@ class FitTaskPanel:
         self.stopped, self.busy = False, True
         self.stop_button.setEnabled(True)
         try:
-            in_background(compiled_arcs.available)   # numba: 0.3 s, and 2 s the first time on a machine
+            self.progress_bar.setFormat("loading")   # the compiled fitter: 0.3 s, 2 s the first time on a machine
+            in_background(compiled_arcs.available)
+            self.progress_bar.setFormat("%p%")
             return [(obj, subs, prepare_fits(obj, subs, progress=self.report_progress(k, len(self.selection)),
                                              **values))
                     for k, (obj, subs) in enumerate(self.selection)]

@@ -30,6 +30,26 @@ def press_stop():
         QtCore.QTimer.singleShot(100, press_stop)
 
 
+def slow_first_load():
+    """The compiled fitter's load as on a new machine (about 2 s there, 0.6 s here), once."""
+    import time
+    from WireWorkbench.tuneit import compiled_arcs
+    real = compiled_arcs.available
+
+    def slow():
+        compiled_arcs.available = real
+        time.sleep(0.6)
+        return real()
+    compiled_arcs.available = slow
+
+
+def look_while_loading():
+    """What the user sees while the fitter loads: the bar says so, the window paints."""
+    bars = [b for b in Gui.getMainWindow().findChildren(QtGui.QProgressBar) if b.maximum() == 1000]
+    result["bar_while_loading"] = bars[0].text() if bars else None
+    Gui.getMainWindow().grab().save(os.path.join(OUT, "fit-loading.png"))
+
+
 def waits_painting(result):
     """widgets.in_background, which loads the compiled fitter: the GUI thread keeps taking
     events while the work runs, and the work's exception reaches it."""
@@ -64,6 +84,8 @@ def scenario(result):
     Gui.Selection.addSelection(dense)
     Gui.runCommand("WireWB_FitForBending")
     QtGui.QApplication.processEvents()
+    slow_first_load()
+    QtCore.QTimer.singleShot(200, look_while_loading)
     QtCore.QTimer.singleShot(300, press_stop)
     task_button("AcceptRole").click()        # fits until Stop, then returns to the panel
     QtGui.QApplication.processEvents()
