@@ -44,7 +44,7 @@ sys.path.insert(0, ROOT)
 
 from WireWorkbench.errors import WireWBError  # noqa: E402
 from WireWorkbench.geometry import wire_io  # noqa: E402
-from WireWorkbench.tuneit import compiled_arcs, segmentation  # noqa: E402
+from WireWorkbench.tuneit import compiled_candidates, segmentation  # noqa: E402
 from WireWorkbench.tuneit.fitting import fit_wire, subdivided  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -62,7 +62,7 @@ SCALES = (10, 20, 40, 80, 160)     # the leaf's scale sweep
 ELLIPSE_POINTS = (2500, 5000, 10000, 20000)   # the curved density sweep
 EXACT_PERIODS = (2, 4, 8)
 MAX_LENGTH_MM = 3500.0
-BEFORE = "e34f7f7"     # main at the start of session 10: the numpy arc kernel only (before compiled_arcs)
+BEFORE = "e34f7f7"     # main at the start of session 10: the numpy arc kernel only (before compiled_candidates)
 ROWS_TITLE = "## Table 1 rows in CPU seconds (issue 12)"
 RESULTS = os.path.join(ROOT, "bench", "RESULTS-fitting.md")
 
@@ -236,7 +236,7 @@ def fresh_first_fit(kernel):
     cached loop loaded; "numpy"): a dict of the first fit's CPU s, the process's CPU s in all
     and its peak resident MB (C libraries included), on the 1,000-point rectangle."""
     if kernel is None:   # the child: run one fit, print the figures
-        compiled_arcs.ENABLED = sys.argv[sys.argv.index("--fresh") + 1] == "compiled"
+        compiled_candidates.ENABLED = sys.argv[sys.argv.index("--fresh") + 1] == "compiled"
         wire = wire_io.resampled(rounded_rectangle(), 1000)
         start = time.process_time()
         fit_wire(wire.points, wire.closed, "tuneit-desktop", EPS)
@@ -254,7 +254,7 @@ def fresh_lines():
     figures = {kernel: fresh_first_fit(kernel) for kernel in ("compiled", "numpy")}
     print("fresh process:", figures, flush=True)
     return ["", "A fresh process fitting the 1,000-point rectangle once (its first fit's CPU s, the "
-            "process's CPU s in all, peak resident MB): with compiled_arcs %(fit).2f s, %(process).2f s, "
+            "process's CPU s in all, peak resident MB): with compiled_candidates %(fit).2f s, %(process).2f s, "
             "%(resident).0f MB; " % figures["compiled"] + "numpy kernel only %(fit).2f s, %(process).2f s, "
             "%(resident).0f MB (numba and LLVM are loaded once per process)." % figures["numpy"]]
 
@@ -410,7 +410,7 @@ def main():
     if "--fresh" in sys.argv:
         fresh_first_fit(None)
         return
-    compiled_arcs.available()   # numba loaded before any timing (fresh_lines measures what that costs)
+    compiled_candidates.available()   # numba loaded before any timing (fresh_lines measures what that costs)
     if "--rows" in sys.argv:
         write_rows(rows_cpu(sys.argv[sys.argv.index("--rows") + 1:]))
         return

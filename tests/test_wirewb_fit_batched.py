@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from WireWorkbench.geometry import wire_io
 from WireWorkbench.profiles import load_machine
-from WireWorkbench.tuneit import compiled_arcs, segmentation
+from WireWorkbench.tuneit import compiled_candidates, segmentation
 from WireWorkbench.tuneit.bending_setting import BendingMachine
 from WireWorkbench.tuneit.fitting import as_points, fit_wire, open_in_longest_line, subdivided
 from WireWorkbench.tuneit.primitives import arc_errors, g1_arcs, line_errors
@@ -22,19 +22,20 @@ from test_wirewb_fit_known import stadium
 MACHINE = BendingMachine.from_profile(load_machine("tuneit-desktop"))
 EPS = 0.6
 CURVES = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data", "curves", "3d")
-NO_NUMBA = pytest.mark.skipif(not compiled_arcs.available(), reason="numba not installed")
+NO_NUMBA = pytest.mark.skipif(not compiled_candidates.available(), reason="numba not installed")
 KERNELS = ["numpy", pytest.param("compiled", marks=NO_NUMBA)]
 
 
 @contextlib.contextmanager
 def arc_kernel(name):
-    """grow_arcs by its numpy kernel or by compiled_arcs (hypothesis tests take no monkeypatch)."""
-    was = compiled_arcs.ENABLED
-    compiled_arcs.ENABLED = name == "compiled"
+    """segmentation's candidates by its numpy kernels or by compiled_candidates (hypothesis tests take
+    no monkeypatch)."""
+    was = compiled_candidates.ENABLED
+    compiled_candidates.ENABLED = name == "compiled"
     try:
         yield
     finally:
-        compiled_arcs.ENABLED = was
+        compiled_candidates.ENABLED = was
 
 
 def wandering(steps, seed, drift=0.12):
@@ -60,13 +61,15 @@ def reference_chords(points, weights, breaks, eps):
     return rows
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.integers(20, 90), st.integers(0, 10 ** 6), st.booleans())
-def test_chords_of_all_starts_at_once_equal_one_start_at_a_time(steps, seed, every_vertex):
+def test_chords_of_all_starts_at_once_equal_one_start_at_a_time(kernel, steps, seed, every_vertex):
     points = wandering(steps, seed)
     weights = segmentation.vertex_weights(points, 7.0)
     breaks = np.arange(len(points)) if every_vertex else segmentation.break_points(points, 4.0)
-    first, last, length, error, sums = segmentation.forward_chords(points, weights, breaks, EPS, 0.0)
+    with arc_kernel(kernel):
+        first, last, length, error, sums = segmentation.forward_chords(points, weights, breaks, EPS, 0.0)
     got = sorted(zip(first.tolist(), last.tolist(), error.tolist(), sums.tolist()))
     expected = reference_chords(points, weights, breaks, EPS)
     assert [(f, l) for f, l, _, _ in got] == [(f, l) for f, l, _, _ in expected]
@@ -123,7 +126,7 @@ def test_arcs_grown_one_end_at_a_time_under_a_tiny_cap_stay_small(monkeypatch):
     window doubles what was measured, not the window asked for: before, the asked window doubled
     on every pass, and a motorbike piece of Table 1 asked for 22 x 16.8 M ends (2.75 GiB, then 24 GB)."""
     import tracemalloc
-    monkeypatch.setattr(compiled_arcs, "ENABLED", False)
+    monkeypatch.setattr(compiled_candidates, "ENABLED", False)
     points = wandering(200, 7, drift=0.01)     # a nearly straight wire: arcs reach far
     weights = segmentation.vertex_weights(points, 7.0)
     breaks = np.arange(len(points))
@@ -152,19 +155,22 @@ def cat_row():
 
 
 @NO_NUMBA
-def test_compiled_arcs_refill_their_buffers_where_rows_overflow_them(monkeypatch):
-    # a nearly straight wire: each start's arcs reach past 20 ends or more; with room for one
-    # arc per row the buffers overflow mid-row again and again, and grow starts the row over
+def test_compiled_loops_refill_their_buffers_where_rows_overflow_them(monkeypatch):
+    # a nearly straight wire: each start's arcs and chords reach past 20 ends or more; with room for one
+    # candidate per row the buffers overflow mid-row again and again, and the row starts over
     points = wandering(400, 5, drift=0.01)
     weights, breaks = segmentation.vertex_weights(points, 7.0), np.arange(len(points))
     starts = np.array([1, 2, 30])
     tangents = points[starts + 1] - points[starts]
     frames = segmentation._tangent_frames(tangents / np.linalg.norm(tangents, axis=1)[:, None])
-    roomy = compiled_arcs.grow(points, weights, breaks, starts, frames, EPS)
-    monkeypatch.setattr(compiled_arcs, "ROW_ARCS", 1)
-    tight = compiled_arcs.grow(points, weights, breaks, starts, frames, EPS)
-    assert np.bincount(roomy[0]).min() > 20
-    for got, want in zip(tight, roomy):
+    roomy = compiled_candidates.grow_arcs(points, weights, breaks, starts, frames, EPS)
+    chords = compiled_candidates.grow_chords(points, weights, breaks, EPS, 0.0, len(breaks) - 1)
+    monkeypatch.setattr(compiled_candidates, "ROW_ARCS", 1)
+    monkeypatch.setattr(compiled_candidates, "ROW_CHORDS", 1)
+    tight = compiled_candidates.grow_arcs(points, weights, breaks, starts, frames, EPS)
+    assert np.bincount(roomy[0]).min() > 20 and np.bincount(chords[0]).max() > 20
+    for got, want in zip(tight + compiled_candidates.grow_chords(points, weights, breaks, EPS, 0.0, len(breaks) - 1),
+                         roomy + chords):
         assert np.array_equal(got, want)
 
 
@@ -174,17 +180,17 @@ def test_a_numba_that_fails_leaves_the_numpy_kernel_with_a_warning(breakage, mon
     import importlib.machinery
     import sys
     import types
-    monkeypatch.setattr(compiled_arcs, "_KERNEL", [])
-    monkeypatch.setattr(compiled_arcs, "_edge_error", getattr(compiled_arcs._edge_error, "py_func",
-                                                              compiled_arcs._edge_error))
+    monkeypatch.setattr(compiled_candidates, "_KERNELS", [])
+    monkeypatch.setattr(compiled_candidates, "_edge_error", getattr(compiled_candidates._edge_error, "py_func",
+                                                              compiled_candidates._edge_error))
     if breakage == "import":
         broken = types.ModuleType("numba")   # found, but without what the loop needs
         broken.__spec__ = importlib.machinery.ModuleSpec("numba", None)
         monkeypatch.setitem(sys.modules, "numba", broken)
     else:
-        monkeypatch.setattr(compiled_arcs, "_grow", lambda *args: open(args[0]))
+        monkeypatch.setattr(compiled_candidates, "_arcs", lambda *args: open(args[0]))
     with pytest.warns(UserWarning, match="fitting in numpy"):
-        assert not compiled_arcs.available()
+        assert not compiled_candidates.available()
     fit = fit_wire(as_points(stadium(30.0, spacing=2.0)))
     assert [s.kind for s in fit.segments] == ["line", "arc", "line", "arc"]
 
@@ -193,9 +199,9 @@ def test_a_numba_that_fails_leaves_the_numpy_kernel_with_a_warning(breakage, mon
 def test_the_compiled_loop_loads_once_for_threads_asking_at_once(monkeypatch, recwarn):
     # the fit panel loads it in a thread while FreeCAD may recompute a fitted wire meanwhile
     import threading
-    monkeypatch.setattr(compiled_arcs, "_KERNEL", [])
+    monkeypatch.setattr(compiled_candidates, "_KERNELS", [])
     got = []
-    threads = [threading.Thread(target=lambda: got.append(compiled_arcs._compiled())) for _ in range(4)]
+    threads = [threading.Thread(target=lambda: got.append(compiled_candidates._compiled())) for _ in range(4)]
     for thread in threads:
         thread.start()
     for thread in threads:
@@ -245,7 +251,7 @@ def test_pruned_start_tangents_give_the_unpruned_dp_on_a_stadium(radius, kernel,
     # known answer: two 100 mm lines and two half circles; the DP keeping MAX_TANGENTS start
     # tangents per break (directions MERGE_DEG apart, along the straight sides only) finds the
     # chain and the energy of the DP that grows arcs from every line's direction
-    monkeypatch.setattr(compiled_arcs, "ENABLED", kernel == "compiled")
+    monkeypatch.setattr(compiled_candidates, "ENABLED", kernel == "compiled")
     points = as_points(stadium(radius, spacing=1.0 if radius < 20 else 2.0))
     pruned = segmentation.dp_chain(points, MACHINE, EPS, 7.0, None, 3.5)
     monkeypatch.setattr(segmentation, "MAX_TANGENTS", 10 ** 6)
@@ -267,7 +273,7 @@ def test_arcs_grown_for_many_breaks_before_their_picks_give_the_dp_of_one_break_
     # the lines start_tangents picks states later (breaks with more than MAX_TANGENTS lines, as
     # along the stadium's straight sides, wait for their picks): the same chain as growing
     # them break by break
-    monkeypatch.setattr(compiled_arcs, "ENABLED", kernel == "compiled")
+    monkeypatch.setattr(compiled_candidates, "ENABLED", kernel == "compiled")
     points = as_points(stadium(30.0, spacing=2.0)) if case == "stadium" else \
         wandering(260, int(case.split()[1]), drift=0.05)
     batched = segmentation._dp_over(points, MACHINE, EPS, 7.0, None, np.arange(len(points)))
@@ -325,12 +331,12 @@ def assert_window_decides_as_reference(points, tangent, eps):
 
 
 def assert_compiled_grows_as_reference(points, tangent, eps):
-    """compiled_arcs.grow from vertex 0 along ``tangent``: the arcs up to the first with E above
+    """compiled_candidates.grow_arcs from vertex 0 along ``tangent``: the arcs up to the first with E above
     eps, their E that of primitives.arc_errors; and grow_arcs by it, the usable ones and their
     sums as reference_arcs (one arc at a time)."""
     breaks, weights = np.arange(len(points)), segmentation.vertex_weights(points, 7.0)
     frames = segmentation._tangent_frames(tangent[None])
-    _, ends, errors = compiled_arcs.grow(points, weights, breaks, np.array([0]), frames, eps)[:3]
+    _, ends, errors = compiled_candidates.grow_arcs(points, weights, breaks, np.array([0]), frames, eps)[:3]
     valid, expected, _ = reference_decisions(points, tangent)
     fails = np.flatnonzero(valid & (expected > eps))
     within = np.flatnonzero(valid & (expected <= eps) & (np.arange(len(expected)) < (fails[0] if len(fails) else

@@ -14,7 +14,7 @@ from PySide import QtGui
 
 from ..errors import WireWBError
 from ..profiles import list_profiles
-from ..tuneit import compiled_arcs
+from ..tuneit import compiled_candidates
 from ..tuneit.fitting import METHODS
 from ..tuneit.segmentation import FitCancelled
 from .dialogs import report_error
@@ -74,7 +74,7 @@ class FitTaskPanel:
         self.stop_button.setEnabled(True)
         try:
             self.progress_bar.setFormat("loading")   # the compiled fitter: 0.3 s, 2 s the first time on a machine
-            in_background(compiled_arcs.available)
+            in_background(compiled_candidates.available)
             self.progress_bar.setFormat("%p%")
             return [(obj, subs, prepare_fits(obj, subs, progress=self.report_progress(k, len(self.selection)),
                                              **values))

@@ -48,8 +48,8 @@ constraints are filters and transition tests in the recursion:
   edge only for the few arcs where the bound leaves a decision open
   (_measured_errors: the decisions of primitives.arc_errors' E, which counts
   the input along its edges, not only at its points).  Where numba is
-  installed, compiled_arcs grows each start's arcs instead, end after end up
-  to its first failure, E measured along every edge: the same candidates;
+  installed, compiled_candidates grows each start's chords and arcs instead,
+  end after end up to its first failure: the same candidates;
 - dynamic programming over break points instead of the graph cut of eq. (1):
   the labels of eq. (1) are intervals of one chain, so the minimum over the
   candidates is found exactly by a recursion over the last segment.  States are "chain ends with
@@ -95,7 +95,7 @@ from ..progress import progress_part
 from ..fabrication.bend_program import strike_count
 from ..geometry.polyline import arc_lengths, fan_distances, segment_distances
 from ..geometry.vectors import cross
-from . import compiled_arcs
+from . import compiled_candidates
 from .bending_setting import SIN_TANGENT, Segment, after_arc_problems
 from .primitives import TINY, arc_errors, edge_errors, g1_arcs, line_errors, three_point_arcs
 
@@ -224,8 +224,12 @@ def forward_chords(points, weights, breaks, eps, min_length, progress=None, limi
     per start, batched).  The windows grow slowly (CHORD_WINDOW ends, then
     half the ends so far): a window costs its ends times the vertices they
     span, and most chords of the Table 1 rows reach 5 to 15 breaks, where
-    windows of 16 doubling computed 5 to 11 times the distances needed."""
-    rows, active, offset, window = [], np.arange(min(limit or len(breaks), len(breaks)) - 1), 1, CHORD_WINDOW
+    windows of 16 doubling computed 5 to 11 times the distances needed.  With numba, by
+    compiled_candidates.grow_chords (in order of start, then end)."""
+    starts = min(limit or len(breaks), len(breaks)) - 1
+    if compiled_candidates.available():
+        return compiled_candidates.grow_chords(points, weights, breaks, eps, min_length, max(starts, 0))
+    rows, active, offset, window = [], np.arange(starts), 1, CHORD_WINDOW
     while len(active):
         report(progress, offset / len(breaks))
         still = []
@@ -297,9 +301,9 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
     (machine.strike_gap).  Returns flat arrays (rows, end breaks, exit
     tangents, weighted interior distance sums) of the usable arcs, by row
     and then end (their E is measured when a chain takes them: _arc_segments).  With numba, by
-    compiled_arcs (_grown_compiled)."""
+    compiled_candidates (_grown_compiled)."""
     frames = _tangent_frames(tangents)
-    if compiled_arcs.available():
+    if compiled_candidates.available():
         return _grown_compiled(points, weights, breaks, starts, frames, eps, machine)
     offsets = _FrameOffsets(points, breaks[starts], frames)
     along = arc_lengths(points)
@@ -336,10 +340,11 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
 
 
 def _grown_compiled(points, weights, breaks, starts, frames, eps, machine):
-    """grow_arcs by compiled_arcs.grow: its arcs within eps, those the machine makes within eps
+    """grow_arcs by compiled_candidates.grow_arcs: its arcs within eps, those the machine makes within eps
     kept (as _arc_window: strike-bent ones with their polygon's gap, none below the strike
     radius)."""
-    rows, ends, errors, radius, sweep, exits, sums = compiled_arcs.grow(points, weights, breaks, starts, frames, eps)
+    rows, ends, errors, radius, sweep, exits, sums = compiled_candidates.grow_arcs(points, weights, breaks, starts,
+                                                                                   frames, eps)
     struck = radius < machine.min_radius_mm
     made = errors.copy()
     made[struck] += machine.strike_gap(radius[struck], sweep[struck])

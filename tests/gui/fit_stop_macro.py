@@ -33,14 +33,14 @@ def press_stop():
 def slow_first_load():
     """The compiled fitter's load as on a new machine (about 2 s there, 0.6 s here), once."""
     import time
-    from WireWorkbench.tuneit import compiled_arcs
-    real = compiled_arcs.available
+    from WireWorkbench.tuneit import compiled_candidates
+    real = compiled_candidates.available
 
     def slow():
-        compiled_arcs.available = real
+        compiled_candidates.available = real
         time.sleep(0.6)
         return real()
-    compiled_arcs.available = slow
+    compiled_candidates.available = slow
 
 
 def look_while_loading():
