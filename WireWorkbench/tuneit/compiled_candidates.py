@@ -13,7 +13,7 @@ sets both against primitives one start or one arc at a time.
 
 Without numba (FreeCAD bundles that do not ship it) ``available()`` is False and segmentation
 runs its numpy kernels.  numba is imported at the first fit, not with the workbench (loading it
-takes about 0.3 s), and the compiled code is cached beside this file (or in the user's cache
+takes about 0.4 s), and the compiled code is cached beside this file (or in the user's cache
 where that is not writable): only the first fit on a machine pays the compilation (about 2 s;
 the fit panel loads it in a thread while FreeCAD keeps painting: ``available()``).
 """
