@@ -73,7 +73,7 @@ class FitTaskPanel:
         self.stopped, self.busy = False, True
         self.stop_button.setEnabled(True)
         try:
-            self.progress_bar.setFormat("loading")   # the compiled fitter: 0.3 s, 2 s the first time on a machine
+            self.progress_bar.setFormat("loading")   # the compiled fitter: 0.4 s, 2 s the first time on a machine
             in_background(compiled_candidates.available)
             self.progress_bar.setFormat("%p%")
             return [(obj, subs, prepare_fits(obj, subs, progress=self.report_progress(k, len(self.selection)),
@@ -88,6 +88,7 @@ class FitTaskPanel:
         finally:
             self.busy = False
             self.stop_button.setEnabled(False)
+            self.progress_bar.setFormat("%p%")
             self.progress_bar.setValue(0)
 
     def values(self):

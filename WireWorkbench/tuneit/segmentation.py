@@ -340,9 +340,9 @@ def grow_arcs(points, weights, breaks, starts, tangents, eps, machine):
 
 
 def _grown_compiled(points, weights, breaks, starts, frames, eps, machine):
-    """grow_arcs by compiled_candidates.grow_arcs: its arcs within eps, those the machine makes within eps
-    kept (as _arc_window: strike-bent ones with their polygon's gap, none below the strike
-    radius)."""
+    """grow_arcs by compiled_candidates.grow_arcs: of its arcs within eps, those the machine
+    makes within eps (as _arc_window: strike-bent ones with their polygon's gap, none below the
+    strike radius)."""
     rows, ends, errors, radius, sweep, exits, sums = compiled_candidates.grow_arcs(points, weights, breaks, starts,
                                                                                    frames, eps)
     struck = radius < machine.min_radius_mm
