@@ -26,8 +26,9 @@ import warnings
 
 import numpy as np
 
+from .primitives import TINY
+
 ENABLED = True   # False: segmentation runs its numpy kernels (the tests and bench/fitting.py compare both)
-TINY = 1e-12     # primitives.TINY
 ROW_ARCS = 32    # room for this many arcs per start in the first buffers (about 15 on Table 1's rows)
 ROW_CHORDS = 16  # the same for chords (about 4 forward per start)
 _LOADING = threading.Lock()
