@@ -345,11 +345,17 @@ def _grown_compiled(points, weights, breaks, starts, frames, eps, machine):
     strike radius)."""
     rows, ends, errors, radius, sweep, exits, sums = compiled_candidates.grow_arcs(points, weights, breaks, starts,
                                                                                    frames, eps)
-    struck = radius < machine.min_radius_mm
-    made = errors.copy()
-    made[struck] += machine.strike_gap(radius[struck], sweep[struck])
-    usable = (made <= eps) & (radius >= machine.min_strike_radius_mm)
+    usable = (errors + _strike_gaps(radius, sweep, machine) <= eps) & (radius >= machine.min_strike_radius_mm)
     return rows[usable], ends[usable], exits[usable], sums[usable]
+
+
+def _strike_gaps(radius, sweep, machine):
+    """What strike bending adds to the E of arcs (radius, sweep): the gap of the polygon the
+    machine makes (machine.strike_gap) below R_min, 0 from there on (interpolated)."""
+    gaps = np.zeros(radius.shape)
+    struck = radius < machine.min_radius_mm
+    gaps[struck] = machine.strike_gap(radius[struck], sweep[struck])
+    return gaps
 
 
 class _FrameOffsets:
@@ -425,9 +431,7 @@ def _arc_window(points, weights, along, apex, frame, reach, eps, machine):
     count = min(reach.shape[1], int(bound.max()) + 1)
     cut = (slice(None), slice(0, count))
     radius = circles[1][cut]
-    strike = np.zeros(radius.shape)   # a strike-bent arc must stay within eps as the machine's polygon
-    struck = radius < machine.min_radius_mm
-    strike[struck] = machine.strike_gap(radius[struck], sweep[cut][struck])
+    strike = _strike_gaps(radius, sweep[cut], machine)   # a strike-bent arc must stay within eps as its polygon
     # in full only the (start, end) pairs up to each start's first sure failure, as rows of P
     row, col = np.nonzero(np.arange(count)[None, :] <= bound[:, None])
     by_reach = np.argsort(reach[row, col], kind="stable")   # blocks of pairs of about the same reach
